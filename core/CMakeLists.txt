@@ -1,0 +1,19 @@
+# xrl_core: environments and (later) learning code. No gRPC or Protobuf here.
+add_library(xrl_core STATIC
+  random/pcg64.cc
+  random/seed_sequence.cc
+  envs/acrobot.cc
+  envs/cartpole.cc
+  envs/env.cc
+  envs/exact_math.cc
+  envs/mountain_car.cc
+  envs/registry.cc
+  envs/space.cc
+  envs/vector_env.cc
+)
+target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(xrl_core
+  PUBLIC absl::status absl::statusor absl::strings
+  PRIVATE xrl_build_flags)
+# Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).
+target_compile_options(xrl_core PUBLIC -ffp-contract=off)

@@ -1,0 +1,97 @@
+// The environment interface: Gymnasium's reset/step with the TimeLimit wrapper built in.
+#ifndef XRL_CORE_ENVS_ENV_H_
+#define XRL_CORE_ENVS_ENV_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/envs/env_spec.h"
+#include "core/random/pcg64.h"
+
+namespace xrl::envs {
+
+// Outcome of one step. `terminated` (an MDP terminal state: do not bootstrap) and `truncated`
+// (the time limit: bootstrap from the final observation) are independent and can both be true.
+struct StepResult {
+  double reward = 0.0;
+  bool terminated = false;
+  bool truncated = false;
+};
+
+// One environment instance. The internal state is double; observations are float32 roundings of
+// it. Subclasses implement the raw dynamics; this class owns the reset generator and the
+// time-limit counter. Not thread-safe; copy with Clone() to use another instance elsewhere.
+class Env {
+ public:
+  virtual ~Env() = default;
+
+  const EnvSpec& spec() const { return *spec_; }
+  int obs_dim() const { return spec_->obs_dim(); }
+  int num_actions() const { return spec_->num_actions(); }
+  int state_dim() const { return spec_->state_dim(); }
+
+  // Gymnasium's reset(seed=...): a seed re-creates the generator as numpy does, nullopt keeps
+  // drawing from the current one (a never-seeded env starts from the generator of seed 0).
+  // Writes the observation to `obs` (obs_dim() entries) and restarts the time-limit counter.
+  void Reset(std::optional<uint64_t> seed, std::span<float> obs);
+
+  // Advances one step. Precondition: `action` in [0, num_actions()) (checked by assert; validate
+  // untrusted input with ValidateAction). Writes the new observation to `obs`.
+  StepResult Step(int action, std::span<float> obs);
+
+  // InvalidArgumentError naming the allowed range if `action` is not a valid action.
+  absl::Status ValidateAction(int action) const;
+
+  // Sets the internal state (state_dim() finite values) as a reset would: the time-limit counter
+  // restarts at 0 and the "already terminated" memory is set to `already_terminated`. The
+  // generator is left alone. Writes the matching observation to `obs`.
+  absl::Status SetState(std::span<const double> state, std::span<float> obs,
+                        bool already_terminated = false);
+
+  // The current internal state, state_dim() values.
+  std::vector<double> GetState() const;
+
+  // Steps taken since the last Reset/SetState.
+  int elapsed_steps() const { return elapsed_steps_; }
+  // Time limit of this instance; 0 disables truncation (Gymnasium's unwrapped env).
+  int max_episode_steps() const { return max_episode_steps_; }
+  void set_max_episode_steps(int steps) { max_episode_steps_ = steps; }
+  // True once a step since the last reset returned terminated.
+  bool already_terminated() const { return already_terminated_; }
+
+  // A deep copy: state, generator, counters and limit; stepping either leaves the other alone.
+  virtual std::unique_ptr<Env> Clone() const = 0;
+
+ protected:
+  // `spec` must outlive the environment (the registry's specs live for the whole program).
+  explicit Env(const EnvSpec& spec)
+      : spec_(&spec), rng_(0), max_episode_steps_(spec.max_episode_steps) {}
+  Env(const Env&) = default;
+  Env& operator=(const Env&) = default;
+
+  // Draws a start state from `rng` (Gymnasium's reset body).
+  virtual void DrawInitialState(random::Pcg64& rng) = 0;
+  // The raw dynamics. `already_terminated`: an earlier step since reset returned terminated.
+  // Returns reward and terminated; truncated is decided by this class.
+  virtual StepResult StepDynamics(int action, bool already_terminated) = 0;
+  // The observation of the current state.
+  virtual void WriteObservation(std::span<float> obs) const = 0;
+  virtual void WriteState(std::span<double> state) const = 0;
+  // Precondition: state has state_dim() finite entries.
+  virtual void ReadState(std::span<const double> state) = 0;
+
+ private:
+  const EnvSpec* spec_;  // not owned
+  random::Pcg64 rng_;
+  int elapsed_steps_ = 0;
+  int max_episode_steps_;
+  bool already_terminated_ = false;
+};
+
+}  // namespace xrl::envs
+
+#endif  // XRL_CORE_ENVS_ENV_H_

@@ -1,0 +1,101 @@
+#include "core/envs/registry.h"
+
+#include <limits>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/envs/acrobot.h"
+#include "core/envs/cartpole.h"
+#include "core/envs/mountain_car.h"
+
+namespace xrl::envs {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+std::vector<EnvSpec> BuildSpecs() {
+  std::vector<EnvSpec> specs;
+
+  EnvSpec cartpole;
+  cartpole.id = "CartPole-v1";
+  const float x_high = static_cast<float>(CartPole::kXThreshold * 2);
+  const float th_high = static_cast<float>(CartPole::kThetaThreshold * 2);
+  cartpole.observation_space = {{-x_high, -kInf, -th_high, -kInf}, {x_high, kInf, th_high, kInf}};
+  cartpole.action_space = {2};
+  cartpole.max_episode_steps = 500;
+  cartpole.reward_threshold = 475.0;
+  cartpole.observation_names = {"Cart Position", "Cart Velocity", "Pole Angle",
+                                "Pole Angular Velocity"};
+  cartpole.action_names = {"Push cart to the left", "Push cart to the right"};
+  cartpole.state_names = cartpole.observation_names;
+  specs.push_back(cartpole);
+
+  EnvSpec mountain_car;
+  mountain_car.id = "MountainCar-v0";
+  mountain_car.observation_space = {
+      {static_cast<float>(MountainCar::kMinPosition), static_cast<float>(-MountainCar::kMaxSpeed)},
+      {static_cast<float>(MountainCar::kMaxPosition), static_cast<float>(MountainCar::kMaxSpeed)}};
+  mountain_car.action_space = {3};
+  mountain_car.max_episode_steps = 200;
+  mountain_car.reward_threshold = -110.0;
+  mountain_car.observation_names = {"Position", "Velocity"};
+  mountain_car.action_names = {"Accelerate to the left", "Don't accelerate",
+                               "Accelerate to the right"};
+  mountain_car.state_names = mountain_car.observation_names;
+  specs.push_back(mountain_car);
+
+  EnvSpec acrobot;
+  acrobot.id = "Acrobot-v1";
+  const float v1 = static_cast<float>(Acrobot::kMaxVel1);
+  const float v2 = static_cast<float>(Acrobot::kMaxVel2);
+  acrobot.observation_space = {{-1.f, -1.f, -1.f, -1.f, -v1, -v2}, {1.f, 1.f, 1.f, 1.f, v1, v2}};
+  acrobot.action_space = {3};
+  acrobot.max_episode_steps = 500;
+  acrobot.reward_threshold = -100.0;
+  acrobot.observation_names = {"Cosine of theta1",
+                               "Sine of theta1",
+                               "Cosine of theta2",
+                               "Sine of theta2",
+                               "Angular velocity of theta1",
+                               "Angular velocity of theta2"};
+  acrobot.action_names = {"Apply -1 torque to the actuated joint",
+                          "Apply 0 torque to the actuated joint",
+                          "Apply +1 torque to the actuated joint"};
+  acrobot.state_names = {"theta1", "theta2", "Angular velocity of theta1",
+                         "Angular velocity of theta2"};
+  specs.push_back(acrobot);
+  return specs;
+}
+
+std::string KnownIds() {
+  std::vector<std::string> ids;
+  for (const EnvSpec& spec : RegisteredEnvs()) ids.push_back(spec.id);
+  return absl::StrJoin(ids, ", ");
+}
+
+}  // namespace
+
+const std::vector<EnvSpec>& RegisteredEnvs() {
+  static const std::vector<EnvSpec>* const specs = new std::vector<EnvSpec>(BuildSpecs());
+  return *specs;
+}
+
+absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
+  for (const EnvSpec& spec : RegisteredEnvs()) {
+    if (spec.id == id) return &spec;
+  }
+  return absl::NotFoundError(
+      absl::StrCat("unknown environment '", std::string(id), "'; known environments: ", KnownIds()));
+}
+
+absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {
+  absl::StatusOr<const EnvSpec*> spec = FindEnv(id);
+  if (!spec.ok()) return spec.status();
+  const EnvSpec& s = **spec;
+  if (s.id == "CartPole-v1") return std::make_unique<CartPole>(s);
+  if (s.id == "MountainCar-v0") return std::make_unique<MountainCar>(s);
+  return std::make_unique<Acrobot>(s);
+}
+
+}  // namespace xrl::envs

@@ -1,0 +1,50 @@
+#include "core/envs/vector_env.h"
+
+#include <algorithm>
+#include <cassert>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+
+namespace xrl::envs {
+
+constexpr int kMaxEnvs = 4096;
+
+absl::StatusOr<VectorEnv> VectorEnv::Create(std::string_view env_id, int num_envs) {
+  if (num_envs < 1 || num_envs > kMaxEnvs) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("num_envs = ", num_envs, " is out of range: allowed 1..", kMaxEnvs));
+  }
+  VectorEnv vec;
+  for (int i = 0; i < num_envs; ++i) {
+    absl::StatusOr<std::unique_ptr<Env>> env = MakeEnv(env_id);
+    if (!env.ok()) return env.status();
+    vec.envs_.push_back(*std::move(env));
+  }
+  vec.obs_dim_ = vec.envs_.front()->obs_dim();
+  vec.obs_.assign(static_cast<size_t>(num_envs) * vec.obs_dim_, 0.f);
+  vec.final_obs_ = vec.obs_;
+  vec.results_.assign(num_envs, StepResult{});
+  return vec;
+}
+
+void VectorEnv::Reset(uint64_t seed) {
+  for (int i = 0; i < num_envs(); ++i) {
+    envs_[i]->Reset(seed + static_cast<uint64_t>(i), {obs_.data() + i * obs_dim_, size_t(obs_dim_)});
+    results_[i] = StepResult{};
+  }
+}
+
+void VectorEnv::Step(std::span<const int> actions) {
+  assert(static_cast<int>(actions.size()) == num_envs());
+  for (int i = 0; i < num_envs(); ++i) {
+    std::span<float> row(obs_.data() + i * obs_dim_, size_t(obs_dim_));
+    results_[i] = envs_[i]->Step(actions[i], row);
+    if (results_[i].terminated || results_[i].truncated) {
+      std::copy(row.begin(), row.end(), final_obs_.begin() + i * obs_dim_);
+      envs_[i]->Reset(std::nullopt, row);
+    }
+  }
+}
+
+}  // namespace xrl::envs

@@ -1,0 +1,57 @@
+// N copies of one environment stepped in lock step, with auto-reset (SB3 VecEnv semantics).
+#ifndef XRL_CORE_ENVS_VECTOR_ENV_H_
+#define XRL_CORE_ENVS_VECTOR_ENV_H_
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/envs/env.h"
+
+namespace xrl::envs {
+
+// After a step in which environment i ended its episode (terminated or truncated), obs(i) already
+// holds the first observation of its next episode and final_obs(i) keeps the last observation of
+// the ended one (PPO bootstraps a truncated episode from it). Not thread-safe.
+class VectorEnv {
+ public:
+  // `num_envs` in [1, 4096]; errors name the field and range, or list the known ids.
+  static absl::StatusOr<VectorEnv> Create(std::string_view env_id, int num_envs);
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int obs_dim() const { return obs_dim_; }
+  const EnvSpec& spec() const { return envs_.front()->spec(); }
+
+  // Resets environment i with seed `seed + i` (wrapping modulo 2^64), like SB3's VecEnv.seed.
+  void Reset(uint64_t seed);
+
+  // Steps every environment; `actions` has num_envs() valid actions (asserted).
+  void Step(std::span<const int> actions);
+
+  // Row-major num_envs() x obs_dim() current observations.
+  std::span<const float> observations() const { return obs_; }
+  std::span<const float> obs(int i) const { return {obs_.data() + i * obs_dim_, size_t(obs_dim_)}; }
+  // Valid for environments whose episode ended in the last Step.
+  std::span<const float> final_obs(int i) const {
+    return {final_obs_.data() + i * obs_dim_, size_t(obs_dim_)};
+  }
+  // Results of the last Step for environment i.
+  const StepResult& result(int i) const { return results_[i]; }
+  Env& env(int i) { return *envs_[i]; }
+
+ private:
+  VectorEnv() = default;
+
+  std::vector<std::unique_ptr<Env>> envs_;
+  int obs_dim_ = 0;
+  std::vector<float> obs_;
+  std::vector<float> final_obs_;
+  std::vector<StepResult> results_;
+};
+
+}  // namespace xrl::envs
+
+#endif  // XRL_CORE_ENVS_VECTOR_ENV_H_

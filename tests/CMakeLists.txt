@@ -1,0 +1,23 @@
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# One gtest binary per area; the file list is explicit.
+function(xrl_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    XRL_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json
+    xrl_build_flags)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+xrl_add_test(core_envs_test LABEL unit
+  SOURCES
+    core/envs/env_test.cc
+    core/envs/golden_replay_test.cc
+    core/envs/registry_test.cc
+    core/envs/vector_env_test.cc
+    core/random/pcg64_test.cc
+  LIBS xrl_core)

@@ -1,0 +1,58 @@
+#include "core/envs/registry.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace xrl::envs {
+namespace {
+
+TEST(RegistryTest, ListsTheThreeEnvironmentsWithGymnasiumLimits) {
+  const auto& specs = RegisteredEnvs();
+  ASSERT_EQ(specs.size(), 3u);
+  EXPECT_EQ(specs[0].id, "CartPole-v1");
+  EXPECT_EQ(specs[0].max_episode_steps, 500);
+  EXPECT_EQ(specs[0].reward_threshold, 475.0);
+  EXPECT_EQ(specs[1].id, "MountainCar-v0");
+  EXPECT_EQ(specs[1].max_episode_steps, 200);
+  EXPECT_EQ(specs[1].reward_threshold, -110.0);
+  EXPECT_EQ(specs[2].id, "Acrobot-v1");
+  EXPECT_EQ(specs[2].max_episode_steps, 500);
+  EXPECT_EQ(specs[2].reward_threshold, -100.0);
+}
+
+TEST(RegistryTest, NamesMatchDimensions) {
+  for (const EnvSpec& spec : RegisteredEnvs()) {
+    SCOPED_TRACE(spec.id);
+    EXPECT_EQ(static_cast<int>(spec.observation_names.size()), spec.obs_dim());
+    EXPECT_EQ(static_cast<int>(spec.action_names.size()), spec.num_actions());
+    EXPECT_EQ(spec.observation_space.low.size(), spec.observation_space.high.size());
+    auto env = MakeEnv(spec.id);
+    ASSERT_TRUE(env.ok());
+    EXPECT_EQ((*env)->state_dim(), spec.state_dim());
+    EXPECT_EQ(&(*env)->spec(), &spec);
+  }
+  EXPECT_EQ(RegisteredEnvs()[0].observation_names[2], "Pole Angle");
+  EXPECT_EQ(RegisteredEnvs()[1].action_names[1], "Don't accelerate");
+  EXPECT_EQ(RegisteredEnvs()[2].observation_names[5], "Angular velocity of theta2");
+}
+
+TEST(RegistryTest, CartPoleBoundsAreGymnasiums) {
+  const EnvSpec& spec = **FindEnv("CartPole-v1");
+  EXPECT_EQ(spec.observation_space.high[0], 4.8f);
+  EXPECT_TRUE(std::isinf(spec.observation_space.high[1]));
+  EXPECT_EQ(spec.observation_space.high[2], static_cast<float>(2 * 0.20943951023931953));
+}
+
+TEST(RegistryTest, UnknownIdListsKnownIds) {
+  const auto spec = FindEnv("Pendulum-v1");
+  ASSERT_FALSE(spec.ok());
+  EXPECT_EQ(spec.status().code(), absl::StatusCode::kNotFound);
+  for (const char* id : {"Pendulum-v1", "CartPole-v1", "MountainCar-v0", "Acrobot-v1"}) {
+    EXPECT_NE(spec.status().message().find(id), std::string::npos) << spec.status();
+  }
+  EXPECT_EQ(MakeEnv("cartpole").status().code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace xrl::envs
