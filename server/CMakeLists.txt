@@ -1,0 +1,15 @@
+# xrld: service implementations over core/, plus the server binary.
+add_library(xrl_server_lib STATIC
+  environment_service.cc
+  server_options.cc
+  session_manager.cc
+  status_mapping.cc
+)
+target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(xrl_server_lib
+  PUBLIC xrl_core xrl_proto gRPC::grpc++ spdlog::spdlog
+  PRIVATE xrl_build_flags)
+
+add_executable(xrld main.cc)
+target_link_libraries(xrld PRIVATE xrl_server_lib gRPC::grpc++_reflection CLI11::CLI11
+  Threads::Threads xrl_build_flags)

@@ -1,0 +1,151 @@
+#include "server/environment_service.h"
+
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+#include "server/status_mapping.h"
+
+namespace xrl::server {
+namespace {
+
+void ToProto(const envs::EnvSpec& spec, xrl::v1::EnvironmentSpec* out) {
+  out->set_id(spec.id);
+  for (float v : spec.observation_space.low) out->mutable_observation_space()->add_low(v);
+  for (float v : spec.observation_space.high) out->mutable_observation_space()->add_high(v);
+  out->set_num_actions(spec.num_actions());
+  out->set_max_episode_steps(spec.max_episode_steps);
+  out->set_reward_threshold(spec.reward_threshold);
+  for (const auto& n : spec.observation_names) out->add_observation_names(n);
+  for (const auto& n : spec.action_names) out->add_action_names(n);
+  for (const auto& n : spec.state_names) out->add_state_names(n);
+}
+
+// Prefixes a core error with the request field it concerns.
+absl::Status ForField(const char* field, const absl::Status& status) {
+  if (status.ok()) return status;
+  return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
+}
+
+absl::StatusOr<std::unique_ptr<envs::Env>> MakeForRequest(const std::string& env_id) {
+  if (env_id.empty()) return absl::InvalidArgumentError("env_id: required");
+  absl::StatusOr<std::unique_ptr<envs::Env>> env = envs::MakeEnv(env_id);
+  if (!env.ok()) return ForField("env_id", env.status());
+  return env;
+}
+
+void FillStep(const envs::Env& env, const std::vector<float>& obs, const envs::StepResult& r,
+              xrl::v1::StepResponse* out) {
+  for (double v : env.GetState()) out->add_state(v);
+  for (float v : obs) out->add_observation(v);
+  out->set_reward(r.reward);
+  out->set_terminated(r.terminated);
+  out->set_truncated(r.truncated);
+  out->set_elapsed_steps(env.elapsed_steps());
+}
+
+// Resets `env` as the request asks; fills state and observation.
+absl::Status ApplyReset(const xrl::v1::ResetSessionRequest& request, bool new_session,
+                        envs::Env& env, xrl::v1::ResetSessionResponse* response) {
+  std::vector<float> obs(env.obs_dim());
+  switch (request.init_case()) {
+    case xrl::v1::ResetSessionRequest::kSeed:
+      env.Reset(request.seed(), obs);
+      break;
+    case xrl::v1::ResetSessionRequest::kState: {
+      const auto& values = request.state().values();
+      const std::vector<double> state(values.begin(), values.end());
+      if (absl::Status s = env.SetState(state, obs); !s.ok()) return ForField("state", s);
+      break;
+    }
+    case xrl::v1::ResetSessionRequest::INIT_NOT_SET:
+      if (new_session) {
+        return absl::InvalidArgumentError("seed or state: one is required for a new session");
+      }
+      env.Reset(std::nullopt, obs);
+      break;
+  }
+  response->set_env_id(env.spec().id);
+  response->clear_state();
+  for (double v : env.GetState()) response->add_state(v);
+  response->clear_observation();
+  for (float v : obs) response->add_observation(v);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext*,
+                                                      const xrl::v1::ListEnvironmentsRequest*,
+                                                      xrl::v1::ListEnvironmentsResponse* response) {
+  for (const envs::EnvSpec& spec : envs::RegisteredEnvs()) ToProto(spec, response->add_environments());
+  return grpc::Status::OK;
+}
+
+grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext*,
+                                                  const xrl::v1::ResetSessionRequest* request,
+                                                  xrl::v1::ResetSessionResponse* response) {
+  if (request->session_id().empty()) {
+    absl::StatusOr<std::unique_ptr<envs::Env>> env = MakeForRequest(request->env_id());
+    if (!env.ok()) return ToGrpcStatus(env.status());
+    if (absl::Status s = ApplyReset(*request, /*new_session=*/true, **env, response); !s.ok()) {
+      return ToGrpcStatus(s);
+    }
+    absl::StatusOr<std::string> id = sessions_->Create(*std::move(env));
+    if (!id.ok()) return ToGrpcStatus(id.status());
+    response->set_session_id(*id);
+    return grpc::Status::OK;
+  }
+  const absl::Status status = sessions_->WithSession(request->session_id(), [&](envs::Env& env) {
+    if (!request->env_id().empty() && request->env_id() != env.spec().id) {
+      return absl::InvalidArgumentError(absl::StrCat("env_id: session runs ", env.spec().id,
+                                                     ", not ", request->env_id()));
+    }
+    return ApplyReset(*request, /*new_session=*/false, env, response);
+  });
+  if (status.ok()) response->set_session_id(request->session_id());
+  return ToGrpcStatus(status);
+}
+
+grpc::Status EnvironmentServiceImpl::StepSession(grpc::ServerContext*,
+                                                 const xrl::v1::StepSessionRequest* request,
+                                                 xrl::v1::StepResponse* response) {
+  return ToGrpcStatus(sessions_->WithSession(request->session_id(), [&](envs::Env& env) {
+    if (absl::Status s = env.ValidateAction(request->action()); !s.ok()) {
+      return ForField("action", s);
+    }
+    std::vector<float> obs(env.obs_dim());
+    const envs::StepResult r = env.Step(request->action(), obs);
+    FillStep(env, obs, r, response);
+    return absl::OkStatus();
+  }));
+}
+
+grpc::Status EnvironmentServiceImpl::CloseSession(grpc::ServerContext*,
+                                                  const xrl::v1::CloseSessionRequest* request,
+                                                  xrl::v1::CloseSessionResponse*) {
+  return ToGrpcStatus(sessions_->Close(request->session_id()));
+}
+
+grpc::Status EnvironmentServiceImpl::StepFromState(grpc::ServerContext*,
+                                                   const xrl::v1::StepFromStateRequest* request,
+                                                   xrl::v1::StepResponse* response) {
+  absl::StatusOr<std::unique_ptr<envs::Env>> made = MakeForRequest(request->env_id());
+  if (!made.ok()) return ToGrpcStatus(made.status());
+  envs::Env& env = **made;
+  env.set_max_episode_steps(0);  // a single raw step: no time limit
+  std::vector<float> obs(env.obs_dim());
+  const std::vector<double> state(request->state().begin(), request->state().end());
+  if (absl::Status s = env.SetState(state, obs, request->already_terminated()); !s.ok()) {
+    return ToGrpcStatus(ForField("state", s));
+  }
+  if (absl::Status s = env.ValidateAction(request->action()); !s.ok()) {
+    return ToGrpcStatus(ForField("action", s));
+  }
+  const envs::StepResult r = env.Step(request->action(), obs);
+  FillStep(env, obs, r, response);
+  response->set_elapsed_steps(0);
+  return grpc::Status::OK;
+}
+
+}  // namespace xrl::server

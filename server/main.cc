@@ -1,0 +1,123 @@
+// xrld: the xrl gRPC server.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "server/environment_service.h"
+#include "server/server_options.h"
+#include "server/session_manager.h"
+
+namespace {
+
+// Writes `port` to `path` via a temporary file and rename, so readers never see a partial file.
+bool WritePortFile(const std::string& path, int port) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << port << "\n";
+    if (!out.flush()) return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  return !ec;
+}
+
+int Run(const xrl::server::ServerOptions& options) {
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  const std::string data_dir =
+      options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(data_dir, ec);
+  if (ec) {
+    spdlog::critical("cannot create --data-dir '{}': {}", data_dir, ec.message());
+    return 1;
+  }
+
+  // SIGINT/SIGTERM are taken by a dedicated thread (blocked everywhere else, inherited by gRPC's
+  // threads), which shuts the server down gracefully.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  xrl::server::SessionManager sessions(options.sessions);
+  xrl::server::EnvironmentServiceImpl environment_service(&sessions);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&environment_service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    spdlog::critical("cannot listen on '{}'", options.listen);
+    return 1;
+  }
+  const std::string host = options.listen.substr(0, options.listen.rfind(':'));
+  spdlog::info("xrld listening on {}:{} data_dir={}", host, port, data_dir);
+  if (!options.port_file.empty() && !WritePortFile(options.port_file, port)) {
+    spdlog::critical("cannot write --port-file '{}'", options.port_file);
+    server->Shutdown();
+    return 1;
+  }
+
+  std::thread signal_thread([&] {
+    int signo = 0;
+    sigwait(&signals, &signo);
+    spdlog::info("received signal {}, shutting down", signo);
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  });
+  server->Wait();
+  signal_thread.join();
+  spdlog::info("xrld stopped");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  xrl::server::ServerOptions options;
+  CLI::App app{"xrld: the xrl explainable-RL job server"};
+  app.add_option("--listen", options.listen, "gRPC listen address HOST:PORT (port 0: any free)")
+      ->capture_default_str();
+  app.add_option("--data-dir", options.data_dir,
+                 "Directory for persistent state (default $XDG_DATA_HOME/xrl or "
+                 "~/.local/share/xrl)");
+  app.add_option("--port-file", options.port_file, "Write the chosen port to this file");
+  app.add_option("--log-level", options.log_level, "trace|debug|info|warn|error|critical|off")
+      ->capture_default_str();
+  app.add_option("--max-sessions", options.sessions.max_sessions,
+                 "Cap on open environment sessions (1..1000000)")
+      ->capture_default_str();
+  int64_t idle_seconds = options.sessions.idle_timeout.count();
+  app.add_option("--session-idle-timeout", idle_seconds,
+                 "Seconds after which an unused session is closed (>= 1)")
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  options.sessions.idle_timeout = std::chrono::seconds(idle_seconds);
+  if (absl::Status s = options.Validate(); !s.ok()) {
+    std::cerr << "xrld: " << s.message() << "\n";
+    return 2;
+  }
+  try {
+    return Run(options);
+  } catch (const std::exception& e) {
+    spdlog::critical("fatal: {}", e.what());
+    return 1;
+  }
+}

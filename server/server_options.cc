@@ -1,0 +1,42 @@
+#include "server/server_options.h"
+
+#include <cstdlib>
+
+#include "absl/strings/str_cat.h"
+
+namespace xrl::server {
+
+absl::Status ServerOptions::Validate() const {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--listen '", listen, "' must be HOST:PORT (port 0..65535)"));
+  }
+  const std::string port = listen.substr(colon + 1);
+  if (port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(port) > 65535) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--listen port '", port, "' is out of range: allowed 0..65535"));
+  }
+  static constexpr const char* kLevels[] = {"trace", "debug", "info", "warn",
+                                            "error", "critical", "off"};
+  bool level_ok = false;
+  for (const char* l : kLevels) level_ok = level_ok || log_level == l;
+  if (!level_ok) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--log-level '", log_level, "' is not one of trace, debug, info, warn, error, critical, off"));
+  }
+  return sessions.Validate();
+}
+
+std::string DefaultDataDir() {
+  if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg != nullptr && *xdg != '\0') {
+    return absl::StrCat(xdg, "/xrl");
+  }
+  if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0') {
+    return absl::StrCat(home, "/.local/share/xrl");
+  }
+  return "xrl-data";
+}
+
+}  // namespace xrl::server

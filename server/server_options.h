@@ -1,0 +1,31 @@
+// Command-line configuration of xrld.
+#ifndef XRL_SERVER_SERVER_OPTIONS_H_
+#define XRL_SERVER_SERVER_OPTIONS_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "server/session_manager.h"
+
+namespace xrl::server {
+
+struct ServerOptions {
+  // gRPC listen address HOST:PORT; port 0 picks a free port.
+  std::string listen = "127.0.0.1:50051";
+  // Directory for persistent state; created if missing. Empty: DefaultDataDir().
+  std::string data_dir;
+  // If set, the chosen port is written here (atomically) once the server accepts connections.
+  std::string port_file;
+  // spdlog level name: trace, debug, info, warn, error, critical, off.
+  std::string log_level = "info";
+  SessionManagerOptions sessions;
+
+  absl::Status Validate() const;
+};
+
+// $XDG_DATA_HOME/xrl, else $HOME/.local/share/xrl, else ./xrl-data.
+std::string DefaultDataDir();
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_SERVER_OPTIONS_H_
