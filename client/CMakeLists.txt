@@ -1,0 +1,22 @@
+# xrlctl: client library (one class per RPC service, printers) plus one file per verb.
+add_library(xrl_client_lib STATIC
+  command_error.cc
+  connection.cc
+  env_client.cc
+  json_writer.cc
+  replay.cc
+  table_printer.cc
+)
+target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(xrl_client_lib
+  PUBLIC xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings
+    nlohmann_json::nlohmann_json
+  PRIVATE xrl_build_flags)
+
+add_executable(xrlctl
+  main.cc
+  env_replay.cc
+  env_reset.cc
+  envs_list.cc
+)
+target_link_libraries(xrlctl PRIVATE xrl_client_lib CLI11::CLI11 xrl_build_flags)

@@ -1,0 +1,20 @@
+// Registration of xrlctl's verbs; each lives in its own file.
+#ifndef XRL_CLIENT_COMMANDS_H_
+#define XRL_CLIENT_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+#include "client/global_options.h"
+
+namespace xrl::client {
+
+// `envs list`. `envs` is the parent subcommand.
+void RegisterEnvsList(CLI::App& envs, const GlobalOptions& global);
+// `env reset ENV_ID (--seed S | --state V,...)`.
+void RegisterEnvReset(CLI::App& env, const GlobalOptions& global);
+// `env replay FILE.jsonl [--out OUT.jsonl]`.
+void RegisterEnvReplay(CLI::App& env, const GlobalOptions& global);
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_COMMANDS_H_

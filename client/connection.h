@@ -1,0 +1,14 @@
+// Builds the gRPC channel and clients for a verb from the global options.
+#ifndef XRL_CLIENT_CONNECTION_H_
+#define XRL_CLIENT_CONNECTION_H_
+
+#include "client/env_client.h"
+#include "client/global_options.h"
+
+namespace xrl::client {
+
+EnvClient MakeEnvClient(const GlobalOptions& global);
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_CONNECTION_H_

@@ -1,0 +1,92 @@
+#include "client/env_client.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+
+namespace xrl::client {
+
+EnvClient::EnvClient(std::shared_ptr<grpc::Channel> channel, std::string address,
+                     int timeout_seconds)
+    : stub_(v1::EnvironmentService::NewStub(channel)),
+      address_(std::move(address)),
+      timeout_seconds_(timeout_seconds) {}
+
+void EnvClient::Prepare(grpc::ClientContext& context) const {
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
+}
+
+absl::Status EnvClient::Convert(const grpc::Status& status) const {
+  if (status.ok()) return absl::OkStatus();
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot reach xrld at ", address_, " (", status.error_message(), ")"));
+  }
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
+absl::StatusOr<v1::ListEnvironmentsResponse> EnvClient::ListEnvironments() {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::ListEnvironmentsResponse response;
+  if (absl::Status s = Convert(stub_->ListEnvironments(&context, {}, &response)); !s.ok()) return s;
+  return response;
+}
+
+absl::StatusOr<v1::ResetSessionResponse> EnvClient::NewSession(const std::string& env_id,
+                                                               std::optional<uint64_t> seed,
+                                                               std::span<const double> state) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::ResetSessionRequest request;
+  request.set_env_id(env_id);
+  if (seed.has_value()) {
+    request.set_seed(*seed);
+  } else {
+    for (double v : state) request.mutable_state()->add_values(v);
+  }
+  v1::ResetSessionResponse response;
+  if (absl::Status s = Convert(stub_->ResetSession(&context, request, &response)); !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+absl::StatusOr<v1::StepResponse> EnvClient::Step(const std::string& session_id, int action) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::StepSessionRequest request;
+  request.set_session_id(session_id);
+  request.set_action(action);
+  v1::StepResponse response;
+  if (absl::Status s = Convert(stub_->StepSession(&context, request, &response)); !s.ok()) return s;
+  return response;
+}
+
+absl::Status EnvClient::Close(const std::string& session_id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::CloseSessionRequest request;
+  request.set_session_id(session_id);
+  v1::CloseSessionResponse response;
+  return Convert(stub_->CloseSession(&context, request, &response));
+}
+
+absl::StatusOr<v1::StepResponse> EnvClient::StepFromState(const std::string& env_id,
+                                                          std::span<const double> state,
+                                                          int action, bool already_terminated) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::StepFromStateRequest request;
+  request.set_env_id(env_id);
+  for (double v : state) request.add_state(v);
+  request.set_action(action);
+  request.set_already_terminated(already_terminated);
+  v1::StepResponse response;
+  if (absl::Status s = Convert(stub_->StepFromState(&context, request, &response)); !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+}  // namespace xrl::client

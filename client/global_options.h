@@ -1,0 +1,20 @@
+// Flags shared by every xrlctl verb.
+#ifndef XRL_CLIENT_GLOBAL_OPTIONS_H_
+#define XRL_CLIENT_GLOBAL_OPTIONS_H_
+
+#include <string>
+
+namespace xrl::client {
+
+struct GlobalOptions {
+  // xrld address HOST:PORT (flag --server, env XRL_SERVER).
+  std::string server = "127.0.0.1:50051";
+  // Output format of read verbs: "table" or "json".
+  std::string output = "table";
+  // Deadline of each RPC, in seconds.
+  int timeout_seconds = 30;
+};
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_GLOBAL_OPTIONS_H_

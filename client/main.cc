@@ -1,0 +1,46 @@
+// xrlctl: command-line client of xrld. Exit codes: 0 ok, 1 failure, 2 usage.
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+
+#include "client/command_error.h"
+#include "client/commands.h"
+#include "client/global_options.h"
+
+int main(int argc, char** argv) {
+  using xrl::client::CommandError;
+  xrl::client::GlobalOptions global;
+  CLI::App app{"xrlctl: drive the xrl explainable-RL server"};
+  app.require_subcommand(1);
+  app.add_option("--server", global.server, "xrld address HOST:PORT")
+      ->envname("XRL_SERVER")
+      ->capture_default_str();
+  app.add_option("-o,--output", global.output, "Output format: table or json")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
+  app.add_option("--timeout", global.timeout_seconds, "Deadline of each RPC in seconds (1..3600)")
+      ->check(CLI::Range(1, 3600))
+      ->capture_default_str();
+
+  CLI::App* envs = app.add_subcommand("envs", "Environments hosted by xrld");
+  envs->require_subcommand(1);
+  xrl::client::RegisterEnvsList(*envs, global);
+  CLI::App* env = app.add_subcommand("env", "Drive one environment");
+  env->require_subcommand(1);
+  xrl::client::RegisterEnvReset(*env, global);
+  xrl::client::RegisterEnvReplay(*env, global);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? xrl::client::kExitOk : xrl::client::kExitUsage;
+  } catch (const CommandError& e) {
+    std::cerr << "xrlctl: " << e.what() << "\n";
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::cerr << "xrlctl: unexpected error: " << e.what() << "\n";
+    return xrl::client::kExitFailure;
+  }
+  return xrl::client::kExitOk;
+}
