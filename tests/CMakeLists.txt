@@ -21,3 +21,20 @@ xrl_add_test(core_envs_test LABEL unit
     core/envs/vector_env_test.cc
     core/random/pcg64_test.cc
   LIBS xrl_core)
+
+xrl_add_test(server_test LABEL unit
+  SOURCES
+    server/environment_service_test.cc
+    server/session_manager_test.cc
+  LIBS xrl_server_lib xrl_client_lib)
+
+xrl_add_test(client_test LABEL unit
+  SOURCES
+    client/json_writer_test.cc
+  LIBS xrl_client_lib xrl_core)
+
+# End to end: the real xrld on an ephemeral port, driven by the real xrlctl.
+add_test(NAME integration.xrld_xrlctl
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/xrld_xrlctl_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.xrld_xrlctl PROPERTIES LABELS integration TIMEOUT 300)
