@@ -13,6 +13,9 @@ option(XRL_BUILD_TESTS "Build the GoogleTest suites and register them with CTest
 option(XRL_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(XRL_WERROR "Treat compiler warnings as errors" OFF)
 option(XRL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The networks' speed depends on SIMD width (AVX-512 is ~4x the baseline x86-64 target). The
+# environments stay bit-exact either way: FMA contraction is off and libm is called as is.
+option(XRL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -32,6 +35,12 @@ target_compile_options(xrl_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
   # Gymnasium-exact dynamics: no FMA contraction, no fast-math (golden/SPEC.md §0).
   -ffp-contract=off -fno-fast-math)
+if(XRL_NATIVE)
+  # GCC 12 reports false "may be used uninitialized" inside its own AVX-512 intrinsics headers
+  # when Eigen's packet code is inlined (GCC bug 105593).
+  target_compile_options(xrl_build_flags INTERFACE -march=native
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+endif()
 if(XRL_WERROR)
   target_compile_options(xrl_build_flags INTERFACE -Werror)
 endif()

@@ -2,3 +2,7 @@ find_package(benchmark CONFIG REQUIRED)
 
 add_executable(env_bench env_bench.cc)
 target_link_libraries(env_bench PRIVATE xrl_core benchmark::benchmark xrl_build_flags)
+
+# Training benchmark (not a Google Benchmark: one long run per environment and seed).
+add_executable(ppo_bench ppo_bench.cc)
+target_link_libraries(ppo_bench PRIVATE xrl_core xrl_build_flags)

@@ -10,10 +10,21 @@ add_library(xrl_core STATIC
   envs/registry.cc
   envs/space.cc
   envs/vector_env.cc
+  eval/evaluate.cc
+  nn/adam.cc
+  nn/mlp.cc
+  rl/categorical.cc
+  rl/gae.cc
+  rl/ppo_config.cc
+  rl/ppo_loss.cc
+  rl/ppo_teacher.cc
+  rl/ppo_trainer.cc
+  rl/running_stats.cc
+  util/file_io.cc
 )
 target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_core
-  PUBLIC absl::status absl::statusor absl::strings
+  PUBLIC absl::status absl::statusor absl::strings Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE xrl_build_flags)
 # Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).
 target_compile_options(xrl_core PUBLIC -ffp-contract=off)

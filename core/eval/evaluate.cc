@@ -1,0 +1,62 @@
+#include "core/eval/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+
+namespace xrl::eval {
+
+absl::Status EvalConfig::Validate() const {
+  if (episodes < 1 || episodes > 100000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episodes = ", episodes, " is out of range: allowed 1..100000"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<EvalResult> Evaluate(const rl::Policy& policy, const EvalConfig& config,
+                                    const util::CancelToken* cancel) {
+  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(policy.env_id());
+  if (!made.ok()) return made.status();
+  envs::Env& env = **made;
+  if (policy.obs_dim() != env.obs_dim()) {
+    return absl::InvalidArgumentError(absl::StrCat("policy expects ", policy.obs_dim(),
+                                                   " observation values, ", env.spec().id,
+                                                   " gives ", env.obs_dim()));
+  }
+  std::vector<float> obs(env.obs_dim());
+  EvalResult result;
+  for (int i = 0; i < config.episodes; ++i) {
+    if (cancel != nullptr && cancel->cancelled()) return absl::CancelledError("evaluation cancelled");
+    env.Reset(config.seed + static_cast<uint64_t>(i), obs);
+    double total = 0.0;
+    int length = 0;
+    while (true) {
+      const int action = policy.Act(obs);
+      if (absl::Status s = env.ValidateAction(action); !s.ok()) return s;
+      const envs::StepResult r = env.Step(action, obs);
+      total += r.reward;
+      ++length;
+      if (r.terminated || r.truncated) break;
+    }
+    result.returns.push_back(total);
+    result.lengths.push_back(length);
+  }
+  const double n = static_cast<double>(result.returns.size());
+  double sum = 0.0;
+  for (double r : result.returns) sum += r;
+  result.mean = sum / n;
+  double sq = 0.0;
+  for (double r : result.returns) sq += (r - result.mean) * (r - result.mean);
+  result.std = std::sqrt(sq / n);
+  result.min = *std::min_element(result.returns.begin(), result.returns.end());
+  result.max = *std::max_element(result.returns.begin(), result.returns.end());
+  result.reward_threshold = env.spec().reward_threshold;
+  result.solved = result.mean >= result.reward_threshold;
+  return result;
+}
+
+}  // namespace xrl::eval

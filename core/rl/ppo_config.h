@@ -1,0 +1,74 @@
+// PPO hyperparameters: a plain struct with defaults, per-environment presets, JSON mapping and
+// validation.
+#ifndef XRL_CORE_RL_PPO_CONFIG_H_
+#define XRL_CORE_RL_PPO_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace xrl::rl {
+
+struct PpoConfig {
+  // Registered environment id.
+  std::string env_id = "CartPole-v1";
+  // Environment steps to train for, summed over all environments. Range 1..1e9.
+  int64_t total_timesteps = 100000;
+  // Seeds the network initialisation, action sampling, mini-batch shuffling and the environments
+  // (environment i is reset with seed + i).
+  uint64_t seed = 0;
+  // Parallel environments (1..1024) and steps per environment per rollout (1..100000).
+  int num_envs = 8;
+  int n_steps = 32;
+  // Mini-batch size (1..num_envs*n_steps) and passes over each rollout (1..1000).
+  int batch_size = 256;
+  int n_epochs = 20;
+  // Discount (0..1] and GAE lambda [0..1].
+  double gamma = 0.98;
+  double gae_lambda = 0.8;
+  // Adam learning rate (0..1]; when linear_lr, it decays linearly to 0 over training.
+  double learning_rate = 1e-3;
+  bool linear_lr = true;
+  // PPO clip range (0..1]; when linear_clip, it decays linearly to 0 over training.
+  double clip_range = 0.2;
+  bool linear_clip = true;
+  // Loss coefficients (entropy >= 0, value > 0) and the global gradient-norm bound (> 0).
+  double ent_coef = 0.0;
+  double vf_coef = 0.5;
+  double max_grad_norm = 0.5;
+  // Normalise advantages per mini-batch (mean 0, unbiased std 1).
+  bool normalize_advantage = true;
+  // VecNormalize: running normalisation of observations (kept in the model) and of rewards
+  // (training only); clip bounds > 0.
+  bool normalize_obs = false;
+  bool normalize_reward = false;
+  double clip_obs = 10.0;
+  double clip_reward = 10.0;
+  // Hidden layer widths (1..4 layers of 1..1024) of both actor and critic; "tanh" or "relu".
+  std::vector<int> hidden = {64, 64};
+  std::string activation = "tanh";
+  // Adam's epsilon (> 0).
+  double adam_epsilon = 1e-5;
+
+  // InvalidArgumentError naming the first out-of-range field and its allowed range.
+  absl::Status Validate() const;
+};
+
+// The tuned RL Baselines3 Zoo preset of `env_id` (CartPole-v1, MountainCar-v0, Acrobot-v1), or
+// NotFoundError listing the known ids.
+absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id);
+
+nlohmann::json ToJson(const PpoConfig& config);
+
+// Overrides the fields present in `j` (an object); an unknown key or a value of the wrong type is
+// an InvalidArgumentError naming it. Does not validate ranges: call Validate().
+absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* config);
+
+}  // namespace xrl::rl
+
+#endif  // XRL_CORE_RL_PPO_CONFIG_H_

@@ -1,0 +1,78 @@
+#include "core/rl/ppo_loss.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "core/rl/categorical.h"
+
+namespace xrl::rl {
+
+template <typename T>
+PpoLossResult<T> PpoLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
+                         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
+                         std::span<const int> actions, std::span<const T> old_log_probs,
+                         std::span<const T> advantages, std::span<const T> returns,
+                         const PpoLossCoefficients& coef) {
+  using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+  const int n = static_cast<int>(logits.cols());
+  const int num_actions = static_cast<int>(logits.rows());
+  assert(values.cols() == n && static_cast<int>(actions.size()) == n);
+  const Matrix log_p = LogSoftmax<T>(logits);
+  const Matrix p = log_p.array().exp().matrix();
+
+  PpoLossResult<T> out;
+  out.d_logits = Matrix::Zero(num_actions, n);
+  out.d_values = Matrix::Zero(1, n);
+  const double inv_n = 1.0 / n;
+  double policy_sum = 0, value_sum = 0, entropy_sum = 0, kl_sum = 0;
+  int clipped = 0;
+  for (int i = 0; i < n; ++i) {
+    const int a = actions[i];
+    const double log_ratio = static_cast<double>(log_p(a, i)) - old_log_probs[i];
+    const double ratio = std::exp(log_ratio);
+    const double adv = advantages[i];
+    const double clipped_ratio = std::clamp(ratio, 1.0 - coef.clip_range, 1.0 + coef.clip_range);
+    const double unclipped_term = adv * ratio;
+    const double clipped_term = adv * clipped_ratio;
+    policy_sum += std::min(unclipped_term, clipped_term);
+    if (std::abs(ratio - 1.0) > coef.clip_range) ++clipped;
+    kl_sum += (ratio - 1.0) - log_ratio;
+    // d(-mean(min(...)))/dlogp_a: the unclipped branch carries the gradient when it is the
+    // minimum (at a tie the ratio lies inside the clip range, where both branches agree).
+    const double d_logp = unclipped_term <= clipped_term ? -adv * ratio * inv_n : 0.0;
+    double entropy = 0.0;
+    for (int j = 0; j < num_actions; ++j) entropy -= static_cast<double>(p(j, i)) * log_p(j, i);
+    entropy_sum += entropy;
+    for (int j = 0; j < num_actions; ++j) {
+      const double pj = p(j, i);
+      // dlogp_a/dz_j = [j == a] - p_j;  dH/dz_j = -p_j (log p_j + H).
+      double g = d_logp * ((j == a ? 1.0 : 0.0) - pj);
+      g += coef.ent_coef * inv_n * pj * (static_cast<double>(log_p(j, i)) + entropy);
+      out.d_logits(j, i) = static_cast<T>(g);
+    }
+    const double err = static_cast<double>(values(0, i)) - returns[i];
+    value_sum += err * err;
+    out.d_values(0, i) = static_cast<T>(coef.vf_coef * 2.0 * err * inv_n);
+  }
+  out.policy_loss = -policy_sum * inv_n;
+  out.value_loss = value_sum * inv_n;
+  out.entropy = entropy_sum * inv_n;
+  out.approx_kl = kl_sum * inv_n;
+  out.clip_fraction = clipped * inv_n;
+  out.total = out.policy_loss + coef.vf_coef * out.value_loss - coef.ent_coef * out.entropy;
+  return out;
+}
+
+template PpoLossResult<float> PpoLoss<float>(const Eigen::Ref<const Eigen::MatrixXf>&,
+                                             const Eigen::Ref<const Eigen::MatrixXf>&,
+                                             std::span<const int>, std::span<const float>,
+                                             std::span<const float>, std::span<const float>,
+                                             const PpoLossCoefficients&);
+template PpoLossResult<double> PpoLoss<double>(const Eigen::Ref<const Eigen::MatrixXd>&,
+                                               const Eigen::Ref<const Eigen::MatrixXd>&,
+                                               std::span<const int>, std::span<const double>,
+                                               std::span<const double>, std::span<const double>,
+                                               const PpoLossCoefficients&);
+
+}  // namespace xrl::rl

@@ -1,0 +1,43 @@
+// PPO's clipped surrogate objective, value loss and entropy bonus with their analytic gradients
+// with respect to the policy logits and the value predictions (Stable-Baselines3's definition):
+//   loss = -mean(min(A r, A clip(r, 1-eps, 1+eps))) + vf_coef mean((R - V)^2) - ent_coef mean(H)
+// with r = exp(logp - logp_old).
+#ifndef XRL_CORE_RL_PPO_LOSS_H_
+#define XRL_CORE_RL_PPO_LOSS_H_
+
+#include <Eigen/Dense>
+#include <span>
+
+namespace xrl::rl {
+
+struct PpoLossCoefficients {
+  double clip_range = 0.2;
+  double vf_coef = 0.5;
+  double ent_coef = 0.0;
+};
+
+template <typename T>
+struct PpoLossResult {
+  using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+  double total = 0.0;
+  double policy_loss = 0.0;
+  double value_loss = 0.0;  // mean squared error, before vf_coef
+  double entropy = 0.0;     // mean entropy of the new policy
+  double approx_kl = 0.0;   // mean((r - 1) - log r), SB3's estimator
+  double clip_fraction = 0.0;
+  Matrix d_logits;  // dTotal/dLogits, actions x n
+  Matrix d_values;  // dTotal/dValues, 1 x n
+};
+
+// logits: actions x n; values: 1 x n; the spans have n entries. `advantages` are used as given
+// (normalise them before the call if wanted).
+template <typename T>
+PpoLossResult<T> PpoLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
+                         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
+                         std::span<const int> actions, std::span<const T> old_log_probs,
+                         std::span<const T> advantages, std::span<const T> returns,
+                         const PpoLossCoefficients& coef);
+
+}  // namespace xrl::rl
+
+#endif  // XRL_CORE_RL_PPO_LOSS_H_

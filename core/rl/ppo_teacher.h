@@ -1,0 +1,69 @@
+// A trained PPO agent: actor and critic networks plus the frozen observation normaliser.
+#ifndef XRL_CORE_RL_PPO_TEACHER_H_
+#define XRL_CORE_RL_PPO_TEACHER_H_
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/statusor.h"
+#include "core/nn/mlp.h"
+#include "core/rl/policy.h"
+#include "core/rl/ppo_config.h"
+#include "core/rl/running_stats.h"
+
+namespace xrl::rl {
+
+class PpoTeacher final : public Policy {
+ public:
+  // Version of the saved format written by ToJson; Load refuses any other.
+  static constexpr int kFormatVersion = 1;
+
+  // `actor` maps normalised observations to action logits, `critic` to one value.
+  PpoTeacher(PpoConfig config, nn::Mlp actor, nn::Mlp critic,
+             std::optional<ObservationNormalizer> normalizer);
+
+  const std::string& env_id() const override { return config_.env_id; }
+  int obs_dim() const override { return actor_.input_dim(); }
+  int num_actions() const override { return actor_.output_dim(); }
+
+  // argmax of the logits; ties to the lowest action.
+  int Act(std::span<const float> obs) const override;
+  // softmax of the logits.
+  void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
+  // The critic's estimate of the (normalised-reward) return from `obs`.
+  double Value(std::span<const float> obs) const;
+
+  const PpoConfig& config() const { return config_; }
+  const nn::Mlp& actor() const { return actor_; }
+  const nn::Mlp& critic() const { return critic_; }
+  const std::optional<ObservationNormalizer>& normalizer() const { return normalizer_; }
+
+  // Same architecture, identical parameter bits and normaliser statistics.
+  bool Equal(const PpoTeacher& other) const;
+
+  nlohmann::json ToJson() const;
+  // Parses ToJson's output. `expected_env_id`, when non-empty, must match the model's.
+  static absl::StatusOr<PpoTeacher> FromJson(const nlohmann::json& j,
+                                             std::string_view expected_env_id = "");
+  // Crash-safe save (temporary file and rename) and load of ToJson's output.
+  absl::Status Save(const std::string& path) const;
+  static absl::StatusOr<PpoTeacher> Load(const std::string& path,
+                                         std::string_view expected_env_id = "");
+
+ private:
+  // Normalised observation as a one-column matrix.
+  Eigen::MatrixXf Prepare(std::span<const float> obs) const;
+
+  PpoConfig config_;
+  nn::Mlp actor_;
+  nn::Mlp critic_;
+  std::optional<ObservationNormalizer> normalizer_;
+};
+
+}  // namespace xrl::rl
+
+#endif  // XRL_CORE_RL_PPO_TEACHER_H_

@@ -1,0 +1,301 @@
+#include "core/rl/ppo_trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <numeric>
+
+#include "core/envs/vector_env.h"
+#include "core/nn/adam.h"
+#include "core/rl/categorical.h"
+#include "core/rl/gae.h"
+#include "core/rl/ppo_loss.h"
+
+namespace xrl::rl {
+namespace {
+
+// Everything one rollout stores, indexed [t * num_envs + e]; observations are columns.
+struct Rollout {
+  Eigen::MatrixXf obs;  // obs_dim x (T*N), normalised as the networks saw them
+  std::vector<int> actions;
+  std::vector<float> log_probs;
+  std::vector<double> values;
+  std::vector<double> rewards;  // normalised when normalize_reward
+  std::vector<unsigned char> terminated;
+  std::vector<unsigned char> truncated;
+  std::vector<double> final_values;  // V(final obs) where truncated
+
+  Rollout(int obs_dim, int size)
+      : obs(obs_dim, size),
+        actions(size),
+        log_probs(size),
+        values(size),
+        rewards(size),
+        terminated(size),
+        truncated(size),
+        final_values(size) {}
+};
+
+class Trainer {
+ public:
+  Trainer(const PpoConfig& config, envs::VectorEnv venv)
+      : c_(config),
+        venv_(std::move(venv)),
+        n_(venv_.num_envs()),
+        d_(venv_.obs_dim()),
+        rng_(config.seed),
+        activation_(config.activation == "tanh" ? nn::Activation::kTanh : nn::Activation::kRelu),
+        actor_(d_, config.hidden, venv_.spec().num_actions(), activation_),
+        critic_(d_, config.hidden, 1, activation_),
+        rollout_(d_, config.n_steps * n_),
+        episode_return_(n_, 0.0),
+        episode_length_(n_, 0) {
+    actor_.InitOrthogonal(rng_, std::sqrt(2.0), 0.01);
+    critic_.InitOrthogonal(rng_, std::sqrt(2.0), 1.0);
+    const nn::AdamConfig adam{0.9, 0.999, config.adam_epsilon};
+    actor_opt_ = nn::Adam(actor_.num_params(), adam);
+    critic_opt_ = nn::Adam(critic_.num_params(), adam);
+    if (config.normalize_obs) normalizer_.emplace(d_, config.clip_obs);
+    if (config.normalize_reward) reward_normalizer_.emplace(n_, config.gamma, config.clip_reward);
+  }
+
+  absl::StatusOr<TrainResult> Run(const std::function<void(const TrainProgress&)>& on_progress,
+                                  const util::CancelToken* cancel) {
+    const auto start = std::chrono::steady_clock::now();
+    const int64_t per_rollout = static_cast<int64_t>(c_.n_steps) * n_;
+    const int64_t iterations = (c_.total_timesteps + per_rollout - 1) / per_rollout;
+    TrainResult result{PpoTeacher(c_, actor_, critic_, normalizer_), {}, 0.0};
+    venv_.Reset(c_.seed);
+    current_obs_.resize(static_cast<size_t>(n_) * d_);
+    ObserveAfterStep();
+    int64_t timesteps = 0;
+    for (int64_t it = 1; it <= iterations; ++it) {
+      if (cancel != nullptr && cancel->cancelled()) {
+        return absl::CancelledError("training cancelled");
+      }
+      CollectRollout();
+      timesteps += per_rollout;
+      const double remaining =
+          std::max(0.0, 1.0 - static_cast<double>(timesteps) / c_.total_timesteps);
+      TrainProgress p = Update(remaining);
+      p.iteration = static_cast<int>(it);
+      p.timesteps = timesteps;
+      p.total_timesteps = iterations * per_rollout;
+      p.episodes = episodes_;
+      if (!recent_returns_.empty()) {
+        p.mean_return = std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0) /
+                        recent_returns_.size();
+        p.mean_length = std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0) /
+                        recent_lengths_.size();
+      }
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      p.steps_per_second = timesteps / std::max(seconds, 1e-9);
+      result.curve.push_back(p);
+      if (on_progress) on_progress(p);
+    }
+    result.teacher = PpoTeacher(c_, actor_, critic_, normalizer_);
+    result.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  }
+
+ private:
+  // Takes the vector's current observations: updates the normaliser (VecNormalize does so on
+  // every reset and step) and stores the normalised copy in current_obs_.
+  void ObserveAfterStep() {
+    const std::span<const float> raw = venv_.observations();
+    if (normalizer_.has_value()) {
+      normalizer_->Update(raw, n_);
+      normalizer_->Normalize(raw, current_obs_);
+    } else {
+      std::copy(raw.begin(), raw.end(), current_obs_.begin());
+    }
+  }
+
+  void CollectRollout() {
+    std::vector<int> actions(n_);
+    std::vector<double> rewards(n_);
+    std::vector<unsigned char> ended(n_);
+    std::vector<float> final_norm(d_);
+    Eigen::MatrixXf logits, values, final_value;
+    for (int t = 0; t < c_.n_steps; ++t) {
+      const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
+      actor_.Forward(x, &logits);
+      critic_.Forward(x, &values);
+      const Eigen::MatrixXf log_p = LogSoftmax<float>(logits);
+      const int base = t * n_;
+      rollout_.obs.middleCols(base, n_) = x;
+      for (int e = 0; e < n_; ++e) {
+        const int a = SampleFromLogits({logits.col(e).data(), size_t(logits.rows())}, rng_);
+        actions[e] = a;
+        rollout_.actions[base + e] = a;
+        rollout_.log_probs[base + e] = log_p(a, e);
+        rollout_.values[base + e] = values(0, e);
+      }
+      venv_.Step(actions);
+      for (int e = 0; e < n_; ++e) {
+        const envs::StepResult& r = venv_.result(e);
+        rewards[e] = r.reward;
+        ended[e] = r.terminated || r.truncated;
+        rollout_.terminated[base + e] = r.terminated;
+        rollout_.truncated[base + e] = r.truncated;
+        episode_return_[e] += r.reward;
+        ++episode_length_[e];
+        if (ended[e]) {
+          recent_returns_.push_back(episode_return_[e]);
+          recent_lengths_.push_back(episode_length_[e]);
+          if (recent_returns_.size() > 100) {
+            recent_returns_.pop_front();
+            recent_lengths_.pop_front();
+          }
+          ++episodes_;
+          episode_return_[e] = 0.0;
+          episode_length_[e] = 0;
+        }
+      }
+      ObserveAfterStep();
+      if (reward_normalizer_.has_value()) reward_normalizer_->Apply(rewards, ended);
+      for (int e = 0; e < n_; ++e) {
+        rollout_.rewards[base + e] = rewards[e];
+        rollout_.final_values[base + e] = 0.0;
+        if (rollout_.truncated[base + e] && !rollout_.terminated[base + e]) {
+          // Bootstrap from the final observation, normalised with the current statistics.
+          const std::span<const float> f = venv_.final_obs(e);
+          if (normalizer_.has_value()) {
+            normalizer_->Normalize(f, final_norm);
+          } else {
+            std::copy(f.begin(), f.end(), final_norm.begin());
+          }
+          critic_.Forward(Eigen::Map<const Eigen::MatrixXf>(final_norm.data(), d_, 1),
+                          &final_value);
+          rollout_.final_values[base + e] = final_value(0, 0);
+        }
+      }
+    }
+  }
+
+  TrainProgress Update(double progress_remaining) {
+    const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
+    Eigen::MatrixXf last;
+    critic_.Forward(x, &last);
+    std::vector<double> last_values(n_);
+    for (int e = 0; e < n_; ++e) last_values[e] = last(0, e);
+    GaeInputs in;
+    in.num_steps = c_.n_steps;
+    in.num_envs = n_;
+    in.rewards = rollout_.rewards;
+    in.values = rollout_.values;
+    in.terminated = rollout_.terminated;
+    in.truncated = rollout_.truncated;
+    in.final_values = rollout_.final_values;
+    in.last_values = last_values;
+    in.gamma = c_.gamma;
+    in.lambda = c_.gae_lambda;
+    const GaeOutputs gae = ComputeGae(in);
+
+    TrainProgress p;
+    p.learning_rate = c_.learning_rate * (c_.linear_lr ? progress_remaining : 1.0);
+    p.clip_range = c_.clip_range * (c_.linear_clip ? progress_remaining : 1.0);
+    const PpoLossCoefficients coef{p.clip_range, c_.vf_coef, c_.ent_coef};
+    const int size = c_.n_steps * n_;
+    std::vector<int> order(size);
+    std::iota(order.begin(), order.end(), 0);
+    int batches = 0;
+    Eigen::MatrixXf xb, logits, values;
+    std::vector<int> actions;
+    std::vector<float> old_log_probs, advantages, returns;
+    Eigen::VectorXf actor_grad(actor_.num_params()), critic_grad(critic_.num_params());
+    for (int epoch = 0; epoch < c_.n_epochs; ++epoch) {
+      // Fisher-Yates with the trainer's generator.
+      for (int i = size - 1; i > 0; --i) {
+        std::swap(order[i], order[rng_.NextUint64() % static_cast<uint64_t>(i + 1)]);
+      }
+      for (int startb = 0; startb < size; startb += c_.batch_size) {
+        const int b = std::min(c_.batch_size, size - startb);
+        xb.resize(d_, b);
+        actions.resize(b);
+        old_log_probs.resize(b);
+        advantages.resize(b);
+        returns.resize(b);
+        for (int k = 0; k < b; ++k) {
+          const int i = order[startb + k];
+          xb.col(k) = rollout_.obs.col(i);
+          actions[k] = rollout_.actions[i];
+          old_log_probs[k] = rollout_.log_probs[i];
+          advantages[k] = static_cast<float>(gae.advantages[i]);
+          returns[k] = static_cast<float>(gae.returns[i]);
+        }
+        if (c_.normalize_advantage && b > 1) {
+          double mean = 0.0;
+          for (float a : advantages) mean += a;
+          mean /= b;
+          double var = 0.0;
+          for (float a : advantages) var += (a - mean) * (a - mean);
+          const double std = std::sqrt(var / (b - 1));
+          for (float& a : advantages) a = static_cast<float>((a - mean) / (std + 1e-8));
+        }
+        actor_.Forward(xb, &logits, &actor_cache_);
+        critic_.Forward(xb, &values, &critic_cache_);
+        const PpoLossResult<float> loss =
+            PpoLoss<float>(logits, values, actions, old_log_probs, advantages, returns, coef);
+        actor_grad.setZero();
+        critic_grad.setZero();
+        actor_.Backward(actor_cache_, loss.d_logits, &actor_grad);
+        critic_.Backward(critic_cache_, loss.d_values, &critic_grad);
+        nn::ClipGradNorm({&actor_grad, &critic_grad}, c_.max_grad_norm);
+        actor_opt_.Step(actor_.params(), actor_grad, p.learning_rate);
+        critic_opt_.Step(critic_.params(), critic_grad, p.learning_rate);
+        p.policy_loss += loss.policy_loss;
+        p.value_loss += loss.value_loss;
+        p.entropy += loss.entropy;
+        p.approx_kl += loss.approx_kl;
+        p.clip_fraction += loss.clip_fraction;
+        ++batches;
+      }
+    }
+    p.policy_loss /= batches;
+    p.value_loss /= batches;
+    p.entropy /= batches;
+    p.approx_kl /= batches;
+    p.clip_fraction /= batches;
+    return p;
+  }
+
+  const PpoConfig c_;
+  envs::VectorEnv venv_;
+  const int n_;
+  const int d_;
+  random::Pcg64 rng_;
+  nn::Activation activation_;
+  nn::Mlp actor_;
+  nn::Mlp critic_;
+  nn::Adam actor_opt_;
+  nn::Adam critic_opt_;
+  nn::MlpCache<float> actor_cache_;
+  nn::MlpCache<float> critic_cache_;
+  std::optional<ObservationNormalizer> normalizer_;
+  std::optional<RewardNormalizer> reward_normalizer_;
+  Rollout rollout_;
+  std::vector<float> current_obs_;  // row-major n x d == column-major d x n
+  std::vector<double> episode_return_;
+  std::vector<int> episode_length_;
+  std::deque<double> recent_returns_;
+  std::deque<int> recent_lengths_;
+  int episodes_ = 0;
+};
+
+}  // namespace
+
+absl::StatusOr<TrainResult> TrainPpo(const PpoConfig& config,
+                                     const std::function<void(const TrainProgress&)>& on_progress,
+                                     const util::CancelToken* cancel) {
+  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  absl::StatusOr<envs::VectorEnv> venv = envs::VectorEnv::Create(config.env_id, config.num_envs);
+  if (!venv.ok()) return venv.status();
+  Trainer trainer(config, *std::move(venv));
+  return trainer.Run(on_progress, cancel);
+}
+
+}  // namespace xrl::rl

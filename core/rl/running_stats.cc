@@ -1,0 +1,93 @@
+#include "core/rl/running_stats.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace xrl::rl {
+
+RunningMeanStd::RunningMeanStd(int dim) : mean_(dim, 0.0), var_(dim, 1.0) {}
+
+template <typename T>
+void RunningMeanStd::UpdateImpl(std::span<const T> batch, int rows) {
+  if (rows <= 0) return;
+  const int d = dim();
+  for (int k = 0; k < d; ++k) {
+    double sum = 0.0;
+    for (int r = 0; r < rows; ++r) sum += batch[static_cast<size_t>(r) * d + k];
+    const double batch_mean = sum / rows;
+    double sq = 0.0;
+    for (int r = 0; r < rows; ++r) {
+      const double diff = batch[static_cast<size_t>(r) * d + k] - batch_mean;
+      sq += diff * diff;
+    }
+    const double batch_var = sq / rows;
+    const double delta = batch_mean - mean_[k];
+    const double total = count_ + rows;
+    const double m2 = var_[k] * count_ + batch_var * rows + delta * delta * count_ * rows / total;
+    mean_[k] += delta * rows / total;
+    var_[k] = m2 / total;
+  }
+  count_ += rows;
+}
+
+void RunningMeanStd::Update(std::span<const float> batch, int rows) { UpdateImpl(batch, rows); }
+void RunningMeanStd::Update(std::span<const double> batch, int rows) { UpdateImpl(batch, rows); }
+
+nlohmann::json RunningMeanStd::ToJson() const {
+  return {{"mean", mean_}, {"var", var_}, {"count", count_}};
+}
+
+absl::Status RunningMeanStd::FromJson(const nlohmann::json& j) {
+  try {
+    std::vector<double> mean = j.at("mean").get<std::vector<double>>();
+    std::vector<double> var = j.at("var").get<std::vector<double>>();
+    const double count = j.at("count").get<double>();
+    if (mean.size() != var.size()) {
+      return absl::InvalidArgumentError("running stats: mean and var differ in length");
+    }
+    mean_ = std::move(mean);
+    var_ = std::move(var);
+    count_ = count;
+  } catch (const nlohmann::json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("running stats: ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
+void ObservationNormalizer::Normalize(std::span<const float> in, std::span<float> out) const {
+  const int d = stats_.dim();
+  for (size_t i = 0; i < in.size(); ++i) {
+    const int k = static_cast<int>(i % d);
+    const double z = (in[i] - stats_.mean()[k]) / std::sqrt(stats_.var()[k] + 1e-8);
+    out[i] = static_cast<float>(std::clamp(z, -clip_, clip_));
+  }
+}
+
+nlohmann::json ObservationNormalizer::ToJson() const {
+  return {{"stats", stats_.ToJson()}, {"clip", clip_}};
+}
+
+absl::Status ObservationNormalizer::FromJson(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("stats") || !j.contains("clip") || !j["clip"].is_number()) {
+    return absl::InvalidArgumentError("observation normalizer: needs 'stats' and 'clip'");
+  }
+  clip_ = j["clip"].get<double>();
+  return stats_.FromJson(j["stats"]);
+}
+
+RewardNormalizer::RewardNormalizer(int num_envs, double gamma, double clip)
+    : stats_(1), returns_(num_envs, 0.0), gamma_(gamma), clip_(clip) {}
+
+void RewardNormalizer::Apply(std::span<double> rewards, std::span<const unsigned char> ended) {
+  for (size_t e = 0; e < returns_.size(); ++e) returns_[e] = returns_[e] * gamma_ + rewards[e];
+  stats_.Update(std::span<const double>(returns_), static_cast<int>(returns_.size()));
+  const double scale = std::sqrt(stats_.var()[0] + 1e-8);
+  for (size_t e = 0; e < returns_.size(); ++e) {
+    rewards[e] = std::clamp(rewards[e] / scale, -clip_, clip_);
+    if (ended[e]) returns_[e] = 0.0;
+  }
+}
+
+}  // namespace xrl::rl
