@@ -22,6 +22,18 @@ xrl_add_test(core_envs_test LABEL unit
     core/random/pcg64_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_rl_test LABEL unit
+  SOURCES
+    core/eval/evaluate_test.cc
+    core/nn/adam_test.cc
+    core/nn/mlp_test.cc
+    core/rl/gae_test.cc
+    core/rl/ppo_config_test.cc
+    core/rl/ppo_loss_test.cc
+    core/rl/ppo_trainer_test.cc
+    core/rl/running_stats_test.cc
+  LIBS xrl_core)
+
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/environment_service_test.cc

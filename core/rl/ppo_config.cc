@@ -116,7 +116,9 @@ absl::Status Read(const nlohmann::json& value, const std::string& key, T* out) {
       ok = value.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max());
     } else if (value.is_number_integer()) {
       if constexpr (std::is_signed_v<T>) {
-        ok = value.get<int64_t>() >= static_cast<int64_t>(std::numeric_limits<T>::min());
+        const int64_t v = value.get<int64_t>();
+        ok = v >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
+             v <= static_cast<int64_t>(std::numeric_limits<T>::max());
       } else {
         ok = false;
       }

@@ -1,0 +1,136 @@
+#include "core/rl/ppo_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/eval/evaluate.h"
+#include "core/util/file_io.h"
+
+namespace xrl::rl {
+namespace {
+
+PpoConfig SmallCartPole(uint64_t seed) {
+  PpoConfig c = *PpoPreset("CartPole-v1");
+  c.total_timesteps = 25600;  // 100 rollouts of 8 x 32
+  c.seed = seed;
+  return c;
+}
+
+// A fixed-seed smoke run: the recent mean training return rises well above a random policy's
+// (~22) and the greedy teacher balances far longer than random.
+TEST(PpoTrainerTest, CartPoleReturnClearlyImproves) {
+  auto result = TrainPpo(SmallCartPole(0));
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_FALSE(result->curve.empty());
+  const TrainProgress& first = result->curve[4];
+  const TrainProgress& last = result->curve.back();
+  EXPECT_EQ(last.timesteps, 25600);
+  EXPECT_LT(first.mean_return, 40.0);
+  EXPECT_GT(last.mean_return, 100.0);
+  auto eval = eval::Evaluate(result->teacher, {20, 10000});
+  ASSERT_TRUE(eval.ok());
+  EXPECT_GT(eval->mean, 150.0);
+}
+
+TEST(PpoTrainerTest, SameSeedSameModelBitForBit) {
+  PpoConfig c = SmallCartPole(3);
+  c.total_timesteps = 2560;
+  auto a = TrainPpo(c);
+  auto b = TrainPpo(c);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(a->teacher.Equal(b->teacher));
+  EXPECT_EQ(a->teacher.ToJson().dump(), b->teacher.ToJson().dump());
+  c.seed = 4;
+  auto other = TrainPpo(c);
+  EXPECT_FALSE(other->teacher.Equal(a->teacher));
+}
+
+TEST(PpoTrainerTest, NormalisedPresetIsDeterministicToo) {
+  PpoConfig c = *PpoPreset("MountainCar-v0");
+  c.total_timesteps = 2048;
+  auto a = TrainPpo(c);
+  auto b = TrainPpo(c);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(a->teacher.normalizer().has_value());
+  EXPECT_TRUE(a->teacher.Equal(b->teacher));
+}
+
+TEST(PpoTrainerTest, ProgressIsReportedAndCancelStops) {
+  PpoConfig c = SmallCartPole(0);
+  util::CancelToken cancel;
+  int calls = 0;
+  auto result = TrainPpo(
+      c,
+      [&](const TrainProgress& p) {
+        ++calls;
+        EXPECT_EQ(p.iteration, calls);
+        EXPECT_GT(p.steps_per_second, 0.0);
+        if (calls == 3) cancel.Cancel();
+      },
+      &cancel);
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(calls, 3);
+}
+
+TEST(PpoTrainerTest, RejectsInvalidConfig) {
+  PpoConfig c = SmallCartPole(0);
+  c.n_epochs = 0;
+  EXPECT_EQ(TrainPpo(c).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+class PpoTeacherFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("xrl_teacher_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + std::to_string(reinterpret_cast<uintptr_t>(this)));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) { return (dir_ / name).string(); }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(PpoTeacherFileTest, SaveLoadRoundTripIsExact) {
+  PpoConfig c = *PpoPreset("Acrobot-v1");
+  c.total_timesteps = 4096;
+  c.n_steps = 16;
+  auto trained = TrainPpo(c);
+  ASSERT_TRUE(trained.ok());
+  ASSERT_TRUE(trained->teacher.Save(Path("t.json")).ok());
+  auto loaded = PpoTeacher::Load(Path("t.json"), "Acrobot-v1");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_TRUE(loaded->Equal(trained->teacher));
+  const std::vector<float> obs = {1.0f, 0.0f, 0.9f, 0.1f, 0.3f, -0.2f};
+  EXPECT_EQ(loaded->Act(obs), trained->teacher.Act(obs));
+  EXPECT_EQ(loaded->Value(obs), trained->teacher.Value(obs));
+}
+
+TEST_F(PpoTeacherFileTest, WrongVersionOrEnvironmentIsAClearError) {
+  PpoConfig c = SmallCartPole(0);
+  c.total_timesteps = 256;
+  auto trained = TrainPpo(c);
+  ASSERT_TRUE(trained.ok());
+  ASSERT_TRUE(trained->teacher.Save(Path("t.json")).ok());
+  auto wrong_env = PpoTeacher::Load(Path("t.json"), "MountainCar-v0");
+  EXPECT_EQ(wrong_env.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(wrong_env.status().message().find("trained on CartPole-v1"), std::string::npos);
+
+  nlohmann::json j = trained->teacher.ToJson();
+  j["version"] = 99;
+  ASSERT_TRUE(util::WriteFileAtomically(Path("v99.json"), j.dump()).ok());
+  auto wrong_version = PpoTeacher::Load(Path("v99.json"));
+  EXPECT_NE(wrong_version.status().message().find("version 99"), std::string::npos);
+
+  j = trained->teacher.ToJson();
+  j["actor"]["params"].erase(0);
+  EXPECT_NE(PpoTeacher::FromJson(j).status().message().find("parameters"), std::string::npos);
+  ASSERT_TRUE(util::WriteFileAtomically(Path("junk.json"), "{not json").ok());
+  EXPECT_FALSE(PpoTeacher::Load(Path("junk.json")).ok());
+  EXPECT_EQ(PpoTeacher::Load(Path("missing.json")).status().code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace xrl::rl
