@@ -1,6 +1,6 @@
 // Trains the PPO teacher with each environment's preset for several seeds and evaluates the
 // deterministic policy over 100 episodes (reset seeds 10000 + i).
-// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--threads 1|2]
+// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--preset xrl|zoo]
 // Prints one line per run and a summary per environment (Markdown table rows).
 #include <chrono>
 #include <cstdio>
@@ -19,6 +19,7 @@ struct Args {
   std::vector<std::string> envs = {"CartPole-v1", "MountainCar-v0", "Acrobot-v1"};
   std::vector<uint64_t> seeds = {0, 1, 2};
   long long timesteps = 0;  // 0: the preset's
+  bool zoo = false;         // the Zoo's hyperparameters exactly instead of xrl's preset
 };
 
 Args Parse(int argc, char** argv) {
@@ -31,6 +32,8 @@ Args Parse(int argc, char** argv) {
     } else if (flag == "--seeds") {
       args.seeds.clear();
       for (absl::string_view s : absl::StrSplit(value, ',')) args.seeds.push_back(std::stoull(std::string(s)));
+    } else if (flag == "--preset") {
+      args.zoo = value == "zoo";
     } else if (flag == "--timesteps") {
       args.timesteps = std::stoll(value);
     } else {
@@ -49,7 +52,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|\n");
   for (const std::string& env : args.envs) {
     for (uint64_t seed : args.seeds) {
-      xrl::rl::PpoConfig config = *xrl::rl::PpoPreset(env);
+      xrl::rl::PpoConfig config = args.zoo ? *xrl::rl::PpoZooPreset(env) : *xrl::rl::PpoPreset(env);
       config.seed = seed;
       if (args.timesteps > 0) config.total_timesteps = args.timesteps;
       auto trained = xrl::rl::TrainPpo(config);

@@ -40,6 +40,9 @@ absl::Status PpoConfig::Validate() const {
   XRL_CHECK_RANGE(clip_obs, clip_obs > 0.0, "> 0");
   XRL_CHECK_RANGE(clip_reward, clip_reward > 0.0, "> 0");
   XRL_CHECK_RANGE(adam_epsilon, adam_epsilon > 0.0 && adam_epsilon <= 1.0, "(0, 1]");
+  XRL_CHECK_RANGE(eval_interval, eval_interval >= 0 && eval_interval <= 1000000000,
+                  "0..1000000000");
+  XRL_CHECK_RANGE(eval_episodes, eval_episodes >= 1 && eval_episodes <= 1000, "1..1000");
   if (hidden.empty() || hidden.size() > 4) {
     return OutOfRange("hidden (number of layers)", absl::StrCat(hidden.size()), "1..4");
   }
@@ -53,7 +56,7 @@ absl::Status PpoConfig::Validate() const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id) {
+absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id) {
   if (absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id); !spec.ok()) {
     return spec.status();
   }
@@ -73,6 +76,17 @@ absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id) {
     c.normalize_reward = true;
     c.n_steps = env_id == "MountainCar-v0" ? 16 : 256;
     c.gae_lambda = env_id == "MountainCar-v0" ? 0.98 : 0.94;
+  }
+  return c;
+}
+
+absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id) {
+  absl::StatusOr<PpoConfig> c = PpoZooPreset(env_id);
+  if (!c.ok()) return c;
+  if (env_id == "MountainCar-v0" || env_id == "Acrobot-v1") c->n_epochs = 10;
+  if (env_id == "MountainCar-v0") {
+    c->eval_interval = 10000;
+    c->eval_episodes = 50;
   }
   return c;
 }
@@ -101,7 +115,10 @@ nlohmann::json ToJson(const PpoConfig& c) {
           {"clip_reward", c.clip_reward},
           {"hidden", c.hidden},
           {"activation", c.activation},
-          {"adam_epsilon", c.adam_epsilon}};
+          {"adam_epsilon", c.adam_epsilon},
+          {"eval_interval", c.eval_interval},
+          {"eval_episodes", c.eval_episodes},
+          {"eval_seed", c.eval_seed}};
 }
 
 namespace {
@@ -169,6 +186,9 @@ absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* c) {
     else if (key == "hidden") s = Read(value, key, &c->hidden);
     else if (key == "activation") s = Read(value, key, &c->activation);
     else if (key == "adam_epsilon") s = Read(value, key, &c->adam_epsilon);
+    else if (key == "eval_interval") s = Read(value, key, &c->eval_interval);
+    else if (key == "eval_episodes") s = Read(value, key, &c->eval_episodes);
+    else if (key == "eval_seed") s = Read(value, key, &c->eval_seed);
     else return absl::InvalidArgumentError(absl::StrCat("unknown config field '", key, "'"));
     if (!s.ok()) return s;
   }

@@ -54,13 +54,27 @@ struct PpoConfig {
   std::string activation = "tanh";
   // Adam's epsilon (> 0).
   double adam_epsilon = 1e-5;
+  // Checkpoint selection, as RL Baselines3 Zoo's EvalCallback: every eval_interval steps
+  // (0 = never) the greedy policy plays eval_episodes episodes (1..1000) reset with seeds
+  // eval_seed + i, and training returns the best-scoring snapshot (the latest among equals;
+  // the final policy is always a candidate). Use seeds disjoint from the final evaluation's.
+  int64_t eval_interval = 0;
+  int eval_episodes = 20;
+  uint64_t eval_seed = 50000;
 
   // InvalidArgumentError naming the first out-of-range field and its allowed range.
   absl::Status Validate() const;
 };
 
-// The tuned RL Baselines3 Zoo preset of `env_id` (CartPole-v1, MountainCar-v0, Acrobot-v1), or
-// NotFoundError listing the known ids.
+// The tuned RL Baselines3 Zoo hyperparameters of `env_id` (CartPole-v1, MountainCar-v0,
+// Acrobot-v1), exactly, or NotFoundError listing the known ids.
+absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id);
+
+// xrl's default: the Zoo preset with the changes that make every seed reach the quality targets
+// (measured in bench/RESULTS.md): MountainCar-v0 and Acrobot-v1 take 10 epochs per rollout instead
+// of 4 (with 4, updates stay tiny, approx. KL ~3e-4, and the greedy policy stalls at -112..-121 on
+// MountainCar and about -74 on Acrobot); MountainCar-v0 also keeps the best of its checkpoints
+// evaluated every 10,000 steps on 50 episodes. CartPole-v1 is the Zoo preset unchanged.
 absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id);
 
 nlohmann::json ToJson(const PpoConfig& config);

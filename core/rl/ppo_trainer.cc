@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <numeric>
 
 #include "core/envs/vector_env.h"
+#include "core/eval/evaluate.h"
 #include "core/nn/adam.h"
 #include "core/rl/categorical.h"
 #include "core/rl/gae.h"
@@ -65,7 +67,9 @@ class Trainer {
     const auto start = std::chrono::steady_clock::now();
     const int64_t per_rollout = static_cast<int64_t>(c_.n_steps) * n_;
     const int64_t iterations = (c_.total_timesteps + per_rollout - 1) / per_rollout;
-    TrainResult result{PpoTeacher(c_, actor_, critic_, normalizer_), {}, 0.0};
+    TrainResult result{PpoTeacher(c_, actor_, critic_, normalizer_), {}, {}, 0, 0.0};
+    double best_return = -std::numeric_limits<double>::infinity();
+    int64_t next_eval = c_.eval_interval;
     venv_.Reset(c_.seed);
     current_obs_.resize(static_cast<size_t>(n_) * d_);
     ObserveAfterStep();
@@ -94,8 +98,24 @@ class Trainer {
       p.steps_per_second = timesteps / std::max(seconds, 1e-9);
       result.curve.push_back(p);
       if (on_progress) on_progress(p);
+      if (c_.eval_interval > 0 && (timesteps >= next_eval || it == iterations)) {
+        while (next_eval <= timesteps) next_eval += c_.eval_interval;
+        PpoTeacher snapshot(c_, actor_, critic_, normalizer_);
+        absl::StatusOr<eval::EvalResult> e =
+            eval::Evaluate(snapshot, {c_.eval_episodes, c_.eval_seed}, cancel);
+        if (!e.ok()) return e.status();
+        result.checkpoints.push_back({timesteps, e->mean});
+        if (e->mean >= best_return) {
+          best_return = e->mean;
+          result.teacher = std::move(snapshot);
+          result.selected_timesteps = timesteps;
+        }
+      }
     }
-    result.teacher = PpoTeacher(c_, actor_, critic_, normalizer_);
+    if (c_.eval_interval == 0) {
+      result.teacher = PpoTeacher(c_, actor_, critic_, normalizer_);
+      result.selected_timesteps = timesteps;
+    }
     result.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;

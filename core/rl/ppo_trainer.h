@@ -31,9 +31,18 @@ struct TrainProgress {
   double steps_per_second = 0.0;  // since training started, wall clock
 };
 
+// One checkpoint evaluation (config.eval_interval > 0).
+struct CheckpointEval {
+  int64_t timesteps = 0;
+  double mean_return = 0.0;  // greedy policy, config.eval_episodes episodes
+};
+
 struct TrainResult {
+  // The final policy, or the best checkpoint when eval_interval > 0.
   PpoTeacher teacher;
   std::vector<TrainProgress> curve;  // one entry per iteration
+  std::vector<CheckpointEval> checkpoints;
+  int64_t selected_timesteps = 0;  // when the returned teacher was taken
   double wall_seconds = 0.0;
 };
 

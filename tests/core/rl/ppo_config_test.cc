@@ -5,8 +5,8 @@
 namespace xrl::rl {
 namespace {
 
-TEST(PpoConfigTest, PresetsAreTheZoosHyperparameters) {
-  const PpoConfig cartpole = *PpoPreset("CartPole-v1");
+TEST(PpoConfigTest, ZooPresetsAreTheZoosHyperparameters) {
+  const PpoConfig cartpole = *PpoZooPreset("CartPole-v1");
   EXPECT_EQ(cartpole.num_envs, 8);
   EXPECT_EQ(cartpole.n_steps, 32);
   EXPECT_EQ(cartpole.batch_size, 256);
@@ -17,14 +17,14 @@ TEST(PpoConfigTest, PresetsAreTheZoosHyperparameters) {
   EXPECT_TRUE(cartpole.linear_lr && cartpole.linear_clip);
   EXPECT_FALSE(cartpole.normalize_obs);
   EXPECT_EQ(cartpole.total_timesteps, 100000);
-  const PpoConfig mc = *PpoPreset("MountainCar-v0");
+  const PpoConfig mc = *PpoZooPreset("MountainCar-v0");
   EXPECT_EQ(mc.num_envs, 16);
   EXPECT_EQ(mc.n_steps, 16);
   EXPECT_EQ(mc.batch_size, 64);
   EXPECT_EQ(mc.gae_lambda, 0.98);
   EXPECT_TRUE(mc.normalize_obs);
   EXPECT_EQ(mc.total_timesteps, 1000000);
-  const PpoConfig acrobot = *PpoPreset("Acrobot-v1");
+  const PpoConfig acrobot = *PpoZooPreset("Acrobot-v1");
   EXPECT_EQ(acrobot.n_steps, 256);
   EXPECT_EQ(acrobot.gae_lambda, 0.94);
   EXPECT_EQ(acrobot.learning_rate, 3e-4);
@@ -34,8 +34,27 @@ TEST(PpoConfigTest, PresetsAreTheZoosHyperparameters) {
     EXPECT_EQ(c.vf_coef, 0.5);
     EXPECT_EQ(c.max_grad_norm, 0.5);
     EXPECT_EQ(c.hidden, (std::vector<int>{64, 64}));
+    EXPECT_EQ(c.eval_interval, 0);
   }
-  EXPECT_EQ(PpoPreset("Pendulum-v1").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(mc.n_epochs, 4);
+  EXPECT_EQ(PpoZooPreset("Pendulum-v1").status().code(), absl::StatusCode::kNotFound);
+}
+
+// xrl's presets differ from the Zoo's only where documented in ppo_config.h.
+TEST(PpoConfigTest, XrlPresetsChangeOnlyTheDocumentedFields) {
+  EXPECT_EQ(ToJson(*PpoPreset("CartPole-v1")), ToJson(*PpoZooPreset("CartPole-v1")));
+  PpoConfig mc = *PpoPreset("MountainCar-v0");
+  EXPECT_EQ(mc.n_epochs, 10);
+  EXPECT_EQ(mc.eval_interval, 10000);
+  EXPECT_EQ(mc.eval_episodes, 50);
+  mc.n_epochs = 4;
+  mc.eval_interval = 0;
+  mc.eval_episodes = 20;
+  EXPECT_EQ(ToJson(mc), ToJson(*PpoZooPreset("MountainCar-v0")));
+  PpoConfig acrobot = *PpoPreset("Acrobot-v1");
+  EXPECT_EQ(acrobot.n_epochs, 10);
+  acrobot.n_epochs = 4;
+  EXPECT_EQ(ToJson(acrobot), ToJson(*PpoZooPreset("Acrobot-v1")));
 }
 
 TEST(PpoConfigTest, ValidateNamesFieldAndRange) {

@@ -73,6 +73,26 @@ TEST(PpoTrainerTest, ProgressIsReportedAndCancelStops) {
   EXPECT_EQ(calls, 3);
 }
 
+TEST(PpoTrainerTest, CheckpointSelectionReturnsTheBestEvaluatedSnapshot) {
+  PpoConfig c = SmallCartPole(0);
+  c.eval_interval = 5120;
+  c.eval_episodes = 5;
+  auto result = TrainPpo(c);
+  ASSERT_TRUE(result.ok());
+  ASSERT_EQ(result->checkpoints.size(), 5u);  // at 5120, 10240, ..., 25600
+  double best = -1;
+  int64_t best_at = 0;
+  for (const CheckpointEval& e : result->checkpoints) {
+    if (e.mean_return >= best) {
+      best = e.mean_return;
+      best_at = e.timesteps;
+    }
+  }
+  EXPECT_EQ(result->selected_timesteps, best_at);
+  auto again = eval::Evaluate(result->teacher, {5, c.eval_seed});
+  EXPECT_EQ(again->mean, best);
+}
+
 TEST(PpoTrainerTest, RejectsInvalidConfig) {
   PpoConfig c = SmallCartPole(0);
   c.n_epochs = 0;
