@@ -23,7 +23,7 @@ void Adam::Step(Eigen::VectorXf& params, const Eigen::VectorXf& grad, double lr)
 
 double ClipGradNorm(std::initializer_list<Eigen::VectorXf*> grads, double max_norm) {
   double sq = 0.0;
-  for (const Eigen::VectorXf* g : grads) sq += g->cast<double>().squaredNorm();
+  for (const Eigen::VectorXf* g : grads) sq += static_cast<double>(g->squaredNorm());
   const double norm = std::sqrt(sq);
   const double coef = max_norm / (norm + 1e-6);
   if (coef < 1.0) {

@@ -85,6 +85,7 @@ absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id) {
   if (!c.ok()) return c;
   if (env_id == "MountainCar-v0" || env_id == "Acrobot-v1") c->n_epochs = 10;
   if (env_id == "MountainCar-v0") {
+    c->normalize_reward = false;
     c->eval_interval = 10000;
     c->eval_episodes = 50;
   }

@@ -73,8 +73,10 @@ absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id);
 // xrl's default: the Zoo preset with the changes that make every seed reach the quality targets
 // (measured in bench/RESULTS.md): MountainCar-v0 and Acrobot-v1 take 10 epochs per rollout instead
 // of 4 (with 4, updates stay tiny, approx. KL ~3e-4, and the greedy policy stalls at -112..-121 on
-// MountainCar and about -74 on Acrobot); MountainCar-v0 also keeps the best of its checkpoints
-// evaluated every 10,000 steps on 50 episodes. CartPole-v1 is the Zoo preset unchanged.
+// MountainCar and about -74 on Acrobot), and MountainCar-v0 trains on raw rewards (with reward
+// normalisation one seed in three stayed near -110 even with 10 epochs) and keeps the best of its
+// checkpoints evaluated every 10,000 steps on 50 episodes (seeds 50000+, disjoint from the
+// evaluation's 10000+). CartPole-v1 is the Zoo preset unchanged.
 absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id);
 
 nlohmann::json ToJson(const PpoConfig& config);

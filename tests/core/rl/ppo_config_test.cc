@@ -45,9 +45,11 @@ TEST(PpoConfigTest, XrlPresetsChangeOnlyTheDocumentedFields) {
   EXPECT_EQ(ToJson(*PpoPreset("CartPole-v1")), ToJson(*PpoZooPreset("CartPole-v1")));
   PpoConfig mc = *PpoPreset("MountainCar-v0");
   EXPECT_EQ(mc.n_epochs, 10);
+  EXPECT_FALSE(mc.normalize_reward);
   EXPECT_EQ(mc.eval_interval, 10000);
   EXPECT_EQ(mc.eval_episodes, 50);
   mc.n_epochs = 4;
+  mc.normalize_reward = true;
   mc.eval_interval = 0;
   mc.eval_episodes = 20;
   EXPECT_EQ(ToJson(mc), ToJson(*PpoZooPreset("MountainCar-v0")));
