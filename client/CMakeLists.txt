@@ -9,7 +9,7 @@ add_library(xrl_client_lib STATIC
 )
 target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_client_lib
-  PUBLIC xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings
+  PUBLIC xrl_core xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings
     nlohmann_json::nlohmann_json
   PRIVATE xrl_build_flags)
 

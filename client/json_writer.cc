@@ -1,20 +1,16 @@
 #include "client/json_writer.h"
 
-#include <charconv>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
+#include "core/util/shortest_double.h"
+
 namespace xrl::client {
 
 std::string ShortestDouble(double v) {
-  if (std::isnan(v)) return "\"nan\"";
-  if (std::isinf(v)) return v > 0 ? "\"inf\"" : "\"-inf\"";
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
-  std::string s(buf, result.ptr);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
+  const std::string s = util::ShortestDouble(v);
+  return std::isfinite(v) ? s : "\"" + s + "\"";
 }
 
 void JsonWriter::BeforeValue() {

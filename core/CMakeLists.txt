@@ -2,6 +2,8 @@
 add_library(xrl_core STATIC
   random/pcg64.cc
   random/seed_sequence.cc
+  data/dataset.cc
+  data/dataset_io.cc
   envs/acrobot.cc
   envs/cartpole.cc
   envs/env.cc
@@ -11,6 +13,7 @@ add_library(xrl_core STATIC
   envs/space.cc
   envs/vector_env.cc
   eval/evaluate.cc
+  explain/tree_export.cc
   nn/adam.cc
   nn/mlp.cc
   rl/categorical.cc
@@ -20,11 +23,15 @@ add_library(xrl_core STATIC
   rl/ppo_teacher.cc
   rl/ppo_trainer.cc
   rl/running_stats.cc
+  students/cart.cc
+  students/decision_tree.cc
+  students/impurity.cc
   util/file_io.cc
+  util/shortest_double.cc
 )
 target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_core
-  PUBLIC absl::status absl::statusor absl::strings Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC absl::status absl::statusor absl::strings absl::str_format Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE xrl_build_flags)
 # Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).
 target_compile_options(xrl_core PUBLIC -ffp-contract=off)

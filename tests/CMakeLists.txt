@@ -34,6 +34,11 @@ xrl_add_test(core_rl_test LABEL unit
     core/rl/running_stats_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_students_test LABEL unit
+  SOURCES
+    core/students/cart_reference_test.cc
+  LIBS xrl_core)
+
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/environment_service_test.cc

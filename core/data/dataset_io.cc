@@ -1,0 +1,215 @@
+#include "core/data/dataset_io.h"
+
+#include <charconv>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "core/envs/registry.h"
+#include "core/util/file_io.h"
+#include "core/util/shortest_double.h"
+
+namespace xrl::data {
+namespace {
+
+absl::Status CsvError(int line, int column, const std::string& what) {
+  return absl::InvalidArgumentError(absl::StrCat("CSV line ", line, ", column ", column, ": ", what));
+}
+
+// Optional extra columns after obs_*, action.
+struct Layout {
+  int episode = -1;
+  int value = -1;
+  int prob0 = -1;
+  int columns = 0;
+};
+
+absl::StatusOr<Layout> ParseHeader(const std::vector<std::string>& header, int obs_dim,
+                                   int num_actions) {
+  Layout layout;
+  layout.columns = static_cast<int>(header.size());
+  for (int j = 0; j < obs_dim; ++j) {
+    const std::string want = absl::StrCat("obs_", j);
+    if (j >= layout.columns || header[j] != want) {
+      return CsvError(1, j + 1, absl::StrCat("header must start with obs_0..obs_", obs_dim - 1,
+                                             ",action; expected '", want, "'"));
+    }
+  }
+  if (obs_dim >= layout.columns || header[obs_dim] != "action") {
+    return CsvError(1, obs_dim + 1, "expected column 'action' after the observations");
+  }
+  for (int j = obs_dim + 1; j < layout.columns; ++j) {
+    if (header[j] == "episode") {
+      layout.episode = j;
+    } else if (header[j] == "value") {
+      layout.value = j;
+    } else if (header[j] == "prob_0") {
+      layout.prob0 = j;
+      for (int k = 0; k < num_actions; ++k) {
+        if (j + k >= layout.columns || header[j + k] != absl::StrCat("prob_", k)) {
+          return CsvError(1, j + k + 1, absl::StrCat("expected prob_0..prob_", num_actions - 1));
+        }
+      }
+      j += num_actions - 1;
+    } else {
+      return CsvError(1, j + 1, absl::StrCat("unknown column '", header[j], "'"));
+    }
+  }
+  return layout;
+}
+
+bool ParseNumber(absl::string_view cell, double* out) {
+  while (!cell.empty() && (cell.front() == ' ' || cell.front() == '\t')) cell.remove_prefix(1);
+  while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\t' || cell.back() == '\r')) {
+    cell.remove_suffix(1);
+  }
+  if (!cell.empty() && cell.front() == '+') cell.remove_prefix(1);
+  if (cell.empty()) return false;
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *out);
+  return ec == std::errc() && ptr == cell.data() + cell.size();
+}
+
+}  // namespace
+
+absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return spec.status();
+  Dataset d;
+  d.env_id = env_id;
+  d.obs_dim = (*spec)->obs_dim();
+  d.num_actions = (*spec)->num_actions();
+
+  std::vector<absl::string_view> lines = absl::StrSplit(text, '\n');
+  while (!lines.empty() && (lines.back().empty() || lines.back() == "\r")) lines.pop_back();
+  if (lines.empty()) return CsvError(1, 1, "empty file: a header and at least one row are needed");
+  std::string header_line(lines[0]);
+  if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
+  const std::vector<std::string> header = absl::StrSplit(header_line, ',');
+  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, d.num_actions);
+  if (!layout.ok()) return layout.status();
+
+  std::vector<double> cells(layout->columns);
+  for (size_t li = 1; li < lines.size(); ++li) {
+    const int line_no = static_cast<int>(li) + 1;
+    const std::vector<absl::string_view> row = absl::StrSplit(lines[li], ',');
+    if (static_cast<int>(row.size()) != layout->columns) {
+      return CsvError(line_no, std::min<int>(row.size(), layout->columns) + 1,
+                      absl::StrCat("expected ", layout->columns, " columns, found ", row.size()));
+    }
+    for (int j = 0; j < layout->columns; ++j) {
+      if (!ParseNumber(row[j], &cells[j])) {
+        return CsvError(line_no, j + 1, absl::StrCat("'", std::string(row[j]), "' is not a number"));
+      }
+      if (!std::isfinite(cells[j])) {
+        return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
+      }
+    }
+    for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
+    const double a = cells[d.obs_dim];
+    if (a != std::floor(a) || a < 0 || a >= d.num_actions) {
+      return CsvError(line_no, d.obs_dim + 1,
+                      absl::StrCat("action ", std::string(row[d.obs_dim]), " is not one of 0..",
+                                   d.num_actions - 1, " (", env_id, ")"));
+    }
+    d.actions.push_back(static_cast<int>(a));
+    if (layout->episode >= 0) {
+      const double e = cells[layout->episode];
+      if (e != std::floor(e) || e < 0 || e > 2147483647.0) {
+        return CsvError(line_no, layout->episode + 1, "episode must be a non-negative integer");
+      }
+      d.episode_ids.push_back(static_cast<int>(e));
+    }
+    if (layout->value >= 0) d.values.push_back(cells[layout->value]);
+    if (layout->prob0 >= 0) {
+      for (int k = 0; k < d.num_actions; ++k) {
+        const double p = cells[layout->prob0 + k];
+        if (p < 0.0 || p > 1.0) {
+          return CsvError(line_no, layout->prob0 + k + 1, "probability outside [0, 1]");
+        }
+        d.probs.push_back(p);
+      }
+    }
+  }
+  if (d.size() == 0) return CsvError(2, 1, "no data rows");
+  return d;
+}
+
+absl::StatusOr<Dataset> ReadCsv(const std::string& path, const std::string& env_id) {
+  absl::StatusOr<std::string> text = util::ReadFile(path);
+  if (!text.ok()) return text.status();
+  absl::StatusOr<Dataset> d = ParseCsv(*text, env_id);
+  if (!d.ok()) {
+    return absl::Status(d.status().code(), absl::StrCat(path, ": ", d.status().message()));
+  }
+  return d;
+}
+
+std::string FormatCsv(const Dataset& d) {
+  std::vector<std::string> header;
+  for (int j = 0; j < d.obs_dim; ++j) header.push_back(absl::StrCat("obs_", j));
+  header.push_back("action");
+  if (!d.episode_ids.empty()) header.push_back("episode");
+  if (!d.values.empty()) header.push_back("value");
+  if (!d.probs.empty()) {
+    for (int k = 0; k < d.num_actions; ++k) header.push_back(absl::StrCat("prob_", k));
+  }
+  std::string out = absl::StrJoin(header, ",") + "\n";
+  for (int i = 0; i < d.size(); ++i) {
+    for (int j = 0; j < d.obs_dim; ++j) {
+      // The float's exact value as a double: parses back to the same float.
+      absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.row(i)[j])), ",");
+    }
+    absl::StrAppend(&out, d.actions[i]);
+    if (!d.episode_ids.empty()) absl::StrAppend(&out, ",", d.episode_ids[i]);
+    if (!d.values.empty()) absl::StrAppend(&out, ",", util::ShortestDouble(d.values[i]));
+    if (!d.probs.empty()) {
+      for (int k = 0; k < d.num_actions; ++k) {
+        absl::StrAppend(&out, ",", util::ShortestDouble(d.probs[i * d.num_actions + k]));
+      }
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+absl::Status WriteCsv(const Dataset& d, const std::string& path) {
+  return util::WriteFileAtomically(path, FormatCsv(d));
+}
+
+nlohmann::json DatasetToJson(const Dataset& d) {
+  return {{"format", "xrl.dataset"}, {"version", kDatasetFormatVersion},
+          {"env_id", d.env_id},      {"obs_dim", d.obs_dim},
+          {"num_actions", d.num_actions}, {"obs", d.obs},
+          {"actions", d.actions},    {"episode_ids", d.episode_ids},
+          {"probs", d.probs},        {"values", d.values}};
+}
+
+absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {
+  if (!j.is_object() || j.value("format", "") != "xrl.dataset") {
+    return absl::InvalidArgumentError("not an xrl dataset (format != xrl.dataset)");
+  }
+  if (j.value("version", -1) != kDatasetFormatVersion) {
+    return absl::InvalidArgumentError(absl::StrCat("unsupported dataset format version ",
+                                                   j.value("version", -1), "; this build reads ",
+                                                   kDatasetFormatVersion));
+  }
+  Dataset d;
+  try {
+    d.env_id = j.at("env_id").get<std::string>();
+    d.obs_dim = j.at("obs_dim").get<int>();
+    d.num_actions = j.at("num_actions").get<int>();
+    d.obs = j.at("obs").get<std::vector<float>>();
+    d.actions = j.at("actions").get<std::vector<int>>();
+    d.episode_ids = j.at("episode_ids").get<std::vector<int>>();
+    d.probs = j.at("probs").get<std::vector<double>>();
+    d.values = j.at("values").get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("dataset: ", e.what()));
+  }
+  if (absl::Status s = d.Validate(); !s.ok()) return s;
+  if (d.size() == 0) return absl::InvalidArgumentError("dataset has no rows");
+  return d;
+}
+
+}  // namespace xrl::data

@@ -1,0 +1,36 @@
+// Dataset files: CSV with a header (obs_0..obs_{k-1},action[,episode][,value][,prob_0..]) like
+// the reference datasets, and a versioned JSON form that keeps every extra.
+#ifndef XRL_CORE_DATA_DATASET_IO_H_
+#define XRL_CORE_DATA_DATASET_IO_H_
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/statusor.h"
+#include "core/data/dataset.h"
+
+namespace xrl::data {
+
+// Parses CSV text for environment `env_id`. The header must start with obs_0..obs_{d-1},action
+// (d = the environment's observation size); optional columns `episode`, `value` and
+// prob_0..prob_{A-1} may follow. Rejected with the line and column named: wrong column count,
+// non-numeric or non-finite cells, an action outside 0..A-1, a non-integer action, zero rows.
+absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env_id);
+absl::StatusOr<Dataset> ReadCsv(const std::string& path, const std::string& env_id);
+
+// CSV with the header above; floats in shortest round-trip form, so ParseCsv gives back the same
+// bits.
+std::string FormatCsv(const Dataset& d);
+absl::Status WriteCsv(const Dataset& d, const std::string& path);
+
+inline constexpr int kDatasetFormatVersion = 1;
+
+// {"format": "xrl.dataset", "version": 1, "env_id", "obs_dim", "num_actions", "obs", "actions",
+//  "episode_ids", "probs", "values"}.
+nlohmann::json DatasetToJson(const Dataset& d);
+absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j);
+
+}  // namespace xrl::data
+
+#endif  // XRL_CORE_DATA_DATASET_IO_H_

@@ -1,0 +1,269 @@
+#include "core/students/cart.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "core/students/impurity.h"
+
+namespace xrl::students {
+namespace {
+
+// scikit-learn's FEATURE_THRESHOLD (float32) and EPSILON (double machine epsilon).
+constexpr float kFeatureThreshold = 1e-7f;
+constexpr double kEpsilon = DBL_EPSILON;
+
+// Maps a float to a uint32 whose unsigned order is the float's order.
+uint32_t SortKey(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+struct Split {
+  int feature = -1;
+  int position = 0;  // rows [begin, begin + position) go left in that feature's order
+  double threshold = 0.0;
+  double proxy = -std::numeric_limits<double>::infinity();
+};
+
+class Builder {
+ public:
+  Builder(const data::Dataset& data, const CartOptions& options, Criterion criterion,
+          std::span<const double> weights)
+      : data_(data),
+        options_(options),
+        criterion_(criterion),
+        n_(data.size()),
+        d_(data.obs_dim),
+        k_(data.num_actions),
+        weights_(weights),
+        order_(static_cast<size_t>(d_) * n_),
+        scratch_(n_),
+        goes_left_(n_) {
+    // Column-major feature values and, per feature, the rows sorted by value (row index breaks
+    // ties, which keeps the order deterministic).
+    columns_.resize(static_cast<size_t>(d_) * n_);
+    std::vector<uint64_t> keys(n_);
+    for (int f = 0; f < d_; ++f) {
+      float* col = &columns_[static_cast<size_t>(f) * n_];
+      for (int i = 0; i < n_; ++i) {
+        col[i] = data.obs[static_cast<size_t>(i) * d_ + f];
+        keys[i] = (static_cast<uint64_t>(SortKey(col[i])) << 32) | static_cast<uint32_t>(i);
+      }
+      std::sort(keys.begin(), keys.end());
+      int* ord = &order_[static_cast<size_t>(f) * n_];
+      for (int i = 0; i < n_; ++i) ord[i] = static_cast<int>(keys[i] & 0xffffffffu);
+    }
+  }
+
+  std::vector<TreeNode> Build() {
+    Grow(0, n_, 0);
+    return std::move(nodes_);
+  }
+
+ private:
+  double Weight(int row) const { return weights_.empty() ? 1.0 : weights_[row]; }
+
+  // Adds the node for rows [begin, end) (in every feature's order) and, recursively, its subtree.
+  int Grow(int begin, int end, int depth) {
+    const int index = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    {
+      TreeNode& node = nodes_.back();
+      node.value.assign(k_, 0.0);
+      const int* ord = &order_[0];
+      for (int p = begin; p < end; ++p) node.value[data_.actions[ord[p]]] += Weight(ord[p]);
+      node.samples = end - begin;
+      for (double c : node.value) node.weighted_samples += c;
+      node.impurity = node.weighted_samples > 0
+                          ? Impurity(criterion_, node.value, node.weighted_samples)
+                          : 0.0;
+      node.action = static_cast<int>(std::max_element(node.value.begin(), node.value.end()) -
+                                     node.value.begin());
+    }
+    const TreeNode& node = nodes_[index];
+    const bool is_leaf = depth >= options_.max_depth || node.samples < options_.min_samples_split ||
+                         node.samples < 2 * options_.min_samples_leaf ||
+                         node.impurity <= kEpsilon || node.weighted_samples <= 0.0;
+    if (is_leaf) return index;
+    const Split split = BestSplit(begin, end, node);
+    if (split.feature < 0) return index;
+    Partition(begin, end, split);
+    nodes_[index].feature = split.feature;
+    nodes_[index].threshold = split.threshold;
+    const int mid = begin + split.position;
+    const int left = Grow(begin, mid, depth + 1);
+    const int right = Grow(mid, end, depth + 1);
+    nodes_[index].left = left;
+    nodes_[index].right = right;
+    return index;
+  }
+
+  // Children impurity in scikit-learn's form: the split maximising
+  // -(w_left * impurity_left + w_right * impurity_right) wins.
+  double Proxy(const std::vector<double>& left, double w_left, const std::vector<double>& right,
+               double w_right) const {
+    return -w_left * Impurity(criterion_, left, w_left) -
+           w_right * Impurity(criterion_, right, w_right);
+  }
+
+  Split BestSplit(int begin, int end, const TreeNode& node) const {
+    Split best;
+    const double parent_proxy = -node.weighted_samples * node.impurity;
+    std::vector<double> left(k_), right(k_);
+    const int min_leaf = options_.min_samples_leaf;
+    for (int f = 0; f < d_; ++f) {
+      const int* ord = &order_[static_cast<size_t>(f) * n_];
+      const float* col = &columns_[static_cast<size_t>(f) * n_];
+      if (col[ord[end - 1]] <= col[ord[begin]] + kFeatureThreshold) continue;  // constant
+      std::fill(left.begin(), left.end(), 0.0);
+      right = node.value;
+      double w_left = 0.0;
+      double w_right = node.weighted_samples;
+      for (int p = begin; p + 1 < end; ++p) {
+        const int row = ord[p];
+        const double w = Weight(row);
+        left[data_.actions[row]] += w;
+        right[data_.actions[row]] -= w;
+        w_left += w;
+        w_right -= w;
+        const float x = col[row];
+        const float next = col[ord[p + 1]];
+        if (next <= x + kFeatureThreshold) continue;  // not between distinct values
+        const int n_left = p + 1 - begin;
+        if (n_left < min_leaf || (end - begin) - n_left < min_leaf) continue;
+        if (w_left <= 0.0 || w_right <= 0.0) continue;
+        const double proxy = Proxy(left, w_left, right, w_right);
+        if (proxy > best.proxy) {
+          best.proxy = proxy;
+          best.feature = f;
+          best.position = n_left;
+          double threshold = static_cast<double>(x) / 2.0 + static_cast<double>(next) / 2.0;
+          if (threshold == static_cast<double>(next) || std::isinf(threshold)) {
+            threshold = static_cast<double>(x);
+          }
+          best.threshold = threshold;
+        }
+      }
+    }
+    // Only splits that lower the impurity (beyond rounding) are made.
+    if (best.feature >= 0 && !(best.proxy > parent_proxy + 1e-12 * node.weighted_samples)) {
+      best.feature = -1;
+    }
+    return best;
+  }
+
+  // Reorders rows [begin, end) of every feature's order so that the left child's rows come first,
+  // each side keeping its sorted order.
+  void Partition(int begin, int end, const Split& split) {
+    const int* split_ord = &order_[static_cast<size_t>(split.feature) * n_];
+    for (int p = begin; p < end; ++p) goes_left_[split_ord[p]] = p < begin + split.position;
+    for (int f = 0; f < d_; ++f) {
+      int* ord = &order_[static_cast<size_t>(f) * n_];
+      int l = begin;
+      int r = 0;
+      for (int p = begin; p < end; ++p) {
+        const int row = ord[p];
+        if (goes_left_[row]) {
+          ord[l++] = row;
+        } else {
+          scratch_[r++] = row;
+        }
+      }
+      std::copy(scratch_.begin(), scratch_.begin() + r, ord + l);
+    }
+  }
+
+  const data::Dataset& data_;
+  const CartOptions& options_;
+  const Criterion criterion_;
+  const int n_;
+  const int d_;
+  const int k_;
+  std::span<const double> weights_;
+  std::vector<float> columns_;
+  std::vector<int> order_;  // d_ blocks of n_ row indices
+  std::vector<int> scratch_;
+  std::vector<unsigned char> goes_left_;
+  std::vector<TreeNode> nodes_;
+};
+
+}  // namespace
+
+absl::Status CartOptions::Validate() const {
+  if (max_depth < 1 || max_depth > 32) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_depth = ", max_depth, " is out of range: allowed 1..32"));
+  }
+  if (min_samples_split < 2 || min_samples_split > 1000000000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "min_samples_split = ", min_samples_split, " is out of range: allowed 2..1000000000"));
+  }
+  if (min_samples_leaf < 1 || min_samples_leaf > 1000000000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "min_samples_leaf = ", min_samples_leaf, " is out of range: allowed 1..1000000000"));
+  }
+  return ParseCriterion(criterion).status();
+}
+
+nlohmann::json ToJson(const CartOptions& o) {
+  return {{"max_depth", o.max_depth},
+          {"min_samples_split", o.min_samples_split},
+          {"min_samples_leaf", o.min_samples_leaf},
+          {"criterion", o.criterion},
+          {"merge_same_action_leaves", o.merge_same_action_leaves}};
+}
+
+absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
+  if (!j.is_object()) return absl::InvalidArgumentError("tree options must be a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    const bool is_int = value.is_number_integer() && value.get<int64_t>() >= INT32_MIN &&
+                        value.get<int64_t>() <= INT32_MAX;
+    if (key == "max_depth" && is_int) {
+      o->max_depth = value.get<int>();
+    } else if (key == "min_samples_split" && is_int) {
+      o->min_samples_split = value.get<int>();
+    } else if (key == "min_samples_leaf" && is_int) {
+      o->min_samples_leaf = value.get<int>();
+    } else if (key == "criterion" && value.is_string()) {
+      o->criterion = value.get<std::string>();
+    } else if (key == "merge_same_action_leaves" && value.is_boolean()) {
+      o->merge_same_action_leaves = value.get<bool>();
+    } else {
+      return absl::InvalidArgumentError(
+          absl::StrCat("tree option '", key, "' is unknown or has the wrong type"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
+                                     std::span<const double> weights) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = data.Validate(); !s.ok()) return s;
+  if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
+  if (!weights.empty()) {
+    if (static_cast<int>(weights.size()) != data.size()) {
+      return absl::InvalidArgumentError(absl::StrCat("weights has ", weights.size(),
+                                                     " entries; the dataset has ", data.size(),
+                                                     " rows"));
+    }
+    for (double w : weights) {
+      if (!(w >= 0.0) || !std::isfinite(w)) {
+        return absl::InvalidArgumentError("weights must be finite and non-negative");
+      }
+    }
+  }
+  const Criterion criterion = *ParseCriterion(options.criterion);
+  Builder builder(data, options, criterion, weights);
+  DecisionTree tree(data.env_id, data.obs_dim, data.num_actions, builder.Build(),
+                    options.criterion);
+  if (options.merge_same_action_leaves) return tree.MergeSameActionLeaves();
+  return tree;
+}
+
+}  // namespace xrl::students

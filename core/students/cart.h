@@ -1,0 +1,46 @@
+// CART classification-tree learner with scikit-learn's DecisionTreeClassifier semantics.
+#ifndef XRL_CORE_STUDENTS_CART_H_
+#define XRL_CORE_STUDENTS_CART_H_
+
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/statusor.h"
+#include "core/data/dataset.h"
+#include "core/students/decision_tree.h"
+
+namespace xrl::students {
+
+struct CartOptions {
+  // Deepest split level: the root is depth 0, so a tree of max_depth d has at most 2^d leaves.
+  // Range 1..32 (the paper uses 1..4).
+  int max_depth = 3;
+  // A node with fewer samples is not split. Range 2..1e9 (scikit-learn's default 2).
+  int min_samples_split = 2;
+  // Every child keeps at least this many samples. Range 1..1e9 (default 1).
+  int min_samples_leaf = 1;
+  // "gini" or "entropy" (log base 2).
+  std::string criterion = "gini";
+  // Collapse splits whose subtrees predict one action everywhere (predictions unchanged).
+  bool merge_same_action_leaves = false;
+
+  absl::Status Validate() const;
+};
+
+nlohmann::json ToJson(const CartOptions& o);
+// Overrides the fields present; unknown keys or wrong types are errors naming the key.
+absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o);
+
+// Fits a tree to (observations, actions). `weights` is empty (all 1) or one non-negative weight
+// per row. Best split over all features; thresholds halfway between consecutive distinct sorted
+// values (values closer than 1e-7 count as equal, as in scikit-learn); a split is made only if it
+// lowers the weighted impurity; ties between splits go to the lower feature index, then the lower
+// threshold. Classes absent from the data simply get zero counts.
+absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
+                                     std::span<const double> weights = {});
+
+}  // namespace xrl::students
+
+#endif  // XRL_CORE_STUDENTS_CART_H_

@@ -1,0 +1,205 @@
+#include "core/students/decision_tree.h"
+
+#include <algorithm>
+#include <functional>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+
+namespace xrl::students {
+
+DecisionTree::DecisionTree(std::string env_id, int obs_dim, int num_actions,
+                           std::vector<TreeNode> nodes, std::string criterion)
+    : env_id_(std::move(env_id)),
+      obs_dim_(obs_dim),
+      num_actions_(num_actions),
+      nodes_(std::move(nodes)),
+      criterion_(std::move(criterion)) {}
+
+int DecisionTree::Leaf(std::span<const float> obs) const {
+  int i = 0;
+  while (!nodes_[i].is_leaf()) {
+    const TreeNode& n = nodes_[i];
+    i = static_cast<double>(obs[n.feature]) <= n.threshold ? n.left : n.right;
+  }
+  return i;
+}
+
+std::vector<int> DecisionTree::Path(std::span<const float> obs) const {
+  std::vector<int> path = {0};
+  int i = 0;
+  while (!nodes_[i].is_leaf()) {
+    const TreeNode& n = nodes_[i];
+    i = static_cast<double>(obs[n.feature]) <= n.threshold ? n.left : n.right;
+    path.push_back(i);
+  }
+  return path;
+}
+
+void DecisionTree::ActionProbabilities(std::span<const float> obs, std::span<double> probs) const {
+  const TreeNode& leaf = nodes_[Leaf(obs)];
+  for (int a = 0; a < num_actions_; ++a) {
+    probs[a] = leaf.weighted_samples > 0 ? leaf.value[a] / leaf.weighted_samples : 0.0;
+  }
+}
+
+int DecisionTree::depth() const {
+  std::vector<int> d(nodes_.size(), 0);
+  int best = 0;
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (nodes_[i].is_leaf()) continue;
+    d[nodes_[i].left] = d[nodes_[i].right] = d[i] + 1;
+    best = std::max(best, d[i] + 1);
+  }
+  return best;
+}
+
+int DecisionTree::num_leaves() const {
+  return static_cast<int>(std::count_if(nodes_.begin(), nodes_.end(),
+                                        [](const TreeNode& n) { return n.is_leaf(); }));
+}
+
+std::vector<double> DecisionTree::FeatureImportances() const {
+  std::vector<double> importance(obs_dim_, 0.0);
+  for (const TreeNode& n : nodes_) {
+    if (n.is_leaf()) continue;
+    const TreeNode& l = nodes_[n.left];
+    const TreeNode& r = nodes_[n.right];
+    importance[n.feature] += n.weighted_samples * n.impurity -
+                             l.weighted_samples * l.impurity - r.weighted_samples * r.impurity;
+  }
+  double total = 0.0;
+  for (double v : importance) total += v;
+  if (total > 0.0) {
+    for (double& v : importance) v /= total;
+  }
+  return importance;
+}
+
+DecisionTree DecisionTree::MergeSameActionLeaves() const {
+  // The single action a subtree predicts everywhere, or -1.
+  std::vector<int> uniform(nodes_.size(), -1);
+  for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
+    const TreeNode& n = nodes_[i];
+    if (n.is_leaf()) {
+      uniform[i] = n.action;
+    } else if (uniform[n.left] >= 0 && uniform[n.left] == uniform[n.right]) {
+      uniform[i] = uniform[n.left];
+    }
+  }
+  std::vector<TreeNode> out;
+  std::function<int(int)> copy = [&](int i) {
+    const int index = static_cast<int>(out.size());
+    out.push_back(nodes_[i]);
+    if (nodes_[i].is_leaf()) return index;
+    if (uniform[i] >= 0) {
+      TreeNode& leaf = out[index];
+      leaf.feature = -1;
+      leaf.threshold = 0.0;
+      leaf.left = leaf.right = -1;
+      leaf.action = uniform[i];
+      return index;
+    }
+    const int left = copy(nodes_[i].left);
+    const int right = copy(nodes_[i].right);
+    out[index].left = left;
+    out[index].right = right;
+    return index;
+  };
+  copy(0);
+  return DecisionTree(env_id_, obs_dim_, num_actions_, std::move(out), criterion_);
+}
+
+bool DecisionTree::Equal(const DecisionTree& other) const {
+  return env_id_ == other.env_id_ && obs_dim_ == other.obs_dim_ &&
+         num_actions_ == other.num_actions_ && criterion_ == other.criterion_ &&
+         nodes_ == other.nodes_;
+}
+
+nlohmann::json DecisionTree::ToJson() const {
+  nlohmann::json nodes = {{"feature", nlohmann::json::array()},
+                          {"threshold", nlohmann::json::array()},
+                          {"left", nlohmann::json::array()},
+                          {"right", nlohmann::json::array()},
+                          {"samples", nlohmann::json::array()},
+                          {"weighted_samples", nlohmann::json::array()},
+                          {"impurity", nlohmann::json::array()},
+                          {"value", nlohmann::json::array()}};
+  for (const TreeNode& n : nodes_) {
+    nodes["feature"].push_back(n.feature);
+    nodes["threshold"].push_back(n.threshold);
+    nodes["left"].push_back(n.left);
+    nodes["right"].push_back(n.right);
+    nodes["samples"].push_back(n.samples);
+    nodes["weighted_samples"].push_back(n.weighted_samples);
+    nodes["impurity"].push_back(n.impurity);
+    nodes["value"].push_back(n.value);
+  }
+  return {{"format", "xrl.decision_tree"}, {"version", kFormatVersion}, {"env_id", env_id_},
+          {"obs_dim", obs_dim_},           {"num_actions", num_actions_},
+          {"criterion", criterion_},       {"nodes", nodes}};
+}
+
+absl::StatusOr<DecisionTree> DecisionTree::FromJson(const nlohmann::json& j) {
+  if (!j.is_object() || j.value("format", "") != "xrl.decision_tree") {
+    return absl::InvalidArgumentError("not an xrl decision tree (format != xrl.decision_tree)");
+  }
+  if (j.value("version", -1) != kFormatVersion) {
+    return absl::InvalidArgumentError(absl::StrCat("unsupported decision tree format version ",
+                                                   j.value("version", -1), "; this build reads ",
+                                                   kFormatVersion));
+  }
+  try {
+    const std::string env_id = j.at("env_id").get<std::string>();
+    const int obs_dim = j.at("obs_dim").get<int>();
+    const int num_actions = j.at("num_actions").get<int>();
+    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+    if (!spec.ok()) return spec.status();
+    if (obs_dim != (*spec)->obs_dim() || num_actions != (*spec)->num_actions()) {
+      return absl::InvalidArgumentError("decision tree dimensions do not match its environment");
+    }
+    const nlohmann::json& n = j.at("nodes");
+    const auto feature = n.at("feature").get<std::vector<int>>();
+    const auto threshold = n.at("threshold").get<std::vector<double>>();
+    const auto left = n.at("left").get<std::vector<int>>();
+    const auto right = n.at("right").get<std::vector<int>>();
+    const auto samples = n.at("samples").get<std::vector<int>>();
+    const auto weighted = n.at("weighted_samples").get<std::vector<double>>();
+    const auto impurity = n.at("impurity").get<std::vector<double>>();
+    const auto value = n.at("value").get<std::vector<std::vector<double>>>();
+    const size_t count = feature.size();
+    if (count == 0 || threshold.size() != count || left.size() != count ||
+        right.size() != count || samples.size() != count || weighted.size() != count ||
+        impurity.size() != count || value.size() != count) {
+      return absl::InvalidArgumentError("decision tree node arrays differ in length or are empty");
+    }
+    std::vector<TreeNode> nodes(count);
+    for (size_t i = 0; i < count; ++i) {
+      TreeNode& t = nodes[i];
+      t.feature = feature[i];
+      t.threshold = threshold[i];
+      t.left = left[i];
+      t.right = right[i];
+      t.samples = samples[i];
+      t.weighted_samples = weighted[i];
+      t.impurity = impurity[i];
+      t.value = value[i];
+      const int self = static_cast<int>(i);
+      const bool leaf_ok = t.feature == -1 && t.left == -1 && t.right == -1;
+      const bool split_ok = t.feature >= 0 && t.feature < obs_dim && t.left > self &&
+                            t.right > self && t.left < static_cast<int>(count) &&
+                            t.right < static_cast<int>(count);
+      if ((!leaf_ok && !split_ok) || static_cast<int>(t.value.size()) != num_actions) {
+        return absl::InvalidArgumentError(absl::StrCat("decision tree node ", i, " is malformed"));
+      }
+      t.action = static_cast<int>(std::max_element(t.value.begin(), t.value.end()) -
+                                  t.value.begin());
+    }
+    return DecisionTree(env_id, obs_dim, num_actions, std::move(nodes),
+                        j.value("criterion", "gini"));
+  } catch (const nlohmann::json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("decision tree: ", e.what()));
+  }
+}
+
+}  // namespace xrl::students

@@ -1,0 +1,25 @@
+// Node impurity of a (weighted) class distribution, as scikit-learn's tree criteria define it.
+#ifndef XRL_CORE_STUDENTS_IMPURITY_H_
+#define XRL_CORE_STUDENTS_IMPURITY_H_
+
+#include <span>
+#include <string>
+
+#include "absl/status/statusor.h"
+
+namespace xrl::students {
+
+enum class Criterion { kGini, kEntropy };
+
+// "gini" or "entropy"; anything else is InvalidArgumentError naming the allowed values.
+absl::StatusOr<Criterion> ParseCriterion(const std::string& name);
+const char* CriterionName(Criterion c);
+
+// counts: weighted count per class; total: their sum (> 0).
+// Gini: 1 - sum_k (c_k / total)^2. Entropy: -sum_k p_k log2 p_k (base 2, as scikit-learn).
+// Pure node = 0; k equally likely classes: Gini 1 - 1/k, entropy log2 k.
+double Impurity(Criterion criterion, std::span<const double> counts, double total);
+
+}  // namespace xrl::students
+
+#endif  // XRL_CORE_STUDENTS_IMPURITY_H_
