@@ -6,3 +6,6 @@ target_link_libraries(env_bench PRIVATE xrl_core benchmark::benchmark xrl_build_
 # Training benchmark (not a Google Benchmark: one long run per environment and seed).
 add_executable(ppo_bench ppo_bench.cc)
 target_link_libraries(ppo_bench PRIVATE xrl_core xrl_build_flags)
+
+add_executable(students_bench students_bench.cc)
+target_link_libraries(students_bench PRIVATE xrl_core benchmark::benchmark xrl_build_flags)

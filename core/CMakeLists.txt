@@ -26,6 +26,7 @@ add_library(xrl_core STATIC
   students/cart.cc
   students/decision_tree.cc
   students/impurity.cc
+  students/logistic_regression.cc
   util/file_io.cc
   util/shortest_double.cc
 )

@@ -37,6 +37,7 @@ xrl_add_test(core_rl_test LABEL unit
 xrl_add_test(core_students_test LABEL unit
   SOURCES
     core/students/cart_reference_test.cc
+    core/students/logistic_regression_test.cc
   LIBS xrl_core)
 
 xrl_add_test(server_test LABEL unit

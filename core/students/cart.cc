@@ -23,6 +23,30 @@ uint32_t SortKey(float f) {
   return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
+// Writes to `out` the indices 0..n-1 ordered by keys (stable: equal keys keep index order), by a
+// least-significant-digit radix sort with three 11-bit passes.
+void RadixSortIndices(const std::vector<uint32_t>& keys, int* out) {
+  const int n = static_cast<int>(keys.size());
+  std::vector<int> a(n), b(n);
+  for (int i = 0; i < n; ++i) a[i] = i;
+  constexpr int kBits = 11;
+  constexpr int kBuckets = 1 << kBits;
+  std::vector<int> count(kBuckets);
+  for (int shift = 0; shift < 32; shift += kBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (int i = 0; i < n; ++i) ++count[(keys[a[i]] >> shift) & (kBuckets - 1)];
+    int sum = 0;
+    for (int& c : count) {
+      const int c0 = c;
+      c = sum;
+      sum += c0;
+    }
+    for (int i = 0; i < n; ++i) b[count[(keys[a[i]] >> shift) & (kBuckets - 1)]++] = a[i];
+    a.swap(b);
+  }
+  std::copy(a.begin(), a.end(), out);
+}
+
 struct Split {
   int feature = -1;
   int position = 0;  // rows [begin, begin + position) go left in that feature's order
@@ -47,16 +71,14 @@ class Builder {
     // Column-major feature values and, per feature, the rows sorted by value (row index breaks
     // ties, which keeps the order deterministic).
     columns_.resize(static_cast<size_t>(d_) * n_);
-    std::vector<uint64_t> keys(n_);
+    std::vector<uint32_t> keys(n_);
     for (int f = 0; f < d_; ++f) {
       float* col = &columns_[static_cast<size_t>(f) * n_];
       for (int i = 0; i < n_; ++i) {
         col[i] = data.obs[static_cast<size_t>(i) * d_ + f];
-        keys[i] = (static_cast<uint64_t>(SortKey(col[i])) << 32) | static_cast<uint32_t>(i);
+        keys[i] = SortKey(col[i]);
       }
-      std::sort(keys.begin(), keys.end());
-      int* ord = &order_[static_cast<size_t>(f) * n_];
-      for (int i = 0; i < n_; ++i) ord[i] = static_cast<int>(keys[i] & 0xffffffffu);
+      RadixSortIndices(keys, &order_[static_cast<size_t>(f) * n_]);
     }
   }
 
@@ -107,6 +129,9 @@ class Builder {
   // -(w_left * impurity_left + w_right * impurity_right) wins.
   double Proxy(const std::vector<double>& left, double w_left, const std::vector<double>& right,
                double w_right) const {
+    if (criterion_ == Criterion::kGini) {
+      return -w_left * GiniImpurity(left, w_left) - w_right * GiniImpurity(right, w_right);
+    }
     return -w_left * Impurity(criterion_, left, w_left) -
            w_right * Impurity(criterion_, right, w_right);
   }

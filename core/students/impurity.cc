@@ -13,11 +13,7 @@ absl::StatusOr<Criterion> ParseCriterion(const std::string& name) {
 const char* CriterionName(Criterion c) { return c == Criterion::kGini ? "gini" : "entropy"; }
 
 double Impurity(Criterion criterion, std::span<const double> counts, double total) {
-  if (criterion == Criterion::kGini) {
-    double sq = 0.0;
-    for (double c : counts) sq += c * c;
-    return 1.0 - sq / (total * total);
-  }
+  if (criterion == Criterion::kGini) return GiniImpurity(counts, total);
   double entropy = 0.0;
   for (double c : counts) {
     if (c > 0.0) {

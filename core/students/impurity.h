@@ -20,6 +20,13 @@ const char* CriterionName(Criterion c);
 // Pure node = 0; k equally likely classes: Gini 1 - 1/k, entropy log2 k.
 double Impurity(Criterion criterion, std::span<const double> counts, double total);
 
+// The Gini case of Impurity, inline for the split search (identical arithmetic).
+inline double GiniImpurity(std::span<const double> counts, double total) {
+  double sq = 0.0;
+  for (double c : counts) sq += c * c;
+  return 1.0 - sq / (total * total);
+}
+
 }  // namespace xrl::students
 
 #endif  // XRL_CORE_STUDENTS_IMPURITY_H_

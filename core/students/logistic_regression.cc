@@ -1,0 +1,337 @@
+#include "core/students/logistic_regression.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+
+namespace xrl::students {
+namespace {
+
+// Objective, gradient and Hessian of the penalised loss at theta, for design matrix xa
+// (n x (d+1), last column ones) and targets as class positions 0..k-1 among the present classes.
+// Binary (k == 2) uses one row of parameters; multinomial k rows. Parameters are laid out row by
+// row: [w_row0 (d), b_row0, w_row1, b_row1, ...].
+struct Problem {
+  const Eigen::MatrixXd& xa;
+  const std::vector<int>& target;
+  const Eigen::VectorXd& sample_weight;
+  double C;
+  int k;  // present classes
+  int rows() const { return k == 2 ? 1 : k; }
+  int d1() const { return static_cast<int>(xa.cols()); }
+
+  double Value(const Eigen::VectorXd& theta) const {
+    const Eigen::Map<const Eigen::MatrixXd> p(theta.data(), d1(), rows());
+    const Eigen::MatrixXd z = xa * p;  // n x rows
+    double loss = 0.0;
+    for (int i = 0; i < z.rows(); ++i) {
+      if (k == 2) {
+        const double y = target[i] == 1 ? 1.0 : -1.0;
+        const double m = -y * z(i, 0);
+        loss += sample_weight[i] * (m > 0 ? m + std::log1p(std::exp(-m)) : std::log1p(std::exp(m)));
+      } else {
+        const double zmax = z.row(i).maxCoeff();
+        const double lse = zmax + std::log((z.row(i).array() - zmax).exp().sum());
+        loss += sample_weight[i] * (lse - z(i, target[i]));
+      }
+    }
+    return C * loss + 0.5 * p.topRows(d1() - 1).squaredNorm();
+  }
+
+  void GradientHessian(const Eigen::VectorXd& theta, Eigen::VectorXd* g, Eigen::MatrixXd* h) const {
+    const int n = static_cast<int>(xa.rows());
+    const int r = rows();
+    const int d = d1();
+    const Eigen::Map<const Eigen::MatrixXd> p(theta.data(), d, r);
+    const Eigen::MatrixXd z = xa * p;
+    Eigen::MatrixXd prob(n, r), resid(n, r);
+    for (int i = 0; i < n; ++i) {
+      if (k == 2) {
+        prob(i, 0) = 1.0 / (1.0 + std::exp(-z(i, 0)));
+        resid(i, 0) = prob(i, 0) - (target[i] == 1 ? 1.0 : 0.0);
+      } else {
+        const double zmax = z.row(i).maxCoeff();
+        const Eigen::RowVectorXd e = (z.row(i).array() - zmax).exp();
+        prob.row(i) = e / e.sum();
+        resid.row(i) = prob.row(i);
+        resid(i, target[i]) -= 1.0;
+      }
+    }
+    g->resize(d * r);
+    h->setZero(d * r, d * r);
+    for (int a = 0; a < r; ++a) {
+      const Eigen::VectorXd wr = (resid.col(a).array() * sample_weight.array()).matrix();
+      g->segment(a * d, d) = C * (xa.transpose() * wr);
+      g->segment(a * d, d - 1) += p.col(a).head(d - 1);
+      for (int b = 0; b < r; ++b) {
+        Eigen::VectorXd curvature;
+        if (k == 2) {
+          curvature = (prob.col(0).array() * (1.0 - prob.col(0).array())).matrix();
+        } else {
+          curvature = (prob.col(a).array() * ((a == b ? 1.0 : 0.0) - prob.col(b).array())).matrix();
+        }
+        curvature.array() *= sample_weight.array();
+        h->block(a * d, b * d, d, d) =
+            C * (xa.transpose() * (xa.array().colwise() * curvature.array()).matrix());
+      }
+      h->block(a * d, a * d, d - 1, d - 1).diagonal().array() += 1.0;
+    }
+  }
+};
+
+}  // namespace
+
+absl::Status LogRegOptions::Validate() const {
+  if (!(C > 0.0 && C <= 1e12)) {
+    return absl::InvalidArgumentError(absl::StrCat("C = ", C, " is out of range: allowed (0, 1e12]"));
+  }
+  if (max_iter < 1 || max_iter > 1000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_iter = ", max_iter, " is out of range: allowed 1..1000"));
+  }
+  if (!(tol > 0.0 && tol < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("tol = ", tol, " is out of range: allowed (0, 1)"));
+  }
+  return absl::OkStatus();
+}
+
+nlohmann::json ToJson(const LogRegOptions& o) {
+  return {{"C", o.C}, {"standardize", o.standardize}, {"max_iter", o.max_iter}, {"tol", o.tol}};
+}
+
+absl::Status ApplyJson(const nlohmann::json& j, LogRegOptions* o) {
+  if (!j.is_object()) return absl::InvalidArgumentError("logreg options must be a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    if (key == "C" && value.is_number()) {
+      o->C = value.get<double>();
+    } else if (key == "standardize" && value.is_boolean()) {
+      o->standardize = value.get<bool>();
+    } else if (key == "max_iter" && value.is_number_integer() && value.get<int64_t>() <= 1000000 &&
+               value.get<int64_t>() >= -1000000) {
+      o->max_iter = value.get<int>();
+    } else if (key == "tol" && value.is_number()) {
+      o->tol = value.get<double>();
+    } else {
+      return absl::InvalidArgumentError(
+          absl::StrCat("logreg option '", key, "' is unknown or has the wrong type"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+double LogisticRegression::Transform(int feature, float x) const {
+  if (mean_.empty()) return x;
+  return (static_cast<double>(x) - mean_[feature]) / scale_[feature];
+}
+
+Eigen::VectorXd LogisticRegression::Logits(std::span<const float> obs) const {
+  Eigen::VectorXd x(obs_dim_);
+  for (int j = 0; j < obs_dim_; ++j) x[j] = Transform(j, obs[j]);
+  const int k = static_cast<int>(classes_.size());
+  Eigen::VectorXd logits = Eigen::VectorXd::Zero(k);
+  if (k == 1) return logits;
+  const Eigen::VectorXd z = coef_ * x + intercept_;
+  if (k == 2) {
+    logits[1] = z[0];
+  } else {
+    logits = z;
+  }
+  return logits;
+}
+
+int LogisticRegression::Act(std::span<const float> obs) const {
+  const Eigen::VectorXd logits = Logits(obs);
+  int best = 0;
+  for (int c = 1; c < logits.size(); ++c) {
+    if (logits[c] > logits[best]) best = c;
+  }
+  return classes_[best];
+}
+
+void LogisticRegression::ActionProbabilities(std::span<const float> obs,
+                                             std::span<double> probs) const {
+  const Eigen::VectorXd logits = Logits(obs);
+  const Eigen::VectorXd e = (logits.array() - logits.maxCoeff()).exp();
+  std::fill(probs.begin(), probs.end(), 0.0);
+  for (int c = 0; c < logits.size(); ++c) probs[classes_[c]] = e[c] / e.sum();
+}
+
+LogisticRegression::Contributions LogisticRegression::Explain(std::span<const float> obs) const {
+  Contributions out;
+  out.classes = classes_;
+  const Eigen::VectorXd logits = Logits(obs);
+  out.logits.assign(logits.data(), logits.data() + logits.size());
+  const int k = static_cast<int>(classes_.size());
+  out.intercepts.assign(k, 0.0);
+  out.per_feature.assign(k, std::vector<double>(obs_dim_, 0.0));
+  for (int row = 0; row < coef_.rows(); ++row) {
+    const int c = k == 2 ? 1 : row;
+    out.intercepts[c] = intercept_[row];
+    for (int j = 0; j < obs_dim_; ++j) out.per_feature[c][j] = coef_(row, j) * Transform(j, obs[j]);
+  }
+  return out;
+}
+
+std::vector<double> LogisticRegression::FeatureImportances() const {
+  std::vector<double> importance(obs_dim_, 0.0);
+  for (int row = 0; row < coef_.rows(); ++row) {
+    for (int j = 0; j < obs_dim_; ++j) {
+      importance[j] += std::abs(coef_(row, j)) * (standardized() ? 1.0 : feature_std_[j]);
+    }
+  }
+  double total = 0.0;
+  for (double v : importance) total += v;
+  if (total > 0.0) {
+    for (double& v : importance) v /= total;
+  }
+  return importance;
+}
+
+nlohmann::json LogisticRegression::ToJson() const {
+  std::vector<std::vector<double>> coef(coef_.rows(), std::vector<double>(coef_.cols()));
+  for (int r = 0; r < coef_.rows(); ++r) {
+    for (int c = 0; c < coef_.cols(); ++c) coef[r][c] = coef_(r, c);
+  }
+  return {{"format", "xrl.logistic_regression"},
+          {"version", kFormatVersion},
+          {"env_id", env_id_},
+          {"obs_dim", obs_dim_},
+          {"num_actions", num_actions_},
+          {"classes", classes_},
+          {"coef", coef},
+          {"intercept", std::vector<double>(intercept_.data(), intercept_.data() + intercept_.size())},
+          {"mean", mean_},
+          {"scale", scale_},
+          {"feature_std", feature_std_},
+          {"iterations", iterations_}};
+}
+
+absl::StatusOr<LogisticRegression> LogisticRegression::FromJson(const nlohmann::json& j) {
+  if (!j.is_object() || j.value("format", "") != "xrl.logistic_regression") {
+    return absl::InvalidArgumentError("not an xrl logistic regression (format mismatch)");
+  }
+  if (j.value("version", -1) != kFormatVersion) {
+    return absl::InvalidArgumentError(absl::StrCat("unsupported logistic regression version ",
+                                                   j.value("version", -1)));
+  }
+  LogisticRegression m;
+  try {
+    m.env_id_ = j.at("env_id").get<std::string>();
+    m.obs_dim_ = j.at("obs_dim").get<int>();
+    m.num_actions_ = j.at("num_actions").get<int>();
+    m.classes_ = j.at("classes").get<std::vector<int>>();
+    const auto coef = j.at("coef").get<std::vector<std::vector<double>>>();
+    const auto intercept = j.at("intercept").get<std::vector<double>>();
+    m.mean_ = j.at("mean").get<std::vector<double>>();
+    m.scale_ = j.at("scale").get<std::vector<double>>();
+    m.feature_std_ = j.at("feature_std").get<std::vector<double>>();
+    m.iterations_ = j.value("iterations", 0);
+    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(m.env_id_);
+    if (!spec.ok()) return spec.status();
+    const int k = static_cast<int>(m.classes_.size());
+    const size_t rows = k <= 2 ? (k == 2 ? 1 : 0) : k;
+    bool ok = m.obs_dim_ == (*spec)->obs_dim() && m.num_actions_ == (*spec)->num_actions() &&
+              k >= 1 && coef.size() == rows && intercept.size() == rows &&
+              m.feature_std_.size() == static_cast<size_t>(m.obs_dim_) &&
+              m.mean_.size() == m.scale_.size() &&
+              (m.mean_.empty() || m.mean_.size() == static_cast<size_t>(m.obs_dim_));
+    for (int c : m.classes_) ok = ok && c >= 0 && c < m.num_actions_;
+    for (const auto& row : coef) ok = ok && row.size() == static_cast<size_t>(m.obs_dim_);
+    if (!ok) return absl::InvalidArgumentError("logistic regression fields are inconsistent");
+    m.coef_.resize(rows, m.obs_dim_);
+    m.intercept_.resize(rows);
+    for (size_t r = 0; r < rows; ++r) {
+      for (int c = 0; c < m.obs_dim_; ++c) m.coef_(r, c) = coef[r][c];
+      m.intercept_[r] = intercept[r];
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("logistic regression: ", e.what()));
+  }
+  return m;
+}
+
+absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& data,
+                                                         const LogRegOptions& options,
+                                                         std::span<const double> weights) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = data.Validate(); !s.ok()) return s;
+  const int n = data.size();
+  const int d = data.obs_dim;
+  if (n == 0) return absl::InvalidArgumentError("cannot fit a logistic regression to zero rows");
+  if (!weights.empty() && static_cast<int>(weights.size()) != n) {
+    return absl::InvalidArgumentError("weights must have one entry per row");
+  }
+  LogisticRegression m;
+  m.env_id_ = data.env_id;
+  m.obs_dim_ = d;
+  m.num_actions_ = data.num_actions;
+  const std::vector<int> counts = data.ClassCounts();
+  std::vector<int> position(data.num_actions, -1);
+  for (int a = 0; a < data.num_actions; ++a) {
+    if (counts[a] > 0) {
+      position[a] = static_cast<int>(m.classes_.size());
+      m.classes_.push_back(a);
+    }
+  }
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d), sd = Eigen::VectorXd::Zero(d);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < d; ++j) mean[j] += data.row(i)[j];
+  }
+  mean /= n;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < d; ++j) sd[j] += std::pow(data.row(i)[j] - mean[j], 2);
+  }
+  sd = (sd / n).cwiseSqrt();
+  m.feature_std_.assign(sd.data(), sd.data() + d);
+  if (options.standardize) {
+    m.mean_.assign(mean.data(), mean.data() + d);
+    m.scale_.resize(d);
+    for (int j = 0; j < d; ++j) m.scale_[j] = sd[j] > 0 ? sd[j] : 1.0;
+  }
+  const int k = static_cast<int>(m.classes_.size());
+  const int rows = k == 2 ? 1 : (k == 1 ? 0 : k);
+  m.coef_ = Eigen::MatrixXd::Zero(rows, d);
+  m.intercept_ = Eigen::VectorXd::Zero(rows);
+  if (k == 1) return m;  // a single class: always predicted
+
+  Eigen::MatrixXd xa(n, d + 1);
+  std::vector<int> target(n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < d; ++j) xa(i, j) = m.Transform(j, data.row(i)[j]);
+    xa(i, d) = 1.0;
+    target[i] = position[data.actions[i]];
+  }
+  Eigen::VectorXd sw = Eigen::VectorXd::Ones(n);
+  for (int i = 0; i < static_cast<int>(weights.size()); ++i) sw[i] = weights[i];
+  const Problem problem{xa, target, sw, options.C, k};
+
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero((d + 1) * rows);
+  Eigen::VectorXd g;
+  Eigen::MatrixXd h;
+  double f = problem.Value(theta);
+  for (int it = 0; it < options.max_iter; ++it) {
+    problem.GradientHessian(theta, &g, &h);
+    m.iterations_ = it;
+    if (g.lpNorm<Eigen::Infinity>() < options.tol) break;
+    // The multinomial Hessian is singular along a common intercept shift: a minimum-norm solve.
+    const Eigen::VectorXd step = h.completeOrthogonalDecomposition().solve(g);
+    double t = 1.0;
+    double f_new = problem.Value(theta - step);
+    while (f_new > f - 1e-4 * t * g.dot(step) && t > 1e-10) {
+      t *= 0.5;
+      f_new = problem.Value(theta - t * step);
+    }
+    if (!(f_new <= f)) break;  // no further decrease possible in double precision
+    theta -= t * step;
+    f = f_new;
+    m.iterations_ = it + 1;
+  }
+  const Eigen::Map<const Eigen::MatrixXd> p(theta.data(), d + 1, rows);
+  m.coef_ = p.topRows(d).transpose();
+  m.intercept_ = p.row(d).transpose();
+  return m;
+}
+
+}  // namespace xrl::students
