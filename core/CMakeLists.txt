@@ -2,6 +2,7 @@
 add_library(xrl_core STATIC
   random/pcg64.cc
   random/seed_sequence.cc
+  data/collector.cc
   data/dataset.cc
   data/dataset_io.cc
   envs/acrobot.cc
@@ -13,6 +14,8 @@ add_library(xrl_core STATIC
   envs/space.cc
   envs/vector_env.cc
   eval/evaluate.cc
+  eval/fidelity.cc
+  explain/decision_explanation.cc
   explain/tree_export.cc
   nn/adam.cc
   nn/mlp.cc

@@ -36,7 +36,14 @@ xrl_add_test(core_rl_test LABEL unit
 
 xrl_add_test(core_students_test LABEL unit
   SOURCES
+    core/data/collector_test.cc
+    core/data/dataset_io_test.cc
+    core/eval/fidelity_test.cc
+    core/explain/decision_explanation_test.cc
+    core/explain/tree_export_test.cc
     core/students/cart_reference_test.cc
+    core/students/cart_test.cc
+    core/students/impurity_test.cc
     core/students/logistic_regression_test.cc
   LIBS xrl_core)
 

@@ -17,7 +17,7 @@ absl::Status EvalConfig::Validate() const {
 }
 
 absl::StatusOr<EvalResult> Evaluate(const rl::Policy& policy, const EvalConfig& config,
-                                    const util::CancelToken* cancel) {
+                                    const util::CancelToken* cancel, const StepObserver& on_step) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(policy.env_id());
   if (!made.ok()) return made.status();
@@ -37,6 +37,7 @@ absl::StatusOr<EvalResult> Evaluate(const rl::Policy& policy, const EvalConfig& 
     while (true) {
       const int action = policy.Act(obs);
       if (absl::Status s = env.ValidateAction(action); !s.ok()) return s;
+      if (on_step) on_step(obs, action);
       const envs::StepResult r = env.Step(action, obs);
       total += r.reward;
       ++length;

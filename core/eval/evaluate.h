@@ -3,6 +3,8 @@
 #define XRL_CORE_EVAL_EVALUATE_H_
 
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -30,10 +32,14 @@ struct EvalResult {
   bool solved = false;  // mean >= the registry's reward threshold
 };
 
+// Called for every step with the observation the policy saw and the action it took.
+using StepObserver = std::function<void(std::span<const float> obs, int action)>;
+
 // Runs `policy` deterministically in its environment until each episode terminates or truncates.
-// Checks `cancel` between episodes.
+// Checks `cancel` between episodes; `on_step` (may be null) sees every decision.
 absl::StatusOr<EvalResult> Evaluate(const rl::Policy& policy, const EvalConfig& config,
-                                    const util::CancelToken* cancel = nullptr);
+                                    const util::CancelToken* cancel = nullptr,
+                                    const StepObserver& on_step = nullptr);
 
 }  // namespace xrl::eval
 

@@ -3,6 +3,7 @@
 #ifndef XRL_CORE_RL_POLICY_H_
 #define XRL_CORE_RL_POLICY_H_
 
+#include <optional>
 #include <span>
 #include <string>
 
@@ -26,6 +27,11 @@ class Policy {
   virtual void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const {
     const int a = Act(obs);
     for (int i = 0; i < static_cast<int>(probs.size()); ++i) probs[i] = i == a ? 1.0 : 0.0;
+  }
+
+  // The policy's estimate of the return from `obs`, for policies that have one (a critic).
+  virtual std::optional<double> StateValue(std::span<const float> /*obs*/) const {
+    return std::nullopt;
   }
 };
 

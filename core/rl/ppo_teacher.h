@@ -36,6 +36,7 @@ class PpoTeacher final : public Policy {
   void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
   // The critic's estimate of the (normalised-reward) return from `obs`.
   double Value(std::span<const float> obs) const;
+  std::optional<double> StateValue(std::span<const float> obs) const override { return Value(obs); }
 
   const PpoConfig& config() const { return config_; }
   const nn::Mlp& actor() const { return actor_; }

@@ -5,39 +5,16 @@
 #include <cmath>
 
 #include "core/envs/registry.h"
+#include "tests/fake_policies.h"
 
 namespace xrl::eval {
 namespace {
 
-// The golden data's hand-written CartPole controller.
-class PdPolicy final : public rl::Policy {
- public:
-  const std::string& env_id() const override { return id_; }
-  int obs_dim() const override { return 4; }
-  int num_actions() const override { return 2; }
-  int Act(std::span<const float> o) const override {
-    return o[2] + 0.5f * o[3] + 0.01f * o[0] + 0.1f * o[1] > 0 ? 1 : 0;
-  }
-
- private:
-  std::string id_ = "CartPole-v1";
-};
-
-class ConstantPolicy final : public rl::Policy {
- public:
-  explicit ConstantPolicy(int action) : action_(action) {}
-  const std::string& env_id() const override { return id_; }
-  int obs_dim() const override { return 2; }
-  int num_actions() const override { return 3; }
-  int Act(std::span<const float>) const override { return action_; }
-
- private:
-  std::string id_ = "MountainCar-v0";
-  int action_;
-};
+using xrl::testing::CartPolePdPolicy;
+using xrl::testing::ConstantPolicy;
 
 TEST(EvaluateTest, SummariesMatchPerEpisodeReturns) {
-  auto result = Evaluate(PdPolicy(), {10, 1020});
+  auto result = Evaluate(CartPolePdPolicy(), {10, 1020});
   ASSERT_TRUE(result.ok());
   ASSERT_EQ(result->returns.size(), 10u);
   double mean = 0;
@@ -53,15 +30,15 @@ TEST(EvaluateTest, SummariesMatchPerEpisodeReturns) {
 }
 
 TEST(EvaluateTest, EpisodeIUsesSeedPlusI) {
-  auto a = Evaluate(PdPolicy(), {5, 7});
-  auto b = Evaluate(PdPolicy(), {3, 9});
+  auto a = Evaluate(CartPolePdPolicy(), {5, 7});
+  auto b = Evaluate(CartPolePdPolicy(), {3, 9});
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->returns[2], b->returns[0]);
   EXPECT_EQ(a->returns[4], b->returns[2]);
 }
 
 TEST(EvaluateTest, DoingNothingInMountainCarIsNotSolved) {
-  auto result = Evaluate(ConstantPolicy(1), {3, 0});
+  auto result = Evaluate(ConstantPolicy("MountainCar-v0", 2, 3, 1), {3, 0});
   ASSERT_TRUE(result.ok());
   EXPECT_EQ(result->mean, -200.0);
   EXPECT_EQ(result->min, -200.0);
@@ -69,12 +46,12 @@ TEST(EvaluateTest, DoingNothingInMountainCarIsNotSolved) {
 }
 
 TEST(EvaluateTest, BadInputsAreErrors) {
-  EXPECT_EQ(Evaluate(PdPolicy(), {0, 0}).status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(Evaluate(ConstantPolicy(3), {1, 0}).status().code(),
+  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {0, 0}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Evaluate(ConstantPolicy("MountainCar-v0", 2, 3, 3), {1, 0}).status().code(),
             absl::StatusCode::kInvalidArgument);
   util::CancelToken cancel;
   cancel.Cancel();
-  EXPECT_EQ(Evaluate(PdPolicy(), {5, 0}, &cancel).status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {5, 0}, &cancel).status().code(), absl::StatusCode::kCancelled);
 }
 
 }  // namespace

@@ -1,0 +1,67 @@
+#include "core/explain/tree_export.h"
+
+#include <gtest/gtest.h>
+
+#include "absl/strings/str_cat.h"
+#include "core/data/dataset_io.h"
+#include "core/students/cart.h"
+#include "tests/testdata_path.h"
+
+namespace xrl::explain {
+namespace {
+
+students::DecisionTree CartPoleTree(int depth) {
+  auto d = data::ReadCsv(xrl::testing::TestDataPath("reference/CartPole-v1_ppo_10k.csv"),
+                         "CartPole-v1");
+  students::CartOptions options;
+  options.max_depth = depth;
+  return *students::FitCart(*d, options);
+}
+
+TEST(TreeExportTest, RulesJsonIsNestedWithNamesAndRoundTrips) {
+  const students::DecisionTree tree = CartPoleTree(3);
+  const nlohmann::json rules = TreeRulesJson(tree);
+  EXPECT_EQ(rules["format"], "xrl.tree_rules");
+  EXPECT_EQ(rules["depth"], 3);
+  EXPECT_EQ(rules["leaves"], 8);
+  const nlohmann::json& root = rules["tree"];
+  EXPECT_EQ(root["split"], "Pole Angular Velocity");
+  EXPECT_EQ(root["split_index"], 3);
+  EXPECT_NEAR(root["split_condition"].get<double>(), -0.012077, 1e-6);
+  EXPECT_EQ(root["samples"], 10000);
+  EXPECT_EQ(root["children"][0]["nodeid"], root["yes"]);
+  const nlohmann::json* leaf = &root;
+  while (!leaf->contains("leaf")) leaf = &(*leaf)["children"][0];
+  EXPECT_EQ((*leaf)["action_name"], "Push cart to the left");
+  auto back = TreeFromRulesJson(nlohmann::json::parse(rules.dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->Equal(tree));
+  nlohmann::json bad = rules;
+  bad["tree"]["children"][1]["nodeid"] = 1;  // duplicate id
+  EXPECT_FALSE(TreeFromRulesJson(bad).ok());
+}
+
+TEST(TreeExportTest, TextUsesActionNamesOnRequest) {
+  const std::string text = TreeRulesText(CartPoleTree(1), 3, /*action_names=*/true);
+  EXPECT_EQ(text,
+            "|--- Pole Angular Velocity <= -0.012\n"
+            "|   |--- class: Push cart to the left\n"
+            "|--- Pole Angular Velocity >  -0.012\n"
+            "|   |--- class: Push cart to the right\n");
+}
+
+TEST(TreeExportTest, DotHasOneBoxPerNodeAndLabelledRootEdges) {
+  const students::DecisionTree tree = CartPoleTree(2);
+  const std::string dot = TreeDot(tree);
+  EXPECT_EQ(dot.rfind("digraph Tree {", 0), 0u);
+  for (size_t i = 0; i < tree.nodes().size(); ++i) {
+    EXPECT_NE(dot.find(absl::StrCat("\n", i, " [label=")), std::string::npos) << i;
+  }
+  EXPECT_NE(dot.find("headlabel=\"True\""), std::string::npos);
+  EXPECT_NE(dot.find("0 [label=\"Pole Angular Velocity <= -0.012"), std::string::npos);
+  EXPECT_NE(dot.find("class = Push cart to the right"), std::string::npos);
+  EXPECT_EQ(dot.substr(dot.size() - 2), "}\n");
+}
+
+}  // namespace
+}  // namespace xrl::explain

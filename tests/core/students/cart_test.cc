@@ -1,0 +1,158 @@
+#include "core/students/cart.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/random/pcg64.h"
+
+namespace xrl::students {
+namespace {
+
+// A MountainCar-shaped dataset from a rule on the inputs.
+data::Dataset FromRule(int n, uint64_t seed, int (*rule)(float, float)) {
+  random::Pcg64 rng(seed);
+  data::Dataset d;
+  d.env_id = "MountainCar-v0";
+  d.obs_dim = 2;
+  d.num_actions = 3;
+  for (int i = 0; i < n; ++i) {
+    const float x = static_cast<float>(rng.Uniform(-1.2, 0.6));
+    const float v = static_cast<float>(rng.Uniform(-0.07, 0.07));
+    d.obs.push_back(x);
+    d.obs.push_back(v);
+    d.actions.push_back(rule(x, v));
+  }
+  return d;
+}
+
+int ByVelocity(float, float v) { return v > 0.01f ? 2 : 0; }
+int Xor(float x, float v) { return ((x > -0.3f) != (v > 0.0f)) ? 2 : 0; }
+
+TEST(CartTest, LearnsAThresholdHalfwayBetweenValues) {
+  data::Dataset d;
+  d.env_id = "MountainCar-v0";
+  d.obs_dim = 2;
+  d.num_actions = 3;
+  d.obs = {0.f, 0.1f, 0.f, 0.2f, 0.f, 0.4f, 0.f, 0.5f};
+  d.actions = {0, 0, 2, 2};
+  auto tree = FitCart(d, {});
+  ASSERT_TRUE(tree.ok()) << tree.status();
+  ASSERT_EQ(tree->nodes().size(), 3u);
+  EXPECT_EQ(tree->nodes()[0].feature, 1);
+  EXPECT_DOUBLE_EQ(tree->nodes()[0].threshold, 0.2f / 2.0 + 0.4f / 2.0);
+  EXPECT_EQ(tree->nodes()[1].action, 0);
+  EXPECT_EQ(tree->nodes()[2].action, 2);
+  EXPECT_EQ(tree->FeatureImportances(), (std::vector<double>{0.0, 1.0}));
+}
+
+TEST(CartTest, RecoversASimpleRuleExactly) {
+  const data::Dataset d = FromRule(2000, 1, ByVelocity);
+  CartOptions options;
+  options.max_depth = 2;
+  const DecisionTree tree = *FitCart(d, options);
+  int errors = 0;
+  for (int i = 0; i < d.size(); ++i) errors += tree.Act(d.row(i)) != d.actions[i];
+  EXPECT_EQ(errors, 0);
+  EXPECT_NEAR(tree.nodes()[0].threshold, 0.01, 1e-3);
+  EXPECT_EQ(tree.depth(), 1);  // the pure children are not split further
+}
+
+// A split is made only if it lowers the impurity: constant labels give a single leaf, and so does
+// data whose only candidate split leaves both sides as mixed as the parent. (scikit-learn would
+// make that zero-gain split; the rule is stricter.)
+TEST(CartTest, SplitsOnlyWhenImpurityDrops) {
+  const data::Dataset constant = FromRule(500, 2, [](float, float) { return 2; });
+  EXPECT_EQ(FitCart(constant, {})->nodes().size(), 1u);
+  data::Dataset mixed;
+  mixed.env_id = "MountainCar-v0";
+  mixed.obs_dim = 2;
+  mixed.num_actions = 3;
+  mixed.obs = {0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 1.f, 0.f};
+  mixed.actions = {0, 2, 0, 2};
+  EXPECT_EQ(FitCart(mixed, {})->nodes().size(), 1u);
+  mixed.actions = {0, 0, 0, 2};  // now the split helps
+  EXPECT_EQ(FitCart(mixed, {})->nodes().size(), 3u);
+}
+
+TEST(CartTest, AbsentClassGetsZeroCountsAndIsNeverPredicted) {
+  const data::Dataset d = FromRule(1000, 4, ByVelocity);  // never action 1
+  const DecisionTree tree = *FitCart(d, {});
+  for (const TreeNode& n : tree.nodes()) {
+    ASSERT_EQ(n.value.size(), 3u);
+    EXPECT_EQ(n.value[1], 0.0);
+    EXPECT_NE(n.action, 1);
+  }
+}
+
+TEST(CartTest, SampleWeightsShiftTheMajority) {
+  data::Dataset d;
+  d.env_id = "CartPole-v1";
+  d.obs_dim = 4;
+  d.num_actions = 2;
+  for (int i = 0; i < 10; ++i) {
+    d.obs.insert(d.obs.end(), {0.f, 0.f, 0.f, 0.f});
+    d.actions.push_back(i < 7 ? 0 : 1);
+  }
+  EXPECT_EQ(FitCart(d, {})->nodes()[0].action, 0);
+  std::vector<double> w(10, 1.0);
+  for (int i = 7; i < 10; ++i) w[i] = 5.0;
+  const DecisionTree weighted = *FitCart(d, {}, w);
+  EXPECT_EQ(weighted.nodes()[0].action, 1);
+  EXPECT_DOUBLE_EQ(weighted.nodes()[0].weighted_samples, 22.0);
+  EXPECT_EQ(weighted.nodes()[0].samples, 10);
+  w[0] = -1;
+  EXPECT_FALSE(FitCart(d, {}, w).ok());
+}
+
+TEST(CartTest, MinSamplesLeafIsRespected) {
+  const data::Dataset d = FromRule(300, 5, Xor);
+  CartOptions options;
+  options.max_depth = 6;
+  options.min_samples_leaf = 40;
+  const DecisionTree tree = *FitCart(d, options);
+  EXPECT_GT(tree.nodes().size(), 3u);
+  for (const TreeNode& n : tree.nodes()) EXPECT_GE(n.samples, 40);
+}
+
+TEST(CartTest, EntropyCriterionAndDeterminism) {
+  const data::Dataset d = FromRule(1500, 6, Xor);
+  CartOptions options;
+  options.criterion = "entropy";
+  options.max_depth = 4;
+  const DecisionTree a = *FitCart(d, options);
+  const DecisionTree b = *FitCart(d, options);
+  EXPECT_TRUE(a.Equal(b));
+  EXPECT_EQ(a.criterion(), "entropy");
+  EXPECT_LE(a.nodes()[0].impurity, 1.0 + 1e-12);
+}
+
+TEST(CartTest, FlatJsonRoundTripIsExact) {
+  CartOptions options;
+  options.max_depth = 4;
+  const DecisionTree tree = *FitCart(FromRule(800, 7, Xor), options);
+  auto back = DecisionTree::FromJson(nlohmann::json::parse(tree.ToJson().dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->Equal(tree));
+  nlohmann::json bad = tree.ToJson();
+  bad["version"] = 2;
+  EXPECT_NE(DecisionTree::FromJson(bad).status().message().find("version 2"), std::string::npos);
+  bad = tree.ToJson();
+  bad["nodes"]["left"][0] = 0;  // a cycle
+  EXPECT_FALSE(DecisionTree::FromJson(bad).ok());
+}
+
+TEST(CartTest, OptionsValidateAndMapFromJson) {
+  CartOptions o;
+  o.max_depth = 0;
+  EXPECT_EQ(o.Validate().message(), "max_depth = 0 is out of range: allowed 1..32");
+  ASSERT_TRUE(ApplyJson(nlohmann::json{{"max_depth", 2}, {"criterion", "entropy"}}, &o).ok());
+  EXPECT_EQ(o.max_depth, 2);
+  EXPECT_FALSE(ApplyJson(nlohmann::json{{"depth", 2}}, &o).ok());
+  EXPECT_FALSE(ApplyJson(nlohmann::json{{"max_depth", "2"}}, &o).ok());
+  o.criterion = "mse";
+  EXPECT_FALSE(o.Validate().ok());
+}
+
+}  // namespace
+}  // namespace xrl::students
