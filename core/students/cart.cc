@@ -66,19 +66,29 @@ class Builder {
         k_(data.num_actions),
         weights_(weights),
         order_(static_cast<size_t>(d_) * n_),
+        sorted_values_(static_cast<size_t>(d_) * n_),
+        sorted_actions_(static_cast<size_t>(d_) * n_),
         scratch_(n_),
+        scratch_values_(n_),
+        scratch_actions_(n_),
         goes_left_(n_) {
-    // Column-major feature values and, per feature, the rows sorted by value (row index breaks
-    // ties, which keeps the order deterministic).
-    columns_.resize(static_cast<size_t>(d_) * n_);
+    // Per feature, the rows sorted by value (stable: the row index breaks ties, which keeps the
+    // order deterministic).
     std::vector<uint32_t> keys(n_);
+    std::vector<float> col(n_);
     for (int f = 0; f < d_; ++f) {
-      float* col = &columns_[static_cast<size_t>(f) * n_];
       for (int i = 0; i < n_; ++i) {
         col[i] = data.obs[static_cast<size_t>(i) * d_ + f];
         keys[i] = SortKey(col[i]);
       }
-      RadixSortIndices(keys, &order_[static_cast<size_t>(f) * n_]);
+      int* ord = &order_[static_cast<size_t>(f) * n_];
+      RadixSortIndices(keys, ord);
+      float* val = &sorted_values_[static_cast<size_t>(f) * n_];
+      int* act = &sorted_actions_[static_cast<size_t>(f) * n_];
+      for (int p = 0; p < n_; ++p) {
+        val[p] = col[ord[p]];
+        act[p] = data.actions[ord[p]];
+      }
     }
   }
 
@@ -136,37 +146,76 @@ class Builder {
            w_right * Impurity(criterion_, right, w_right);
   }
 
-  Split BestSplit(int begin, int end, const TreeNode& node) const {
+  // Scans every feature's sorted rows in two passes: prefix class counts at every candidate
+  // position, then the children's impurity for all positions at once (a loop the compiler
+  // vectorises). The arithmetic per position is the same as scikit-learn's.
+  Split BestSplit(int begin, int end, const TreeNode& node) {
     Split best;
     const double parent_proxy = -node.weighted_samples * node.impurity;
+    const int m = end - begin - 1;  // candidate positions: after rows begin .. end-2
+    prefix_.resize(static_cast<size_t>(k_) * m);
+    w_left_.resize(m);
+    sq_left_.resize(m);
+    sq_right_.resize(m);
+    proxy_.resize(m);
     std::vector<double> left(k_), right(k_);
     const int min_leaf = options_.min_samples_leaf;
+    const double total = node.weighted_samples;
     for (int f = 0; f < d_; ++f) {
-      const int* ord = &order_[static_cast<size_t>(f) * n_];
-      const float* col = &columns_[static_cast<size_t>(f) * n_];
-      if (col[ord[end - 1]] <= col[ord[begin]] + kFeatureThreshold) continue;  // constant
+      const size_t block = static_cast<size_t>(f) * n_;
+      const int* ord = &order_[block];
+      const float* val = &sorted_values_[block];
+      const int* act = &sorted_actions_[block];
+      if (val[end - 1] <= val[begin] + kFeatureThreshold) continue;  // constant
       std::fill(left.begin(), left.end(), 0.0);
-      right = node.value;
       double w_left = 0.0;
-      double w_right = node.weighted_samples;
-      for (int p = begin; p + 1 < end; ++p) {
-        const int row = ord[p];
-        const double w = Weight(row);
-        left[data_.actions[row]] += w;
-        right[data_.actions[row]] -= w;
+      for (int i = 0; i < m; ++i) {
+        const int p = begin + i;
+        const double w = Weight(ord[p]);
+        left[act[p]] += w;
         w_left += w;
-        w_right -= w;
-        const float x = col[row];
-        const float next = col[ord[p + 1]];
+        for (int c = 0; c < k_; ++c) prefix_[static_cast<size_t>(c) * m + i] = left[c];
+        w_left_[i] = w_left;
+      }
+      if (criterion_ == Criterion::kGini) {
+        std::fill(sq_left_.begin(), sq_left_.end(), 0.0);
+        std::fill(sq_right_.begin(), sq_right_.end(), 0.0);
+        for (int c = 0; c < k_; ++c) {
+          const double* l = &prefix_[static_cast<size_t>(c) * m];
+          const double t = node.value[c];
+          for (int i = 0; i < m; ++i) {
+            const double r = t - l[i];
+            sq_left_[i] += l[i] * l[i];
+            sq_right_[i] += r * r;
+          }
+        }
+        for (int i = 0; i < m; ++i) {
+          const double wl = w_left_[i];
+          const double wr = total - wl;
+          proxy_[i] = -wl * (1.0 - sq_left_[i] / (wl * wl)) - wr * (1.0 - sq_right_[i] / (wr * wr));
+        }
+      } else {
+        for (int i = 0; i < m; ++i) {
+          for (int c = 0; c < k_; ++c) {
+            left[c] = prefix_[static_cast<size_t>(c) * m + i];
+            right[c] = node.value[c] - left[c];
+          }
+          const double wl = w_left_[i];
+          const double wr = total - wl;
+          proxy_[i] = wl > 0.0 && wr > 0.0 ? Proxy(left, wl, right, wr) : 0.0;
+        }
+      }
+      const int lo = std::max(min_leaf - 1, 0);
+      const int hi = std::min(m, end - begin - min_leaf);  // positions i < hi keep right >= min_leaf
+      for (int i = lo; i < hi; ++i) {
+        const float x = val[begin + i];
+        const float next = val[begin + i + 1];
         if (next <= x + kFeatureThreshold) continue;  // not between distinct values
-        const int n_left = p + 1 - begin;
-        if (n_left < min_leaf || (end - begin) - n_left < min_leaf) continue;
-        if (w_left <= 0.0 || w_right <= 0.0) continue;
-        const double proxy = Proxy(left, w_left, right, w_right);
-        if (proxy > best.proxy) {
-          best.proxy = proxy;
+        if (w_left_[i] <= 0.0 || total - w_left_[i] <= 0.0) continue;
+        if (proxy_[i] > best.proxy) {
+          best.proxy = proxy_[i];
           best.feature = f;
-          best.position = n_left;
+          best.position = i + 1;
           double threshold = static_cast<double>(x) / 2.0 + static_cast<double>(next) / 2.0;
           if (threshold == static_cast<double>(next) || std::isinf(threshold)) {
             threshold = static_cast<double>(x);
@@ -188,18 +237,29 @@ class Builder {
     const int* split_ord = &order_[static_cast<size_t>(split.feature) * n_];
     for (int p = begin; p < end; ++p) goes_left_[split_ord[p]] = p < begin + split.position;
     for (int f = 0; f < d_; ++f) {
-      int* ord = &order_[static_cast<size_t>(f) * n_];
+      const size_t block = static_cast<size_t>(f) * n_;
+      int* ord = &order_[block];
+      float* val = &sorted_values_[block];
+      int* act = &sorted_actions_[block];
       int l = begin;
       int r = 0;
       for (int p = begin; p < end; ++p) {
         const int row = ord[p];
         if (goes_left_[row]) {
-          ord[l++] = row;
+          ord[l] = row;
+          val[l] = val[p];
+          act[l] = act[p];
+          ++l;
         } else {
-          scratch_[r++] = row;
+          scratch_[r] = row;
+          scratch_values_[r] = val[p];
+          scratch_actions_[r] = act[p];
+          ++r;
         }
       }
       std::copy(scratch_.begin(), scratch_.begin() + r, ord + l);
+      std::copy(scratch_values_.begin(), scratch_values_.begin() + r, val + l);
+      std::copy(scratch_actions_.begin(), scratch_actions_.begin() + r, act + l);
     }
   }
 
@@ -210,10 +270,21 @@ class Builder {
   const int d_;
   const int k_;
   std::span<const double> weights_;
-  std::vector<float> columns_;
-  std::vector<int> order_;  // d_ blocks of n_ row indices
+  // d_ blocks of n_ entries: per feature, the rows of each node's range in ascending value order,
+  // with their values and actions alongside so the split search reads memory sequentially.
+  std::vector<int> order_;
+  std::vector<float> sorted_values_;
+  std::vector<int> sorted_actions_;
   std::vector<int> scratch_;
+  std::vector<float> scratch_values_;
+  std::vector<int> scratch_actions_;
   std::vector<unsigned char> goes_left_;
+  // Split-search scratch, reused across nodes.
+  std::vector<double> prefix_;  // k_ blocks: left class counts per candidate position
+  std::vector<double> w_left_;
+  std::vector<double> sq_left_;
+  std::vector<double> sq_right_;
+  std::vector<double> proxy_;
   std::vector<TreeNode> nodes_;
 };
 
