@@ -36,10 +36,11 @@ target_compile_options(xrl_build_flags INTERFACE
   # Gymnasium-exact dynamics: no FMA contraction, no fast-math (golden/SPEC.md §0).
   -ffp-contract=off -fno-fast-math)
 if(XRL_NATIVE)
-  # GCC 12 reports false "may be used uninitialized" inside its own AVX-512 intrinsics headers
-  # when Eigen's packet code is inlined (GCC bug 105593).
+  # GCC 12 reports false "(may be) used uninitialized" on the deliberately undefined operand of its
+  # own AVX-512 intrinsics when Eigen's packet math is inlined (GCC bug 105593). Both warnings stay
+  # on in the non-native sanitizer build.
   target_compile_options(xrl_build_flags INTERFACE -march=native
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-uninitialized>)
 endif()
 if(XRL_WERROR)
   target_compile_options(xrl_build_flags INTERFACE -Werror)

@@ -19,6 +19,7 @@ struct Problem {
   const Eigen::VectorXd& sample_weight;
   double C;
   int k;  // present classes
+  Eigen::VectorXd sign;  // binary: +1 for the higher class, -1 for the lower
   int rows() const { return k == 2 ? 1 : k; }
   int d1() const { return static_cast<int>(xa.cols()); }
 
@@ -26,12 +27,14 @@ struct Problem {
     const Eigen::Map<const Eigen::MatrixXd> p(theta.data(), d1(), rows());
     const Eigen::MatrixXd z = xa * p;  // n x rows
     double loss = 0.0;
-    for (int i = 0; i < z.rows(); ++i) {
-      if (k == 2) {
-        const double y = target[i] == 1 ? 1.0 : -1.0;
-        const double m = -y * z(i, 0);
-        loss += sample_weight[i] * (m > 0 ? m + std::log1p(std::exp(-m)) : std::log1p(std::exp(m)));
-      } else {
+    if (k == 2) {
+      // log(1 + exp(m)) = max(m, 0) + log(1 + exp(-|m|)) with m = -y z, vectorised (the
+      // objective only steers the line search; log instead of log1p loses < 1e-16 per sample).
+      const Eigen::ArrayXd m = -sign.array() * z.col(0).array();
+      loss = (sample_weight.array() * (m.max(0.0) + (1.0 + (-m.abs()).exp()).log())).sum();
+    }
+    for (int i = 0; k > 2 && i < z.rows(); ++i) {
+      {
         const double zmax = z.row(i).maxCoeff();
         const double lse = zmax + std::log((z.row(i).array() - zmax).exp().sum());
         loss += sample_weight[i] * (lse - z(i, target[i]));
@@ -47,11 +50,12 @@ struct Problem {
     const Eigen::Map<const Eigen::MatrixXd> p(theta.data(), d, r);
     const Eigen::MatrixXd z = xa * p;
     Eigen::MatrixXd prob(n, r), resid(n, r);
-    for (int i = 0; i < n; ++i) {
-      if (k == 2) {
-        prob(i, 0) = 1.0 / (1.0 + std::exp(-z(i, 0)));
-        resid(i, 0) = prob(i, 0) - (target[i] == 1 ? 1.0 : 0.0);
-      } else {
+    if (k == 2) {
+      prob.col(0) = (1.0 + (-z.col(0).array()).exp()).inverse().matrix();
+      resid.col(0) = prob.col(0) - (0.5 * (sign.array() + 1.0)).matrix();
+    }
+    for (int i = 0; k > 2 && i < n; ++i) {
+      {
         const double zmax = z.row(i).maxCoeff();
         const Eigen::RowVectorXd e = (z.row(i).array() - zmax).exp();
         prob.row(i) = e / e.sum();
@@ -281,7 +285,10 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   }
   mean /= n;
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < d; ++j) sd[j] += std::pow(data.row(i)[j] - mean[j], 2);
+    for (int j = 0; j < d; ++j) {
+      const double diff = data.row(i)[j] - mean[j];
+      sd[j] += diff * diff;
+    }
   }
   sd = (sd / n).cwiseSqrt();
   m.feature_std_.assign(sd.data(), sd.data() + d);
@@ -305,16 +312,23 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   }
   Eigen::VectorXd sw = Eigen::VectorXd::Ones(n);
   for (int i = 0; i < static_cast<int>(weights.size()); ++i) sw[i] = weights[i];
-  const Problem problem{xa, target, sw, options.C, k};
+  Problem problem{xa, target, sw, options.C, k, Eigen::VectorXd()};
+  if (k == 2) {
+    problem.sign.resize(n);
+    for (int i = 0; i < n; ++i) problem.sign[i] = target[i] == 1 ? 1.0 : -1.0;
+  }
 
   Eigen::VectorXd theta = Eigen::VectorXd::Zero((d + 1) * rows);
   Eigen::VectorXd g;
   Eigen::MatrixXd h;
   double f = problem.Value(theta);
+  // The tolerance applies to the gradient of the mean loss (as scikit-learn's), so it does not
+  // shrink below rounding noise as the dataset grows.
+  const double gradient_scale = std::max(1.0, options.C * sw.sum());
   for (int it = 0; it < options.max_iter; ++it) {
     problem.GradientHessian(theta, &g, &h);
     m.iterations_ = it;
-    if (g.lpNorm<Eigen::Infinity>() < options.tol) break;
+    if (g.lpNorm<Eigen::Infinity>() < options.tol * gradient_scale) break;
     // The multinomial Hessian is singular along a common intercept shift: a minimum-norm solve.
     const Eigen::VectorXd step = h.completeOrthogonalDecomposition().solve(g);
     double t = 1.0;
@@ -323,7 +337,7 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
       t *= 0.5;
       f_new = problem.Value(theta - t * step);
     }
-    if (!(f_new <= f)) break;  // no further decrease possible in double precision
+    if (!(f_new < f)) break;  // no further decrease possible in double precision
     theta -= t * step;
     f = f_new;
     m.iterations_ = it + 1;

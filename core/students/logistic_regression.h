@@ -23,7 +23,8 @@ struct LogRegOptions {
   // Fit on features standardised to mean 0 and standard deviation 1 (population, zero-variance
   // features left unscaled); the model applies the same transform when predicting.
   bool standardize = false;
-  // Newton iterations at most (1..1000) and the gradient tolerance (max-norm, > 0).
+  // Newton iterations at most (1..1000) and the tolerance on the max-norm of the mean loss's
+  // gradient (0 < tol < 1).
   int max_iter = 100;
   double tol = 1e-10;
 
