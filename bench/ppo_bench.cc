@@ -1,6 +1,6 @@
 // Trains the PPO teacher with each environment's preset for several seeds and evaluates the
 // deterministic policy over 100 episodes (reset seeds 10000 + i).
-// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--preset xrl|zoo]
+// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--preset xrl|zoo] [--threads 1|2]
 // Prints one line per run and a summary per environment (Markdown table rows).
 #include <chrono>
 #include <cstdio>
@@ -20,6 +20,7 @@ struct Args {
   std::vector<uint64_t> seeds = {0, 1, 2};
   long long timesteps = 0;  // 0: the preset's
   bool zoo = false;         // the Zoo's hyperparameters exactly instead of xrl's preset
+  int threads = 1;
 };
 
 Args Parse(int argc, char** argv) {
@@ -34,6 +35,8 @@ Args Parse(int argc, char** argv) {
       for (absl::string_view s : absl::StrSplit(value, ',')) args.seeds.push_back(std::stoull(std::string(s)));
     } else if (flag == "--preset") {
       args.zoo = value == "zoo";
+    } else if (flag == "--threads") {
+      args.threads = std::stoi(value);
     } else if (flag == "--timesteps") {
       args.timesteps = std::stoll(value);
     } else {
@@ -54,6 +57,7 @@ int main(int argc, char** argv) {
     for (uint64_t seed : args.seeds) {
       xrl::rl::PpoConfig config = args.zoo ? *xrl::rl::PpoZooPreset(env) : *xrl::rl::PpoPreset(env);
       config.seed = seed;
+      config.threads = args.threads;
       if (args.timesteps > 0) config.total_timesteps = args.timesteps;
       auto trained = xrl::rl::TrainPpo(config);
       if (!trained.ok()) {

@@ -31,11 +31,13 @@ add_library(xrl_core STATIC
   students/impurity.cc
   students/logistic_regression.cc
   util/file_io.cc
+  util/helper_thread.cc
   util/shortest_double.cc
 )
 target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_core
   PUBLIC absl::status absl::statusor absl::strings absl::str_format Eigen3::Eigen nlohmann_json::nlohmann_json
+    Threads::Threads
   PRIVATE xrl_build_flags)
 # Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).
 target_compile_options(xrl_core PUBLIC -ffp-contract=off)

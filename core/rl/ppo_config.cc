@@ -42,6 +42,7 @@ absl::Status PpoConfig::Validate() const {
   XRL_CHECK_RANGE(adam_epsilon, adam_epsilon > 0.0 && adam_epsilon <= 1.0, "(0, 1]");
   XRL_CHECK_RANGE(eval_interval, eval_interval >= 0 && eval_interval <= 1000000000,
                   "0..1000000000");
+  XRL_CHECK_RANGE(threads, threads == 1 || threads == 2, "1 or 2");
   XRL_CHECK_RANGE(eval_episodes, eval_episodes >= 1 && eval_episodes <= 1000, "1..1000");
   if (hidden.empty() || hidden.size() > 4) {
     return OutOfRange("hidden (number of layers)", absl::StrCat(hidden.size()), "1..4");
@@ -119,7 +120,8 @@ nlohmann::json ToJson(const PpoConfig& c) {
           {"adam_epsilon", c.adam_epsilon},
           {"eval_interval", c.eval_interval},
           {"eval_episodes", c.eval_episodes},
-          {"eval_seed", c.eval_seed}};
+          {"eval_seed", c.eval_seed},
+          {"threads", c.threads}};
 }
 
 namespace {
@@ -190,6 +192,7 @@ absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* c) {
     else if (key == "eval_interval") s = Read(value, key, &c->eval_interval);
     else if (key == "eval_episodes") s = Read(value, key, &c->eval_episodes);
     else if (key == "eval_seed") s = Read(value, key, &c->eval_seed);
+    else if (key == "threads") s = Read(value, key, &c->threads);
     else return absl::InvalidArgumentError(absl::StrCat("unknown config field '", key, "'"));
     if (!s.ok()) return s;
   }

@@ -54,6 +54,9 @@ struct PpoConfig {
   std::string activation = "tanh";
   // Adam's epsilon (> 0).
   double adam_epsilon = 1e-5;
+  // Threads for the updates, 1 or 2: with 2 the actor's and the critic's gradient passes run in
+  // parallel. The model is bit-identical either way.
+  int threads = 1;
   // Checkpoint selection, as RL Baselines3 Zoo's EvalCallback: every eval_interval steps
   // (0 = never) the greedy policy plays eval_episodes episodes (1..1000) reset with seeds
   // eval_seed + i, and training returns the best-scoring snapshot (the latest among equals;

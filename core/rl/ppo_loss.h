@@ -29,6 +29,18 @@ struct PpoLossResult {
   Matrix d_values;  // dTotal/dValues, 1 x n
 };
 
+// The policy part (clipped surrogate and entropy bonus; fills d_logits and the policy statistics)
+// and the value part (fills d_values and value_loss) depend on disjoint inputs, so the actor's
+// and the critic's updates can run in parallel. PpoLoss is their sum.
+template <typename T>
+void PolicyLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
+                std::span<const int> actions, std::span<const T> old_log_probs,
+                std::span<const T> advantages, const PpoLossCoefficients& coef,
+                PpoLossResult<T>* out);
+template <typename T>
+void ValueLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
+               std::span<const T> returns, const PpoLossCoefficients& coef, PpoLossResult<T>* out);
+
 // logits: actions x n; values: 1 x n; the spans have n entries. `advantages` are used as given
 // (normalise them before the call if wanted).
 template <typename T>

@@ -13,6 +13,7 @@
 #include "core/rl/categorical.h"
 #include "core/rl/gae.h"
 #include "core/rl/ppo_loss.h"
+#include "core/util/helper_thread.h"
 
 namespace xrl::rl {
 namespace {
@@ -60,6 +61,7 @@ class Trainer {
     critic_opt_ = nn::Adam(critic_.num_params(), adam);
     if (config.normalize_obs) normalizer_.emplace(d_, config.clip_obs);
     if (config.normalize_reward) reward_normalizer_.emplace(n_, config.gamma, config.clip_reward);
+    if (config.threads == 2) helper_ = std::make_unique<util::HelperThread>();
   }
 
   absl::StatusOr<TrainResult> Run(const std::function<void(const TrainProgress&)>& on_progress,
@@ -256,14 +258,29 @@ class Trainer {
           const double std = std::sqrt(var / (b - 1));
           for (float& a : advantages) a = static_cast<float>((a - mean) / (std + 1e-8));
         }
-        actor_.Forward(xb, &logits, &actor_cache_);
-        critic_.Forward(xb, &values, &critic_cache_);
-        const PpoLossResult<float> loss =
-            PpoLoss<float>(logits, values, actions, old_log_probs, advantages, returns, coef);
-        actor_grad.setZero();
-        critic_grad.setZero();
-        actor_.Backward(actor_cache_, loss.d_logits, &actor_grad);
-        critic_.Backward(critic_cache_, loss.d_values, &critic_grad);
+        // The actor's and the critic's halves share no data until the global gradient norm; with
+        // two threads the critic's half runs on the helper. The arithmetic is the same either way.
+        PpoLossResult<float> loss;
+        const std::function<void()> actor_part = [&] {
+          actor_.Forward(xb, &logits, &actor_cache_);
+          PolicyLoss<float>(logits, actions, old_log_probs, advantages, coef, &loss);
+          actor_grad.setZero();
+          actor_.Backward(actor_cache_, loss.d_logits, &actor_grad);
+        };
+        const std::function<void()> critic_part = [&] {
+          critic_.Forward(xb, &values, &critic_cache_);
+          ValueLoss<float>(values, returns, coef, &loss);
+          critic_grad.setZero();
+          critic_.Backward(critic_cache_, loss.d_values, &critic_grad);
+        };
+        if (helper_ != nullptr) {
+          helper_->Start(&critic_part);
+          actor_part();
+          helper_->Wait();
+        } else {
+          actor_part();
+          critic_part();
+        }
         nn::ClipGradNorm({&actor_grad, &critic_grad}, c_.max_grad_norm);
         actor_opt_.Step(actor_.params(), actor_grad, p.learning_rate);
         critic_opt_.Step(critic_.params(), critic_grad, p.learning_rate);
@@ -297,6 +314,7 @@ class Trainer {
   nn::MlpCache<float> critic_cache_;
   std::optional<ObservationNormalizer> normalizer_;
   std::optional<RewardNormalizer> reward_normalizer_;
+  std::unique_ptr<util::HelperThread> helper_;  // set when config.threads == 2
   Rollout rollout_;
   std::vector<float> current_obs_;  // row-major n x d == column-major d x n
   std::vector<double> episode_return_;

@@ -19,7 +19,14 @@ struct Problem {
   const Eigen::VectorXd& sample_weight;
   double C;
   int k;  // present classes
-  Eigen::VectorXd sign;  // binary: +1 for the higher class, -1 for the lower
+  Eigen::VectorXd sign;    // binary: +1 for the higher class, -1 for the lower
+  Eigen::MatrixXd onehot;  // multinomial: n x k indicator of each row's class
+
+  // Row-wise log(sum(exp(z))), computed stably.
+  static Eigen::ArrayXd LogSumExp(const Eigen::MatrixXd& z) {
+    const Eigen::ArrayXd zmax = z.rowwise().maxCoeff().array();
+    return zmax + (z.array().colwise() - zmax).exp().rowwise().sum().log();
+  }
   int rows() const { return k == 2 ? 1 : k; }
   int d1() const { return static_cast<int>(xa.cols()); }
 
@@ -33,12 +40,10 @@ struct Problem {
       const Eigen::ArrayXd m = -sign.array() * z.col(0).array();
       loss = (sample_weight.array() * (m.max(0.0) + (1.0 + (-m.abs()).exp()).log())).sum();
     }
-    for (int i = 0; k > 2 && i < z.rows(); ++i) {
-      {
-        const double zmax = z.row(i).maxCoeff();
-        const double lse = zmax + std::log((z.row(i).array() - zmax).exp().sum());
-        loss += sample_weight[i] * (lse - z(i, target[i]));
-      }
+    if (k > 2) {
+      const Eigen::ArrayXd lse = LogSumExp(z);
+      const Eigen::ArrayXd picked = (z.array() * onehot.array()).rowwise().sum();
+      loss = (sample_weight.array() * (lse - picked)).sum();
     }
     return C * loss + 0.5 * p.topRows(d1() - 1).squaredNorm();
   }
@@ -54,14 +59,10 @@ struct Problem {
       prob.col(0) = (1.0 + (-z.col(0).array()).exp()).inverse().matrix();
       resid.col(0) = prob.col(0) - (0.5 * (sign.array() + 1.0)).matrix();
     }
-    for (int i = 0; k > 2 && i < n; ++i) {
-      {
-        const double zmax = z.row(i).maxCoeff();
-        const Eigen::RowVectorXd e = (z.row(i).array() - zmax).exp();
-        prob.row(i) = e / e.sum();
-        resid.row(i) = prob.row(i);
-        resid(i, target[i]) -= 1.0;
-      }
+    if (k > 2) {
+      const Eigen::ArrayXd lse = LogSumExp(z);
+      prob = (z.array().colwise() - lse).exp().matrix();
+      resid = prob - onehot;
     }
     g->resize(d * r);
     h->setZero(d * r, d * r);
@@ -312,10 +313,13 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   }
   Eigen::VectorXd sw = Eigen::VectorXd::Ones(n);
   for (int i = 0; i < static_cast<int>(weights.size()); ++i) sw[i] = weights[i];
-  Problem problem{xa, target, sw, options.C, k, Eigen::VectorXd()};
+  Problem problem{xa, target, sw, options.C, k, Eigen::VectorXd(), Eigen::MatrixXd()};
   if (k == 2) {
     problem.sign.resize(n);
     for (int i = 0; i < n; ++i) problem.sign[i] = target[i] == 1 ? 1.0 : -1.0;
+  } else {
+    problem.onehot = Eigen::MatrixXd::Zero(n, k);
+    for (int i = 0; i < n; ++i) problem.onehot(i, target[i]) = 1.0;
   }
 
   Eigen::VectorXd theta = Eigen::VectorXd::Zero((d + 1) * rows);

@@ -46,6 +46,18 @@ TEST(PpoTrainerTest, SameSeedSameModelBitForBit) {
   EXPECT_FALSE(other->teacher.Equal(a->teacher));
 }
 
+TEST(PpoTrainerTest, TwoThreadsGiveTheSameModelAsOne) {
+  PpoConfig c = SmallCartPole(5);
+  c.total_timesteps = 2560;
+  auto one = TrainPpo(c);
+  c.threads = 2;
+  auto two = TrainPpo(c);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_TRUE(one->teacher.Equal(two->teacher));
+  c.threads = 3;
+  EXPECT_NE(c.Validate().message().find("threads"), std::string::npos);
+}
+
 TEST(PpoTrainerTest, NormalisedPresetIsDeterministicToo) {
   PpoConfig c = *PpoPreset("MountainCar-v0");
   c.total_timesteps = 2048;
