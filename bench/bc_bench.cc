@@ -18,7 +18,8 @@
 namespace {
 
 double Ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
+      .count();
 }
 
 void Row(const char* name, const xrl::rl::Policy& agent, const xrl::rl::Policy& teacher,
@@ -53,7 +54,8 @@ int main(int argc, char** argv) {
     const xrl::data::Dataset held_out = *xrl::data::Collect(teacher, {10000, 30000});
     std::printf("\n%s (seed %llu): train %.0f ms, collect %.1f ms\n\n", env.c_str(),
                 static_cast<unsigned long long>(seed), train_ms, collect_ms);
-    std::printf("| agent | return (100 ep) | fidelity held-out | fidelity own states | size | fit ms |\n");
+    std::printf(
+        "| agent | return (100 ep) | fidelity held-out | fidelity own states | size | fit ms |\n");
     std::printf("|---|---|---|---|---|---|\n");
     Row("teacher", teacher, teacher, held_out, train_ms, "64-64 MLP");
     for (int depth = 1; depth <= 4; ++depth) {
@@ -69,7 +71,8 @@ int main(int argc, char** argv) {
     start = std::chrono::steady_clock::now();
     const auto logreg = *xrl::students::FitLogisticRegression(data, {});
     const double fit_ms = Ms(start);
-    Row("logreg", logreg, teacher, held_out, fit_ms, std::to_string(logreg.classes().size()) + " classes");
+    Row("logreg", logreg, teacher, held_out, fit_ms,
+        std::to_string(logreg.classes().size()) + " classes");
     std::fflush(stdout);
   }
   return 0;

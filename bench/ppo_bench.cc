@@ -1,7 +1,7 @@
 // Trains the PPO teacher with each environment's preset for several seeds and evaluates the
 // deterministic policy over 100 episodes (reset seeds 10000 + i).
-// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--preset xrl|zoo] [--threads 1|2]
-// Prints one line per run and a summary per environment (Markdown table rows).
+// Usage: ppo_bench [--env ID|all] [--seeds 0,1,2] [--timesteps N] [--preset xrl|zoo] [--threads
+// 1|2] Prints one line per run and a summary per environment (Markdown table rows).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -32,7 +32,8 @@ Args Parse(int argc, char** argv) {
       if (value != "all") args.envs = {value};
     } else if (flag == "--seeds") {
       args.seeds.clear();
-      for (absl::string_view s : absl::StrSplit(value, ',')) args.seeds.push_back(std::stoull(std::string(s)));
+      for (absl::string_view s : absl::StrSplit(value, ','))
+        args.seeds.push_back(std::stoull(std::string(s)));
     } else if (flag == "--preset") {
       args.zoo = value == "zoo";
     } else if (flag == "--threads") {

@@ -16,12 +16,13 @@
 namespace {
 
 const xrl::data::Dataset& Reference(const std::string& env_id) {
-  static std::map<std::string, xrl::data::Dataset>* cache = new std::map<std::string, xrl::data::Dataset>();
+  static std::map<std::string, xrl::data::Dataset>* cache =
+      new std::map<std::string, xrl::data::Dataset>();
   auto it = cache->find(env_id);
   if (it == cache->end()) {
     const char* dir = std::getenv("XRL_REFERENCE_DIR");
-    const std::string path = std::string(dir ? dir : "tests/testdata/reference") + "/" + env_id +
-                             "_ppo_10k.csv";
+    const std::string path =
+        std::string(dir ? dir : "tests/testdata/reference") + "/" + env_id + "_ppo_10k.csv";
     auto d = xrl::data::ReadCsv(path, env_id);
     if (!d.ok()) {
       std::fprintf(stderr, "%s\n", d.status().ToString().c_str());
@@ -62,8 +63,12 @@ void BM_EvaluateTree(benchmark::State& state, const char* env_id) {
   state.SetItemsProcessed(state.iterations() * 100);
 }
 
-BENCHMARK_CAPTURE(BM_FitTree, CartPole_v1, "CartPole-v1")->DenseRange(1, 4)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FitTree, MountainCar_v0, "MountainCar-v0")->DenseRange(1, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FitTree, CartPole_v1, "CartPole-v1")
+    ->DenseRange(1, 4)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FitTree, MountainCar_v0, "MountainCar-v0")
+    ->DenseRange(1, 4)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FitLogReg, CartPole_v1, "CartPole-v1")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FitLogReg, MountainCar_v0, "MountainCar-v0")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EvaluateTree, CartPole_v1, "CartPole-v1")->Unit(benchmark::kMillisecond);

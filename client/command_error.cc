@@ -6,9 +6,9 @@ namespace xrl::client {
 
 void ThrowIfError(const absl::Status& status, const std::string& context) {
   if (status.ok()) return;
-  throw CommandError(kExitFailure,
-                     absl::StrCat(context, ": ", absl::StatusCodeToString(status.code()), ": ",
-                                  status.message()));
+  throw CommandError(
+      kExitFailure,
+      absl::StrCat(context, ": ", absl::StatusCodeToString(status.code()), ": ", status.message()));
 }
 
 }  // namespace xrl::client

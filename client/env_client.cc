@@ -73,8 +73,8 @@ absl::Status EnvClient::Close(const std::string& session_id) {
 }
 
 absl::StatusOr<v1::StepResponse> EnvClient::StepFromState(const std::string& env_id,
-                                                          std::span<const double> state,
-                                                          int action, bool already_terminated) {
+                                                          std::span<const double> state, int action,
+                                                          bool already_terminated) {
   grpc::ClientContext context;
   Prepare(context);
   v1::StepFromStateRequest request;

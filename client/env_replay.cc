@@ -2,7 +2,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -30,7 +29,8 @@ struct Summary {
 
 void Run(const GlobalOptions& global, const ReplayArgs& args) {
   std::ifstream in(args.input);
-  if (!in) throw CommandError(kExitFailure, absl::StrCat("env replay: cannot open '", args.input, "'"));
+  if (!in)
+    throw CommandError(kExitFailure, absl::StrCat("env replay: cannot open '", args.input, "'"));
   std::ofstream out_file;
   if (!args.out.empty()) {
     out_file.open(args.out, std::ios::trunc);
@@ -85,7 +85,8 @@ void RegisterEnvReplay(CLI::App& env, const GlobalOptions& global) {
       "replay", "Replay golden-format JSONL records through xrld and compare exactly");
   replay->add_option("FILE", args->input, "JSONL file of transition or episode records")
       ->required();
-  replay->add_option("--out", args->out, "Write one result object per record here (default stdout)");
+  replay->add_option("--out", args->out,
+                     "Write one result object per record here (default stdout)");
   replay->callback([&global, args] { Run(global, *args); });
 }
 

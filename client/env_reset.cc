@@ -26,8 +26,7 @@ void RegisterEnvReset(CLI::App& env, const GlobalOptions& global) {
   auto args = std::make_shared<ResetArgs>();
   CLI::App* reset = env.add_subcommand("reset", "Reset an environment and print its start");
   reset->add_option("ENV_ID", args->env_id, "Environment id, e.g. CartPole-v1")->required();
-  CLI::Option* seed = reset->add_option("--seed", args->seed,
-                                        "Gymnasium reset seed, 0..2^64-1");
+  CLI::Option* seed = reset->add_option("--seed", args->seed, "Gymnasium reset seed, 0..2^64-1");
   CLI::Option* state =
       reset->add_option("--state", args->state, "Explicit internal state, comma-separated")
           ->delimiter(',');

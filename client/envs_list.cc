@@ -23,9 +23,9 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
     w.Key("num_actions").Int(e.num_actions());
     w.Key("max_episode_steps").Int(e.max_episode_steps());
     w.Key("reward_threshold").Double(e.reward_threshold());
-    for (const auto& [key, names] :
-         {std::pair{"observation_names", &e.observation_names()},
-          std::pair{"action_names", &e.action_names()}, std::pair{"state_names", &e.state_names()}}) {
+    for (const auto& [key, names] : {std::pair{"observation_names", &e.observation_names()},
+                                     std::pair{"action_names", &e.action_names()},
+                                     std::pair{"state_names", &e.state_names()}}) {
       w.Key(key).BeginArray();
       for (const std::string& n : *names) w.String(n);
       w.EndArray();

@@ -1,7 +1,6 @@
 #include "client/json_writer.h"
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "core/util/shortest_double.h"

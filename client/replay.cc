@@ -170,8 +170,7 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
     if (!init.ok()) return FieldError("reset_seed or initial_state", "one of them");
     initial_state = *std::move(init);
   }
-  absl::StatusOr<v1::ResetSessionResponse> reset =
-      client.NewSession(*env_id, seed, initial_state);
+  absl::StatusOr<v1::ResetSessionResponse> reset = client.NewSession(*env_id, seed, initial_state);
   if (!reset.ok()) return reset.status();
 
   Checker check;
@@ -191,7 +190,8 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
     absl::StatusOr<v1::StepResponse> r = client.Step(reset->session_id(), actions[k]);
     if (!r.ok()) {
       (void)client.Close(reset->session_id());
-      return absl::Status(r.status().code(), absl::StrCat("steps[", k, "]: ", r.status().message()));
+      return absl::Status(r.status().code(),
+                          absl::StrCat("steps[", k, "]: ", r.status().message()));
     }
     const std::string where = absl::StrCat("step ", k);
     check.Doubles(steps[k], "s", state_before, where);

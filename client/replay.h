@@ -3,9 +3,8 @@
 #ifndef XRL_CLIENT_REPLAY_H_
 #define XRL_CLIENT_REPLAY_H_
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "client/env_client.h"
@@ -25,8 +24,9 @@ struct ReplayOutcome {
 };
 
 // A malformed record (missing or ill-typed field) gives InvalidArgumentError naming the field; a
-// server error is returned as is. A record is a transition (`s`, `a`, optional `already_terminated`)
-// or an episode (`steps` with an action `a` each, plus `reset_seed` and/or `initial_state`).
+// server error is returned as is. A record is a transition (`s`, `a`, optional
+// `already_terminated`) or an episode (`steps` with an action `a` each, plus `reset_seed` and/or
+// `initial_state`).
 absl::StatusOr<ReplayOutcome> ReplayRecord(EnvClient& client, const nlohmann::json& record);
 
 }  // namespace xrl::client

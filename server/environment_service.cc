@@ -78,7 +78,8 @@ absl::Status ApplyReset(const xrl::v1::ResetSessionRequest& request, bool new_se
 grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext*,
                                                       const xrl::v1::ListEnvironmentsRequest*,
                                                       xrl::v1::ListEnvironmentsResponse* response) {
-  for (const envs::EnvSpec& spec : envs::RegisteredEnvs()) ToProto(spec, response->add_environments());
+  for (const envs::EnvSpec& spec : envs::RegisteredEnvs())
+    ToProto(spec, response->add_environments());
   return grpc::Status::OK;
 }
 
@@ -98,8 +99,8 @@ grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext*,
   }
   const absl::Status status = sessions_->WithSession(request->session_id(), [&](envs::Env& env) {
     if (!request->env_id().empty() && request->env_id() != env.spec().id) {
-      return absl::InvalidArgumentError(absl::StrCat("env_id: session runs ", env.spec().id,
-                                                     ", not ", request->env_id()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("env_id: session runs ", env.spec().id, ", not ", request->env_id()));
     }
     return ApplyReset(*request, /*new_session=*/false, env, response);
   });

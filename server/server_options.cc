@@ -18,13 +18,14 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--listen port '", port, "' is out of range: allowed 0..65535"));
   }
-  static constexpr const char* kLevels[] = {"trace", "debug", "info", "warn",
+  static constexpr const char* kLevels[] = {"trace", "debug",    "info", "warn",
                                             "error", "critical", "off"};
   bool level_ok = false;
   for (const char* l : kLevels) level_ok = level_ok || log_level == l;
   if (!level_ok) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--log-level '", log_level, "' is not one of trace, debug, info, warn, error, critical, off"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--log-level '", log_level,
+                     "' is not one of trace, debug, info, warn, error, critical, off"));
   }
   return sessions.Validate();
 }

@@ -29,8 +29,8 @@ absl::Status SessionManagerOptions::Validate() const {
         absl::StrCat("max_sessions = ", max_sessions, " is out of range: allowed 1..1000000"));
   }
   if (idle_timeout.count() < 1) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "session idle timeout = ", idle_timeout.count(), " s is out of range: allowed >= 1 s"));
+    return absl::InvalidArgumentError(absl::StrCat("session idle timeout = ", idle_timeout.count(),
+                                                   " s is out of range: allowed >= 1 s"));
   }
   return absl::OkStatus();
 }
@@ -46,9 +46,9 @@ absl::StatusOr<std::string> SessionManager::Create(std::unique_ptr<envs::Env> en
   const auto now = clock_();
   SweepExpiredLocked(now);
   if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("too many open sessions (limit ", options_.max_sessions,
-                     "); close sessions you no longer use"));
+    return absl::ResourceExhaustedError(absl::StrCat("too many open sessions (limit ",
+                                                     options_.max_sessions,
+                                                     "); close sessions you no longer use"));
   }
   session->last_used = now;
   std::string id = NewId();
@@ -70,7 +70,8 @@ absl::Status SessionManager::WithSession(const std::string& id,
       it = sessions_.end();
     }
     if (it == sessions_.end()) {
-      return absl::NotFoundError(absl::StrCat("session_id '", id, "' not found (closed or expired)"));
+      return absl::NotFoundError(
+          absl::StrCat("session_id '", id, "' not found (closed or expired)"));
     }
     it->second->last_used = now;
     session = it->second;

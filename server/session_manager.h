@@ -39,7 +39,8 @@ class SessionManager {
 
   // Runs `fn` with exclusive access to the session's environment and marks it used. NOT_FOUND if
   // the id is unknown or expired, INVALID_ARGUMENT if it is malformed; else returns fn's status.
-  absl::Status WithSession(const std::string& id, const std::function<absl::Status(envs::Env&)>& fn);
+  absl::Status WithSession(const std::string& id,
+                           const std::function<absl::Status(envs::Env&)>& fn);
 
   // Closes a session. NOT_FOUND / INVALID_ARGUMENT as for WithSession.
   absl::Status Close(const std::string& id);
@@ -50,7 +51,7 @@ class SessionManager {
  private:
   struct Session {
     std::mutex mu;
-    std::unique_ptr<envs::Env> env;  // guarded by mu
+    std::unique_ptr<envs::Env> env;                   // guarded by mu
     std::chrono::steady_clock::time_point last_used;  // guarded by SessionManager::mu_
   };
 

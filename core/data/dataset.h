@@ -18,11 +18,11 @@ struct Dataset {
   std::string env_id;
   int obs_dim = 0;
   int num_actions = 0;
-  std::vector<float> obs;          // row-major size() x obs_dim, float32 as the env returned
-  std::vector<int> actions;        // the teacher's action per row
-  std::vector<int> episode_ids;    // optional: episode index per row
-  std::vector<double> probs;       // optional: teacher's action probabilities per row
-  std::vector<double> values;      // optional: teacher's value estimate per row
+  std::vector<float> obs;        // row-major size() x obs_dim, float32 as the env returned
+  std::vector<int> actions;      // the teacher's action per row
+  std::vector<int> episode_ids;  // optional: episode index per row
+  std::vector<double> probs;     // optional: teacher's action probabilities per row
+  std::vector<double> values;    // optional: teacher's value estimate per row
 
   int size() const { return static_cast<int>(actions.size()); }
   std::span<const float> row(int i) const {

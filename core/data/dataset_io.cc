@@ -14,7 +14,8 @@ namespace xrl::data {
 namespace {
 
 absl::Status CsvError(int line, int column, const std::string& what) {
-  return absl::InvalidArgumentError(absl::StrCat("CSV line ", line, ", column ", column, ": ", what));
+  return absl::InvalidArgumentError(
+      absl::StrCat("CSV line ", line, ", column ", column, ": ", what));
 }
 
 // Optional extra columns after obs_*, action.
@@ -32,8 +33,9 @@ absl::StatusOr<Layout> ParseHeader(const std::vector<std::string>& header, int o
   for (int j = 0; j < obs_dim; ++j) {
     const std::string want = absl::StrCat("obs_", j);
     if (j >= layout.columns || header[j] != want) {
-      return CsvError(1, j + 1, absl::StrCat("header must start with obs_0..obs_", obs_dim - 1,
-                                             ",action; expected '", want, "'"));
+      return CsvError(1, j + 1,
+                      absl::StrCat("header must start with obs_0..obs_", obs_dim - 1,
+                                   ",action; expected '", want, "'"));
     }
   }
   if (obs_dim >= layout.columns || header[obs_dim] != "action") {
@@ -99,7 +101,8 @@ absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env
     }
     for (int j = 0; j < layout->columns; ++j) {
       if (!ParseNumber(row[j], &cells[j])) {
-        return CsvError(line_no, j + 1, absl::StrCat("'", std::string(row[j]), "' is not a number"));
+        return CsvError(line_no, j + 1,
+                        absl::StrCat("'", std::string(row[j]), "' is not a number"));
       }
       if (!std::isfinite(cells[j])) {
         return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
@@ -178,11 +181,10 @@ absl::Status WriteCsv(const Dataset& d, const std::string& path) {
 }
 
 nlohmann::json DatasetToJson(const Dataset& d) {
-  return {{"format", "xrl.dataset"}, {"version", kDatasetFormatVersion},
-          {"env_id", d.env_id},      {"obs_dim", d.obs_dim},
-          {"num_actions", d.num_actions}, {"obs", d.obs},
-          {"actions", d.actions},    {"episode_ids", d.episode_ids},
-          {"probs", d.probs},        {"values", d.values}};
+  return {{"format", "xrl.dataset"}, {"version", kDatasetFormatVersion}, {"env_id", d.env_id},
+          {"obs_dim", d.obs_dim},    {"num_actions", d.num_actions},     {"obs", d.obs},
+          {"actions", d.actions},    {"episode_ids", d.episode_ids},     {"probs", d.probs},
+          {"values", d.values}};
 }
 
 absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {

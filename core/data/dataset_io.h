@@ -3,9 +3,8 @@
 #ifndef XRL_CORE_DATA_DATASET_IO_H_
 #define XRL_CORE_DATA_DATASET_IO_H_
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"

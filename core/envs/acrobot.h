@@ -13,7 +13,7 @@ namespace xrl::envs {
 class Acrobot final : public Env {
  public:
   static constexpr double kPi = 3.141592653589793;
-  static constexpr double kTwoPi = 6.283185307179586;     // pi - (-pi)
+  static constexpr double kTwoPi = 6.283185307179586;  // pi - (-pi)
   static constexpr double kHalfPi = 1.5707963267948966;
   static constexpr double kMaxVel1 = 12.566370614359172;  // 4 pi
   static constexpr double kMaxVel2 = 28.274333882308138;  // 9 pi

@@ -18,7 +18,8 @@ StepResult CartPole::StepDynamics(int action, bool already_terminated) {
   const double sin_theta = std::sin(theta);
 
   // Evaluation order follows SPEC §1 exactly; squares are plain products here.
-  const double temp = (force + (kPoleMassLength * (theta_dot * theta_dot)) * sin_theta) / kTotalMass;
+  const double temp =
+      (force + (kPoleMassLength * (theta_dot * theta_dot)) * sin_theta) / kTotalMass;
   const double theta_acc =
       (kGravity * sin_theta - cos_theta * temp) /
       (kHalfLength * (4.0 / 3.0 - (0.1 * (cos_theta * cos_theta)) / kTotalMass));

@@ -13,11 +13,11 @@ namespace xrl::envs {
 class CartPole final : public Env {
  public:
   static constexpr double kGravity = 9.8;
-  static constexpr double kTotalMass = 1.1;           // 0.1 (pole) + 1.0 (cart), as a double
-  static constexpr double kPoleMassLength = 0.05;     // pole mass 0.1 * half length 0.5
+  static constexpr double kTotalMass = 1.1;        // 0.1 (pole) + 1.0 (cart), as a double
+  static constexpr double kPoleMassLength = 0.05;  // pole mass 0.1 * half length 0.5
   static constexpr double kHalfLength = 0.5;
   static constexpr double kForceMag = 10.0;
-  static constexpr double kTau = 0.02;                 // seconds per step
+  static constexpr double kTau = 0.02;  // seconds per step
   static constexpr double kXThreshold = 2.4;
   // ((12 * 2) * pi) / 360; one ulp below 12 degrees converted directly (SPEC §1).
   static constexpr double kThetaThreshold = 0.20943951023931953;

@@ -37,13 +37,13 @@ absl::Status Env::ValidateAction(int action) const {
 absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
                            bool already_terminated) {
   if (static_cast<int>(state.size()) != state_dim()) {
-    return absl::InvalidArgumentError(absl::StrCat("state has ", state.size(), " values; ",
-                                                   spec_->id, " needs ", state_dim()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("state has ", state.size(), " values; ", spec_->id, " needs ", state_dim()));
   }
   for (size_t i = 0; i < state.size(); ++i) {
     if (!std::isfinite(state[i])) {
-      return absl::InvalidArgumentError(absl::StrCat("state[", i, "] (", spec_->state_names[i],
-                                                     ") is not a finite number"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("state[", i, "] (", spec_->state_names[i], ") is not a finite number"));
     }
   }
   assert(static_cast<int>(obs.size()) == obs_dim());

@@ -14,8 +14,8 @@ StepResult MountainCar::StepDynamics(int action, bool /*already_terminated*/) {
   double position = s_[0];
   double velocity = s_[1];
   // The two increments are summed first, then added (SPEC §2).
-  velocity = velocity + (static_cast<double>(action - 1) * kForce +
-                         std::cos(3.0 * position) * (-kGravity));
+  velocity = velocity +
+             (static_cast<double>(action - 1) * kForce + std::cos(3.0 * position) * (-kGravity));
   velocity = std::min(std::max(velocity, -kMaxSpeed), kMaxSpeed);
   position = position + velocity;
   position = std::min(std::max(position, kMinPosition), kMaxPosition);

@@ -53,12 +53,9 @@ std::vector<EnvSpec> BuildSpecs() {
   acrobot.action_space = {3};
   acrobot.max_episode_steps = 500;
   acrobot.reward_threshold = -100.0;
-  acrobot.observation_names = {"Cosine of theta1",
-                               "Sine of theta1",
-                               "Cosine of theta2",
-                               "Sine of theta2",
-                               "Angular velocity of theta1",
-                               "Angular velocity of theta2"};
+  acrobot.observation_names = {"Cosine of theta1",           "Sine of theta1",
+                               "Cosine of theta2",           "Sine of theta2",
+                               "Angular velocity of theta1", "Angular velocity of theta2"};
   acrobot.action_names = {"Apply -1 torque to the actuated joint",
                           "Apply 0 torque to the actuated joint",
                           "Apply +1 torque to the actuated joint"};
@@ -85,8 +82,8 @@ absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
   for (const EnvSpec& spec : RegisteredEnvs()) {
     if (spec.id == id) return &spec;
   }
-  return absl::NotFoundError(
-      absl::StrCat("unknown environment '", std::string(id), "'; known environments: ", KnownIds()));
+  return absl::NotFoundError(absl::StrCat("unknown environment '", std::string(id),
+                                          "'; known environments: ", KnownIds()));
 }
 
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {

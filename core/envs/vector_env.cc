@@ -30,7 +30,8 @@ absl::StatusOr<VectorEnv> VectorEnv::Create(std::string_view env_id, int num_env
 
 void VectorEnv::Reset(uint64_t seed) {
   for (int i = 0; i < num_envs(); ++i) {
-    envs_[i]->Reset(seed + static_cast<uint64_t>(i), {obs_.data() + i * obs_dim_, size_t(obs_dim_)});
+    envs_[i]->Reset(seed + static_cast<uint64_t>(i),
+                    {obs_.data() + i * obs_dim_, size_t(obs_dim_)});
     results_[i] = StepResult{};
   }
 }

@@ -30,7 +30,8 @@ absl::StatusOr<EvalResult> Evaluate(const rl::Policy& policy, const EvalConfig& 
   std::vector<float> obs(env.obs_dim());
   EvalResult result;
   for (int i = 0; i < config.episodes; ++i) {
-    if (cancel != nullptr && cancel->cancelled()) return absl::CancelledError("evaluation cancelled");
+    if (cancel != nullptr && cancel->cancelled())
+      return absl::CancelledError("evaluation cancelled");
     env.Reset(config.seed + static_cast<uint64_t>(i), obs);
     double total = 0.0;
     int length = 0;

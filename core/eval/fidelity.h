@@ -11,7 +11,8 @@ namespace xrl::eval {
 
 // Fraction of rows of `teacher_states` (a dataset the teacher labelled, ideally held out from the
 // student's training data) where the student's action equals the recorded one.
-absl::StatusOr<double> DatasetAgreement(const rl::Policy& student, const data::Dataset& teacher_states);
+absl::StatusOr<double> DatasetAgreement(const rl::Policy& student,
+                                        const data::Dataset& teacher_states);
 
 struct OnPolicyFidelity {
   double agreement = 0.0;  // over every state the student visited

@@ -22,14 +22,14 @@ nlohmann::json TreePart(const students::DecisionTree& tree, const envs::EnvSpec&
     const double x = obs[n.feature];
     const bool left = x <= n.threshold;
     const std::string& name = spec.observation_names[n.feature];
-    path.push_back({{"node", nodes[k]},
-                    {"feature", n.feature},
-                    {"name", name},
-                    {"value", x},
-                    {"threshold", n.threshold},
-                    {"op", left ? "<=" : ">"},
-                    {"text", absl::StrFormat("%s = %.6g %s %.6g", name, x, left ? "<=" : ">",
-                                             n.threshold)}});
+    path.push_back(
+        {{"node", nodes[k]},
+         {"feature", n.feature},
+         {"name", name},
+         {"value", x},
+         {"threshold", n.threshold},
+         {"op", left ? "<=" : ">"},
+         {"text", absl::StrFormat("%s = %.6g %s %.6g", name, x, left ? "<=" : ">", n.threshold)}});
   }
   const students::TreeNode& leaf = tree.nodes()[nodes.back()];
   return {{"path", path},
@@ -91,11 +91,12 @@ absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy,
   nlohmann::json observation = nlohmann::json::array();
   for (size_t j = 0; j < obs.size(); ++j) {
     if (!std::isfinite(obs[j])) {
-      return absl::InvalidArgumentError(absl::StrCat("observation[", j, "] (",
-                                                     spec.observation_names[j], ") is not finite"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("observation[", j, "] (", spec.observation_names[j], ") is not finite"));
     }
-    observation.push_back(
-        {{"feature", j}, {"name", spec.observation_names[j]}, {"value", static_cast<double>(obs[j])}});
+    observation.push_back({{"feature", j},
+                           {"name", spec.observation_names[j]},
+                           {"value", static_cast<double>(obs[j])}});
   }
   const int action = policy.Act(obs);
   std::vector<double> probs(policy.num_actions());

@@ -2,9 +2,8 @@
 #ifndef XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 #define XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 
-#include <span>
-
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "absl/status/statusor.h"
 #include "core/rl/policy.h"
@@ -21,7 +20,8 @@ namespace xrl::explain {
 //    finite-difference derivative of the chosen action's log-probability with respect to each raw
 //    feature (step 1e-3 * max(1, |x|)).
 // InvalidArgumentError if `obs` has the wrong length or a non-finite value.
-absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy, std::span<const float> obs);
+absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy,
+                                               std::span<const float> obs);
 
 }  // namespace xrl::explain
 

@@ -59,8 +59,8 @@ absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& r
     return absl::InvalidArgumentError("not xrl tree rules (format != xrl.tree_rules)");
   }
   if (rules.value("version", -1) != kRulesFormatVersion) {
-    return absl::InvalidArgumentError(absl::StrCat("unsupported tree rules version ",
-                                                   rules.value("version", -1)));
+    return absl::InvalidArgumentError(
+        absl::StrCat("unsupported tree rules version ", rules.value("version", -1)));
   }
   try {
     const std::string env_id = rules.at("env_id").get<std::string>();
@@ -81,14 +81,11 @@ absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& r
       return absl::OkStatus();
     };
     if (absl::Status s = collect(rules.at("tree")); !s.ok()) return s;
-    nlohmann::json flat_nodes = {{"feature", nlohmann::json::array()},
-                                 {"threshold", nlohmann::json::array()},
-                                 {"left", nlohmann::json::array()},
-                                 {"right", nlohmann::json::array()},
-                                 {"samples", nlohmann::json::array()},
-                                 {"weighted_samples", nlohmann::json::array()},
-                                 {"impurity", nlohmann::json::array()},
-                                 {"value", nlohmann::json::array()}};
+    nlohmann::json flat_nodes = {
+        {"feature", nlohmann::json::array()},  {"threshold", nlohmann::json::array()},
+        {"left", nlohmann::json::array()},     {"right", nlohmann::json::array()},
+        {"samples", nlohmann::json::array()},  {"weighted_samples", nlohmann::json::array()},
+        {"impurity", nlohmann::json::array()}, {"value", nlohmann::json::array()}};
     for (size_t i = 0; i < by_id.size(); ++i) {
       if (by_id[i] == nullptr) return absl::InvalidArgumentError("node ids are not contiguous");
       const nlohmann::json& n = *by_id[i];
@@ -102,14 +99,13 @@ absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& r
       flat_nodes["impurity"].push_back(n.at("impurity"));
       flat_nodes["value"].push_back(n.at("value"));
     }
-    return students::DecisionTree::FromJson(
-        {{"format", "xrl.decision_tree"},
-         {"version", students::DecisionTree::kFormatVersion},
-         {"env_id", env_id},
-         {"obs_dim", (*spec)->obs_dim()},
-         {"num_actions", (*spec)->num_actions()},
-         {"criterion", rules.value("criterion", "gini")},
-         {"nodes", flat_nodes}});
+    return students::DecisionTree::FromJson({{"format", "xrl.decision_tree"},
+                                             {"version", students::DecisionTree::kFormatVersion},
+                                             {"env_id", env_id},
+                                             {"obs_dim", (*spec)->obs_dim()},
+                                             {"num_actions", (*spec)->num_actions()},
+                                             {"criterion", rules.value("criterion", "gini")},
+                                             {"nodes", flat_nodes}});
   } catch (const nlohmann::json::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("tree rules: ", e.what()));
   }
@@ -142,8 +138,8 @@ std::string TreeRulesText(const students::DecisionTree& tree, int decimals, bool
 std::string TreeDot(const students::DecisionTree& tree) {
   const envs::EnvSpec& spec = SpecOf(tree);
   // One base colour per action (RGB), blended towards white by impurity as export_graphviz does.
-  static constexpr int kPalette[][3] = {{229, 129, 57}, {57, 157, 229}, {100, 200, 100},
-                                        {200, 80, 200}, {220, 200, 60}};
+  static constexpr int kPalette[][3] = {
+      {229, 129, 57}, {57, 157, 229}, {100, 200, 100}, {200, 80, 200}, {220, 200, 60}};
   std::string out =
       "digraph Tree {\n"
       "node [shape=box, style=\"filled, rounded\", color=\"black\", fontname=\"helvetica\"] ;\n"
@@ -158,10 +154,10 @@ std::string TreeDot(const students::DecisionTree& tree) {
     const double second = sorted.size() > 1 ? sorted[1] / total : 0.0;
     const double alpha = second >= 1.0 ? 0.0 : (first - second) / (1.0 - second);
     const int* rgb = kPalette[n.action % 5];
-    const std::string fill = absl::StrFormat(
-        "#%02x%02x%02x", static_cast<int>(255 - alpha * (255 - rgb[0]) + 0.5),
-        static_cast<int>(255 - alpha * (255 - rgb[1]) + 0.5),
-        static_cast<int>(255 - alpha * (255 - rgb[2]) + 0.5));
+    const std::string fill =
+        absl::StrFormat("#%02x%02x%02x", static_cast<int>(255 - alpha * (255 - rgb[0]) + 0.5),
+                        static_cast<int>(255 - alpha * (255 - rgb[1]) + 0.5),
+                        static_cast<int>(255 - alpha * (255 - rgb[2]) + 0.5));
     std::vector<std::string> value_cells;
     for (double v : n.value) value_cells.push_back(Compact(v));
     std::string label;

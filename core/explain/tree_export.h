@@ -4,9 +4,8 @@
 #ifndef XRL_CORE_EXPLAIN_TREE_EXPORT_H_
 #define XRL_CORE_EXPLAIN_TREE_EXPORT_H_
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "core/students/decision_tree.h"

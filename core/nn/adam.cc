@@ -5,7 +5,9 @@
 namespace xrl::nn {
 
 Adam::Adam(int num_params, AdamConfig config)
-    : config_(config), m_(Eigen::VectorXf::Zero(num_params)), v_(Eigen::VectorXf::Zero(num_params)) {}
+    : config_(config),
+      m_(Eigen::VectorXf::Zero(num_params)),
+      v_(Eigen::VectorXf::Zero(num_params)) {}
 
 void Adam::Step(Eigen::VectorXf& params, const Eigen::VectorXf& grad, double lr) {
   ++steps_;

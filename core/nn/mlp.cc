@@ -37,8 +37,7 @@ Eigen::MatrixXd Orthogonal(int rows, int cols, random::Pcg64& rng) {
 }  // namespace
 
 template <typename T>
-BasicMlp<T>::BasicMlp(int input_dim, std::vector<int> hidden, int output_dim,
-                      Activation activation)
+BasicMlp<T>::BasicMlp(int input_dim, std::vector<int> hidden, int output_dim, Activation activation)
     : activation_(activation) {
   sizes_.push_back(input_dim);
   for (int h : hidden) sizes_.push_back(h);
@@ -67,8 +66,7 @@ void BasicMlp<T>::InitOrthogonal(random::Pcg64& rng, double hidden_gain, double 
   for (int l = 0; l < layers; ++l) {
     const double gain = l + 1 == layers ? output_gain : hidden_gain;
     const Eigen::MatrixXd w = gain * Orthogonal(sizes_[l + 1], sizes_[l], rng);
-    Eigen::Map<Matrix>(params_.data() + WeightOffset(l), sizes_[l + 1], sizes_[l]) =
-        w.cast<T>();
+    Eigen::Map<Matrix>(params_.data() + WeightOffset(l), sizes_[l + 1], sizes_[l]) = w.cast<T>();
     Eigen::Map<Vector>(params_.data() + BiasOffset(l), sizes_[l + 1]).setZero();
   }
 }

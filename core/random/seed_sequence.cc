@@ -73,7 +73,8 @@ std::vector<uint64_t> SeedSequence::GenerateState64(int n_words) const {
   const std::vector<uint32_t> words = GenerateState32(2 * n_words);
   std::vector<uint64_t> state(n_words);
   for (int i = 0; i < n_words; ++i) {
-    state[i] = static_cast<uint64_t>(words[2 * i]) | (static_cast<uint64_t>(words[2 * i + 1]) << 32);
+    state[i] =
+        static_cast<uint64_t>(words[2 * i]) | (static_cast<uint64_t>(words[2 * i + 1]) << 32);
   }
   return state;
 }

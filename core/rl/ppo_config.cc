@@ -165,35 +165,64 @@ absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* c) {
   if (!j.is_object()) return absl::InvalidArgumentError("config must be a JSON object");
   for (const auto& [key, value] : j.items()) {
     absl::Status s;
-    if (key == "env_id") s = Read(value, key, &c->env_id);
-    else if (key == "total_timesteps") s = Read(value, key, &c->total_timesteps);
-    else if (key == "seed") s = Read(value, key, &c->seed);
-    else if (key == "num_envs") s = Read(value, key, &c->num_envs);
-    else if (key == "n_steps") s = Read(value, key, &c->n_steps);
-    else if (key == "batch_size") s = Read(value, key, &c->batch_size);
-    else if (key == "n_epochs") s = Read(value, key, &c->n_epochs);
-    else if (key == "gamma") s = Read(value, key, &c->gamma);
-    else if (key == "gae_lambda") s = Read(value, key, &c->gae_lambda);
-    else if (key == "learning_rate") s = Read(value, key, &c->learning_rate);
-    else if (key == "linear_lr") s = Read(value, key, &c->linear_lr);
-    else if (key == "clip_range") s = Read(value, key, &c->clip_range);
-    else if (key == "linear_clip") s = Read(value, key, &c->linear_clip);
-    else if (key == "ent_coef") s = Read(value, key, &c->ent_coef);
-    else if (key == "vf_coef") s = Read(value, key, &c->vf_coef);
-    else if (key == "max_grad_norm") s = Read(value, key, &c->max_grad_norm);
-    else if (key == "normalize_advantage") s = Read(value, key, &c->normalize_advantage);
-    else if (key == "normalize_obs") s = Read(value, key, &c->normalize_obs);
-    else if (key == "normalize_reward") s = Read(value, key, &c->normalize_reward);
-    else if (key == "clip_obs") s = Read(value, key, &c->clip_obs);
-    else if (key == "clip_reward") s = Read(value, key, &c->clip_reward);
-    else if (key == "hidden") s = Read(value, key, &c->hidden);
-    else if (key == "activation") s = Read(value, key, &c->activation);
-    else if (key == "adam_epsilon") s = Read(value, key, &c->adam_epsilon);
-    else if (key == "eval_interval") s = Read(value, key, &c->eval_interval);
-    else if (key == "eval_episodes") s = Read(value, key, &c->eval_episodes);
-    else if (key == "eval_seed") s = Read(value, key, &c->eval_seed);
-    else if (key == "threads") s = Read(value, key, &c->threads);
-    else return absl::InvalidArgumentError(absl::StrCat("unknown config field '", key, "'"));
+    if (key == "env_id")
+      s = Read(value, key, &c->env_id);
+    else if (key == "total_timesteps")
+      s = Read(value, key, &c->total_timesteps);
+    else if (key == "seed")
+      s = Read(value, key, &c->seed);
+    else if (key == "num_envs")
+      s = Read(value, key, &c->num_envs);
+    else if (key == "n_steps")
+      s = Read(value, key, &c->n_steps);
+    else if (key == "batch_size")
+      s = Read(value, key, &c->batch_size);
+    else if (key == "n_epochs")
+      s = Read(value, key, &c->n_epochs);
+    else if (key == "gamma")
+      s = Read(value, key, &c->gamma);
+    else if (key == "gae_lambda")
+      s = Read(value, key, &c->gae_lambda);
+    else if (key == "learning_rate")
+      s = Read(value, key, &c->learning_rate);
+    else if (key == "linear_lr")
+      s = Read(value, key, &c->linear_lr);
+    else if (key == "clip_range")
+      s = Read(value, key, &c->clip_range);
+    else if (key == "linear_clip")
+      s = Read(value, key, &c->linear_clip);
+    else if (key == "ent_coef")
+      s = Read(value, key, &c->ent_coef);
+    else if (key == "vf_coef")
+      s = Read(value, key, &c->vf_coef);
+    else if (key == "max_grad_norm")
+      s = Read(value, key, &c->max_grad_norm);
+    else if (key == "normalize_advantage")
+      s = Read(value, key, &c->normalize_advantage);
+    else if (key == "normalize_obs")
+      s = Read(value, key, &c->normalize_obs);
+    else if (key == "normalize_reward")
+      s = Read(value, key, &c->normalize_reward);
+    else if (key == "clip_obs")
+      s = Read(value, key, &c->clip_obs);
+    else if (key == "clip_reward")
+      s = Read(value, key, &c->clip_reward);
+    else if (key == "hidden")
+      s = Read(value, key, &c->hidden);
+    else if (key == "activation")
+      s = Read(value, key, &c->activation);
+    else if (key == "adam_epsilon")
+      s = Read(value, key, &c->adam_epsilon);
+    else if (key == "eval_interval")
+      s = Read(value, key, &c->eval_interval);
+    else if (key == "eval_episodes")
+      s = Read(value, key, &c->eval_episodes);
+    else if (key == "eval_seed")
+      s = Read(value, key, &c->eval_seed);
+    else if (key == "threads")
+      s = Read(value, key, &c->threads);
+    else
+      return absl::InvalidArgumentError(absl::StrCat("unknown config field '", key, "'"));
     if (!s.ok()) return s;
   }
   return absl::OkStatus();

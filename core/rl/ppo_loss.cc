@@ -70,11 +70,11 @@ void ValueLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dy
 }
 
 template <typename T>
-PpoLossResult<T> PpoLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
-                         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
-                         std::span<const int> actions, std::span<const T> old_log_probs,
-                         std::span<const T> advantages, std::span<const T> returns,
-                         const PpoLossCoefficients& coef) {
+PpoLossResult<T> PpoLoss(
+    const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
+    const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
+    std::span<const int> actions, std::span<const T> old_log_probs, std::span<const T> advantages,
+    std::span<const T> returns, const PpoLossCoefficients& coef) {
   assert(values.cols() == logits.cols());
   PpoLossResult<T> out;
   PolicyLoss<T>(logits, actions, old_log_probs, advantages, coef, &out);

@@ -44,11 +44,11 @@ void ValueLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dy
 // logits: actions x n; values: 1 x n; the spans have n entries. `advantages` are used as given
 // (normalise them before the call if wanted).
 template <typename T>
-PpoLossResult<T> PpoLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
-                         const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
-                         std::span<const int> actions, std::span<const T> old_log_probs,
-                         std::span<const T> advantages, std::span<const T> returns,
-                         const PpoLossCoefficients& coef);
+PpoLossResult<T> PpoLoss(
+    const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& logits,
+    const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>& values,
+    std::span<const int> actions, std::span<const T> old_log_probs, std::span<const T> advantages,
+    std::span<const T> returns, const PpoLossCoefficients& coef);
 
 }  // namespace xrl::rl
 

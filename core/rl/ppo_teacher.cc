@@ -28,14 +28,14 @@ absl::StatusOr<nn::Mlp> MlpFromJson(const nlohmann::json& j, const char* name) {
       return absl::InvalidArgumentError(absl::StrCat(name, ": bad sizes or activation"));
     }
     for (int s : sizes) {
-      if (s < 1 || s > 4096) return absl::InvalidArgumentError(absl::StrCat(name, ": bad layer size"));
+      if (s < 1 || s > 4096)
+        return absl::InvalidArgumentError(absl::StrCat(name, ": bad layer size"));
     }
     nn::Mlp mlp(sizes.front(), std::vector<int>(sizes.begin() + 1, sizes.end() - 1), sizes.back(),
                 activation == "tanh" ? nn::Activation::kTanh : nn::Activation::kRelu);
     if (static_cast<int>(params.size()) != mlp.num_params()) {
-      return absl::InvalidArgumentError(absl::StrCat(name, ": has ", params.size(),
-                                                     " parameters, its sizes need ",
-                                                     mlp.num_params()));
+      return absl::InvalidArgumentError(absl::StrCat(
+          name, ": has ", params.size(), " parameters, its sizes need ", mlp.num_params()));
     }
     mlp.params() = Eigen::Map<const Eigen::VectorXf>(params.data(), mlp.num_params());
     return mlp;
@@ -99,12 +99,9 @@ bool PpoTeacher::Equal(const PpoTeacher& other) const {
 }
 
 nlohmann::json PpoTeacher::ToJson() const {
-  nlohmann::json j = {{"format", kFormatName},
-                      {"version", kFormatVersion},
-                      {"env_id", config_.env_id},
-                      {"config", rl::ToJson(config_)},
-                      {"actor", MlpToJson(actor_)},
-                      {"critic", MlpToJson(critic_)}};
+  nlohmann::json j = {{"format", kFormatName},      {"version", kFormatVersion},
+                      {"env_id", config_.env_id},   {"config", rl::ToJson(config_)},
+                      {"actor", MlpToJson(actor_)}, {"critic", MlpToJson(critic_)}};
   j["obs_normalizer"] = normalizer_.has_value() ? normalizer_->ToJson() : nlohmann::json(nullptr);
   return j;
 }
@@ -125,8 +122,8 @@ absl::StatusOr<PpoTeacher> PpoTeacher::FromJson(const nlohmann::json& j,
   if (absl::Status s = ApplyJson(j["config"], &config); !s.ok()) return s;
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   if (!expected_env_id.empty() && config.env_id != expected_env_id) {
-    return absl::InvalidArgumentError(absl::StrCat("model was trained on ", config.env_id,
-                                                   ", not ", std::string(expected_env_id)));
+    return absl::InvalidArgumentError(absl::StrCat("model was trained on ", config.env_id, ", not ",
+                                                   std::string(expected_env_id)));
   }
   const envs::EnvSpec& spec = **envs::FindEnv(config.env_id);
   absl::StatusOr<nn::Mlp> actor = MlpFromJson(j.value("actor", nlohmann::json()), "actor");
@@ -135,9 +132,9 @@ absl::StatusOr<PpoTeacher> PpoTeacher::FromJson(const nlohmann::json& j,
   if (!critic.ok()) return critic.status();
   if (actor->input_dim() != spec.obs_dim() || actor->output_dim() != spec.num_actions() ||
       critic->input_dim() != spec.obs_dim() || critic->output_dim() != 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("network shapes do not fit ", spec.id, " (obs ", spec.obs_dim(), ", actions ",
-                     spec.num_actions(), ")"));
+    return absl::InvalidArgumentError(absl::StrCat("network shapes do not fit ", spec.id, " (obs ",
+                                                   spec.obs_dim(), ", actions ", spec.num_actions(),
+                                                   ")"));
   }
   std::optional<ObservationNormalizer> normalizer;
   if (j.contains("obs_normalizer") && !j["obs_normalizer"].is_null()) {

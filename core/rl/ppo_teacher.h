@@ -2,12 +2,11 @@
 #ifndef XRL_CORE_RL_PPO_TEACHER_H_
 #define XRL_CORE_RL_PPO_TEACHER_H_
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
 #include "core/nn/mlp.h"

@@ -16,12 +16,12 @@ namespace xrl::rl {
 // Reported after every rollout-and-update iteration.
 struct TrainProgress {
   int iteration = 0;
-  int64_t timesteps = 0;          // environment steps so far, all environments
-  int64_t total_timesteps = 0;    // steps training will take (whole rollouts)
-  int episodes = 0;               // completed episodes so far
-  double mean_return = 0.0;       // undiscounted raw return, mean of the last 100 episodes
-  double mean_length = 0.0;       // of the same episodes
-  double policy_loss = 0.0;       // means over the iteration's mini-batches
+  int64_t timesteps = 0;        // environment steps so far, all environments
+  int64_t total_timesteps = 0;  // steps training will take (whole rollouts)
+  int episodes = 0;             // completed episodes so far
+  double mean_return = 0.0;     // undiscounted raw return, mean of the last 100 episodes
+  double mean_length = 0.0;     // of the same episodes
+  double policy_loss = 0.0;     // means over the iteration's mini-batches
   double value_loss = 0.0;
   double entropy = 0.0;
   double approx_kl = 0.0;
@@ -50,9 +50,9 @@ struct TrainResult {
 // `on_progress` (may be null) runs on the calling thread after each iteration. `cancel` (may be
 // null) is checked before every rollout; once set, returns CancelledError. Same config and seed
 // on the same machine give a bit-identical teacher.
-absl::StatusOr<TrainResult> TrainPpo(const PpoConfig& config,
-                                     const std::function<void(const TrainProgress&)>& on_progress = nullptr,
-                                     const util::CancelToken* cancel = nullptr);
+absl::StatusOr<TrainResult> TrainPpo(
+    const PpoConfig& config, const std::function<void(const TrainProgress&)>& on_progress = nullptr,
+    const util::CancelToken* cancel = nullptr);
 
 }  // namespace xrl::rl
 

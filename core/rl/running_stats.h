@@ -3,10 +3,9 @@
 #ifndef XRL_CORE_RL_RUNNING_STATS_H_
 #define XRL_CORE_RL_RUNNING_STATS_H_
 
+#include <nlohmann/json.hpp>
 #include <span>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/status.h"
 

@@ -111,9 +111,8 @@ class Builder {
       for (int p = begin; p < end; ++p) node.value[data_.actions[ord[p]]] += Weight(ord[p]);
       node.samples = end - begin;
       for (double c : node.value) node.weighted_samples += c;
-      node.impurity = node.weighted_samples > 0
-                          ? Impurity(criterion_, node.value, node.weighted_samples)
-                          : 0.0;
+      node.impurity =
+          node.weighted_samples > 0 ? Impurity(criterion_, node.value, node.weighted_samples) : 0.0;
       node.action = static_cast<int>(std::max_element(node.value.begin(), node.value.end()) -
                                      node.value.begin());
     }
@@ -206,7 +205,8 @@ class Builder {
         }
       }
       const int lo = std::max(min_leaf - 1, 0);
-      const int hi = std::min(m, end - begin - min_leaf);  // positions i < hi keep right >= min_leaf
+      const int hi =
+          std::min(m, end - begin - min_leaf);  // positions i < hi keep right >= min_leaf
       for (int i = lo; i < hi; ++i) {
         const float x = val[begin + i];
         const float next = val[begin + i + 1];
@@ -296,12 +296,12 @@ absl::Status CartOptions::Validate() const {
         absl::StrCat("max_depth = ", max_depth, " is out of range: allowed 1..32"));
   }
   if (min_samples_split < 2 || min_samples_split > 1000000000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "min_samples_split = ", min_samples_split, " is out of range: allowed 2..1000000000"));
+    return absl::InvalidArgumentError(absl::StrCat("min_samples_split = ", min_samples_split,
+                                                   " is out of range: allowed 2..1000000000"));
   }
   if (min_samples_leaf < 1 || min_samples_leaf > 1000000000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "min_samples_leaf = ", min_samples_leaf, " is out of range: allowed 1..1000000000"));
+    return absl::InvalidArgumentError(absl::StrCat("min_samples_leaf = ", min_samples_leaf,
+                                                   " is out of range: allowed 1..1000000000"));
   }
   return ParseCriterion(criterion).status();
 }
@@ -344,9 +344,8 @@ absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOption
   if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
   if (!weights.empty()) {
     if (static_cast<int>(weights.size()) != data.size()) {
-      return absl::InvalidArgumentError(absl::StrCat("weights has ", weights.size(),
-                                                     " entries; the dataset has ", data.size(),
-                                                     " rows"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "weights has ", weights.size(), " entries; the dataset has ", data.size(), " rows"));
     }
     for (double w : weights) {
       if (!(w >= 0.0) || !std::isfinite(w)) {

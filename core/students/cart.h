@@ -2,10 +2,9 @@
 #ifndef XRL_CORE_STUDENTS_CART_H_
 #define XRL_CORE_STUDENTS_CART_H_
 
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"

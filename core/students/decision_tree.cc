@@ -55,8 +55,8 @@ int DecisionTree::depth() const {
 }
 
 int DecisionTree::num_leaves() const {
-  return static_cast<int>(std::count_if(nodes_.begin(), nodes_.end(),
-                                        [](const TreeNode& n) { return n.is_leaf(); }));
+  return static_cast<int>(
+      std::count_if(nodes_.begin(), nodes_.end(), [](const TreeNode& n) { return n.is_leaf(); }));
 }
 
 std::vector<double> DecisionTree::FeatureImportances() const {
@@ -65,8 +65,8 @@ std::vector<double> DecisionTree::FeatureImportances() const {
     if (n.is_leaf()) continue;
     const TreeNode& l = nodes_[n.left];
     const TreeNode& r = nodes_[n.right];
-    importance[n.feature] += n.weighted_samples * n.impurity -
-                             l.weighted_samples * l.impurity - r.weighted_samples * r.impurity;
+    importance[n.feature] += n.weighted_samples * n.impurity - l.weighted_samples * l.impurity -
+                             r.weighted_samples * r.impurity;
   }
   double total = 0.0;
   for (double v : importance) total += v;
@@ -117,14 +117,11 @@ bool DecisionTree::Equal(const DecisionTree& other) const {
 }
 
 nlohmann::json DecisionTree::ToJson() const {
-  nlohmann::json nodes = {{"feature", nlohmann::json::array()},
-                          {"threshold", nlohmann::json::array()},
-                          {"left", nlohmann::json::array()},
-                          {"right", nlohmann::json::array()},
-                          {"samples", nlohmann::json::array()},
-                          {"weighted_samples", nlohmann::json::array()},
-                          {"impurity", nlohmann::json::array()},
-                          {"value", nlohmann::json::array()}};
+  nlohmann::json nodes = {
+      {"feature", nlohmann::json::array()},  {"threshold", nlohmann::json::array()},
+      {"left", nlohmann::json::array()},     {"right", nlohmann::json::array()},
+      {"samples", nlohmann::json::array()},  {"weighted_samples", nlohmann::json::array()},
+      {"impurity", nlohmann::json::array()}, {"value", nlohmann::json::array()}};
   for (const TreeNode& n : nodes_) {
     nodes["feature"].push_back(n.feature);
     nodes["threshold"].push_back(n.threshold);
@@ -135,9 +132,13 @@ nlohmann::json DecisionTree::ToJson() const {
     nodes["impurity"].push_back(n.impurity);
     nodes["value"].push_back(n.value);
   }
-  return {{"format", "xrl.decision_tree"}, {"version", kFormatVersion}, {"env_id", env_id_},
-          {"obs_dim", obs_dim_},           {"num_actions", num_actions_},
-          {"criterion", criterion_},       {"nodes", nodes}};
+  return {{"format", "xrl.decision_tree"},
+          {"version", kFormatVersion},
+          {"env_id", env_id_},
+          {"obs_dim", obs_dim_},
+          {"num_actions", num_actions_},
+          {"criterion", criterion_},
+          {"nodes", nodes}};
 }
 
 absl::StatusOr<DecisionTree> DecisionTree::FromJson(const nlohmann::json& j) {
@@ -168,9 +169,9 @@ absl::StatusOr<DecisionTree> DecisionTree::FromJson(const nlohmann::json& j) {
     const auto impurity = n.at("impurity").get<std::vector<double>>();
     const auto value = n.at("value").get<std::vector<std::vector<double>>>();
     const size_t count = feature.size();
-    if (count == 0 || threshold.size() != count || left.size() != count ||
-        right.size() != count || samples.size() != count || weighted.size() != count ||
-        impurity.size() != count || value.size() != count) {
+    if (count == 0 || threshold.size() != count || left.size() != count || right.size() != count ||
+        samples.size() != count || weighted.size() != count || impurity.size() != count ||
+        value.size() != count) {
       return absl::InvalidArgumentError("decision tree node arrays differ in length or are empty");
     }
     std::vector<TreeNode> nodes(count);
@@ -192,8 +193,8 @@ absl::StatusOr<DecisionTree> DecisionTree::FromJson(const nlohmann::json& j) {
       if ((!leaf_ok && !split_ok) || static_cast<int>(t.value.size()) != num_actions) {
         return absl::InvalidArgumentError(absl::StrCat("decision tree node ", i, " is malformed"));
       }
-      t.action = static_cast<int>(std::max_element(t.value.begin(), t.value.end()) -
-                                  t.value.begin());
+      t.action =
+          static_cast<int>(std::max_element(t.value.begin(), t.value.end()) - t.value.begin());
     }
     return DecisionTree(env_id, obs_dim, num_actions, std::move(nodes),
                         j.value("criterion", "gini"));

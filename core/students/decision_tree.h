@@ -2,11 +2,10 @@
 #ifndef XRL_CORE_STUDENTS_DECISION_TREE_H_
 #define XRL_CORE_STUDENTS_DECISION_TREE_H_
 
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
 #include "core/rl/policy.h"

@@ -18,7 +18,7 @@ struct Problem {
   const std::vector<int>& target;
   const Eigen::VectorXd& sample_weight;
   double C;
-  int k;  // present classes
+  int k;                   // present classes
   Eigen::VectorXd sign;    // binary: +1 for the higher class, -1 for the lower
   Eigen::MatrixXd onehot;  // multinomial: n x k indicator of each row's class
 
@@ -90,14 +90,16 @@ struct Problem {
 
 absl::Status LogRegOptions::Validate() const {
   if (!(C > 0.0 && C <= 1e12)) {
-    return absl::InvalidArgumentError(absl::StrCat("C = ", C, " is out of range: allowed (0, 1e12]"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("C = ", C, " is out of range: allowed (0, 1e12]"));
   }
   if (max_iter < 1 || max_iter > 1000) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_iter = ", max_iter, " is out of range: allowed 1..1000"));
   }
   if (!(tol > 0.0 && tol < 1.0)) {
-    return absl::InvalidArgumentError(absl::StrCat("tol = ", tol, " is out of range: allowed (0, 1)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("tol = ", tol, " is out of range: allowed (0, 1)"));
   }
   return absl::OkStatus();
 }
@@ -199,18 +201,19 @@ nlohmann::json LogisticRegression::ToJson() const {
   for (int r = 0; r < coef_.rows(); ++r) {
     for (int c = 0; c < coef_.cols(); ++c) coef[r][c] = coef_(r, c);
   }
-  return {{"format", "xrl.logistic_regression"},
-          {"version", kFormatVersion},
-          {"env_id", env_id_},
-          {"obs_dim", obs_dim_},
-          {"num_actions", num_actions_},
-          {"classes", classes_},
-          {"coef", coef},
-          {"intercept", std::vector<double>(intercept_.data(), intercept_.data() + intercept_.size())},
-          {"mean", mean_},
-          {"scale", scale_},
-          {"feature_std", feature_std_},
-          {"iterations", iterations_}};
+  return {
+      {"format", "xrl.logistic_regression"},
+      {"version", kFormatVersion},
+      {"env_id", env_id_},
+      {"obs_dim", obs_dim_},
+      {"num_actions", num_actions_},
+      {"classes", classes_},
+      {"coef", coef},
+      {"intercept", std::vector<double>(intercept_.data(), intercept_.data() + intercept_.size())},
+      {"mean", mean_},
+      {"scale", scale_},
+      {"feature_std", feature_std_},
+      {"iterations", iterations_}};
 }
 
 absl::StatusOr<LogisticRegression> LogisticRegression::FromJson(const nlohmann::json& j) {
@@ -218,8 +221,8 @@ absl::StatusOr<LogisticRegression> LogisticRegression::FromJson(const nlohmann::
     return absl::InvalidArgumentError("not an xrl logistic regression (format mismatch)");
   }
   if (j.value("version", -1) != kFormatVersion) {
-    return absl::InvalidArgumentError(absl::StrCat("unsupported logistic regression version ",
-                                                   j.value("version", -1)));
+    return absl::InvalidArgumentError(
+        absl::StrCat("unsupported logistic regression version ", j.value("version", -1)));
   }
   LogisticRegression m;
   try {

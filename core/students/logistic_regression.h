@@ -4,11 +4,10 @@
 #define XRL_CORE_STUDENTS_LOGISTIC_REGRESSION_H_
 
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
@@ -90,7 +89,7 @@ class LogisticRegression final : public rl::Policy {
   std::vector<int> classes_;
   Eigen::MatrixXd coef_;
   Eigen::VectorXd intercept_;
-  std::vector<double> mean_;   // empty unless standardised
+  std::vector<double> mean_;  // empty unless standardised
   std::vector<double> scale_;
   std::vector<double> feature_std_;
   int iterations_ = 0;

@@ -43,8 +43,18 @@ TEST(JsonWriterTest, DoublesRoundTripExactly) {
 
 TEST(JsonWriterTest, NestsObjectsAndEscapesStrings) {
   JsonWriter w;
-  w.BeginObject().Key("name").String("say \"hi\"\n").Key("xs").BeginArray().Int(1).Bool(true)
-      .Null().EndArray().Key("f").Float(0.1f).EndObject();
+  w.BeginObject()
+      .Key("name")
+      .String("say \"hi\"\n")
+      .Key("xs")
+      .BeginArray()
+      .Int(1)
+      .Bool(true)
+      .Null()
+      .EndArray()
+      .Key("f")
+      .Float(0.1f)
+      .EndObject();
   const auto j = nlohmann::json::parse(w.str());
   EXPECT_EQ(j["name"], "say \"hi\"\n");
   EXPECT_EQ(j["xs"].size(), 3u);

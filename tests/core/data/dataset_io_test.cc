@@ -59,7 +59,8 @@ TEST(DatasetIoTest, JsonRoundTripAndVersionCheck) {
 
 TEST(DatasetIoTest, RejectsBadCsvNamingLineAndColumn) {
   const std::string h = kHeader;
-  EXPECT_EQ(ErrorOf(h + "0,0,0,0,1\n0,0,0,1\n"), "CSV line 3, column 5: expected 5 columns, found 4");
+  EXPECT_EQ(ErrorOf(h + "0,0,0,0,1\n0,0,0,1\n"),
+            "CSV line 3, column 5: expected 5 columns, found 4");
   EXPECT_EQ(ErrorOf(h + "0,0,abc,0,1\n"), "CSV line 2, column 3: 'abc' is not a number");
   EXPECT_EQ(ErrorOf(h + "0,nan,0,0,1\n"), "CSV line 2, column 2: NaN and infinity are not allowed");
   EXPECT_EQ(ErrorOf(h + "0,0,0,inf,1\n"), "CSV line 2, column 4: NaN and infinity are not allowed");

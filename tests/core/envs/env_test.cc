@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/envs/registry.h"
-#include "tests/env_param_name.h"
 #include "core/random/pcg64.h"
+#include "tests/env_param_name.h"
 
 namespace xrl::envs {
 namespace {
@@ -68,7 +68,8 @@ TEST_P(EnvPropertyTest, ObservationsStayWithinBounds) {
   env->Reset(3, obs);
   ASSERT_TRUE(env->spec().observation_space.Contains(obs));
   for (int t = 0; t < 5000; ++t) {
-    const StepResult r = env->Step(static_cast<int>(actions.NextUint64() % env->num_actions()), obs);
+    const StepResult r =
+        env->Step(static_cast<int>(actions.NextUint64() % env->num_actions()), obs);
     ASSERT_TRUE(env->spec().observation_space.Contains(obs)) << "step " << t;
     if (r.terminated || r.truncated) {
       env->Reset(std::nullopt, obs);

@@ -50,8 +50,7 @@ TEST(VectorEnvTest, AutoResetKeepsFinalObservation) {
       EXPECT_EQ(vec.result(i).truncated, r.truncated);
       if (r.terminated || r.truncated) {
         ++episodes_ended;
-        EXPECT_EQ(std::vector<float>(vec.final_obs(i).begin(), vec.final_obs(i).end()),
-                  ref_obs[i]);
+        EXPECT_EQ(std::vector<float>(vec.final_obs(i).begin(), vec.final_obs(i).end()), ref_obs[i]);
         refs[i]->Reset(std::nullopt, ref_obs[i]);
       }
       ASSERT_EQ(std::vector<float>(vec.obs(i).begin(), vec.obs(i).end()), ref_obs[i]);

@@ -46,12 +46,14 @@ TEST(EvaluateTest, DoingNothingInMountainCarIsNotSolved) {
 }
 
 TEST(EvaluateTest, BadInputsAreErrors) {
-  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {0, 0}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {0, 0}).status().code(),
+            absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(Evaluate(ConstantPolicy("MountainCar-v0", 2, 3, 3), {1, 0}).status().code(),
             absl::StatusCode::kInvalidArgument);
   util::CancelToken cancel;
   cancel.Cancel();
-  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {5, 0}, &cancel).status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(Evaluate(CartPolePdPolicy(), {5, 0}, &cancel).status().code(),
+            absl::StatusCode::kCancelled);
 }
 
 }  // namespace

@@ -31,8 +31,8 @@ TEST(DecisionExplanationTest, TreePathListsConditionsWithObservedValues) {
   ASSERT_EQ(path.size(), 3u);
   EXPECT_EQ(path[0]["name"], "Pole Angular Velocity");
   EXPECT_EQ(path[0]["op"], ">");
-  EXPECT_EQ(path[0]["text"], absl::StrFormat("Pole Angular Velocity = 0.31 > %.6g",
-                                             tree.nodes()[0].threshold));
+  EXPECT_EQ(path[0]["text"],
+            absl::StrFormat("Pole Angular Velocity = 0.31 > %.6g", tree.nodes()[0].threshold));
   EXPECT_EQ(path[0]["text"].get<std::string>().substr(0, 34), "Pole Angular Velocity = 0.31 > -0.");
   // Every step is consistent with the observation.
   for (const auto& step : path) {

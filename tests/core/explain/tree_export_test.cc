@@ -11,8 +11,8 @@ namespace xrl::explain {
 namespace {
 
 students::DecisionTree CartPoleTree(int depth) {
-  auto d = data::ReadCsv(xrl::testing::TestDataPath("reference/CartPole-v1_ppo_10k.csv"),
-                         "CartPole-v1");
+  auto d =
+      data::ReadCsv(xrl::testing::TestDataPath("reference/CartPole-v1_ppo_10k.csv"), "CartPole-v1");
   students::CartOptions options;
   options.max_depth = depth;
   return *students::FitCart(*d, options);

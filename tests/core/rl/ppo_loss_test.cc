@@ -37,8 +37,7 @@ Batch MakeBatch() {
 }
 
 double Total(const Batch& b, const PpoLossCoefficients& c) {
-  return PpoLoss<double>(b.logits, b.values, b.actions, b.old_log_probs, b.advantages, b.returns,
-                         c)
+  return PpoLoss<double>(b.logits, b.values, b.actions, b.old_log_probs, b.advantages, b.returns, c)
       .total;
 }
 
@@ -78,8 +77,8 @@ TEST(PpoLossTest, AtRatioOneTheLossIsMinusMeanAdvantage) {
     b.old_log_probs[i] = log_p(b.actions[i], i);
     mean_adv += b.advantages[i] / b.actions.size();
   }
-  const auto r = PpoLoss<double>(b.logits, b.values, b.actions, b.old_log_probs, b.advantages,
-                                 b.returns, {});
+  const auto r =
+      PpoLoss<double>(b.logits, b.values, b.actions, b.old_log_probs, b.advantages, b.returns, {});
   EXPECT_NEAR(r.policy_loss, -mean_adv, 1e-12);
   EXPECT_NEAR(r.approx_kl, 0.0, 1e-12);
   EXPECT_EQ(r.clip_fraction, 0.0);

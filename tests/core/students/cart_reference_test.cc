@@ -19,7 +19,8 @@ nlohmann::json Reference() {
 }
 
 data::Dataset Load(const std::string& env_id) {
-  auto d = data::ReadCsv(xrl::testing::TestDataPath("reference/" + env_id + "_ppo_10k.csv"), env_id);
+  auto d =
+      data::ReadCsv(xrl::testing::TestDataPath("reference/" + env_id + "_ppo_10k.csv"), env_id);
   EXPECT_TRUE(d.ok()) << d.status();
   return *d;
 }
