@@ -1,9 +1,11 @@
 # xrld in a container: builds from the repository root (docker build -f docker/Dockerfile .).
+# Portable build (no -march=native): the image may run on another CPU than the one that built it.
+# No Docker engine runs on the project machines, so this file is checked by reading only.
 FROM debian:12 AS build
 WORKDIR /src
 COPY . .
 RUN bash scripts/bootstrap.sh && bash scripts/build.sh build -DCMAKE_BUILD_TYPE=Release \
-      -DXRL_BUILD_TESTS=OFF -DXRL_BUILD_BENCH=OFF
+      -DXRL_BUILD_TESTS=OFF -DXRL_BUILD_BENCH=OFF -DXRL_NATIVE=OFF
 
 FROM debian:12
 RUN apt-get update && apt-get install -y --no-install-recommends \
