@@ -76,43 +76,52 @@ void BasicMlp<T>::Forward(const Eigen::Ref<const Matrix>& x, Matrix* out,
                           MlpCache<T>* cache) const {
   assert(x.rows() == input_dim());
   const int layers = static_cast<int>(sizes_.size()) - 1;
-  if (cache != nullptr) cache->inputs.resize(layers);
-  Matrix h = x;
+  // Layer l reads `inputs[l]` and writes the next layer's input (or *out); with a cache the
+  // activations stay there for Backward, without one two buffers alternate.
+  Matrix local[2];
+  if (cache != nullptr) {
+    cache->inputs.resize(layers);
+    cache->inputs[0] = x;
+  } else {
+    local[0] = x;
+  }
   for (int l = 0; l < layers; ++l) {
-    Matrix z = W(l) * h;
+    const Matrix& in = cache != nullptr ? cache->inputs[l] : local[l % 2];
+    Matrix& z = l + 1 == layers ? *out : (cache != nullptr ? cache->inputs[l + 1] : local[(l + 1) % 2]);
+    z.noalias() = W(l) * in;
     z.colwise() += b(l);
-    if (cache != nullptr) cache->inputs[l] = std::move(h);
     if (l + 1 < layers) {
       if (activation_ == Activation::kTanh) {
-        z = z.array().tanh();
+        z.array() = z.array().tanh();
       } else {
-        z = z.array().max(T(0));
+        z.array() = z.array().max(T(0));
       }
     }
-    h = std::move(z);
   }
-  *out = std::move(h);
 }
 
 template <typename T>
-void BasicMlp<T>::Backward(const MlpCache<T>& cache, const Eigen::Ref<const Matrix>& d_out,
+void BasicMlp<T>::Backward(MlpCache<T>& cache, const Eigen::Ref<const Matrix>& d_out,
                            Vector* grad) const {
   const int layers = static_cast<int>(sizes_.size()) - 1;
   assert(static_cast<int>(cache.inputs.size()) == layers);
   assert(grad->size() == params_.size());
-  Matrix delta = d_out;  // dLoss / d(pre-activation output of layer l)
+  Matrix& delta = cache.delta;  // dLoss / d(pre-activation output of layer l)
+  Matrix& d_input = cache.d_input;
+  delta = d_out;
   for (int l = layers - 1; l >= 0; --l) {
     const Matrix& input = cache.inputs[l];
     Eigen::Map<Matrix>(grad->data() + WeightOffset(l), sizes_[l + 1], sizes_[l]).noalias() +=
         delta * input.transpose();
     Eigen::Map<Vector>(grad->data() + BiasOffset(l), sizes_[l + 1]) += delta.rowwise().sum();
     if (l == 0) break;
-    Matrix d_input = W(l).transpose() * delta;
+    d_input.noalias() = W(l).transpose() * delta;
     // `input` is the activation of layer l-1's output.
+    // (Plain assignment: delta takes the previous layer's shape.)
     if (activation_ == Activation::kTanh) {
-      delta = d_input.array() * (T(1) - input.array().square());
+      delta = (d_input.array() * (T(1) - input.array().square())).matrix();
     } else {
-      delta = d_input.array() * (input.array() > T(0)).template cast<T>();
+      delta = (d_input.array() * (input.array() > T(0)).template cast<T>()).matrix();
     }
   }
 }

@@ -23,6 +23,8 @@ template <typename T>
 struct MlpCache {
   using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
   std::vector<Matrix> inputs;  // inputs[l]: the input of layer l (features x batch)
+  Matrix delta;                // Backward's scratch, kept to avoid reallocation
+  Matrix d_input;
 };
 
 // Layers: input -> hidden[0] -> ... -> output, activation after every hidden layer, linear output.
@@ -57,9 +59,8 @@ class BasicMlp {
   void Forward(const Eigen::Ref<const Matrix>& x, Matrix* out, MlpCache<T>* cache = nullptr) const;
 
   // Given dLoss/dOutput (output_dim x n) for the inputs cached by Forward, adds dLoss/dParams to
-  // *grad (num_params entries, same layout as params()).
-  void Backward(const MlpCache<T>& cache, const Eigen::Ref<const Matrix>& d_out,
-                Vector* grad) const;
+  // *grad (num_params entries, same layout as params()). Uses the cache's scratch matrices.
+  void Backward(MlpCache<T>& cache, const Eigen::Ref<const Matrix>& d_out, Vector* grad) const;
 
  private:
   // Offsets of layer l's weights and biases in params_.

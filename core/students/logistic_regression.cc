@@ -21,6 +21,9 @@ struct Problem {
   int k;                   // present classes
   Eigen::VectorXd sign;    // binary: +1 for the higher class, -1 for the lower
   Eigen::MatrixXd onehot;  // multinomial: n x k indicator of each row's class
+  // Scratch reused by every GradientHessian call.
+  mutable Eigen::ArrayXd curvature_scratch;
+  mutable Eigen::MatrixXd weighted_scratch;
 
   // Row-wise log(sum(exp(z))), computed stably.
   static Eigen::ArrayXd LogSumExp(const Eigen::MatrixXd& z) {
@@ -70,16 +73,17 @@ struct Problem {
       const Eigen::VectorXd wr = (resid.col(a).array() * sample_weight.array()).matrix();
       g->segment(a * d, d) = C * (xa.transpose() * wr);
       g->segment(a * d, d - 1) += p.col(a).head(d - 1);
-      for (int b = 0; b < r; ++b) {
-        Eigen::VectorXd curvature;
+      // Blocks (a, b) and (b, a) are equal: compute b >= a and mirror.
+      for (int b = a; b < r; ++b) {
         if (k == 2) {
-          curvature = (prob.col(0).array() * (1.0 - prob.col(0).array())).matrix();
+          curvature_scratch = prob.col(0).array() * (1.0 - prob.col(0).array());
         } else {
-          curvature = (prob.col(a).array() * ((a == b ? 1.0 : 0.0) - prob.col(b).array())).matrix();
+          curvature_scratch = prob.col(a).array() * ((a == b ? 1.0 : 0.0) - prob.col(b).array());
         }
-        curvature.array() *= sample_weight.array();
-        h->block(a * d, b * d, d, d) =
-            C * (xa.transpose() * (xa.array().colwise() * curvature.array()).matrix());
+        curvature_scratch *= sample_weight.array();
+        weighted_scratch = xa.array().colwise() * curvature_scratch;
+        h->block(a * d, b * d, d, d).noalias() = C * (xa.transpose() * weighted_scratch);
+        if (b != a) h->block(b * d, a * d, d, d) = h->block(a * d, b * d, d, d).transpose();
       }
       h->block(a * d, a * d, d - 1, d - 1).diagonal().array() += 1.0;
     }
@@ -316,7 +320,7 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   }
   Eigen::VectorXd sw = Eigen::VectorXd::Ones(n);
   for (int i = 0; i < static_cast<int>(weights.size()); ++i) sw[i] = weights[i];
-  Problem problem{xa, target, sw, options.C, k, Eigen::VectorXd(), Eigen::MatrixXd()};
+  Problem problem{xa, target, sw, options.C, k, {}, {}, {}, {}};
   if (k == 2) {
     problem.sign.resize(n);
     for (int i = 0; i < n; ++i) problem.sign[i] = target[i] == 1 ? 1.0 : -1.0;
