@@ -1,13 +1,18 @@
 # xrld: service implementations over core/, plus the server binary.
+find_package(SQLite3 REQUIRED)
+
 add_library(xrl_server_lib STATIC
   environment_service.cc
+  job.cc
+  job_manager.cc
+  job_store.cc
   server_options.cc
   session_manager.cc
   status_mapping.cc
 )
 target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_server_lib
-  PUBLIC xrl_core xrl_proto gRPC::grpc++ spdlog::spdlog
+  PUBLIC xrl_core xrl_proto gRPC::grpc++ spdlog::spdlog SQLite::SQLite3
   PRIVATE xrl_build_flags)
 
 add_executable(xrld main.cc)

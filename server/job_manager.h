@@ -1,0 +1,105 @@
+// The job queue and its worker pool: runs submitted jobs in submission order on a bounded number
+// of workers, persists every state change, supports cancellation and watching.
+#ifndef XRL_SERVER_JOB_MANAGER_H_
+#define XRL_SERVER_JOB_MANAGER_H_
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/statusor.h"
+#include "core/util/cancel_token.h"
+#include "server/job.h"
+#include "server/job_store.h"
+
+namespace xrl::server {
+
+// What a runner gets: the cancel token to poll (return CancelledError once it is set) and a
+// progress reporter (fraction 0..1 and kind-specific metrics; cheap, call it as often as useful).
+struct JobContext {
+  const util::CancelToken& cancel;
+  std::function<void(double progress, const nlohmann::json& metrics)> report;
+};
+
+// Runs one job of its kind on a worker thread and returns the job's result.
+using JobRunner = std::function<absl::StatusOr<nlohmann::json>(const JobRecord& job,
+                                                               JobContext& context)>;
+
+struct JobManagerOptions {
+  // Worker threads, 1..64; 0 means one per core.
+  int workers = 0;
+  // Jobs waiting to run at most; Submit beyond it fails with RESOURCE_EXHAUSTED. 1..1000000.
+  int max_queued = 1000;
+  // Progress is persisted at most this often (state changes always are).
+  std::chrono::milliseconds persist_interval{1000};
+
+  absl::Status Validate() const;
+};
+
+// Thread-safe. Jobs that were QUEUED or RUNNING when the server stopped (or crashed) run again
+// from the start after Start().
+class JobManager {
+ public:
+  // `store` must outlive the manager; `runners` maps each job kind to its runner.
+  JobManager(JobStore* store, std::map<std::string, JobRunner> runners, JobManagerOptions options);
+  ~JobManager();
+  JobManager(const JobManager&) = delete;
+  JobManager& operator=(const JobManager&) = delete;
+
+  // Loads the stored jobs, re-queues unfinished ones and starts the workers.
+  absl::Status Start();
+  // Stops the workers; running jobs are interrupted and stay RUNNING in the store, so the next
+  // Start runs them again. Idempotent; also done by the destructor.
+  void Shutdown();
+
+  // Queues a job. INVALID_ARGUMENT for an unknown kind, RESOURCE_EXHAUSTED when the queue is full.
+  absl::StatusOr<JobRecord> Submit(const std::string& kind, const nlohmann::json& spec);
+  // INVALID_ARGUMENT for a malformed id, NOT_FOUND for an unknown one.
+  absl::StatusOr<JobRecord> Get(const std::string& id) const;
+  // Every job in submission order.
+  std::vector<JobRecord> List() const;
+  // A queued job is cancelled at once; a running one is asked to stop (its runner sees the
+  // token within its polling interval). Cancelling a finished job changes nothing.
+  absl::StatusOr<JobRecord> Cancel(const std::string& id);
+  // Removes a finished job; FAILED_PRECONDITION while it is queued or running.
+  absl::Status Delete(const std::string& id);
+  // Waits until the job's version exceeds `after_version`, it is done, or `timeout` passes, and
+  // returns it as it is then.
+  absl::StatusOr<JobRecord> WaitForChange(const std::string& id, int64_t after_version,
+                                          std::chrono::milliseconds timeout) const;
+
+ private:
+  void WorkerLoop();
+  // Records a change: bumps the version, persists (always when `force`, else throttled) and wakes
+  // watchers. Requires mu_.
+  absl::Status CommitLocked(JobRecord& job, bool force);
+  absl::StatusOr<JobRecord*> FindLocked(const std::string& id);
+
+  JobStore* const store_;
+  const std::map<std::string, JobRunner> runners_;
+  const JobManagerOptions options_;
+
+  mutable std::mutex mu_;
+  std::condition_variable work_cv_;
+  mutable std::condition_variable change_cv_;
+  std::map<std::string, JobRecord> jobs_;           // guarded by mu_
+  std::deque<std::string> queue_;                   // guarded by mu_
+  std::map<std::string, std::shared_ptr<util::CancelToken>> running_;  // guarded by mu_
+  std::map<std::string, std::chrono::steady_clock::time_point> last_persist_;  // guarded by mu_
+  int64_t next_sequence_ = 1;                       // guarded by mu_
+  bool stopping_ = false;                           // guarded by mu_
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_JOB_MANAGER_H_
