@@ -30,6 +30,7 @@ add_library(xrl_core STATIC
   students/decision_tree.cc
   students/impurity.cc
   students/logistic_regression.cc
+  students/policy_file.cc
   util/file_io.cc
   util/helper_thread.cc
   util/shortest_double.cc

@@ -2,9 +2,11 @@
 find_package(SQLite3 REQUIRED)
 
 add_library(xrl_server_lib STATIC
+  artifact_store.cc
   environment_service.cc
   job.cc
   job_manager.cc
+  job_runners.cc
   job_store.cc
   server_options.cc
   session_manager.cc

@@ -51,6 +51,7 @@ xrl_add_test(server_test LABEL unit
   SOURCES
     server/environment_service_test.cc
     server/job_manager_test.cc
+    server/job_runners_test.cc
     server/job_store_test.cc
     server/session_manager_test.cc
   LIBS xrl_server_lib xrl_client_lib)

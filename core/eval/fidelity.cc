@@ -17,14 +17,15 @@ absl::StatusOr<double> DatasetAgreement(const rl::Policy& student,
 
 absl::StatusOr<OnPolicyFidelity> StudentStateAgreement(const rl::Policy& student,
                                                        const rl::Policy& teacher,
-                                                       const EvalConfig& config) {
+                                                       const EvalConfig& config,
+                                                       const util::CancelToken* cancel) {
   if (student.env_id() != teacher.env_id()) {
     return absl::InvalidArgumentError("student and teacher belong to different environments");
   }
   OnPolicyFidelity out;
   int agree = 0;
   absl::StatusOr<EvalResult> returns =
-      Evaluate(student, config, nullptr, [&](std::span<const float> obs, int action) {
+      Evaluate(student, config, cancel, [&](std::span<const float> obs, int action) {
         agree += teacher.Act(obs) == action;
         ++out.states;
       });

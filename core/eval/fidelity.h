@@ -24,7 +24,8 @@ struct OnPolicyFidelity {
 // teacher for its action.
 absl::StatusOr<OnPolicyFidelity> StudentStateAgreement(const rl::Policy& student,
                                                        const rl::Policy& teacher,
-                                                       const EvalConfig& config);
+                                                       const EvalConfig& config,
+                                                       const util::CancelToken* cancel = nullptr);
 
 }  // namespace xrl::eval
 

@@ -1,0 +1,38 @@
+#include "core/students/policy_file.h"
+
+#include "absl/strings/str_cat.h"
+#include "core/rl/ppo_teacher.h"
+#include "core/students/decision_tree.h"
+#include "core/students/logistic_regression.h"
+#include "core/util/file_io.h"
+
+namespace xrl::students {
+namespace {
+
+template <typename T>
+absl::StatusOr<std::unique_ptr<rl::Policy>> Boxed(absl::StatusOr<T> model) {
+  if (!model.ok()) return model.status();
+  return std::unique_ptr<rl::Policy>(std::make_unique<T>(*std::move(model)));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<rl::Policy>> PolicyFromJson(const nlohmann::json& j) {
+  const std::string format = j.is_object() ? j.value("format", "") : "";
+  if (format == "xrl.ppo_teacher") return Boxed(rl::PpoTeacher::FromJson(j));
+  if (format == "xrl.decision_tree") return Boxed(DecisionTree::FromJson(j));
+  if (format == "xrl.logistic_regression") return Boxed(LogisticRegression::FromJson(j));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "not a saved policy (format '", format,
+      "'; expected xrl.ppo_teacher, xrl.decision_tree or xrl.logistic_regression)"));
+}
+
+absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const std::string& path) {
+  absl::StatusOr<std::string> text = util::ReadFile(path);
+  if (!text.ok()) return text.status();
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return absl::InvalidArgumentError(absl::StrCat("'", path, "' is not JSON"));
+  return PolicyFromJson(j);
+}
+
+}  // namespace xrl::students

@@ -1,0 +1,110 @@
+// The four job kinds end to end through the job manager, on small budgets.
+#include "server/job_runners.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tests/server/in_memory_job_store.h"
+
+namespace xrl::server {
+namespace {
+
+class JobRunnersTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("xrl_runners_" + std::to_string(reinterpret_cast<uintptr_t>(this)));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    artifacts_ = std::make_unique<ArtifactStore>(dir_.string());
+    manager_ = std::make_unique<JobManager>(&store_, MakeJobRunners(artifacts_.get()),
+                                            JobManagerOptions{.workers = 2});
+    ASSERT_TRUE(manager_->Start().ok());
+  }
+  void TearDown() override {
+    manager_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  absl::StatusOr<JobRecord> Submit(const std::string& kind, const nlohmann::json& spec) {
+    absl::StatusOr<nlohmann::json> normalized = NormalizeSpec(
+        kind, spec, [this](const std::string& id) { return manager_->Get(id); });
+    if (!normalized.ok()) return normalized.status();
+    return manager_->Submit(kind, *normalized);
+  }
+  JobRecord Run(const std::string& kind, const nlohmann::json& spec) {
+    absl::StatusOr<JobRecord> job = Submit(kind, spec);
+    EXPECT_TRUE(job.ok()) << job.status();
+    JobRecord j = *job;
+    while (!j.done()) j = *manager_->WaitForChange(j.id, j.version, std::chrono::seconds(5));
+    EXPECT_EQ(j.state, JobState::kSucceeded) << j.error;
+    return j;
+  }
+
+  std::filesystem::path dir_;
+  InMemoryJobStore store_;
+  std::unique_ptr<ArtifactStore> artifacts_;
+  std::unique_ptr<JobManager> manager_;
+};
+
+TEST_F(JobRunnersTest, TrainCollectDistillEvaluateChain) {
+  const JobRecord train = Run("train", {{"env_id", "CartPole-v1"}, {"timesteps", 5120}, {"seed", 1}});
+  EXPECT_EQ(train.result["timesteps"], 5120);
+  EXPECT_GT(train.result["curve"].size(), 10u);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / (train.id + ".json")));
+  const JobRecord collect = Run("collect", {{"teacher", train.id}, {"steps", 600}});
+  EXPECT_EQ(collect.result["rows"], 600);
+  EXPECT_EQ(collect.spec["seed"], 20000);  // default filled in
+  const JobRecord tree =
+      Run("distill", {{"dataset", collect.id}, {"student", "tree"}, {"tree", {{"max_depth", 2}}}});
+  EXPECT_LE(tree.result["n_leaves"].get<int>(), 4);
+  EXPECT_EQ(tree.result["feature_importances"].size(), 4u);
+  EXPECT_GT(tree.result["train_accuracy"].get<double>(), 0.6);
+  EXPECT_EQ(tree.result["rules"]["format"], "xrl.tree_rules");
+  const JobRecord logreg = Run("distill", {{"dataset", collect.id}, {"student", "logreg"}});
+  EXPECT_EQ(logreg.result["feature_importances"].size(), 4u);
+  const JobRecord eval_tree = Run("evaluate", {{"policy", tree.id}, {"episodes", 5}});
+  EXPECT_EQ(eval_tree.result["returns"].size(), 5u);
+  EXPECT_TRUE(eval_tree.result.contains("fidelity"));
+  const JobRecord eval_teacher = Run("evaluate", {{"policy", train.id}, {"episodes", 3}});
+  EXPECT_FALSE(eval_teacher.result.contains("fidelity"));
+  EXPECT_EQ(eval_teacher.result["reward_threshold"], 475.0);
+}
+
+TEST_F(JobRunnersTest, SpecsAreValidatedWithFieldNames) {
+  auto bad = Submit("train", {{"env_id", "Pong-v5"}});
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("env_id"), std::string::npos);
+  bad = Submit("train", {{"env_id", "CartPole-v1"}, {"timesteps", -5}});
+  EXPECT_NE(bad.status().message().find("timesteps: must be an integer in 0..1000000000"),
+            std::string::npos);
+  bad = Submit("train", {{"env_id", "CartPole-v1"}, {"config", {{"gamma", 2.0}}}});
+  EXPECT_NE(bad.status().message().find("gamma"), std::string::npos);
+  bad = Submit("train", {{"env_id", "CartPole-v1"}, {"colour", 1}});
+  EXPECT_NE(bad.status().message().find("colour: unknown field"), std::string::npos);
+  bad = Submit("collect", {{"teacher", "j0000000000000000"}});
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kNotFound);
+  bad = Submit("collect", {{"teacher", "../../etc/passwd"}});
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  bad = Submit("evaluate", {{"episodes", 5}});
+  EXPECT_NE(bad.status().message().find("policy: required"), std::string::npos);
+
+  const JobRecord train = Run("train", {{"env_id", "MountainCar-v0"}, {"timesteps", 256}});
+  bad = Submit("distill", {{"dataset", train.id}, {"student", "tree"}});
+  EXPECT_NE(bad.status().message().find("a collect job is needed"), std::string::npos);
+  // A reference to an unfinished job is refused.
+  auto slow = Submit("train", {{"env_id", "Acrobot-v1"}, {"timesteps", 2000000}});
+  ASSERT_TRUE(slow.ok());
+  bad = Submit("collect", {{"teacher", slow->id}});
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(manager_->Cancel(slow->id).ok());
+  const JobRecord collect = Run("collect", {{"teacher", train.id}, {"steps", 100}});
+  bad = Submit("distill", {{"dataset", collect.id}, {"student", "forest"}});
+  EXPECT_NE(bad.status().message().find("student: must be 'tree' or 'logreg'"), std::string::npos);
+  bad = Submit("distill", {{"dataset", collect.id}, {"student", "tree"}, {"tree", {{"max_depth", 99}}}});
+  EXPECT_NE(bad.status().message().find("max_depth = 99"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace xrl::server
