@@ -3,6 +3,9 @@ add_library(xrl_client_lib STATIC
   command_error.cc
   connection.cc
   env_client.cc
+  grpc_status.cc
+  job_client.cc
+  job_printer.cc
   json_writer.cc
   replay.cc
   table_printer.cc
@@ -18,5 +21,7 @@ add_executable(xrlctl
   env_replay.cc
   env_reset.cc
   envs_list.cc
+  jobs.cc
+  submit.cc
 )
 target_link_libraries(xrlctl PRIVATE xrl_client_lib CLI11::CLI11 xrl_build_flags)

@@ -14,6 +14,10 @@ void RegisterEnvsList(CLI::App& envs, const GlobalOptions& global);
 void RegisterEnvReset(CLI::App& env, const GlobalOptions& global);
 // `env replay FILE.jsonl [--out OUT.jsonl]`.
 void RegisterEnvReplay(CLI::App& env, const GlobalOptions& global);
+// `submit train|collect|distill|evaluate ... [--wait|--watch]`.
+void RegisterSubmit(CLI::App& app, const GlobalOptions& global);
+// `jobs list|get|watch|cancel|delete`.
+void RegisterJobs(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace xrl::client
 

@@ -3,13 +3,23 @@
 #include <grpcpp/grpcpp.h>
 
 namespace xrl::client {
+namespace {
 
-EnvClient MakeEnvClient(const GlobalOptions& global) {
+std::shared_ptr<grpc::Channel> MakeChannel(const GlobalOptions& global) {
   grpc::ChannelArguments args;
   // Fail fast (UNAVAILABLE) when xrld is not running instead of retrying for the whole deadline.
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
-  auto channel = grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
-  return EnvClient(channel, global.server, global.timeout_seconds);
+  return grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
+}
+
+}  // namespace
+
+EnvClient MakeEnvClient(const GlobalOptions& global) {
+  return EnvClient(MakeChannel(global), global.server, global.timeout_seconds);
+}
+
+JobClient MakeJobClient(const GlobalOptions& global) {
+  return JobClient(MakeChannel(global), global.server, global.timeout_seconds);
 }
 
 }  // namespace xrl::client

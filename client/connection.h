@@ -4,10 +4,12 @@
 
 #include "client/env_client.h"
 #include "client/global_options.h"
+#include "client/job_client.h"
 
 namespace xrl::client {
 
 EnvClient MakeEnvClient(const GlobalOptions& global);
+JobClient MakeJobClient(const GlobalOptions& global);
 
 }  // namespace xrl::client
 

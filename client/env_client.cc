@@ -2,7 +2,7 @@
 
 #include <chrono>
 
-#include "absl/strings/str_cat.h"
+#include "client/grpc_status.h"
 
 namespace xrl::client {
 
@@ -17,12 +17,7 @@ void EnvClient::Prepare(grpc::ClientContext& context) const {
 }
 
 absl::Status EnvClient::Convert(const grpc::Status& status) const {
-  if (status.ok()) return absl::OkStatus();
-  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot reach xrld at ", address_, " (", status.error_message(), ")"));
-  }
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+  return FromGrpcStatus(status, address_);
 }
 
 absl::StatusOr<v1::ListEnvironmentsResponse> EnvClient::ListEnvironments() {

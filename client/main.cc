@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   env->require_subcommand(1);
   xrl::client::RegisterEnvReset(*env, global);
   xrl::client::RegisterEnvReplay(*env, global);
+  xrl::client::RegisterSubmit(app, global);
+  xrl::client::RegisterJobs(app, global);
 
   try {
     app.parse(argc, argv);

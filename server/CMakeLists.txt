@@ -7,6 +7,7 @@ add_library(xrl_server_lib STATIC
   job.cc
   job_manager.cc
   job_runners.cc
+  job_service.cc
   job_store.cc
   server_options.cc
   session_manager.cc

@@ -2,9 +2,8 @@
 #ifndef XRL_SERVER_ARTIFACT_STORE_H_
 #define XRL_SERVER_ARTIFACT_STORE_H_
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 

@@ -30,6 +30,7 @@ nlohmann::json ToJson(const JobRecord& job) {
           {"metrics", job.metrics},
           {"result", job.result},
           {"error", job.error},
+          {"error_code", job.error_code},
           {"sequence", job.sequence},
           {"create_time_ms", job.create_time_ms},
           {"start_time_ms", job.start_time_ms},
@@ -57,6 +58,7 @@ absl::StatusOr<JobRecord> JobFromJson(const nlohmann::json& j) {
     job.metrics = j.at("metrics");
     job.result = j.at("result");
     job.error = j.at("error").get<std::string>();
+    job.error_code = j.value("error_code", 0);
     job.sequence = j.at("sequence").get<int64_t>();
     job.create_time_ms = j.at("create_time_ms").get<int64_t>();
     job.start_time_ms = j.at("start_time_ms").get<int64_t>();

@@ -4,9 +4,8 @@
 #define XRL_SERVER_JOB_H_
 
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 
@@ -17,19 +16,20 @@ enum class JobState { kQueued = 0, kRunning = 1, kSucceeded = 2, kFailed = 3, kC
 const char* JobStateName(JobState state);  // "QUEUED", ...
 
 struct JobRecord {
-  std::string id;         // opaque: "j" + 16 lowercase hex digits
-  std::string kind;       // train | collect | distill | evaluate (the runners registered)
-  nlohmann::json spec;    // kind-specific request, validated before submission
+  std::string id;       // opaque: "j" + 16 lowercase hex digits
+  std::string kind;     // train | collect | distill | evaluate (the runners registered)
+  nlohmann::json spec;  // kind-specific request, validated before submission
   JobState state = JobState::kQueued;
-  double progress = 0.0;  // fraction done, 0..1
+  double progress = 0.0;                              // fraction done, 0..1
   nlohmann::json metrics = nlohmann::json::object();  // kind-specific progress figures
-  nlohmann::json result;  // set when SUCCEEDED
-  std::string error;      // set when FAILED or CANCELLED
-  int64_t sequence = 0;   // submission order, 1, 2, ...
+  nlohmann::json result;                              // set when SUCCEEDED
+  std::string error;                                  // set when FAILED or CANCELLED
+  int error_code = 0;          // its absl::StatusCode (google.rpc.Code) value
+  int64_t sequence = 0;        // submission order, 1, 2, ...
   int64_t create_time_ms = 0;  // Unix epoch milliseconds
   int64_t start_time_ms = 0;
   int64_t end_time_ms = 0;
-  int64_t version = 0;    // increases with every change; watchers wait for a larger one
+  int64_t version = 0;  // increases with every change; watchers wait for a larger one
 
   bool done() const {
     return state == JobState::kSucceeded || state == JobState::kFailed ||

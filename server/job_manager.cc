@@ -65,9 +65,9 @@ absl::Status JobManager::Start() {
     }
     stopping_ = false;
   }
-  const int workers =
-      options_.workers > 0 ? options_.workers
-                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int workers = options_.workers > 0
+                          ? options_.workers
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(); });
   return absl::OkStatus();
 }
@@ -155,6 +155,7 @@ absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
     std::erase(queue_, id);
     job.state = JobState::kCancelled;
     job.error = "cancelled before it started";
+    job.error_code = static_cast<int>(absl::StatusCode::kCancelled);
     job.end_time_ms = NowMs();
     if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
   } else if (job.state == JobState::kRunning) {
@@ -247,9 +248,11 @@ void JobManager::WorkerLoop() {
     } else if (result.status().code() == absl::StatusCode::kCancelled && token->cancelled()) {
       job.state = JobState::kCancelled;
       job.error = "cancelled while running";
+      job.error_code = static_cast<int>(absl::StatusCode::kCancelled);
     } else {
       job.state = JobState::kFailed;
-      job.error = result.status().ToString();
+      job.error = std::string(result.status().message());
+      job.error_code = static_cast<int>(result.status().code());
     }
     spdlog::info("job {} {}", id, JobStateName(job.state));
     if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) {

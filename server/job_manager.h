@@ -10,11 +10,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
 #include "core/util/cancel_token.h"
@@ -31,8 +30,8 @@ struct JobContext {
 };
 
 // Runs one job of its kind on a worker thread and returns the job's result.
-using JobRunner = std::function<absl::StatusOr<nlohmann::json>(const JobRecord& job,
-                                                               JobContext& context)>;
+using JobRunner =
+    std::function<absl::StatusOr<nlohmann::json>(const JobRecord& job, JobContext& context)>;
 
 struct JobManagerOptions {
   // Worker threads, 1..64; 0 means one per core.
@@ -91,12 +90,12 @@ class JobManager {
   mutable std::mutex mu_;
   std::condition_variable work_cv_;
   mutable std::condition_variable change_cv_;
-  std::map<std::string, JobRecord> jobs_;           // guarded by mu_
-  std::deque<std::string> queue_;                   // guarded by mu_
-  std::map<std::string, std::shared_ptr<util::CancelToken>> running_;  // guarded by mu_
+  std::map<std::string, JobRecord> jobs_;                                      // guarded by mu_
+  std::deque<std::string> queue_;                                              // guarded by mu_
+  std::map<std::string, std::shared_ptr<util::CancelToken>> running_;          // guarded by mu_
   std::map<std::string, std::chrono::steady_clock::time_point> last_persist_;  // guarded by mu_
-  int64_t next_sequence_ = 1;                       // guarded by mu_
-  bool stopping_ = false;                           // guarded by mu_
+  int64_t next_sequence_ = 1;                                                  // guarded by mu_
+  bool stopping_ = false;                                                      // guarded by mu_
   std::vector<std::thread> workers_;
 };
 

@@ -38,7 +38,8 @@ absl::StatusOr<JobRecord> Reference(const nlohmann::json& spec, const std::strin
     return FieldError(field, "required: the id of an earlier job");
   }
   absl::StatusOr<JobRecord> job = lookup(spec[field].get<std::string>());
-  if (!job.ok()) return absl::Status(job.status().code(), absl::StrCat(field, ": ", job.status().message()));
+  if (!job.ok())
+    return absl::Status(job.status().code(), absl::StrCat(field, ": ", job.status().message()));
   bool kind_ok = false;
   std::string wanted;
   for (const char* k : kinds) {
@@ -50,9 +51,8 @@ absl::StatusOr<JobRecord> Reference(const nlohmann::json& spec, const std::strin
                                           " job is needed"));
   }
   if (job->state != JobState::kSucceeded) {
-    return absl::FailedPreconditionError(absl::StrCat(field, ": job ", job->id, " is ",
-                                                      JobStateName(job->state),
-                                                      "; it must have SUCCEEDED"));
+    return absl::FailedPreconditionError(absl::StrCat(
+        field, ": job ", job->id, " is ", JobStateName(job->state), "; it must have SUCCEEDED"));
   }
   return job;
 }
@@ -77,7 +77,8 @@ absl::StatusOr<rl::PpoConfig> TrainConfig(const nlohmann::json& spec) {
   }
   config->seed = spec.value("seed", uint64_t{0});
   if (spec.value("timesteps", int64_t{0}) > 0) config->total_timesteps = spec["timesteps"];
-  if (absl::Status s = config->Validate(); !s.ok()) return FieldError("config", std::string(s.message()));
+  if (absl::Status s = config->Validate(); !s.ok())
+    return FieldError("config", std::string(s.message()));
   return config;
 }
 
@@ -87,8 +88,10 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
                                              const JobLookup& lookup) {
   nlohmann::json out = spec.is_null() ? nlohmann::json::object() : spec;
   if (kind == "train") {
-    if (absl::Status s = AllowOnly(out, {"env_id", "seed", "timesteps", "config"}); !s.ok()) return s;
-    if (!out.contains("env_id") || !out["env_id"].is_string()) return FieldError("env_id", "required");
+    if (absl::Status s = AllowOnly(out, {"env_id", "seed", "timesteps", "config"}); !s.ok())
+      return s;
+    if (!out.contains("env_id") || !out["env_id"].is_string())
+      return FieldError("env_id", "required");
     if (out.contains("seed")) {
       const nlohmann::json& v = out["seed"];
       if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
@@ -120,7 +123,8 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     return out;
   }
   if (kind == "distill") {
-    if (absl::Status s = AllowOnly(out, {"dataset", "student", "tree", "logreg"}); !s.ok()) return s;
+    if (absl::Status s = AllowOnly(out, {"dataset", "student", "tree", "logreg"}); !s.ok())
+      return s;
     absl::StatusOr<JobRecord> dataset = Reference(out, "dataset", {"collect"}, lookup);
     if (!dataset.ok()) return dataset.status();
     const std::string student = out.value("student", "");
@@ -133,7 +137,8 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
       return FieldError("tree", std::string(s.message()));
     }
     students::LogRegOptions logreg;
-    if (absl::Status s = students::ApplyJson(out.value("logreg", nlohmann::json::object()), &logreg);
+    if (absl::Status s =
+            students::ApplyJson(out.value("logreg", nlohmann::json::object()), &logreg);
         !s.ok() || !(s = logreg.Validate()).ok()) {
       return FieldError("logreg", std::string(s.message()));
     }
@@ -157,8 +162,8 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     if (policy->kind == "distill") out["teacher"] = policy->spec["teacher"];
     return out;
   }
-  return absl::InvalidArgumentError(absl::StrCat("kind: unknown job kind '", kind,
-                                                 "'; known kinds: train, collect, distill, evaluate"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "kind: unknown job kind '", kind, "'; known kinds: train, collect, distill, evaluate"));
 }
 
 std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) {
@@ -273,10 +278,14 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
       e = eval::Evaluate(**policy, config, &ctx.cancel);
     }
     if (!e.ok()) return e.status();
-    result.update({{"mean_return", e->mean},       {"std_return", e->std},
-                   {"min_return", e->min},         {"max_return", e->max},
-                   {"returns", e->returns},        {"lengths", e->lengths},
-                   {"solved", e->solved},          {"reward_threshold", e->reward_threshold},
+    result.update({{"mean_return", e->mean},
+                   {"std_return", e->std},
+                   {"min_return", e->min},
+                   {"max_return", e->max},
+                   {"returns", e->returns},
+                   {"lengths", e->lengths},
+                   {"solved", e->solved},
+                   {"reward_threshold", e->reward_threshold},
                    {"episodes", config.episodes}});
     return result;
   };

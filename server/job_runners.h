@@ -17,9 +17,8 @@
 
 #include <functional>
 #include <map>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "server/artifact_store.h"
@@ -31,8 +30,8 @@ namespace xrl::server {
 // Looks up an earlier job by id (the manager's Get).
 using JobLookup = std::function<absl::StatusOr<JobRecord>(const std::string& id)>;
 
-// Checks `spec` for `kind` and returns it with defaults filled in. INVALID_ARGUMENT naming the field
-// and its range; NOT_FOUND / FAILED_PRECONDITION for a reference to a missing, unfinished or
+// Checks `spec` for `kind` and returns it with defaults filled in. INVALID_ARGUMENT naming the
+// field and its range; NOT_FOUND / FAILED_PRECONDITION for a reference to a missing, unfinished or
 // wrong-kind job.
 absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nlohmann::json& spec,
                                              const JobLookup& lookup);

@@ -11,7 +11,12 @@
 #include <string>
 #include <thread>
 
+#include "server/artifact_store.h"
 #include "server/environment_service.h"
+#include "server/job_manager.h"
+#include "server/job_runners.h"
+#include "server/job_service.h"
+#include "server/job_store.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
 
@@ -52,12 +57,31 @@ int Run(const xrl::server::ServerOptions& options) {
   xrl::server::SessionManager sessions(options.sessions);
   xrl::server::EnvironmentServiceImpl environment_service(&sessions);
 
+  // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
+  const std::string artifact_dir = data_dir + "/artifacts";
+  std::filesystem::create_directories(artifact_dir, ec);
+  absl::StatusOr<std::unique_ptr<xrl::server::SqliteJobStore>> store =
+      xrl::server::SqliteJobStore::Open(data_dir + "/jobs.db");
+  if (!store.ok()) {
+    spdlog::critical("{}", store.status().ToString());
+    return 1;
+  }
+  const xrl::server::ArtifactStore artifacts(artifact_dir);
+  xrl::server::JobManager jobs(store->get(), xrl::server::MakeJobRunners(&artifacts),
+                               {.workers = options.workers, .max_queued = options.max_queued_jobs});
+  if (absl::Status s = jobs.Start(); !s.ok()) {
+    spdlog::critical("cannot start the job manager: {}", s.ToString());
+    return 1;
+  }
+  xrl::server::JobServiceImpl job_service(&jobs, &artifacts);
+
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&environment_service);
+  builder.RegisterService(&job_service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
     spdlog::critical("cannot listen on '{}'", options.listen);
@@ -79,6 +103,7 @@ int Run(const xrl::server::ServerOptions& options) {
   });
   server->Wait();
   signal_thread.join();
+  jobs.Shutdown();
   spdlog::info("xrld stopped");
   return 0;
 }
@@ -98,6 +123,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-sessions", options.sessions.max_sessions,
                  "Cap on open environment sessions (1..1000000)")
+      ->capture_default_str();
+  app.add_option("--workers", options.workers, "Job worker threads (0 = one per core, max 64)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  app.add_option("--max-queued-jobs", options.max_queued_jobs, "Bound on queued jobs (1..1000000)")
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   int64_t idle_seconds = options.sessions.idle_timeout.count();
   app.add_option("--session-idle-timeout", idle_seconds,

@@ -19,6 +19,9 @@ struct ServerOptions {
   // spdlog level name: trace, debug, info, warn, error, critical, off.
   std::string log_level = "info";
   SessionManagerOptions sessions;
+  // Job workers (0 = one per core) and the queue bound.
+  int workers = 0;
+  int max_queued_jobs = 1000;
 
   absl::Status Validate() const;
 };

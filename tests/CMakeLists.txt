@@ -66,3 +66,8 @@ add_test(NAME integration.xrld_xrlctl
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/xrld_xrlctl_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.xrld_xrlctl PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME integration.jobs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)

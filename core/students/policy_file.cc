@@ -22,9 +22,9 @@ absl::StatusOr<std::unique_ptr<rl::Policy>> PolicyFromJson(const nlohmann::json&
   if (format == "xrl.ppo_teacher") return Boxed(rl::PpoTeacher::FromJson(j));
   if (format == "xrl.decision_tree") return Boxed(DecisionTree::FromJson(j));
   if (format == "xrl.logistic_regression") return Boxed(LogisticRegression::FromJson(j));
-  return absl::InvalidArgumentError(absl::StrCat(
-      "not a saved policy (format '", format,
-      "'; expected xrl.ppo_teacher, xrl.decision_tree or xrl.logistic_regression)"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("not a saved policy (format '", format,
+                   "'; expected xrl.ppo_teacher, xrl.decision_tree or xrl.logistic_regression)"));
 }
 
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const std::string& path) {

@@ -4,9 +4,8 @@
 #define XRL_CORE_STUDENTS_POLICY_FILE_H_
 
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "core/rl/policy.h"

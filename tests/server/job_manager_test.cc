@@ -76,9 +76,10 @@ TEST(JobManagerTest, RunsJobsInSubmissionOrderAndStoresResults) {
 TEST(JobManagerTest, FailuresBecomeFailedJobsWithTheError) {
   InMemoryJobStore store;
   JobManager m(&store,
-               {{"bad", [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
-                  return absl::InvalidArgumentError("teacher: not found");
-                }}},
+               {{"bad",
+                 [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
+                   return absl::InvalidArgumentError("teacher: not found");
+                 }}},
                {.workers = 1});
   ASSERT_TRUE(m.Start().ok());
   const JobRecord job = AwaitDone(m, m.Submit("bad", {})->id);
@@ -110,13 +111,14 @@ TEST(JobManagerTest, WatchersSeeProgress) {
   InMemoryJobStore store;
   Blocker blocker;
   JobManager m(&store,
-               {{"steps", [&](const JobRecord&, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
-                  for (int i = 1; i <= 3; ++i) {
-                    ctx.report(i / 3.0, {{"step", i}});
-                    std::this_thread::sleep_for(milliseconds(20));
-                  }
-                  return nlohmann::json::object();
-                }}},
+               {{"steps",
+                 [&](const JobRecord&, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
+                   for (int i = 1; i <= 3; ++i) {
+                     ctx.report(i / 3.0, {{"step", i}});
+                     std::this_thread::sleep_for(milliseconds(20));
+                   }
+                   return nlohmann::json::object();
+                 }}},
                {.workers = 1});
   ASSERT_TRUE(m.Start().ok());
   JobRecord job = *m.Submit("steps", {});
@@ -145,9 +147,10 @@ TEST(JobManagerTest, UnfinishedJobsRunAgainAfterRestart) {
     EXPECT_EQ(store.Get(waiting)->state, JobState::kQueued);
   }
   JobManager again(&store,
-                   {{"block", [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
-                      return nlohmann::json{{"rerun", true}};
-                    }}},
+                   {{"block",
+                     [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
+                       return nlohmann::json{{"rerun", true}};
+                     }}},
                    {.workers = 1});
   ASSERT_TRUE(again.Start().ok());
   EXPECT_EQ(AwaitDone(again, interrupted).result["rerun"], true);

@@ -28,8 +28,8 @@ class JobRunnersTest : public ::testing::Test {
   }
 
   absl::StatusOr<JobRecord> Submit(const std::string& kind, const nlohmann::json& spec) {
-    absl::StatusOr<nlohmann::json> normalized = NormalizeSpec(
-        kind, spec, [this](const std::string& id) { return manager_->Get(id); });
+    absl::StatusOr<nlohmann::json> normalized =
+        NormalizeSpec(kind, spec, [this](const std::string& id) { return manager_->Get(id); });
     if (!normalized.ok()) return normalized.status();
     return manager_->Submit(kind, *normalized);
   }
@@ -49,7 +49,8 @@ class JobRunnersTest : public ::testing::Test {
 };
 
 TEST_F(JobRunnersTest, TrainCollectDistillEvaluateChain) {
-  const JobRecord train = Run("train", {{"env_id", "CartPole-v1"}, {"timesteps", 5120}, {"seed", 1}});
+  const JobRecord train =
+      Run("train", {{"env_id", "CartPole-v1"}, {"timesteps", 5120}, {"seed", 1}});
   EXPECT_EQ(train.result["timesteps"], 5120);
   EXPECT_GT(train.result["curve"].size(), 10u);
   EXPECT_TRUE(std::filesystem::exists(dir_ / (train.id + ".json")));
@@ -102,7 +103,8 @@ TEST_F(JobRunnersTest, SpecsAreValidatedWithFieldNames) {
   const JobRecord collect = Run("collect", {{"teacher", train.id}, {"steps", 100}});
   bad = Submit("distill", {{"dataset", collect.id}, {"student", "forest"}});
   EXPECT_NE(bad.status().message().find("student: must be 'tree' or 'logreg'"), std::string::npos);
-  bad = Submit("distill", {{"dataset", collect.id}, {"student", "tree"}, {"tree", {{"max_depth", 99}}}});
+  bad = Submit("distill",
+               {{"dataset", collect.id}, {"student", "tree"}, {"tree", {{"max_depth", 99}}}});
   EXPECT_NE(bad.status().message().find("max_depth = 99"), std::string::npos);
 }
 

@@ -1,0 +1,93 @@
+#include "client/job_client.h"
+
+#include <chrono>
+
+#include "client/grpc_status.h"
+
+namespace xrl::client {
+
+JobClient::JobClient(std::shared_ptr<grpc::Channel> channel, std::string address,
+                     int timeout_seconds)
+    : stub_(v1::JobService::NewStub(channel)),
+      address_(std::move(address)),
+      timeout_seconds_(timeout_seconds) {}
+
+void JobClient::Prepare(grpc::ClientContext& context) const {
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
+}
+
+absl::StatusOr<v1::Job> JobClient::Submit(const v1::SubmitJobRequest& request) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::Job job;
+  if (absl::Status s = FromGrpcStatus(stub_->SubmitJob(&context, request, &job), address_);
+      !s.ok()) {
+    return s;
+  }
+  return job;
+}
+
+absl::StatusOr<v1::Job> JobClient::Get(const std::string& id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::GetJobRequest request;
+  request.set_id(id);
+  v1::Job job;
+  if (absl::Status s = FromGrpcStatus(stub_->GetJob(&context, request, &job), address_); !s.ok()) {
+    return s;
+  }
+  return job;
+}
+
+absl::StatusOr<v1::ListJobsResponse> JobClient::List(const v1::ListJobsRequest& request) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::ListJobsResponse response;
+  if (absl::Status s = FromGrpcStatus(stub_->ListJobs(&context, request, &response), address_);
+      !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+absl::StatusOr<v1::Job> JobClient::Cancel(const std::string& id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::GetJobRequest request;
+  request.set_id(id);
+  v1::Job job;
+  if (absl::Status s = FromGrpcStatus(stub_->CancelJob(&context, request, &job), address_);
+      !s.ok()) {
+    return s;
+  }
+  return job;
+}
+
+absl::Status JobClient::Delete(const std::string& id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::GetJobRequest request;
+  request.set_id(id);
+  v1::DeleteJobResponse response;
+  return FromGrpcStatus(stub_->DeleteJob(&context, request, &response), address_);
+}
+
+absl::StatusOr<v1::Job> JobClient::Watch(const std::string& id,
+                                         const std::function<void(const v1::Job&)>& on_update) {
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_id(id);
+  std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&context, request);
+  v1::Job job, last;
+  bool any = false;
+  while (reader->Read(&job)) {
+    on_update(job);
+    last = job;
+    any = true;
+  }
+  if (absl::Status s = FromGrpcStatus(reader->Finish(), address_); !s.ok()) return s;
+  if (!any) return absl::UnavailableError("the watch ended without an update");
+  return last;
+}
+
+}  // namespace xrl::client

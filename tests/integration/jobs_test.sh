@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# End-to-end job service test: the real xrld (ephemeral port, temporary data dir) driven by the
+# real xrlctl: the train -> collect -> distill -> evaluate chain on small budgets, listing,
+# cancellation, bad input, and recovery after SIGKILL.
+# Usage: jobs_test.sh XRLD XRLCTL
+set -uo pipefail
+
+XRLD=$1
+XRLCTL=$2
+work=$(mktemp -d)
+server_pid=""
+failures=0
+checks=0
+
+cleanup() {
+  if [[ -n "$server_pid" ]] && kill -0 "$server_pid" 2>/dev/null; then kill -KILL "$server_pid"; fi
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+pass() { checks=$((checks + 1)); }
+check() { if eval "$1"; then pass; else fail "$2"; fi; }
+# json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE.
+json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
+
+start_server() {
+  rm -f "$work/port"
+  "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" --workers 2 \
+    >>"$work/xrld.log" 2>&1 &
+  server_pid=$!
+  for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+  [[ -s "$work/port" ]] || { echo "FAIL: xrld did not start"; cat "$work/xrld.log"; exit 1; }
+  port=$(cat "$work/port")
+}
+ctl() { "$XRLCTL" --server "127.0.0.1:$port" "$@"; }
+# wait_state ID STATE: polls until the job is in STATE (10 s at most).
+wait_state() {
+  for _ in $(seq 1 200); do
+    ctl -o json jobs get "$1" >"$work/poll.json" 2>/dev/null
+    [[ "$(json "$work/poll.json" "d['state']")" == "$2" ]] && return 0
+    sleep 0.05
+  done
+  return 1
+}
+
+start_server
+
+# The chain, waiting for each job; -o json gives one object per job.
+ctl -o json submit train --env CartPole-v1 --timesteps 5120 --seed 3 --wait >"$work/train.json"
+check '[[ $? -eq 0 ]]' "train --wait"
+train=$(json "$work/train.json" "d['id']")
+check '[[ "$(json "$work/train.json" "d[\"state\"]")" == SUCCEEDED ]]' "train succeeded"
+check '[[ "$(json "$work/train.json" "d[\"done\"]")" == True ]]' "train done"
+check '[[ -f "$work/data/artifacts/$train.json" ]]' "teacher artifact on disk"
+ctl -o json submit collect --teacher "$train" --steps 800 --wait >"$work/collect.json"
+dataset=$(json "$work/collect.json" "d['id']")
+check '[[ "$(json "$work/collect.json" "d[\"result\"][\"rows\"]")" == 800 ]]' "collect rows"
+ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --wait >"$work/tree.json"
+tree=$(json "$work/tree.json" "d['id']")
+check '[[ "$(json "$work/tree.json" "len(d[\"result\"][\"feature_importances\"])")" == 4 ]]' "importances per feature"
+check '[[ "$(json "$work/tree.json" "d[\"result\"][\"depth\"] <= 2 and d[\"result\"][\"n_leaves\"] <= 4")" == True ]]' "tree size"
+check '[[ "$(json "$work/tree.json" "0.5 < d[\"result\"][\"train_accuracy\"] <= 1")" == True ]]' "train accuracy"
+ctl -o json submit distill --dataset "$dataset" --student logreg --wait >"$work/logreg.json"
+check '[[ "$(json "$work/logreg.json" "d[\"state\"]")" == SUCCEEDED ]]' "logreg distill"
+ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval.json"
+check '[[ "$(json "$work/eval.json" "len(d[\"result\"][\"returns\"])")" == 7 ]]' "returns per episode"
+check '[[ "$(json "$work/eval.json" "\"mean_return\" in d[\"result\"] and \"std_return\" in d[\"result\"]")" == True ]]' "eval summary"
+check '[[ "$(json "$work/eval.json" "0 <= d[\"result\"][\"fidelity\"] <= 1")" == True ]]' "fidelity"
+ctl submit evaluate --policy "$train" --episodes 3 --watch >"$work/out" 2>"$work/err"
+check '[[ $? -eq 0 ]] && grep -q "SUCCEEDED" "$work/err"' "watch prints progress lines"
+
+ctl -o json jobs list >"$work/list.json"
+check '[[ "$(json "$work/list.json" "len(d)")" == 6 ]]' "six jobs listed"
+check '[[ "$(json "$work/list.json" "d[0][\"id\"]")" == "$train" ]]' "submission order"
+ctl -o json jobs list --kind distill >"$work/list.json"
+check '[[ "$(json "$work/list.json" "len(d)")" == 2 ]]' "filter by kind"
+
+# Cancellation of a running job, honoured quickly; the watch then fails with exit 1.
+ctl -o json submit train --env Acrobot-v1 --timesteps 50000000 >"$work/long.json"
+long=$(json "$work/long.json" "d['id']")
+check 'wait_state "$long" RUNNING' "long job runs"
+ctl jobs cancel "$long" >/dev/null
+check 'wait_state "$long" CANCELLED' "cancelled within 10 s"
+ctl jobs watch "$long" >/dev/null 2>&1
+check '[[ $? -eq 1 ]]' "watch of a cancelled job exits 1"
+
+# Bad input: clear messages and exit codes; nothing stored changes.
+ctl submit train --env Pong-v5 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "env_id: unknown environment" "$work/err"' "unknown env"
+ctl submit collect --teacher "$tree" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "a train job is needed" "$work/err"' "wrong-kind reference"
+ctl submit collect --teacher j0000000000000000 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "NOT_FOUND" "$work/err"' "missing reference"
+ctl jobs get ../../etc/passwd >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "INVALID_ARGUMENT" "$work/err"' "malformed id"
+ctl submit distill --dataset "$dataset" --student forest >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "bad --student is a usage error"
+ctl submit train --env CartPole-v1 --timesteps -1 >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "negative timesteps is a usage error"
+ctl jobs delete "$train" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "is used by job" "$work/err"' "delete of a referenced job refused"
+check '[[ -f "$work/data/artifacts/$train.json" ]]' "refused delete kept the artifact"
+
+# SIGKILL during training: after a restart the finished jobs and artifacts are served and the
+# interrupted job runs again from the start.
+ctl -o json submit train --env MountainCar-v0 --timesteps 300000 >"$work/killed.json"
+killed=$(json "$work/killed.json" "d['id']")
+check 'wait_state "$killed" RUNNING' "job running before the kill"
+kill -KILL "$server_pid"
+wait "$server_pid" 2>/dev/null
+start_server
+ctl -o json jobs get "$tree" >"$work/tree2.json"
+check '[[ "$(json "$work/tree2.json" "d[\"result\"][\"n_leaves\"]")" == "$(json "$work/tree.json" "d[\"result\"][\"n_leaves\"]")" ]]' "finished job survives SIGKILL"
+ctl -o json jobs watch "$killed" >"$work/killed2.json" 2>/dev/null
+check '[[ $? -eq 0 && "$(json "$work/killed2.json" "d[\"state\"]")" == SUCCEEDED ]]' "interrupted job re-ran to success"
+ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval2.json"
+check '[[ "$(json "$work/eval2.json" "d[\"result\"][\"returns\"]")" == "$(json "$work/eval.json" "d[\"result\"][\"returns\"]")" ]]' "artifact after restart gives the same returns"
+ctl jobs delete "$(json "$work/eval2.json" "d['id']")" >/dev/null
+check '[[ $? -eq 0 ]]' "delete a finished job"
+
+kill -TERM "$server_pid"
+wait "$server_pid"
+check '[[ $? -eq 0 ]]' "graceful shutdown"
+server_pid=""
+
+echo "$checks passed, $failures failed"
+[[ $failures -eq 0 ]]
