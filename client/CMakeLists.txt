@@ -1,5 +1,6 @@
 # xrlctl: client library (one class per RPC service, printers) plus one file per verb.
 add_library(xrl_client_lib STATIC
+  artifact_client.cc
   command_error.cc
   connection.cc
   env_client.cc
@@ -18,6 +19,7 @@ target_link_libraries(xrl_client_lib
 
 add_executable(xrlctl
   main.cc
+  artifact_verbs.cc
   env_replay.cc
   env_reset.cc
   envs_list.cc

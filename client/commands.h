@@ -18,6 +18,8 @@ void RegisterEnvReplay(CLI::App& env, const GlobalOptions& global);
 void RegisterSubmit(CLI::App& app, const GlobalOptions& global);
 // `jobs list|get|watch|cancel|delete`.
 void RegisterJobs(CLI::App& app, const GlobalOptions& global);
+// `datasets upload`, `rules get`, `explain`, `artifacts download`.
+void RegisterArtifactVerbs(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace xrl::client
 

@@ -22,4 +22,8 @@ JobClient MakeJobClient(const GlobalOptions& global) {
   return JobClient(MakeChannel(global), global.server, global.timeout_seconds);
 }
 
+ArtifactClient MakeArtifactClient(const GlobalOptions& global) {
+  return ArtifactClient(MakeChannel(global), global.server, global.timeout_seconds);
+}
+
 }  // namespace xrl::client

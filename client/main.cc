@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   xrl::client::RegisterEnvReplay(*env, global);
   xrl::client::RegisterSubmit(app, global);
   xrl::client::RegisterJobs(app, global);
+  xrl::client::RegisterArtifactVerbs(app, global);
 
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 set(XRL_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/environment.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/jobs.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/artifacts.proto
 )
 
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)

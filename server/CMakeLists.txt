@@ -2,6 +2,7 @@
 find_package(SQLite3 REQUIRED)
 
 add_library(xrl_server_lib STATIC
+  artifact_service.cc
   artifact_store.cc
   environment_service.cc
   job.cc

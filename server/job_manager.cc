@@ -130,6 +130,33 @@ absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nloh
   return job;
 }
 
+absl::StatusOr<JobRecord> JobManager::AddFinished(
+    const std::string& kind, const nlohmann::json& spec,
+    const std::function<absl::StatusOr<nlohmann::json>(const std::string& id)>& make_artifact) {
+  std::string id;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    do {
+      id = NewJobId();
+    } while (jobs_.contains(id));
+  }
+  absl::StatusOr<nlohmann::json> result = make_artifact(id);  // outside the lock: may be slow
+  if (!result.ok()) return result.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  JobRecord job;
+  job.id = id;
+  job.kind = kind;
+  job.spec = spec;
+  job.state = JobState::kSucceeded;
+  job.progress = 1.0;
+  job.result = *std::move(result);
+  job.sequence = next_sequence_++;
+  job.create_time_ms = job.start_time_ms = job.end_time_ms = NowMs();
+  if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
+  jobs_[id] = job;
+  return job;
+}
+
 absl::StatusOr<JobRecord> JobManager::Get(const std::string& id) const {
   std::lock_guard<std::mutex> lock(mu_);
   absl::StatusOr<JobRecord*> job = const_cast<JobManager*>(this)->FindLocked(id);

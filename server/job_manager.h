@@ -62,6 +62,11 @@ class JobManager {
 
   // Queues a job. INVALID_ARGUMENT for an unknown kind, RESOURCE_EXHAUSTED when the queue is full.
   absl::StatusOr<JobRecord> Submit(const std::string& kind, const nlohmann::json& spec);
+  // Records a job that finished outside the queue (an upload) as SUCCEEDED. `make_artifact` gets
+  // the new id, writes the artifact and returns the job's result; if it fails nothing is stored.
+  absl::StatusOr<JobRecord> AddFinished(
+      const std::string& kind, const nlohmann::json& spec,
+      const std::function<absl::StatusOr<nlohmann::json>(const std::string& id)>& make_artifact);
   // INVALID_ARGUMENT for a malformed id, NOT_FOUND for an unknown one.
   absl::StatusOr<JobRecord> Get(const std::string& id) const;
   // Every job in submission order.

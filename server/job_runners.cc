@@ -125,7 +125,7 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
   if (kind == "distill") {
     if (absl::Status s = AllowOnly(out, {"dataset", "student", "tree", "logreg"}); !s.ok())
       return s;
-    absl::StatusOr<JobRecord> dataset = Reference(out, "dataset", {"collect"}, lookup);
+    absl::StatusOr<JobRecord> dataset = Reference(out, "dataset", {"collect", "upload"}, lookup);
     if (!dataset.ok()) return dataset.status();
     const std::string student = out.value("student", "");
     if (student != "tree" && student != "logreg") {
@@ -145,7 +145,7 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     out["tree"] = students::ToJson(tree);
     out["logreg"] = students::ToJson(logreg);
     out["env_id"] = dataset->spec["env_id"];
-    out["teacher"] = dataset->spec["teacher"];
+    if (dataset->spec.contains("teacher")) out["teacher"] = dataset->spec["teacher"];
     return out;
   }
   if (kind == "evaluate") {
@@ -159,7 +159,9 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     out["episodes"] = *episodes;
     out["seed"] = *seed;
     out["env_id"] = policy->spec["env_id"];
-    if (policy->kind == "distill") out["teacher"] = policy->spec["teacher"];
+    if (policy->kind == "distill" && policy->spec.contains("teacher")) {
+      out["teacher"] = policy->spec["teacher"];
+    }
     return out;
   }
   return absl::InvalidArgumentError(absl::StrCat(

@@ -97,6 +97,11 @@ absl::StatusOr<std::pair<std::string, nlohmann::json>> SpecOf(const xrl::v1::Sub
 
 }  // namespace
 
+grpc::Status GetJobProto(const JobRecord& job, xrl::v1::Job* out) {
+  ToProto(job, out);
+  return grpc::Status::OK;
+}
+
 grpc::Status JobServiceImpl::SubmitJob(grpc::ServerContext*,
                                        const xrl::v1::SubmitJobRequest* request,
                                        xrl::v1::Job* response) {

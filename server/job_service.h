@@ -8,6 +8,9 @@
 
 namespace xrl::server {
 
+// Fills `out` from `job`; always OK (a helper shared with the artifact service).
+grpc::Status GetJobProto(const JobRecord& job, xrl::v1::Job* out);
+
 class JobServiceImpl final : public xrl::v1::JobService::Service {
  public:
   // Both must outlive the service.

@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "server/artifact_service.h"
 #include "server/artifact_store.h"
 #include "server/environment_service.h"
 #include "server/job_manager.h"
@@ -74,6 +75,7 @@ int Run(const xrl::server::ServerOptions& options) {
     return 1;
   }
   xrl::server::JobServiceImpl job_service(&jobs, &artifacts);
+  xrl::server::ArtifactServiceImpl artifact_service(&jobs, &artifacts);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -82,6 +84,7 @@ int Run(const xrl::server::ServerOptions& options) {
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&environment_service);
   builder.RegisterService(&job_service);
+  builder.RegisterService(&artifact_service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
     spdlog::critical("cannot listen on '{}'", options.listen);

@@ -69,5 +69,5 @@ set_tests_properties(integration.xrld_xrlctl PROPERTIES LABELS integration TIMEO
 
 add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
-    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)

@@ -2,11 +2,12 @@
 # End-to-end job service test: the real xrld (ephemeral port, temporary data dir) driven by the
 # real xrlctl: the train -> collect -> distill -> evaluate chain on small budgets, listing,
 # cancellation, bad input, and recovery after SIGKILL.
-# Usage: jobs_test.sh XRLD XRLCTL
+# Usage: jobs_test.sh XRLD XRLCTL TESTDATA_DIR
 set -uo pipefail
 
 XRLD=$1
 XRLCTL=$2
+DATA=$3
 work=$(mktemp -d)
 server_pid=""
 failures=0
@@ -70,11 +71,39 @@ check '[[ "$(json "$work/eval.json" "0 <= d[\"result\"][\"fidelity\"] <= 1")" ==
 ctl submit evaluate --policy "$train" --episodes 3 --watch >"$work/out" 2>"$work/err"
 check '[[ $? -eq 0 ]] && grep -q "SUCCEEDED" "$work/err"' "watch prints progress lines"
 
+# Artifacts over RPC: rules in three formats, explanations, downloads, uploads.
+ctl rules get "$tree" --format text >"$work/rules.txt"
+check 'grep -q "|--- Pole" "$work/rules.txt" && grep -q "class: Push cart" "$work/rules.txt"' "text rules with names"
+ctl rules get "$tree" --format json --out "$work/rules.json"
+check '[[ "$(json "$work/rules.json" "d[\"format\"]")" == xrl.tree_rules ]]' "json rules"
+ctl rules get "$tree" --format dot >"$work/rules.dot"
+check 'grep -q "digraph Tree" "$work/rules.dot"' "dot rules"
+ctl rules get "$(json "$work/logreg.json" "d['id']")" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "not a tree" "$work/err"' "rules of a logistic regression refused"
+ctl -o json explain "$tree" --obs 0.01,0.02,0.03,0.4 >"$work/explain.json"
+check '[[ "$(json "$work/explain.json" "len(d[\"path\"]) >= 1 and d[\"model\"] == \"decision_tree\"")" == True ]]' "tree explanation path"
+ctl explain "$tree" --obs 0.01,0.02,0.03,0.4 >"$work/explain.txt"
+check 'grep -q "because Pole" "$work/explain.txt"' "explanation names features"
+ctl -o json explain "$train" --obs 0,0,0,0 >"$work/explain2.json"
+check '[[ "$(json "$work/explain2.json" "d[\"model\"]")" == ppo_teacher ]]' "teacher explanation"
+ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "observation: observation has 3 values" "$work/err"' "wrong observation length"
+ctl artifacts download "$train" --out "$work/teacher.json"
+check 'cmp -s "$work/teacher.json" "$work/data/artifacts/$train.json"' "download equals the stored artifact"
+ctl -o json datasets upload "$DATA/reference/CartPole-v1_ppo_10k.csv" --env CartPole-v1 >"$work/upload.json"
+upload=$(json "$work/upload.json" "d['id']")
+check '[[ "$(json "$work/upload.json" "d[\"result\"][\"rows\"]")" == 10000 ]]' "upload rows"
+ctl -o json submit distill --dataset "$upload" --student tree --max-depth 3 --wait >"$work/ref.json"
+check '[[ "$(json "$work/ref.json" "d[\"result\"][\"train_accuracy\"]")" == 0.9253 ]]' "uploaded dataset gives scikit-learn's depth-3 accuracy"
+printf 'obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,x,0,1\n' >"$work/bad.csv"
+ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
+
 ctl -o json jobs list >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == 6 ]]' "six jobs listed"
+check '[[ "$(json "$work/list.json" "len(d)")" == 8 ]]' "eight jobs listed"
 check '[[ "$(json "$work/list.json" "d[0][\"id\"]")" == "$train" ]]' "submission order"
 ctl -o json jobs list --kind distill >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == 2 ]]' "filter by kind"
+check '[[ "$(json "$work/list.json" "len(d)")" == 3 ]]' "filter by kind"
 
 # Cancellation of a running job, honoured quickly; the watch then fails with exit 1.
 ctl -o json submit train --env Acrobot-v1 --timesteps 50000000 >"$work/long.json"

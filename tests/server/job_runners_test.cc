@@ -93,7 +93,7 @@ TEST_F(JobRunnersTest, SpecsAreValidatedWithFieldNames) {
 
   const JobRecord train = Run("train", {{"env_id", "MountainCar-v0"}, {"timesteps", 256}});
   bad = Submit("distill", {{"dataset", train.id}, {"student", "tree"}});
-  EXPECT_NE(bad.status().message().find("a collect job is needed"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("a collect or upload job is needed"), std::string::npos);
   // A reference to an unfinished job is refused.
   auto slow = Submit("train", {{"env_id", "Acrobot-v1"}, {"timesteps", 2000000}});
   ASSERT_TRUE(slow.ok());

@@ -1,0 +1,90 @@
+#include "client/artifact_client.h"
+
+#include <chrono>
+
+#include "client/grpc_status.h"
+
+namespace xrl::client {
+
+ArtifactClient::ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address,
+                               int timeout_seconds)
+    : stub_(v1::ArtifactService::NewStub(channel)),
+      address_(std::move(address)),
+      timeout_seconds_(timeout_seconds) {}
+
+void ArtifactClient::Prepare(grpc::ClientContext& context) const {
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
+}
+
+absl::StatusOr<v1::Job> ArtifactClient::UploadDataset(const std::string& env_id,
+                                                      const std::string& csv) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::Job job;
+  std::unique_ptr<grpc::ClientWriter<v1::UploadDatasetChunk>> writer =
+      stub_->UploadDataset(&context, &job);
+  constexpr size_t kChunk = 1 << 20;
+  for (size_t offset = 0; offset == 0 || offset < csv.size(); offset += kChunk) {
+    v1::UploadDatasetChunk chunk;
+    if (offset == 0) chunk.set_env_id(env_id);
+    chunk.set_data(csv.substr(offset, kChunk));
+    if (!writer->Write(chunk)) break;  // the server ended the call; Finish says why
+    if (csv.empty()) break;
+  }
+  writer->WritesDone();
+  if (absl::Status s = FromGrpcStatus(writer->Finish(), address_); !s.ok()) return s;
+  return job;
+}
+
+absl::StatusOr<v1::GetRulesResponse> ArtifactClient::GetRules(const std::string& id,
+                                                              const std::string& format) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::GetRulesRequest request;
+  request.set_id(id);
+  request.set_format(format);
+  v1::GetRulesResponse response;
+  if (absl::Status s = FromGrpcStatus(stub_->GetRules(&context, request, &response), address_);
+      !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+absl::StatusOr<v1::ExplainResponse> ArtifactClient::Explain(const std::string& id,
+                                                            std::span<const float> obs) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::ExplainRequest request;
+  request.set_id(id);
+  for (float v : obs) request.add_observation(v);
+  v1::ExplainResponse response;
+  if (absl::Status s = FromGrpcStatus(stub_->Explain(&context, request, &response), address_);
+      !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+absl::StatusOr<std::string> ArtifactClient::Download(const std::string& id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::DownloadArtifactRequest request;
+  request.set_id(id);
+  std::unique_ptr<grpc::ClientReader<v1::ArtifactChunk>> reader =
+      stub_->DownloadArtifact(&context, request);
+  std::string bytes;
+  v1::ArtifactChunk chunk;
+  int64_t total = -1;
+  while (reader->Read(&chunk)) {
+    if (total < 0) total = chunk.total_size();
+    bytes += chunk.data();
+  }
+  if (absl::Status s = FromGrpcStatus(reader->Finish(), address_); !s.ok()) return s;
+  if (total >= 0 && static_cast<int64_t>(bytes.size()) != total) {
+    return absl::DataLossError("download ended early");
+  }
+  return bytes;
+}
+
+}  // namespace xrl::client

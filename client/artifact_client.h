@@ -1,0 +1,37 @@
+// Client library for xrl.v1.ArtifactService, errors as absl::Status.
+#ifndef XRL_CLIENT_ARTIFACT_CLIENT_H_
+#define XRL_CLIENT_ARTIFACT_CLIENT_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "xrl/v1/artifacts.grpc.pb.h"
+
+namespace xrl::client {
+
+class ArtifactClient {
+ public:
+  ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds);
+
+  // Streams `csv` in 1 MiB chunks; returns the upload job.
+  absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
+  absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format);
+  absl::StatusOr<v1::ExplainResponse> Explain(const std::string& id, std::span<const float> obs);
+  // The whole artifact, reassembled from its chunks.
+  absl::StatusOr<std::string> Download(const std::string& id);
+
+ private:
+  void Prepare(grpc::ClientContext& context) const;
+
+  std::unique_ptr<v1::ArtifactService::Stub> stub_;
+  std::string address_;
+  int timeout_seconds_;
+};
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_ARTIFACT_CLIENT_H_

@@ -1,0 +1,43 @@
+// xrl.v1.ArtifactService: dataset upload, tree rules, per-decision explanations and artifact
+// downloads. Validates, converts and delegates to the job manager, the artifact store and core/.
+#ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
+#define XRL_SERVER_ARTIFACT_SERVICE_H_
+
+#include "server/artifact_store.h"
+#include "server/job_manager.h"
+#include "xrl/v1/artifacts.grpc.pb.h"
+
+namespace xrl::server {
+
+class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
+ public:
+  // Uploads above this many bytes are refused with RESOURCE_EXHAUSTED.
+  static constexpr int64_t kMaxUploadBytes = 256LL << 20;
+
+  // Both must outlive the service.
+  ArtifactServiceImpl(JobManager* jobs, const ArtifactStore* artifacts)
+      : jobs_(jobs), artifacts_(artifacts) {}
+
+  grpc::Status UploadDataset(grpc::ServerContext* context,
+                             grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
+                             xrl::v1::Job* response) override;
+  grpc::Status GetRules(grpc::ServerContext* context, const xrl::v1::GetRulesRequest* request,
+                        xrl::v1::GetRulesResponse* response) override;
+  grpc::Status Explain(grpc::ServerContext* context, const xrl::v1::ExplainRequest* request,
+                       xrl::v1::ExplainResponse* response) override;
+  grpc::Status DownloadArtifact(grpc::ServerContext* context,
+                                const xrl::v1::DownloadArtifactRequest* request,
+                                grpc::ServerWriter<xrl::v1::ArtifactChunk>* writer) override;
+
+ private:
+  // The artifact of a SUCCEEDED job of one of `kinds`.
+  absl::StatusOr<nlohmann::json> ArtifactOf(const std::string& id,
+                                            std::initializer_list<const char*> kinds) const;
+
+  JobManager* jobs_;
+  const ArtifactStore* artifacts_;
+};
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_ARTIFACT_SERVICE_H_
