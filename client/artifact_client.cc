@@ -7,12 +7,14 @@
 namespace xrl::client {
 
 ArtifactClient::ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address,
-                               int timeout_seconds)
+                               int timeout_seconds, std::string token)
     : stub_(v1::ArtifactService::NewStub(channel)),
       address_(std::move(address)),
-      timeout_seconds_(timeout_seconds) {}
+      timeout_seconds_(timeout_seconds),
+      token_(std::move(token)) {}
 
 void ArtifactClient::Prepare(grpc::ClientContext& context) const {
+  if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
 }
 

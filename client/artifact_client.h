@@ -15,7 +15,8 @@ namespace xrl::client {
 
 class ArtifactClient {
  public:
-  ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds);
+  ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds,
+                 std::string token = "");
 
   // Streams `csv` in 1 MiB chunks; returns the upload job.
   absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
@@ -30,6 +31,7 @@ class ArtifactClient {
   std::unique_ptr<v1::ArtifactService::Stub> stub_;
   std::string address_;
   int timeout_seconds_;
+  std::string token_;  // sent as "authorization: Bearer <token>" when not empty
 };
 
 }  // namespace xrl::client

@@ -61,7 +61,8 @@ void RegisterArtifactVerbs(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   get->add_option("--out", args->out, "Write to this file instead of stdout");
   get->callback([&global, args] {
-    absl::StatusOr<v1::GetRulesResponse> r = MakeArtifactClient(global).GetRules(args->id, args->format);
+    absl::StatusOr<v1::GetRulesResponse> r =
+        MakeArtifactClient(global).GetRules(args->id, args->format);
     ThrowIfError(r.status(), "rules get");
     Emit(r->content(), args->out);
   });
@@ -81,11 +82,13 @@ void RegisterArtifactVerbs(CLI::App& app, const GlobalOptions& global) {
     }
     std::cout << "action: " << r->action() << " (" << r->action_name() << ")\n";
     if (e.contains("path")) {
-      for (const auto& step : e["path"]) std::cout << "  because " << step["text"].get<std::string>() << "\n";
+      for (const auto& step : e["path"])
+        std::cout << "  because " << step["text"].get<std::string>() << "\n";
     }
     if (e.contains("contributions")) {
       for (const auto& c : e["contributions"]) {
-        std::cout << "  " << c["action_name"].get<std::string>() << ": logit " << c["logit"] << "\n";
+        std::cout << "  " << c["action_name"].get<std::string>() << ": logit " << c["logit"]
+                  << "\n";
       }
     }
     if (e.contains("value")) std::cout << "  value estimate " << e["value"] << "\n";

@@ -15,15 +15,15 @@ std::shared_ptr<grpc::Channel> MakeChannel(const GlobalOptions& global) {
 }  // namespace
 
 EnvClient MakeEnvClient(const GlobalOptions& global) {
-  return EnvClient(MakeChannel(global), global.server, global.timeout_seconds);
+  return EnvClient(MakeChannel(global), global.server, global.timeout_seconds, global.token);
 }
 
 JobClient MakeJobClient(const GlobalOptions& global) {
-  return JobClient(MakeChannel(global), global.server, global.timeout_seconds);
+  return JobClient(MakeChannel(global), global.server, global.timeout_seconds, global.token);
 }
 
 ArtifactClient MakeArtifactClient(const GlobalOptions& global) {
-  return ArtifactClient(MakeChannel(global), global.server, global.timeout_seconds);
+  return ArtifactClient(MakeChannel(global), global.server, global.timeout_seconds, global.token);
 }
 
 }  // namespace xrl::client

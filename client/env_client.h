@@ -18,7 +18,8 @@ namespace xrl::client {
 class EnvClient {
  public:
   // `address` is only used in error messages; every call gets `timeout_seconds` as deadline.
-  EnvClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds);
+  EnvClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds,
+            std::string token = "");
 
   absl::StatusOr<v1::ListEnvironmentsResponse> ListEnvironments();
   // New session for env_id, started from `seed` or, if absent, from `state`.
@@ -38,6 +39,7 @@ class EnvClient {
   std::unique_ptr<v1::EnvironmentService::Stub> stub_;
   std::string address_;
   int timeout_seconds_;
+  std::string token_;  // sent as "authorization: Bearer <token>" when not empty
 };
 
 }  // namespace xrl::client

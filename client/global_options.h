@@ -13,6 +13,10 @@ struct GlobalOptions {
   std::string output = "table";
   // Deadline of each RPC, in seconds.
   int timeout_seconds = 30;
+  // File holding xrld's bearer token (flag --token-file, env XRL_TOKEN_FILE); empty: none.
+  std::string token_file;
+  // Its contents, read once by main() before any verb runs.
+  std::string token;
 };
 
 }  // namespace xrl::client

@@ -7,12 +7,14 @@
 namespace xrl::client {
 
 JobClient::JobClient(std::shared_ptr<grpc::Channel> channel, std::string address,
-                     int timeout_seconds)
+                     int timeout_seconds, std::string token)
     : stub_(v1::JobService::NewStub(channel)),
       address_(std::move(address)),
-      timeout_seconds_(timeout_seconds) {}
+      timeout_seconds_(timeout_seconds),
+      token_(std::move(token)) {}
 
 void JobClient::Prepare(grpc::ClientContext& context) const {
+  if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
 }
 
@@ -75,6 +77,7 @@ absl::Status JobClient::Delete(const std::string& id) {
 absl::StatusOr<v1::Job> JobClient::Watch(const std::string& id,
                                          const std::function<void(const v1::Job&)>& on_update) {
   grpc::ClientContext context;
+  if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
   v1::GetJobRequest request;
   request.set_id(id);
   std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&context, request);

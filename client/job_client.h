@@ -15,7 +15,8 @@ namespace xrl::client {
 
 class JobClient {
  public:
-  JobClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds);
+  JobClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds,
+            std::string token = "");
 
   absl::StatusOr<v1::Job> Submit(const v1::SubmitJobRequest& request);
   absl::StatusOr<v1::Job> Get(const std::string& id);
@@ -33,6 +34,7 @@ class JobClient {
   std::unique_ptr<v1::JobService::Stub> stub_;
   std::string address_;
   int timeout_seconds_;
+  std::string token_;  // sent as "authorization: Bearer <token>" when not empty
 };
 
 }  // namespace xrl::client

@@ -1,6 +1,8 @@
 // xrlctl: command-line client of xrld. Exit codes: 0 ok, 1 failure, 2 usage.
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 
 #include "client/command_error.h"
@@ -18,6 +20,21 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", global.output, "Output format: table or json")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
+  app.add_option("--token-file", global.token_file, "File with xrld's bearer token")
+      ->envname("XRL_TOKEN_FILE")
+      ->check(CLI::ExistingFile);
+  // Read once, before any verb runs.
+  app.parse_complete_callback([&global] {
+    if (global.token_file.empty()) return;
+    std::ifstream in(global.token_file);
+    std::getline(in, global.token);
+    while (!global.token.empty() && std::isspace(static_cast<unsigned char>(global.token.back()))) {
+      global.token.pop_back();
+    }
+    if (global.token.empty()) {
+      throw CommandError(xrl::client::kExitUsage, "--token-file: the file is empty");
+    }
+  });
   app.add_option("--timeout", global.timeout_seconds, "Deadline of each RPC in seconds (1..3600)")
       ->check(CLI::Range(1, 3600))
       ->capture_default_str();

@@ -4,6 +4,7 @@ find_package(SQLite3 REQUIRED)
 add_library(xrl_server_lib STATIC
   artifact_service.cc
   artifact_store.cc
+  auth.cc
   environment_service.cc
   job.cc
   job_manager.cc

@@ -32,8 +32,9 @@ absl::StatusOr<nlohmann::json> ArtifactServiceImpl::ArtifactOf(
 }
 
 grpc::Status ArtifactServiceImpl::UploadDataset(
-    grpc::ServerContext*, grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
+    grpc::ServerContext* context, grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
     xrl::v1::Job* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   xrl::v1::UploadDatasetChunk chunk;
   std::string env_id;
   std::string csv;
@@ -54,15 +55,17 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
       "upload", {{"env_id", env_id}, {"rows", d->size()}},
       [&](const std::string& id) -> absl::StatusOr<nlohmann::json> {
         if (absl::Status s = artifacts_->Write(id, data::DatasetToJson(*d)); !s.ok()) return s;
-        return nlohmann::json{{"dataset", id}, {"rows", d->size()}, {"class_counts", d->ClassCounts()}};
+        return nlohmann::json{
+            {"dataset", id}, {"rows", d->size()}, {"class_counts", d->ClassCounts()}};
       });
   if (!job.ok()) return ToGrpcStatus(job.status());
   return GetJobProto(*job, response);
 }
 
-grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext*,
+grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
                                            const xrl::v1::GetRulesRequest* request,
                                            xrl::v1::GetRulesResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   const std::string format = request->format().empty() ? "json" : request->format();
   if (format != "json" && format != "text" && format != "dot") {
     return ToGrpcStatus(absl::InvalidArgumentError(
@@ -72,8 +75,8 @@ grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext*,
   if (!artifact.ok()) return ToGrpcStatus(artifact.status());
   absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*artifact);
   if (!tree.ok()) {
-    return ToGrpcStatus(absl::FailedPreconditionError(
-        absl::StrCat("id: job ", request->id(), " distilled a student without rules (not a tree)")));
+    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
+        "id: job ", request->id(), " distilled a student without rules (not a tree)")));
   }
   response->set_format(format);
   if (format == "json") response->set_content(explain::TreeRulesJson(*tree).dump(2));
@@ -82,9 +85,10 @@ grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext*,
+grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
                                           const xrl::v1::ExplainRequest* request,
                                           xrl::v1::ExplainResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<nlohmann::json> artifact = ArtifactOf(request->id(), {"train", "distill"});
   if (!artifact.ok()) return ToGrpcStatus(artifact.status());
   absl::StatusOr<std::unique_ptr<rl::Policy>> policy = students::PolicyFromJson(*artifact);
@@ -92,8 +96,9 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext*,
   const std::vector<float> obs(request->observation().begin(), request->observation().end());
   absl::StatusOr<nlohmann::json> explanation = explain::ExplainDecision(**policy, obs);
   if (!explanation.ok()) {
-    return ToGrpcStatus(absl::Status(explanation.status().code(),
-                                     absl::StrCat("observation: ", explanation.status().message())));
+    return ToGrpcStatus(
+        absl::Status(explanation.status().code(),
+                     absl::StrCat("observation: ", explanation.status().message())));
   }
   response->set_explanation_json(explanation->dump());
   response->set_action((*explanation)["action"].get<int>());
@@ -104,15 +109,16 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext*,
 grpc::Status ArtifactServiceImpl::DownloadArtifact(
     grpc::ServerContext* context, const xrl::v1::DownloadArtifactRequest* request,
     grpc::ServerWriter<xrl::v1::ArtifactChunk>* writer) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   absl::StatusOr<std::string> path = artifacts_->PathFor(request->id());
   if (!path.ok()) return ToGrpcStatus(path.status());
   absl::StatusOr<std::string> bytes = util::ReadFile(*path);
   if (!bytes.ok()) {
-    return ToGrpcStatus(absl::NotFoundError(
-        absl::StrCat("id: job ", request->id(), " (", job->kind, ", ", JobStateName(job->state),
-                     ") has no artifact")));
+    return ToGrpcStatus(
+        absl::NotFoundError(absl::StrCat("id: job ", request->id(), " (", job->kind, ", ",
+                                         JobStateName(job->state), ") has no artifact")));
   }
   constexpr size_t kChunk = 1 << 20;
   for (size_t offset = 0; offset == 0 || offset < bytes->size(); offset += kChunk) {

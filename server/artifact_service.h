@@ -4,6 +4,7 @@
 #define XRL_SERVER_ARTIFACT_SERVICE_H_
 
 #include "server/artifact_store.h"
+#include "server/auth.h"
 #include "server/job_manager.h"
 #include "xrl/v1/artifacts.grpc.pb.h"
 
@@ -14,9 +15,9 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
   // Uploads above this many bytes are refused with RESOURCE_EXHAUSTED.
   static constexpr int64_t kMaxUploadBytes = 256LL << 20;
 
-  // Both must outlive the service.
-  ArtifactServiceImpl(JobManager* jobs, const ArtifactStore* artifacts)
-      : jobs_(jobs), artifacts_(artifacts) {}
+  // All three must outlive the service.
+  ArtifactServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth)
+      : jobs_(jobs), artifacts_(artifacts), auth_(auth) {}
 
   grpc::Status UploadDataset(grpc::ServerContext* context,
                              grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
@@ -36,6 +37,7 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
 
   JobManager* jobs_;
   const ArtifactStore* artifacts_;
+  const TokenAuth* auth_;
 };
 
 }  // namespace xrl::server

@@ -75,17 +75,19 @@ absl::Status ApplyReset(const xrl::v1::ResetSessionRequest& request, bool new_se
 
 }  // namespace
 
-grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext*,
+grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext* context,
                                                       const xrl::v1::ListEnvironmentsRequest*,
                                                       xrl::v1::ListEnvironmentsResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   for (const envs::EnvSpec& spec : envs::RegisteredEnvs())
     ToProto(spec, response->add_environments());
   return grpc::Status::OK;
 }
 
-grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext*,
+grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext* context,
                                                   const xrl::v1::ResetSessionRequest* request,
                                                   xrl::v1::ResetSessionResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   if (request->session_id().empty()) {
     absl::StatusOr<std::unique_ptr<envs::Env>> env = MakeForRequest(request->env_id());
     if (!env.ok()) return ToGrpcStatus(env.status());
@@ -108,9 +110,10 @@ grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext*,
   return ToGrpcStatus(status);
 }
 
-grpc::Status EnvironmentServiceImpl::StepSession(grpc::ServerContext*,
+grpc::Status EnvironmentServiceImpl::StepSession(grpc::ServerContext* context,
                                                  const xrl::v1::StepSessionRequest* request,
                                                  xrl::v1::StepResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   return ToGrpcStatus(sessions_->WithSession(request->session_id(), [&](envs::Env& env) {
     if (absl::Status s = env.ValidateAction(request->action()); !s.ok()) {
       return ForField("action", s);
@@ -122,15 +125,17 @@ grpc::Status EnvironmentServiceImpl::StepSession(grpc::ServerContext*,
   }));
 }
 
-grpc::Status EnvironmentServiceImpl::CloseSession(grpc::ServerContext*,
+grpc::Status EnvironmentServiceImpl::CloseSession(grpc::ServerContext* context,
                                                   const xrl::v1::CloseSessionRequest* request,
                                                   xrl::v1::CloseSessionResponse*) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   return ToGrpcStatus(sessions_->Close(request->session_id()));
 }
 
-grpc::Status EnvironmentServiceImpl::StepFromState(grpc::ServerContext*,
+grpc::Status EnvironmentServiceImpl::StepFromState(grpc::ServerContext* context,
                                                    const xrl::v1::StepFromStateRequest* request,
                                                    xrl::v1::StepResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = MakeForRequest(request->env_id());
   if (!made.ok()) return ToGrpcStatus(made.status());
   envs::Env& env = **made;

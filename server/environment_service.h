@@ -3,6 +3,7 @@
 #ifndef XRL_SERVER_ENVIRONMENT_SERVICE_H_
 #define XRL_SERVER_ENVIRONMENT_SERVICE_H_
 
+#include "server/auth.h"
 #include "server/session_manager.h"
 #include "xrl/v1/environment.grpc.pb.h"
 
@@ -10,8 +11,9 @@ namespace xrl::server {
 
 class EnvironmentServiceImpl final : public xrl::v1::EnvironmentService::Service {
  public:
-  // `sessions` must outlive the service.
-  explicit EnvironmentServiceImpl(SessionManager* sessions) : sessions_(sessions) {}
+  // `sessions` and `auth` must outlive the service.
+  EnvironmentServiceImpl(SessionManager* sessions, const TokenAuth* auth)
+      : sessions_(sessions), auth_(auth) {}
 
   grpc::Status ListEnvironments(grpc::ServerContext* context,
                                 const xrl::v1::ListEnvironmentsRequest* request,
@@ -30,6 +32,7 @@ class EnvironmentServiceImpl final : public xrl::v1::EnvironmentService::Service
 
  private:
   SessionManager* sessions_;  // not owned
+  const TokenAuth* auth_;     // not owned
 };
 
 }  // namespace xrl::server

@@ -3,7 +3,8 @@
 // Specs (JSON; references are ids of earlier SUCCEEDED jobs):
 //   train    {"env_id", "seed" (0), "timesteps" (0 = the preset's), "config" ({} PPO overrides)}
 //   collect  {"teacher" (a train job), "steps" (10000), "seed" (20000)}
-//   distill  {"dataset" (a collect or upload job), "student" ("tree" | "logreg"), "tree" ({} CartOptions),
+//   distill  {"dataset" (a collect or upload job), "student" ("tree" | "logreg"), "tree" ({}
+//   CartOptions),
 //             "logreg" ({} LogRegOptions)}
 //   evaluate {"policy" (a train or distill job), "episodes" (100), "seed" (10000)}
 // Results: train {"teacher", "env_id", "timesteps", "wall_seconds", "mean_return" (training),

@@ -102,9 +102,10 @@ grpc::Status GetJobProto(const JobRecord& job, xrl::v1::Job* out) {
   return grpc::Status::OK;
 }
 
-grpc::Status JobServiceImpl::SubmitJob(grpc::ServerContext*,
+grpc::Status JobServiceImpl::SubmitJob(grpc::ServerContext* context,
                                        const xrl::v1::SubmitJobRequest* request,
                                        xrl::v1::Job* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<std::pair<std::string, nlohmann::json>> spec = SpecOf(*request);
   if (!spec.ok()) return ToGrpcStatus(spec.status());
   absl::StatusOr<nlohmann::json> normalized = NormalizeSpec(
@@ -116,16 +117,19 @@ grpc::Status JobServiceImpl::SubmitJob(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status JobServiceImpl::GetJob(grpc::ServerContext*, const xrl::v1::GetJobRequest* request,
-                                    xrl::v1::Job* response) {
+grpc::Status JobServiceImpl::GetJob(grpc::ServerContext* context,
+                                    const xrl::v1::GetJobRequest* request, xrl::v1::Job* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   ToProto(*job, response);
   return grpc::Status::OK;
 }
 
-grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext*, const xrl::v1::ListJobsRequest* request,
+grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext* context,
+                                      const xrl::v1::ListJobsRequest* request,
                                       xrl::v1::ListJobsResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   const int page_size = request->page_size() == 0 ? 100 : request->page_size();
   if (page_size < 1 || page_size > 1000) {
     return ToGrpcStatus(absl::InvalidArgumentError(
@@ -159,6 +163,7 @@ grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext*, const xrl::v1::ListJ
 grpc::Status JobServiceImpl::WatchJob(grpc::ServerContext* context,
                                       const xrl::v1::GetJobRequest* request,
                                       grpc::ServerWriter<xrl::v1::Job>* writer) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   int64_t sent = -1;
@@ -176,16 +181,20 @@ grpc::Status JobServiceImpl::WatchJob(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status JobServiceImpl::CancelJob(grpc::ServerContext*, const xrl::v1::GetJobRequest* request,
+grpc::Status JobServiceImpl::CancelJob(grpc::ServerContext* context,
+                                       const xrl::v1::GetJobRequest* request,
                                        xrl::v1::Job* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Cancel(request->id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   ToProto(*job, response);
   return grpc::Status::OK;
 }
 
-grpc::Status JobServiceImpl::DeleteJob(grpc::ServerContext*, const xrl::v1::GetJobRequest* request,
+grpc::Status JobServiceImpl::DeleteJob(grpc::ServerContext* context,
+                                       const xrl::v1::GetJobRequest* request,
                                        xrl::v1::DeleteJobResponse*) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   // A job whose artifact later jobs refer to stays, so their results remain reproducible.
   for (const JobRecord& other : jobs_->List()) {
     for (const char* field : {"teacher", "dataset", "policy"}) {

@@ -3,6 +3,7 @@
 #define XRL_SERVER_JOB_SERVICE_H_
 
 #include "server/artifact_store.h"
+#include "server/auth.h"
 #include "server/job_manager.h"
 #include "xrl/v1/jobs.grpc.pb.h"
 
@@ -13,9 +14,9 @@ grpc::Status GetJobProto(const JobRecord& job, xrl::v1::Job* out);
 
 class JobServiceImpl final : public xrl::v1::JobService::Service {
  public:
-  // Both must outlive the service.
-  JobServiceImpl(JobManager* jobs, const ArtifactStore* artifacts)
-      : jobs_(jobs), artifacts_(artifacts) {}
+  // All three must outlive the service.
+  JobServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth)
+      : jobs_(jobs), artifacts_(artifacts), auth_(auth) {}
 
   grpc::Status SubmitJob(grpc::ServerContext* context, const xrl::v1::SubmitJobRequest* request,
                          xrl::v1::Job* response) override;
@@ -33,6 +34,7 @@ class JobServiceImpl final : public xrl::v1::JobService::Service {
  private:
   JobManager* jobs_;
   const ArtifactStore* artifacts_;
+  const TokenAuth* auth_;
 };
 
 }  // namespace xrl::server

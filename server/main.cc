@@ -13,6 +13,7 @@
 
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
+#include "server/auth.h"
 #include "server/environment_service.h"
 #include "server/job_manager.h"
 #include "server/job_runners.h"
@@ -55,8 +56,18 @@ int Run(const xrl::server::ServerOptions& options) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  xrl::server::TokenAuth auth;
+  if (!options.auth_token_file.empty()) {
+    absl::StatusOr<xrl::server::TokenAuth> loaded =
+        xrl::server::TokenAuth::FromFile(options.auth_token_file);
+    if (!loaded.ok()) {
+      spdlog::critical("--auth-token-file: {}", loaded.status().ToString());
+      return 1;
+    }
+    auth = *std::move(loaded);
+  }
   xrl::server::SessionManager sessions(options.sessions);
-  xrl::server::EnvironmentServiceImpl environment_service(&sessions);
+  xrl::server::EnvironmentServiceImpl environment_service(&sessions, &auth);
 
   // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
   const std::string artifact_dir = data_dir + "/artifacts";
@@ -74,8 +85,8 @@ int Run(const xrl::server::ServerOptions& options) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
     return 1;
   }
-  xrl::server::JobServiceImpl job_service(&jobs, &artifacts);
-  xrl::server::ArtifactServiceImpl artifact_service(&jobs, &artifacts);
+  xrl::server::JobServiceImpl job_service(&jobs, &artifacts, &auth);
+  xrl::server::ArtifactServiceImpl artifact_service(&jobs, &artifacts, &auth);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -91,7 +102,8 @@ int Run(const xrl::server::ServerOptions& options) {
     return 1;
   }
   const std::string host = options.listen.substr(0, options.listen.rfind(':'));
-  spdlog::info("xrld listening on {}:{} data_dir={}", host, port, data_dir);
+  spdlog::info("xrld listening on {}:{} data_dir={} auth={}", host, port, data_dir,
+               auth.enabled() ? "bearer token" : "none");
   if (!options.port_file.empty() && !WritePortFile(options.port_file, port)) {
     spdlog::critical("cannot write --port-file '{}'", options.port_file);
     server->Shutdown();
@@ -127,6 +139,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-sessions", options.sessions.max_sessions,
                  "Cap on open environment sessions (1..1000000)")
       ->capture_default_str();
+  app.add_option("--auth-token-file", options.auth_token_file,
+                 "Require 'authorization: Bearer <token>' with the token in this file "
+                 "(health checks stay open)")
+      ->check(CLI::ExistingFile);
   app.add_option("--workers", options.workers, "Job worker threads (0 = one per core, max 64)")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();

@@ -19,6 +19,8 @@ struct ServerOptions {
   // spdlog level name: trace, debug, info, warn, error, critical, off.
   std::string log_level = "info";
   SessionManagerOptions sessions;
+  // If set, a file holding the bearer token every RPC but health checks must carry.
+  std::string auth_token_file;
   // Job workers (0 = one per core) and the queue bound.
   int workers = 0;
   int max_queued_jobs = 1000;

@@ -153,5 +153,28 @@ wait "$server_pid"
 check '[[ $? -eq 0 ]]' "graceful shutdown"
 server_pid=""
 
+# Bearer-token authentication: every RPC needs the token; health checks do not.
+echo "s3cret-token" >"$work/token"
+echo "wrong" >"$work/wrong"
+rm -f "$work/port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data-auth" \
+  --auth-token-file "$work/token" >>"$work/xrld.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
+ctl jobs list >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "UNAUTHENTICATED" "$work/err"' "no token: UNAUTHENTICATED"
+ctl envs list >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "UNAUTHENTICATED" "$work/err"' "environment service needs the token too"
+ctl --token-file "$work/wrong" jobs list >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "UNAUTHENTICATED" "$work/err"' "wrong token refused"
+ctl --token-file "$work/token" jobs list >/dev/null
+check '[[ $? -eq 0 ]]' "right token accepted"
+XRL_TOKEN_FILE="$work/token" ctl envs list >/dev/null
+check '[[ $? -eq 0 ]]' "token from XRL_TOKEN_FILE"
+kill -TERM "$server_pid"
+wait "$server_pid"
+server_pid=""
+
 echo "$checks passed, $failures failed"
 [[ $failures -eq 0 ]]

@@ -17,7 +17,7 @@ class EnvironmentServiceTest : public ::testing::Test {
     SessionManagerOptions options;
     options.max_sessions = 3;
     sessions_ = std::make_unique<SessionManager>(options);
-    service_ = std::make_unique<EnvironmentServiceImpl>(sessions_.get());
+    service_ = std::make_unique<EnvironmentServiceImpl>(sessions_.get(), &auth_);
     grpc::ServerBuilder builder;
     int port = 0;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
@@ -30,6 +30,7 @@ class EnvironmentServiceTest : public ::testing::Test {
   }
   void TearDown() override { server_->Shutdown(); }
 
+  TokenAuth auth_;  // disabled
   std::unique_ptr<SessionManager> sessions_;
   std::unique_ptr<EnvironmentServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
