@@ -2,6 +2,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "client/command_error.h"
+#include "core/util/file_io.h"
+
 namespace xrl::client {
 namespace {
 
@@ -9,7 +12,14 @@ std::shared_ptr<grpc::Channel> MakeChannel(const GlobalOptions& global) {
   grpc::ChannelArguments args;
   // Fail fast (UNAVAILABLE) when xrld is not running instead of retrying for the whole deadline.
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
-  return grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
+  if (global.tls_ca.empty()) {
+    return grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
+  }
+  absl::StatusOr<std::string> roots = util::ReadFile(global.tls_ca);
+  if (!roots.ok()) throw CommandError(kExitUsage, "--tls-ca: cannot read " + global.tls_ca);
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = *roots;
+  return grpc::CreateCustomChannel(global.server, grpc::SslCredentials(ssl), args);
 }
 
 }  // namespace

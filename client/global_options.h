@@ -17,6 +17,9 @@ struct GlobalOptions {
   std::string token_file;
   // Its contents, read once by main() before any verb runs.
   std::string token;
+  // PEM root certificates to verify xrld's TLS certificate (flag --tls-ca, env XRL_TLS_CA);
+  // empty: plaintext.
+  std::string tls_ca;
 };
 
 }  // namespace xrl::client

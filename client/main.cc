@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   app.add_option("--token-file", global.token_file, "File with xrld's bearer token")
       ->envname("XRL_TOKEN_FILE")
       ->check(CLI::ExistingFile);
+  app.add_option("--tls-ca", global.tls_ca, "PEM root certificates: connect with TLS")
+      ->envname("XRL_TLS_CA")
+      ->check(CLI::ExistingFile);
   // Read once, before any verb runs.
   app.parse_complete_callback([&global] {
     if (global.token_file.empty()) return;

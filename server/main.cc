@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "core/util/file_io.h"
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
 #include "server/auth.h"
@@ -90,9 +91,21 @@ int Run(const xrl::server::ServerOptions& options) {
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!options.tls_cert.empty()) {
+    absl::StatusOr<std::string> cert = xrl::util::ReadFile(options.tls_cert);
+    absl::StatusOr<std::string> key = xrl::util::ReadFile(options.tls_key);
+    if (!cert.ok() || !key.ok()) {
+      spdlog::critical("cannot read --tls-cert / --tls-key");
+      return 1;
+    }
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({*key, *cert});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(options.listen, credentials, &port);
   builder.RegisterService(&environment_service);
   builder.RegisterService(&job_service);
   builder.RegisterService(&artifact_service);
@@ -102,8 +115,8 @@ int Run(const xrl::server::ServerOptions& options) {
     return 1;
   }
   const std::string host = options.listen.substr(0, options.listen.rfind(':'));
-  spdlog::info("xrld listening on {}:{} data_dir={} auth={}", host, port, data_dir,
-               auth.enabled() ? "bearer token" : "none");
+  spdlog::info("xrld listening on {}:{} data_dir={} auth={} tls={}", host, port, data_dir,
+               auth.enabled() ? "bearer token" : "none", options.tls_cert.empty() ? "off" : "on");
   if (!options.port_file.empty() && !WritePortFile(options.port_file, port)) {
     spdlog::critical("cannot write --port-file '{}'", options.port_file);
     server->Shutdown();
@@ -142,6 +155,10 @@ int main(int argc, char** argv) {
   app.add_option("--auth-token-file", options.auth_token_file,
                  "Require 'authorization: Bearer <token>' with the token in this file "
                  "(health checks stay open)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", options.tls_cert, "PEM certificate chain: serve TLS")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", options.tls_key, "PEM private key of --tls-cert")
       ->check(CLI::ExistingFile);
   app.add_option("--workers", options.workers, "Job worker threads (0 = one per core, max 64)")
       ->check(CLI::Range(0, 64))

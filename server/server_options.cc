@@ -27,6 +27,9 @@ absl::Status ServerOptions::Validate() const {
         absl::StrCat("--log-level '", log_level,
                      "' is not one of trace, debug, info, warn, error, critical, off"));
   }
+  if (tls_cert.empty() != tls_key.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
+  }
   return sessions.Validate();
 }
 

@@ -21,6 +21,9 @@ struct ServerOptions {
   SessionManagerOptions sessions;
   // If set, a file holding the bearer token every RPC but health checks must carry.
   std::string auth_token_file;
+  // PEM certificate chain and private key: serve TLS instead of plaintext (both or neither).
+  std::string tls_cert;
+  std::string tls_key;
   // Job workers (0 = one per core) and the queue bound.
   int workers = 0;
   int max_queued_jobs = 1000;

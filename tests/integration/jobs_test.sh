@@ -176,5 +176,24 @@ kill -TERM "$server_pid"
 wait "$server_pid"
 server_pid=""
 
+# TLS: a client that trusts the certificate connects; a plaintext client cannot.
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$work/key.pem" -out "$work/cert.pem" -days 1 \
+  -subj "/CN=localhost" -addext "subjectAltName=IP:127.0.0.1,DNS:localhost" >/dev/null 2>&1
+rm -f "$work/port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data-tls" \
+  --tls-cert "$work/cert.pem" --tls-key "$work/key.pem" >>"$work/xrld.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
+ctl --tls-ca "$work/cert.pem" envs list >/dev/null
+check '[[ $? -eq 0 ]]' "TLS client connects"
+ctl --timeout 3 envs list >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]]' "plaintext client refused by a TLS server"
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data-x" --tls-cert "$work/cert.pem" >/dev/null 2>"$work/err"
+check '[[ $? -eq 2 ]] && grep -q "given together" "$work/err"' "--tls-cert without --tls-key"
+kill -TERM "$server_pid"
+wait "$server_pid"
+server_pid=""
+
 echo "$checks passed, $failures failed"
 [[ $failures -eq 0 ]]
