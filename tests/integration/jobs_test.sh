@@ -8,20 +8,8 @@ set -uo pipefail
 XRLD=$1
 XRLCTL=$2
 DATA=$3
-work=$(mktemp -d)
-server_pid=""
-failures=0
-checks=0
-
-cleanup() {
-  if [[ -n "$server_pid" ]] && kill -0 "$server_pid" 2>/dev/null; then kill -KILL "$server_pid"; fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-pass() { checks=$((checks + 1)); }
-check() { if eval "$1"; then pass; else fail "$2"; fi; }
+# shellcheck source=tests/integration/lib.sh
+source "$(dirname "$0")/lib.sh"
 # json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE.
 json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
 
@@ -195,5 +183,4 @@ kill -TERM "$server_pid"
 wait "$server_pid"
 server_pid=""
 
-echo "$checks passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish

@@ -6,19 +6,8 @@ set -uo pipefail
 XRLD=$1
 XRLCTL=$2
 DATA=$3
-work=$(mktemp -d)
-server_pid=""
-failures=0
-checks=0
-
-cleanup() {
-  if [[ -n "$server_pid" ]] && kill -0 "$server_pid" 2>/dev/null; then kill -KILL "$server_pid"; fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-pass() { checks=$((checks + 1)); }
+# shellcheck source=tests/integration/lib.sh
+source "$(dirname "$0")/lib.sh"
 
 # expect_rc WANT DESCRIPTION -- command...: runs the command, checks its exit code.
 expect_rc() {
@@ -132,5 +121,4 @@ else
 fi
 server_pid=""
 
-echo "$checks passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish
