@@ -1,5 +1,9 @@
 #include "client/job_printer.h"
 
+#include <unistd.h>
+
+#include <iostream>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/table_printer.h"
@@ -106,6 +110,26 @@ std::string ProgressLine(const v1::Job& job) {
   }
   if (job.has_error()) absl::StrAppend(&line, " error: ", job.error().message());
   return line;
+}
+
+ProgressReporter::ProgressReporter() : terminal_(::isatty(STDERR_FILENO) == 1) {}
+
+ProgressReporter::~ProgressReporter() {
+  if (terminal_ && drawn_) std::cerr << "\n";
+}
+
+void ProgressReporter::Update(const v1::Job& job) {
+  if (!terminal_) {
+    std::cerr << ProgressLine(job) << "\n";
+    return;
+  }
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(job.progress() * kWidth + 0.5);
+  std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
+  std::string line = ProgressLine(job);
+  if (line.size() > 90) line = line.substr(0, 90);
+  std::cerr << "\r[" << bar << "] " << line << "\x1b[K" << std::flush;
+  drawn_ = true;
 }
 
 }  // namespace xrl::client

@@ -23,6 +23,20 @@ void PrintJobs(const std::vector<v1::Job>& jobs, const GlobalOptions& global, st
 // "j… train RUNNING 42% timesteps=42000 mean_return=187.3".
 std::string ProgressLine(const v1::Job& job);
 
+// Shows a job's updates on stderr: a redrawn progress bar when stderr is a terminal, else one
+// ProgressLine per update.
+class ProgressReporter {
+ public:
+  ProgressReporter();
+  void Update(const v1::Job& job);
+  // Ends the bar's line (terminal only).
+  ~ProgressReporter();
+
+ private:
+  bool terminal_;
+  bool drawn_ = false;
+};
+
 const char* StateName(v1::JobState state);
 
 }  // namespace xrl::client

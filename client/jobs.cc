@@ -1,6 +1,7 @@
 // xrlctl jobs list|get|watch|cancel|delete.
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "client/command_error.h"
@@ -66,8 +67,10 @@ void RegisterJobs(CLI::App& app, const GlobalOptions& global) {
   CLI::App* watch = jobs->add_subcommand("watch", "Follow a job until it is done");
   watch->add_option("ID", args->id, "Job id")->required();
   watch->callback([&global, args] {
+    std::optional<ProgressReporter> progress(std::in_place);
     absl::StatusOr<v1::Job> last = MakeJobClient(global).Watch(
-        args->id, [](const v1::Job& update) { std::cerr << ProgressLine(update) << "\n"; });
+        args->id, [&](const v1::Job& update) { progress->Update(update); });
+    progress.reset();
     ThrowIfError(last.status(), "jobs watch");
     PrintJob(*last, global, std::cout);
     if (last->state() != v1::SUCCEEDED) {

@@ -1,6 +1,7 @@
 // xrlctl submit train|collect|distill|evaluate: queue a job, optionally wait for or watch it.
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "client/command_error.h"
@@ -35,9 +36,12 @@ void SubmitAndReport(const GlobalOptions& global, const SubmitArgs& args) {
     PrintJob(*job, global, std::cout);
     return;
   }
+  std::optional<ProgressReporter> progress;
+  if (args.watch) progress.emplace();
   absl::StatusOr<v1::Job> last = client.Watch(job->id(), [&](const v1::Job& update) {
-    if (args.watch) std::cerr << ProgressLine(update) << "\n";
+    if (progress.has_value()) progress->Update(update);
   });
+  progress.reset();
   ThrowIfError(last.status(), "watch");
   PrintJob(*last, global, std::cout);
   if (last->state() != v1::SUCCEEDED) {
@@ -49,8 +53,9 @@ void SubmitAndReport(const GlobalOptions& global, const SubmitArgs& args) {
 
 void AddWaitFlags(CLI::App* cmd, SubmitArgs* args) {
   CLI::Option* wait = cmd->add_flag("--wait", args->wait, "Wait until the job is done");
-  CLI::Option* watch =
-      cmd->add_flag("--watch", args->watch, "Print a progress line per update until done");
+  CLI::Option* watch = cmd->add_flag(
+      "--watch", args->watch,
+      "Follow the job until done: a progress bar on a terminal, else a line per update");
   wait->excludes(watch);
 }
 

@@ -58,6 +58,14 @@ check '[[ "$(json "$work/eval.json" "\"mean_return\" in d[\"result\"] and \"std_
 check '[[ "$(json "$work/eval.json" "0 <= d[\"result\"][\"fidelity\"] <= 1")" == True ]]' "fidelity"
 ctl submit evaluate --policy "$train" --episodes 3 --watch >"$work/out" 2>"$work/err"
 check '[[ $? -eq 0 ]] && grep -q "SUCCEEDED" "$work/err"' "watch prints progress lines"
+extra_jobs=0
+if command -v script >/dev/null; then
+  extra_jobs=1
+  # On a terminal --watch redraws one progress bar instead.
+  script -qec "$XRLCTL --server 127.0.0.1:$port submit evaluate --policy $train --episodes 3 --watch" \
+    /dev/null >"$work/tty" 2>&1
+  check 'grep -q "\[##############################\]" "$work/tty"' "progress bar on a terminal"
+fi
 
 # Artifacts over RPC: rules in three formats, explanations, downloads, uploads.
 ctl rules get "$tree" --format text >"$work/rules.txt"
@@ -88,7 +96,7 @@ ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
 
 ctl -o json jobs list >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == 8 ]]' "eight jobs listed"
+check '[[ "$(json "$work/list.json" "len(d)")" == $((8 + extra_jobs)) ]]' "every job listed"
 check '[[ "$(json "$work/list.json" "d[0][\"id\"]")" == "$train" ]]' "submission order"
 ctl -o json jobs list --kind distill >"$work/list.json"
 check '[[ "$(json "$work/list.json" "len(d)")" == 3 ]]' "filter by kind"
@@ -115,6 +123,14 @@ ctl submit distill --dataset "$dataset" --student forest >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "bad --student is a usage error"
 ctl submit train --env CartPole-v1 --timesteps -1 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "negative timesteps is a usage error"
+ctl jobs cancel j00000000000000ff >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "NOT_FOUND" "$work/err"' "cancel of an unknown job"
+ctl explain "$dataset" --obs 0,0,0,0 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "collect job, which has no such artifact" "$work/err"' "explain of a dataset"
+ctl artifacts download "$(json "$work/eval.json" "d['id']")" --out "$work/none.json" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "has no artifact" "$work/err" && [[ ! -e "$work/none.json" ]]' "evaluate jobs have no artifact"
+ctl rules get "$tree" --format yaml >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "bad rules format is a usage error"
 ctl jobs delete "$train" >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "is used by job" "$work/err"' "delete of a referenced job refused"
 check '[[ -f "$work/data/artifacts/$train.json" ]]' "refused delete kept the artifact"
