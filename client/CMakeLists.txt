@@ -1,5 +1,6 @@
 # xrlctl: client library (one class per RPC service, printers) plus one file per verb.
 add_library(xrl_client_lib STATIC
+  artifact_args.cc
   artifact_client.cc
   command_error.cc
   connection.cc
@@ -7,6 +8,7 @@ add_library(xrl_client_lib STATIC
   grpc_status.cc
   job_client.cc
   job_printer.cc
+  submit_common.cc
   json_writer.cc
   replay.cc
   table_printer.cc
@@ -19,11 +21,17 @@ target_link_libraries(xrl_client_lib
 
 add_executable(xrlctl
   main.cc
-  artifact_verbs.cc
+  artifacts_download.cc
+  datasets_upload.cc
+  explain.cc
+  rules_get.cc
   env_replay.cc
   env_reset.cc
   envs_list.cc
   jobs.cc
-  submit.cc
+  submit_collect.cc
+  submit_distill.cc
+  submit_evaluate.cc
+  submit_train.cc
 )
 target_link_libraries(xrlctl PRIVATE xrl_client_lib CLI11::CLI11 xrl_build_flags)

@@ -14,12 +14,19 @@ void RegisterEnvsList(CLI::App& envs, const GlobalOptions& global);
 void RegisterEnvReset(CLI::App& env, const GlobalOptions& global);
 // `env replay FILE.jsonl [--out OUT.jsonl]`.
 void RegisterEnvReplay(CLI::App& env, const GlobalOptions& global);
-// `submit train|collect|distill|evaluate ... [--wait|--watch]`.
-void RegisterSubmit(CLI::App& app, const GlobalOptions& global);
+// `submit train|collect|distill|evaluate ... [--wait|--watch]`; `submit` is the parent.
+void RegisterSubmitTrain(CLI::App& submit, const GlobalOptions& global);
+void RegisterSubmitCollect(CLI::App& submit, const GlobalOptions& global);
+void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global);
+void RegisterSubmitEvaluate(CLI::App& submit, const GlobalOptions& global);
 // `jobs list|get|watch|cancel|delete`.
 void RegisterJobs(CLI::App& app, const GlobalOptions& global);
-// `datasets upload`, `rules get`, `explain`, `artifacts download`.
-void RegisterArtifactVerbs(CLI::App& app, const GlobalOptions& global);
+// `datasets upload FILE --env ENV`, `rules get ID`, `explain ID --obs ...`,
+// `artifacts download ID --out FILE`.
+void RegisterDatasetsUpload(CLI::App& app, const GlobalOptions& global);
+void RegisterRulesGet(CLI::App& app, const GlobalOptions& global);
+void RegisterExplain(CLI::App& app, const GlobalOptions& global);
+void RegisterArtifactsDownload(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace xrl::client
 

@@ -49,9 +49,17 @@ int main(int argc, char** argv) {
   env->require_subcommand(1);
   xrl::client::RegisterEnvReset(*env, global);
   xrl::client::RegisterEnvReplay(*env, global);
-  xrl::client::RegisterSubmit(app, global);
+  CLI::App* submit = app.add_subcommand("submit", "Submit a job");
+  submit->require_subcommand(1);
+  xrl::client::RegisterSubmitTrain(*submit, global);
+  xrl::client::RegisterSubmitCollect(*submit, global);
+  xrl::client::RegisterSubmitDistill(*submit, global);
+  xrl::client::RegisterSubmitEvaluate(*submit, global);
   xrl::client::RegisterJobs(app, global);
-  xrl::client::RegisterArtifactVerbs(app, global);
+  xrl::client::RegisterDatasetsUpload(app, global);
+  xrl::client::RegisterRulesGet(app, global);
+  xrl::client::RegisterExplain(app, global);
+  xrl::client::RegisterArtifactsDownload(app, global);
 
   try {
     app.parse(argc, argv);

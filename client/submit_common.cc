@@ -1,0 +1,44 @@
+#include "client/submit_common.h"
+
+#include <iostream>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "client/command_error.h"
+#include "client/connection.h"
+#include "client/job_printer.h"
+
+namespace xrl::client {
+
+void SubmitAndReport(const GlobalOptions& global, const SubmitArgs& args) {
+  JobClient client = MakeJobClient(global);
+  absl::StatusOr<v1::Job> job = client.Submit(args.request);
+  ThrowIfError(job.status(), "submit");
+  if (!args.wait && !args.watch) {
+    PrintJob(*job, global, std::cout);
+    return;
+  }
+  std::optional<ProgressReporter> progress;
+  if (args.watch) progress.emplace();
+  absl::StatusOr<v1::Job> last = client.Watch(job->id(), [&](const v1::Job& update) {
+    if (progress.has_value()) progress->Update(update);
+  });
+  progress.reset();
+  ThrowIfError(last.status(), "watch");
+  PrintJob(*last, global, std::cout);
+  if (last->state() != v1::SUCCEEDED) {
+    throw CommandError(kExitFailure,
+                       absl::StrCat("job ", last->id(), " ", StateName(last->state()),
+                                    last->has_error() ? ": " + last->error().message() : ""));
+  }
+}
+
+void AddWaitFlags(CLI::App* cmd, SubmitArgs* args) {
+  CLI::Option* wait = cmd->add_flag("--wait", args->wait, "Wait until the job is done");
+  CLI::Option* watch = cmd->add_flag(
+      "--watch", args->watch,
+      "Follow the job until done: a progress bar on a terminal, else a line per update");
+  wait->excludes(watch);
+}
+
+}  // namespace xrl::client
