@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "tests/server/in_memory_job_store.h"
+#include "tests/testdata_path.h"
 
 namespace xrl::server {
 namespace {
@@ -13,10 +14,8 @@ namespace {
 class JobRunnersTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("xrl_runners_" + std::to_string(reinterpret_cast<uintptr_t>(this)));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = xrl::testing::MakeTempDir("xrl_runners_");
+    ASSERT_FALSE(dir_.empty());
     artifacts_ = std::make_unique<ArtifactStore>(dir_.string());
     manager_ = std::make_unique<JobManager>(&store_, MakeJobRunners(artifacts_.get()),
                                             JobManagerOptions{.workers = 2});

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include "tests/testdata_path.h"
+
 namespace xrl::server {
 namespace {
 
@@ -21,10 +23,8 @@ JobRecord Job(const std::string& id, int64_t sequence, JobState state) {
 class SqliteJobStoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("xrl_job_store_" + std::to_string(reinterpret_cast<uintptr_t>(this)));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = xrl::testing::MakeTempDir("xrl_job_store_");
+    ASSERT_FALSE(dir_.empty());
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path() const { return (dir_ / "jobs.db").string(); }

@@ -6,6 +6,7 @@
 
 #include "core/eval/evaluate.h"
 #include "core/util/file_io.h"
+#include "tests/testdata_path.h"
 
 namespace xrl::rl {
 namespace {
@@ -114,11 +115,8 @@ TEST(PpoTrainerTest, RejectsInvalidConfig) {
 class PpoTeacherFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("xrl_teacher_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "_" + std::to_string(reinterpret_cast<uintptr_t>(this)));
-    std::filesystem::create_directories(dir_);
+    dir_ = xrl::testing::MakeTempDir("xrl_teacher_test_");
+    ASSERT_FALSE(dir_.empty());
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string Path(const std::string& name) { return (dir_ / name).string(); }
