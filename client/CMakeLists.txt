@@ -11,6 +11,7 @@ add_library(xrl_client_lib STATIC
   submit_common.cc
   json_writer.cc
   replay.cc
+  report_bundle.cc
   table_printer.cc
 )
 target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -29,6 +30,7 @@ add_executable(xrlctl
   env_reset.cc
   envs_list.cc
   jobs.cc
+  pipeline.cc
   submit_collect.cc
   submit_distill.cc
   submit_evaluate.cc

@@ -27,6 +27,8 @@ void RegisterDatasetsUpload(CLI::App& app, const GlobalOptions& global);
 void RegisterRulesGet(CLI::App& app, const GlobalOptions& global);
 void RegisterExplain(CLI::App& app, const GlobalOptions& global);
 void RegisterArtifactsDownload(CLI::App& app, const GlobalOptions& global);
+// `pipeline --env ENV|all [--watch|--wait] [--out DIR]` and `report download ID --out DIR`.
+void RegisterPipeline(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace xrl::client
 

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   xrl::client::RegisterRulesGet(app, global);
   xrl::client::RegisterExplain(app, global);
   xrl::client::RegisterArtifactsDownload(app, global);
+  xrl::client::RegisterPipeline(app, global);
 
   try {
     app.parse(argc, argv);

@@ -19,6 +19,10 @@ add_library(xrl_core STATIC
   explain/tree_export.cc
   nn/adam.cc
   nn/mlp.cc
+  report/charts.cc
+  report/html.cc
+  report/report_builder.cc
+  report/report_input.cc
   rl/categorical.cc
   rl/gae.cc
   rl/ppo_config.cc
@@ -31,9 +35,11 @@ add_library(xrl_core STATIC
   students/impurity.cc
   students/logistic_regression.cc
   students/policy_file.cc
+  util/base64.cc
   util/file_io.cc
   util/helper_thread.cc
   util/shortest_double.cc
+  util/subprocess.cc
 )
 target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_core

@@ -9,6 +9,8 @@ add_library(xrl_server_lib STATIC
   job.cc
   job_manager.cc
   job_runners.cc
+  pipeline_runner.cc
+  spec_fields.cc
   job_service.cc
   job_store.cc
   server_options.cc

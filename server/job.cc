@@ -23,6 +23,7 @@ const char* JobStateName(JobState state) {
 nlohmann::json ToJson(const JobRecord& job) {
   return {{"id", job.id},
           {"kind", job.kind},
+          {"parent", job.parent},
           {"spec", job.spec},
           {"state", JobStateName(job.state)},
           {"done", job.done()},
@@ -43,6 +44,7 @@ absl::StatusOr<JobRecord> JobFromJson(const nlohmann::json& j) {
   try {
     job.id = j.at("id").get<std::string>();
     job.kind = j.at("kind").get<std::string>();
+    job.parent = j.value("parent", "");
     job.spec = j.at("spec");
     const std::string state = j.at("state").get<std::string>();
     bool known = false;

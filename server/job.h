@@ -17,7 +17,8 @@ const char* JobStateName(JobState state);  // "QUEUED", ...
 
 struct JobRecord {
   std::string id;       // opaque: "j" + 16 lowercase hex digits
-  std::string kind;     // train | collect | distill | evaluate (the runners registered)
+  std::string kind;     // train | collect | distill | evaluate | pipeline (the runners registered)
+  std::string parent;   // the pipeline job that submitted this one, or empty
   nlohmann::json spec;  // kind-specific request, validated before submission
   JobState state = JobState::kQueued;
   double progress = 0.0;                              // fraction done, 0..1

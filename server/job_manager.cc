@@ -30,6 +30,10 @@ absl::Status JobManagerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("workers = ", workers, " is out of range: allowed 0..64 (0 = one per core)"));
   }
+  if (coordinators < 1 || coordinators > 64) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("coordinators = ", coordinators, " is out of range: allowed 1..64"));
+  }
   if (max_queued < 1 || max_queued > 1000000) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_queued = ", max_queued, " is out of range: allowed 1..1000000"));
@@ -42,6 +46,11 @@ JobManager::JobManager(JobStore* store, std::map<std::string, JobRunner> runners
     : store_(store), runners_(std::move(runners)), options_(options) {}
 
 JobManager::~JobManager() { Shutdown(); }
+
+void JobManager::AddRunner(const std::string& kind, JobRunner runner) {
+  std::lock_guard<std::mutex> lock(mu_);
+  runners_[kind] = std::move(runner);
+}
 
 absl::Status JobManager::Start() {
   if (absl::Status s = options_.Validate(); !s.ok()) return s;
@@ -57,7 +66,7 @@ absl::Status JobManager::Start() {
         job.progress = 0.0;
         job.metrics = nlohmann::json::object();
         job.start_time_ms = 0;
-        queue_.push_back(job.id);
+        queue_[PoolOf(job.kind)].push_back(job.id);
         if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
         spdlog::info("job {} ({}) re-queued after restart", job.id, job.kind);
       }
@@ -68,7 +77,8 @@ absl::Status JobManager::Start() {
   const int workers = options_.workers > 0
                           ? options_.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(0); });
+  for (int i = 0; i < options_.coordinators; ++i) workers_.emplace_back([this] { WorkerLoop(1); });
   return absl::OkStatus();
 }
 
@@ -78,7 +88,7 @@ void JobManager::Shutdown() {
     stopping_ = true;
     for (auto& [id, token] : running_) token->Cancel();
   }
-  work_cv_.notify_all();
+  for (std::condition_variable& cv : work_cv_) cv.notify_all();
   change_cv_.notify_all();
   for (std::thread& t : workers_) t.join();
   workers_.clear();
@@ -86,6 +96,7 @@ void JobManager::Shutdown() {
 
 absl::Status JobManager::CommitLocked(JobRecord& job, bool force) {
   ++job.version;
+  ++changes_;
   change_cv_.notify_all();
   const auto now = std::chrono::steady_clock::now();
   auto it = last_persist_.find(job.id);
@@ -103,7 +114,8 @@ absl::StatusOr<JobRecord*> JobManager::FindLocked(const std::string& id) {
   return &it->second;
 }
 
-absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nlohmann::json& spec) {
+absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nlohmann::json& spec,
+                                             const std::string& parent) {
   if (!runners_.contains(kind)) {
     std::string kinds;
     for (const auto& [k, runner] : runners_) absl::StrAppend(&kinds, kinds.empty() ? "" : ", ", k);
@@ -111,7 +123,7 @@ absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nloh
         absl::StrCat("kind: unknown job kind '", kind, "'; known kinds: ", kinds));
   }
   std::lock_guard<std::mutex> lock(mu_);
-  if (static_cast<int>(queue_.size()) >= options_.max_queued) {
+  if (static_cast<int>(queue_[0].size() + queue_[1].size()) >= options_.max_queued) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "too many queued jobs (limit ", options_.max_queued, "); wait or cancel some"));
   }
@@ -120,13 +132,15 @@ absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nloh
     job.id = NewJobId();
   } while (jobs_.contains(job.id));
   job.kind = kind;
+  job.parent = parent;
   job.spec = spec;
   job.sequence = next_sequence_++;
   job.create_time_ms = NowMs();
   if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
   jobs_[job.id] = job;
-  queue_.push_back(job.id);
-  work_cv_.notify_one();
+  const int pool = PoolOf(kind);
+  queue_[pool].push_back(job.id);
+  work_cv_[pool].notify_one();
   return job;
 }
 
@@ -175,11 +189,15 @@ std::vector<JobRecord> JobManager::List() const {
 
 absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_) {
+    // Jobs interrupted by a shutdown run again at the next start; nothing to cancel now.
+    return absl::UnavailableError("xrld is shutting down");
+  }
   absl::StatusOr<JobRecord*> found = FindLocked(id);
   if (!found.ok()) return found.status();
   JobRecord& job = **found;
   if (job.state == JobState::kQueued) {
-    std::erase(queue_, id);
+    std::erase(queue_[PoolOf(job.kind)], id);
     job.state = JobState::kCancelled;
     job.error = "cancelled before it started";
     job.error_code = static_cast<int>(absl::StatusCode::kCancelled);
@@ -222,17 +240,28 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
   return **found;
 }
 
-void JobManager::WorkerLoop() {
+int64_t JobManager::ChangeCount() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return changes_;
+}
+
+int64_t JobManager::WaitForAnyChange(int64_t after, std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  change_cv_.wait_for(lock, timeout, [&] { return stopping_ || changes_ > after; });
+  return changes_;
+}
+
+void JobManager::WorkerLoop(int pool) {
   while (true) {
     std::string id;
     auto token = std::make_shared<util::CancelToken>();
     JobRecord snapshot;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      work_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      work_cv_[pool].wait(lock, [&] { return stopping_ || !queue_[pool].empty(); });
       if (stopping_) return;
-      id = queue_.front();
-      queue_.pop_front();
+      id = queue_[pool].front();
+      queue_[pool].pop_front();
       JobRecord& job = jobs_.at(id);
       job.state = JobState::kRunning;
       job.start_time_ms = NowMs();

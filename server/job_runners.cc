@@ -1,5 +1,7 @@
 #include "server/job_runners.h"
 
+#include <chrono>
+
 #include "absl/strings/str_cat.h"
 #include "core/data/collector.h"
 #include "core/data/dataset_io.h"
@@ -10,25 +12,11 @@
 #include "core/students/cart.h"
 #include "core/students/logistic_regression.h"
 #include "core/students/policy_file.h"
+#include "server/pipeline_runner.h"
+#include "server/spec_fields.h"
 
 namespace xrl::server {
 namespace {
-
-absl::Status FieldError(const std::string& field, const std::string& what) {
-  return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
-}
-
-// Reads an integer field in [lo, hi], or `fallback` when absent.
-absl::StatusOr<int64_t> IntField(const nlohmann::json& spec, const std::string& field,
-                                 int64_t fallback, int64_t lo, int64_t hi) {
-  if (!spec.contains(field)) return fallback;
-  const nlohmann::json& v = spec[field];
-  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi)) ||
-      (!v.is_number_unsigned() && (v.get<int64_t>() < lo || v.get<int64_t>() > hi))) {
-    return FieldError(field, absl::StrCat("must be an integer in ", lo, "..", hi));
-  }
-  return v.get<int64_t>();
-}
 
 // A SUCCEEDED job of one of `kinds`, named by spec[field].
 absl::StatusOr<JobRecord> Reference(const nlohmann::json& spec, const std::string& field,
@@ -57,14 +45,8 @@ absl::StatusOr<JobRecord> Reference(const nlohmann::json& spec, const std::strin
   return job;
 }
 
-absl::Status AllowOnly(const nlohmann::json& spec, std::initializer_list<const char*> keys) {
-  if (!spec.is_object()) return absl::InvalidArgumentError("spec must be a JSON object");
-  for (const auto& [key, value] : spec.items()) {
-    bool known = false;
-    for (const char* k : keys) known = known || key == k;
-    if (!known) return FieldError(key, "unknown field");
-  }
-  return absl::OkStatus();
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 absl::StatusOr<rl::PpoConfig> TrainConfig(const nlohmann::json& spec) {
@@ -164,8 +146,10 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     }
     return out;
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "kind: unknown job kind '", kind, "'; known kinds: train, collect, distill, evaluate"));
+  if (kind == "pipeline") return NormalizePipelineSpec(out);
+  return absl::InvalidArgumentError(
+      absl::StrCat("kind: unknown job kind '", kind,
+                   "'; known kinds: train, collect, distill, evaluate, pipeline"));
 }
 
 std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) {
@@ -227,8 +211,10 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
     if (job.spec["student"] == "tree") {
       students::CartOptions options;
       if (absl::Status s = students::ApplyJson(job.spec["tree"], &options); !s.ok()) return s;
+      const auto fit_start = std::chrono::steady_clock::now();
       absl::StatusOr<students::DecisionTree> tree = students::FitCart(*d, options);
       if (!tree.ok()) return tree.status();
+      result["fit_seconds"] = SecondsSince(fit_start);
       if (absl::Status s = artifacts->Write(job.id, tree->ToJson()); !s.ok()) return s;
       result["n_leaves"] = tree->num_leaves();
       result["depth"] = tree->depth();
@@ -238,9 +224,11 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
     } else {
       students::LogRegOptions options;
       if (absl::Status s = students::ApplyJson(job.spec["logreg"], &options); !s.ok()) return s;
+      const auto fit_start = std::chrono::steady_clock::now();
       absl::StatusOr<students::LogisticRegression> model =
           students::FitLogisticRegression(*d, options);
       if (!model.ok()) return model.status();
+      result["fit_seconds"] = SecondsSince(fit_start);
       if (absl::Status s = artifacts->Write(job.id, model->ToJson()); !s.ok()) return s;
       result["feature_importances"] = model->FeatureImportances();
       result["coefficients"] = model->ToJson()["coef"];

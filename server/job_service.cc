@@ -26,6 +26,7 @@ xrl::v1::JobState ToProto(JobState s) {
 void ToProto(const JobRecord& job, xrl::v1::Job* out) {
   out->set_id(job.id);
   out->set_kind(job.kind);
+  out->set_parent(job.parent);
   out->set_state(ToProto(job.state));
   out->set_done(job.done());
   out->set_progress(job.progress);
@@ -89,10 +90,25 @@ absl::StatusOr<std::pair<std::string, nlohmann::json>> SpecOf(const xrl::v1::Sub
       if (r.evaluate().has_episodes()) spec["episodes"] = r.evaluate().episodes();
       if (r.evaluate().has_seed()) spec["seed"] = r.evaluate().seed();
       return std::pair{std::string("evaluate"), spec};
+    case xrl::v1::SubmitJobRequest::kPipeline: {
+      const xrl::v1::PipelineSpec& p = r.pipeline();
+      spec["env_ids"] = std::vector<std::string>(p.env_ids().begin(), p.env_ids().end());
+      spec["seed"] = p.seed();
+      spec["timesteps"] = p.timesteps();
+      if (p.has_steps()) spec["steps"] = p.steps();
+      if (p.has_episodes()) spec["episodes"] = p.episodes();
+      if (p.depths_size() > 0) {
+        spec["depths"] = std::vector<int>(p.depths().begin(), p.depths().end());
+      }
+      if (p.has_logreg()) spec["logreg"] = p.logreg();
+      spec["command"] = p.command();
+      return std::pair{std::string("pipeline"), spec};
+    }
     case xrl::v1::SubmitJobRequest::SPEC_NOT_SET:
       break;
   }
-  return absl::InvalidArgumentError("spec: one of train, collect, distill or evaluate is required");
+  return absl::InvalidArgumentError(
+      "spec: one of train, collect, distill, evaluate or pipeline is required");
 }
 
 }  // namespace

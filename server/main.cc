@@ -20,6 +20,7 @@
 #include "server/job_runners.h"
 #include "server/job_service.h"
 #include "server/job_store.h"
+#include "server/pipeline_runner.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
 
@@ -82,6 +83,10 @@ int Run(const xrl::server::ServerOptions& options) {
   const xrl::server::ArtifactStore artifacts(artifact_dir);
   xrl::server::JobManager jobs(store->get(), xrl::server::MakeJobRunners(&artifacts),
                                {.workers = options.workers, .max_queued = options.max_queued_jobs});
+  const std::string scratch_dir = data_dir + "/scratch";
+  std::filesystem::create_directories(scratch_dir, ec);
+  jobs.AddRunner("pipeline",
+                 xrl::server::MakePipelineRunner(&jobs, &artifacts, {.tmp_dir = scratch_dir}));
   if (absl::Status s = jobs.Start(); !s.ok()) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
     return 1;

@@ -1,0 +1,133 @@
+#include "core/report/charts.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/util/shortest_double.h"
+
+namespace xrl::report {
+namespace {
+
+constexpr char kDefaultColor[] = "#4c72b0";
+
+std::string Num(double v) { return util::ShortestDouble(v); }
+
+// Terminal set-up shared by both outputs; `plot_commands` is drawn once per output.
+std::string Render(const std::string& body, const std::string& plot_commands,
+                   const std::string& svg_path, const std::string& png_path) {
+  std::string s = "reset\n";
+  absl::StrAppend(&s, body);
+  absl::StrAppend(&s,
+                  "set terminal svg size 720,420 font 'DejaVu Sans,12' background rgb 'white' "
+                  "noenhanced\n",
+                  "set output ", GnuplotQuote(svg_path), "\n", plot_commands,
+                  "set terminal pngcairo size 1440,840 font 'DejaVu Sans,22' linewidth 2 "
+                  "background rgb 'white' noenhanced\n",
+                  "set output ", GnuplotQuote(png_path), "\n", plot_commands, "unset output\n");
+  return s;
+}
+
+// The y range [lo, hi] covering every value (with its error), the reference and zero, padded.
+std::pair<double, double> YRange(const std::vector<double>& values,
+                                 const std::vector<double>& errors,
+                                 const std::optional<double>& reference) {
+  double lo = 0.0, hi = 0.0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const double e = i < errors.size() ? std::abs(errors[i]) : 0.0;
+    lo = std::min(lo, values[i] - e);
+    hi = std::max(hi, values[i] + e);
+  }
+  if (reference.has_value()) {
+    lo = std::min(lo, *reference);
+    hi = std::max(hi, *reference);
+  }
+  const double pad = std::max(1e-9, 0.08 * (hi - lo));
+  return {lo < 0 ? lo - pad : 0.0, hi > 0 ? hi + pad : 0.0 + (lo < 0 ? 0.0 : pad)};
+}
+
+std::string Common(const std::string& title, const std::string& y_label) {
+  return absl::StrCat("set title ", GnuplotQuote(title), "\n", "set ylabel ", GnuplotQuote(y_label),
+                      "\n",
+                      "set style fill solid 0.85 border rgb '#333333'\n"
+                      "set grid ytics lc rgb '#dddddd'\n"
+                      "set border 3\n"
+                      "set xtics nomirror rotate by -25 left offset -0.5,0\n"
+                      "set ytics nomirror\n"
+                      "set bmargin 6\n");
+}
+
+}  // namespace
+
+std::string GnuplotQuote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string GnuplotScript(const BarChart& chart, const std::string& svg_path,
+                          const std::string& png_path) {
+  std::string body = "$bars << EOD\n";
+  for (size_t i = 0; i < chart.categories.size(); ++i) {
+    const std::string color = i < chart.colors.size() ? chart.colors[i] : kDefaultColor;
+    const double error = i < chart.errors.size() ? chart.errors[i] : 0.0;
+    // Columns: label, value, error, colour as 0xRRGGBB.
+    absl::StrAppend(&body, GnuplotQuote(chart.categories[i]), " ", Num(chart.values[i]), " ",
+                    Num(error), " ", std::stoul(color.substr(1), nullptr, 16), "\n");
+  }
+  absl::StrAppend(&body, "EOD\n", Common(chart.title, chart.y_label));
+  const auto [lo, hi] = YRange(chart.values, chart.errors, chart.reference);
+  const int n = static_cast<int>(chart.categories.size());
+  absl::StrAppend(&body, "set key off\nset boxwidth 0.7\n", "set xrange [-0.6:", n - 1, ".6]\n",
+                  "set yrange [", Num(lo), ":", Num(hi), "]\n");
+  if (chart.reference.has_value()) {
+    absl::StrAppend(&body, "set arrow 1 from graph 0, first ", Num(*chart.reference),
+                    " to graph 1, first ", Num(*chart.reference),
+                    " nohead lw 2 dt 2 lc rgb '#c44e52' front\n", "set label 1 ",
+                    GnuplotQuote(chart.reference_label), " at graph 0.99, first ",
+                    Num(*chart.reference), " right offset 0,0.7 tc rgb '#c44e52' front\n");
+  }
+  std::string plot = "plot $bars using 0:2:4:xtic(1) with boxes lc rgb variable";
+  if (!chart.errors.empty()) {
+    absl::StrAppend(&plot, ", $bars using 0:2:3 with yerrorbars lc rgb '#222222' pt 7 ps 0.3");
+  }
+  absl::StrAppend(&plot, "\n");
+  return Render(body, plot, svg_path, png_path);
+}
+
+std::string GnuplotScript(const GroupedBarChart& chart, const std::string& svg_path,
+                          const std::string& png_path) {
+  std::string body = "$groups << EOD\n\"category\"";
+  for (const std::string& s : chart.series) absl::StrAppend(&body, " ", GnuplotQuote(s));
+  absl::StrAppend(&body, "\n");
+  std::vector<double> all;
+  for (size_t c = 0; c < chart.categories.size(); ++c) {
+    absl::StrAppend(&body, GnuplotQuote(chart.categories[c]));
+    for (size_t s = 0; s < chart.series.size(); ++s) {
+      absl::StrAppend(&body, " ", Num(chart.values[s][c]));
+      all.push_back(chart.values[s][c]);
+    }
+    absl::StrAppend(&body, "\n");
+  }
+  absl::StrAppend(&body, "EOD\n", Common(chart.title, chart.y_label));
+  const auto [lo, hi] = YRange(all, {}, std::nullopt);
+  absl::StrAppend(&body,
+                  "set style data histograms\n"
+                  "set style histogram clustered gap 1\n"
+                  "set boxwidth 0.9\n"
+                  "set key top right opaque box\n"
+                  "set xzeroaxis lt -1\n",
+                  "set yrange [", Num(lo), ":", Num(hi), "]\n");
+  const std::string plot = absl::StrCat("plot for [i=2:", chart.series.size() + 1,
+                                        "] $groups using i:xtic(1) title columnheader(i)\n");
+  return Render(body, plot, svg_path, png_path);
+}
+
+}  // namespace xrl::report

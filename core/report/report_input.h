@@ -1,0 +1,71 @@
+// What a pipeline report shows: per environment, the evaluation of the teacher and of each
+// student, and the students themselves (tree rules, logistic-regression weights).
+#ifndef XRL_CORE_REPORT_REPORT_INPUT_H_
+#define XRL_CORE_REPORT_REPORT_INPUT_H_
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace xrl::report {
+
+// One agent's evaluation (returns in the environment's reward units, over `episodes` episodes).
+struct AgentResult {
+  std::string name;   // "teacher", "tree-d1" .. "tree-d<k>", "logreg"
+  std::string label;  // for people: "PPO teacher", "tree depth 3", "logistic regression"
+  std::string model_job;
+  std::string evaluate_job;
+  int episodes = 0;
+  double mean_return = 0.0;
+  double std_return = 0.0;  // population standard deviation over the episodes
+  double min_return = 0.0;
+  double max_return = 0.0;
+  // Students: fraction of the states the student visits on which it picks the teacher's action.
+  std::optional<double> fidelity;
+  // Students: agreement with the teacher's labels on the training dataset.
+  std::optional<double> train_accuracy;
+  int n_leaves = 0;  // trees only
+  int depth = 0;     // trees only: the fitted depth (<= max depth)
+  int max_depth = 0;
+  // Teacher: PPO training wall time; students: fit time. Seconds.
+  double fit_seconds = 0.0;
+};
+
+struct EnvResults {
+  std::string env_id;
+  int64_t teacher_timesteps = 0;
+  int64_t dataset_rows = 0;
+  std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
+  // Max depth -> explain::TreeRulesJson of the tree distilled with that limit.
+  std::map<int, nlohmann::json> tree_rules;
+  // The logistic regression's saved model (LogisticRegression::ToJson), or null.
+  nlohmann::json logreg;
+
+  const AgentResult* Find(const std::string& name) const;
+};
+
+struct ReportInput {
+  std::string title = "Explainable RL through behavioural cloning";
+  std::string command;  // the command line that produced the results, shown in the report
+  uint64_t seed = 0;
+  double wall_seconds = 0.0;  // the whole pipeline
+  std::vector<EnvResults> envs;
+};
+
+nlohmann::json ToJson(const AgentResult& a);
+nlohmann::json ToJson(const EnvResults& e);
+// The report's results.json.
+nlohmann::json ToJson(const ReportInput& r);
+absl::StatusOr<ReportInput> ReportInputFromJson(const nlohmann::json& j);
+
+// results.csv: one row per (environment, agent), RFC 4180, header first.
+std::string ResultsCsv(const ReportInput& r);
+
+}  // namespace xrl::report
+
+#endif  // XRL_CORE_REPORT_REPORT_INPUT_H_
