@@ -46,6 +46,7 @@ const char* StateName(v1::JobState state) {
 nlohmann::json JobToJson(const v1::Job& job) {
   nlohmann::json j = {{"id", job.id()},
                       {"kind", job.kind()},
+                      {"parent", job.parent()},
                       {"state", StateName(job.state())},
                       {"done", job.done()},
                       {"progress", job.progress()},
@@ -70,12 +71,16 @@ void PrintJob(const v1::Job& job, const GlobalOptions& global, std::ostream& out
   TablePrinter table({"FIELD", "VALUE"});
   table.AddRow({"id", job.id()});
   table.AddRow({"kind", job.kind()});
+  if (!job.parent().empty()) table.AddRow({"parent", job.parent()});
   table.AddRow({"state", StateName(job.state())});
   table.AddRow({"progress", absl::StrFormat("%.0f%%", 100 * job.progress())});
   for (const auto& [key, value] : j["spec"].items()) table.AddRow({"spec." + key, Brief(value)});
   if (j.contains("result")) {
     for (const auto& [key, value] : j["result"].items()) {
-      if (key == "curve" || key == "rules" || key == "lengths") continue;  // see -o json
+      if (key == "curve" || key == "rules" || key == "lengths" || key == "results" ||
+          key == "files" || key == "returns") {
+        continue;  // see -o json
+      }
       table.AddRow({"result." + key, Brief(value)});
     }
   }
@@ -90,12 +95,12 @@ void PrintJobs(const std::vector<v1::Job>& jobs, const GlobalOptions& global, st
     out << all.dump() << "\n";
     return;
   }
-  TablePrinter table({"ID", "KIND", "STATE", "PROGRESS", "ENV"});
+  TablePrinter table({"ID", "KIND", "STATE", "PROGRESS", "ENV", "PARENT"});
   for (const v1::Job& job : jobs) {
     const nlohmann::json spec = ParseOrString(job.spec_json());
     table.AddRow({job.id(), job.kind(), StateName(job.state()),
                   absl::StrFormat("%.0f%%", 100 * job.progress()),
-                  spec.is_object() ? spec.value("env_id", "") : ""});
+                  spec.is_object() ? spec.value("env_id", "") : "", job.parent()});
   }
   table.Print(out);
 }

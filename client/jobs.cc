@@ -16,6 +16,7 @@ struct JobsArgs {
   std::string id;
   std::string kind;
   std::string state;
+  std::string parent;
 };
 
 const std::map<std::string, v1::JobState>& States() {
@@ -36,13 +37,15 @@ void RegisterJobs(CLI::App& app, const GlobalOptions& global) {
 
   CLI::App* list = jobs->add_subcommand("list", "List jobs in submission order");
   list->add_option("--kind", args->kind, "Only this kind")
-      ->check(CLI::IsMember({"train", "collect", "distill", "evaluate"}));
+      ->check(CLI::IsMember({"train", "collect", "distill", "evaluate", "pipeline", "upload"}));
+  list->add_option("--parent", args->parent, "Only the children of this pipeline job");
   list->add_option("--state", args->state, "Only this state")
       ->check(CLI::IsMember({"QUEUED", "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED"}));
   list->callback([&global, args] {
     JobClient client = MakeJobClient(global);
     v1::ListJobsRequest request;
     request.set_kind(args->kind);
+    request.set_parent(args->parent);
     if (!args->state.empty()) request.set_state(States().at(args->state));
     request.set_page_size(1000);
     std::vector<v1::Job> all;

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every build, test and run dependency of xrl from Debian 12's archive.
+# Installs every build, test and run dependency of xrl from Debian 12's archive: the report
+# renders plots with gnuplot and trees with Graphviz; its test opens the page in headless Chromium.
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 set -euo pipefail
 
@@ -9,6 +10,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsqlite3-dev openssl python3
+  gnuplot-nox graphviz fonts-dejavu-core chromium
 )
 
 missing=()

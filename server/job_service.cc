@@ -162,6 +162,7 @@ grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext* context,
   for (const JobRecord& job : jobs_->List()) {
     if (job.sequence <= after) continue;
     if (!request->kind().empty() && job.kind != request->kind()) continue;
+    if (!request->parent().empty() && job.parent != request->parent()) continue;
     if (request->state() != xrl::v1::JOB_STATE_UNSPECIFIED &&
         ToProto(job.state) != request->state()) {
       continue;

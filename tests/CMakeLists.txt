@@ -47,11 +47,18 @@ xrl_add_test(core_students_test LABEL unit
     core/students/logistic_regression_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_report_test LABEL unit
+  SOURCES
+    core/report/report_test.cc
+    core/util/base64_subprocess_test.cc
+  LIBS xrl_core)
+
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/environment_service_test.cc
     server/job_manager_test.cc
     server/job_runners_test.cc
+    server/pipeline_runner_test.cc
     server/job_store_test.cc
     server/session_manager_test.cc
   LIBS xrl_server_lib xrl_client_lib)
@@ -71,3 +78,8 @@ add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME integration.pipeline
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pipeline_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.pipeline PROPERTIES LABELS integration TIMEOUT 600)

@@ -10,29 +10,6 @@ XRLCTL=$2
 DATA=$3
 # shellcheck source=tests/integration/lib.sh
 source "$(dirname "$0")/lib.sh"
-# json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE.
-json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
-
-start_server() {
-  rm -f "$work/port"
-  "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" --workers 2 \
-    >>"$work/xrld.log" 2>&1 &
-  server_pid=$!
-  for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
-  [[ -s "$work/port" ]] || { echo "FAIL: xrld did not start"; cat "$work/xrld.log"; exit 1; }
-  port=$(cat "$work/port")
-}
-ctl() { "$XRLCTL" --server "127.0.0.1:$port" "$@"; }
-# wait_state ID STATE: polls until the job is in STATE (10 s at most).
-wait_state() {
-  for _ in $(seq 1 200); do
-    ctl -o json jobs get "$1" >"$work/poll.json" 2>/dev/null
-    [[ "$(json "$work/poll.json" "d['state']")" == "$2" ]] && return 0
-    sleep 0.05
-  done
-  return 1
-}
-
 start_server
 
 # The chain, waiting for each job; -o json gives one object per job.

@@ -17,6 +17,30 @@ pass() { checks=$((checks + 1)); }
 # check CONDITION DESCRIPTION: evaluates the bash condition.
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 
+# The server helpers need XRLD and XRLCTL; start_server sets `port` and `server_pid`.
+# json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE.
+json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
+
+start_server() {
+  rm -f "$work/port"
+  "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" --workers 2 \
+    >>"$work/xrld.log" 2>&1 &
+  server_pid=$!
+  for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+  [[ -s "$work/port" ]] || { echo "FAIL: xrld did not start"; cat "$work/xrld.log"; exit 1; }
+  port=$(cat "$work/port")
+}
+ctl() { "$XRLCTL" --server "127.0.0.1:$port" "$@"; }
+# wait_state ID STATE: polls until the job is in STATE (10 s at most).
+wait_state() {
+  for _ in $(seq 1 200); do
+    ctl -o json jobs get "$1" >"$work/poll.json" 2>/dev/null
+    [[ "$(json "$work/poll.json" "d['state']")" == "$2" ]] && return 0
+    sleep 0.05
+  done
+  return 1
+}
+
 # Prints the closing "N passed, M failed" line and returns non-zero if anything failed.
 finish() {
   echo "$checks passed, $failures failed"

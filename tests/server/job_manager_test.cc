@@ -187,3 +187,34 @@ TEST(JobManagerTest, BadRequests) {
 
 }  // namespace
 }  // namespace xrl::server
+
+namespace xrl::server {
+namespace {
+
+TEST(JobManagerTest, CoordinatorJobsRunBesideTheWorkersAndTagTheirChildren) {
+  InMemoryJobStore store;
+  Recorder recorder;
+  // One worker: a coordinator that took it would wait for its child forever.
+  JobManager m(&store, {{"echo", recorder.runner()}}, {.workers = 1});
+  m.AddRunner("pipeline", [&m](const JobRecord& job,
+                               JobContext&) -> absl::StatusOr<nlohmann::json> {
+    absl::StatusOr<JobRecord> child = m.Submit("echo", {{"x", 21}}, job.id);
+    if (!child.ok()) return child.status();
+    int64_t seen = m.ChangeCount();
+    while (!m.Get(child->id)->done()) seen = m.WaitForAnyChange(seen, milliseconds(100));
+    return m.Get(child->id)->result;
+  });
+  ASSERT_TRUE(m.Start().ok());
+  const std::string id = m.Submit("pipeline", nlohmann::json::object())->id;
+  const JobRecord done = AwaitDone(m, id);
+  ASSERT_EQ(done.state, JobState::kSucceeded) << done.error;
+  EXPECT_EQ(done.result["doubled"], 42);
+  const std::vector<JobRecord> all = m.List();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].parent, id);
+  EXPECT_EQ(store.Get(all[1].id)->parent, id);  // persisted
+  EXPECT_TRUE(all[0].parent.empty());
+}
+
+}  // namespace
+}  // namespace xrl::server

@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# End-to-end pipeline test: the real xrld driven by the real xrlctl runs the paper's pipeline on
+# all three environments with the paper's budgets, downloads the report, and real headless
+# Chromium renders index.html and reports every figure's rendered size; then bad input,
+# cancellation and run-to-run determinism.
+# Usage: pipeline_test.sh XRLD XRLCTL TESTDATA_DIR
+set -uo pipefail
+
+XRLD=$1
+XRLCTL=$2
+DATA=$3
+# shellcheck source=tests/integration/lib.sh
+source "$(dirname "$0")/lib.sh"
+
+start_server
+
+# The whole pipeline, followed live.
+ctl pipeline --env all --watch --out "$work/report" >"$work/out.txt" 2>"$work/watch.err"
+check '[[ $? -eq 0 ]]' "pipeline --env all --watch exits 0"
+pipeline=$(sed -n 's/^pipeline \(j[0-9a-f]*\): .*/\1/p' "$work/out.txt")
+check '[[ -n "$pipeline" ]]' "the pipeline's id is printed"
+check '[[ $(grep -c "^\(CartPole-v1\|MountainCar-v0\|Acrobot-v1\) .*return" "$work/out.txt") -eq 18 ]]' \
+  "a result line per agent as it finishes (18)"
+check 'grep -q "^CartPole-v1 *tree d3 *[0-9]" "$work/out.txt"' "the final results table"
+check 'grep -q "report: $work/report/index.html" "$work/out.txt"' "says where the report is"
+check 'grep -q "CartPole-v1/train/teacher *SUCCEEDED" "$work/watch.err"' "child jobs shown on stderr"
+
+r="$work/report"
+check '[[ "$(json "$r/results.json" "len(d[\"envs\"])")" == 3 ]]' "results.json has 3 environments"
+check '[[ "$(json "$r/results.json" "[len(e[\"agents\"]) for e in d[\"envs\"]]")" == "[6, 6, 6]" ]]' \
+  "6 agents per environment"
+check '[[ "$(json "$r/results.json" "[a[\"name\"] for a in d[\"envs\"][0][\"agents\"]]")" == "['"'"'teacher'"'"', '"'"'tree-d1'"'"', '"'"'tree-d2'"'"', '"'"'tree-d3'"'"', '"'"'tree-d4'"'"', '"'"'logreg'"'"']" ]]' \
+  "teacher, trees d1-d4, logreg"
+# Seeded teachers with the paper's budgets; bounds with margin below what seed 0 reaches.
+check '[[ "$(json "$r/results.json" "d[\"envs\"][0][\"agents\"][0][\"mean_return\"] >= 475")" == True ]]' \
+  "CartPole-v1 teacher solves it"
+check '[[ "$(json "$r/results.json" "d[\"envs\"][1][\"agents\"][0][\"mean_return\"] >= -130")" == True ]]' \
+  "MountainCar-v0 teacher reaches the flag quickly"
+check '[[ "$(json "$r/results.json" "d[\"envs\"][2][\"agents\"][0][\"mean_return\"] >= -100")" == True ]]' \
+  "Acrobot-v1 teacher solves it"
+check '[[ "$(json "$r/results.json" "all(a[\"fidelity\"] is not None and 0 <= a[\"fidelity\"] <= 1 for e in d[\"envs\"] for a in e[\"agents\"][1:])")" == True ]]' \
+  "every student has a fidelity in [0, 1]"
+check '[[ $(wc -l <"$r/results.csv") -eq 19 ]]' "results.csv: header + 18 rows"
+for env in cartpole-v1 mountaincar-v0 acrobot-v1; do
+  for fig in returns importances-d3 logreg-weights tree-d3; do
+    for ext in svg png; do
+      check '[[ -s "$r/figures/$env-$fig.$ext" ]]' "figure $env-$fig.$ext"
+    done
+  done
+  for d in 1 2 3 4; do
+    check '[[ -s "$r/rules/$env-tree-d$d.json" && -s "$r/rules/$env-tree-d$d.txt" ]]' \
+      "rules of $env tree d$d"
+  done
+done
+check 'grep -q "|--- " "$r/rules/cartpole-v1-tree-d3.txt"' "text rules in export_text layout"
+
+# The pipeline is a job with its children.
+ctl -o json jobs list --parent "$pipeline" >"$work/children.json"
+check '[[ "$(json "$work/children.json" "len(d)")" == 39 ]]' "39 child jobs (13 per environment)"
+check '[[ "$(json "$work/children.json" "sorted(set(j[\"state\"] for j in d))")" == "['"'"'SUCCEEDED'"'"']" ]]' \
+  "every child succeeded"
+ctl -o json jobs get "$pipeline" >"$work/pipeline.json"
+check '[[ "$(json "$work/pipeline.json" "d[\"kind\"], d[\"state\"]")" == "pipeline SUCCEEDED" ]]' \
+  "the pipeline job SUCCEEDED"
+
+# Real headless Chromium renders the page; its script records each figure's rendered size.
+chrome=(chromium --headless --no-sandbox --disable-gpu --disable-background-networking
+  --user-data-dir="$work/chrome" --virtual-time-budget=10000)
+"${chrome[@]}" --dump-dom "file://$r/index.html" >"$work/dom.html" 2>"$work/chrome.log"
+check '[[ -s "$work/dom.html" ]]' "chromium dumped the DOM"
+check 'grep -q "data-figures=\"12\"" "$work/dom.html"' "12 figures in the page"
+check 'grep -q "data-figures-rendered=\"12\"" "$work/dom.html"' "all 12 figures rendered"
+check '[[ $(grep -o "data-rendered=\"[1-9][0-9]*x[1-9][0-9]*\"" "$work/dom.html" | wc -l) -eq 12 ]]' \
+  "every figure has a non-zero size"
+"${chrome[@]}" --window-size=1200,3000 --screenshot="$work/shot.png" "file://$r/index.html" \
+  >>"$work/chrome.log" 2>&1
+# The screenshot is a PNG with many distinct colours (figures, not a blank page).
+colours=$(python3 - "$work/shot.png" <<'PY'
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+assert data[:8] == b"\x89PNG\r\n\x1a\n"
+pos, idat, width, height = 8, b"", 0, 0
+while pos < len(data):
+    n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    if kind == b"IHDR":
+        width, height, depth, ctype = struct.unpack(">IIBB", body[:10])
+        channels = {2: 3, 6: 4}[ctype]
+    elif kind == b"IDAT":
+        idat += body
+    pos += 12 + n
+raw = zlib.decompress(idat)
+stride = width * channels + 1
+colours = set()
+for y in range(0, height, 7):
+    row = raw[y * stride + 1:(y + 1) * stride]  # filtered bytes: enough to tell blank from not
+    for x in range(0, width * channels, channels * 5):
+        colours.add(row[x:x + 3])
+print(len(colours))
+PY
+)
+check '[[ "${colours:-0}" -gt 50 ]]' "the screenshot is not blank ($colours colours)"
+
+# Bad input: usage errors exit 2, server refusals exit 1 and name the field.
+ctl pipeline --env Pong-v5 --wait >/dev/null 2>"$work/err.txt"
+check '[[ $? -eq 1 ]] && grep -q "env_ids" "$work/err.txt"' "unknown environment: exit 1 naming env_ids"
+ctl pipeline --env all --depths 0 >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "depth 0: usage error"
+ctl pipeline --seed 3 >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "--env missing: usage error"
+train=$(json "$work/children.json" "[j[\"id\"] for j in d if j[\"kind\"] == \"train\"][0]")
+ctl report download "$train" --out "$work/nope" >/dev/null 2>"$work/err.txt"
+check '[[ $? -eq 1 ]] && grep -q "report bundle" "$work/err.txt"' "a train job has no report"
+check '[[ ! -e "$work/nope/index.html" ]]' "nothing written for a bad download"
+
+# Cancelling a pipeline from another client cancels its children.
+ctl -o json pipeline --env all --seed 5 >"$work/p2.json"
+p2=$(json "$work/p2.json" "d['id']")
+wait_state "$p2" RUNNING
+check '[[ $? -eq 0 ]]' "second pipeline running"
+ctl jobs cancel "$p2" >/dev/null
+wait_state "$p2" CANCELLED
+check '[[ $? -eq 0 ]]' "pipeline cancelled"
+sleep 0.5
+ctl -o json jobs list --parent "$p2" >"$work/c2.json"
+check '[[ "$(json "$work/c2.json" "len(d) > 0 and all(j[\"done\"] for j in d)")" == True ]]' \
+  "its children are stopped"
+
+# Determinism: the same seed gives the same CartPole-v1 results, bit for bit.
+ctl pipeline --env CartPole-v1 --wait --out "$work/again" >/dev/null 2>&1
+check '[[ $? -eq 0 ]]' "CartPole-v1 pipeline again"
+same=$(python3 -c "
+import json
+a = json.load(open('$r/results.json'))['envs'][0]
+b = json.load(open('$work/again/results.json'))['envs'][0]
+keys = ('mean_return', 'std_return', 'fidelity', 'n_leaves')
+print([[x[k] for k in keys] for x in a['agents']] == [[x[k] for k in keys] for x in b['agents']]
+      and a['tree_rules'] == b['tree_rules'])")
+check '[[ "$same" == True ]]' "same seed, same results and trees"
+
+finish
