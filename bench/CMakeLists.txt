@@ -12,3 +12,6 @@ target_link_libraries(students_bench PRIVATE xrl_core benchmark::benchmark xrl_b
 
 add_executable(bc_bench bc_bench.cc)
 target_link_libraries(bc_bench PRIVATE xrl_core xrl_build_flags)
+
+add_executable(imitation_bench imitation_bench.cc)
+target_link_libraries(imitation_bench PRIVATE xrl_core xrl_build_flags)

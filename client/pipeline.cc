@@ -29,6 +29,8 @@ struct PipelineArgs {
   int steps = 0;
   int episodes = 0;
   std::vector<int> depths;
+  std::vector<std::string> methods;
+  bool frontier = false;
   bool no_logreg = false;
   std::string out = "xrl-report";
   bool wait = false;
@@ -97,7 +99,9 @@ std::string CommandLine(const PipelineArgs& a) {
   if (a.timesteps != 0) absl::StrAppend(&cmd, " --timesteps ", a.timesteps);
   if (a.steps != 0) absl::StrAppend(&cmd, " --steps ", a.steps);
   if (a.episodes != 0) absl::StrAppend(&cmd, " --episodes ", a.episodes);
+  if (a.frontier) absl::StrAppend(&cmd, " --frontier");
   if (!a.depths.empty()) absl::StrAppend(&cmd, " --depths ", absl::StrJoin(a.depths, ","));
+  if (!a.methods.empty()) absl::StrAppend(&cmd, " --methods ", absl::StrJoin(a.methods, ","));
   if (a.no_logreg) absl::StrAppend(&cmd, " --no-logreg");
   return cmd;
 }
@@ -118,7 +122,14 @@ void RunPipeline(const GlobalOptions& global, const PipelineArgs& args) {
   spec->set_timesteps(args.timesteps);
   if (args.steps != 0) spec->set_steps(args.steps);
   if (args.episodes != 0) spec->set_episodes(args.episodes);
-  for (int d : args.depths) spec->add_depths(d);
+  std::vector<int> depths = args.depths;
+  std::vector<std::string> methods = args.methods;
+  if (args.frontier) {
+    if (depths.empty()) depths = {1, 2, 3, 4, 5, 6};
+    if (methods.empty()) methods = {"bc", "dagger", "viper"};
+  }
+  for (int d : depths) spec->add_depths(d);
+  for (const std::string& m : methods) spec->add_methods(m);
   if (args.no_logreg) spec->set_logreg(false);
   spec->set_command(CommandLine(args));
 
@@ -198,6 +209,13 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--depths", args->depths, "Tree max depths, comma-separated (default 1,2,3,4)")
       ->delimiter(',')
       ->check(CLI::Range(1, 20));
+  cmd->add_option("--methods", args->methods,
+                  "Distillation methods, comma-separated: bc (default), dagger, viper")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"bc", "dagger", "viper"}));
+  cmd->add_flag("--frontier", args->frontier,
+                "The tree-size frontier: depths 1-6 by bc, dagger and viper (unless --depths or "
+                "--methods say otherwise)");
   cmd->add_flag("--no-logreg", args->no_logreg, "Skip the logistic-regression student");
   cmd->add_option("--out", args->out, "Directory the report is downloaded to")
       ->capture_default_str();

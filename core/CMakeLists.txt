@@ -17,6 +17,8 @@ add_library(xrl_core STATIC
   eval/fidelity.cc
   explain/decision_explanation.cc
   explain/tree_export.cc
+  imitation/action_values.cc
+  imitation/dagger.cc
   nn/adam.cc
   nn/mlp.cc
   report/charts.cc

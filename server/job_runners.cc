@@ -8,6 +8,7 @@
 #include "core/eval/evaluate.h"
 #include "core/eval/fidelity.h"
 #include "core/explain/tree_export.h"
+#include "core/imitation/dagger.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/students/cart.h"
 #include "core/students/logistic_regression.h"
@@ -105,13 +106,45 @@ absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nloh
     return out;
   }
   if (kind == "distill") {
-    if (absl::Status s = AllowOnly(out, {"dataset", "student", "tree", "logreg"}); !s.ok())
+    if (absl::Status s =
+            AllowOnly(out, {"dataset", "student", "tree", "logreg", "method", "dagger"});
+        !s.ok())
       return s;
     absl::StatusOr<JobRecord> dataset = Reference(out, "dataset", {"collect", "upload"}, lookup);
     if (!dataset.ok()) return dataset.status();
     const std::string student = out.value("student", "");
     if (student != "tree" && student != "logreg") {
       return FieldError("student", "must be 'tree' or 'logreg'");
+    }
+    if (!out.contains("method")) out["method"] = "bc";
+    const nlohmann::json method = out["method"];
+    if (method != "bc" && method != "dagger" && method != "viper") {
+      return FieldError("method", "must be 'bc', 'dagger' or 'viper'");
+    }
+    if (method == "bc") {
+      if (out.contains("dagger")) return FieldError("dagger", "only for method dagger or viper");
+    } else {
+      if (dataset->kind != "collect") {
+        return FieldError("method", absl::StrCat(method.get<std::string>(),
+                                                 " needs a dataset collected from a teacher (a "
+                                                 "collect job), not an upload"));
+      }
+      // Defaults make round 0 the collect job's own dataset; gamma defaults to the teacher's.
+      imitation::DaggerOptions dagger;
+      dagger.steps_per_iteration = dataset->spec["steps"];
+      dagger.rollout_seed = dataset->spec["seed"];
+      const nlohmann::json given = out.value("dagger", nlohmann::json::object());
+      if (absl::Status s = imitation::ApplyJson(given, &dagger);
+          !s.ok() || !(s = dagger.Validate()).ok()) {
+        return FieldError("dagger", std::string(s.message()));
+      }
+      if (given.contains("viper")) {
+        return FieldError("dagger", "viper: set by method ('viper'), not here");
+      }
+      dagger.viper = method == "viper";
+      nlohmann::json normalized = imitation::ToJson(dagger);
+      if (!given.contains("gamma")) normalized["gamma"] = nullptr;
+      out["dagger"] = normalized;
     }
     students::CartOptions tree;
     if (absl::Status s = students::ApplyJson(out.value("tree", nlohmann::json::object()), &tree);
@@ -200,19 +233,57 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
                           {"class_counts", d->ClassCounts()}};
   };
   runners["distill"] = [artifacts](const JobRecord& job,
-                                   JobContext&) -> absl::StatusOr<nlohmann::json> {
+                                   JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
     absl::StatusOr<nlohmann::json> saved = artifacts->Read(job.spec["dataset"]);
     if (!saved.ok()) return saved.status();
     absl::StatusOr<data::Dataset> d = data::DatasetFromJson(*saved);
     if (!d.ok()) return d.status();
-    nlohmann::json result = {{"model", job.id}, {"student", job.spec["student"]}};
-    const rl::Policy* policy = nullptr;
+    const std::string method = job.spec.value("method", "bc");
+    std::unique_ptr<rl::Policy> teacher;
+    imitation::DaggerOptions dagger;
+    if (method != "bc") {
+      absl::StatusOr<nlohmann::json> t = artifacts->Read(job.spec["teacher"]);
+      if (!t.ok()) return t.status();
+      absl::StatusOr<std::unique_ptr<rl::Policy>> loaded = students::PolicyFromJson(*t);
+      if (!loaded.ok()) return loaded.status();
+      teacher = *std::move(loaded);
+      nlohmann::json options = job.spec["dagger"];
+      if (options["gamma"].is_null()) {
+        options["gamma"] = t->contains("config") ? (*t)["config"].value("gamma", 0.99) : 0.99;
+      }
+      if (absl::Status s = imitation::ApplyJson(options, &dagger); !s.ok()) return s;
+    }
+    nlohmann::json result = {{"model", job.id}, {"student", job.spec["student"]},
+                             {"method", method}};
+    // Fits with `fit` (behaviour cloning) or through DAgger/VIPER rounds of it.
+    auto distil = [&]<typename Model>(
+                      const imitation::StudentFitter<Model>& fit) -> absl::StatusOr<Model> {
+      if (method == "bc") return fit(*d, {});
+      absl::StatusOr<imitation::DaggerResult<Model>> r = imitation::RunDagger<Model>(
+          *teacher, fit, dagger, &ctx.cancel, [&](const imitation::DaggerRound& round) {
+            ctx.report(static_cast<double>(round.iteration + 1) / dagger.iterations,
+                       {{"iteration", round.iteration},
+                        {"iterations", dagger.iterations},
+                        {"rows", round.rows},
+                        {"eval_mean_return", round.eval_mean_return}});
+          });
+      if (!r.ok()) return r.status();
+      nlohmann::json rounds = nlohmann::json::array();
+      for (const imitation::DaggerRound& round : r->rounds) rounds.push_back(ToJson(round));
+      result["rounds"] = rounds;
+      result["best_iteration"] = r->best_iteration;
+      result["aggregated_rows"] = r->dataset.size();
+      return *std::move(r->best);
+    };
+    const auto fit_start = std::chrono::steady_clock::now();
     std::unique_ptr<rl::Policy> owned;
     if (job.spec["student"] == "tree") {
       students::CartOptions options;
       if (absl::Status s = students::ApplyJson(job.spec["tree"], &options); !s.ok()) return s;
-      const auto fit_start = std::chrono::steady_clock::now();
-      absl::StatusOr<students::DecisionTree> tree = students::FitCart(*d, options);
+      absl::StatusOr<students::DecisionTree> tree = distil(imitation::StudentFitter<students::DecisionTree>(
+          [&](const data::Dataset& data, std::span<const double> w) {
+            return students::FitCart(data, options, w);
+          }));
       if (!tree.ok()) return tree.status();
       result["fit_seconds"] = SecondsSince(fit_start);
       if (absl::Status s = artifacts->Write(job.id, tree->ToJson()); !s.ok()) return s;
@@ -224,9 +295,11 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
     } else {
       students::LogRegOptions options;
       if (absl::Status s = students::ApplyJson(job.spec["logreg"], &options); !s.ok()) return s;
-      const auto fit_start = std::chrono::steady_clock::now();
       absl::StatusOr<students::LogisticRegression> model =
-          students::FitLogisticRegression(*d, options);
+          distil(imitation::StudentFitter<students::LogisticRegression>(
+              [&](const data::Dataset& data, std::span<const double> w) {
+                return students::FitLogisticRegression(data, options, w);
+              }));
       if (!model.ok()) return model.status();
       result["fit_seconds"] = SecondsSince(fit_start);
       if (absl::Status s = artifacts->Write(job.id, model->ToJson()); !s.ok()) return s;
@@ -234,8 +307,9 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
       result["coefficients"] = model->ToJson()["coef"];
       owned = std::make_unique<students::LogisticRegression>(*std::move(model));
     }
-    policy = owned.get();
-    absl::StatusOr<double> accuracy = eval::DatasetAgreement(*policy, *d);
+    // Agreement with the teacher's labels on the collected dataset (for DAgger and VIPER too,
+    // though they trained on more).
+    absl::StatusOr<double> accuracy = eval::DatasetAgreement(*owned, *d);
     if (!accuracy.ok()) return accuracy.status();
     result["train_accuracy"] = *accuracy;
     return result;

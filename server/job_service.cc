@@ -79,6 +79,7 @@ absl::StatusOr<std::pair<std::string, nlohmann::json>> SpecOf(const xrl::v1::Sub
       spec = *options;
       spec["dataset"] = r.distill().dataset();
       spec["student"] = r.distill().student();
+      if (!r.distill().method().empty()) spec["method"] = r.distill().method();
       if (r.distill().has_max_depth()) {
         if (!spec.contains("tree")) spec["tree"] = nlohmann::json::object();
         spec["tree"]["max_depth"] = r.distill().max_depth();
@@ -101,6 +102,9 @@ absl::StatusOr<std::pair<std::string, nlohmann::json>> SpecOf(const xrl::v1::Sub
         spec["depths"] = std::vector<int>(p.depths().begin(), p.depths().end());
       }
       if (p.has_logreg()) spec["logreg"] = p.logreg();
+      if (p.methods_size() > 0) {
+        spec["methods"] = std::vector<std::string>(p.methods().begin(), p.methods().end());
+      }
       spec["command"] = p.command();
       return std::pair{std::string("pipeline"), spec};
     }

@@ -26,10 +26,26 @@ struct Child {
   JobRecord last;  // its state at the latest look
 };
 
-std::string AgentLabel(const std::string& agent) {
+// A student agent: the method that distils it, the student kind and (trees) the max depth.
+struct StudentPlan {
+  std::string name;  // "tree-d3", "dagger-tree-d3", "logreg", "dagger-logreg", ...
+  std::string method;
+  std::string student;
+  int max_depth = 0;
+};
+
+std::string AgentLabel(const std::string& agent, const std::string& method) {
   if (agent == "teacher") return "PPO teacher";
-  if (agent == "logreg") return "logistic regression";
-  return absl::StrCat("tree d", agent.substr(agent.find('d') + 1));
+  const std::string prefix = method == "dagger" ? "DAgger " : method == "viper" ? "VIPER " : "";
+  if (agent.ends_with("logreg")) return absl::StrCat(prefix, "logistic regression");
+  return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
+}
+
+std::string MethodOf(const std::string& agent) {
+  if (agent == "teacher") return "";
+  if (agent.starts_with("dagger-")) return "dagger";
+  if (agent.starts_with("viper-")) return "viper";
+  return "bc";
 }
 
 // Runs one pipeline job: a loop that submits each child once its inputs have succeeded, until
@@ -46,8 +62,17 @@ class PipelineRun {
         context_(context),
         start_(std::chrono::steady_clock::now()) {
     for (const nlohmann::json& e : job.spec["env_ids"]) env_ids_.push_back(e);
-    for (int d : job.spec["depths"]) students_.push_back(absl::StrCat("tree-d", d));
-    if (job.spec["logreg"].get<bool>()) students_.push_back("logreg");
+    for (const nlohmann::json& m : job.spec["methods"]) {
+      const std::string method = m;
+      const std::string prefix = method == "bc" ? "" : method + "-";
+      for (int d : job.spec["depths"]) {
+        students_.push_back({absl::StrCat(prefix, "tree-d", d), method, "tree", d});
+      }
+      // Logistic regression by behaviour cloning (the paper's) and by DAgger.
+      if (job.spec["logreg"].get<bool>() && method != "viper") {
+        students_.push_back({prefix + "logreg", method, "logreg", 0});
+      }
+    }
     // After a restart: the children submitted before it, reused when their spec matches.
     for (JobRecord& j : jobs_->List()) {
       if (j.parent == job.id) previous_.push_back(std::move(j));
@@ -179,14 +204,11 @@ class PipelineRun {
     }
     const JobRecord* collect = Succeeded(Role(env, "collect", ""));
     if (collect == nullptr) return absl::OkStatus();
-    for (const std::string& student : students_) {
-      nlohmann::json distill = {{"dataset", collect->id}};
-      if (student == "logreg") {
-        distill["student"] = "logreg";
-      } else {
-        distill["student"] = "tree";
-        distill["tree"] = {{"max_depth", std::stoi(student.substr(6))}};
-      }
+    for (const StudentPlan& plan : students_) {
+      const std::string& student = plan.name;
+      nlohmann::json distill = {{"dataset", collect->id}, {"student", plan.student}};
+      if (plan.method != "bc") distill["method"] = plan.method;
+      if (plan.student == "tree") distill["tree"] = {{"max_depth", plan.max_depth}};
       if (absl::Status s = Ensure(env, "distill", student, distill); !s.ok()) return s;
       const JobRecord* model = Succeeded(Role(env, "distill", student));
       if (model == nullptr) continue;
@@ -213,7 +235,8 @@ class PipelineRun {
     if (eval == nullptr || model == nullptr) return std::nullopt;
     report::AgentResult a;
     a.name = agent;
-    a.label = AgentLabel(agent);
+    a.method = MethodOf(agent);
+    a.label = AgentLabel(agent, a.method);
     a.model_job = model->id;
     a.evaluate_job = eval->id;
     const nlohmann::json& r = eval->result;
@@ -238,7 +261,7 @@ class PipelineRun {
 
   std::vector<std::string> Agents() const {
     std::vector<std::string> agents = {"teacher"};
-    agents.insert(agents.end(), students_.begin(), students_.end());
+    for (const StudentPlan& p : students_) agents.push_back(p.name);
     return agents;
   }
 
@@ -285,8 +308,8 @@ class PipelineRun {
           absl::StatusOr<nlohmann::json> saved = artifacts_->Read(model->id);
           if (!saved.ok()) return saved.status();
           e.logreg = *std::move(saved);
-        } else {
-          e.tree_rules[e.agents.back().max_depth] = model->result["rules"];
+        } else if (model->result.contains("rules")) {
+          e.tree_rules[agent] = model->result["rules"];
         }
       }
       input.envs.push_back(std::move(e));
@@ -318,7 +341,7 @@ class PipelineRun {
   JobContext& context_;
   const std::chrono::steady_clock::time_point start_;
   std::vector<std::string> env_ids_;
-  std::vector<std::string> students_;  // "tree-d1", ..., "logreg"
+  std::vector<StudentPlan> students_;
   std::vector<JobRecord> previous_;
   std::map<std::string, Child> children_;  // by role "<env>/<kind>[/<agent>]"
 };
@@ -328,7 +351,7 @@ class PipelineRun {
 absl::StatusOr<nlohmann::json> NormalizePipelineSpec(const nlohmann::json& spec) {
   nlohmann::json out = spec.is_null() ? nlohmann::json::object() : spec;
   if (absl::Status s = AllowOnly(out, {"env_ids", "seed", "timesteps", "steps", "episodes",
-                                       "depths", "logreg", "command"});
+                                       "depths", "logreg", "methods", "command"});
       !s.ok()) {
     return s;
   }
@@ -363,6 +386,17 @@ absl::StatusOr<nlohmann::json> NormalizePipelineSpec(const nlohmann::json& spec)
     if (!d.is_number_integer() || d.get<int64_t>() < 1 || d.get<int64_t>() > 20 ||
         !depths.insert(d.get<int64_t>()).second) {
       return FieldError("depths", "must be a list of distinct integers 1..20");
+    }
+  }
+  if (!out.contains("methods")) out["methods"] = {"bc"};
+  std::set<std::string> methods;
+  if (!out["methods"].is_array() || out["methods"].empty()) {
+    return FieldError("methods", "must be a non-empty list of 'bc', 'dagger', 'viper'");
+  }
+  for (const nlohmann::json& m : out["methods"]) {
+    if (!m.is_string() || (m != "bc" && m != "dagger" && m != "viper") ||
+        !methods.insert(m.get<std::string>()).second) {
+      return FieldError("methods", "must be a list of distinct 'bc', 'dagger', 'viper'");
     }
   }
   if (!out.contains("logreg")) out["logreg"] = true;

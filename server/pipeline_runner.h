@@ -4,8 +4,11 @@
 //
 // Spec: {"env_ids": [..] (required, distinct registered ids), "seed" (0, the teachers'),
 //        "timesteps" (0 = each preset's), "steps" (10000, dataset size), "episodes" (100),
-//        "depths" ([1, 2, 3, 4], tree max depths, 1..20), "logreg" (true), "command" ("", shown
-//        in the report)}.
+//        "depths" ([1, 2, 3, 4], tree max depths, 1..20), "methods" (["bc"]; any of "bc",
+//        "dagger", "viper": every depth is distilled by each), "logreg" (true: a logistic
+//        regression by bc, and by dagger when listed), "command" ("", shown in the report)}.
+// Student agents are named "tree-d<k>" and "logreg" (bc), "dagger-tree-d<k>", "dagger-logreg",
+// "viper-tree-d<k>".
 // Metrics while running: {"children": [{"id", "role", "kind", "state"}], "rows": [one per agent
 // whose evaluation finished, as report::AgentResult JSON plus "env_id"]}.
 // Result: {"report" (this job's id: the artifact is the report bundle), "files" [paths],

@@ -130,4 +130,52 @@ std::string GnuplotScript(const GroupedBarChart& chart, const std::string& svg_p
   return Render(body, plot, svg_path, png_path);
 }
 
+std::string GnuplotScript(const LineChart& chart, const std::string& svg_path,
+                          const std::string& png_path) {
+  std::string body;
+  std::vector<double> all_y = chart.references;
+  double x_lo = 0.0, x_hi = 1.0;
+  bool first = true;
+  for (size_t s = 0; s < chart.series.size(); ++s) {
+    absl::StrAppend(&body, "$line", s, " << EOD\n");
+    for (size_t i = 0; i < chart.x[s].size(); ++i) {
+      absl::StrAppend(&body, Num(chart.x[s][i]), " ", Num(chart.y[s][i]), "\n");
+      all_y.push_back(chart.y[s][i]);
+      x_lo = first ? chart.x[s][i] : std::min(x_lo, chart.x[s][i]);
+      x_hi = first ? chart.x[s][i] : std::max(x_hi, chart.x[s][i]);
+      first = false;
+    }
+    absl::StrAppend(&body, "EOD\n");
+  }
+  double lo = all_y.empty() ? 0.0 : *std::min_element(all_y.begin(), all_y.end());
+  double hi = all_y.empty() ? 1.0 : *std::max_element(all_y.begin(), all_y.end());
+  const double pad = std::max(1.0, 0.08 * (hi - lo));
+  absl::StrAppend(&body, "set title ", GnuplotQuote(chart.title), "\n", "set xlabel ",
+                  GnuplotQuote(chart.x_label), "\n", "set ylabel ", GnuplotQuote(chart.y_label),
+                  "\n",
+                  "set grid lc rgb '#dddddd'\n"
+                  "set border 3\nset xtics nomirror 1\nset ytics nomirror\n"
+                  "set key bottom right opaque box\n",
+                  "set xrange [", Num(x_lo - 0.3), ":", Num(x_hi + 0.3), "]\n", "set yrange [",
+                  Num(lo - pad), ":", Num(hi + pad), "]\n");
+  for (size_t r = 0; r < chart.references.size(); ++r) {
+    const std::string y = Num(chart.references[r]);
+    const std::string label = r < chart.reference_labels.size() ? chart.reference_labels[r] : "";
+    absl::StrAppend(&body, "set arrow ", r + 1, " from graph 0, first ", y, " to graph 1, first ",
+                    y, " nohead lw 1.5 dt 2 lc rgb '", r == 0 ? "#4c72b0" : "#c44e52", "' back\n",
+                    "set label ", r + 1, " ", GnuplotQuote(label), " at graph 0.01, first ", y,
+                    " left offset 0,0.7 tc rgb '", r == 0 ? "#4c72b0" : "#c44e52", "' front\n");
+  }
+  static constexpr const char* kColors[] = {"#55a868", "#8172b2", "#dd8452", "#937860",
+                                            "#da8bc3"};
+  std::string plot = "plot ";
+  for (size_t s = 0; s < chart.series.size(); ++s) {
+    absl::StrAppend(&plot, s == 0 ? "" : ", ", "$line", s, " using 1:2 with linespoints lw 2 pt ",
+                    5 + 2 * s, " ps 1.2 lc rgb '", kColors[s % 5], "' title ",
+                    GnuplotQuote(chart.series[s]));
+  }
+  absl::StrAppend(&plot, "\n");
+  return Render(body, plot, svg_path, png_path);
+}
+
 }  // namespace xrl::report

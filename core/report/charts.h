@@ -35,11 +35,25 @@ struct GroupedBarChart {
   std::vector<std::vector<double>> values;  // [series][category]
 };
 
+// Lines with points: one series per method, y against x, plus dashed horizontal references.
+struct LineChart {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<std::string> series;
+  std::vector<std::vector<double>> x;  // [series][point]
+  std::vector<std::vector<double>> y;  // [series][point]
+  std::vector<double> references;      // e.g. the teacher's return and the solved threshold
+  std::vector<std::string> reference_labels;
+};
+
 // A gnuplot script that draws the chart to `svg_path` (720x420 px) and `png_path` (the same at
 // twice the resolution). Paths are written as given (use absolute paths or run in their dir).
 std::string GnuplotScript(const BarChart& chart, const std::string& svg_path,
                           const std::string& png_path);
 std::string GnuplotScript(const GroupedBarChart& chart, const std::string& svg_path,
+                          const std::string& png_path);
+std::string GnuplotScript(const LineChart& chart, const std::string& svg_path,
                           const std::string& png_path);
 
 // `s` as a double-quoted gnuplot string literal.

@@ -3,7 +3,9 @@
 #include <stdlib.h>
 
 #include <cctype>
+#include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -134,6 +136,108 @@ std::string SummaryTable(const ReportInput& input) {
   return HtmlTable(header, rows, numeric);
 }
 
+// Tree agents of `method`, by max depth.
+std::vector<const AgentResult*> TreesOf(const EnvResults& e, const std::string& method) {
+  std::vector<const AgentResult*> trees;
+  for (const AgentResult& a : e.agents) {
+    if (a.method == method && a.n_leaves > 0) trees.push_back(&a);
+  }
+  std::stable_sort(trees.begin(), trees.end(), [](const AgentResult* x, const AgentResult* y) {
+    return x->max_depth < y->max_depth;
+  });
+  return trees;
+}
+
+std::vector<std::string> TreeMethods(const EnvResults& e) {
+  std::vector<std::string> methods;
+  for (const char* m : {"bc", "dagger", "viper"}) {
+    if (!TreesOf(e, m).empty()) methods.push_back(m);
+  }
+  return methods;
+}
+
+std::string MethodName(const std::string& method) {
+  if (method == "bc") return "behaviour cloning";
+  if (method == "dagger") return "DAgger";
+  if (method == "viper") return "VIPER";
+  return method;
+}
+
+// The name of the tree with the fewest leaves (then the smaller depth) whose mean return reaches
+// the threshold; empty if none does.
+std::string SmallestSolving(const EnvResults& e, double threshold) {
+  const AgentResult* best = nullptr;
+  for (const AgentResult& a : e.agents) {
+    if (a.n_leaves == 0 || a.mean_return < threshold) continue;
+    if (best == nullptr || a.n_leaves < best->n_leaves ||
+        (a.n_leaves == best->n_leaves && a.max_depth < best->max_depth)) {
+      best = &a;
+    }
+  }
+  return best == nullptr ? "" : best->name;
+}
+
+// Return against depth per method, drawn when there is more to see than the paper's bars: more
+// than one method or depths beyond 4.
+std::optional<LineChart> FrontierChart(const EnvResults& e, double threshold) {
+  const std::vector<std::string> methods = TreeMethods(e);
+  int max_depth = 0;
+  for (const std::string& m : methods) {
+    for (const AgentResult* a : TreesOf(e, m)) max_depth = std::max(max_depth, a->max_depth);
+  }
+  if (methods.size() < 2 && max_depth <= 4) return std::nullopt;
+  LineChart chart;
+  chart.title = absl::StrCat(e.env_id, ": return against tree depth");
+  chart.x_label = "max depth";
+  chart.y_label = "mean return (100 episodes)";
+  for (const std::string& m : methods) {
+    chart.series.push_back(MethodName(m));
+    chart.x.emplace_back();
+    chart.y.emplace_back();
+    for (const AgentResult* a : TreesOf(e, m)) {
+      chart.x.back().push_back(a->max_depth);
+      chart.y.back().push_back(a->mean_return);
+    }
+  }
+  if (const AgentResult* teacher = e.Find("teacher")) {
+    chart.references.push_back(teacher->mean_return);
+    chart.reference_labels.push_back(
+        absl::StrCat("teacher: ", Fixed(teacher->mean_return, 1)));
+  }
+  chart.references.push_back(threshold);
+  chart.reference_labels.push_back(absl::StrCat("solved: ", util::ShortestDouble(threshold)));
+  return chart;
+}
+
+// Per method, the smallest depth whose tree reaches the solved threshold.
+std::string FrontierTable(const EnvResults& e, double threshold) {
+  std::vector<std::vector<std::string>> rows;
+  for (const std::string& m : TreeMethods(e)) {
+    const AgentResult* found = nullptr;
+    for (const AgentResult* a : TreesOf(e, m)) {
+      if (a->mean_return >= threshold) {
+        found = a;
+        break;
+      }
+    }
+    rows.push_back({HtmlEscape(MethodName(m)),
+                    found ? std::to_string(found->max_depth) : "none",
+                    found ? std::to_string(found->n_leaves) : "&ndash;",
+                    found ? Fixed(found->mean_return, 1) : "&ndash;"});
+  }
+  std::string html = HtmlTable({"method", "smallest solving depth", "leaves", "mean return"}, rows,
+                               {false, true, true, true});
+  const std::string smallest = SmallestSolving(e, threshold);
+  const AgentResult* s = smallest.empty() ? nullptr : e.Find(smallest);
+  absl::StrAppend(&html, "<p class=\"smallest\">Smallest tree that solves ", HtmlEscape(e.env_id),
+                  " (mean return &ge; ", util::ShortestDouble(threshold), "): ",
+                  s == nullptr ? "none of these"
+                               : absl::StrCat("<b>", HtmlEscape(s->label), "</b>, ", s->n_leaves,
+                                              " leaves, ", Fixed(s->mean_return, 1)),
+                  ".</p>\n");
+  return html;
+}
+
 constexpr char kStyle[] = R"css(
 body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 2em auto; max-width: 1100px;
        color: #222; line-height: 1.4; padding: 0 1em; }
@@ -189,6 +293,7 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
   std::map<std::string, std::vector<Figure>> figures;  // env id -> its figures, in page order
   std::map<std::string, std::string> rules_html;       // env id -> its rules section
   std::map<std::string, std::string> weights_html;     // env id -> logistic-regression table
+  std::map<std::string, std::string> frontier_html;    // env id -> smallest solving trees
 
   auto add_chart = [&](const std::string& env_id, Figure figure, const std::string& script) {
     files.push_back({figure.source, script});
@@ -210,6 +315,7 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
                                  e.agents.empty() ? 0 : e.agents[0].episodes, " episodes");
     returns.y_label = "return (mean, error bar = std)";
     for (const AgentResult& a : e.agents) {
+      if (a.method != "" && a.method != "bc") continue;  // the paper's agents; others: frontier
       returns.categories.push_back(a.label);
       returns.values.push_back(a.mean_return);
       returns.errors.push_back(a.std_return);
@@ -230,19 +336,25 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
                 GnuplotScript(returns, base + ".svg", base + ".png"));
     }
 
-    // Trees: rules files and pictures; the depth-3 tree's importances.
+    // Trees: rules files and pictures; the depth-3 tree's importances. The behaviour-cloning
+    // depth-3 tree is the paper's figure; with other methods, the smallest tree that solves the
+    // task is drawn as well.
+    const std::string smallest = SmallestSolving(e, (*spec)->reward_threshold);
     std::string rules;
-    for (const auto& [max_depth, rules_json] : e.tree_rules) {
+    for (const AgentResult& agent : e.agents) {
+      auto found = e.tree_rules.find(agent.name);
+      if (found == e.tree_rules.end()) continue;
+      const std::string& name = agent.name;
+      const nlohmann::json& rules_json = found->second;
       absl::StatusOr<students::DecisionTree> tree = explain::TreeFromRulesJson(rules_json);
       if (!tree.ok()) {
-        return absl::InvalidArgumentError(absl::StrCat(e.env_id, " tree of max depth ", max_depth,
-                                                       ": ", tree.status().message()));
+        return absl::InvalidArgumentError(
+            absl::StrCat(e.env_id, " ", name, ": ", tree.status().message()));
       }
-      const std::string name = absl::StrCat("tree-d", max_depth);
       const std::string text = explain::TreeRulesText(*tree, 4, /*action_names=*/true);
       files.push_back({absl::StrCat("rules/", slug, "-", name, ".json"), rules_json.dump(2)});
       files.push_back({absl::StrCat("rules/", slug, "-", name, ".txt"), text});
-      absl::StrAppend(&rules, "<details><summary>tree of max depth ", max_depth, " (",
+      absl::StrAppend(&rules, "<details><summary>", HtmlEscape(agent.label), " (",
                       tree->num_leaves(), " leaves): <a href=\"rules/", slug, "-", name,
                       ".txt\">text</a>, <a href=\"rules/", slug, "-", name,
                       ".json\">JSON</a></summary><pre>", HtmlEscape(text),
@@ -251,7 +363,7 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
       const std::string base = path_of(name);
       files.push_back({base + ".dot", explain::TreeDot(*tree)});
       dot_files.push_back(base + ".dot");
-      if (max_depth == 3) {
+      if (name == "tree-d3") {
         const std::vector<double> importances = tree->FeatureImportances();
         BarChart chart;
         chart.title = absl::StrCat(e.env_id, ": feature importances of the depth-3 tree");
@@ -274,6 +386,24 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
                           PaperRef(e.env_id, 2), "."),
              ""});
       }
+      if (name == smallest && name != "tree-d3") {
+        figures[e.env_id].push_back(
+            {absl::StrCat("fig-", slug, "-smallest"), base, base + ".dot",
+             absl::StrCat("The smallest tree that solves ", e.env_id, ": ", agent.label, ", ",
+                          tree->num_leaves(), " leaves, mean return ",
+                          Fixed(agent.mean_return, 1), "."),
+             ""});
+      }
+    }
+    if (std::optional<LineChart> frontier = FrontierChart(e, (*spec)->reward_threshold)) {
+      const std::string base = path_of("frontier");
+      add_chart(e.env_id,
+                {absl::StrCat("fig-", slug, "-frontier"), base, base + ".gp",
+                 "Mean return over 100 episodes against the trees' max depth, per method; dashed: "
+                 "the teacher and the solved threshold.",
+                 ""},
+                GnuplotScript(*frontier, base + ".svg", base + ".png"));
+      frontier_html[e.env_id] = FrontierTable(e, (*spec)->reward_threshold);
     }
     rules_html[e.env_id] = rules;
 
@@ -416,6 +546,7 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
     for (const Figure& f : figures[e.env_id]) {
       absl::StrAppend(&html, FigureHtml(f, f.id, command));
       if (f.id.ends_with("-logreg-weights")) absl::StrAppend(&html, weights_html[e.env_id]);
+      if (f.id.ends_with("-frontier")) absl::StrAppend(&html, frontier_html[e.env_id]);
     }
     absl::StrAppend(&html, "<h3>Rules of every tree</h3>\n", rules_html[e.env_id], "</section>\n");
   }

@@ -31,6 +31,7 @@ const AgentResult* EnvResults::Find(const std::string& name) const {
 nlohmann::json ToJson(const AgentResult& a) {
   return {{"name", a.name},
           {"label", a.label},
+          {"method", a.method},
           {"model_job", a.model_job},
           {"evaluate_job", a.evaluate_job},
           {"episodes", a.episodes},
@@ -50,7 +51,7 @@ nlohmann::json ToJson(const EnvResults& e) {
   nlohmann::json agents = nlohmann::json::array();
   for (const AgentResult& a : e.agents) agents.push_back(ToJson(a));
   nlohmann::json trees = nlohmann::json::object();
-  for (const auto& [depth, rules] : e.tree_rules) trees[std::to_string(depth)] = rules;
+  for (const auto& [name, rules] : e.tree_rules) trees[name] = rules;
   return {{"env_id", e.env_id},
           {"teacher_timesteps", e.teacher_timesteps},
           {"dataset_rows", e.dataset_rows},
@@ -90,6 +91,7 @@ absl::StatusOr<ReportInput> ReportInputFromJson(const nlohmann::json& j) {
         AgentResult a;
         a.name = ja.at("name").get<std::string>();
         a.label = ja.at("label").get<std::string>();
+        a.method = ja.value("method", "");
         a.model_job = ja.at("model_job").get<std::string>();
         a.evaluate_job = ja.at("evaluate_job").get<std::string>();
         a.episodes = ja.at("episodes").get<int>();
@@ -105,9 +107,7 @@ absl::StatusOr<ReportInput> ReportInputFromJson(const nlohmann::json& j) {
         a.fit_seconds = ja.at("fit_seconds").get<double>();
         e.agents.push_back(std::move(a));
       }
-      for (const auto& [depth, rules] : je.at("tree_rules").items()) {
-        e.tree_rules[std::stoi(depth)] = rules;
-      }
+      for (const auto& [name, rules] : je.at("tree_rules").items()) e.tree_rules[name] = rules;
       e.logreg = je.at("logreg");
       r.envs.push_back(std::move(e));
     }
@@ -119,11 +119,12 @@ absl::StatusOr<ReportInput> ReportInputFromJson(const nlohmann::json& j) {
 
 std::string ResultsCsv(const ReportInput& r) {
   std::string out =
-      "env_id,agent,label,episodes,mean_return,std_return,min_return,max_return,fidelity,"
+      "env_id,agent,label,method,episodes,mean_return,std_return,min_return,max_return,fidelity,"
       "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job\n";
   for (const EnvResults& e : r.envs) {
     for (const AgentResult& a : e.agents) {
-      absl::StrAppend(&out, e.env_id, ",", a.name, ",\"", a.label, "\",", a.episodes, ",",
+      absl::StrAppend(&out, e.env_id, ",", a.name, ",\"", a.label, "\",", a.method, ",",
+                      a.episodes, ",",
                       util::ShortestDouble(a.mean_return), ",", util::ShortestDouble(a.std_return),
                       ",", util::ShortestDouble(a.min_return), ",",
                       util::ShortestDouble(a.max_return), ",", Cell(a.fidelity), ",",

@@ -16,8 +16,11 @@ namespace xrl::report {
 
 // One agent's evaluation (returns in the environment's reward units, over `episodes` episodes).
 struct AgentResult {
-  std::string name;   // "teacher", "tree-d1" .. "tree-d<k>", "logreg"
-  std::string label;  // for people: "PPO teacher", "tree depth 3", "logistic regression"
+  // "teacher", "tree-d<k>" and "logreg" (behaviour cloning), "dagger-tree-d<k>",
+  // "viper-tree-d<k>", "dagger-logreg".
+  std::string name;
+  std::string label;   // for people: "PPO teacher", "tree d3", "DAgger tree d3", ...
+  std::string method;  // students: "bc", "dagger" or "viper"; empty for the teacher
   std::string model_job;
   std::string evaluate_job;
   int episodes = 0;
@@ -41,8 +44,8 @@ struct EnvResults {
   int64_t teacher_timesteps = 0;
   int64_t dataset_rows = 0;
   std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
-  // Max depth -> explain::TreeRulesJson of the tree distilled with that limit.
-  std::map<int, nlohmann::json> tree_rules;
+  // Agent name -> explain::TreeRulesJson of that tree.
+  std::map<std::string, nlohmann::json> tree_rules;
   // The logistic regression's saved model (LogisticRegression::ToJson), or null.
   nlohmann::json logreg;
 

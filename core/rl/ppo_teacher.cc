@@ -95,7 +95,7 @@ bool PpoTeacher::Equal(const PpoTeacher& other) const {
     const RunningMeanStd& b = other.normalizer_->stats();
     if (a.mean() != b.mean() || a.var() != b.var() || a.count() != b.count()) return false;
   }
-  return env_id() == other.env_id();
+  return env_id() == other.env_id() && reward_scale_ == other.reward_scale_;
 }
 
 nlohmann::json PpoTeacher::ToJson() const {
@@ -103,6 +103,7 @@ nlohmann::json PpoTeacher::ToJson() const {
                       {"env_id", config_.env_id},   {"config", rl::ToJson(config_)},
                       {"actor", MlpToJson(actor_)}, {"critic", MlpToJson(critic_)}};
   j["obs_normalizer"] = normalizer_.has_value() ? normalizer_->ToJson() : nlohmann::json(nullptr);
+  j["reward_scale"] = reward_scale_;
   return j;
 }
 
@@ -144,8 +145,16 @@ absl::StatusOr<PpoTeacher> PpoTeacher::FromJson(const nlohmann::json& j,
       return absl::InvalidArgumentError("observation normaliser has the wrong dimension");
     }
   }
-  return PpoTeacher(std::move(config), *std::move(actor), *std::move(critic),
-                    std::move(normalizer));
+  PpoTeacher teacher(std::move(config), *std::move(actor), *std::move(critic),
+                     std::move(normalizer));
+  // Optional: models saved before it was recorded were trained on raw rewards or have no scale.
+  if (j.contains("reward_scale")) {
+    if (!j["reward_scale"].is_number() || !(j["reward_scale"].get<double>() > 0.0)) {
+      return absl::InvalidArgumentError("reward_scale must be a positive number");
+    }
+    teacher.set_reward_scale(j["reward_scale"].get<double>());
+  }
+  return teacher;
 }
 
 absl::Status PpoTeacher::Save(const std::string& path) const {

@@ -33,9 +33,18 @@ class PpoTeacher final : public Policy {
   int Act(std::span<const float> obs) const override;
   // softmax of the logits.
   void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
-  // The critic's estimate of the (normalised-reward) return from `obs`.
+  // The critic's estimate of the return from `obs`, in the units it was trained on: rewards times
+  // reward_scale().
   double Value(std::span<const float> obs) const;
-  std::optional<double> StateValue(std::span<const float> obs) const override { return Value(obs); }
+  // What training multiplied rewards by before the critic learnt them: 1 / the running std of the
+  // discounted return when the config normalises rewards (its value when this model was
+  // selected), else 1. So Value(obs) / reward_scale() is in raw reward units.
+  double reward_scale() const { return reward_scale_; }
+  void set_reward_scale(double scale) { reward_scale_ = scale; }
+  // Value(obs) in raw reward units (divided by reward_scale()).
+  std::optional<double> StateValue(std::span<const float> obs) const override {
+    return Value(obs) / reward_scale_;
+  }
 
   const PpoConfig& config() const { return config_; }
   const nn::Mlp& actor() const { return actor_; }
@@ -62,6 +71,7 @@ class PpoTeacher final : public Policy {
   nn::Mlp actor_;
   nn::Mlp critic_;
   std::optional<ObservationNormalizer> normalizer_;
+  double reward_scale_ = 1.0;
 };
 
 }  // namespace xrl::rl

@@ -64,6 +64,13 @@ class Trainer {
     if (config.threads == 2) helper_ = std::make_unique<util::HelperThread>();
   }
 
+  // The model as it is now, with the reward scale its critic learnt under.
+  PpoTeacher Snapshot() const {
+    PpoTeacher t(c_, actor_, critic_, normalizer_);
+    if (reward_normalizer_.has_value()) t.set_reward_scale(reward_normalizer_->Scale());
+    return t;
+  }
+
   absl::StatusOr<TrainResult> Run(const std::function<void(const TrainProgress&)>& on_progress,
                                   const util::CancelToken* cancel) {
     const auto start = std::chrono::steady_clock::now();
@@ -102,7 +109,7 @@ class Trainer {
       if (on_progress) on_progress(p);
       if (c_.eval_interval > 0 && (timesteps >= next_eval || it == iterations)) {
         while (next_eval <= timesteps) next_eval += c_.eval_interval;
-        PpoTeacher snapshot(c_, actor_, critic_, normalizer_);
+        PpoTeacher snapshot = Snapshot();
         absl::StatusOr<eval::EvalResult> e =
             eval::Evaluate(snapshot, {c_.eval_episodes, c_.eval_seed}, cancel);
         if (!e.ok()) return e.status();
@@ -115,7 +122,7 @@ class Trainer {
       }
     }
     if (c_.eval_interval == 0) {
-      result.teacher = PpoTeacher(c_, actor_, critic_, normalizer_);
+      result.teacher = Snapshot();
       result.selected_timesteps = timesteps;
     }
     result.wall_seconds =

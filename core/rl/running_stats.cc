@@ -80,6 +80,8 @@ absl::Status ObservationNormalizer::FromJson(const nlohmann::json& j) {
 RewardNormalizer::RewardNormalizer(int num_envs, double gamma, double clip)
     : stats_(1), returns_(num_envs, 0.0), gamma_(gamma), clip_(clip) {}
 
+double RewardNormalizer::Scale() const { return 1.0 / std::sqrt(stats_.var()[0] + 1e-8); }
+
 void RewardNormalizer::Apply(std::span<double> rewards, std::span<const unsigned char> ended) {
   for (size_t e = 0; e < returns_.size(); ++e) returns_[e] = returns_[e] * gamma_ + rewards[e];
   stats_.Update(std::span<const double>(returns_), static_cast<int>(returns_.size()));

@@ -67,6 +67,8 @@ class RewardNormalizer {
   // Updates the return statistics with this step's rewards and normalises them in place; `ended`
   // restarts an environment's discounted return.
   void Apply(std::span<double> rewards, std::span<const unsigned char> ended);
+  // The factor Apply multiplies rewards by now (before clipping): 1 / sqrt(var + 1e-8).
+  double Scale() const;
 
  private:
   RunningMeanStd stats_;

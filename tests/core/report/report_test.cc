@@ -79,9 +79,10 @@ ReportInput CartPoleInput() {
     students::CartOptions options;
     options.max_depth = depth;
     const students::DecisionTree tree = *students::FitCart(*d, options);
-    e.tree_rules[depth] = explain::TreeRulesJson(tree);
+    e.tree_rules["tree-d" + std::to_string(depth)] = explain::TreeRulesJson(tree);
     AgentResult a = Agent("tree-d" + std::to_string(depth), "tree d" + std::to_string(depth),
                           depth == 1 ? 200.5 : 498.0, 20);
+    a.method = "bc";
     a.fidelity = 0.9;
     a.train_accuracy = 0.95;
     a.n_leaves = tree.num_leaves();
@@ -92,6 +93,7 @@ ReportInput CartPoleInput() {
   }
   e.logreg = students::FitLogisticRegression(*d, {})->ToJson();
   AgentResult logreg = Agent("logreg", "logistic regression", 300, 150);
+  logreg.method = "bc";
   logreg.fidelity = 0.8;
   e.agents.push_back(logreg);
   input.envs.push_back(std::move(e));
@@ -110,8 +112,8 @@ TEST(ReportInputTest, JsonRoundTripAndCsv) {
   const std::string csv = ResultsCsv(input);
   const std::vector<std::string> lines = absl::StrSplit(csv, '\n', absl::SkipEmpty());
   ASSERT_EQ(lines.size(), 5u);  // header + 4 agents
-  EXPECT_EQ(lines[0].substr(0, 25), "env_id,agent,label,episod");
-  EXPECT_EQ(lines[3].substr(0, 44), "CartPole-v1,tree-d3,\"tree d3\",100,498.0,20.0");
+  EXPECT_EQ(lines[0].substr(0, 25), "env_id,agent,label,method");
+  EXPECT_EQ(lines[3].rfind("CartPole-v1,tree-d3,\"tree d3\",bc,100,498.0,20.0,", 0), 0u) << lines[3];
   EXPECT_FALSE(ReportInputFromJson({{"format", "other"}}).ok());
 }
 
@@ -174,7 +176,7 @@ TEST(ReportBuilderTest, MissingRendererAndBadInputAreClearErrors) {
   bad.envs[0].env_id = "Pong-v5";
   EXPECT_EQ(BuildReport(bad).status().code(), absl::StatusCode::kInvalidArgument);
   bad = CartPoleInput();
-  bad.envs[0].tree_rules[3] = {{"format", "nonsense"}};
+  bad.envs[0].tree_rules["tree-d3"] = {{"format", "nonsense"}};
   EXPECT_EQ(BuildReport(bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 

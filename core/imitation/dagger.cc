@@ -1,0 +1,204 @@
+#include "core/imitation/dagger.h"
+
+#include <cmath>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+#include "core/eval/evaluate.h"
+#include "core/random/pcg64.h"
+#include "core/students/decision_tree.h"
+#include "core/students/logistic_regression.h"
+
+namespace xrl::imitation {
+namespace {
+
+absl::Status Range(const char* name, double v, double lo, double hi) {
+  if (v >= lo && v <= hi) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(name, " = ", v, " is out of range: allowed ", lo, "..", hi));
+}
+
+// Agreement of `student` with the labels, weighted.
+double WeightedAccuracy(const rl::Policy& student, const data::Dataset& d,
+                        std::span<const double> weights) {
+  double agree = 0.0, total = 0.0;
+  for (int i = 0; i < d.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    total += w;
+    if (student.Act(d.row(i)) == d.actions[i]) agree += w;
+  }
+  return total > 0.0 ? agree / total : 0.0;
+}
+
+}  // namespace
+
+absl::Status DaggerOptions::Validate() const {
+  if (absl::Status s = Range("iterations", iterations, 1, 100); !s.ok()) return s;
+  if (absl::Status s = Range("steps_per_iteration", steps_per_iteration, 1, 1000000); !s.ok())
+    return s;
+  if (absl::Status s = Range("beta_decay", beta_decay, 0.0, 1.0); !s.ok()) return s;
+  if (absl::Status s = Range("eval_episodes", eval_episodes, 1, 10000); !s.ok()) return s;
+  return q.Validate();
+}
+
+nlohmann::json ToJson(const DaggerOptions& o) {
+  return {{"iterations", o.iterations},
+          {"steps_per_iteration", o.steps_per_iteration},
+          {"beta_decay", o.beta_decay},
+          {"rollout_seed", o.rollout_seed},
+          {"eval_episodes", o.eval_episodes},
+          {"eval_seed", o.eval_seed},
+          {"seed", o.seed},
+          {"viper", o.viper},
+          {"q_estimator", QEstimatorName(o.q.estimator)},
+          {"gamma", o.q.gamma},
+          {"horizon", o.q.horizon}};
+}
+
+absl::Status ApplyJson(const nlohmann::json& j, DaggerOptions* o) {
+  if (!j.is_object()) return absl::InvalidArgumentError("dagger options must be a JSON object");
+  auto int_in = [](const nlohmann::json& v, int64_t lo, int64_t hi) {
+    return v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi)) &&
+           (v.is_number_unsigned() || (v.get<int64_t>() >= lo && v.get<int64_t>() <= hi));
+  };
+  for (const auto& [key, value] : j.items()) {
+    bool ok = true;
+    if (key == "iterations" && int_in(value, -1000000, 1000000)) {
+      o->iterations = value.get<int>();
+    } else if (key == "steps_per_iteration" && int_in(value, -1000000000, 1000000000)) {
+      o->steps_per_iteration = value.get<int>();
+    } else if (key == "beta_decay" && value.is_number()) {
+      o->beta_decay = value.get<double>();
+    } else if (key == "rollout_seed" && int_in(value, 0, INT64_MAX)) {
+      o->rollout_seed = value.get<uint64_t>();
+    } else if (key == "eval_episodes" && int_in(value, -1000000, 1000000)) {
+      o->eval_episodes = value.get<int>();
+    } else if (key == "eval_seed" && int_in(value, 0, INT64_MAX)) {
+      o->eval_seed = value.get<uint64_t>();
+    } else if (key == "seed" && int_in(value, 0, INT64_MAX)) {
+      o->seed = value.get<uint64_t>();
+    } else if (key == "viper" && value.is_boolean()) {
+      o->viper = value.get<bool>();
+    } else if (key == "q_estimator" && value.is_string()) {
+      absl::StatusOr<QEstimator> e = ParseQEstimator(value.get<std::string>());
+      if (!e.ok()) return e.status();
+      o->q.estimator = *e;
+    } else if (key == "gamma" && value.is_number()) {
+      o->q.gamma = value.get<double>();
+    } else if (key == "horizon" && int_in(value, -1000000, 1000000)) {
+      o->q.horizon = value.get<int>();
+    } else {
+      ok = false;
+    }
+    if (!ok) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("dagger option '", key, "' is unknown or has the wrong type"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+nlohmann::json ToJson(const DaggerRound& r) {
+  return {{"iteration", r.iteration},
+          {"beta", r.beta},
+          {"rows", r.rows},
+          {"teacher_share", r.teacher_share},
+          {"eval_mean_return", r.eval_mean_return},
+          {"eval_std_return", r.eval_std_return},
+          {"train_accuracy", r.train_accuracy},
+          {"mean_weight", r.mean_weight}};
+}
+
+template <typename Model>
+absl::StatusOr<DaggerResult<Model>> RunDagger(const rl::Policy& teacher,
+                                              const StudentFitter<Model>& fit,
+                                              const DaggerOptions& options,
+                                              const util::CancelToken* cancel,
+                                              const std::function<void(const DaggerRound&)>& on_round) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
+  if (!made.ok()) return made.status();
+  envs::Env& env = **made;
+  if (teacher.obs_dim() != env.obs_dim() || teacher.num_actions() != env.num_actions()) {
+    return absl::InvalidArgumentError("teacher dimensions do not match its environment");
+  }
+  DaggerResult<Model> result;
+  data::Dataset& d = result.dataset;
+  d.env_id = teacher.env_id();
+  d.obs_dim = env.obs_dim();
+  d.num_actions = env.num_actions();
+  random::Pcg64 coins(options.seed);
+  std::optional<Model> student;  // the previous round's
+  double best_return = 0.0;
+  uint64_t episode = 0;
+  std::vector<float> obs(d.obs_dim);
+  env.Reset(options.rollout_seed, obs);
+  for (int it = 0; it < options.iterations; ++it) {
+    DaggerRound round;
+    round.iteration = it;
+    round.beta = it == 0 ? 1.0 : std::pow(options.beta_decay, it);
+    int teacher_steps = 0;
+    for (int t = 0; t < options.steps_per_iteration; ++t) {
+      if (cancel != nullptr && t % 1000 == 0 && cancel->cancelled()) {
+        return absl::CancelledError("dagger cancelled");
+      }
+      const int label = teacher.Act(obs);
+      if (absl::Status s = env.ValidateAction(label); !s.ok()) return s;
+      d.obs.insert(d.obs.end(), obs.begin(), obs.end());
+      d.actions.push_back(label);
+      d.episode_ids.push_back(static_cast<int>(episode));
+      if (options.viper) {
+        absl::StatusOr<std::vector<double>> q = ActionValues(env, teacher, options.q);
+        if (!q.ok()) return q.status();
+        result.weights.push_back(ActionGap(*q));
+      }
+      bool by_teacher = round.beta >= 1.0;
+      if (!by_teacher && round.beta > 0.0) by_teacher = coins.NextDouble() < round.beta;
+      teacher_steps += by_teacher;
+      const int action = by_teacher ? label : student->Act(obs);
+      const envs::StepResult r = env.Step(action, obs);
+      if (r.terminated || r.truncated) {
+        ++episode;
+        env.Reset(options.rollout_seed + episode, obs);
+      }
+    }
+    round.rows = d.size();
+    round.teacher_share = static_cast<double>(teacher_steps) / options.steps_per_iteration;
+    std::span<const double> weights = result.weights;
+    std::vector<double> uniform;
+    if (options.viper) {
+      double sum = 0.0;
+      for (double w : result.weights) sum += w;
+      round.mean_weight = sum / d.size();
+      // No state where the action matters yet: fit unweighted rather than on nothing.
+      if (!(sum > 0.0)) weights = {};
+    }
+    absl::StatusOr<Model> fitted = fit(d, weights);
+    if (!fitted.ok()) return fitted.status();
+    round.train_accuracy = WeightedAccuracy(*fitted, d, weights);
+    absl::StatusOr<eval::EvalResult> e =
+        eval::Evaluate(*fitted, {options.eval_episodes, options.eval_seed}, cancel);
+    if (!e.ok()) return e.status();
+    round.eval_mean_return = e->mean;
+    round.eval_std_return = e->std;
+    if (it == 0 || e->mean > best_return) {
+      best_return = e->mean;
+      result.best = *fitted;
+      result.best_iteration = it;
+    }
+    student = *std::move(fitted);
+    result.rounds.push_back(round);
+    if (on_round) on_round(round);
+  }
+  return result;
+}
+
+template absl::StatusOr<DaggerResult<students::DecisionTree>> RunDagger(
+    const rl::Policy&, const StudentFitter<students::DecisionTree>&, const DaggerOptions&,
+    const util::CancelToken*, const std::function<void(const DaggerRound&)>&);
+template absl::StatusOr<DaggerResult<students::LogisticRegression>> RunDagger(
+    const rl::Policy&, const StudentFitter<students::LogisticRegression>&, const DaggerOptions&,
+    const util::CancelToken*, const std::function<void(const DaggerRound&)>&);
+
+}  // namespace xrl::imitation
