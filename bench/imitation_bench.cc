@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
   const xrl::data::Dataset data = *xrl::data::Collect(*teacher, {10000, 20000});
   std::printf("%s seed %llu: teacher %.1f ± %.1f; DAgger %d x %d steps, beta_decay %g, Q %s\n\n",
               env.c_str(), static_cast<unsigned long long>(seed), teacher_eval.mean,
-              teacher_eval.std, options.iterations, options.steps_per_iteration,
-              options.beta_decay, xrl::imitation::QEstimatorName(options.q.estimator));
+              teacher_eval.std, options.iterations, options.steps_per_iteration, options.beta_decay,
+              xrl::imitation::QEstimatorName(options.q.estimator));
   std::printf("| depth | bc | dagger | viper | dagger best round | viper best round | fit s |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (int depth = 1; depth <= max_depth; ++depth) {

@@ -21,15 +21,17 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
   auto method = std::make_shared<std::string>("bc");
   auto iterations = std::make_shared<int>(0);
   auto steps = std::make_shared<int>(0);
-  distill->add_option("--method", *method,
-                      "bc (behaviour cloning), dagger, or viper (DAgger weighted by how much the "
-                      "action matters)")
+  distill
+      ->add_option("--method", *method,
+                   "bc (behaviour cloning), dagger, or viper (DAgger weighted by how much the "
+                   "action matters)")
       ->check(CLI::IsMember({"bc", "dagger", "viper"}))
       ->capture_default_str();
   distill->add_option("--iterations", *iterations, "DAgger/VIPER rounds 1..100 (default 10)")
       ->check(CLI::Range(1, 100));
-  distill->add_option("--steps-per-iteration", *steps,
-                      "DAgger/VIPER steps per round (default: the dataset's size)")
+  distill
+      ->add_option("--steps-per-iteration", *steps,
+                   "DAgger/VIPER steps per round (default: the dataset's size)")
       ->check(CLI::Range(1, 1000000));
   AddWaitFlags(distill, distill_args.get());
   distill->callback([&global, distill_args, depth, method, iterations, steps] {

@@ -253,11 +253,11 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
       }
       if (absl::Status s = imitation::ApplyJson(options, &dagger); !s.ok()) return s;
     }
-    nlohmann::json result = {{"model", job.id}, {"student", job.spec["student"]},
-                             {"method", method}};
+    nlohmann::json result = {
+        {"model", job.id}, {"student", job.spec["student"]}, {"method", method}};
     // Fits with `fit` (behaviour cloning) or through DAgger/VIPER rounds of it.
-    auto distil = [&]<typename Model>(
-                      const imitation::StudentFitter<Model>& fit) -> absl::StatusOr<Model> {
+    auto distil =
+        [&]<typename Model>(const imitation::StudentFitter<Model>& fit) -> absl::StatusOr<Model> {
       if (method == "bc") return fit(*d, {});
       absl::StatusOr<imitation::DaggerResult<Model>> r = imitation::RunDagger<Model>(
           *teacher, fit, dagger, &ctx.cancel, [&](const imitation::DaggerRound& round) {
@@ -280,10 +280,11 @@ std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts) 
     if (job.spec["student"] == "tree") {
       students::CartOptions options;
       if (absl::Status s = students::ApplyJson(job.spec["tree"], &options); !s.ok()) return s;
-      absl::StatusOr<students::DecisionTree> tree = distil(imitation::StudentFitter<students::DecisionTree>(
-          [&](const data::Dataset& data, std::span<const double> w) {
-            return students::FitCart(data, options, w);
-          }));
+      absl::StatusOr<students::DecisionTree> tree =
+          distil(imitation::StudentFitter<students::DecisionTree>(
+              [&](const data::Dataset& data, std::span<const double> w) {
+                return students::FitCart(data, options, w);
+              }));
       if (!tree.ok()) return tree.status();
       result["fit_seconds"] = SecondsSince(fit_start);
       if (absl::Status s = artifacts->Write(job.id, tree->ToJson()); !s.ok()) return s;

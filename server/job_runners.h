@@ -39,8 +39,8 @@ using JobLookup = std::function<absl::StatusOr<JobRecord>(const std::string& id)
 absl::StatusOr<nlohmann::json> NormalizeSpec(const std::string& kind, const nlohmann::json& spec,
                                              const JobLookup& lookup);
 
-// Runners for train, collect, distill and evaluate (the pipeline's is in pipeline_runner.h); they write artifacts to `artifacts` (which
-// must outlive them) under their own job id.
+// Runners for train, collect, distill and evaluate (the pipeline's is in pipeline_runner.h); they
+// write artifacts to `artifacts` (which must outlive them) under their own job id.
 std::map<std::string, JobRunner> MakeJobRunners(const ArtifactStore* artifacts);
 
 }  // namespace xrl::server

@@ -47,6 +47,12 @@ xrl_add_test(core_students_test LABEL unit
     core/students/logistic_regression_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_imitation_test LABEL unit
+  SOURCES
+    core/imitation/action_values_test.cc
+    core/imitation/dagger_test.cc
+  LIBS xrl_core)
+
 xrl_add_test(core_report_test LABEL unit
   SOURCES
     core/report/report_test.cc

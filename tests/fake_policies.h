@@ -2,6 +2,7 @@
 #ifndef XRL_TESTS_FAKE_POLICIES_H_
 #define XRL_TESTS_FAKE_POLICIES_H_
 
+#include <optional>
 #include <span>
 #include <string>
 
@@ -23,21 +24,28 @@ class CartPolePdPolicy final : public rl::Policy {
   std::string id_ = "CartPole-v1";
 };
 
-// Always the same action in `env_id`.
+// Always the same action in `env_id`; with `value`, a critic that says `value` everywhere.
 class ConstantPolicy final : public rl::Policy {
  public:
-  ConstantPolicy(std::string env_id, int obs_dim, int num_actions, int action)
-      : id_(std::move(env_id)), obs_dim_(obs_dim), num_actions_(num_actions), action_(action) {}
+  ConstantPolicy(std::string env_id, int obs_dim, int num_actions, int action,
+                 std::optional<double> value = std::nullopt)
+      : id_(std::move(env_id)),
+        obs_dim_(obs_dim),
+        num_actions_(num_actions),
+        action_(action),
+        value_(value) {}
   const std::string& env_id() const override { return id_; }
   int obs_dim() const override { return obs_dim_; }
   int num_actions() const override { return num_actions_; }
   int Act(std::span<const float>) const override { return action_; }
+  std::optional<double> StateValue(std::span<const float>) const override { return value_; }
 
  private:
   std::string id_;
   int obs_dim_;
   int num_actions_;
   int action_;
+  std::optional<double> value_;
 };
 
 }  // namespace xrl::testing

@@ -111,11 +111,9 @@ nlohmann::json ToJson(const DaggerRound& r) {
 }
 
 template <typename Model>
-absl::StatusOr<DaggerResult<Model>> RunDagger(const rl::Policy& teacher,
-                                              const StudentFitter<Model>& fit,
-                                              const DaggerOptions& options,
-                                              const util::CancelToken* cancel,
-                                              const std::function<void(const DaggerRound&)>& on_round) {
+absl::StatusOr<DaggerResult<Model>> RunDagger(
+    const rl::Policy& teacher, const StudentFitter<Model>& fit, const DaggerOptions& options,
+    const util::CancelToken* cancel, const std::function<void(const DaggerRound&)>& on_round) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
   if (!made.ok()) return made.status();

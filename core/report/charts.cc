@@ -166,8 +166,7 @@ std::string GnuplotScript(const LineChart& chart, const std::string& svg_path,
                     "set label ", r + 1, " ", GnuplotQuote(label), " at graph 0.01, first ", y,
                     " left offset 0,0.7 tc rgb '", r == 0 ? "#4c72b0" : "#c44e52", "' front\n");
   }
-  static constexpr const char* kColors[] = {"#55a868", "#8172b2", "#dd8452", "#937860",
-                                            "#da8bc3"};
+  static constexpr const char* kColors[] = {"#55a868", "#8172b2", "#dd8452", "#937860", "#da8bc3"};
   std::string plot = "plot ";
   for (size_t s = 0; s < chart.series.size(); ++s) {
     absl::StrAppend(&plot, s == 0 ? "" : ", ", "$line", s, " using 1:2 with linespoints lw 2 pt ",

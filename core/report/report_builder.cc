@@ -2,8 +2,8 @@
 
 #include <stdlib.h>
 
-#include <cctype>
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <optional>
 #include <thread>
@@ -201,8 +201,7 @@ std::optional<LineChart> FrontierChart(const EnvResults& e, double threshold) {
   }
   if (const AgentResult* teacher = e.Find("teacher")) {
     chart.references.push_back(teacher->mean_return);
-    chart.reference_labels.push_back(
-        absl::StrCat("teacher: ", Fixed(teacher->mean_return, 1)));
+    chart.reference_labels.push_back(absl::StrCat("teacher: ", Fixed(teacher->mean_return, 1)));
   }
   chart.references.push_back(threshold);
   chart.reference_labels.push_back(absl::StrCat("solved: ", util::ShortestDouble(threshold)));
@@ -220,8 +219,7 @@ std::string FrontierTable(const EnvResults& e, double threshold) {
         break;
       }
     }
-    rows.push_back({HtmlEscape(MethodName(m)),
-                    found ? std::to_string(found->max_depth) : "none",
+    rows.push_back({HtmlEscape(MethodName(m)), found ? std::to_string(found->max_depth) : "none",
                     found ? std::to_string(found->n_leaves) : "&ndash;",
                     found ? Fixed(found->mean_return, 1) : "&ndash;"});
   }
@@ -390,8 +388,8 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
         figures[e.env_id].push_back(
             {absl::StrCat("fig-", slug, "-smallest"), base, base + ".dot",
              absl::StrCat("The smallest tree that solves ", e.env_id, ": ", agent.label, ", ",
-                          tree->num_leaves(), " leaves, mean return ",
-                          Fixed(agent.mean_return, 1), "."),
+                          tree->num_leaves(), " leaves, mean return ", Fixed(agent.mean_return, 1),
+                          "."),
              ""});
       }
     }

@@ -123,11 +123,10 @@ std::string ResultsCsv(const ReportInput& r) {
       "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job\n";
   for (const EnvResults& e : r.envs) {
     for (const AgentResult& a : e.agents) {
-      absl::StrAppend(&out, e.env_id, ",", a.name, ",\"", a.label, "\",", a.method, ",",
-                      a.episodes, ",",
-                      util::ShortestDouble(a.mean_return), ",", util::ShortestDouble(a.std_return),
-                      ",", util::ShortestDouble(a.min_return), ",",
-                      util::ShortestDouble(a.max_return), ",", Cell(a.fidelity), ",",
+      absl::StrAppend(&out, e.env_id, ",", a.name, ",\"", a.label, "\",", a.method, ",", a.episodes,
+                      ",", util::ShortestDouble(a.mean_return), ",",
+                      util::ShortestDouble(a.std_return), ",", util::ShortestDouble(a.min_return),
+                      ",", util::ShortestDouble(a.max_return), ",", Cell(a.fidelity), ",",
                       Cell(a.train_accuracy), ",", a.n_leaves > 0 ? std::to_string(a.n_leaves) : "",
                       ",", a.n_leaves > 0 ? std::to_string(a.depth) : "", ",",
                       util::ShortestDouble(a.fit_seconds), ",", a.model_job, ",", a.evaluate_job,

@@ -29,6 +29,17 @@ check '[[ "$(json "$work/tree.json" "d[\"result\"][\"depth\"] <= 2 and d[\"resul
 check '[[ "$(json "$work/tree.json" "0.5 < d[\"result\"][\"train_accuracy\"] <= 1")" == True ]]' "train accuracy"
 ctl -o json submit distill --dataset "$dataset" --student logreg --wait >"$work/logreg.json"
 check '[[ "$(json "$work/logreg.json" "d[\"state\"]")" == SUCCEEDED ]]' "logreg distill"
+ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method dagger \
+  --iterations 3 --wait >"$work/dagger.json"
+check '[[ "$(json "$work/dagger.json" "d[\"state\"], d[\"result\"][\"method\"], len(d[\"result\"][\"rounds\"])")" == "SUCCEEDED dagger 3" ]]' \
+  "dagger distill: 3 rounds"
+check '[[ "$(json "$work/dagger.json" "d[\"result\"][\"aggregated_rows\"]")" == 2400 ]]' \
+  "dagger aggregates 3 rounds of the dataset's 800 steps"
+ctl submit distill --dataset "$dataset" --student tree --iterations 3 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "dagger: only for method dagger or viper" "$work/err"' \
+  "dagger options without --method dagger: refused, naming the field"
+ctl submit distill --dataset "$dataset" --student tree --method boosting >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "unknown --method: usage error"
 ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval.json"
 check '[[ "$(json "$work/eval.json" "len(d[\"result\"][\"returns\"])")" == 7 ]]' "returns per episode"
 check '[[ "$(json "$work/eval.json" "\"mean_return\" in d[\"result\"] and \"std_return\" in d[\"result\"]")" == True ]]' "eval summary"
@@ -68,15 +79,18 @@ upload=$(json "$work/upload.json" "d['id']")
 check '[[ "$(json "$work/upload.json" "d[\"result\"][\"rows\"]")" == 10000 ]]' "upload rows"
 ctl -o json submit distill --dataset "$upload" --student tree --max-depth 3 --wait >"$work/ref.json"
 check '[[ "$(json "$work/ref.json" "d[\"result\"][\"train_accuracy\"]")" == 0.9253 ]]' "uploaded dataset gives scikit-learn's depth-3 accuracy"
+ctl submit distill --dataset "$upload" --student tree --method viper >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "needs a dataset collected from a teacher" "$work/err"' \
+  "viper on an uploaded dataset (no teacher): refused"
 printf 'obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,x,0,1\n' >"$work/bad.csv"
 ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
 
 ctl -o json jobs list >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == $((8 + extra_jobs)) ]]' "every job listed"
+check '[[ "$(json "$work/list.json" "len(d)")" == $((9 + extra_jobs)) ]]' "every job listed"
 check '[[ "$(json "$work/list.json" "d[0][\"id\"]")" == "$train" ]]' "submission order"
 ctl -o json jobs list --kind distill >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == 3 ]]' "filter by kind"
+check '[[ "$(json "$work/list.json" "len(d)")" == 4 ]]' "filter by kind"
 
 # Cancellation of a running job, honoured quickly; the watch then fails with exit 1.
 ctl -o json submit train --env Acrobot-v1 --timesteps 50000000 >"$work/long.json"

@@ -68,10 +68,17 @@ chrome=(chromium --headless --no-sandbox --disable-gpu --disable-background-netw
   --user-data-dir="$work/chrome" --virtual-time-budget=10000)
 "${chrome[@]}" --dump-dom "file://$r/index.html" >"$work/dom.html" 2>"$work/chrome.log"
 check '[[ -s "$work/dom.html" ]]' "chromium dumped the DOM"
-check 'grep -q "data-figures=\"12\"" "$work/dom.html"' "12 figures in the page"
-check 'grep -q "data-figures-rendered=\"12\"" "$work/dom.html"' "all 12 figures rendered"
-check '[[ $(grep -o "data-rendered=\"[1-9][0-9]*x[1-9][0-9]*\"" "$work/dom.html" | wc -l) -eq 12 ]]' \
+figures=$(sed -n 's/.*data-figures="\([0-9]*\)".*/\1/p' "$work/dom.html")
+rendered=$(sed -n 's/.*data-figures-rendered="\([0-9]*\)".*/\1/p' "$work/dom.html")
+# Per environment: returns, importances, depth-3 tree, logistic-regression weights (and the
+# smallest solving tree when it is not the depth-3 one).
+check '[[ "${figures:-0}" -ge 12 ]]' "at least 12 figures in the page ($figures)"
+check '[[ "$rendered" == "$figures" ]]' "all $figures figures rendered"
+check '[[ $(grep -o "data-rendered=\"[1-9][0-9]*x[1-9][0-9]*\"" "$work/dom.html" | wc -l) -eq "$figures" ]]' \
   "every figure has a non-zero size"
+for id in returns importances tree-d3 logreg-weights; do
+  check 'grep -q "id=\"fig-acrobot-v1-$id\"" "$work/dom.html"' "figure $id of Acrobot-v1"
+done
 "${chrome[@]}" --window-size=1200,3000 --screenshot="$work/shot.png" "file://$r/index.html" \
   >>"$work/chrome.log" 2>&1
 # The screenshot is a PNG with many distinct colours (figures, not a blank page).
@@ -137,5 +144,22 @@ keys = ('mean_return', 'std_return', 'fidelity', 'n_leaves')
 print([[x[k] for k in keys] for x in a['agents']] == [[x[k] for k in keys] for x in b['agents']]
       and a['tree_rules'] == b['tree_rules'])")
 check '[[ "$same" == True ]]' "same seed, same results and trees"
+
+# Beyond behaviour cloning: the frontier of methods and depths, with its plot and verdict.
+ctl pipeline --env CartPole-v1 --methods bc,dagger,viper --depths 1,2 --no-logreg --wait \
+  --out "$work/frontier" >"$work/frontier.txt" 2>&1
+check '[[ $? -eq 0 ]]' "pipeline with --methods bc,dagger,viper"
+f="$work/frontier"
+check '[[ "$(json "$f/results.json" "[a[\"name\"] for a in d[\"envs\"][0][\"agents\"]]")" == "['"'"'teacher'"'"', '"'"'tree-d1'"'"', '"'"'tree-d2'"'"', '"'"'dagger-tree-d1'"'"', '"'"'dagger-tree-d2'"'"', '"'"'viper-tree-d1'"'"', '"'"'viper-tree-d2'"'"']" ]]' \
+  "a tree per method and depth"
+check '[[ -s "$f/figures/cartpole-v1-frontier.svg" && -s "$f/figures/cartpole-v1-frontier.png" ]]' \
+  "return-against-depth figure"
+check 'grep -q "Smallest tree that solves CartPole-v1" "$f/index.html"' "the report names the smallest solving tree"
+check 'grep -q "DAgger tree d2" "$work/frontier.txt"' "DAgger rows in the results table"
+"${chrome[@]}" --dump-dom "file://$f/index.html" >"$work/dom2.html" 2>>"$work/chrome.log"
+check 'grep -q "id=\"fig-cartpole-v1-frontier\"[^>]*data-rendered=\"[1-9][0-9]*x[1-9]" "$work/dom2.html" || grep -q "data-rendered=\"[1-9][0-9]*x[1-9][0-9]*\"[^>]*id=\"fig-cartpole-v1-frontier\"" "$work/dom2.html"' \
+  "chromium renders the frontier figure"
+check '[[ "$(sed -n "s/.*data-figures=\"\([0-9]*\)\".*/\1/p" "$work/dom2.html")" == "$(sed -n "s/.*data-figures-rendered=\"\([0-9]*\)\".*/\1/p" "$work/dom2.html")" ]]' \
+  "every figure of the frontier report rendered"
 
 finish

@@ -196,14 +196,15 @@ TEST(JobManagerTest, CoordinatorJobsRunBesideTheWorkersAndTagTheirChildren) {
   Recorder recorder;
   // One worker: a coordinator that took it would wait for its child forever.
   JobManager m(&store, {{"echo", recorder.runner()}}, {.workers = 1});
-  m.AddRunner("pipeline", [&m](const JobRecord& job,
-                               JobContext&) -> absl::StatusOr<nlohmann::json> {
-    absl::StatusOr<JobRecord> child = m.Submit("echo", {{"x", 21}}, job.id);
-    if (!child.ok()) return child.status();
-    int64_t seen = m.ChangeCount();
-    while (!m.Get(child->id)->done()) seen = m.WaitForAnyChange(seen, milliseconds(100));
-    return m.Get(child->id)->result;
-  });
+  m.AddRunner("pipeline",
+              [&m](const JobRecord& job, JobContext&) -> absl::StatusOr<nlohmann::json> {
+                absl::StatusOr<JobRecord> child = m.Submit("echo", {{"x", 21}}, job.id);
+                if (!child.ok()) return child.status();
+                int64_t seen = m.ChangeCount();
+                while (!m.Get(child->id)->done())
+                  seen = m.WaitForAnyChange(seen, milliseconds(100));
+                return m.Get(child->id)->result;
+              });
   ASSERT_TRUE(m.Start().ok());
   const std::string id = m.Submit("pipeline", nlohmann::json::object())->id;
   const JobRecord done = AwaitDone(m, id);

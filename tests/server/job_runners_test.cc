@@ -109,3 +109,63 @@ TEST_F(JobRunnersTest, SpecsAreValidatedWithFieldNames) {
 
 }  // namespace
 }  // namespace xrl::server
+
+namespace xrl::server {
+namespace {
+
+TEST_F(JobRunnersTest, DaggerAndViperDistillJobs) {
+  const JobRecord train =
+      Run("train", {{"env_id", "CartPole-v1"}, {"timesteps", 2048}, {"seed", 2}});
+  const JobRecord collect = Run("collect", {{"teacher", train.id}, {"steps", 300}});
+  const JobRecord dagger = Run("distill", {{"dataset", collect.id},
+                                           {"student", "tree"},
+                                           {"method", "dagger"},
+                                           {"tree", {{"max_depth", 2}}},
+                                           {"dagger", {{"iterations", 3}, {"eval_episodes", 3}}}});
+  EXPECT_EQ(dagger.spec["dagger"]["steps_per_iteration"], 300);  // the collect's
+  EXPECT_EQ(dagger.spec["dagger"]["rollout_seed"], 20000);
+  EXPECT_TRUE(dagger.spec["dagger"]["gamma"].is_null());  // the teacher's, at run time
+  EXPECT_EQ(dagger.result["method"], "dagger");
+  ASSERT_EQ(dagger.result["rounds"].size(), 3u);
+  EXPECT_EQ(dagger.result["aggregated_rows"], 900);
+  EXPECT_EQ(dagger.result["rounds"][2]["rows"], 900);
+  EXPECT_LE(dagger.result["n_leaves"].get<int>(), 4);
+  const int best = dagger.result["best_iteration"];
+  EXPECT_GE(best, 0);
+  EXPECT_LT(best, 3);
+  const JobRecord viper = Run("distill", {{"dataset", collect.id},
+                                          {"student", "tree"},
+                                          {"method", "viper"},
+                                          {"dagger", {{"iterations", 2}, {"eval_episodes", 2}}}});
+  EXPECT_EQ(viper.spec["dagger"]["viper"], true);
+  EXPECT_GT(viper.result["rounds"][1]["mean_weight"].get<double>(), 0.0);
+  const JobRecord logreg = Run("distill", {{"dataset", collect.id},
+                                           {"student", "logreg"},
+                                           {"method", "dagger"},
+                                           {"dagger", {{"iterations", 2}, {"eval_episodes", 2}}}});
+  EXPECT_EQ(logreg.result["rounds"].size(), 2u);
+  const JobRecord eval = Run("evaluate", {{"policy", dagger.id}, {"episodes", 3}});
+  EXPECT_TRUE(eval.result.contains("fidelity"));
+
+  auto bad = Submit("distill", {{"dataset", collect.id}, {"student", "tree"}, {"method", "magic"}});
+  EXPECT_NE(bad.status().message().find("method: must be 'bc', 'dagger' or 'viper'"),
+            std::string::npos);
+  bad = Submit("distill",
+               {{"dataset", collect.id}, {"student", "tree"}, {"dagger", {{"iterations", 2}}}});
+  EXPECT_NE(bad.status().message().find("dagger: only for method dagger or viper"),
+            std::string::npos);
+  bad = Submit("distill", {{"dataset", collect.id},
+                           {"student", "tree"},
+                           {"method", "dagger"},
+                           {"dagger", {{"iterations", 0}}}});
+  EXPECT_NE(bad.status().message().find("dagger: iterations = 0 is out of range"),
+            std::string::npos);
+  bad = Submit("distill", {{"dataset", collect.id},
+                           {"student", "tree"},
+                           {"method", "dagger"},
+                           {"dagger", {{"viper", true}}}});
+  EXPECT_NE(bad.status().message().find("set by method"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace xrl::server

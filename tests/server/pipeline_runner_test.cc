@@ -36,10 +36,12 @@ TEST(PipelineSpecTest, FillsDefaultsAndNamesTheBadField) {
       {nlohmann::json::object(), "env_ids: required"},
       {{{"env_ids", {"Pong-v5"}}}, "env_ids: "},
       {{{"env_ids", {"CartPole-v1", "CartPole-v1"}}}, "listed twice"},
-      {{{"env_ids", {"CartPole-v1"}}, {"depths", {0}}}, "depths: must be a list of distinct "
-                                                       "integers 1..20"},
+      {{{"env_ids", {"CartPole-v1"}}, {"depths", {0}}},
+       "depths: must be a list of distinct "
+       "integers 1..20"},
       {{{"env_ids", {"CartPole-v1"}}, {"depths", {2, 2}}}, "depths:"},
-      {{{"env_ids", {"CartPole-v1"}}, {"episodes", 0}}, "episodes: must be an integer in 1..100000"},
+      {{{"env_ids", {"CartPole-v1"}}, {"episodes", 0}},
+       "episodes: must be an integer in 1..100000"},
       {{{"env_ids", {"CartPole-v1"}}, {"logreg", "yes"}}, "logreg: must be true or false"},
       {{{"env_ids", {"CartPole-v1"}}, {"depths", nlohmann::json::array()}, {"logreg", false}},
        "no student"},
@@ -68,11 +70,10 @@ class PipelineRunnerTest : public ::testing::Test {
   void StartManager(std::map<std::string, JobRunner> overrides = {}) {
     std::map<std::string, JobRunner> runners = MakeJobRunners(artifacts_.get());
     for (auto& [kind, runner] : overrides) runners[kind] = std::move(runner);
-    manager_ = std::make_unique<JobManager>(&store_, std::move(runners),
-                                            JobManagerOptions{.workers = 2});
-    manager_->AddRunner("pipeline",
-                        MakePipelineRunner(manager_.get(), artifacts_.get(),
-                                           {.tmp_dir = dir_.string()}));
+    manager_ =
+        std::make_unique<JobManager>(&store_, std::move(runners), JobManagerOptions{.workers = 2});
+    manager_->AddRunner("pipeline", MakePipelineRunner(manager_.get(), artifacts_.get(),
+                                                       {.tmp_dir = dir_.string()}));
     ASSERT_TRUE(manager_->Start().ok());
   }
 
@@ -203,8 +204,7 @@ TEST_F(PipelineRunnerTest, AfterARestartItReusesTheChildrenItHad) {
     ++trainings;
     return real["train"](job, ctx);
   };
-  auto held_collect = [&](const JobRecord& job,
-                          JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
+  auto held_collect = [&](const JobRecord& job, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
     while (hold_collect) {
       if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
       std::this_thread::sleep_for(milliseconds(2));

@@ -113,7 +113,8 @@ TEST(ReportInputTest, JsonRoundTripAndCsv) {
   const std::vector<std::string> lines = absl::StrSplit(csv, '\n', absl::SkipEmpty());
   ASSERT_EQ(lines.size(), 5u);  // header + 4 agents
   EXPECT_EQ(lines[0].substr(0, 25), "env_id,agent,label,method");
-  EXPECT_EQ(lines[3].rfind("CartPole-v1,tree-d3,\"tree d3\",bc,100,498.0,20.0,", 0), 0u) << lines[3];
+  EXPECT_EQ(lines[3].rfind("CartPole-v1,tree-d3,\"tree d3\",bc,100,498.0,20.0,", 0), 0u)
+      << lines[3];
   EXPECT_FALSE(ReportInputFromJson({{"format", "other"}}).ok());
 }
 

@@ -1,0 +1,136 @@
+#include "core/imitation/dagger.h"
+
+#include <gtest/gtest.h>
+
+#include "core/data/collector.h"
+#include "core/eval/evaluate.h"
+#include "core/students/cart.h"
+#include "tests/fake_policies.h"
+
+namespace xrl::imitation {
+namespace {
+
+StudentFitter<students::DecisionTree> TreeFitter(int depth) {
+  return [depth](const data::Dataset& d, std::span<const double> w) {
+    students::CartOptions options;
+    options.max_depth = depth;
+    return students::FitCart(d, options, w);
+  };
+}
+
+DaggerOptions Small() {
+  DaggerOptions o;
+  o.iterations = 4;
+  o.steps_per_iteration = 500;
+  o.eval_episodes = 5;
+  return o;
+}
+
+TEST(DaggerTest, RoundZeroIsTheBehaviourCloningDataset) {
+  const testing::CartPolePdPolicy teacher;
+  DaggerOptions options = Small();
+  options.iterations = 1;
+  auto r = RunDagger(teacher, TreeFitter(2), options);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const data::Dataset bc = *data::Collect(teacher, {500, 20000});
+  EXPECT_EQ(r->dataset.obs, bc.obs);
+  EXPECT_EQ(r->dataset.actions, bc.actions);
+  EXPECT_EQ(r->best_iteration, 0);
+  students::CartOptions cart;
+  cart.max_depth = 2;
+  EXPECT_TRUE(r->best->Equal(*students::FitCart(bc, cart)));
+}
+
+TEST(DaggerTest, RoundsAggregateMixTheStudentInAndKeepTheBest) {
+  const testing::CartPolePdPolicy teacher;
+  auto r = RunDagger(teacher, TreeFitter(2), Small());
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->rounds.size(), 4u);
+  int best = 0;
+  for (int i = 0; i < 4; ++i) {
+    const DaggerRound& round = r->rounds[i];
+    EXPECT_EQ(round.iteration, i);
+    EXPECT_EQ(round.rows, 500 * (i + 1));
+    EXPECT_DOUBLE_EQ(round.beta, i == 0 ? 1.0 : std::pow(0.5, i));
+    // Per-step coin flips: the teacher's share is near beta (exactly 1 in round 0).
+    EXPECT_NEAR(round.teacher_share, round.beta, i == 0 ? 0.0 : 0.1) << i;
+    if (round.eval_mean_return > r->rounds[best].eval_mean_return) best = i;
+  }
+  EXPECT_EQ(r->best_iteration, best);
+  EXPECT_EQ(r->dataset.size(), 2000);
+  // Every label is the teacher's action in that state.
+  for (int i = 0; i < r->dataset.size(); ++i) {
+    ASSERT_EQ(r->dataset.actions[i], teacher.Act(r->dataset.row(i))) << i;
+  }
+  // The same options give the same result.
+  auto again = RunDagger(teacher, TreeFitter(2), Small());
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->best->Equal(*r->best));
+  EXPECT_EQ(again->dataset.obs, r->dataset.obs);
+}
+
+TEST(DaggerTest, DaggerRecoversWhereBehaviourCloningCompoundsErrors) {
+  // Seeded: the depth-2 tree cloned from the teacher's own states drifts off; DAgger's, trained
+  // also on the states that drift visits, balances longer.
+  const testing::CartPolePdPolicy teacher;
+  DaggerOptions options;
+  options.iterations = 6;
+  options.steps_per_iteration = 2000;
+  auto r = RunDagger(teacher, TreeFitter(2), options);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const data::Dataset bc = *data::Collect(teacher, {2000, 20000});
+  students::CartOptions cart;
+  cart.max_depth = 2;
+  const double bc_return = eval::Evaluate(*students::FitCart(bc, cart), {100, 10000})->mean;
+  const double dagger_return = eval::Evaluate(*r->best, {100, 10000})->mean;
+  // Measured 41.9 and 281.5; deterministic, so the margin only guards against regressions.
+  EXPECT_GE(dagger_return, bc_return + 100.0) << "bc " << bc_return << ", dagger " << dagger_return;
+}
+
+TEST(DaggerTest, ViperWeightsEveryStateByItsActionGap) {
+  const testing::CartPolePdPolicy teacher;
+  DaggerOptions options = Small();
+  options.viper = true;
+  // The hand-written teacher has no critic: the look-ahead estimator is refused, rollouts work.
+  EXPECT_EQ(RunDagger(teacher, TreeFitter(2), options).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  options.q.estimator = QEstimator::kRollout;
+  options.q.horizon = 3;
+  auto r = RunDagger(teacher, TreeFitter(2), options);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->weights.size(), 2000u);
+  // Reward 1 per step, the terminating one included: Q(s, a) lies in [1, 1 + g + g^2 + g^3], so
+  // the gap is at most g + g^2 + g^3; it is positive where a wrong push ends the episode soon.
+  const double g = options.q.gamma;
+  int positive = 0;
+  for (double w : r->weights) {
+    EXPECT_GE(w, 0.0);
+    EXPECT_LE(w, g + g * g + g * g * g + 1e-12);
+    positive += w > 0.0;
+  }
+  EXPECT_GT(positive, 0);
+  EXPECT_LT(positive, 2000);
+}
+
+TEST(DaggerTest, OptionsValidateAndMapToJson) {
+  DaggerOptions o;
+  o.iterations = 0;
+  EXPECT_NE(o.Validate().message().find("iterations = 0 is out of range: allowed 1..100"),
+            std::string::npos);
+  o = {};
+  o.beta_decay = 1.5;
+  EXPECT_NE(o.Validate().message().find("beta_decay"), std::string::npos);
+  o = {};
+  ASSERT_TRUE(ApplyJson({{"iterations", 3}, {"q_estimator", "rollout"}, {"gamma", 0.9}}, &o).ok());
+  EXPECT_EQ(o.iterations, 3);
+  EXPECT_EQ(o.q.estimator, QEstimator::kRollout);
+  DaggerOptions back;
+  ASSERT_TRUE(ApplyJson(ToJson(o), &back).ok());
+  EXPECT_EQ(ToJson(back), ToJson(o));
+  EXPECT_NE(ApplyJson({{"colour", 1}}, &o).message().find("'colour' is unknown"),
+            std::string::npos);
+  EXPECT_FALSE(ApplyJson({{"iterations", "many"}}, &o).ok());
+}
+
+}  // namespace
+}  // namespace xrl::imitation
