@@ -2,7 +2,8 @@
 // of depth 1..6 by behaviour cloning, DAgger and VIPER and evaluates each over 100 episodes
 // (seeds 10000 + i). Prints one Markdown row per depth: return per method and fit time.
 // Usage: imitation_bench [--env ID] [--seed S] [--teacher FILE (load, or save after training)]
-//        [--iterations N] [--steps N] [--beta-decay B] [--q critic|rollout] [--max-depth D]
+//        [--iterations N] [--steps N] [--beta-decay B] [--q critic|rollout] [--horizon H]
+//        [--eval-episodes N] [--max-depth D]
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -38,6 +39,8 @@ int main(int argc, char** argv) {
     if (flag == "--beta-decay") options.beta_decay = std::stod(value);
     if (flag == "--q") options.q.estimator = *xrl::imitation::ParseQEstimator(value);
     if (flag == "--max-depth") max_depth = std::stoi(value);
+    if (flag == "--eval-episodes") options.eval_episodes = std::stoi(value);
+    if (flag == "--horizon") options.q.horizon = std::stoi(value);
   }
   std::optional<xrl::rl::PpoTeacher> teacher;
   if (!teacher_file.empty() && std::filesystem::exists(teacher_file)) {

@@ -36,7 +36,7 @@ struct DaggerOptions {
   uint64_t rollout_seed = 20000;
   // Each round's student is evaluated over eval_episodes (1..10000) episodes reset with
   // eval_seed + j, separate from the final evaluation's seeds (10000 + j); the best is kept.
-  int eval_episodes = 20;
+  int eval_episodes = 100;
   uint64_t eval_seed = 50000;
   // Seeds the teacher/student coin flips of the mixture.
   uint64_t seed = 0;
