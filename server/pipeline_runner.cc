@@ -327,9 +327,15 @@ class PipelineRun {
       paths.push_back(f.path);
     }
     if (absl::Status s = artifacts_->Write(job_.id, bundle); !s.ok()) return s;
+    // The job keeps the figures; the trees and weights are in the report (results.json).
+    nlohmann::json results = report::ToJson(input);
+    for (nlohmann::json& e : results["envs"]) {
+      e.erase("tree_rules");
+      e.erase("logreg");
+    }
     return nlohmann::json{{"report", job_.id},
                           {"files", paths},
-                          {"results", report::ToJson(input)},
+                          {"results", results},
                           {"wall_seconds", input.wall_seconds},
                           {"children", Children()}};
   }

@@ -12,7 +12,8 @@
 // Metrics while running: {"children": [{"id", "role", "kind", "state"}], "rows": [one per agent
 // whose evaluation finished, as report::AgentResult JSON plus "env_id"]}.
 // Result: {"report" (this job's id: the artifact is the report bundle), "files" [paths],
-//          "results" (results.json), "wall_seconds", "children"}.
+//          "results" (results.json without the tree rules and logistic-regression models),
+//          "wall_seconds", "children"}.
 // Artifact: {"format": "xrl.report_bundle", "version": 1, "files": [{"path", "base64"}]}.
 //
 // Children are tagged with the pipeline as parent. A pipeline that runs again after a restart

@@ -160,8 +160,19 @@ TEST_F(PipelineRunnerTest, SameSeedSameResults) {
     EXPECT_EQ(x["mean_return"], y["mean_return"]) << i;
     EXPECT_EQ(x["fidelity"], y["fidelity"]) << i;
   }
-  EXPECT_EQ(a.result["results"]["envs"][0]["tree_rules"],
-            b.result["results"]["envs"][0]["tree_rules"]);
+  // The trees themselves, from each report's results.json.
+  auto trees = [this](const std::string& id) {
+    const nlohmann::json bundle = *artifacts_->Read(id);
+    for (const nlohmann::json& f : bundle["files"]) {
+      if (f["path"] == "results.json") {
+        return nlohmann::json::parse(*util::Base64Decode(f["base64"]))["envs"][0]["tree_rules"];
+      }
+    }
+    return nlohmann::json();
+  };
+  const nlohmann::json rules = trees(a.id);
+  EXPECT_EQ(rules.size(), 2u);
+  EXPECT_EQ(rules, trees(b.id));
 }
 
 TEST_F(PipelineRunnerTest, AFailedChildFailsThePipelineAndNamesIt) {
