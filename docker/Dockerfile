@@ -1,6 +1,7 @@
 # xrld in a container: builds from the repository root (docker build -f docker/Dockerfile .).
 # Portable build (no -march=native): the image may run on another CPU than the one that built it.
 # No Docker engine runs on the project machines, so this file is checked by reading only.
+# The runtime image carries gnuplot and Graphviz: pipeline jobs render their report with them.
 FROM debian:12 AS build
 WORKDIR /src
 COPY . .
@@ -9,7 +10,8 @@ RUN bash scripts/bootstrap.sh && bash scripts/build.sh build -DCMAKE_BUILD_TYPE=
 
 FROM debian:12
 RUN apt-get update && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libsqlite3-0 && rm -rf /var/lib/apt/lists/*
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libsqlite3-0 \
+      gnuplot-nox graphviz fonts-dejavu-core && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/bin/xrld /src/build/bin/xrlctl /usr/local/bin/
 VOLUME /var/lib/xrl
 EXPOSE 50051
