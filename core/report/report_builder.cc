@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <thread>
@@ -115,20 +116,109 @@ std::string ResultsTable(const EnvResults& e) {
                    rows, {false, true, true, true, true, true, true, true, true, true});
 }
 
+// The reference the project measures itself against: the same pipeline built from
+// Stable-Baselines3 and scikit-learn on a 2-core machine of this kind (issue 6 of the project).
+struct Reference {
+  const char* env_id;
+  double seconds;
+  double returns[6];  // teacher, tree d1..d4, logreg
+};
+constexpr Reference kReferences[] = {
+    {"CartPole-v1", 47, {500.0, 202.0, 202.0, 499.5, 498.0, 500.0}},
+    {"MountainCar-v0", 199, {-109.0, -120.3, -120.3, -107.6, -109.6, -172.5}},
+    {"Acrobot-v1", 228, {-72.1, -85.2, -83.5, -83.5, -89.3, -74.9}},
+};
+
+// Ours against the reference, for the paper's agents.
+std::string ReferenceTable(const ReportInput& input) {
+  static constexpr const char* kAgents[] = {"teacher", "tree-d1", "tree-d2",
+                                            "tree-d3", "tree-d4", "logreg"};
+  std::vector<std::vector<std::string>> rows;
+  double reference_seconds = 0.0;
+  for (const EnvResults& e : input.envs) {
+    for (const Reference& ref : kReferences) {
+      if (e.env_id != ref.env_id) continue;
+      reference_seconds += ref.seconds;
+      std::vector<std::string> row = {HtmlEscape(e.env_id)};
+      for (int i = 0; i < 6; ++i) {
+        const AgentResult* a = e.Find(kAgents[i]);
+        row.push_back(absl::StrCat(a == nullptr ? "&ndash;" : Fixed(a->mean_return, 1), " / ",
+                                   Fixed(ref.returns[i], 1)));
+      }
+      rows.push_back(std::move(row));
+    }
+  }
+  if (rows.empty()) return "";
+  return absl::StrCat(
+      "<h2>Against the reference pipeline</h2>\n<p>Mean return, ours / the same pipeline built "
+      "from Stable-Baselines3 and scikit-learn on a 2-core machine (figures from the project's "
+      "issue 6). That pipeline took ",
+      Fixed(reference_seconds, 0), " s for these environments; this one took ",
+      Fixed(input.wall_seconds, 1), " s.</p>\n",
+      HtmlTable({"environment", "PPO teacher", "tree d1", "tree d2", "tree d3", "tree d4",
+                 "logistic regression"},
+                rows, {false, true, true, true, true, true, true}));
+}
+
+// The quality targets: depth-3 trees near their teacher, small trees that solve the task.
+std::string TargetsTable(const ReportInput& input) {
+  std::vector<std::vector<std::string>> rows;
+  auto best_of_depth = [](const EnvResults& e, int depth) -> const AgentResult* {
+    const AgentResult* best = nullptr;
+    for (const AgentResult& a : e.agents) {
+      if (a.n_leaves > 0 && a.max_depth == depth &&
+          (best == nullptr || a.mean_return > best->mean_return)) {
+        best = &a;
+      }
+    }
+    return best;
+  };
+  for (const EnvResults& e : input.envs) {
+    const AgentResult* teacher = e.Find("teacher");
+    const AgentResult* d3 = best_of_depth(e, 3);
+    const AgentResult* d2 = best_of_depth(e, 2);
+    const double threshold = (*envs::FindEnv(e.env_id))->reward_threshold;
+    auto gap = [&](const AgentResult* a) {
+      if (a == nullptr || teacher == nullptr) return std::string("&ndash;");
+      const double g = (teacher->mean_return - a->mean_return) / std::abs(teacher->mean_return);
+      return absl::StrCat(HtmlEscape(a->label), ": ", Fixed(a->mean_return, 1), " (",
+                          Fixed(100.0 * g, 1), "% below the teacher; ",
+                          g <= 0.05 ? "within 5%" : "not within 5%", g <= 0.02 ? ", within 2%" : "",
+                          ")");
+    };
+    rows.push_back({HtmlEscape(e.env_id), gap(d3),
+                    d2 == nullptr
+                        ? "&ndash;"
+                        : absl::StrCat(HtmlEscape(d2->label), ": ", Fixed(d2->mean_return, 1),
+                                       d2->mean_return >= threshold ? " (solves it)"
+                                                                    : " (does not solve it)")});
+  }
+  return absl::StrCat(
+      "<h2>Targets</h2>\n<p>The best depth-3 tree against its teacher (the paper's sweet spot), "
+      "and the best depth-2 tree against the solved threshold.</p>\n",
+      HtmlTable({"environment", "best depth-3 tree", "best depth-2 tree"}, rows));
+}
+
 std::string SummaryTable(const ReportInput& input) {
   std::vector<std::string> header = {"environment"};
   std::vector<std::vector<std::string>> rows;
   std::vector<bool> numeric = {false};
   for (const EnvResults& e : input.envs) {
+    // The paper's agents; other methods are in each environment's own table.
+    std::vector<const AgentResult*> paper;
+    for (const AgentResult& a : e.agents) {
+      if (a.method.empty() || a.method == "bc") paper.push_back(&a);
+    }
     if (header.size() == 1) {
-      for (const AgentResult& a : e.agents) {
-        header.push_back(a.label);
+      for (const AgentResult* a : paper) {
+        header.push_back(a->label);
         numeric.push_back(true);
       }
     }
     std::vector<std::string> row = {
         absl::StrCat("<a href=\"#", EnvSlug(e.env_id), "\">", HtmlEscape(e.env_id), "</a>")};
-    for (const AgentResult& a : e.agents) {
+    for (const AgentResult* ap : paper) {
+      const AgentResult& a = *ap;
       row.push_back(absl::StrCat(Fixed(a.mean_return, 1), " &plusmn; ", Fixed(a.std_return, 1)));
     }
     rows.push_back(std::move(row));
@@ -529,7 +619,8 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
       " s). The same figures as files: <a href=\"results.json\">results.json</a>, <a "
       "href=\"results.csv\">results.csv</a>, <code>figures/</code> (SVG, PNG and the gnuplot / DOT "
       "sources) and <code>rules/</code> (every tree as JSON and text).</p>\n",
-      "<h2>Summary: mean return &plusmn; std over 100 episodes</h2>\n", SummaryTable(input));
+      "<h2>Summary: mean return &plusmn; std over 100 episodes</h2>\n", SummaryTable(input),
+      TargetsTable(input), ReferenceTable(input));
   for (const EnvResults& e : input.envs) {
     const envs::EnvSpec* spec = *envs::FindEnv(e.env_id);
     absl::StrAppend(

@@ -156,6 +156,11 @@ TEST(ReportBuilderTest, RendersEveryFigureWithGnuplotAndGraphviz) {
   EXPECT_NE(html.find("xrlctl pipeline --env CartPole-v1"), std::string::npos);
   EXPECT_NE(html.find("the paper's Figure 3"), std::string::npos);
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos) << "figures must be inline";
+  // Against the reference pipeline (ours / Stable-Baselines3 + scikit-learn) and the targets.
+  EXPECT_NE(html.find("Against the reference pipeline"), std::string::npos);
+  EXPECT_NE(html.find("500.0 / 500.0"), std::string::npos);  // teachers
+  EXPECT_NE(html.find("498.0 / 499.5"), std::string::npos);  // depth-3 trees
+  EXPECT_NE(html.find("0.4% below the teacher; within 5%, within 2%"), std::string::npos);
 
   // The same input gives the same bytes.
   absl::StatusOr<std::vector<ReportFile>> again = BuildReport(input);
