@@ -128,10 +128,16 @@ check '[[ $? -eq 0 ]]' "second pipeline running"
 ctl jobs cancel "$p2" >/dev/null
 wait_state "$p2" CANCELLED
 check '[[ $? -eq 0 ]]' "pipeline cancelled"
-sleep 0.5
-ctl -o json jobs list --parent "$p2" >"$work/c2.json"
-check '[[ "$(json "$work/c2.json" "len(d) > 0 and all(j[\"done\"] for j in d)")" == True ]]' \
-  "its children are stopped"
+stopped=False
+for _ in $(seq 1 100); do
+  ctl -o json jobs list --parent "$p2" >"$work/c2.json"
+  stopped=$(json "$work/c2.json" "len(d) > 0 and all(j[\"done\"] for j in d)")
+  [[ "$stopped" == True ]] && break
+  sleep 0.1
+done
+check '[[ "$stopped" == True ]]' "its children are stopped"
+check '[[ "$(json "$work/c2.json" "any(j[\"state\"] == \"CANCELLED\" for j in d)")" == True ]]' \
+  "its children were cancelled"
 
 # Determinism: the same seed gives the same CartPole-v1 results, bit for bit.
 ctl pipeline --env CartPole-v1 --wait --out "$work/again" >/dev/null 2>&1
