@@ -3,7 +3,7 @@
 // (seeds 10000 + i). Prints one Markdown row per depth: return per method and fit time.
 // Usage: imitation_bench [--env ID] [--seed S] [--teacher FILE (load, or save after training)]
 //        [--iterations N] [--steps N] [--beta-decay B] [--q critic|rollout] [--horizon H]
-//        [--eval-episodes N] [--max-depth D]
+//        [--eval-episodes N] [--max-depth D] [--criterion gini|entropy]
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   std::string env = "CartPole-v1", teacher_file;
   uint64_t seed = 0;
   int max_depth = 6;
+  std::string criterion = "gini";
   xrl::imitation::DaggerOptions options;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
     if (flag == "--max-depth") max_depth = std::stoi(value);
     if (flag == "--eval-episodes") options.eval_episodes = std::stoi(value);
     if (flag == "--horizon") options.q.horizon = std::stoi(value);
+    if (flag == "--criterion") criterion = value;
   }
   std::optional<xrl::rl::PpoTeacher> teacher;
   if (!teacher_file.empty() && std::filesystem::exists(teacher_file)) {
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
   for (int depth = 1; depth <= max_depth; ++depth) {
     xrl::students::CartOptions cart;
     cart.max_depth = depth;
+    cart.criterion = criterion;
     const auto bc = *xrl::students::FitCart(data, cart);
     const double bc_return = xrl::eval::Evaluate(bc, {100, 10000})->mean;
     xrl::imitation::StudentFitter<xrl::students::DecisionTree> fit =
