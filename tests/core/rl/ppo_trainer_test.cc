@@ -69,6 +69,30 @@ TEST(PpoTrainerTest, NormalisedPresetIsDeterministicToo) {
   EXPECT_TRUE(a->teacher.Equal(b->teacher));
 }
 
+TEST(PpoTrainerTest, ReportsTheRewardScaleItsCriticLearntUnder) {
+  PpoConfig c = *PpoPreset("Acrobot-v1");  // normalises rewards
+  ASSERT_TRUE(c.normalize_reward);
+  c.total_timesteps = 4096;
+  c.eval_interval = 0;
+  auto trained = TrainPpo(c);
+  ASSERT_TRUE(trained.ok()) << trained.status();
+  const PpoTeacher& t = trained->teacher;
+  // Rewards of -1 per step give discounted returns of tens: the scale is well below 1.
+  EXPECT_GT(t.reward_scale(), 0.0);
+  EXPECT_LT(t.reward_scale(), 0.5);
+  std::vector<float> obs(6, 0.0f);
+  obs[0] = obs[2] = 1.0f;
+  EXPECT_DOUBLE_EQ(*t.StateValue(obs), t.Value(obs) / t.reward_scale());
+  absl::StatusOr<PpoTeacher> back = PpoTeacher::FromJson(nlohmann::json::parse(t.ToJson().dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->reward_scale(), t.reward_scale());
+  EXPECT_TRUE(back->Equal(t));
+  // Raw-reward teachers keep 1.
+  PpoConfig raw = *PpoPreset("CartPole-v1");
+  raw.total_timesteps = 256;
+  EXPECT_EQ(TrainPpo(raw)->teacher.reward_scale(), 1.0);
+}
+
 TEST(PpoTrainerTest, ProgressIsReportedAndCancelStops) {
   PpoConfig c = SmallCartPole(0);
   util::CancelToken cancel;
