@@ -407,8 +407,12 @@ absl::StatusOr<nlohmann::json> NormalizePipelineSpec(const nlohmann::json& spec)
   }
   if (!out.contains("logreg")) out["logreg"] = true;
   if (!out["logreg"].is_boolean()) return FieldError("logreg", "must be true or false");
-  if (depths.empty() && !out["logreg"].get<bool>()) {
-    return FieldError("depths", "empty and logreg is false: there would be no student");
+  const bool logreg_student =
+      out["logreg"].get<bool>() && (methods.contains("bc") || methods.contains("dagger"));
+  if (depths.empty() && !logreg_student) {
+    return FieldError("depths",
+                      "empty, and no logistic regression (logreg false, or only "
+                      "viper): there would be no student");
   }
   if (!out.contains("command")) out["command"] = "";
   if (!out["command"].is_string() || out["command"].get<std::string>().size() > 1000) {

@@ -31,6 +31,7 @@ TEST(PipelineSpecTest, FillsDefaultsAndNamesTheBadField) {
   EXPECT_EQ((*spec)["episodes"], 100);
   EXPECT_EQ((*spec)["timesteps"], 0);
   EXPECT_EQ((*spec)["logreg"], true);
+  EXPECT_EQ((*spec)["methods"], nlohmann::json({"bc"}));
 
   const std::vector<std::pair<nlohmann::json, std::string>> bad = {
       {nlohmann::json::object(), "env_ids: required"},
@@ -45,6 +46,10 @@ TEST(PipelineSpecTest, FillsDefaultsAndNamesTheBadField) {
       {{{"env_ids", {"CartPole-v1"}}, {"logreg", "yes"}}, "logreg: must be true or false"},
       {{{"env_ids", {"CartPole-v1"}}, {"depths", nlohmann::json::array()}, {"logreg", false}},
        "no student"},
+      {{{"env_ids", {"CartPole-v1"}}, {"depths", nlohmann::json::array()}, {"methods", {"viper"}}},
+       "no student"},
+      {{{"env_ids", {"CartPole-v1"}}, {"methods", {"bc", "boosting"}}}, "methods: must be a list"},
+      {{{"env_ids", {"CartPole-v1"}}, {"methods", nlohmann::json::array()}}, "methods: must be"},
       {{{"env_ids", {"CartPole-v1"}}, {"colour", 1}}, "colour: unknown field"}};
   for (const auto& [s, message] : bad) {
     absl::StatusOr<nlohmann::json> r = NormalizePipelineSpec(s);
