@@ -10,23 +10,12 @@ build=${1:-build}
 shift || true
 seeds=("$@")
 ((${#seeds[@]})) || seeds=(0 1 2)
-work=$(mktemp -d)
-server=""
-trap 'kill -TERM $server 2>/dev/null || true; rm -rf "$work"' EXIT
+# shellcheck source=bench/lib.sh
+source "$(dirname "$0")/lib.sh"
 
 for seed in "${seeds[@]}"; do
-  rm -rf "$work/data" "$work/port"
-  "$build/bin/xrld" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" \
-    --workers 2 >"$work/xrld.log" 2>&1 &
-  server=$!
-  for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
-  start=$(date +%s.%N)
-  "$build/bin/xrlctl" --server "127.0.0.1:$(cat "$work/port")" pipeline --env all --frontier \
-    --seed "$seed" --wait --out "$work/report-$seed" >/dev/null
-  end=$(date +%s.%N)
-  kill -TERM "$server"
-  wait "$server" 2>/dev/null || true
-  python3 - "$work/report-$seed/results.json" "$seed" "$(echo "$end - $start" | bc)" <<'PY'
+  timed_pipeline "$work/report-$seed" --env all --frontier --seed "$seed"
+  python3 - "$work/report-$seed/results.json" "$seed" "$wall" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 seed, wall = sys.argv[2], float(sys.argv[3])

@@ -105,7 +105,12 @@ class PipelineRun {
       }
       int done = 0;
       for (const auto& [role, child] : children_) done += child.last.state == JobState::kSucceeded;
-      context_.report(static_cast<double>(done) / (planned + 1), Metrics());
+      // Reporting is a change too: only report news, or the wait below would wake at once.
+      nlohmann::json metrics = Metrics();
+      if (metrics != reported_) {
+        context_.report(static_cast<double>(done) / (planned + 1), metrics);
+        reported_ = std::move(metrics);
+      }
       if (done == planned) break;
       seen = jobs_->WaitForAnyChange(seen, std::chrono::milliseconds(250));
       // Progress reports change jobs many times a second; look at most every 20 ms.
@@ -164,9 +169,11 @@ class PipelineRun {
     return absl::OkStatus();
   }
 
-  // Reloads every child; an error if one failed or was cancelled by someone else.
+  // Reloads every unfinished child (a finished one does not change again); an error if one
+  // failed or was cancelled by someone else.
   absl::Status Refresh() {
     for (auto& [role, child] : children_) {
+      if (child.last.done()) continue;
       absl::StatusOr<JobRecord> now = jobs_->Get(child.id);
       if (!now.ok()) {
         return absl::AbortedError(absl::StrCat("child job ", child.id, " (", role,
@@ -350,6 +357,7 @@ class PipelineRun {
   std::vector<StudentPlan> students_;
   std::vector<JobRecord> previous_;
   std::map<std::string, Child> children_;  // by role "<env>/<kind>[/<agent>]"
+  nlohmann::json reported_;                // the metrics last reported
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -580,6 +581,7 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
                                                    drawn.message()));
   }
   // Collect the rendered pictures (dot -O names them <input>.svg: file.dot.svg).
+  std::set<std::string> shown;  // bases of the pictures that are figures
   for (auto& [env_id, list] : figures) {
     for (Figure& f : list) {
       const bool from_dot = f.source.ends_with(".dot");
@@ -593,14 +595,13 @@ absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
         if (std::string(ext) == ".svg") f.svg = *bytes;
         files.push_back({f.base + ext, *std::move(bytes)});
       }
+      shown.insert(f.base);
     }
   }
   for (const std::string& dot : dot_files) {
     // Pictures of the trees not shown inline (depths other than 3) are files only.
     const std::string base = dot.substr(0, dot.size() - 4);
-    bool listed = false;
-    for (const ReportFile& f : files) listed = listed || f.path == base + ".svg";
-    if (listed) continue;
+    if (shown.contains(base)) continue;
     absl::StatusOr<std::string> bytes =
         util::ReadFile(absl::StrCat(scratch.path(), "/", dot, ".svg"));
     if (!bytes.ok()) return absl::InternalError(absl::StrCat("dot wrote no ", dot, ".svg"));
