@@ -1,27 +1,99 @@
-// Why a policy chose its action for one observation, as JSON with the registry's names.
+// Why a policy chose its action for one observation, with the registry's feature and action names.
 #ifndef XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 #define XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/rl/policy.h"
 
 namespace xrl::explain {
 
-// Common keys: "env_id", "model" (decision_tree | logistic_regression | ppo_teacher | policy),
-// "observation" [{feature, name, value}], "action", "action_name", "probabilities".
-//  * decision tree: "path" [{node, feature, name, value, threshold, op ("<=" or ">"),
-//    "text": "Pole Angular Velocity = 0.31 > 0.097"}], "leaf" {node, samples, value}.
-//  * logistic regression: "contributions" [{action, action_name, logit, intercept,
-//    features: [{feature, name, contribution}]}] (logit = intercept + sum of contributions).
-//  * PPO teacher: "value" (critic) and "sensitivity" [{feature, name, d_log_prob}]: the central
-//    finite-difference derivative of the chosen action's log-probability with respect to each raw
-//    feature (step 1e-3 * max(1, |x|)).
+struct FeatureValue {
+  int feature = 0;
+  std::string name;
+  double value = 0.0;
+};
+
+// One test on the path from a tree's root to the observation's leaf.
+struct PathStep {
+  int node = 0;
+  int feature = 0;
+  std::string name;
+  double value = 0.0;      // the observation's (float32) value
+  double threshold = 0.0;  // the node's
+  bool went_left = false;  // value <= threshold
+  std::string text;        // "Pole Angular Velocity = 0.31 > 0.097"
+};
+
+struct TreeDecision {
+  std::vector<PathStep> path;
+  int leaf_node = 0;
+  int leaf_samples = 0;
+  std::vector<double> leaf_value;  // weighted class counts at the leaf
+};
+
+struct FeatureContribution {
+  int feature = 0;
+  std::string name;
+  double contribution = 0.0;  // weight * (standardised) value, logit units
+};
+
+struct ClassContribution {
+  int action = 0;
+  std::string action_name;
+  double logit = 0.0;  // intercept + sum of the contributions
+  double intercept = 0.0;
+  std::vector<FeatureContribution> features;
+};
+
+struct LinearDecision {
+  std::vector<ClassContribution> contributions;
+  bool standardized = false;
+};
+
+struct FeatureSensitivity {
+  int feature = 0;
+  std::string name;
+  // Central finite-difference derivative of the chosen action's log-probability with respect to
+  // the raw feature (step 1e-3 * max(1, |x|)).
+  double d_log_prob = 0.0;
+};
+
+struct TeacherDecision {
+  double value = 0.0;  // the critic's (PpoTeacher::Value)
+  std::vector<FeatureSensitivity> sensitivity;
+};
+
+struct DecisionExplanation {
+  std::string env_id;
+  // "decision_tree", "logistic_regression", "ppo_teacher" or "policy" (another kind).
+  std::string model;
+  std::vector<FeatureValue> observation;
+  int action = 0;
+  std::string action_name;
+  std::vector<double> probabilities;
+  // Exactly one is set for the three known models, none for another policy.
+  std::optional<TreeDecision> tree;
+  std::optional<LinearDecision> logreg;
+  std::optional<TeacherDecision> teacher;
+};
+
 // InvalidArgumentError if `obs` has the wrong length or a non-finite value.
-absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy,
-                                               std::span<const float> obs);
+absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
+                                                    std::span<const float> obs);
+
+// The JSON form (for files and the library's users): "env_id", "model", "observation"
+// [{feature, name, value}], "action", "action_name", "probabilities"; trees "path" [{node,
+// feature, name, value, threshold, op ("<=" or ">"), text}], "leaf" {node, samples, value};
+// logistic regression "contributions" [{action, action_name, logit, intercept, features:
+// [{feature, name, contribution}]}], "standardized"; teachers "value", "sensitivity" [{feature,
+// name, d_log_prob}].
+nlohmann::json ToJson(const DecisionExplanation& e);
 
 }  // namespace xrl::explain
 

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/students/decision_tree.h"
+#include "core/students/logistic_regression.h"
 
 namespace xrl::report {
 
@@ -44,10 +46,10 @@ struct EnvResults {
   int64_t teacher_timesteps = 0;
   int64_t dataset_rows = 0;
   std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
-  // Agent name -> explain::TreeRulesJson of that tree.
-  std::map<std::string, nlohmann::json> tree_rules;
-  // The logistic regression's saved model (LogisticRegression::ToJson), or null.
-  nlohmann::json logreg;
+  // Agent name -> that agent's fitted tree (every tree student of the environment).
+  std::map<std::string, students::DecisionTree> trees;
+  // The behaviour-cloning logistic regression ("logreg"), when the pipeline fitted one.
+  std::optional<students::LogisticRegression> logreg;
 
   const AgentResult* Find(const std::string& name) const;
 };
@@ -61,10 +63,11 @@ struct ReportInput {
 };
 
 nlohmann::json ToJson(const AgentResult& a);
+// "tree_rules" holds explain::TreeRulesJson of each tree, "logreg" LogisticRegression::ToJson
+// (null without one).
 nlohmann::json ToJson(const EnvResults& e);
 // The report's results.json.
 nlohmann::json ToJson(const ReportInput& r);
-absl::StatusOr<ReportInput> ReportInputFromJson(const nlohmann::json& j);
 
 // results.csv: one row per (environment, agent), RFC 4180, header first.
 std::string ResultsCsv(const ReportInput& r);

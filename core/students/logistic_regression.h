@@ -52,6 +52,10 @@ class LogisticRegression final : public rl::Policy {
   const Eigen::MatrixXd& coef() const { return coef_; }
   const Eigen::VectorXd& intercept() const { return intercept_; }
   bool standardized() const { return !mean_.empty(); }
+  // The standardisation: z_j = (x_j - feature_mean()[j]) / feature_scale()[j]; empty unless
+  // standardized().
+  const std::vector<double>& feature_mean() const { return mean_; }
+  const std::vector<double>& feature_scale() const { return scale_; }
   // The transform applied to observations before the weights (identity when not standardised).
   double Transform(int feature, float x) const;
 
