@@ -7,12 +7,19 @@ add_library(xrl_server_lib STATIC
   auth.cc
   environment_service.cc
   job.cc
+  job_kind.cc
   job_manager.cc
-  job_runners.cc
-  pipeline_runner.cc
-  spec_fields.cc
   job_service.cc
-  job_store.cc
+  jobs/collect.cc
+  jobs/common.cc
+  jobs/distill.cc
+  jobs/evaluate.cc
+  jobs/pipeline.cc
+  jobs/register.cc
+  jobs/train.cc
+  jobs/upload.cc
+  proto_convert.cc
+  sqlite_job_store.cc
   server_options.cc
   session_manager.cc
   status_mapping.cc

@@ -1,34 +1,22 @@
 #include "server/artifact_service.h"
 
-#include <algorithm>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/tree_export.h"
 #include "core/students/decision_tree.h"
-#include "core/students/policy_file.h"
-#include "core/util/file_io.h"
-#include "server/job_service.h"
+#include "server/jobs/common.h"
+#include "server/proto_convert.h"
 #include "server/status_mapping.h"
 
 namespace xrl::server {
 
-absl::StatusOr<nlohmann::json> ArtifactServiceImpl::ArtifactOf(
+absl::StatusOr<JobRecord> ArtifactServiceImpl::SucceededJob(
     const std::string& id, std::initializer_list<const char*> kinds) const {
-  absl::StatusOr<JobRecord> job = jobs_->Get(id);
-  if (!job.ok()) return job.status();
-  bool kind_ok = false;
-  for (const char* k : kinds) kind_ok = kind_ok || job->kind == k;
-  if (!kind_ok) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("id: job ", id, " is a ", job->kind, " job, which has no such artifact"));
-  }
-  if (job->state != JobState::kSucceeded) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("id: job ", id, " is ", JobStateName(job->state), "; it must have SUCCEEDED"));
-  }
-  return artifacts_->Read(id);
+  return jobs::Reference([this](const std::string& ref) { return jobs_->Get(ref, false); }, "id",
+                         id, kinds);
 }
 
 grpc::Status ArtifactServiceImpl::UploadDataset(
@@ -51,15 +39,23 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
   if (env_id.empty()) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
   absl::StatusOr<data::Dataset> d = data::ParseCsv(csv, env_id);
   if (!d.ok()) return ToGrpcStatus(d.status());
-  absl::StatusOr<JobRecord> job = jobs_->AddFinished(
-      "upload", {{"env_id", env_id}, {"rows", d->size()}},
-      [&](const std::string& id) -> absl::StatusOr<nlohmann::json> {
+  xrl::v1::JobSpec spec;
+  spec.mutable_upload()->set_env_id(env_id);
+  spec.mutable_upload()->set_bytes(static_cast<int64_t>(csv.size()));
+  absl::StatusOr<JobRecord> job =
+      jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<xrl::v1::JobResult> {
         if (absl::Status s = artifacts_->Write(id, data::DatasetToJson(*d)); !s.ok()) return s;
-        return nlohmann::json{
-            {"dataset", id}, {"rows", d->size()}, {"class_counts", d->ClassCounts()}};
+        xrl::v1::JobResult result;
+        xrl::v1::DatasetResult* r = result.mutable_upload();
+        r->set_dataset(id);
+        r->set_rows(d->size());
+        r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
+        for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
+        return result;
       });
   if (!job.ok()) return ToGrpcStatus(job.status());
-  return GetJobProto(*job, response);
+  ToProto(*job, /*full=*/true, response);
+  return grpc::Status::OK;
 }
 
 grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
@@ -69,14 +65,21 @@ grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
   const std::string format = request->format().empty() ? "json" : request->format();
   if (format != "json" && format != "text" && format != "dot") {
     return ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("format = '", format, "' is not one of: json, text, dot")));
+        absl::StrCat("format: '", format, "' is not one of: json, text, dot")));
   }
-  absl::StatusOr<nlohmann::json> artifact = ArtifactOf(request->id(), {"distill"});
+  absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"distill"});
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  if (job->spec.distill().student() != xrl::v1::STUDENT_TREE) {
+    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
+        "id: job ", request->id(), " distilled a ", StudentName(job->spec.distill().student()),
+        " student, which has no rules (only trees do)")));
+  }
+  absl::StatusOr<nlohmann::json> artifact = artifacts_->Read(request->id());
   if (!artifact.ok()) return ToGrpcStatus(artifact.status());
   absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*artifact);
   if (!tree.ok()) {
-    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
-        "id: job ", request->id(), " distilled a student without rules (not a tree)")));
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat(
+        "artifact of job ", request->id(), " is not a valid tree: ", tree.status().message())));
   }
   response->set_format(format);
   if (format == "json") response->set_content(explain::TreeRulesJson(*tree).dump(2));
@@ -89,20 +92,15 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
                                           const xrl::v1::ExplainRequest* request,
                                           xrl::v1::ExplainResponse* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
-  absl::StatusOr<nlohmann::json> artifact = ArtifactOf(request->id(), {"train", "distill"});
-  if (!artifact.ok()) return ToGrpcStatus(artifact.status());
-  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = students::PolicyFromJson(*artifact);
+  absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"train", "distill"});
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = jobs::LoadPolicy(*artifacts_, job->id);
   if (!policy.ok()) return ToGrpcStatus(policy.status());
   const std::vector<float> obs(request->observation().begin(), request->observation().end());
-  absl::StatusOr<nlohmann::json> explanation = explain::ExplainDecision(**policy, obs);
-  if (!explanation.ok()) {
-    return ToGrpcStatus(
-        absl::Status(explanation.status().code(),
-                     absl::StrCat("observation: ", explanation.status().message())));
-  }
-  response->set_explanation_json(explanation->dump());
-  response->set_action((*explanation)["action"].get<int>());
-  response->set_action_name((*explanation)["action_name"].get<std::string>());
+  absl::StatusOr<explain::DecisionExplanation> explanation =
+      explain::ExplainDecision(**policy, obs);
+  if (!explanation.ok()) return ToGrpcStatus(jobs::Prefixed("observation", explanation.status()));
+  *response->mutable_explanation() = ToProto(*explanation);
   return grpc::Status::OK;
 }
 
@@ -110,24 +108,36 @@ grpc::Status ArtifactServiceImpl::DownloadArtifact(
     grpc::ServerContext* context, const xrl::v1::DownloadArtifactRequest* request,
     grpc::ServerWriter<xrl::v1::ArtifactChunk>* writer) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
-  absl::StatusOr<JobRecord> job = jobs_->Get(request->id());
+  absl::StatusOr<JobRecord> job = jobs_->Get(request->id(), /*full=*/false);
   if (!job.ok()) return ToGrpcStatus(job.status());
   absl::StatusOr<std::string> path = artifacts_->PathFor(request->id());
   if (!path.ok()) return ToGrpcStatus(path.status());
-  absl::StatusOr<std::string> bytes = util::ReadFile(*path);
-  if (!bytes.ok()) {
+  // Streamed from the file in chunks: the server never holds a whole artifact for a download.
+  std::ifstream in(*path, std::ios::binary | std::ios::ate);
+  if (!in) {
     return ToGrpcStatus(
         absl::NotFoundError(absl::StrCat("id: job ", request->id(), " (", job->kind, ", ",
                                          JobStateName(job->state), ") has no artifact")));
   }
+  const int64_t total = static_cast<int64_t>(in.tellg());
+  in.seekg(0);
   constexpr size_t kChunk = 1 << 20;
-  for (size_t offset = 0; offset == 0 || offset < bytes->size(); offset += kChunk) {
+  std::string buffer(kChunk, '\0');
+  int64_t sent = 0;
+  do {
     if (context->IsCancelled()) break;
+    in.read(buffer.data(), static_cast<std::streamsize>(kChunk));
+    const std::streamsize n = in.gcount();
+    if (n <= 0 && sent > 0) break;
     xrl::v1::ArtifactChunk chunk;
-    if (offset == 0) chunk.set_total_size(static_cast<int64_t>(bytes->size()));
-    chunk.set_data(bytes->substr(offset, kChunk));
+    if (sent == 0) chunk.set_total_size(total);
+    chunk.set_data(buffer.data(), static_cast<size_t>(std::max<std::streamsize>(n, 0)));
     if (!writer->Write(chunk)) break;
-    if (bytes->empty()) break;
+    sent += std::max<std::streamsize>(n, 0);
+    if (n <= 0) break;
+  } while (sent < total);
+  if (in.bad()) {
+    return ToGrpcStatus(absl::InternalError(absl::StrCat("cannot read ", *path)));
   }
   return grpc::Status::OK;
 }

@@ -31,9 +31,10 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
                                 grpc::ServerWriter<xrl::v1::ArtifactChunk>* writer) override;
 
  private:
-  // The artifact of a SUCCEEDED job of one of `kinds`.
-  absl::StatusOr<nlohmann::json> ArtifactOf(const std::string& id,
-                                            std::initializer_list<const char*> kinds) const;
+  // The SUCCEEDED job `id` of one of `kinds` (INVALID_ARGUMENT, NOT_FOUND, FAILED_PRECONDITION
+  // naming "id" otherwise).
+  absl::StatusOr<JobRecord> SucceededJob(const std::string& id,
+                                         std::initializer_list<const char*> kinds) const;
 
   JobManager* jobs_;
   const ArtifactStore* artifacts_;

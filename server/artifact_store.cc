@@ -19,11 +19,30 @@ absl::Status ArtifactStore::Write(const std::string& job_id, const nlohmann::jso
   return util::WriteFileAtomically(*path, artifact.dump());
 }
 
-absl::StatusOr<nlohmann::json> ArtifactStore::Read(const std::string& job_id) const {
+absl::StatusOr<std::string> ArtifactStore::ReadBytes(const std::string& job_id) const {
   absl::StatusOr<std::string> path = PathFor(job_id);
   if (!path.ok()) return path.status();
-  absl::StatusOr<std::string> text = util::ReadFile(*path);
-  if (!text.ok()) return absl::NotFoundError(absl::StrCat("job '", job_id, "' has no artifact"));
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(*path, ec);
+  if (status.type() == std::filesystem::file_type::not_found) {
+    return absl::NotFoundError(absl::StrCat("job '", job_id, "' has no artifact"));
+  }
+  if (ec) {
+    return absl::InternalError(
+        absl::StrCat("artifact of job '", job_id, "': cannot stat ", *path, ": ", ec.message()));
+  }
+  absl::StatusOr<std::string> bytes = util::ReadFile(*path);
+  if (!bytes.ok()) {
+    // The file exists, so this is permission or I/O trouble, not a missing artifact.
+    return absl::InternalError(absl::StrCat("artifact of job '", job_id,
+                                            "' exists but cannot be read: ", *path));
+  }
+  return bytes;
+}
+
+absl::StatusOr<nlohmann::json> ArtifactStore::Read(const std::string& job_id) const {
+  absl::StatusOr<std::string> text = ReadBytes(job_id);
+  if (!text.ok()) return text.status();
   nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) {
     return absl::DataLossError(absl::StrCat("artifact of job '", job_id, "' is corrupt"));

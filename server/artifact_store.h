@@ -18,7 +18,10 @@ class ArtifactStore {
   // dir/<job id>.json. The id is validated first, so a path never leaves the directory.
   absl::StatusOr<std::string> PathFor(const std::string& job_id) const;
   absl::Status Write(const std::string& job_id, const nlohmann::json& artifact) const;
-  // NotFoundError if the job has no artifact.
+  // The file's bytes. NotFoundError only if the job has no artifact file; INTERNAL when it exists
+  // but cannot be read (permissions, I/O).
+  absl::StatusOr<std::string> ReadBytes(const std::string& job_id) const;
+  // ReadBytes parsed; DataLossError when the file is not valid JSON.
   absl::StatusOr<nlohmann::json> Read(const std::string& job_id) const;
   // OK if there was nothing to remove.
   absl::Status Remove(const std::string& job_id) const;

@@ -1,6 +1,8 @@
 #include "server/job_manager.h"
 
-#include <random>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include "absl/strings/str_cat.h"
 #include "spdlog/spdlog.h"
@@ -8,19 +10,15 @@
 namespace xrl::server {
 namespace {
 
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
+void StripToBasic(JobRecord& job) {
+  job.metrics.Clear();
+  job.result.Clear();
 }
 
-std::string NewJobId() {
-  static thread_local std::mt19937_64 gen{std::random_device{}()};
-  static constexpr char kHex[] = "0123456789abcdef";
-  uint64_t bits = gen();
-  std::string id = "j";
-  for (int i = 0; i < 16; ++i, bits >>= 4) id += kHex[bits & 15];
-  return id;
+std::string OwnerName() {
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  return absl::StrCat(host, ":", getpid(), ":", NewJobId().substr(1, 8));
 }
 
 }  // namespace
@@ -41,37 +39,21 @@ absl::Status JobManagerOptions::Validate() const {
   return absl::OkStatus();
 }
 
-JobManager::JobManager(JobStore* store, std::map<std::string, JobRunner> runners,
-                       JobManagerOptions options)
-    : store_(store), runners_(std::move(runners)), options_(options) {}
+JobManager::JobManager(JobStore* store, const JobKindRegistry* kinds, JobManagerOptions options)
+    : store_(store), kinds_(kinds), options_(options), owner_(OwnerName()) {}
 
 JobManager::~JobManager() { Shutdown(); }
 
-void JobManager::AddRunner(const std::string& kind, JobRunner runner) {
-  std::lock_guard<std::mutex> lock(mu_);
-  runners_[kind] = std::move(runner);
-}
-
 absl::Status JobManager::Start() {
   if (absl::Status s = options_.Validate(); !s.ok()) return s;
-  absl::StatusOr<std::vector<JobRecord>> stored = store_->List();
-  if (!stored.ok()) return stored.status();
+  // This server owns its store: whatever was running was interrupted by a stop or a crash.
+  absl::StatusOr<int> requeued = store_->RequeueRunning();
+  if (!requeued.ok()) return requeued.status();
+  if (*requeued > 0) spdlog::info("{} interrupted job(s) re-queued", *requeued);
+  pool_kinds_[0] = kinds_->Names(/*coordinator=*/false);
+  pool_kinds_[1] = kinds_->Names(/*coordinator=*/true);
   {
     std::lock_guard<std::mutex> lock(mu_);
-    for (JobRecord& job : *stored) {
-      next_sequence_ = std::max(next_sequence_, job.sequence + 1);
-      if (!job.done()) {
-        // Interrupted by a stop or a crash: run again from the start.
-        job.state = JobState::kQueued;
-        job.progress = 0.0;
-        job.metrics = nlohmann::json::object();
-        job.start_time_ms = 0;
-        queue_[PoolOf(job.kind)].push_back(job.id);
-        if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
-        spdlog::info("job {} ({}) re-queued after restart", job.id, job.kind);
-      }
-      jobs_[job.id] = std::move(job);
-    }
     stopping_ = false;
   }
   const int workers = options_.workers > 0
@@ -86,7 +68,7 @@ void JobManager::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = true;
-    for (auto& [id, token] : running_) token->Cancel();
+    for (auto& [id, live] : live_) live.token->Cancel();
   }
   for (std::condition_variable& cv : work_cv_) cv.notify_all();
   change_cv_.notify_all();
@@ -94,150 +76,150 @@ void JobManager::Shutdown() {
   workers_.clear();
 }
 
-absl::Status JobManager::CommitLocked(JobRecord& job, bool force) {
-  ++job.version;
+void JobManager::NotifyLocked(int pool) {
   ++changes_;
   change_cv_.notify_all();
-  const auto now = std::chrono::steady_clock::now();
-  auto it = last_persist_.find(job.id);
-  if (!force && it != last_persist_.end() && now - it->second < options_.persist_interval) {
-    return absl::OkStatus();
+  if (pool >= 0) {
+    ++submissions_[pool];
+    work_cv_[pool].notify_one();
   }
-  last_persist_[job.id] = now;
-  return store_->Put(job);
 }
 
-absl::StatusOr<JobRecord*> JobManager::FindLocked(const std::string& id) {
-  if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
-  auto it = jobs_.find(id);
-  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("job '", id, "' not found"));
-  return &it->second;
-}
-
-absl::StatusOr<JobRecord> JobManager::Submit(const std::string& kind, const nlohmann::json& spec,
-                                             const std::string& parent) {
-  if (!runners_.contains(kind)) {
-    std::string kinds;
-    for (const auto& [k, runner] : runners_) absl::StrAppend(&kinds, kinds.empty() ? "" : ", ", k);
+absl::StatusOr<ValidatedSpec> JobManager::Validate(const v1::JobSpec& spec) const {
+  const std::string name = KindName(spec);
+  const JobKind* kind = kinds_->Find(name);
+  if (name.empty() || kind == nullptr || !kind->validate) {
     return absl::InvalidArgumentError(
-        absl::StrCat("kind: unknown job kind '", kind, "'; known kinds: ", kinds));
+        name.empty() ? "spec: one of train, collect, distill, evaluate or pipeline is required"
+                     : absl::StrCat("spec: ", name, " jobs cannot be submitted"));
   }
-  std::lock_guard<std::mutex> lock(mu_);
-  if (static_cast<int>(queue_[0].size() + queue_[1].size()) >= options_.max_queued) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "too many queued jobs (limit ", options_.max_queued, "); wait or cancel some"));
-  }
+  return kind->validate(spec, [this](const std::string& id) { return Get(id, /*full=*/false); });
+}
+
+absl::StatusOr<JobRecord> JobManager::Submit(const v1::JobSpec& spec, const std::string& parent) {
+  absl::StatusOr<ValidatedSpec> validated = Validate(spec);
+  if (!validated.ok()) return validated.status();
+  return SubmitValidated(*validated, parent);
+}
+
+absl::StatusOr<JobRecord> JobManager::SubmitValidated(const ValidatedSpec& spec,
+                                                      const std::string& parent) {
   JobRecord job;
-  do {
-    job.id = NewJobId();
-  } while (jobs_.contains(job.id));
-  job.kind = kind;
+  job.kind = KindName(spec.spec);
+  const JobKind* kind = kinds_->Find(job.kind);
+  if (kind == nullptr) return absl::InvalidArgumentError("spec: unknown job kind");
   job.parent = parent;
-  job.spec = spec;
-  job.sequence = next_sequence_++;
+  job.spec = spec.spec;
+  job.state = v1::QUEUED;
   job.create_time_ms = NowMs();
-  if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
-  jobs_[job.id] = job;
-  const int pool = PoolOf(kind);
-  queue_[pool].push_back(job.id);
-  work_cv_[pool].notify_one();
-  return job;
+  job.version = 1;
+  absl::StatusOr<JobRecord> stored;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    job.id = NewJobId();
+    stored = store_->Insert(job, spec.refs, options_.max_queued);
+    if (stored.status().code() != absl::StatusCode::kAlreadyExists) break;
+  }
+  if (!stored.ok()) return stored.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  NotifyLocked(kind->coordinator ? 1 : 0);
+  return stored;
 }
 
 absl::StatusOr<JobRecord> JobManager::AddFinished(
-    const std::string& kind, const nlohmann::json& spec,
-    const std::function<absl::StatusOr<nlohmann::json>(const std::string& id)>& make_artifact) {
-  std::string id;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    do {
-      id = NewJobId();
-    } while (jobs_.contains(id));
-  }
-  absl::StatusOr<nlohmann::json> result = make_artifact(id);  // outside the lock: may be slow
-  if (!result.ok()) return result.status();
-  std::lock_guard<std::mutex> lock(mu_);
+    const v1::JobSpec& spec,
+    const std::function<absl::StatusOr<v1::JobResult>(const std::string& id)>& make_artifact) {
   JobRecord job;
-  job.id = id;
-  job.kind = kind;
+  // A fresh id: an artifact is written under it before the record exists.
+  do {
+    job.id = NewJobId();
+  } while (store_->Get(job.id, /*full=*/false).ok());
+  absl::StatusOr<v1::JobResult> result = make_artifact(job.id);
+  if (!result.ok()) return result.status();
+  job.kind = KindName(spec);
   job.spec = spec;
-  job.state = JobState::kSucceeded;
+  job.state = v1::SUCCEEDED;
   job.progress = 1.0;
   job.result = *std::move(result);
-  job.sequence = next_sequence_++;
   job.create_time_ms = job.start_time_ms = job.end_time_ms = NowMs();
-  if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
-  jobs_[id] = job;
-  return job;
+  job.version = 1;
+  absl::StatusOr<JobRecord> stored = store_->Insert(job, {}, 0);
+  if (!stored.ok()) return stored.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  NotifyLocked(-1);
+  return stored;
 }
 
-absl::StatusOr<JobRecord> JobManager::Get(const std::string& id) const {
-  std::lock_guard<std::mutex> lock(mu_);
-  absl::StatusOr<JobRecord*> job = const_cast<JobManager*>(this)->FindLocked(id);
-  if (!job.ok()) return job.status();
-  return **job;
+absl::StatusOr<JobRecord> JobManager::Get(const std::string& id, bool full) const {
+  if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = live_.find(id); it != live_.end()) {
+      JobRecord job = it->second.job;
+      if (!full) StripToBasic(job);
+      return job;
+    }
+  }
+  return store_->Get(id, full);
 }
 
-std::vector<JobRecord> JobManager::List() const {
+absl::StatusOr<JobPage> JobManager::List(const JobFilter& filter) const {
+  absl::StatusOr<JobPage> page = store_->List(filter);
+  if (!page.ok()) return page.status();
   std::lock_guard<std::mutex> lock(mu_);
-  std::vector<JobRecord> out;
-  for (const auto& [id, job] : jobs_) out.push_back(job);
-  std::sort(out.begin(), out.end(),
-            [](const JobRecord& a, const JobRecord& b) { return a.sequence < b.sequence; });
-  return out;
+  for (JobRecord& job : page->jobs) {
+    auto it = live_.find(job.id);
+    if (it == live_.end() || it->second.job.version <= job.version) continue;
+    job = it->second.job;
+    if (!filter.full) StripToBasic(job);
+  }
+  return page;
 }
 
 absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
+  if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(mu_);
   if (stopping_) {
     // Jobs interrupted by a shutdown run again at the next start; nothing to cancel now.
     return absl::UnavailableError("xrld is shutting down");
   }
-  absl::StatusOr<JobRecord*> found = FindLocked(id);
-  if (!found.ok()) return found.status();
-  JobRecord& job = **found;
-  if (job.state == JobState::kQueued) {
-    std::erase(queue_[PoolOf(job.kind)], id);
-    job.state = JobState::kCancelled;
-    job.error = "cancelled before it started";
-    job.error_code = static_cast<int>(absl::StatusCode::kCancelled);
-    job.end_time_ms = NowMs();
-    if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) return s;
-  } else if (job.state == JobState::kRunning) {
-    if (auto it = running_.find(id); it != running_.end()) it->second->Cancel();
+  if (auto it = live_.find(id); it != live_.end()) {
+    it->second.token->Cancel();
+    return it->second.job;
   }
+  // Invariant: workers claim under mu_, so a job not in live_ is not between claim and run.
+  absl::StatusOr<JobRecord> job = store_->CancelIfQueued(id);
+  if (job.ok() && job->state == v1::CANCELLED) NotifyLocked(-1);
   return job;
 }
 
-absl::Status JobManager::Delete(const std::string& id) {
+absl::Status JobManager::Delete(const std::string& id,
+                                const std::function<absl::Status()>& remove_artifact) {
+  if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
+  if (absl::Status s = store_->Delete(id, remove_artifact); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(mu_);
-  absl::StatusOr<JobRecord*> found = FindLocked(id);
-  if (!found.ok()) return found.status();
-  if (!(*found)->done()) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("job '", id, "' is ", JobStateName((*found)->state), "; cancel it first"));
-  }
-  if (absl::Status s = store_->Delete(id); !s.ok()) return s;
-  jobs_.erase(id);
-  last_persist_.erase(id);
-  change_cv_.notify_all();
+  NotifyLocked(-1);
   return absl::OkStatus();
 }
 
 absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64_t after_version,
                                                     std::chrono::milliseconds timeout) const {
-  std::unique_lock<std::mutex> lock(mu_);
-  auto* self = const_cast<JobManager*>(this);
-  absl::StatusOr<JobRecord*> found = self->FindLocked(id);
-  if (!found.ok()) return found.status();
-  change_cv_.wait_for(lock, timeout, [&] {
-    auto it = jobs_.find(id);
-    return stopping_ || it == jobs_.end() || it->second.version > after_version ||
-           it->second.done();
-  });
-  found = self->FindLocked(id);
-  if (!found.ok()) return found.status();
-  return **found;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    int64_t seen;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      seen = changes_;
+    }
+    absl::StatusOr<JobRecord> job = Get(id, /*full=*/true);
+    if (!job.ok() || job->version > after_version || job->done()) return job;
+    std::unique_lock<std::mutex> lock(mu_);
+    const bool changed = change_cv_.wait_until(
+        lock, deadline, [&] { return stopping_ || changes_ != seen; });
+    if (!changed || stopping_) {
+      lock.unlock();
+      return Get(id, /*full=*/true);
+    }
+  }
 }
 
 int64_t JobManager::ChangeCount() const {
@@ -251,70 +233,110 @@ int64_t JobManager::WaitForAnyChange(int64_t after, std::chrono::milliseconds ti
   return changes_;
 }
 
+void JobManager::Report(const std::string& id, double progress, const v1::JobMetrics& metrics) {
+  JobRecord to_save;
+  int64_t epoch = 0;
+  std::shared_ptr<util::CancelToken> token;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = live_.find(id);
+    if (it == live_.end()) return;
+    Live& live = it->second;
+    live.job.progress = std::clamp(progress, 0.0, 1.0);
+    live.job.metrics = metrics;
+    ++live.job.version;
+    NotifyLocked(-1);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - live.last_persist < options_.persist_interval) return;
+    live.last_persist = now;
+    to_save = live.job;
+    epoch = live.job.lease_epoch;
+    token = live.token;
+  }
+  if (absl::Status s = store_->SaveProgress(to_save, epoch); !s.ok()) {
+    spdlog::warn("job {}: {}", id, s.ToString());
+    // A run that lost its claim stops: another run of the job has replaced it.
+    if (s.code() == absl::StatusCode::kAborted) token->Cancel();
+  }
+}
+
 void JobManager::WorkerLoop(int pool) {
   while (true) {
-    std::string id;
     auto token = std::make_shared<util::CancelToken>();
-    JobRecord snapshot;
+    std::optional<JobRecord> claimed;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      work_cv_[pool].wait(lock, [&] { return stopping_ || !queue_[pool].empty(); });
       if (stopping_) return;
-      id = queue_[pool].front();
-      queue_[pool].pop_front();
-      JobRecord& job = jobs_.at(id);
-      job.state = JobState::kRunning;
-      job.start_time_ms = NowMs();
-      running_[id] = token;
-      if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) {
-        spdlog::error("job {}: cannot persist: {}", id, s.ToString());
+      const int64_t seen = submissions_[pool];
+      // Claimed under mu_ so that Cancel never misses a job between its claim and its run.
+      absl::StatusOr<std::optional<JobRecord>> next = store_->ClaimNext(pool_kinds_[pool], owner_);
+      if (!next.ok()) spdlog::error("claiming a job: {}", next.status().ToString());
+      if (next.ok() && next->has_value()) {
+        claimed = std::move(**next);
+        live_[claimed->id] = {*claimed, token, std::chrono::steady_clock::now()};
+        NotifyLocked(-1);
+      } else {
+        work_cv_[pool].wait_for(lock, options_.poll_interval,
+                                [&] { return stopping_ || submissions_[pool] != seen; });
+        continue;
       }
-      snapshot = job;
     }
-    JobContext context{*token, [this, &id](double progress, const nlohmann::json& metrics) {
-                         std::lock_guard<std::mutex> lock(mu_);
-                         auto it = jobs_.find(id);
-                         if (it == jobs_.end()) return;
-                         it->second.progress = std::clamp(progress, 0.0, 1.0);
-                         it->second.metrics = metrics;
-                         (void)CommitLocked(it->second, /*force=*/false);
-                       }};
-    spdlog::info("job {} ({}) started", id, snapshot.kind);
-    absl::StatusOr<nlohmann::json> result;
+    RunClaimed(token, *std::move(claimed));
+  }
+}
+
+void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord job) {
+  const std::string id = job.id;
+  const int64_t epoch = job.lease_epoch;
+  JobContext context{*token, [this, &id](double progress, const v1::JobMetrics& metrics) {
+                       Report(id, progress, metrics);
+                     }};
+  spdlog::info("job {} ({}) started", id, job.kind);
+  const JobKind* kind = kinds_->Find(job.kind);
+  absl::StatusOr<v1::JobResult> result =
+      absl::InternalError(absl::StrCat("no runner for job kind '", job.kind, "'"));
+  if (kind != nullptr && kind->run) {
     try {
-      result = runners_.at(snapshot.kind)(snapshot, context);
+      result = kind->run(job, context);
     } catch (const std::exception& e) {
       result = absl::InternalError(absl::StrCat("job crashed: ", e.what()));
     }
+  }
+  JobRecord final;
+  {
     std::lock_guard<std::mutex> lock(mu_);
-    running_.erase(id);
-    auto it = jobs_.find(id);
-    if (it == jobs_.end()) continue;
-    JobRecord& job = it->second;
     if (stopping_ && token->cancelled() && !result.ok()) {
       // Interrupted by shutdown: left RUNNING in the store, so the next start runs it again.
+      live_.erase(id);
       spdlog::info("job {} interrupted by shutdown", id);
-      continue;
+      return;
     }
-    job.end_time_ms = NowMs();
-    if (result.ok()) {
-      job.state = JobState::kSucceeded;
-      job.progress = 1.0;
-      job.result = *std::move(result);
-    } else if (result.status().code() == absl::StatusCode::kCancelled && token->cancelled()) {
-      job.state = JobState::kCancelled;
-      job.error = "cancelled while running";
-      job.error_code = static_cast<int>(absl::StatusCode::kCancelled);
-    } else {
-      job.state = JobState::kFailed;
-      job.error = std::string(result.status().message());
-      job.error_code = static_cast<int>(result.status().code());
-    }
-    spdlog::info("job {} {}", id, JobStateName(job.state));
-    if (absl::Status s = CommitLocked(job, /*force=*/true); !s.ok()) {
-      spdlog::error("job {}: cannot persist: {}", id, s.ToString());
-    }
+    final = live_.at(id).job;
   }
+  final.end_time_ms = NowMs();
+  ++final.version;
+  if (result.ok()) {
+    final.state = v1::SUCCEEDED;
+    final.progress = 1.0;
+    final.result = *std::move(result);
+  } else if (result.status().code() == absl::StatusCode::kCancelled && token->cancelled()) {
+    final.state = v1::CANCELLED;
+    final.error = "cancelled while running";
+    final.error_code = static_cast<int>(absl::StatusCode::kCancelled);
+  } else {
+    final.state = v1::FAILED;
+    final.error = std::string(result.status().message());
+    final.error_code = static_cast<int>(result.status().code());
+  }
+  spdlog::info("job {} {}", id, JobStateName(final.state));
+  // Invariant: the store has the final state before the live record goes, so a reader never
+  // sees an older version after a newer one.
+  if (absl::Status s = store_->Finish(final, epoch); !s.ok()) {
+    spdlog::error("job {}: cannot record its end: {}", id, s.ToString());
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  live_.erase(id);
+  NotifyLocked(-1);
 }
 
 }  // namespace xrl::server

@@ -9,11 +9,11 @@
 
 namespace xrl::server {
 
-// Fills `out` from `job`; always OK (a helper shared with the artifact service).
-grpc::Status GetJobProto(const JobRecord& job, xrl::v1::Job* out);
-
 class JobServiceImpl final : public xrl::v1::JobService::Service {
  public:
+  // A ListJobs page holds at most this many bytes of stored jobs (at least one job).
+  static constexpr size_t kMaxPageBytes = 4u << 20;
+
   // All three must outlive the service.
   JobServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth)
       : jobs_(jobs), artifacts_(artifacts), auth_(auth) {}
@@ -24,11 +24,11 @@ class JobServiceImpl final : public xrl::v1::JobService::Service {
                       xrl::v1::Job* response) override;
   grpc::Status ListJobs(grpc::ServerContext* context, const xrl::v1::ListJobsRequest* request,
                         xrl::v1::ListJobsResponse* response) override;
-  grpc::Status WatchJob(grpc::ServerContext* context, const xrl::v1::GetJobRequest* request,
+  grpc::Status WatchJob(grpc::ServerContext* context, const xrl::v1::WatchJobRequest* request,
                         grpc::ServerWriter<xrl::v1::Job>* writer) override;
-  grpc::Status CancelJob(grpc::ServerContext* context, const xrl::v1::GetJobRequest* request,
+  grpc::Status CancelJob(grpc::ServerContext* context, const xrl::v1::CancelJobRequest* request,
                          xrl::v1::Job* response) override;
-  grpc::Status DeleteJob(grpc::ServerContext* context, const xrl::v1::GetJobRequest* request,
+  grpc::Status DeleteJob(grpc::ServerContext* context, const xrl::v1::DeleteJobRequest* request,
                          xrl::v1::DeleteJobResponse* response) override;
 
  private:

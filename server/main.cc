@@ -17,10 +17,9 @@
 #include "server/auth.h"
 #include "server/environment_service.h"
 #include "server/job_manager.h"
-#include "server/job_runners.h"
 #include "server/job_service.h"
-#include "server/job_store.h"
-#include "server/pipeline_runner.h"
+#include "server/jobs/job_kinds.h"
+#include "server/sqlite_job_store.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
 
@@ -73,7 +72,14 @@ int Run(const xrl::server::ServerOptions& options) {
 
   // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
   const std::string artifact_dir = data_dir + "/artifacts";
-  std::filesystem::create_directories(artifact_dir, ec);
+  const std::string scratch_dir = data_dir + "/scratch";
+  for (const std::string& dir : {artifact_dir, scratch_dir}) {
+    std::filesystem::create_directories(dir, ec);
+    if (ec) {
+      spdlog::critical("cannot create '{}': {}", dir, ec.message());
+      return 1;
+    }
+  }
   absl::StatusOr<std::unique_ptr<xrl::server::SqliteJobStore>> store =
       xrl::server::SqliteJobStore::Open(data_dir + "/jobs.db");
   if (!store.ok()) {
@@ -81,12 +87,10 @@ int Run(const xrl::server::ServerOptions& options) {
     return 1;
   }
   const xrl::server::ArtifactStore artifacts(artifact_dir);
-  xrl::server::JobManager jobs(store->get(), xrl::server::MakeJobRunners(&artifacts),
+  xrl::server::JobKindRegistry kinds;
+  xrl::server::JobManager jobs(store->get(), &kinds,
                                {.workers = options.workers, .max_queued = options.max_queued_jobs});
-  const std::string scratch_dir = data_dir + "/scratch";
-  std::filesystem::create_directories(scratch_dir, ec);
-  jobs.AddRunner("pipeline",
-                 xrl::server::MakePipelineRunner(&jobs, &artifacts, {.tmp_dir = scratch_dir}));
+  xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, &artifacts, {.tmp_dir = scratch_dir});
   if (absl::Status s = jobs.Start(); !s.ok()) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
     return 1;

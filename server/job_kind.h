@@ -1,0 +1,74 @@
+// What each job kind contributes (one module per kind under server/jobs/): how its spec is
+// validated and how it runs. The manager looks kinds up in a JobKindRegistry.
+#ifndef XRL_SERVER_JOB_KIND_H_
+#define XRL_SERVER_JOB_KIND_H_
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/util/cancel_token.h"
+#include "server/job.h"
+
+namespace xrl::server {
+
+// What a run gets: the cancel token to poll (return CancelledError once it is set) and a progress
+// reporter (fraction 0..1 and the kind's metrics; cheap, call it as often as useful; thread-safe).
+struct JobContext {
+  const util::CancelToken& cancel;
+  std::function<void(double progress, const v1::JobMetrics& metrics)> report;
+};
+
+// A spec with every default filled in, and the ids of the jobs whose artifacts it reads.
+struct ValidatedSpec {
+  v1::JobSpec spec;
+  std::vector<std::string> refs;
+};
+
+// Looks an earlier job up by id (without its result).
+using JobLookup = std::function<absl::StatusOr<JobRecord>(const std::string& id)>;
+
+struct JobKind {
+  std::string name;  // the JobSpec case's name: "train", ...
+  // Kinds that only coordinate other jobs (pipelines) run on their own threads, so waiting for
+  // their children never takes a worker.
+  bool coordinator = false;
+  // Checks the spec (INVALID_ARGUMENT naming the field and its range; NOT_FOUND or
+  // FAILED_PRECONDITION for a missing, unfinished or wrong-kind reference) and fills defaults.
+  // Null for kinds the server creates itself (uploads): submitting one is INVALID_ARGUMENT.
+  std::function<absl::StatusOr<ValidatedSpec>(const v1::JobSpec& spec, const JobLookup& lookup)>
+      validate;
+  // Runs a validated job on a worker thread and returns its result. Null with `validate`.
+  std::function<absl::StatusOr<v1::JobResult>(const JobRecord& job, JobContext& context)> run;
+};
+
+// The kinds by name. Filled before the manager starts; read-only (and thread-safe) afterwards.
+class JobKindRegistry {
+ public:
+  void Add(JobKind kind) { kinds_[kind.name] = std::move(kind); }
+  // Null for an unknown name.
+  const JobKind* Find(const std::string& name) const {
+    auto it = kinds_.find(name);
+    return it == kinds_.end() ? nullptr : &it->second;
+  }
+  // Names of the kinds whose `coordinator` is as given, sorted.
+  std::vector<std::string> Names(bool coordinator) const {
+    std::vector<std::string> out;
+    for (const auto& [name, kind] : kinds_) {
+      if (kind.coordinator == coordinator && kind.run) out.push_back(name);
+    }
+    return out;
+  }
+
+ private:
+  std::map<std::string, JobKind> kinds_;
+};
+
+// "train", "collect", ... for the spec's case; empty when none is set.
+std::string KindName(const v1::JobSpec& spec);
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_JOB_KIND_H_

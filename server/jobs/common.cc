@@ -1,0 +1,69 @@
+#include "server/jobs/common.h"
+
+#include "absl/strings/str_cat.h"
+#include "core/data/dataset_io.h"
+#include "core/students/policy_file.h"
+
+namespace xrl::server::jobs {
+
+absl::Status Prefixed(const std::string& field, const absl::Status& status) {
+  if (status.ok()) return status;
+  return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
+}
+
+absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& field,
+                                    const std::string& id,
+                                    std::initializer_list<const char*> kinds) {
+  std::string wanted;
+  for (const char* k : kinds) absl::StrAppend(&wanted, wanted.empty() ? "" : " or ", k);
+  if (id.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": required: the id of a SUCCEEDED ", wanted, " job"));
+  }
+  if (absl::Status s = ValidateJobId(id); !s.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": '", id, "' is not a job id ('j' and 16 lowercase hex digits)"));
+  }
+  absl::StatusOr<JobRecord> job = lookup(id);
+  if (!job.ok()) return Prefixed(field, job.status());
+  bool kind_ok = false;
+  for (const char* k : kinds) kind_ok = kind_ok || job->kind == k;
+  if (!kind_ok) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": job ", id, " is a ", job->kind,
+                                                   " job; a ", wanted, " job is needed"));
+  }
+  if (job->state != v1::SUCCEEDED) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        field, ": job ", id, " is ", JobStateName(job->state), "; it must have SUCCEEDED"));
+  }
+  return job;
+}
+
+absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
+                                                       const std::string& id) {
+  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
+  if (!saved.ok()) return saved.status();
+  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = students::PolicyFromJson(*saved);
+  if (!policy.ok()) {
+    return absl::DataLossError(
+        absl::StrCat("artifact of job ", id, " is not a valid policy: ", policy.status().message()));
+  }
+  return policy;
+}
+
+absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const std::string& id) {
+  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
+  if (!saved.ok()) return saved.status();
+  absl::StatusOr<data::Dataset> d = data::DatasetFromJson(*saved);
+  if (!d.ok()) {
+    return absl::DataLossError(
+        absl::StrCat("artifact of job ", id, " is not a valid dataset: ", d.status().message()));
+  }
+  return d;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace xrl::server::jobs

@@ -1,0 +1,75 @@
+// Evaluate jobs: a teacher or student over whole episodes; a distilled student's fidelity to its
+// teacher on the states it visits.
+#include "core/eval/evaluate.h"
+#include "core/eval/fidelity.h"
+#include "server/jobs/common.h"
+#include "server/jobs/job_kinds.h"
+#include "server/proto_convert.h"
+
+namespace xrl::server::jobs {
+namespace {
+
+eval::EvalConfig ConfigOf(const v1::EvaluateSpec& spec) {
+  eval::EvalConfig c;
+  if (spec.has_episodes()) c.episodes = spec.episodes();
+  if (spec.has_seed()) c.seed = spec.seed();
+  return c;
+}
+
+absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
+  const v1::EvaluateSpec& in = spec.evaluate();
+  absl::StatusOr<JobRecord> policy =
+      Reference(lookup, "evaluate.policy", in.policy(), {"train", "distill"});
+  if (!policy.ok()) return policy.status();
+  const eval::EvalConfig config = ConfigOf(in);
+  if (absl::Status s = config.Validate(); !s.ok()) return Prefixed("evaluate", s);
+  ValidatedSpec out;
+  v1::EvaluateSpec* e = out.spec.mutable_evaluate();
+  e->set_policy(in.policy());
+  e->set_episodes(config.episodes);
+  e->set_seed(config.seed);
+  out.refs = {in.policy()};
+  if (policy->kind == "train") {
+    e->set_env_id(policy->spec.train().env_id());
+  } else {
+    e->set_env_id(policy->spec.distill().env_id());
+    e->set_teacher(policy->spec.distill().teacher());
+    if (!e->teacher().empty()) out.refs.push_back(e->teacher());
+  }
+  return out;
+}
+
+absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecord& job,
+                                  JobContext& ctx) {
+  const v1::EvaluateSpec& spec = job.spec.evaluate();
+  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = LoadPolicy(artifacts, spec.policy());
+  if (!policy.ok()) return policy.status();
+  const eval::EvalConfig config = ConfigOf(spec);
+  v1::JobResult result;
+  if (!spec.teacher().empty()) {
+    absl::StatusOr<std::unique_ptr<rl::Policy>> teacher = LoadPolicy(artifacts, spec.teacher());
+    if (!teacher.ok()) return teacher.status();
+    absl::StatusOr<eval::OnPolicyFidelity> f =
+        eval::StudentStateAgreement(**policy, **teacher, config, &ctx.cancel);
+    if (!f.ok()) return f.status();
+    *result.mutable_evaluate() = ToProto(f->student_returns);
+    result.mutable_evaluate()->set_fidelity(f->agreement);
+    return result;
+  }
+  absl::StatusOr<eval::EvalResult> e = eval::Evaluate(**policy, config, &ctx.cancel);
+  if (!e.ok()) return e.status();
+  *result.mutable_evaluate() = ToProto(*e);
+  return result;
+}
+
+}  // namespace
+
+JobKind EvaluateKind(const ArtifactStore* artifacts) {
+  return {.name = "evaluate",
+          .validate = Validate,
+          .run = [artifacts](const JobRecord& job, JobContext& ctx) {
+            return Run(*artifacts, job, ctx);
+          }};
+}
+
+}  // namespace xrl::server::jobs

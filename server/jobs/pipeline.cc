@@ -1,0 +1,474 @@
+// Pipeline jobs: the paper's whole experiment for one or more environments, run as child jobs
+// (train -> collect and the teacher's evaluation -> one distill per student -> its evaluation),
+// then the report, stored as the pipeline's artifact
+// ({"format": "xrl.report_bundle", "version": 1, "files": [{"path", "base64"}]}).
+//
+// Student agents are named "tree-d<k>" and "logreg" (bc), "dagger-tree-d<k>", "dagger-logreg",
+// "viper-tree-d<k>". Children are tagged with the pipeline as parent. A pipeline that runs again
+// after a restart reuses the children it already submitted (same kind and normalised spec)
+// instead of starting over; one failed child fails the pipeline and cancels the rest; cancelling
+// the pipeline cancels them.
+#include <google/protobuf/util/message_differencer.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "core/data/collector.h"
+#include "core/envs/registry.h"
+#include "core/eval/evaluate.h"
+#include "core/report/report_input.h"
+#include "core/rl/ppo_config.h"
+#include "core/students/cart.h"
+#include "core/util/base64.h"
+#include "server/jobs/common.h"
+#include "server/jobs/job_kinds.h"
+#include "server/proto_convert.h"
+
+namespace xrl::server::jobs {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+// The depths a pipeline distils when its spec names none.
+constexpr int kDefaultDepths[] = {1, 2, 3, 4};
+
+absl::Status FieldError(const std::string& field, const std::string& what) {
+  return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
+}
+
+absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&) {
+  const v1::PipelineSpec& in = spec.pipeline();
+  ValidatedSpec out;
+  v1::PipelineSpec* p = out.spec.mutable_pipeline();
+  *p = in;
+  if (in.env_ids().empty()) {
+    return FieldError("pipeline.env_ids", "required: a non-empty list of environment ids");
+  }
+  std::set<std::string> envs;
+  for (const std::string& env : in.env_ids()) {
+    absl::StatusOr<rl::PpoConfig> preset = rl::PpoPreset(env);
+    if (!preset.ok()) return Prefixed("pipeline.env_ids", preset.status());
+    if (!envs.insert(env).second) {
+      return FieldError("pipeline.env_ids", absl::StrCat("'", env, "' is listed twice"));
+    }
+    if (in.has_timesteps()) {
+      preset->total_timesteps = in.timesteps();
+      if (absl::Status s = preset->Validate(); !s.ok()) return Prefixed("pipeline", s);
+    }
+  }
+  data::CollectConfig collect;
+  if (in.has_steps()) collect.steps = in.steps();
+  if (absl::Status s = collect.Validate(); !s.ok()) return Prefixed("pipeline", s);
+  p->set_steps(collect.steps);
+  eval::EvalConfig evaluate;
+  if (in.has_episodes()) evaluate.episodes = in.episodes();
+  if (absl::Status s = evaluate.Validate(); !s.ok()) return Prefixed("pipeline", s);
+  p->set_episodes(evaluate.episodes);
+  if (in.depths().empty()) {
+    for (int d : kDefaultDepths) p->add_depths(d);
+  }
+  std::set<int> depths;
+  for (int d : p->depths()) {
+    students::CartOptions tree;
+    tree.max_depth = d;
+    if (absl::Status s = tree.Validate(); !s.ok()) return Prefixed("pipeline.depths", s);
+    if (!depths.insert(d).second) {
+      return FieldError("pipeline.depths", absl::StrCat(d, " is listed twice"));
+    }
+  }
+  p->clear_methods();
+  std::set<int> methods;
+  for (int m : in.methods()) {
+    const v1::Method method = m == v1::METHOD_UNSPECIFIED ? v1::METHOD_BC : v1::Method(m);
+    if (!methods.insert(method).second) {
+      return FieldError("pipeline.methods", absl::StrCat(v1::Method_Name(method), " is listed twice"));
+    }
+    p->add_methods(method);
+  }
+  if (p->methods().empty()) p->add_methods(v1::METHOD_BC);
+  p->set_logreg(in.has_logreg() ? in.logreg() : true);
+  if (in.command().size() > 1000) {
+    return FieldError("pipeline.command",
+                      absl::StrCat("is ", in.command().size(), " characters; at most 1000"));
+  }
+  return out;
+}
+
+// A student agent: the method that distils it, the student kind and (trees) the max depth.
+struct StudentPlan {
+  std::string name;  // "tree-d3", "dagger-tree-d3", "logreg", "dagger-logreg", ...
+  v1::Method method;
+  v1::Student student;
+  int max_depth = 0;
+};
+
+std::string AgentLabel(const std::string& agent, v1::Method method) {
+  if (agent == "teacher") return "PPO teacher";
+  const std::string prefix = method == v1::METHOD_DAGGER  ? "DAgger "
+                             : method == v1::METHOD_VIPER ? "VIPER "
+                                                          : "";
+  if (agent.ends_with("logreg")) return absl::StrCat(prefix, "logistic regression");
+  return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
+}
+
+// One planned or submitted child job.
+struct Child {
+  std::string kind;
+  std::string id;
+  JobRecord last;  // its state at the latest look
+};
+
+// Runs one pipeline job: a loop that submits each child once its inputs have succeeded, until
+// every evaluation is done, then builds the report.
+class PipelineRun {
+ public:
+  PipelineRun(JobManager* jobs, const ArtifactStore* artifacts,
+              const report::ReportOptions& report_options, const JobRecord& job,
+              JobContext& context)
+      : jobs_(jobs),
+        artifacts_(artifacts),
+        report_options_(report_options),
+        job_(job),
+        spec_(job.spec.pipeline()),
+        context_(context),
+        start_(std::chrono::steady_clock::now()) {
+    for (int m : spec_.methods()) {
+      const v1::Method method = v1::Method(m);
+      const std::string prefix = method == v1::METHOD_BC ? "" : MethodName(method) + "-";
+      for (int d : spec_.depths()) {
+        students_.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
+      }
+      // Logistic regression by behaviour cloning (the paper's) and by DAgger.
+      if (spec_.logreg() && method != v1::METHOD_VIPER) {
+        students_.push_back({prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
+      }
+    }
+  }
+
+  absl::StatusOr<v1::JobResult> Run() {
+    if (absl::Status s = LoadPrevious(); !s.ok()) return s;
+    // Longest trainings first, so the short ones fill in beside them.
+    std::vector<std::string> order(spec_.env_ids().begin(), spec_.env_ids().end());
+    std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
+      return PresetSteps(a) > PresetSteps(b);
+    });
+    const int planned = (3 + 2 * static_cast<int>(students_.size())) * spec_.env_ids_size();
+    int64_t seen = jobs_->ChangeCount();
+    while (true) {
+      if (context_.cancel.cancelled()) {
+        CancelChildren();
+        return absl::CancelledError("pipeline cancelled");
+      }
+      absl::Status s = Refresh();
+      for (size_t i = 0; s.ok() && i < order.size(); ++i) s = Advance(order[i]);
+      if (!s.ok()) {
+        CancelChildren();
+        return s;
+      }
+      int done = 0;
+      for (const auto& [role, child] : children_) done += child.last.state == v1::SUCCEEDED;
+      // Reporting is a change too: only report news, or the wait below would wake at once.
+      v1::JobMetrics metrics = Metrics();
+      if (!MessageDifferencer::Equals(metrics, reported_)) {
+        context_.report(static_cast<double>(done) / (planned + 1), metrics);
+        reported_ = std::move(metrics);
+      }
+      if (done == planned) break;
+      seen = jobs_->WaitForAnyChange(seen, std::chrono::milliseconds(250));
+      // Progress reports change jobs many times a second; look at most every 20 ms.
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return Finish();
+  }
+
+ private:
+  static int64_t PresetSteps(const std::string& env_id) {
+    absl::StatusOr<rl::PpoConfig> c = rl::PpoPreset(env_id);
+    return c.ok() ? c->total_timesteps : 0;
+  }
+
+  static std::string Role(const std::string& env, const std::string& kind,
+                          const std::string& agent) {
+    return absl::StrCat(env, "/", kind, agent.empty() ? "" : "/", agent);
+  }
+
+  // The children submitted before a restart (all of them, page by page).
+  absl::Status LoadPrevious() {
+    JobFilter filter;
+    filter.parent = job_.id;
+    filter.full = true;
+    filter.limit = 1000;
+    do {
+      absl::StatusOr<JobPage> page = jobs_->List(filter);
+      if (!page.ok()) return page.status();
+      for (JobRecord& j : page->jobs) previous_.push_back(std::move(j));
+      filter.after_sequence = page->next_after;
+    } while (filter.after_sequence != 0);
+    return absl::OkStatus();
+  }
+
+  // The child's latest state if it has SUCCEEDED.
+  const JobRecord* Succeeded(const std::string& role) const {
+    auto it = children_.find(role);
+    if (it == children_.end() || it->second.last.state != v1::SUCCEEDED) return nullptr;
+    return &it->second.last;
+  }
+
+  // Submits the child for `role` unless it exists; reuses a matching child from before a restart.
+  absl::Status Ensure(const std::string& env, const std::string& kind, const std::string& agent,
+                      const v1::JobSpec& spec) {
+    const std::string role = Role(env, kind, agent);
+    if (children_.contains(role)) return absl::OkStatus();
+    absl::StatusOr<ValidatedSpec> validated = jobs_->Validate(spec);
+    if (!validated.ok()) return Prefixed(role, validated.status());
+    Child child{kind, "", {}};
+    for (const JobRecord& p : previous_) {
+      if (p.kind == kind && p.state != v1::FAILED && p.state != v1::CANCELLED &&
+          MessageDifferencer::Equals(p.spec, validated->spec)) {
+        child.id = p.id;
+        child.last = p;
+      }
+    }
+    if (child.id.empty()) {
+      absl::StatusOr<JobRecord> submitted = jobs_->SubmitValidated(*validated, job_.id);
+      if (!submitted.ok()) return Prefixed(role, submitted.status());
+      child.id = submitted->id;
+      child.last = *submitted;
+    }
+    children_[role] = std::move(child);
+    return absl::OkStatus();
+  }
+
+  // Reloads every unfinished child (a finished one does not change again); an error if one
+  // failed or was cancelled by someone else.
+  absl::Status Refresh() {
+    for (auto& [role, child] : children_) {
+      if (child.last.done()) continue;
+      absl::StatusOr<JobRecord> now = jobs_->Get(child.id, /*full=*/true);
+      if (!now.ok()) {
+        return absl::AbortedError(absl::StrCat("child job ", child.id, " (", role,
+                                               ") is gone: ", now.status().message()));
+      }
+      child.last = *std::move(now);
+      if (child.last.state == v1::FAILED || child.last.state == v1::CANCELLED) {
+        return absl::AbortedError(absl::StrCat("child job ", child.id, " (", role, ") ",
+                                               JobStateName(child.last.state), ": ",
+                                               child.last.error));
+      }
+      // Result cases are numbered as the spec's, so a succeeded child carries its kind's result.
+      if (child.last.state == v1::SUCCEEDED &&
+          static_cast<int>(child.last.result.kind_case()) !=
+              static_cast<int>(child.last.spec.kind_case())) {
+        return absl::InternalError(
+            absl::StrCat("child job ", child.id, " (", role, ") succeeded without its result"));
+      }
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status Advance(const std::string& env) {
+    v1::JobSpec train;
+    train.mutable_train()->set_env_id(env);
+    train.mutable_train()->set_seed(spec_.seed());
+    if (spec_.has_timesteps()) train.mutable_train()->set_timesteps(spec_.timesteps());
+    if (absl::Status s = Ensure(env, "train", "teacher", train); !s.ok()) return s;
+    const JobRecord* teacher = Succeeded(Role(env, "train", "teacher"));
+    if (teacher == nullptr) return absl::OkStatus();
+    v1::JobSpec collect;
+    collect.mutable_collect()->set_teacher(teacher->id);
+    collect.mutable_collect()->set_steps(spec_.steps());
+    if (absl::Status s = Ensure(env, "collect", "", collect); !s.ok()) return s;
+    if (absl::Status s = Ensure(env, "evaluate", "teacher", EvaluateSpec(teacher->id)); !s.ok()) {
+      return s;
+    }
+    const JobRecord* dataset = Succeeded(Role(env, "collect", ""));
+    if (dataset == nullptr) return absl::OkStatus();
+    for (const StudentPlan& plan : students_) {
+      v1::JobSpec distill;
+      v1::DistillSpec* d = distill.mutable_distill();
+      d->set_dataset(dataset->id);
+      d->set_student(plan.student);
+      d->set_method(plan.method);
+      if (plan.student == v1::STUDENT_TREE) d->mutable_tree()->set_max_depth(plan.max_depth);
+      if (absl::Status s = Ensure(env, "distill", plan.name, distill); !s.ok()) return s;
+      const JobRecord* model = Succeeded(Role(env, "distill", plan.name));
+      if (model == nullptr) continue;
+      if (absl::Status s = Ensure(env, "evaluate", plan.name, EvaluateSpec(model->id)); !s.ok()) {
+        return s;
+      }
+    }
+    return absl::OkStatus();
+  }
+
+  v1::JobSpec EvaluateSpec(const std::string& policy) const {
+    v1::JobSpec spec;
+    spec.mutable_evaluate()->set_policy(policy);
+    spec.mutable_evaluate()->set_episodes(spec_.episodes());
+    return spec;
+  }
+
+  void CancelChildren() {
+    for (auto& [role, child] : children_) {
+      if (!child.last.done()) (void)jobs_->Cancel(child.id);
+    }
+  }
+
+  // The agent's result once its evaluation has succeeded.
+  std::optional<report::AgentResult> Agent(const std::string& env, const StudentPlan* plan) const {
+    const std::string agent = plan == nullptr ? "teacher" : plan->name;
+    const JobRecord* eval = Succeeded(Role(env, "evaluate", agent));
+    const JobRecord* model =
+        Succeeded(plan == nullptr ? Role(env, "train", agent) : Role(env, "distill", agent));
+    if (eval == nullptr || model == nullptr) return std::nullopt;
+    report::AgentResult a;
+    a.name = agent;
+    a.method = plan == nullptr ? "" : MethodName(plan->method);
+    a.label = AgentLabel(agent, plan == nullptr ? v1::METHOD_UNSPECIFIED : plan->method);
+    a.model_job = model->id;
+    a.evaluate_job = eval->id;
+    const v1::EvaluateResult& r = eval->result.evaluate();
+    a.episodes = r.episodes();
+    a.mean_return = r.mean_return();
+    a.std_return = r.std_return();
+    a.min_return = r.min_return();
+    a.max_return = r.max_return();
+    if (r.has_fidelity()) a.fidelity = r.fidelity();
+    if (plan == nullptr) {
+      a.fit_seconds = model->result.train().wall_seconds();
+    } else {
+      const v1::DistillResult& m = model->result.distill();
+      a.fit_seconds = m.fit_seconds();
+      a.train_accuracy = m.train_accuracy();
+      if (m.has_tree()) {
+        a.n_leaves = m.tree().n_leaves();
+        a.depth = m.tree().depth();
+        a.max_depth = plan->max_depth;
+      }
+    }
+    return a;
+  }
+
+  std::vector<const StudentPlan*> Agents() const {
+    std::vector<const StudentPlan*> agents = {nullptr};  // the teacher
+    for (const StudentPlan& p : students_) agents.push_back(&p);
+    return agents;
+  }
+
+  void AddChildren(google::protobuf::RepeatedPtrField<v1::PipelineChild>* out) const {
+    for (const auto& [role, child] : children_) {
+      v1::PipelineChild* c = out->Add();
+      c->set_id(child.id);
+      c->set_role(role);
+      c->set_kind(child.kind);
+      c->set_state(child.last.state);
+    }
+  }
+
+  v1::JobMetrics Metrics() const {
+    v1::JobMetrics metrics;
+    v1::PipelineMetrics* p = metrics.mutable_pipeline();
+    AddChildren(p->mutable_children());
+    for (const std::string& env : spec_.env_ids()) {
+      for (const StudentPlan* plan : Agents()) {
+        if (std::optional<report::AgentResult> a = Agent(env, plan)) {
+          *p->add_agents() = ToProto(*a, env);
+        }
+      }
+    }
+    return metrics;
+  }
+
+  // The environment's results with its students' models read back from their artifacts.
+  absl::StatusOr<report::EnvResults> EnvResultsOf(const std::string& env) const {
+    report::EnvResults e;
+    e.env_id = env;
+    e.teacher_timesteps = Succeeded(Role(env, "train", "teacher"))->result.train().timesteps();
+    e.dataset_rows = Succeeded(Role(env, "collect", ""))->result.collect().rows();
+    for (const StudentPlan* plan : Agents()) {
+      std::optional<report::AgentResult> a = Agent(env, plan);
+      if (!a.has_value()) return absl::InternalError(absl::StrCat(env, ": an agent is missing"));
+      e.agents.push_back(*std::move(a));
+      if (plan == nullptr) continue;
+      const std::string& model_id = e.agents.back().model_job;
+      absl::StatusOr<nlohmann::json> saved = artifacts_->Read(model_id);
+      if (!saved.ok()) return saved.status();
+      if (plan->student == v1::STUDENT_TREE) {
+        absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*saved);
+        if (!tree.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
+        e.trees.emplace(plan->name, *std::move(tree));
+      } else if (plan->name == "logreg") {
+        absl::StatusOr<students::LogisticRegression> model =
+            students::LogisticRegression::FromJson(*saved);
+        if (!model.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
+        e.logreg = *std::move(model);
+      }
+    }
+    return e;
+  }
+
+  absl::StatusOr<v1::JobResult> Finish() {
+    report::ReportInput input;
+    input.command = spec_.command().empty() ? absl::StrCat("pipeline job ", job_.id)
+                                            : spec_.command();
+    input.seed = spec_.seed();
+    for (const std::string& env : spec_.env_ids()) {
+      absl::StatusOr<report::EnvResults> e = EnvResultsOf(env);
+      if (!e.ok()) return e.status();
+      input.envs.push_back(*std::move(e));
+    }
+    input.wall_seconds = SecondsSince(start_);
+    report::ReportOptions options = report_options_;
+    options.cancel = &context_.cancel;
+    absl::StatusOr<std::vector<report::ReportFile>> files = report::BuildReport(input, options);
+    if (!files.ok()) return files.status();
+    nlohmann::json bundle = {
+        {"format", "xrl.report_bundle"}, {"version", 1}, {"files", nlohmann::json::array()}};
+    v1::JobResult result;
+    v1::PipelineResult* r = result.mutable_pipeline();
+    for (const report::ReportFile& f : *files) {
+      bundle["files"].push_back({{"path", f.path}, {"base64", util::Base64Encode(f.content)}});
+      r->add_files(f.path);
+    }
+    if (absl::Status s = artifacts_->Write(job_.id, bundle); !s.ok()) return s;
+    r->set_report(job_.id);
+    for (const report::EnvResults& e : input.envs) {
+      v1::PipelineEnvResult* out = r->add_envs();
+      out->set_env_id(e.env_id);
+      out->set_teacher_timesteps(e.teacher_timesteps);
+      out->set_dataset_rows(e.dataset_rows);
+      for (const report::AgentResult& a : e.agents) *out->add_agents() = ToProto(a, e.env_id);
+    }
+    r->set_wall_seconds(input.wall_seconds);
+    AddChildren(r->mutable_children());
+    return result;
+  }
+
+  JobManager* const jobs_;
+  const ArtifactStore* const artifacts_;
+  const report::ReportOptions& report_options_;
+  const JobRecord& job_;
+  const v1::PipelineSpec& spec_;
+  JobContext& context_;
+  const std::chrono::steady_clock::time_point start_;
+  std::vector<StudentPlan> students_;
+  std::vector<JobRecord> previous_;
+  std::map<std::string, Child> children_;  // by role "<env>/<kind>[/<agent>]"
+  v1::JobMetrics reported_;                // the metrics last reported
+};
+
+}  // namespace
+
+JobKind PipelineKind(JobManager* jobs, const ArtifactStore* artifacts,
+                     report::ReportOptions report_options) {
+  return {.name = "pipeline",
+          .coordinator = true,
+          .validate = Validate,
+          .run = [jobs, artifacts, report_options](const JobRecord& job, JobContext& context) {
+            return PipelineRun(jobs, artifacts, report_options, job, context).Run();
+          }};
+}
+
+}  // namespace xrl::server::jobs

@@ -1,0 +1,368 @@
+#include "server/proto_convert.h"
+
+#include "core/envs/registry.h"
+
+namespace xrl::server {
+namespace {
+
+// Registry names, or empty strings for an unknown environment (a model cannot be loaded for one).
+struct Names {
+  std::vector<std::string> features;
+  std::vector<std::string> actions;
+  std::string Feature(int i) const {
+    return i >= 0 && i < static_cast<int>(features.size()) ? features[i] : "";
+  }
+  std::string Action(int i) const {
+    return i >= 0 && i < static_cast<int>(actions.size()) ? actions[i] : "";
+  }
+};
+
+Names NamesOf(const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return {};
+  return {(*spec)->observation_names, (*spec)->action_names};
+}
+
+}  // namespace
+
+std::string MethodName(v1::Method method) {
+  switch (method) {
+    case v1::METHOD_DAGGER:
+      return "dagger";
+    case v1::METHOD_VIPER:
+      return "viper";
+    default:
+      return "bc";
+  }
+}
+
+std::string StudentName(v1::Student student) {
+  switch (student) {
+    case v1::STUDENT_TREE:
+      return "tree";
+    case v1::STUDENT_LOGREG:
+      return "logreg";
+    default:
+      return "";
+  }
+}
+
+void ApplyOverrides(const v1::PpoOverrides& p, rl::PpoConfig* c) {
+  if (p.has_num_envs()) c->num_envs = p.num_envs();
+  if (p.has_n_steps()) c->n_steps = p.n_steps();
+  if (p.has_batch_size()) c->batch_size = p.batch_size();
+  if (p.has_n_epochs()) c->n_epochs = p.n_epochs();
+  if (p.has_gamma()) c->gamma = p.gamma();
+  if (p.has_gae_lambda()) c->gae_lambda = p.gae_lambda();
+  if (p.has_learning_rate()) c->learning_rate = p.learning_rate();
+  if (p.has_linear_lr()) c->linear_lr = p.linear_lr();
+  if (p.has_clip_range()) c->clip_range = p.clip_range();
+  if (p.has_linear_clip()) c->linear_clip = p.linear_clip();
+  if (p.has_ent_coef()) c->ent_coef = p.ent_coef();
+  if (p.has_vf_coef()) c->vf_coef = p.vf_coef();
+  if (p.has_max_grad_norm()) c->max_grad_norm = p.max_grad_norm();
+  if (p.has_normalize_advantage()) c->normalize_advantage = p.normalize_advantage();
+  if (p.has_normalize_obs()) c->normalize_obs = p.normalize_obs();
+  if (p.has_normalize_reward()) c->normalize_reward = p.normalize_reward();
+  if (p.has_clip_obs()) c->clip_obs = p.clip_obs();
+  if (p.has_clip_reward()) c->clip_reward = p.clip_reward();
+  if (p.hidden_size() > 0) c->hidden.assign(p.hidden().begin(), p.hidden().end());
+  if (p.has_activation()) c->activation = p.activation();
+  if (p.has_adam_epsilon()) c->adam_epsilon = p.adam_epsilon();
+  if (p.has_threads()) c->threads = p.threads();
+  if (p.has_eval_interval()) c->eval_interval = p.eval_interval();
+  if (p.has_eval_episodes()) c->eval_episodes = p.eval_episodes();
+  if (p.has_eval_seed()) c->eval_seed = p.eval_seed();
+}
+
+v1::PpoOverrides ToProto(const rl::PpoConfig& c) {
+  v1::PpoOverrides p;
+  p.set_num_envs(c.num_envs);
+  p.set_n_steps(c.n_steps);
+  p.set_batch_size(c.batch_size);
+  p.set_n_epochs(c.n_epochs);
+  p.set_gamma(c.gamma);
+  p.set_gae_lambda(c.gae_lambda);
+  p.set_learning_rate(c.learning_rate);
+  p.set_linear_lr(c.linear_lr);
+  p.set_clip_range(c.clip_range);
+  p.set_linear_clip(c.linear_clip);
+  p.set_ent_coef(c.ent_coef);
+  p.set_vf_coef(c.vf_coef);
+  p.set_max_grad_norm(c.max_grad_norm);
+  p.set_normalize_advantage(c.normalize_advantage);
+  p.set_normalize_obs(c.normalize_obs);
+  p.set_normalize_reward(c.normalize_reward);
+  p.set_clip_obs(c.clip_obs);
+  p.set_clip_reward(c.clip_reward);
+  for (int h : c.hidden) p.add_hidden(h);
+  p.set_activation(c.activation);
+  p.set_adam_epsilon(c.adam_epsilon);
+  p.set_threads(c.threads);
+  p.set_eval_interval(c.eval_interval);
+  p.set_eval_episodes(c.eval_episodes);
+  p.set_eval_seed(c.eval_seed);
+  return p;
+}
+
+students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOptions o) {
+  if (p.has_max_depth()) o.max_depth = p.max_depth();
+  if (p.has_min_samples_split()) o.min_samples_split = p.min_samples_split();
+  if (p.has_min_samples_leaf()) o.min_samples_leaf = p.min_samples_leaf();
+  if (p.has_criterion()) o.criterion = p.criterion();
+  if (p.has_merge_same_action_leaves()) o.merge_same_action_leaves = p.merge_same_action_leaves();
+  return o;
+}
+
+v1::TreeOptions ToProto(const students::CartOptions& o) {
+  v1::TreeOptions p;
+  p.set_max_depth(o.max_depth);
+  p.set_min_samples_split(o.min_samples_split);
+  p.set_min_samples_leaf(o.min_samples_leaf);
+  p.set_criterion(o.criterion);
+  p.set_merge_same_action_leaves(o.merge_same_action_leaves);
+  return p;
+}
+
+students::LogRegOptions LogRegOptionsFrom(const v1::LogRegOptions& p, students::LogRegOptions o) {
+  if (p.has_c()) o.C = p.c();
+  if (p.has_standardize()) o.standardize = p.standardize();
+  if (p.has_max_iter()) o.max_iter = p.max_iter();
+  if (p.has_tol()) o.tol = p.tol();
+  return o;
+}
+
+v1::LogRegOptions ToProto(const students::LogRegOptions& o) {
+  v1::LogRegOptions p;
+  p.set_c(o.C);
+  p.set_standardize(o.standardize);
+  p.set_max_iter(o.max_iter);
+  p.set_tol(o.tol);
+  return p;
+}
+
+imitation::DaggerOptions DaggerOptionsFrom(const v1::DaggerOptions& p,
+                                           imitation::DaggerOptions o) {
+  if (p.has_iterations()) o.iterations = p.iterations();
+  if (p.has_steps_per_iteration()) o.steps_per_iteration = p.steps_per_iteration();
+  if (p.has_beta_decay()) o.beta_decay = p.beta_decay();
+  if (p.has_rollout_seed()) o.rollout_seed = p.rollout_seed();
+  if (p.has_eval_episodes()) o.eval_episodes = p.eval_episodes();
+  if (p.has_eval_seed()) o.eval_seed = p.eval_seed();
+  if (p.has_seed()) o.seed = p.seed();
+  if (p.q_estimator() == v1::Q_ESTIMATOR_CRITIC) o.q.estimator = imitation::QEstimator::kCritic;
+  if (p.q_estimator() == v1::Q_ESTIMATOR_ROLLOUT) o.q.estimator = imitation::QEstimator::kRollout;
+  if (p.has_gamma()) o.q.gamma = p.gamma();
+  if (p.has_horizon()) o.q.horizon = p.horizon();
+  return o;
+}
+
+v1::DaggerOptions ToProto(const imitation::DaggerOptions& o) {
+  v1::DaggerOptions p;
+  p.set_iterations(o.iterations);
+  p.set_steps_per_iteration(o.steps_per_iteration);
+  p.set_beta_decay(o.beta_decay);
+  p.set_rollout_seed(o.rollout_seed);
+  p.set_eval_episodes(o.eval_episodes);
+  p.set_eval_seed(o.eval_seed);
+  p.set_seed(o.seed);
+  p.set_q_estimator(o.q.estimator == imitation::QEstimator::kRollout ? v1::Q_ESTIMATOR_ROLLOUT
+                                                                     : v1::Q_ESTIMATOR_CRITIC);
+  p.set_gamma(o.q.gamma);
+  p.set_horizon(o.q.horizon);
+  return p;
+}
+
+v1::TrainMetrics ToProto(const rl::TrainProgress& p) {
+  v1::TrainMetrics m;
+  m.set_timesteps(p.timesteps);
+  m.set_total_timesteps(p.total_timesteps);
+  m.set_episodes(p.episodes);
+  m.set_mean_return(p.mean_return);
+  m.set_mean_length(p.mean_length);
+  m.set_policy_loss(p.policy_loss);
+  m.set_value_loss(p.value_loss);
+  m.set_entropy(p.entropy);
+  m.set_approx_kl(p.approx_kl);
+  m.set_clip_fraction(p.clip_fraction);
+  m.set_steps_per_second(p.steps_per_second);
+  return m;
+}
+
+v1::DaggerRound ToProto(const imitation::DaggerRound& r) {
+  v1::DaggerRound p;
+  p.set_iteration(r.iteration);
+  p.set_beta(r.beta);
+  p.set_rows(r.rows);
+  p.set_teacher_share(r.teacher_share);
+  p.set_eval_mean_return(r.eval_mean_return);
+  p.set_eval_std_return(r.eval_std_return);
+  p.set_train_accuracy(r.train_accuracy);
+  p.set_mean_weight(r.mean_weight);
+  return p;
+}
+
+v1::EvaluateResult ToProto(const eval::EvalResult& e) {
+  v1::EvaluateResult p;
+  p.set_episodes(static_cast<int>(e.returns.size()));
+  p.set_mean_return(e.mean);
+  p.set_std_return(e.std);
+  p.set_min_return(e.min);
+  p.set_max_return(e.max);
+  for (double r : e.returns) p.add_returns(r);
+  for (int l : e.lengths) p.add_lengths(l);
+  p.set_solved(e.solved);
+  p.set_reward_threshold(e.reward_threshold);
+  return p;
+}
+
+v1::TreeModel ToProto(const students::DecisionTree& tree) {
+  const Names names = NamesOf(tree.env_id());
+  v1::TreeModel p;
+  p.set_env_id(tree.env_id());
+  p.set_criterion(tree.criterion());
+  p.set_depth(tree.depth());
+  p.set_n_leaves(tree.num_leaves());
+  for (const students::TreeNode& n : tree.nodes()) {
+    v1::TreeNode* out = p.add_nodes();
+    out->set_feature(n.feature);
+    out->set_feature_name(n.is_leaf() ? "" : names.Feature(n.feature));
+    out->set_threshold(n.threshold);
+    out->set_left(n.left);
+    out->set_right(n.right);
+    out->set_samples(n.samples);
+    out->set_weighted_samples(n.weighted_samples);
+    out->set_impurity(n.impurity);
+    for (double v : n.value) out->add_value(v);
+    out->set_action(n.action);
+    out->set_action_name(names.Action(n.action));
+  }
+  return p;
+}
+
+v1::LogisticModel ToProto(const students::LogisticRegression& m) {
+  const Names names = NamesOf(m.env_id());
+  v1::LogisticModel p;
+  p.set_env_id(m.env_id());
+  for (int j = 0; j < m.obs_dim(); ++j) p.add_feature_names(names.Feature(j));
+  const std::vector<int>& classes = m.classes();
+  for (int r = 0; r < m.coef().rows(); ++r) {
+    v1::LinearRow* row = p.add_rows();
+    // A two-class model's single row is the logit of the higher class against the lower.
+    const int action = m.coef().rows() == 1 && classes.size() == 2 ? classes[1] : classes[r];
+    row->set_action(action);
+    row->set_action_name(names.Action(action));
+    for (int j = 0; j < m.coef().cols(); ++j) row->add_weights(m.coef()(r, j));
+    row->set_intercept(m.intercept()(r));
+  }
+  p.set_standardized(m.standardized());
+  for (double v : m.feature_mean()) p.add_feature_mean(v);
+  for (double v : m.feature_scale()) p.add_feature_scale(v);
+  p.set_iterations(m.iterations());
+  return p;
+}
+
+v1::Explanation ToProto(const explain::DecisionExplanation& e) {
+  v1::Explanation p;
+  p.set_env_id(e.env_id);
+  for (const explain::FeatureValue& f : e.observation) {
+    v1::FeatureValue* out = p.add_observation();
+    out->set_feature(f.feature);
+    out->set_name(f.name);
+    out->set_value(f.value);
+  }
+  p.set_action(e.action);
+  p.set_action_name(e.action_name);
+  for (double v : e.probabilities) p.add_probabilities(v);
+  if (e.tree.has_value()) {
+    v1::TreeExplanation* tree = p.mutable_tree();
+    for (const explain::PathStep& s : e.tree->path) {
+      v1::PathStep* out = tree->add_path();
+      out->set_node(s.node);
+      out->set_feature(s.feature);
+      out->set_name(s.name);
+      out->set_value(s.value);
+      out->set_threshold(s.threshold);
+      out->set_op(s.went_left ? "<=" : ">");
+      out->set_text(s.text);
+    }
+    tree->set_leaf_node(e.tree->leaf_node);
+    tree->set_leaf_samples(e.tree->leaf_samples);
+    for (double v : e.tree->leaf_value) tree->add_leaf_value(v);
+  } else if (e.logreg.has_value()) {
+    v1::LinearExplanation* linear = p.mutable_logreg();
+    linear->set_standardized(e.logreg->standardized);
+    for (const explain::ClassContribution& c : e.logreg->contributions) {
+      v1::ClassContribution* out = linear->add_contributions();
+      out->set_action(c.action);
+      out->set_action_name(c.action_name);
+      out->set_logit(c.logit);
+      out->set_intercept(c.intercept);
+      for (const explain::FeatureContribution& f : c.features) {
+        v1::FeatureContribution* fc = out->add_features();
+        fc->set_feature(f.feature);
+        fc->set_name(f.name);
+        fc->set_contribution(f.contribution);
+      }
+    }
+  } else if (e.teacher.has_value()) {
+    v1::TeacherExplanation* teacher = p.mutable_teacher();
+    teacher->set_value(e.teacher->value);
+    for (const explain::FeatureSensitivity& s : e.teacher->sensitivity) {
+      v1::FeatureSensitivity* out = teacher->add_sensitivity();
+      out->set_feature(s.feature);
+      out->set_name(s.name);
+      out->set_d_log_prob(s.d_log_prob);
+    }
+  }
+  return p;
+}
+
+v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id) {
+  v1::AgentResult p;
+  p.set_name(a.name);
+  p.set_label(a.label);
+  p.set_method(a.method == "bc"       ? v1::METHOD_BC
+               : a.method == "dagger" ? v1::METHOD_DAGGER
+               : a.method == "viper"  ? v1::METHOD_VIPER
+                                      : v1::METHOD_UNSPECIFIED);
+  p.set_model_job(a.model_job);
+  p.set_evaluate_job(a.evaluate_job);
+  p.set_episodes(a.episodes);
+  p.set_mean_return(a.mean_return);
+  p.set_std_return(a.std_return);
+  p.set_min_return(a.min_return);
+  p.set_max_return(a.max_return);
+  if (a.fidelity.has_value()) p.set_fidelity(*a.fidelity);
+  if (a.train_accuracy.has_value()) p.set_train_accuracy(*a.train_accuracy);
+  p.set_n_leaves(a.n_leaves);
+  p.set_depth(a.depth);
+  p.set_max_depth(a.max_depth);
+  p.set_fit_seconds(a.fit_seconds);
+  p.set_env_id(env_id);
+  return p;
+}
+
+void ToProto(const JobRecord& job, bool full, v1::Job* out) {
+  out->set_id(job.id);
+  out->set_kind(job.kind);
+  out->set_parent(job.parent);
+  out->set_state(job.state);
+  out->set_done(job.done());
+  out->set_progress(job.progress);
+  *out->mutable_spec() = job.spec;
+  if (full) *out->mutable_metrics() = job.metrics;
+  out->set_create_time_ms(job.create_time_ms);
+  out->set_start_time_ms(job.start_time_ms);
+  out->set_end_time_ms(job.end_time_ms);
+  out->set_version(job.version);
+  out->set_sequence(job.sequence);
+  if (job.state == v1::SUCCEEDED) {
+    if (full) *out->mutable_response() = job.result;
+  } else if (job.done()) {
+    out->mutable_error()->set_code(job.error_code);
+    out->mutable_error()->set_message(job.error);
+  }
+}
+
+}  // namespace xrl::server

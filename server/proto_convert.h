@@ -1,0 +1,58 @@
+// The one conversion layer between the protos (xrl.v1) and core's structs. Field by field; no
+// JSON in between. Option messages carry proto3 `optional` fields: *From() starts from `base`
+// (the core struct's defaults unless said otherwise) and overrides the fields that are set;
+// ToProto() of an options struct sets every field (a normalised spec).
+#ifndef XRL_SERVER_PROTO_CONVERT_H_
+#define XRL_SERVER_PROTO_CONVERT_H_
+
+#include <string>
+
+#include "core/eval/evaluate.h"
+#include "core/explain/decision_explanation.h"
+#include "core/imitation/dagger.h"
+#include "core/report/report_input.h"
+#include "core/rl/ppo_config.h"
+#include "core/rl/ppo_trainer.h"
+#include "core/students/cart.h"
+#include "core/students/decision_tree.h"
+#include "core/students/logistic_regression.h"
+#include "server/job.h"
+#include "xrl/v1/artifacts.pb.h"
+#include "xrl/v1/jobs.pb.h"
+
+namespace xrl::server {
+
+// "bc", "dagger", "viper" (METHOD_UNSPECIFIED: "bc"); "tree", "logreg" ("" when unspecified).
+std::string MethodName(v1::Method method);
+std::string StudentName(v1::Student student);
+
+void ApplyOverrides(const v1::PpoOverrides& overrides, rl::PpoConfig* config);
+// Every hyperparameter of `config` except env_id, total_timesteps and seed (TrainSpec's own).
+v1::PpoOverrides ToProto(const rl::PpoConfig& config);
+
+students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOptions base = {});
+v1::TreeOptions ToProto(const students::CartOptions& o);
+students::LogRegOptions LogRegOptionsFrom(const v1::LogRegOptions& p,
+                                          students::LogRegOptions base = {});
+v1::LogRegOptions ToProto(const students::LogRegOptions& o);
+// `viper` is not part of the message (it is the distill job's method) and is kept from `base`.
+imitation::DaggerOptions DaggerOptionsFrom(const v1::DaggerOptions& p,
+                                           imitation::DaggerOptions base);
+v1::DaggerOptions ToProto(const imitation::DaggerOptions& o);
+
+v1::TrainMetrics ToProto(const rl::TrainProgress& p);
+v1::DaggerRound ToProto(const imitation::DaggerRound& r);
+v1::EvaluateResult ToProto(const eval::EvalResult& e);
+// With the registry's feature and action names for the tree's environment.
+v1::TreeModel ToProto(const students::DecisionTree& tree);
+v1::LogisticModel ToProto(const students::LogisticRegression& model);
+v1::Explanation ToProto(const explain::DecisionExplanation& e);
+// `method` is the AgentResult's method name ("" for the teacher).
+v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id);
+
+// The job as the API shows it; without `full`, no metrics and no response.
+void ToProto(const JobRecord& job, bool full, v1::Job* out);
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_PROTO_CONVERT_H_

@@ -1,0 +1,53 @@
+// The embedded job store: one SQLite database file (WAL journal, synchronous=FULL: a committed
+// write survives a crash or power loss), owned by one xrld.
+#ifndef XRL_SERVER_SQLITE_JOB_STORE_H_
+#define XRL_SERVER_SQLITE_JOB_STORE_H_
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "server/job_store.h"
+
+struct sqlite3;
+
+namespace xrl::server {
+
+// Thread-safe: one connection guarded by a mutex, so every method is serialised.
+class SqliteJobStore final : public JobStore {
+ public:
+  // The schema this binary writes; recorded in the schema_version table.
+  static constexpr int kSchemaVersion = 2;
+
+  // Opens or creates the database at `path` and its schema. FAILED_PRECONDITION for a database
+  // written by another schema (an older xrld's untyped records, or a newer xrld).
+  static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(const std::string& path);
+  ~SqliteJobStore() override;
+
+  absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
+                                   int max_queued) override;
+  absl::StatusOr<JobRecord> Get(const std::string& id, bool full) override;
+  absl::StatusOr<JobPage> List(const JobFilter& filter) override;
+  absl::StatusOr<std::optional<JobRecord>> ClaimNext(const std::vector<std::string>& kinds,
+                                                     const std::string& owner) override;
+  absl::Status Renew(const std::string& id, int64_t epoch) override;
+  absl::Status SaveProgress(const JobRecord& job, int64_t epoch) override;
+  absl::Status Finish(const JobRecord& job, int64_t epoch) override;
+  absl::StatusOr<JobRecord> CancelIfQueued(const std::string& id) override;
+  absl::StatusOr<int> RequeueRunning() override;
+  absl::Status Delete(const std::string& id,
+                      const std::function<absl::Status()>& remove_artifact) override;
+
+ private:
+  explicit SqliteJobStore(sqlite3* db) : db_(db) {}
+  absl::Status Exec(const char* sql);
+  absl::Status MigrateLocked();
+  absl::StatusOr<JobRecord> GetLocked(const std::string& id, bool full);
+
+  std::mutex mu_;
+  sqlite3* db_;  // owned; guarded by mu_
+};
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_SQLITE_JOB_STORE_H_
