@@ -1,36 +1,52 @@
-# xrlctl: client library (one class per RPC service, printers) plus one file per verb.
+# xrlctl: client library (one class per RPC service, spec builders, printers) plus one file per
+# verb.
 add_library(xrl_client_lib STATIC
+  agent_table.cc
   artifact_args.cc
   artifact_client.cc
+  bounded_read.cc
   command_error.cc
   connection.cc
+  enum_names.cc
   env_client.cc
+  explanation_printer.cc
   grpc_status.cc
   job_client.cc
+  job_fields.cc
+  job_pages.cc
   job_printer.cc
-  submit_common.cc
   json_writer.cc
+  proto_json.cc
   replay.cc
   report_bundle.cc
+  report_fetch.cc
+  seed_flag.cc
+  spec_builders.cc
+  submit_common.cc
   table_printer.cc
 )
 target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_client_lib
   PUBLIC xrl_core xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings
-    nlohmann_json::nlohmann_json
+    nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE xrl_build_flags)
 
 add_executable(xrlctl
   main.cc
   artifacts_download.cc
   datasets_upload.cc
-  explain.cc
-  rules_get.cc
   env_replay.cc
   env_reset.cc
   envs_list.cc
-  jobs.cc
+  explain.cc
+  jobs_cancel.cc
+  jobs_delete.cc
+  jobs_get.cc
+  jobs_list.cc
+  jobs_watch.cc
   pipeline.cc
+  report_download.cc
+  rules_get.cc
   submit_collect.cc
   submit_distill.cc
   submit_evaluate.cc

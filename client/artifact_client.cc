@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "absl/strings/str_cat.h"
 #include "client/grpc_status.h"
 
 namespace xrl::client {
@@ -68,7 +69,7 @@ absl::StatusOr<v1::ExplainResponse> ArtifactClient::Explain(const std::string& i
   return response;
 }
 
-absl::StatusOr<std::string> ArtifactClient::Download(const std::string& id) {
+absl::StatusOr<std::string> ArtifactClient::Download(const std::string& id, size_t max_bytes) {
   grpc::ClientContext context;
   Prepare(context);
   v1::DownloadArtifactRequest request;
@@ -78,8 +79,16 @@ absl::StatusOr<std::string> ArtifactClient::Download(const std::string& id) {
   std::string bytes;
   v1::ArtifactChunk chunk;
   int64_t total = -1;
+  const absl::Status too_large = absl::ResourceExhaustedError(
+      absl::StrCat("artifact ", id, " is larger than ", max_bytes, " bytes"));
   while (reader->Read(&chunk)) {
     if (total < 0) total = chunk.total_size();
+    if (static_cast<uint64_t>(total) > max_bytes ||
+        bytes.size() + chunk.data().size() > max_bytes) {
+      context.TryCancel();
+      (void)reader->Finish();
+      return too_large;
+    }
     bytes += chunk.data();
   }
   if (absl::Status s = FromGrpcStatus(reader->Finish(), address_); !s.ok()) return s;

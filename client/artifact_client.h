@@ -13,17 +13,24 @@
 
 namespace xrl::client {
 
+// Largest artifact Download accepts by default.
+inline constexpr size_t kMaxArtifactBytes = size_t{1} << 30;
+
+// Thread-compatible; the channel may be shared.
 class ArtifactClient {
  public:
+  // As JobClient's.
   ArtifactClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds,
                  std::string token = "");
 
   // Streams `csv` in 1 MiB chunks; returns the upload job.
   absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
   absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format);
+  // The typed explanation of one decision.
   absl::StatusOr<v1::ExplainResponse> Explain(const std::string& id, std::span<const float> obs);
-  // The whole artifact, reassembled from its chunks.
-  absl::StatusOr<std::string> Download(const std::string& id);
+  // The whole artifact, reassembled from its chunks. ResourceExhaustedError, and the download
+  // is abandoned, once it (or the size the server announces) exceeds `max_bytes`.
+  absl::StatusOr<std::string> Download(const std::string& id, size_t max_bytes = kMaxArtifactBytes);
 
  private:
   void Prepare(grpc::ClientContext& context) const;
@@ -31,7 +38,7 @@ class ArtifactClient {
   std::unique_ptr<v1::ArtifactService::Stub> stub_;
   std::string address_;
   int timeout_seconds_;
-  std::string token_;  // sent as "authorization: Bearer <token>" when not empty
+  std::string token_;
 };
 
 }  // namespace xrl::client

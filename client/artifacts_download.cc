@@ -1,7 +1,6 @@
 // xrlctl artifacts download: a job's artifact file.
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "client/artifact_args.h"

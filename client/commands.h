@@ -19,16 +19,23 @@ void RegisterSubmitTrain(CLI::App& submit, const GlobalOptions& global);
 void RegisterSubmitCollect(CLI::App& submit, const GlobalOptions& global);
 void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global);
 void RegisterSubmitEvaluate(CLI::App& submit, const GlobalOptions& global);
-// `jobs list|get|watch|cancel|delete`.
-void RegisterJobs(CLI::App& app, const GlobalOptions& global);
+// `jobs list [--view basic|full] [--page-size N] ...`, `jobs get ID [--view full|basic]`,
+// `jobs watch|cancel|delete ID`; `jobs` is the parent.
+void RegisterJobsList(CLI::App& jobs, const GlobalOptions& global);
+void RegisterJobsGet(CLI::App& jobs, const GlobalOptions& global);
+void RegisterJobsWatch(CLI::App& jobs, const GlobalOptions& global);
+void RegisterJobsCancel(CLI::App& jobs, const GlobalOptions& global);
+void RegisterJobsDelete(CLI::App& jobs, const GlobalOptions& global);
 // `datasets upload FILE --env ENV`, `rules get ID`, `explain ID --obs ...`,
 // `artifacts download ID --out FILE`.
 void RegisterDatasetsUpload(CLI::App& app, const GlobalOptions& global);
 void RegisterRulesGet(CLI::App& app, const GlobalOptions& global);
 void RegisterExplain(CLI::App& app, const GlobalOptions& global);
 void RegisterArtifactsDownload(CLI::App& app, const GlobalOptions& global);
-// `pipeline --env ENV|all [--watch|--wait] [--out DIR]` and `report download ID --out DIR`.
+// `pipeline --env ENV|all [--watch|--wait] [--out DIR]`.
 void RegisterPipeline(CLI::App& app, const GlobalOptions& global);
+// `report download ID [--out DIR]`.
+void RegisterReportDownload(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace xrl::client
 

@@ -12,9 +12,9 @@ std::shared_ptr<grpc::Channel> MakeChannel(const GlobalOptions& global) {
   grpc::ChannelArguments args;
   // Fail fast (UNAVAILABLE) when xrld is not running instead of retrying for the whole deadline.
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
-  // Job listings carry every job's result (tree rules, curves); gRPC's 4 MiB default is too small
-  // for a server with many frontier pipelines.
-  args.SetMaxReceiveMessageSize(256 * 1024 * 1024);
+  // A full-view job (a frontier pipeline's result, a long training curve) can pass gRPC's 4 MiB
+  // default; listings are paged by the server at about 4 MiB. Artifacts stream in 1 MiB chunks.
+  args.SetMaxReceiveMessageSize(64 * 1024 * 1024);
   if (global.tls_ca.empty()) {
     return grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
   }

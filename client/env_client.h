@@ -10,27 +10,28 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/env_api.h"
 #include "xrl/v1/environment.grpc.pb.h"
 
 namespace xrl::client {
 
 // Thread-compatible; the channel may be shared.
-class EnvClient {
+class EnvClient final : public EnvApi {
  public:
   // `address` is only used in error messages; every call gets `timeout_seconds` as deadline.
   EnvClient(std::shared_ptr<grpc::Channel> channel, std::string address, int timeout_seconds,
             std::string token = "");
 
   absl::StatusOr<v1::ListEnvironmentsResponse> ListEnvironments();
-  // New session for env_id, started from `seed` or, if absent, from `state`.
+  // EnvApi, over RPC.
   absl::StatusOr<v1::ResetSessionResponse> NewSession(const std::string& env_id,
                                                       std::optional<uint64_t> seed,
-                                                      std::span<const double> state);
-  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id, int action);
-  absl::Status Close(const std::string& session_id);
+                                                      std::span<const double> state) override;
+  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id, int action) override;
+  absl::Status Close(const std::string& session_id) override;
   absl::StatusOr<v1::StepResponse> StepFromState(const std::string& env_id,
                                                  std::span<const double> state, int action,
-                                                 bool already_terminated);
+                                                 bool already_terminated) override;
 
  private:
   void Prepare(grpc::ClientContext& context) const;

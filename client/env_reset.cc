@@ -9,6 +9,7 @@
 #include "client/connection.h"
 #include "client/json_writer.h"
 #include "client/proto_span.h"
+#include "client/seed_flag.h"
 #include "client/table_printer.h"
 
 namespace xrl::client {
@@ -26,7 +27,7 @@ void RegisterEnvReset(CLI::App& env, const GlobalOptions& global) {
   auto args = std::make_shared<ResetArgs>();
   CLI::App* reset = env.add_subcommand("reset", "Reset an environment and print its start");
   reset->add_option("ENV_ID", args->env_id, "Environment id, e.g. CartPole-v1")->required();
-  CLI::Option* seed = reset->add_option("--seed", args->seed, "Gymnasium reset seed, 0..2^64-1");
+  CLI::Option* seed = AddSeedFlag(reset, &args->seed, "Gymnasium reset seed");
   CLI::Option* state =
       reset->add_option("--state", args->state, "Explicit internal state, comma-separated")
           ->delimiter(',');

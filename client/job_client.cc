@@ -18,9 +18,11 @@ void JobClient::Prepare(grpc::ClientContext& context) const {
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(timeout_seconds_));
 }
 
-absl::StatusOr<v1::Job> JobClient::Submit(const v1::SubmitJobRequest& request) {
+absl::StatusOr<v1::Job> JobClient::Submit(const v1::JobSpec& spec) {
   grpc::ClientContext context;
   Prepare(context);
+  v1::SubmitJobRequest request;
+  *request.mutable_spec() = spec;
   v1::Job job;
   if (absl::Status s = FromGrpcStatus(stub_->SubmitJob(&context, request, &job), address_);
       !s.ok()) {
@@ -29,11 +31,12 @@ absl::StatusOr<v1::Job> JobClient::Submit(const v1::SubmitJobRequest& request) {
   return job;
 }
 
-absl::StatusOr<v1::Job> JobClient::Get(const std::string& id) {
+absl::StatusOr<v1::Job> JobClient::Get(const std::string& id, v1::JobView view) {
   grpc::ClientContext context;
   Prepare(context);
   v1::GetJobRequest request;
   request.set_id(id);
+  request.set_view(view);
   v1::Job job;
   if (absl::Status s = FromGrpcStatus(stub_->GetJob(&context, request, &job), address_); !s.ok()) {
     return s;
@@ -55,7 +58,7 @@ absl::StatusOr<v1::ListJobsResponse> JobClient::List(const v1::ListJobsRequest& 
 absl::StatusOr<v1::Job> JobClient::Cancel(const std::string& id) {
   grpc::ClientContext context;
   Prepare(context);
-  v1::GetJobRequest request;
+  v1::CancelJobRequest request;
   request.set_id(id);
   v1::Job job;
   if (absl::Status s = FromGrpcStatus(stub_->CancelJob(&context, request, &job), address_);
@@ -68,7 +71,7 @@ absl::StatusOr<v1::Job> JobClient::Cancel(const std::string& id) {
 absl::Status JobClient::Delete(const std::string& id) {
   grpc::ClientContext context;
   Prepare(context);
-  v1::GetJobRequest request;
+  v1::DeleteJobRequest request;
   request.set_id(id);
   v1::DeleteJobResponse response;
   return FromGrpcStatus(stub_->DeleteJob(&context, request, &response), address_);
@@ -78,7 +81,7 @@ absl::StatusOr<v1::Job> JobClient::Watch(const std::string& id,
                                          const std::function<void(const v1::Job&)>& on_update) {
   grpc::ClientContext context;
   if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
-  v1::GetJobRequest request;
+  v1::WatchJobRequest request;
   request.set_id(id);
   std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&context, request);
   v1::Job job, last;

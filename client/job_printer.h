@@ -1,26 +1,30 @@
-// How xrlctl shows jobs: JSON objects for -o json, short tables and progress lines otherwise.
+// How xrlctl shows jobs: protobuf's JSON mapping for -o json (proto_json.h), key/value tables
+// of the typed fields (job_fields.h) and progress lines otherwise.
 #ifndef XRL_CLIENT_JOB_PRINTER_H_
 #define XRL_CLIENT_JOB_PRINTER_H_
 
-#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
-#include <vector>
 
 #include "client/global_options.h"
 #include "xrl/v1/jobs.pb.h"
 
 namespace xrl::client {
 
-// {"id", "kind", "state", "done", "progress", "spec", "metrics", "result" (when succeeded),
-//  "error" {"code", "message"} (when failed or cancelled), timestamps}.
-nlohmann::json JobToJson(const v1::Job& job);
+// With -o json, `message` as one line of proto JSON; CommandError(kExitFailure) if it cannot be
+// printed. The one JSON printer of every job-service and artifact-service verb.
+void PrintMessageJson(const google::protobuf::Message& message, std::ostream& out);
 
-// One job: the JSON object with -o json, else a key/value table with the result.
+// One job: its JSON with -o json; else a FIELD/VALUE table (id, kind, state, progress, spec.*,
+// metrics.* while it runs, result.* when the view holds it, error), followed for a pipeline by
+// its results table.
 void PrintJob(const v1::Job& job, const GlobalOptions& global, std::ostream& out);
-void PrintJobs(const std::vector<v1::Job>& jobs, const GlobalOptions& global, std::ostream& out);
 
-// "j… train RUNNING 42% timesteps=42000 mean_return=187.3".
+// A whole listing (every page): the ListJobsResponse's JSON with -o json, else one row per job
+// (ID, KIND, STATE, PROGRESS, ENV, PARENT).
+void PrintJobList(const v1::ListJobsResponse& list, const GlobalOptions& global, std::ostream& out);
+
+// "j… train RUNNING  42% timesteps=43008/100352 episodes=312 mean_return=187.3 ...".
 std::string ProgressLine(const v1::Job& job);
 
 // Shows a job's updates on stderr: a redrawn progress bar when stderr is a terminal, else one
@@ -36,8 +40,6 @@ class ProgressReporter {
   bool terminal_;
   bool drawn_ = false;
 };
-
-const char* StateName(v1::JobState state);
 
 }  // namespace xrl::client
 

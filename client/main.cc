@@ -55,12 +55,19 @@ int main(int argc, char** argv) {
   xrl::client::RegisterSubmitCollect(*submit, global);
   xrl::client::RegisterSubmitDistill(*submit, global);
   xrl::client::RegisterSubmitEvaluate(*submit, global);
-  xrl::client::RegisterJobs(app, global);
+  CLI::App* jobs = app.add_subcommand("jobs", "Inspect and control jobs");
+  jobs->require_subcommand(1);
+  xrl::client::RegisterJobsList(*jobs, global);
+  xrl::client::RegisterJobsGet(*jobs, global);
+  xrl::client::RegisterJobsWatch(*jobs, global);
+  xrl::client::RegisterJobsCancel(*jobs, global);
+  xrl::client::RegisterJobsDelete(*jobs, global);
   xrl::client::RegisterDatasetsUpload(app, global);
   xrl::client::RegisterRulesGet(app, global);
   xrl::client::RegisterExplain(app, global);
   xrl::client::RegisterArtifactsDownload(app, global);
   xrl::client::RegisterPipeline(app, global);
+  xrl::client::RegisterReportDownload(app, global);
 
   try {
     app.parse(argc, argv);

@@ -114,7 +114,7 @@ void CopyIdentity(const json& record, JsonWriter& w, const char* kind) {
   }
 }
 
-absl::StatusOr<ReplayOutcome> ReplayTransition(EnvClient& client, const json& record) {
+absl::StatusOr<ReplayOutcome> ReplayTransition(EnvApi& env, const json& record) {
   absl::StatusOr<std::string> env_id = GetEnvId(record);
   if (!env_id.ok()) return env_id.status();
   absl::StatusOr<std::vector<double>> s = GetNumbers(record, "s");
@@ -126,7 +126,7 @@ absl::StatusOr<ReplayOutcome> ReplayTransition(EnvClient& client, const json& re
     if (!it->is_boolean()) return FieldError("already_terminated", "true or false");
     already_terminated = it->get<bool>();
   }
-  absl::StatusOr<v1::StepResponse> r = client.StepFromState(*env_id, *s, *a, already_terminated);
+  absl::StatusOr<v1::StepResponse> r = env.StepFromState(*env_id, *s, *a, already_terminated);
   if (!r.ok()) return r.status();
 
   Checker check;
@@ -143,7 +143,7 @@ absl::StatusOr<ReplayOutcome> ReplayTransition(EnvClient& client, const json& re
   return ReplayOutcome{w.str(), false, 1, check.checked(), check.first_divergence()};
 }
 
-absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& record) {
+absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvApi& env, const json& record) {
   absl::StatusOr<std::string> env_id = GetEnvId(record);
   if (!env_id.ok()) return env_id.status();
   auto steps_it = record.find("steps");
@@ -170,7 +170,7 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
     if (!init.ok()) return FieldError("reset_seed or initial_state", "one of them");
     initial_state = *std::move(init);
   }
-  absl::StatusOr<v1::ResetSessionResponse> reset = client.NewSession(*env_id, seed, initial_state);
+  absl::StatusOr<v1::ResetSessionResponse> reset = env.NewSession(*env_id, seed, initial_state);
   if (!reset.ok()) return reset.status();
 
   Checker check;
@@ -187,9 +187,9 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
   v1::StepResponse last;
   google::protobuf::RepeatedField<double> state_before = reset->state();
   for (size_t k = 0; k < actions.size(); ++k) {
-    absl::StatusOr<v1::StepResponse> r = client.Step(reset->session_id(), actions[k]);
+    absl::StatusOr<v1::StepResponse> r = env.Step(reset->session_id(), actions[k]);
     if (!r.ok()) {
-      (void)client.Close(reset->session_id());
+      (void)env.Close(reset->session_id());
       return absl::Status(r.status().code(),
                           absl::StrCat("steps[", k, "]: ", r.status().message()));
     }
@@ -209,7 +209,7 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
     last = *std::move(r);
   }
   w.EndArray();
-  (void)client.Close(reset->session_id());
+  (void)env.Close(reset->session_id());
 
   const int length = static_cast<int>(actions.size());
   check.Number(record, "length", length, "");
@@ -234,7 +234,7 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvClient& client, const json& recor
 
 }  // namespace
 
-absl::StatusOr<ReplayOutcome> ReplayRecord(EnvClient& client, const json& record) {
+absl::StatusOr<ReplayOutcome> ReplayRecord(EnvApi& env, const json& record) {
   if (!record.is_object()) return absl::InvalidArgumentError("record must be a JSON object");
   std::string kind;
   if (auto it = record.find("kind"); it != record.end() && it->is_string()) {
@@ -242,8 +242,8 @@ absl::StatusOr<ReplayOutcome> ReplayRecord(EnvClient& client, const json& record
   } else {
     kind = record.contains("steps") ? "episode" : "transition";
   }
-  if (kind == "transition") return ReplayTransition(client, record);
-  if (kind == "episode") return ReplayEpisode(client, record);
+  if (kind == "transition") return ReplayTransition(env, record);
+  if (kind == "episode") return ReplayEpisode(env, record);
   return FieldError("kind", "\"transition\" or \"episode\"");
 }
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "client/env_client.h"
+#include "client/env_api.h"
 
 namespace xrl::client {
 
@@ -26,8 +26,8 @@ struct ReplayOutcome {
 // A malformed record (missing or ill-typed field) gives InvalidArgumentError naming the field; a
 // server error is returned as is. A record is a transition (`s`, `a`, optional
 // `already_terminated`) or an episode (`steps` with an action `a` each, plus `reset_seed` and/or
-// `initial_state`).
-absl::StatusOr<ReplayOutcome> ReplayRecord(EnvClient& client, const nlohmann::json& record);
+// `initial_state`). An episode's session is closed whatever happens.
+absl::StatusOr<ReplayOutcome> ReplayRecord(EnvApi& env, const nlohmann::json& record);
 
 }  // namespace xrl::client
 

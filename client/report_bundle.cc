@@ -1,66 +1,206 @@
 #include "client/report_bundle.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "core/util/base64.h"
-#include "core/util/file_io.h"
 
 namespace xrl::client {
 namespace {
 
-bool SafeRelativePath(const std::string& path) {
-  if (path.empty() || path.front() == '/' || path.back() == '/') return false;
-  for (char c : path) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '.' || c == '_' || c == '-' || c == '/';
-    if (!ok) return false;
+namespace fs = std::filesystem;
+
+constexpr size_t kMaxPathBytes = 1024;
+// A bundle is three levels deep; anything much deeper is not one, and is refused before the
+// recursive parser sees it.
+constexpr int kMaxJsonDepth = 16;
+
+bool NestedDeeperThan(const std::string& text, int limit) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > limit) return true;
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
   }
-  for (const auto& part : std::filesystem::path(path)) {
-    if (part == ".." || part == ".") return false;
+  return false;
+}
+
+struct BundleFile {
+  std::string path;
+  std::string bytes;
+};
+
+absl::StatusOr<std::vector<BundleFile>> ParseBundle(const std::string& bundle_json) {
+  const absl::Status not_a_bundle =
+      absl::InvalidArgumentError("not a report bundle (format xrl.report_bundle)");
+  if (NestedDeeperThan(bundle_json, kMaxJsonDepth)) return not_a_bundle;
+  const nlohmann::json bundle = nlohmann::json::parse(bundle_json, nullptr, false);
+  if (bundle.is_discarded() || !bundle.is_object()) return not_a_bundle;
+  const auto format = bundle.find("format");
+  const auto files = bundle.find("files");
+  if (format == bundle.end() || !format->is_string() || *format != "xrl.report_bundle" ||
+      files == bundle.end() || !files->is_array()) {
+    return not_a_bundle;
   }
-  return true;
+  std::vector<BundleFile> out;
+  std::set<std::string> paths;
+  for (const nlohmann::json& f : *files) {
+    const auto path = f.is_object() ? f.find("path") : f.end();
+    const auto base64 = f.is_object() ? f.find("base64") : f.end();
+    if (!f.is_object() || path == f.end() || !path->is_string() || base64 == f.end() ||
+        !base64->is_string()) {
+      return absl::InvalidArgumentError("report bundle: every file needs 'path' and 'base64'");
+    }
+    const std::string& name = path->get_ref<const std::string&>();
+    if (absl::Status s = CheckBundlePath(name); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("report bundle: ", s.message()));
+    }
+    if (!paths.insert(name).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("report bundle: '", name, "' is listed twice"));
+    }
+    absl::StatusOr<std::string> bytes = util::Base64Decode(base64->get<std::string>());
+    if (!bytes.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("report bundle: ", name, ": ", bytes.status().message()));
+    }
+    out.push_back({name, *std::move(bytes)});
+  }
+  // "a" and "a/b" cannot both be files.
+  for (const BundleFile& f : out) {
+    for (size_t slash = f.path.find('/'); slash != std::string::npos;
+         slash = f.path.find('/', slash + 1)) {
+      if (paths.count(f.path.substr(0, slash)) > 0) {
+        return absl::InvalidArgumentError(absl::StrCat("report bundle: '", f.path.substr(0, slash),
+                                                       "' is both a file and a directory"));
+      }
+    }
+  }
+  return out;
+}
+
+// Walks `relative` below `dir` through what already exists: no component may be a symlink,
+// every existing parent must be a directory and the file itself must not be one.
+absl::Status CheckExistingComponents(const fs::path& dir, const std::string& relative) {
+  fs::path at = dir;
+  const std::vector<std::string> parts = absl::StrSplit(relative, '/');
+  for (size_t k = 0; k < parts.size(); ++k) {
+    at /= parts[k];
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(at, ec);
+    if (ec || !fs::exists(st)) return absl::OkStatus();  // nothing below it exists either
+    const bool last = k + 1 == parts.size();
+    if (fs::is_symlink(st)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("report bundle: '", at.string(), "' is a symlink: not writing through it"));
+    }
+    if (!last && !fs::is_directory(st)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("report bundle: '", at.string(), "' exists and is not a directory"));
+    }
+    if (last && fs::is_directory(st)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("report bundle: '", at.string(), "' is a directory"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Errno(const std::string& what, const std::string& path) {
+  return absl::InternalError(absl::StrCat(what, " '", path, "': ", std::strerror(errno)));
+}
+
+// Writes `bytes` to a temporary name beside `path` that must not exist yet (so no symlink placed
+// there is followed), then renames it over `path`.
+absl::Status WriteNoFollow(const std::string& path, const std::string& bytes) {
+  const std::string tmp = absl::StrCat(path, ".part.", ::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) return Errno("cannot create", tmp);
+  size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const absl::Status s = Errno("cannot write", tmp);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return s;
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const absl::Status s = Errno("cannot write", tmp);
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const absl::Status s = Errno("cannot rename onto", path);
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
 
+absl::Status CheckBundlePath(const std::string& path) {
+  auto refuse = [&path](const char* why) {
+    return absl::InvalidArgumentError(absl::StrCat("unsafe path '", path, "': ", why));
+  };
+  if (path.empty()) return refuse("empty");
+  if (path.size() > kMaxPathBytes) return refuse("longer than 1024 bytes");
+  if (path.front() == '/') return refuse("absolute");
+  for (char c : path) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-' || c == '/';
+    if (!ok) return refuse("characters outside [A-Za-z0-9._/-]");
+  }
+  for (absl::string_view part : absl::StrSplit(path, '/')) {
+    if (part.empty()) return refuse("an empty component");
+    if (part == "." || part == "..") return refuse("a '.' or '..' component");
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::vector<std::string>> WriteReportBundle(const std::string& bundle_json,
                                                            const std::string& dir) {
-  const nlohmann::json bundle = nlohmann::json::parse(bundle_json, nullptr, false);
-  if (bundle.is_discarded() || !bundle.is_object() ||
-      bundle.value("format", "") != "xrl.report_bundle" || !bundle.contains("files") ||
-      !bundle["files"].is_array()) {
-    return absl::InvalidArgumentError("not a report bundle (format xrl.report_bundle)");
-  }
-  std::vector<std::pair<std::string, std::string>> files;
-  for (const nlohmann::json& f : bundle["files"]) {
-    if (!f.is_object() || !f.contains("path") || !f["path"].is_string() || !f.contains("base64") ||
-        !f["base64"].is_string()) {
-      return absl::InvalidArgumentError("report bundle: every file needs 'path' and 'base64'");
-    }
-    const std::string path = f["path"];
-    if (!SafeRelativePath(path)) {
-      return absl::InvalidArgumentError(absl::StrCat("report bundle: unsafe path '", path, "'"));
-    }
-    absl::StatusOr<std::string> bytes = util::Base64Decode(f["base64"]);
-    if (!bytes.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("report bundle: ", path, ": ", bytes.status().message()));
-    }
-    files.emplace_back(path, *std::move(bytes));
+  absl::StatusOr<std::vector<BundleFile>> files = ParseBundle(bundle_json);
+  if (!files.ok()) return files.status();
+  for (const BundleFile& f : *files) {
+    if (absl::Status s = CheckExistingComponents(dir, f.path); !s.ok()) return s;
   }
   std::vector<std::string> written;
-  for (const auto& [path, bytes] : files) {
-    const std::filesystem::path full = std::filesystem::path(dir) / path;
+  for (const BundleFile& f : *files) {
+    const fs::path full = fs::path(dir) / f.path;
     std::error_code ec;
-    std::filesystem::create_directories(full.parent_path(), ec);
+    fs::create_directories(full.parent_path(), ec);
     if (ec) {
       return absl::InternalError(
           absl::StrCat("cannot create ", full.parent_path().string(), ": ", ec.message()));
     }
-    if (absl::Status s = util::WriteFileAtomically(full.string(), bytes); !s.ok()) return s;
-    written.push_back(path);
+    if (absl::Status s = WriteNoFollow(full.string(), f.bytes); !s.ok()) return s;
+    written.push_back(f.path);
   }
   return written;
 }

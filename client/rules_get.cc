@@ -1,7 +1,6 @@
 // xrlctl rules get: a distilled tree's rules as JSON, text or DOT.
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "client/artifact_args.h"

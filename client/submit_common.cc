@@ -6,20 +6,21 @@
 #include "absl/strings/str_cat.h"
 #include "client/command_error.h"
 #include "client/connection.h"
+#include "client/enum_names.h"
 #include "client/job_printer.h"
 
 namespace xrl::client {
 
-void SubmitAndReport(const GlobalOptions& global, const SubmitArgs& args) {
+void SubmitAndReport(const GlobalOptions& global, const v1::JobSpec& spec, const WaitFlags& wait) {
   JobClient client = MakeJobClient(global);
-  absl::StatusOr<v1::Job> job = client.Submit(args.request);
+  absl::StatusOr<v1::Job> job = client.Submit(spec);
   ThrowIfError(job.status(), "submit");
-  if (!args.wait && !args.watch) {
+  if (!wait.wait && !wait.watch) {
     PrintJob(*job, global, std::cout);
     return;
   }
   std::optional<ProgressReporter> progress;
-  if (args.watch) progress.emplace();
+  if (wait.watch) progress.emplace();
   absl::StatusOr<v1::Job> last = client.Watch(job->id(), [&](const v1::Job& update) {
     if (progress.has_value()) progress->Update(update);
   });
@@ -33,10 +34,10 @@ void SubmitAndReport(const GlobalOptions& global, const SubmitArgs& args) {
   }
 }
 
-void AddWaitFlags(CLI::App* cmd, SubmitArgs* args) {
-  CLI::Option* wait = cmd->add_flag("--wait", args->wait, "Wait until the job is done");
+void AddWaitFlags(CLI::App* cmd, WaitFlags* flags) {
+  CLI::Option* wait = cmd->add_flag("--wait", flags->wait, "Wait until the job is done");
   CLI::Option* watch = cmd->add_flag(
-      "--watch", args->watch,
+      "--watch", flags->watch,
       "Follow the job until done: a progress bar on a terminal, else a line per update");
   wait->excludes(watch);
 }

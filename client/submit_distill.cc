@@ -1,50 +1,68 @@
 // xrlctl submit distill: fit a student to a dataset.
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "client/command_error.h"
 #include "client/commands.h"
+#include "client/enum_names.h"
+#include "client/spec_builders.h"
 #include "client/submit_common.h"
 
 namespace xrl::client {
+namespace {
+
+struct DistillArgs {
+  DistillFlags flags;
+  // Copied into flags' optionals when given.
+  int32_t max_depth = 0;
+  int32_t iterations = 0;
+  int32_t steps_per_iteration = 0;
+  WaitFlags wait;
+};
+
+}  // namespace
 
 void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
-  auto distill_args = std::make_shared<SubmitArgs>();
+  auto args = std::make_shared<DistillArgs>();
   CLI::App* distill = submit.add_subcommand("distill", "Fit a student to a dataset");
-  distill->add_option("--dataset", distill_args->reference, "Id of a collect job")->required();
-  distill->add_option("--student", distill_args->student, "tree or logreg")
+  distill->add_option("--dataset", args->flags.dataset, "Id of a collect or upload job")
+      ->required();
+  distill->add_option("--student", args->flags.student, "tree or logreg")
       ->required()
-      ->check(CLI::IsMember({"tree", "logreg"}));
-  CLI::Option* depth =
-      distill->add_option("--max-depth", distill_args->max_depth, "Tree depth 1..32")
-          ->check(CLI::Range(1, 32));
-  auto method = std::make_shared<std::string>("bc");
-  auto iterations = std::make_shared<int>(0);
-  auto steps = std::make_shared<int>(0);
+      ->check(CLI::IsMember(StudentNames()));
   distill
-      ->add_option("--method", *method,
+      ->add_option("--method", args->flags.method,
                    "bc (behaviour cloning), dagger, or viper (DAgger weighted by how much the "
-                   "action matters)")
-      ->check(CLI::IsMember({"bc", "dagger", "viper"}))
+                   "action matters); dagger and viper need a collect job's dataset")
+      ->check(CLI::IsMember(MethodNames()))
       ->capture_default_str();
-  distill->add_option("--iterations", *iterations, "DAgger/VIPER rounds 1..100 (default 10)")
-      ->check(CLI::Range(1, 100));
+  CLI::Option* depth =
+      distill->add_option("--max-depth", args->max_depth, "Tree depth, 1..32 (default 3)")
+          ->check(CLI::Range(1, 32));
+  CLI::Option* iterations =
+      distill
+          ->add_option("--iterations", args->iterations, "DAgger/VIPER rounds, 1..100 (default 10)")
+          ->check(CLI::Range(1, 100));
+  CLI::Option* steps =
+      distill
+          ->add_option("--steps-per-iteration", args->steps_per_iteration,
+                       "DAgger/VIPER steps per round, 1..1e6 (default: the dataset's size)")
+          ->check(CLI::Range(1, 1000000));
   distill
-      ->add_option("--steps-per-iteration", *steps,
-                   "DAgger/VIPER steps per round (default: the dataset's size)")
-      ->check(CLI::Range(1, 1000000));
-  AddWaitFlags(distill, distill_args.get());
-  distill->callback([&global, distill_args, depth, method, iterations, steps] {
-    v1::DistillSpec* spec = distill_args->request.mutable_distill();
-    spec->set_dataset(distill_args->reference);
-    spec->set_student(distill_args->student);
-    spec->set_method(*method);
-    if (depth->count() > 0) spec->set_max_depth(distill_args->max_depth);
-    nlohmann::json dagger = nlohmann::json::object();
-    if (*iterations > 0) dagger["iterations"] = *iterations;
-    if (*steps > 0) dagger["steps_per_iteration"] = *steps;
-    if (!dagger.empty()) spec->set_options_json(nlohmann::json{{"dagger", dagger}}.dump());
-    SubmitAndReport(global, *distill_args);
+      ->add_option("--options", args->flags.options_file,
+                   "JSON object of student options: \"tree\" (xrl.v1.TreeOptions), \"logreg\" "
+                   "(LogRegOptions), \"dagger\" (DaggerOptions), at most 1 MiB; the flags above "
+                   "override it; an unknown key is refused (exit 1)")
+      ->check(CLI::ExistingFile);
+  AddWaitFlags(distill, &args->wait);
+  distill->callback([&global, args, depth, iterations, steps] {
+    if (depth->count() > 0) args->flags.max_depth = args->max_depth;
+    if (iterations->count() > 0) args->flags.iterations = args->iterations;
+    if (steps->count() > 0) args->flags.steps_per_iteration = args->steps_per_iteration;
+    absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(args->flags);
+    ThrowIfError(spec.status(), "submit distill");
+    v1::JobSpec job;
+    *job.mutable_distill() = *std::move(spec);
+    SubmitAndReport(global, job, args->wait);
   });
 }
 

@@ -3,32 +3,43 @@
 
 #include "client/command_error.h"
 #include "client/commands.h"
+#include "client/seed_flag.h"
+#include "client/spec_builders.h"
 #include "client/submit_common.h"
-#include "core/util/file_io.h"
 
 namespace xrl::client {
+namespace {
+
+struct TrainArgs {
+  TrainFlags flags;
+  int64_t timesteps = 0;  // copied into flags.timesteps when given
+  WaitFlags wait;
+};
+
+}  // namespace
 
 void RegisterSubmitTrain(CLI::App& submit, const GlobalOptions& global) {
-  auto train_args = std::make_shared<SubmitArgs>();
+  auto args = std::make_shared<TrainArgs>();
   CLI::App* train = submit.add_subcommand("train", "Train a PPO teacher");
-  train->add_option("--env", train_args->env_id, "Environment id")->required();
-  train->add_option("--seed", train_args->seed, "Seed (0..2^64-1)");
-  train->add_option("--timesteps", train_args->timesteps, "Environment steps (0 = preset)")
-      ->check(CLI::Range(int64_t{0}, int64_t{1000000000}));
-  train->add_option("--config", train_args->config_file, "JSON file of PPO overrides")
+  train->add_option("--env", args->flags.env_id, "Environment id")->required();
+  AddSeedFlag(train, &args->flags.seed, "Seed of initialisation, sampling and the environments");
+  CLI::Option* timesteps = train
+                               ->add_option("--timesteps", args->timesteps,
+                                            "Environment steps, 1..1e9 (default: the preset's)")
+                               ->check(CLI::Range(int64_t{1}, int64_t{1000000000}));
+  train
+      ->add_option("--config", args->flags.config_file,
+                   "JSON object of PPO overrides (xrl.v1.PpoOverrides, e.g. {\"n_steps\": 256}), "
+                   "at most 1 MiB; an unknown key or a mistyped value is refused (exit 1)")
       ->check(CLI::ExistingFile);
-  AddWaitFlags(train, train_args.get());
-  train->callback([&global, train_args] {
-    v1::TrainSpec* spec = train_args->request.mutable_train();
-    spec->set_env_id(train_args->env_id);
-    spec->set_seed(train_args->seed);
-    spec->set_timesteps(train_args->timesteps);
-    if (!train_args->config_file.empty()) {
-      absl::StatusOr<std::string> text = util::ReadFile(train_args->config_file);
-      ThrowIfError(text.status(), "--config");
-      spec->set_config_json(*text);
-    }
-    SubmitAndReport(global, *train_args);
+  AddWaitFlags(train, &args->wait);
+  train->callback([&global, args, timesteps] {
+    if (timesteps->count() > 0) args->flags.timesteps = args->timesteps;
+    absl::StatusOr<v1::TrainSpec> spec = BuildTrainSpec(args->flags);
+    ThrowIfError(spec.status(), "submit train");
+    v1::JobSpec job;
+    *job.mutable_train() = *std::move(spec);
+    SubmitAndReport(global, job, args->wait);
   });
 }
 

@@ -1,0 +1,39 @@
+// The names xrlctl uses for the proto enums on its command line and in tables. -o json prints
+// the proto value names instead ("METHOD_DAGGER").
+#ifndef XRL_CLIENT_ENUM_NAMES_H_
+#define XRL_CLIENT_ENUM_NAMES_H_
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "xrl/v1/jobs.pb.h"
+
+namespace xrl::client {
+
+// "QUEUED", "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED" (the proto names); "UNSPECIFIED".
+std::string StateName(v1::JobState state);
+// "tree", "logreg"; "-" for STUDENT_UNSPECIFIED or an unknown value.
+std::string StudentName(v1::Student student);
+// "bc", "dagger", "viper"; "-" for METHOD_UNSPECIFIED (a teacher) or an unknown value.
+std::string MethodName(v1::Method method);
+// "basic", "full"; "-" otherwise.
+std::string ViewName(v1::JobView view);
+
+// The inverses, for the names above only (not "-"); InvalidArgumentError listing the allowed
+// names otherwise.
+absl::StatusOr<v1::JobState> ParseState(std::string_view name);
+absl::StatusOr<v1::Student> ParseStudent(std::string_view name);
+absl::StatusOr<v1::Method> ParseMethod(std::string_view name);
+absl::StatusOr<v1::JobView> ParseView(std::string_view name);
+
+// The accepted names, in the enums' order (for CLI::IsMember and help texts).
+std::vector<std::string> StateNames();
+std::vector<std::string> StudentNames();
+std::vector<std::string> MethodNames();
+std::vector<std::string> ViewNames();
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_ENUM_NAMES_H_

@@ -1,0 +1,75 @@
+#include "client/explanation_printer.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "client/job_fields.h"
+#include "client/table_printer.h"
+
+namespace xrl::client {
+namespace {
+
+void PrintTree(const v1::TreeExplanation& tree, std::ostream& out) {
+  out << "path of tests (tree):\n";
+  for (const v1::PathStep& step : tree.path()) {
+    out << "  because " << step.text() << "   (node " << step.node() << ")\n";
+  }
+  std::vector<std::string> counts;
+  for (double v : tree.leaf_value()) counts.push_back(Number(v));
+  out << "  leaf node " << tree.leaf_node() << ": " << tree.leaf_samples()
+      << " training samples, class counts " << absl::StrJoin(counts, ", ") << "\n";
+}
+
+void PrintLinear(const v1::LinearExplanation& linear, std::ostream& out) {
+  out << "contributions (logistic regression, " << (linear.standardized() ? "standardised" : "raw")
+      << " features, logit units):\n";
+  TablePrinter table({"ACTION", "FEATURE", "CONTRIBUTION"});
+  for (const v1::ClassContribution& c : linear.contributions()) {
+    table.AddRow({absl::StrCat(c.action(), " ", c.action_name()), "logit", Number(c.logit())});
+    table.AddRow({"", "intercept", Number(c.intercept())});
+    for (const v1::FeatureContribution& f : c.features()) {
+      table.AddRow({"", f.name(), Number(f.contribution())});
+    }
+  }
+  table.Print(out);
+}
+
+void PrintTeacher(const v1::TeacherExplanation& teacher, std::ostream& out) {
+  out << "value estimate (critic): " << Number(teacher.value()) << "\n";
+  out << "sensitivities (d log p(action) / d feature):\n";
+  TablePrinter table({"FEATURE", "D LOG PROB"});
+  for (const v1::FeatureSensitivity& s : teacher.sensitivity()) {
+    table.AddRow({s.name(), Number(s.d_log_prob())});
+  }
+  table.Print(out);
+}
+
+}  // namespace
+
+void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
+  const double p =
+      e.action() >= 0 && e.action() < e.probabilities_size() ? e.probabilities(e.action()) : -1.0;
+  out << "action: " << e.action() << " (" << e.action_name() << ")";
+  if (p >= 0) out << ", probability " << Number(p);
+  out << "\n";
+  std::vector<std::string> obs;
+  for (const v1::FeatureValue& f : e.observation()) {
+    obs.push_back(absl::StrCat(f.name(), " = ", Number(f.value())));
+  }
+  out << "observation (" << e.env_id() << "): " << absl::StrJoin(obs, ", ") << "\n";
+  switch (e.model_case()) {
+    case v1::Explanation::kTree:
+      PrintTree(e.tree(), out);
+      break;
+    case v1::Explanation::kLogreg:
+      PrintLinear(e.logreg(), out);
+      break;
+    case v1::Explanation::kTeacher:
+      PrintTeacher(e.teacher(), out);
+      break;
+    case v1::Explanation::MODEL_NOT_SET:
+      out << "(no model-specific explanation)\n";
+      break;
+  }
+}
+
+}  // namespace xrl::client

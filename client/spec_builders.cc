@@ -1,0 +1,124 @@
+#include "client/spec_builders.h"
+
+#include <google/protobuf/descriptor.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "client/enum_names.h"
+#include "client/proto_json.h"
+
+namespace xrl::client {
+namespace {
+
+// Reads `file` into `message`, prefixing errors with the flag that named it.
+absl::Status ReadOptionsFile(const std::string& flag, const std::string& file,
+                             google::protobuf::Message* message) {
+  if (absl::Status s = ReadJsonFile(file, kMaxOptionsFileBytes, message); !s.ok()) {
+    return absl::Status(s.code(), absl::StrCat(flag, " ", s.message()));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<v1::TrainSpec> BuildTrainSpec(const TrainFlags& flags) {
+  v1::TrainSpec spec;
+  spec.set_env_id(flags.env_id);
+  spec.set_seed(flags.seed);
+  if (flags.timesteps.has_value()) spec.set_timesteps(*flags.timesteps);
+  if (!flags.config_file.empty()) {
+    if (absl::Status s = ReadOptionsFile("--config", flags.config_file, spec.mutable_config());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return spec;
+}
+
+absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
+  v1::DistillSpec spec;
+  if (!flags.options_file.empty()) {
+    // Read as a DistillSpec so the options keep their proto types, then refuse every field but
+    // the three option messages (the rest comes from the flags).
+    if (absl::Status s = ReadOptionsFile("--options", flags.options_file, &spec); !s.ok()) {
+      return s;
+    }
+    std::vector<const google::protobuf::FieldDescriptor*> set;
+    spec.GetReflection()->ListFields(spec, &set);
+    for (const google::protobuf::FieldDescriptor* field : set) {
+      if (field->number() != v1::DistillSpec::kTreeFieldNumber &&
+          field->number() != v1::DistillSpec::kLogregFieldNumber &&
+          field->number() != v1::DistillSpec::kDaggerFieldNumber) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--options ", flags.options_file, ": ", field->name(),
+                         ": not an option (allowed: tree, logreg, dagger)"));
+      }
+    }
+  }
+  spec.set_dataset(flags.dataset);
+  absl::StatusOr<v1::Student> student = ParseStudent(flags.student);
+  if (!student.ok()) return student.status();
+  spec.set_student(*student);
+  absl::StatusOr<v1::Method> method = ParseMethod(flags.method);
+  if (!method.ok()) return method.status();
+  spec.set_method(*method);
+  if (flags.max_depth.has_value()) spec.mutable_tree()->set_max_depth(*flags.max_depth);
+  if (flags.iterations.has_value()) spec.mutable_dagger()->set_iterations(*flags.iterations);
+  if (flags.steps_per_iteration.has_value()) {
+    spec.mutable_dagger()->set_steps_per_iteration(*flags.steps_per_iteration);
+  }
+  return spec;
+}
+
+const std::vector<std::string>& PaperEnvs() {
+  static const auto* envs =
+      new std::vector<std::string>{"CartPole-v1", "MountainCar-v0", "Acrobot-v1"};
+  return *envs;
+}
+
+absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
+  v1::PipelineSpec spec;
+  for (const std::string& env : flags.envs) {
+    if (env == "all") {
+      for (const std::string& e : PaperEnvs()) spec.add_env_ids(e);
+    } else {
+      spec.add_env_ids(env);
+    }
+  }
+  spec.set_seed(flags.seed);
+  if (flags.timesteps.has_value()) spec.set_timesteps(*flags.timesteps);
+  if (flags.steps.has_value()) spec.set_steps(*flags.steps);
+  if (flags.episodes.has_value()) spec.set_episodes(*flags.episodes);
+  std::vector<int32_t> depths = flags.depths;
+  std::vector<std::string> methods = flags.methods;
+  if (flags.frontier) {
+    if (depths.empty()) depths = {1, 2, 3, 4, 5, 6};
+    if (methods.empty()) methods = {"bc", "dagger", "viper"};
+  }
+  for (int32_t d : depths) spec.add_depths(d);
+  for (const std::string& name : methods) {
+    absl::StatusOr<v1::Method> method = ParseMethod(name);
+    if (!method.ok()) return method.status();
+    spec.add_methods(*method);
+  }
+  if (flags.no_logreg) spec.set_logreg(false);
+  spec.set_command(PipelineCommandLine(flags));
+  return spec;
+}
+
+std::string PipelineCommandLine(const PipelineFlags& flags) {
+  std::string cmd = absl::StrCat("xrlctl pipeline --env ", absl::StrJoin(flags.envs, ","));
+  if (flags.seed != 0) absl::StrAppend(&cmd, " --seed ", flags.seed);
+  if (flags.timesteps.has_value()) absl::StrAppend(&cmd, " --timesteps ", *flags.timesteps);
+  if (flags.steps.has_value()) absl::StrAppend(&cmd, " --steps ", *flags.steps);
+  if (flags.episodes.has_value()) absl::StrAppend(&cmd, " --episodes ", *flags.episodes);
+  if (flags.frontier) absl::StrAppend(&cmd, " --frontier");
+  if (!flags.depths.empty()) absl::StrAppend(&cmd, " --depths ", absl::StrJoin(flags.depths, ","));
+  if (!flags.methods.empty()) {
+    absl::StrAppend(&cmd, " --methods ", absl::StrJoin(flags.methods, ","));
+  }
+  if (flags.no_logreg) absl::StrAppend(&cmd, " --no-logreg");
+  return cmd;
+}
+
+}  // namespace xrl::client

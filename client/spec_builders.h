@@ -1,0 +1,81 @@
+// The submit verbs' flags turned into typed job specs: pure functions (files are read, no RPC),
+// so what reaches the server is testable. Ranges and defaults are the server's (its Validate()s,
+// quoted in proto/xrl/v1/jobs.proto); an unset flag leaves its field unset.
+#ifndef XRL_CLIENT_SPEC_BUILDERS_H_
+#define XRL_CLIENT_SPEC_BUILDERS_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "xrl/v1/jobs.pb.h"
+
+namespace xrl::client {
+
+// Largest --config / --options file read.
+inline constexpr size_t kMaxOptionsFileBytes = size_t{1} << 20;
+
+struct TrainFlags {
+  std::string env_id;
+  uint64_t seed = 0;
+  // Unset: the preset's.
+  std::optional<int64_t> timesteps;
+  // A JSON object of xrl.v1.PpoOverrides fields (proto or lowerCamel names); empty: none.
+  std::string config_file;
+};
+
+// InvalidArgumentError "--config <file>: <key>: ..." for an unknown key or a mistyped value, and
+// the ReadFileAtMost errors for a missing, unreadable or too large file.
+absl::StatusOr<v1::TrainSpec> BuildTrainSpec(const TrainFlags& flags);
+
+struct DistillFlags {
+  std::string dataset;
+  // StudentNames() / MethodNames().
+  std::string student;
+  std::string method = "bc";
+  // tree.max_depth, dagger.iterations and dagger.steps_per_iteration.
+  std::optional<int32_t> max_depth;
+  std::optional<int32_t> iterations;
+  std::optional<int32_t> steps_per_iteration;
+  // A JSON object with any of "tree" (xrl.v1.TreeOptions), "logreg" (LogRegOptions) and
+  // "dagger" (DaggerOptions); the flags above override what it sets. Empty: none.
+  std::string options_file;
+};
+
+// As BuildTrainSpec for the file ("--options <file>: ..."); a key other than tree, logreg and
+// dagger is refused naming it. Which options fit which student and method is the server's
+// check.
+absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags);
+
+struct PipelineFlags {
+  // Environment ids; "all" stands for the paper's three (kPaperEnvs).
+  std::vector<std::string> envs;
+  uint64_t seed = 0;
+  std::optional<int64_t> timesteps;
+  std::optional<int32_t> steps;
+  std::optional<int32_t> episodes;
+  std::vector<int32_t> depths;
+  // MethodNames().
+  std::vector<std::string> methods;
+  // Unless depths / methods are given: depths 1..6 by bc, dagger and viper.
+  bool frontier = false;
+  bool no_logreg = false;
+};
+
+// CartPole-v1, MountainCar-v0, Acrobot-v1.
+const std::vector<std::string>& PaperEnvs();
+
+// `envs` with "all" expanded (order kept), `command` = PipelineCommandLine(flags); logreg is
+// set (to false) only with no_logreg.
+absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags);
+
+// "xrlctl pipeline --env CartPole-v1 --seed 3 ..." with the flags that differ from the defaults,
+// as shown in the report.
+std::string PipelineCommandLine(const PipelineFlags& flags);
+
+}  // namespace xrl::client
+
+#endif  // XRL_CLIENT_SPEC_BUILDERS_H_
