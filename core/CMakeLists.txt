@@ -21,10 +21,16 @@ add_library(xrl_core STATIC
   imitation/dagger.cc
   nn/adam.cc
   nn/mlp.cc
+  report/agent_selection.cc
   report/charts.cc
+  report/format.cc
   report/html.cc
+  report/paper_reference.cc
+  report/render.cc
   report/report_builder.cc
   report/report_input.cc
+  report/report_page.cc
+  report/report_plan.cc
   rl/categorical.cc
   rl/gae.cc
   rl/ppo_config.cc

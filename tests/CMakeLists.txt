@@ -55,7 +55,15 @@ xrl_add_test(core_imitation_test LABEL unit
 
 xrl_add_test(core_report_test LABEL unit
   SOURCES
-    core/report/report_test.cc
+    core/report/agent_selection_test.cc
+    core/report/charts_test.cc
+    core/report/html_test.cc
+    core/report/paper_reference_test.cc
+    core/report/report_builder_test.cc
+    core/report/report_fixtures.cc
+    core/report/report_input_test.cc
+    core/report/report_page_test.cc
+    core/report/report_plan_test.cc
     core/util/base64_subprocess_test.cc
   LIBS xrl_core)
 

@@ -1,37 +1,29 @@
 // Turns pipeline results into the report: figures (SVG + PNG), results.json / results.csv, every
 // tree's rules as JSON and text, and one self-contained index.html that shows all of it.
+//
+// Three stages, each usable on its own: PlanReport (report_plan.h: what to draw, captions, paths;
+// pure), RenderFigures (render.h: gnuplot and dot in a scratch directory) and ReportPage
+// (report_page.h: the HTML).
 #ifndef XRL_CORE_REPORT_REPORT_BUILDER_H_
 #define XRL_CORE_REPORT_REPORT_BUILDER_H_
 
-#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/report/render.h"
+#include "core/report/report_file.h"
 #include "core/report/report_input.h"
+#include "core/report/report_plan.h"
 
 namespace xrl::report {
 
-struct ReportOptions {
-  // The external renderers, looked up on PATH (Debian packages gnuplot-nox and graphviz).
-  std::string gnuplot = "gnuplot";
-  std::string dot = "dot";
-  // Scratch space; a fresh directory is made under it and removed afterwards.
-  std::string tmp_dir = "/tmp";
-};
-
-// One file of the report; `path` is relative ("figures/cartpole-v1-returns.svg").
-struct ReportFile {
-  std::string path;
-  std::string content;  // bytes
-};
-
-// The report's files, index.html first. FailedPreconditionError when gnuplot or dot is missing;
-// InvalidArgumentError for an unknown environment or malformed tree rules. Thread-safe.
+// The report's files in ReportPaths order (index.html first, then the gnuplot / DOT sources and
+// rules, the pictures, results.json and results.csv). InvalidArgumentError for input PlanReport
+// refuses (an unknown environment, a malformed tree, ...); FailedPreconditionError naming the
+// Debian package when gnuplot or dot is missing; CancelledError when options.cancel is set before
+// or during rendering. Never throws. Thread-safe.
 absl::StatusOr<std::vector<ReportFile>> BuildReport(const ReportInput& input,
                                                     const ReportOptions& options = {});
-
-// "CartPole-v1" -> "cartpole-v1": the prefix of an environment's report files.
-std::string EnvSlug(const std::string& env_id);
 
 }  // namespace xrl::report
 

@@ -1,0 +1,370 @@
+#include "core/report/report_plan.h"
+
+#include <cctype>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+#include "core/explain/tree_export.h"
+#include "core/report/charts.h"
+#include "core/report/format.h"
+#include "core/report/html.h"
+#include "core/report/paper_reference.h"
+#include "core/util/shortest_double.h"
+
+namespace xrl::report {
+namespace {
+
+constexpr char kTeacherColor[] = "#4c72b0";
+constexpr char kTreeColor[] = "#55a868";
+constexpr char kLogRegColor[] = "#dd8452";
+
+std::string Color(const AgentResult& a) {
+  if (a.name == "teacher") return kTeacherColor;
+  if (a.name == "logreg") return kLogRegColor;
+  return kTreeColor;
+}
+
+// " (the paper's Figure 3)", or "" when the paper does not cover the environment.
+std::string PaperRef(const std::string& env_id, PaperFigure figure) {
+  const std::optional<int> number = PaperFigureNumber(env_id, figure);
+  return number.has_value() ? absl::StrCat(" (the paper's Figure ", *number, ")") : "";
+}
+
+// nlohmann's dump throws on strings that are not UTF-8 (a label, a command line); the report
+// turns that into a Status.
+absl::StatusOr<std::string> Dump(const nlohmann::json& j, const std::string& what) {
+  try {
+    return j.dump(2);
+  } catch (const nlohmann::json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": ", e.what()));
+  }
+}
+
+// A name that is safe as part of a file name: [A-Za-z0-9._-]+, not starting with '.'.
+bool IsPlainName(const std::string& name) {
+  if (name.empty() || name[0] == '.') return false;
+  for (char c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The tree exports index feature and action names by the nodes' fields, so a tree must be
+// well-formed and of `env_id` before any export sees it.
+absl::Status CheckTree(const std::string& env_id, const std::string& name,
+                       const students::DecisionTree& tree) {
+  const std::string where = absl::StrCat(env_id, " ", name, ": ");
+  if (!IsPlainName(name)) {
+    return absl::InvalidArgumentError(absl::StrCat(where, "not a plain file-name part"));
+  }
+  if (tree.env_id() != env_id) {
+    return absl::InvalidArgumentError(absl::StrCat(where, "a tree of ", tree.env_id()));
+  }
+  // DecisionTree::FromJson is the one home of the structural rules (dimensions, child indices,
+  // class-count sizes); a tree that it refuses is malformed.
+  absl::StatusOr<students::DecisionTree> checked = students::DecisionTree::FromJson(tree.ToJson());
+  if (!checked.ok())
+    return absl::InvalidArgumentError(absl::StrCat(where, checked.status().message()));
+  for (const students::TreeNode& n : tree.nodes()) {
+    if (n.action < 0 || n.action >= tree.num_actions()) {
+      return absl::InvalidArgumentError(absl::StrCat(where, "a node's action is out of range"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// A chart figure: the script draws `base`.svg and `base`.png and is saved as `base`.gp.
+template <typename Chart>
+PlannedFigure ChartFigure(FigureKind kind, std::string id, const std::string& base,
+                          std::string caption, const Chart& chart) {
+  return {kind,         std::move(id),      base,
+          base + ".gp", std::move(caption), GnuplotScript(chart, base + ".svg", base + ".png")};
+}
+
+// Mean return of every paper agent against the solved threshold.
+PlannedFigure ReturnsFigure(const EnvResults& e, const envs::EnvSpec& spec,
+                            const std::string& slug) {
+  const std::vector<const AgentResult*> agents = PaperAgents(e);
+  const std::string episodes = EpisodesText(EpisodesOf(agents));
+  BarChart chart;
+  chart.title = absl::StrCat(e.env_id, ": mean return over ", episodes);
+  chart.y_label = "return (mean, error bar = std)";
+  for (const AgentResult* a : agents) {
+    chart.categories.push_back(a->label);
+    chart.values.push_back(a->mean_return);
+    chart.errors.push_back(a->std_return);
+    chart.colors.push_back(Color(*a));
+  }
+  chart.reference = spec.reward_threshold;
+  chart.reference_label = absl::StrCat("solved: ", util::ShortestDouble(spec.reward_threshold));
+  return ChartFigure(FigureKind::kReturns, absl::StrCat("fig-", slug, "-returns"),
+                     absl::StrCat("figures/", slug, "-returns"),
+                     absl::StrCat("Mean return of the teacher and each student over ", episodes,
+                                  ", error bars one standard deviation, dashed line the solved "
+                                  "threshold",
+                                  PaperRef(e.env_id, PaperFigure::kReturns), "."),
+                     chart);
+}
+
+// Feature importances of the behaviour-cloning depth-3 tree.
+PlannedFigure ImportancesFigure(const std::string& env_id, const envs::EnvSpec& spec,
+                                const std::string& slug, const students::DecisionTree& tree) {
+  BarChart chart;
+  chart.title = absl::StrCat(env_id, ": feature importances of the depth-3 tree");
+  chart.y_label = "importance (impurity decrease, sums to 1)";
+  chart.categories = spec.observation_names;
+  chart.values = tree.FeatureImportances();
+  chart.colors.assign(chart.values.size(), kTreeColor);
+  return ChartFigure(FigureKind::kImportances, absl::StrCat("fig-", slug, "-importances"),
+                     absl::StrCat("figures/", slug, "-importances-d3"),
+                     absl::StrCat("Feature importances of the depth-3 tree (normalised total "
+                                  "impurity decrease per feature)",
+                                  PaperRef(env_id, PaperFigure::kImportances), "."),
+                     chart);
+}
+
+PlannedFigure TreeFigure(FigureKind kind, std::string id, const PlannedTree& tree,
+                         std::string caption) {
+  return {kind, std::move(id), tree.base, tree.dot.path, std::move(caption), ""};
+}
+
+// A tree's rules files and DOT source. Precondition: CheckTree passed.
+absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const AgentResult& agent,
+                                     const students::DecisionTree& tree) {
+  PlannedTree t;
+  t.agent = agent.name;
+  t.label = agent.label;
+  t.leaves = tree.num_leaves();
+  t.base = absl::StrCat("figures/", slug, "-", agent.name);
+  t.dot = {t.base + ".dot", explain::TreeDot(tree)};
+  const std::string rules = absl::StrCat("rules/", slug, "-", agent.name);
+  absl::StatusOr<std::string> json = Dump(explain::TreeRulesJson(tree), rules + ".json");
+  if (!json.ok()) return json.status();
+  t.rules_json = {rules + ".json", *std::move(json)};
+  t.rules_text = {rules + ".txt", explain::TreeRulesText(tree, 4, /*action_names=*/true)};
+  return t;
+}
+
+// Every tree agent's files and, in agent order, the tree figures: the behaviour-cloning depth-3
+// tree (with its importances first, the paper's order) and the smallest solving tree.
+absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* plan) {
+  const AgentResult* smallest = SmallestSolving(e, spec.reward_threshold);
+  const std::string& slug = plan->slug;
+  for (const AgentResult& agent : e.agents) {
+    auto found = e.trees.find(agent.name);
+    if (found == e.trees.end()) continue;
+    absl::StatusOr<PlannedTree> tree = PlanTree(slug, agent, found->second);
+    if (!tree.ok()) return tree.status();
+    if (agent.name == "tree-d3") {
+      plan->figures.push_back(ImportancesFigure(e.env_id, spec, slug, found->second));
+      plan->figures.push_back(TreeFigure(
+          FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"), *tree,
+          absl::StrCat("The depth-3 tree: each box a test on one feature (True to the left) or a "
+                       "leaf with its action, coloured by majority action",
+                       PaperRef(e.env_id, PaperFigure::kTree), ".")));
+    } else if (&agent == smallest) {
+      plan->figures.push_back(
+          TreeFigure(FigureKind::kSmallestTree, absl::StrCat("fig-", slug, "-smallest"), *tree,
+                     absl::StrCat("The smallest tree that solves ", HtmlEscape(e.env_id), ": ",
+                                  HtmlEscape(agent.label), ", ", tree->leaves,
+                                  " leaves, mean return ", Fixed(agent.mean_return, 1), ".")));
+    }
+    plan->trees.push_back(*std::move(tree));
+  }
+  return absl::OkStatus();
+}
+
+// Return against depth per method, drawn when there is more to see than the paper's bars: more
+// than one method, or depths beyond 4.
+std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, double threshold,
+                                            const std::string& slug) {
+  const std::vector<std::string> methods = TreeMethods(e);
+  std::vector<const AgentResult*> trees;
+  int max_depth = 0;
+  for (const std::string& m : methods) {
+    for (const AgentResult* a : TreesOf(e, m)) {
+      trees.push_back(a);
+      max_depth = std::max(max_depth, a->max_depth);
+    }
+  }
+  if (methods.size() < 2 && max_depth <= 4) return std::nullopt;
+  const EpisodeRange episodes = EpisodesOf(trees);
+  LineChart chart;
+  chart.title = absl::StrCat(e.env_id, ": return against tree depth");
+  chart.x_label = "max depth";
+  chart.y_label = episodes.uniform() ? absl::StrCat("mean return (", episodes.most, " episodes)")
+                                     : absl::StrCat("mean return (", episodes.fewest, " to ",
+                                                    episodes.most, " episodes)");
+  for (const std::string& m : methods) {
+    chart.series.push_back(MethodName(m));
+    chart.x.emplace_back();
+    chart.y.emplace_back();
+    for (const AgentResult* a : TreesOf(e, m)) {
+      chart.x.back().push_back(a->max_depth);
+      chart.y.back().push_back(a->mean_return);
+    }
+  }
+  if (const AgentResult* teacher = e.Find("teacher")) {
+    chart.references.push_back(teacher->mean_return);
+    chart.reference_labels.push_back(absl::StrCat("teacher: ", Fixed(teacher->mean_return, 1)));
+  }
+  chart.references.push_back(threshold);
+  chart.reference_labels.push_back(absl::StrCat("solved: ", util::ShortestDouble(threshold)));
+  return ChartFigure(FigureKind::kFrontier, absl::StrCat("fig-", slug, "-frontier"),
+                     absl::StrCat("figures/", slug, "-frontier"),
+                     absl::StrCat("Mean return over ", EpisodesText(episodes),
+                                  " against the trees' max depth, per method; dashed: the teacher "
+                                  "and the solved threshold."),
+                     chart);
+}
+
+// The weights by logit row, named by action. Fails for a model of another environment.
+absl::StatusOr<LogRegWeights> WeightsOf(const std::string& env_id, const envs::EnvSpec& spec,
+                                        const students::LogisticRegression& model) {
+  if (model.env_id() != env_id || model.coef().cols() != spec.obs_dim()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(env_id, " logreg: a logistic regression of ", model.env_id()));
+  }
+  auto action_name = [&](int a) {
+    return a >= 0 && a < spec.num_actions() ? spec.action_names[a] : std::to_string(a);
+  };
+  const std::vector<int>& classes = model.classes();
+  LogRegWeights w;
+  w.standardized = model.standardized();
+  w.features = spec.observation_names;
+  for (int r = 0; r < model.coef().rows(); ++r) {
+    if (model.coef().rows() == 1 && classes.size() == 2) {
+      w.logits.push_back(
+          absl::StrCat("log-odds of ", action_name(classes[1]), " vs ", action_name(classes[0])));
+    } else {
+      w.logits.push_back(static_cast<size_t>(r) < classes.size() ? action_name(classes[r])
+                                                                 : std::to_string(r));
+    }
+    w.weights.emplace_back();
+    for (int c = 0; c < model.coef().cols(); ++c) w.weights.back().push_back(model.coef()(r, c));
+  }
+  return w;
+}
+
+PlannedFigure LogRegFigure(const std::string& env_id, const std::string& slug,
+                           const LogRegWeights& w) {
+  GroupedBarChart chart;
+  chart.title = absl::StrCat(env_id, ": logistic-regression weights",
+                             w.standardized ? " (standardised features)" : "");
+  chart.y_label = "weight";
+  chart.categories = w.features;
+  chart.series = w.logits;
+  chart.values = w.weights;
+  return ChartFigure(FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, "-logreg-weights"),
+                     absl::StrCat("figures/", slug, "-logreg-weights"),
+                     absl::StrCat("Weights of the logistic regression, per action's logit",
+                                  w.standardized ? ", on standardised features" : "", "."),
+                     chart);
+}
+
+absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
+  absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(e.env_id);
+  if (!found.ok()) return absl::InvalidArgumentError(std::string(found.status().message()));
+  const envs::EnvSpec& spec = **found;
+  // Every tree is checked, not only those of listed agents: results.json exports them all.
+  for (const auto& [name, tree] : e.trees) {
+    if (absl::Status s = CheckTree(e.env_id, name, tree); !s.ok()) return s;
+  }
+  EnvPlan plan;
+  plan.env_id = e.env_id;
+  plan.slug = EnvSlug(e.env_id);
+  plan.reward_threshold = spec.reward_threshold;
+  plan.episodes = EpisodesOf(e.agents);
+  plan.figures.push_back(ReturnsFigure(e, spec, plan.slug));
+  if (absl::Status s = PlanTrees(e, spec, &plan); !s.ok()) return s;
+  if (std::optional<PlannedFigure> frontier = FrontierFigure(e, spec.reward_threshold, plan.slug)) {
+    plan.figures.push_back(*std::move(frontier));
+    plan.has_frontier = true;
+  }
+  if (e.logreg.has_value()) {
+    absl::StatusOr<LogRegWeights> weights = WeightsOf(e.env_id, spec, *e.logreg);
+    if (!weights.ok()) return weights.status();
+    plan.figures.push_back(LogRegFigure(e.env_id, plan.slug, *weights));
+    plan.logreg = *std::move(weights);
+  }
+  return plan;
+}
+
+absl::Status CheckPathsUnique(const ReportPlan& plan) {
+  std::set<std::string> seen;
+  for (const std::string& path : ReportPaths(plan)) {
+    if (!seen.insert(path).second) {
+      return absl::InvalidArgumentError(absl::StrCat("two report files would be ", path));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string EnvSlug(const std::string& env_id) {
+  std::string slug;
+  for (char c : env_id) {
+    slug += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '-';
+  }
+  return slug;
+}
+
+absl::StatusOr<ReportPlan> PlanReport(const ReportInput& input) {
+  ReportPlan plan;
+  plan.command = input.command.empty() ? "xrlctl pipeline" : input.command;
+  std::vector<const AgentResult*> paper;
+  for (const EnvResults& e : input.envs) {
+    absl::StatusOr<EnvPlan> env = PlanEnv(e);
+    if (!env.ok()) return env.status();
+    plan.envs.push_back(*std::move(env));
+    for (const AgentResult* a : PaperAgents(e)) paper.push_back(a);
+  }
+  plan.summary_episodes = EpisodesOf(paper);
+  // Invariant: every tree has passed CheckTree, so ToJson's tree export is well-defined.
+  absl::StatusOr<std::string> json = Dump(ToJson(input), "results.json");
+  if (!json.ok()) return json.status();
+  plan.results_json = {"results.json", *std::move(json)};
+  plan.results_csv = {"results.csv", ResultsCsv(input)};
+  if (absl::Status s = CheckPathsUnique(plan); !s.ok()) return s;
+  return plan;
+}
+
+std::vector<ReportFile> SourceFiles(const ReportPlan& plan) {
+  std::vector<ReportFile> files;
+  for (const EnvPlan& env : plan.envs) {
+    for (const PlannedFigure& f : env.figures) {
+      if (!f.drawn_by_dot()) files.push_back({f.source, f.script});
+    }
+    for (const PlannedTree& t : env.trees) {
+      files.push_back(t.dot);
+      files.push_back(t.rules_json);
+      files.push_back(t.rules_text);
+    }
+  }
+  return files;
+}
+
+std::vector<std::string> ReportPaths(const ReportPlan& plan) {
+  std::vector<std::string> paths = {"index.html"};
+  for (const ReportFile& f : SourceFiles(plan)) paths.push_back(f.path);
+  for (const EnvPlan& env : plan.envs) {
+    std::set<std::string> shown;
+    for (const PlannedFigure& f : env.figures) {
+      paths.push_back(f.base + ".svg");
+      paths.push_back(f.base + ".png");
+      shown.insert(f.base);
+    }
+    for (const PlannedTree& t : env.trees) {
+      if (!shown.contains(t.base)) paths.push_back(t.base + ".svg");
+    }
+  }
+  paths.push_back(plan.results_json.path);
+  paths.push_back(plan.results_csv.path);
+  return paths;
+}
+
+}  // namespace xrl::report

@@ -1,0 +1,99 @@
+// PLAN, the first stage of BuildReport: from the pipeline's results, decide every figure (what it
+// shows, its caption, its file paths, the gnuplot script or DOT source it is drawn from) and every
+// file known before rendering. Pure: no files, no processes; testable without gnuplot or dot.
+#ifndef XRL_CORE_REPORT_REPORT_PLAN_H_
+#define XRL_CORE_REPORT_REPORT_PLAN_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/report/agent_selection.h"
+#include "core/report/report_file.h"
+#include "core/report/report_input.h"
+
+namespace xrl::report {
+
+enum class FigureKind {
+  kReturns,        // chart: every paper agent's mean return against the solved threshold
+  kImportances,    // chart: feature importances of the behaviour-cloning depth-3 tree
+  kTree,           // tree: the behaviour-cloning depth-3 tree ("tree-d3")
+  kSmallestTree,   // tree: the smallest tree that solves the task, when it is not "tree-d3"
+  kFrontier,       // chart: return against max depth per method
+  kLogRegWeights,  // chart: the logistic regression's weights
+};
+
+// A picture shown in the page: `base`.svg (inline in index.html) and `base`.png.
+struct PlannedFigure {
+  FigureKind kind = FigureKind::kReturns;
+  std::string id;       // DOM id of its <img>: "fig-cartpole-v1-returns"
+  std::string base;     // "figures/cartpole-v1-returns"
+  std::string source;   // what it is drawn from: `base`.gp for charts, the tree's DOT file
+  std::string caption;  // HTML
+  std::string script;   // charts: the gnuplot script (the content of `source`); trees: empty
+
+  bool drawn_by_dot() const {
+    return kind == FigureKind::kTree || kind == FigureKind::kSmallestTree;
+  }
+};
+
+// One tree student: its rules files and its picture (`base`.svg always; `base`.png only when a
+// figure shows it).
+struct PlannedTree {
+  std::string agent;  // AgentResult::name, "tree-d3"
+  std::string label;  // AgentResult::label
+  int leaves = 0;
+  std::string base;       // "figures/cartpole-v1-tree-d3"
+  ReportFile dot;         // `base`.dot: explain::TreeDot
+  ReportFile rules_json;  // "rules/cartpole-v1-tree-d3.json": explain::TreeRulesJson, indent 2
+  ReportFile rules_text;  // "rules/cartpole-v1-tree-d3.txt": explain::TreeRulesText, 4 decimals
+};
+
+// The logistic regression's weights as the page shows them (chart and table).
+struct LogRegWeights {
+  bool standardized = false;
+  std::vector<std::string> logits;           // one name per row: an action, or "log-odds of ..."
+  std::vector<std::string> features;         // the environment's observation names
+  std::vector<std::vector<double>> weights;  // [logit][feature]
+};
+
+struct EnvPlan {
+  std::string env_id;
+  std::string slug;  // EnvSlug(env_id)
+  double reward_threshold = 0.0;
+  EpisodeRange episodes;               // over every agent of the environment
+  std::vector<PlannedFigure> figures;  // in page order
+  std::vector<PlannedTree> trees;      // in agent order
+  std::optional<LogRegWeights> logreg;
+  bool has_frontier = false;  // a kFrontier figure is planned (and the page shows its table)
+};
+
+struct ReportPlan {
+  std::string command;  // the command shown with every figure (input.command or a default)
+  EpisodeRange summary_episodes;  // over the paper agents of every environment
+  // Invariant: envs[i] is the plan of input.envs[i].
+  std::vector<EnvPlan> envs;
+  ReportFile results_json;  // "results.json": ToJson(input), indent 2
+  ReportFile results_csv;   // "results.csv": ResultsCsv(input)
+};
+
+// The plan of `input`'s report. InvalidArgumentError for an unknown environment, a tree or
+// logistic regression that is malformed or of another environment, an agent name that is not a
+// plain file-name part ([A-Za-z0-9._-], not starting with '.'), or two files with the same path
+// (e.g. an environment listed twice). Never throws. Thread-safe.
+absl::StatusOr<ReportPlan> PlanReport(const ReportInput& input);
+
+// The files known before rendering, in report order: per environment its gnuplot scripts, then
+// per tree its DOT file and rules (JSON, text).
+std::vector<ReportFile> SourceFiles(const ReportPlan& plan);
+
+// Every path the finished report will have, index.html first (sources, pictures, results).
+std::vector<std::string> ReportPaths(const ReportPlan& plan);
+
+// "CartPole-v1" -> "cartpole-v1": the prefix of an environment's report files.
+std::string EnvSlug(const std::string& env_id);
+
+}  // namespace xrl::report
+
+#endif  // XRL_CORE_REPORT_REPORT_PLAN_H_

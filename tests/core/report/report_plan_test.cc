@@ -1,0 +1,253 @@
+// The report plan: which figures, captions and paths, without gnuplot or dot.
+#include "core/report/report_plan.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/explain/tree_export.h"
+#include "core/report/charts.h"
+#include "core/students/logistic_regression.h"
+#include "tests/core/report/report_fixtures.h"
+
+namespace xrl::report {
+namespace {
+
+using testing::AddDaggerTrees;
+using testing::Agent;
+using testing::CartPoleInput;
+using testing::CartPoleStump;
+
+std::vector<FigureKind> KindsOf(const EnvPlan& env) {
+  std::vector<FigureKind> kinds;
+  for (const PlannedFigure& f : env.figures) kinds.push_back(f.kind);
+  return kinds;
+}
+
+const PlannedFigure* FindFigure(const EnvPlan& env, FigureKind kind) {
+  for (const PlannedFigure& f : env.figures) {
+    if (f.kind == kind) return &f;
+  }
+  return nullptr;
+}
+
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(ReportPlanTest, PaperAgentsGetThePapersFigures) {
+  absl::StatusOr<ReportPlan> plan = PlanReport(CartPoleInput());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->envs.size(), 1u);
+  const EnvPlan& env = plan->envs[0];
+  EXPECT_EQ(env.slug, "cartpole-v1");
+  EXPECT_EQ(env.reward_threshold, 475.0);
+  // The depth-3 tree solves CartPole, so no separate "smallest tree" figure; one method and
+  // depths up to 3, so no frontier.
+  EXPECT_EQ(KindsOf(env), (std::vector<FigureKind>{FigureKind::kReturns, FigureKind::kImportances,
+                                                   FigureKind::kTree, FigureKind::kLogRegWeights}));
+  EXPECT_FALSE(env.has_frontier);
+  EXPECT_EQ(plan->command, "xrlctl pipeline --env CartPole-v1");
+
+  const PlannedFigure& returns = env.figures[0];
+  EXPECT_EQ(returns.id, "fig-cartpole-v1-returns");
+  EXPECT_EQ(returns.base, "figures/cartpole-v1-returns");
+  EXPECT_EQ(returns.source, "figures/cartpole-v1-returns.gp");
+  EXPECT_TRUE(Contains(returns.caption, "(the paper's Figure 1)")) << returns.caption;
+  EXPECT_TRUE(Contains(returns.script, "set output \"figures/cartpole-v1-returns.svg\""));
+  EXPECT_TRUE(Contains(returns.script, "\"logistic regression\" 300.0 150.0 "));
+  EXPECT_TRUE(Contains(env.figures[1].caption, "(the paper's Figure 2)"));
+  EXPECT_TRUE(Contains(env.figures[2].caption, "(the paper's Figure 3)"));
+  EXPECT_EQ(env.figures[2].source, "figures/cartpole-v1-tree-d3.dot");
+  EXPECT_TRUE(env.figures[2].script.empty());
+
+  ASSERT_EQ(env.trees.size(), 2u);
+  EXPECT_EQ(env.trees[0].agent, "tree-d1");
+  EXPECT_EQ(env.trees[1].rules_json.path, "rules/cartpole-v1-tree-d3.json");
+  EXPECT_EQ(env.trees[1].rules_json.content,
+            explain::TreeRulesJson(CartPoleInput().envs[0].trees.at("tree-d3")).dump(2));
+  EXPECT_EQ(env.trees[1].leaves, 8);
+  EXPECT_TRUE(Contains(env.trees[1].rules_text.content, "|--- Pole Angular Velocity <="));
+}
+
+TEST(ReportPlanTest, ModelsThatAreAbsentGetNoFigures) {
+  ReportInput input = CartPoleInput();
+  input.envs[0].logreg.reset();
+  input.envs[0].trees.erase("tree-d3");
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(KindsOf(plan->envs[0]), std::vector<FigureKind>{FigureKind::kReturns});
+  EXPECT_FALSE(plan->envs[0].logreg.has_value());
+  ASSERT_EQ(plan->envs[0].trees.size(), 1u);  // tree-d1: rules and a picture, no figure
+}
+
+TEST(ReportPlanTest, LogRegWeightsNameTheLogitAndEveryFeature) {
+  absl::StatusOr<ReportPlan> plan = PlanReport(CartPoleInput());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const LogRegWeights& w = *plan->envs[0].logreg;
+  EXPECT_EQ(w.logits, std::vector<std::string>{"log-odds of Push cart to the right vs Push cart "
+                                               "to the left"});
+  EXPECT_EQ(w.features.size(), 4u);
+  ASSERT_EQ(w.weights.size(), 1u);
+  EXPECT_EQ(w.weights[0][3], CartPoleInput().envs[0].logreg->coef()(0, 3));
+  EXPECT_FALSE(w.standardized);
+}
+
+TEST(ReportPlanTest, CaptionsCarryTheRealEpisodeCount) {
+  absl::StatusOr<ReportPlan> plan = PlanReport(CartPoleInput(/*episodes=*/3));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const PlannedFigure& returns = plan->envs[0].figures[0];
+  EXPECT_TRUE(Contains(returns.caption, "each student over 3 episodes,")) << returns.caption;
+  EXPECT_TRUE(Contains(returns.script, "mean return over 3 episodes")) << returns.script;
+  EXPECT_FALSE(Contains(returns.caption + returns.script, "100 episodes"));
+  EXPECT_EQ(plan->envs[0].episodes.most, 3);
+  EXPECT_EQ(plan->summary_episodes.fewest, 3);
+
+  // Agents evaluated over different counts: the captions say so.
+  ReportInput mixed = CartPoleInput(/*episodes=*/3);
+  mixed.envs[0].agents[0].episodes = 100;  // the teacher
+  plan = PlanReport(mixed);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(Contains(plan->envs[0].figures[0].caption,
+                       "over 3 to 100 episodes (the count differs by agent),"))
+      << plan->envs[0].figures[0].caption;
+  EXPECT_FALSE(plan->envs[0].episodes.uniform());
+}
+
+TEST(ReportPlanTest, FrontierOnlyWithSeveralMethodsOrDeepTrees) {
+  // Two methods: the frontier, with the episode count of the trees it plots.
+  ReportInput input = CartPoleInput(/*episodes=*/3);
+  AddDaggerTrees(&input.envs[0], /*episodes=*/3);
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const PlannedFigure* frontier = FindFigure(plan->envs[0], FigureKind::kFrontier);
+  ASSERT_NE(frontier, nullptr);
+  EXPECT_TRUE(plan->envs[0].has_frontier);
+  EXPECT_EQ(frontier->id, "fig-cartpole-v1-frontier");
+  EXPECT_TRUE(Contains(frontier->caption, "Mean return over 3 episodes against"));
+  EXPECT_TRUE(Contains(frontier->script, "\"mean return (3 episodes)\""));
+  EXPECT_TRUE(Contains(frontier->script, "title \"DAgger\""));
+
+  // One method, but a tree deeper than the paper's 4: the frontier too.
+  input = CartPoleInput();
+  input.envs[0].agents[2].max_depth = 6;  // tree-d3's agent, reported as of max depth 6
+  plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_NE(FindFigure(plan->envs[0], FigureKind::kFrontier), nullptr);
+}
+
+TEST(ReportPlanTest, SmallestSolvingTreeIsDrawnWhenItIsNotTheDepth3Tree) {
+  ReportInput input = CartPoleInput();
+  AddDaggerTrees(&input.envs[0]);
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const PlannedFigure* smallest = FindFigure(plan->envs[0], FigureKind::kSmallestTree);
+  ASSERT_NE(smallest, nullptr);
+  EXPECT_EQ(smallest->source, "figures/cartpole-v1-dagger-tree-d1.dot");
+  EXPECT_EQ(smallest->caption,
+            "The smallest tree that solves CartPole-v1: DAgger tree d1, 2 leaves, mean return "
+            "480.0.");
+}
+
+TEST(ReportPlanTest, PathsAreRelativeAndUnique) {
+  ReportInput input = CartPoleInput();
+  AddDaggerTrees(&input.envs[0]);
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const std::vector<std::string> paths = ReportPaths(*plan);
+  ASSERT_FALSE(paths.empty());
+  EXPECT_EQ(paths.front(), "index.html");
+  std::set<std::string> unique;
+  for (const std::string& p : paths) {
+    EXPECT_NE(p.front(), '/') << p;
+    EXPECT_FALSE(Contains(p, "..")) << p;
+    EXPECT_TRUE(p == "index.html" || p.starts_with("figures/") || p.starts_with("rules/") ||
+                p.starts_with("results."))
+        << p;
+    EXPECT_TRUE(unique.insert(p).second) << p;
+  }
+  // Sources, the pictures of each figure and of each tree, results: 6 figures (returns,
+  // importances, tree-d3, smallest, frontier, logreg) x 2 pictures, 4 trees x 3 sources + 4
+  // charts, 2 tree pictures that are no figure, index.html and the two results files.
+  EXPECT_EQ(paths.size(), 1u + 4 + 12 + 12 + 2 + 2);
+  std::set<std::string> ids;
+  for (const PlannedFigure& f : plan->envs[0].figures) EXPECT_TRUE(ids.insert(f.id).second);
+}
+
+TEST(ReportPlanTest, SourcesHoldEveryChartScriptAndTreeFile) {
+  absl::StatusOr<ReportPlan> plan = PlanReport(CartPoleInput());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  std::map<std::string, std::string> sources;
+  for (const ReportFile& f : SourceFiles(*plan)) sources[f.path] = f.content;
+  for (const PlannedFigure& f : plan->envs[0].figures) {
+    ASSERT_TRUE(sources.contains(f.source)) << f.source;
+    if (!f.drawn_by_dot()) {
+      EXPECT_EQ(sources[f.source], f.script);
+    }
+  }
+  EXPECT_TRUE(sources["figures/cartpole-v1-tree-d1.dot"].starts_with("digraph Tree {"));
+  EXPECT_EQ(plan->results_json.path, "results.json");
+  EXPECT_EQ(plan->results_json.content, ToJson(CartPoleInput()).dump(2));
+  EXPECT_EQ(plan->results_csv.content, ResultsCsv(CartPoleInput()));
+}
+
+// The InvalidArgumentError message PlanReport gives for `input`, or "not refused".
+std::string Refusal(const ReportInput& input) {
+  absl::Status s = PlanReport(input).status();
+  if (s.code() != absl::StatusCode::kInvalidArgument) return "not refused: " + s.ToString();
+  return std::string(s.message());
+}
+
+TEST(ReportPlanTest, RefusesInputItCannotDraw) {
+  ReportInput bad = CartPoleInput();
+  bad.envs[0].env_id = "Pong-v5";
+  EXPECT_TRUE(Contains(Refusal(bad), "Pong-v5")) << Refusal(bad);
+
+  const students::DecisionTree stump = CartPoleStump();
+  auto with_tree_d1 = [](const students::DecisionTree& tree) {
+    ReportInput input = CartPoleInput();
+    input.envs[0].trees.erase("tree-d1");
+    input.envs[0].trees.emplace("tree-d1", tree);
+    return input;
+  };
+  bad = with_tree_d1(
+      students::DecisionTree("Acrobot-v1", 6, 3, {students::TreeNode{.value = {1, 0, 0}}}));
+  EXPECT_TRUE(Contains(Refusal(bad), "tree-d1: a tree of Acrobot-v1")) << Refusal(bad);
+
+  std::vector<students::TreeNode> nodes = stump.nodes();
+  nodes[0].right = 7;  // a child index out of range
+  bad = with_tree_d1(students::DecisionTree("CartPole-v1", 4, 2, nodes));
+  EXPECT_TRUE(Contains(Refusal(bad), "CartPole-v1 tree-d1: ")) << Refusal(bad);
+
+  nodes = stump.nodes();
+  nodes[2].action = 5;  // beyond the environment's two actions
+  bad = with_tree_d1(students::DecisionTree("CartPole-v1", 4, 2, nodes));
+  EXPECT_TRUE(Contains(Refusal(bad), "action is out of range")) << Refusal(bad);
+
+  bad = CartPoleInput();  // an agent name that would leave the report's directories
+  bad.envs[0].agents[1].name = "../../etc/x";
+  bad.envs[0].trees.emplace("../../etc/x", stump);
+  EXPECT_TRUE(Contains(Refusal(bad), "not a plain file-name part")) << Refusal(bad);
+
+  bad = CartPoleInput();  // the same environment twice: the same file names
+  bad.envs.push_back(bad.envs[0]);
+  EXPECT_TRUE(Contains(Refusal(bad), "two report files would be figures/cartpole-v1-returns.gp"))
+      << Refusal(bad);
+
+  bad = CartPoleInput();  // a logistic regression of another environment
+  bad.envs[0].env_id = "MountainCar-v0";
+  bad.envs[0].trees.clear();
+  EXPECT_TRUE(Contains(Refusal(bad), "a logistic regression of CartPole-v1")) << Refusal(bad);
+
+  bad = CartPoleInput();  // not UTF-8: nlohmann's dump throws, the plan refuses
+  bad.envs[0].agents[0].label = "teacher \xff";
+  EXPECT_TRUE(Contains(Refusal(bad), "results.json: ")) << Refusal(bad);
+}
+
+TEST(ReportPlanTest, EnvSlugLowercasesAndReplacesPunctuation) {
+  EXPECT_EQ(EnvSlug("CartPole-v1"), "cartpole-v1");
+  EXPECT_EQ(EnvSlug("A b/c"), "a-b-c");
+}
+
+}  // namespace
+}  // namespace xrl::report
