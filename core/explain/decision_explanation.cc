@@ -1,5 +1,6 @@
 #include "core/explain/decision_explanation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -13,55 +14,58 @@
 namespace xrl::explain {
 namespace {
 
-nlohmann::json TreePart(const students::DecisionTree& tree, const envs::EnvSpec& spec,
-                        std::span<const float> obs) {
-  nlohmann::json path = nlohmann::json::array();
+TreeDecision TreePart(const students::DecisionTree& tree, const envs::EnvSpec& spec,
+                      std::span<const float> obs) {
+  TreeDecision out;
   const std::vector<int> nodes = tree.Path(obs);
+  // Invariant: nodes.back() is the leaf; every earlier entry is a split.
   for (size_t k = 0; k + 1 < nodes.size(); ++k) {
     const students::TreeNode& n = tree.nodes()[nodes[k]];
-    const double x = obs[n.feature];
-    const bool left = x <= n.threshold;
-    const std::string& name = spec.observation_names[n.feature];
-    path.push_back(
-        {{"node", nodes[k]},
-         {"feature", n.feature},
-         {"name", name},
-         {"value", x},
-         {"threshold", n.threshold},
-         {"op", left ? "<=" : ">"},
-         {"text", absl::StrFormat("%s = %.6g %s %.6g", name, x, left ? "<=" : ">", n.threshold)}});
+    PathStep step;
+    step.node = nodes[k];
+    step.feature = n.feature;
+    step.name = spec.observation_names[n.feature];
+    step.value = obs[n.feature];
+    step.threshold = n.threshold;
+    step.went_left = step.value <= step.threshold;  // the comparison DecisionTree::Path makes
+    step.text = absl::StrFormat("%s = %.6g %s %.6g", step.name, step.value,
+                                step.went_left ? "<=" : ">", step.threshold);
+    out.path.push_back(std::move(step));
   }
   const students::TreeNode& leaf = tree.nodes()[nodes.back()];
-  return {{"path", path},
-          {"leaf", {{"node", nodes.back()}, {"samples", leaf.samples}, {"value", leaf.value}}}};
+  out.leaf_node = nodes.back();
+  out.leaf_samples = leaf.samples;
+  out.leaf_value = leaf.value;
+  return out;
 }
 
-nlohmann::json LogRegPart(const students::LogisticRegression& model, const envs::EnvSpec& spec,
+LinearDecision LogRegPart(const students::LogisticRegression& model, const envs::EnvSpec& spec,
                           std::span<const float> obs) {
   const students::LogisticRegression::Contributions c = model.Explain(obs);
-  nlohmann::json out = nlohmann::json::array();
+  LinearDecision out;
+  out.standardized = model.standardized();
   for (size_t k = 0; k < c.classes.size(); ++k) {
-    nlohmann::json features = nlohmann::json::array();
+    ClassContribution cls;
+    cls.action = c.classes[k];
+    cls.action_name = spec.action_names[c.classes[k]];
+    cls.logit = c.logits[k];
+    cls.intercept = c.intercepts[k];
     for (int j = 0; j < model.obs_dim(); ++j) {
-      features.push_back({{"feature", j},
-                          {"name", spec.observation_names[j]},
-                          {"contribution", c.per_feature[k][j]}});
+      cls.features.push_back({j, spec.observation_names[j], c.per_feature[k][j]});
     }
-    out.push_back({{"action", c.classes[k]},
-                   {"action_name", spec.action_names[c.classes[k]]},
-                   {"logit", c.logits[k]},
-                   {"intercept", c.intercepts[k]},
-                   {"features", features}});
+    out.contributions.push_back(std::move(cls));
   }
-  return {{"contributions", out}, {"standardized", model.standardized()}};
+  return out;
 }
 
-nlohmann::json TeacherPart(const rl::PpoTeacher& teacher, const envs::EnvSpec& spec,
-                           std::span<const float> obs, int action) {
-  nlohmann::json sensitivity = nlohmann::json::array();
+TeacherDecision TeacherPart(const rl::PpoTeacher& teacher, const envs::EnvSpec& spec,
+                            std::span<const float> obs, int action) {
+  TeacherDecision out;
+  out.value = teacher.Value(obs);
   std::vector<float> probe(obs.begin(), obs.end());
   std::vector<double> probs(teacher.num_actions());
   for (int j = 0; j < teacher.obs_dim(); ++j) {
+    // The step is a float32 so that obs[j] +/- h is exactly what the network sees.
     const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
     probe[j] = obs[j] + h;
     teacher.ActionProbabilities(probe, probs);
@@ -70,17 +74,55 @@ nlohmann::json TeacherPart(const rl::PpoTeacher& teacher, const envs::EnvSpec& s
     teacher.ActionProbabilities(probe, probs);
     const double down = std::log(std::max(probs[action], 1e-300));
     probe[j] = obs[j];
-    sensitivity.push_back({{"feature", j},
-                           {"name", spec.observation_names[j]},
-                           {"d_log_prob", (up - down) / (2.0 * h)}});
+    out.sensitivity.push_back({j, spec.observation_names[j], (up - down) / (2.0 * h)});
   }
-  return {{"value", teacher.Value(obs)}, {"sensitivity", sensitivity}};
+  return out;
+}
+
+nlohmann::json ToJson(const TreeDecision& t) {
+  nlohmann::json path = nlohmann::json::array();
+  for (const PathStep& s : t.path) {
+    path.push_back({{"node", s.node},
+                    {"feature", s.feature},
+                    {"name", s.name},
+                    {"value", s.value},
+                    {"threshold", s.threshold},
+                    {"op", s.went_left ? "<=" : ">"},
+                    {"text", s.text}});
+  }
+  return {{"path", path},
+          {"leaf", {{"node", t.leaf_node}, {"samples", t.leaf_samples}, {"value", t.leaf_value}}}};
+}
+
+nlohmann::json ToJson(const LinearDecision& l) {
+  nlohmann::json contributions = nlohmann::json::array();
+  for (const ClassContribution& c : l.contributions) {
+    nlohmann::json features = nlohmann::json::array();
+    for (const FeatureContribution& f : c.features) {
+      features.push_back(
+          {{"feature", f.feature}, {"name", f.name}, {"contribution", f.contribution}});
+    }
+    contributions.push_back({{"action", c.action},
+                             {"action_name", c.action_name},
+                             {"logit", c.logit},
+                             {"intercept", c.intercept},
+                             {"features", features}});
+  }
+  return {{"contributions", contributions}, {"standardized", l.standardized}};
+}
+
+nlohmann::json ToJson(const TeacherDecision& t) {
+  nlohmann::json sensitivity = nlohmann::json::array();
+  for (const FeatureSensitivity& s : t.sensitivity) {
+    sensitivity.push_back({{"feature", s.feature}, {"name", s.name}, {"d_log_prob", s.d_log_prob}});
+  }
+  return {{"value", t.value}, {"sensitivity", sensitivity}};
 }
 
 }  // namespace
 
-absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy,
-                                               std::span<const float> obs) {
+absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
+                                                    std::span<const float> obs) {
   absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(policy.env_id());
   if (!found.ok()) return found.status();
   const envs::EnvSpec& spec = **found;
@@ -88,36 +130,46 @@ absl::StatusOr<nlohmann::json> ExplainDecision(const rl::Policy& policy,
     return absl::InvalidArgumentError(absl::StrCat("observation has ", obs.size(), " values; ",
                                                    spec.id, " needs ", policy.obs_dim()));
   }
-  nlohmann::json observation = nlohmann::json::array();
+  DecisionExplanation out;
+  out.env_id = spec.id;
   for (size_t j = 0; j < obs.size(); ++j) {
     if (!std::isfinite(obs[j])) {
       return absl::InvalidArgumentError(
           absl::StrCat("observation[", j, "] (", spec.observation_names[j], ") is not finite"));
     }
-    observation.push_back({{"feature", j},
-                           {"name", spec.observation_names[j]},
-                           {"value", static_cast<double>(obs[j])}});
+    out.observation.push_back(
+        {static_cast<int>(j), spec.observation_names[j], static_cast<double>(obs[j])});
   }
-  const int action = policy.Act(obs);
-  std::vector<double> probs(policy.num_actions());
-  policy.ActionProbabilities(obs, probs);
-  nlohmann::json out = {{"env_id", spec.id},
-                        {"observation", observation},
-                        {"action", action},
-                        {"action_name", spec.action_names[action]},
-                        {"probabilities", probs}};
+  out.action = policy.Act(obs);
+  out.action_name = spec.action_names[out.action];
+  out.probabilities.resize(policy.num_actions());
+  policy.ActionProbabilities(obs, out.probabilities);
   if (const auto* tree = dynamic_cast<const students::DecisionTree*>(&policy)) {
-    out["model"] = "decision_tree";
-    out.update(TreePart(*tree, spec, obs));
+    out.model = "decision_tree";
+    out.tree = TreePart(*tree, spec, obs);
   } else if (const auto* logreg = dynamic_cast<const students::LogisticRegression*>(&policy)) {
-    out["model"] = "logistic_regression";
-    out.update(LogRegPart(*logreg, spec, obs));
+    out.model = "logistic_regression";
+    out.logreg = LogRegPart(*logreg, spec, obs);
   } else if (const auto* teacher = dynamic_cast<const rl::PpoTeacher*>(&policy)) {
-    out["model"] = "ppo_teacher";
-    out.update(TeacherPart(*teacher, spec, obs, action));
+    out.model = "ppo_teacher";
+    out.teacher = TeacherPart(*teacher, spec, obs, out.action);
   } else {
-    out["model"] = "policy";
+    out.model = "policy";
   }
+  return out;
+}
+
+nlohmann::json ToJson(const DecisionExplanation& e) {
+  nlohmann::json observation = nlohmann::json::array();
+  for (const FeatureValue& f : e.observation) {
+    observation.push_back({{"feature", f.feature}, {"name", f.name}, {"value", f.value}});
+  }
+  nlohmann::json out = {{"env_id", e.env_id},           {"model", e.model},
+                        {"observation", observation},   {"action", e.action},
+                        {"action_name", e.action_name}, {"probabilities", e.probabilities}};
+  if (e.tree.has_value()) out.update(ToJson(*e.tree));
+  if (e.logreg.has_value()) out.update(ToJson(*e.logreg));
+  if (e.teacher.has_value()) out.update(ToJson(*e.teacher));
   return out;
 }
 
