@@ -46,6 +46,7 @@ add_library(xrl_core STATIC
   util/base64.cc
   util/file_io.cc
   util/helper_thread.cc
+  util/json_reader.cc
   util/shortest_double.cc
   util/subprocess.cc
 )
