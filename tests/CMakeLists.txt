@@ -80,7 +80,13 @@ xrl_add_test(server_test LABEL unit
 
 xrl_add_test(client_test LABEL unit
   SOURCES
+    client/job_pages_test.cc
+    client/job_printer_test.cc
     client/json_writer_test.cc
+    client/replay_test.cc
+    client/report_bundle_test.cc
+    client/seed_flag_test.cc
+    client/spec_builders_test.cc
   LIBS xrl_client_lib xrl_core)
 
 # End to end: the real xrld on an ephemeral port, driven by the real xrlctl.
