@@ -2,8 +2,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "absl/strings/str_cat.h"
+#include "client/bounded_read.h"
 #include "client/command_error.h"
-#include "core/util/file_io.h"
 
 namespace xrl::client {
 namespace {
@@ -18,8 +19,11 @@ std::shared_ptr<grpc::Channel> MakeChannel(const GlobalOptions& global) {
   if (global.tls_ca.empty()) {
     return grpc::CreateCustomChannel(global.server, grpc::InsecureChannelCredentials(), args);
   }
-  absl::StatusOr<std::string> roots = util::ReadFile(global.tls_ca);
-  if (!roots.ok()) throw CommandError(kExitUsage, "--tls-ca: cannot read " + global.tls_ca);
+  // A PEM bundle of root certificates is a few hundred KiB at most.
+  absl::StatusOr<std::string> roots = ReadFileAtMost(global.tls_ca, size_t{4} << 20);
+  if (!roots.ok()) {
+    throw CommandError(kExitUsage, absl::StrCat("--tls-ca: ", roots.status().message()));
+  }
   grpc::SslCredentialsOptions ssl;
   ssl.pem_root_certs = *roots;
   return grpc::CreateCustomChannel(global.server, grpc::SslCredentials(ssl), args);

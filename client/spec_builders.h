@@ -51,7 +51,7 @@ struct DistillFlags {
 absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags);
 
 struct PipelineFlags {
-  // Environment ids; "all" stands for the paper's three (kPaperEnvs).
+  // Environment ids; "all" stands for the paper's three (PaperEnvs()).
   std::vector<std::string> envs;
   uint64_t seed = 0;
   std::optional<int64_t> timesteps;
