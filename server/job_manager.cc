@@ -219,6 +219,13 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
       lock.unlock();
       return Get(id, /*full=*/true);
     }
+    // Any job's change wakes every watcher; one whose job is not running here reads the store at
+    // most every 20 ms, so a busy training run does not turn watchers into a stream of reads.
+    if (!live_.contains(id)) {
+      change_cv_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
+                                                         std::chrono::milliseconds(20)),
+                            [&] { return stopping_ || live_.contains(id); });
+    }
   }
 }
 
