@@ -68,6 +68,8 @@ RenderJobs JobsOf(const ReportPlan& plan) {
 
 // Every source file under its report path, and charts.gp.
 absl::Status WriteSources(const ReportPlan& plan, const RenderJobs& jobs, const std::string& dir) {
+  // Invariant: every path is relative and made of plain names (PlanReport refuses agent names
+  // that are not), so nothing is written outside `dir`.
   std::vector<ReportFile> files = SourceFiles(plan);
   files.push_back({"charts.gp", jobs.charts});
   for (const ReportFile& f : files) {
@@ -123,9 +125,10 @@ absl::Status RunRenderers(const RenderJobs& jobs, const ReportOptions& options,
   return absl::OkStatus();
 }
 
-// The rendered pictures under their report paths, in ReportPaths order.
+// The rendered pictures under their report paths.
 absl::StatusOr<std::vector<ReportFile>> CollectPictures(const ReportPlan& plan,
                                                         const std::string& dir) {
+  // Invariant: the same loops, in the same order, as ReportPaths' pictures.
   std::vector<ReportFile> pictures;
   for (const EnvPlan& env : plan.envs) {
     std::set<std::string> shown;

@@ -229,6 +229,7 @@ std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::strin
     auto svg = svgs.find(f.base + ".svg");
     assert(svg != svgs.end());
     absl::StrAppend(&html, FigureHtml(f, svg == svgs.end() ? "" : svg->second, command));
+    // Invariant: PlanEnv adds a kLogRegWeights figure exactly when it sets env.logreg.
     if (f.kind == FigureKind::kLogRegWeights) absl::StrAppend(&html, WeightsTable(*env.logreg));
     if (f.kind == FigureKind::kFrontier) {
       absl::StrAppend(&html, FrontierTable(e, env.reward_threshold));

@@ -158,6 +158,8 @@ absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* 
     if (found == e.trees.end()) continue;
     absl::StatusOr<PlannedTree> tree = PlanTree(slug, agent, found->second);
     if (!tree.ok()) return tree.status();
+    // Invariant: a tree figure's source is the DOT file of a tree in plan->trees, which
+    // RenderFigures draws as SVG for every tree and as PNG for figures.
     if (agent.name == "tree-d3") {
       plan->figures.push_back(ImportancesFigure(e.env_id, spec, slug, found->second));
       plan->figures.push_back(TreeFigure(
@@ -282,7 +284,6 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   if (absl::Status s = PlanTrees(e, spec, &plan); !s.ok()) return s;
   if (std::optional<PlannedFigure> frontier = FrontierFigure(e, spec.reward_threshold, plan.slug)) {
     plan.figures.push_back(*std::move(frontier));
-    plan.has_frontier = true;
   }
   if (e.logreg.has_value()) {
     absl::StatusOr<LogRegWeights> weights = WeightsOf(e.env_id, spec, *e.logreg);

@@ -66,7 +66,6 @@ struct EnvPlan {
   std::vector<PlannedFigure> figures;  // in page order
   std::vector<PlannedTree> trees;      // in agent order
   std::optional<LogRegWeights> logreg;
-  bool has_frontier = false;  // a kFrontier figure is planned (and the page shows its table)
 };
 
 struct ReportPlan {

@@ -1,6 +1,7 @@
 #include "tests/core/report/report_fixtures.h"
 
-#include <cassert>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/data/dataset.h"
 #include "core/data/dataset_io.h"
@@ -15,7 +16,10 @@ const data::Dataset& CartPoleData() {
   static const data::Dataset kData = [] {
     absl::StatusOr<data::Dataset> d = data::ReadCsv(
         xrl::testing::TestDataPath("reference/CartPole-v1_ppo_10k.csv"), "CartPole-v1");
-    assert(d.ok());
+    if (!d.ok()) {
+      std::fprintf(stderr, "report fixtures: %s\n", d.status().ToString().c_str());
+      std::abort();
+    }
     return *std::move(d);
   }();
   return kData;

@@ -46,7 +46,6 @@ TEST(ReportPlanTest, PaperAgentsGetThePapersFigures) {
   // depths up to 3, so no frontier.
   EXPECT_EQ(KindsOf(env), (std::vector<FigureKind>{FigureKind::kReturns, FigureKind::kImportances,
                                                    FigureKind::kTree, FigureKind::kLogRegWeights}));
-  EXPECT_FALSE(env.has_frontier);
   EXPECT_EQ(plan->command, "xrlctl pipeline --env CartPole-v1");
 
   const PlannedFigure& returns = env.figures[0];
@@ -122,7 +121,6 @@ TEST(ReportPlanTest, FrontierOnlyWithSeveralMethodsOrDeepTrees) {
   ASSERT_TRUE(plan.ok()) << plan.status();
   const PlannedFigure* frontier = FindFigure(plan->envs[0], FigureKind::kFrontier);
   ASSERT_NE(frontier, nullptr);
-  EXPECT_TRUE(plan->envs[0].has_frontier);
   EXPECT_EQ(frontier->id, "fig-cartpole-v1-frontier");
   EXPECT_TRUE(Contains(frontier->caption, "Mean return over 3 episodes against"));
   EXPECT_TRUE(Contains(frontier->script, "\"mean return (3 episodes)\""));
