@@ -45,6 +45,7 @@ xrl_add_test(core_students_test LABEL unit
     core/students/cart_test.cc
     core/students/impurity_test.cc
     core/students/logistic_regression_test.cc
+    core/students/policy_file_test.cc
     core/util/json_reader_test.cc
   LIBS xrl_core)
 

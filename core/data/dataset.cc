@@ -48,6 +48,21 @@ absl::Status Dataset::Validate() const {
   return absl::OkStatus();
 }
 
+absl::Status ValidateWeights(const Dataset& d, std::span<const double> weights) {
+  if (weights.empty()) return absl::OkStatus();
+  if (weights.size() != d.actions.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "weights has ", weights.size(), " entries; the dataset has ", d.size(), " rows"));
+  }
+  for (size_t i = 0; i < weights.size(); ++i) {
+    if (!(std::isfinite(weights[i]) && weights[i] >= 0.0)) {
+      return absl::InvalidArgumentError(absl::StrCat("the weight of row ", i, " is ", weights[i],
+                                                     ": weights must be finite and >= 0"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 Dataset Slice(const Dataset& d, int begin, int end) {
   Dataset out;
   out.env_id = d.env_id;

@@ -36,6 +36,10 @@ struct Dataset {
   absl::Status Validate() const;
 };
 
+// Sample weights for fitting to `d`: empty (every row weighs 1) or one finite, non-negative weight
+// per row. InvalidArgumentError naming the count or the first bad row otherwise.
+absl::Status ValidateWeights(const Dataset& d, std::span<const double> weights);
+
 // Rows [begin, end) of `d`, extras included. Precondition: 0 <= begin <= end <= d.size().
 Dataset Slice(const Dataset& d, int begin, int end);
 

@@ -8,6 +8,7 @@
 #include "absl/strings/str_split.h"
 #include "core/envs/registry.h"
 #include "core/util/file_io.h"
+#include "core/util/json_reader.h"
 #include "core/util/shortest_double.h"
 
 namespace xrl::data {
@@ -188,27 +189,18 @@ nlohmann::json DatasetToJson(const Dataset& d) {
 }
 
 absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {
-  if (!j.is_object() || j.value("format", "") != "xrl.dataset") {
-    return absl::InvalidArgumentError("not an xrl dataset (format != xrl.dataset)");
-  }
-  if (j.value("version", -1) != kDatasetFormatVersion) {
-    return absl::InvalidArgumentError(absl::StrCat("unsupported dataset format version ",
-                                                   j.value("version", -1), "; this build reads ",
-                                                   kDatasetFormatVersion));
-  }
+  util::JsonReader r(j);
+  r.ReadHeader("xrl.dataset", kDatasetFormatVersion, "dataset");
   Dataset d;
-  try {
-    d.env_id = j.at("env_id").get<std::string>();
-    d.obs_dim = j.at("obs_dim").get<int>();
-    d.num_actions = j.at("num_actions").get<int>();
-    d.obs = j.at("obs").get<std::vector<float>>();
-    d.actions = j.at("actions").get<std::vector<int>>();
-    d.episode_ids = j.at("episode_ids").get<std::vector<int>>();
-    d.probs = j.at("probs").get<std::vector<double>>();
-    d.values = j.at("values").get<std::vector<double>>();
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("dataset: ", e.what()));
-  }
+  r.Read("env_id", &d.env_id);
+  r.Read("obs_dim", &d.obs_dim);
+  r.Read("num_actions", &d.num_actions);
+  r.Read("obs", &d.obs);
+  r.Read("actions", &d.actions);
+  r.Read("episode_ids", &d.episode_ids);
+  r.Read("probs", &d.probs);
+  r.Read("values", &d.values);
+  if (!r.ok()) return r.status();
   if (absl::Status s = d.Validate(); !s.ok()) return s;
   if (d.size() == 0) return absl::InvalidArgumentError("dataset has no rows");
   return d;

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/envs/registry.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::explain {
 namespace {
@@ -17,6 +20,22 @@ const envs::EnvSpec& SpecOf(const students::DecisionTree& tree) {
 }
 
 std::string Compact(double v) { return absl::StrFormat("%.6g", v); }
+
+// Rules nodes nest one level per tree level; deeper input is refused before the recursion that
+// reads it could exhaust the stack.
+constexpr int kMaxRulesNesting = 1000;
+
+// One node of the flat form (DecisionTree::ToJson's arrays), as read from the rules.
+struct FlatNode {
+  int feature = -1;
+  double threshold = 0.0;
+  int left = -1;
+  int right = -1;
+  int samples = 0;
+  double weighted_samples = 0.0;
+  double impurity = 0.0;
+  std::vector<double> value;
+};
 
 }  // namespace
 
@@ -55,60 +74,71 @@ nlohmann::json TreeRulesJson(const students::DecisionTree& tree) {
 }
 
 absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& rules) {
-  if (!rules.is_object() || rules.value("format", "") != "xrl.tree_rules") {
-    return absl::InvalidArgumentError("not xrl tree rules (format != xrl.tree_rules)");
-  }
-  if (rules.value("version", -1) != kRulesFormatVersion) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unsupported tree rules version ", rules.value("version", -1)));
-  }
-  try {
-    const std::string env_id = rules.at("env_id").get<std::string>();
-    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
-    if (!spec.ok()) return spec.status();
-    std::vector<const nlohmann::json*> by_id;
-    std::function<absl::Status(const nlohmann::json&)> collect = [&](const nlohmann::json& n) {
-      const int id = n.at("nodeid").get<int>();
-      if (id < 0 || id > 1000000) return absl::InvalidArgumentError("bad nodeid");
-      if (static_cast<int>(by_id.size()) <= id) by_id.resize(id + 1, nullptr);
-      if (by_id[id] != nullptr) return absl::InvalidArgumentError("duplicate nodeid");
-      by_id[id] = &n;
-      if (n.contains("children")) {
-        for (const auto& c : n.at("children")) {
-          if (absl::Status s = collect(c); !s.ok()) return s;
-        }
-      }
-      return absl::OkStatus();
-    };
-    if (absl::Status s = collect(rules.at("tree")); !s.ok()) return s;
-    nlohmann::json flat_nodes = {
-        {"feature", nlohmann::json::array()},  {"threshold", nlohmann::json::array()},
-        {"left", nlohmann::json::array()},     {"right", nlohmann::json::array()},
-        {"samples", nlohmann::json::array()},  {"weighted_samples", nlohmann::json::array()},
-        {"impurity", nlohmann::json::array()}, {"value", nlohmann::json::array()}};
-    for (size_t i = 0; i < by_id.size(); ++i) {
-      if (by_id[i] == nullptr) return absl::InvalidArgumentError("node ids are not contiguous");
-      const nlohmann::json& n = *by_id[i];
-      const bool leaf = n.contains("leaf");
-      flat_nodes["feature"].push_back(leaf ? -1 : n.at("split_index").get<int>());
-      flat_nodes["threshold"].push_back(leaf ? 0.0 : n.at("split_condition").get<double>());
-      flat_nodes["left"].push_back(leaf ? -1 : n.at("yes").get<int>());
-      flat_nodes["right"].push_back(leaf ? -1 : n.at("no").get<int>());
-      flat_nodes["samples"].push_back(n.at("samples"));
-      flat_nodes["weighted_samples"].push_back(n.at("weighted_samples"));
-      flat_nodes["impurity"].push_back(n.at("impurity"));
-      flat_nodes["value"].push_back(n.at("value"));
+  util::JsonReader r(rules);
+  r.ReadHeader("xrl.tree_rules", kRulesFormatVersion, "tree rules");
+  std::string env_id, criterion;
+  r.Read("env_id", &env_id);
+  r.Read("criterion", &criterion);
+  if (!r.ok()) return r.status();
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return spec.status();
+
+  // The nested nodes by id, read depth first; DecisionTree::FromJson checks the structure.
+  std::map<int, FlatNode> by_id;
+  std::function<void(util::JsonReader&, int)> collect = [&](util::JsonReader& n, int level) {
+    if (level > kMaxRulesNesting) {
+      n.Fail("", absl::StrCat("nodes nest deeper than ", kMaxRulesNesting, " levels"));
+      return;
     }
-    return students::DecisionTree::FromJson({{"format", "xrl.decision_tree"},
-                                             {"version", students::DecisionTree::kFormatVersion},
-                                             {"env_id", env_id},
-                                             {"obs_dim", (*spec)->obs_dim()},
-                                             {"num_actions", (*spec)->num_actions()},
-                                             {"criterion", rules.value("criterion", "gini")},
-                                             {"nodes", flat_nodes}});
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("tree rules: ", e.what()));
+    int id = 0;
+    FlatNode f;
+    n.Read("nodeid", &id);
+    const bool leaf = n.Find("leaf") != nullptr;
+    if (!leaf) {
+      n.Read("split_index", &f.feature);
+      n.Read("split_condition", &f.threshold);
+      n.Read("yes", &f.left);
+      n.Read("no", &f.right);
+    }
+    n.Read("samples", &f.samples);
+    n.Read("weighted_samples", &f.weighted_samples);
+    n.Read("impurity", &f.impurity);
+    n.Read("value", &f.value);
+    if (n.ok() && !by_id.emplace(id, std::move(f)).second) {
+      n.Fail("nodeid", absl::StrCat("duplicate id ", id));
+    }
+    if (leaf || !n.ok()) return;
+    for (util::JsonReader& child : n.Objects("children")) collect(child, level + 1);
+  };
+  util::JsonReader root = r.Object("tree");
+  if (r.ok()) collect(root, 0);
+  if (!r.ok()) return r.status();
+  // Ids 0..size-1: the map is ordered and its keys distinct.
+  if (by_id.begin()->first != 0 || by_id.rbegin()->first != static_cast<int>(by_id.size()) - 1) {
+    return absl::InvalidArgumentError("tree rules: node ids are not 0..(number of nodes - 1)");
   }
+  nlohmann::json flat_nodes = {
+      {"feature", nlohmann::json::array()},  {"threshold", nlohmann::json::array()},
+      {"left", nlohmann::json::array()},     {"right", nlohmann::json::array()},
+      {"samples", nlohmann::json::array()},  {"weighted_samples", nlohmann::json::array()},
+      {"impurity", nlohmann::json::array()}, {"value", nlohmann::json::array()}};
+  for (const auto& [id, f] : by_id) {
+    flat_nodes["feature"].push_back(f.feature);
+    flat_nodes["threshold"].push_back(f.threshold);
+    flat_nodes["left"].push_back(f.left);
+    flat_nodes["right"].push_back(f.right);
+    flat_nodes["samples"].push_back(f.samples);
+    flat_nodes["weighted_samples"].push_back(f.weighted_samples);
+    flat_nodes["impurity"].push_back(f.impurity);
+    flat_nodes["value"].push_back(f.value);
+  }
+  return students::DecisionTree::FromJson({{"format", "xrl.decision_tree"},
+                                           {"version", students::DecisionTree::kFormatVersion},
+                                           {"env_id", env_id},
+                                           {"obs_dim", (*spec)->obs_dim()},
+                                           {"num_actions", (*spec)->num_actions()},
+                                           {"criterion", criterion},
+                                           {"nodes", flat_nodes}});
 }
 
 std::string TreeRulesText(const students::DecisionTree& tree, int decimals, bool action_names) {

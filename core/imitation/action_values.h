@@ -32,6 +32,7 @@ struct ActionValueOptions {
   int horizon = 20;
 
   absl::Status Validate() const;
+  bool operator==(const ActionValueOptions&) const = default;
 };
 
 // "critic" / "rollout"; InvalidArgumentError naming the allowed values.

@@ -9,6 +9,7 @@
 #include "core/random/pcg64.h"
 #include "core/students/decision_tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::imitation {
 namespace {
@@ -57,46 +58,26 @@ nlohmann::json ToJson(const DaggerOptions& o) {
 }
 
 absl::Status ApplyJson(const nlohmann::json& j, DaggerOptions* o) {
-  if (!j.is_object()) return absl::InvalidArgumentError("dagger options must be a JSON object");
-  auto int_in = [](const nlohmann::json& v, int64_t lo, int64_t hi) {
-    return v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi)) &&
-           (v.is_number_unsigned() || (v.get<int64_t>() >= lo && v.get<int64_t>() <= hi));
-  };
-  for (const auto& [key, value] : j.items()) {
-    bool ok = true;
-    if (key == "iterations" && int_in(value, -1000000, 1000000)) {
-      o->iterations = value.get<int>();
-    } else if (key == "steps_per_iteration" && int_in(value, -1000000000, 1000000000)) {
-      o->steps_per_iteration = value.get<int>();
-    } else if (key == "beta_decay" && value.is_number()) {
-      o->beta_decay = value.get<double>();
-    } else if (key == "rollout_seed" && int_in(value, 0, INT64_MAX)) {
-      o->rollout_seed = value.get<uint64_t>();
-    } else if (key == "eval_episodes" && int_in(value, -1000000, 1000000)) {
-      o->eval_episodes = value.get<int>();
-    } else if (key == "eval_seed" && int_in(value, 0, INT64_MAX)) {
-      o->eval_seed = value.get<uint64_t>();
-    } else if (key == "seed" && int_in(value, 0, INT64_MAX)) {
-      o->seed = value.get<uint64_t>();
-    } else if (key == "viper" && value.is_boolean()) {
-      o->viper = value.get<bool>();
-    } else if (key == "q_estimator" && value.is_string()) {
-      absl::StatusOr<QEstimator> e = ParseQEstimator(value.get<std::string>());
-      if (!e.ok()) return e.status();
-      o->q.estimator = *e;
-    } else if (key == "gamma" && value.is_number()) {
-      o->q.gamma = value.get<double>();
-    } else if (key == "horizon" && int_in(value, -1000000, 1000000)) {
-      o->q.horizon = value.get<int>();
-    } else {
-      ok = false;
-    }
-    if (!ok) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("dagger option '", key, "' is unknown or has the wrong type"));
-    }
+  DaggerOptions read = *o;
+  util::JsonReader r(j);
+  r.ReadOptional("iterations", &read.iterations);
+  r.ReadOptional("steps_per_iteration", &read.steps_per_iteration);
+  r.ReadOptional("beta_decay", &read.beta_decay);
+  r.ReadOptional("rollout_seed", &read.rollout_seed);
+  r.ReadOptional("eval_episodes", &read.eval_episodes);
+  r.ReadOptional("eval_seed", &read.eval_seed);
+  r.ReadOptional("seed", &read.seed);
+  r.ReadOptional("viper", &read.viper);
+  if (std::string name; r.ReadOptional("q_estimator", &name)) {
+    absl::StatusOr<QEstimator> estimator = ParseQEstimator(name);
+    r.Merge("", estimator.status());  // its message names the key
+    if (estimator.ok()) read.q.estimator = *estimator;
   }
-  return absl::OkStatus();
+  r.ReadOptional("gamma", &read.q.gamma);
+  r.ReadOptional("horizon", &read.q.horizon);
+  r.RejectUnknownKeys();
+  if (r.ok()) *o = read;
+  return r.status();
 }
 
 nlohmann::json ToJson(const DaggerRound& r) {

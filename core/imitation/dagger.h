@@ -45,11 +45,13 @@ struct DaggerOptions {
   ActionValueOptions q;
 
   absl::Status Validate() const;
+  bool operator==(const DaggerOptions&) const = default;
 };
 
 nlohmann::json ToJson(const DaggerOptions& o);
-// Overrides the fields present ("q_estimator", "gamma", "horizon" for `q`); unknown keys or wrong
-// types are errors naming the key.
+// Overrides the fields present (ToJson's keys: "q_estimator", "gamma", "horizon" for `q`); an
+// unknown key, a wrong type or an unknown q_estimator is an InvalidArgumentError naming the key,
+// and leaves *o unchanged. Ranges: Validate().
 absl::Status ApplyJson(const nlohmann::json& j, DaggerOptions* o);
 
 // One round's figures.

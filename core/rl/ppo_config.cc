@@ -1,10 +1,8 @@
 #include "core/rl/ppo_config.h"
 
-#include <limits>
-#include <type_traits>
-
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::rl {
 namespace {
@@ -124,108 +122,40 @@ nlohmann::json ToJson(const PpoConfig& c) {
           {"threads", c.threads}};
 }
 
-namespace {
-
-template <typename T>
-absl::Status Read(const nlohmann::json& value, const std::string& key, T* out) {
-  bool ok = true;
-  if constexpr (std::is_same_v<T, bool>) {
-    ok = value.is_boolean();
-  } else if constexpr (std::is_integral_v<T>) {
-    if (value.is_number_unsigned()) {
-      ok = value.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max());
-    } else if (value.is_number_integer()) {
-      if constexpr (std::is_signed_v<T>) {
-        const int64_t v = value.get<int64_t>();
-        ok = v >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
-             v <= static_cast<int64_t>(std::numeric_limits<T>::max());
-      } else {
-        ok = false;
-      }
-    } else {
-      ok = false;
-    }
-  } else if constexpr (std::is_floating_point_v<T>) {
-    ok = value.is_number();
-  }
-  if (ok) {
-    try {
-      *out = value.get<T>();
-      return absl::OkStatus();
-    } catch (const nlohmann::json::exception&) {
-    }
-  }
-  return absl::InvalidArgumentError(
-      absl::StrCat("config field '", key, "' has the wrong type or is out of range"));
-}
-
-}  // namespace
-
-absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* c) {
-  if (!j.is_object()) return absl::InvalidArgumentError("config must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    absl::Status s;
-    if (key == "env_id")
-      s = Read(value, key, &c->env_id);
-    else if (key == "total_timesteps")
-      s = Read(value, key, &c->total_timesteps);
-    else if (key == "seed")
-      s = Read(value, key, &c->seed);
-    else if (key == "num_envs")
-      s = Read(value, key, &c->num_envs);
-    else if (key == "n_steps")
-      s = Read(value, key, &c->n_steps);
-    else if (key == "batch_size")
-      s = Read(value, key, &c->batch_size);
-    else if (key == "n_epochs")
-      s = Read(value, key, &c->n_epochs);
-    else if (key == "gamma")
-      s = Read(value, key, &c->gamma);
-    else if (key == "gae_lambda")
-      s = Read(value, key, &c->gae_lambda);
-    else if (key == "learning_rate")
-      s = Read(value, key, &c->learning_rate);
-    else if (key == "linear_lr")
-      s = Read(value, key, &c->linear_lr);
-    else if (key == "clip_range")
-      s = Read(value, key, &c->clip_range);
-    else if (key == "linear_clip")
-      s = Read(value, key, &c->linear_clip);
-    else if (key == "ent_coef")
-      s = Read(value, key, &c->ent_coef);
-    else if (key == "vf_coef")
-      s = Read(value, key, &c->vf_coef);
-    else if (key == "max_grad_norm")
-      s = Read(value, key, &c->max_grad_norm);
-    else if (key == "normalize_advantage")
-      s = Read(value, key, &c->normalize_advantage);
-    else if (key == "normalize_obs")
-      s = Read(value, key, &c->normalize_obs);
-    else if (key == "normalize_reward")
-      s = Read(value, key, &c->normalize_reward);
-    else if (key == "clip_obs")
-      s = Read(value, key, &c->clip_obs);
-    else if (key == "clip_reward")
-      s = Read(value, key, &c->clip_reward);
-    else if (key == "hidden")
-      s = Read(value, key, &c->hidden);
-    else if (key == "activation")
-      s = Read(value, key, &c->activation);
-    else if (key == "adam_epsilon")
-      s = Read(value, key, &c->adam_epsilon);
-    else if (key == "eval_interval")
-      s = Read(value, key, &c->eval_interval);
-    else if (key == "eval_episodes")
-      s = Read(value, key, &c->eval_episodes);
-    else if (key == "eval_seed")
-      s = Read(value, key, &c->eval_seed);
-    else if (key == "threads")
-      s = Read(value, key, &c->threads);
-    else
-      return absl::InvalidArgumentError(absl::StrCat("unknown config field '", key, "'"));
-    if (!s.ok()) return s;
-  }
-  return absl::OkStatus();
+absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* config) {
+  PpoConfig c = *config;
+  util::JsonReader r(j);
+  r.ReadOptional("env_id", &c.env_id);
+  r.ReadOptional("total_timesteps", &c.total_timesteps);
+  r.ReadOptional("seed", &c.seed);
+  r.ReadOptional("num_envs", &c.num_envs);
+  r.ReadOptional("n_steps", &c.n_steps);
+  r.ReadOptional("batch_size", &c.batch_size);
+  r.ReadOptional("n_epochs", &c.n_epochs);
+  r.ReadOptional("gamma", &c.gamma);
+  r.ReadOptional("gae_lambda", &c.gae_lambda);
+  r.ReadOptional("learning_rate", &c.learning_rate);
+  r.ReadOptional("linear_lr", &c.linear_lr);
+  r.ReadOptional("clip_range", &c.clip_range);
+  r.ReadOptional("linear_clip", &c.linear_clip);
+  r.ReadOptional("ent_coef", &c.ent_coef);
+  r.ReadOptional("vf_coef", &c.vf_coef);
+  r.ReadOptional("max_grad_norm", &c.max_grad_norm);
+  r.ReadOptional("normalize_advantage", &c.normalize_advantage);
+  r.ReadOptional("normalize_obs", &c.normalize_obs);
+  r.ReadOptional("normalize_reward", &c.normalize_reward);
+  r.ReadOptional("clip_obs", &c.clip_obs);
+  r.ReadOptional("clip_reward", &c.clip_reward);
+  r.ReadOptional("hidden", &c.hidden);
+  r.ReadOptional("activation", &c.activation);
+  r.ReadOptional("adam_epsilon", &c.adam_epsilon);
+  r.ReadOptional("eval_interval", &c.eval_interval);
+  r.ReadOptional("eval_episodes", &c.eval_episodes);
+  r.ReadOptional("eval_seed", &c.eval_seed);
+  r.ReadOptional("threads", &c.threads);
+  r.RejectUnknownKeys();
+  if (r.ok()) *config = std::move(c);
+  return r.status();
 }
 
 }  // namespace xrl::rl

@@ -66,6 +66,7 @@ struct PpoConfig {
 
   // InvalidArgumentError naming the first out-of-range field and its allowed range.
   absl::Status Validate() const;
+  bool operator==(const PpoConfig&) const = default;
 };
 
 // The tuned RL Baselines3 Zoo hyperparameters of `env_id` (CartPole-v1, MountainCar-v0,
@@ -83,8 +84,9 @@ absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id);
 
 nlohmann::json ToJson(const PpoConfig& config);
 
-// Overrides the fields present in `j` (an object); an unknown key or a value of the wrong type is
-// an InvalidArgumentError naming it. Does not validate ranges: call Validate().
+// Overrides the fields present in `j` (an object with ToJson's keys); an unknown key or a value of
+// the wrong type is an InvalidArgumentError naming it, and leaves *config unchanged. Does not
+// validate ranges: call Validate().
 absl::Status ApplyJson(const nlohmann::json& j, PpoConfig* config);
 
 }  // namespace xrl::rl

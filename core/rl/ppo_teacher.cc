@@ -6,6 +6,7 @@
 #include "core/envs/registry.h"
 #include "core/rl/categorical.h"
 #include "core/util/file_io.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::rl {
 namespace {
@@ -19,29 +20,35 @@ nlohmann::json MlpToJson(const nn::Mlp& mlp) {
           {"params", std::vector<float>(p.data(), p.data() + p.size())}};
 }
 
-absl::StatusOr<nn::Mlp> MlpFromJson(const nlohmann::json& j, const char* name) {
-  try {
-    const std::vector<int> sizes = j.at("sizes").get<std::vector<int>>();
-    const std::string activation = j.at("activation").get<std::string>();
-    const std::vector<float> params = j.at("params").get<std::vector<float>>();
-    if (sizes.size() < 2 || (activation != "tanh" && activation != "relu")) {
-      return absl::InvalidArgumentError(absl::StrCat(name, ": bad sizes or activation"));
-    }
-    for (int s : sizes) {
-      if (s < 1 || s > 4096)
-        return absl::InvalidArgumentError(absl::StrCat(name, ": bad layer size"));
-    }
-    nn::Mlp mlp(sizes.front(), std::vector<int>(sizes.begin() + 1, sizes.end() - 1), sizes.back(),
-                activation == "tanh" ? nn::Activation::kTanh : nn::Activation::kRelu);
-    if (static_cast<int>(params.size()) != mlp.num_params()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          name, ": has ", params.size(), " parameters, its sizes need ", mlp.num_params()));
-    }
-    mlp.params() = Eigen::Map<const Eigen::VectorXf>(params.data(), mlp.num_params());
-    return mlp;
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(name, ": ", e.what()));
+// Reads MlpToJson's output with `r` (whose path names the network in errors).
+absl::StatusOr<nn::Mlp> MlpFromJson(util::JsonReader r) {
+  std::vector<int> sizes;
+  std::string activation;
+  std::vector<float> params;
+  r.Read("sizes", &sizes);
+  r.Read("activation", &activation);
+  r.Read("params", &params);
+  if (r.ok() && (sizes.size() < 2 || sizes.size() > 16)) {
+    r.Fail("sizes", absl::StrCat("must list 2..16 layer sizes, has ", sizes.size()));
   }
+  for (size_t i = 0; i < sizes.size() && r.ok(); ++i) {
+    if (sizes[i] < 1 || sizes[i] > 4096) {
+      r.Fail("sizes", absl::StrCat("layer size ", sizes[i], " is out of range: allowed 1..4096"));
+    }
+  }
+  if (r.ok() && activation != "tanh" && activation != "relu") {
+    r.Fail("activation", absl::StrCat("must be \"tanh\" or \"relu\", got \"", activation, "\""));
+  }
+  if (!r.ok()) return r.status();
+  nn::Mlp mlp(sizes.front(), std::vector<int>(sizes.begin() + 1, sizes.end() - 1), sizes.back(),
+              activation == "tanh" ? nn::Activation::kTanh : nn::Activation::kRelu);
+  if (static_cast<int>(params.size()) != mlp.num_params()) {
+    r.Fail("params",
+           absl::StrCat("has ", params.size(), " parameters, the sizes need ", mlp.num_params()));
+    return r.status();
+  }
+  mlp.params() = Eigen::Map<const Eigen::VectorXf>(params.data(), mlp.num_params());
+  return mlp;
 }
 
 }  // namespace
@@ -109,27 +116,31 @@ nlohmann::json PpoTeacher::ToJson() const {
 
 absl::StatusOr<PpoTeacher> PpoTeacher::FromJson(const nlohmann::json& j,
                                                 std::string_view expected_env_id) {
-  if (!j.is_object() || j.value("format", "") != kFormatName) {
-    return absl::InvalidArgumentError("not an xrl PPO teacher model (format != xrl.ppo_teacher)");
-  }
-  if (!j.contains("version") || !j["version"].is_number_integer() ||
-      j["version"].get<int>() != kFormatVersion) {
-    return absl::InvalidArgumentError(absl::StrCat("unsupported PPO teacher format version ",
-                                                   j.value("version", nlohmann::json()).dump(),
-                                                   "; this build reads version ", kFormatVersion));
-  }
+  util::JsonReader r(j);
+  r.ReadHeader(kFormatName, kFormatVersion, "PPO teacher");
+  // The top-level env_id repeats config.env_id (for readers of the file); the config's counts.
+  std::string env_id;
+  r.Read("env_id", &env_id);
   PpoConfig config;
-  if (!j.contains("config")) return absl::InvalidArgumentError("model has no 'config'");
-  if (absl::Status s = ApplyJson(j["config"], &config); !s.ok()) return s;
-  if (absl::Status s = config.Validate(); !s.ok()) return s;
+  if (const nlohmann::json* c = r.Find("config"); c != nullptr) {
+    r.Merge("config", ApplyJson(*c, &config));
+    r.Merge("config", config.Validate());
+  } else {
+    r.Fail("config", "required key is missing");
+  }
+  if (r.ok() && env_id != config.env_id) {
+    r.Fail("env_id",
+           absl::StrCat("\"", env_id, "\" differs from config.env_id \"", config.env_id, "\""));
+  }
+  if (!r.ok()) return r.status();
   if (!expected_env_id.empty() && config.env_id != expected_env_id) {
     return absl::InvalidArgumentError(absl::StrCat("model was trained on ", config.env_id, ", not ",
                                                    std::string(expected_env_id)));
   }
   const envs::EnvSpec& spec = **envs::FindEnv(config.env_id);
-  absl::StatusOr<nn::Mlp> actor = MlpFromJson(j.value("actor", nlohmann::json()), "actor");
+  absl::StatusOr<nn::Mlp> actor = MlpFromJson(r.Object("actor"));
   if (!actor.ok()) return actor.status();
-  absl::StatusOr<nn::Mlp> critic = MlpFromJson(j.value("critic", nlohmann::json()), "critic");
+  absl::StatusOr<nn::Mlp> critic = MlpFromJson(r.Object("critic"));
   if (!critic.ok()) return critic.status();
   if (actor->input_dim() != spec.obs_dim() || actor->output_dim() != spec.num_actions() ||
       critic->input_dim() != spec.obs_dim() || critic->output_dim() != 1) {
@@ -137,23 +148,28 @@ absl::StatusOr<PpoTeacher> PpoTeacher::FromJson(const nlohmann::json& j,
                                                    spec.obs_dim(), ", actions ", spec.num_actions(),
                                                    ")"));
   }
+  // Required, null when the config does not normalise observations.
   std::optional<ObservationNormalizer> normalizer;
-  if (j.contains("obs_normalizer") && !j["obs_normalizer"].is_null()) {
+  const nlohmann::json* norm = r.Find("obs_normalizer");
+  if (norm == nullptr) {
+    r.Fail("obs_normalizer", "required key is missing (null for none)");
+  } else if (!norm->is_null()) {
     normalizer.emplace();
-    if (absl::Status s = normalizer->FromJson(j["obs_normalizer"]); !s.ok()) return s;
-    if (normalizer->stats().dim() != spec.obs_dim()) {
-      return absl::InvalidArgumentError("observation normaliser has the wrong dimension");
+    r.Merge("obs_normalizer", normalizer->FromJson(*norm));
+    if (r.ok() && normalizer->stats().dim() != spec.obs_dim()) {
+      r.Fail("obs_normalizer", absl::StrCat("has dimension ", normalizer->stats().dim(), ", ",
+                                            spec.id, " needs ", spec.obs_dim()));
     }
   }
+  // Optional: models saved before it was recorded were trained on raw rewards or have no scale.
+  double reward_scale = 1.0;
+  if (r.ReadOptional("reward_scale", &reward_scale) && !(reward_scale > 0.0)) {
+    r.Fail("reward_scale", absl::StrCat("must be > 0, got ", reward_scale));
+  }
+  if (!r.ok()) return r.status();
   PpoTeacher teacher(std::move(config), *std::move(actor), *std::move(critic),
                      std::move(normalizer));
-  // Optional: models saved before it was recorded were trained on raw rewards or have no scale.
-  if (j.contains("reward_scale")) {
-    if (!j["reward_scale"].is_number() || !(j["reward_scale"].get<double>() > 0.0)) {
-      return absl::InvalidArgumentError("reward_scale must be a positive number");
-    }
-    teacher.set_reward_scale(j["reward_scale"].get<double>());
-  }
+  teacher.set_reward_scale(reward_scale);
   return teacher;
 }
 

@@ -54,8 +54,13 @@ class PpoTeacher final : public Policy {
   // Same architecture, identical parameter bits and normaliser statistics.
   bool Equal(const PpoTeacher& other) const;
 
+  // {"format": "xrl.ppo_teacher", "version", "env_id" (= config.env_id), "config" (PpoConfig),
+  // "actor" and "critic" {"sizes", "activation", "params"}, "obs_normalizer" (null if none),
+  // "reward_scale"}.
   nlohmann::json ToJson() const;
-  // Parses ToJson's output. `expected_env_id`, when non-empty, must match the model's.
+  // Parses ToJson's output; every key is required except "reward_scale" (files saved before it
+  // was recorded: 1) and the config's fields (PpoConfig's defaults, as ApplyJson). Errors name the
+  // key. `expected_env_id`, when non-empty, must match the model's.
   static absl::StatusOr<PpoTeacher> FromJson(const nlohmann::json& j,
                                              std::string_view expected_env_id = "");
   // Crash-safe save (temporary file and rename) and load of ToJson's output.

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::rl {
 
@@ -40,19 +41,24 @@ nlohmann::json RunningMeanStd::ToJson() const {
 }
 
 absl::Status RunningMeanStd::FromJson(const nlohmann::json& j) {
-  try {
-    std::vector<double> mean = j.at("mean").get<std::vector<double>>();
-    std::vector<double> var = j.at("var").get<std::vector<double>>();
-    const double count = j.at("count").get<double>();
-    if (mean.size() != var.size()) {
-      return absl::InvalidArgumentError("running stats: mean and var differ in length");
-    }
-    mean_ = std::move(mean);
-    var_ = std::move(var);
-    count_ = count;
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("running stats: ", e.what()));
+  util::JsonReader r(j);
+  std::vector<double> mean, var;
+  double count = 0.0;
+  r.Read("mean", &mean);
+  r.Read("var", &var);
+  r.Read("count", &count);
+  if (r.ok() && mean.size() != var.size()) {
+    r.Fail("var", absl::StrCat("has ", var.size(), " entries, mean has ", mean.size()));
   }
+  for (size_t k = 0; k < var.size() && r.ok(); ++k) {
+    if (!(var[k] >= 0.0))
+      r.Fail("var", absl::StrCat("entry ", k, " is ", var[k], ": must be >= 0"));
+  }
+  if (r.ok() && !(count > 0.0)) r.Fail("count", absl::StrCat("must be > 0, got ", count));
+  if (!r.ok()) return r.status();
+  mean_ = std::move(mean);
+  var_ = std::move(var);
+  count_ = count;
   return absl::OkStatus();
 }
 
@@ -70,11 +76,20 @@ nlohmann::json ObservationNormalizer::ToJson() const {
 }
 
 absl::Status ObservationNormalizer::FromJson(const nlohmann::json& j) {
-  if (!j.is_object() || !j.contains("stats") || !j.contains("clip") || !j["clip"].is_number()) {
-    return absl::InvalidArgumentError("observation normalizer: needs 'stats' and 'clip'");
+  util::JsonReader r(j);
+  double clip = 0.0;
+  r.Read("clip", &clip);
+  if (r.ok() && !(clip > 0.0)) r.Fail("clip", absl::StrCat("must be > 0, got ", clip));
+  RunningMeanStd stats;
+  if (const nlohmann::json* s = r.Find("stats"); s != nullptr) {
+    r.Merge("stats", stats.FromJson(*s));
+  } else {
+    r.Fail("stats", "required key is missing");
   }
-  clip_ = j["clip"].get<double>();
-  return stats_.FromJson(j["stats"]);
+  if (!r.ok()) return r.status();
+  clip_ = clip;
+  stats_ = std::move(stats);
+  return absl::OkStatus();
 }
 
 RewardNormalizer::RewardNormalizer(int num_envs, double gamma, double clip)

@@ -26,6 +26,8 @@ class RunningMeanStd {
   const std::vector<double>& var() const { return var_; }
   double count() const { return count_; }
 
+  // {"mean": [..], "var": [..], "count"}. FromJson reads it back (var >= 0, count > 0), or returns
+  // an InvalidArgumentError naming the key and leaves *this unchanged.
   nlohmann::json ToJson() const;
   absl::Status FromJson(const nlohmann::json& j);
 
@@ -50,6 +52,7 @@ class ObservationNormalizer {
 
   const RunningMeanStd& stats() const { return stats_; }
   double clip() const { return clip_; }
+  // {"stats": RunningMeanStd's form, "clip" (> 0)}; FromJson as RunningMeanStd's.
   nlohmann::json ToJson() const;
   absl::Status FromJson(const nlohmann::json& j);
 

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/students/impurity.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::students {
 namespace {
@@ -135,12 +136,10 @@ class Builder {
   }
 
   // Children impurity in scikit-learn's form: the split maximising
-  // -(w_left * impurity_left + w_right * impurity_right) wins.
+  // -(w_left * impurity_left + w_right * impurity_right) wins. Used for the criteria other than
+  // Gini, whose proxy BestSplit computes inline.
   double Proxy(const std::vector<double>& left, double w_left, const std::vector<double>& right,
                double w_right) const {
-    if (criterion_ == Criterion::kGini) {
-      return -w_left * GiniImpurity(left, w_left) - w_right * GiniImpurity(right, w_right);
-    }
     return -w_left * Impurity(criterion_, left, w_left) -
            w_right * Impurity(criterion_, right, w_right);
   }
@@ -315,26 +314,16 @@ nlohmann::json ToJson(const CartOptions& o) {
 }
 
 absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
-  if (!j.is_object()) return absl::InvalidArgumentError("tree options must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    const bool is_int = value.is_number_integer() && value.get<int64_t>() >= INT32_MIN &&
-                        value.get<int64_t>() <= INT32_MAX;
-    if (key == "max_depth" && is_int) {
-      o->max_depth = value.get<int>();
-    } else if (key == "min_samples_split" && is_int) {
-      o->min_samples_split = value.get<int>();
-    } else if (key == "min_samples_leaf" && is_int) {
-      o->min_samples_leaf = value.get<int>();
-    } else if (key == "criterion" && value.is_string()) {
-      o->criterion = value.get<std::string>();
-    } else if (key == "merge_same_action_leaves" && value.is_boolean()) {
-      o->merge_same_action_leaves = value.get<bool>();
-    } else {
-      return absl::InvalidArgumentError(
-          absl::StrCat("tree option '", key, "' is unknown or has the wrong type"));
-    }
-  }
-  return absl::OkStatus();
+  CartOptions read = *o;
+  util::JsonReader r(j);
+  r.ReadOptional("max_depth", &read.max_depth);
+  r.ReadOptional("min_samples_split", &read.min_samples_split);
+  r.ReadOptional("min_samples_leaf", &read.min_samples_leaf);
+  r.ReadOptional("criterion", &read.criterion);
+  r.ReadOptional("merge_same_action_leaves", &read.merge_same_action_leaves);
+  r.RejectUnknownKeys();
+  if (r.ok()) *o = std::move(read);
+  return r.status();
 }
 
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
@@ -342,17 +331,7 @@ absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOption
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (absl::Status s = data.Validate(); !s.ok()) return s;
   if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
-  if (!weights.empty()) {
-    if (static_cast<int>(weights.size()) != data.size()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "weights has ", weights.size(), " entries; the dataset has ", data.size(), " rows"));
-    }
-    for (double w : weights) {
-      if (!(w >= 0.0) || !std::isfinite(w)) {
-        return absl::InvalidArgumentError("weights must be finite and non-negative");
-      }
-    }
-  }
+  if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;
   const Criterion criterion = *ParseCriterion(options.criterion);
   Builder builder(data, options, criterion, weights);
   DecisionTree tree(data.env_id, data.obs_dim, data.num_actions, builder.Build(),

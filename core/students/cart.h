@@ -26,17 +26,20 @@ struct CartOptions {
   bool merge_same_action_leaves = false;
 
   absl::Status Validate() const;
+  bool operator==(const CartOptions&) const = default;
 };
 
 nlohmann::json ToJson(const CartOptions& o);
-// Overrides the fields present; unknown keys or wrong types are errors naming the key.
+// Overrides the fields present (ToJson's keys); an unknown key or a wrong type is an
+// InvalidArgumentError naming the key, and leaves *o unchanged. Ranges: Validate().
 absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o);
 
-// Fits a tree to (observations, actions). `weights` is empty (all 1) or one non-negative weight
-// per row. Best split over all features; thresholds halfway between consecutive distinct sorted
-// values (values closer than 1e-7 count as equal, as in scikit-learn); a split is made only if it
-// lowers the weighted impurity; ties between splits go to the lower feature index, then the lower
-// threshold. Classes absent from the data simply get zero counts.
+// Fits a tree to (observations, actions). `weights` is empty (all 1) or one finite, non-negative
+// weight per row (data::ValidateWeights: InvalidArgumentError naming the row otherwise). Best
+// split over all features; thresholds halfway between consecutive distinct sorted values (values
+// closer than 1e-7 count as equal, as in scikit-learn); a split is made only if it lowers the
+// weighted impurity; ties between splits go to the lower feature index, then the lower threshold.
+// Classes absent from the data simply get zero counts.
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
                                      std::span<const double> weights = {});
 

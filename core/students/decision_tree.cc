@@ -5,6 +5,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/students/impurity.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::students {
 
@@ -142,65 +144,63 @@ nlohmann::json DecisionTree::ToJson() const {
 }
 
 absl::StatusOr<DecisionTree> DecisionTree::FromJson(const nlohmann::json& j) {
-  if (!j.is_object() || j.value("format", "") != "xrl.decision_tree") {
-    return absl::InvalidArgumentError("not an xrl decision tree (format != xrl.decision_tree)");
+  util::JsonReader r(j);
+  r.ReadHeader("xrl.decision_tree", kFormatVersion, "decision tree");
+  std::string env_id, criterion;
+  int obs_dim = 0, num_actions = 0;
+  r.Read("env_id", &env_id);
+  r.Read("obs_dim", &obs_dim);
+  r.Read("num_actions", &num_actions);
+  r.Read("criterion", &criterion);
+  r.Merge("", ParseCriterion(criterion).status());  // its message names the key
+  std::vector<int> feature, left, right, samples;
+  std::vector<double> threshold, weighted, impurity;
+  std::vector<std::vector<double>> value;
+  util::JsonReader n = r.Object("nodes");
+  n.Read("feature", &feature);
+  n.Read("threshold", &threshold);
+  n.Read("left", &left);
+  n.Read("right", &right);
+  n.Read("samples", &samples);
+  n.Read("weighted_samples", &weighted);
+  n.Read("impurity", &impurity);
+  n.Read("value", &value);
+  if (!r.ok()) return r.status();
+
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return spec.status();
+  if (obs_dim != (*spec)->obs_dim() || num_actions != (*spec)->num_actions()) {
+    return absl::InvalidArgumentError("decision tree dimensions do not match its environment");
   }
-  if (j.value("version", -1) != kFormatVersion) {
-    return absl::InvalidArgumentError(absl::StrCat("unsupported decision tree format version ",
-                                                   j.value("version", -1), "; this build reads ",
-                                                   kFormatVersion));
+  const size_t count = feature.size();
+  if (count == 0 || threshold.size() != count || left.size() != count || right.size() != count ||
+      samples.size() != count || weighted.size() != count || impurity.size() != count ||
+      value.size() != count) {
+    return absl::InvalidArgumentError("decision tree node arrays differ in length or are empty");
   }
-  try {
-    const std::string env_id = j.at("env_id").get<std::string>();
-    const int obs_dim = j.at("obs_dim").get<int>();
-    const int num_actions = j.at("num_actions").get<int>();
-    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
-    if (!spec.ok()) return spec.status();
-    if (obs_dim != (*spec)->obs_dim() || num_actions != (*spec)->num_actions()) {
-      return absl::InvalidArgumentError("decision tree dimensions do not match its environment");
+  std::vector<TreeNode> nodes(count);
+  for (size_t i = 0; i < count; ++i) {
+    TreeNode& t = nodes[i];
+    t.feature = feature[i];
+    t.threshold = threshold[i];
+    t.left = left[i];
+    t.right = right[i];
+    t.samples = samples[i];
+    t.weighted_samples = weighted[i];
+    t.impurity = impurity[i];
+    t.value = std::move(value[i]);
+    // Children after their parent: the class invariant, and it rules out cycles.
+    const int self = static_cast<int>(i);
+    const bool leaf_ok = t.feature == -1 && t.left == -1 && t.right == -1;
+    const bool split_ok = t.feature >= 0 && t.feature < obs_dim && t.left > self &&
+                          t.right > self && t.left < static_cast<int>(count) &&
+                          t.right < static_cast<int>(count);
+    if ((!leaf_ok && !split_ok) || static_cast<int>(t.value.size()) != num_actions) {
+      return absl::InvalidArgumentError(absl::StrCat("decision tree node ", i, " is malformed"));
     }
-    const nlohmann::json& n = j.at("nodes");
-    const auto feature = n.at("feature").get<std::vector<int>>();
-    const auto threshold = n.at("threshold").get<std::vector<double>>();
-    const auto left = n.at("left").get<std::vector<int>>();
-    const auto right = n.at("right").get<std::vector<int>>();
-    const auto samples = n.at("samples").get<std::vector<int>>();
-    const auto weighted = n.at("weighted_samples").get<std::vector<double>>();
-    const auto impurity = n.at("impurity").get<std::vector<double>>();
-    const auto value = n.at("value").get<std::vector<std::vector<double>>>();
-    const size_t count = feature.size();
-    if (count == 0 || threshold.size() != count || left.size() != count || right.size() != count ||
-        samples.size() != count || weighted.size() != count || impurity.size() != count ||
-        value.size() != count) {
-      return absl::InvalidArgumentError("decision tree node arrays differ in length or are empty");
-    }
-    std::vector<TreeNode> nodes(count);
-    for (size_t i = 0; i < count; ++i) {
-      TreeNode& t = nodes[i];
-      t.feature = feature[i];
-      t.threshold = threshold[i];
-      t.left = left[i];
-      t.right = right[i];
-      t.samples = samples[i];
-      t.weighted_samples = weighted[i];
-      t.impurity = impurity[i];
-      t.value = value[i];
-      const int self = static_cast<int>(i);
-      const bool leaf_ok = t.feature == -1 && t.left == -1 && t.right == -1;
-      const bool split_ok = t.feature >= 0 && t.feature < obs_dim && t.left > self &&
-                            t.right > self && t.left < static_cast<int>(count) &&
-                            t.right < static_cast<int>(count);
-      if ((!leaf_ok && !split_ok) || static_cast<int>(t.value.size()) != num_actions) {
-        return absl::InvalidArgumentError(absl::StrCat("decision tree node ", i, " is malformed"));
-      }
-      t.action =
-          static_cast<int>(std::max_element(t.value.begin(), t.value.end()) - t.value.begin());
-    }
-    return DecisionTree(env_id, obs_dim, num_actions, std::move(nodes),
-                        j.value("criterion", "gini"));
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("decision tree: ", e.what()));
+    t.action = static_cast<int>(std::max_element(t.value.begin(), t.value.end()) - t.value.begin());
   }
+  return DecisionTree(env_id, obs_dim, num_actions, std::move(nodes), std::move(criterion));
 }
 
 }  // namespace xrl::students

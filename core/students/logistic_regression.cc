@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::students {
 namespace {
@@ -113,23 +114,15 @@ nlohmann::json ToJson(const LogRegOptions& o) {
 }
 
 absl::Status ApplyJson(const nlohmann::json& j, LogRegOptions* o) {
-  if (!j.is_object()) return absl::InvalidArgumentError("logreg options must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    if (key == "C" && value.is_number()) {
-      o->C = value.get<double>();
-    } else if (key == "standardize" && value.is_boolean()) {
-      o->standardize = value.get<bool>();
-    } else if (key == "max_iter" && value.is_number_integer() && value.get<int64_t>() <= 1000000 &&
-               value.get<int64_t>() >= -1000000) {
-      o->max_iter = value.get<int>();
-    } else if (key == "tol" && value.is_number()) {
-      o->tol = value.get<double>();
-    } else {
-      return absl::InvalidArgumentError(
-          absl::StrCat("logreg option '", key, "' is unknown or has the wrong type"));
-    }
-  }
-  return absl::OkStatus();
+  LogRegOptions read = *o;
+  util::JsonReader r(j);
+  r.ReadOptional("C", &read.C);
+  r.ReadOptional("standardize", &read.standardize);
+  r.ReadOptional("max_iter", &read.max_iter);
+  r.ReadOptional("tol", &read.tol);
+  r.RejectUnknownKeys();
+  if (r.ok()) *o = read;
+  return r.status();
 }
 
 double LogisticRegression::Transform(int feature, float x) const {
@@ -221,45 +214,45 @@ nlohmann::json LogisticRegression::ToJson() const {
 }
 
 absl::StatusOr<LogisticRegression> LogisticRegression::FromJson(const nlohmann::json& j) {
-  if (!j.is_object() || j.value("format", "") != "xrl.logistic_regression") {
-    return absl::InvalidArgumentError("not an xrl logistic regression (format mismatch)");
-  }
-  if (j.value("version", -1) != kFormatVersion) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unsupported logistic regression version ", j.value("version", -1)));
-  }
+  util::JsonReader r(j);
+  r.ReadHeader("xrl.logistic_regression", kFormatVersion, "logistic regression");
   LogisticRegression m;
-  try {
-    m.env_id_ = j.at("env_id").get<std::string>();
-    m.obs_dim_ = j.at("obs_dim").get<int>();
-    m.num_actions_ = j.at("num_actions").get<int>();
-    m.classes_ = j.at("classes").get<std::vector<int>>();
-    const auto coef = j.at("coef").get<std::vector<std::vector<double>>>();
-    const auto intercept = j.at("intercept").get<std::vector<double>>();
-    m.mean_ = j.at("mean").get<std::vector<double>>();
-    m.scale_ = j.at("scale").get<std::vector<double>>();
-    m.feature_std_ = j.at("feature_std").get<std::vector<double>>();
-    m.iterations_ = j.value("iterations", 0);
-    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(m.env_id_);
-    if (!spec.ok()) return spec.status();
-    const int k = static_cast<int>(m.classes_.size());
-    const size_t rows = k <= 2 ? (k == 2 ? 1 : 0) : k;
-    bool ok = m.obs_dim_ == (*spec)->obs_dim() && m.num_actions_ == (*spec)->num_actions() &&
-              k >= 1 && coef.size() == rows && intercept.size() == rows &&
-              m.feature_std_.size() == static_cast<size_t>(m.obs_dim_) &&
-              m.mean_.size() == m.scale_.size() &&
-              (m.mean_.empty() || m.mean_.size() == static_cast<size_t>(m.obs_dim_));
-    for (int c : m.classes_) ok = ok && c >= 0 && c < m.num_actions_;
-    for (const auto& row : coef) ok = ok && row.size() == static_cast<size_t>(m.obs_dim_);
-    if (!ok) return absl::InvalidArgumentError("logistic regression fields are inconsistent");
-    m.coef_.resize(rows, m.obs_dim_);
-    m.intercept_.resize(rows);
-    for (size_t r = 0; r < rows; ++r) {
-      for (int c = 0; c < m.obs_dim_; ++c) m.coef_(r, c) = coef[r][c];
-      m.intercept_[r] = intercept[r];
-    }
-  } catch (const nlohmann::json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("logistic regression: ", e.what()));
+  std::vector<std::vector<double>> coef;
+  std::vector<double> intercept;
+  r.Read("env_id", &m.env_id_);
+  r.Read("obs_dim", &m.obs_dim_);
+  r.Read("num_actions", &m.num_actions_);
+  r.Read("classes", &m.classes_);
+  r.Read("coef", &coef);
+  r.Read("intercept", &intercept);
+  r.Read("mean", &m.mean_);
+  r.Read("scale", &m.scale_);
+  r.Read("feature_std", &m.feature_std_);
+  r.Read("iterations", &m.iterations_);
+  if (!r.ok()) return r.status();
+
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(m.env_id_);
+  if (!spec.ok()) return spec.status();
+  const int k = static_cast<int>(m.classes_.size());
+  const size_t rows = k <= 2 ? (k == 2 ? 1 : 0) : k;
+  bool ok = m.obs_dim_ == (*spec)->obs_dim() && m.num_actions_ == (*spec)->num_actions() &&
+            k >= 1 && coef.size() == rows && intercept.size() == rows &&
+            m.feature_std_.size() == static_cast<size_t>(m.obs_dim_) &&
+            m.mean_.size() == m.scale_.size() &&
+            (m.mean_.empty() || m.mean_.size() == static_cast<size_t>(m.obs_dim_));
+  for (int i = 0; i < k; ++i) {
+    // classes(): ascending and within the environment's actions.
+    ok = ok && m.classes_[i] >= 0 && m.classes_[i] < m.num_actions_ &&
+         (i == 0 || m.classes_[i - 1] < m.classes_[i]);
+  }
+  for (const auto& row : coef) ok = ok && row.size() == static_cast<size_t>(m.obs_dim_);
+  for (double s : m.scale_) ok = ok && s > 0.0;  // Transform divides by it
+  if (!ok) return absl::InvalidArgumentError("logistic regression fields are inconsistent");
+  m.coef_.resize(rows, m.obs_dim_);
+  m.intercept_.resize(rows);
+  for (size_t i = 0; i < rows; ++i) {
+    for (int c = 0; c < m.obs_dim_; ++c) m.coef_(i, c) = coef[i][c];
+    m.intercept_[i] = intercept[i];
   }
   return m;
 }
@@ -272,9 +265,7 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   const int n = data.size();
   const int d = data.obs_dim;
   if (n == 0) return absl::InvalidArgumentError("cannot fit a logistic regression to zero rows");
-  if (!weights.empty() && static_cast<int>(weights.size()) != n) {
-    return absl::InvalidArgumentError("weights must have one entry per row");
-  }
+  if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;
   LogisticRegression m;
   m.env_id_ = data.env_id;
   m.obs_dim_ = d;

@@ -28,9 +28,12 @@ struct LogRegOptions {
   double tol = 1e-10;
 
   absl::Status Validate() const;
+  bool operator==(const LogRegOptions&) const = default;
 };
 
 nlohmann::json ToJson(const LogRegOptions& o);
+// Overrides the fields present (ToJson's keys); an unknown key or a wrong type is an
+// InvalidArgumentError naming the key, and leaves *o unchanged. Ranges: Validate().
 absl::Status ApplyJson(const nlohmann::json& j, LogRegOptions* o);
 
 // Logits over the classes present in the training data: with two classes one row (the log-odds
@@ -99,7 +102,8 @@ class LogisticRegression final : public rl::Policy {
   int iterations_ = 0;
 };
 
-// `weights` empty (all 1) or one non-negative weight per row.
+// `weights` is empty (all 1) or one finite, non-negative weight per row (data::ValidateWeights:
+// InvalidArgumentError naming the row otherwise).
 absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& data,
                                                          const LogRegOptions& options,
                                                          std::span<const double> weights = {});

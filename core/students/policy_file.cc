@@ -5,6 +5,7 @@
 #include "core/students/decision_tree.h"
 #include "core/students/logistic_regression.h"
 #include "core/util/file_io.h"
+#include "core/util/json_reader.h"
 
 namespace xrl::students {
 namespace {
@@ -18,13 +19,17 @@ absl::StatusOr<std::unique_ptr<rl::Policy>> Boxed(absl::StatusOr<T> model) {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<rl::Policy>> PolicyFromJson(const nlohmann::json& j) {
-  const std::string format = j.is_object() ? j.value("format", "") : "";
+  std::string format;
+  util::JsonReader r(j);
+  r.Read("format", &format);
+  if (!r.ok()) return r.status();
   if (format == "xrl.ppo_teacher") return Boxed(rl::PpoTeacher::FromJson(j));
   if (format == "xrl.decision_tree") return Boxed(DecisionTree::FromJson(j));
   if (format == "xrl.logistic_regression") return Boxed(LogisticRegression::FromJson(j));
-  return absl::InvalidArgumentError(
-      absl::StrCat("not a saved policy (format '", format,
-                   "'; expected xrl.ppo_teacher, xrl.decision_tree or xrl.logistic_regression)"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "format: must be \"xrl.ppo_teacher\", \"xrl.decision_tree\" or \"xrl.logistic_regression\" "
+      "for a saved policy, got \"",
+      format, "\""));
 }
 
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const std::string& path) {

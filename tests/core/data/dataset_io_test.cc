@@ -57,6 +57,55 @@ TEST(DatasetIoTest, JsonRoundTripAndVersionCheck) {
   EXPECT_NE(DatasetFromJson(j).status().message().find("out of range"), std::string::npos);
 }
 
+TEST(DatasetIoTest, JsonRoundTripKeepsEveryField) {
+  Dataset d;
+  d.env_id = "MountainCar-v0";
+  d.obs_dim = 2;
+  d.num_actions = 3;
+  d.obs = {-0.5234567f, 0.0012345678f, 0.6f, -1e-9f};
+  d.actions = {2, 0};
+  d.episode_ids = {0, 1};
+  d.values = {-12.5, 3.0000000000000004};
+  d.probs = {0.1, 0.2, 0.7, 1.0, 0.0, 0.0};
+  const std::string text = DatasetToJson(d).dump();
+  auto back = DatasetFromJson(nlohmann::json::parse(text));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->env_id, d.env_id);
+  EXPECT_EQ(back->obs_dim, d.obs_dim);
+  EXPECT_EQ(back->num_actions, d.num_actions);
+  EXPECT_EQ(back->obs, d.obs);
+  EXPECT_EQ(back->actions, d.actions);
+  EXPECT_EQ(back->episode_ids, d.episode_ids);
+  EXPECT_EQ(back->values, d.values);
+  EXPECT_EQ(back->probs, d.probs);
+  EXPECT_EQ(DatasetToJson(*back).dump(), text);
+}
+
+TEST(DatasetIoTest, JsonErrorsNameTheKey) {
+  const Dataset d = *ParseCsv(std::string(kHeader) + "0.1,0.2,0.3,0.4,1\n", "CartPole-v1");
+  auto error = [](const nlohmann::json& j) {
+    return std::string(DatasetFromJson(j).status().message());
+  };
+  nlohmann::json j = DatasetToJson(d);
+  j.erase("values");  // every saved dataset has the (maybe empty) extras
+  EXPECT_EQ(error(j), "values: required key is missing");
+  j = DatasetToJson(d);
+  j["obs"][2] = 1e300;
+  EXPECT_EQ(error(j), "obs[2]: must be a number within float32 range, got 1e+300");
+  j = DatasetToJson(d);
+  j["actions"][0] = 1.0;
+  EXPECT_EQ(error(j), "actions[0]: must be an integer, got 1.0");
+  j = DatasetToJson(d);
+  j["episode_ids"] = {int64_t{1} << 40};
+  EXPECT_EQ(error(j),
+            "episode_ids[0]: must be an integer in -2147483648..2147483647, got "
+            "1099511627776");
+  j = DatasetToJson(d);
+  j["format"] = nullptr;
+  EXPECT_EQ(error(j), "format: must be a string, got null");
+  EXPECT_EQ(error(nlohmann::json::array()), "must be a JSON object, got []");
+}
+
 TEST(DatasetIoTest, RejectsBadCsvNamingLineAndColumn) {
   const std::string h = kHeader;
   EXPECT_EQ(ErrorOf(h + "0,0,0,0,1\n0,0,0,1\n"),

@@ -41,6 +41,46 @@ TEST(TreeExportTest, RulesJsonIsNestedWithNamesAndRoundTrips) {
   EXPECT_FALSE(TreeFromRulesJson(bad).ok());
 }
 
+TEST(TreeExportTest, RulesJsonErrorsNameTheKey) {
+  const nlohmann::json rules = TreeRulesJson(CartPoleTree(2));
+  auto error = [](const nlohmann::json& j) {
+    return std::string(TreeFromRulesJson(j).status().message());
+  };
+  nlohmann::json bad = rules;
+  bad.erase("criterion");  // every rules file has it
+  EXPECT_EQ(error(bad), "criterion: required key is missing");
+  bad = rules;
+  bad["tree"]["children"][1]["nodeid"] = 1;
+  EXPECT_EQ(error(bad), "tree.children[1].nodeid: duplicate id 1");
+  bad = rules;
+  bad["tree"]["children"][0]["split_condition"] = "low";
+  EXPECT_EQ(error(bad), "tree.children[0].split_condition: must be a number, got \"low\"");
+  bad = rules;
+  bad["tree"]["children"][0].erase("children");
+  EXPECT_EQ(error(bad), "tree.children[0].children: required key is missing");
+  bad = rules;
+  bad["tree"]["children"][1]["nodeid"] = 9;
+  EXPECT_EQ(error(bad), "tree rules: node ids are not 0..(number of nodes - 1)");
+  bad = rules;
+  bad["version"] = 3;
+  EXPECT_EQ(error(bad), "version: unsupported tree rules format version 3; this build reads 1");
+}
+
+TEST(TreeExportTest, RulesNestedTooDeepAreRefused) {
+  nlohmann::json rules = TreeRulesJson(CartPoleTree(1));
+  const nlohmann::json split = rules["tree"];
+  nlohmann::json node = split["children"][0];
+  for (int i = 1; i <= 1100; ++i) {
+    nlohmann::json parent = split;
+    parent["nodeid"] = i;
+    parent["children"] = nlohmann::json::array({std::move(node)});
+    node = std::move(parent);
+  }
+  rules["tree"] = std::move(node);
+  EXPECT_NE(TreeFromRulesJson(rules).status().message().find("deeper than 1000 levels"),
+            std::string::npos);
+}
+
 TEST(TreeExportTest, TextUsesActionNamesOnRequest) {
   const std::string text = TreeRulesText(CartPoleTree(1), 3, /*action_names=*/true);
   EXPECT_EQ(text,

@@ -127,9 +127,42 @@ TEST(DaggerTest, OptionsValidateAndMapToJson) {
   DaggerOptions back;
   ASSERT_TRUE(ApplyJson(ToJson(o), &back).ok());
   EXPECT_EQ(ToJson(back), ToJson(o));
-  EXPECT_NE(ApplyJson({{"colour", 1}}, &o).message().find("'colour' is unknown"),
+  EXPECT_NE(ApplyJson({{"colour", 1}}, &o).message().find("colour: unknown key"),
             std::string::npos);
   EXPECT_FALSE(ApplyJson({{"iterations", "many"}}, &o).ok());
+}
+
+TEST(DaggerTest, OptionsJsonRoundTripGivesEqualOptions) {
+  DaggerOptions o;
+  o.iterations = 4;
+  o.steps_per_iteration = 123;
+  o.beta_decay = 0.25;
+  o.rollout_seed = 18446744073709551615ULL;  // the whole uint64 range, as every seed
+  o.eval_episodes = 7;
+  o.eval_seed = 9;
+  o.seed = 1ULL << 63;
+  o.viper = true;
+  o.q = {QEstimator::kRollout, 0.95, 33};
+  DaggerOptions back;
+  ASSERT_TRUE(ApplyJson(nlohmann::json::parse(ToJson(o).dump()), &back).ok());
+  EXPECT_EQ(back, o);
+}
+
+TEST(DaggerTest, OptionsJsonErrorsNameTheKeyAndLeaveTheOptions) {
+  DaggerOptions o;
+  auto error = [&](const char* text) {
+    return std::string(ApplyJson(nlohmann::json::parse(text), &o).message());
+  };
+  EXPECT_EQ(error(R"({"iterations": "many"})"), "iterations: must be an integer, got \"many\"");
+  EXPECT_EQ(error(R"({"steps_per_iteration": 1099511627776})"),
+            "steps_per_iteration: must be an integer in -2147483648..2147483647, got "
+            "1099511627776");
+  EXPECT_EQ(error(R"({"seed": -1})"),
+            "seed: must be an integer in 0..18446744073709551615, got -1");
+  EXPECT_EQ(error(R"({"gamma": null})"), "gamma: must be a number, got null");
+  EXPECT_EQ(error(R"({"iterations": 3, "q_estimator": "oracle"})"),
+            "q_estimator = 'oracle' is not one of: critic, rollout");
+  EXPECT_EQ(o, DaggerOptions());
 }
 
 }  // namespace

@@ -88,16 +88,42 @@ TEST(PpoConfigTest, JsonRoundTripAndOverrides) {
   EXPECT_EQ(o.learning_rate, 5e-4);
   EXPECT_EQ(o.batch_size, 256);  // untouched
 
+  const PpoConfig before = o;
   absl::Status s = ApplyJson(nlohmann::json{{"n_epoch", 5}}, &o);
-  EXPECT_NE(s.message().find("unknown config field 'n_epoch'"), std::string::npos);
+  EXPECT_NE(s.message().find("n_epoch: unknown key; known keys: env_id, total_timesteps"),
+            std::string::npos);
   s = ApplyJson(nlohmann::json{{"n_epochs", "five"}}, &o);
-  EXPECT_NE(s.message().find("'n_epochs'"), std::string::npos);
+  EXPECT_EQ(std::string(s.message()), "n_epochs: must be an integer, got \"five\"");
   s = ApplyJson(nlohmann::json{{"num_envs", 1e12}}, &o);
-  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(std::string(s.message()), "num_envs: must be an integer, got 1000000000000.0");
   s = ApplyJson(nlohmann::json{{"num_envs", 4000000000LL}}, &o);
-  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(std::string(s.message()),
+            "num_envs: must be an integer in -2147483648..2147483647, got 4000000000");
   s = ApplyJson(nlohmann::json{{"seed", -1}}, &o);
-  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(std::string(s.message()),
+            "seed: must be an integer in 0..18446744073709551615, got -1");
+  s = ApplyJson(nlohmann::json{{"gamma", "x"}}, &o);
+  EXPECT_EQ(std::string(s.message()), "gamma: must be a number, got \"x\"");
+  s = ApplyJson(nlohmann::json{{"hidden", {64, 64.5}}}, &o);
+  EXPECT_EQ(std::string(s.message()), "hidden[1]: must be an integer, got 64.5");
+  s = ApplyJson(nlohmann::json{{"n_epochs", 3}, {"activation", 1}}, &o);
+  EXPECT_EQ(std::string(s.message()), "activation: must be a string, got 1");
+  EXPECT_EQ(o, before);  // nothing applied from a rejected object, not even n_epochs
+}
+
+TEST(PpoConfigTest, JsonRoundTripGivesAnEqualConfig) {
+  for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1"}) {
+    PpoConfig c = *PpoPreset(env);
+    c.seed = 18446744073709551615ULL;
+    c.eval_seed = 1;
+    c.total_timesteps = 999999999;
+    c.hidden = {3, 1024, 7};
+    c.activation = "relu";
+    c.threads = 2;
+    PpoConfig back;
+    ASSERT_TRUE(ApplyJson(nlohmann::json::parse(ToJson(c).dump()), &back).ok());
+    EXPECT_EQ(back, c) << env;
+  }
 }
 
 }  // namespace

@@ -187,5 +187,80 @@ TEST_F(PpoTeacherFileTest, WrongVersionOrEnvironmentIsAClearError) {
   EXPECT_EQ(PpoTeacher::Load(Path("missing.json")).status().code(), absl::StatusCode::kNotFound);
 }
 
+// ToJson -> FromJson -> ToJson gives the same bytes; a teacher with an observation normaliser.
+TEST(PpoTeacherJsonTest, RoundTripGivesTheSameBytesAndConfig) {
+  PpoConfig c = *PpoPreset("MountainCar-v0");
+  c.total_timesteps = 256;
+  c.eval_interval = 0;
+  c.seed = 18446744073709551615ULL;
+  absl::StatusOr<TrainResult> trained = TrainPpo(c);
+  ASSERT_TRUE(trained.ok()) << trained.status();
+  const PpoTeacher& t = trained->teacher;
+  ASSERT_TRUE(t.normalizer().has_value());
+  const std::string text = t.ToJson().dump();
+  absl::StatusOr<PpoTeacher> back = PpoTeacher::FromJson(nlohmann::json::parse(text));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->ToJson().dump(), text);
+  EXPECT_EQ(back->config(), t.config());
+  EXPECT_TRUE(back->Equal(t));
+}
+
+TEST(PpoTeacherJsonTest, ErrorsNameTheKeyAndOptionalFieldsStayOptional) {
+  PpoConfig c = *PpoPreset("MountainCar-v0");
+  c.total_timesteps = 256;
+  c.eval_interval = 0;
+  const PpoTeacher t = TrainPpo(c)->teacher;
+  auto error = [](const nlohmann::json& j) {
+    return std::string(PpoTeacher::FromJson(j).status().message());
+  };
+  // Files saved before the reward scale was recorded load with scale 1.
+  nlohmann::json j = t.ToJson();
+  j.erase("reward_scale");
+  absl::StatusOr<PpoTeacher> old = PpoTeacher::FromJson(j);
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->reward_scale(), 1.0);
+  j = t.ToJson();
+  j["reward_scale"] = 0;
+  EXPECT_EQ(error(j), "reward_scale: must be > 0, got 0");
+  j = t.ToJson();
+  j.erase("obs_normalizer");
+  EXPECT_EQ(error(j), "obs_normalizer: required key is missing (null for none)");
+  j = t.ToJson();
+  j["obs_normalizer"]["stats"]["var"][1] = -1.0;
+  EXPECT_EQ(error(j), "obs_normalizer: stats: var: entry 1 is -1: must be >= 0");
+  j = t.ToJson();
+  j["config"]["gamma"] = "x";
+  EXPECT_EQ(error(j), "config: gamma: must be a number, got \"x\"");
+  j = t.ToJson();
+  j["config"]["gamma"] = 1.5;
+  EXPECT_EQ(error(j), "config: gamma = 1.5 is out of range: allowed (0, 1]");
+  j = t.ToJson();
+  j["config"]["colour"] = "red";
+  EXPECT_NE(error(j).find("config: colour: unknown key"), std::string::npos);
+  j = t.ToJson();
+  j.erase("config");
+  EXPECT_EQ(error(j), "config: required key is missing");
+  j = t.ToJson();
+  j["env_id"] = "Acrobot-v1";
+  EXPECT_EQ(error(j), "env_id: \"Acrobot-v1\" differs from config.env_id \"MountainCar-v0\"");
+  j = t.ToJson();
+  j["actor"]["sizes"][0] = 1.5;
+  EXPECT_EQ(error(j), "actor.sizes[0]: must be an integer, got 1.5");
+  j = t.ToJson();
+  j["critic"]["params"][3] = 1e39;
+  EXPECT_EQ(error(j), "critic.params[3]: must be a number within float32 range, got 1e+39");
+  j = t.ToJson();
+  j["actor"]["activation"] = "sigmoid";
+  EXPECT_EQ(error(j), "actor.activation: must be \"tanh\" or \"relu\", got \"sigmoid\"");
+  j = t.ToJson();
+  j.erase("critic");
+  EXPECT_EQ(error(j), "critic: required key is missing");
+  j = t.ToJson();
+  j["version"] = "1";  // once an exception from nlohmann's get<int>
+  EXPECT_EQ(error(j), "version: must be an integer, got \"1\"");
+  j["version"] = int64_t{1} << 32;  // once truncated to 0 by get<int>
+  EXPECT_NE(error(j).find("unsupported PPO teacher format version 4294967296"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace xrl::rl

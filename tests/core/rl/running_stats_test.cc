@@ -63,6 +63,31 @@ TEST(ObservationNormalizerTest, JsonRoundTripIsExact) {
   EXPECT_FALSE(back.FromJson(nlohmann::json{{"clip", 1}}).ok());
 }
 
+TEST(ObservationNormalizerTest, BadJsonIsAnErrorNamingTheKeyAndChangesNothing) {
+  ObservationNormalizer norm(2, 5.0);
+  norm.Update(std::vector<float>{0.1f, 2.5f}, 1);
+  const nlohmann::json good = norm.ToJson();
+  ObservationNormalizer back;
+  ASSERT_TRUE(back.FromJson(good).ok());
+  nlohmann::json j = good;
+  j["stats"]["var"][0] = -0.5;
+  EXPECT_EQ(std::string(back.FromJson(j).message()), "stats: var: entry 0 is -0.5: must be >= 0");
+  j = good;
+  j["stats"]["mean"].push_back(1.0);
+  EXPECT_EQ(std::string(back.FromJson(j).message()), "stats: var: has 2 entries, mean has 3");
+  j = good;
+  j["stats"]["count"] = "many";
+  EXPECT_EQ(std::string(back.FromJson(j).message()),
+            "stats: count: must be a number, got \"many\"");
+  j = good;
+  j["clip"] = -1.0;
+  EXPECT_EQ(std::string(back.FromJson(j).message()), "clip: must be > 0, got -1");
+  j = good;
+  j.erase("stats");
+  EXPECT_EQ(std::string(back.FromJson(j).message()), "stats: required key is missing");
+  EXPECT_EQ(back.ToJson(), good);  // the failed reads left it as the good one made it
+}
+
 TEST(RewardNormalizerTest, ScalesByReturnStdAndRestartsOnEnd) {
   RewardNormalizer norm(1, 1.0, 5.0);
   std::vector<double> r = {1.0};

@@ -154,5 +154,96 @@ TEST(CartTest, OptionsValidateAndMapFromJson) {
   EXPECT_FALSE(o.Validate().ok());
 }
 
+TEST(CartTest, OptionsJsonRoundTripGivesEqualOptions) {
+  CartOptions o;
+  o.max_depth = 7;
+  o.min_samples_split = 11;
+  o.min_samples_leaf = 5;
+  o.criterion = "entropy";
+  o.merge_same_action_leaves = true;
+  CartOptions back;
+  ASSERT_TRUE(ApplyJson(nlohmann::json::parse(ToJson(o).dump()), &back).ok());
+  EXPECT_EQ(back, o);
+  EXPECT_EQ(ToJson(back).dump(),
+            R"({"criterion":"entropy","max_depth":7,"merge_same_action_leaves":true,)"
+            R"("min_samples_leaf":5,"min_samples_split":11})");
+}
+
+TEST(CartTest, OptionsJsonErrorsNameTheKeyAndLeaveTheOptions) {
+  CartOptions o;
+  const CartOptions before = o;
+  auto error = [&](const char* text) {
+    return std::string(ApplyJson(nlohmann::json::parse(text), &o).message());
+  };
+  EXPECT_EQ(error(R"({"max_depth": "x"})"), "max_depth: must be an integer, got \"x\"");
+  EXPECT_EQ(error(R"({"min_samples_leaf": 1099511627776})"),
+            "min_samples_leaf: must be an integer in -2147483648..2147483647, got 1099511627776");
+  EXPECT_EQ(error(R"({"max_depth": 2.5})"), "max_depth: must be an integer, got 2.5");
+  EXPECT_EQ(error(R"({"merge_same_action_leaves": 1})"),
+            "merge_same_action_leaves: must be true or false, got 1");
+  EXPECT_EQ(error(R"({"max_depth": 2, "depth": 2})"),
+            "depth: unknown key; known keys: max_depth, min_samples_split, min_samples_leaf, "
+            "criterion, merge_same_action_leaves");
+  EXPECT_EQ(error("[]"), "must be a JSON object, got []");
+  EXPECT_EQ(o, before);  // nothing applied from a rejected object
+}
+
+TEST(CartTest, FlatJsonErrorsNameTheKey) {
+  const DecisionTree tree = *FitCart(FromRule(200, 3, ByVelocity), CartOptions());
+  nlohmann::json j = tree.ToJson();
+  j.erase("criterion");  // every saved tree has one
+  EXPECT_EQ(DecisionTree::FromJson(j).status().message(), "criterion: required key is missing");
+  j = tree.ToJson();
+  j["criterion"] = "mse";
+  EXPECT_NE(DecisionTree::FromJson(j).status().message().find("criterion = 'mse'"),
+            std::string::npos);
+  j = tree.ToJson();
+  j["nodes"]["samples"][1] = 2.5;
+  EXPECT_EQ(DecisionTree::FromJson(j).status().message(),
+            "nodes.samples[1]: must be an integer, got 2.5");
+  j = tree.ToJson();
+  j["nodes"]["feature"][0] = int64_t{1} << 40;
+  EXPECT_EQ(DecisionTree::FromJson(j).status().message(),
+            "nodes.feature[0]: must be an integer in -2147483648..2147483647, got 1099511627776");
+  j = tree.ToJson();
+  j["format"] = "xrl.dataset";
+  EXPECT_EQ(DecisionTree::FromJson(j).status().message(),
+            "format: must be \"xrl.decision_tree\" for a decision tree file, got \"xrl.dataset\"");
+  j["format"] = 5;  // once an exception from nlohmann's value()
+  EXPECT_EQ(DecisionTree::FromJson(j).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(DecisionTree::FromJson(nlohmann::json(3)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+// A tree saved by an earlier build (format version 1, written before the JSON reader) still loads.
+TEST(CartTest, LoadsATreeSavedBefore) {
+  const auto tree = DecisionTree::FromJson(nlohmann::json::parse(R"({
+      "format": "xrl.decision_tree", "version": 1, "env_id": "MountainCar-v0", "obs_dim": 2,
+      "num_actions": 3, "criterion": "gini",
+      "nodes": {"feature": [1, -1, -1], "threshold": [0.01, 0.0, 0.0], "left": [1, -1, -1],
+                "right": [2, -1, -1], "samples": [10, 6, 4], "weighted_samples": [10.0, 6.0, 4.0],
+                "impurity": [0.48, 0.0, 0.0], "value": [[6.0, 0.0, 4.0], [6.0, 0.0, 0.0],
+                [0.0, 0.0, 4.0]]}})"));
+  ASSERT_TRUE(tree.ok()) << tree.status();
+  EXPECT_EQ(tree->Act(std::vector<float>{0.0f, 0.02f}), 2);
+  EXPECT_EQ(tree->Act(std::vector<float>{0.0f, 0.0f}), 0);
+}
+
+TEST(CartTest, WeightsMustBeFiniteAndNonNegative) {
+  const data::Dataset d = FromRule(50, 1, ByVelocity);
+  std::vector<double> w(50, 1.0);
+  EXPECT_TRUE(FitCart(d, CartOptions(), w).ok());
+  w[7] = -0.5;
+  absl::StatusOr<DecisionTree> bad = FitCart(d, CartOptions(), w);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("row 7"), std::string::npos) << bad.status();
+  w[7] = std::nan("");
+  EXPECT_NE(FitCart(d, CartOptions(), w).status().message().find("row 7"), std::string::npos);
+  w[7] = INFINITY;
+  EXPECT_FALSE(FitCart(d, CartOptions(), w).ok());
+  w.resize(49);
+  EXPECT_NE(FitCart(d, CartOptions(), w).status().message().find("49 entries"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace xrl::students

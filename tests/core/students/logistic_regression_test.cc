@@ -120,5 +120,75 @@ TEST(LogRegTest, OptionsValidateNameTheField) {
   EXPECT_FALSE(ApplyJson(nlohmann::json{{"penalty", "l1"}}, &o).ok());
 }
 
+TEST(LogRegTest, OptionsJsonRoundTripGivesEqualOptions) {
+  const LogRegOptions o = {.C = 0.25, .standardize = true, .max_iter = 17, .tol = 1e-8};
+  LogRegOptions back;
+  ASSERT_TRUE(ApplyJson(nlohmann::json::parse(ToJson(o).dump()), &back).ok());
+  EXPECT_EQ(back, o);
+  EXPECT_EQ(ToJson(back).dump(), R"({"C":0.25,"max_iter":17,"standardize":true,"tol":1e-08})");
+}
+
+TEST(LogRegTest, OptionsJsonErrorsNameTheKey) {
+  LogRegOptions o;
+  auto error = [&](const char* text) {
+    return std::string(ApplyJson(nlohmann::json::parse(text), &o).message());
+  };
+  EXPECT_EQ(error(R"({"C": "big"})"), "C: must be a number, got \"big\"");
+  EXPECT_EQ(error(R"({"max_iter": 1.5})"), "max_iter: must be an integer, got 1.5");
+  EXPECT_EQ(error(R"({"max_iter": 4294967296})"),
+            "max_iter: must be an integer in -2147483648..2147483647, got 4294967296");
+  EXPECT_EQ(error(R"({"penalty": "l1"})"),
+            "penalty: unknown key; known keys: C, standardize, max_iter, tol");
+  EXPECT_EQ(o, LogRegOptions());
+}
+
+TEST(LogRegTest, ModelJsonErrorsNameTheKey) {
+  const LogisticRegression model = *FitLogisticRegression(Load("CartPole-v1"), {});
+  nlohmann::json j = model.ToJson();
+  j.erase("iterations");  // every saved model has it
+  EXPECT_EQ(LogisticRegression::FromJson(j).status().message(),
+            "iterations: required key is missing");
+  j = model.ToJson();
+  j["coef"][0][2] = "x";
+  EXPECT_EQ(LogisticRegression::FromJson(j).status().message(),
+            "coef[0][2]: must be a number, got \"x\"");
+  j = model.ToJson();
+  j["version"] = "1";  // once an exception from nlohmann's value()
+  EXPECT_EQ(LogisticRegression::FromJson(j).status().message(),
+            "version: must be an integer, got \"1\"");
+  j = model.ToJson();
+  j["classes"] = {1, 0};
+  EXPECT_FALSE(LogisticRegression::FromJson(j).ok());
+}
+
+// A model saved by an earlier build still loads.
+TEST(LogRegTest, LoadsAModelSavedBefore) {
+  const auto model = LogisticRegression::FromJson(nlohmann::json::parse(R"({
+      "format": "xrl.logistic_regression", "version": 1, "env_id": "CartPole-v1", "obs_dim": 4,
+      "num_actions": 2, "classes": [0, 1], "coef": [[0.0, 0.0, 1.0, 2.0]], "intercept": [0.5],
+      "mean": [], "scale": [], "feature_std": [1.0, 1.0, 0.1, 0.5], "iterations": 9})"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->Act(std::vector<float>{0, 0, 0, 0}), 1);
+  EXPECT_EQ(model->Act(std::vector<float>{0, 0, 0, -1}), 0);
+  EXPECT_EQ(model->iterations(), 9);
+}
+
+TEST(LogRegTest, WeightsMustBeFiniteAndNonNegative) {
+  const data::Dataset d = Load("CartPole-v1");
+  std::vector<double> w(d.size(), 1.0);
+  w[123] = -1.0;
+  absl::StatusOr<LogisticRegression> bad = FitLogisticRegression(d, {}, w);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("row 123"), std::string::npos) << bad.status();
+  w[123] = std::nan("");
+  EXPECT_NE(FitLogisticRegression(d, {}, w).status().message().find("row 123"), std::string::npos);
+  w[123] = INFINITY;
+  EXPECT_FALSE(FitLogisticRegression(d, {}, w).ok());
+  w[123] = 0.0;  // zero is allowed
+  EXPECT_TRUE(FitLogisticRegression(d, {}, w).ok());
+  w.pop_back();
+  EXPECT_FALSE(FitLogisticRegression(d, {}, w).ok());
+}
+
 }  // namespace
 }  // namespace xrl::students
