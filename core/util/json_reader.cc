@@ -26,24 +26,29 @@ std::string Quote(const nlohmann::json& v) {
   return s + "...";
 }
 
-// The conversions write *out or return false with *error set to the problem's message (path
-// included). They are called only while no error is recorded.
-bool Problem(const std::string& path, absl::string_view what, const nlohmann::json& v,
-             absl::Status* error) {
-  *error = absl::InvalidArgumentError(absl::StrCat(path, ": must be ", what, ", got ", Quote(v)));
+// Why a conversion failed: the problem, and where below the value being converted ("[3][0]" for
+// an element of a nested array; empty for the value itself). Built only on failure, so reading a
+// large array allocates nothing per element.
+struct Failure {
+  std::string where;
+  std::string problem;
+};
+
+// The conversions write *out, or return false and describe the problem in *failure.
+bool Problem(absl::string_view what, const nlohmann::json& v, Failure* failure) {
+  failure->problem = absl::StrCat("must be ", what, ", got ", Quote(v));
   return false;
 }
 
-bool Convert(const nlohmann::json& v, const std::string& path, bool* out, absl::Status* error) {
-  if (!v.is_boolean()) return Problem(path, "true or false", v, error);
+bool Convert(const nlohmann::json& v, bool* out, Failure* failure) {
+  if (!v.is_boolean()) return Problem("true or false", v, failure);
   *out = v.get<bool>();
   return true;
 }
 
 template <typename Int>
-bool ConvertInteger(const nlohmann::json& v, const std::string& path, Int* out,
-                    absl::Status* error) {
-  if (!v.is_number_integer()) return Problem(path, "an integer", v, error);
+bool ConvertInteger(const nlohmann::json& v, Int* out, Failure* failure) {
+  if (!v.is_number_integer()) return Problem("an integer", v, failure);
   // nlohmann keeps a JSON integer as uint64_t when it is non-negative and was parsed, else as
   // int64_t: compare in the stored type, so nothing wraps or truncates.
   bool in_range = false;
@@ -57,55 +62,55 @@ bool ConvertInteger(const nlohmann::json& v, const std::string& path, Int* out,
     if (in_range) *out = static_cast<Int>(s);
   }
   if (in_range) return true;
-  return Problem(path,
-                 absl::StrCat("an integer in ", std::numeric_limits<Int>::min(), "..",
+  return Problem(absl::StrCat("an integer in ", std::numeric_limits<Int>::min(), "..",
                               std::numeric_limits<Int>::max()),
-                 v, error);
+                 v, failure);
 }
 
-bool Convert(const nlohmann::json& v, const std::string& path, int* out, absl::Status* error) {
-  return ConvertInteger(v, path, out, error);
+bool Convert(const nlohmann::json& v, int* out, Failure* failure) {
+  return ConvertInteger(v, out, failure);
 }
-bool Convert(const nlohmann::json& v, const std::string& path, int64_t* out, absl::Status* error) {
-  return ConvertInteger(v, path, out, error);
+bool Convert(const nlohmann::json& v, int64_t* out, Failure* failure) {
+  return ConvertInteger(v, out, failure);
 }
-bool Convert(const nlohmann::json& v, const std::string& path, uint64_t* out, absl::Status* error) {
-  return ConvertInteger(v, path, out, error);
+bool Convert(const nlohmann::json& v, uint64_t* out, Failure* failure) {
+  return ConvertInteger(v, out, failure);
 }
 
-bool Convert(const nlohmann::json& v, const std::string& path, double* out, absl::Status* error) {
-  if (!v.is_number()) return Problem(path, "a number", v, error);
+bool Convert(const nlohmann::json& v, double* out, Failure* failure) {
+  if (!v.is_number()) return Problem("a number", v, failure);
   const double d = v.get<double>();
-  if (!std::isfinite(d)) return Problem(path, "a finite number", v, error);
+  if (!std::isfinite(d)) return Problem("a finite number", v, failure);
   *out = d;
   return true;
 }
 
-bool Convert(const nlohmann::json& v, const std::string& path, float* out, absl::Status* error) {
+bool Convert(const nlohmann::json& v, float* out, Failure* failure) {
   double d = 0.0;
-  if (!Convert(v, path, &d, error)) return false;
+  if (!Convert(v, &d, failure)) return false;
   const float f = static_cast<float>(d);
-  if (!std::isfinite(f)) return Problem(path, "a number within float32 range", v, error);
+  if (!std::isfinite(f)) return Problem("a number within float32 range", v, failure);
   *out = f;
   return true;
 }
 
-bool Convert(const nlohmann::json& v, const std::string& path, std::string* out,
-             absl::Status* error) {
-  if (!v.is_string()) return Problem(path, "a string", v, error);
+bool Convert(const nlohmann::json& v, std::string* out, Failure* failure) {
+  if (!v.is_string()) return Problem("a string", v, failure);
   *out = v.get<std::string>();
   return true;
 }
 
 template <typename T>
-bool Convert(const nlohmann::json& v, const std::string& path, std::vector<T>* out,
-             absl::Status* error) {
-  if (!v.is_array()) return Problem(path, "an array", v, error);
+bool Convert(const nlohmann::json& v, std::vector<T>* out, Failure* failure) {
+  if (!v.is_array()) return Problem("an array", v, failure);
   std::vector<T> values;
   values.reserve(v.size());
   for (size_t i = 0; i < v.size(); ++i) {
     T element{};
-    if (!Convert(v[i], absl::StrCat(path, "[", i, "]"), &element, error)) return false;
+    if (!Convert(v[i], &element, failure)) {
+      failure->where = absl::StrCat("[", i, "]", failure->where);
+      return false;
+    }
     values.push_back(std::move(element));
   }
   *out = std::move(values);
@@ -151,7 +156,11 @@ bool JsonReader::ReadOptional(absl::string_view key, T* out) {
   const nlohmann::json* v = Lookup(key);
   if (v == nullptr) return false;
   T value{};
-  if (!Convert(*v, PathOf(key), &value, status_.get())) return false;
+  if (Failure failure; !Convert(*v, &value, &failure)) {
+    *status_ =
+        absl::InvalidArgumentError(absl::StrCat(PathOf(key), failure.where, ": ", failure.problem));
+    return false;
+  }
   *out = std::move(value);
   return true;
 }
@@ -174,7 +183,7 @@ std::vector<JsonReader> JsonReader::Objects(absl::string_view key) {
     return out;
   }
   if (!v->is_array()) {
-    Problem(PathOf(key), "an array", *v, status_.get());
+    Fail(key, absl::StrCat("must be an array, got ", Quote(*v)));
     return out;
   }
   for (size_t i = 0; i < v->size() && ok(); ++i) {

@@ -1,5 +1,5 @@
-// Typed reads of a JSON object's fields: the one way core/ turns files on disk and users' config
-// files into structs.
+// Typed reads of a JSON object's fields: the one mechanism by which core/ reads its structs from
+// files on disk and users' config files.
 #ifndef XRL_CORE_UTIL_JSON_READER_H_
 #define XRL_CORE_UTIL_JSON_READER_H_
 
@@ -25,7 +25,8 @@ namespace xrl::util {
 // ("nodes.feature[3]: must be an integer in -2147483648..2147483647, got 2.5"). Ranges narrower
 // than the C++ type's are not checked here: they belong to the struct's Validate().
 //
-// Copies and children share one status. Not thread-safe.
+// Copies and children share one status (each keeps its own record of the keys asked for, see
+// RejectUnknownKeys). Not thread-safe.
 class JsonReader {
  public:
   // `object` must outlive the reader and every reader made from it. `path` names it in errors: ""
