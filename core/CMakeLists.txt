@@ -43,6 +43,11 @@ add_library(xrl_core STATIC
   students/impurity.cc
   students/logistic_regression.cc
   students/policy_file.cc
+  tune/cmaes.cc
+  tune/compact_tree.cc
+  tune/exhaustive_depth2.cc
+  tune/return_evaluator.cc
+  tune/tune_tree.cc
   util/base64.cc
   util/file_io.cc
   util/helper_thread.cc

@@ -55,6 +55,13 @@ xrl_add_test(core_imitation_test LABEL unit
     core/imitation/dagger_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_tune_test LABEL unit
+  SOURCES
+    core/tune/cmaes_test.cc
+    core/tune/exhaustive_depth2_test.cc
+    core/tune/tune_tree_test.cc
+  LIBS xrl_core)
+
 xrl_add_test(core_report_test LABEL unit
   SOURCES
     core/report/agent_selection_test.cc

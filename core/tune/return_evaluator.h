@@ -1,0 +1,53 @@
+// Mean undiscounted return of a tree over a fixed set of episodes (the tuners' "search set"):
+// one environment instance reused for every call, the tree read through CompactTree's
+// allocation-free Act, no per-step virtual policy call and no allocation per evaluation.
+#ifndef XRL_CORE_TUNE_RETURN_EVALUATOR_H_
+#define XRL_CORE_TUNE_RETURN_EVALUATOR_H_
+
+#include <cstdint>
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/envs/env.h"
+#include "core/tune/compact_tree.h"
+
+namespace xrl::tune {
+
+// Not thread-safe (it owns one environment); give each thread its own. Movable.
+class ReturnEvaluator {
+ public:
+  // Episode i (0 <= i < episodes) is reset with seed + i, as eval::Evaluate does, so a tree
+  // scores here exactly what Evaluate reports for {episodes, seed}. NotFoundError for an unknown
+  // env; InvalidArgumentError unless 1 <= episodes <= 100000.
+  static absl::StatusOr<ReturnEvaluator> Create(std::string_view env_id, int episodes,
+                                                uint64_t seed);
+
+  // InvalidArgumentError naming the node unless every split's feature is in [0, obs_dim) and
+  // every leaf's action in [0, num_actions): the precondition of the calls below.
+  absl::Status Check(const CompactTree& tree) const;
+
+  // Mean return of `tree` over the episodes. With `visited`, also appends every observation the
+  // tree acts on, row-major (obs_dim() floats per row), in episode and step order.
+  // Precondition: Check(tree) is OK.
+  double MeanReturn(const CompactTree& tree, std::vector<float>* visited = nullptr);
+
+  int episodes() const { return episodes_; }
+  uint64_t seed() const { return seed_; }
+  int obs_dim() const { return env_->obs_dim(); }
+  int num_actions() const { return env_->num_actions(); }
+  const envs::EnvSpec& spec() const { return env_->spec(); }
+
+ private:
+  ReturnEvaluator(std::unique_ptr<envs::Env> env, int episodes, uint64_t seed);
+
+  std::unique_ptr<envs::Env> env_;
+  int episodes_;
+  uint64_t seed_;
+  std::vector<float> obs_;  // scratch, obs_dim() entries
+};
+
+}  // namespace xrl::tune
+
+#endif  // XRL_CORE_TUNE_RETURN_EVALUATOR_H_
