@@ -15,7 +15,9 @@ add_library(xrl_core STATIC
   envs/vector_env.cc
   eval/evaluate.cc
   eval/fidelity.cc
+  explain/counterfactual.cc
   explain/decision_explanation.cc
+  explain/regions.cc
   explain/tree_export.cc
   imitation/action_values.cc
   imitation/dagger.cc
