@@ -12,38 +12,55 @@ DATA=$3
 source "$(dirname "$0")/lib.sh"
 start_server
 
-# The chain, waiting for each job; -o json gives one object per job.
+# The chain, waiting for each job; -o json gives one Job message per job (protobuf's JSON mapping:
+# proto field names, enums by name, 64-bit integers as strings, `response.<kind>` when done).
 ctl -o json submit train --env CartPole-v1 --timesteps 5120 --seed 3 --wait >"$work/train.json"
 check '[[ $? -eq 0 ]]' "train --wait"
 train=$(json "$work/train.json" "d['id']")
 check '[[ "$(json "$work/train.json" "d[\"state\"]")" == SUCCEEDED ]]' "train succeeded"
 check '[[ "$(json "$work/train.json" "d[\"done\"]")" == True ]]' "train done"
 check '[[ -f "$work/data/artifacts/$train.json" ]]' "teacher artifact on disk"
+check '[[ "$(json "$work/train.json" "int(d[\"response\"][\"train\"][\"timesteps\"]) >= 5120 and int(d[\"spec\"][\"train\"][\"timesteps\"]) == 5120")" == True ]]' \
+  "train result: timesteps (an int64, printed as a string)"
+check '[[ "$(json "$work/train.json" "d[\"spec\"][\"train\"][\"seed\"], len(d[\"response\"][\"train\"][\"curve\"]) > 0")" == "3 True" ]]' \
+  "train spec seed and training curve"
 ctl -o json submit collect --teacher "$train" --steps 800 --wait >"$work/collect.json"
 dataset=$(json "$work/collect.json" "d['id']")
-check '[[ "$(json "$work/collect.json" "d[\"result\"][\"rows\"]")" == 800 ]]' "collect rows"
+check '[[ "$(json "$work/collect.json" "int(d[\"response\"][\"collect\"][\"rows\"])")" == 800 ]]' "collect rows"
+check '[[ "$(json "$work/collect.json" "sum(int(c) for c in d[\"response\"][\"collect\"][\"class_counts\"])")" == 800 ]]' \
+  "collect class counts add up to the rows"
 ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --wait >"$work/tree.json"
 tree=$(json "$work/tree.json" "d['id']")
-check '[[ "$(json "$work/tree.json" "len(d[\"result\"][\"feature_importances\"])")" == 4 ]]' "importances per feature"
-check '[[ "$(json "$work/tree.json" "d[\"result\"][\"depth\"] <= 2 and d[\"result\"][\"n_leaves\"] <= 4")" == True ]]' "tree size"
-check '[[ "$(json "$work/tree.json" "0.5 < d[\"result\"][\"train_accuracy\"] <= 1")" == True ]]' "train accuracy"
+check '[[ "$(json "$work/tree.json" "len(d[\"response\"][\"distill\"][\"feature_importances\"])")" == 4 ]]' "importances per feature"
+check '[[ "$(json "$work/tree.json" "d[\"response\"][\"distill\"][\"tree\"][\"depth\"] <= 2 and d[\"response\"][\"distill\"][\"tree\"][\"n_leaves\"] <= 4")" == True ]]' "tree size"
+check '[[ "$(json "$work/tree.json" "len(d[\"response\"][\"distill\"][\"tree\"][\"nodes\"]) == 2 * d[\"response\"][\"distill\"][\"tree\"][\"n_leaves\"] - 1")" == True ]]' \
+  "typed tree: one node per leaf and split"
+check '[[ "$(json "$work/tree.json" "0.5 < d[\"response\"][\"distill\"][\"train_accuracy\"] <= 1")" == True ]]' "train accuracy"
+check '[[ "$(json "$work/tree.json" "d[\"spec\"][\"distill\"][\"student\"], d[\"spec\"][\"distill\"][\"method\"], d[\"spec\"][\"distill\"][\"tree\"][\"max_depth\"]")" == "STUDENT_TREE METHOD_BC 2" ]]' \
+  "--max-depth is tree.max_depth; the stored spec names student and method"
+ctl jobs get "$tree" >"$work/tree.txt"
+check 'grep -q "^spec.tree  *max_depth=2" "$work/tree.txt" && grep -q "^result.n_leaves  *[1-4]$" "$work/tree.txt"' \
+  "table output shows the typed spec and result"
+check 'grep -q "^result.feature_importances  *Pole" "$work/tree.txt"' "table names the important features"
 ctl -o json submit distill --dataset "$dataset" --student logreg --wait >"$work/logreg.json"
-check '[[ "$(json "$work/logreg.json" "d[\"state\"]")" == SUCCEEDED ]]' "logreg distill"
+check '[[ "$(json "$work/logreg.json" "d[\"state\"], len(d[\"response\"][\"distill\"][\"logreg\"][\"feature_names\"])")" == "SUCCEEDED 4" ]]' "logreg distill"
 ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method dagger \
   --iterations 3 --wait >"$work/dagger.json"
-check '[[ "$(json "$work/dagger.json" "d[\"state\"], d[\"result\"][\"method\"], len(d[\"result\"][\"rounds\"])")" == "SUCCEEDED dagger 3" ]]' \
+check '[[ "$(json "$work/dagger.json" "d[\"state\"], d[\"response\"][\"distill\"][\"method\"], len(d[\"response\"][\"distill\"][\"rounds\"])")" == "SUCCEEDED METHOD_DAGGER 3" ]]' \
   "dagger distill: 3 rounds"
-check '[[ "$(json "$work/dagger.json" "d[\"result\"][\"aggregated_rows\"]")" == 2400 ]]' \
+check '[[ "$(json "$work/dagger.json" "int(d[\"response\"][\"distill\"][\"aggregated_rows\"])")" == 2400 ]]' \
   "dagger aggregates 3 rounds of the dataset's 800 steps"
+check '[[ "$(json "$work/dagger.json" "d[\"spec\"][\"distill\"][\"dagger\"][\"iterations\"]")" == 3 ]]' \
+  "--iterations is dagger.iterations"
 ctl submit distill --dataset "$dataset" --student tree --iterations 3 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "dagger: only for method dagger or viper" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q "distill.dagger: only for METHOD_DAGGER or METHOD_VIPER" "$work/err"' \
   "dagger options without --method dagger: refused, naming the field"
 ctl submit distill --dataset "$dataset" --student tree --method boosting >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "unknown --method: usage error"
 ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval.json"
-check '[[ "$(json "$work/eval.json" "len(d[\"result\"][\"returns\"])")" == 7 ]]' "returns per episode"
-check '[[ "$(json "$work/eval.json" "\"mean_return\" in d[\"result\"] and \"std_return\" in d[\"result\"]")" == True ]]' "eval summary"
-check '[[ "$(json "$work/eval.json" "0 <= d[\"result\"][\"fidelity\"] <= 1")" == True ]]' "fidelity"
+check '[[ "$(json "$work/eval.json" "len(d[\"response\"][\"evaluate\"][\"returns\"])")" == 7 ]]' "returns per episode"
+check '[[ "$(json "$work/eval.json" "(e := d[\"response\"][\"evaluate\"])[\"min_return\"] <= e[\"mean_return\"] <= e[\"max_return\"] and e[\"std_return\"] >= 0 and e[\"episodes\"] == 7")" == True ]]' "eval summary"
+check '[[ "$(json "$work/eval.json" "0 <= d[\"response\"][\"evaluate\"][\"fidelity\"] <= 1")" == True ]]' "fidelity"
 ctl submit evaluate --policy "$train" --episodes 3 --watch >"$work/out" 2>"$work/err"
 check '[[ $? -eq 0 ]] && grep -q "SUCCEEDED" "$work/err"' "watch prints progress lines"
 extra_jobs=0
@@ -63,22 +80,30 @@ check '[[ "$(json "$work/rules.json" "d[\"format\"]")" == xrl.tree_rules ]]' "js
 ctl rules get "$tree" --format dot >"$work/rules.dot"
 check 'grep -q "digraph Tree" "$work/rules.dot"' "dot rules"
 ctl rules get "$(json "$work/logreg.json" "d['id']")" >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "not a tree" "$work/err"' "rules of a logistic regression refused"
+check '[[ $? -eq 1 ]] && grep -q "logreg student, which has no rules" "$work/err"' "rules of a logistic regression refused"
 ctl -o json explain "$tree" --obs 0.01,0.02,0.03,0.4 >"$work/explain.json"
-check '[[ "$(json "$work/explain.json" "len(d[\"path\"]) >= 1 and d[\"model\"] == \"decision_tree\"")" == True ]]' "tree explanation path"
+check '[[ "$(json "$work/explain.json" "len(d[\"tree\"][\"path\"]) >= 1 and \"logreg\" not in d and \"teacher\" not in d")" == True ]]' "tree explanation path"
+check '[[ "$(json "$work/explain.json" "abs(sum(d[\"probabilities\"]) - 1) < 1e-9, [f[\"name\"] for f in d[\"observation\"]][2]")" == "True Pole Angle" ]]' \
+  "explanation: probabilities and the named observation"
 ctl explain "$tree" --obs 0.01,0.02,0.03,0.4 >"$work/explain.txt"
 check 'grep -q "because Pole" "$work/explain.txt"' "explanation names features"
 ctl -o json explain "$train" --obs 0,0,0,0 >"$work/explain2.json"
-check '[[ "$(json "$work/explain2.json" "d[\"model\"]")" == ppo_teacher ]]' "teacher explanation"
+check '[[ "$(json "$work/explain2.json" "len(d[\"teacher\"][\"sensitivity\"])")" == 4 ]]' "teacher explanation: a sensitivity per feature"
+ctl explain "$train" --obs 0,0,0,0 >"$work/explain2.txt"
+check 'grep -q "value estimate" "$work/explain2.txt" && grep -q "Pole Angular Velocity" "$work/explain2.txt"' \
+  "teacher explanation table"
+ctl -o json explain "$(json "$work/logreg.json" "d['id']")" --obs 0.01,0.02,0.03,0.4 >"$work/explain3.json"
+check '[[ "$(json "$work/explain3.json" "len(d[\"logreg\"][\"contributions\"]) >= 1 and len(d[\"logreg\"][\"contributions\"][0][\"features\"])")" == 4 ]]' \
+  "logistic-regression explanation: contributions per feature"
 ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "observation: observation has 3 values" "$work/err"' "wrong observation length"
 ctl artifacts download "$train" --out "$work/teacher.json"
 check 'cmp -s "$work/teacher.json" "$work/data/artifacts/$train.json"' "download equals the stored artifact"
 ctl -o json datasets upload "$DATA/reference/CartPole-v1_ppo_10k.csv" --env CartPole-v1 >"$work/upload.json"
 upload=$(json "$work/upload.json" "d['id']")
-check '[[ "$(json "$work/upload.json" "d[\"result\"][\"rows\"]")" == 10000 ]]' "upload rows"
+check '[[ "$(json "$work/upload.json" "d[\"kind\"], int(d[\"response\"][\"upload\"][\"rows\"])")" == "upload 10000" ]]' "upload rows"
 ctl -o json submit distill --dataset "$upload" --student tree --max-depth 3 --wait >"$work/ref.json"
-check '[[ "$(json "$work/ref.json" "d[\"result\"][\"train_accuracy\"]")" == 0.9253 ]]' "uploaded dataset gives scikit-learn's depth-3 accuracy"
+check '[[ "$(json "$work/ref.json" "d[\"response\"][\"distill\"][\"train_accuracy\"]")" == 0.9253 ]]' "uploaded dataset gives scikit-learn's depth-3 accuracy"
 ctl submit distill --dataset "$upload" --student tree --method viper >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "needs a dataset collected from a teacher" "$work/err"' \
   "viper on an uploaded dataset (no teacher): refused"
@@ -86,11 +111,59 @@ printf 'obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,x,0,1\n' >"$work/bad.csv"
 ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
 
+# PPO overrides from a file, read as xrl.v1.PpoOverrides: the stored spec has them, and the
+# preset's value for every key the file leaves out.
+printf '{"n_steps": 64, "hidden": [16]}\n' >"$work/ppo.json"
+ctl -o json submit train --env CartPole-v1 --timesteps 1024 --config "$work/ppo.json" --wait \
+  >"$work/small.json"
+check '[[ "$(json "$work/small.json" "(c := d[\"spec\"][\"train\"][\"config\"])[\"n_steps\"], c[\"hidden\"], c[\"num_envs\"], d[\"state\"]")" == "64 [16] 8 SUCCEEDED" ]]' \
+  "--config overrides n_steps and hidden, the preset keeps num_envs"
+# A mistake in the file is refused before anything is submitted, naming the key.
+printf '{"n_steps": 64, "n_stepz": 3}\n' >"$work/typo.json"
+ctl submit train --env CartPole-v1 --config "$work/typo.json" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "n_stepz" "$work/err" && grep -q -- "--config" "$work/err"' \
+  "unknown key in --config: refused (exit 1), naming the key"
+printf '{"num_envs": "eight"}\n' >"$work/mistyped.json"
+ctl submit train --env CartPole-v1 --config "$work/mistyped.json" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "num_envs" "$work/err"' "mistyped value in --config: refused, naming the key"
+printf '{"tree": {"max_depth": 2, "min_samples_leaf": 5, "criterion": "entropy"}}\n' >"$work/options.json"
+ctl -o json submit distill --dataset "$dataset" --student tree --options "$work/options.json" --wait \
+  >"$work/opt.json"
+check '[[ "$(json "$work/opt.json" "(t := d[\"spec\"][\"distill\"][\"tree\"])[\"min_samples_leaf\"], t[\"criterion\"], d[\"response\"][\"distill\"][\"tree\"][\"criterion\"]")" == "5 entropy entropy" ]]' \
+  "distill --options: typed tree options reach the fit"
+printf '{"tree": {"depth": 2}}\n' >"$work/badopt.json"
+ctl submit distill --dataset "$dataset" --student tree --options "$work/badopt.json" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "depth" "$work/err" && grep -q -- "--options" "$work/err"' \
+  "unknown key in --options: refused, naming it"
+
+# Listing: the basic view by default (no results, no progress figures), every page followed.
+jobs_so_far=$((11 + extra_jobs))
 ctl -o json jobs list >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == $((9 + extra_jobs)) ]]' "every job listed"
-check '[[ "$(json "$work/list.json" "d[0][\"id\"]")" == "$train" ]]' "submission order"
-ctl -o json jobs list --kind distill >"$work/list.json"
-check '[[ "$(json "$work/list.json" "len(d)")" == 4 ]]' "filter by kind"
+check '[[ "$(json "$work/list.json" "len(d[\"jobs\"]), d[\"next_page_token\"]")" == "$jobs_so_far " ]]' "every job listed"
+check '[[ "$(json "$work/list.json" "d[\"jobs\"][0][\"id\"]")" == "$train" ]]' "submission order"
+check '[[ "$(json "$work/list.json" "[int(j[\"sequence\"]) for j in d[\"jobs\"]] == list(range(1, len(d[\"jobs\"]) + 1))")" == True ]]' \
+  "sequence numbers 1, 2, ... in listing order"
+check '[[ "$(json "$work/list.json" "any(\"response\" in j or \"metrics\" in j for j in d[\"jobs\"])")" == False ]]' \
+  "jobs list defaults to the basic view: no response, no metrics"
+check '[[ "$(json "$work/list.json" "all(\"spec\" in j for j in d[\"jobs\"])")" == True ]]' "the basic view keeps the spec"
+ctl -o json jobs list --view full >"$work/full.json"
+check '[[ "$(json "$work/full.json" "all(\"response\" in j for j in d[\"jobs\"] if j[\"state\"] == \"SUCCEEDED\") and len(d[\"jobs\"]) == $jobs_so_far")" == True ]]' \
+  "jobs list --view full has every succeeded job's response"
+check '[[ "$(json "$work/full.json" "int(d[\"jobs\"][0][\"response\"][\"train\"][\"timesteps\"]) >= 5120")" == True ]]' \
+  "the full listing carries typed results"
+ctl -o json jobs list --page-size 2 >"$work/paged.json"
+check '[[ "$(json "$work/paged.json" "[j[\"id\"] for j in d[\"jobs\"]]")" == "$(json "$work/list.json" "[j[\"id\"] for j in d[\"jobs\"]]")" ]]' \
+  "pages of 2 give the same $jobs_so_far jobs in the same order"
+ctl -o json jobs list --page-size 1000 --view full --kind distill >"$work/one.json"
+check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 5 ]]' "filter by kind"
+ctl jobs list --page-size 3 >"$work/list.txt"
+check '[[ $(grep -c "^j[0-9a-f]\{16\} " "$work/list.txt") -eq $jobs_so_far ]]' "table listing over pages of 3"
+check 'grep -q "^$train  *train  *SUCCEEDED  *100%  *CartPole-v1" "$work/list.txt"' "table row: id, kind, state, progress, env"
+ctl -o json jobs get "$tree" --view basic >"$work/basic.json"
+check '[[ "$(json "$work/basic.json" "\"response\" in d, d[\"state\"], d[\"done\"]")" == "False SUCCEEDED True" ]]' \
+  "jobs get --view basic leaves the response out"
+ctl jobs list --view everything >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "bad --view is a usage error"
 
 # Cancellation of a running job, honoured quickly; the watch then fails with exit 1.
 ctl -o json submit train --env Acrobot-v1 --timesteps 50000000 >"$work/long.json"
@@ -114,10 +187,16 @@ ctl submit distill --dataset "$dataset" --student forest >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "bad --student is a usage error"
 ctl submit train --env CartPole-v1 --timesteps -1 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "negative timesteps is a usage error"
+ctl submit train --env CartPole-v1 --timesteps 0 >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "zero timesteps is a usage error (leave it out for the preset's)"
+ctl submit train --env CartPole-v1 --seed -1 >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "negative seed is a usage error"
+ctl submit train --env CartPole-v1 --config "$work/no-such.json" >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "missing --config file is a usage error"
 ctl jobs cancel j00000000000000ff >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "NOT_FOUND" "$work/err"' "cancel of an unknown job"
 ctl explain "$dataset" --obs 0,0,0,0 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "collect job, which has no such artifact" "$work/err"' "explain of a dataset"
+check '[[ $? -eq 1 ]] && grep -q "is a collect job; a train or distill job is needed" "$work/err"' "explain of a dataset"
 ctl artifacts download "$(json "$work/eval.json" "d['id']")" --out "$work/none.json" >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "has no artifact" "$work/err" && [[ ! -e "$work/none.json" ]]' "evaluate jobs have no artifact"
 ctl rules get "$tree" --format yaml >/dev/null 2>&1
@@ -135,11 +214,11 @@ kill -KILL "$server_pid"
 wait "$server_pid" 2>/dev/null
 start_server
 ctl -o json jobs get "$tree" >"$work/tree2.json"
-check '[[ "$(json "$work/tree2.json" "d[\"result\"][\"n_leaves\"]")" == "$(json "$work/tree.json" "d[\"result\"][\"n_leaves\"]")" ]]' "finished job survives SIGKILL"
+check '[[ "$(json "$work/tree2.json" "d[\"response\"]")" == "$(json "$work/tree.json" "d[\"response\"]")" ]]' "finished job survives SIGKILL (the whole result)"
 ctl -o json jobs watch "$killed" >"$work/killed2.json" 2>/dev/null
 check '[[ $? -eq 0 && "$(json "$work/killed2.json" "d[\"state\"]")" == SUCCEEDED ]]' "interrupted job re-ran to success"
 ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval2.json"
-check '[[ "$(json "$work/eval2.json" "d[\"result\"][\"returns\"]")" == "$(json "$work/eval.json" "d[\"result\"][\"returns\"]")" ]]' "artifact after restart gives the same returns"
+check '[[ "$(json "$work/eval2.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" == "$(json "$work/eval.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" ]]' "artifact after restart gives the same returns"
 ctl jobs delete "$(json "$work/eval2.json" "d['id']")" >/dev/null
 check '[[ $? -eq 0 ]]' "delete a finished job"
 

@@ -18,7 +18,8 @@ pass() { checks=$((checks + 1)); }
 check() { if eval "$1"; then pass; else fail "$2"; fi; }
 
 # The server helpers need XRLD and XRLCTL; start_server sets `port` and `server_pid`.
-# json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE.
+# json FILE EXPR: evaluates a Python expression on the JSON object `d` read from FILE (xrlctl -o json
+# prints protobuf's JSON mapping: 64-bit integers are strings, enums their value names).
 json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
 
 start_server() {
@@ -34,7 +35,7 @@ ctl() { "$XRLCTL" --server "127.0.0.1:$port" "$@"; }
 # wait_state ID STATE: polls until the job is in STATE (10 s at most).
 wait_state() {
   for _ in $(seq 1 200); do
-    ctl -o json jobs get "$1" >"$work/poll.json" 2>/dev/null
+    ctl -o json jobs get "$1" --view basic >"$work/poll.json" 2>/dev/null
     [[ "$(json "$work/poll.json" "d['state']")" == "$2" ]] && return 0
     sleep 0.05
   done

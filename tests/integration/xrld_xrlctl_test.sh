@@ -99,6 +99,9 @@ expect_rc 2 "reset without seed" -- ctl env reset CartPole-v1
 expect_rc 2 "bad output format" -- ctl -o yaml envs list
 expect_rc 2 "unknown flag" -- ctl envs list --frobnicate
 expect_rc 2 "bad seed" -- ctl env reset CartPole-v1 --seed minus-one
+expect_rc 2 "negative seed" -- ctl env reset CartPole-v1 --seed -1
+expect_rc 2 "seed past 2^64-1" -- ctl env reset CartPole-v1 --seed 18446744073709551616
+expect_rc 0 "seed 2^64-1" -- ctl env reset CartPole-v1 --seed 18446744073709551615
 expect_rc 1 "server not reachable" -- "$XRLCTL" --server 127.0.0.1:1 envs list
 expect_in "$work/err" "cannot reach xrld at 127.0.0.1:1" "unreachable message"
 expect_rc 2 "xrld bad port" -- "$XRLD" --listen 127.0.0.1:99999 --data-dir "$work/data2"
