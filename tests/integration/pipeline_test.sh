@@ -56,12 +56,32 @@ check 'grep -q "|--- " "$r/rules/cartpole-v1-tree-d3.txt"' "text rules in export
 
 # The pipeline is a job with its children.
 ctl -o json jobs list --parent "$pipeline" >"$work/children.json"
-check '[[ "$(json "$work/children.json" "len(d)")" == 39 ]]' "39 child jobs (13 per environment)"
-check '[[ "$(json "$work/children.json" "sorted(set(j[\"state\"] for j in d))")" == "['"'"'SUCCEEDED'"'"']" ]]' \
+check '[[ "$(json "$work/children.json" "len(d[\"jobs\"])")" == 39 ]]' "39 child jobs (13 per environment)"
+check '[[ "$(json "$work/children.json" "sorted(set(j[\"state\"] for j in d[\"jobs\"]))")" == "['"'"'SUCCEEDED'"'"']" ]]' \
   "every child succeeded"
+check '[[ "$(json "$work/children.json" "all(j[\"parent\"] == \"$pipeline\" for j in d[\"jobs\"])")" == True ]]' \
+  "every child names its pipeline"
+ctl -o json jobs list --parent "$pipeline" --page-size 5 >"$work/children-paged.json"
+check '[[ "$(json "$work/children-paged.json" "[j[\"id\"] for j in d[\"jobs\"]]")" == "$(json "$work/children.json" "[j[\"id\"] for j in d[\"jobs\"]]")" ]]' \
+  "the children over pages of 5: the same 39 in the same order"
 ctl -o json jobs get "$pipeline" >"$work/pipeline.json"
 check '[[ "$(json "$work/pipeline.json" "d[\"kind\"], d[\"state\"]")" == "pipeline SUCCEEDED" ]]' \
   "the pipeline job SUCCEEDED"
+# The typed result agrees with the report's results.json, agent by agent (float(): proto JSON
+# prints 500.0 as 500).
+check '[[ "$(json "$work/pipeline.json" "[(a[\"name\"], float(a[\"mean_return\"]), a[\"n_leaves\"]) for e in d[\"response\"][\"pipeline\"][\"envs\"] for a in e[\"agents\"]]")" == "$(json "$r/results.json" "[(a[\"name\"], float(a[\"mean_return\"]), a[\"n_leaves\"]) for e in d[\"envs\"] for a in e[\"agents\"]]")" ]]' \
+  "PipelineResult agents = results.json agents"
+check '[[ "$(json "$work/pipeline.json" "(p := d[\"response\"][\"pipeline\"])[\"files\"][0], len(p[\"files\"]) == sum(1 for _ in __import__(\"pathlib\").Path(\"$r\").rglob(\"*\") if _.is_file())")" == "index.html True" ]]' \
+  "PipelineResult lists the bundle's files, index.html first"
+check '[[ "$(json "$work/pipeline.json" "len(d[\"metrics\"][\"pipeline\"][\"agents\"]), len(d[\"metrics\"][\"pipeline\"][\"children\"])")" == "18 39" ]]' \
+  "pipeline metrics: every agent and every child"
+ctl report download "$pipeline" --out "$work/report2" >"$work/download.txt"
+check '[[ $? -eq 0 ]] && cmp -s "$r/results.json" "$work/report2/results.json"' "report download gives the same bundle"
+check 'grep -q "^CartPole-v1 *tree d3 *[0-9]" "$work/download.txt" && grep -q "report: $work/report2/index.html" "$work/download.txt"' \
+  "report download prints the results table from the typed result"
+ctl -o json report download "$pipeline" --out "$work/report3" >"$work/download.json" 2>/dev/null
+check '[[ "$(json "$work/download.json" "d[\"report\"], len(d[\"envs\"])")" == "$pipeline 3" ]]' \
+  "report download -o json prints the PipelineResult"
 
 # Real headless Chromium renders the page; its script records each figure's rendered size.
 chrome=(chromium --headless --no-sandbox --disable-gpu --disable-background-networking
@@ -115,14 +135,17 @@ ctl pipeline --env all --depths 0 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "depth 0: usage error"
 ctl pipeline --seed 3 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "--env missing: usage error"
-train=$(json "$work/children.json" "[j[\"id\"] for j in d if j[\"kind\"] == \"train\"][0]")
+train=$(json "$work/children.json" "[j[\"id\"] for j in d[\"jobs\"] if j[\"kind\"] == \"train\"][0]")
 ctl report download "$train" --out "$work/nope" >/dev/null 2>"$work/err.txt"
 check '[[ $? -eq 1 ]] && grep -q "report bundle" "$work/err.txt"' "a train job has no report"
 check '[[ ! -e "$work/nope/index.html" ]]' "nothing written for a bad download"
 
 # Cancelling a pipeline from another client cancels its children.
-ctl -o json pipeline --env all --seed 5 >"$work/p2.json"
+# (Seeds are any uint64: this one is 2^64-1.)
+ctl -o json pipeline --env all --seed 18446744073709551615 >"$work/p2.json"
 p2=$(json "$work/p2.json" "d['id']")
+check '[[ "$(json "$work/p2.json" "d[\"spec\"][\"pipeline\"][\"seed\"]")" == 18446744073709551615 ]]' \
+  "a pipeline seed of 2^64-1 is stored as is"
 wait_state "$p2" RUNNING
 check '[[ $? -eq 0 ]]' "second pipeline running"
 ctl jobs cancel "$p2" >/dev/null
@@ -131,12 +154,12 @@ check '[[ $? -eq 0 ]]' "pipeline cancelled"
 stopped=False
 for _ in $(seq 1 100); do
   ctl -o json jobs list --parent "$p2" >"$work/c2.json"
-  stopped=$(json "$work/c2.json" "len(d) > 0 and all(j[\"done\"] for j in d)")
+  stopped=$(json "$work/c2.json" "len(d[\"jobs\"]) > 0 and all(j[\"done\"] for j in d[\"jobs\"])")
   [[ "$stopped" == True ]] && break
   sleep 0.1
 done
 check '[[ "$stopped" == True ]]' "its children are stopped"
-check '[[ "$(json "$work/c2.json" "any(j[\"state\"] == \"CANCELLED\" for j in d)")" == True ]]' \
+check '[[ "$(json "$work/c2.json" "any(j[\"state\"] == \"CANCELLED\" for j in d[\"jobs\"])")" == True ]]' \
   "its children were cancelled"
 
 # Determinism: the same seed gives the same CartPole-v1 results, bit for bit.
