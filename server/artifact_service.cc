@@ -4,7 +4,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
+#include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
+#include "core/explain/regions.h"
 #include "core/explain/tree_export.h"
 #include "core/students/decision_tree.h"
 #include "server/jobs/common.h"
@@ -101,6 +103,60 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
       explain::ExplainDecision(**policy, obs);
   if (!explanation.ok()) return ToGrpcStatus(jobs::Prefixed("observation", explanation.status()));
   *response->mutable_explanation() = ToProto(*explanation);
+  if (job->kind == "distill") {
+    // Students: counterfactuals scaled by the training data's spread (recorded by the distill
+    // job, so no dataset is read per call).
+    absl::StatusOr<JobRecord> full = jobs_->Get(job->id, /*full=*/true);
+    if (!full.ok()) return ToGrpcStatus(full.status());
+    const auto& stds = full->result.distill().feature_std();
+    const std::vector<double> feature_std(stds.begin(), stds.end());
+    absl::StatusOr<explain::Counterfactuals> c =
+        explain::FindCounterfactuals(**policy, obs, feature_std);
+    if (!c.ok()) return ToGrpcStatus(jobs::Prefixed("observation", c.status()));
+    AddCounterfactuals(*c, response->mutable_explanation());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ArtifactServiceImpl::QueryRegions(grpc::ServerContext* context,
+                                               const xrl::v1::QueryRegionsRequest* request,
+                                               xrl::v1::QueryRegionsResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
+  absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"distill"});
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  const xrl::v1::DistillSpec& spec = job->spec.distill();
+  if (spec.student() != xrl::v1::STUDENT_TREE) {
+    return ToGrpcStatus(absl::FailedPreconditionError(
+        absl::StrCat("id: job ", request->id(), " distilled a ", StudentName(spec.student()),
+                     " student; regions are a tree's leaves")));
+  }
+  absl::StatusOr<explain::Box> box = explain::ParseRegionQuery(spec.env_id(), request->where());
+  if (!box.ok()) return ToGrpcStatus(jobs::Prefixed("where", box.status()));
+  absl::StatusOr<nlohmann::json> artifact = artifacts_->Read(request->id());
+  if (!artifact.ok()) return ToGrpcStatus(artifact.status());
+  absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*artifact);
+  if (!tree.ok()) {
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat(
+        "artifact of job ", request->id(), " is not a valid tree: ", tree.status().message())));
+  }
+  // The teacher's visited states: the dataset the tree was distilled from.
+  absl::StatusOr<data::Dataset> dataset = jobs::LoadDataset(*artifacts_, spec.dataset());
+  if (!dataset.ok()) return ToGrpcStatus(dataset.status());
+  absl::StatusOr<std::vector<explain::Region>> regions =
+      explain::QueryRegions(*tree, *box, &*dataset);
+  if (!regions.ok()) return ToGrpcStatus(jobs::Prefixed("where", regions.status()));
+  for (double v : box->lower) response->add_query_lower(v);
+  for (double v : box->upper) response->add_query_upper(v);
+  for (const explain::Region& r : *regions) *response->add_regions() = ToProto(r);
+  if (request->has_action()) {
+    absl::StatusOr<std::optional<std::vector<float>>> witness =
+        explain::FindActionWitness(*tree, *box, request->action());
+    if (!witness.ok()) return ToGrpcStatus(jobs::Prefixed("action", witness.status()));
+    response->set_chooses_action(witness->has_value());
+    if (witness->has_value()) {
+      for (float v : **witness) response->add_witness(v);
+    }
+  }
   return grpc::Status::OK;
 }
 

@@ -1,5 +1,6 @@
-// xrl.v1.ArtifactService: dataset upload, tree rules, per-decision explanations and artifact
-// downloads. Validates, converts and delegates to the job manager, the artifact store and core/.
+// xrl.v1.ArtifactService: dataset upload, tree rules, per-decision explanations (with
+// counterfactuals), region queries and artifact downloads. Validates, converts and delegates to
+// the job manager, the artifact store and core/.
 #ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
 #define XRL_SERVER_ARTIFACT_SERVICE_H_
 
@@ -29,6 +30,9 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
   grpc::Status DownloadArtifact(grpc::ServerContext* context,
                                 const xrl::v1::DownloadArtifactRequest* request,
                                 grpc::ServerWriter<xrl::v1::ArtifactChunk>* writer) override;
+  grpc::Status QueryRegions(grpc::ServerContext* context,
+                            const xrl::v1::QueryRegionsRequest* request,
+                            xrl::v1::QueryRegionsResponse* response) override;
 
  private:
   // The SUCCEEDED job `id` of one of `kinds` (INVALID_ARGUMENT, NOT_FOUND, FAILED_PRECONDITION

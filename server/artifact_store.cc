@@ -34,8 +34,8 @@ absl::StatusOr<std::string> ArtifactStore::ReadBytes(const std::string& job_id) 
   absl::StatusOr<std::string> bytes = util::ReadFile(*path);
   if (!bytes.ok()) {
     // The file exists, so this is permission or I/O trouble, not a missing artifact.
-    return absl::InternalError(absl::StrCat("artifact of job '", job_id,
-                                            "' exists but cannot be read: ", *path));
+    return absl::InternalError(
+        absl::StrCat("artifact of job '", job_id, "' exists but cannot be read: ", *path));
   }
   return bytes;
 }

@@ -19,10 +19,10 @@ struct JobRecord {
   v1::JobState state = v1::QUEUED;
   double progress = 0.0;  // fraction done, 0..1
   v1::JobMetrics metrics;
-  v1::JobResult result;    // set when SUCCEEDED
-  std::string error;       // set when FAILED or CANCELLED
-  int error_code = 0;      // its absl::StatusCode (google.rpc.Code) value
-  int64_t sequence = 0;    // submission order, 1, 2, ... (assigned by the store)
+  v1::JobResult result;        // set when SUCCEEDED
+  std::string error;           // set when FAILED or CANCELLED
+  int error_code = 0;          // its absl::StatusCode (google.rpc.Code) value
+  int64_t sequence = 0;        // submission order, 1, 2, ... (assigned by the store)
   int64_t create_time_ms = 0;  // Unix epoch milliseconds
   int64_t start_time_ms = 0;
   int64_t end_time_ms = 0;

@@ -213,8 +213,8 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
     absl::StatusOr<JobRecord> job = Get(id, /*full=*/true);
     if (!job.ok() || job->version > after_version || job->done()) return job;
     std::unique_lock<std::mutex> lock(mu_);
-    const bool changed = change_cv_.wait_until(
-        lock, deadline, [&] { return stopping_ || changes_ != seen; });
+    const bool changed =
+        change_cv_.wait_until(lock, deadline, [&] { return stopping_ || changes_ != seen; });
     if (!changed || stopping_) {
       lock.unlock();
       return Get(id, /*full=*/true);
@@ -222,9 +222,10 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
     // Any job's change wakes every watcher; one whose job is not running here reads the store at
     // most every 20 ms, so a busy training run does not turn watchers into a stream of reads.
     if (!live_.contains(id)) {
-      change_cv_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
-                                                         std::chrono::milliseconds(20)),
-                            [&] { return stopping_ || live_.contains(id); });
+      change_cv_.wait_until(
+          lock,
+          std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(20)),
+          [&] { return stopping_ || live_.contains(id); });
     }
   }
 }

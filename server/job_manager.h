@@ -107,7 +107,7 @@ class JobManager {
   JobStore* const store_;
   const JobKindRegistry* const kinds_;
   const JobManagerOptions options_;
-  const std::string owner_;  // this manager's name in claims
+  const std::string owner_;                 // this manager's name in claims
   std::vector<std::string> pool_kinds_[2];  // fixed once Start() runs
 
   mutable std::mutex mu_;

@@ -18,9 +18,9 @@ namespace xrl::server {
 
 // Which jobs a List returns, in submission order.
 struct JobFilter {
-  std::string kind;    // empty: any
+  std::string kind;                                // empty: any
   v1::JobState state = v1::JOB_STATE_UNSPECIFIED;  // unspecified: any
-  std::string parent;  // empty: any
+  std::string parent;                              // empty: any
   int64_t after_sequence = 0;  // only jobs submitted after this one (a page token)
   int limit = 100;             // at most this many, >= 1
   // With results and metrics (JOB_VIEW_FULL); else they are left empty.

@@ -19,9 +19,9 @@
 #include "server/job_manager.h"
 #include "server/job_service.h"
 #include "server/jobs/job_kinds.h"
-#include "server/sqlite_job_store.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
+#include "server/sqlite_job_store.h"
 
 namespace {
 

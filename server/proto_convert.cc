@@ -31,6 +31,8 @@ std::string MethodName(v1::Method method) {
       return "dagger";
     case v1::METHOD_VIPER:
       return "viper";
+    case v1::METHOD_TUNE:
+      return "tune";
     default:
       return "bc";
   }
@@ -141,8 +143,7 @@ v1::LogRegOptions ToProto(const students::LogRegOptions& o) {
   return p;
 }
 
-imitation::DaggerOptions DaggerOptionsFrom(const v1::DaggerOptions& p,
-                                           imitation::DaggerOptions o) {
+imitation::DaggerOptions DaggerOptionsFrom(const v1::DaggerOptions& p, imitation::DaggerOptions o) {
   if (p.has_iterations()) o.iterations = p.iterations();
   if (p.has_steps_per_iteration()) o.steps_per_iteration = p.steps_per_iteration();
   if (p.has_beta_decay()) o.beta_decay = p.beta_decay();
@@ -170,6 +171,44 @@ v1::DaggerOptions ToProto(const imitation::DaggerOptions& o) {
                                                                      : v1::Q_ESTIMATOR_CRITIC);
   p.set_gamma(o.q.gamma);
   p.set_horizon(o.q.horizon);
+  return p;
+}
+
+tune::TuneOptions TuneOptionsFrom(const v1::TuneOptions& p, tune::TuneOptions o) {
+  if (p.has_search_episodes()) o.search_episodes = p.search_episodes();
+  if (p.has_search_seed()) o.search_seed = p.search_seed();
+  if (p.has_budget()) o.budget = p.budget();
+  if (p.has_seed()) o.seed = p.seed();
+  if (p.has_initial_sigma()) o.initial_sigma = p.initial_sigma();
+  if (p.has_tune_leaf_actions()) o.tune_leaf_actions = p.tune_leaf_actions();
+  if (p.has_tune_split_features()) o.tune_split_features = p.tune_split_features();
+  if (p.has_round_digits()) o.round_digits = p.round_digits();
+  return o;
+}
+
+v1::TuneOptions ToProto(const tune::TuneOptions& o) {
+  v1::TuneOptions p;
+  p.set_search_episodes(o.search_episodes);
+  p.set_search_seed(o.search_seed);
+  p.set_budget(o.budget);
+  p.set_seed(o.seed);
+  p.set_initial_sigma(o.initial_sigma);
+  p.set_tune_leaf_actions(o.tune_leaf_actions);
+  p.set_tune_split_features(o.tune_split_features);
+  p.set_round_digits(o.round_digits);
+  return p;
+}
+
+v1::TuneFigures ToProto(const tune::TuneResult& r) {
+  v1::TuneFigures p;
+  p.set_start_search_return(r.start_search_return);
+  p.set_search_return(r.search_return);
+  p.set_evaluations(r.evaluations);
+  p.set_wall_seconds(r.wall_seconds);
+  p.set_rounded(r.rounded);
+  p.set_cmaes_runs(r.cmaes_runs);
+  p.set_leaf_changes(r.leaf_changes);
+  p.set_feature_changes(r.feature_changes);
   return p;
 }
 
@@ -318,6 +357,51 @@ v1::Explanation ToProto(const explain::DecisionExplanation& e) {
   return p;
 }
 
+namespace {
+
+v1::Counterfactual ToProto(const explain::Counterfactual& c) {
+  v1::Counterfactual p;
+  p.set_feature(c.feature);
+  p.set_name(c.name);
+  p.set_value(c.value);
+  p.set_change(c.change);
+  p.set_scaled_change(c.scaled_change);
+  p.set_action(c.action);
+  p.set_action_name(c.action_name);
+  return p;
+}
+
+}  // namespace
+
+void AddCounterfactuals(const explain::Counterfactuals& c, v1::Explanation* out) {
+  for (const explain::Counterfactual& f : c.per_feature) *out->add_counterfactuals() = ToProto(f);
+  if (c.nearest.has_value()) {
+    v1::NearestCounterfactual* n = out->mutable_nearest_counterfactual();
+    for (float v : c.nearest->observation) n->add_observation(v);
+    n->set_distance(c.nearest->distance);
+    n->set_action(c.nearest->action);
+    n->set_action_name(c.nearest->action_name);
+    for (const explain::Counterfactual& f : c.nearest->changes) *n->add_changes() = ToProto(f);
+  }
+  for (double s : c.feature_std) out->add_feature_std(s);
+}
+
+v1::LeafRegion ToProto(const explain::Region& r) {
+  v1::LeafRegion p;
+  p.set_leaf(r.leaf);
+  for (double v : r.box.lower) p.add_lower(v);
+  for (double v : r.box.upper) p.add_upper(v);
+  p.set_action(r.action);
+  p.set_action_name(r.action_name);
+  if (r.states.has_value()) {
+    p.set_states_in_leaf(r.states->in_leaf);
+    p.set_states_in_leaf_and_query(r.states->in_leaf_and_query);
+    p.set_share_in_leaf(r.states->share_in_leaf);
+    p.set_share_in_leaf_and_query(r.states->share_in_leaf_and_query);
+  }
+  return p;
+}
+
 v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id) {
   v1::AgentResult p;
   p.set_name(a.name);
@@ -325,6 +409,7 @@ v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id)
   p.set_method(a.method == "bc"       ? v1::METHOD_BC
                : a.method == "dagger" ? v1::METHOD_DAGGER
                : a.method == "viper"  ? v1::METHOD_VIPER
+               : a.method == "tune"   ? v1::METHOD_TUNE
                                       : v1::METHOD_UNSPECIFIED);
   p.set_model_job(a.model_job);
   p.set_evaluate_job(a.evaluate_job);
@@ -335,6 +420,7 @@ v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id)
   p.set_max_return(a.max_return);
   if (a.fidelity.has_value()) p.set_fidelity(*a.fidelity);
   if (a.train_accuracy.has_value()) p.set_train_accuracy(*a.train_accuracy);
+  if (a.search_return.has_value()) p.set_search_return(*a.search_return);
   p.set_n_leaves(a.n_leaves);
   p.set_depth(a.depth);
   p.set_max_depth(a.max_depth);

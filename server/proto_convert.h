@@ -8,7 +8,9 @@
 #include <string>
 
 #include "core/eval/evaluate.h"
+#include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
+#include "core/explain/regions.h"
 #include "core/imitation/dagger.h"
 #include "core/report/report_input.h"
 #include "core/rl/ppo_config.h"
@@ -16,6 +18,7 @@
 #include "core/students/cart.h"
 #include "core/students/decision_tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/tune/tune_tree.h"
 #include "server/job.h"
 #include "xrl/v1/artifacts.pb.h"
 #include "xrl/v1/jobs.pb.h"
@@ -39,6 +42,10 @@ v1::LogRegOptions ToProto(const students::LogRegOptions& o);
 imitation::DaggerOptions DaggerOptionsFrom(const v1::DaggerOptions& p,
                                            imitation::DaggerOptions base);
 v1::DaggerOptions ToProto(const imitation::DaggerOptions& o);
+tune::TuneOptions TuneOptionsFrom(const v1::TuneOptions& p, tune::TuneOptions base = {});
+v1::TuneOptions ToProto(const tune::TuneOptions& o);
+// The figures of a tuning (not its tree).
+v1::TuneFigures ToProto(const tune::TuneResult& r);
 
 v1::TrainMetrics ToProto(const rl::TrainProgress& p);
 v1::DaggerRound ToProto(const imitation::DaggerRound& r);
@@ -47,6 +54,9 @@ v1::EvaluateResult ToProto(const eval::EvalResult& e);
 v1::TreeModel ToProto(const students::DecisionTree& tree);
 v1::LogisticModel ToProto(const students::LogisticRegression& model);
 v1::Explanation ToProto(const explain::DecisionExplanation& e);
+// Adds the counterfactuals (per feature, nearest, the scale) to an explanation.
+void AddCounterfactuals(const explain::Counterfactuals& c, v1::Explanation* out);
+v1::LeafRegion ToProto(const explain::Region& r);
 // `method` is the AgentResult's method name ("" for the teacher).
 v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id);
 

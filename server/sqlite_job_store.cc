@@ -163,7 +163,8 @@ absl::Status SqliteJobStore::MigrateLocked() {
         "the job database was written by an earlier xrld (schema 1, untyped JSON records); "
         "start with a new --data-dir, or move jobs.db and artifacts/ away");
   }
-  if (absl::Status s = Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);");
+  if (absl::Status s =
+          Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);");
       !s.ok()) {
     return s;
   }
@@ -177,22 +178,22 @@ absl::Status SqliteJobStore::MigrateLocked() {
                      kSchemaVersion, found > kSchemaVersion ? " (upgrade xrld)" : ""));
   }
   if (fresh) {
-    for (const char* sql : {
-             // seq is the submission order and the page token; AUTOINCREMENT never reuses one.
-             "CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, "
-             "kind TEXT NOT NULL, parent TEXT NOT NULL, spec BLOB NOT NULL, state INTEGER NOT "
-             "NULL, progress REAL NOT NULL, metrics BLOB, result BLOB, error_code INTEGER NOT "
-             "NULL, error_message TEXT NOT NULL, create_time_ms INTEGER NOT NULL, start_time_ms "
-             "INTEGER NOT NULL, end_time_ms INTEGER NOT NULL, version INTEGER NOT NULL, "
-             "lease_epoch INTEGER NOT NULL, lease_owner TEXT NOT NULL);",
-             "CREATE INDEX jobs_state ON jobs(state, seq);",
-             "CREATE INDEX jobs_kind ON jobs(kind, seq);",
-             "CREATE INDEX jobs_parent ON jobs(parent, seq);",
-             // job_id reads ref_id's artifact: ref_id cannot be deleted while job_id exists.
-             "CREATE TABLE job_refs (ref_id TEXT NOT NULL, job_id TEXT NOT NULL, "
-             "PRIMARY KEY (ref_id, job_id));",
-             "CREATE INDEX job_refs_job ON job_refs(job_id);",
-             "INSERT INTO schema_version (version) VALUES (2);"}) {
+    for (const char* sql :
+         {// seq is the submission order and the page token; AUTOINCREMENT never reuses one.
+          "CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, "
+          "kind TEXT NOT NULL, parent TEXT NOT NULL, spec BLOB NOT NULL, state INTEGER NOT "
+          "NULL, progress REAL NOT NULL, metrics BLOB, result BLOB, error_code INTEGER NOT "
+          "NULL, error_message TEXT NOT NULL, create_time_ms INTEGER NOT NULL, start_time_ms "
+          "INTEGER NOT NULL, end_time_ms INTEGER NOT NULL, version INTEGER NOT NULL, "
+          "lease_epoch INTEGER NOT NULL, lease_owner TEXT NOT NULL);",
+          "CREATE INDEX jobs_state ON jobs(state, seq);",
+          "CREATE INDEX jobs_kind ON jobs(kind, seq);",
+          "CREATE INDEX jobs_parent ON jobs(parent, seq);",
+          // job_id reads ref_id's artifact: ref_id cannot be deleted while job_id exists.
+          "CREATE TABLE job_refs (ref_id TEXT NOT NULL, job_id TEXT NOT NULL, "
+          "PRIMARY KEY (ref_id, job_id));",
+          "CREATE INDEX job_refs_job ON job_refs(job_id);",
+          "INSERT INTO schema_version (version) VALUES (2);"}) {
       if (absl::Status s = Exec(sql); !s.ok()) return s;
     }
   }
@@ -223,9 +224,9 @@ absl::StatusOr<JobRecord> SqliteJobStore::Insert(JobRecord job,
           absl::StrCat("job ", ref, " it refers to no longer exists"));
     }
     if (sqlite3_column_int(check.get(), 0) != v1::SUCCEEDED) {
-      return absl::FailedPreconditionError(absl::StrCat("job ", ref, " it refers to is ",
-                                                        JobStateName(static_cast<v1::JobState>(
-                                                            sqlite3_column_int(check.get(), 0)))));
+      return absl::FailedPreconditionError(absl::StrCat(
+          "job ", ref, " it refers to is ",
+          JobStateName(static_cast<v1::JobState>(sqlite3_column_int(check.get(), 0)))));
     }
   }
   Statement stmt(db_,
@@ -322,9 +323,9 @@ absl::StatusOr<std::optional<JobRecord>> SqliteJobStore::ClaimNext(
   Transaction tx(db_);
   if (!tx.ok()) return SqlError(db_, "begin claim");
   std::vector<std::string> marks(kinds.size(), "?");
-  Statement pick(db_, absl::StrCat("SELECT id FROM jobs WHERE state = ", v1::QUEUED,
-                                   " AND kind IN (", absl::StrJoin(marks, ", "),
-                                   ") ORDER BY seq LIMIT 1;"));
+  Statement pick(db_,
+                 absl::StrCat("SELECT id FROM jobs WHERE state = ", v1::QUEUED, " AND kind IN (",
+                              absl::StrJoin(marks, ", "), ") ORDER BY seq LIMIT 1;"));
   if (!pick.ok()) return SqlError(db_, "prepare claim");
   for (size_t i = 0; i < kinds.size(); ++i) pick.Bind(static_cast<int>(i) + 1, kinds[i]);
   const int rc = pick.Step();
@@ -447,7 +448,8 @@ absl::Status SqliteJobStore::Delete(const std::string& id,
     return absl::FailedPreconditionError(absl::StrCat(
         "job '", id, "' is used by job ", Column(users.get(), 0), "; delete that one first"));
   }
-  for (const char* sql : {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;"}) {
+  for (const char* sql :
+       {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;"}) {
     Statement stmt(db_, sql);
     if (!stmt.ok()) return SqlError(db_, "prepare delete");
     stmt.Bind(1, id);

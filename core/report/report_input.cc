@@ -25,22 +25,25 @@ const AgentResult* EnvResults::Find(const std::string& name) const {
 }
 
 nlohmann::json ToJson(const AgentResult& a) {
-  return {{"name", a.name},
-          {"label", a.label},
-          {"method", a.method},
-          {"model_job", a.model_job},
-          {"evaluate_job", a.evaluate_job},
-          {"episodes", a.episodes},
-          {"mean_return", a.mean_return},
-          {"std_return", a.std_return},
-          {"min_return", a.min_return},
-          {"max_return", a.max_return},
-          {"fidelity", Optional(a.fidelity)},
-          {"train_accuracy", Optional(a.train_accuracy)},
-          {"n_leaves", a.n_leaves},
-          {"depth", a.depth},
-          {"max_depth", a.max_depth},
-          {"fit_seconds", a.fit_seconds}};
+  nlohmann::json j = {{"name", a.name},
+                      {"label", a.label},
+                      {"method", a.method},
+                      {"model_job", a.model_job},
+                      {"evaluate_job", a.evaluate_job},
+                      {"episodes", a.episodes},
+                      {"mean_return", a.mean_return},
+                      {"std_return", a.std_return},
+                      {"min_return", a.min_return},
+                      {"max_return", a.max_return},
+                      {"fidelity", Optional(a.fidelity)},
+                      {"train_accuracy", Optional(a.train_accuracy)},
+                      {"n_leaves", a.n_leaves},
+                      {"depth", a.depth},
+                      {"max_depth", a.max_depth},
+                      {"fit_seconds", a.fit_seconds}};
+  // Only tuned trees have it, so results of pipelines without tuning keep their bytes.
+  if (a.search_return.has_value()) j["search_return"] = *a.search_return;
+  return j;
 }
 
 nlohmann::json ToJson(const EnvResults& e) {

@@ -32,6 +32,9 @@ struct AgentResult {
   double max_return = 0.0;
   // Students: fraction of the states the student visits on which it picks the teacher's action.
   std::optional<double> fidelity;
+  // Return-tuned trees: the mean return over the tuning's search episodes (the gap to mean_return,
+  // measured on the evaluation seeds, is the search set's overfit).
+  std::optional<double> search_return;
   // Students: agreement with the teacher's labels on the training dataset.
   std::optional<double> train_accuracy;
   int n_leaves = 0;  // trees only

@@ -45,8 +45,8 @@ absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& arti
   if (!saved.ok()) return saved.status();
   absl::StatusOr<std::unique_ptr<rl::Policy>> policy = students::PolicyFromJson(*saved);
   if (!policy.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("artifact of job ", id, " is not a valid policy: ", policy.status().message()));
+    return absl::DataLossError(absl::StrCat("artifact of job ", id,
+                                            " is not a valid policy: ", policy.status().message()));
   }
   return policy;
 }

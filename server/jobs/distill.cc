@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "core/eval/fidelity.h"
+#include "core/explain/counterfactual.h"
 #include "core/imitation/dagger.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
@@ -65,8 +66,21 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   } else {
     return FieldError("distill.student", "required: STUDENT_TREE or STUDENT_LOGREG");
   }
-  if (d->method() == v1::METHOD_BC) {
-    if (in.has_dagger()) return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
+  if (in.has_tune() && d->method() != v1::METHOD_TUNE) {
+    return FieldError("distill.tune", "only for METHOD_TUNE");
+  }
+  if (d->method() == v1::METHOD_TUNE) {
+    if (in.student() != v1::STUDENT_TREE) {
+      return FieldError("distill.method", "METHOD_TUNE tunes trees only (student STUDENT_TREE)");
+    }
+    if (in.has_dagger())
+      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
+    const tune::TuneOptions tune = TuneOptionsFrom(in.tune());
+    if (absl::Status s = tune.Validate(); !s.ok()) return Prefixed("distill.tune", s);
+    *d->mutable_tune() = ToProto(tune);
+  } else if (d->method() == v1::METHOD_BC) {
+    if (in.has_dagger())
+      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
   } else if (absl::Status s = ValidateDagger(in, *dataset, lookup, out); !s.ok()) {
     return s;
   }
@@ -90,7 +104,7 @@ class Distillation {
     absl::StatusOr<data::Dataset> d = LoadDataset(artifacts_, spec_.dataset());
     if (!d.ok()) return d.status();
     dataset_ = *std::move(d);
-    if (spec_.method() != v1::METHOD_BC) {
+    if (spec_.method() == v1::METHOD_DAGGER || spec_.method() == v1::METHOD_VIPER) {
       absl::StatusOr<std::unique_ptr<rl::Policy>> t = LoadPolicy(artifacts_, spec_.teacher());
       if (!t.ok()) return t.status();
       teacher_ = *std::move(t);
@@ -105,11 +119,15 @@ class Distillation {
     std::unique_ptr<rl::Policy> student;
     if (spec_.student() == v1::STUDENT_TREE) {
       const students::CartOptions options = CartOptionsFrom(spec_.tree());
-      absl::StatusOr<students::DecisionTree> tree = Fit<students::DecisionTree>(
-          [&](const data::Dataset& data, std::span<const double> w) {
+      absl::StatusOr<students::DecisionTree> tree =
+          Fit<students::DecisionTree>([&](const data::Dataset& data, std::span<const double> w) {
             return students::FitCart(data, options, w);
           });
       if (!tree.ok()) return tree.status();
+      if (spec_.method() == v1::METHOD_TUNE) {
+        tree = Tune(*tree);
+        if (!tree.ok()) return tree.status();
+      }
       r->set_fit_seconds(SecondsSince(start));
       if (absl::Status s = artifacts_.Write(job_.id, tree->ToJson()); !s.ok()) return s;
       for (double v : tree->FeatureImportances()) r->add_feature_importances(v);
@@ -133,13 +151,34 @@ class Distillation {
     absl::StatusOr<double> accuracy = eval::DatasetAgreement(*student, dataset_);
     if (!accuracy.ok()) return accuracy.status();
     r->set_train_accuracy(*accuracy);
+    for (double v : explain::FeatureStd(dataset_)) r->add_feature_std(v);
     return result_;
   }
 
  private:
+  // METHOD_TUNE: the behaviour-cloning `start` tuned for return on the search set.
+  absl::StatusOr<students::DecisionTree> Tune(const students::DecisionTree& start) {
+    v1::JobMetrics metrics;
+    v1::TuneProgress* progress = metrics.mutable_distill()->mutable_tune();
+    const tune::TuneOptions options = TuneOptionsFrom(spec_.tune());
+    absl::StatusOr<tune::TuneResult> tuned =
+        tune::TuneTree(start, options, &ctx_.cancel, [&](const tune::TuneProgress& p) {
+          progress->set_evaluations(p.evaluations);
+          progress->set_best_search_return(p.best_search_return);
+          ctx_.report(static_cast<double>(p.evaluations) / options.budget, metrics);
+        });
+    if (!tuned.ok()) return tuned.status();
+    v1::TuneFigures* figures = result_.mutable_distill()->mutable_tune();
+    *figures = ToProto(*tuned);
+    *figures->mutable_start_tree() = ToProto(start);
+    return *std::move(tuned->tree);
+  }
+
   template <typename Model>
   absl::StatusOr<Model> Fit(const imitation::StudentFitter<Model>& fit) {
-    if (spec_.method() == v1::METHOD_BC) return fit(dataset_, {});
+    if (spec_.method() == v1::METHOD_BC || spec_.method() == v1::METHOD_TUNE) {
+      return fit(dataset_, {});
+    }
     v1::JobMetrics metrics;
     v1::DistillMetrics* progress = metrics.mutable_distill();
     progress->set_iterations(dagger_.iterations);

@@ -1,6 +1,7 @@
 // Evaluate jobs: a teacher or student over whole episodes; a distilled student's fidelity to its
 // teacher on the states it visits.
 #include "core/eval/evaluate.h"
+
 #include "core/eval/fidelity.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"

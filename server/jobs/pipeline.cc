@@ -4,10 +4,10 @@
 // ({"format": "xrl.report_bundle", "version": 1, "files": [{"path", "base64"}]}).
 //
 // Student agents are named "tree-d<k>" and "logreg" (bc), "dagger-tree-d<k>", "dagger-logreg",
-// "viper-tree-d<k>". Children are tagged with the pipeline as parent. A pipeline that runs again
-// after a restart reuses the children it already submitted (same kind and normalised spec)
-// instead of starting over; one failed child fails the pipeline and cancels the rest; cancelling
-// the pipeline cancels them.
+// "viper-tree-d<k>", "tune-tree-d<k>" (return-tuned). Children are tagged with the pipeline as
+// parent. A pipeline that runs again after a restart reuses the children it already submitted (same
+// kind and normalised spec) instead of starting over; one failed child fails the pipeline and
+// cancels the rest; cancelling the pipeline cancels them.
 #include <google/protobuf/util/message_differencer.h>
 
 #include <algorithm>
@@ -84,7 +84,8 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   for (int m : in.methods()) {
     const v1::Method method = m == v1::METHOD_UNSPECIFIED ? v1::METHOD_BC : v1::Method(m);
     if (!methods.insert(method).second) {
-      return FieldError("pipeline.methods", absl::StrCat(v1::Method_Name(method), " is listed twice"));
+      return FieldError("pipeline.methods",
+                        absl::StrCat(v1::Method_Name(method), " is listed twice"));
     }
     p->add_methods(method);
   }
@@ -109,6 +110,7 @@ std::string AgentLabel(const std::string& agent, v1::Method method) {
   if (agent == "teacher") return "PPO teacher";
   const std::string prefix = method == v1::METHOD_DAGGER  ? "DAgger "
                              : method == v1::METHOD_VIPER ? "VIPER "
+                             : method == v1::METHOD_TUNE  ? "tuned "
                                                           : "";
   if (agent.ends_with("logreg")) return absl::StrCat(prefix, "logistic regression");
   return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
@@ -142,7 +144,7 @@ class PipelineRun {
         students_.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
       }
       // Logistic regression by behaviour cloning (the paper's) and by DAgger.
-      if (spec_.logreg() && method != v1::METHOD_VIPER) {
+      if (spec_.logreg() && (method == v1::METHOD_BC || method == v1::METHOD_DAGGER)) {
         students_.push_back({prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
       }
     }
@@ -259,9 +261,8 @@ class PipelineRun {
                                                child.last.error));
       }
       // Result cases are numbered as the spec's, so a succeeded child carries its kind's result.
-      if (child.last.state == v1::SUCCEEDED &&
-          static_cast<int>(child.last.result.kind_case()) !=
-              static_cast<int>(child.last.spec.kind_case())) {
+      if (child.last.state == v1::SUCCEEDED && static_cast<int>(child.last.result.kind_case()) !=
+                                                   static_cast<int>(child.last.spec.kind_case())) {
         return absl::InternalError(
             absl::StrCat("child job ", child.id, " (", role, ") succeeded without its result"));
       }
@@ -342,6 +343,7 @@ class PipelineRun {
       const v1::DistillResult& m = model->result.distill();
       a.fit_seconds = m.fit_seconds();
       a.train_accuracy = m.train_accuracy();
+      if (m.has_tune()) a.search_return = m.tune().search_return();
       if (m.has_tree()) {
         a.n_leaves = m.tree().n_leaves();
         a.depth = m.tree().depth();
@@ -402,7 +404,8 @@ class PipelineRun {
       } else if (plan->name == "logreg") {
         absl::StatusOr<students::LogisticRegression> model =
             students::LogisticRegression::FromJson(*saved);
-        if (!model.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
+        if (!model.ok())
+          return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
         e.logreg = *std::move(model);
       }
     }
@@ -411,8 +414,8 @@ class PipelineRun {
 
   absl::StatusOr<v1::JobResult> Finish() {
     report::ReportInput input;
-    input.command = spec_.command().empty() ? absl::StrCat("pipeline job ", job_.id)
-                                            : spec_.command();
+    input.command =
+        spec_.command().empty() ? absl::StrCat("pipeline job ", job_.id) : spec_.command();
     input.seed = spec_.seed();
     for (const std::string& env : spec_.env_ids()) {
       absl::StatusOr<report::EnvResults> e = EnvResultsOf(env);

@@ -11,9 +11,8 @@ namespace {
 absl::StatusOr<rl::PpoConfig> ConfigOf(const v1::TrainSpec& spec) {
   absl::StatusOr<rl::PpoConfig> config = rl::PpoPreset(spec.env_id());
   if (!config.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("train.env_id: ", spec.env_id().empty() ? "required; " : "",
-                     config.status().message()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "train.env_id: ", spec.env_id().empty() ? "required; " : "", config.status().message()));
   }
   ApplyOverrides(spec.config(), &*config);
   config->seed = spec.seed();
