@@ -79,12 +79,14 @@ xrl_add_test(core_report_test LABEL unit
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/environment_service_test.cc
+    server/job_kinds_test.cc
     server/job_manager_test.cc
-    server/job_runners_test.cc
-    server/pipeline_runner_test.cc
-    server/job_store_test.cc
+    server/job_service_test.cc
+    server/pipeline_test.cc
+    server/proto_convert_test.cc
     server/session_manager_test.cc
-  LIBS xrl_server_lib xrl_client_lib)
+    server/sqlite_job_store_test.cc
+  LIBS xrl_server_lib xrl_client_lib GTest::gmock)
 
 xrl_add_test(client_test LABEL unit
   SOURCES

@@ -1,220 +1,640 @@
+// The job manager over the real SQLite store, with small fake kinds registered under the real
+// kind names (a kind is a JobSpec case).
 #include "server/job_manager.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <stdexcept>
 #include <thread>
 
-#include "tests/server/in_memory_job_store.h"
+#include "tests/server/job_test_fixture.h"
 
 namespace xrl::server {
 namespace {
 
-using std::chrono::milliseconds;
+using testing::AwaitDone;
+using testing::AwaitTrue;
+using testing::FakeKind;
+using ::testing::HasSubstr;
+using testing::ProtoEquals;
+using testing::TestManagerOptions;
+using testing::TrainSpec;
 
-// Waits until the job is done (or 10 s pass).
-JobRecord AwaitDone(JobManager& m, const std::string& id) {
-  JobRecord job = *m.Get(id);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!job.done() && std::chrono::steady_clock::now() < deadline) {
-    job = *m.WaitForChange(id, job.version, milliseconds(200));
+// A counter fake runs wait on, until it reaches a value (or their job is cancelled). Open()
+// raises it to 1, Wait() waits for 1.
+class Gate {
+ public:
+  void Open() { Raise(1); }
+  void Raise(int to) {
+    std::lock_guard<std::mutex> lock(mu_);
+    value_ = std::max(value_, to);
+    cv_.notify_all();
   }
-  return job;
+  bool Wait(const util::CancelToken& cancel) { return WaitFor(1, cancel); }
+  // True once the counter is at least `at_least`; false as soon as `cancel` is set.
+  bool WaitFor(int at_least, const util::CancelToken& cancel) {
+    std::unique_lock<std::mutex> lock(mu_);
+    while (value_ < at_least) {
+      if (cancel.cancelled()) return false;
+      cv_.wait_for(lock, std::chrono::milliseconds(2));
+    }
+    return true;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  int value_ = 0;
+};
+
+v1::JobResult TrainResultOf(const JobRecord& job, int64_t timesteps) {
+  v1::JobResult result;
+  result.mutable_train()->set_teacher(job.id);
+  result.mutable_train()->set_timesteps(timesteps);
+  return result;
 }
 
-// A runner that records the order jobs ran in and returns their spec's "x" doubled.
+v1::JobMetrics TrainMetricsOf(int64_t timesteps) {
+  v1::JobMetrics metrics;
+  metrics.mutable_train()->set_timesteps(timesteps);
+  return metrics;
+}
+
+// A fake "train" kind: records the seeds in the order it ran them, reports half way and returns
+// timesteps = 2 * seed.
 struct Recorder {
   std::mutex mu;
-  std::vector<int> order;
-  JobRunner runner() {
-    return [this](const JobRecord& job, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
-      ctx.report(0.5, {{"half", true}});
-      std::lock_guard<std::mutex> lock(mu);
-      order.push_back(job.spec["x"].get<int>());
-      return nlohmann::json{{"doubled", 2 * job.spec["x"].get<int>()}};
-    };
-  }
-};
-
-// Blocks until released or cancelled.
-struct Blocker {
-  std::atomic<bool> release{false};
-  std::atomic<int> started{0};
-  JobRunner runner() {
-    return [this](const JobRecord&, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
-      ++started;
-      while (!release.load()) {
-        if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
-        std::this_thread::sleep_for(milliseconds(1));
+  std::vector<uint64_t> order;
+  JobKind Kind() {
+    return FakeKind("train", [this](const JobRecord& job, JobContext& ctx) {
+      const uint64_t seed = job.spec.train().seed();
+      ctx.report(0.5, TrainMetricsOf(static_cast<int64_t>(seed)));
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        order.push_back(seed);
       }
-      return nlohmann::json{{"ok", true}};
-    };
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 2 * static_cast<int64_t>(seed)));
+    });
   }
 };
 
-TEST(JobManagerTest, RunsJobsInSubmissionOrderAndStoresResults) {
-  InMemoryJobStore store;
+// A fake kind that waits at the gate (CancelledError when cancelled first) and then succeeds;
+// with `ignore_cancel` it waits for the gate only.
+struct Blocker {
+  Gate gate;
+  std::atomic<int> started{0};
+  bool ignore_cancel = false;
+  JobKind Kind(const std::string& name = "train") {
+    return FakeKind(name, [this](const JobRecord& job, JobContext& ctx) {
+      ++started;
+      util::CancelToken never;
+      if (!gate.Wait(ignore_cancel ? never : ctx.cancel)) {
+        return absl::StatusOr<v1::JobResult>(absl::CancelledError("stopped"));
+      }
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+    });
+  }
+};
+
+class JobManagerTest : public testing::JobTest {
+ protected:
+  JobRecord Submit(const v1::JobSpec& spec) {
+    absl::StatusOr<JobRecord> job = manager().Submit(spec);
+    EXPECT_TRUE(job.ok()) << job.status();
+    return job.ok() ? *job : JobRecord{};
+  }
+  size_t Count() {
+    JobFilter all;
+    all.limit = 1000;
+    return store_->List(all)->jobs.size();
+  }
+};
+
+JobManagerOptions OneWorker() {
+  JobManagerOptions options = TestManagerOptions();
+  options.workers = 1;
+  return options;
+}
+
+TEST_F(JobManagerTest, RunsJobsInSubmissionOrderAndStoresTheirResults) {
   Recorder recorder;
-  JobManager m(&store, {{"echo", recorder.runner()}}, {.workers = 1});
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); },
+               OneWorker());
   std::vector<std::string> ids;
-  ASSERT_TRUE(m.Start().ok());
-  for (int x = 1; x <= 4; ++x) ids.push_back(m.Submit("echo", {{"x", x}})->id);
-  for (const std::string& id : ids) {
-    const JobRecord job = AwaitDone(m, id);
-    EXPECT_EQ(job.state, JobState::kSucceeded);
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const JobRecord job = Submit(TrainSpec(seed));
+    EXPECT_EQ(job.state, v1::QUEUED);
+    EXPECT_EQ(job.kind, "train");
+    EXPECT_GT(job.create_time_ms, 0);
+    ids.push_back(job.id);
+  }
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const JobRecord job = AwaitDone(manager(), ids[i]);
+    EXPECT_EQ(job.state, v1::SUCCEEDED);
     EXPECT_EQ(job.progress, 1.0);
     EXPECT_TRUE(job.error.empty());
+    EXPECT_EQ(job.error_code, 0);
+    EXPECT_EQ(job.result.train().teacher(), job.id);
+    EXPECT_EQ(job.result.train().timesteps(), 2 * static_cast<int64_t>(i + 1));
+    EXPECT_EQ(job.metrics.train().timesteps(), static_cast<int64_t>(i + 1));  // the last report
+    EXPECT_GE(job.end_time_ms, job.start_time_ms);
+    EXPECT_GE(job.start_time_ms, job.create_time_ms);
+    // Durable: the store has the final record.
+    const JobRecord stored = *store_->Get(ids[i], /*full=*/true);
+    EXPECT_EQ(stored.state, v1::SUCCEEDED);
+    EXPECT_TRUE(ProtoEquals(stored.result, job.result));
+    EXPECT_EQ(stored.version, job.version);
   }
-  EXPECT_EQ(recorder.order, (std::vector<int>{1, 2, 3, 4}));
-  EXPECT_EQ(m.Get(ids[2])->result["doubled"], 6);
-  // Every finished job is durable.
-  EXPECT_EQ(store.Get(ids[3])->state, JobState::kSucceeded);
-  EXPECT_EQ(m.List().size(), 4u);
-  EXPECT_EQ(m.List()[0].id, ids[0]);
+  EXPECT_EQ(recorder.order, (std::vector<uint64_t>{1, 2, 3, 4}));
+  JobFilter filter;
+  const JobPage page = *manager().List(filter);
+  ASSERT_EQ(page.jobs.size(), 4u);
+  for (size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(page.jobs[i].id, ids[i]);
 }
 
-TEST(JobManagerTest, FailuresBecomeFailedJobsWithTheError) {
-  InMemoryJobStore store;
-  JobManager m(&store,
-               {{"bad",
-                 [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
-                   return absl::InvalidArgumentError("teacher: not found");
-                 }}},
-               {.workers = 1});
-  ASSERT_TRUE(m.Start().ok());
-  const JobRecord job = AwaitDone(m, m.Submit("bad", {})->id);
-  EXPECT_EQ(job.state, JobState::kFailed);
-  EXPECT_NE(job.error.find("teacher: not found"), std::string::npos);
-  EXPECT_TRUE(job.result.is_null());
+TEST_F(JobManagerTest, FailuresBecomeFailedJobsWithTheCodeAndMessage) {
+  StartManager([](JobKindRegistry* kinds, JobManager*) {
+    kinds->Add(FakeKind("train", [](const JobRecord&, JobContext&) {
+      return absl::StatusOr<v1::JobResult>(absl::NotFoundError("teacher: gone"));
+    }));
+    kinds->Add(
+        FakeKind("collect", [](const JobRecord&, JobContext&) -> absl::StatusOr<v1::JobResult> {
+          throw std::runtime_error("out of cheese");
+        }));
+  });
+  const JobRecord failed = AwaitDone(manager(), Submit(TrainSpec(1)).id);
+  EXPECT_EQ(failed.state, v1::FAILED);
+  EXPECT_EQ(failed.error_code, static_cast<int>(absl::StatusCode::kNotFound));
+  EXPECT_EQ(failed.error, "teacher: gone");
+  EXPECT_EQ(failed.result.kind_case(), v1::JobResult::KIND_NOT_SET);
+  EXPECT_GT(failed.end_time_ms, 0);
+  EXPECT_EQ(store_->Get(failed.id, true)->state, v1::FAILED);
+
+  v1::JobSpec collect;
+  collect.mutable_collect()->set_teacher(failed.id);
+  const JobRecord crashed = AwaitDone(manager(), Submit(collect).id);
+  EXPECT_EQ(crashed.state, v1::FAILED);
+  EXPECT_EQ(crashed.error_code, static_cast<int>(absl::StatusCode::kInternal));
+  EXPECT_THAT(crashed.error, HasSubstr("out of cheese"));
 }
 
-TEST(JobManagerTest, CancelQueuedAndRunningJobs) {
-  InMemoryJobStore store;
+TEST_F(JobManagerTest, CancelsQueuedAndRunningJobs) {
   Blocker blocker;
-  JobManager m(&store, {{"block", blocker.runner()}}, {.workers = 1});
-  ASSERT_TRUE(m.Start().ok());
-  const std::string running = m.Submit("block", {})->id;
-  const std::string queued = m.Submit("block", {})->id;
-  while (blocker.started.load() == 0) std::this_thread::sleep_for(milliseconds(1));
-  EXPECT_EQ(m.Cancel(queued)->state, JobState::kCancelled);
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); },
+               OneWorker());
+  const std::string running = Submit(TrainSpec(1)).id;
+  const std::string queued = Submit(TrainSpec(2)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+
+  const JobRecord cancelled = *manager().Cancel(queued);
+  EXPECT_EQ(cancelled.state, v1::CANCELLED);
+  EXPECT_EQ(cancelled.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_TRUE(cancelled.done());
+
+  // A running job is asked to stop: still RUNNING in the reply, CANCELLED soon after.
   const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(m.Cancel(running).ok());
-  const JobRecord job = AwaitDone(m, running);
-  EXPECT_EQ(job.state, JobState::kCancelled);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+  const absl::StatusOr<JobRecord> asked = manager().Cancel(running);
+  ASSERT_TRUE(asked.ok()) << asked.status();
+  EXPECT_EQ(asked->state, v1::RUNNING);
+  const JobRecord stopped = AwaitDone(manager(), running);
+  EXPECT_EQ(stopped.state, v1::CANCELLED);
+  EXPECT_EQ(stopped.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_FALSE(stopped.error.empty());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  EXPECT_EQ(store_->Get(running, true)->state, v1::CANCELLED);
   EXPECT_EQ(blocker.started.load(), 1);  // the cancelled queued job never ran
+
   // Cancelling a finished job changes nothing.
-  EXPECT_EQ(m.Cancel(running)->version, job.version);
+  const JobRecord again = *manager().Cancel(running);
+  EXPECT_EQ(again.state, v1::CANCELLED);
+  EXPECT_EQ(again.version, stopped.version);
+  EXPECT_EQ(manager().Cancel(queued)->version, cancelled.version);
 }
 
-TEST(JobManagerTest, WatchersSeeProgress) {
-  InMemoryJobStore store;
+TEST_F(JobManagerTest, ARunThatFinishesBeforeItNoticesTheCancelSucceeds) {
   Blocker blocker;
-  JobManager m(&store,
-               {{"steps",
-                 [&](const JobRecord&, JobContext& ctx) -> absl::StatusOr<nlohmann::json> {
-                   for (int i = 1; i <= 3; ++i) {
-                     ctx.report(i / 3.0, {{"step", i}});
-                     std::this_thread::sleep_for(milliseconds(20));
-                   }
-                   return nlohmann::json::object();
-                 }}},
-               {.workers = 1});
-  ASSERT_TRUE(m.Start().ok());
-  JobRecord job = *m.Submit("steps", {});
-  std::vector<double> seen;
-  while (!job.done()) {
-    job = *m.WaitForChange(job.id, job.version, milliseconds(2000));
-    seen.push_back(job.progress);
-  }
-  EXPECT_GE(seen.size(), 3u);  // at least running, some progress, done
-  EXPECT_EQ(seen.back(), 1.0);
-  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  blocker.ignore_cancel = true;
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
+  const std::string id = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  ASSERT_TRUE(manager().Cancel(id).ok());
+  blocker.gate.Open();
+  EXPECT_EQ(AwaitDone(manager(), id).state, v1::SUCCEEDED);
 }
 
-TEST(JobManagerTest, UnfinishedJobsRunAgainAfterRestart) {
-  InMemoryJobStore store;
-  std::string interrupted, waiting;
-  {
-    Blocker blocker;
-    JobManager m(&store, {{"block", blocker.runner()}}, {.workers = 1});
-    ASSERT_TRUE(m.Start().ok());
-    interrupted = m.Submit("block", {})->id;
-    waiting = m.Submit("block", {})->id;
-    while (blocker.started.load() == 0) std::this_thread::sleep_for(milliseconds(1));
-    m.Shutdown();
-    EXPECT_EQ(store.Get(interrupted)->state, JobState::kRunning);
-    EXPECT_EQ(store.Get(waiting)->state, JobState::kQueued);
-  }
-  JobManager again(&store,
-                   {{"block",
-                     [](const JobRecord&, JobContext&) -> absl::StatusOr<nlohmann::json> {
-                       return nlohmann::json{{"rerun", true}};
-                     }}},
-                   {.workers = 1});
-  ASSERT_TRUE(again.Start().ok());
-  EXPECT_EQ(AwaitDone(again, interrupted).result["rerun"], true);
-  EXPECT_EQ(AwaitDone(again, waiting).state, JobState::kSucceeded);
+TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain) {
+  Blocker blocker;
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); },
+               OneWorker());
+  const std::string interrupted = Submit(TrainSpec(1)).id;
+  const std::string waiting = Submit(TrainSpec(2)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  manager().Shutdown();
+  EXPECT_EQ(store_->Get(interrupted, true)->state, v1::RUNNING);
+  EXPECT_EQ(store_->Get(waiting, true)->state, v1::QUEUED);
+  // A stopped manager cancels nothing: the jobs are to run again.
+  EXPECT_EQ(manager().Cancel(waiting).status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(store_->Get(waiting, true)->state, v1::QUEUED);
+
+  Recorder rerun;
+  Restart([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(rerun.Kind()); });
+  const JobRecord first = AwaitDone(manager(), interrupted);
+  EXPECT_EQ(first.state, v1::SUCCEEDED);
+  EXPECT_EQ(first.result.train().timesteps(), 2);  // run by the new kinds
+  EXPECT_EQ(first.lease_epoch, 2);                 // its second run
+  EXPECT_EQ(AwaitDone(manager(), waiting).state, v1::SUCCEEDED);
+  EXPECT_EQ(rerun.order, (std::vector<uint64_t>{1, 2}));
+  EXPECT_EQ(blocker.started.load(), 1);
   // New jobs continue the submission sequence.
-  EXPECT_GT(again.Submit("block", {})->sequence, store.Get(waiting)->sequence);
+  EXPECT_GT(Submit(TrainSpec(3)).sequence, store_->Get(waiting, false)->sequence);
 }
 
-TEST(JobManagerTest, BadRequests) {
-  InMemoryJobStore store;
+TEST_F(JobManagerTest, WatchersSeeEveryProgressReport) {
+  // The run waits until the watcher has seen each report, so none can be missed.
+  Gate watched;
+  StartManager([&](JobKindRegistry* kinds, JobManager*) {
+    kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
+      for (int i = 1; i <= 3; ++i) {
+        ctx.report(i / 4.0, TrainMetricsOf(i));
+        if (!watched.WaitFor(i, ctx.cancel)) {
+          return absl::StatusOr<v1::JobResult>(absl::CancelledError(""));
+        }
+      }
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 3));
+    }));
+  });
+  JobRecord job = Submit(TrainSpec(1));
+  std::vector<double> progress;
+  std::vector<int64_t> versions = {job.version};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!job.done() && std::chrono::steady_clock::now() < deadline) {
+    const absl::StatusOr<JobRecord> next =
+        manager().WaitForChange(job.id, job.version, std::chrono::seconds(5));
+    ASSERT_TRUE(next.ok()) << next.status();
+    if (next->version == job.version) continue;  // timed out
+    job = *next;
+    versions.push_back(job.version);
+    progress.push_back(job.progress);
+    if (job.metrics.has_train()) watched.Raise(static_cast<int>(job.metrics.train().timesteps()));
+  }
+  ASSERT_TRUE(job.done());
+  EXPECT_EQ(job.state, v1::SUCCEEDED);
+  for (double p : {0.25, 0.5, 0.75, 1.0}) {
+    EXPECT_NE(std::find(progress.begin(), progress.end(), p), progress.end()) << p;
+  }
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+  EXPECT_TRUE(std::adjacent_find(versions.begin(), versions.end(), std::greater_equal<>()) ==
+              versions.end())
+      << "versions must increase";
+}
+
+TEST_F(JobManagerTest, WaitForChangeReturnsAtTheTimeoutWhenNothingChanges) {
   Blocker blocker;
-  JobManager m(&store, {{"block", blocker.runner()}}, {.workers = 1, .max_queued = 2});
-  ASSERT_TRUE(m.Start().ok());
-  const auto unknown = m.Submit("train", {});
-  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(unknown.status().message().find("known kinds: block"), std::string::npos);
-  const std::string first = m.Submit("block", {})->id;
-  while (blocker.started.load() == 0) std::this_thread::sleep_for(milliseconds(1));
-  ASSERT_TRUE(m.Submit("block", {}).ok());
-  ASSERT_TRUE(m.Submit("block", {}).ok());
-  EXPECT_EQ(m.Submit("block", {}).status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_EQ(m.Get("../../etc").status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(m.Get("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(m.Delete(first).code(), absl::StatusCode::kFailedPrecondition);
-  blocker.release = true;
-  AwaitDone(m, first);
-  EXPECT_TRUE(m.Delete(first).ok());
-  EXPECT_EQ(m.Get(first).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(store.Get(first).status().code(), absl::StatusCode::kNotFound);
-  JobManagerOptions bad;
-  bad.workers = 100;
-  EXPECT_NE(bad.Validate().message().find("workers"), std::string::npos);
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
+  const JobRecord job = Submit(TrainSpec(1));
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  const int64_t version = manager().Get(job.id)->version;
+  const auto t0 = std::chrono::steady_clock::now();
+  const JobRecord same = *manager().WaitForChange(job.id, version, std::chrono::milliseconds(100));
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(100));
+  EXPECT_EQ(same.version, version);
+  EXPECT_EQ(manager()
+                .WaitForChange("j0123456789abcdef", 0, std::chrono::milliseconds(10))
+                .status()
+                .code(),
+            absl::StatusCode::kNotFound);
+  blocker.gate.Open();
 }
 
-}  // namespace
-}  // namespace xrl::server
+TEST_F(JobManagerTest, GetAndListOfALiveJobShowItsLatestProgress) {
+  Gate gate;
+  std::atomic<int> reported{0};
+  JobManagerOptions options = TestManagerOptions();
+  options.persist_interval = std::chrono::hours(1);  // nothing but state changes reach the store
+  StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) {
+        kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
+          ctx.report(0.5, TrainMetricsOf(42));
+          ++reported;
+          if (!gate.Wait(ctx.cancel))
+            return absl::StatusOr<v1::JobResult>(absl::CancelledError(""));
+          return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 42));
+        }));
+      },
+      options);
+  const std::string id = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return reported.load() == 1; }));
 
-namespace xrl::server {
-namespace {
+  const JobRecord live = *manager().Get(id, /*full=*/true);
+  EXPECT_EQ(live.state, v1::RUNNING);
+  EXPECT_EQ(live.progress, 0.5);
+  EXPECT_EQ(live.metrics.train().timesteps(), 42);
+  const JobRecord basic = *manager().Get(id, /*full=*/false);
+  EXPECT_EQ(basic.progress, 0.5);
+  EXPECT_EQ(basic.metrics.kind_case(), v1::JobMetrics::KIND_NOT_SET);
+  // The store has not been told yet; the manager's reads are newer.
+  const JobRecord stored = *store_->Get(id, true);
+  EXPECT_EQ(stored.progress, 0.0);
+  EXPECT_LT(stored.version, live.version);
+  JobFilter filter;
+  filter.full = true;
+  JobPage page = *manager().List(filter);
+  ASSERT_EQ(page.jobs.size(), 1u);
+  EXPECT_EQ(page.jobs[0].progress, 0.5);
+  EXPECT_EQ(page.jobs[0].version, live.version);
+  EXPECT_EQ(page.jobs[0].metrics.train().timesteps(), 42);
+  filter.full = false;
+  page = *manager().List(filter);
+  EXPECT_EQ(page.jobs[0].progress, 0.5);
+  EXPECT_EQ(page.jobs[0].metrics.kind_case(), v1::JobMetrics::KIND_NOT_SET);
 
-TEST(JobManagerTest, CoordinatorJobsRunBesideTheWorkersAndTagTheirChildren) {
-  InMemoryJobStore store;
+  gate.Open();
+  const JobRecord done = AwaitDone(manager(), id);
+  EXPECT_EQ(done.state, v1::SUCCEEDED);
+  EXPECT_EQ(store_->Get(id, true)->version, done.version);  // the end always reaches the store
+}
+
+TEST_F(JobManagerTest, FinishedJobsAreReadFromTheStoreOnly) {
   Recorder recorder;
-  // One worker: a coordinator that took it would wait for its child forever.
-  JobManager m(&store, {{"echo", recorder.runner()}}, {.workers = 1});
-  m.AddRunner("pipeline",
-              [&m](const JobRecord& job, JobContext&) -> absl::StatusOr<nlohmann::json> {
-                absl::StatusOr<JobRecord> child = m.Submit("echo", {{"x", 21}}, job.id);
-                if (!child.ok()) return child.status();
-                int64_t seen = m.ChangeCount();
-                while (!m.Get(child->id)->done())
-                  seen = m.WaitForAnyChange(seen, milliseconds(100));
-                return m.Get(child->id)->result;
-              });
-  ASSERT_TRUE(m.Start().ok());
-  const std::string id = m.Submit("pipeline", nlohmann::json::object())->id;
-  const JobRecord done = AwaitDone(m, id);
-  ASSERT_EQ(done.state, JobState::kSucceeded) << done.error;
-  EXPECT_EQ(done.result["doubled"], 42);
-  const std::vector<JobRecord> all = m.List();
-  ASSERT_EQ(all.size(), 2u);
-  EXPECT_EQ(all[1].parent, id);
-  EXPECT_EQ(store.Get(all[1].id)->parent, id);  // persisted
-  EXPECT_TRUE(all[0].parent.empty());
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); });
+  std::vector<JobRecord> jobs;
+  for (uint64_t seed = 1; seed <= 20; ++seed) jobs.push_back(Submit(TrainSpec(seed)));
+  for (JobRecord& job : jobs) job = AwaitDone(manager(), job.id);
+
+  // A new manager on the reopened file reads the same jobs.
+  Restart();
+  for (const JobRecord& job : jobs) {
+    const JobRecord again = *manager().Get(job.id);
+    EXPECT_EQ(again.state, v1::SUCCEEDED);
+    EXPECT_EQ(again.version, job.version);
+    EXPECT_TRUE(ProtoEquals(again.result, job.result));
+  }
+  EXPECT_EQ(recorder.order.size(), 20u);  // none ran again
+  // The manager keeps no copy of a finished job: one removed behind its back is gone.
+  for (const JobRecord& job : jobs) {
+    ASSERT_TRUE(store_->Delete(job.id, nullptr).ok());
+    EXPECT_EQ(manager().Get(job.id).status().code(), absl::StatusCode::kNotFound);
+  }
+  EXPECT_TRUE(manager().List(JobFilter{})->jobs.empty());
+}
+
+TEST_F(JobManagerTest, CoordinatorKindsRunBesideComputeKinds) {
+  Blocker blocker;
+  std::atomic<bool> coordinating{false};
+  // One worker, busy with a blocked train job: the pipeline still runs, and its child runs once
+  // the worker is free.
+  StartManager(
+      [&](JobKindRegistry* kinds, JobManager* m) {
+        kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
+          if (job.spec.train().seed() == 0) {
+            ++blocker.started;
+            if (!blocker.gate.Wait(ctx.cancel)) {
+              return absl::StatusOr<v1::JobResult>(absl::CancelledError(""));
+            }
+          }
+          return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 7));
+        }));
+        kinds->Add(FakeKind(
+            "pipeline",
+            [&, m](const JobRecord& job, JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
+              coordinating = true;
+              absl::StatusOr<JobRecord> child = m->Submit(TrainSpec(5), job.id);
+              if (!child.ok()) return child.status();
+              int64_t seen = m->ChangeCount();
+              while (!m->Get(child->id)->done()) {
+                if (ctx.cancel.cancelled()) return absl::CancelledError("");
+                seen = m->WaitForAnyChange(seen, std::chrono::milliseconds(100));
+              }
+              v1::JobResult result;
+              result.mutable_pipeline()->set_report(job.id);
+              v1::PipelineChild* c = result.mutable_pipeline()->add_children();
+              c->set_id(child->id);
+              c->set_state(m->Get(child->id)->state);
+              return result;
+            },
+            /*coordinator=*/true));
+      },
+      OneWorker());
+  const std::string busy = Submit(TrainSpec(0)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  v1::JobSpec spec;
+  spec.mutable_pipeline()->add_env_ids("CartPole-v1");
+  const std::string pipeline = Submit(spec).id;
+  ASSERT_TRUE(AwaitTrue([&] { return coordinating.load(); }));
+  EXPECT_EQ(manager().Get(pipeline)->state, v1::RUNNING);
+  EXPECT_EQ(manager().Get(busy)->state, v1::RUNNING);
+
+  blocker.gate.Open();
+  const JobRecord done = AwaitDone(manager(), pipeline);
+  ASSERT_EQ(done.state, v1::SUCCEEDED) << done.error;
+  ASSERT_EQ(done.result.pipeline().children_size(), 1);
+  EXPECT_EQ(done.result.pipeline().children(0).state(), v1::SUCCEEDED);
+  JobFilter children;
+  children.parent = pipeline;
+  const JobPage page = *manager().List(children);
+  ASSERT_EQ(page.jobs.size(), 1u);
+  EXPECT_EQ(page.jobs[0].id, done.result.pipeline().children(0).id());
+  EXPECT_EQ(store_->Get(page.jobs[0].id, false)->parent, pipeline);  // persisted
+  EXPECT_TRUE(manager().Get(busy)->parent.empty());
+}
+
+TEST_F(JobManagerTest, TheQueueLimitRefusesFurtherJobs) {
+  Blocker blocker;
+  JobManagerOptions options = OneWorker();
+  options.max_queued = 2;
+  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, options);
+  const std::string running = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  const std::string queued = Submit(TrainSpec(2)).id;
+  Submit(TrainSpec(3));
+  const absl::StatusOr<JobRecord> full = manager().Submit(TrainSpec(4));
+  EXPECT_EQ(full.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(Count(), 3u);
+  ASSERT_TRUE(manager().Cancel(queued).ok());
+  EXPECT_TRUE(manager().Submit(TrainSpec(4)).ok());
+
+  EXPECT_EQ(manager().Delete(running, nullptr).code(), absl::StatusCode::kFailedPrecondition);
+  blocker.gate.Open();
+  AwaitDone(manager(), running);
+  EXPECT_TRUE(manager().Delete(running, nullptr).ok());
+  EXPECT_EQ(manager().Get(running).status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(JobManagerTest, BadIdsAndSpecsAreRefused) {
+  StartManager([](JobKindRegistry* kinds, JobManager*) {
+    kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+    }));
+    JobKind upload;
+    upload.name = "upload";
+    kinds->Add(upload);
+  });
+  for (const char* bad : {"../../etc/passwd", "", "J0123456789abcdef"}) {
+    EXPECT_EQ(manager().Get(bad).status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_EQ(manager().Cancel(bad).status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_EQ(manager().Delete(bad, nullptr).code(), absl::StatusCode::kInvalidArgument) << bad;
+  }
+  EXPECT_EQ(manager().Get("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager().Cancel("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager().Delete("j0123456789abcdef", nullptr).code(), absl::StatusCode::kNotFound);
+
+  // No kind set, a kind that is never submitted, a kind this server lacks.
+  v1::JobSpec upload;
+  upload.mutable_upload()->set_env_id("CartPole-v1");
+  v1::JobSpec evaluate;
+  evaluate.mutable_evaluate()->set_policy("j0123456789abcdef");
+  for (const v1::JobSpec& spec : {v1::JobSpec(), upload, evaluate}) {
+    const absl::StatusOr<JobRecord> refused = manager().Submit(spec);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument) << spec.DebugString();
+    EXPECT_THAT(std::string(refused.status().message()), HasSubstr("spec")) << refused.status();
+  }
+  EXPECT_EQ(Count(), 0u);
+}
+
+TEST_F(JobManagerTest, ValidationDecidesWhatIsStoredAndWhatItRefersTo) {
+  StartManager([](JobKindRegistry* kinds, JobManager*) {
+    kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+    }));
+    JobKind collect = FakeKind("collect", [](const JobRecord& job, JobContext&) {
+      v1::JobResult result;
+      result.mutable_collect()->set_dataset(job.id);
+      return absl::StatusOr<v1::JobResult>(result);
+    });
+    // Fills a default and names the teacher as a reference.
+    collect.validate = [](const v1::JobSpec& spec,
+                          const JobLookup& lookup) -> absl::StatusOr<ValidatedSpec> {
+      if (spec.collect().teacher().empty()) {
+        return absl::InvalidArgumentError("collect.teacher: required");
+      }
+      absl::StatusOr<JobRecord> teacher = lookup(spec.collect().teacher());
+      if (!teacher.ok()) return teacher.status();
+      ValidatedSpec out{spec, {spec.collect().teacher()}};
+      out.spec.mutable_collect()->set_steps(10000);
+      out.spec.mutable_collect()->set_env_id(teacher->spec.train().env_id());
+      return out;
+    };
+    kinds->Add(collect);
+  });
+  v1::JobSpec collect;
+  collect.mutable_collect();
+  const absl::StatusOr<JobRecord> refused = manager().Submit(collect);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused.status().message(), "collect.teacher: required");
+  collect.mutable_collect()->set_teacher("j0123456789abcdef");
+  EXPECT_EQ(manager().Submit(collect).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(Count(), 0u);
+
+  const JobRecord teacher = AwaitDone(manager(), Submit(TrainSpec(1, 0, "Acrobot-v1")).id);
+  collect.mutable_collect()->set_teacher(teacher.id);
+  const JobRecord dataset = Submit(collect);
+  EXPECT_EQ(dataset.spec.collect().steps(), 10000);  // the normalised spec is stored
+  EXPECT_EQ(dataset.spec.collect().env_id(), "Acrobot-v1");
+  EXPECT_EQ(store_->Get(dataset.id, false)->spec.collect().steps(), 10000);
+  AwaitDone(manager(), dataset.id);
+  // The reference holds the teacher until its user is gone.
+  EXPECT_EQ(manager().Delete(teacher.id, nullptr).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(manager().Delete(dataset.id, nullptr).ok());
+  EXPECT_TRUE(manager().Delete(teacher.id, nullptr).ok());
+}
+
+TEST_F(JobManagerTest, ARunThatLostItsClaimStopsAndItsWritesAreRefused) {
+  Gate gate;
+  std::atomic<bool> started{false};
+  std::atomic<bool> saw_cancel{false};
+  std::atomic<bool> returned{false};
+  StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) {
+        kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
+          ctx.report(0.1, TrainMetricsOf(1));
+          started = true;
+          util::CancelToken never;
+          gate.Wait(never);
+          ctx.report(0.9, TrainMetricsOf(9));  // refused: the job is another run's now
+          saw_cancel = ctx.cancel.cancelled();
+          returned = true;
+          return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 9));
+        }));
+      },
+      OneWorker());
+  const std::string id = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return started.load(); }));
+  // Another server takes the job over (its only worker is busy, so this one cannot).
+  ASSERT_EQ(*store_->RequeueRunning(), 1);
+  const absl::StatusOr<std::optional<JobRecord>> other = store_->ClaimNext({"train"}, "other");
+  ASSERT_TRUE(other.ok() && other->has_value());
+  const JobRecord taken = **other;
+  EXPECT_EQ(taken.lease_epoch, 2);
+
+  gate.Open();
+  ASSERT_TRUE(AwaitTrue([&] { return returned.load(); }));
+  EXPECT_TRUE(saw_cancel.load());
+  // Once this manager lets go, reads come from the store: the other run's record, untouched.
+  ASSERT_TRUE(AwaitTrue([&] { return manager().Get(id)->lease_epoch == 2; }));
+  const JobRecord now = *store_->Get(id, true);
+  EXPECT_EQ(now.state, v1::RUNNING);
+  EXPECT_EQ(now.version, taken.version);
+  EXPECT_EQ(now.progress, 0.0);
+  EXPECT_EQ(now.result.kind_case(), v1::JobResult::KIND_NOT_SET);
+}
+
+TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
+  StartManager([](JobKindRegistry* kinds, JobManager*) {
+    JobKind upload;
+    upload.name = "upload";
+    kinds->Add(upload);
+  });
+  v1::JobSpec spec;
+  spec.mutable_upload()->set_env_id("CartPole-v1");
+  spec.mutable_upload()->set_bytes(12);
+  std::string artifact_id;
+  const int64_t changes = manager().ChangeCount();
+  const absl::StatusOr<JobRecord> added =
+      manager().AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<v1::JobResult> {
+        artifact_id = id;
+        v1::JobResult result;
+        result.mutable_upload()->set_dataset(id);
+        result.mutable_upload()->set_rows(3);
+        return result;
+      });
+  ASSERT_TRUE(added.ok()) << added.status();
+  EXPECT_EQ(added->id, artifact_id);
+  EXPECT_TRUE(ValidateJobId(added->id).ok());
+  EXPECT_GT(manager().ChangeCount(), changes);
+  const JobRecord stored = *manager().Get(added->id);
+  EXPECT_EQ(stored.kind, "upload");
+  EXPECT_EQ(stored.state, v1::SUCCEEDED);
+  EXPECT_EQ(stored.progress, 1.0);
+  EXPECT_EQ(stored.result.upload().rows(), 3);
+  EXPECT_TRUE(ProtoEquals(stored.spec, spec));
+
+  const absl::StatusOr<JobRecord> failed =
+      manager().AddFinished(spec, [](const std::string&) -> absl::StatusOr<v1::JobResult> {
+        return absl::InvalidArgumentError("line 3, column 2: not a number");
+      });
+  EXPECT_EQ(failed.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Count(), 1u);
+}
+
+TEST_F(JobManagerTest, BadOptionsAreRefusedAtStart) {
+  JobKindRegistry kinds;
+  for (auto change : std::vector<std::function<void(JobManagerOptions&)>>{
+           [](JobManagerOptions& o) { o.workers = 65; },
+           [](JobManagerOptions& o) { o.workers = -1; },
+           [](JobManagerOptions& o) { o.coordinators = 0; },
+           [](JobManagerOptions& o) { o.max_queued = 0; }}) {
+    JobManagerOptions options;
+    change(options);
+    EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+    JobManager m(store_.get(), &kinds, options);
+    EXPECT_EQ(m.Start().code(), absl::StatusCode::kInvalidArgument);
+  }
+  EXPECT_TRUE(JobManagerOptions().Validate().ok());
 }
 
 }  // namespace

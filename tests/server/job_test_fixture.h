@@ -1,0 +1,171 @@
+// The one fixture of the job-layer tests: a fresh temp directory holding a real SqliteJobStore
+// (jobs.db) and an ArtifactStore (artifacts/), a JobKindRegistry and a JobManager over them, and
+// helpers to wait for jobs and to build specs.
+#ifndef XRL_TESTS_SERVER_JOB_TEST_FIXTURE_H_
+#define XRL_TESTS_SERVER_JOB_TEST_FIXTURE_H_
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "server/artifact_store.h"
+#include "server/job_kind.h"
+#include "server/job_manager.h"
+#include "server/sqlite_job_store.h"
+#include "tests/testdata_path.h"
+
+namespace xrl::server::testing {
+
+// Success when the two messages are equal field by field; else both, as text.
+inline ::testing::AssertionResult ProtoEquals(const google::protobuf::Message& a,
+                                              const google::protobuf::Message& b) {
+  if (google::protobuf::util::MessageDifferencer::Equals(a, b)) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "\n"
+                                       << a.DebugString() << "differs from\n"
+                                       << b.DebugString();
+}
+
+// Waits until job `id` is done (or `timeout` passes: the test then fails) and returns it as the
+// manager shows it (full view).
+inline JobRecord AwaitDone(const JobManager& manager, const std::string& id,
+                           std::chrono::seconds timeout = std::chrono::seconds(60)) {
+  absl::StatusOr<JobRecord> job = manager.Get(id);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (job.ok() && !job->done() && std::chrono::steady_clock::now() < deadline) {
+    job = manager.WaitForChange(id, job->version, std::chrono::milliseconds(200));
+  }
+  if (!job.ok()) {
+    ADD_FAILURE() << "job " << id << ": " << job.status();
+    return {};
+  }
+  EXPECT_TRUE(job->done()) << "job " << id << " is still " << JobStateName(job->state);
+  return *std::move(job);
+}
+
+// Waits until `condition` holds (polled every millisecond; the test fails after `timeout`).
+inline bool AwaitTrue(const std::function<bool()>& condition,
+                      std::chrono::seconds timeout = std::chrono::seconds(30)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      ADD_FAILURE() << "condition not met within " << timeout.count() << " s";
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+// A train spec (real kinds: CartPole-v1 with `timesteps` steps; fake kinds: `seed` tags it).
+inline v1::JobSpec TrainSpec(uint64_t seed, int64_t timesteps = 0,
+                             const std::string& env_id = "CartPole-v1") {
+  v1::JobSpec spec;
+  spec.mutable_train()->set_env_id(env_id);
+  spec.mutable_train()->set_seed(seed);
+  if (timesteps > 0) spec.mutable_train()->set_timesteps(timesteps);
+  return spec;
+}
+
+// A kind under `name` whose validation passes the spec through (no references) and whose run is
+// `run`.
+inline JobKind FakeKind(
+    const std::string& name,
+    std::function<absl::StatusOr<v1::JobResult>(const JobRecord&, JobContext&)> run,
+    bool coordinator = false) {
+  JobKind kind;
+  kind.name = name;
+  kind.coordinator = coordinator;
+  kind.validate = [](const v1::JobSpec& spec, const JobLookup&) -> absl::StatusOr<ValidatedSpec> {
+    return ValidatedSpec{spec, {}};
+  };
+  kind.run = std::move(run);
+  return kind;
+}
+
+// Options for tests: two workers, and idle workers look at the queue every 20 ms.
+inline JobManagerOptions TestManagerOptions() {
+  JobManagerOptions options;
+  options.workers = 2;
+  options.coordinators = 2;
+  options.poll_interval = std::chrono::milliseconds(20);
+  options.persist_interval = std::chrono::milliseconds(0);
+  return options;
+}
+
+class JobTest : public ::testing::Test {
+ protected:
+  // Fills a fresh registry for a manager being made (the manager is not started yet).
+  using KindsFn = std::function<void(JobKindRegistry* kinds, JobManager* manager)>;
+
+  void SetUp() override {
+    dir_ = xrl::testing::MakeTempDir("xrl_server_test_");
+    ASSERT_FALSE(dir_.empty());
+    std::filesystem::create_directory(dir_ / "artifacts");
+    artifacts_ = std::make_unique<ArtifactStore>((dir_ / "artifacts").string());
+    OpenStore();
+  }
+
+  void TearDown() override {
+    StopManager();
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  std::string DbPath() const { return (dir_ / "jobs.db").string(); }
+
+  void OpenStore() {
+    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store = SqliteJobStore::Open(DbPath());
+    ASSERT_TRUE(store.ok()) << store.status();
+    store_ = *std::move(store);
+  }
+
+  // A new registry filled by `fill` and a started manager over the store (replacing any earlier
+  // manager, which is shut down first).
+  void StartManager(KindsFn fill, JobManagerOptions options = TestManagerOptions()) {
+    StopManager();
+    fill_ = std::move(fill);
+    kinds_ = std::make_unique<JobKindRegistry>();
+    manager_ = std::make_unique<JobManager>(store_.get(), kinds_.get(), options);
+    fill_(kinds_.get(), manager_.get());
+    ASSERT_TRUE(manager_->Start().ok());
+    options_ = options;
+  }
+
+  // Shuts the manager down and destroys it (jobs it was running stay RUNNING in the store).
+  void StopManager() {
+    manager_.reset();
+    kinds_.reset();
+  }
+
+  // A server restart: the manager goes, the database is closed and opened again, and a new
+  // manager with the same kinds (or `fill`, when given) starts on it.
+  void Restart(KindsFn fill = nullptr) {
+    StopManager();
+    store_.reset();
+    OpenStore();
+    StartManager(fill ? std::move(fill) : fill_, options_);
+  }
+
+  JobManager& manager() { return *manager_; }
+
+  std::filesystem::path dir_;
+  std::unique_ptr<ArtifactStore> artifacts_;
+  std::unique_ptr<SqliteJobStore> store_;
+  // Invariant: kinds_ outlives manager_ (the manager reads it until it is destroyed).
+  std::unique_ptr<JobKindRegistry> kinds_;
+  std::unique_ptr<JobManager> manager_;
+  KindsFn fill_;
+  JobManagerOptions options_;
+};
+
+}  // namespace xrl::server::testing
+
+#endif  // XRL_TESTS_SERVER_JOB_TEST_FIXTURE_H_

@@ -1,0 +1,307 @@
+// The pipeline kind through a real manager, with the real kinds on tiny budgets (some replaced by
+// fakes to fail, block or count).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+
+#include "core/util/base64.h"
+#include "server/jobs/job_kinds.h"
+#include "tests/server/job_test_fixture.h"
+
+namespace xrl::server {
+namespace {
+
+using testing::AwaitDone;
+using testing::AwaitTrue;
+using ::testing::HasSubstr;
+
+// One environment, tiny budgets: train, collect, the teacher's evaluation and three students
+// (trees of depth 1 and 2, a logistic regression), each distilled and evaluated: 9 children.
+v1::JobSpec TinyPipeline() {
+  v1::JobSpec spec;
+  v1::PipelineSpec* p = spec.mutable_pipeline();
+  p->add_env_ids("CartPole-v1");
+  p->set_seed(1);
+  p->set_timesteps(2048);
+  p->set_steps(400);
+  p->set_episodes(3);
+  p->add_depths(1);
+  p->add_depths(2);
+  return spec;
+}
+
+using RunFn = std::function<absl::StatusOr<v1::JobResult>(const JobRecord&, JobContext&)>;
+
+class PipelineTest : public testing::JobTest {
+ protected:
+  // The real kinds, those in `fakes` replaced (each made anew for every manager started).
+  using Fakes = std::map<std::string, std::function<JobKind()>>;
+  void Start(Fakes fakes = {}) {
+    StartManager([this, fakes](JobKindRegistry* kinds, JobManager* m) {
+      jobs::RegisterJobKinds(kinds, m, artifacts_.get(), {.tmp_dir = dir_.string()});
+      for (const auto& [name, make] : fakes) kinds->Add(make());
+    });
+  }
+
+  // The real kind `name` (its validation) with the run `wrap` makes of its real run.
+  JobKind Wrapped(const std::string& name, const std::function<RunFn(RunFn)>& wrap) {
+    JobKindRegistry real;
+    jobs::RegisterJobKinds(&real, nullptr, artifacts_.get(), {});
+    JobKind kind = *real.Find(name);
+    kind.run = wrap(kind.run);
+    return kind;
+  }
+  JobKind Replaced(const std::string& name, RunFn run) {
+    return Wrapped(name, [run](const RunFn&) { return run; });
+  }
+
+  JobRecord Submit(const v1::JobSpec& spec) {
+    absl::StatusOr<JobRecord> job = manager().Submit(spec);
+    EXPECT_TRUE(job.ok()) << job.status();
+    return job.ok() ? *job : JobRecord{};
+  }
+
+  std::vector<JobRecord> Children(const std::string& parent) {
+    JobFilter filter;
+    filter.parent = parent;
+    filter.full = true;
+    filter.limit = 1000;
+    absl::StatusOr<JobPage> page = manager().List(filter);
+    EXPECT_TRUE(page.ok()) << page.status();
+    return page.ok() ? page->jobs : std::vector<JobRecord>{};
+  }
+};
+
+TEST_F(PipelineTest, TheSpecGetsItsDefaults) {
+  Start();
+  v1::JobSpec spec;
+  spec.mutable_pipeline()->add_env_ids("Acrobot-v1");
+  const absl::StatusOr<ValidatedSpec> v = manager().Validate(spec);
+  ASSERT_TRUE(v.ok()) << v.status();
+  const v1::PipelineSpec& p = v->spec.pipeline();
+  EXPECT_EQ(std::vector<int>(p.depths().begin(), p.depths().end()), (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(p.steps(), 10000);
+  EXPECT_EQ(p.episodes(), 100);
+  EXPECT_FALSE(p.has_timesteps());  // each preset's
+  EXPECT_TRUE(p.has_logreg());
+  EXPECT_TRUE(p.logreg());
+  ASSERT_EQ(p.methods_size(), 1);
+  EXPECT_EQ(p.methods(0), v1::METHOD_BC);
+  EXPECT_TRUE(v->refs.empty());
+  // METHOD_UNSPECIFIED is stored as the method it means.
+  spec.mutable_pipeline()->add_methods(v1::METHOD_UNSPECIFIED);
+  spec.mutable_pipeline()->add_methods(v1::METHOD_VIPER);
+  const v1::PipelineSpec q = manager().Validate(spec)->spec.pipeline();
+  ASSERT_EQ(q.methods_size(), 2);
+  EXPECT_EQ(q.methods(0), v1::METHOD_BC);
+  EXPECT_EQ(q.methods(1), v1::METHOD_VIPER);
+}
+
+TEST_F(PipelineTest, BadSpecsNameTheField) {
+  Start();
+  std::vector<std::pair<std::function<void(v1::PipelineSpec*)>, std::string>> cases = {
+      {[](v1::PipelineSpec* p) { p->clear_env_ids(); }, "pipeline.env_ids"},
+      {[](v1::PipelineSpec* p) { p->add_env_ids("Pong-v5"); }, "pipeline.env_ids"},
+      {[](v1::PipelineSpec* p) { p->add_env_ids("CartPole-v1"); }, "listed twice"},
+      {[](v1::PipelineSpec* p) { p->add_depths(0); }, "pipeline.depths"},
+      {[](v1::PipelineSpec* p) { p->add_depths(33); }, "pipeline.depths"},
+      {[](v1::PipelineSpec* p) { p->add_depths(2); }, "pipeline.depths"},
+      {[](v1::PipelineSpec* p) { p->set_episodes(0); }, "episodes"},
+      {[](v1::PipelineSpec* p) { p->set_steps(0); }, "steps"},
+      {[](v1::PipelineSpec* p) { p->set_timesteps(0); }, "timesteps"},
+      {[](v1::PipelineSpec* p) { p->set_command(std::string(1001, 'x')); }, "pipeline.command"},
+      {[](v1::PipelineSpec* p) {
+         p->add_methods(v1::METHOD_BC);
+         p->add_methods(v1::METHOD_UNSPECIFIED);
+       },
+       "pipeline.methods"},
+      {[](v1::PipelineSpec* p) { p->add_methods(static_cast<v1::Method>(42)); },
+       "pipeline.methods"},
+  };
+  for (const auto& [change, field] : cases) {
+    v1::JobSpec spec = TinyPipeline();
+    change(spec.mutable_pipeline());
+    const absl::Status s = manager().Validate(spec).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << field << ": " << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr(field)) << s;
+  }
+}
+
+TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
+  Start();
+  const JobRecord pipeline = AwaitDone(manager(), Submit(TinyPipeline()).id);
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  EXPECT_EQ(pipeline.progress, 1.0);
+
+  const std::vector<JobRecord> children = Children(pipeline.id);
+  ASSERT_EQ(children.size(), 9u);
+  std::map<std::string, int> kinds;
+  std::map<std::string, std::string> kind_of;
+  for (const JobRecord& c : children) {
+    EXPECT_EQ(c.state, v1::SUCCEEDED) << c.id;
+    EXPECT_EQ(c.parent, pipeline.id);
+    ++kinds[c.kind];
+    kind_of[c.id] = c.kind;
+  }
+  EXPECT_EQ(kinds, (std::map<std::string, int>{
+                       {"train", 1}, {"collect", 1}, {"distill", 3}, {"evaluate", 4}}));
+
+  const v1::PipelineResult& r = pipeline.result.pipeline();
+  EXPECT_EQ(r.report(), pipeline.id);
+  ASSERT_FALSE(r.files().empty());
+  EXPECT_EQ(r.files(0), "index.html");
+  EXPECT_GT(r.wall_seconds(), 0.0);
+  ASSERT_EQ(r.children_size(), 9);
+  for (const v1::PipelineChild& c : r.children()) {
+    EXPECT_EQ(c.state(), v1::SUCCEEDED);
+    EXPECT_EQ(kind_of[c.id()], c.kind()) << c.role();
+    EXPECT_THAT(c.role(), ::testing::StartsWith("CartPole-v1/" + c.kind()));
+  }
+  ASSERT_EQ(r.envs_size(), 1);
+  const v1::PipelineEnvResult& env = r.envs(0);
+  EXPECT_EQ(env.env_id(), "CartPole-v1");
+  EXPECT_EQ(env.teacher_timesteps(), 2048);
+  EXPECT_EQ(env.dataset_rows(), 400);
+  ASSERT_EQ(env.agents_size(), 4);
+  const std::vector<std::string> names = {"teacher", "tree-d1", "tree-d2", "logreg"};
+  for (int i = 0; i < 4; ++i) {
+    const v1::AgentResult& a = env.agents(i);
+    EXPECT_EQ(a.name(), names[i]);
+    EXPECT_EQ(a.env_id(), "CartPole-v1");
+    EXPECT_EQ(a.episodes(), 3);
+    EXPECT_GE(a.mean_return(), 8.0);  // a CartPole episode never ends before step 8
+    EXPECT_LE(a.mean_return(), 500.0);
+    EXPECT_EQ(kind_of[a.model_job()], i == 0 ? "train" : "distill") << a.name();
+    EXPECT_EQ(kind_of[a.evaluate_job()], "evaluate") << a.name();
+    EXPECT_EQ(a.has_fidelity(), i > 0) << a.name();
+    EXPECT_EQ(a.method(), i == 0 ? v1::METHOD_UNSPECIFIED : v1::METHOD_BC);
+  }
+  EXPECT_EQ(env.agents(0).label(), "PPO teacher");
+  EXPECT_EQ(env.agents(1).max_depth(), 1);
+  EXPECT_LE(env.agents(1).n_leaves(), 2);
+  EXPECT_GE(env.agents(1).n_leaves(), 1);
+  EXPECT_EQ(env.agents(2).max_depth(), 2);
+  EXPECT_LE(env.agents(2).n_leaves(), 4);
+  EXPECT_EQ(pipeline.metrics.pipeline().agents_size(), 4);
+
+  // The report bundle is the pipeline's artifact.
+  absl::StatusOr<nlohmann::json> bundle = artifacts_->Read(pipeline.id);
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  EXPECT_EQ((*bundle)["format"], "xrl.report_bundle");
+  ASSERT_EQ((*bundle)["files"].size(), static_cast<size_t>(r.files_size()));
+  ASSERT_EQ((*bundle)["files"][0]["path"], "index.html");
+  const absl::StatusOr<std::string> html =
+      util::Base64Decode((*bundle)["files"][0]["base64"].get<std::string>());
+  ASSERT_TRUE(html.ok());
+  EXPECT_THAT(*html, HasSubstr("CartPole-v1"));
+  // The children's artifacts are still needed by one another: the teacher cannot go.
+  EXPECT_EQ(manager().Delete(env.agents(0).model_job(), nullptr).code(),
+            absl::StatusCode::kFailedPrecondition);
+}
+
+TEST_F(PipelineTest, AFailedChildFailsThePipelineAndNamesItsRole) {
+  Start({{"evaluate", [this] {
+            return Replaced("evaluate", [](const JobRecord&, JobContext&) {
+              return absl::StatusOr<v1::JobResult>(absl::InternalError("evaluation exploded"));
+            });
+          }}});
+  const JobRecord pipeline = AwaitDone(manager(), Submit(TinyPipeline()).id);
+  EXPECT_EQ(pipeline.state, v1::FAILED);
+  EXPECT_THAT(pipeline.error, HasSubstr("CartPole-v1/evaluate/"));
+  EXPECT_THAT(pipeline.error, HasSubstr("evaluation exploded"));
+  // Nothing is left waiting in the queue or running.
+  for (const JobRecord& c : Children(pipeline.id)) {
+    EXPECT_TRUE(AwaitDone(manager(), c.id).done()) << c.id;
+  }
+}
+
+TEST_F(PipelineTest, CancellingThePipelineCancelsItsChildren) {
+  std::atomic<int> training{0};
+  Start({{"train", [&] {
+            return Replaced("train", [&](const JobRecord&, JobContext& ctx) {
+              ++training;
+              while (!ctx.cancel.cancelled()) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+              }
+              return absl::StatusOr<v1::JobResult>(absl::CancelledError("stopped"));
+            });
+          }}});
+  v1::JobSpec spec;
+  for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1"}) {
+    spec.mutable_pipeline()->add_env_ids(env);
+  }
+  const std::string id = Submit(spec).id;
+  // Three trainings submitted, two of them running (two workers), one queued.
+  ASSERT_TRUE(AwaitTrue([&] { return training.load() == 2 && Children(id).size() == 3; }));
+  ASSERT_TRUE(manager().Cancel(id).ok());
+  EXPECT_EQ(AwaitDone(manager(), id).state, v1::CANCELLED);
+  const std::vector<JobRecord> children = Children(id);
+  ASSERT_EQ(children.size(), 3u);
+  for (const JobRecord& c : children) {
+    EXPECT_EQ(c.kind, "train");
+    EXPECT_EQ(AwaitDone(manager(), c.id).state, v1::CANCELLED) << c.id;
+  }
+  EXPECT_EQ(training.load(), 2);  // the queued one never started
+}
+
+TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
+  std::atomic<int> trainings{0};
+  std::atomic<bool> hold_collect{true};
+  Start({{"train",
+          [&] {
+            return Wrapped("train", [&](RunFn real) -> RunFn {
+              return [&trainings, real](const JobRecord& job, JobContext& ctx) {
+                ++trainings;
+                return real(job, ctx);
+              };
+            });
+          }},
+         {"collect", [&] {
+            return Wrapped("collect", [&](RunFn real) -> RunFn {
+              return [&hold_collect, real](const JobRecord& job,
+                                           JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
+                while (hold_collect.load()) {
+                  if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
+                  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                }
+                return real(job, ctx);
+              };
+            });
+          }}});
+  const std::string id = Submit(TinyPipeline()).id;
+  // Once the teacher is trained and the dataset is being collected, the server stops.
+  std::string train_id, collect_id;
+  ASSERT_TRUE(AwaitTrue([&] {
+    for (const JobRecord& c : Children(id)) {
+      if (c.kind == "train" && c.state == v1::SUCCEEDED) train_id = c.id;
+      if (c.kind == "collect" && c.state == v1::RUNNING) collect_id = c.id;
+    }
+    return !train_id.empty() && !collect_id.empty();
+  }));
+  StopManager();
+  EXPECT_EQ(store_->Get(id, false)->state, v1::RUNNING);  // to be resumed
+  EXPECT_EQ(store_->Get(collect_id, false)->state, v1::RUNNING);
+
+  hold_collect = false;
+  Restart();
+  const JobRecord pipeline = AwaitDone(manager(), id);
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  EXPECT_EQ(trainings.load(), 1);  // the teacher was not trained again
+  const v1::PipelineEnvResult& env = pipeline.result.pipeline().envs(0);
+  EXPECT_EQ(env.agents(0).model_job(), train_id);
+  const std::vector<JobRecord> children = Children(id);
+  EXPECT_EQ(children.size(), 9u);
+  int collects = 0;
+  for (const JobRecord& c : children) {
+    if (c.kind != "collect") continue;
+    ++collects;
+    EXPECT_EQ(c.id, collect_id);  // the interrupted one ran again under its id
+    EXPECT_EQ(c.lease_epoch, 2);
+  }
+  EXPECT_EQ(collects, 1);
+}
+
+}  // namespace
+}  // namespace xrl::server
