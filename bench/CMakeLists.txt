@@ -10,6 +10,9 @@ target_link_libraries(ppo_bench PRIVATE xrl_core xrl_build_flags)
 add_executable(students_bench students_bench.cc)
 target_link_libraries(students_bench PRIVATE xrl_core benchmark::benchmark xrl_build_flags)
 
+add_executable(counterfactual_bench counterfactual_bench.cc)
+target_link_libraries(counterfactual_bench PRIVATE xrl_core benchmark::benchmark xrl_build_flags)
+
 add_executable(bc_bench bc_bench.cc)
 target_link_libraries(bc_bench PRIVATE xrl_core xrl_build_flags)
 

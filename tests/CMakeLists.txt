@@ -39,7 +39,9 @@ xrl_add_test(core_students_test LABEL unit
     core/data/collector_test.cc
     core/data/dataset_io_test.cc
     core/eval/fidelity_test.cc
+    core/explain/counterfactual_test.cc
     core/explain/decision_explanation_test.cc
+    core/explain/regions_test.cc
     core/explain/tree_export_test.cc
     core/students/cart_reference_test.cc
     core/students/cart_test.cc
