@@ -1,5 +1,6 @@
 #include "server/proto_convert.h"
 
+#include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 
 namespace xrl::server {
@@ -277,6 +278,34 @@ v1::TreeModel ToProto(const students::DecisionTree& tree) {
     out->set_action_name(names.Action(n.action));
   }
   return p;
+}
+
+absl::StatusOr<students::DecisionTree> TreeFromProto(const v1::TreeModel& p) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(p.env_id());
+  if (!spec.ok()) return spec.status();
+  std::vector<students::TreeNode> nodes;
+  for (const v1::TreeNode& n : p.nodes()) {
+    students::TreeNode node;
+    node.feature = n.feature();
+    node.threshold = n.threshold();
+    node.left = n.left();
+    node.right = n.right();
+    node.samples = n.samples();
+    node.weighted_samples = n.weighted_samples();
+    node.impurity = n.impurity();
+    node.value.assign(n.value().begin(), n.value().end());
+    node.action = n.action();
+    nodes.push_back(std::move(node));
+  }
+  const int obs_dim = static_cast<int>((*spec)->observation_names.size());
+  const int num_actions = static_cast<int>((*spec)->action_names.size());
+  // Checked by the versioned loader, which rejects malformed node arrays.
+  absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(
+      students::DecisionTree(p.env_id(), obs_dim, num_actions, std::move(nodes), p.criterion())
+          .ToJson());
+  if (!tree.ok())
+    return absl::DataLossError(absl::StrCat("tree summary: ", tree.status().message()));
+  return tree;
 }
 
 v1::LogisticModel ToProto(const students::LogisticRegression& m) {

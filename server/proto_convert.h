@@ -52,6 +52,8 @@ v1::DaggerRound ToProto(const imitation::DaggerRound& r);
 v1::EvaluateResult ToProto(const eval::EvalResult& e);
 // With the registry's feature and action names for the tree's environment.
 v1::TreeModel ToProto(const students::DecisionTree& tree);
+// The tree back from its summary (names are not needed); DATA_LOSS for a malformed one.
+absl::StatusOr<students::DecisionTree> TreeFromProto(const v1::TreeModel& p);
 v1::LogisticModel ToProto(const students::LogisticRegression& model);
 v1::Explanation ToProto(const explain::DecisionExplanation& e);
 // Adds the counterfactuals (per feature, nearest, the scale) to an explanation.

@@ -51,12 +51,20 @@ nlohmann::json ToJson(const EnvResults& e) {
   for (const AgentResult& a : e.agents) agents.push_back(ToJson(a));
   nlohmann::json trees = nlohmann::json::object();
   for (const auto& [name, tree] : e.trees) trees[name] = explain::TreeRulesJson(tree);
-  return {{"env_id", e.env_id},
-          {"teacher_timesteps", e.teacher_timesteps},
-          {"dataset_rows", e.dataset_rows},
-          {"agents", agents},
-          {"tree_rules", trees},
-          {"logreg", e.logreg.has_value() ? e.logreg->ToJson() : nlohmann::json(nullptr)}};
+  nlohmann::json j = {
+      {"env_id", e.env_id},
+      {"teacher_timesteps", e.teacher_timesteps},
+      {"dataset_rows", e.dataset_rows},
+      {"agents", agents},
+      {"tree_rules", trees},
+      {"logreg", e.logreg.has_value() ? e.logreg->ToJson() : nlohmann::json(nullptr)}};
+  // Only pipelines with tuned trees have starts, so the others keep their bytes.
+  if (!e.tune_starts.empty()) {
+    nlohmann::json starts = nlohmann::json::object();
+    for (const auto& [name, tree] : e.tune_starts) starts[name] = explain::TreeRulesJson(tree);
+    j["tune_start_rules"] = starts;
+  }
+  return j;
 }
 
 nlohmann::json ToJson(const ReportInput& r) {

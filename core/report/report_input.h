@@ -51,6 +51,8 @@ struct EnvResults {
   std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
   // Agent name -> that agent's fitted tree (every tree student of the environment).
   std::map<std::string, students::DecisionTree> trees;
+  // Return-tuned tree agents ("tune-tree-d<k>") -> the behaviour-cloning tree each started from.
+  std::map<std::string, students::DecisionTree> tune_starts;
   // The behaviour-cloning logistic regression ("logreg"), when the pipeline fitted one.
   std::optional<students::LogisticRegression> logreg;
 
@@ -67,7 +69,7 @@ struct ReportInput {
 
 nlohmann::json ToJson(const AgentResult& a);
 // "tree_rules" holds explain::TreeRulesJson of each tree, "logreg" LogisticRegression::ToJson
-// (null without one). Precondition: every tree is of a registered environment (PlanReport checks
+// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules. Precondition: every tree is of a registered environment (PlanReport checks
 // this and the trees' shape before it exports them).
 nlohmann::json ToJson(const EnvResults& e);
 // The report's results.json.

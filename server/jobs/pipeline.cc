@@ -401,6 +401,13 @@ class PipelineRun {
         absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*saved);
         if (!tree.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
         e.trees.emplace(plan->name, *std::move(tree));
+        const JobRecord* distill = Succeeded(Role(env, "distill", plan->name));
+        if (plan->method == v1::METHOD_TUNE && distill->result.distill().has_tune()) {
+          absl::StatusOr<students::DecisionTree> start =
+              TreeFromProto(distill->result.distill().tune().start_tree());
+          if (!start.ok()) return Prefixed(absl::StrCat("job ", model_id), start.status());
+          e.tune_starts.emplace(plan->name, *std::move(start));
+        }
       } else if (plan->name == "logreg") {
         absl::StatusOr<students::LogisticRegression> model =
             students::LogisticRegression::FromJson(*saved);
