@@ -80,10 +80,8 @@ void BM_QueryRegions(benchmark::State& state, const char* env_id) {
 
 BENCHMARK_CAPTURE(BM_TreeCounterfactuals, cartpole, "CartPole-v1")->Arg(3)->Arg(4);
 BENCHMARK_CAPTURE(BM_TreeCounterfactuals, mountain_car, "MountainCar-v0")->Arg(3)->Arg(4);
-BENCHMARK_CAPTURE(BM_TreeCounterfactuals, acrobot, "Acrobot-v1")->Arg(3)->Arg(4);
 BENCHMARK_CAPTURE(BM_LinearCounterfactuals, cartpole, "CartPole-v1");
 BENCHMARK_CAPTURE(BM_LinearCounterfactuals, mountain_car, "MountainCar-v0");
-BENCHMARK_CAPTURE(BM_LinearCounterfactuals, acrobot, "Acrobot-v1");
 BENCHMARK_CAPTURE(BM_QueryRegions, cartpole, "CartPole-v1")->Arg(3);
 
 BENCHMARK_MAIN();

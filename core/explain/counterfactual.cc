@@ -293,7 +293,11 @@ absl::StatusOr<Counterfactuals> TreeCounterfactuals(const students::DecisionTree
   Counterfactuals out = Start(spec, tree.Act(obs), *std::move(scale));
   const std::vector<double>& unit = out.feature_std;
 
-  std::vector<std::optional<Counterfactual>> best(tree.obs_dim());
+  // Per feature the best single-feature move (new value, action); overall the best point. Names
+  // and Counterfactual structs are built for the winners only.
+  const int d = tree.obs_dim();
+  std::vector<std::optional<std::pair<float, int>>> best(d);
+  std::optional<std::pair<std::vector<float>, int>> nearest;
   double best_distance = kInf;
   double best_sum = kInf;
   for (const LeafBox& leaf : LeafBoxes(tree)) {
@@ -301,27 +305,41 @@ absl::StatusOr<Counterfactuals> TreeCounterfactuals(const students::DecisionTree
     if (action == out.action) continue;
     std::optional<std::vector<float>> point = MoveInto(leaf.box, spec.observation_space, obs);
     if (!point.has_value()) continue;
-    NearestCounterfactual n = Nearest(spec, obs, *std::move(point), action, unit);
-    // Invariant: obs's own leaf has out.action, so every other leaf needs some change.
-    assert(!n.changes.empty());
-    if (n.changes.size() == 1) {
-      const Counterfactual& c = n.changes[0];
-      std::optional<Counterfactual>& b = best[c.feature];
-      if (!b.has_value() || SmallerChange(c, *b)) b = c;
-    }
+    int changed = 0;
+    int last = 0;
+    double distance = 0.0;
     double sum = 0.0;
-    for (const Counterfactual& c : n.changes) sum += c.scaled_change;
+    for (int j = 0; j < d; ++j) {
+      if ((*point)[j] == obs[j]) continue;
+      const double scaled = std::abs(static_cast<double>((*point)[j]) - obs[j]) / unit[j];
+      ++changed;
+      last = j;
+      distance = std::max(distance, scaled);
+      sum += scaled;
+    }
+    // Invariant: obs's own leaf has out.action, so every other leaf needs some change.
+    assert(changed > 0);
+    if (changed == 1) {
+      const float v = (*point)[last];
+      std::optional<std::pair<float, int>>& b = best[last];
+      const double delta = std::abs(static_cast<double>(v) - obs[last]);
+      const double best_delta = b ? std::abs(static_cast<double>(b->first) - obs[last]) : kInf;
+      // Smaller, then the decrease.
+      if (delta < best_delta || (delta == best_delta && v < b->first)) b.emplace(v, action);
+    }
     // Leaves come in ascending node order, so strict comparisons keep the lower node on ties.
-    if (n.distance < best_distance || (n.distance == best_distance && sum < best_sum)) {
-      best_distance = n.distance;
+    if (distance < best_distance || (distance == best_distance && sum < best_sum)) {
+      best_distance = distance;
       best_sum = sum;
-      out.nearest = std::move(n);
+      nearest.emplace(*std::move(point), action);
     }
   }
-  for (std::optional<Counterfactual>& b : best) {
-    if (b.has_value()) out.per_feature.push_back(*std::move(b));
+  for (int j = 0; j < d; ++j) {
+    if (best[j])
+      out.per_feature.push_back(Change(spec, j, obs[j], best[j]->first, unit[j], best[j]->second));
   }
   SortPerFeature(&out.per_feature);
+  if (nearest) out.nearest = Nearest(spec, obs, std::move(nearest->first), nearest->second, unit);
   return out;
 }
 

@@ -80,10 +80,10 @@ absl::StatusOr<Counterfactuals> TreeCounterfactuals(const students::DecisionTree
 // along feature j (features whose weight differences to the current class are all 0 are absent;
 // an increase and a decrease of equal size: the decrease). nearest: per other class the exact
 // scaled L-infinity distance to its boundary (|margin| / sum_j |w_j| * std_j without bounds; with
-// bounds the features that reach theirs stop there), the smallest taken, ties to the lower
-// class. Every returned point is checked with Act() and nudged across the boundary by float32
-// steps (at most 64), so values and distances are those of float32 points that do switch, within
-// a few float32 steps of the exact real-valued ones.
+// bounds the features that reach theirs stop there; features observed outside the space are
+// held fixed), the smallest taken, ties to the lower class. Every returned point is checked with
+// Act() and nudged across the boundary by float32 steps (at most 64), so values and distances are
+// those of float32 points that do switch, within a few float32 steps of the exact real-valued ones.
 absl::StatusOr<Counterfactuals> LinearCounterfactuals(const students::LogisticRegression& model,
                                                       std::span<const float> obs,
                                                       std::span<const double> feature_std = {});
