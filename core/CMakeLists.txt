@@ -48,6 +48,7 @@ add_library(xrl_core STATIC
   tune/cmaes.cc
   tune/compact_tree.cc
   tune/exhaustive_depth2.cc
+  tune/mountain_car_bound.cc
   tune/return_evaluator.cc
   tune/tune_tree.cc
   util/base64.cc

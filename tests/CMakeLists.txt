@@ -61,6 +61,7 @@ xrl_add_test(core_tune_test LABEL unit
   SOURCES
     core/tune/cmaes_test.cc
     core/tune/exhaustive_depth2_test.cc
+    core/tune/mountain_car_bound_test.cc
     core/tune/tune_tree_test.cc
   LIBS xrl_core)
 

@@ -17,6 +17,7 @@ struct CompactNode {
   int left = -1;
   int right = -1;
   int action = 0;  // a leaf's action
+  bool is_leaf() const { return feature < 0; }
   bool operator==(const CompactNode&) const = default;
 };
 

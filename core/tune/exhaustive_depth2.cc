@@ -11,11 +11,15 @@
 #include "absl/strings/str_cat.h"
 #include "core/envs/mountain_car.h"
 #include "core/envs/registry.h"
+#include "core/tune/mountain_car_bound.h"
 
 namespace xrl::tune {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Step distances computed by MountainCarStepBound: past the time limit (200) they do not matter.
+constexpr int kMountainCarCap = 201;
+constexpr int kCheckEvery = 4;
 
 // Node layout of every enumerated tree: 0 root; 1, 2 its children; 3, 4 the left child's leaves
 // and 5, 6 the right child's when those are splits. Unused nodes stay in place as unreachable
@@ -24,31 +28,38 @@ constexpr int kNodes = 7;
 
 // An upper bound on the return still to come in an episode that is at `obs` after `elapsed`
 // steps and has not ended (see the header for the proofs); +inf when none is known.
-using RemainderBound = double (*)(std::span<const float> obs, int elapsed, int max_steps);
-
-double MountainCarRemainder(std::span<const float> obs, int elapsed, int max_steps) {
-  // The position moves at most kMaxSpeed per step; 1e-4 steps of slack absorb the float32
-  // rounding of the observed position. Every step until the end gives -1.
-  const double need =
-      std::max(1.0, std::ceil((envs::MountainCar::kGoalPosition - static_cast<double>(obs[0])) /
-                                  envs::MountainCar::kMaxSpeed -
-                              1e-4));
-  const double left = max_steps > 0 ? max_steps - elapsed : kInf;
-  return -std::min(need, left);
-}
-
-double CartPoleRemainder(std::span<const float>, int elapsed, int max_steps) {
-  return max_steps > 0 ? max_steps - elapsed : kInf;  // +1 per step, at most the steps left
-}
-
-double AcrobotRemainder(std::span<const float>, int, int) { return 0.0; }  // rewards are <= 0
+using RemainderBound =
+    std::function<double(std::span<const float> obs, int elapsed, int max_steps)>;
 
 double NoBound(std::span<const float>, int, int) { return kInf; }
 
-RemainderBound BoundFor(const std::string& env_id) {
-  if (env_id == "MountainCar-v0") return MountainCarRemainder;
-  if (env_id == "CartPole-v1") return CartPoleRemainder;
-  if (env_id == "Acrobot-v1") return AcrobotRemainder;
+RemainderBound BoundFor(const std::string& env_id, int bound_cells) {
+  if (env_id == "MountainCar-v0") {
+    std::shared_ptr<const MountainCarStepBound> grid;
+    if (bound_cells > 0) {
+      grid = std::make_shared<const MountainCarStepBound>(
+          MountainCarStepBound::Compute(bound_cells, bound_cells, kMountainCarCap));
+    }
+    return [grid](std::span<const float> obs, int elapsed, int max_steps) {
+      // The position moves at most kMaxSpeed per step; 1e-4 steps of slack absorb the float32
+      // rounding of the observed position. Every step until the end gives -1.
+      double need =
+          std::max(1.0, std::ceil((envs::MountainCar::kGoalPosition - static_cast<double>(obs[0])) /
+                                      envs::MountainCar::kMaxSpeed -
+                                  1e-4));
+      if (grid != nullptr) need = std::max<double>(need, grid->MinSteps(obs[0], obs[1]));
+      const double left = max_steps > 0 ? max_steps - elapsed : kInf;
+      return -std::min(need, left);
+    };
+  }
+  if (env_id == "CartPole-v1") {
+    return [](std::span<const float>, int elapsed, int max_steps) {
+      return max_steps > 0 ? max_steps - elapsed : kInf;  // +1 per step, at most the steps left
+    };
+  }
+  if (env_id == "Acrobot-v1") {
+    return [](std::span<const float>, int, int) { return 0.0; };  // rewards are <= 0
+  }
   return NoBound;
 }
 
@@ -89,9 +100,11 @@ class Runner {
         ++steps_;
         episode_return += r.reward;
         if (r.terminated || r.truncated) break;
-        if (out.total + episode_return + bound_(obs_, env_->elapsed_steps(), max_steps) +
-                suffix_[e + 1] <=
-            floor) {
+        // Checked every kCheckEvery steps: the bound costs about as much as a step.
+        const int elapsed = env_->elapsed_steps();
+        if (elapsed % kCheckEvery == 0 &&
+            out.total + episode_return + bound_(obs_, elapsed, max_steps) + suffix_[e + 1] <=
+                floor) {
           out.total += episode_return;
           return out;
         }
@@ -104,6 +117,9 @@ class Runner {
   }
 
   int64_t steps() const { return steps_; }
+  int episodes() const { return episodes_; }
+  // The bound on the summed return of all episodes.
+  double total_bound() const { return suffix_[0]; }
 
  private:
   std::unique_ptr<envs::Env> env_;
@@ -182,6 +198,95 @@ std::vector<std::array<int, kNodes>> ActionSets(bool left_split, bool right_spli
   return out;
 }
 
+using ActionSetTable = std::array<std::array<std::vector<std::array<int, kNodes>>, 2>, 2>;
+
+// [l][r]: the assignments when the left (l) / right (r) child is a split.
+ActionSetTable MakeActionSets(int actions) {
+  ActionSetTable sets;
+  for (int l = 0; l < 2; ++l) {
+    for (int r = 0; r < 2; ++r) sets[l][r] = ActionSets(l == 1, r == 1, actions);
+  }
+  return sets;
+}
+
+// The enumeration over `grid` (see the header), adding to out->trees, duplicates, pruned and
+// filling out->best. Trees whose total cannot exceed `initial_floor` are pruned or dropped.
+absl::Status Enumerate(const std::vector<std::vector<double>>& grid, const ActionSetTable& sets,
+                       int keep, double initial_floor, Runner& runner,
+                       const util::CancelToken* cancel,
+                       const std::function<void(const ExhaustiveProgress&)>& on_progress,
+                       ExhaustiveDepth2Result* out) {
+  const int dim = static_cast<int>(grid.size());
+  const double episodes = runner.episodes();
+  // Invariant: out->best and best_totals are sorted by total, descending, earlier trees first
+  // among equals, and hold at most `keep` entries.
+  std::vector<double> best_totals;
+  const auto floor = [&] {
+    return static_cast<int>(best_totals.size()) < keep
+               ? initial_floor
+               : std::max(initial_floor, best_totals.back());
+  };
+  CompactTree tree;
+  tree.nodes.assign(kNodes, CompactNode{});
+  int roots = 0;
+  for (const std::vector<double>& g : grid) roots += static_cast<int>(g.size());
+  int roots_done = 0;
+  for (int f0 = 0; f0 < dim; ++f0) {
+    for (int i0 = 0; i0 < static_cast<int>(grid[f0].size()); ++i0) {
+      tree.nodes[0] = {f0, grid[f0][i0], 1, 2, 0};
+      const std::vector<ChildShape> lefts = ChildShapes(grid, f0, i0, true);
+      const std::vector<ChildShape> rights = ChildShapes(grid, f0, i0, false);
+      for (const ChildShape& l : lefts) {
+        if (cancel != nullptr && cancel->cancelled()) {
+          return absl::CancelledError("exhaustive search cancelled");
+        }
+        SetChild(tree, 1, l);
+        for (const ChildShape& r : rights) {
+          SetChild(tree, 2, r);
+          // Evaluated assignments of this shape and the leaves each reached.
+          std::vector<std::pair<std::array<int, kNodes>, uint32_t>> seen;
+          for (const std::array<int, kNodes>& set : sets[l.feature >= 0][r.feature >= 0]) {
+            ++out->trees;
+            const bool duplicate = std::any_of(seen.begin(), seen.end(), [&](const auto& e) {
+              for (int n = 1; n < kNodes; ++n) {
+                if ((e.second >> n & 1u) && e.first[n] != set[n]) return false;
+              }
+              return true;
+            });
+            if (duplicate) {
+              ++out->duplicates;
+              continue;
+            }
+            for (int n = 1; n < kNodes; ++n) tree.nodes[n].action = set[n];
+            const Runner::Outcome o = runner.Run(tree, floor());
+            seen.push_back({set, o.reached});
+            if (!o.complete) {
+              ++out->pruned;
+              continue;
+            }
+            if (o.total <= floor()) continue;
+            const auto at = std::upper_bound(best_totals.begin(), best_totals.end(), o.total,
+                                             std::greater<double>());
+            const auto index = at - best_totals.begin();
+            best_totals.insert(at, o.total);
+            out->best.insert(out->best.begin() + index, {tree.Reachable(), o.total / episodes});
+            if (static_cast<int>(best_totals.size()) > keep) {
+              best_totals.pop_back();
+              out->best.pop_back();
+            }
+          }
+        }
+      }
+      ++roots_done;
+      if (on_progress) {
+        on_progress({roots_done, roots, out->trees,
+                     out->best.empty() ? -kInf : out->best.front().search_return});
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status ExhaustiveDepth2Options::Validate() const {
@@ -192,6 +297,10 @@ absl::Status ExhaustiveDepth2Options::Validate() const {
   if (grid_size < 2 || grid_size > 1000) {
     return absl::InvalidArgumentError(
         absl::StrCat("grid_size = ", grid_size, " is out of range: allowed 2..1000"));
+  }
+  if (bound_cells != 0 && (bound_cells < 2 || bound_cells > 20000)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "bound_cells = ", bound_cells, " is out of range: allowed 0 (off) or 2..20000"));
   }
   if (keep < 1 || keep > 1000) {
     return absl::InvalidArgumentError(
@@ -242,78 +351,30 @@ absl::StatusOr<ExhaustiveDepth2Result> ExhaustiveDepth2(
     for (int j = 0; j < options.grid_size; ++j) result.grid[f].push_back(low[f] + (j + 0.5) * cell);
   }
   Runner runner(std::move(*env), options.search_episodes, options.search_seed,
-                options.prune ? BoundFor(spec.id) : NoBound);
-  const double episodes = options.search_episodes;
-
-  // Invariant: result.best is sorted by total, descending, earlier trees first among equals.
-  std::vector<double> best_totals;
-  auto floor = [&] {
-    return static_cast<int>(best_totals.size()) < options.keep ? -kInf : best_totals.back();
-  };
-  // sets[l][r]: the assignments when the left (l) / right (r) child is a split.
-  std::vector<std::array<int, kNodes>> sets[2][2];
-  for (int l = 0; l < 2; ++l) {
-    for (int r = 0; r < 2; ++r) sets[l][r] = ActionSets(l == 1, r == 1, actions);
-  }
-  CompactTree tree;
-  tree.nodes.assign(kNodes, CompactNode{});
-  const int roots = dim * options.grid_size;
-  int roots_done = 0;
-  for (int f0 = 0; f0 < dim; ++f0) {
-    for (int i0 = 0; i0 < options.grid_size; ++i0) {
-      tree.nodes[0] = {f0, result.grid[f0][i0], 1, 2, 0};
-      const std::vector<ChildShape> lefts = ChildShapes(result.grid, f0, i0, true);
-      const std::vector<ChildShape> rights = ChildShapes(result.grid, f0, i0, false);
-      for (const ChildShape& l : lefts) {
-        if (cancel != nullptr && cancel->cancelled()) {
-          return absl::CancelledError("exhaustive search cancelled");
-        }
-        SetChild(tree, 1, l);
-        for (const ChildShape& r : rights) {
-          SetChild(tree, 2, r);
-          // Evaluated assignments of this shape and the leaves each reached.
-          std::vector<std::pair<std::array<int, kNodes>, uint32_t>> seen;
-          for (const std::array<int, kNodes>& set : sets[l.feature >= 0][r.feature >= 0]) {
-            ++result.trees;
-            const bool duplicate = std::any_of(seen.begin(), seen.end(), [&](const auto& s) {
-              for (int n = 1; n < kNodes; ++n) {
-                if ((s.second >> n & 1u) && s.first[n] != set[n]) return false;
-              }
-              return true;
-            });
-            if (duplicate) {
-              ++result.duplicates;
-              continue;
-            }
-            for (int n = 1; n < kNodes; ++n) tree.nodes[n].action = set[n];
-            const Runner::Outcome out = runner.Run(tree, floor());
-            seen.push_back({set, out.reached});
-            if (!out.complete) {
-              ++result.pruned;
-              continue;
-            }
-            if (out.total <= floor()) continue;
-            const auto at = std::upper_bound(best_totals.begin(), best_totals.end(), out.total,
-                                             std::greater<double>());
-            const auto index = at - best_totals.begin();
-            best_totals.insert(at, out.total);
-            result.best.insert(result.best.begin() + index,
-                               {tree.Reachable(), out.total / episodes});
-            if (static_cast<int>(best_totals.size()) > options.keep) {
-              best_totals.pop_back();
-              result.best.pop_back();
-            }
-          }
-        }
-      }
-      ++roots_done;
-      if (on_progress) {
-        on_progress({roots_done, roots, result.trees,
-                     result.best.empty() ? -kInf : result.best.front().search_return});
-      }
+                options.prune ? BoundFor(spec.id, options.bound_cells) : NoBound);
+  const ActionSetTable sets = MakeActionSets(actions);
+  double initial_floor = -kInf;
+  if (options.prune && options.warm_start && options.grid_size >= 4) {
+    // Every other threshold: an eighth of the trees, all of them also in the full enumeration,
+    // so the full one's keep-th best is at least this one's. Trees scoring exactly that much
+    // must still enter, hence the next double below.
+    std::vector<std::vector<double>> coarse(dim);
+    for (int f = 0; f < dim; ++f) {
+      for (int j = 0; j < options.grid_size; j += 2) coarse[f].push_back(result.grid[f][j]);
+    }
+    ExhaustiveDepth2Result warm;
+    absl::Status s = Enumerate(coarse, sets, options.keep, -kInf, runner, cancel, nullptr, &warm);
+    if (!s.ok()) return s;
+    if (static_cast<int>(warm.best.size()) == options.keep) {
+      initial_floor =
+          std::nextafter(warm.best.back().search_return * options.search_episodes, -kInf);
     }
   }
+  absl::Status s = Enumerate(result.grid, sets, options.keep, initial_floor, runner, cancel,
+                             on_progress, &result);
+  if (!s.ok()) return s;
   result.steps = runner.steps();
+  result.return_bound = runner.total_bound() / options.search_episodes;
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return result;

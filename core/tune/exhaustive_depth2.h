@@ -15,9 +15,10 @@
 //    state and so has the same search return (or is pruned at the same point): not simulated;
 //  * bounds: an evaluation stops once the return so far plus an upper bound on the rest cannot
 //    beat the keep-th best found so far. The bound on the rest is proven per environment:
-//    MountainCar-v0 gives -1 per step and the position moves at most kMaxSpeed (0.07) per step,
-//    so from position p the episode lasts at least ceil((0.5 - p) / 0.07) more steps (or until
-//    the time limit); CartPole-v1 earns at most +1 per step left; Acrobot-v1 at most 0.
+//    MountainCar-v0 gives -1 per step until the end, which is at least the larger of
+//    ceil((0.5 - p) / 0.07) steps away (the position moves at most kMaxSpeed per step) and
+//    MountainCarStepBound's distance (mountain_car_bound.h), or the time limit if sooner;
+//    CartPole-v1 earns at most +1 per step left; Acrobot-v1 at most 0.
 // The result is exact for the grid: no tree of this form scores higher on the search set than
 // best[0]. Between grid points it is a lower bound on what depth-2 trees can reach.
 #ifndef XRL_CORE_TUNE_EXHAUSTIVE_DEPTH2_H_
@@ -50,6 +51,13 @@ struct ExhaustiveDepth2Options {
   int keep = 10;
   // Pruning by bounds (off: every tree is simulated in full; the result is the same).
   bool prune = true;
+  // MountainCar-v0: cells per axis of the MountainCarStepBound that tightens the speed-limit
+  // bound (0: the speed limit only), 0 or 2..20000. Built once per search (1500: ~2.25M cells).
+  int bound_cells = 1500;
+  // With prune: first enumerate on every other grid threshold (an eighth of the trees) and start
+  // the full enumeration's pruning from that keep-th best, which the full result cannot be below
+  // (the result is the same; grid_size >= 4).
+  bool warm_start = true;
 
   // InvalidArgumentError naming the first out-of-range field and its allowed range.
   absl::Status Validate() const;
@@ -69,7 +77,10 @@ struct ExhaustiveDepth2Result {
   int64_t trees = 0;                      // trees enumerated
   int64_t duplicates = 0;                 // of which skipped as duplicates
   int64_t pruned = 0;                     // of which stopped early by the bound
-  int64_t steps = 0;                      // environment steps simulated
+  int64_t steps = 0;                      // environment steps simulated (warm start included)
+  // The proven upper bound on the mean search return of any policy at all: the bounds at the
+  // episodes' start states (+inf with prune off or for an environment without a bound).
+  double return_bound = 0.0;
   double wall_seconds = 0.0;
 };
 

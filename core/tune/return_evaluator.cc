@@ -1,5 +1,7 @@
 #include "core/tune/return_evaluator.h"
 
+#include <limits>
+
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 
@@ -35,6 +37,13 @@ absl::Status ReturnEvaluator::Check(const CompactTree& tree) const {
     }
   }
   return absl::OkStatus();
+}
+
+double ReturnEvaluator::ReturnCeiling() const {
+  if (spec().id == "CartPole-v1" && env_->max_episode_steps() > 0) {
+    return env_->max_episode_steps();
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 double ReturnEvaluator::MeanReturn(const CompactTree& tree, std::vector<float>* visited) {

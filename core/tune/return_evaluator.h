@@ -33,6 +33,10 @@ class ReturnEvaluator {
   // Precondition: Check(tree) is OK.
   double MeanReturn(const CompactTree& tree, std::vector<float>* visited = nullptr);
 
+  // An upper bound on any tree's mean return that some tree can reach: CartPole-v1's time limit
+  // (+1 per step); +inf for the others (their bounds are not attainable).
+  double ReturnCeiling() const;
+
   int episodes() const { return episodes_; }
   uint64_t seed() const { return seed_; }
   int obs_dim() const { return env_->obs_dim(); }

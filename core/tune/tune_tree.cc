@@ -20,7 +20,12 @@ namespace {
 
 // CMA-ES settings for thresholds in units of their feature's scale (see the header).
 constexpr double kTolX = 1e-4;
-constexpr int kMaxPopulationDoublings = 5;  // up to 32x the default population
+constexpr int kMaxDoublings = 5;  // up to 32x the default population
+constexpr double kMaxRestartSigma = 2.0;
+// The split-feature move tries every pair of actions for two leaves up to this many pairs.
+constexpr int kMaxLeafPairs = 16;
+// The leaf-action move enumerates every assignment up to this many (3^4 = 81 for depth 2).
+constexpr double kMaxLeafAssignments = 256;
 // Quantiles tried by the split-feature move.
 constexpr int kFeatureQuantiles = 8;
 
@@ -145,9 +150,29 @@ class Search {
   double best_return_ = 0.0;
 };
 
+// Every assignment of actions to the leaves when there are at most kMaxLeafAssignments, in
+// lexicographic order (leaves in node order); else one leaf at a time.
 int LeafMove(Search& search, int num_actions) {
+  const std::vector<int> leaves = search.best().Leaves();
+  double assignments = std::pow(num_actions, static_cast<double>(leaves.size()));
   int changes = 0;
-  for (int leaf : search.best().Leaves()) {
+  if (assignments <= kMaxLeafAssignments) {
+    std::vector<int> digits(leaves.size(), 0);
+    for (int k = 0; k < static_cast<int>(assignments); ++k) {
+      for (int i = static_cast<int>(leaves.size()) - 1, v = k; i >= 0; --i, v /= num_actions) {
+        digits[i] = v % num_actions;
+      }
+      CompactTree candidate = search.best();
+      bool same = true;
+      for (size_t i = 0; i < leaves.size(); ++i) {
+        same = same && candidate.nodes[leaves[i]].action == digits[i];
+        candidate.nodes[leaves[i]].action = digits[i];
+      }
+      if (!same && search.Offer(candidate)) ++changes;
+    }
+    return changes;
+  }
+  for (int leaf : leaves) {
     for (int a = 0; a < num_actions; ++a) {
       if (a == search.best().nodes[leaf].action) continue;
       CompactTree candidate = search.best();
@@ -158,7 +183,7 @@ int LeafMove(Search& search, int num_actions) {
   return changes;
 }
 
-int FeatureMove(Search& search, int dim) {
+int FeatureMove(Search& search, int dim, int num_actions) {
   if (!search.budget_left() || search.cancelled()) return 0;
   std::vector<float> states;
   const CompactTree routed = search.best();  // the quantiles are those of this tree's routing
@@ -191,7 +216,20 @@ int FeatureMove(Search& search, int dim) {
         CompactTree candidate = search.best();
         candidate.nodes[s].feature = f;
         candidate.nodes[s].threshold = t;
-        if (search.Offer(candidate)) ++changes;
+        const int left = candidate.nodes[s].left, right = candidate.nodes[s].right;
+        // Above two leaves, the new split is tried with every pair of leaf actions.
+        if (!candidate.nodes[left].is_leaf() || !candidate.nodes[right].is_leaf() ||
+            num_actions * num_actions > kMaxLeafPairs) {
+          if (search.Offer(candidate)) ++changes;
+          continue;
+        }
+        for (int a = 0; a < num_actions; ++a) {
+          for (int b = 0; b < num_actions; ++b) {
+            candidate.nodes[left].action = a;
+            candidate.nodes[right].action = b;
+            if (search.Offer(candidate)) ++changes;
+          }
+        }
       }
     }
   }
@@ -289,6 +327,7 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
   const std::vector<int> splits = start_tree.Splits();  // the moves never add or remove splits
   const int default_population =
       splits.empty() ? 0 : DefaultCmaesParameters(static_cast<int>(splits.size())).lambda;
+  const double ceiling = evaluator.ReturnCeiling();
   int doublings = 0;
   bool moves_due = true;
   while (search.budget_left()) {
@@ -297,10 +336,11 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
       moves_due = false;
       if (options.tune_leaf_actions)
         result.leaf_changes += LeafMove(search, evaluator.num_actions());
-      if (options.tune_split_features) result.feature_changes += FeatureMove(search, dim);
+      if (options.tune_split_features)
+        result.feature_changes += FeatureMove(search, dim, evaluator.num_actions());
       if (search.cancelled()) return absl::CancelledError("tuning cancelled");
     }
-    if (splits.empty() || !search.budget_left()) break;
+    if (splits.empty() || !search.budget_left() || search.best_return() >= ceiling) break;
 
     const CompactTree base = search.best();
     Eigen::VectorXd x0(splits.size());
@@ -310,7 +350,10 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
     }
     CmaesOptions cma;
     cma.population = default_population << doublings;
-    cma.initial_sigma = options.initial_sigma;
+    cma.initial_sigma =
+        std::max(options.initial_sigma,
+                 std::min(options.initial_sigma * (1 << doublings), kMaxRestartSigma));
+    cma.target = -ceiling;
     cma.max_evaluations = search.limit() - search.evaluations();
     cma.tol_x = kTolX;
     cma.tol_fun = 0.0;
@@ -338,7 +381,7 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
       moves_due = true;
       doublings = 0;
     } else {
-      doublings = std::min(doublings + 1, kMaxPopulationDoublings);
+      doublings = std::min(doublings + 1, kMaxDoublings);
     }
   }
 

@@ -2,19 +2,25 @@
 // optionally its leaf actions and split features, for the mean undiscounted return over a fixed
 // search set of episodes, not for agreement with a teacher.
 //
-// The search alternates three moves until the budget is spent, keeping a candidate only if it
-// scores strictly higher on the search set than the best so far:
-//  1. leaf actions (tune_leaf_actions): every leaf in node order, every other action;
+// The search alternates three moves until the budget is spent (or the search return reaches the
+// environment's ceiling, ReturnEvaluator::ReturnCeiling: 500 on CartPole-v1), keeping a candidate
+// only if it scores strictly higher on the search set than the best so far:
+//  1. leaf actions (tune_leaf_actions): every assignment of actions to the leaves in
+//     lexicographic order when there are at most 256 (3^4 = 81 at depth 2), else every leaf in
+//     node order with every other action;
 //  2. split features (tune_split_features): every split in node order, every other feature, with
 //     the threshold at the 1/8, 2/8, .., 7/8 quantiles of that feature over the states the best
-//     tree routes through the split on the search set;
+//     tree routes through the split on the search set; a split above two leaves is tried with
+//     every pair of actions for them (up to 16 pairs);
 //  3. CMA-ES (cmaes.h) over the vector of all thresholds, each divided by its feature's scale: the
 //     population standard deviation of the feature over the states the start tree visits on the
 //     search set (1 where that is 0), so one step size fits features of any unit. A run ends on
 //     flat values (tol_fun 0 over Hansen's window) or a collapsed step (tol_x 1e-4 scales); the
-//     next run restarts from the best tree with a fresh seed and, after a run without
-//     improvement, twice the previous population (IPOP), up to 32x the default.
-// Moves 1 and 2 run first and again only after the best tree changed.
+//     next run restarts from the best tree with a fresh seed. After a run without improvement
+//     the next one doubles both the population and the step size (IPOP, with a growing step:
+//     up to 32x the default population and a step of max(initial_sigma, 2) scales); after an
+//     improvement both return to their start values.
+// Moves 1 and 2 run first and again only after a CMA-ES run improved the tree.
 #ifndef XRL_CORE_TUNE_TUNE_TREE_H_
 #define XRL_CORE_TUNE_TUNE_TREE_H_
 

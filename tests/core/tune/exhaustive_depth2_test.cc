@@ -13,6 +13,7 @@ ExhaustiveDepth2Options Tiny() {
   o.search_episodes = 4;
   o.grid_size = 3;
   o.keep = 5;
+  o.bound_cells = 300;
   return o;
 }
 
@@ -33,19 +34,31 @@ TEST(ExhaustiveDepth2Test, EnumeratesTheDocumentedCount) {
   }
 }
 
-TEST(ExhaustiveDepth2Test, PruningAndDuplicateSkippingChangeNothing) {
+TEST(ExhaustiveDepth2Test, PruningWarmStartAndDuplicateSkippingChangeNothing) {
   ExhaustiveDepth2Options options = Tiny();
+  options.grid_size = 4;  // the smallest grid with a warm start
+  auto warm = ExhaustiveDepth2(options);
+  options.warm_start = false;
   auto pruned = ExhaustiveDepth2(options);
+  options.bound_cells = 0;  // the speed limit alone
+  auto speed = ExhaustiveDepth2(options);
   options.prune = false;
   auto full = ExhaustiveDepth2(options);
-  ASSERT_TRUE(pruned.ok() && full.ok());
+  ASSERT_TRUE(warm.ok() && pruned.ok() && speed.ok() && full.ok());
   EXPECT_EQ(full->pruned, 0);
-  EXPECT_LT(pruned->steps, full->steps);
-  ASSERT_EQ(pruned->best.size(), full->best.size());
-  for (size_t i = 0; i < full->best.size(); ++i) {
-    EXPECT_EQ(pruned->best[i].search_return, full->best[i].search_return) << i;
-    EXPECT_EQ(pruned->best[i].tree, full->best[i].tree) << i;
+  EXPECT_LT(pruned->steps, speed->steps);
+  EXPECT_LT(speed->steps, full->steps);
+  EXPECT_EQ(warm->trees, full->trees);
+  for (const auto* r : {&*warm, &*pruned, &*speed}) {
+    ASSERT_EQ(r->best.size(), full->best.size());
+    for (size_t i = 0; i < full->best.size(); ++i) {
+      EXPECT_EQ(r->best[i].search_return, full->best[i].search_return) << i;
+      EXPECT_EQ(r->best[i].tree, full->best[i].tree) << i;
+    }
   }
+  // The proven bound is above every tree, and tighter with the cell grid.
+  EXPECT_GE(pruned->return_bound, full->best[0].search_return);
+  EXPECT_LT(pruned->return_bound, speed->return_bound);
 }
 
 TEST(ExhaustiveDepth2Test, NoGridTreeBeatsTheBestAndScoresAreExact) {
@@ -79,6 +92,9 @@ TEST(ExhaustiveDepth2Test, ValidatesAndCancels) {
   o = Tiny();
   o.keep = 0;
   EXPECT_NE(ExhaustiveDepth2(o).status().message().find("keep"), std::string::npos);
+  o = Tiny();
+  o.bound_cells = 1;
+  EXPECT_NE(ExhaustiveDepth2(o).status().message().find("bound_cells"), std::string::npos);
   o = Tiny();
   o.search_episodes = 0;
   EXPECT_NE(ExhaustiveDepth2(o).status().message().find("search_episodes"), std::string::npos);
