@@ -3,8 +3,8 @@
 //
 // Usage: job_scale_bench --server HOST:PORT --pid XRLD_PID --csv DATASET.csv [--jobs N]
 // The jobs are 1-episode evaluations of a depth-1 tree distilled from the uploaded CSV (each
-// finishes in about a millisecond of compute, so the figures measure the job layer). Prints one
-// "key value" line per figure.
+// finishes in about a millisecond of compute, so the figures measure the job layer), and Explain
+// latency (with counterfactuals) over 10,000 calls. Prints one "key value" line per figure.
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -140,7 +140,35 @@ int main(int argc, char** argv) {
   const std::string tree = Submit(*jobs, distill);
   Wait(*jobs, tree);
 
-  RunEvaluations(*jobs, tree, 10 - 2);  // with the upload and the distill: 10 jobs
+  // Counterfactual explanations through the server: Explain on the depth-1 tree and on a depth-3
+  // one, 10,000 calls each over varied observations.
+  xrl::v1::JobSpec deeper = distill;
+  deeper.mutable_distill()->mutable_tree()->set_max_depth(3);
+  const std::string tree3 = Submit(*jobs, deeper);
+  Wait(*jobs, tree3);
+  for (const std::string& id : {tree, tree3}) {
+    std::vector<double> ms;
+    for (int i = 0; i < 10000; ++i) {
+      grpc::ClientContext ctx;
+      xrl::v1::ExplainRequest request;
+      request.set_id(id);
+      for (int j = 0; j < 4; ++j)
+        request.add_observation(0.01f * static_cast<float>((i * (j + 3)) % 41 - 20));
+      xrl::v1::ExplainResponse response;
+      const auto t0 = Clock::now();
+      if (grpc::Status s = artifacts->Explain(&ctx, request, &response); !s.ok()) Die("explain", s);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (response.explanation().counterfactuals().empty()) {
+        std::cerr << "explain returned no counterfactuals\n";
+        return 1;
+      }
+    }
+    std::sort(ms.begin(), ms.end());
+    std::printf("explain_%s_p50_ms %.3f\n", id == tree ? "depth1" : "depth3", ms[ms.size() / 2]);
+    std::printf("explain_%s_p99_ms %.3f\n", id == tree ? "depth1" : "depth3",
+                ms[ms.size() * 99 / 100]);
+  }
+  RunEvaluations(*jobs, tree, 10 - 3);  // with the upload and the two distills: 10 jobs
   std::this_thread::sleep_for(std::chrono::seconds(2));
   const long rss_10 = RssKib(pid);
   const auto start = Clock::now();
@@ -154,8 +182,8 @@ int main(int argc, char** argv) {
   std::printf("jobs_per_second %.1f\n", (n - 10) / seconds);
   int count = 0;
   const std::string middle = std::to_string(n / 2);
-  for (auto [view, name] : {std::pair{xrl::v1::JOB_VIEW_BASIC, "basic"},
-                            std::pair{xrl::v1::JOB_VIEW_FULL, "full"}}) {
+  for (auto [view, name] :
+       {std::pair{xrl::v1::JOB_VIEW_BASIC, "basic"}, std::pair{xrl::v1::JOB_VIEW_FULL, "full"}}) {
     for (int size : {100, 1000}) {
       const double first = ListMs(*jobs, view, size, "", 21, &count);
       std::printf("list_%s_page%d_first_ms %.2f (%d jobs)\n", name, size, first, count);

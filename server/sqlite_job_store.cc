@@ -285,16 +285,20 @@ absl::StatusOr<JobRecord> SqliteJobStore::Get(const std::string& id, bool full) 
 
 absl::StatusOr<JobPage> SqliteJobStore::List(const JobFilter& filter) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement stmt(db_, absl::StrCat("SELECT ", kColumns,
-                                   " FROM jobs WHERE seq > ?2 AND (?3 = '' OR kind = ?3) AND "
-                                   "(?4 = 0 OR state = ?4) AND (?5 = '' OR parent = ?5) "
-                                   "ORDER BY seq LIMIT ?6;"));
+  // Only the filters in use appear in the SQL, so SQLite can walk the matching (column, seq)
+  // index instead of scanning every job.
+  std::string where = "seq > ?2";
+  if (!filter.kind.empty()) absl::StrAppend(&where, " AND kind = ?3");
+  if (filter.state != v1::JOB_STATE_UNSPECIFIED) absl::StrAppend(&where, " AND state = ?4");
+  if (!filter.parent.empty()) absl::StrAppend(&where, " AND parent = ?5");
+  Statement stmt(db_, absl::StrCat("SELECT ", kColumns, " FROM jobs WHERE ", where,
+                                   " ORDER BY seq LIMIT ?6;"));
   if (!stmt.ok()) return SqlError(db_, "prepare list");
   stmt.Bind(1, static_cast<int64_t>(filter.full));
   stmt.Bind(2, filter.after_sequence);
-  stmt.Bind(3, filter.kind);
-  stmt.Bind(4, static_cast<int64_t>(filter.state));
-  stmt.Bind(5, filter.parent);
+  if (!filter.kind.empty()) stmt.Bind(3, filter.kind);
+  if (filter.state != v1::JOB_STATE_UNSPECIFIED) stmt.Bind(4, static_cast<int64_t>(filter.state));
+  if (!filter.parent.empty()) stmt.Bind(5, filter.parent);
   // One row more than the page tells whether another page follows.
   stmt.Bind(6, static_cast<int64_t>(std::max(filter.limit, 1)) + 1);
   JobPage page;
