@@ -27,7 +27,7 @@ std::vector<const AgentResult*> TreesOf(const EnvResults& e, const std::string& 
 
 std::vector<std::string> TreeMethods(const EnvResults& e) {
   std::vector<std::string> methods;
-  for (const char* m : {"bc", "dagger", "viper"}) {
+  for (const char* m : {"bc", "dagger", "viper", "tune"}) {
     if (!TreesOf(e, m).empty()) methods.push_back(m);
   }
   return methods;
@@ -37,6 +37,7 @@ std::string MethodName(const std::string& method) {
   if (method == "bc") return "behaviour cloning";
   if (method == "dagger") return "DAgger";
   if (method == "viper") return "VIPER";
+  if (method == "tune") return "return tuning";
   return method;
 }
 
@@ -61,6 +62,11 @@ const AgentResult* BestTreeOfDepth(const EnvResults& e, int depth) {
     }
   }
   return best;
+}
+
+const AgentResult* ImitationCounterpart(const EnvResults& e, const AgentResult& tuned) {
+  const AgentResult* a = e.Find(absl::StrCat("tree-d", tuned.max_depth));
+  return a != nullptr && a->method == "bc" ? a : nullptr;
 }
 
 EpisodeRange EpisodesOf(const std::vector<const AgentResult*>& agents) {

@@ -53,10 +53,11 @@ struct RenderJobs {
 
 RenderJobs JobsOf(const ReportPlan& plan) {
   RenderJobs jobs;
+  std::set<std::string> drawn;  // DOT files already asked for as PNG (two figures may share one)
   for (const EnvPlan& env : plan.envs) {
     for (const PlannedFigure& f : env.figures) {
       if (f.drawn_by_dot()) {
-        jobs.dot_png.push_back(f.source);
+        if (drawn.insert(f.source).second) jobs.dot_png.push_back(f.source);
       } else {
         absl::StrAppend(&jobs.charts, f.script);
       }
@@ -133,13 +134,13 @@ absl::StatusOr<std::vector<ReportFile>> CollectPictures(const ReportPlan& plan,
   for (const EnvPlan& env : plan.envs) {
     std::set<std::string> shown;
     for (const PlannedFigure& f : env.figures) {
+      if (!shown.insert(f.base).second) continue;  // a picture an earlier figure shows
       for (const char* ext : {".svg", ".png"}) {
         const std::string from = (f.drawn_by_dot() ? f.source : f.base) + ext;
         absl::StatusOr<std::string> bytes = util::ReadFile(absl::StrCat(dir, "/", from));
         if (!bytes.ok()) return absl::InternalError(absl::StrCat("renderer wrote no ", from));
         pictures.push_back({f.base + ext, *std::move(bytes)});
       }
-      shown.insert(f.base);
     }
     // Pictures of the trees no figure shows are files only, SVG only.
     for (const PlannedTree& t : env.trees) {

@@ -51,13 +51,15 @@ std::string FitTime(const AgentResult& a) {
                              : absl::StrCat(Fixed(1000.0 * a.fit_seconds, 2), " ms");
 }
 
-std::string FigureHtml(const PlannedFigure& f, const std::string& svg, const std::string& command) {
-  return absl::StrCat("<figure><img class=\"figure\" id=\"", f.id, "\" alt=\"", HtmlEscape(f.id),
-                      "\" src=\"data:image/svg+xml;base64,", util::Base64Encode(svg),
-                      "\"><figcaption>", f.caption, " Files: <a href=\"", f.base,
-                      ".svg\">SVG</a>, <a href=\"", f.base, ".png\">PNG</a>, source <a href=\"",
-                      f.source, "\">", HtmlEscape(f.source), "</a>; made by <code>",
-                      HtmlEscape(command), "</code>.</figcaption></figure>\n");
+// `attributes`: extra attributes of the <figure> element (" style=\"...\""), or "".
+std::string FigureHtml(const PlannedFigure& f, const std::string& svg, const std::string& command,
+                       const std::string& attributes = "") {
+  return absl::StrCat(
+      "<figure", attributes, "><img class=\"figure\" id=\"", f.id, "\" alt=\"", HtmlEscape(f.id),
+      "\" src=\"data:image/svg+xml;base64,", util::Base64Encode(svg), "\"><figcaption>", f.caption,
+      " Files: <a href=\"", f.base, ".svg\">SVG</a>, <a href=\"", f.base,
+      ".png\">PNG</a>, source <a href=\"", f.source, "\">", HtmlEscape(f.source),
+      "</a>; made by <code>", HtmlEscape(command), "</code>.</figcaption></figure>\n");
 }
 
 std::string ResultsTable(const EnvResults& e) {
@@ -195,6 +197,48 @@ std::string WeightsTable(const LogRegWeights& w) {
   return HtmlTable(header, rows, std::vector<bool>(header.size(), true));
 }
 
+std::string OptionalReturn(const std::optional<double>& v) {
+  return v.has_value() ? Fixed(*v, 1) : "&ndash;";
+}
+
+// The "Return tuning" table, then each tuned tree beside its start (two figures side by side; the
+// page's stylesheet is left alone so that reports without tuned trees keep their bytes).
+std::string TuningSection(const EnvPlan& env, const std::string& command,
+                          const std::map<std::string, std::string>& svgs) {
+  const TuningTable& table = *env.tuning;
+  std::vector<std::vector<std::string>> rows;
+  for (const TuningRow& r : table.rows) {
+    rows.push_back({HtmlEscape(r.label), std::to_string(r.max_depth),
+                    OptionalReturn(r.start_return), OptionalReturn(r.search_return),
+                    Fixed(r.evaluation_return, 1), OptionalReturn(r.gap)});
+  }
+  std::string html =
+      absl::StrCat("<h3>Return tuning</h3>\n<p class=\"tuning\">", table.caption, "</p>\n",
+                   HtmlTable({"tuned tree", "max depth", "start (evaluation)", "search",
+                              "evaluation", "gap (search - evaluation)"},
+                             rows, {false, true, true, true, true, true}));
+  auto svg_of = [&](const PlannedFigure& f) {
+    auto svg = svgs.find(f.base + ".svg");
+    assert(svg != svgs.end());
+    return svg == svgs.end() ? std::string() : svg->second;
+  };
+  constexpr char kSide[] = " style=\"flex: 1 1 0; min-width: 0; margin: 0\"";
+  for (size_t i = 0; i < env.figures.size(); ++i) {
+    const PlannedFigure& start = env.figures[i];
+    if (start.kind != FigureKind::kTuneStart) continue;
+    // Invariant (EnvPlan::figures): the tuned tree's figure follows its start's.
+    assert(i + 1 < env.figures.size() && env.figures[i + 1].kind == FigureKind::kTunedTree);
+    if (i + 1 >= env.figures.size()) break;
+    const PlannedFigure& tuned = env.figures[i + 1];
+    absl::StrAppend(&html,
+                    "<div class=\"tune-pair\" style=\"display: flex; gap: 1.5em; align-items: "
+                    "flex-start; margin: 1.5em 0\">\n",
+                    FigureHtml(start, svg_of(start), command, kSide),
+                    FigureHtml(tuned, svg_of(tuned), command, kSide), "</div>\n");
+  }
+  return html;
+}
+
 std::string RulesHtml(const EnvPlan& env) {
   std::string html;
   for (const PlannedTree& t : env.trees) {
@@ -226,6 +270,8 @@ std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::strin
   std::string html = absl::StrCat("<section id=\"", env.slug, "\">\n<h2>", HtmlEscape(e.env_id),
                                   "</h2>\n", EnvIntro(e, env), ResultsTable(e));
   for (const PlannedFigure& f : env.figures) {
+    // The tuning section shows these, beside each other, after the table.
+    if (f.kind == FigureKind::kTuneStart || f.kind == FigureKind::kTunedTree) continue;
     auto svg = svgs.find(f.base + ".svg");
     assert(svg != svgs.end());
     absl::StrAppend(&html, FigureHtml(f, svg == svgs.end() ? "" : svg->second, command));
@@ -235,6 +281,7 @@ std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::strin
       absl::StrAppend(&html, FrontierTable(e, env.reward_threshold));
     }
   }
+  if (env.tuning.has_value()) absl::StrAppend(&html, TuningSection(env, command, svgs));
   absl::StrAppend(&html, "<h3>Rules of every tree</h3>\n", RulesHtml(env), "</section>\n");
   return html;
 }

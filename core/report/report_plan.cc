@@ -1,5 +1,6 @@
 #include "core/report/report_plan.h"
 
+#include <algorithm>
 #include <cctype>
 #include <set>
 
@@ -131,16 +132,16 @@ PlannedFigure TreeFigure(FigureKind kind, std::string id, const PlannedTree& tre
   return {kind, std::move(id), tree.base, tree.dot.path, std::move(caption), ""};
 }
 
-// A tree's rules files and DOT source. Precondition: CheckTree passed.
-absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const AgentResult& agent,
-                                     const students::DecisionTree& tree) {
+// A tree's rules files and DOT source, named after `name`. Precondition: CheckTree passed.
+absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const std::string& name,
+                                     const std::string& label, const students::DecisionTree& tree) {
   PlannedTree t;
-  t.agent = agent.name;
-  t.label = agent.label;
+  t.agent = name;
+  t.label = label;
   t.leaves = tree.num_leaves();
-  t.base = absl::StrCat("figures/", slug, "-", agent.name);
+  t.base = absl::StrCat("figures/", slug, "-", name);
   t.dot = {t.base + ".dot", explain::TreeDot(tree)};
-  const std::string rules = absl::StrCat("rules/", slug, "-", agent.name);
+  const std::string rules = absl::StrCat("rules/", slug, "-", name);
   absl::StatusOr<std::string> json = Dump(explain::TreeRulesJson(tree), rules + ".json");
   if (!json.ok()) return json.status();
   t.rules_json = {rules + ".json", *std::move(json)};
@@ -156,7 +157,7 @@ absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* 
   for (const AgentResult& agent : e.agents) {
     auto found = e.trees.find(agent.name);
     if (found == e.trees.end()) continue;
-    absl::StatusOr<PlannedTree> tree = PlanTree(slug, agent, found->second);
+    absl::StatusOr<PlannedTree> tree = PlanTree(slug, agent.name, agent.label, found->second);
     if (!tree.ok()) return tree.status();
     // Invariant: a tree figure's source is the DOT file of a tree in plan->trees, which
     // RenderFigures draws as SVG for every tree and as PNG for figures.
@@ -223,6 +224,71 @@ std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, double threshol
                      chart);
 }
 
+// The "Return tuning" table: per tuned tree, its start's, search and evaluation returns.
+TuningTable TuningTableOf(const EnvResults& e, const std::vector<const AgentResult*>& tuned) {
+  TuningTable table;
+  std::vector<const AgentResult*> evaluated = tuned;
+  for (const AgentResult* a : tuned) {
+    TuningRow row;
+    row.agent = a->name;
+    row.label = a->label;
+    row.max_depth = a->max_depth;
+    if (const AgentResult* start = ImitationCounterpart(e, *a)) {
+      row.start_return = start->mean_return;
+      evaluated.push_back(start);
+    }
+    row.search_return = a->search_return;
+    row.evaluation_return = a->mean_return;
+    if (a->search_return.has_value()) row.gap = *a->search_return - a->mean_return;
+    table.rows.push_back(std::move(row));
+  }
+  table.caption = absl::StrCat(
+      "Return-tuned trees of ", HtmlEscape(e.env_id),
+      ": each started from the behaviour-cloning tree of its depth and had its thresholds (and "
+      "possibly leaf actions and split features) optimised for mean return on the tuning's search "
+      "set, a fixed set of episodes whose seeds are disjoint from the evaluation seeds. "
+      "<i>Start</i> is the return of the behaviour-cloning tree of the same depth and "
+      "<i>evaluation</i> the tuned tree's, both on the usual evaluation seeds (",
+      EpisodesText(EpisodesOf(evaluated)),
+      "); <i>search</i> is the tuned tree's mean return on the search set; <i>gap</i> = search "
+      "&minus; evaluation, how much the search set overstates the tree (its overfit).");
+  return table;
+}
+
+// The "Return tuning" table and, per tuned tree with a start, the start's files (just before the
+// tuned tree in plan->trees) and the two figures, start then tuned, appended to plan->figures.
+// Precondition: PlanTrees has run (every tuned tree with a fitted tree is in plan->trees).
+absl::Status PlanTuning(const EnvResults& e, EnvPlan* plan) {
+  const std::vector<const AgentResult*> tuned = TreesOf(e, "tune");
+  if (tuned.empty()) return absl::OkStatus();
+  plan->tuning = TuningTableOf(e, tuned);
+  const std::string& slug = plan->slug;
+  for (const AgentResult* a : tuned) {
+    auto start = e.tune_starts.find(a->name);
+    auto tuned_tree = std::find_if(plan->trees.begin(), plan->trees.end(),
+                                   [&](const PlannedTree& t) { return t.agent == a->name; });
+    if (start == e.tune_starts.end() || tuned_tree == plan->trees.end()) continue;
+    absl::StatusOr<PlannedTree> start_tree =
+        PlanTree(slug, a->name + "-start",
+                 absl::StrCat("start of ", a->label, " (behaviour cloning)"), start->second);
+    if (!start_tree.ok()) return start_tree.status();
+    plan->figures.push_back(TreeFigure(
+        FigureKind::kTuneStart, absl::StrCat("fig-", slug, "-", a->name, "-start"), *start_tree,
+        absl::StrCat("Start: the behaviour-cloning tree that ", HtmlEscape(a->label),
+                     " started from, ", start_tree->leaves, " leaves.")));
+    plan->figures.push_back(TreeFigure(
+        FigureKind::kTunedTree, absl::StrCat("fig-", slug, "-", a->name, "-tuned"), *tuned_tree,
+        absl::StrCat("Tuned: ", HtmlEscape(a->label), ", ", tuned_tree->leaves,
+                     " leaves, mean return ", Fixed(a->mean_return, 1), " on the evaluation seeds",
+                     a->search_return.has_value()
+                         ? absl::StrCat(" (", Fixed(*a->search_return, 1), " on the search set)")
+                         : "",
+                     ".")));
+    plan->trees.insert(tuned_tree, *std::move(start_tree));
+  }
+  return absl::OkStatus();
+}
+
 // The weights by logit row, named by action. Fails for a model of another environment.
 absl::StatusOr<LogRegWeights> WeightsOf(const std::string& env_id, const envs::EnvSpec& spec,
                                         const students::LogisticRegression& model) {
@@ -275,6 +341,9 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   for (const auto& [name, tree] : e.trees) {
     if (absl::Status s = CheckTree(e.env_id, name, tree); !s.ok()) return s;
   }
+  for (const auto& [name, tree] : e.tune_starts) {
+    if (absl::Status s = CheckTree(e.env_id, name + "-start", tree); !s.ok()) return s;
+  }
   EnvPlan plan;
   plan.env_id = e.env_id;
   plan.slug = EnvSlug(e.env_id);
@@ -291,6 +360,7 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
     plan.figures.push_back(LogRegFigure(e.env_id, plan.slug, *weights));
     plan.logreg = *std::move(weights);
   }
+  if (absl::Status s = PlanTuning(e, &plan); !s.ok()) return s;
   return plan;
 }
 
@@ -355,9 +425,9 @@ std::vector<std::string> ReportPaths(const ReportPlan& plan) {
   for (const EnvPlan& env : plan.envs) {
     std::set<std::string> shown;
     for (const PlannedFigure& f : env.figures) {
+      if (!shown.insert(f.base).second) continue;  // a picture two figures show
       paths.push_back(f.base + ".svg");
       paths.push_back(f.base + ".png");
-      shown.insert(f.base);
     }
     for (const PlannedTree& t : env.trees) {
       if (!shown.contains(t.base)) paths.push_back(t.base + ".svg");

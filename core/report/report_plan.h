@@ -22,9 +22,13 @@ enum class FigureKind {
   kSmallestTree,   // tree: the smallest tree that solves the task, when it is not "tree-d3"
   kFrontier,       // chart: return against max depth per method
   kLogRegWeights,  // chart: the logistic regression's weights
+  kTuneStart,      // tree: a return-tuned tree's behaviour-cloning start (EnvResults::tune_starts)
+  kTunedTree,      // tree: that return-tuned tree, shown beside its start
 };
 
-// A picture shown in the page: `base`.svg (inline in index.html) and `base`.png.
+// A picture shown in the page: `base`.svg (inline in index.html) and `base`.png. Two figures may
+// show the same picture (a tuned tree that is also the smallest solving tree); its files are
+// listed and drawn once.
 struct PlannedFigure {
   FigureKind kind = FigureKind::kReturns;
   std::string id;       // DOM id of its <img>: "fig-cartpole-v1-returns"
@@ -34,15 +38,18 @@ struct PlannedFigure {
   std::string script;   // charts: the gnuplot script (the content of `source`); trees: empty
 
   bool drawn_by_dot() const {
-    return kind == FigureKind::kTree || kind == FigureKind::kSmallestTree;
+    return kind == FigureKind::kTree || kind == FigureKind::kSmallestTree ||
+           kind == FigureKind::kTuneStart || kind == FigureKind::kTunedTree;
   }
 };
 
-// One tree student: its rules files and its picture (`base`.svg always; `base`.png only when a
-// figure shows it).
+// One tree (a tree student, or a return-tuned tree's start): its rules files and its picture
+// (`base`.svg always; `base`.png only when a figure shows it).
 struct PlannedTree {
-  std::string agent;  // AgentResult::name, "tree-d3"
-  std::string label;  // AgentResult::label
+  // AgentResult::name ("tree-d3"); a tuned tree's start: the tuned agent's name + "-start"
+  // ("tune-tree-d2-start", so its files are "rules/cartpole-v1-tune-tree-d2-start.json", ...).
+  std::string agent;
+  std::string label;  // AgentResult::label; a start: "start of tuned tree d2 (behaviour cloning)"
   int leaves = 0;
   std::string base;       // "figures/cartpole-v1-tree-d3"
   ReportFile dot;         // `base`.dot: explain::TreeDot
@@ -58,14 +65,37 @@ struct LogRegWeights {
   std::vector<std::vector<double>> weights;  // [logit][feature]
 };
 
+// One return-tuned tree in the "Return tuning" table. Returns in the environment's reward units.
+struct TuningRow {
+  std::string agent;  // "tune-tree-d2"
+  std::string label;  // "tuned tree d2"
+  int max_depth = 0;
+  // The mean return of the behaviour-cloning tree of the same max depth ("tree-d<k>") on the
+  // evaluation seeds; nullopt when the pipeline fitted none.
+  std::optional<double> start_return;
+  std::optional<double> search_return;  // AgentResult::search_return: on the search set
+  double evaluation_return = 0.0;       // AgentResult::mean_return: on the evaluation seeds
+  // search_return - evaluation_return (the search set's overfit); nullopt without a search return.
+  std::optional<double> gap;
+};
+
+// The "Return tuning" table of an environment with return-tuned trees.
+struct TuningTable {
+  std::string caption;          // HTML: which seeds each column's return is on
+  std::vector<TuningRow> rows;  // by max depth
+};
+
 struct EnvPlan {
   std::string env_id;
   std::string slug;  // EnvSlug(env_id)
   double reward_threshold = 0.0;
-  EpisodeRange episodes;               // over every agent of the environment
-  std::vector<PlannedFigure> figures;  // in page order
-  std::vector<PlannedTree> trees;      // in agent order
+  EpisodeRange episodes;  // over every agent of the environment
+  // In page order. Invariant: the kTuneStart and kTunedTree figures come last, each kTuneStart
+  // directly followed by the kTunedTree of its tuned tree.
+  std::vector<PlannedFigure> figures;
+  std::vector<PlannedTree> trees;  // in agent order; a tuned tree's start just before it
   std::optional<LogRegWeights> logreg;
+  std::optional<TuningTable> tuning;  // when the environment has return-tuned trees
 };
 
 struct ReportPlan {
@@ -77,10 +107,10 @@ struct ReportPlan {
   ReportFile results_csv;   // "results.csv": ResultsCsv(input)
 };
 
-// The plan of `input`'s report. InvalidArgumentError for an unknown environment, a tree or
-// logistic regression that is malformed or of another environment, an agent name that is not a
-// plain file-name part ([A-Za-z0-9._-], not starting with '.'), or two files with the same path
-// (e.g. an environment listed twice). Never throws. Thread-safe.
+// The plan of `input`'s report. InvalidArgumentError for an unknown environment, a tree (tuned
+// trees' starts included) or logistic regression that is malformed or of another environment, an
+// agent name that is not a plain file-name part ([A-Za-z0-9._-], not starting with '.'), or two
+// files with the same path (e.g. an environment listed twice). Never throws. Thread-safe.
 absl::StatusOr<ReportPlan> PlanReport(const ReportInput& input);
 
 // The files known before rendering, in report order: per environment its gnuplot scripts, then

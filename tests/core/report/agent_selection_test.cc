@@ -56,6 +56,25 @@ TEST(AgentSelectionTest, SmallestSolvingPrefersFewerLeaves) {
   EXPECT_EQ(BestTreeOfDepth(e, 4), nullptr);
 }
 
+TEST(AgentSelectionTest, ReturnTuningIsATreeMethod) {
+  EnvResults e = Env();
+  e.agents.push_back(Tree("tune-tree-d3", "tune", 3, 8, 499));
+  e.agents.push_back(Tree("tune-tree-d1", "tune", 1, 2, 476));
+  EXPECT_EQ(TreeMethods(e), (std::vector<std::string>{"bc", "dagger", "viper", "tune"}));
+  EXPECT_EQ(MethodName("tune"), "return tuning");
+  const std::vector<const AgentResult*> tuned = TreesOf(e, "tune");
+  ASSERT_EQ(tuned.size(), 2u);
+  EXPECT_EQ(tuned[0]->name, "tune-tree-d1");
+  // The tuned stump solves with 2 leaves: smaller than any imitation tree.
+  ASSERT_NE(SmallestSolving(e, 475), nullptr);
+  EXPECT_EQ(SmallestSolving(e, 475)->name, "tune-tree-d1");
+  EXPECT_EQ(BestTreeOfDepth(e, 3)->name, "tune-tree-d3");
+  // Compared with the behaviour-cloning tree of the same max depth, when there is one.
+  ASSERT_NE(ImitationCounterpart(e, *tuned[0]), nullptr);
+  EXPECT_EQ(ImitationCounterpart(e, *tuned[0])->name, "tree-d1");
+  EXPECT_EQ(ImitationCounterpart(e, Tree("tune-tree-d2", "tune", 2, 4, 480)), nullptr);
+}
+
 TEST(AgentSelectionTest, EpisodeRangeSaysWhenAgentsDiffer) {
   EnvResults e = Env();
   EXPECT_EQ(EpisodesText(EpisodesOf(e.agents)), "100 episodes");

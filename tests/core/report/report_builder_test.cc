@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "core/explain/tree_export.h"
 #include "tests/core/report/report_fixtures.h"
 #include "tests/testdata_path.h"
 
@@ -16,6 +17,7 @@ namespace xrl::report {
 namespace {
 
 using testing::AddDaggerTrees;
+using testing::AddTunedTrees;
 using testing::CartPoleInput;
 
 std::map<std::string, std::string> ByPath(const std::vector<ReportFile>& files) {
@@ -73,6 +75,42 @@ TEST(ReportBuilderTest, RendersEveryFigureWithGnuplotAndGraphviz) {
     EXPECT_EQ((*again)[i].path, (*files)[i].path);
     EXPECT_EQ((*again)[i].content, (*files)[i].content) << (*files)[i].path;
   }
+}
+
+TEST(ReportBuilderTest, DrawsTunedTreesBesideTheirStarts) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  ScratchParent scratch;
+  ReportOptions options;
+  options.tmp_dir = scratch.path();
+  absl::StatusOr<std::vector<ReportFile>> files = BuildReport(input, options);
+  ASSERT_TRUE(files.ok()) << files.status();
+  EXPECT_TRUE(scratch.empty());
+  std::vector<std::string> paths;
+  for (const ReportFile& f : *files) paths.push_back(f.path);
+  EXPECT_EQ(paths, ReportPaths(*PlanReport(input)));
+  std::map<std::string, std::string> by_path = ByPath(*files);
+  for (const std::string& path : paths) EXPECT_GT(by_path[path].size(), 100u) << path;
+
+  for (const std::string base :
+       {"figures/cartpole-v1-tune-tree-d1-start", "figures/cartpole-v1-tune-tree-d1"}) {
+    EXPECT_NE(by_path[base + ".svg"].find("Pole Angular Velocity"), std::string::npos) << base;
+    EXPECT_EQ(by_path[base + ".png"].substr(1, 3), "PNG") << base;
+  }
+  // The tuned threshold (0.1) and the start's (0) in their own pictures.
+  EXPECT_NE(by_path["figures/cartpole-v1-tune-tree-d1.svg"].find("&lt;= 0.1"), std::string::npos);
+  EXPECT_EQ(by_path["figures/cartpole-v1-tune-tree-d1-start.svg"].find("&lt;= 0.1"),
+            std::string::npos);
+  EXPECT_NE(by_path["figures/cartpole-v1-frontier.svg"].find("return tuning"), std::string::npos);
+  EXPECT_EQ(by_path["rules/cartpole-v1-tune-tree-d1-start.json"],
+            explain::TreeRulesJson(testing::CartPoleStump()).dump(2));
+  EXPECT_NE(by_path["rules/cartpole-v1-tune-tree-d2-start.txt"].find("|--- "), std::string::npos);
+  const nlohmann::json results = nlohmann::json::parse(by_path["results.json"]);
+  EXPECT_EQ(results, ToJson(input));
+  EXPECT_TRUE(results["envs"][0].contains("tune_start_rules"));
+  const std::string& html = by_path["index.html"];
+  EXPECT_NE(html.find("<h3>Return tuning</h3>"), std::string::npos);
+  EXPECT_NE(html.find("<div class=\"tune-pair\""), std::string::npos);
 }
 
 TEST(ReportBuilderTest, MissingRendererNamesItsPackage) {

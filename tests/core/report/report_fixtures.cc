@@ -121,4 +121,22 @@ void AddDaggerTrees(EnvResults* e, int episodes) {
   e->trees.emplace("dagger-tree-d2", d2);
 }
 
+void AddTunedTrees(EnvResults* e, int episodes) {
+  const students::DecisionTree stump = CartPoleStump();
+  std::vector<students::TreeNode> nodes = stump.nodes();
+  nodes[0].threshold = 0.1;
+  const students::DecisionTree tuned("CartPole-v1", 4, 2, nodes);
+  AgentResult d1 = TreeAgent("tune-tree-d1", "tuned tree d1", "tune", tuned, 1, 476.0, episodes);
+  d1.search_return = 490.0;
+  e->agents.push_back(d1);
+  e->trees.emplace("tune-tree-d1", tuned);
+  e->tune_starts.emplace("tune-tree-d1", stump);
+  const students::DecisionTree d2_tree = FitTree(2);
+  AgentResult d2 = TreeAgent("tune-tree-d2", "tuned tree d2", "tune", d2_tree, 2, 470.0, episodes);
+  d2.search_return = 465.0;
+  e->agents.push_back(d2);
+  e->trees.emplace("tune-tree-d2", d2_tree);
+  e->tune_starts.emplace("tune-tree-d2", d2_tree);
+}
+
 }  // namespace xrl::report::testing

@@ -25,6 +25,13 @@ students::DecisionTree CartPoleStump();
 // smallest solving tree) and depth 2 (FitCart, mean 490), each evaluated over `episodes`.
 void AddDaggerTrees(EnvResults* e, int episodes = 100);
 
+// Adds return-tuned trees to `e` (a CartPole environment), each evaluated over `episodes`:
+// "tune-tree-d1" (the stump with its threshold moved to 0.1, mean return 476 on the evaluation
+// seeds and 490 on the search set, so the smallest solving tree; its start, the stump, in
+// e->tune_starts) and "tune-tree-d2" (FitCart depth 2, evaluation 470, search 465; started from
+// itself; no "tree-d2" in the fixture, so no start return).
+void AddTunedTrees(EnvResults* e, int episodes = 100);
+
 }  // namespace xrl::report::testing
 
 #endif  // XRL_TESTS_CORE_REPORT_REPORT_FIXTURES_H_

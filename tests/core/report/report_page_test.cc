@@ -10,6 +10,7 @@ namespace xrl::report {
 namespace {
 
 using testing::AddDaggerTrees;
+using testing::AddTunedTrees;
 using testing::CartPoleInput;
 
 // Each figure's SVG as "<svg>ID</svg>".
@@ -79,6 +80,54 @@ TEST(ReportPageTest, FrontierTableFollowsTheFrontier) {
   EXPECT_TRUE(Contains(html,
                        "Smallest tree that solves CartPole-v1 (mean return &ge; 475.0): "
                        "<b>DAgger tree d1</b>, 2 leaves, 480.0."));
+}
+
+TEST(ReportPageTest, TuningTableAndEachTunedTreeBesideItsStart) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  const ReportPlan plan = *PlanReport(input);
+  const std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  const size_t section = html.find("<h3>Return tuning</h3>");
+  ASSERT_NE(section, std::string::npos);
+  EXPECT_GT(section, html.find("id=\"fig-cartpole-v1-logreg-weights\""));
+  EXPECT_LT(section, html.find("<h3>Rules of every tree</h3>"));
+  EXPECT_TRUE(Contains(html, "<p class=\"tuning\">" + plan.envs[0].tuning->caption + "</p>"));
+  EXPECT_TRUE(Contains(html, "<th class=\"num\">gap (search - evaluation)</th>"));
+  // Depth, the start's evaluation return, search, evaluation, gap.
+  EXPECT_TRUE(Contains(html,
+                       "<tr><td>tuned tree d1</td><td class=\"num\">1</td><td "
+                       "class=\"num\">200.5</td><td class=\"num\">490.0</td><td "
+                       "class=\"num\">476.0</td><td class=\"num\">14.0</td></tr>"));
+  EXPECT_TRUE(Contains(html,
+                       "<tr><td>tuned tree d2</td><td class=\"num\">2</td><td "
+                       "class=\"num\">&ndash;</td><td class=\"num\">465.0</td><td "
+                       "class=\"num\">470.0</td><td class=\"num\">-5.0</td></tr>"));
+  // Each pair side by side, start first, after the table.
+  const size_t pair = html.find("<div class=\"tune-pair\"", section);
+  ASSERT_NE(pair, std::string::npos);
+  const size_t start = html.find("id=\"fig-cartpole-v1-tune-tree-d1-start\"");
+  const size_t tuned = html.find("id=\"fig-cartpole-v1-tune-tree-d1-tuned\"");
+  EXPECT_LT(pair, start);
+  EXPECT_LT(start, tuned);
+  EXPECT_LT(tuned, html.find("</div>", pair));
+  EXPECT_TRUE(Contains(html, "id=\"fig-cartpole-v1-tune-tree-d2-tuned\""));
+  // The tuned stump is also the smallest solving tree; return tuning is in the frontier table.
+  EXPECT_TRUE(Contains(html, "id=\"fig-cartpole-v1-smallest\""));
+  EXPECT_TRUE(Contains(html, "<b>tuned tree d1</b>, 2 leaves, 476.0."));
+  EXPECT_TRUE(Contains(html, "<tr><td>return tuning</td><td class=\"num\">1</td>"));
+  // The start's rules are listed with the others.
+  EXPECT_TRUE(Contains(html, "<a href=\"rules/cartpole-v1-tune-tree-d1-start.txt\">text</a>"));
+  EXPECT_TRUE(Contains(html, "start of tuned tree d1 (behaviour cloning) (2 leaves)"));
+}
+
+TEST(ReportPageTest, NoTuningSectionWithoutTunedTrees) {
+  ReportInput input = CartPoleInput();
+  AddDaggerTrees(&input.envs[0]);
+  const ReportPlan plan = *PlanReport(input);
+  const std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_FALSE(Contains(html, "Return tuning"));
+  EXPECT_FALSE(Contains(html, "tune-pair"));
+  EXPECT_FALSE(Contains(html, "return tuning"));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ namespace xrl::report {
 namespace {
 
 using testing::AddDaggerTrees;
+using testing::AddTunedTrees;
 using testing::Agent;
 using testing::CartPoleInput;
 using testing::CartPoleStump;
@@ -189,6 +190,125 @@ TEST(ReportPlanTest, SourcesHoldEveryChartScriptAndTreeFile) {
   EXPECT_EQ(plan->results_csv.content, ResultsCsv(CartPoleInput()));
 }
 
+const PlannedTree* FindTree(const EnvPlan& env, const std::string& agent) {
+  for (const PlannedTree& t : env.trees) {
+    if (t.agent == agent) return &t;
+  }
+  return nullptr;
+}
+
+TEST(ReportPlanTest, TunedTreesGetATableOfTheirReturnsAndTheGapIsSearchMinusEvaluation) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_TRUE(plan->envs[0].tuning.has_value());
+  const TuningTable& table = *plan->envs[0].tuning;
+  ASSERT_EQ(table.rows.size(), 2u);
+  const TuningRow& d1 = table.rows[0];
+  EXPECT_EQ(d1.agent, "tune-tree-d1");
+  EXPECT_EQ(d1.label, "tuned tree d1");
+  EXPECT_EQ(d1.max_depth, 1);
+  EXPECT_EQ(d1.start_return, 200.5);  // "tree-d1", on the evaluation seeds
+  EXPECT_EQ(d1.search_return, 490.0);
+  EXPECT_EQ(d1.evaluation_return, 476.0);
+  ASSERT_TRUE(d1.gap.has_value());
+  EXPECT_DOUBLE_EQ(*d1.gap, 490.0 - 476.0);
+  const TuningRow& d2 = table.rows[1];
+  EXPECT_EQ(d2.start_return, std::nullopt);  // the fixture has no "tree-d2"
+  ASSERT_TRUE(d2.gap.has_value());
+  EXPECT_DOUBLE_EQ(*d2.gap, 465.0 - 470.0);  // a search set that understates the tree
+  EXPECT_TRUE(Contains(table.caption, "evaluation seeds (100 episodes)")) << table.caption;
+  EXPECT_TRUE(Contains(table.caption, "search set")) << table.caption;
+
+  // Without a search return there is no gap to show.
+  input.envs[0].agents.back().search_return.reset();
+  plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->envs[0].tuning->rows[1].gap, std::nullopt);
+
+  // The caption carries the real episode count.
+  input = CartPoleInput(/*episodes=*/3);
+  AddTunedTrees(&input.envs[0], /*episodes=*/3);
+  plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(Contains(plan->envs[0].tuning->caption, "evaluation seeds (3 episodes)"))
+      << plan->envs[0].tuning->caption;
+}
+
+TEST(ReportPlanTest, TunedTreesAreDrawnBesideTheirStart) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const EnvPlan& env = plan->envs[0];
+  // Two methods (bc, tune): the frontier; the tuned stump is the smallest solving tree; the
+  // start-vs-tuned pairs come last.
+  EXPECT_EQ(KindsOf(env),
+            (std::vector<FigureKind>{FigureKind::kReturns, FigureKind::kImportances,
+                                     FigureKind::kTree, FigureKind::kSmallestTree,
+                                     FigureKind::kFrontier, FigureKind::kLogRegWeights,
+                                     FigureKind::kTuneStart, FigureKind::kTunedTree,
+                                     FigureKind::kTuneStart, FigureKind::kTunedTree}));
+  const PlannedFigure& start = env.figures[6];
+  EXPECT_EQ(start.id, "fig-cartpole-v1-tune-tree-d1-start");
+  EXPECT_EQ(start.base, "figures/cartpole-v1-tune-tree-d1-start");
+  EXPECT_EQ(start.source, "figures/cartpole-v1-tune-tree-d1-start.dot");
+  EXPECT_TRUE(Contains(start.caption, "tuned tree d1 started from, 2 leaves")) << start.caption;
+  const PlannedFigure& tuned = env.figures[7];
+  EXPECT_EQ(tuned.id, "fig-cartpole-v1-tune-tree-d1-tuned");
+  EXPECT_EQ(tuned.source, "figures/cartpole-v1-tune-tree-d1.dot");
+  EXPECT_EQ(tuned.caption,
+            "Tuned: tuned tree d1, 2 leaves, mean return 476.0 on the evaluation seeds (490.0 on "
+            "the search set).");
+  EXPECT_TRUE(Contains(FindFigure(env, FigureKind::kFrontier)->script, "title \"return tuning\""));
+
+  // The start's files, just before its tuned tree.
+  const PlannedTree* start_tree = FindTree(env, "tune-tree-d1-start");
+  ASSERT_NE(start_tree, nullptr);
+  EXPECT_EQ((start_tree + 1)->agent, "tune-tree-d1");
+  EXPECT_EQ(start_tree->label, "start of tuned tree d1 (behaviour cloning)");
+  EXPECT_EQ(start_tree->dot.path, start.source);
+  EXPECT_EQ(start_tree->dot.content, explain::TreeDot(CartPoleStump()));
+  EXPECT_EQ(start_tree->rules_json.path, "rules/cartpole-v1-tune-tree-d1-start.json");
+  EXPECT_EQ(start_tree->rules_json.content, explain::TreeRulesJson(CartPoleStump()).dump(2));
+  EXPECT_EQ(start_tree->rules_text.path, "rules/cartpole-v1-tune-tree-d1-start.txt");
+  EXPECT_NE(FindTree(env, "tune-tree-d2-start"), nullptr);
+
+  // The tuned stump's picture is in two figures (smallest, tuned) but listed once.
+  EXPECT_EQ(FindFigure(env, FigureKind::kSmallestTree)->base, tuned.base);
+  std::set<std::string> unique;
+  for (const std::string& p : ReportPaths(*plan)) EXPECT_TRUE(unique.insert(p).second) << p;
+  EXPECT_TRUE(unique.contains("figures/cartpole-v1-tune-tree-d1.png"));
+  EXPECT_TRUE(unique.contains("figures/cartpole-v1-tune-tree-d2-start.png"));
+  EXPECT_TRUE(unique.contains("rules/cartpole-v1-tune-tree-d2-start.txt"));
+  EXPECT_TRUE(Contains(plan->results_json.content, "\"tune_start_rules\""));
+
+  // A tuned tree without a recorded start: a row in the table, no figures.
+  input.envs[0].tune_starts.erase("tune-tree-d2");
+  plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->envs[0].tuning->rows.size(), 2u);
+  EXPECT_EQ(plan->envs[0].figures.size(), 8u);
+  EXPECT_EQ(FindTree(plan->envs[0], "tune-tree-d2-start"), nullptr);
+}
+
+TEST(ReportPlanTest, WithoutTunedTreesThereIsNoTuningTableOrFigure) {
+  for (bool dagger : {false, true}) {
+    ReportInput input = CartPoleInput();
+    if (dagger) AddDaggerTrees(&input.envs[0]);
+    absl::StatusOr<ReportPlan> plan = PlanReport(input);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_FALSE(plan->envs[0].tuning.has_value());
+    for (const PlannedFigure& f : plan->envs[0].figures) {
+      EXPECT_NE(f.kind, FigureKind::kTuneStart) << f.id;
+      EXPECT_NE(f.kind, FigureKind::kTunedTree) << f.id;
+    }
+    for (const PlannedTree& t : plan->envs[0].trees) EXPECT_FALSE(t.agent.ends_with("-start"));
+    EXPECT_FALSE(Contains(plan->results_json.content, "tune_start_rules"));
+  }
+}
+
 // The InvalidArgumentError message PlanReport gives for `input`, or "not refused".
 std::string Refusal(const ReportInput& input) {
   absl::Status s = PlanReport(input).status();
@@ -236,6 +356,12 @@ TEST(ReportPlanTest, RefusesInputItCannotDraw) {
   bad.envs[0].env_id = "MountainCar-v0";
   bad.envs[0].trees.clear();
   EXPECT_TRUE(Contains(Refusal(bad), "a logistic regression of CartPole-v1")) << Refusal(bad);
+
+  bad = CartPoleInput();  // a tuned tree's start of another environment
+  AddTunedTrees(&bad.envs[0]);
+  bad.envs[0].tune_starts.at("tune-tree-d1") =
+      students::DecisionTree("Acrobot-v1", 6, 3, {students::TreeNode{.value = {1, 0, 0}}});
+  EXPECT_TRUE(Contains(Refusal(bad), "tune-tree-d1-start: a tree of Acrobot-v1")) << Refusal(bad);
 
   bad = CartPoleInput();  // not UTF-8: nlohmann's dump throws, the plan refuses
   bad.envs[0].agents[0].label = "teacher \xff";
