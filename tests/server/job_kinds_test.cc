@@ -317,6 +317,43 @@ TEST_F(JobKindsTest, DaggerDefaultsComeFromTheCollectJobAndTheTeacher) {
   EXPECT_EQ(d.rollout_seed(), 777u);
 }
 
+TEST_F(JobKindsTest, TuneFillsItsDefaults) {
+  AddReferences();
+  const ValidatedSpec v = Valid(Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE));
+  const v1::DistillSpec& d = v.spec.distill();
+  EXPECT_EQ(d.method(), v1::METHOD_TUNE);
+  EXPECT_TRUE(ProtoEquals(d.tune(), ToProto(tune::TuneOptions{})));
+  EXPECT_EQ(d.tune().search_episodes(), 200);
+  EXPECT_EQ(d.tune().search_seed(), 70000u);
+  EXPECT_EQ(d.tune().budget(), 3000);
+  EXPECT_EQ(d.tune().initial_sigma(), 0.2);
+  EXPECT_TRUE(d.tune().tune_leaf_actions());
+  EXPECT_FALSE(d.tune().tune_split_features());
+  EXPECT_EQ(d.tune().round_digits(), 0);
+  EXPECT_TRUE(d.has_tree());
+  EXPECT_FALSE(d.has_dagger());
+  // Tuning needs no teacher: only the dataset is referred to.
+  EXPECT_EQ(v.refs, (std::vector<std::string>{dataset_.id}));
+  EXPECT_TRUE(manager().Validate(Distill(upload_.id, v1::STUDENT_TREE, v1::METHOD_TUNE)).ok());
+
+  v1::JobSpec spec = Distill(dataset_.id, v1::STUDENT_LOGREG, v1::METHOD_TUNE);
+  ExpectRefused(Refusal(spec), absl::StatusCode::kInvalidArgument, {"distill.method"});
+  spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_BC);
+  spec.mutable_distill()->mutable_tune()->set_budget(5);
+  ExpectRefused(Refusal(spec), absl::StatusCode::kInvalidArgument, {"distill.tune"});
+  spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE);
+  spec.mutable_distill()->mutable_dagger()->set_iterations(2);
+  ExpectRefused(Refusal(spec), absl::StatusCode::kInvalidArgument, {"distill.dagger"});
+  spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE);
+  spec.mutable_distill()->mutable_tune()->set_search_episodes(0);
+  ExpectRefused(Refusal(spec), absl::StatusCode::kInvalidArgument,
+                {"distill.tune", "search_episodes", "1..100000"});
+  spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE);
+  spec.mutable_distill()->mutable_tune()->set_round_digits(18);
+  ExpectRefused(Refusal(spec), absl::StatusCode::kInvalidArgument,
+                {"distill.tune", "round_digits"});
+}
+
 TEST_F(JobKindsTest, DistillChoicesThatDoNotFitAreRefused) {
   AddReferences();
   ExpectRefused(Refusal(Distill(dataset_.id, v1::STUDENT_UNSPECIFIED)),
@@ -381,11 +418,12 @@ TEST_F(JobKindsTest, UploadsCannotBeSubmitted) {
 
 // What one chain of small jobs produced.
 struct Chain {
-  JobRecord train, collect, tree, logreg, dagger, eval_tree, eval_logreg, eval_teacher;
+  JobRecord train, collect, tree, logreg, dagger, tuned, eval_tree, eval_logreg, eval_teacher;
 };
 
 // Train CartPole-v1 on 2048 steps (rollouts of 4 x 64), collect 500 steps, distill a depth-2
-// tree, a logistic regression and a 2-round DAgger tree, and evaluate them over 3 episodes.
+// tree, a logistic regression, a 2-round DAgger tree and a return-tuned tree (3 search episodes,
+// 30 evaluations), and evaluate the first two and the teacher over 3 episodes.
 class JobKindsEndToEndTest : public JobKindsTest {
  protected:
   Chain RunChain() {
@@ -406,6 +444,11 @@ class JobKindsEndToEndTest : public JobKindsTest {
     dagger.mutable_distill()->mutable_dagger()->set_steps_per_iteration(250);
     dagger.mutable_distill()->mutable_dagger()->set_eval_episodes(2);
     c.dagger = Run(dagger);
+    v1::JobSpec tuned = Distill(c.collect.id, v1::STUDENT_TREE, v1::METHOD_TUNE);
+    tuned.mutable_distill()->mutable_tree()->set_max_depth(2);
+    tuned.mutable_distill()->mutable_tune()->set_search_episodes(3);
+    tuned.mutable_distill()->mutable_tune()->set_budget(30);
+    c.tuned = Run(tuned);
     c.eval_tree = Run(Evaluate(c.tree.id, 3));
     c.eval_logreg = Run(Evaluate(c.logreg.id, 3));
     c.eval_teacher = Run(Evaluate(c.train.id, 3));
@@ -482,6 +525,24 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
   EXPECT_EQ(c.dagger.metrics.distill().rounds_size(), 2);  // reported as it ran
   EXPECT_EQ(c.dagger.metrics.distill().iterations(), 2);
 
+  const v1::DistillResult& tuned = c.tuned.result.distill();
+  EXPECT_EQ(tuned.method(), v1::METHOD_TUNE);
+  ASSERT_TRUE(tuned.has_tune());
+  ASSERT_TRUE(tuned.has_tree());
+  EXPECT_GE(tuned.tune().search_return(), tuned.tune().start_search_return());
+  EXPECT_LE(tuned.tune().evaluations(), 30);
+  EXPECT_GT(tuned.tune().evaluations(), 0);
+  // The start is the behaviour-cloning tree of the same depth: the bc job's tree.
+  EXPECT_EQ(tuned.tune().start_tree().nodes_size(), tree.tree().nodes_size());
+  for (int i = 0; i < tree.tree().nodes_size(); ++i) {
+    EXPECT_EQ(tuned.tune().start_tree().nodes(i).threshold(), tree.tree().nodes(i).threshold());
+  }
+  EXPECT_EQ(tuned.tree().nodes_size(), tree.tree().nodes_size());  // same structure
+  EXPECT_TRUE(c.tuned.metrics.distill().has_tune());
+  for (const JobRecord* d : {&c.tree, &c.logreg, &c.dagger, &c.tuned}) {
+    EXPECT_EQ(d->result.distill().feature_std_size(), 4) << d->id;
+  }
+
   for (const JobRecord* e : {&c.eval_tree, &c.eval_logreg}) {
     ExpectEpisodes(e->result.evaluate(), 3);
     ASSERT_TRUE(e->result.evaluate().has_fidelity());
@@ -508,7 +569,8 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
   for (const google::protobuf::FieldDescriptor* f :
        {train->FindFieldByName("teacher"), train->FindFieldByName("wall_seconds"),
         data->FindFieldByName("dataset"), distill->FindFieldByName("model"),
-        distill->FindFieldByName("fit_seconds")}) {
+        distill->FindFieldByName("fit_seconds"),
+        v1::TuneFigures::descriptor()->FindFieldByName("wall_seconds")}) {
     diff.IgnoreField(f);
   }
   if (diff.Compare(a, b)) return ::testing::AssertionSuccess();
@@ -523,6 +585,7 @@ TEST_F(JobKindsEndToEndTest, TheSameSeedGivesTheSameResults) {
   EXPECT_TRUE(SameResult(a.tree.result, b.tree.result));
   EXPECT_TRUE(SameResult(a.logreg.result, b.logreg.result));
   EXPECT_TRUE(SameResult(a.dagger.result, b.dagger.result));
+  EXPECT_TRUE(SameResult(a.tuned.result, b.tuned.result));
   EXPECT_TRUE(SameResult(a.eval_tree.result, b.eval_tree.result));
   EXPECT_TRUE(SameResult(a.eval_logreg.result, b.eval_logreg.result));
   EXPECT_TRUE(SameResult(a.eval_teacher.result, b.eval_teacher.result));

@@ -254,6 +254,32 @@ TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain)
   EXPECT_GT(Submit(TrainSpec(3)).sequence, store_->Get(waiting, false)->sequence);
 }
 
+// A cancel the manager accepted is not undone by a shutdown that interrupts the run before it
+// noticed: the job ends CANCELLED instead of running again at the next start.
+TEST_F(JobManagerTest, ACancelAcceptedBeforeAShutdownIsKept) {
+  Gate gate;
+  std::atomic<bool> started{false};
+  StartManager([&](JobKindRegistry* kinds, JobManager*) {
+    kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
+      started = true;
+      util::CancelToken never;
+      gate.Wait(never);  // a slow step that checks the token only at its end
+      if (ctx.cancel.cancelled()) return absl::StatusOr<v1::JobResult>(absl::CancelledError(""));
+      return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+    }));
+  });
+  const std::string id = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return started.load(); }));
+  ASSERT_EQ(manager().Cancel(id)->state, v1::RUNNING);  // accepted; the run will stop
+  std::thread shutdown([&] { manager().Shutdown(); });
+  // Once the manager is stopping, the run notices the cancel.
+  ASSERT_TRUE(AwaitTrue(
+      [&] { return manager().Cancel(id).status().code() == absl::StatusCode::kUnavailable; }));
+  gate.Open();
+  shutdown.join();
+  EXPECT_EQ(store_->Get(id, false)->state, v1::CANCELLED);
+}
+
 TEST_F(JobManagerTest, WatchersSeeEveryProgressReport) {
   // The run waits until the watcher has seen each report, so none can be missed.
   Gate watched;

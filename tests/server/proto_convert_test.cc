@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/envs/registry.h"
 #include "tests/server/job_test_fixture.h"
 
@@ -18,6 +20,7 @@ TEST(ProtoConvertTest, MethodAndStudentNames) {
   EXPECT_EQ(MethodName(v1::METHOD_BC), "bc");
   EXPECT_EQ(MethodName(v1::METHOD_DAGGER), "dagger");
   EXPECT_EQ(MethodName(v1::METHOD_VIPER), "viper");
+  EXPECT_EQ(MethodName(v1::METHOD_TUNE), "tune");
   EXPECT_EQ(MethodName(v1::METHOD_UNSPECIFIED), "bc");
   EXPECT_EQ(StudentName(v1::STUDENT_TREE), "tree");
   EXPECT_EQ(StudentName(v1::STUDENT_LOGREG), "logreg");
@@ -231,6 +234,65 @@ TEST(ProtoConvertTest, DaggerOptionsBothWays) {
   EXPECT_EQ(imitation::ToJson(DaggerOptionsFrom(some, o)), imitation::ToJson(expected));
 }
 
+TEST(ProtoConvertTest, TuneOptionsBothWays) {
+  tune::TuneOptions o;
+  o.search_episodes = 21;
+  o.search_seed = 71234;
+  o.budget = 456;
+  o.seed = 9;
+  o.initial_sigma = 0.35;
+  o.tune_leaf_actions = false;
+  o.tune_split_features = true;
+  o.round_digits = 3;
+  const v1::TuneOptions p = ToProto(o);
+  EXPECT_EQ(p.search_episodes(), 21);
+  EXPECT_EQ(p.search_seed(), 71234u);
+  EXPECT_EQ(p.budget(), 456);
+  EXPECT_EQ(p.seed(), 9u);
+  EXPECT_EQ(p.initial_sigma(), 0.35);
+  EXPECT_FALSE(p.tune_leaf_actions());
+  EXPECT_TRUE(p.tune_split_features());
+  EXPECT_EQ(p.round_digits(), 3);
+  EXPECT_EQ(TuneOptionsFrom(p), o);
+  // Every field is present in a normalised spec, even one equal to the proto default.
+  const v1::TuneOptions defaults = ToProto(tune::TuneOptions{});
+  EXPECT_TRUE(defaults.has_seed());
+  EXPECT_TRUE(defaults.has_round_digits());
+  EXPECT_TRUE(defaults.has_tune_split_features());
+
+  EXPECT_EQ(TuneOptionsFrom(v1::TuneOptions()), tune::TuneOptions{});
+  EXPECT_EQ(TuneOptionsFrom(v1::TuneOptions(), o), o);
+  v1::TuneOptions some;
+  some.set_budget(10);
+  some.set_tune_split_features(false);
+  tune::TuneOptions expected = o;
+  expected.budget = 10;
+  expected.tune_split_features = false;
+  EXPECT_EQ(TuneOptionsFrom(some, o), expected);
+}
+
+TEST(ProtoConvertTest, TuneResultFiguresToProto) {
+  tune::TuneResult r;
+  r.start_search_return = 120.5;
+  r.search_return = 480.25;
+  r.evaluations = 2999;
+  r.wall_seconds = 3.75;
+  r.rounded = true;
+  r.cmaes_runs = 4;
+  r.leaf_changes = 2;
+  r.feature_changes = 1;
+  const v1::TuneFigures p = ToProto(r);
+  EXPECT_EQ(p.start_search_return(), 120.5);
+  EXPECT_EQ(p.search_return(), 480.25);
+  EXPECT_EQ(p.evaluations(), 2999);
+  EXPECT_EQ(p.wall_seconds(), 3.75);
+  EXPECT_TRUE(p.rounded());
+  EXPECT_EQ(p.cmaes_runs(), 4);
+  EXPECT_EQ(p.leaf_changes(), 2);
+  EXPECT_EQ(p.feature_changes(), 1);
+  EXPECT_FALSE(p.has_start_tree());  // the caller adds the start tree
+}
+
 TEST(ProtoConvertTest, TrainProgressToMetrics) {
   rl::TrainProgress t;
   t.iteration = 3;
@@ -364,6 +426,23 @@ TEST(ProtoConvertTest, TreeModelHasEveryNodeWithTheRegistryNames) {
   EXPECT_EQ(unknown.nodes(0).feature_name(), "");
   EXPECT_EQ(unknown.nodes(0).action_name(), "");
   EXPECT_EQ(unknown.nodes(0).feature(), 2);
+}
+
+TEST(ProtoConvertTest, TreeFromProtoGivesTheTreeBack) {
+  const students::DecisionTree tree = SmallTree("CartPole-v1");
+  const absl::StatusOr<students::DecisionTree> back = TreeFromProto(ToProto(tree));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->Equal(tree));
+  EXPECT_EQ(back->criterion(), "entropy");
+  EXPECT_EQ(back->env_id(), "CartPole-v1");
+
+  v1::TreeModel malformed = ToProto(tree);
+  malformed.mutable_nodes(0)->set_left(7);  // no such node
+  EXPECT_EQ(TreeFromProto(malformed).status().code(), absl::StatusCode::kDataLoss);
+  malformed = ToProto(tree);
+  malformed.mutable_nodes(0)->set_feature(4);  // CartPole has features 0..3
+  EXPECT_EQ(TreeFromProto(malformed).status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_FALSE(TreeFromProto(ToProto(SmallTree("Unknown-v9"))).ok());
 }
 
 // MountainCar-v0 (2 features, 3 actions) states labelled with the given actions by position.
@@ -536,6 +615,91 @@ TEST(ProtoConvertTest, LinearAndTeacherExplanationsToProto) {
   EXPECT_EQ(p.action(), 1);
 }
 
+TEST(ProtoConvertTest, CounterfactualsAreAddedToAnExplanation) {
+  explain::Counterfactuals c;
+  c.action = 1;
+  c.action_name = "Push cart to the right";
+  c.feature_std = {0.5, 1.0, 0.25, 2.0};
+  c.per_feature = {{.feature = 2,
+                    .name = "Pole Angle",
+                    .value = 0.0125,
+                    .change = -0.0375,
+                    .scaled_change = 0.15,
+                    .action = 0,
+                    .action_name = "Push cart to the left"},
+                   {.feature = 0,
+                    .name = "Cart Position",
+                    .value = 1.5,
+                    .change = 1.0,
+                    .scaled_change = 2.0,
+                    .action = 0,
+                    .action_name = "Push cart to the left"}};
+  c.nearest = explain::NearestCounterfactual{.observation = {0.5f, -1.5f, 0.0125f, 0.25f},
+                                             .distance = 0.15,
+                                             .action = 0,
+                                             .action_name = "Push cart to the left",
+                                             .changes = {c.per_feature[0]}};
+  v1::Explanation p = ToProto(BaseExplanation());
+  AddCounterfactuals(c, &p);
+  EXPECT_EQ(p.action(), 1);  // the explanation's own fields are untouched
+  EXPECT_EQ(p.observation_size(), 2);
+  ASSERT_EQ(p.counterfactuals_size(), 2);
+  const v1::Counterfactual& first = p.counterfactuals(0);
+  EXPECT_EQ(first.feature(), 2);
+  EXPECT_EQ(first.name(), "Pole Angle");
+  EXPECT_EQ(first.value(), 0.0125);
+  EXPECT_EQ(first.change(), -0.0375);
+  EXPECT_EQ(first.scaled_change(), 0.15);
+  EXPECT_EQ(first.action(), 0);
+  EXPECT_EQ(first.action_name(), "Push cart to the left");
+  EXPECT_EQ(p.counterfactuals(1).feature(), 0);
+  EXPECT_EQ(p.counterfactuals(1).scaled_change(), 2.0);
+  ASSERT_TRUE(p.has_nearest_counterfactual());
+  const v1::NearestCounterfactual& n = p.nearest_counterfactual();
+  EXPECT_EQ(std::vector<float>(n.observation().begin(), n.observation().end()),
+            c.nearest->observation);
+  EXPECT_EQ(n.distance(), 0.15);
+  EXPECT_EQ(n.action(), 0);
+  EXPECT_EQ(n.action_name(), "Push cart to the left");
+  ASSERT_EQ(n.changes_size(), 1);
+  EXPECT_EQ(n.changes(0).feature(), 2);
+  EXPECT_EQ(n.changes(0).value(), 0.0125);
+  EXPECT_EQ(std::vector<double>(p.feature_std().begin(), p.feature_std().end()), c.feature_std);
+
+  // No nearest observation of another action: none is reported.
+  c.nearest.reset();
+  v1::Explanation q;
+  AddCounterfactuals(c, &q);
+  EXPECT_FALSE(q.has_nearest_counterfactual());
+  EXPECT_EQ(q.counterfactuals_size(), 2);
+}
+
+TEST(ProtoConvertTest, LeafRegionToProto) {
+  const double inf = std::numeric_limits<double>::infinity();
+  explain::Region r;
+  r.leaf = 5;
+  r.box.lower = {-inf, 0.25, -0.5, -inf};
+  r.box.upper = {1.5, inf, 0.75, 2.0};
+  r.action = 1;
+  r.action_name = "Push cart to the right";
+  v1::LeafRegion p = ToProto(r);
+  EXPECT_EQ(p.leaf(), 5);
+  EXPECT_EQ(std::vector<double>(p.lower().begin(), p.lower().end()), r.box.lower);
+  EXPECT_EQ(std::vector<double>(p.upper().begin(), p.upper().end()), r.box.upper);
+  EXPECT_EQ(p.action(), 1);
+  EXPECT_EQ(p.action_name(), "Push cart to the right");
+  EXPECT_EQ(p.states_in_leaf(), 0);  // no dataset given
+  EXPECT_EQ(p.share_in_leaf(), 0.0);
+
+  r.states = explain::RegionStates{
+      .in_leaf = 40, .in_leaf_and_query = 10, .share_in_leaf = 0.4, .share_in_leaf_and_query = 0.1};
+  p = ToProto(r);
+  EXPECT_EQ(p.states_in_leaf(), 40);
+  EXPECT_EQ(p.states_in_leaf_and_query(), 10);
+  EXPECT_EQ(p.share_in_leaf(), 0.4);
+  EXPECT_EQ(p.share_in_leaf_and_query(), 0.1);
+}
+
 TEST(ProtoConvertTest, AgentResultToProto) {
   report::AgentResult a;
   a.name = "dagger-tree-d3";
@@ -554,6 +718,7 @@ TEST(ProtoConvertTest, AgentResultToProto) {
   a.depth = 3;
   a.max_depth = 4;
   a.fit_seconds = 1.5;
+  a.search_return = 470.5;
   const v1::AgentResult p = ToProto(a, "Acrobot-v1");
   EXPECT_EQ(p.name(), "dagger-tree-d3");
   EXPECT_EQ(p.label(), "DAgger tree d3");
@@ -574,6 +739,8 @@ TEST(ProtoConvertTest, AgentResultToProto) {
   EXPECT_EQ(p.max_depth(), 4);
   EXPECT_EQ(p.fit_seconds(), 1.5);
   EXPECT_EQ(p.env_id(), "Acrobot-v1");
+  ASSERT_TRUE(p.has_search_return());
+  EXPECT_EQ(p.search_return(), 470.5);
 
   report::AgentResult teacher;
   teacher.name = "teacher";
@@ -581,8 +748,9 @@ TEST(ProtoConvertTest, AgentResultToProto) {
   EXPECT_EQ(t.method(), v1::METHOD_UNSPECIFIED);
   EXPECT_FALSE(t.has_fidelity());
   EXPECT_FALSE(t.has_train_accuracy());
+  EXPECT_FALSE(t.has_search_return());
   for (const auto& [name, method] : std::vector<std::pair<std::string, v1::Method>>{
-           {"bc", v1::METHOD_BC}, {"viper", v1::METHOD_VIPER}}) {
+           {"bc", v1::METHOD_BC}, {"viper", v1::METHOD_VIPER}, {"tune", v1::METHOD_TUNE}}) {
     teacher.method = name;
     EXPECT_EQ(ToProto(teacher, "CartPole-v1").method(), method) << name;
   }
