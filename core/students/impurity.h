@@ -20,7 +20,8 @@ const char* CriterionName(Criterion c);
 // Pure node = 0; k equally likely classes: Gini 1 - 1/k, entropy log2 k.
 double Impurity(Criterion criterion, std::span<const double> counts, double total);
 
-// The Gini case of Impurity, inline for the split search (identical arithmetic).
+// The Gini case of Impurity. (CART's split search computes the same arithmetic itself, for all
+// candidate positions at once.)
 inline double GiniImpurity(std::span<const double> counts, double total) {
   double sq = 0.0;
   for (double c : counts) sq += c * c;
