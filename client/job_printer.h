@@ -11,8 +11,9 @@
 
 namespace xrl::client {
 
-// With -o json, `message` as one line of proto JSON; CommandError(kExitFailure) if it cannot be
-// printed. The one JSON printer of every job-service and artifact-service verb.
+// `message` as one line of proto JSON (MessageToJson); CommandError(kExitFailure) if it cannot
+// be printed. The one JSON printer of the job and artifact verbs' -o json (rules and artifact
+// downloads are documents, written as they are).
 void PrintMessageJson(const google::protobuf::Message& message, std::ostream& out);
 
 // One job: its JSON with -o json; else a FIELD/VALUE table (id, kind, state, progress, spec.*,
