@@ -39,6 +39,7 @@ add_executable(xrlctl
   env_reset.cc
   envs_list.cc
   explain.cc
+  explain_regions.cc
   jobs_cancel.cc
   jobs_delete.cc
   jobs_get.cc

@@ -69,6 +69,23 @@ absl::StatusOr<v1::ExplainResponse> ArtifactClient::Explain(const std::string& i
   return response;
 }
 
+absl::StatusOr<v1::QueryRegionsResponse> ArtifactClient::QueryRegions(const std::string& id,
+                                                                      const std::string& where,
+                                                                      int action) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::QueryRegionsRequest request;
+  request.set_id(id);
+  request.set_where(where);
+  if (action >= 0) request.set_action(action);
+  v1::QueryRegionsResponse response;
+  if (absl::Status s = FromGrpcStatus(stub_->QueryRegions(&context, request, &response), address_);
+      !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
 absl::StatusOr<std::string> ArtifactClient::Download(const std::string& id, size_t max_bytes) {
   grpc::ClientContext context;
   Prepare(context);

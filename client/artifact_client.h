@@ -28,6 +28,9 @@ class ArtifactClient {
   absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format);
   // The typed explanation of one decision.
   absl::StatusOr<v1::ExplainResponse> Explain(const std::string& id, std::span<const float> obs);
+  // `action` < 0: do not ask whether the tree chooses an action in the box.
+  absl::StatusOr<v1::QueryRegionsResponse> QueryRegions(const std::string& id,
+                                                        const std::string& where, int action);
   // The whole artifact, reassembled from its chunks. ResourceExhaustedError, and the download
   // is abandoned, once it (or the size the server announces) exceeds `max_bytes`.
   absl::StatusOr<std::string> Download(const std::string& id, size_t max_bytes = kMaxArtifactBytes);

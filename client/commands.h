@@ -31,6 +31,8 @@ void RegisterJobsDelete(CLI::App& jobs, const GlobalOptions& global);
 void RegisterDatasetsUpload(CLI::App& app, const GlobalOptions& global);
 void RegisterRulesGet(CLI::App& app, const GlobalOptions& global);
 void RegisterExplain(CLI::App& app, const GlobalOptions& global);
+// `explain regions ID [--where Q] [--action A]`; `explain` is the parent.
+void RegisterExplainRegions(CLI::App& explain, const GlobalOptions& global);
 void RegisterArtifactsDownload(CLI::App& app, const GlobalOptions& global);
 // `pipeline --env ENV|all [--watch|--wait] [--out DIR]`.
 void RegisterPipeline(CLI::App& app, const GlobalOptions& global);

@@ -20,8 +20,10 @@ constexpr std::pair<v1::JobState, const char*> kStates[] = {{v1::QUEUED, "QUEUED
                                                             {v1::CANCELLED, "CANCELLED"}};
 constexpr std::pair<v1::Student, const char*> kStudents[] = {{v1::STUDENT_TREE, "tree"},
                                                              {v1::STUDENT_LOGREG, "logreg"}};
-constexpr std::pair<v1::Method, const char*> kMethods[] = {
-    {v1::METHOD_BC, "bc"}, {v1::METHOD_DAGGER, "dagger"}, {v1::METHOD_VIPER, "viper"}};
+constexpr std::pair<v1::Method, const char*> kMethods[] = {{v1::METHOD_BC, "bc"},
+                                                           {v1::METHOD_DAGGER, "dagger"},
+                                                           {v1::METHOD_VIPER, "viper"},
+                                                           {v1::METHOD_TUNE, "tune"}};
 constexpr std::pair<v1::JobView, const char*> kViews[] = {{v1::JOB_VIEW_BASIC, "basic"},
                                                           {v1::JOB_VIEW_FULL, "full"}};
 

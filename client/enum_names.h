@@ -16,7 +16,7 @@ namespace xrl::client {
 std::string StateName(v1::JobState state);
 // "tree", "logreg"; "-" for STUDENT_UNSPECIFIED or an unknown value.
 std::string StudentName(v1::Student student);
-// "bc", "dagger", "viper"; "-" for METHOD_UNSPECIFIED (a teacher) or an unknown value.
+// "bc", "dagger", "viper", "tune"; "-" for METHOD_UNSPECIFIED (a teacher) or an unknown value.
 std::string MethodName(v1::Method method);
 // "basic", "full"; "-" otherwise.
 std::string ViewName(v1::JobView view);

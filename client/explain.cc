@@ -14,12 +14,17 @@ namespace xrl::client {
 void RegisterExplain(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<ArtifactArgs>();
   CLI::App* explain = app.add_subcommand(
-      "explain", "Explain one decision of a teacher or student (-o json: the Explanation)");
-  explain->add_option("ID", args->id, "Id of a train or distill job")->required();
-  explain->add_option("--obs", args->obs, "Observation, comma-separated")
-      ->required()
-      ->delimiter(',');
-  explain->callback([&global, args] {
+      "explain",
+      "Explain one decision of a teacher or student, with counterfactuals for students (-o json: "
+      "the Explanation); `explain regions` queries a tree's leaves");
+  explain->add_option("ID", args->id, "Id of a train or distill job");
+  explain->add_option("--obs", args->obs, "Observation, comma-separated")->delimiter(',');
+  RegisterExplainRegions(*explain, global);
+  explain->callback([&global, args, explain] {
+    // `explain regions ...` runs its own callback; plain `explain` needs an observation.
+    if (explain->got_subcommand("regions")) return;
+    if (args->obs.empty()) throw CommandError(kExitUsage, "explain: --obs is required");
+    if (args->id.empty()) throw CommandError(kExitUsage, "explain: the job ID is required");
     absl::StatusOr<v1::ExplainResponse> r = MakeArtifactClient(global).Explain(args->id, args->obs);
     ThrowIfError(r.status(), "explain");
     if (global.output == "json") {

@@ -1,5 +1,7 @@
 #include "client/explanation_printer.h"
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "client/job_fields.h"
@@ -43,6 +45,27 @@ void PrintTeacher(const v1::TeacherExplanation& teacher, std::ostream& out) {
   table.Print(out);
 }
 
+// Counterfactuals (students): the smallest single-feature changes, then the nearest observation.
+void PrintCounterfactuals(const v1::Explanation& e, std::ostream& out) {
+  if (e.counterfactuals().empty() && !e.has_nearest_counterfactual()) return;
+  out << "what would change the action (smallest first; scaled = change / training std):\n";
+  TablePrinter table({"FEATURE", "NEW VALUE", "CHANGE", "SCALED", "ACTION"});
+  for (const v1::Counterfactual& c : e.counterfactuals()) {
+    table.AddRow({c.name(), Number(c.value()), Number(c.change()), Number(c.scaled_change()),
+                  c.action_name()});
+  }
+  table.Print(out);
+  if (e.has_nearest_counterfactual()) {
+    const v1::NearestCounterfactual& n = e.nearest_counterfactual();
+    std::vector<std::string> changes;
+    for (const v1::Counterfactual& c : n.changes()) {
+      changes.push_back(absl::StrCat(c.name(), " -> ", Number(c.value())));
+    }
+    out << "nearest (scaled L-inf " << Number(n.distance()) << "): " << absl::StrJoin(changes, ", ")
+        << " gives " << n.action_name() << "\n";
+  }
+}
+
 }  // namespace
 
 void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
@@ -69,6 +92,33 @@ void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
     case v1::Explanation::MODEL_NOT_SET:
       out << "(no model-specific explanation)\n";
       break;
+  }
+  PrintCounterfactuals(e, out);
+}
+
+void PrintRegions(const v1::QueryRegionsResponse& r, std::ostream& out) {
+  TablePrinter table({"LEAF", "ACTION", "TEACHER STATES", "IN QUERY", "BOX"});
+  for (const v1::LeafRegion& leaf : r.regions()) {
+    std::vector<std::string> bounds;
+    for (int j = 0; j < leaf.lower_size() && j < leaf.upper_size(); ++j) {
+      if (std::isinf(leaf.lower(j)) && std::isinf(leaf.upper(j))) continue;
+      bounds.push_back(
+          absl::StrCat(Number(leaf.lower(j)), " < x", j, " <= ", Number(leaf.upper(j))));
+    }
+    table.AddRow({absl::StrCat(leaf.leaf()), leaf.action_name(),
+                  absl::StrCat(Number(100 * leaf.share_in_leaf()), "%"),
+                  absl::StrCat(Number(100 * leaf.share_in_leaf_and_query()), "%"),
+                  bounds.empty() ? "(whole space)" : absl::StrJoin(bounds, ", ")});
+  }
+  table.Print(out);
+  if (r.has_chooses_action()) {
+    out << "chooses the action in the box: " << (r.chooses_action() ? "yes" : "no");
+    if (r.chooses_action()) {
+      std::vector<std::string> w;
+      for (float v : r.witness()) w.push_back(Number(v));
+      out << " (e.g. at " << absl::StrJoin(w, ", ") << ")";
+    }
+    out << "\n";
   }
 }
 

@@ -4,14 +4,22 @@
 
 #include <ostream>
 
+#include "xrl/v1/artifacts.pb.h"
 #include "xrl/v1/models.pb.h"
 
 namespace xrl::client {
 
 // The chosen action and its probability, the observation by feature name, then per model: a
 // tree's path of tests ("because <test>") and its leaf; a logistic regression's logit per action
-// with each feature's contribution; a teacher's value estimate and each feature's sensitivity.
+// with each feature's contribution; a teacher's value estimate and each feature's sensitivity;
+// then, for students, the counterfactuals (smallest change first) and the nearest observation of
+// another action.
 void PrintExplanation(const v1::Explanation& explanation, std::ostream& out);
+
+// `xrlctl explain regions`: one row per leaf that meets the query box (action, the share of the
+// teacher's states in the leaf and in leaf and box, the leaf's box), then the chooses-action answer
+// when one was asked.
+void PrintRegions(const v1::QueryRegionsResponse& regions, std::ostream& out);
 
 }  // namespace xrl::client
 

@@ -144,7 +144,7 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
       ->delimiter(',')
       ->check(CLI::Range(1, 32));
   cmd->add_option("--methods", args->flags.methods,
-                  "Distillation methods, comma-separated: bc (default), dagger, viper")
+                  "Distillation methods, comma-separated: bc (default), dagger, viper, tune")
       ->delimiter(',')
       ->check(CLI::IsMember(MethodNames()));
   cmd->add_flag("--frontier", args->flags.frontier,

@@ -39,7 +39,7 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   v1::DistillSpec spec;
   if (!flags.options_file.empty()) {
     // Read as a DistillSpec so the options keep their proto types, then refuse every field but
-    // the three option messages (the rest comes from the flags).
+    // the option messages (the rest comes from the flags).
     if (absl::Status s = ReadOptionsFile("--options", flags.options_file, &spec); !s.ok()) {
       return s;
     }
@@ -48,10 +48,11 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
     for (const google::protobuf::FieldDescriptor* field : set) {
       if (field->number() != v1::DistillSpec::kTreeFieldNumber &&
           field->number() != v1::DistillSpec::kLogregFieldNumber &&
-          field->number() != v1::DistillSpec::kDaggerFieldNumber) {
+          field->number() != v1::DistillSpec::kDaggerFieldNumber &&
+          field->number() != v1::DistillSpec::kTuneFieldNumber) {
         return absl::InvalidArgumentError(
             absl::StrCat("--options ", flags.options_file, ": ", field->name(),
-                         ": not an option (allowed: tree, logreg, dagger)"));
+                         ": not an option (allowed: tree, logreg, dagger, tune)"));
       }
     }
   }
@@ -67,6 +68,11 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   if (flags.steps_per_iteration.has_value()) {
     spec.mutable_dagger()->set_steps_per_iteration(*flags.steps_per_iteration);
   }
+  if (flags.budget.has_value()) spec.mutable_tune()->set_budget(*flags.budget);
+  if (flags.search_episodes.has_value()) {
+    spec.mutable_tune()->set_search_episodes(*flags.search_episodes);
+  }
+  if (flags.tune_seed.has_value()) spec.mutable_tune()->set_seed(*flags.tune_seed);
   return spec;
 }
 

@@ -40,13 +40,18 @@ struct DistillFlags {
   std::optional<int32_t> max_depth;
   std::optional<int32_t> iterations;
   std::optional<int32_t> steps_per_iteration;
+  // tune.budget, tune.search_episodes and tune.seed (method tune).
+  std::optional<int64_t> budget;
+  std::optional<int32_t> search_episodes;
+  std::optional<uint64_t> tune_seed;
   // A JSON object with any of "tree" (xrl.v1.TreeOptions), "logreg" (LogRegOptions) and
-  // "dagger" (DaggerOptions); the flags above override what it sets. Empty: none.
+  // "dagger" (DaggerOptions) and "tune" (TuneOptions); the flags above override what it sets.
+  // Empty: none.
   std::string options_file;
 };
 
-// As BuildTrainSpec for the file ("--options <file>: ..."); a key other than tree, logreg and
-// dagger is refused naming it. Which options fit which student and method is the server's
+// As BuildTrainSpec for the file ("--options <file>: ..."); a key other than tree, logreg, dagger
+// and tune is refused naming it. Which options fit which student and method is the server's
 // check.
 absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags);
 

@@ -16,6 +16,9 @@ struct DistillArgs {
   int32_t max_depth = 0;
   int32_t iterations = 0;
   int32_t steps_per_iteration = 0;
+  int64_t budget = 0;
+  int32_t search_episodes = 0;
+  uint64_t tune_seed = 0;
   WaitFlags wait;
 };
 
@@ -31,8 +34,9 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
       ->check(CLI::IsMember(StudentNames()));
   distill
       ->add_option("--method", args->flags.method,
-                   "bc (behaviour cloning), dagger, or viper (DAgger weighted by how much the "
-                   "action matters); dagger and viper need a collect job's dataset")
+                   "bc (behaviour cloning), dagger, viper (DAgger weighted by how much the "
+                   "action matters; both need a collect job's dataset), or tune (trees: the bc "
+                   "tree's thresholds and leaf actions tuned for return on search episodes)")
       ->check(CLI::IsMember(MethodNames()))
       ->capture_default_str();
   CLI::Option* depth =
@@ -47,14 +51,24 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
           ->add_option("--steps-per-iteration", args->steps_per_iteration,
                        "DAgger/VIPER steps per round, 1..1e6 (default: the dataset's size)")
           ->check(CLI::Range(1, 1000000));
+  CLI::Option* budget = distill->add_option("--budget", args->budget,
+                                            "tune: search-set evaluations, 1..1e7 (default 3000)");
+  CLI::Option* search = distill->add_option("--search-episodes", args->search_episodes,
+                                            "tune: search episodes, 1..100000 (default 200)");
+  CLI::Option* tune_seed =
+      distill->add_option("--tune-seed", args->tune_seed, "tune: CMA-ES seed (default 0)");
   distill
       ->add_option("--options", args->flags.options_file,
                    "JSON object of student options: \"tree\" (xrl.v1.TreeOptions), \"logreg\" "
-                   "(LogRegOptions), \"dagger\" (DaggerOptions), at most 1 MiB; the flags above "
+                   "(LogRegOptions), \"dagger\" (DaggerOptions), \"tune\" (TuneOptions), at most 1 "
+                   "MiB; the flags above "
                    "override it; an unknown key is refused (exit 1)")
       ->check(CLI::ExistingFile);
   AddWaitFlags(distill, &args->wait);
-  distill->callback([&global, args, depth, iterations, steps] {
+  distill->callback([&global, args, depth, iterations, steps, budget, search, tune_seed] {
+    if (budget->count() > 0) args->flags.budget = args->budget;
+    if (search->count() > 0) args->flags.search_episodes = args->search_episodes;
+    if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;
     if (depth->count() > 0) args->flags.max_depth = args->max_depth;
     if (iterations->count() > 0) args->flags.iterations = args->iterations;
     if (steps->count() > 0) args->flags.steps_per_iteration = args->steps_per_iteration;
