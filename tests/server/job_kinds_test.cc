@@ -29,7 +29,7 @@ class JobKindsTest : public testing::JobTest {
     testing::JobTest::SetUp();
     StartManager([this](JobKindRegistry* kinds, JobManager* m) {
       jobs::RegisterJobKinds(kinds, m, artifacts_.get(), {.tmp_dir = dir_.string()});
-    });
+    }).KeepUntilTearDown();
   }
 
   // The spec as its kind normalises it; the test fails if it is refused.
@@ -322,14 +322,13 @@ TEST_F(JobKindsTest, TuneFillsItsDefaults) {
   const ValidatedSpec v = Valid(Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE));
   const v1::DistillSpec& d = v.spec.distill();
   EXPECT_EQ(d.method(), v1::METHOD_TUNE);
+  // The defaults are core/tune's (its struct is their one home); the stored spec has them all.
   EXPECT_TRUE(ProtoEquals(d.tune(), ToProto(tune::TuneOptions{})));
-  EXPECT_EQ(d.tune().search_episodes(), 200);
-  EXPECT_EQ(d.tune().search_seed(), 70000u);
-  EXPECT_EQ(d.tune().budget(), 3000);
-  EXPECT_EQ(d.tune().initial_sigma(), 0.2);
-  EXPECT_TRUE(d.tune().tune_leaf_actions());
-  EXPECT_FALSE(d.tune().tune_split_features());
-  EXPECT_EQ(d.tune().round_digits(), 0);
+  const google::protobuf::Descriptor* options = v1::TuneOptions::descriptor();
+  for (int i = 0; i < options->field_count(); ++i) {
+    EXPECT_TRUE(v1::TuneOptions::GetReflection()->HasField(d.tune(), options->field(i)))
+        << options->field(i)->name();
+  }
   EXPECT_TRUE(d.has_tree());
   EXPECT_FALSE(d.has_dagger());
   // Tuning needs no teacher: only the dataset is referred to.

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "absl/cleanup/cleanup.h"
+#include "absl/strings/str_cat.h"
 #include "tests/server/job_test_fixture.h"
 
 namespace xrl::server {
@@ -123,8 +125,8 @@ JobManagerOptions OneWorker() {
 
 TEST_F(JobManagerTest, RunsJobsInSubmissionOrderAndStoresTheirResults) {
   Recorder recorder;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); },
-               OneWorker());
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); }, OneWorker());
   std::vector<std::string> ids;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const JobRecord job = Submit(TrainSpec(seed));
@@ -158,7 +160,7 @@ TEST_F(JobManagerTest, RunsJobsInSubmissionOrderAndStoresTheirResults) {
 }
 
 TEST_F(JobManagerTest, FailuresBecomeFailedJobsWithTheCodeAndMessage) {
-  StartManager([](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([](JobKindRegistry* kinds, JobManager*) {
     kinds->Add(FakeKind("train", [](const JobRecord&, JobContext&) {
       return absl::StatusOr<v1::JobResult>(absl::NotFoundError("teacher: gone"));
     }));
@@ -185,8 +187,8 @@ TEST_F(JobManagerTest, FailuresBecomeFailedJobsWithTheCodeAndMessage) {
 
 TEST_F(JobManagerTest, CancelsQueuedAndRunningJobs) {
   Blocker blocker;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); },
-               OneWorker());
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, OneWorker());
   const std::string running = Submit(TrainSpec(1)).id;
   const std::string queued = Submit(TrainSpec(2)).id;
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
@@ -219,7 +221,8 @@ TEST_F(JobManagerTest, CancelsQueuedAndRunningJobs) {
 TEST_F(JobManagerTest, ARunThatFinishesBeforeItNoticesTheCancelSucceeds) {
   Blocker blocker;
   blocker.ignore_cancel = true;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
+  const auto manager_scope =
+      StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
   const std::string id = Submit(TrainSpec(1)).id;
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
   ASSERT_TRUE(manager().Cancel(id).ok());
@@ -229,8 +232,9 @@ TEST_F(JobManagerTest, ARunThatFinishesBeforeItNoticesTheCancelSucceeds) {
 
 TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain) {
   Blocker blocker;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); },
-               OneWorker());
+  Recorder rerun;  // the kind after the restart
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, OneWorker());
   const std::string interrupted = Submit(TrainSpec(1)).id;
   const std::string waiting = Submit(TrainSpec(2)).id;
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
@@ -241,7 +245,6 @@ TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain)
   EXPECT_EQ(manager().Cancel(waiting).status().code(), absl::StatusCode::kUnavailable);
   EXPECT_EQ(store_->Get(waiting, true)->state, v1::QUEUED);
 
-  Recorder rerun;
   Restart([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(rerun.Kind()); });
   const JobRecord first = AwaitDone(manager(), interrupted);
   EXPECT_EQ(first.state, v1::SUCCEEDED);
@@ -259,7 +262,7 @@ TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain)
 TEST_F(JobManagerTest, ACancelAcceptedBeforeAShutdownIsKept) {
   Gate gate;
   std::atomic<bool> started{false};
-  StartManager([&](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([&](JobKindRegistry* kinds, JobManager*) {
     kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
       started = true;
       util::CancelToken never;
@@ -273,7 +276,7 @@ TEST_F(JobManagerTest, ACancelAcceptedBeforeAShutdownIsKept) {
   ASSERT_EQ(manager().Cancel(id)->state, v1::RUNNING);  // accepted; the run will stop
   std::thread shutdown([&] { manager().Shutdown(); });
   // Once the manager is stopping, the run notices the cancel.
-  ASSERT_TRUE(AwaitTrue(
+  EXPECT_TRUE(AwaitTrue(
       [&] { return manager().Cancel(id).status().code() == absl::StatusCode::kUnavailable; }));
   gate.Open();
   shutdown.join();
@@ -283,7 +286,7 @@ TEST_F(JobManagerTest, ACancelAcceptedBeforeAShutdownIsKept) {
 TEST_F(JobManagerTest, WatchersSeeEveryProgressReport) {
   // The run waits until the watcher has seen each report, so none can be missed.
   Gate watched;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([&](JobKindRegistry* kinds, JobManager*) {
     kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
       for (int i = 1; i <= 3; ++i) {
         ctx.report(i / 4.0, TrainMetricsOf(i));
@@ -321,7 +324,8 @@ TEST_F(JobManagerTest, WatchersSeeEveryProgressReport) {
 
 TEST_F(JobManagerTest, WaitForChangeReturnsAtTheTimeoutWhenNothingChanges) {
   Blocker blocker;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
+  const auto manager_scope =
+      StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
   const JobRecord job = Submit(TrainSpec(1));
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
   const int64_t version = manager().Get(job.id)->version;
@@ -342,7 +346,7 @@ TEST_F(JobManagerTest, GetAndListOfALiveJobShowItsLatestProgress) {
   std::atomic<int> reported{0};
   JobManagerOptions options = TestManagerOptions();
   options.persist_interval = std::chrono::hours(1);  // nothing but state changes reach the store
-  StartManager(
+  const auto manager_scope = StartManager(
       [&](JobKindRegistry* kinds, JobManager*) {
         kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
           ctx.report(0.5, TrainMetricsOf(42));
@@ -385,9 +389,108 @@ TEST_F(JobManagerTest, GetAndListOfALiveJobShowItsLatestProgress) {
   EXPECT_EQ(store_->Get(id, true)->version, done.version);  // the end always reaches the store
 }
 
+// The real store, except that Finish() can be held just after it has committed (while the
+// manager still has the run's live record).
+class PausingStore final : public JobStore {
+ public:
+  explicit PausingStore(JobStore* store) : store_(store) {}
+  std::atomic<bool> hold{false};
+  std::atomic<bool> committed{false};  // a held Finish() has committed
+  Gate release;                        // a held Finish() returns once this opens
+
+  absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
+                                   int max_queued) override {
+    return store_->Insert(std::move(job), refs, max_queued);
+  }
+  absl::StatusOr<JobRecord> Get(const std::string& id, bool full) override {
+    return store_->Get(id, full);
+  }
+  absl::StatusOr<JobPage> List(const JobFilter& filter) override { return store_->List(filter); }
+  absl::StatusOr<std::optional<JobRecord>> ClaimNext(const std::vector<std::string>& kinds,
+                                                     const std::string& owner) override {
+    return store_->ClaimNext(kinds, owner);
+  }
+  absl::Status Renew(const std::string& id, int64_t epoch) override {
+    return store_->Renew(id, epoch);
+  }
+  absl::Status SaveProgress(const JobRecord& job, int64_t epoch) override {
+    return store_->SaveProgress(job, epoch);
+  }
+  absl::Status Finish(const JobRecord& job, int64_t epoch) override {
+    absl::Status s = store_->Finish(job, epoch);
+    if (hold.load()) {
+      committed = true;
+      util::CancelToken never;
+      release.Wait(never);
+    }
+    return s;
+  }
+  absl::StatusOr<JobRecord> CancelIfQueued(const std::string& id) override {
+    return store_->CancelIfQueued(id);
+  }
+  absl::StatusOr<int> RequeueRunning() override { return store_->RequeueRunning(); }
+  absl::Status Delete(const std::string& id,
+                      const std::function<absl::Status()>& remove_artifact) override {
+    return store_->Delete(id, remove_artifact);
+  }
+
+ private:
+  JobStore* store_;
+};
+
+// Once a reader has seen a job SUCCEEDED, no read shows it RUNNING again: not the manager's Get,
+// nor a validation that looks the job up (a pipeline resumed after a restart lists its children,
+// then validates the next child against them).
+TEST_F(JobManagerTest, AFinishedJobIsNeverReadAsRunningAgain) {
+  PausingStore pausing(store_.get());
+  const auto manager_scope = StartManager(
+      [](JobKindRegistry* kinds, JobManager*) {
+        kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
+          return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+        }));
+        JobKind collect = FakeKind("collect", [](const JobRecord& job, JobContext&) {
+          return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+        });
+        collect.validate = [](const v1::JobSpec& spec,
+                              const JobLookup& lookup) -> absl::StatusOr<ValidatedSpec> {
+          absl::StatusOr<JobRecord> teacher = lookup(spec.collect().teacher());
+          if (!teacher.ok()) return teacher.status();
+          if (teacher->state != v1::SUCCEEDED) {
+            return absl::FailedPreconditionError(
+                absl::StrCat("collect.teacher: ", JobStateName(teacher->state)));
+          }
+          return ValidatedSpec{spec, {spec.collect().teacher()}};
+        };
+        kinds->Add(collect);
+      },
+      TestManagerOptions(), &pausing);
+  // However the test ends, the held Finish() returns before the manager is stopped.
+  const absl::Cleanup release = [&] {
+    pausing.hold = false;
+    pausing.release.Open();
+  };
+  pausing.hold = true;
+  const std::string id = Submit(TrainSpec(1)).id;
+  // Committed; the manager has not let go of the run yet.
+  ASSERT_TRUE(AwaitTrue([&] { return pausing.committed.load(); }));
+
+  JobFilter filter;
+  const JobPage page = *manager().List(filter);
+  ASSERT_EQ(page.jobs.size(), 1u);
+  EXPECT_EQ(page.jobs[0].state, v1::SUCCEEDED);  // what a ListJobs caller sees
+  EXPECT_EQ(manager().Get(id)->state, v1::SUCCEEDED);
+  v1::JobSpec collect;
+  collect.mutable_collect()->set_teacher(id);
+  EXPECT_TRUE(manager().Validate(collect).ok()) << manager().Validate(collect).status();
+
+  pausing.release.Open();
+  EXPECT_EQ(AwaitDone(manager(), id).state, v1::SUCCEEDED);
+}
+
 TEST_F(JobManagerTest, FinishedJobsAreReadFromTheStoreOnly) {
   Recorder recorder;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); });
+  const auto manager_scope =
+      StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); });
   std::vector<JobRecord> jobs;
   for (uint64_t seed = 1; seed <= 20; ++seed) jobs.push_back(Submit(TrainSpec(seed)));
   for (JobRecord& job : jobs) job = AwaitDone(manager(), job.id);
@@ -414,7 +517,7 @@ TEST_F(JobManagerTest, CoordinatorKindsRunBesideComputeKinds) {
   std::atomic<bool> coordinating{false};
   // One worker, busy with a blocked train job: the pipeline still runs, and its child runs once
   // the worker is free.
-  StartManager(
+  const auto manager_scope = StartManager(
       [&](JobKindRegistry* kinds, JobManager* m) {
         kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
           if (job.spec.train().seed() == 0) {
@@ -473,7 +576,8 @@ TEST_F(JobManagerTest, TheQueueLimitRefusesFurtherJobs) {
   Blocker blocker;
   JobManagerOptions options = OneWorker();
   options.max_queued = 2;
-  StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, options);
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, options);
   const std::string running = Submit(TrainSpec(1)).id;
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
   const std::string queued = Submit(TrainSpec(2)).id;
@@ -492,7 +596,7 @@ TEST_F(JobManagerTest, TheQueueLimitRefusesFurtherJobs) {
 }
 
 TEST_F(JobManagerTest, BadIdsAndSpecsAreRefused) {
-  StartManager([](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([](JobKindRegistry* kinds, JobManager*) {
     kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
       return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
     }));
@@ -523,7 +627,7 @@ TEST_F(JobManagerTest, BadIdsAndSpecsAreRefused) {
 }
 
 TEST_F(JobManagerTest, ValidationDecidesWhatIsStoredAndWhatItRefersTo) {
-  StartManager([](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([](JobKindRegistry* kinds, JobManager*) {
     kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
       return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
     }));
@@ -574,7 +678,7 @@ TEST_F(JobManagerTest, ARunThatLostItsClaimStopsAndItsWritesAreRefused) {
   std::atomic<bool> started{false};
   std::atomic<bool> saw_cancel{false};
   std::atomic<bool> returned{false};
-  StartManager(
+  const auto manager_scope = StartManager(
       [&](JobKindRegistry* kinds, JobManager*) {
         kinds->Add(FakeKind("train", [&](const JobRecord& job, JobContext& ctx) {
           ctx.report(0.1, TrainMetricsOf(1));
@@ -610,7 +714,7 @@ TEST_F(JobManagerTest, ARunThatLostItsClaimStopsAndItsWritesAreRefused) {
 }
 
 TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
-  StartManager([](JobKindRegistry* kinds, JobManager*) {
+  const auto manager_scope = StartManager([](JobKindRegistry* kinds, JobManager*) {
     JobKind upload;
     upload.name = "upload";
     kinds->Add(upload);

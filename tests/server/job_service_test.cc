@@ -88,7 +88,7 @@ class JobServiceTest : public testing::JobTest {
         };
         kinds->Add(kind);
       }
-    });
+    }).KeepUntilTearDown();
     StartServer(&auth_);
   }
 

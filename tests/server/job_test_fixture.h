@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "server/artifact_store.h"
 #include "server/job_kind.h"
@@ -127,16 +128,38 @@ class JobTest : public ::testing::Test {
     store_ = *std::move(store);
   }
 
-  // A new registry filled by `fill` and a started manager over the store (replacing any earlier
-  // manager, which is shut down first).
-  void StartManager(KindsFn fill, JobManagerOptions options = TestManagerOptions()) {
+  // Stops the fixture's manager when it goes out of scope, so that no run outlives the test's
+  // locals its kinds use (declare those before the scope). After KeepUntilTearDown() the manager
+  // runs until TearDown (for kinds that use only the fixture's members).
+  class [[nodiscard]] ManagerScope {
+   public:
+    explicit ManagerScope(JobTest* test) : test_(test) {}
+    ManagerScope(ManagerScope&& other) noexcept : test_(std::exchange(other.test_, nullptr)) {}
+    ManagerScope& operator=(ManagerScope&&) = delete;
+    ~ManagerScope() {
+      if (test_ != nullptr) test_->StopManager();
+    }
+    void KeepUntilTearDown() { test_ = nullptr; }
+
+   private:
+    JobTest* test_;
+  };
+
+  // A new registry filled by `fill` and a started manager over the store, or over `store` when
+  // given (a fake in front of it; it must outlive the manager), replacing any earlier manager,
+  // which is shut down first.
+  ManagerScope StartManager(KindsFn fill, JobManagerOptions options = TestManagerOptions(),
+                            JobStore* store = nullptr) {
     StopManager();
     fill_ = std::move(fill);
-    kinds_ = std::make_unique<JobKindRegistry>();
-    manager_ = std::make_unique<JobManager>(store_.get(), kinds_.get(), options);
-    fill_(kinds_.get(), manager_.get());
-    ASSERT_TRUE(manager_->Start().ok());
     options_ = options;
+    kinds_ = std::make_unique<JobKindRegistry>();
+    manager_ = std::make_unique<JobManager>(store != nullptr ? store : store_.get(), kinds_.get(),
+                                            options);
+    fill_(kinds_.get(), manager_.get());
+    const absl::Status started = manager_->Start();
+    EXPECT_TRUE(started.ok()) << started;
+    return ManagerScope(this);
   }
 
   // Shuts the manager down and destroys it (jobs it was running stay RUNNING in the store).
@@ -146,12 +169,12 @@ class JobTest : public ::testing::Test {
   }
 
   // A server restart: the manager goes, the database is closed and opened again, and a new
-  // manager with the same kinds (or `fill`, when given) starts on it.
+  // manager with the same kinds (or `fill`, when given) starts on it (with the first one's scope).
   void Restart(KindsFn fill = nullptr) {
     StopManager();
     store_.reset();
     OpenStore();
-    StartManager(fill ? std::move(fill) : fill_, options_);
+    StartManager(fill ? std::move(fill) : fill_, options_).KeepUntilTearDown();
   }
 
   JobManager& manager() { return *manager_; }

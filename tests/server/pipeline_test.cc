@@ -38,8 +38,9 @@ class PipelineTest : public testing::JobTest {
  protected:
   // The real kinds, those in `fakes` replaced (each made anew for every manager started).
   using Fakes = std::map<std::string, std::function<JobKind()>>;
-  void Start(Fakes fakes = {}) {
-    StartManager([this, fakes](JobKindRegistry* kinds, JobManager* m) {
+  // Hold the scope: fakes may use the test's locals.
+  ManagerScope Start(Fakes fakes = {}) {
+    return StartManager([this, fakes](JobKindRegistry* kinds, JobManager* m) {
       jobs::RegisterJobKinds(kinds, m, artifacts_.get(), {.tmp_dir = dir_.string()});
       for (const auto& [name, make] : fakes) kinds->Add(make());
     });
@@ -75,7 +76,7 @@ class PipelineTest : public testing::JobTest {
 };
 
 TEST_F(PipelineTest, TheSpecGetsItsDefaults) {
-  Start();
+  const auto manager_scope = Start();
   v1::JobSpec spec;
   spec.mutable_pipeline()->add_env_ids("Acrobot-v1");
   const absl::StatusOr<ValidatedSpec> v = manager().Validate(spec);
@@ -100,7 +101,7 @@ TEST_F(PipelineTest, TheSpecGetsItsDefaults) {
 }
 
 TEST_F(PipelineTest, BadSpecsNameTheField) {
-  Start();
+  const auto manager_scope = Start();
   std::vector<std::pair<std::function<void(v1::PipelineSpec*)>, std::string>> cases = {
       {[](v1::PipelineSpec* p) { p->clear_env_ids(); }, "pipeline.env_ids"},
       {[](v1::PipelineSpec* p) { p->add_env_ids("Pong-v5"); }, "pipeline.env_ids"},
@@ -130,7 +131,7 @@ TEST_F(PipelineTest, BadSpecsNameTheField) {
 }
 
 TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
-  Start();
+  const auto manager_scope = Start();
   const JobRecord pipeline = AwaitDone(manager(), Submit(TinyPipeline()).id);
   ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
   EXPECT_EQ(pipeline.progress, 1.0);
@@ -202,11 +203,12 @@ TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
 }
 
 TEST_F(PipelineTest, AFailedChildFailsThePipelineAndNamesItsRole) {
-  Start({{"evaluate", [this] {
-            return Replaced("evaluate", [](const JobRecord&, JobContext&) {
-              return absl::StatusOr<v1::JobResult>(absl::InternalError("evaluation exploded"));
-            });
-          }}});
+  const auto manager_scope =
+      Start({{"evaluate", [this] {
+                return Replaced("evaluate", [](const JobRecord&, JobContext&) {
+                  return absl::StatusOr<v1::JobResult>(absl::InternalError("evaluation exploded"));
+                });
+              }}});
   const JobRecord pipeline = AwaitDone(manager(), Submit(TinyPipeline()).id);
   EXPECT_EQ(pipeline.state, v1::FAILED);
   EXPECT_THAT(pipeline.error, HasSubstr("CartPole-v1/evaluate/"));
@@ -219,15 +221,16 @@ TEST_F(PipelineTest, AFailedChildFailsThePipelineAndNamesItsRole) {
 
 TEST_F(PipelineTest, CancellingThePipelineCancelsItsChildren) {
   std::atomic<int> training{0};
-  Start({{"train", [&] {
-            return Replaced("train", [&](const JobRecord&, JobContext& ctx) {
-              ++training;
-              while (!ctx.cancel.cancelled()) {
-                std::this_thread::sleep_for(std::chrono::milliseconds(2));
-              }
-              return absl::StatusOr<v1::JobResult>(absl::CancelledError("stopped"));
-            });
-          }}});
+  const auto manager_scope =
+      Start({{"train", [&] {
+                return Replaced("train", [&](const JobRecord&, JobContext& ctx) {
+                  ++training;
+                  while (!ctx.cancel.cancelled()) {
+                    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                  }
+                  return absl::StatusOr<v1::JobResult>(absl::CancelledError("stopped"));
+                });
+              }}});
   v1::JobSpec spec;
   for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1"}) {
     spec.mutable_pipeline()->add_env_ids(env);
@@ -249,27 +252,28 @@ TEST_F(PipelineTest, CancellingThePipelineCancelsItsChildren) {
 TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
   std::atomic<int> trainings{0};
   std::atomic<bool> hold_collect{true};
-  Start({{"train",
-          [&] {
-            return Wrapped("train", [&](RunFn real) -> RunFn {
-              return [&trainings, real](const JobRecord& job, JobContext& ctx) {
-                ++trainings;
-                return real(job, ctx);
-              };
-            });
-          }},
-         {"collect", [&] {
-            return Wrapped("collect", [&](RunFn real) -> RunFn {
-              return [&hold_collect, real](const JobRecord& job,
-                                           JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
-                while (hold_collect.load()) {
-                  if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
-                  std::this_thread::sleep_for(std::chrono::milliseconds(2));
-                }
-                return real(job, ctx);
-              };
-            });
-          }}});
+  const auto manager_scope =
+      Start({{"train",
+              [&] {
+                return Wrapped("train", [&](RunFn real) -> RunFn {
+                  return [&trainings, real](const JobRecord& job, JobContext& ctx) {
+                    ++trainings;
+                    return real(job, ctx);
+                  };
+                });
+              }},
+             {"collect", [&] {
+                return Wrapped("collect", [&](RunFn real) -> RunFn {
+                  return [&hold_collect, real](const JobRecord& job,
+                                               JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
+                    while (hold_collect.load()) {
+                      if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
+                      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                    }
+                    return real(job, ctx);
+                  };
+                });
+              }}});
   const std::string id = Submit(TinyPipeline()).id;
   // Once the teacher is trained and the dataset is being collected, the server stops.
   std::string train_id, collect_id;
@@ -284,8 +288,14 @@ TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
   EXPECT_EQ(store_->Get(id, false)->state, v1::RUNNING);  // to be resumed
   EXPECT_EQ(store_->Get(collect_id, false)->state, v1::RUNNING);
 
-  hold_collect = false;
+  // The collect runs again only once the resumed pipeline has looked at its children (see
+  // JobManagerTest.AFinishedJobIsNeverReadAsRunningAgain for why it must not end meanwhile).
   Restart();
+  ASSERT_TRUE(AwaitTrue([&] {
+    const absl::StatusOr<JobRecord> p = manager().Get(id);
+    return p.ok() && p->state == v1::RUNNING && p->metrics.pipeline().children_size() >= 2;
+  }));
+  hold_collect = false;
   const JobRecord pipeline = AwaitDone(manager(), id);
   ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
   EXPECT_EQ(trainings.load(), 1);  // the teacher was not trained again
