@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -22,37 +21,11 @@ namespace {
 using testing::AwaitDone;
 using testing::AwaitTrue;
 using testing::FakeKind;
+using testing::Gate;
 using ::testing::HasSubstr;
 using testing::ProtoEquals;
 using testing::TestManagerOptions;
 using testing::TrainSpec;
-
-// A counter fake runs wait on, until it reaches a value (or their job is cancelled). Open()
-// raises it to 1, Wait() waits for 1.
-class Gate {
- public:
-  void Open() { Raise(1); }
-  void Raise(int to) {
-    std::lock_guard<std::mutex> lock(mu_);
-    value_ = std::max(value_, to);
-    cv_.notify_all();
-  }
-  bool Wait(const util::CancelToken& cancel) { return WaitFor(1, cancel); }
-  // True once the counter is at least `at_least`; false as soon as `cancel` is set.
-  bool WaitFor(int at_least, const util::CancelToken& cancel) {
-    std::unique_lock<std::mutex> lock(mu_);
-    while (value_ < at_least) {
-      if (cancel.cancelled()) return false;
-      cv_.wait_for(lock, std::chrono::milliseconds(2));
-    }
-    return true;
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  int value_ = 0;
-};
 
 v1::JobResult TrainResultOf(const JobRecord& job, int64_t timesteps) {
   v1::JobResult result;

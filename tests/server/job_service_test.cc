@@ -7,9 +7,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
-#include <condition_variable>
 #include <fstream>
-#include <mutex>
 
 #include "server/jobs/job_kinds.h"
 #include "tests/server/job_test_fixture.h"
@@ -19,33 +17,12 @@ namespace {
 
 using testing::AwaitDone;
 using testing::AwaitTrue;
+using testing::Gate;
 using ::testing::HasSubstr;
 using testing::TrainSpec;
 
 // Train jobs with this seed wait until the gate opens (or they are cancelled).
 constexpr uint64_t kBlockingSeed = 99;
-
-class Gate {
- public:
-  void Open() {
-    std::lock_guard<std::mutex> lock(mu_);
-    open_ = true;
-    cv_.notify_all();
-  }
-  bool Wait(const util::CancelToken& cancel) {
-    std::unique_lock<std::mutex> lock(mu_);
-    while (!open_) {
-      if (cancel.cancelled()) return false;
-      cv_.wait_for(lock, std::chrono::milliseconds(2));
-    }
-    return true;
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  bool open_ = false;
-};
 
 // A typed result of the job's kind, as the real run would return (without doing the work).
 v1::JobResult FakeResult(const JobRecord& job) {

@@ -7,10 +7,13 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -64,6 +67,33 @@ inline bool AwaitTrue(const std::function<bool()>& condition,
   }
   return true;
 }
+
+// A counter fake runs wait on, until it reaches a value (or their job is cancelled). Open()
+// raises it to 1, Wait() waits for 1.
+class Gate {
+ public:
+  void Open() { Raise(1); }
+  void Raise(int to) {
+    std::lock_guard<std::mutex> lock(mu_);
+    value_ = std::max(value_, to);
+    cv_.notify_all();
+  }
+  bool Wait(const util::CancelToken& cancel) { return WaitFor(1, cancel); }
+  // True once the counter is at least `at_least`; false as soon as `cancel` is set.
+  bool WaitFor(int at_least, const util::CancelToken& cancel) {
+    std::unique_lock<std::mutex> lock(mu_);
+    while (value_ < at_least) {
+      if (cancel.cancelled()) return false;
+      cv_.wait_for(lock, std::chrono::milliseconds(2));
+    }
+    return true;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  int value_ = 0;
+};
 
 // A train spec (real kinds: CartPole-v1 with `timesteps` steps; fake kinds: `seed` tags it).
 inline v1::JobSpec TrainSpec(uint64_t seed, int64_t timesteps = 0,
