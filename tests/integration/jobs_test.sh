@@ -95,6 +95,36 @@ check 'grep -q "value estimate" "$work/explain2.txt" && grep -q "Pole Angular Ve
 ctl -o json explain "$(json "$work/logreg.json" "d['id']")" --obs 0.01,0.02,0.03,0.4 >"$work/explain3.json"
 check '[[ "$(json "$work/explain3.json" "len(d[\"logreg\"][\"contributions\"]) >= 1 and len(d[\"logreg\"][\"contributions\"][0][\"features\"])")" == 4 ]]' \
   "logistic-regression explanation: contributions per feature"
+# Counterfactuals (issue 17): each per-feature change flips the tree's action (checked by asking
+# again at the new value), smallest scaled change first; the teacher has none.
+check '[[ "$(json "$work/explain.json" "len(d[\"counterfactuals\"]) >= 1 and d[\"counterfactuals\"] == sorted(d[\"counterfactuals\"], key=lambda c: c[\"scaled_change\"]) and all(c[\"action\"] != d[\"action\"] for c in d[\"counterfactuals\"]) and len(d[\"feature_std\"]) == 4")" == True ]]' \
+  "tree counterfactuals: sorted, each to another action"
+cf=$(json "$work/explain.json" "(lambda c, o: ','.join(repr(c['value']) if i == c['feature'] else repr(v) for i, v in enumerate(o)))(d['counterfactuals'][0], [0.01, 0.02, 0.03, 0.4])")
+ctl -o json explain "$tree" --obs "$cf" >"$work/explain_cf.json"
+check '[[ "$(json "$work/explain_cf.json" "d[\"action\"]")" == "$(json "$work/explain.json" "d[\"counterfactuals\"][0][\"action\"]")" ]]' \
+  "the first counterfactual's value does switch the action"
+check '[[ "$(json "$work/explain2.json" "d.get(\"counterfactuals\", []) == [] and \"nearest_counterfactual\" not in d")" == True ]]' "no counterfactuals for a teacher"
+ctl explain "$tree" --obs 0.01,0.02,0.03,0.4 | grep -q "what would change the action"
+check '[[ $? -eq 0 ]]' "table output shows counterfactuals"
+# Region queries: leaves meeting a box, shares of the teacher's states, exact action answers.
+ctl -o json explain regions "$tree" --where "Pole Angular Velocity>0.5" --action 1 >"$work/regions.json"
+check '[[ "$(json "$work/regions.json" "len(d[\"regions\"]) >= 1 and all(float(r[\"upper\"][3]) > 0.5 for r in d[\"regions\"]) and d[\"chooses_action\"] and len(d[\"witness\"]) == 4 and float(d[\"witness\"][3]) > 0.5")" == True ]]' \
+  "regions meet the box; the tree pushes right somewhere in it"
+ctl -o json explain regions "$tree" >"$work/regions_all.json"
+check '[[ "$(json "$work/regions_all.json" "abs(sum(r[\"share_in_leaf\"] for r in d[\"regions\"]) - 1) < 1e-9")" == True ]]' \
+  "the whole space: every leaf, shares sum to 1"
+ctl explain regions "$tree" --where "Pole Wobble>1" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "Pole Wobble" "$work/err" && grep -q "Pole Angle" "$work/err"' \
+  "unknown feature in a region query: named, with the known names"
+ctl explain regions "$tree" --where "Pole Angle>0.1,Pole Angle<0.05" >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -qi "empty" "$work/err"' "empty query box refused"
+# A return-tuned depth-2 tree with a small budget: its search return never falls below its start's.
+ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method tune --budget 40 \
+  --search-episodes 10 --wait >"$work/tune.json"
+check '[[ "$(json "$work/tune.json" "(t := d[\"response\"][\"distill\"][\"tune\"])[\"search_return\"] >= t[\"start_search_return\"] and 0 < int(t[\"evaluations\"]) <= 40 and len(t[\"start_tree\"][\"nodes\"]) >= 1 and d[\"spec\"][\"distill\"][\"tune\"][\"search_episodes\"] == 10")" == True ]]' \
+  "tune: search return >= start, budget kept, start tree recorded"
+ctl submit distill --dataset "$dataset" --student logreg --method tune >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "METHOD_TUNE tunes trees only" "$work/err"' "tune of a logistic regression refused"
 ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "observation: observation has 3 values" "$work/err"' "wrong observation length"
 ctl artifacts download "$train" --out "$work/teacher.json"
@@ -137,7 +167,7 @@ check '[[ $? -eq 1 ]] && grep -q "depth" "$work/err" && grep -q -- "--options" "
   "unknown key in --options: refused, naming it"
 
 # Listing: the basic view by default (no results, no progress figures), every page followed.
-jobs_so_far=$((11 + extra_jobs))
+jobs_so_far=$((12 + extra_jobs))  # with the tuned tree
 ctl -o json jobs list >"$work/list.json"
 check '[[ "$(json "$work/list.json" "len(d[\"jobs\"]), d[\"next_page_token\"]")" == "$jobs_so_far " ]]' "every job listed"
 check '[[ "$(json "$work/list.json" "d[\"jobs\"][0][\"id\"]")" == "$train" ]]' "submission order"
@@ -155,7 +185,7 @@ ctl -o json jobs list --page-size 2 >"$work/paged.json"
 check '[[ "$(json "$work/paged.json" "[j[\"id\"] for j in d[\"jobs\"]]")" == "$(json "$work/list.json" "[j[\"id\"] for j in d[\"jobs\"]]")" ]]' \
   "pages of 2 give the same $jobs_so_far jobs in the same order"
 ctl -o json jobs list --page-size 1000 --view full --kind distill >"$work/one.json"
-check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 5 ]]' "filter by kind"
+check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 6 ]]' "filter by kind"
 ctl jobs list --page-size 3 >"$work/list.txt"
 check '[[ $(grep -c "^j[0-9a-f]\{16\} " "$work/list.txt") -eq $jobs_so_far ]]' "table listing over pages of 3"
 check 'grep -q "^$train  *train  *SUCCEEDED  *100%  *CartPole-v1" "$work/list.txt"' "table row: id, kind, state, progress, env"
