@@ -19,6 +19,10 @@ target_link_libraries(bc_bench PRIVATE xrl_core xrl_build_flags)
 add_executable(imitation_bench imitation_bench.cc)
 target_link_libraries(imitation_bench PRIVATE xrl_core xrl_build_flags)
 
+# Return-tuned trees and the exhaustive depth-2 search (one long run per environment and seed).
+add_executable(tune_bench tune_bench.cc)
+target_link_libraries(tune_bench PRIVATE xrl_core xrl_build_flags)
+
 # Job-layer scale (a gRPC client of a running xrld; see job_scale_bench.sh).
 add_executable(job_scale_bench job_scale_bench.cc)
 target_link_libraries(job_scale_bench PRIVATE xrl_proto gRPC::grpc++ xrl_build_flags)

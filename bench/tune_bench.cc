@@ -5,8 +5,8 @@
 // search set (200 episodes, seeds 70000 + i), tunes it (core/tune/tune_tree.h) and evaluates
 // start and result over 100 episodes reset with seeds 10000 + i. Prints one Markdown row each.
 // Then, for MountainCar-v0, the exhaustive depth-2 search (core/tune/exhaustive_depth2.h) on the
-// same search set, its best trees evaluated on the evaluation seeds, and the same trees after
-// tuning from them.
+// same search set, its best trees evaluated on the evaluation seeds, the same trees after tuning
+// from them, and the grid's best tuned with each of the seeds as the tuning seed.
 // Usage: tune_bench [--env ID|all] [--seeds 0,1,2] [--budget N] [--round-digits K]
 //        [--split-features 0|1] [--sigma S] [--grid T (0: no exhaustive search)] [--keep K]
 //        [--bound-cells N]
@@ -106,7 +106,8 @@ int RunTask(const Task& task, uint64_t seed, const xrl::tune::TuneOptions& optio
   return 0;
 }
 
-int RunExhaustive(int grid, int keep, int bound_cells, const xrl::tune::TuneOptions& options) {
+int RunExhaustive(int grid, int keep, int bound_cells, const xrl::tune::TuneOptions& options,
+                  const std::vector<uint64_t>& tune_seeds) {
   xrl::tune::ExhaustiveDepth2Options ex;
   ex.env_id = "MountainCar-v0";
   ex.search_episodes = options.search_episodes;
@@ -136,6 +137,7 @@ int RunExhaustive(int grid, int keep, int bound_cells, const xrl::tune::TuneOpti
   std::printf("|---|---|---|---|---|---|---|\n");
   const char* names[] = {"x", "v"};
   int rank = 0;
+  std::optional<xrl::students::DecisionTree> best_grid_tree;
   for (const xrl::tune::ScoredTree& s : r->best) {
     ++rank;
     std::string text;
@@ -152,9 +154,32 @@ int RunExhaustive(int grid, int keep, int bound_cells, const xrl::tune::TuneOpti
     }
     const xrl::students::DecisionTree tree = s.tree.ToDecisionTree("MountainCar-v0", 2, 3);
     auto tuned = xrl::tune::TuneTree(tree, options);
+    if (!tuned.ok()) {
+      std::fprintf(stderr, "%s\n", tuned.status().ToString().c_str());
+      return 1;
+    }
     std::printf("| %d | %s | %.2f | %.2f | %.2f | %.2f | %.1f |\n", rank, text.c_str(),
                 s.search_return, EvalReturn(tree), tuned->search_return, EvalReturn(*tuned->tree),
                 tuned->wall_seconds);
+    std::fflush(stdout);
+    if (rank == 1) best_grid_tree = tree;
+  }
+  // The grid's best, tuned with three tuning seeds: the rows for the depth-2 target.
+  std::printf(
+      "\n| start | tune seed | start search | start eval | tuned search | tuned eval | gap | "
+      "evaluations | tune s | rounded |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (uint64_t seed : tune_seeds) {
+    xrl::tune::TuneOptions o = options;
+    o.seed = seed;
+    auto tuned = xrl::tune::TuneTree(*best_grid_tree, o);
+    if (!tuned.ok()) return 1;
+    const double eval = EvalReturn(*tuned->tree);
+    std::printf("| grid best | %llu | %.2f | %.1f | %.2f | %.1f | %+.2f | %lld | %.1f | %s |\n",
+                static_cast<unsigned long long>(seed), tuned->start_search_return,
+                EvalReturn(*best_grid_tree), tuned->search_return, eval,
+                tuned->search_return - eval, static_cast<long long>(tuned->evaluations),
+                tuned->wall_seconds, tuned->rounded ? "yes" : "no");
+    std::printf("\n```\n%s```\n\n", xrl::explain::TreeRulesText(*tuned->tree, 4).c_str());
     std::fflush(stdout);
   }
   return 0;
@@ -216,7 +241,7 @@ int main(int argc, char** argv) {
   if (grid > 0 && (exhaustive_only || std::any_of(tasks.begin(), tasks.end(), [](const Task& t) {
                      return t.env == "MountainCar-v0";
                    }))) {
-    if (RunExhaustive(grid, keep, bound_cells, options) != 0) return 1;
+    if (RunExhaustive(grid, keep, bound_cells, options, seeds) != 0) return 1;
   }
   std::printf("\ntotal %.1f s\n", Seconds(clock));
   return 0;

@@ -9,11 +9,11 @@
 // the eigendecomposition of C renewed lazily, every max(1, floor(1 / (10 n (c_1 + c_mu))))
 // generations.
 //
-// Why here and not a package: Debian 12 has no C or C++ CMA-ES library (`apt-cache policy
-// libcmaes-dev` has no candidate; `apt-cache search cma`/`cmaes` list only python3-cmaes 0.9.1, a
-// Python module; NLopt, packaged as libnlopt-dev, has no CMA-ES). libcmaes itself is not packaged
-// and would bring a second build system and glog. The algorithm is ~200 lines on Eigen, which
-// core/ already uses, and writing it lets us make it deterministic on our own generator.
+// Why here and not a package: Debian 12 has no C or C++ CMA-ES library. `apt-cache policy
+// libcmaes-dev` finds no such package (libcmaes is not packaged), `apt-cache search cmaes` lists
+// only python3-cmaes 0.9.1 (a Python module), and NLopt (libnlopt-dev, packaged) has no CMA-ES.
+// The algorithm is a few hundred lines on Eigen, which core/ already uses, and owning it lets the
+// sampling run on our own generator (Pcg64), whatever the standard library.
 #ifndef XRL_CORE_TUNE_CMAES_H_
 #define XRL_CORE_TUNE_CMAES_H_
 
@@ -45,7 +45,8 @@ struct CmaesOptions {
   double tol_fun = 1e-12;
   // Stop as soon as a value <= target is seen (any double; -inf never).
   double target = -std::numeric_limits<double>::infinity();
-  // Seeds the sampling; the same seed, options, x0 and objective give the same run bit for bit.
+  // Seeds the sampling; the same seed, options, x0 and objective give the same run bit for bit
+  // (on one machine and build: Eigen's vectorisation may round differently elsewhere).
   uint64_t seed = 0;
 
   // InvalidArgumentError naming the first out-of-range field and its allowed range.

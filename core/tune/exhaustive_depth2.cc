@@ -350,6 +350,9 @@ absl::StatusOr<ExhaustiveDepth2Result> ExhaustiveDepth2(
     const double cell = (high[f] - low[f]) / options.grid_size;
     for (int j = 0; j < options.grid_size; ++j) result.grid[f].push_back(low[f] + (j + 0.5) * cell);
   }
+  if (cancel != nullptr && cancel->cancelled()) {
+    return absl::CancelledError("exhaustive search cancelled");
+  }
   Runner runner(std::move(*env), options.search_episodes, options.search_seed,
                 options.prune ? BoundFor(spec.id, options.bound_cells) : NoBound);
   const ActionSetTable sets = MakeActionSets(actions);

@@ -34,6 +34,15 @@ double RoundSignificant(double x, int digits) {
   return std::strtod(absl::StrFormat("%.*g", digits, x).c_str(), nullptr);
 }
 
+// `tree` with every split threshold rounded to `digits` significant digits.
+CompactTree Rounded(const CompactTree& tree, int digits) {
+  CompactTree out = tree;
+  for (CompactNode& n : out.nodes) {
+    if (!n.is_leaf()) n.threshold = RoundSignificant(n.threshold, digits);
+  }
+  return out;
+}
+
 // Per-feature population standard deviation of row-major `states`; 1 where it is 0 or undefined.
 std::vector<double> FeatureScales(const std::vector<float>& states, int dim) {
   const size_t rows = states.size() / dim;
@@ -119,7 +128,7 @@ class Search {
     return evaluator_->MeanReturn(tree, visited);
   }
 
-  void SetStart(const CompactTree& tree, double value) {
+  void SetBest(const CompactTree& tree, double value) {
     best_ = tree;
     best_return_ = value;
     Report(value);
@@ -236,6 +245,47 @@ int FeatureMove(Search& search, int dim, int num_actions) {
   return changes;
 }
 
+// One CMA-ES run over the thresholds of `splits` from the best tree, in units of `scale`; the
+// run's best point replaces the best tree if it is strictly better. Returns whether it did.
+absl::StatusOr<bool> CmaesMove(Search& search, const std::vector<int>& splits,
+                               const std::vector<double>& scale, double initial_sigma,
+                               int doublings, uint64_t seed, double ceiling,
+                               const util::CancelToken* cancel) {
+  CompactTree candidate = search.best();
+  Eigen::VectorXd x0(splits.size());
+  for (size_t k = 0; k < splits.size(); ++k) {
+    const CompactNode& n = candidate.nodes[splits[k]];
+    x0[k] = n.threshold / scale[n.feature];
+  }
+  CmaesOptions cma;
+  cma.population = DefaultCmaesParameters(static_cast<int>(splits.size())).lambda << doublings;
+  cma.initial_sigma =
+      std::max(initial_sigma, std::min(initial_sigma * (1 << doublings), kMaxRestartSigma));
+  cma.target = -ceiling;
+  cma.max_evaluations = search.limit() - search.evaluations();
+  cma.tol_x = kTolX;
+  cma.tol_fun = 0.0;
+  cma.seed = seed;
+  const auto set_thresholds = [&](const Eigen::VectorXd& x) {
+    for (size_t k = 0; k < splits.size(); ++k) {
+      CompactNode& n = candidate.nodes[splits[k]];
+      n.threshold = x[k] * scale[n.feature];
+    }
+  };
+  const CmaesObjective objective = [&](const Eigen::VectorXd& x) {
+    set_thresholds(x);
+    return -search.Evaluate(candidate);
+  };
+  absl::StatusOr<CmaesResult> run = MinimizeCmaes(
+      objective, x0, cma, cancel, [&](const CmaesProgress& p) { search.Report(-p.best_value); });
+  if (!run.ok()) return run.status();
+  // Only a strict improvement: the invariant search_return >= start_search_return.
+  if (!(-run->best_value > search.best_return())) return false;
+  set_thresholds(run->best_x);  // the same arithmetic as when it was evaluated
+  search.SetBest(candidate, -run->best_value);
+  return true;
+}
+
 }  // namespace
 
 absl::Status TuneOptions::Validate() const {
@@ -318,19 +368,17 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
   const int64_t limit = rounding && options.budget > 1 ? options.budget - 1 : options.budget;
   Search search(&evaluator, limit, cancel, &on_progress);
   std::vector<float> start_states;
-  search.SetStart(start_tree, search.Evaluate(start_tree, &start_states));
+  search.SetBest(start_tree, search.Evaluate(start_tree, &start_states));
   const std::vector<double> scale = FeatureScales(start_states, dim);
 
   TuneResult result;
   result.start_search_return = search.best_return();
   random::Pcg64 seeds(options.seed);
   const std::vector<int> splits = start_tree.Splits();  // the moves never add or remove splits
-  const int default_population =
-      splits.empty() ? 0 : DefaultCmaesParameters(static_cast<int>(splits.size())).lambda;
   const double ceiling = evaluator.ReturnCeiling();
   int doublings = 0;
   bool moves_due = true;
-  while (search.budget_left()) {
+  while (search.budget_left() && search.best_return() < ceiling) {
     if (search.cancelled()) return absl::CancelledError("tuning cancelled");
     if (moves_due) {
       moves_due = false;
@@ -342,42 +390,11 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
     }
     if (splits.empty() || !search.budget_left() || search.best_return() >= ceiling) break;
 
-    const CompactTree base = search.best();
-    Eigen::VectorXd x0(splits.size());
-    for (size_t k = 0; k < splits.size(); ++k) {
-      const CompactNode& n = base.nodes[splits[k]];
-      x0[k] = n.threshold / scale[n.feature];
-    }
-    CmaesOptions cma;
-    cma.population = default_population << doublings;
-    cma.initial_sigma =
-        std::max(options.initial_sigma,
-                 std::min(options.initial_sigma * (1 << doublings), kMaxRestartSigma));
-    cma.target = -ceiling;
-    cma.max_evaluations = search.limit() - search.evaluations();
-    cma.tol_x = kTolX;
-    cma.tol_fun = 0.0;
-    cma.seed = seeds.NextUint64();
-    CompactTree candidate = base;
-    const double before = search.best_return();
-    const CmaesObjective objective = [&](const Eigen::VectorXd& x) {
-      for (size_t k = 0; k < splits.size(); ++k) {
-        CompactNode& n = candidate.nodes[splits[k]];
-        n.threshold = x[k] * scale[n.feature];
-      }
-      return -search.Evaluate(candidate);
-    };
-    absl::StatusOr<CmaesResult> run = MinimizeCmaes(
-        objective, x0, cma, cancel, [&](const CmaesProgress& p) { search.Report(-p.best_value); });
-    if (!run.ok()) return run.status();
+    absl::StatusOr<bool> improved = CmaesMove(search, splits, scale, options.initial_sigma,
+                                              doublings, seeds.NextUint64(), ceiling, cancel);
+    if (!improved.ok()) return improved.status();
     ++result.cmaes_runs;
-    for (size_t k = 0; k < splits.size(); ++k) {
-      CompactNode& n = candidate.nodes[splits[k]];
-      n.threshold = run->best_x[k] * scale[n.feature];
-    }
-    // Accepts only a strict improvement: the invariant search_return >= start_search_return.
-    if (-run->best_value > before) {
-      search.SetStart(candidate, -run->best_value);
+    if (*improved) {
       moves_due = true;
       doublings = 0;
     } else {
@@ -389,11 +406,7 @@ absl::StatusOr<TuneResult> TuneTree(const students::DecisionTree& start, const T
   double final_return = search.best_return();
   int64_t evaluations = search.evaluations();
   if (rounding && evaluations < options.budget) {
-    CompactTree rounded = final_tree;
-    for (int s : splits) {
-      rounded.nodes[s].threshold =
-          RoundSignificant(rounded.nodes[s].threshold, options.round_digits);
-    }
+    const CompactTree rounded = Rounded(final_tree, options.round_digits);
     if (rounded == final_tree) {
       result.rounded = true;
     } else {

@@ -50,7 +50,7 @@ struct TuneOptions {
   // CMA-ES initial step size in units of each feature's scale, (0, 10].
   double initial_sigma = 0.2;
   bool tune_leaf_actions = true;
-  bool tune_split_features = false;
+  bool tune_split_features = true;
   // 0: thresholds as found. 1..17: at the end, round every threshold to this many significant
   // decimal digits and re-evaluate once (one evaluation kept back from the budget for it); the
   // rounded tree is kept if its search return is no lower than the unrounded one's, else every

@@ -143,6 +143,26 @@ TEST(TuneTreeTest, SplitFeaturesMoveFindsTheAngularVelocity) {
   EXPECT_GT(r->search_return, 2 * r->start_search_return);
 }
 
+TEST(TuneTreeTest, StopsAtTheCeiling) {
+  TuneOptions options = Small();
+  options.budget = 400;
+  options.search_episodes = 2;
+  // Push the way the pole turns unless it leans far the other way.
+  CompactTree t;
+  t.nodes = {{3, 0.0, 1, 4, 0},        {2, 0.05, 2, 3, 0},       {-1, 0.0, -1, -1, 0},
+             {-1, 0.0, -1, -1, 1},      {2, -0.05, 5, 6, 0},      {-1, 0.0, -1, -1, 0},
+             {-1, 0.0, -1, -1, 1}};
+  auto first = TuneTree(t.ToDecisionTree("CartPole-v1", 4, 2), options);
+  ASSERT_TRUE(first.ok());
+  ASSERT_EQ(first->search_return, 500.0);  // every search episode to the time limit
+  EXPECT_LT(first->evaluations, options.budget);
+  auto again = TuneTree(*first->tree, options);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->evaluations, 1);
+  EXPECT_EQ(again->cmaes_runs, 0);
+  EXPECT_TRUE(CompactTree::From(*again->tree) == CompactTree::From(*first->tree));
+}
+
 TEST(TuneTreeTest, SameSeedSameTree) {
   const students::DecisionTree start = SmallCartPoleTree();
   auto a = TuneTree(start, Small());
