@@ -149,9 +149,8 @@ TEST(TuneTreeTest, StopsAtTheCeiling) {
   options.search_episodes = 2;
   // Push the way the pole turns unless it leans far the other way.
   CompactTree t;
-  t.nodes = {{3, 0.0, 1, 4, 0},        {2, 0.05, 2, 3, 0},       {-1, 0.0, -1, -1, 0},
-             {-1, 0.0, -1, -1, 1},      {2, -0.05, 5, 6, 0},      {-1, 0.0, -1, -1, 0},
-             {-1, 0.0, -1, -1, 1}};
+  t.nodes = {{3, 0.0, 1, 4, 0},   {2, 0.05, 2, 3, 0},   {-1, 0.0, -1, -1, 0}, {-1, 0.0, -1, -1, 1},
+             {2, -0.05, 5, 6, 0}, {-1, 0.0, -1, -1, 0}, {-1, 0.0, -1, -1, 1}};
   auto first = TuneTree(t.ToDecisionTree("CartPole-v1", 4, 2), options);
   ASSERT_TRUE(first.ok());
   ASSERT_EQ(first->search_return, 500.0);  // every search episode to the time limit
