@@ -153,7 +153,7 @@ absl::StatusOr<JobRecord> JobManager::Get(const std::string& id, bool full) cons
   if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (auto it = live_.find(id); it != live_.end()) {
+    if (auto it = live_.find(id); it != live_.end() && !it->second.finishing) {
       JobRecord job = it->second.job;
       if (!full) StripToBasic(job);
       return job;
@@ -168,7 +168,9 @@ absl::StatusOr<JobPage> JobManager::List(const JobFilter& filter) const {
   std::lock_guard<std::mutex> lock(mu_);
   for (JobRecord& job : page->jobs) {
     auto it = live_.find(job.id);
-    if (it == live_.end() || it->second.job.version <= job.version) continue;
+    if (it == live_.end() || it->second.finishing || it->second.job.version <= job.version) {
+      continue;
+    }
     job = it->second.job;
     if (!filter.full) StripToBasic(job);
   }
@@ -182,7 +184,8 @@ absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
     // Jobs interrupted by a shutdown run again at the next start; nothing to cancel now.
     return absl::UnavailableError("xrld is shutting down");
   }
-  if (auto it = live_.find(id); it != live_.end()) {
+  if (auto it = live_.find(id); it != live_.end() && !it->second.finishing) {
+    it->second.cancel_requested = true;
     it->second.token->Cancel();
     return it->second.job;
   }
@@ -313,7 +316,7 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
   JobRecord final;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (stopping_ && token->cancelled() && !result.ok()) {
+    if (stopping_ && token->cancelled() && !result.ok() && !live_.at(id).cancel_requested) {
       // Interrupted by shutdown: left RUNNING in the store, so the next start runs it again.
       live_.erase(id);
       spdlog::info("job {} interrupted by shutdown", id);
@@ -337,8 +340,13 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
     final.error_code = static_cast<int>(result.status().code());
   }
   spdlog::info("job {} {}", id, JobStateName(final.state));
-  // Invariant: the store has the final state before the live record goes, so a reader never
-  // sees an older version after a newer one.
+  // Invariant: from here until the live record goes, readers read the store, which has the run
+  // RUNNING until Finish commits and finished afterwards: no reader sees the end before it is
+  // durable, nor RUNNING again after it has seen the end.
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    live_.at(id).finishing = true;
+  }
   if (absl::Status s = store_->Finish(final, epoch); !s.ok()) {
     spdlog::error("job {}: cannot record its end: {}", id, s.ToString());
   }

@@ -95,6 +95,10 @@ class JobManager {
     JobRecord job;  // its latest state, newer than (or equal to) the store's
     std::shared_ptr<util::CancelToken> token;
     std::chrono::steady_clock::time_point last_persist;
+    // The run has ended and its end is being recorded: readers go to the store.
+    bool finishing = false;
+    // A user asked to cancel it (a shutdown cancels the token too, but leaves the job to rerun).
+    bool cancel_requested = false;
   };
 
   // Pool 0 runs compute kinds, pool 1 coordinator kinds.

@@ -19,7 +19,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   absl::StatusOr<JobRecord> teacher = Reference(lookup, "collect.teacher", in.teacher(), {"train"});
   if (!teacher.ok()) return teacher.status();
   const data::CollectConfig config = ConfigOf(in);
-  if (absl::Status s = config.Validate(); !s.ok()) return Prefixed("collect", s);
+  if (absl::Status s = config.Validate(); !s.ok()) return FieldPath("collect", s);
   ValidatedSpec out;
   v1::CollectSpec* c = out.spec.mutable_collect();
   c->set_teacher(in.teacher());

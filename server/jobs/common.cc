@@ -1,5 +1,7 @@
 #include "server/jobs/common.h"
 
+#include <cctype>
+
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
 #include "core/students/policy_file.h"
@@ -9,6 +11,25 @@ namespace xrl::server::jobs {
 absl::Status Prefixed(const std::string& field, const absl::Status& status) {
   if (status.ok()) return status;
   return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
+}
+
+absl::Status FieldPath(const std::string& prefix, const absl::Status& status,
+                       const std::function<std::string(const std::string&)>& rename) {
+  if (status.ok()) return status;
+  const absl::string_view message = status.message();
+  size_t n = 0;
+  while (n < message.size() &&
+         (std::islower(static_cast<unsigned char>(message[n])) ||
+          std::isdigit(static_cast<unsigned char>(message[n])) || message[n] == '_')) {
+    ++n;
+  }
+  if (n == 0 || !(message.substr(n, 3) == " = " || message.substr(n, 2) == ": ")) {
+    return Prefixed(prefix, status);
+  }
+  const std::string field(message.substr(0, n));
+  const std::string rest(message.substr(n));
+  return absl::Status(status.code(),
+                      absl::StrCat(prefix, ".", rename ? rename(field) : field, rest));
 }
 
 absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& field,

@@ -3,6 +3,7 @@
 #define XRL_SERVER_JOBS_COMMON_H_
 
 #include <chrono>
+#include <functional>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -17,6 +18,12 @@ namespace xrl::server::jobs {
 
 // `status` with "<field>: " before its message (same code); OK stays OK.
 absl::Status Prefixed(const std::string& field, const absl::Status& status);
+
+// A core Validate() error ("max_depth = 99 is out of range: ...") as one naming the proto field
+// path ("distill.tree.max_depth = 99 is out of range: ..."): `rename` maps the core field name to
+// the path's last part(s) (identity when null). A message of another form gets "<prefix>: ".
+absl::Status FieldPath(const std::string& prefix, const absl::Status& status,
+                       const std::function<std::string(const std::string&)>& rename = nullptr);
 
 // The SUCCEEDED job `id` of one of `kinds`, referred to by `field`. INVALID_ARGUMENT for an empty
 // or malformed id or a wrong kind, NOT_FOUND for an unknown one, FAILED_PRECONDITION while it has

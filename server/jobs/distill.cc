@@ -36,7 +36,7 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   base.q.gamma = teacher->spec.train().config().gamma();
   base.viper = in.method() == v1::METHOD_VIPER;
   const imitation::DaggerOptions options = DaggerOptionsFrom(in.dagger(), base);
-  if (absl::Status s = options.Validate(); !s.ok()) return Prefixed("distill.dagger", s);
+  if (absl::Status s = options.Validate(); !s.ok()) return FieldPath("distill.dagger", s);
   *out.spec.mutable_distill()->mutable_dagger() = ToProto(options);
   out.refs.push_back(collect.teacher());
   return absl::OkStatus();
@@ -47,6 +47,17 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   absl::StatusOr<JobRecord> dataset =
       Reference(lookup, "distill.dataset", in.dataset(), {"collect", "upload"});
   if (!dataset.ok()) return dataset.status();
+  // Proto3 enums are open: a client can send any number.
+  if (!v1::Student_IsValid(in.student())) {
+    return FieldError("distill.student", absl::StrCat("unknown value ", in.student()));
+  }
+  if (!v1::Method_IsValid(in.method())) {
+    return FieldError("distill.method", absl::StrCat("unknown value ", in.method()));
+  }
+  if (!v1::QEstimator_IsValid(in.dagger().q_estimator())) {
+    return FieldError("distill.dagger.q_estimator",
+                      absl::StrCat("unknown value ", in.dagger().q_estimator()));
+  }
   ValidatedSpec out;
   v1::DistillSpec* d = out.spec.mutable_distill();
   d->set_dataset(in.dataset());
@@ -56,12 +67,12 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   if (in.student() == v1::STUDENT_TREE) {
     if (in.has_logreg()) return FieldError("distill.logreg", "only for a STUDENT_LOGREG student");
     const students::CartOptions tree = CartOptionsFrom(in.tree());
-    if (absl::Status s = tree.Validate(); !s.ok()) return Prefixed("distill.tree", s);
+    if (absl::Status s = tree.Validate(); !s.ok()) return FieldPath("distill.tree", s);
     *d->mutable_tree() = ToProto(tree);
   } else if (in.student() == v1::STUDENT_LOGREG) {
     if (in.has_tree()) return FieldError("distill.tree", "only for a STUDENT_TREE student");
     const students::LogRegOptions logreg = LogRegOptionsFrom(in.logreg());
-    if (absl::Status s = logreg.Validate(); !s.ok()) return Prefixed("distill.logreg", s);
+    if (absl::Status s = logreg.Validate(); !s.ok()) return FieldPath("distill.logreg", s);
     *d->mutable_logreg() = ToProto(logreg);
   } else {
     return FieldError("distill.student", "required: STUDENT_TREE or STUDENT_LOGREG");
@@ -76,7 +87,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     if (in.has_dagger())
       return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
     const tune::TuneOptions tune = TuneOptionsFrom(in.tune());
-    if (absl::Status s = tune.Validate(); !s.ok()) return Prefixed("distill.tune", s);
+    if (absl::Status s = tune.Validate(); !s.ok()) return FieldPath("distill.tune", s);
     *d->mutable_tune() = ToProto(tune);
   } else if (d->method() == v1::METHOD_BC) {
     if (in.has_dagger())

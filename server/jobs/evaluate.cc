@@ -23,7 +23,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
       Reference(lookup, "evaluate.policy", in.policy(), {"train", "distill"});
   if (!policy.ok()) return policy.status();
   const eval::EvalConfig config = ConfigOf(in);
-  if (absl::Status s = config.Validate(); !s.ok()) return Prefixed("evaluate", s);
+  if (absl::Status s = config.Validate(); !s.ok()) return FieldPath("evaluate", s);
   ValidatedSpec out;
   v1::EvaluateSpec* e = out.spec.mutable_evaluate();
   e->set_policy(in.policy());

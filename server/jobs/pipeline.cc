@@ -50,22 +50,27 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   std::set<std::string> envs;
   for (const std::string& env : in.env_ids()) {
     absl::StatusOr<rl::PpoConfig> preset = rl::PpoPreset(env);
-    if (!preset.ok()) return Prefixed("pipeline.env_ids", preset.status());
+    if (!preset.ok()) {
+      return FieldError("pipeline.env_ids", std::string(preset.status().message()));
+    }
     if (!envs.insert(env).second) {
       return FieldError("pipeline.env_ids", absl::StrCat("'", env, "' is listed twice"));
     }
     if (in.has_timesteps()) {
       preset->total_timesteps = in.timesteps();
-      if (absl::Status s = preset->Validate(); !s.ok()) return Prefixed("pipeline", s);
+      if (absl::Status s = preset->Validate(); !s.ok()) {
+        return FieldPath("pipeline", s,
+                         [](const std::string&) { return std::string("timesteps"); });
+      }
     }
   }
   data::CollectConfig collect;
   if (in.has_steps()) collect.steps = in.steps();
-  if (absl::Status s = collect.Validate(); !s.ok()) return Prefixed("pipeline", s);
+  if (absl::Status s = collect.Validate(); !s.ok()) return FieldPath("pipeline", s);
   p->set_steps(collect.steps);
   eval::EvalConfig evaluate;
   if (in.has_episodes()) evaluate.episodes = in.episodes();
-  if (absl::Status s = evaluate.Validate(); !s.ok()) return Prefixed("pipeline", s);
+  if (absl::Status s = evaluate.Validate(); !s.ok()) return FieldPath("pipeline", s);
   p->set_episodes(evaluate.episodes);
   if (in.depths().empty()) {
     for (int d : kDefaultDepths) p->add_depths(d);
@@ -74,7 +79,9 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   for (int d : p->depths()) {
     students::CartOptions tree;
     tree.max_depth = d;
-    if (absl::Status s = tree.Validate(); !s.ok()) return Prefixed("pipeline.depths", s);
+    if (absl::Status s = tree.Validate(); !s.ok()) {
+      return FieldPath("pipeline", s, [](const std::string&) { return std::string("depths"); });
+    }
     if (!depths.insert(d).second) {
       return FieldError("pipeline.depths", absl::StrCat(d, " is listed twice"));
     }
@@ -82,6 +89,9 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   p->clear_methods();
   std::set<int> methods;
   for (int m : in.methods()) {
+    if (!v1::Method_IsValid(m)) {
+      return FieldError("pipeline.methods", absl::StrCat("unknown value ", m));
+    }
     const v1::Method method = m == v1::METHOD_UNSPECIFIED ? v1::METHOD_BC : v1::Method(m);
     if (!methods.insert(method).second) {
       return FieldError("pipeline.methods",

@@ -18,7 +18,12 @@ absl::StatusOr<rl::PpoConfig> ConfigOf(const v1::TrainSpec& spec) {
   config->seed = spec.seed();
   if (spec.has_timesteps()) config->total_timesteps = spec.timesteps();
   if (absl::Status s = config->Validate(); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("train: ", s.message()));
+    // TrainSpec's own fields, else a PpoOverrides field.
+    return FieldPath("train", s, [](const std::string& field) -> std::string {
+      if (field == "total_timesteps") return "timesteps";
+      if (field == "seed" || field == "env_id") return field;
+      return "config." + field;
+    });
   }
   return config;
 }
