@@ -69,8 +69,9 @@ struct ReportInput {
 
 nlohmann::json ToJson(const AgentResult& a);
 // "tree_rules" holds explain::TreeRulesJson of each tree, "logreg" LogisticRegression::ToJson
-// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules. Precondition: every tree is of a registered environment (PlanReport checks
-// this and the trees' shape before it exports them).
+// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules.
+// Precondition: every tree is of a registered environment (PlanReport checks this and the trees'
+// shape before it exports them).
 nlohmann::json ToJson(const EnvResults& e);
 // The report's results.json.
 nlohmann::json ToJson(const ReportInput& r);
