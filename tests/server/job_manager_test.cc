@@ -447,16 +447,31 @@ TEST_F(JobManagerTest, AFinishedJobIsNeverReadAsRunningAgain) {
   // Committed; the manager has not let go of the run yet.
   ASSERT_TRUE(AwaitTrue([&] { return pausing.committed.load(); }));
 
-  JobFilter filter;
-  const JobPage page = *manager().List(filter);
-  ASSERT_EQ(page.jobs.size(), 1u);
-  EXPECT_EQ(page.jobs[0].state, v1::SUCCEEDED);  // what a ListJobs caller sees
-  EXPECT_EQ(manager().Get(id)->state, v1::SUCCEEDED);
-  v1::JobSpec collect;
-  collect.mutable_collect()->set_teacher(id);
-  EXPECT_TRUE(manager().Validate(collect).ok()) << manager().Validate(collect).status();
-
+  // Readers on another thread: they may wait until the end is recorded (then they read it), but
+  // must not read RUNNING.
+  v1::JobState listed = v1::JOB_STATE_UNSPECIFIED;
+  v1::JobState got = v1::JOB_STATE_UNSPECIFIED;
+  absl::Status validated;
+  std::atomic<bool> read{false};
+  std::thread reader([&] {
+    const absl::StatusOr<JobPage> page = manager().List(JobFilter{});
+    if (page.ok() && page->jobs.size() == 1) listed = page->jobs[0].state;
+    const absl::StatusOr<JobRecord> job = manager().Get(id);
+    if (job.ok()) got = job->state;
+    v1::JobSpec collect;
+    collect.mutable_collect()->set_teacher(id);
+    validated = manager().Validate(collect).status();
+    read = true;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!read.load() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   pausing.release.Open();
+  reader.join();
+  EXPECT_EQ(listed, v1::SUCCEEDED);  // what a ListJobs caller sees
+  EXPECT_EQ(got, v1::SUCCEEDED);
+  EXPECT_TRUE(validated.ok()) << validated;
   EXPECT_EQ(AwaitDone(manager(), id).state, v1::SUCCEEDED);
 }
 
