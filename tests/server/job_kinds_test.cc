@@ -252,6 +252,12 @@ TEST_F(JobKindsTest, OptionErrorsNameTheProtoFieldPath) {
   spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_DAGGER);
   spec.mutable_distill()->mutable_dagger()->set_iterations(0);
   EXPECT_THAT(std::string(Refusal(spec).message()), HasSubstr("distill.dagger.iterations"));
+  spec = Distill(dataset_.id, v1::STUDENT_LOGREG);
+  spec.mutable_distill()->mutable_logreg()->set_c(0.0);
+  EXPECT_THAT(std::string(Refusal(spec).message()), HasSubstr("distill.logreg.c "));
+  spec = Distill(dataset_.id, v1::STUDENT_TREE, v1::METHOD_TUNE);
+  spec.mutable_distill()->mutable_tune()->set_budget(0);
+  EXPECT_THAT(std::string(Refusal(spec).message()), HasSubstr("distill.tune.budget"));
 }
 
 TEST_F(JobKindsTest, DistillFillsItsDefaults) {

@@ -109,9 +109,9 @@ TEST_F(PipelineTest, BadSpecsNameTheField) {
       {[](v1::PipelineSpec* p) { p->add_depths(0); }, "pipeline.depths"},
       {[](v1::PipelineSpec* p) { p->add_depths(33); }, "pipeline.depths"},
       {[](v1::PipelineSpec* p) { p->add_depths(2); }, "pipeline.depths"},
-      {[](v1::PipelineSpec* p) { p->set_episodes(0); }, "episodes"},
-      {[](v1::PipelineSpec* p) { p->set_steps(0); }, "steps"},
-      {[](v1::PipelineSpec* p) { p->set_timesteps(0); }, "timesteps"},
+      {[](v1::PipelineSpec* p) { p->set_episodes(0); }, "pipeline.episodes"},
+      {[](v1::PipelineSpec* p) { p->set_steps(0); }, "pipeline.steps"},
+      {[](v1::PipelineSpec* p) { p->set_timesteps(0); }, "pipeline.timesteps"},
       {[](v1::PipelineSpec* p) { p->set_command(std::string(1001, 'x')); }, "pipeline.command"},
       {[](v1::PipelineSpec* p) {
          p->add_methods(v1::METHOD_BC);
