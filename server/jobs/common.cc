@@ -19,7 +19,7 @@ absl::Status FieldPath(const std::string& prefix, const absl::Status& status,
   const absl::string_view message = status.message();
   size_t n = 0;
   while (n < message.size() &&
-         (std::islower(static_cast<unsigned char>(message[n])) ||
+         (std::isalpha(static_cast<unsigned char>(message[n])) ||
           std::isdigit(static_cast<unsigned char>(message[n])) || message[n] == '_')) {
     ++n;
   }

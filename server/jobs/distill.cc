@@ -72,7 +72,9 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   } else if (in.student() == v1::STUDENT_LOGREG) {
     if (in.has_tree()) return FieldError("distill.tree", "only for a STUDENT_TREE student");
     const students::LogRegOptions logreg = LogRegOptionsFrom(in.logreg());
-    if (absl::Status s = logreg.Validate(); !s.ok()) return FieldPath("distill.logreg", s);
+    if (absl::Status s = logreg.Validate(); !s.ok())
+      return FieldPath("distill.logreg", s,
+                       [](const std::string& f) { return f == "C" ? std::string("c") : f; });
     *d->mutable_logreg() = ToProto(logreg);
   } else {
     return FieldError("distill.student", "required: STUDENT_TREE or STUDENT_LOGREG");
