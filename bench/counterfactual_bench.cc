@@ -10,6 +10,7 @@
 #include <map>
 #include <string>
 
+#include "bench/reference_data.h"
 #include "core/data/dataset_io.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/regions.h"
@@ -18,23 +19,7 @@
 
 namespace {
 
-const xrl::data::Dataset& Reference(const std::string& env_id) {
-  static std::map<std::string, xrl::data::Dataset>* cache =
-      new std::map<std::string, xrl::data::Dataset>();
-  auto it = cache->find(env_id);
-  if (it == cache->end()) {
-    const char* dir = std::getenv("XRL_REFERENCE_DIR");
-    const std::string path =
-        std::string(dir ? dir : "tests/testdata/reference") + "/" + env_id + "_ppo_10k.csv";
-    auto d = xrl::data::ReadCsv(path, env_id);
-    if (!d.ok()) {
-      std::fprintf(stderr, "%s\n", d.status().ToString().c_str());
-      std::exit(1);
-    }
-    it = cache->emplace(env_id, *std::move(d)).first;
-  }
-  return it->second;
-}
+using xrl::bench::Reference;
 
 void BM_TreeCounterfactuals(benchmark::State& state, const char* env_id) {
   const xrl::data::Dataset& d = Reference(env_id);
