@@ -10,6 +10,8 @@ add_library(xrl_core STATIC
   envs/env.cc
   envs/exact_math.cc
   envs/mountain_car.cc
+  envs/mountain_car_continuous.cc
+  envs/pendulum.cc
   envs/registry.cc
   envs/space.cc
   envs/vector_env.cc

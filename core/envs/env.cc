@@ -20,7 +20,16 @@ void Env::Reset(std::optional<uint64_t> seed, std::span<float> obs) {
 StepResult Env::Step(int action, std::span<float> obs) {
   assert(spec_->action_space.Contains(action));
   assert(static_cast<int>(obs.size()) == obs_dim());
-  StepResult result = StepDynamics(action, already_terminated_);
+  return FinishStep(StepDynamics(action, already_terminated_), obs);
+}
+
+StepResult Env::Step(std::span<const float> action, std::span<float> obs) {
+  assert(ValidateAction(action).ok());
+  assert(static_cast<int>(obs.size()) == obs_dim());
+  return FinishStep(StepContinuousDynamics(action), obs);
+}
+
+StepResult Env::FinishStep(StepResult result, std::span<float> obs) {
   if (result.terminated) already_terminated_ = true;
   ++elapsed_steps_;
   result.truncated = max_episode_steps_ > 0 && elapsed_steps_ >= max_episode_steps_;
@@ -28,10 +37,42 @@ StepResult Env::Step(int action, std::span<float> obs) {
   return result;
 }
 
+StepResult Env::StepDynamics(int /*action*/, bool /*already_terminated*/) {
+  assert(false && "discrete step of a continuous-action environment");
+  return {};
+}
+
+StepResult Env::StepContinuousDynamics(std::span<const float> /*action*/) {
+  assert(false && "continuous step of a discrete-action environment");
+  return {};
+}
+
 absl::Status Env::ValidateAction(int action) const {
   if (spec_->action_space.Contains(action)) return absl::OkStatus();
+  if (continuous_actions()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        spec_->id, " has continuous actions (", action_dim(), " float values), not action ids"));
+  }
   return absl::InvalidArgumentError(absl::StrCat("action ", action, " is out of range for ",
                                                  spec_->id, ": allowed 0..", num_actions() - 1));
+}
+
+absl::Status Env::ValidateAction(std::span<const float> action) const {
+  if (!continuous_actions()) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " has discrete actions 0..",
+                                                   num_actions() - 1, ", not float values"));
+  }
+  if (static_cast<int>(action.size()) != action_dim()) {
+    return absl::InvalidArgumentError(absl::StrCat("action has ", action.size(), " values; ",
+                                                   spec_->id, " needs ", action_dim()));
+  }
+  for (size_t i = 0; i < action.size(); ++i) {
+    if (std::isnan(action[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("action[", i, "] (", spec_->action_names[i], ") is NaN"));
+    }
+  }
+  return absl::OkStatus();
 }
 
 absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,

@@ -32,6 +32,8 @@ class Env {
   const EnvSpec& spec() const { return *spec_; }
   int obs_dim() const { return spec_->obs_dim(); }
   int num_actions() const { return spec_->num_actions(); }
+  bool continuous_actions() const { return spec_->continuous_actions(); }
+  int action_dim() const { return spec_->action_dim(); }
   int state_dim() const { return spec_->state_dim(); }
 
   // Gymnasium's reset(seed=...): a seed re-creates the generator as numpy does, nullopt keeps
@@ -39,12 +41,24 @@ class Env {
   // Writes the observation to `obs` (obs_dim() entries) and restarts the time-limit counter.
   void Reset(std::optional<uint64_t> seed, std::span<float> obs);
 
-  // Advances one step. Precondition: `action` in [0, num_actions()) (checked by assert; validate
-  // untrusted input with ValidateAction). Writes the new observation to `obs`.
+  // Advances one step of a discrete-action environment. Precondition: `action` in
+  // [0, num_actions()) (checked by assert; validate untrusted input with ValidateAction). Writes
+  // the new observation to `obs`.
   StepResult Step(int action, std::span<float> obs);
 
-  // InvalidArgumentError naming the allowed range if `action` is not a valid action.
+  // Advances one step of a continuous-action environment. Precondition: `action` has action_dim()
+  // values, none NaN (checked by assert; validate untrusted input with ValidateAction). Values
+  // outside action_box are accepted and handled by the dynamics as Gymnasium's are (clipped where
+  // Gymnasium clips). Writes the new observation to `obs`.
+  StepResult Step(std::span<const float> action, std::span<float> obs);
+
+  // InvalidArgumentError naming the allowed range if `action` is not a valid discrete action
+  // (always an error for a continuous-action environment, saying so).
   absl::Status ValidateAction(int action) const;
+  // InvalidArgumentError if this environment has discrete actions, or `action` does not have
+  // action_dim() values, or one is NaN (Gymnasium does not define NaN actions). Infinite values
+  // are accepted: Gymnasium's dynamics define them.
+  absl::Status ValidateAction(std::span<const float> action) const;
 
   // Sets the internal state (state_dim() finite values) as a reset would: the time-limit counter
   // restarts at 0 and the "already terminated" memory is set to `already_terminated`. The
@@ -76,8 +90,11 @@ class Env {
   // Draws a start state from `rng` (Gymnasium's reset body).
   virtual void DrawInitialState(random::Pcg64& rng) = 0;
   // The raw dynamics. `already_terminated`: an earlier step since reset returned terminated.
-  // Returns reward and terminated; truncated is decided by this class.
-  virtual StepResult StepDynamics(int action, bool already_terminated) = 0;
+  // Returns reward and terminated; truncated is decided by this class. Discrete-action
+  // environments override StepDynamics, continuous ones StepContinuousDynamics; the other is never
+  // called (Step asserts the kind) and does nothing.
+  virtual StepResult StepDynamics(int action, bool already_terminated);
+  virtual StepResult StepContinuousDynamics(std::span<const float> action);
   // The observation of the current state.
   virtual void WriteObservation(std::span<float> obs) const = 0;
   virtual void WriteState(std::span<double> state) const = 0;
@@ -85,6 +102,9 @@ class Env {
   virtual void ReadState(std::span<const double> state) = 0;
 
  private:
+  // The time-limit and termination bookkeeping shared by both Step forms; writes the observation.
+  StepResult FinishStep(StepResult result, std::span<float> obs);
+
   const EnvSpec* spec_;  // not owned
   random::Pcg64 rng_;
   int elapsed_steps_ = 0;

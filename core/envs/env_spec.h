@@ -13,18 +13,29 @@ struct EnvSpec {
   // Gymnasium id, e.g. "CartPole-v1".
   std::string id;
   BoxSpace observation_space;
+  // Discrete-action environments: actions 0 .. n-1. Continuous ones have n = 0.
   DiscreteSpace action_space;
+  // Continuous-action environments: Gymnasium's float32 Box action space (one interval per action
+  // component). Empty (dim 0) for discrete ones. Exactly one of the two spaces is non-empty.
+  BoxSpace action_box;
   // Gymnasium's TimeLimit: the step that reaches this count returns truncated = true.
   int max_episode_steps = 0;
-  // Mean return over 100 consecutive episodes at which the task counts as solved.
+  // Mean return over 100 consecutive episodes at which the task counts as solved; meaningful only
+  // when has_reward_threshold (Gymnasium registers Pendulum-v1 without one).
   double reward_threshold = 0.0;
-  // One name per observation component / action / internal-state component, in order.
+  bool has_reward_threshold = true;
+  // One name per observation component / action (discrete: per action; continuous: per action
+  // component, e.g. "Torque") / internal-state component, in order.
   std::vector<std::string> observation_names;
   std::vector<std::string> action_names;
   std::vector<std::string> state_names;
 
   int obs_dim() const { return observation_space.dim(); }
+  // Number of discrete actions; 0 for a continuous-action environment.
   int num_actions() const { return action_space.n; }
+  bool continuous_actions() const { return action_box.dim() > 0; }
+  // Float32 values in one continuous action; 0 for a discrete-action environment.
+  int action_dim() const { return action_box.dim(); }
   int state_dim() const { return static_cast<int>(state_names.size()); }
 };
 

@@ -12,4 +12,9 @@ double (*volatile g_pow)(double, double) = &std::pow;
 
 double LibmSquare(double v) { return g_pow(v, 2.0); }
 
+double RoundToFloat32(double v) {
+  const volatile float rounded = static_cast<float>(v);
+  return static_cast<double>(rounded);
+}
+
 }  // namespace xrl::envs

@@ -8,6 +8,11 @@ namespace xrl::envs {
 // called through an opaque pointer so the compiler cannot fold it into a product.
 double LibmSquare(double v);
 
+// v rounded to the nearest float32 value, as a double (numpy's astype(float32)). Opaque to the
+// optimiser: GCC 12's SLP vectoriser drops the double(float(x)) round trip when two such
+// conversions are stored side by side.
+double RoundToFloat32(double v);
+
 }  // namespace xrl::envs
 
 #endif  // XRL_CORE_ENVS_EXACT_MATH_H_

@@ -8,6 +8,8 @@
 #include "core/envs/acrobot.h"
 #include "core/envs/cartpole.h"
 #include "core/envs/mountain_car.h"
+#include "core/envs/mountain_car_continuous.h"
+#include "core/envs/pendulum.h"
 
 namespace xrl::envs {
 namespace {
@@ -65,9 +67,42 @@ std::vector<EnvSpec> BuildSpecs() {
   return specs;
 }
 
+std::vector<EnvSpec> BuildContinuousSpecs() {
+  std::vector<EnvSpec> specs;
+
+  EnvSpec pendulum;
+  pendulum.id = "Pendulum-v1";
+  const float max_speed = static_cast<float>(Pendulum::kMaxSpeed);
+  pendulum.observation_space = {{-1.f, -1.f, -max_speed}, {1.f, 1.f, max_speed}};
+  const float max_torque = static_cast<float>(Pendulum::kMaxTorque);
+  pendulum.action_box = {{-max_torque}, {max_torque}};
+  pendulum.max_episode_steps = 200;
+  pendulum.has_reward_threshold = false;  // Gymnasium registers none
+  pendulum.observation_names = {"Cosine of theta", "Sine of theta", "Angular velocity"};
+  pendulum.action_names = {"Torque"};
+  pendulum.state_names = {"theta", "Angular velocity"};
+  specs.push_back(pendulum);
+
+  EnvSpec car;
+  car.id = "MountainCarContinuous-v0";
+  using Mcc = MountainCarContinuous;
+  car.observation_space = {
+      {static_cast<float>(Mcc::kMinPosition), static_cast<float>(-Mcc::kMaxSpeed)},
+      {static_cast<float>(Mcc::kMaxPosition), static_cast<float>(Mcc::kMaxSpeed)}};
+  car.action_box = {{static_cast<float>(Mcc::kMinAction)}, {static_cast<float>(Mcc::kMaxAction)}};
+  car.max_episode_steps = 999;
+  car.reward_threshold = 90.0;
+  car.observation_names = {"Position", "Velocity"};
+  car.action_names = {"Force"};
+  car.state_names = car.observation_names;
+  specs.push_back(car);
+  return specs;
+}
+
 std::string KnownIds() {
   std::vector<std::string> ids;
   for (const EnvSpec& spec : RegisteredEnvs()) ids.push_back(spec.id);
+  for (const EnvSpec& spec : ContinuousEnvs()) ids.push_back(spec.id);
   return absl::StrJoin(ids, ", ");
 }
 
@@ -78,8 +113,17 @@ const std::vector<EnvSpec>& RegisteredEnvs() {
   return *specs;
 }
 
+const std::vector<EnvSpec>& ContinuousEnvs() {
+  static const std::vector<EnvSpec>* const specs =
+      new std::vector<EnvSpec>(BuildContinuousSpecs());
+  return *specs;
+}
+
 absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
   for (const EnvSpec& spec : RegisteredEnvs()) {
+    if (spec.id == id) return &spec;
+  }
+  for (const EnvSpec& spec : ContinuousEnvs()) {
     if (spec.id == id) return &spec;
   }
   return absl::NotFoundError(absl::StrCat("unknown environment '", std::string(id),
@@ -92,7 +136,9 @@ absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {
   const EnvSpec& s = **spec;
   if (s.id == "CartPole-v1") return std::make_unique<CartPole>(s);
   if (s.id == "MountainCar-v0") return std::make_unique<MountainCar>(s);
-  return std::make_unique<Acrobot>(s);
+  if (s.id == "Acrobot-v1") return std::make_unique<Acrobot>(s);
+  if (s.id == "Pendulum-v1") return std::make_unique<Pendulum>(s);
+  return std::make_unique<MountainCarContinuous>(s);
 }
 
 }  // namespace xrl::envs

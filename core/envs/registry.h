@@ -12,14 +12,20 @@
 
 namespace xrl::envs {
 
-// Every registered spec, in a fixed order (CartPole-v1, MountainCar-v0, Acrobot-v1). The specs
-// live for the whole program; pointers to them stay valid.
+// The discrete-action environments (the paper's), in a fixed order (CartPole-v1, MountainCar-v0,
+// Acrobot-v1). The specs live for the whole program; pointers to them stay valid.
 const std::vector<EnvSpec>& RegisteredEnvs();
 
-// The spec of `id`, or NotFoundError listing the known ids.
+// The continuous-action environments (Box action spaces), in a fixed order (Pendulum-v1,
+// MountainCarContinuous-v0); same lifetime. Kept apart from RegisteredEnvs() so code written for
+// discrete actions only ever lists discrete environments.
+const std::vector<EnvSpec>& ContinuousEnvs();
+
+// The spec of `id` (discrete or continuous), or NotFoundError listing the known ids. Callers that
+// handle one kind of action check spec->continuous_actions().
 absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id);
 
-// A new instance of `id` with its registered time limit, or NotFoundError listing the known ids.
+// A new instance of `id` (discrete or continuous) with its registered time limit, or NotFoundError listing the known ids.
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id);
 
 }  // namespace xrl::envs

@@ -41,11 +41,25 @@ void VectorEnv::Step(std::span<const int> actions) {
   for (int i = 0; i < num_envs(); ++i) {
     std::span<float> row(obs_.data() + i * obs_dim_, size_t(obs_dim_));
     results_[i] = envs_[i]->Step(actions[i], row);
-    if (results_[i].terminated || results_[i].truncated) {
-      std::copy(row.begin(), row.end(), final_obs_.begin() + i * obs_dim_);
-      envs_[i]->Reset(std::nullopt, row);
-    }
+    AfterStep(i);
   }
+}
+
+void VectorEnv::Step(std::span<const float> actions) {
+  const size_t dim = static_cast<size_t>(action_dim());
+  assert(actions.size() == static_cast<size_t>(num_envs()) * dim);
+  for (int i = 0; i < num_envs(); ++i) {
+    std::span<float> row(obs_.data() + i * obs_dim_, size_t(obs_dim_));
+    results_[i] = envs_[i]->Step(actions.subspan(i * dim, dim), row);
+    AfterStep(i);
+  }
+}
+
+void VectorEnv::AfterStep(int i) {
+  if (!results_[i].terminated && !results_[i].truncated) return;
+  std::span<float> row(obs_.data() + i * obs_dim_, size_t(obs_dim_));
+  std::copy(row.begin(), row.end(), final_obs_.begin() + i * obs_dim_);
+  envs_[i]->Reset(std::nullopt, row);
 }
 
 }  // namespace xrl::envs

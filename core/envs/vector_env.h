@@ -30,6 +30,10 @@ class VectorEnv {
 
   // Steps every environment; `actions` has num_envs() valid actions (asserted).
   void Step(std::span<const int> actions);
+  // Continuous-action environments: `actions` is row-major num_envs() x action_dim(), each row a
+  // valid action (asserted; see Env::ValidateAction).
+  void Step(std::span<const float> actions);
+  int action_dim() const { return spec().action_dim(); }
 
   // Row-major num_envs() x obs_dim() current observations.
   std::span<const float> observations() const { return obs_; }
@@ -43,6 +47,9 @@ class VectorEnv {
   Env& env(int i) { return *envs_[i]; }
 
  private:
+  // Auto-reset after environment i's step that wrote its observation to obs(i).
+  void AfterStep(int i);
+
   VectorEnv() = default;
 
   std::vector<std::unique_ptr<Env>> envs_;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/envs/pendulum.h"
 #include "core/envs/registry.h"
 #include "core/random/pcg64.h"
 #include "tests/env_param_name.h"
@@ -20,6 +21,30 @@ struct Trace {
   bool operator==(const Trace&) const = default;
 };
 
+// Steps `env` with a random action from `actions`: a uniform action id for discrete environments,
+// a float32 uniform over 1.5 times the action box for continuous ones (out-of-box values are
+// legal, the dynamics clip them).
+StepResult StepRandom(Env& env, random::Pcg64& actions, std::span<float> obs) {
+  if (!env.continuous_actions()) {
+    return env.Step(static_cast<int>(actions.NextUint64() % env.num_actions()), obs);
+  }
+  std::vector<float> a(env.action_dim());
+  for (int i = 0; i < env.action_dim(); ++i) {
+    const double half = 0.75 * (env.spec().action_box.high[i] - env.spec().action_box.low[i]);
+    const double mid = 0.5 * (env.spec().action_box.high[i] + env.spec().action_box.low[i]);
+    a[i] = static_cast<float>(actions.Uniform(mid - half, mid + half));
+  }
+  return env.Step(a, obs);
+}
+
+// Steps with a fixed action: id k for discrete environments; for continuous ones k = 0 is the
+// box's low corner and k = 1 its high corner.
+StepResult StepFixed(Env& env, int k, std::span<float> obs) {
+  if (!env.continuous_actions()) return env.Step(k, obs);
+  const std::vector<float>& corner = k == 0 ? env.spec().action_box.low : env.spec().action_box.high;
+  return env.Step(corner, obs);
+}
+
 // Runs `steps` random actions (from `action_seed`), resetting after each episode without a seed.
 Trace RunRandom(Env& env, uint64_t seed, uint64_t action_seed, int steps) {
   random::Pcg64 actions(action_seed);
@@ -27,8 +52,7 @@ Trace RunRandom(Env& env, uint64_t seed, uint64_t action_seed, int steps) {
   Trace trace;
   env.Reset(seed, obs);
   for (int t = 0; t < steps; ++t) {
-    const int a = static_cast<int>(actions.NextUint64() % env.num_actions());
-    const StepResult r = env.Step(a, obs);
+    const StepResult r = StepRandom(env, actions, obs);
     trace.states.push_back(env.GetState());
     trace.rewards.push_back(r.reward);
     if (r.terminated || r.truncated) env.Reset(std::nullopt, obs);
@@ -68,8 +92,7 @@ TEST_P(EnvPropertyTest, ObservationsStayWithinBounds) {
   env->Reset(3, obs);
   ASSERT_TRUE(env->spec().observation_space.Contains(obs));
   for (int t = 0; t < 5000; ++t) {
-    const StepResult r =
-        env->Step(static_cast<int>(actions.NextUint64() % env->num_actions()), obs);
+    const StepResult r = StepRandom(*env, actions, obs);
     ASSERT_TRUE(env->spec().observation_space.Contains(obs)) << "step " << t;
     if (r.terminated || r.truncated) {
       env->Reset(std::nullopt, obs);
@@ -98,27 +121,27 @@ TEST_P(EnvPropertyTest, TimeLimitTruncatesAtMaxEpisodeSteps) {
   env->Reset(0, obs);
   StepResult r;
   for (int t = 1; t <= limit; ++t) {
-    r = env->Step(0, obs);
+    r = StepFixed(*env, 0, obs);
     ASSERT_EQ(r.truncated, t == limit) << "step " << t;
   }
   EXPECT_EQ(env->elapsed_steps(), limit);
   env->set_max_episode_steps(0);
-  EXPECT_FALSE(env->Step(0, obs).truncated);
+  EXPECT_FALSE(StepFixed(*env, 0, obs).truncated);
 }
 
 TEST_P(EnvPropertyTest, CloneIsIndependentAndIdentical) {
   auto env = Make();
   std::vector<float> obs(env->obs_dim());
   env->Reset(17, obs);
-  env->Step(1, obs);
+  StepFixed(*env, 1, obs);
   std::unique_ptr<Env> copy = env->Clone();
   EXPECT_EQ(copy->GetState(), env->GetState());
   EXPECT_EQ(copy->elapsed_steps(), env->elapsed_steps());
   std::vector<float> obs_copy(copy->obs_dim());
   const std::vector<double> before = env->GetState();
-  copy->Step(0, obs_copy);
+  StepFixed(*copy, 0, obs_copy);
   EXPECT_EQ(env->GetState(), before);
-  env->Step(0, obs);
+  StepFixed(*env, 0, obs);
   EXPECT_EQ(env->GetState(), copy->GetState());
   // The generator is copied too: the next unseeded resets agree.
   env->Reset(std::nullopt, obs);
@@ -145,6 +168,25 @@ TEST_P(EnvPropertyTest, SetStateRejectsWrongLengthAndNonFinite) {
 
 TEST_P(EnvPropertyTest, ValidateActionNamesTheRange) {
   auto env = Make();
+  if (env->continuous_actions()) {
+    const absl::Status id = env->ValidateAction(0);
+    EXPECT_EQ(id.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(id.message().find("continuous"), std::string::npos) << id;
+    EXPECT_TRUE(env->ValidateAction(env->spec().action_box.high).ok());
+    const std::vector<float> far = {1e30f};  // outside the box: Gymnasium accepts and clips it
+    EXPECT_TRUE(env->ValidateAction(far).ok());
+    const std::vector<float> nan = {std::nanf("")};
+    const absl::Status n = env->ValidateAction(nan);
+    EXPECT_EQ(n.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(n.message().find(env->spec().action_names[0]), std::string::npos) << n;
+    const std::vector<float> two = {0.f, 0.f};
+    const absl::Status w = env->ValidateAction(two);
+    EXPECT_EQ(w.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(w.message().find("needs 1"), std::string::npos) << w;
+    return;
+  }
+  const std::vector<float> floats = {0.f};
+  EXPECT_EQ(env->ValidateAction(floats).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(env->ValidateAction(0).ok());
   EXPECT_TRUE(env->ValidateAction(env->num_actions() - 1).ok());
   const absl::Status s = env->ValidateAction(env->num_actions());
@@ -154,7 +196,8 @@ TEST_P(EnvPropertyTest, ValidateActionNamesTheRange) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEnvs, EnvPropertyTest,
-                         ::testing::Values("CartPole-v1", "MountainCar-v0", "Acrobot-v1"),
+                         ::testing::Values("CartPole-v1", "MountainCar-v0", "Acrobot-v1",
+                                           "Pendulum-v1", "MountainCarContinuous-v0"),
                          xrl::testing::EnvParamName);
 
 // Gymnasium's CartPole pays 0.0 for out-of-bounds steps after termination until reset.
@@ -170,6 +213,67 @@ TEST(CartPoleTest, RewardIsZeroAfterTerminationUntilReset) {
   EXPECT_EQ(r.reward, 0.0);
   env->Reset(0, obs);
   EXPECT_FALSE(env->already_terminated());
+}
+
+// numpy's % on doubles: floor modulo with the divisor's sign, and Gymnasium's angle_normalize.
+TEST(PendulumTest, FloorModAndAngleNormalizeFollowNumpy) {
+  EXPECT_EQ(Pendulum::FloorMod(-1.0, 3.0), 2.0);
+  EXPECT_EQ(Pendulum::FloorMod(1.0, -3.0), -2.0);
+  EXPECT_EQ(Pendulum::FloorMod(7.0, 3.5), 0.0);
+  EXPECT_FALSE(std::signbit(Pendulum::FloorMod(-7.0, 3.5)));  // numpy gives +0.0 for y > 0
+  EXPECT_EQ(Pendulum::NormalizeAngle(0.0), 0.0);
+  EXPECT_EQ(Pendulum::NormalizeAngle(Pendulum::kPi), -Pendulum::kPi);  // [-pi, pi)
+  EXPECT_NEAR(Pendulum::NormalizeAngle(3 * Pendulum::kPi + 0.5), -Pendulum::kPi + 0.5, 1e-12);
+}
+
+// Upright and still with no torque: cost 0, and the pendulum stays put.
+TEST(PendulumTest, UprightRestIsAnEquilibriumWithZeroCost) {
+  auto env = *MakeEnv("Pendulum-v1");
+  std::vector<float> obs(3);
+  ASSERT_TRUE(env->SetState(std::vector<double>{0.0, 0.0}, obs).ok());
+  const std::vector<float> zero = {0.f};
+  const StepResult r = env->Step(zero, obs);
+  EXPECT_EQ(r.reward, 0.0);
+  EXPECT_FALSE(r.terminated);
+  EXPECT_EQ(env->GetState(), (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(obs, (std::vector<float>{1.f, 0.f, 0.f}));
+}
+
+// The torque is clipped to 2 in the dynamics and the cost: 5 and 2 give the same step.
+TEST(PendulumTest, TorqueIsClippedInDynamicsAndCost) {
+  auto a = *MakeEnv("Pendulum-v1");
+  auto b = *MakeEnv("Pendulum-v1");
+  std::vector<float> obs_a(3), obs_b(3);
+  ASSERT_TRUE(a->SetState(std::vector<double>{1.0, 0.5}, obs_a).ok());
+  ASSERT_TRUE(b->SetState(std::vector<double>{1.0, 0.5}, obs_b).ok());
+  const std::vector<float> five = {5.f}, two = {2.f};
+  EXPECT_EQ(a->Step(five, obs_a).reward, b->Step(two, obs_b).reward);
+  EXPECT_EQ(a->GetState(), b->GetState());
+}
+
+// MountainCarContinuous clips the force in the dynamics but charges the unclipped action.
+TEST(MountainCarContinuousTest, RewardChargesTheUnclippedAction) {
+  auto a = *MakeEnv("MountainCarContinuous-v0");
+  auto b = *MakeEnv("MountainCarContinuous-v0");
+  std::vector<float> obs_a(2), obs_b(2);
+  ASSERT_TRUE(a->SetState(std::vector<double>{-0.5, 0.0}, obs_a).ok());
+  ASSERT_TRUE(b->SetState(std::vector<double>{-0.5, 0.0}, obs_b).ok());
+  const std::vector<float> three = {3.f}, one = {1.f};
+  EXPECT_DOUBLE_EQ(a->Step(three, obs_a).reward, -0.9);
+  EXPECT_DOUBLE_EQ(b->Step(one, obs_b).reward, -0.1);
+  EXPECT_EQ(a->GetState(), b->GetState());
+  // The stored state is float32 after a step.
+  for (double v : a->GetState()) EXPECT_EQ(v, static_cast<double>(static_cast<float>(v)));
+}
+
+TEST(MountainCarContinuousTest, ReachingTheGoalTerminatesWithTheBonus) {
+  auto env = *MakeEnv("MountainCarContinuous-v0");
+  std::vector<float> obs(2);
+  ASSERT_TRUE(env->SetState(std::vector<double>{0.44, 0.05}, obs).ok());
+  const std::vector<float> zero = {0.f};
+  const StepResult r = env->Step(zero, obs);
+  EXPECT_TRUE(r.terminated);
+  EXPECT_EQ(r.reward, 100.0);
 }
 
 }  // namespace

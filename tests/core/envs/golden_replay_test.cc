@@ -1,4 +1,5 @@
-// Replays every trajectory and transition that Gymnasium 1.3.0 recorded (tests/testdata/golden,
+// Replays every trajectory and transition that Gymnasium 1.3.0 recorded (numpy 1.24; the
+// continuous environments per golden/SPEC-continuous.md) (tests/testdata/golden,
 // copied from the project's shared golden set) and requires bit-exact agreement: == on state,
 // observation, reward and flags.
 #include <gtest/gtest.h>
@@ -39,13 +40,22 @@ std::unique_ptr<Env> Make(const std::string& id) {
   return *std::move(env);
 }
 
+// One step with a recorded action: an integer for discrete environments, a list of float32
+// values (written as their exact doubles) for continuous ones.
+StepResult StepRecorded(Env& env, const nlohmann::json& action, std::span<float> obs) {
+  if (!env.continuous_actions()) return env.Step(action.get<int>(), obs);
+  const std::vector<float> a = AsFloats(action);
+  EXPECT_TRUE(env.ValidateAction(a).ok());
+  return env.Step(a, obs);
+}
+
 // Steps `env` through the episode's recorded actions, checking every field of every step.
 // Returns the number of steps that matched completely.
 int ReplaySteps(Env& env, const nlohmann::json& episode) {
   std::vector<float> obs(env.obs_dim());
   int matched = 0;
   for (const nlohmann::json& step : episode["steps"]) {
-    const StepResult r = env.Step(step["a"].get<int>(), obs);
+    const StepResult r = StepRecorded(env, step["a"], obs);
     const bool ok = env.GetState() == step["s_next"].get<std::vector<double>>() &&
                     obs == AsFloats(step["obs"]) && r.reward == step["r"].get<double>() &&
                     r.terminated == step["term"].get<bool>() &&
@@ -107,7 +117,7 @@ TEST_P(GoldenEpisodeTest, TransitionsMatchExactly) {
   for (const nlohmann::json& t : transitions) {
     const bool already = t.value("already_terminated", false);
     ASSERT_TRUE(env->SetState(t["s"].get<std::vector<double>>(), obs, already).ok());
-    const StepResult r = env->Step(t["a"].get<int>(), obs);
+    const StepResult r = StepRecorded(*env, t["a"], obs);
     const bool ok = env->GetState() == t["s_next"].get<std::vector<double>>() &&
                     obs == AsFloats(t["obs"]) && r.reward == t["r"].get<double>() &&
                     r.terminated == t["term"].get<bool>() && !r.truncated;
@@ -120,7 +130,8 @@ TEST_P(GoldenEpisodeTest, TransitionsMatchExactly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEnvs, GoldenEpisodeTest,
-                         ::testing::Values("CartPole-v1", "MountainCar-v0", "Acrobot-v1"),
+                         ::testing::Values("CartPole-v1", "MountainCar-v0", "Acrobot-v1",
+                                           "Pendulum-v1", "MountainCarContinuous-v0"),
                          xrl::testing::EnvParamName);
 
 }  // namespace

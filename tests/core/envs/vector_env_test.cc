@@ -71,5 +71,36 @@ TEST(VectorEnvTest, TruncationIsReportedSeparately) {
   EXPECT_EQ(vec.env(0).elapsed_steps(), 0);  // already auto-reset
 }
 
+// Continuous actions: row i of the action matrix steps environment i, and an ended episode
+// (Pendulum's time limit) auto-resets with its final observation kept.
+TEST(VectorEnvTest, ContinuousStepsRowsAndAutoResets) {
+  constexpr int kN = 2;
+  auto vec = *VectorEnv::Create("Pendulum-v1", kN);
+  ASSERT_EQ(vec.action_dim(), 1);
+  vec.Reset(3);
+  std::vector<std::unique_ptr<Env>> refs;
+  std::vector<std::vector<float>> ref_obs(kN, std::vector<float>(3));
+  for (int i = 0; i < kN; ++i) {
+    refs.push_back(*MakeEnv("Pendulum-v1"));
+    refs[i]->Reset(3 + i, ref_obs[i]);
+  }
+  const std::vector<float> actions = {1.5f, -0.5f};
+  for (int t = 1; t <= 200; ++t) {
+    vec.Step(std::span<const float>(actions));
+    for (int i = 0; i < kN; ++i) {
+      const StepResult r = refs[i]->Step(std::span<const float>(&actions[i], 1), ref_obs[i]);
+      ASSERT_EQ(vec.result(i).reward, r.reward) << "env " << i << " step " << t;
+      ASSERT_EQ(vec.result(i).truncated, t == 200);
+      if (t == 200) {
+        EXPECT_EQ(std::vector<float>(vec.final_obs(i).begin(), vec.final_obs(i).end()),
+                  ref_obs[i]);
+      } else {
+        ASSERT_EQ(std::vector<float>(vec.obs(i).begin(), vec.obs(i).end()), ref_obs[i]);
+      }
+    }
+  }
+  EXPECT_EQ(vec.env(0).elapsed_steps(), 0);  // reset after the time limit
+}
+
 }  // namespace
 }  // namespace xrl::envs
