@@ -1,0 +1,384 @@
+"""xrl.Client: the calls of xrld's EnvironmentService, JobService and ArtifactService."""
+import io
+import os
+
+import grpc
+
+from xrl import _files, _messages, errors
+from xrl.job import Job
+from xrl.tree import Tree
+from xrl.v1 import (artifacts_pb2, artifacts_pb2_grpc, environment_pb2, environment_pb2_grpc,
+                    jobs_pb2, jobs_pb2_grpc)
+
+DEFAULT_TARGET = "127.0.0.1:50051"
+# The environments of the paper, what xrlctl's `--env all` means.
+PAPER_ENVS = ("CartPole-v1", "MountainCar-v0", "Acrobot-v1")
+# The server refuses uploads above 256 MiB (ArtifactService.UploadDataset).
+MAX_UPLOAD_BYTES = 256 << 20
+# Downloads are abandoned past this size (xrlctl's limit).
+MAX_DOWNLOAD_BYTES = 1 << 30
+_CHUNK_BYTES = 1 << 20
+# A PEM bundle of root certificates is a few hundred KiB at most.
+_MAX_PEM_BYTES = 4 << 20
+
+_STUDENTS = {"tree": jobs_pb2.STUDENT_TREE, "logreg": jobs_pb2.STUDENT_LOGREG}
+_METHODS = {"bc": jobs_pb2.METHOD_BC, "dagger": jobs_pb2.METHOD_DAGGER,
+            "viper": jobs_pb2.METHOD_VIPER, "tune": jobs_pb2.METHOD_TUNE}
+_VIEWS = {"basic": jobs_pb2.JOB_VIEW_BASIC, "full": jobs_pb2.JOB_VIEW_FULL}
+
+
+def _choice(value, choices, enum, what):
+    """An enum value from its short name ("dagger"), full name ("METHOD_DAGGER") or number."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        if value in enum.values():
+            return value
+    elif isinstance(value, str):
+        if value.lower() in choices:
+            return choices[value.lower()]
+        if value in enum.keys():
+            return enum.Value(value)
+    raise errors.InvalidArgument(f"{what} {value!r} is not one of {', '.join(choices)}")
+
+
+def job_id(ref):
+    """The id of a job reference: an xrl.Job or an id string."""
+    if isinstance(ref, Job):
+        return ref.id
+    if isinstance(ref, str):
+        return ref
+    raise TypeError(f"a job reference is an xrl.Job or a job id, not {type(ref).__name__}")
+
+
+def _read_text_file(path, limit, what):
+    with open(path, "rb") as f:
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise errors.InvalidArgument(f"{what} {path!r} is larger than {limit} bytes")
+    return data
+
+
+class Client:
+    """A connection to xrld.
+
+    target: "HOST:PORT" (default $XRL_SERVER, else 127.0.0.1:50051). token / token_file: the
+    bearer token of a server started with --auth-token-file (token_file default
+    $XRL_TOKEN_FILE; its first line is the token). tls_ca: a PEM file of the certificate(s) to
+    trust for a server started with --tls-cert (default $XRL_TLS_CA); plaintext without it.
+    timeout: seconds allowed to each call (None: no deadline); watching and waiting take their
+    own timeouts.
+
+    Wherever a job is referred to, an xrl.Job or its id is accepted. Failed calls raise the
+    xrl.Error subclass of their gRPC status (xrl.InvalidArgument, xrl.NotFound, ...), carrying
+    the server's message. A Client may be shared by threads; close() it (or use `with`).
+    """
+
+    def __init__(self, target=None, token=None, token_file=None, tls_ca=None, timeout=None):
+        self.target = target or os.environ.get("XRL_SERVER") or DEFAULT_TARGET
+        if token is None:
+            token_file = token_file or os.environ.get("XRL_TOKEN_FILE") or None
+            if token_file:
+                text = _read_text_file(token_file, 64 << 10, "token_file").decode("utf-8")
+                token = text.split("\n", 1)[0].strip()
+                if not token:
+                    raise errors.InvalidArgument(f"token_file {token_file!r} is empty")
+        self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
+        self.timeout = timeout
+        options = [
+            # Fail fast (UNAVAILABLE) when xrld is not running instead of retrying.
+            ("grpc.enable_retries", 0),
+            # A full-view job (a frontier pipeline's result) can pass gRPC's 4 MiB default.
+            ("grpc.max_receive_message_length", 64 << 20),
+        ]
+        tls_ca = tls_ca or os.environ.get("XRL_TLS_CA") or None
+        if tls_ca:
+            pem = tls_ca if isinstance(tls_ca, bytes) else _read_text_file(
+                tls_ca, _MAX_PEM_BYTES, "tls_ca")
+            credentials = grpc.ssl_channel_credentials(root_certificates=pem)
+            self._channel = grpc.secure_channel(self.target, credentials, options)
+        else:
+            self._channel = grpc.insecure_channel(self.target, options)
+        self._env = environment_pb2_grpc.EnvironmentServiceStub(self._channel)
+        self._jobs = jobs_pb2_grpc.JobServiceStub(self._channel)
+        self._artifacts = artifacts_pb2_grpc.ArtifactServiceStub(self._channel)
+
+    def close(self):
+        self._channel.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self):
+        return f"Client(target={self.target!r})"
+
+    # -- plumbing ------------------------------------------------------------------------------
+    def _call(self, rpc, request, timeout=None):
+        try:
+            return rpc(request, timeout=timeout or self.timeout, metadata=self._metadata)
+        except grpc.RpcError as e:
+            raise errors.from_rpc_error(e, self.target) from None
+
+    def _submit(self, **spec):
+        request = jobs_pb2.SubmitJobRequest(spec=jobs_pb2.JobSpec(**spec))
+        return Job(self, self._call(self._jobs.SubmitJob, request))
+
+    def _get_job_message(self, id_, view="full"):
+        request = jobs_pb2.GetJobRequest(id=id_, view=_choice(view, _VIEWS, jobs_pb2.JobView,
+                                                              "view"))
+        return self._call(self._jobs.GetJob, request)
+
+    def _cancel_job_message(self, id_):
+        return self._call(self._jobs.CancelJob, jobs_pb2.CancelJobRequest(id=id_))
+
+    def _watch_call(self, id_, timeout):
+        """The WatchJob stream (a grpc call: iterate it, cancel() it)."""
+        return self._jobs.WatchJob(jobs_pb2.WatchJobRequest(id=id_), timeout=timeout,
+                                   metadata=self._metadata)
+
+    # -- environments --------------------------------------------------------------------------
+    def envs(self):
+        """Every registered environment (xrl.v1.EnvironmentSpec: id, spaces, num_actions,
+        max_episode_steps, reward_threshold, observation/action names)."""
+        response = self._call(self._env.ListEnvironments, environment_pb2.ListEnvironmentsRequest())
+        return list(response.environments)
+
+    # -- jobs ----------------------------------------------------------------------------------
+    def train(self, env_id, seed=0, timesteps=None, config=None):
+        """Submits a PPO teacher's training. timesteps None: the preset's (CartPole-v1 100k,
+        the others 1M). config: PpoOverrides fields as a dict ({"n_epochs": 10}) or message."""
+        spec = jobs_pb2.TrainSpec(env_id=env_id, seed=seed)
+        if timesteps is not None:
+            spec.timesteps = timesteps
+        spec.config.CopyFrom(_messages.from_value(config, jobs_pb2.PpoOverrides, "train config"))
+        return self._submit(train=spec)
+
+    def collect(self, teacher, steps=None, seed=None):
+        """Submits the recording of a dataset by a trained teacher (a train job). steps None:
+        the server's default (10000); seed None: the server's (20000)."""
+        spec = jobs_pb2.CollectSpec(teacher=job_id(teacher))
+        if steps is not None:
+            spec.steps = steps
+        if seed is not None:
+            spec.seed = seed
+        return self._submit(collect=spec)
+
+    def distill(self, dataset, student="tree", max_depth=None, method="bc", *, iterations=None,
+                steps_per_iteration=None, budget=None, search_episodes=None, tree=None,
+                logreg=None, dagger=None, tune=None):
+        """Submits the fitting of a student to a dataset (a collect or upload job).
+
+        student: "tree" or "logreg". method: "bc", "dagger", "viper" (collect datasets only) or
+        "tune" (trees). max_depth: the tree's (None: the server's default, 3). iterations and
+        steps_per_iteration: DAgger/VIPER rounds; budget and search_episodes: tuning. tree,
+        logreg, dagger, tune: the full option messages (TreeOptions, ...) as dicts or messages;
+        the keyword arguments above override them.
+        """
+        student_value = _choice(student, _STUDENTS, jobs_pb2.Student, "student")
+        method_value = _choice(method, _METHODS, jobs_pb2.Method, "method")
+        spec = jobs_pb2.DistillSpec(dataset=job_id(dataset), student=student_value,
+                                    method=method_value)
+        tree_options = _messages.from_value(tree, jobs_pb2.TreeOptions, "distill tree")
+        if max_depth is not None:
+            tree_options.max_depth = max_depth
+        dagger_options = _messages.from_value(dagger, jobs_pb2.DaggerOptions, "distill dagger")
+        if iterations is not None:
+            dagger_options.iterations = iterations
+        if steps_per_iteration is not None:
+            dagger_options.steps_per_iteration = steps_per_iteration
+        tune_options = _messages.from_value(tune, jobs_pb2.TuneOptions, "distill tune")
+        if budget is not None:
+            tune_options.budget = budget
+        if search_episodes is not None:
+            tune_options.search_episodes = search_episodes
+        # Only the options given are sent: the server refuses, e.g., tree options of a logreg.
+        for name, options, given in (("tree", tree_options, tree is not None),
+                                     ("dagger", dagger_options, dagger is not None),
+                                     ("tune", tune_options, tune is not None)):
+            if given or options.ListFields():
+                getattr(spec, name).CopyFrom(options)
+        if logreg is not None:
+            spec.logreg.CopyFrom(_messages.from_value(logreg, jobs_pb2.LogRegOptions,
+                                                      "distill logreg"))
+        return self._submit(distill=spec)
+
+    def evaluate(self, policy, episodes=None, seed=None):
+        """Submits the evaluation of a teacher or student (a train or distill job) over whole
+        episodes. episodes None: the server's default (100); seed None: the server's (10000)."""
+        spec = jobs_pb2.EvaluateSpec(policy=job_id(policy))
+        if episodes is not None:
+            spec.episodes = episodes
+        if seed is not None:
+            spec.seed = seed
+        return self._submit(evaluate=spec)
+
+    def pipeline(self, envs=PAPER_ENVS, seed=0, timesteps=None, steps=None, episodes=None,
+                 depths=None, methods=None, logreg=None, command=None):
+        """Submits the paper's whole experiment (xrlctl pipeline): per environment a teacher,
+        its dataset, trees of each depth (default 1-4) by each method (default bc) and a
+        logistic regression (logreg=False: none), all evaluated; then the report.
+        envs: an id, "all" (the paper's three) or a sequence of ids. None arguments take the
+        server's defaults."""
+        env_ids = [envs] if isinstance(envs, str) else list(envs)
+        env_ids = [e for env in env_ids for e in (PAPER_ENVS if env == "all" else (env,))]
+        spec = jobs_pb2.PipelineSpec(env_ids=env_ids, seed=seed)
+        for name, value in (("timesteps", timesteps), ("steps", steps), ("episodes", episodes),
+                            ("logreg", logreg), ("command", command)):
+            if value is not None:
+                setattr(spec, name, value)
+        spec.depths.extend(depths or ())
+        spec.methods.extend(_choice(m, _METHODS, jobs_pb2.Method, "method")
+                            for m in (methods or ()))
+        return self._submit(pipeline=spec)
+
+    def job(self, job, view="full"):
+        """The job now (GetJob); view "full" (default) or "basic"."""
+        return Job(self, self._get_job_message(job_id(job), view))
+
+    def jobs(self, kind=None, state=None, parent=None, view="basic", page_size=None):
+        """Iterates over the jobs in submission order, filtered (kind "train", ...; state
+        "RUNNING", ...; parent: a pipeline), following every page of ListJobs."""
+        request = jobs_pb2.ListJobsRequest(kind=kind or "",
+                                           view=_choice(view, _VIEWS, jobs_pb2.JobView, "view"))
+        if state is not None:
+            states = {name: jobs_pb2.JobState.Value(name) for name in jobs_pb2.JobState.keys()
+                      if name != "JOB_STATE_UNSPECIFIED"}
+            request.state = _choice(state, {k.lower(): v for k, v in states.items()},
+                                    jobs_pb2.JobState, "state")
+        if parent is not None:
+            request.parent = job_id(parent)
+        if page_size is not None:
+            request.page_size = page_size
+        while True:
+            response = self._call(self._jobs.ListJobs, request)
+            for message in response.jobs:
+                yield Job(self, message)
+            if not response.next_page_token:
+                return
+            request.page_token = response.next_page_token
+
+    def cancel(self, job):
+        """CancelJob (best effort); the Job as the server answered."""
+        return Job(self, self._cancel_job_message(job_id(job)))
+
+    def delete(self, job):
+        """Removes a finished job and its artifact."""
+        self._call(self._jobs.DeleteJob, jobs_pb2.DeleteJobRequest(id=job_id(job)))
+
+    # -- artifacts -----------------------------------------------------------------------------
+    def upload_dataset(self, data, env_id):
+        """Uploads a dataset as an "upload" job (already SUCCEEDED) that distill accepts.
+
+        data: a CSV file's path (obs_0..obs_{k-1},action[,episode][,value][,prob_*]) or a pandas
+        DataFrame with those columns (written with every float in round-trip form, so float32
+        observations arrive bit for bit)."""
+        if hasattr(data, "to_csv") and hasattr(data, "columns"):
+            frame = data.copy()
+            for column in frame.columns:
+                if frame[column].dtype.kind == "f":
+                    frame[column] = frame[column].astype("float64")
+            buffer = io.StringIO()
+            frame.to_csv(buffer, index=False, lineterminator="\n")
+            source = io.BytesIO(buffer.getvalue().encode("utf-8"))
+            size = source.getbuffer().nbytes
+        else:
+            path = os.fspath(data)
+            size = os.path.getsize(path)
+            source = open(path, "rb")  # noqa: SIM115 - closed below
+        try:
+            if size > MAX_UPLOAD_BYTES:
+                raise errors.ResourceExhausted(
+                    f"dataset of {size} bytes is above the server's limit of {MAX_UPLOAD_BYTES}")
+
+            def chunks():
+                yield artifacts_pb2.UploadDatasetChunk(env_id=env_id,
+                                                       data=source.read(_CHUNK_BYTES))
+                while True:
+                    block = source.read(_CHUNK_BYTES)
+                    if not block:
+                        return
+                    yield artifacts_pb2.UploadDatasetChunk(data=block)
+
+            return Job(self, self._call(self._artifacts.UploadDataset, chunks()))
+        finally:
+            source.close()
+
+    def rules(self, student, format="json"):  # noqa: A002 - the API's name
+        """A distilled tree's rules: format "json" gives an xrl.Tree (the nested dict, with
+        .predict(obs)); "text" (export_text style) and "dot" (Graphviz) give the str."""
+        request = artifacts_pb2.GetRulesRequest(id=job_id(student), format=format)
+        response = self._call(self._artifacts.GetRules, request)
+        if response.format == "json":
+            return Tree.from_json(response.content)
+        return response.content
+
+    def explain(self, policy, obs):
+        """Why a teacher or student chooses its action for one observation (float32 values in
+        the environment's units): an xrl.v1.Explanation (action, probabilities, the tree's path
+        / the logistic regression's contributions / the teacher's sensitivities,
+        counterfactuals). xrl.to_dict() turns it into a dict."""
+        request = artifacts_pb2.ExplainRequest(id=job_id(policy),
+                                               observation=[float(v) for v in obs])
+        return self._call(self._artifacts.Explain, request).explanation
+
+    def regions(self, student, where="", action=None):
+        """The tree's leaves (boxes) meeting a query box ("Pole Angle>0.1,Pole Angular
+        Velocity<=0"), and with `action` whether the tree ever chooses it there: an
+        xrl.v1.QueryRegionsResponse."""
+        request = artifacts_pb2.QueryRegionsRequest(id=job_id(student), where=where)
+        if action is not None:
+            request.action = action
+        return self._call(self._artifacts.QueryRegions, request)
+
+    def download(self, job, path=None, overwrite=False):
+        """A job's artifact file (JSON: model, dataset or report bundle): its bytes, or with
+        `path` written there (an existing file only replaced when `overwrite`); returns path."""
+        content = self._download_bytes(job_id(job))
+        if path is None:
+            return content
+        _files.write_file(path, content, overwrite=overwrite)
+        return os.fspath(path)
+
+    def _download_bytes(self, id_, max_bytes=MAX_DOWNLOAD_BYTES):
+        call = self._artifacts.DownloadArtifact(artifacts_pb2.DownloadArtifactRequest(id=id_),
+                                                timeout=self.timeout, metadata=self._metadata)
+        parts, size, total = [], 0, None
+        try:
+            for chunk in call:
+                if total is None:
+                    total = chunk.total_size
+                size += len(chunk.data)
+                if total > max_bytes or size > max_bytes:
+                    raise errors.ResourceExhausted(
+                        f"artifact {id_} is larger than {max_bytes} bytes")
+                parts.append(chunk.data)
+        except grpc.RpcError as e:
+            raise errors.from_rpc_error(e, self.target) from None
+        finally:
+            call.cancel()
+        if total is not None and size != total:
+            raise errors.DataLoss(f"download of {id_} ended early ({size} of {total} bytes)")
+        return b"".join(parts)
+
+    def report(self, pipeline, out_dir, overwrite=False):
+        """Downloads a SUCCEEDED pipeline's report bundle into out_dir (created) and returns the
+        paths written, index.html first. The bundle's names are checked as xrlctl checks them:
+        no path leaves out_dir, no symlink inside it is followed, nothing is written unless all
+        pass, existing files are replaced only when `overwrite`."""
+        job = pipeline if isinstance(pipeline, Job) else self.job(pipeline)
+        if job.kind != "pipeline":
+            raise errors.FailedPrecondition(
+                f"job {job.id} is a {job.kind} job, not a pipeline: it has no report bundle")
+        if job.state != "SUCCEEDED" or not job.message.HasField("response"):
+            job = self.job(job.id)
+        if job.state != "SUCCEEDED":
+            raise errors.FailedPrecondition(
+                f"pipeline {job.id} is {job.state}: it has no report bundle")
+        written = _files.write_bundle(self._download_bytes(job.id), out_dir, overwrite=overwrite)
+        listed = set(job.result.files)
+        if listed != set(written):
+            raise errors.DataLoss(
+                f"the report bundle's {len(written)} files differ from the {len(listed)} the "
+                f"pipeline's result lists (written to {os.fspath(out_dir)} all the same)")
+        return [os.path.join(os.fspath(out_dir), p) for p in written]
