@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every build, test and run dependency of xrl from Debian 12's archive: the report
-# renders plots with gnuplot and trees with Graphviz; its test opens the page in headless Chromium.
+# renders plots with gnuplot and trees with Graphviz; its test opens the page in headless Chromium;
+# the Python client uses Debian's grpcio and protobuf, its tests pytest, pandas and nbconvert.
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 set -euo pipefail
 
@@ -11,6 +12,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libsqlite3-dev openssl python3
   gnuplot-nox graphviz fonts-dejavu-core chromium
+  # The Python client (client/python) and its tests: scripts/python_client.sh, tests/python.
+  python3-grpcio python3-protobuf python3-venv python3-setuptools python3-wheel python3-pytest
+  python3-numpy python3-pandas python3-matplotlib python3-tqdm
+  jupyter-nbconvert python3-nbformat python3-ipykernel
 )
 
 missing=()
