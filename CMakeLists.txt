@@ -28,6 +28,9 @@ find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# Debian's libonnx-dev ships a CMake config with the targets onnx and onnx_proto (no ONNX::
+# namespace; ONNX_ML=1 and ONNX_NAMESPACE=onnx come with them). Only core/export links them.
+find_package(ONNX 1.12 CONFIG REQUIRED)
 
 # Project-wide compile flags live on an interface target that every xrl target links.
 add_library(xrl_build_flags INTERFACE)

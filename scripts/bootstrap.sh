@@ -2,6 +2,7 @@
 # Installs every build, test and run dependency of xrl from Debian 12's archive: the report
 # renders plots with gnuplot and trees with Graphviz; its test opens the page in headless Chromium;
 # the Python client uses Debian's grpcio and protobuf, its tests pytest, pandas and nbconvert.
+# Student exports build ONNX models with libonnx-dev, checked by Debian's python3-onnx and numpy.
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 set -euo pipefail
 
@@ -11,6 +12,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsqlite3-dev openssl python3
+  libonnx-dev python3-onnx
   gnuplot-nox graphviz fonts-dejavu-core chromium
   # The Python client (client/python) and its tests: scripts/python_client.sh, tests/python.
   python3-grpcio python3-protobuf python3-venv python3-setuptools python3-wheel python3-pytest

@@ -65,6 +65,26 @@ xrl_add_test(core_tune_test LABEL unit
     core/tune/tune_tree_test.cc
   LIBS xrl_core)
 
+xrl_add_test(core_export_test LABEL unit
+  SOURCES
+    core/export/c_export_test.cc
+    core/export/float32_threshold_test.cc
+    core/export/onnx_export_test.cc
+    core/export/report_exports_test.cc
+    core/report/report_fixtures.cc
+  LIBS xrl_export)
+
+# The ONNX and C exports checked by code that shares nothing with xrl: Debian's onnx 1.12 checker,
+# a numpy evaluator of the ai.onnx.ml classifiers and the system C compiler, against xrl's labels
+# from this helper. /usr/bin/python3 explicitly: Debian's python3-onnx and python3-numpy live there.
+add_executable(xrl_export_check core/export/export_check_main.cc)
+target_include_directories(xrl_export_check PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(xrl_export_check PRIVATE xrl_export xrl_build_flags)
+add_test(NAME core_export.onnx_c_independent
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/export/onnx_c_independent_test.py
+    $<TARGET_FILE:xrl_export_check> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(core_export.onnx_c_independent PROPERTIES LABELS unit TIMEOUT 300)
+
 xrl_add_test(core_report_test LABEL unit
   SOURCES
     core/report/agent_selection_test.cc

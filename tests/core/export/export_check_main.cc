@@ -1,0 +1,151 @@
+// Test helper for tests/core/export/onnx_c_independent_test.py: fits a student with xrl and
+// writes it in every form, and labels observations with xrl's own Act().
+//
+//   xrl_export_check fit ENV STUDENT DATASET_CSV|- OUT_DIR
+//     STUDENT: tree-d<1..8>, logreg or logreg-std (standardised). DATASET_CSV "-": 10,000 steps
+//     of a hand-written controller (for environments without a reference dataset). Writes
+//     OUT_DIR/model.json (the xrl artifact), model.onnx, model.c (xrl_policy_check) and
+//     dataset.csv (the training data).
+//   xrl_export_check label MODEL_JSON OBS_FILE
+//     OBS_FILE: one observation a line, whitespace-separated float32 decimals (read exactly with
+//     strtof). Prints xrl's action per line.
+// Exit code 0 ok, 1 failure (message on stderr), 2 usage.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/data/collector.h"
+#include "core/data/dataset_io.h"
+#include "core/envs/registry.h"
+#include "core/export/c_export.h"
+#include "core/export/onnx_export.h"
+#include "core/students/cart.h"
+#include "core/students/logistic_regression.h"
+#include "core/students/policy_file.h"
+#include "core/util/file_io.h"
+
+namespace {
+
+using xrl::data::Dataset;
+
+// Acrobot: torque in the direction of the first joint's angular velocity, damped by the second's;
+// MountainCar: push along the velocity; CartPole: push towards where the pole falls.
+class Controller final : public xrl::rl::Policy {
+ public:
+  explicit Controller(std::string env_id, int obs_dim, int num_actions)
+      : env_id_(std::move(env_id)), obs_dim_(obs_dim), num_actions_(num_actions) {}
+  const std::string& env_id() const override { return env_id_; }
+  int obs_dim() const override { return obs_dim_; }
+  int num_actions() const override { return num_actions_; }
+  int Act(std::span<const float> o) const override {
+    if (env_id_ == "Acrobot-v1") {
+      const float s = o[4] - 0.3f * o[5];
+      return s > 0.05f ? 2 : (s < -0.05f ? 0 : 1);
+    }
+    if (env_id_ == "MountainCar-v0") return o[1] > 0.0f ? 2 : 0;
+    return o[2] + 0.5f * o[3] > 0.0f ? 1 : 0;
+  }
+
+ private:
+  std::string env_id_;
+  int obs_dim_;
+  int num_actions_;
+};
+
+int Fail(const absl::Status& s, const std::string& what) {
+  std::cerr << "xrl_export_check: " << what << ": " << s << "\n";
+  return 1;
+}
+
+absl::StatusOr<Dataset> LoadData(const std::string& env_id, const std::string& csv) {
+  if (csv != "-") return xrl::data::ReadCsv(csv, env_id);
+  // A throwaway spec-sized controller: the dimensions come from a reference-free collection.
+  absl::StatusOr<std::unique_ptr<xrl::envs::Env>> env = xrl::envs::MakeEnv(env_id);
+  if (!env.ok()) return env.status();
+  const Controller controller(env_id, (*env)->spec().obs_dim(), (*env)->spec().num_actions());
+  return xrl::data::Collect(controller, {.steps = 10000, .seed = 20000});
+}
+
+int Fit(const std::string& env_id, const std::string& student, const std::string& csv,
+        const std::string& out_dir) {
+  absl::StatusOr<Dataset> data = LoadData(env_id, csv);
+  if (!data.ok()) return Fail(data.status(), "dataset");
+  nlohmann::json artifact;
+  std::string onnx_bytes, c_text;
+  if (student.rfind("tree-d", 0) == 0) {
+    xrl::students::CartOptions options;
+    options.max_depth = std::atoi(student.c_str() + 6);
+    absl::StatusOr<xrl::students::DecisionTree> tree = xrl::students::FitCart(*data, options);
+    if (!tree.ok()) return Fail(tree.status(), "fit");
+    artifact = tree->ToJson();
+    absl::StatusOr<std::string> onnx = xrl::exports::TreeToOnnx(*tree);
+    absl::StatusOr<std::string> c = xrl::exports::TreeToC(*tree, "check");
+    if (!onnx.ok() || !c.ok()) return Fail(onnx.ok() ? c.status() : onnx.status(), "export");
+    onnx_bytes = *onnx;
+    c_text = *c;
+  } else if (student == "logreg" || student == "logreg-std") {
+    absl::StatusOr<xrl::students::LogisticRegression> model =
+        xrl::students::FitLogisticRegression(*data, {.standardize = student == "logreg-std"});
+    if (!model.ok()) return Fail(model.status(), "fit");
+    artifact = model->ToJson();
+    absl::StatusOr<std::string> onnx = xrl::exports::LogRegToOnnx(*model);
+    absl::StatusOr<std::string> c = xrl::exports::LogRegToC(*model, "check");
+    if (!onnx.ok() || !c.ok()) return Fail(onnx.ok() ? c.status() : onnx.status(), "export");
+    onnx_bytes = *onnx;
+    c_text = *c;
+  } else {
+    std::cerr << "xrl_export_check: unknown student " << student << "\n";
+    return 2;
+  }
+  for (const auto& [name, content] : std::vector<std::pair<std::string, std::string>>{
+           {"model.json", artifact.dump(1)},
+           {"model.onnx", onnx_bytes},
+           {"model.c", c_text},
+           {"dataset.csv", xrl::data::FormatCsv(*data)}}) {
+    if (absl::Status s = xrl::util::WriteFileAtomically(out_dir + "/" + name, content); !s.ok()) {
+      return Fail(s, name);
+    }
+  }
+  return 0;
+}
+
+int Label(const std::string& model_path, const std::string& obs_path) {
+  absl::StatusOr<std::unique_ptr<xrl::rl::Policy>> policy = xrl::students::LoadPolicy(model_path);
+  if (!policy.ok()) return Fail(policy.status(), model_path);
+  std::ifstream in(obs_path);
+  if (!in) return Fail(absl::NotFoundError("cannot open"), obs_path);
+  std::string line;
+  std::vector<float> obs;
+  std::ostringstream out;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    obs.clear();
+    std::istringstream fields(line);
+    std::string field;
+    while (fields >> field) obs.push_back(std::strtof(field.c_str(), nullptr));
+    if (static_cast<int>(obs.size()) != (*policy)->obs_dim()) {
+      return Fail(absl::InvalidArgumentError("wrong number of values"),
+                  obs_path + " line " + std::to_string(line_no));
+    }
+    out << (*policy)->Act(obs) << "\n";
+  }
+  std::cout << out.str();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 5 && args[0] == "fit") return Fit(args[1], args[2], args[3], args[4]);
+  if (args.size() == 3 && args[0] == "label") return Label(args[1], args[2]);
+  std::cerr << "usage: xrl_export_check fit ENV STUDENT DATASET_CSV|- OUT_DIR\n"
+               "       xrl_export_check label MODEL_JSON OBS_FILE\n";
+  return 2;
+}
