@@ -3,6 +3,7 @@ add_library(xrl_core STATIC
   random/pcg64.cc
   random/seed_sequence.cc
   data/collector.cc
+  data/continuous_dataset.cc
   data/dataset.cc
   data/dataset_io.cc
   envs/acrobot.cc
@@ -19,6 +20,7 @@ add_library(xrl_core STATIC
   eval/fidelity.cc
   explain/counterfactual.cc
   explain/decision_explanation.cc
+  explain/regression_tree_export.cc
   explain/regions.cc
   explain/tree_export.cc
   imitation/action_values.cc
@@ -46,7 +48,12 @@ add_library(xrl_core STATIC
   students/decision_tree.cc
   students/impurity.cc
   students/logistic_regression.cc
+  students/linear_regression.cc
   students/policy_file.cc
+  students/r_squared.cc
+  students/regression_cart.cc
+  students/regression_tree.cc
+  students/tree_nodes.cc
   tune/cmaes.cc
   tune/compact_tree.cc
   tune/exhaustive_depth2.cc

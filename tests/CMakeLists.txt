@@ -48,6 +48,8 @@ xrl_add_test(core_students_test LABEL unit
     core/students/impurity_test.cc
     core/students/logistic_regression_test.cc
     core/students/policy_file_test.cc
+    core/students/regression_cart_test.cc
+    core/students/regression_reference_test.cc
     core/util/json_reader_test.cc
   LIBS xrl_core)
 

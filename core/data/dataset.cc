@@ -16,6 +16,10 @@ std::vector<int> Dataset::ClassCounts() const {
 absl::Status Dataset::Validate() const {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
+  if ((*spec)->continuous_actions()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(env_id, " has continuous actions: its datasets are ContinuousDatasets"));
+  }
   if (obs_dim != (*spec)->obs_dim() || num_actions != (*spec)->num_actions()) {
     return absl::InvalidArgumentError(absl::StrCat("dataset dimensions (", obs_dim, " obs, ",
                                                    num_actions, " actions) do not match ", env_id));

@@ -78,6 +78,10 @@ bool ParseNumber(absl::string_view cell, double* out) {
 absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env_id) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
+  if ((*spec)->continuous_actions()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        env_id, " has continuous actions: read its CSV with ParseContinuousCsv"));
+  }
   Dataset d;
   d.env_id = env_id;
   d.obs_dim = (*spec)->obs_dim();
@@ -137,6 +141,102 @@ absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env
   }
   if (d.size() == 0) return CsvError(2, 1, "no data rows");
   return d;
+}
+
+absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
+                                                     const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return spec.status();
+  if (!(*spec)->continuous_actions()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(env_id, " has discrete actions: read its CSV with ParseCsv"));
+  }
+  ContinuousDataset d;
+  d.env_id = env_id;
+  d.obs_dim = (*spec)->obs_dim();
+  d.action_dim = (*spec)->action_dim();
+  if (d.action_dim != 1) {
+    return absl::UnimplementedError("CSV datasets hold one action value per row");
+  }
+
+  std::vector<absl::string_view> lines = absl::StrSplit(text, '\n');
+  while (!lines.empty() && (lines.back().empty() || lines.back() == "\r")) lines.pop_back();
+  if (lines.empty()) return CsvError(1, 1, "empty file: a header and at least one row are needed");
+  std::string header_line(lines[0]);
+  if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
+  const std::vector<std::string> header = absl::StrSplit(header_line, ',');
+  // One pseudo-class so that a stray prob_0 column parses as one column and is refused below.
+  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, /*num_actions=*/1);
+  if (!layout.ok()) return layout.status();
+  if (layout->prob0 >= 0) {
+    return CsvError(1, layout->prob0 + 1, "continuous-action datasets have no prob_ columns");
+  }
+
+  std::vector<double> cells(layout->columns);
+  for (size_t li = 1; li < lines.size(); ++li) {
+    const int line_no = static_cast<int>(li) + 1;
+    const std::vector<absl::string_view> row = absl::StrSplit(lines[li], ',');
+    if (static_cast<int>(row.size()) != layout->columns) {
+      return CsvError(line_no, std::min<int>(row.size(), layout->columns) + 1,
+                      absl::StrCat("expected ", layout->columns, " columns, found ", row.size()));
+    }
+    for (int j = 0; j < layout->columns; ++j) {
+      if (!ParseNumber(row[j], &cells[j])) {
+        return CsvError(line_no, j + 1,
+                        absl::StrCat("'", std::string(row[j]), "' is not a number"));
+      }
+      if (!std::isfinite(cells[j])) {
+        return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
+      }
+    }
+    for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
+    const double a = cells[d.obs_dim];
+    // Actions become float32: a value beyond float32's range would become infinite.
+    if (std::abs(a) > 3.4028234663852886e38) {
+      return CsvError(line_no, d.obs_dim + 1, "action is outside the float32 range");
+    }
+    d.actions.push_back(static_cast<float>(a));
+    if (layout->episode >= 0) {
+      const double e = cells[layout->episode];
+      if (e != std::floor(e) || e < 0 || e > 2147483647.0) {
+        return CsvError(line_no, layout->episode + 1, "episode must be a non-negative integer");
+      }
+      d.episode_ids.push_back(static_cast<int>(e));
+    }
+    if (layout->value >= 0) d.values.push_back(cells[layout->value]);
+  }
+  if (d.size() == 0) return CsvError(2, 1, "no data rows");
+  return d;
+}
+
+absl::StatusOr<ContinuousDataset> ReadContinuousCsv(const std::string& path,
+                                                    const std::string& env_id) {
+  absl::StatusOr<std::string> text = util::ReadFile(path);
+  if (!text.ok()) return text.status();
+  absl::StatusOr<ContinuousDataset> d = ParseContinuousCsv(*text, env_id);
+  if (!d.ok()) {
+    return absl::Status(d.status().code(), absl::StrCat(path, ": ", d.status().message()));
+  }
+  return d;
+}
+
+std::string FormatContinuousCsv(const ContinuousDataset& d) {
+  std::vector<std::string> header;
+  for (int j = 0; j < d.obs_dim; ++j) header.push_back(absl::StrCat("obs_", j));
+  header.push_back("action");
+  if (!d.episode_ids.empty()) header.push_back("episode");
+  if (!d.values.empty()) header.push_back("value");
+  std::string out = absl::StrJoin(header, ",") + "\n";
+  for (int i = 0; i < d.size(); ++i) {
+    for (int j = 0; j < d.obs_dim; ++j) {
+      absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.row(i)[j])), ",");
+    }
+    absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.action(i)[0])));
+    if (!d.episode_ids.empty()) absl::StrAppend(&out, ",", d.episode_ids[i]);
+    if (!d.values.empty()) absl::StrAppend(&out, ",", util::ShortestDouble(d.values[i]));
+    out += "\n";
+  }
+  return out;
 }
 
 absl::StatusOr<Dataset> ReadCsv(const std::string& path, const std::string& env_id) {

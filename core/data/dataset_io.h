@@ -7,6 +7,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
 
 namespace xrl::data {
@@ -17,6 +18,17 @@ namespace xrl::data {
 // non-numeric or non-finite cells, an action outside 0..A-1, a non-integer action, zero rows.
 absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env_id);
 absl::StatusOr<Dataset> ReadCsv(const std::string& path, const std::string& env_id);
+
+// Continuous-action environments (one action value): the header obs_0..obs_{d-1},action
+// [,episode][,value], as the regression reference datasets; the action is a float (read as
+// float32), otherwise rejected as ParseCsv rejects. A discrete environment's id is an
+// InvalidArgumentError pointing to ParseCsv (and the other way round).
+absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
+                                                     const std::string& env_id);
+absl::StatusOr<ContinuousDataset> ReadContinuousCsv(const std::string& path,
+                                                    const std::string& env_id);
+// The same header; values in shortest round-trip form (ParseContinuousCsv gives the same bits).
+std::string FormatContinuousCsv(const ContinuousDataset& d);
 
 // CSV with the header above; floats in shortest round-trip form, so ParseCsv gives back the same
 // bits.

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 #include "core/students/impurity.h"
+#include "core/students/tree_nodes.h"
 #include "core/util/json_reader.h"
 
 namespace xrl::students {
@@ -18,24 +19,10 @@ DecisionTree::DecisionTree(std::string env_id, int obs_dim, int num_actions,
       nodes_(std::move(nodes)),
       criterion_(std::move(criterion)) {}
 
-int DecisionTree::Leaf(std::span<const float> obs) const {
-  int i = 0;
-  while (!nodes_[i].is_leaf()) {
-    const TreeNode& n = nodes_[i];
-    i = static_cast<double>(obs[n.feature]) <= n.threshold ? n.left : n.right;
-  }
-  return i;
-}
+int DecisionTree::Leaf(std::span<const float> obs) const { return LeafOf(nodes_, obs); }
 
 std::vector<int> DecisionTree::Path(std::span<const float> obs) const {
-  std::vector<int> path = {0};
-  int i = 0;
-  while (!nodes_[i].is_leaf()) {
-    const TreeNode& n = nodes_[i];
-    i = static_cast<double>(obs[n.feature]) <= n.threshold ? n.left : n.right;
-    path.push_back(i);
-  }
-  return path;
+  return PathOf(nodes_, obs);
 }
 
 void DecisionTree::ActionProbabilities(std::span<const float> obs, std::span<double> probs) const {
@@ -45,37 +32,12 @@ void DecisionTree::ActionProbabilities(std::span<const float> obs, std::span<dou
   }
 }
 
-int DecisionTree::depth() const {
-  std::vector<int> d(nodes_.size(), 0);
-  int best = 0;
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    if (nodes_[i].is_leaf()) continue;
-    d[nodes_[i].left] = d[nodes_[i].right] = d[i] + 1;
-    best = std::max(best, d[i] + 1);
-  }
-  return best;
-}
+int DecisionTree::depth() const { return TreeDepth(nodes_); }
 
-int DecisionTree::num_leaves() const {
-  return static_cast<int>(
-      std::count_if(nodes_.begin(), nodes_.end(), [](const TreeNode& n) { return n.is_leaf(); }));
-}
+int DecisionTree::num_leaves() const { return CountLeaves(nodes_); }
 
 std::vector<double> DecisionTree::FeatureImportances() const {
-  std::vector<double> importance(obs_dim_, 0.0);
-  for (const TreeNode& n : nodes_) {
-    if (n.is_leaf()) continue;
-    const TreeNode& l = nodes_[n.left];
-    const TreeNode& r = nodes_[n.right];
-    importance[n.feature] += n.weighted_samples * n.impurity - l.weighted_samples * l.impurity -
-                             r.weighted_samples * r.impurity;
-  }
-  double total = 0.0;
-  for (double v : importance) total += v;
-  if (total > 0.0) {
-    for (double& v : importance) v /= total;
-  }
-  return importance;
+  return TreeFeatureImportances(nodes_, obs_dim_);
 }
 
 DecisionTree DecisionTree::MergeSameActionLeaves() const {
