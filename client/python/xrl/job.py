@@ -58,7 +58,8 @@ class Job:
     @property
     def spec(self):
         """The kind's spec as the server stored it (every default filled in), e.g. a TrainSpec."""
-        return getattr(self.message.spec, self.message.spec.WhichOneof("kind") or "train")
+        case = self.message.spec.WhichOneof("kind")
+        return getattr(self.message.spec, case) if case else None
 
     @property
     def metrics(self):
@@ -187,10 +188,11 @@ def _tqdm_class():
         return None
     if _in_notebook():
         try:
+            from tqdm.notebook import IProgress
             from tqdm.notebook import tqdm as notebook_tqdm
-            notebook_tqdm(total=0, disable=True)  # raises without ipywidgets
-            return notebook_tqdm
-        except Exception:  # noqa: BLE001 - fall back to the text bar
+            if IProgress is not None:  # None without ipywidgets: the text bar then
+                return notebook_tqdm
+        except ImportError:
             pass
     from tqdm.std import tqdm as text_tqdm
     return text_tqdm
