@@ -139,3 +139,10 @@ add_test(NAME integration.pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pipeline_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.pipeline PROPERTIES LABELS integration TIMEOUT 600)
+
+# The Python client (client/python) against the real xrld: tests/python/run_tests.sh installs the
+# package into a venv under the build dir (from Debian's /usr/bin/python3) and runs pytest there.
+add_test(NAME integration.python_client
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/run_tests.sh $<TARGET_FILE:xrld>
+    ${CMAKE_BINARY_DIR})
+set_tests_properties(integration.python_client PROPERTIES LABELS integration TIMEOUT 600)
