@@ -306,11 +306,14 @@ class Client:
 
     def rules(self, student, format="json"):  # noqa: A002 - the API's name
         """A distilled tree's rules: format "json" gives an xrl.Tree (the nested dict, with
-        .predict(obs)); "text" (export_text style) and "dot" (Graphviz) give the str."""
+        .predict(obs)); "text" (export_text style) and "dot" (Graphviz) give the str; a format
+        the server answers in binary (its `data` field, e.g. an ONNX model) gives the bytes."""
         request = artifacts_pb2.GetRulesRequest(id=job_id(student), format=format)
         response = self._call(self._artifacts.GetRules, request)
         if response.format == "json":
             return Tree.from_json(response.content)
+        if "data" in response.DESCRIPTOR.fields_by_name and response.data:
+            return response.data
         return response.content
 
     def explain(self, policy, obs):

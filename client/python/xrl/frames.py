@@ -125,7 +125,7 @@ def paper_table(pipeline):
     order = list(dict.fromkeys(paper["agent"]))
     table = paper.pivot(index="env_id", columns="agent", values="mean_return")
     table = table.reindex(index=list(dict.fromkeys(paper["env_id"])), columns=order)
-    table.columns.name = None
+    table.index.name = table.columns.name = None
     return table
 
 
