@@ -17,6 +17,7 @@ add_library(xrl_core STATIC
   envs/space.cc
   envs/vector_env.cc
   eval/evaluate.cc
+  eval/evaluate_continuous.cc
   eval/fidelity.cc
   explain/counterfactual.cc
   explain/decision_explanation.cc
@@ -39,6 +40,12 @@ add_library(xrl_core STATIC
   report/report_plan.cc
   rl/categorical.cc
   rl/gae.cc
+  rl/gaussian.cc
+  rl/gaussian_ppo_config.cc
+  rl/gaussian_ppo_loss.cc
+  rl/gaussian_ppo_teacher.cc
+  rl/gaussian_ppo_trainer.cc
+  rl/mlp_json.cc
   rl/ppo_config.cc
   rl/ppo_loss.cc
   rl/ppo_teacher.cc

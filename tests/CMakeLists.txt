@@ -28,6 +28,8 @@ xrl_add_test(core_rl_test LABEL unit
     core/nn/adam_test.cc
     core/nn/mlp_test.cc
     core/rl/gae_test.cc
+    core/rl/gaussian_ppo_trainer_test.cc
+    core/rl/gaussian_test.cc
     core/rl/ppo_config_test.cc
     core/rl/ppo_loss_test.cc
     core/rl/ppo_trainer_test.cc

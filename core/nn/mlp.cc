@@ -72,6 +72,18 @@ void BasicMlp<T>::InitOrthogonal(random::Pcg64& rng, double hidden_gain, double 
 }
 
 template <typename T>
+void BasicMlp<T>::InitUniformFanIn(random::Pcg64& rng) {
+  const int layers = static_cast<int>(sizes_.size()) - 1;
+  for (int l = 0; l < layers; ++l) {
+    const double bound = 1.0 / std::sqrt(static_cast<double>(sizes_[l]));
+    const int count = sizes_[l + 1] * sizes_[l] + sizes_[l + 1];  // weights, then biases
+    for (int i = 0; i < count; ++i) {
+      params_[WeightOffset(l) + i] = static_cast<T>(rng.Uniform(-bound, bound));
+    }
+  }
+}
+
+template <typename T>
 void BasicMlp<T>::Forward(const Eigen::Ref<const Matrix>& x, Matrix* out,
                           MlpCache<T>* cache) const {
   assert(x.rows() == input_dim());

@@ -53,6 +53,9 @@ class BasicMlp {
   // Orthogonal weights (rows or columns orthonormal, times the gain), zero biases:
   // `hidden_gain` for hidden layers, `output_gain` for the last (sqrt(2) and 0.01 / 1.0 in PPO).
   void InitOrthogonal(random::Pcg64& rng, double hidden_gain, double output_gain);
+  // PyTorch's default nn.Linear initialisation (what SB3 keeps with ortho_init=False): every
+  // weight and bias of a layer with fan-in f uniform on [-1/sqrt(f), 1/sqrt(f)].
+  void InitUniformFanIn(random::Pcg64& rng);
 
   // x: input_dim x n. Writes output_dim x n to *out. If `cache` is non-null, keeps what Backward
   // needs.

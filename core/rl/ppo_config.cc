@@ -56,8 +56,11 @@ absl::Status PpoConfig::Validate() const {
 }
 
 absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id) {
-  if (absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id); !spec.ok()) {
-    return spec.status();
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  if (!spec.ok()) return spec.status();
+  if ((*spec)->continuous_actions()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        env_id, " has continuous actions: its presets are GaussianPpoZooPreset/GaussianPpoPreset"));
   }
   PpoConfig c;  // the defaults are CartPole-v1's preset
   c.env_id = env_id;

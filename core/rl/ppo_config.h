@@ -70,7 +70,8 @@ struct PpoConfig {
 };
 
 // The tuned RL Baselines3 Zoo hyperparameters of `env_id` (CartPole-v1, MountainCar-v0,
-// Acrobot-v1), exactly, or NotFoundError listing the known ids.
+// Acrobot-v1), exactly, or NotFoundError listing the known ids (InvalidArgumentError for a
+// continuous-action environment: see gaussian_ppo_config.h).
 absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id);
 
 // xrl's default: the Zoo preset with the changes that make every seed reach the quality targets
@@ -79,7 +80,9 @@ absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id);
 // MountainCar and about -74 on Acrobot), and MountainCar-v0 trains on raw rewards (with reward
 // normalisation one seed in three stayed near -110 even with 10 epochs) and keeps the best of its
 // checkpoints evaluated every 10,000 steps on 50 episodes (seeds 50000+, disjoint from the
-// evaluation's 10000+). CartPole-v1 is the Zoo preset unchanged.
+// evaluation's 10000+). CartPole-v1 is the Zoo preset unchanged. The continuous-action
+// environments' presets, and the change MountainCarContinuous-v0 needs (checkpoint selection),
+// are GaussianPpoPreset's (gaussian_ppo_config.h).
 absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id);
 
 nlohmann::json ToJson(const PpoConfig& config);

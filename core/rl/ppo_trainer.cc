@@ -7,6 +7,8 @@
 #include <limits>
 #include <numeric>
 
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
 #include "core/envs/vector_env.h"
 #include "core/eval/evaluate.h"
 #include "core/nn/adam.h"
@@ -337,6 +339,10 @@ absl::StatusOr<TrainResult> TrainPpo(const PpoConfig& config,
                                      const std::function<void(const TrainProgress&)>& on_progress,
                                      const util::CancelToken* cancel) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
+  if ((*envs::FindEnv(config.env_id))->continuous_actions()) {  // found: Validate checked it
+    return absl::InvalidArgumentError(absl::StrCat(
+        "env_id: ", config.env_id, " has continuous actions: train it with TrainGaussianPpo"));
+  }
   absl::StatusOr<envs::VectorEnv> venv = envs::VectorEnv::Create(config.env_id, config.num_envs);
   if (!venv.ok()) return venv.status();
   Trainer trainer(config, *std::move(venv));

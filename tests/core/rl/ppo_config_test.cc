@@ -37,7 +37,8 @@ TEST(PpoConfigTest, ZooPresetsAreTheZoosHyperparameters) {
     EXPECT_EQ(c.eval_interval, 0);
   }
   EXPECT_EQ(mc.n_epochs, 4);
-  EXPECT_EQ(PpoZooPreset("Pendulum-v1").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(PpoZooPreset("Pong-v5").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(PpoZooPreset("Pendulum-v1").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 // xrl's presets differ from the Zoo's only where documented in ppo_config.h.
