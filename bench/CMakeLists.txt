@@ -10,6 +10,8 @@ target_link_libraries(ppo_bench PRIVATE xrl_core xrl_build_flags)
 # Gaussian PPO on the continuous environments (one long run per environment and seed).
 add_executable(gaussian_ppo_bench gaussian_ppo_bench.cc)
 target_link_libraries(gaussian_ppo_bench PRIVATE xrl_core xrl_build_flags)
+add_executable(continuous_bc_bench continuous_bc_bench.cc)
+target_link_libraries(continuous_bc_bench PRIVATE xrl_core xrl_build_flags)
 
 add_executable(students_bench students_bench.cc)
 target_link_libraries(students_bench PRIVATE xrl_core benchmark::benchmark xrl_build_flags)

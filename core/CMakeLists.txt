@@ -3,6 +3,7 @@ add_library(xrl_core STATIC
   random/pcg64.cc
   random/seed_sequence.cc
   data/collector.cc
+  data/continuous_collector.cc
   data/continuous_dataset.cc
   data/dataset.cc
   data/dataset_io.cc
@@ -16,6 +17,7 @@ add_library(xrl_core STATIC
   envs/registry.cc
   envs/space.cc
   envs/vector_env.cc
+  eval/continuous_fidelity.cc
   eval/evaluate.cc
   eval/evaluate_continuous.cc
   eval/fidelity.cc
@@ -25,6 +27,7 @@ add_library(xrl_core STATIC
   explain/regions.cc
   explain/tree_export.cc
   imitation/action_values.cc
+  imitation/continuous_dagger.cc
   imitation/dagger.cc
   nn/adam.cc
   nn/mlp.cc

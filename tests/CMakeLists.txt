@@ -40,6 +40,7 @@ xrl_add_test(core_students_test LABEL unit
   SOURCES
     core/data/collector_test.cc
     core/data/dataset_io_test.cc
+    core/eval/continuous_fidelity_test.cc
     core/eval/fidelity_test.cc
     core/explain/counterfactual_test.cc
     core/explain/decision_explanation_test.cc
@@ -58,6 +59,7 @@ xrl_add_test(core_students_test LABEL unit
 xrl_add_test(core_imitation_test LABEL unit
   SOURCES
     core/imitation/action_values_test.cc
+    core/imitation/continuous_dagger_test.cc
     core/imitation/dagger_test.cc
   LIBS xrl_core)
 
