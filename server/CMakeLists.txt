@@ -1,5 +1,7 @@
 # xrld: service implementations over core/, plus the server binary.
 find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 add_library(xrl_server_lib STATIC
   artifact_service.cc
@@ -18,6 +20,9 @@ add_library(xrl_server_lib STATIC
   jobs/register.cc
   jobs/train.cc
   jobs/upload.cc
+  local_artifact_store.cc
+  pg_connection.cc
+  pg_job_store.cc
   proto_convert.cc
   sqlite_job_store.cc
   server_options.cc
@@ -26,7 +31,7 @@ add_library(xrl_server_lib STATIC
 )
 target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_server_lib
-  PUBLIC xrl_core xrl_proto gRPC::grpc++ spdlog::spdlog SQLite::SQLite3
+  PUBLIC xrl_core xrl_export xrl_proto gRPC::grpc++ spdlog::spdlog SQLite::SQLite3 PkgConfig::LIBPQ
   PRIVATE xrl_build_flags)
 
 add_executable(xrld main.cc)

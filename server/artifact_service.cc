@@ -45,15 +45,15 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
   spec.mutable_upload()->set_env_id(env_id);
   spec.mutable_upload()->set_bytes(static_cast<int64_t>(csv.size()));
   absl::StatusOr<JobRecord> job =
-      jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<xrl::v1::JobResult> {
-        if (absl::Status s = artifacts_->Write(id, data::DatasetToJson(*d)); !s.ok()) return s;
-        xrl::v1::JobResult result;
-        xrl::v1::DatasetResult* r = result.mutable_upload();
+      jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<JobOutput> {
+        JobOutput out;
+        out.artifact = data::DatasetToJson(*d).dump();
+        xrl::v1::DatasetResult* r = out.result.mutable_upload();
         r->set_dataset(id);
         r->set_rows(d->size());
         r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
         for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
-        return result;
+        return out;
       });
   if (!job.ok()) return ToGrpcStatus(job.status());
   ToProto(*job, /*full=*/true, response);
@@ -166,35 +166,28 @@ grpc::Status ArtifactServiceImpl::DownloadArtifact(
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id(), /*full=*/false);
   if (!job.ok()) return ToGrpcStatus(job.status());
-  absl::StatusOr<std::string> path = artifacts_->PathFor(request->id());
-  if (!path.ok()) return ToGrpcStatus(path.status());
-  // Streamed from the file in chunks: the server never holds a whole artifact for a download.
-  std::ifstream in(*path, std::ios::binary | std::ios::ate);
-  if (!in) {
+  absl::StatusOr<int64_t> total = artifacts_->Size(request->id());
+  if (total.status().code() == absl::StatusCode::kNotFound) {
     return ToGrpcStatus(
         absl::NotFoundError(absl::StrCat("id: job ", request->id(), " (", job->kind, ", ",
                                          JobStateName(job->state), ") has no artifact")));
   }
-  const int64_t total = static_cast<int64_t>(in.tellg());
-  in.seekg(0);
-  constexpr size_t kChunk = 1 << 20;
-  std::string buffer(kChunk, '\0');
+  if (!total.ok()) return ToGrpcStatus(total.status());
+  // Streamed in chunks: the server never holds a whole artifact for a download.
+  constexpr int64_t kChunk = 1 << 20;
   int64_t sent = 0;
   do {
     if (context->IsCancelled()) break;
-    in.read(buffer.data(), static_cast<std::streamsize>(kChunk));
-    const std::streamsize n = in.gcount();
-    if (n <= 0 && sent > 0) break;
+    absl::StatusOr<std::string> data = artifacts_->ReadRange(request->id(), sent, kChunk);
+    if (!data.ok()) return ToGrpcStatus(data.status());
+    if (data->empty() && sent > 0) break;
     xrl::v1::ArtifactChunk chunk;
-    if (sent == 0) chunk.set_total_size(total);
-    chunk.set_data(buffer.data(), static_cast<size_t>(std::max<std::streamsize>(n, 0)));
-    if (!writer->Write(chunk)) break;
-    sent += std::max<std::streamsize>(n, 0);
-    if (n <= 0) break;
-  } while (sent < total);
-  if (in.bad()) {
-    return ToGrpcStatus(absl::InternalError(absl::StrCat("cannot read ", *path)));
-  }
+    if (sent == 0) chunk.set_total_size(*total);
+    sent += static_cast<int64_t>(data->size());
+    const bool last = data->empty();
+    *chunk.mutable_data() = *std::move(data);
+    if (!writer->Write(chunk) || last) break;
+  } while (sent < *total);
   return grpc::Status::OK;
 }
 

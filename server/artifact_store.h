@@ -1,7 +1,11 @@
-// Artifact files (models, datasets) under the data dir, one per producing job, written atomically.
+// Where job artifacts (teacher models, datasets, students, report bundles) are read from. One
+// artifact per producing job, immutable once its job has SUCCEEDED. Artifacts are written only by
+// the job store, together with the job's final state (JobStore::Finish / Insert), so a SUCCEEDED
+// job always has its artifact and a failed or superseded run never leaves one behind.
 #ifndef XRL_SERVER_ARTIFACT_STORE_H_
 #define XRL_SERVER_ARTIFACT_STORE_H_
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -9,25 +13,23 @@
 
 namespace xrl::server {
 
-// Thread-safe (each call touches one file; writes are temp file + fsync + rename).
+// Implementations are thread-safe.
 class ArtifactStore {
  public:
-  // `dir` must exist.
-  explicit ArtifactStore(std::string dir) : dir_(std::move(dir)) {}
+  virtual ~ArtifactStore() = default;
 
-  // dir/<job id>.json. The id is validated first, so a path never leaves the directory.
-  absl::StatusOr<std::string> PathFor(const std::string& job_id) const;
-  absl::Status Write(const std::string& job_id, const nlohmann::json& artifact) const;
-  // The file's bytes. NotFoundError only if the job has no artifact file; INTERNAL when it exists
-  // but cannot be read (permissions, I/O).
-  absl::StatusOr<std::string> ReadBytes(const std::string& job_id) const;
-  // ReadBytes parsed; DataLossError when the file is not valid JSON.
+  // The artifact's bytes. NotFoundError only if the job has no artifact; INTERNAL when it exists
+  // but cannot be read (permissions, I/O), UNAVAILABLE when the store cannot be reached.
+  virtual absl::StatusOr<std::string> ReadBytes(const std::string& job_id) const = 0;
+  // The artifact's size in bytes; errors as ReadBytes.
+  virtual absl::StatusOr<int64_t> Size(const std::string& job_id) const = 0;
+  // At most `max_bytes` bytes from `offset` (fewer at the end; empty past it); errors as
+  // ReadBytes. Downloads stream with it, so no whole artifact is held for one.
+  virtual absl::StatusOr<std::string> ReadRange(const std::string& job_id, int64_t offset,
+                                                int64_t max_bytes) const = 0;
+
+  // ReadBytes parsed as JSON; DataLossError when it is not valid JSON.
   absl::StatusOr<nlohmann::json> Read(const std::string& job_id) const;
-  // OK if there was nothing to remove.
-  absl::Status Remove(const std::string& job_id) const;
-
- private:
-  std::string dir_;
 };
 
 }  // namespace xrl::server

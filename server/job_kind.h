@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,19 @@ namespace xrl::server {
 struct JobContext {
   const util::CancelToken& cancel;
   std::function<void(double progress, const v1::JobMetrics& metrics)> report;
+};
+
+// What a run produces: its typed result and, for kinds that make one, the artifact (the model,
+// dataset or report bundle, as the bytes a download returns). The store commits both with the
+// job's end, in one transaction.
+struct JobOutput {
+  JobOutput() = default;
+  // A result without an artifact (evaluations make none).
+  JobOutput(v1::JobResult r) : result(std::move(r)) {}  // NOLINT(google-explicit-constructor)
+  JobOutput(v1::JobResult r, std::string a) : result(std::move(r)), artifact(std::move(a)) {}
+
+  v1::JobResult result;
+  std::optional<std::string> artifact;
 };
 
 // A spec with every default filled in, and the ids of the jobs whose artifacts it reads.
@@ -40,8 +54,8 @@ struct JobKind {
   // Null for kinds the server creates itself (uploads): submitting one is INVALID_ARGUMENT.
   std::function<absl::StatusOr<ValidatedSpec>(const v1::JobSpec& spec, const JobLookup& lookup)>
       validate;
-  // Runs a validated job on a worker thread and returns its result. Null with `validate`.
-  std::function<absl::StatusOr<v1::JobResult>(const JobRecord& job, JobContext& context)> run;
+  // Runs a validated job on a worker thread and returns its output. Null with `validate`.
+  std::function<absl::StatusOr<JobOutput>(const JobRecord& job, JobContext& context)> run;
 };
 
 // The kinds by name. Filled before the manager starts; read-only (and thread-safe) afterwards.

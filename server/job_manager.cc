@@ -32,6 +32,13 @@ absl::Status JobManagerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("coordinators = ", coordinators, " is out of range: allowed 1..64"));
   }
+  if (max_attempts < 1 || max_attempts > 100) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_attempts = ", max_attempts, " is out of range: allowed 1..100"));
+  }
+  if (renew_interval.count() < 1 || reap_interval.count() < 1 || poll_interval.count() < 1) {
+    return absl::InvalidArgumentError("renew, reap and poll intervals must be >= 1 ms");
+  }
   if (max_queued < 1 || max_queued > 1000000) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_queued = ", max_queued, " is out of range: allowed 1..1000000"));
@@ -46,21 +53,29 @@ JobManager::~JobManager() { Shutdown(); }
 
 absl::Status JobManager::Start() {
   if (absl::Status s = options_.Validate(); !s.ok()) return s;
-  // This server owns its store: whatever was running was interrupted by a stop or a crash.
-  absl::StatusOr<int> requeued = store_->RequeueRunning();
-  if (!requeued.ok()) return requeued.status();
-  if (*requeued > 0) spdlog::info("{} interrupted job(s) re-queued", *requeued);
+  if (!store_->shared()) {
+    // This server owns its store: whatever was running was interrupted by a stop or a crash.
+    absl::StatusOr<int> requeued = store_->RequeueRunning();
+    if (!requeued.ok()) return requeued.status();
+    if (*requeued > 0) spdlog::info("{} interrupted job(s) re-queued", *requeued);
+  }
   pool_kinds_[0] = kinds_->Names(/*coordinator=*/false);
   pool_kinds_[1] = kinds_->Names(/*coordinator=*/true);
   {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = false;
   }
+  store_->SetListener([this](const JobEvent& event) { OnStoreEvent(event); });
   const int workers = options_.workers > 0
                           ? options_.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(0); });
-  for (int i = 0; i < options_.coordinators; ++i) workers_.emplace_back([this] { WorkerLoop(1); });
+  if (options_.run_jobs) {
+    for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(0); });
+    for (int i = 0; i < options_.coordinators; ++i) {
+      workers_.emplace_back([this] { WorkerLoop(1); });
+    }
+  }
+  keeper_ = std::thread([this] { KeeperLoop(); });
   return absl::OkStatus();
 }
 
@@ -72,8 +87,87 @@ void JobManager::Shutdown() {
   }
   for (std::condition_variable& cv : work_cv_) cv.notify_all();
   change_cv_.notify_all();
+  keeper_cv_.notify_all();
   for (std::thread& t : workers_) t.join();
   workers_.clear();
+  if (keeper_.joinable()) keeper_.join();
+  store_->SetListener(nullptr);
+}
+
+void JobManager::OnStoreEvent(const JobEvent& event) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (event.kind == JobEvent::Kind::kCancelled) {
+    if (auto it = live_.find(event.job_id); it != live_.end() && !it->second.finishing) {
+      it->second.cancel_requested = true;
+      it->second.token->Cancel();
+    }
+  }
+  ++changes_;
+  change_cv_.notify_all();
+  if (event.kind == JobEvent::Kind::kQueued) {
+    for (int pool = 0; pool < 2; ++pool) {
+      ++submissions_[pool];
+      work_cv_[pool].notify_one();
+    }
+  }
+}
+
+void JobManager::RenewLiveRuns() {
+  std::vector<std::pair<std::string, int64_t>> runs;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [id, live] : live_) {
+      if (!live.finishing) runs.emplace_back(id, live.job.lease_epoch);
+    }
+  }
+  for (const auto& [id, epoch] : runs) {
+    absl::StatusOr<bool> cancel = store_->Renew(id, epoch);
+    if (!cancel.ok() && cancel.status().code() != absl::StatusCode::kAborted) {
+      // The store is unreachable: the run goes on, and the lease may lapse meanwhile.
+      spdlog::warn("job {}: cannot renew its lease: {}", id, cancel.status().ToString());
+      continue;
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = live_.find(id);
+    if (it == live_.end() || it->second.job.lease_epoch != epoch || it->second.finishing) continue;
+    if (!cancel.ok()) {
+      spdlog::warn("job {}: run {} lost its lease to another run; stopping it", id, epoch);
+      it->second.lease_lost = true;
+      it->second.token->Cancel();
+    } else if (*cancel) {
+      it->second.cancel_requested = true;
+      it->second.token->Cancel();
+    }
+  }
+}
+
+void JobManager::KeeperLoop() {
+  auto next_renew = std::chrono::steady_clock::now() + options_.renew_interval;
+  auto next_reap = std::chrono::steady_clock::now();
+  while (true) {
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      keeper_cv_.wait_until(lock, std::min(next_renew, next_reap), [&] { return stopping_; });
+      if (stopping_) return;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next_renew) {
+      RenewLiveRuns();
+      next_renew = now + options_.renew_interval;
+    }
+    if (now >= next_reap && store_->shared()) {
+      absl::StatusOr<int> reaped = store_->ReapExpired(options_.max_attempts);
+      if (!reaped.ok()) {
+        spdlog::warn("reaping expired leases: {}", reaped.status().ToString());
+      } else if (*reaped > 0) {
+        spdlog::info("{} job(s) whose server stopped renewing re-queued or failed", *reaped);
+        std::lock_guard<std::mutex> lock(mu_);
+        NotifyLocked(0);
+        NotifyLocked(1);
+      }
+      next_reap = now + options_.reap_interval;
+    }
+  }
 }
 
 void JobManager::NotifyLocked(int pool) {
@@ -116,7 +210,7 @@ absl::StatusOr<JobRecord> JobManager::SubmitValidated(const ValidatedSpec& spec,
   absl::StatusOr<JobRecord> stored;
   for (int attempt = 0; attempt < 4; ++attempt) {
     job.id = NewJobId();
-    stored = store_->Insert(job, spec.refs, options_.max_queued);
+    stored = store_->Insert(job, spec.refs, options_.max_queued, std::nullopt);
     if (stored.status().code() != absl::StatusCode::kAlreadyExists) break;
   }
   if (!stored.ok()) return stored.status();
@@ -127,22 +221,22 @@ absl::StatusOr<JobRecord> JobManager::SubmitValidated(const ValidatedSpec& spec,
 
 absl::StatusOr<JobRecord> JobManager::AddFinished(
     const v1::JobSpec& spec,
-    const std::function<absl::StatusOr<v1::JobResult>(const std::string& id)>& make_artifact) {
+    const std::function<absl::StatusOr<JobOutput>(const std::string& id)>& make_output) {
   JobRecord job;
-  // A fresh id: an artifact is written under it before the record exists.
+  // A fresh id: the output names it before the record exists.
   do {
     job.id = NewJobId();
   } while (store_->Get(job.id, /*full=*/false).ok());
-  absl::StatusOr<v1::JobResult> result = make_artifact(job.id);
-  if (!result.ok()) return result.status();
+  absl::StatusOr<JobOutput> output = make_output(job.id);
+  if (!output.ok()) return output.status();
   job.kind = KindName(spec);
   job.spec = spec;
   job.state = v1::SUCCEEDED;
   job.progress = 1.0;
-  job.result = *std::move(result);
+  job.result = std::move(output->result);
   job.create_time_ms = job.start_time_ms = job.end_time_ms = NowMs();
   job.version = 1;
-  absl::StatusOr<JobRecord> stored = store_->Insert(job, {}, 0);
+  absl::StatusOr<JobRecord> stored = store_->Insert(job, {}, 0, output->artifact);
   if (!stored.ok()) return stored.status();
   std::lock_guard<std::mutex> lock(mu_);
   NotifyLocked(-1);
@@ -189,16 +283,16 @@ absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
     it->second.token->Cancel();
     return it->second.job;
   }
-  // Invariant: workers claim under mu_, so a job not in live_ is not between claim and run.
-  absl::StatusOr<JobRecord> job = store_->CancelIfQueued(id);
+  // Invariant: workers claim under mu_, so a job not in live_ is not between claim and run here
+  // (a RUNNING one in a shared store runs on another server, which the store tells).
+  absl::StatusOr<JobRecord> job = store_->Cancel(id);
   if (job.ok() && job->state == v1::CANCELLED) NotifyLocked(-1);
   return job;
 }
 
-absl::Status JobManager::Delete(const std::string& id,
-                                const std::function<absl::Status()>& remove_artifact) {
+absl::Status JobManager::Delete(const std::string& id) {
   if (absl::Status s = ValidateJobId(id); !s.ok()) return s;
-  if (absl::Status s = store_->Delete(id, remove_artifact); !s.ok()) return s;
+  if (absl::Status s = store_->Delete(id); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(mu_);
   NotifyLocked(-1);
   return absl::OkStatus();
@@ -216,14 +310,22 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
     absl::StatusOr<JobRecord> job = Get(id, /*full=*/true);
     if (!job.ok() || job->version > after_version || job->done()) return job;
     std::unique_lock<std::mutex> lock(mu_);
+    // In a shared store a missed event (the listening connection was down) costs at most one
+    // poll interval.
+    const auto until =
+        store_->shared()
+            ? std::min(deadline, std::chrono::steady_clock::now() + options_.poll_interval)
+            : deadline;
     const bool changed =
-        change_cv_.wait_until(lock, deadline, [&] { return stopping_ || changes_ != seen; });
-    if (!changed || stopping_) {
+        change_cv_.wait_until(lock, until, [&] { return stopping_ || changes_ != seen; });
+    if (stopping_ || (!changed && std::chrono::steady_clock::now() >= deadline)) {
       lock.unlock();
       return Get(id, /*full=*/true);
     }
+    if (!changed) continue;
     // Any job's change wakes every watcher; one whose job is not running here reads the store at
     // most every 20 ms, so a busy training run does not turn watchers into a stream of reads.
+    // (A job running on another server wakes watchers through store events.)
     if (!live_.contains(id)) {
       change_cv_.wait_until(
           lock,
@@ -304,7 +406,7 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
                      }};
   spdlog::info("job {} ({}) started", id, job.kind);
   const JobKind* kind = kinds_->Find(job.kind);
-  absl::StatusOr<v1::JobResult> result =
+  absl::StatusOr<JobOutput> result =
       absl::InternalError(absl::StrCat("no runner for job kind '", job.kind, "'"));
   if (kind != nullptr && kind->run) {
     try {
@@ -322,14 +424,24 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
       spdlog::info("job {} interrupted by shutdown", id);
       return;
     }
+    if (live_.at(id).lease_lost) {
+      // Another run of the job owns it now; this one's end is not recorded.
+      live_.erase(id);
+      NotifyLocked(-1);
+      spdlog::warn("job {}: run {} ended after losing its lease; its result is discarded", id,
+                   epoch);
+      return;
+    }
     final = live_.at(id).job;
   }
+  std::optional<std::string> artifact;
   final.end_time_ms = NowMs();
   ++final.version;
   if (result.ok()) {
     final.state = v1::SUCCEEDED;
     final.progress = 1.0;
-    final.result = *std::move(result);
+    final.result = std::move(result->result);
+    artifact = std::move(result->artifact);
   } else if (result.status().code() == absl::StatusCode::kCancelled && token->cancelled()) {
     final.state = v1::CANCELLED;
     final.error = "cancelled while running";
@@ -347,8 +459,14 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
     std::lock_guard<std::mutex> lock(mu_);
     live_.at(id).finishing = true;
   }
-  if (absl::Status s = store_->Finish(final, epoch); !s.ok()) {
-    spdlog::error("job {}: cannot record its end: {}", id, s.ToString());
+  if (absl::Status s = store_->Finish(final, epoch, artifact); !s.ok()) {
+    if (s.code() == absl::StatusCode::kAborted) {
+      // Fencing: the job was claimed again (this server paused or lost the database past its
+      // lease), so this late result is rejected and the newer run's stands.
+      spdlog::warn("job {}: late result of run {} rejected: {}", id, epoch, s.ToString());
+    } else {
+      spdlog::error("job {}: cannot record its end: {}", id, s.ToString());
+    }
   }
   std::lock_guard<std::mutex> lock(mu_);
   live_.erase(id);

@@ -33,8 +33,18 @@ struct JobManagerOptions {
   // Progress is persisted at most this often (state changes always are); watchers on this server
   // see every report at once.
   std::chrono::milliseconds persist_interval{1000};
-  // Idle workers look at the queue at least this often (besides being woken by a submission).
+  // Idle workers look at the queue at least this often (besides being woken by a submission or
+  // a store event), and so do watchers of jobs that run on another server.
   std::chrono::milliseconds poll_interval{1000};
+  // False for an api-only server: it serves RPCs and runs no job (no worker or coordinator).
+  bool run_jobs = true;
+  // How often this server renews the claims of its runs (and learns of cancellations made on
+  // other servers); a third of the store's lease TTL.
+  std::chrono::milliseconds renew_interval{10000};
+  // How often a shared store's expired leases are reaped, and after how many claims a job whose
+  // server keeps dying fails (1..100).
+  std::chrono::milliseconds reap_interval{5000};
+  int max_attempts = 3;
 
   absl::Status Validate() const;
 };
@@ -49,7 +59,8 @@ class JobManager {
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
-  // Re-queues unfinished jobs and starts the workers.
+  // Re-queues unfinished jobs (a store owned by this server only; in a shared store the reaper
+  // takes over runs whose server died) and starts the workers and the lease keeper.
   absl::Status Start();
   // Stops the workers; running jobs are interrupted and stay RUNNING in the store, so the next
   // Start runs them again. Idempotent; also done by the destructor.
@@ -62,23 +73,24 @@ class JobManager {
   absl::StatusOr<JobRecord> Submit(const v1::JobSpec& spec, const std::string& parent = "");
   // Queues a spec that Validate() returned.
   absl::StatusOr<JobRecord> SubmitValidated(const ValidatedSpec& spec, const std::string& parent);
-  // Records a job that finished outside the queue (an upload) as SUCCEEDED. `make_artifact` gets
-  // the new id, writes the artifact and returns the job's result; if it fails nothing is stored.
+  // Records a job that finished outside the queue (an upload) as SUCCEEDED. `make_output` gets
+  // the new id and returns the job's result and artifact, stored together; if it fails nothing
+  // is stored.
   absl::StatusOr<JobRecord> AddFinished(
       const v1::JobSpec& spec,
-      const std::function<absl::StatusOr<v1::JobResult>(const std::string& id)>& make_artifact);
+      const std::function<absl::StatusOr<JobOutput>(const std::string& id)>& make_output);
   // INVALID_ARGUMENT for a malformed id, NOT_FOUND for an unknown one. Without `full`, the result
   // and metrics are left empty.
   absl::StatusOr<JobRecord> Get(const std::string& id, bool full = true) const;
   // A page of jobs, as the store filters and pages them, with live progress of running ones.
   absl::StatusOr<JobPage> List(const JobFilter& filter) const;
   // A queued job is cancelled at once; a running one is asked to stop (its run sees the token
-  // within its polling interval). A finished job is returned unchanged. UNAVAILABLE during
-  // shutdown.
+  // within its polling interval; one running on another server sharing the store hears of it by
+  // a store event, or at its next renewal). A finished job is returned unchanged. UNAVAILABLE
+  // during shutdown.
   absl::StatusOr<JobRecord> Cancel(const std::string& id);
-  // Removes a finished job that no other job refers to, with `remove_artifact` in the same
-  // transaction (see JobStore::Delete).
-  absl::Status Delete(const std::string& id, const std::function<absl::Status()>& remove_artifact);
+  // Removes a finished job that no other job refers to, and its artifact (see JobStore::Delete).
+  absl::Status Delete(const std::string& id);
   // Waits until the job's version exceeds `after_version`, it is done, or `timeout` passes, and
   // returns it (full) as it is then.
   absl::StatusOr<JobRecord> WaitForChange(const std::string& id, int64_t after_version,
@@ -99,6 +111,8 @@ class JobManager {
     bool finishing = false;
     // A user asked to cancel it (a shutdown cancels the token too, but leaves the job to rerun).
     bool cancel_requested = false;
+    // Its claim was lost (another run replaced it): it stops and its result is not recorded.
+    bool lease_lost = false;
   };
 
   // Pool 0 runs compute kinds, pool 1 coordinator kinds.
@@ -107,6 +121,11 @@ class JobManager {
   void Report(const std::string& id, double progress, const v1::JobMetrics& metrics);
   // Wakes watchers and idle workers of `pool` (-1: none). Requires mu_.
   void NotifyLocked(int pool);
+  // A change made by another server (a store event).
+  void OnStoreEvent(const JobEvent& event);
+  // Renews the claims of this server's runs and reaps expired leases, until stopping.
+  void KeeperLoop();
+  void RenewLiveRuns();
 
   JobStore* const store_;
   const JobKindRegistry* const kinds_;
@@ -121,7 +140,9 @@ class JobManager {
   int64_t submissions_[2] = {0, 0};   // guarded by mu_; wakes idle workers
   int64_t changes_ = 0;               // guarded by mu_
   bool stopping_ = false;             // guarded by mu_
+  std::condition_variable keeper_cv_;
   std::vector<std::thread> workers_;
+  std::thread keeper_;
 };
 
 }  // namespace xrl::server

@@ -94,7 +94,7 @@ grpc::Status JobServiceImpl::DeleteJob(grpc::ServerContext* context,
                                        xrl::v1::DeleteJobResponse*) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   return ToGrpcStatus(
-      jobs_->Delete(request->id(), [&] { return artifacts_->Remove(request->id()); }));
+      jobs_->Delete(request->id()));
 }
 
 }  // namespace xrl::server

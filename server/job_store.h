@@ -35,46 +35,82 @@ struct JobPage {
   int64_t next_after = 0;
 };
 
+// A change to a job made through another server sharing the store (JobStore::SetListener).
+struct JobEvent {
+  enum class Kind {
+    kQueued,     // a job was queued: idle workers look at the queue
+    kChanged,    // state, progress or result changed: watchers re-read it
+    kCancelled,  // a user asked to cancel it while it runs: its run stops
+  };
+  Kind kind = Kind::kChanged;
+  std::string job_id;
+};
+
 // Implementations are thread-safe, and every method is one transaction.
+//
+// Execution contract: a job may run more than once (a server that lost its lease, crashed or was
+// partitioned is replaced), but only one run commits: every write of a run names its lease epoch,
+// and a write whose epoch is no longer the job's changes nothing and returns ABORTED. Jobs are
+// deterministic (same spec, same result), so at-least-once execution with an exactly-once commit
+// gives every job one result.
 class JobStore {
  public:
   virtual ~JobStore() = default;
 
   // Stores a new job (QUEUED, or already finished for an upload) and assigns its sequence; fills
-  // `job.sequence` and returns the record as stored. `refs` are the ids of the jobs whose
+  // `job.sequence` and returns the record as stored. A finished job (an upload) brings its
+  // `artifact`, stored in the same transaction; a queued one has none. `refs` are the ids of the jobs whose
   // artifacts it reads: each must exist and have SUCCEEDED (else FAILED_PRECONDITION), and none
   // can be deleted while this job exists. RESOURCE_EXHAUSTED when it is QUEUED and `max_queued`
   // jobs already are; ALREADY_EXISTS for a taken id.
   virtual absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
-                                           int max_queued) = 0;
+                                           int max_queued,
+                                           const std::optional<std::string>& artifact) = 0;
   // NOT_FOUND if there is no such job.
   virtual absl::StatusOr<JobRecord> Get(const std::string& id, bool full) = 0;
   virtual absl::StatusOr<JobPage> List(const JobFilter& filter) = 0;
 
   // The queue. Claims the oldest QUEUED job whose kind is one of `kinds` for `owner`: it becomes
-  // RUNNING with start_time_ms now, its lease_epoch incremented; nullopt when none waits.
+  // RUNNING with start_time_ms now, its lease_epoch incremented (and, in a shared store, a lease
+  // that expires unless renewed); nullopt when none waits.
   virtual absl::StatusOr<std::optional<JobRecord>> ClaimNext(const std::vector<std::string>& kinds,
                                                              const std::string& owner) = 0;
   // Extends the claim of run `epoch`; ABORTED when the job is no longer that run's (re-claimed,
-  // deleted, or finished), and the run must then stop.
-  virtual absl::Status Renew(const std::string& id, int64_t epoch) = 0;
+  // deleted, or finished), and the run must then stop. True when a user asked (on any server) to
+  // cancel the job.
+  virtual absl::StatusOr<bool> Renew(const std::string& id, int64_t epoch) = 0;
   // Records run `epoch`'s progress (progress, metrics, version); ABORTED as for Renew.
   virtual absl::Status SaveProgress(const JobRecord& job, int64_t epoch) = 0;
-  // Records run `epoch`'s end: state, result or error, end time, progress, metrics, version.
-  // ABORTED as for Renew.
-  virtual absl::Status Finish(const JobRecord& job, int64_t epoch) = 0;
-  // A QUEUED job becomes CANCELLED (end time now, version + 1); any other is left as it is.
+  // Records run `epoch`'s end: state, result or error, end time, progress, metrics, version, and
+  // the artifact of a SUCCEEDED job, all in one transaction. ABORTED as for Renew (nothing is
+  // written then).
+  virtual absl::Status Finish(const JobRecord& job, int64_t epoch,
+                              const std::optional<std::string>& artifact) = 0;
+  // A QUEUED job becomes CANCELLED (end time now, version + 1). A RUNNING one in a shared store is
+  // marked for cancellation (its run learns it from Renew or a kCancelled event); in a store
+  // owned by one server the caller stops the run itself. A finished one is left as it is.
   // Returns the job as it is afterwards; NOT_FOUND if there is no such job.
-  virtual absl::StatusOr<JobRecord> CancelIfQueued(const std::string& id) = 0;
+  virtual absl::StatusOr<JobRecord> Cancel(const std::string& id) = 0;
   // For a store owned by one server: every RUNNING job back to QUEUED (progress and metrics
   // cleared), as at a restart after a stop or crash. Returns how many.
   virtual absl::StatusOr<int> RequeueRunning() = 0;
+  // For a shared store: RUNNING jobs whose lease expired (their server died, paused or lost the
+  // database) go back to QUEUED after a back-off, or to FAILED once they have been claimed
+  // `max_attempts` times. Returns how many changed. A store owned by one server has no leases.
+  virtual absl::StatusOr<int> ReapExpired(int /*max_attempts*/) { return 0; }
+
+  // True when several servers share the store (leases, reaper, events); false when one server owns
+  // it (RequeueRunning at start).
+  virtual bool shared() const { return false; }
+  // OK while the store can be reached; UNAVAILABLE otherwise.
+  virtual absl::Status Ping() { return absl::OkStatus(); }
+  // Calls `listener` (on a store thread) for changes made by other servers. Set once, before use.
+  virtual void SetListener(std::function<void(const JobEvent&)> /*listener*/) {}
 
   // Deletes a finished job that no other job refers to: FAILED_PRECONDITION while it is queued or
-  // running or another job refers to it, NOT_FOUND if there is none. `remove_artifact` runs
-  // inside the transaction: if it fails, nothing is deleted and its error is returned.
-  virtual absl::Status Delete(const std::string& id,
-                              const std::function<absl::Status()>& remove_artifact) = 0;
+  // running or another job refers to it, NOT_FOUND if there is none. Its artifact goes in the
+  // same transaction: if it cannot be removed, nothing is deleted and that error is returned.
+  virtual absl::Status Delete(const std::string& id) = 0;
 };
 
 }  // namespace xrl::server

@@ -6,8 +6,10 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -18,6 +20,8 @@
 #include "server/environment_service.h"
 #include "server/job_manager.h"
 #include "server/job_service.h"
+#include "server/local_artifact_store.h"
+#include "server/pg_job_store.h"
 #include "server/jobs/job_kinds.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
@@ -80,23 +84,60 @@ int Run(const xrl::server::ServerOptions& options) {
       return 1;
     }
   }
-  absl::StatusOr<std::unique_ptr<xrl::server::SqliteJobStore>> store =
-      xrl::server::SqliteJobStore::Open(data_dir + "/jobs.db");
-  if (!store.ok()) {
-    spdlog::critical("{}", store.status().ToString());
-    return 1;
+  // SQLite + artifact files in the data dir (one server), or PostgreSQL shared by replicas.
+  const xrl::server::LocalArtifactStore local_artifacts(artifact_dir);
+  std::unique_ptr<xrl::server::JobStore> store;
+  const xrl::server::ArtifactStore* artifacts = &local_artifacts;
+  if (options.store.empty()) {
+    absl::StatusOr<std::unique_ptr<xrl::server::SqliteJobStore>> sqlite =
+        xrl::server::SqliteJobStore::Open(data_dir + "/jobs.db", &local_artifacts);
+    if (!sqlite.ok()) {
+      spdlog::critical("{}", sqlite.status().ToString());
+      return 1;
+    }
+    store = *std::move(sqlite);
+  } else {
+    xrl::server::PgStoreOptions pg;
+    pg.target.uri = options.store;
+    if (!options.store_password_file.empty()) {
+      absl::StatusOr<std::string> password = xrl::util::ReadFile(options.store_password_file);
+      if (!password.ok()) {
+        spdlog::critical("--store-password-file: {}", password.status().ToString());
+        return 1;
+      }
+      while (!password->empty() && (password->back() == '\n' || password->back() == '\r')) {
+        password->pop_back();
+      }
+      pg.target.password = *std::move(password);
+    }
+    pg.lease_ttl = std::chrono::milliseconds(options.lease_ttl_ms);
+    absl::StatusOr<std::unique_ptr<xrl::server::PgJobStore>> shared =
+        xrl::server::PgJobStore::Open(pg);
+    if (!shared.ok()) {
+      spdlog::critical("{}", shared.status().ToString());
+      return 1;
+    }
+    artifacts = (*shared)->artifacts();
+    store = *std::move(shared);
+    spdlog::info("job store: {} (shared; lease TTL {} ms)", pg.target.Redacted(),
+                 options.lease_ttl_ms);
   }
-  const xrl::server::ArtifactStore artifacts(artifact_dir);
   xrl::server::JobKindRegistry kinds;
-  xrl::server::JobManager jobs(store->get(), &kinds,
-                               {.workers = options.workers, .max_queued = options.max_queued_jobs});
-  xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, &artifacts, {.tmp_dir = scratch_dir});
+  const auto ttl = std::chrono::milliseconds(options.lease_ttl_ms);
+  xrl::server::JobManager jobs(store.get(), &kinds,
+                               {.workers = options.workers,
+                                .max_queued = options.max_queued_jobs,
+                                .run_jobs = options.role != "api",
+                                .renew_interval = ttl / 3,
+                                .reap_interval = ttl / 2,
+                                .max_attempts = options.max_attempts});
+  xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, artifacts, {.tmp_dir = scratch_dir});
   if (absl::Status s = jobs.Start(); !s.ok()) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
     return 1;
   }
-  xrl::server::JobServiceImpl job_service(&jobs, &artifacts, &auth);
-  xrl::server::ArtifactServiceImpl artifact_service(&jobs, &artifacts, &auth);
+  xrl::server::JobServiceImpl job_service(&jobs, artifacts, &auth);
+  xrl::server::ArtifactServiceImpl artifact_service(&jobs, artifacts, &auth);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -115,31 +156,64 @@ int Run(const xrl::server::ServerOptions& options) {
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(options.listen, credentials, &port);
-  builder.RegisterService(&environment_service);
-  builder.RegisterService(&job_service);
-  builder.RegisterService(&artifact_service);
+  if (options.role != "worker") {
+    builder.RegisterService(&environment_service);
+    builder.RegisterService(&job_service);
+    builder.RegisterService(&artifact_service);
+  }
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
     spdlog::critical("cannot listen on '{}'", options.listen);
     return 1;
   }
   const std::string host = options.listen.substr(0, options.listen.rfind(':'));
-  spdlog::info("xrld listening on {}:{} data_dir={} auth={} tls={}", host, port, data_dir,
-               auth.enabled() ? "bearer token" : "none", options.tls_cert.empty() ? "off" : "on");
+  spdlog::info("xrld listening on {}:{} role={} data_dir={} auth={} tls={}", host, port,
+               options.role, data_dir, auth.enabled() ? "bearer token" : "none",
+               options.tls_cert.empty() ? "off" : "on");
   if (!options.port_file.empty() && !WritePortFile(options.port_file, port)) {
     spdlog::critical("cannot write --port-file '{}'", options.port_file);
     server->Shutdown();
     return 1;
   }
 
+  // Health follows the store: NOT_SERVING while the database cannot be reached.
+  std::mutex health_mu;
+  std::condition_variable health_cv;
+  bool stopping = false;
+  std::thread health_thread([&] {
+    bool serving = true;
+    std::unique_lock<std::mutex> lock(health_mu);
+    while (!stopping) {
+      lock.unlock();
+      const absl::Status ping = store->Ping();
+      lock.lock();
+      if (stopping) break;
+      if (ping.ok() != serving) {
+        serving = ping.ok();
+        server->GetHealthCheckService()->SetServingStatus(serving);
+        if (serving) {
+          spdlog::info("job store reachable again: SERVING");
+        } else {
+          spdlog::warn("job store unreachable, NOT_SERVING: {}", ping.ToString());
+        }
+      }
+      health_cv.wait_for(lock, std::chrono::seconds(1), [&] { return stopping; });
+    }
+  });
   std::thread signal_thread([&] {
     int signo = 0;
     sigwait(&signals, &signo);
     spdlog::info("received signal {}, shutting down", signo);
+    {
+      std::lock_guard<std::mutex> lock(health_mu);
+      stopping = true;
+    }
+    health_cv.notify_all();
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
   });
   server->Wait();
   signal_thread.join();
+  health_thread.join();
   jobs.Shutdown();
   spdlog::info("xrld stopped");
   return 0;
@@ -174,6 +248,22 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-queued-jobs", options.max_queued_jobs, "Bound on queued jobs (1..1000000)")
       ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--store", options.store,
+                 "Shared job store: a libpq URI postgresql://USER@HOST:PORT/DB (also "
+                 "postgresql:///DB?host=/socket/dir); default SQLite + files in --data-dir");
+  app.add_option("--store-password-file", options.store_password_file,
+                 "File holding the database password (else PGPASSFILE / ~/.pgpass)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--role", options.role,
+                 "all: serve RPCs and run jobs; api: RPCs only; worker: jobs only (shared store)")
+      ->capture_default_str();
+  app.add_option("--lease-ttl-ms", options.lease_ttl_ms,
+                 "Shared store: a run's claim lapses after this long without renewal "
+                 "(100..3600000)")
+      ->capture_default_str();
+  app.add_option("--max-attempts", options.max_attempts,
+                 "Shared store: claims before a job whose server keeps dying fails (1..100)")
       ->capture_default_str();
   int64_t idle_seconds = options.sessions.idle_timeout.count();
   app.add_option("--session-idle-timeout", idle_seconds,

@@ -27,6 +27,34 @@ absl::Status ServerOptions::Validate() const {
         absl::StrCat("--log-level '", log_level,
                      "' is not one of trace, debug, info, warn, error, critical, off"));
   }
+  if (role != "all" && role != "api" && role != "worker") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--role '", role, "' is not one of all, api, worker"));
+  }
+  if (!store.empty() && store.rfind("postgresql://", 0) != 0 && store.rfind("postgres://", 0) != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--store must be a postgresql:// URI (or absent for SQLite in --data-dir); got '",
+        store.substr(0, store.find(':')), ":...'"));
+  }
+  if (store.empty() && role != "all") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--role ", role, " needs a shared --store postgresql://...; a SQLite "
+                     "store belongs to one server running every role"));
+  }
+  if (store.find('@') != std::string::npos &&
+      store.find(':', store.find("://") + 3) < store.find('@')) {
+    return absl::InvalidArgumentError(
+        "--store: put the password in --store-password-file or PGPASSFILE, not in the URI "
+        "(command lines are visible to every user of the machine)");
+  }
+  if (lease_ttl_ms < 100 || lease_ttl_ms > 3600000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--lease-ttl-ms ", lease_ttl_ms, " is out of range: allowed 100..3600000"));
+  }
+  if (max_attempts < 1 || max_attempts > 100) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-attempts ", max_attempts, " is out of range: allowed 1..100"));
+  }
   if (tls_cert.empty() != tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }

@@ -27,6 +27,18 @@ struct ServerOptions {
   // Job workers (0 = one per core) and the queue bound.
   int workers = 0;
   int max_queued_jobs = 1000;
+  // Where jobs and artifacts live: empty for SQLite + files in data_dir (one server), or a libpq
+  // URI "postgresql://USER@HOST:PORT/DB" (any number of servers sharing one database).
+  std::string store;
+  // A file holding the database password (else libpq's PGPASSFILE / ~/.pgpass, or none).
+  std::string store_password_file;
+  // "all" serves RPCs and runs jobs; "api" only serves RPCs; "worker" only runs jobs (it still
+  // answers health checks). Anything but "all" needs a shared store.
+  std::string role = "all";
+  // Shared store: a claim lapses after this many ms without renewal (100..3600000); a job
+  // whose server keeps dying fails after this many claims (1..100).
+  int64_t lease_ttl_ms = 30000;
+  int max_attempts = 3;
 
   absl::Status Validate() const;
 };

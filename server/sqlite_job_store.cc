@@ -118,7 +118,8 @@ size_t RowBytes(sqlite3_stmt* stmt) {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<SqliteJobStore>> SqliteJobStore::Open(const std::string& path) {
+absl::StatusOr<std::unique_ptr<SqliteJobStore>> SqliteJobStore::Open(
+    const std::string& path, const LocalArtifactStore* artifacts) {
   sqlite3* db = nullptr;
   const int rc =
       sqlite3_open_v2(path.c_str(), &db,
@@ -128,7 +129,7 @@ absl::StatusOr<std::unique_ptr<SqliteJobStore>> SqliteJobStore::Open(const std::
     sqlite3_close(db);
     return absl::InternalError(absl::StrCat("cannot open job database '", path, "': ", message));
   }
-  std::unique_ptr<SqliteJobStore> store(new SqliteJobStore(db));
+  std::unique_ptr<SqliteJobStore> store(new SqliteJobStore(db, artifacts));
   for (const char* sql : {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=FULL;"}) {
     if (absl::Status s = store->Exec(sql); !s.ok()) return s;
   }
@@ -200,9 +201,19 @@ absl::Status SqliteJobStore::MigrateLocked() {
   return tx.Commit();
 }
 
+absl::Status SqliteJobStore::WriteArtifact(const std::string& id,
+                                           const std::optional<std::string>& artifact) {
+  if (!artifact.has_value()) return absl::OkStatus();
+  if (artifacts_ == nullptr) {
+    return absl::InternalError(absl::StrCat("job store: nowhere to write job ", id, "'s artifact"));
+  }
+  return artifacts_->Write(id, *artifact);
+}
+
 absl::StatusOr<JobRecord> SqliteJobStore::Insert(JobRecord job,
                                                  const std::vector<std::string>& refs,
-                                                 int max_queued) {
+                                                 int max_queued,
+                                                 const std::optional<std::string>& artifact) {
   std::lock_guard<std::mutex> lock(mu_);
   Transaction tx(db_);
   if (!tx.ok()) return SqlError(db_, "begin insert");
@@ -263,6 +274,9 @@ absl::StatusOr<JobRecord> SqliteJobStore::Insert(JobRecord job,
     link.Bind(2, job.id);
     if (link.Step() != SQLITE_DONE) return SqlError(db_, "reference");
   }
+  // The file goes first: a record that commits always has its artifact (a file left by a failed
+  // commit is overwritten by the next job that draws the same fresh id, which never happens).
+  if (absl::Status s = WriteArtifact(job.id, artifact); !s.ok()) return s;
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
   return job;
 }
@@ -350,7 +364,7 @@ absl::StatusOr<std::optional<JobRecord>> SqliteJobStore::ClaimNext(
   return std::optional<JobRecord>(*std::move(job));
 }
 
-absl::Status SqliteJobStore::Renew(const std::string& id, int64_t epoch) {
+absl::StatusOr<bool> SqliteJobStore::Renew(const std::string& id, int64_t epoch) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement stmt(db_, absl::StrCat("SELECT 1 FROM jobs WHERE id = ? AND lease_epoch = ? AND "
                                    "state = ",
@@ -359,7 +373,8 @@ absl::Status SqliteJobStore::Renew(const std::string& id, int64_t epoch) {
   stmt.Bind(1, id);
   stmt.Bind(2, epoch);
   const int rc = stmt.Step();
-  if (rc == SQLITE_ROW) return absl::OkStatus();
+  // One server owns this store, so it stops its runs itself: no cancel request is stored.
+  if (rc == SQLITE_ROW) return false;
   if (rc == SQLITE_DONE) {
     return absl::AbortedError(absl::StrCat("job ", id, ": run ", epoch, " lost its claim"));
   }
@@ -384,8 +399,11 @@ absl::Status SqliteJobStore::SaveProgress(const JobRecord& job, int64_t epoch) {
   return absl::OkStatus();
 }
 
-absl::Status SqliteJobStore::Finish(const JobRecord& job, int64_t epoch) {
+absl::Status SqliteJobStore::Finish(const JobRecord& job, int64_t epoch,
+                                    const std::optional<std::string>& artifact) {
   std::lock_guard<std::mutex> lock(mu_);
+  Transaction tx(db_);
+  if (!tx.ok()) return SqlError(db_, "begin finish");
   Statement stmt(db_, absl::StrCat("UPDATE jobs SET state = ?, progress = ?, metrics = ?, "
                                    "result = ?, error_code = ?, error_message = ?, end_time_ms = "
                                    "?, version = ?, lease_owner = '' WHERE id = ? AND "
@@ -406,10 +424,13 @@ absl::Status SqliteJobStore::Finish(const JobRecord& job, int64_t epoch) {
   if (sqlite3_changes(db_) == 0) {
     return absl::AbortedError(absl::StrCat("job ", job.id, ": run ", epoch, " lost its claim"));
   }
-  return absl::OkStatus();
+  // Inside the transaction, after the fencing check: a run that lost its claim writes no file,
+  // and the record commits only once its artifact is durable.
+  if (absl::Status s = WriteArtifact(job.id, artifact); !s.ok()) return s;
+  return tx.Commit();
 }
 
-absl::StatusOr<JobRecord> SqliteJobStore::CancelIfQueued(const std::string& id) {
+absl::StatusOr<JobRecord> SqliteJobStore::Cancel(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement stmt(db_, absl::StrCat("UPDATE jobs SET state = ", v1::CANCELLED,
                                    ", error_code = 1, error_message = 'cancelled before it "
@@ -434,8 +455,7 @@ absl::StatusOr<int> SqliteJobStore::RequeueRunning() {
   return sqlite3_changes(db_);
 }
 
-absl::Status SqliteJobStore::Delete(const std::string& id,
-                                    const std::function<absl::Status()>& remove_artifact) {
+absl::Status SqliteJobStore::Delete(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   Transaction tx(db_);
   if (!tx.ok()) return SqlError(db_, "begin delete");
@@ -461,7 +481,9 @@ absl::Status SqliteJobStore::Delete(const std::string& id,
   }
   // Invariant: the artifact goes before the record is committed gone, so a failed removal
   // leaves both in place.
-  if (absl::Status s = remove_artifact ? remove_artifact() : absl::OkStatus(); !s.ok()) return s;
+  if (artifacts_ != nullptr) {
+    if (absl::Status s = artifacts_->Remove(id); !s.ok()) return s;
+  }
   return tx.Commit();
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "server/job_store.h"
+#include "server/local_artifact_store.h"
 
 struct sqlite3;
 
@@ -20,32 +21,39 @@ class SqliteJobStore final : public JobStore {
   static constexpr int kSchemaVersion = 2;
 
   // Opens or creates the database at `path` and its schema. FAILED_PRECONDITION for a database
-  // written by another schema (an older xrld's untyped records, or a newer xrld).
-  static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(const std::string& path);
+  // written by another schema (an older xrld's untyped records, or a newer xrld). Artifacts of
+  // finished jobs are written to `artifacts` (not owned; must outlive the store; null: a store
+  // that refuses artifacts, for tests).
+  static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(
+      const std::string& path, const LocalArtifactStore* artifacts);
   ~SqliteJobStore() override;
 
   absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
-                                   int max_queued) override;
+                                   int max_queued,
+                                   const std::optional<std::string>& artifact) override;
   absl::StatusOr<JobRecord> Get(const std::string& id, bool full) override;
   absl::StatusOr<JobPage> List(const JobFilter& filter) override;
   absl::StatusOr<std::optional<JobRecord>> ClaimNext(const std::vector<std::string>& kinds,
                                                      const std::string& owner) override;
-  absl::Status Renew(const std::string& id, int64_t epoch) override;
+  absl::StatusOr<bool> Renew(const std::string& id, int64_t epoch) override;
   absl::Status SaveProgress(const JobRecord& job, int64_t epoch) override;
-  absl::Status Finish(const JobRecord& job, int64_t epoch) override;
-  absl::StatusOr<JobRecord> CancelIfQueued(const std::string& id) override;
+  absl::Status Finish(const JobRecord& job, int64_t epoch,
+                      const std::optional<std::string>& artifact) override;
+  absl::StatusOr<JobRecord> Cancel(const std::string& id) override;
   absl::StatusOr<int> RequeueRunning() override;
-  absl::Status Delete(const std::string& id,
-                      const std::function<absl::Status()>& remove_artifact) override;
+  absl::Status Delete(const std::string& id) override;
 
  private:
-  explicit SqliteJobStore(sqlite3* db) : db_(db) {}
+  SqliteJobStore(sqlite3* db, const LocalArtifactStore* artifacts)
+      : db_(db), artifacts_(artifacts) {}
+  absl::Status WriteArtifact(const std::string& id, const std::optional<std::string>& artifact);
   absl::Status Exec(const char* sql);
   absl::Status MigrateLocked();
   absl::StatusOr<JobRecord> GetLocked(const std::string& id, bool full);
 
   std::mutex mu_;
   sqlite3* db_;  // owned; guarded by mu_
+  const LocalArtifactStore* const artifacts_;
 };
 
 }  // namespace xrl::server

@@ -30,21 +30,21 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   return out;
 }
 
-absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecord& job,
-                                  JobContext& ctx) {
+absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& job,
+                              JobContext& ctx) {
   const v1::CollectSpec& spec = job.spec.collect();
   absl::StatusOr<std::unique_ptr<rl::Policy>> teacher = LoadPolicy(artifacts, spec.teacher());
   if (!teacher.ok()) return teacher.status();
   absl::StatusOr<data::Dataset> d = data::Collect(**teacher, ConfigOf(spec), &ctx.cancel);
   if (!d.ok()) return d.status();
-  if (absl::Status s = artifacts.Write(job.id, data::DatasetToJson(*d)); !s.ok()) return s;
-  v1::JobResult result;
-  v1::DatasetResult* r = result.mutable_collect();
+  JobOutput out;
+  out.artifact = data::DatasetToJson(*d).dump();
+  v1::DatasetResult* r = out.result.mutable_collect();
   r->set_dataset(job.id);
   r->set_rows(d->size());
   r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
   for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
-  return result;
+  return out;
 }
 
 }  // namespace

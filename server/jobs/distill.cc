@@ -113,7 +113,7 @@ class Distillation {
   Distillation(const ArtifactStore& artifacts, const JobRecord& job, JobContext& ctx)
       : artifacts_(artifacts), job_(job), spec_(job.spec.distill()), ctx_(ctx) {}
 
-  absl::StatusOr<v1::JobResult> Run() {
+  absl::StatusOr<JobOutput> Run() {
     absl::StatusOr<data::Dataset> d = LoadDataset(artifacts_, spec_.dataset());
     if (!d.ok()) return d.status();
     dataset_ = *std::move(d);
@@ -142,7 +142,7 @@ class Distillation {
         if (!tree.ok()) return tree.status();
       }
       r->set_fit_seconds(SecondsSince(start));
-      if (absl::Status s = artifacts_.Write(job_.id, tree->ToJson()); !s.ok()) return s;
+      artifact_ = tree->ToJson().dump();
       for (double v : tree->FeatureImportances()) r->add_feature_importances(v);
       *r->mutable_tree() = ToProto(*tree);
       student = std::make_unique<students::DecisionTree>(*std::move(tree));
@@ -154,7 +154,7 @@ class Distillation {
           });
       if (!model.ok()) return model.status();
       r->set_fit_seconds(SecondsSince(start));
-      if (absl::Status s = artifacts_.Write(job_.id, model->ToJson()); !s.ok()) return s;
+      artifact_ = model->ToJson().dump();
       for (double v : model->FeatureImportances()) r->add_feature_importances(v);
       *r->mutable_logreg() = ToProto(*model);
       student = std::make_unique<students::LogisticRegression>(*std::move(model));
@@ -165,7 +165,7 @@ class Distillation {
     if (!accuracy.ok()) return accuracy.status();
     r->set_train_accuracy(*accuracy);
     for (double v : explain::FeatureStd(dataset_)) r->add_feature_std(v);
-    return result_;
+    return JobOutput(std::move(result_), std::move(artifact_));
   }
 
  private:
@@ -216,6 +216,7 @@ class Distillation {
   std::unique_ptr<rl::Policy> teacher_;  // dagger / viper only
   imitation::DaggerOptions dagger_;
   v1::JobResult result_;
+  std::string artifact_;  // the fitted student's JSON
 };
 
 }  // namespace

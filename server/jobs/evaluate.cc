@@ -40,8 +40,8 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   return out;
 }
 
-absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecord& job,
-                                  JobContext& ctx) {
+absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& job,
+                              JobContext& ctx) {
   const v1::EvaluateSpec& spec = job.spec.evaluate();
   absl::StatusOr<std::unique_ptr<rl::Policy>> policy = LoadPolicy(artifacts, spec.policy());
   if (!policy.ok()) return policy.status();
@@ -55,12 +55,12 @@ absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecor
     if (!f.ok()) return f.status();
     *result.mutable_evaluate() = ToProto(f->student_returns);
     result.mutable_evaluate()->set_fidelity(f->agreement);
-    return result;
+    return JobOutput(std::move(result));
   }
   absl::StatusOr<eval::EvalResult> e = eval::Evaluate(**policy, config, &ctx.cancel);
   if (!e.ok()) return e.status();
   *result.mutable_evaluate() = ToProto(*e);
-  return result;
+  return JobOutput(std::move(result));
 }
 
 }  // namespace

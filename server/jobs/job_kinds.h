@@ -11,7 +11,7 @@
 namespace xrl::server::jobs {
 
 // `artifacts` (and `jobs`) must outlive the kinds.
-JobKind TrainKind(const ArtifactStore* artifacts);
+JobKind TrainKind();
 JobKind CollectKind(const ArtifactStore* artifacts);
 JobKind DistillKind(const ArtifactStore* artifacts);
 JobKind EvaluateKind(const ArtifactStore* artifacts);

@@ -19,6 +19,7 @@
 #include "core/data/collector.h"
 #include "core/envs/registry.h"
 #include "core/eval/evaluate.h"
+#include "core/export/report_exports.h"
 #include "core/report/report_input.h"
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
@@ -160,7 +161,7 @@ class PipelineRun {
     }
   }
 
-  absl::StatusOr<v1::JobResult> Run() {
+  absl::StatusOr<JobOutput> Run() {
     if (absl::Status s = LoadPrevious(); !s.ok()) return s;
     // Longest trainings first, so the short ones fill in beside them.
     std::vector<std::string> order(spec_.env_ids().begin(), spec_.env_ids().end());
@@ -429,7 +430,7 @@ class PipelineRun {
     return e;
   }
 
-  absl::StatusOr<v1::JobResult> Finish() {
+  absl::StatusOr<JobOutput> Finish() {
     report::ReportInput input;
     input.command =
         spec_.command().empty() ? absl::StrCat("pipeline job ", job_.id) : spec_.command();
@@ -444,26 +445,30 @@ class PipelineRun {
     options.cancel = &context_.cancel;
     absl::StatusOr<std::vector<report::ReportFile>> files = report::BuildReport(input, options);
     if (!files.ok()) return files.status();
+    // The deployable students (rules/<env>-<agent>.onnx and .c) go beside their rules.
+    absl::StatusOr<std::vector<report::ReportFile>> exported = exports::StudentExportFiles(input);
+    if (!exported.ok()) return exported.status();
+    files->insert(files->end(), exported->begin(), exported->end());
     nlohmann::json bundle = {
         {"format", "xrl.report_bundle"}, {"version", 1}, {"files", nlohmann::json::array()}};
-    v1::JobResult result;
-    v1::PipelineResult* r = result.mutable_pipeline();
+    JobOutput out;
+    v1::PipelineResult* r = out.result.mutable_pipeline();
     for (const report::ReportFile& f : *files) {
       bundle["files"].push_back({{"path", f.path}, {"base64", util::Base64Encode(f.content)}});
       r->add_files(f.path);
     }
-    if (absl::Status s = artifacts_->Write(job_.id, bundle); !s.ok()) return s;
+    out.artifact = bundle.dump();
     r->set_report(job_.id);
     for (const report::EnvResults& e : input.envs) {
-      v1::PipelineEnvResult* out = r->add_envs();
-      out->set_env_id(e.env_id);
-      out->set_teacher_timesteps(e.teacher_timesteps);
-      out->set_dataset_rows(e.dataset_rows);
-      for (const report::AgentResult& a : e.agents) *out->add_agents() = ToProto(a, e.env_id);
+      v1::PipelineEnvResult* env = r->add_envs();
+      env->set_env_id(e.env_id);
+      env->set_teacher_timesteps(e.teacher_timesteps);
+      env->set_dataset_rows(e.dataset_rows);
+      for (const report::AgentResult& a : e.agents) *env->add_agents() = ToProto(a, e.env_id);
     }
     r->set_wall_seconds(input.wall_seconds);
     AddChildren(r->mutable_children());
-    return result;
+    return out;
   }
 
   JobManager* const jobs_;

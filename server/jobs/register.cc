@@ -4,7 +4,7 @@ namespace xrl::server::jobs {
 
 void RegisterJobKinds(JobKindRegistry* registry, JobManager* jobs, const ArtifactStore* artifacts,
                       const report::ReportOptions& report_options) {
-  registry->Add(TrainKind(artifacts));
+  registry->Add(TrainKind());
   registry->Add(CollectKind(artifacts));
   registry->Add(DistillKind(artifacts));
   registry->Add(EvaluateKind(artifacts));

@@ -40,8 +40,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   return out;
 }
 
-absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecord& job,
-                                  JobContext& ctx) {
+absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   absl::StatusOr<rl::PpoConfig> config = ConfigOf(job.spec.train());
   if (!config.ok()) return config.status();
   absl::StatusOr<rl::TrainResult> trained = rl::TrainPpo(
@@ -53,9 +52,9 @@ absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecor
       },
       &ctx.cancel);
   if (!trained.ok()) return trained.status();
-  if (absl::Status s = artifacts.Write(job.id, trained->teacher.ToJson()); !s.ok()) return s;
-  v1::JobResult result;
-  v1::TrainResult* r = result.mutable_train();
+  JobOutput out;
+  out.artifact = trained->teacher.ToJson().dump();
+  v1::TrainResult* r = out.result.mutable_train();
   r->set_teacher(job.id);
   r->set_env_id(config->env_id);
   if (!trained->curve.empty()) {
@@ -69,17 +68,11 @@ absl::StatusOr<v1::JobResult> Run(const ArtifactStore& artifacts, const JobRecor
     point->set_timesteps(p.timesteps);
     point->set_mean_return(p.mean_return);
   }
-  return result;
+  return out;
 }
 
 }  // namespace
 
-JobKind TrainKind(const ArtifactStore* artifacts) {
-  return {.name = "train",
-          .validate = Validate,
-          .run = [artifacts](const JobRecord& job, JobContext& ctx) {
-            return Run(*artifacts, job, ctx);
-          }};
-}
+JobKind TrainKind() { return {.name = "train", .validate = Validate, .run = Run}; }
 
 }  // namespace xrl::server::jobs

@@ -49,7 +49,7 @@ class JobKindsTest : public testing::JobTest {
     job.spec = spec.spec;
     job.state = state;
     job.version = 1;
-    absl::StatusOr<JobRecord> stored = store_->Insert(job, spec.refs, 0);
+    absl::StatusOr<JobRecord> stored = store_->Insert(job, spec.refs, 0, std::nullopt);
     EXPECT_TRUE(stored.ok()) << stored.status();
     return stored.ok() ? *stored : JobRecord{};
   }
@@ -559,7 +559,7 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
   EXPECT_FALSE(c.eval_teacher.result.evaluate().has_fidelity());
 
   // Everything that refers to the teacher keeps it.
-  EXPECT_EQ(manager().Delete(c.train.id, [] { return absl::OkStatus(); }).code(),
+  EXPECT_EQ(manager().Delete(c.train.id).code(),
             absl::StatusCode::kFailedPrecondition);
 }
 

@@ -372,8 +372,9 @@ class PausingStore final : public JobStore {
   Gate release;                        // a held Finish() returns once this opens
 
   absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
-                                   int max_queued) override {
-    return store_->Insert(std::move(job), refs, max_queued);
+                                   int max_queued,
+                                   const std::optional<std::string>& artifact) override {
+    return store_->Insert(std::move(job), refs, max_queued, artifact);
   }
   absl::StatusOr<JobRecord> Get(const std::string& id, bool full) override {
     return store_->Get(id, full);
@@ -383,14 +384,15 @@ class PausingStore final : public JobStore {
                                                      const std::string& owner) override {
     return store_->ClaimNext(kinds, owner);
   }
-  absl::Status Renew(const std::string& id, int64_t epoch) override {
+  absl::StatusOr<bool> Renew(const std::string& id, int64_t epoch) override {
     return store_->Renew(id, epoch);
   }
   absl::Status SaveProgress(const JobRecord& job, int64_t epoch) override {
     return store_->SaveProgress(job, epoch);
   }
-  absl::Status Finish(const JobRecord& job, int64_t epoch) override {
-    absl::Status s = store_->Finish(job, epoch);
+  absl::Status Finish(const JobRecord& job, int64_t epoch,
+                      const std::optional<std::string>& artifact) override {
+    absl::Status s = store_->Finish(job, epoch, artifact);
     if (hold.load()) {
       committed = true;
       util::CancelToken never;
@@ -398,14 +400,9 @@ class PausingStore final : public JobStore {
     }
     return s;
   }
-  absl::StatusOr<JobRecord> CancelIfQueued(const std::string& id) override {
-    return store_->CancelIfQueued(id);
-  }
+  absl::StatusOr<JobRecord> Cancel(const std::string& id) override { return store_->Cancel(id); }
   absl::StatusOr<int> RequeueRunning() override { return store_->RequeueRunning(); }
-  absl::Status Delete(const std::string& id,
-                      const std::function<absl::Status()>& remove_artifact) override {
-    return store_->Delete(id, remove_artifact);
-  }
+  absl::Status Delete(const std::string& id) override { return store_->Delete(id); }
 
  private:
   JobStore* store_;
@@ -494,7 +491,7 @@ TEST_F(JobManagerTest, FinishedJobsAreReadFromTheStoreOnly) {
   EXPECT_EQ(recorder.order.size(), 20u);  // none ran again
   // The manager keeps no copy of a finished job: one removed behind its back is gone.
   for (const JobRecord& job : jobs) {
-    ASSERT_TRUE(store_->Delete(job.id, nullptr).ok());
+    ASSERT_TRUE(store_->Delete(job.id).ok());
     EXPECT_EQ(manager().Get(job.id).status().code(), absl::StatusCode::kNotFound);
   }
   EXPECT_TRUE(manager().List(JobFilter{})->jobs.empty());
@@ -576,10 +573,10 @@ TEST_F(JobManagerTest, TheQueueLimitRefusesFurtherJobs) {
   ASSERT_TRUE(manager().Cancel(queued).ok());
   EXPECT_TRUE(manager().Submit(TrainSpec(4)).ok());
 
-  EXPECT_EQ(manager().Delete(running, nullptr).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager().Delete(running).code(), absl::StatusCode::kFailedPrecondition);
   blocker.gate.Open();
   AwaitDone(manager(), running);
-  EXPECT_TRUE(manager().Delete(running, nullptr).ok());
+  EXPECT_TRUE(manager().Delete(running).ok());
   EXPECT_EQ(manager().Get(running).status().code(), absl::StatusCode::kNotFound);
 }
 
@@ -595,11 +592,11 @@ TEST_F(JobManagerTest, BadIdsAndSpecsAreRefused) {
   for (const char* bad : {"../../etc/passwd", "", "J0123456789abcdef"}) {
     EXPECT_EQ(manager().Get(bad).status().code(), absl::StatusCode::kInvalidArgument) << bad;
     EXPECT_EQ(manager().Cancel(bad).status().code(), absl::StatusCode::kInvalidArgument) << bad;
-    EXPECT_EQ(manager().Delete(bad, nullptr).code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_EQ(manager().Delete(bad).code(), absl::StatusCode::kInvalidArgument) << bad;
   }
   EXPECT_EQ(manager().Get("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(manager().Cancel("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(manager().Delete("j0123456789abcdef", nullptr).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager().Delete("j0123456789abcdef").code(), absl::StatusCode::kNotFound);
 
   // No kind set, a kind that is never submitted, a kind this server lacks.
   v1::JobSpec upload;
@@ -656,9 +653,9 @@ TEST_F(JobManagerTest, ValidationDecidesWhatIsStoredAndWhatItRefersTo) {
   EXPECT_EQ(store_->Get(dataset.id, false)->spec.collect().steps(), 10000);
   AwaitDone(manager(), dataset.id);
   // The reference holds the teacher until its user is gone.
-  EXPECT_EQ(manager().Delete(teacher.id, nullptr).code(), absl::StatusCode::kFailedPrecondition);
-  ASSERT_TRUE(manager().Delete(dataset.id, nullptr).ok());
-  EXPECT_TRUE(manager().Delete(teacher.id, nullptr).ok());
+  EXPECT_EQ(manager().Delete(teacher.id).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(manager().Delete(dataset.id).ok());
+  EXPECT_TRUE(manager().Delete(teacher.id).ok());
 }
 
 TEST_F(JobManagerTest, ARunThatLostItsClaimStopsAndItsWritesAreRefused) {
@@ -713,7 +710,7 @@ TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
   std::string artifact_id;
   const int64_t changes = manager().ChangeCount();
   const absl::StatusOr<JobRecord> added =
-      manager().AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<v1::JobResult> {
+      manager().AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<JobOutput> {
         artifact_id = id;
         v1::JobResult result;
         result.mutable_upload()->set_dataset(id);
@@ -732,7 +729,7 @@ TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
   EXPECT_TRUE(ProtoEquals(stored.spec, spec));
 
   const absl::StatusOr<JobRecord> failed =
-      manager().AddFinished(spec, [](const std::string&) -> absl::StatusOr<v1::JobResult> {
+      manager().AddFinished(spec, [](const std::string&) -> absl::StatusOr<JobOutput> {
         return absl::InvalidArgumentError("line 3, column 2: not a number");
       });
   EXPECT_EQ(failed.status().code(), absl::StatusCode::kInvalidArgument);

@@ -330,7 +330,7 @@ TEST_F(JobServiceTest, ListJobsDefaultViewHasNoResponse) {
 TEST_F(JobServiceTest, DeleteIsRefusedForAJobAnotherOneRefersTo) {
   const v1::Job teacher = SubmitAndWait(TrainSpec(1));
   const v1::Job dataset = SubmitAndWait(Collect(teacher.id()));
-  ASSERT_TRUE(artifacts_->Write(dataset.id(), {{"rows", 3}}).ok());
+  ASSERT_TRUE(artifacts_->Write(dataset.id(), R"({"rows": 3})").ok());
   grpc::Status s = Delete(teacher.id());
   EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(s.error_message(), HasSubstr(dataset.id()));

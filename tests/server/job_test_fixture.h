@@ -140,7 +140,7 @@ class JobTest : public ::testing::Test {
     dir_ = xrl::testing::MakeTempDir("xrl_server_test_");
     ASSERT_FALSE(dir_.empty());
     std::filesystem::create_directory(dir_ / "artifacts");
-    artifacts_ = std::make_unique<ArtifactStore>((dir_ / "artifacts").string());
+    artifacts_ = std::make_unique<LocalArtifactStore>((dir_ / "artifacts").string());
     OpenStore();
   }
 
@@ -153,7 +153,7 @@ class JobTest : public ::testing::Test {
   std::string DbPath() const { return (dir_ / "jobs.db").string(); }
 
   void OpenStore() {
-    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store = SqliteJobStore::Open(DbPath());
+    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store = SqliteJobStore::Open(DbPath(), artifacts_.get());
     ASSERT_TRUE(store.ok()) << store.status();
     store_ = *std::move(store);
   }
@@ -210,7 +210,7 @@ class JobTest : public ::testing::Test {
   JobManager& manager() { return *manager_; }
 
   std::filesystem::path dir_;
-  std::unique_ptr<ArtifactStore> artifacts_;
+  std::unique_ptr<LocalArtifactStore> artifacts_;
   std::unique_ptr<SqliteJobStore> store_;
   // Invariant: kinds_ outlives manager_ (the manager reads it until it is destroyed).
   std::unique_ptr<JobKindRegistry> kinds_;

@@ -32,7 +32,7 @@ v1::JobSpec TinyPipeline() {
   return spec;
 }
 
-using RunFn = std::function<absl::StatusOr<v1::JobResult>(const JobRecord&, JobContext&)>;
+using RunFn = std::function<absl::StatusOr<JobOutput>(const JobRecord&, JobContext&)>;
 
 class PipelineTest : public testing::JobTest {
  protected:
@@ -198,7 +198,7 @@ TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
   ASSERT_TRUE(html.ok());
   EXPECT_THAT(*html, HasSubstr("CartPole-v1"));
   // The children's artifacts are still needed by one another: the teacher cannot go.
-  EXPECT_EQ(manager().Delete(env.agents(0).model_job(), nullptr).code(),
+  EXPECT_EQ(manager().Delete(env.agents(0).model_job()).code(),
             absl::StatusCode::kFailedPrecondition);
 }
 
@@ -265,7 +265,7 @@ TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
              {"collect", [&] {
                 return Wrapped("collect", [&](RunFn real) -> RunFn {
                   return [&hold_collect, real](const JobRecord& job,
-                                               JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
+                                               JobContext& ctx) -> absl::StatusOr<JobOutput> {
                     while (hold_collect.load()) {
                       if (ctx.cancel.cancelled()) return absl::CancelledError("stopped");
                       std::this_thread::sleep_for(std::chrono::milliseconds(2));

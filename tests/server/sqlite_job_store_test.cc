@@ -98,8 +98,9 @@ void ExecSql(const std::string& path, const std::string& sql) {
 class SqliteJobStoreTest : public testing::JobTest {
  protected:
   // Inserts `job` (no references, no queue limit) and returns it as stored.
-  JobRecord Insert(const JobRecord& job, const std::vector<std::string>& refs = {}) {
-    absl::StatusOr<JobRecord> stored = store_->Insert(job, refs, 0);
+  JobRecord Insert(const JobRecord& job, const std::vector<std::string>& refs = {},
+                   const std::optional<std::string>& artifact = std::nullopt) {
+    absl::StatusOr<JobRecord> stored = store_->Insert(job, refs, 0, artifact);
     EXPECT_TRUE(stored.ok()) << stored.status();
     return stored.ok() ? *stored : JobRecord{};
   }
@@ -171,7 +172,7 @@ TEST_F(SqliteJobStoreTest, InsertAssignsIncreasingSequences) {
   // A taken id is refused, and nothing changes.
   JobRecord twin = NewJob("train");
   twin.id = stored[1].id;
-  EXPECT_EQ(store_->Insert(twin, {}, 0).status().code(), absl::StatusCode::kAlreadyExists);
+  EXPECT_EQ(store_->Insert(twin, {}, 0, std::nullopt).status().code(), absl::StatusCode::kAlreadyExists);
   EXPECT_EQ(Stored(stored[1].id).kind, "collect");
   EXPECT_EQ(Count(), 4u);
 }
@@ -332,15 +333,16 @@ TEST_F(SqliteJobStoreTest, WritesOfAStaleRunAreAbortedAndChangeNothing) {
   stale.metrics.mutable_train()->set_timesteps(99);
   stale.version = second.version + 10;
   EXPECT_EQ(store_->SaveProgress(stale, first.lease_epoch).code(), absl::StatusCode::kAborted);
-  EXPECT_EQ(store_->Renew(id, first.lease_epoch).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Renew(id, first.lease_epoch).status().code(), absl::StatusCode::kAborted);
   stale.state = v1::SUCCEEDED;
   stale.result.mutable_train()->set_teacher(id);
   stale.end_time_ms = NowMs();
-  EXPECT_EQ(store_->Finish(stale, first.lease_epoch).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Finish(stale, first.lease_epoch, std::nullopt).code(), absl::StatusCode::kAborted);
   ExpectSameRecord(Stored(id), second);
 
   // The current run's writes go through.
   EXPECT_TRUE(store_->Renew(id, second.lease_epoch).ok());
+  EXPECT_FALSE(*store_->Renew(id, second.lease_epoch));  // nobody asked to cancel it
   JobRecord now = second;
   now.progress = 0.25;
   now.metrics.mutable_train()->set_timesteps(64);
@@ -352,23 +354,23 @@ TEST_F(SqliteJobStoreTest, WritesOfAStaleRunAreAbortedAndChangeNothing) {
   now.error_code = static_cast<int>(absl::StatusCode::kInternal);
   now.end_time_ms = NowMs();
   now.version += 1;
-  ASSERT_TRUE(store_->Finish(now, second.lease_epoch).ok());
+  ASSERT_TRUE(store_->Finish(now, second.lease_epoch, std::nullopt).ok());
   ExpectSameRecord(Stored(id), now);
   // A finished run's claim is over too.
-  EXPECT_EQ(store_->Renew(id, second.lease_epoch).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Renew(id, second.lease_epoch).status().code(), absl::StatusCode::kAborted);
   EXPECT_EQ(store_->SaveProgress(now, second.lease_epoch).code(), absl::StatusCode::kAborted);
-  EXPECT_EQ(store_->Finish(now, second.lease_epoch).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Finish(now, second.lease_epoch, std::nullopt).code(), absl::StatusCode::kAborted);
   // And so is that of a job that is gone.
-  EXPECT_EQ(store_->Renew("j0123456789abcdef", 1).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Renew("j0123456789abcdef", 1).status().code(), absl::StatusCode::kAborted);
 }
 
-TEST_F(SqliteJobStoreTest, CancelIfQueuedCancelsAQueuedJobAndLeavesOthers) {
+TEST_F(SqliteJobStoreTest, CancelCancelsAQueuedJobAndLeavesOthers) {
   const JobRecord queued = Insert(NewJob("train"));
   const JobRecord running_before = Insert(NewJob("collect"));
   const JobRecord running = Claim({"collect"});
   const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
 
-  const JobRecord cancelled = *store_->CancelIfQueued(queued.id);
+  const JobRecord cancelled = *store_->Cancel(queued.id);
   EXPECT_EQ(cancelled.state, v1::CANCELLED);
   EXPECT_EQ(cancelled.error_code, static_cast<int>(absl::StatusCode::kCancelled));
   EXPECT_FALSE(cancelled.error.empty());
@@ -378,13 +380,13 @@ TEST_F(SqliteJobStoreTest, CancelIfQueuedCancelsAQueuedJobAndLeavesOthers) {
   // A cancelled job is never claimed.
   EXPECT_FALSE(store_->ClaimNext({"train"}, "test-owner")->has_value());
 
-  ExpectSameRecord(*store_->CancelIfQueued(running.id), running);
+  ExpectSameRecord(*store_->Cancel(running.id), running);
   EXPECT_EQ(running_before.id, running.id);
-  ExpectSameRecord(*store_->CancelIfQueued(done.id), Stored(done.id));
+  ExpectSameRecord(*store_->Cancel(done.id), Stored(done.id));
   EXPECT_EQ(Stored(done.id).state, v1::SUCCEEDED);
   // Cancelling twice changes nothing more.
-  ExpectSameRecord(*store_->CancelIfQueued(queued.id), cancelled);
-  EXPECT_EQ(store_->CancelIfQueued("j0123456789abcdef").status().code(),
+  ExpectSameRecord(*store_->Cancel(queued.id), cancelled);
+  EXPECT_EQ(store_->Cancel("j0123456789abcdef").status().code(),
             absl::StatusCode::kNotFound);
 }
 
@@ -424,7 +426,7 @@ TEST_F(SqliteJobStoreTest, InsertRefusesReferencesToMissingOrUnfinishedJobs) {
   const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
   const size_t before = Count();
   for (const std::string& ref : {std::string("j0123456789abcdef"), queued.id, failed.id}) {
-    absl::StatusOr<JobRecord> refused = store_->Insert(NewJob("collect"), {done.id, ref}, 0);
+    absl::StatusOr<JobRecord> refused = store_->Insert(NewJob("collect"), {done.id, ref}, 0, std::nullopt);
     EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition) << ref;
     EXPECT_THAT(std::string(refused.status().message()), HasSubstr(ref));
   }
@@ -434,65 +436,66 @@ TEST_F(SqliteJobStoreTest, InsertRefusesReferencesToMissingOrUnfinishedJobs) {
 }
 
 TEST_F(SqliteJobStoreTest, InsertRefusesAQueuedJobBeyondTheQueueLimit) {
-  ASSERT_TRUE(store_->Insert(NewJob("train"), {}, 2).ok());
-  ASSERT_TRUE(store_->Insert(NewJob("collect"), {}, 2).ok());
-  absl::StatusOr<JobRecord> full = store_->Insert(NewJob("train"), {}, 2);
+  ASSERT_TRUE(store_->Insert(NewJob("train"), {}, 2, std::nullopt).ok());
+  ASSERT_TRUE(store_->Insert(NewJob("collect"), {}, 2, std::nullopt).ok());
+  absl::StatusOr<JobRecord> full = store_->Insert(NewJob("train"), {}, 2, std::nullopt);
   EXPECT_EQ(full.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(std::string(full.status().message()), HasSubstr("2"));
   EXPECT_EQ(Count(), 2u);
   // Finished jobs (uploads) are not queued, and a running job no longer waits.
-  EXPECT_TRUE(store_->Insert(NewJob("upload", v1::SUCCEEDED), {}, 2).ok());
+  EXPECT_TRUE(store_->Insert(NewJob("upload", v1::SUCCEEDED), {}, 2, std::nullopt).ok());
   Claim();
-  EXPECT_TRUE(store_->Insert(NewJob("train"), {}, 2).ok());
-  EXPECT_EQ(store_->Insert(NewJob("train"), {}, 2).status().code(),
+  EXPECT_TRUE(store_->Insert(NewJob("train"), {}, 2, std::nullopt).ok());
+  EXPECT_EQ(store_->Insert(NewJob("train"), {}, 2, std::nullopt).status().code(),
             absl::StatusCode::kResourceExhausted);
 }
 
 TEST_F(SqliteJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
-  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED));
-  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id});
+  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "teacher bytes");
+  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
   const JobRecord queued = Insert(NewJob("train"));
   Insert(NewJob("collect"));
   const JobRecord running = Claim({"collect"});
-  int removed = 0;
-  auto remove = [&] {
-    ++removed;
-    return absl::OkStatus();
-  };
 
-  absl::Status s = store_->Delete(teacher.id, remove);
+  absl::Status s = store_->Delete(teacher.id);
   EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(s.message()), HasSubstr(dataset.id));  // names who uses it
   for (const std::string& id : {queued.id, running.id}) {
-    EXPECT_EQ(store_->Delete(id, remove).code(), absl::StatusCode::kFailedPrecondition) << id;
+    EXPECT_EQ(store_->Delete(id).code(), absl::StatusCode::kFailedPrecondition) << id;
   }
-  EXPECT_EQ(store_->Delete("j0123456789abcdef", remove).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(removed, 0);  // no artifact went while the record stayed
+  EXPECT_EQ(store_->Delete("j0123456789abcdef").code(), absl::StatusCode::kNotFound);
+  // No artifact went while its record stayed.
+  EXPECT_EQ(*artifacts_->ReadBytes(teacher.id), "teacher bytes");
+  EXPECT_EQ(*artifacts_->ReadBytes(dataset.id), "rows");
 
-  ASSERT_TRUE(store_->Delete(dataset.id, remove).ok());
-  EXPECT_EQ(removed, 1);
+  ASSERT_TRUE(store_->Delete(dataset.id).ok());
+  EXPECT_EQ(artifacts_->ReadBytes(dataset.id).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(store_->Get(dataset.id, false).status().code(), absl::StatusCode::kNotFound);
   // With its user gone the teacher can go too; a cancelled job is finished and can go.
-  ASSERT_TRUE(store_->Delete(teacher.id, remove).ok());
-  ASSERT_EQ(store_->CancelIfQueued(queued.id)->state, v1::CANCELLED);
-  ASSERT_TRUE(store_->Delete(queued.id, nullptr).ok());
-  EXPECT_EQ(removed, 2);
+  ASSERT_TRUE(store_->Delete(teacher.id).ok());
+  EXPECT_EQ(artifacts_->ReadBytes(teacher.id).status().code(), absl::StatusCode::kNotFound);
+  ASSERT_EQ(store_->Cancel(queued.id)->state, v1::CANCELLED);
+  ASSERT_TRUE(store_->Delete(queued.id).ok());
   EXPECT_EQ(Count(), 1u);  // the running one
 }
 
 TEST_F(SqliteJobStoreTest, AFailedArtifactRemovalLeavesTheRecordInPlace) {
-  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED));
-  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id});
-  const absl::Status s =
-      store_->Delete(dataset.id, [] { return absl::InternalError("disk on fire"); });
+  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "teacher");
+  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
+  // A non-empty directory where the artifact file is cannot be removed.
+  const std::string path = *artifacts_->PathFor(dataset.id);
+  std::filesystem::remove(path);
+  std::filesystem::create_directories(std::filesystem::path(path) / "in-the-way");
+  const absl::Status s = store_->Delete(dataset.id);
   EXPECT_EQ(s.code(), absl::StatusCode::kInternal);
-  EXPECT_THAT(std::string(s.message()), HasSubstr("disk on fire"));
+  EXPECT_THAT(std::string(s.message()), HasSubstr(path));
   ExpectSameRecord(Stored(dataset.id), dataset);
   // Its reference is still recorded: the teacher is still in use.
-  EXPECT_EQ(store_->Delete(teacher.id, nullptr).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->Delete(teacher.id).code(), absl::StatusCode::kFailedPrecondition);
   // And the delete works once the removal does.
-  EXPECT_TRUE(store_->Delete(dataset.id, [] { return absl::OkStatus(); }).ok());
-  EXPECT_TRUE(store_->Delete(teacher.id, nullptr).ok());
+  std::filesystem::remove_all(path);
+  EXPECT_TRUE(store_->Delete(dataset.id).ok());
+  EXPECT_TRUE(store_->Delete(teacher.id).ok());
 }
 
 TEST_F(SqliteJobStoreTest, ReopeningTheFileKeepsEverything) {
@@ -515,7 +518,7 @@ TEST_F(SqliteJobStoreTest, ReopeningTheFileKeepsEverything) {
   ExpectSameRecord(Stored(queued.id), queued);
   EXPECT_EQ(child.id, running.id);
   // The references survive, and sequences continue after the largest.
-  EXPECT_EQ(store_->Delete(teacher.id, nullptr).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->Delete(teacher.id).code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_GT(Insert(NewJob("train")).sequence, queued.sequence);
   // A new claim continues the epochs.
   ASSERT_EQ(*store_->RequeueRunning(), 1);
@@ -525,7 +528,7 @@ TEST_F(SqliteJobStoreTest, ReopeningTheFileKeepsEverything) {
 TEST_F(SqliteJobStoreTest, SequencesAreNeverReusedAfterADelete) {
   Insert(NewJob("train", v1::SUCCEEDED));
   const JobRecord last = Insert(NewJob("train", v1::SUCCEEDED));
-  ASSERT_TRUE(store_->Delete(last.id, nullptr).ok());
+  ASSERT_TRUE(store_->Delete(last.id).ok());
   // A page token naming the deleted job still means "after it".
   EXPECT_GT(Insert(NewJob("train")).sequence, last.sequence);
 }
@@ -568,7 +571,7 @@ TEST_F(SqliteJobStoreTest, AnOldSchemaDatabaseIsRefused) {
   ExecSql(path,
           "CREATE TABLE jobs (id TEXT PRIMARY KEY, seq INTEGER NOT NULL, record TEXT NOT NULL);"
           "INSERT INTO jobs VALUES ('j0123456789abcdef', 1, '{}');");
-  absl::StatusOr<std::unique_ptr<SqliteJobStore>> old = SqliteJobStore::Open(path);
+  absl::StatusOr<std::unique_ptr<SqliteJobStore>> old = SqliteJobStore::Open(path, artifacts_.get());
   ASSERT_FALSE(old.ok());
   EXPECT_EQ(old.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(old.status().message()), HasSubstr(path));
@@ -580,7 +583,7 @@ TEST_F(SqliteJobStoreTest, ANewerSchemaDatabaseIsRefused) {
   store_.reset();
   ExecSql(DbPath(), "UPDATE schema_version SET version = " +
                         std::to_string(SqliteJobStore::kSchemaVersion + 1) + ";");
-  absl::StatusOr<std::unique_ptr<SqliteJobStore>> newer = SqliteJobStore::Open(DbPath());
+  absl::StatusOr<std::unique_ptr<SqliteJobStore>> newer = SqliteJobStore::Open(DbPath(), artifacts_.get());
   ASSERT_FALSE(newer.ok());
   EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(newer.status().message()), HasSubstr("upgrade xrld"));
@@ -593,7 +596,7 @@ TEST_F(SqliteJobStoreTest, ANewerSchemaDatabaseIsRefused) {
 
 TEST_F(SqliteJobStoreTest, AnUnopenablePathIsAnError) {
   absl::StatusOr<std::unique_ptr<SqliteJobStore>> store =
-      SqliteJobStore::Open((dir_ / "missing" / "dir" / "jobs.db").string());
+      SqliteJobStore::Open((dir_ / "missing" / "dir" / "jobs.db").string(), artifacts_.get());
   ASSERT_FALSE(store.ok());
   EXPECT_THAT(std::string(store.status().message()), HasSubstr("cannot open job database"));
 }
