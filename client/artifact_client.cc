@@ -40,12 +40,14 @@ absl::StatusOr<v1::Job> ArtifactClient::UploadDataset(const std::string& env_id,
 }
 
 absl::StatusOr<v1::GetRulesResponse> ArtifactClient::GetRules(const std::string& id,
-                                                              const std::string& format) {
+                                                              const std::string& format,
+                                                              const std::string& c_name) {
   grpc::ClientContext context;
   Prepare(context);
   v1::GetRulesRequest request;
   request.set_id(id);
   request.set_format(format);
+  request.set_c_name(c_name);
   v1::GetRulesResponse response;
   if (absl::Status s = FromGrpcStatus(stub_->GetRules(&context, request, &response), address_);
       !s.ok()) {

@@ -25,7 +25,9 @@ class ArtifactClient {
 
   // Streams `csv` in 1 MiB chunks; returns the upload job.
   absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
-  absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format);
+  // `c_name`: the C function's name suffix for format "c" (empty: the server's default).
+  absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format,
+                                                const std::string& c_name = "");
   // The typed explanation of one decision.
   absl::StatusOr<v1::ExplainResponse> Explain(const std::string& id, std::span<const float> obs);
   // `action` < 0: do not ask whether the tree chooses an action in the box.

@@ -8,7 +8,10 @@
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
 #include "core/explain/tree_export.h"
+#include "core/export/c_export.h"
+#include "core/export/student_export.h"
 #include "core/students/decision_tree.h"
+#include "core/students/policy_file.h"
 #include "server/jobs/common.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
@@ -60,24 +63,72 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
   return grpc::Status::OK;
 }
 
+namespace {
+
+// GetRules for the model formats (onnx, c). Precondition: the job is a SUCCEEDED distill job of a
+// tree or logistic regression, `artifact` its saved model.
+grpc::Status ExportModel(const JobRecord& job, const nlohmann::json& artifact,
+                         exports::ExportFormat format, const xrl::v1::GetRulesRequest* request,
+                         xrl::v1::GetRulesResponse* response) {
+  absl::StatusOr<std::unique_ptr<rl::Policy>> student = students::PolicyFromJson(artifact);
+  const std::string c_name =
+      request->c_name().empty()
+          ? exports::CName(absl::StrCat(job.spec.distill().env_id(), "_",
+                                        StudentName(job.spec.distill().student())))
+          : request->c_name();
+  absl::StatusOr<std::string> bytes =
+      student.ok() ? exports::ExportStudent(**student, format, c_name) : student.status();
+  if (!bytes.ok()) {
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat(
+        "artifact of job ", job.id, " cannot be exported: ", bytes.status().message())));
+  }
+  response->set_format(request->format());
+  if (format == exports::ExportFormat::kOnnx) {
+    response->set_data(*std::move(bytes));
+  } else {
+    response->set_content(*std::move(bytes));
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
 grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
                                            const xrl::v1::GetRulesRequest* request,
                                            xrl::v1::GetRulesResponse* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   const std::string format = request->format().empty() ? "json" : request->format();
-  if (format != "json" && format != "text" && format != "dot") {
+  const bool rules = format == "json" || format == "text" || format == "dot";
+  const absl::StatusOr<exports::ExportFormat> model_format = exports::ParseExportFormat(format);
+  if (!rules && !model_format.ok()) {
     return ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("format: '", format, "' is not one of: json, text, dot")));
+        absl::StrCat("format: '", format, "' is not one of: json, text, dot, onnx, c")));
+  }
+  if (!request->c_name().empty()) {
+    if (format != "c") {
+      return ToGrpcStatus(absl::InvalidArgumentError(
+          absl::StrCat("c_name: only for format 'c', not '", format, "'")));
+    }
+    if (absl::Status s = exports::ValidateCName(request->c_name()); !s.ok()) {
+      return ToGrpcStatus(jobs::Prefixed("c_name", s));
+    }
   }
   absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"distill"});
   if (!job.ok()) return ToGrpcStatus(job.status());
-  if (job->spec.distill().student() != xrl::v1::STUDENT_TREE) {
-    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
-        "id: job ", request->id(), " distilled a ", StudentName(job->spec.distill().student()),
-        " student, which has no rules (only trees do)")));
+  const xrl::v1::Student student = job->spec.distill().student();
+  if (rules && student != xrl::v1::STUDENT_TREE) {
+    return ToGrpcStatus(absl::FailedPreconditionError(
+        absl::StrCat("id: job ", request->id(), " distilled a ", StudentName(student),
+                     " student, which has no rules (only trees do; onnx and c export it)")));
+  }
+  if (!rules && student != xrl::v1::STUDENT_TREE && student != xrl::v1::STUDENT_LOGREG) {
+    return ToGrpcStatus(absl::FailedPreconditionError(
+        absl::StrCat("id: job ", request->id(), " distilled a ", StudentName(student),
+                     " student; onnx and c export trees and logistic regressions")));
   }
   absl::StatusOr<nlohmann::json> artifact = artifacts_->Read(request->id());
   if (!artifact.ok()) return ToGrpcStatus(artifact.status());
+  if (!rules) return ExportModel(*job, *artifact, *model_format, request, response);
   absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*artifact);
   if (!tree.ok()) {
     return ToGrpcStatus(absl::DataLossError(absl::StrCat(

@@ -298,7 +298,8 @@ std::string PageHead(const ReportInput& input, const ReportPlan& plan) {
       "</code> (seed ", input.seed, ", pipeline wall time ", Fixed(input.wall_seconds, 1),
       " s). The same figures as files: <a href=\"results.json\">results.json</a>, <a "
       "href=\"results.csv\">results.csv</a>, <code>figures/</code> (SVG, PNG and the gnuplot / DOT "
-      "sources) and <code>rules/</code> (every tree as JSON and text).</p>\n<h2>",
+      "sources) and <code>rules/</code> (every tree as JSON and text; in xrld's report every "
+      "tree and logistic regression also as ONNX and C99 source).</p>\n<h2>",
       summary, "</h2>\n");
 }
 

@@ -81,6 +81,23 @@ ctl rules get "$tree" --format dot >"$work/rules.dot"
 check 'grep -q "digraph Tree" "$work/rules.dot"' "dot rules"
 ctl rules get "$(json "$work/logreg.json" "d['id']")" >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "logreg student, which has no rules" "$work/err"' "rules of a logistic regression refused"
+# Deployable students: ONNX (read back by Debian's onnx: /usr/bin/python3 has it) and C99
+# (compiled by the system compiler).
+logreg=$(json "$work/logreg.json" "d['id']")
+ctl rules get "$tree" --format onnx --out "$work/tree.onnx"
+check '/usr/bin/python3 -c "import onnx, sys; m = onnx.load(sys.argv[1]); onnx.checker.check_model(m, full_check=True); assert m.graph.node[0].op_type == \"TreeEnsembleClassifier\"" "$work/tree.onnx"' \
+  "tree as ONNX"
+ctl rules get "$logreg" --format onnx --out "$work/logreg.onnx"
+check '/usr/bin/python3 -c "import onnx, sys; m = onnx.load(sys.argv[1]); onnx.checker.check_model(m, full_check=True); assert m.graph.node[0].op_type == \"LinearClassifier\"" "$work/logreg.onnx"' \
+  "logistic regression as ONNX"
+ctl rules get "$tree" --format c >"$work/tree.c"
+check 'grep -q "int xrl_policy_cartpole_v1_tree(const float obs\[4\])" "$work/tree.c" && cc -std=c99 -pedantic -Wall -Werror -c "$work/tree.c" -o "$work/tree.o"' \
+  "tree as C, compiled"
+ctl rules get "$logreg" --format c --c-name lr --out "$work/lr.c"
+check 'grep -q "int xrl_policy_lr(const float obs\[4\])" "$work/lr.c" && cc -std=c99 -pedantic -Wall -Werror -c "$work/lr.c" -o "$work/lr.o"' \
+  "logistic regression as C, named"
+ctl rules get "$tree" --format onnx >/dev/null 2>&1
+check '[[ $? -eq 2 ]]' "onnx without --out is a usage error"
 ctl -o json explain "$tree" --obs 0.01,0.02,0.03,0.4 >"$work/explain.json"
 check '[[ "$(json "$work/explain.json" "len(d[\"tree\"][\"path\"]) >= 1 and \"logreg\" not in d and \"teacher\" not in d")" == True ]]' "tree explanation path"
 check '[[ "$(json "$work/explain.json" "abs(sum(d[\"probabilities\"]) - 1) < 1e-9, [f[\"name\"] for f in d[\"observation\"]][2]")" == "True Pole Angle" ]]' \

@@ -53,6 +53,12 @@ for env in cartpole-v1 mountaincar-v0 acrobot-v1; do
   done
 done
 check 'grep -q "|--- " "$r/rules/cartpole-v1-tree-d3.txt"' "text rules in export_text layout"
+for agent in tree-d1 tree-d3 logreg; do
+  check '[[ -s "$r/rules/acrobot-v1-$agent.onnx" && -s "$r/rules/acrobot-v1-$agent.c" ]]' \
+    "acrobot-v1 $agent as ONNX and C"
+done
+check 'grep -q "int xrl_policy_cartpole_v1_tree_d3(const float obs\[4\])" "$r/rules/cartpole-v1-tree-d3.c"' \
+  "the bundle's C function is named after environment and agent"
 
 # The pipeline is a job with its children.
 ctl -o json jobs list --parent "$pipeline" >"$work/children.json"
