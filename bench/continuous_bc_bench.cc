@@ -64,8 +64,9 @@ T Check(absl::StatusOr<T> v) {
 }
 
 xrl::rl::GaussianPpoTeacher Teacher(const Args& args, const std::string& env, uint64_t seed) {
-  const std::string path =
-      args.teacher_dir.empty() ? "" : args.teacher_dir + "/" + env + "_" + std::to_string(seed) + ".json";
+  const std::string path = args.teacher_dir.empty() ? ""
+                                                    : args.teacher_dir + "/" + env + "_" +
+                                                          std::to_string(seed) + ".json";
   if (!path.empty()) {
     std::ifstream in(path);
     if (in.good()) {

@@ -55,6 +55,7 @@ add_library(xrl_core STATIC
   rl/ppo_trainer.cc
   rl/running_stats.cc
   students/cart.cc
+  students/continuous_policy_file.cc
   students/decision_tree.cc
   students/impurity.cc
   students/logistic_regression.cc

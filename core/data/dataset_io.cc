@@ -79,8 +79,8 @@ absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
   if ((*spec)->continuous_actions()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        env_id, " has continuous actions: read its CSV with ParseContinuousCsv"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(env_id, " has continuous actions: read its CSV with ParseContinuousCsv"));
   }
   Dataset d;
   d.env_id = env_id;
@@ -299,6 +299,35 @@ absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {
   r.Read("actions", &d.actions);
   r.Read("episode_ids", &d.episode_ids);
   r.Read("probs", &d.probs);
+  r.Read("values", &d.values);
+  if (!r.ok()) return r.status();
+  if (absl::Status s = d.Validate(); !s.ok()) return s;
+  if (d.size() == 0) return absl::InvalidArgumentError("dataset has no rows");
+  return d;
+}
+
+nlohmann::json ContinuousDatasetToJson(const ContinuousDataset& d) {
+  return {{"format", "xrl.continuous_dataset"},
+          {"version", kDatasetFormatVersion},
+          {"env_id", d.env_id},
+          {"obs_dim", d.obs_dim},
+          {"action_dim", d.action_dim},
+          {"obs", d.obs},
+          {"actions", d.actions},
+          {"episode_ids", d.episode_ids},
+          {"values", d.values}};
+}
+
+absl::StatusOr<ContinuousDataset> ContinuousDatasetFromJson(const nlohmann::json& j) {
+  util::JsonReader r(j);
+  r.ReadHeader("xrl.continuous_dataset", kDatasetFormatVersion, "continuous dataset");
+  ContinuousDataset d;
+  r.Read("env_id", &d.env_id);
+  r.Read("obs_dim", &d.obs_dim);
+  r.Read("action_dim", &d.action_dim);
+  r.Read("obs", &d.obs);
+  r.Read("actions", &d.actions);
+  r.Read("episode_ids", &d.episode_ids);
   r.Read("values", &d.values);
   if (!r.ok()) return r.status();
   if (absl::Status s = d.Validate(); !s.ok()) return s;

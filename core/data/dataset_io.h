@@ -42,6 +42,11 @@ inline constexpr int kDatasetFormatVersion = 1;
 nlohmann::json DatasetToJson(const Dataset& d);
 absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j);
 
+// {"format": "xrl.continuous_dataset", "version": 1, "env_id", "obs_dim", "action_dim", "obs",
+//  "actions", "episode_ids", "values"}; FromJson validates (ContinuousDataset::Validate, >= 1 row).
+nlohmann::json ContinuousDatasetToJson(const ContinuousDataset& d);
+absl::StatusOr<ContinuousDataset> ContinuousDatasetFromJson(const nlohmann::json& j);
+
 }  // namespace xrl::data
 
 #endif  // XRL_CORE_DATA_DATASET_IO_H_

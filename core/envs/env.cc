@@ -50,8 +50,8 @@ StepResult Env::StepContinuousDynamics(std::span<const float> /*action*/) {
 absl::Status Env::ValidateAction(int action) const {
   if (spec_->action_space.Contains(action)) return absl::OkStatus();
   if (continuous_actions()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        spec_->id, " has continuous actions (", action_dim(), " float values), not action ids"));
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " has continuous actions (",
+                                                   action_dim(), " float values), not action ids"));
   }
   return absl::InvalidArgumentError(absl::StrCat("action ", action, " is out of range for ",
                                                  spec_->id, ": allowed 0..", num_actions() - 1));

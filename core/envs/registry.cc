@@ -114,8 +114,7 @@ const std::vector<EnvSpec>& RegisteredEnvs() {
 }
 
 const std::vector<EnvSpec>& ContinuousEnvs() {
-  static const std::vector<EnvSpec>* const specs =
-      new std::vector<EnvSpec>(BuildContinuousSpecs());
+  static const std::vector<EnvSpec>* const specs = new std::vector<EnvSpec>(BuildContinuousSpecs());
   return *specs;
 }
 

@@ -25,7 +25,8 @@ const std::vector<EnvSpec>& ContinuousEnvs();
 // handle one kind of action check spec->continuous_actions().
 absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id);
 
-// A new instance of `id` (discrete or continuous) with its registered time limit, or NotFoundError listing the known ids.
+// A new instance of `id` (discrete or continuous) with its registered time limit, or NotFoundError
+// listing the known ids.
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id);
 
 }  // namespace xrl::envs

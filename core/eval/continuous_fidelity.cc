@@ -23,8 +23,7 @@ ActionFidelity Compare(const std::vector<double>& student, const std::vector<dou
 }
 
 absl::Status CheckShapes(const rl::ContinuousPolicy& a, const rl::ContinuousPolicy& b) {
-  if (a.env_id() != b.env_id() || a.obs_dim() != b.obs_dim() ||
-      a.action_dim() != b.action_dim()) {
+  if (a.env_id() != b.env_id() || a.obs_dim() != b.obs_dim() || a.action_dim() != b.action_dim()) {
     return absl::InvalidArgumentError(absl::StrCat("student (", a.env_id(), ") and teacher (",
                                                    b.env_id(), ") do not share an environment"));
   }

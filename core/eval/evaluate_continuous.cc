@@ -22,8 +22,8 @@ absl::StatusOr<EvalResult> EvaluateContinuous(const rl::ContinuousPolicy& policy
   }
   if (policy.obs_dim() != env.obs_dim() || policy.action_dim() != env.action_dim()) {
     return absl::InvalidArgumentError(absl::StrCat("policy shapes (", policy.obs_dim(), " obs, ",
-                                                   policy.action_dim(), " action values) do not fit ",
-                                                   env.spec().id));
+                                                   policy.action_dim(),
+                                                   " action values) do not fit ", env.spec().id));
   }
   std::vector<float> obs(env.obs_dim());
   std::vector<float> action(env.action_dim());

@@ -1,5 +1,6 @@
 #include "core/explain/regression_tree_export.h"
 
+#include <algorithm>
 #include <functional>
 #include <vector>
 
@@ -89,6 +90,54 @@ nlohmann::json RegressionTreeRulesJson(const students::RegressionTree& tree) {
           {"feature_names", spec.observation_names},
           {"action_names", spec.action_names},
           {"tree", node(0, 0)}};
+}
+
+std::string RegressionTreeDot(const students::RegressionTree& tree) {
+  const envs::EnvSpec& spec = SpecOf(tree);
+  const auto& nodes = tree.nodes();
+  double lo = nodes[0].value[0], hi = nodes[0].value[0];
+  for (const students::TreeNode& n : nodes) {
+    lo = std::min(lo, n.value[0]);
+    hi = std::max(hi, n.value[0]);
+  }
+  std::string out =
+      "digraph Tree {\n"
+      "node [shape=box, style=\"filled, rounded\", color=\"black\", fontname=\"helvetica\"] ;\n"
+      "edge [fontname=\"helvetica\"] ;\n";
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const students::TreeNode& n = nodes[i];
+    // export_graphviz's regression colouring: alpha from the value's place in [lo, hi].
+    const double alpha = hi > lo ? (n.value[0] - lo) / (hi - lo) : 0.0;
+    const std::string fill =
+        absl::StrFormat("#%02x%02x%02x", static_cast<int>(255 - alpha * (255 - 229) + 0.5),
+                        static_cast<int>(255 - alpha * (255 - 129) + 0.5),
+                        static_cast<int>(255 - alpha * (255 - 57) + 0.5));
+    std::vector<std::string> values;
+    for (double v : n.value) values.push_back(absl::StrFormat("%.3f", v));
+    std::string label;
+    if (!n.is_leaf()) {
+      label = absl::StrCat(spec.observation_names[n.feature],
+                           " <= ", absl::StrFormat("%.6g", n.threshold), "\\n");
+    }
+    absl::StrAppend(&label, "squared_error = ", absl::StrFormat("%.3f", n.impurity),
+                    "\\nsamples = ", n.samples, "\\nvalue = [", absl::StrJoin(values, ", "), "]");
+    if (n.is_leaf()) absl::StrAppend(&label, "\\n", LeafRule(spec, n.value, 3));
+    absl::StrAppend(&out, i, " [label=\"", label, "\", fillcolor=\"", fill, "\"] ;\n");
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const students::TreeNode& n = nodes[i];
+    if (n.is_leaf()) continue;
+    if (i == 0) {
+      absl::StrAppend(&out, "0 -> ", n.left,
+                      " [labeldistance=2.5, labelangle=45, headlabel=\"True\"] ;\n");
+      absl::StrAppend(&out, "0 -> ", n.right,
+                      " [labeldistance=2.5, labelangle=-45, headlabel=\"False\"] ;\n");
+    } else {
+      absl::StrAppend(&out, i, " -> ", n.left, " ;\n", i, " -> ", n.right, " ;\n");
+    }
+  }
+  out += "}\n";
+  return out;
 }
 
 }  // namespace xrl::explain

@@ -25,6 +25,12 @@ std::string RegressionTreeRulesText(const students::RegressionTree& tree, int de
 // values, unclipped as fitted) and "rule" ("Torque = 1.73") instead of the split keys.
 nlohmann::json RegressionTreeRulesJson(const students::RegressionTree& tree);
 
+// Graphviz DOT in export_graphviz's regression style: one box per node (condition,
+// squared_error, samples, value, and the leaf's "Torque = 1.73"), filled from white (lowest
+// first-component value of the tree) to orange (highest); edges from the root labelled True /
+// False.
+std::string RegressionTreeDot(const students::RegressionTree& tree);
+
 }  // namespace xrl::explain
 
 #endif  // XRL_CORE_EXPLAIN_REGRESSION_TREE_EXPORT_H_

@@ -38,9 +38,8 @@ double StandardNormal(random::Pcg64& rng) {
 Eigen::MatrixXf SdeLogSigma(const Eigen::Ref<const Eigen::MatrixXf>& latent,
                             const Eigen::Ref<const Eigen::MatrixXf>& log_std) {
   const Eigen::MatrixXf var_w = (2.0f * log_std.array()).exp().matrix();  // latent x action
-  const Eigen::MatrixXf variance =
-      (var_w.transpose() * latent.array().square().matrix()).array() +
-      static_cast<float>(kSdeEpsilon);  // action x n
+  const Eigen::MatrixXf variance = (var_w.transpose() * latent.array().square().matrix()).array() +
+                                   static_cast<float>(kSdeEpsilon);  // action x n
   return (0.5f * variance.array().log()).matrix();
 }
 

@@ -22,8 +22,8 @@ absl::Status GaussianPpoConfig::Validate() const {
         absl::StrCat("log_std_init = ", log_std_init, " is out of range: allowed [-20, 2]"));
   }
   if (!(sde_sample_freq == -1 || (sde_sample_freq >= 1 && sde_sample_freq <= 1000000))) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "sde_sample_freq = ", sde_sample_freq, " is out of range: allowed -1 or 1..1000000"));
+    return absl::InvalidArgumentError(absl::StrCat("sde_sample_freq = ", sde_sample_freq,
+                                                   " is out of range: allowed -1 or 1..1000000"));
   }
   return absl::OkStatus();
 }

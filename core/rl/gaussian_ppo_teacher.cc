@@ -51,7 +51,8 @@ void GaussianPpoTeacher::Act(std::span<const float> obs, std::span<float> action
 }
 
 std::vector<float> GaussianPpoTeacher::LogSigma(std::span<const float> obs) const {
-  if (!config_.use_sde) return std::vector<float>(log_std_.data(), log_std_.data() + log_std_.size());
+  if (!config_.use_sde)
+    return std::vector<float>(log_std_.data(), log_std_.data() + log_std_.size());
   Eigen::MatrixXf out;
   nn::MlpCache<float> cache;
   actor_.Forward(Prepare(obs), &out, &cache);
@@ -83,21 +84,21 @@ bool GaussianPpoTeacher::Equal(const GaussianPpoTeacher& other) const {
 }
 
 nlohmann::json GaussianPpoTeacher::ToJson() const {
-  nlohmann::json j = {{"format", kFormatName},
-                      {"version", kFormatVersion},
-                      {"env_id", config_.ppo.env_id},
-                      {"config", rl::ToJson(config_)},
-                      {"actor", MlpToJson(actor_)},
-                      {"critic", MlpToJson(critic_)},
-                      {"log_std", std::vector<float>(log_std_.data(),
-                                                     log_std_.data() + log_std_.size())}};
+  nlohmann::json j = {
+      {"format", kFormatName},
+      {"version", kFormatVersion},
+      {"env_id", config_.ppo.env_id},
+      {"config", rl::ToJson(config_)},
+      {"actor", MlpToJson(actor_)},
+      {"critic", MlpToJson(critic_)},
+      {"log_std", std::vector<float>(log_std_.data(), log_std_.data() + log_std_.size())}};
   j["obs_normalizer"] = normalizer_.has_value() ? normalizer_->ToJson() : nlohmann::json(nullptr);
   j["reward_scale"] = reward_scale_;
   return j;
 }
 
-absl::StatusOr<GaussianPpoTeacher> GaussianPpoTeacher::FromJson(
-    const nlohmann::json& j, std::string_view expected_env_id) {
+absl::StatusOr<GaussianPpoTeacher> GaussianPpoTeacher::FromJson(const nlohmann::json& j,
+                                                                std::string_view expected_env_id) {
   util::JsonReader r(j);
   r.ReadHeader(kFormatName, kFormatVersion, "Gaussian PPO teacher");
   std::string env_id;
@@ -110,8 +111,8 @@ absl::StatusOr<GaussianPpoTeacher> GaussianPpoTeacher::FromJson(
     r.Fail("config", "required key is missing");
   }
   if (r.ok() && env_id != config.ppo.env_id) {
-    r.Fail("env_id", absl::StrCat("\"", env_id, "\" differs from config.env_id \"",
-                                  config.ppo.env_id, "\""));
+    r.Fail("env_id",
+           absl::StrCat("\"", env_id, "\" differs from config.env_id \"", config.ppo.env_id, "\""));
   }
   if (!r.ok()) return r.status();
   if (!expected_env_id.empty() && config.ppo.env_id != expected_env_id) {
@@ -135,8 +136,8 @@ absl::StatusOr<GaussianPpoTeacher> GaussianPpoTeacher::FromJson(
   if (r.ok() && log_std.size() != want) {
     r.Fail("log_std", absl::StrCat("has ", log_std.size(), " values, needs ", want));
   }
-  if (r.ok() && !std::all_of(log_std.begin(), log_std.end(),
-                             [](float v) { return std::isfinite(v); })) {
+  if (r.ok() &&
+      !std::all_of(log_std.begin(), log_std.end(), [](float v) { return std::isfinite(v); })) {
     r.Fail("log_std", "must be finite");
   }
   std::optional<ObservationNormalizer> normalizer;

@@ -43,7 +43,7 @@ class GaussianTrainer {
  public:
   GaussianTrainer(const GaussianPpoConfig& config, envs::VectorEnv venv)
       : g_(config),
-        c_(config.ppo),
+        c_(g_.ppo),
         venv_(std::move(venv)),
         n_(venv_.num_envs()),
         d_(venv_.obs_dim()),
@@ -160,9 +160,8 @@ class GaussianTrainer {
       exploration_[e].resize(latent_, a_);
       for (int k = 0; k < a_; ++k) {
         for (int j = 0; j < latent_; ++j) {
-          exploration_[e](j, k) =
-              static_cast<float>(std::exp(static_cast<double>(log_std_[k * latent_ + j])) *
-                                 StandardNormal(rng_));
+          exploration_[e](j, k) = static_cast<float>(
+              std::exp(static_cast<double>(log_std_[k * latent_ + j])) * StandardNormal(rng_));
         }
       }
     }
@@ -198,18 +197,16 @@ class GaussianTrainer {
           for (int k = 0; k < a_; ++k) sample[k] = mean(k, e) + noise(k);
         } else {
           for (int k = 0; k < a_; ++k) {
-            sample[k] = static_cast<float>(mean(k, e) + std::exp(static_cast<double>(
-                                                            log_sigma(k, e))) *
-                                                            StandardNormal(rng_));
+            sample[k] = static_cast<float>(
+                mean(k, e) + std::exp(static_cast<double>(log_sigma(k, e))) * StandardNormal(rng_));
           }
         }
         for (int k = 0; k < a_; ++k) {
           rollout_.actions(k, base + e) = sample[k];
           clipped[static_cast<size_t>(e) * a_ + k] = std::clamp(sample[k], low_[k], high_[k]);
         }
-        rollout_.log_probs[base + e] = static_cast<float>(
-            GaussianLogProb({mean.col(e).data(), size_t(a_)},
-                            {log_sigma.col(e).data(), size_t(a_)}, sample));
+        rollout_.log_probs[base + e] = static_cast<float>(GaussianLogProb(
+            {mean.col(e).data(), size_t(a_)}, {log_sigma.col(e).data(), size_t(a_)}, sample));
         rollout_.values[base + e] = values(0, e);
       }
       venv_.Step(std::span<const float>(clipped));
@@ -352,7 +349,7 @@ class GaussianTrainer {
   }
 
   const GaussianPpoConfig g_;
-  const PpoConfig& c_;
+  const PpoConfig& c_;  // g_.ppo
   envs::VectorEnv venv_;
   const int n_;
   const int d_;
@@ -386,8 +383,7 @@ class GaussianTrainer {
 }  // namespace
 
 absl::StatusOr<GaussianTrainResult> TrainGaussianPpo(
-    const GaussianPpoConfig& config,
-    const std::function<void(const TrainProgress&)>& on_progress,
+    const GaussianPpoConfig& config, const std::function<void(const TrainProgress&)>& on_progress,
     const util::CancelToken* cancel) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   absl::StatusOr<envs::VectorEnv> venv =

@@ -46,8 +46,7 @@ absl::StatusOr<nn::Mlp> MlpFromJson(util::JsonReader r) {
 
 bool SameMlp(const nn::Mlp& a, const nn::Mlp& b) {
   return a.sizes() == b.sizes() && a.activation() == b.activation() &&
-         a.params().size() == b.params().size() &&
-         (a.params().array() == b.params().array()).all();
+         a.params().size() == b.params().size() && (a.params().array() == b.params().array()).all();
 }
 
 }  // namespace xrl::rl

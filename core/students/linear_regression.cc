@@ -98,9 +98,8 @@ absl::StatusOr<LinearStudent> LinearStudent::FromJson(const nlohmann::json& j) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
   const size_t dim = static_cast<size_t>((*spec)->action_dim());
-  if (!(*spec)->continuous_actions() || obs_dim != (*spec)->obs_dim() ||
-      intercept.size() != dim || coef.size() != dim * obs_dim || low.size() != dim ||
-      high.size() != dim) {
+  if (!(*spec)->continuous_actions() || obs_dim != (*spec)->obs_dim() || intercept.size() != dim ||
+      coef.size() != dim * obs_dim || low.size() != dim || high.size() != dim) {
     return absl::InvalidArgumentError("linear regression dimensions do not match its environment");
   }
   const auto finite = [](double v) { return std::isfinite(v); };
@@ -152,8 +151,8 @@ absl::StatusOr<LinearStudent> FitLinearRegression(const data::ContinuousDataset&
     intercept[c] = y_mean(c) - x_mean.dot(solution.col(c).transpose());
   }
   const envs::EnvSpec& spec = **envs::FindEnv(data.env_id);  // checked by Validate
-  return LinearStudent(data.env_id, d, std::move(coef), std::move(intercept),
-                       spec.action_box.low, spec.action_box.high);
+  return LinearStudent(data.env_id, d, std::move(coef), std::move(intercept), spec.action_box.low,
+                       spec.action_box.high);
 }
 
 }  // namespace xrl::students

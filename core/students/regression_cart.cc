@@ -115,8 +115,7 @@ class RegressionBuilder {
   // samples_[begin, end) as a new vector, stably sorted by feature f.
   std::vector<int> SortedBy(int begin, int end, int f) const {
     std::vector<int> order(samples_.begin() + begin, samples_.begin() + end);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return X(a, f) < X(b, f); });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return X(a, f) < X(b, f); });
     return order;
   }
 

@@ -41,7 +41,8 @@ StepResult StepRandom(Env& env, random::Pcg64& actions, std::span<float> obs) {
 // box's low corner and k = 1 its high corner.
 StepResult StepFixed(Env& env, int k, std::span<float> obs) {
   if (!env.continuous_actions()) return env.Step(k, obs);
-  const std::vector<float>& corner = k == 0 ? env.spec().action_box.low : env.spec().action_box.high;
+  const std::vector<float>& corner =
+      k == 0 ? env.spec().action_box.low : env.spec().action_box.high;
   return env.Step(corner, obs);
 }
 

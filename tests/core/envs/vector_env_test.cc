@@ -92,8 +92,7 @@ TEST(VectorEnvTest, ContinuousStepsRowsAndAutoResets) {
       ASSERT_EQ(vec.result(i).reward, r.reward) << "env " << i << " step " << t;
       ASSERT_EQ(vec.result(i).truncated, t == 200);
       if (t == 200) {
-        EXPECT_EQ(std::vector<float>(vec.final_obs(i).begin(), vec.final_obs(i).end()),
-                  ref_obs[i]);
+        EXPECT_EQ(std::vector<float>(vec.final_obs(i).begin(), vec.final_obs(i).end()), ref_obs[i]);
       } else {
         ASSERT_EQ(std::vector<float>(vec.obs(i).begin(), vec.obs(i).end()), ref_obs[i]);
       }

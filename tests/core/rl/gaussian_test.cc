@@ -31,8 +31,8 @@ TEST(GaussianTest, LogProbMatchesTheDensityFormula) {
 
 TEST(GaussianTest, EntropyIsHalfLogTwoPiESigmaSquared) {
   const std::vector<float> log_sigma = {0.f, std::log(3.f)};
-  const double want = 0.5 * std::log(2 * kPi * std::exp(1.0)) +
-                      0.5 * std::log(2 * kPi * std::exp(1.0) * 9.0);
+  const double want =
+      0.5 * std::log(2 * kPi * std::exp(1.0)) + 0.5 * std::log(2 * kPi * std::exp(1.0) * 9.0);
   EXPECT_NEAR(GaussianEntropy(log_sigma), want, 1e-6);
 }
 
@@ -70,9 +70,8 @@ TEST(GaussianPpoLossTest, GradientsMatchFiniteDifferences) {
   // Old log-probs near the new ones, so some ratios fall inside the clip range and one outside.
   std::vector<float> old_lp(3);
   for (int i = 0; i < 3; ++i) {
-    old_lp[i] = static_cast<float>(
-        GaussianLogProb({mean.col(i).data(), 2}, {log_sigma.col(i).data(), 2},
-                        {actions.col(i).data(), 2}));
+    old_lp[i] = static_cast<float>(GaussianLogProb(
+        {mean.col(i).data(), 2}, {log_sigma.col(i).data(), 2}, {actions.col(i).data(), 2}));
   }
   old_lp[2] -= 0.5f;  // ratio e^0.5 > 1.2: clipped for a positive advantage
   const std::vector<float> adv = {1.0f, -0.7f, 0.9f};

@@ -8,6 +8,7 @@
 
 #include "core/data/dataset_io.h"
 #include "core/explain/regression_tree_export.h"
+#include "core/students/continuous_policy_file.h"
 #include "core/students/linear_regression.h"
 #include "core/students/r_squared.h"
 
@@ -69,8 +70,7 @@ TEST(RegressionCartTest, WeightsMoveTheLeafMeanAndMinSamplesLeafIsKept) {
   EXPECT_DOUBLE_EQ(weighted.nodes()[0].value[0], 0.5);
   EXPECT_EQ(weighted.nodes()[0].weighted_samples, 4.0);
   const std::vector<double> bad = {1.0, -1.0, 1.0};
-  EXPECT_EQ(FitRegressionCart(d, options, bad).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(FitRegressionCart(d, options, bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(RegressionCartTest, ActClipsToTheActionBox) {
@@ -113,6 +113,10 @@ TEST(RegressionTreeTest, JsonRoundTripIsExact) {
   const nlohmann::json rules = explain::RegressionTreeRulesJson(tree);
   EXPECT_EQ(rules["tree"]["split"], "Velocity");
   EXPECT_EQ(rules["action_names"][0], "Force");
+  const std::string dot = explain::RegressionTreeDot(tree);
+  EXPECT_NE(dot.find("0 [label=\"Velocity <= "), std::string::npos) << dot;
+  EXPECT_NE(dot.find("Force = "), std::string::npos) << dot;
+  EXPECT_NE(dot.find("headlabel=\"True\""), std::string::npos);
 }
 
 TEST(LinearRegressionTest, RecoversAnExactLinearLawAndRidgeShrinks) {
@@ -155,6 +159,38 @@ TEST(RSquaredTest, ConventionsOfScikitLearn) {
   EXPECT_EQ(RSquared(mean, off, 1), 0.0);
 }
 
+TEST(ContinuousPolicyFileTest, LoadsEveryContinuousFormat) {
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}, {-0.3f, 0.03f}}, {0.1f, -0.7f, 0.4f});
+  const RegressionTree tree = *FitRegressionCart(d, {});
+  const LinearStudent linear = *FitLinearRegression(d, {});
+  for (const nlohmann::json& j : {tree.ToJson(), linear.ToJson()}) {
+    auto loaded = ContinuousPolicyFromJson(j);
+    ASSERT_TRUE(loaded.ok()) << loaded.status();
+    EXPECT_EQ((*loaded)->env_id(), "MountainCarContinuous-v0");
+    std::vector<float> a(1), b(1);
+    (*loaded)->Act(d.row(1), a);
+    (j["format"] == "xrl.regression_tree" ? static_cast<const rl::ContinuousPolicy&>(tree) : linear)
+        .Act(d.row(1), b);
+    EXPECT_EQ(a, b);
+  }
+  const auto bad = ContinuousPolicyFromJson({{"format", "xrl.decision_tree"}});
+  EXPECT_NE(bad.status().message().find("xrl.regression_tree"), std::string::npos);
+}
+
+TEST(ContinuousDatasetJsonTest, RoundTripsExactly) {
+  auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.1f, -0.7f});
+  d.episode_ids = {0, 1};
+  const auto back = data::ContinuousDatasetFromJson(
+      nlohmann::json::parse(data::ContinuousDatasetToJson(d).dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->obs, d.obs);
+  EXPECT_EQ(back->actions, d.actions);
+  EXPECT_EQ(back->episode_ids, d.episode_ids);
+  nlohmann::json wrong = data::ContinuousDatasetToJson(d);
+  wrong["action_dim"] = 2;
+  EXPECT_FALSE(data::ContinuousDatasetFromJson(wrong).ok());
+}
+
 TEST(ContinuousCsvTest, RoundTripsAndRefusesTheOtherKind) {
   const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.1f, -0.7f});
   const std::string csv = data::FormatContinuousCsv(d);
@@ -166,11 +202,11 @@ TEST(ContinuousCsvTest, RoundTripsAndRefusesTheOtherKind) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(data::ParseCsv(csv, "MountainCarContinuous-v0").status().code(),
             absl::StatusCode::kInvalidArgument);
-  const auto nan = data::ParseContinuousCsv("obs_0,obs_1,action\n0,0,nan\n",
-                                            "MountainCarContinuous-v0");
+  const auto nan =
+      data::ParseContinuousCsv("obs_0,obs_1,action\n0,0,nan\n", "MountainCarContinuous-v0");
   EXPECT_NE(nan.status().message().find("line 2, column 3"), std::string::npos) << nan.status();
-  const auto probs = data::ParseContinuousCsv("obs_0,obs_1,action,prob_0\n0,0,0,1\n",
-                                              "MountainCarContinuous-v0");
+  const auto probs =
+      data::ParseContinuousCsv("obs_0,obs_1,action,prob_0\n0,0,0,1\n", "MountainCarContinuous-v0");
   EXPECT_FALSE(probs.ok());
 }
 
