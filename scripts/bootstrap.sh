@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsqlite3-dev openssl python3
+  libpq-dev postgresql-15
   libonnx-dev python3-onnx
   gnuplot-nox graphviz fonts-dejavu-core chromium
   # The Python client (client/python) and its tests: scripts/python_client.sh, tests/python.

@@ -198,7 +198,14 @@ absl::StatusOr<std::unique_ptr<PgJobStore>> PgJobStore::Open(PgStoreOptions opti
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   std::unique_ptr<PgJobStore> store(new PgJobStore(std::move(options)));
   if (absl::Status s = store->Migrate(); !s.ok()) return s;
-  store->listen_thread_ = std::thread([raw = store.get()] { raw->ListenLoop(); });
+  // Listening before Open returns: no change made after it goes unheard.
+  absl::StatusOr<std::unique_ptr<PgConnection>> listener = store->Listen();
+  if (!listener.ok()) return listener.status();
+  store->listen_thread_ =
+      std::thread([raw = store.get(), conn = std::shared_ptr<PgConnection>(
+                                          std::move(*listener))]() mutable {
+        raw->ListenLoop(std::move(conn));
+      });
   return store;
 }
 
@@ -596,15 +603,20 @@ void PgJobStore::SetListener(std::function<void(const JobEvent&)> listener) {
   listener_ = std::move(listener);
 }
 
-void PgJobStore::ListenLoop() {
-  std::unique_ptr<PgConnection> conn;
+absl::StatusOr<std::unique_ptr<PgConnection>> PgJobStore::Listen() const {
+  absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(options_.target);
+  if (!conn.ok()) return conn.status();
+  if (absl::Status s = (*conn)->Run(absl::StrCat("LISTEN ", kChannel)); !s.ok()) return s;
+  return conn;
+}
+
+void PgJobStore::ListenLoop(std::shared_ptr<PgConnection> conn) {
   bool was_down = false;
   while (!stop_) {
     if (conn == nullptr || !conn->healthy()) {
       conn.reset();
-      absl::StatusOr<std::unique_ptr<PgConnection>> opened = PgConnection::Open(options_.target);
-      absl::Status listening = opened.status();
-      if (opened.ok()) listening = (*opened)->Run(absl::StrCat("LISTEN ", kChannel));
+      absl::StatusOr<std::unique_ptr<PgConnection>> opened = Listen();
+      const absl::Status listening = opened.status();
       if (!listening.ok()) {
         if (!was_down) spdlog::warn("job store notifications: {}", listening.ToString());
         was_down = true;
@@ -613,7 +625,7 @@ void PgJobStore::ListenLoop() {
         }
         continue;
       }
-      conn = *std::move(opened);
+      conn = std::shared_ptr<PgConnection>(std::move(*opened));
       if (was_down) {
         spdlog::info("job store notifications: listening again");
         // Whatever happened meanwhile went unheard: everyone looks again.

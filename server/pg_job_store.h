@@ -73,7 +73,10 @@ class PgJobStore final : public JobStore {
  private:
   explicit PgJobStore(PgStoreOptions options);
   absl::Status Migrate();
-  void ListenLoop();
+  // A connection that LISTENs on kChannel.
+  absl::StatusOr<std::unique_ptr<PgConnection>> Listen() const;
+  // Delivers notifications from `conn` (re-established when it breaks) until stop_.
+  void ListenLoop(std::shared_ptr<PgConnection> conn);
 
   const PgStoreOptions options_;
   mutable PgPool pool_;

@@ -117,6 +117,26 @@ xrl_add_test(server_test LABEL unit
     server/sqlite_job_store_test.cc
   LIBS xrl_server_lib xrl_client_lib GTest::gmock)
 
+# PostgreSQL for the shared-store tests: one throw-away server per build tree (its socket under
+# /tmp, which the postgres user can enter), started before the first test that needs it and
+# stopped after the last (ctest adds the two to any selection, e.g. -L unit).
+string(MD5 xrl_pg_hash "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${xrl_pg_hash}" 0 10 xrl_pg_hash)
+set(XRL_TEST_PG_DIR "/tmp/xrl-pg-${xrl_pg_hash}")
+add_test(NAME pg.start
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_server.sh start ${XRL_TEST_PG_DIR})
+add_test(NAME pg.stop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_server.sh stop ${XRL_TEST_PG_DIR})
+set_tests_properties(pg.start PROPERTIES FIXTURES_SETUP pg LABELS "unit;integration" TIMEOUT 120)
+set_tests_properties(pg.stop PROPERTIES FIXTURES_CLEANUP pg LABELS "unit;integration" TIMEOUT 120)
+
+add_executable(server_pg_test server/pg_job_store_test.cc)
+target_include_directories(server_pg_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_pg_test PRIVATE xrl_server_lib GTest::gmock GTest::gtest_main
+  xrl_build_flags)
+gtest_discover_tests(server_pg_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
+  FIXTURES_REQUIRED pg ENVIRONMENT "XRL_TEST_PG_HOST=${XRL_TEST_PG_DIR}/sock")
+
 xrl_add_test(client_test LABEL unit
   SOURCES
     client/job_pages_test.cc

@@ -1,0 +1,382 @@
+// The shared job store against a real PostgreSQL server (tests/pg/pg_server.sh, started once
+// per ctest run by the pg fixture; XRL_TEST_PG_HOST names its socket directory). Each test
+// gets a database of its own.
+#include "server/pg_job_store.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <pwd.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "tests/server/job_records.h"
+
+namespace xrl::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v == nullptr ? "" : v;
+}
+
+// The server runs as postgres when the tests run as root (tests/pg/pg_server.sh).
+std::string PgUser() {
+  if (getuid() == 0) return "postgres";
+  const passwd* pw = getpwuid(getuid());
+  return pw != nullptr ? pw->pw_name : "";
+}
+
+PgTarget TargetFor(const std::string& db) {
+  return {absl::StrCat("postgresql://", PgUser(), "@/", db,
+                       "?host=", Env("XRL_TEST_PG_HOST")),
+          std::nullopt};
+}
+
+// Waits up to `limit` for `done`.
+template <typename Pred>
+bool Eventually(Pred done, std::chrono::milliseconds limit = std::chrono::seconds(5)) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return done();
+}
+
+class PgJobStoreTest : public ::testing::Test {
+ protected:
+  static constexpr auto kTtl = std::chrono::milliseconds(300);
+
+  void SetUp() override {
+    ASSERT_FALSE(Env("XRL_TEST_PG_HOST").empty())
+        << "no PostgreSQL for this test: run it through ctest (the pg fixture starts one), or "
+           "start tests/pg/pg_server.sh and set XRL_TEST_PG_HOST to its socket dir";
+    std::random_device rd;
+    db_ = absl::StrCat("xrl_test_", getpid(), "_", rd() % 1000000);
+    absl::StatusOr<std::unique_ptr<PgConnection>> admin = PgConnection::Open(TargetFor("postgres"));
+    ASSERT_TRUE(admin.ok()) << admin.status();
+    admin_ = *std::move(admin);
+    ASSERT_TRUE(admin_->Run(absl::StrCat("CREATE DATABASE ", db_)).ok());
+    store_ = Open();
+    ASSERT_NE(store_, nullptr);
+  }
+
+  void TearDown() override {
+    stores_.clear();
+    store_.reset();
+    if (admin_ != nullptr) {
+      EXPECT_TRUE(admin_->Run(absl::StrCat("DROP DATABASE IF EXISTS ", db_, " WITH (FORCE)")).ok());
+    }
+  }
+
+  // Another replica's store on the same database.
+  std::unique_ptr<PgJobStore> Open(std::chrono::milliseconds backoff = std::chrono::milliseconds(0),
+                                   int pool = 2) {
+    PgStoreOptions options;
+    options.target = TargetFor(db_);
+    options.lease_ttl = kTtl;
+    options.retry_backoff = backoff;
+    options.pool_size = pool;
+    absl::StatusOr<std::unique_ptr<PgJobStore>> store = PgJobStore::Open(options);
+    EXPECT_TRUE(store.ok()) << store.status();
+    return store.ok() ? *std::move(store) : nullptr;
+  }
+
+  absl::Status Sql(const std::string& sql) {
+    absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(TargetFor(db_));
+    if (!conn.ok()) return conn.status();
+    return (*conn)->Run(sql);
+  }
+
+  JobRecord Insert(const JobRecord& job, const std::vector<std::string>& refs = {},
+                   const std::optional<std::string>& artifact = std::nullopt) {
+    absl::StatusOr<JobRecord> stored = store_->Insert(job, refs, 0, artifact);
+    EXPECT_TRUE(stored.ok()) << stored.status();
+    return stored.ok() ? *stored : JobRecord{};
+  }
+  JobRecord Claim(PgJobStore* store, const std::vector<std::string>& kinds = {"train"}) {
+    absl::StatusOr<std::optional<JobRecord>> claimed = store->ClaimNext(kinds, "test-owner");
+    EXPECT_TRUE(claimed.ok()) << claimed.status();
+    if (!claimed.ok() || !claimed->has_value()) {
+      ADD_FAILURE() << "nothing to claim";
+      return {};
+    }
+    return **claimed;
+  }
+  JobRecord Stored(const std::string& id) { return *store_->Get(id, /*full=*/true); }
+  // The run `claimed` ended SUCCEEDED with `artifact`.
+  static JobRecord Succeeded(JobRecord claimed) {
+    claimed.state = v1::SUCCEEDED;
+    claimed.progress = 1.0;
+    claimed.result.mutable_train()->set_teacher(claimed.id);
+    claimed.end_time_ms = NowMs();
+    ++claimed.version;
+    return claimed;
+  }
+
+  std::string db_;
+  std::unique_ptr<PgConnection> admin_;
+  std::unique_ptr<PgJobStore> store_;
+  std::vector<std::unique_ptr<PgJobStore>> stores_;
+};
+
+TEST_F(PgJobStoreTest, JobsRoundTripAndListFiltersAndPages) {
+  const std::string parent = Insert(NewJob("pipeline")).id;
+  const JobRecord t1 = Insert(NewJob("train", v1::QUEUED, parent));
+  const JobRecord c1 = Insert(NewJob("collect", v1::QUEUED, parent));
+  const JobRecord t2 = Insert(BigJob(50));
+  const JobRecord f1 = Insert(NewJob("train", v1::FAILED, parent));
+  EXPECT_LT(t1.sequence, c1.sequence);
+
+  const JobRecord got = Stored(t2.id);
+  EXPECT_EQ(got.state, v1::SUCCEEDED);
+  EXPECT_EQ(got.result.train().curve_size(), 50);
+  EXPECT_EQ(got.metrics.train().timesteps(), t2.metrics.train().timesteps());
+  EXPECT_EQ(got.sequence, t2.sequence);
+  // The basic view leaves results and metrics out.
+  const JobRecord basic = *store_->Get(t2.id, /*full=*/false);
+  EXPECT_EQ(basic.result.kind_case(), v1::JobResult::KIND_NOT_SET);
+  EXPECT_EQ(basic.state, v1::SUCCEEDED);
+  EXPECT_EQ(store_->Get("j0123456789abcdef", true).status().code(), absl::StatusCode::kNotFound);
+  JobRecord twin = NewJob("train");
+  twin.id = t1.id;
+  EXPECT_EQ(store_->Insert(twin, {}, 0, std::nullopt).status().code(),
+            absl::StatusCode::kAlreadyExists);
+
+  JobFilter filter;
+  filter.kind = "train";
+  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id, t2.id, f1.id}));
+  filter.state = v1::QUEUED;
+  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id}));
+  filter = {};
+  filter.parent = parent;
+  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id, c1.id, f1.id}));
+  // Paging: two at a time, continuing after the last one's sequence.
+  filter = {};
+  filter.limit = 2;
+  std::vector<std::string> all;
+  for (int page = 0; page < 5; ++page) {
+    const JobPage p = *store_->List(filter);
+    for (const std::string& id : Ids(p)) all.push_back(id);
+    if (p.next_after == 0) break;
+    filter.after_sequence = p.next_after;
+  }
+  EXPECT_EQ(all, (std::vector<std::string>{parent, t1.id, c1.id, t2.id, f1.id}));
+}
+
+TEST_F(PgJobStoreTest, ClaimsTakeTheOldestQueuedJobOfTheKindsOnce) {
+  const JobRecord t1 = Insert(NewJob("train"));
+  const JobRecord c1 = Insert(NewJob("collect"));
+  const JobRecord t2 = Insert(NewJob("train"));
+  const JobRecord claimed = Claim(store_.get(), {"train"});
+  EXPECT_EQ(claimed.id, t1.id);
+  EXPECT_EQ(claimed.state, v1::RUNNING);
+  EXPECT_EQ(claimed.lease_epoch, 1);
+  EXPECT_EQ(Claim(store_.get(), {"collect", "train"}).id, c1.id);
+  EXPECT_EQ(Claim(store_.get(), {"train"}).id, t2.id);
+  EXPECT_FALSE(store_->ClaimNext({"train", "collect"}, "x")->has_value());
+  EXPECT_FALSE(store_->ClaimNext({}, "x")->has_value());
+}
+
+TEST_F(PgJobStoreTest, EightConcurrentClaimersOnFourReplicasNeverTakeAJobTwice) {
+  std::set<std::string> queued;
+  for (int i = 0; i < 80; ++i) queued.insert(Insert(NewJob("train")).id);
+  for (int r = 0; r < 4; ++r) stores_.push_back(Open(std::chrono::milliseconds(0), 2));
+  std::mutex mu;
+  std::multiset<std::string> claimed;
+  std::vector<std::thread> threads;
+  std::atomic<int> errors{0};
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      PgJobStore* store = stores_[t % 4].get();
+      while (true) {
+        absl::StatusOr<std::optional<JobRecord>> next =
+            store->ClaimNext({"train"}, "owner-" + std::to_string(t));
+        if (!next.ok()) ++errors;
+        if (!next.ok() || !next->has_value()) return;
+        std::lock_guard<std::mutex> lock(mu);
+        claimed.insert((*next)->id);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(errors.load(), 0);
+  EXPECT_EQ(claimed.size(), queued.size());
+  EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()), queued);
+}
+
+TEST_F(PgJobStoreTest, AnExpiredLeaseIsReapedAndTheStaleRunIsFenced) {
+  const std::string id = Insert(NewJob("train")).id;
+  const JobRecord first = Claim(store_.get());
+  // Renewals keep the lease alive past its TTL.
+  for (int i = 0; i < 4; ++i) {
+    std::this_thread::sleep_for(kTtl / 3);
+    ASSERT_TRUE(store_->Renew(id, first.lease_epoch).ok());
+  }
+  EXPECT_EQ(*store_->ReapExpired(3), 0);
+  // Without renewals it lapses (the database's clock decides) and the reaper re-queues it.
+  std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));
+  EXPECT_EQ(*store_->ReapExpired(3), 1);
+  EXPECT_EQ(Stored(id).state, v1::QUEUED);
+
+  const JobRecord second = Claim(store_.get());
+  EXPECT_EQ(second.lease_epoch, first.lease_epoch + 1);
+  // Every write of the stale run changes nothing.
+  JobRecord stale = first;
+  stale.progress = 0.5;
+  stale.version = second.version + 10;
+  EXPECT_EQ(store_->Renew(id, first.lease_epoch).status().code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->SaveProgress(stale, first.lease_epoch).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(store_->Finish(Succeeded(stale), first.lease_epoch, "stale bytes").code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(Stored(id).state, v1::RUNNING);
+  EXPECT_EQ(Stored(id).version, second.version);
+  EXPECT_EQ(store_->artifacts()->ReadBytes(id).status().code(), absl::StatusCode::kNotFound);
+  // The current run commits its result and artifact together.
+  ASSERT_TRUE(store_->Finish(Succeeded(second), second.lease_epoch, "teacher bytes").ok());
+  EXPECT_EQ(Stored(id).state, v1::SUCCEEDED);
+  EXPECT_EQ(*store_->artifacts()->ReadBytes(id), "teacher bytes");
+  // A finished run's claim is over too.
+  EXPECT_EQ(store_->Renew(id, second.lease_epoch).status().code(), absl::StatusCode::kAborted);
+}
+
+TEST_F(PgJobStoreTest, AJobWhoseServerKeepsDyingFailsAfterMaxAttempts) {
+  const std::string id = Insert(NewJob("train")).id;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    Claim(store_.get());
+    std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));
+    ASSERT_EQ(*store_->ReapExpired(/*max_attempts=*/2), 1);
+  }
+  const JobRecord failed = Stored(id);
+  EXPECT_EQ(failed.state, v1::FAILED);
+  EXPECT_EQ(failed.error_code, static_cast<int>(absl::StatusCode::kAborted));
+  EXPECT_THAT(failed.error, HasSubstr("2 attempts"));
+  EXPECT_THAT(failed.error, HasSubstr("max_attempts is 2"));
+  EXPECT_FALSE(store_->ClaimNext({"train"}, "x")->has_value());
+}
+
+TEST_F(PgJobStoreTest, AReQueuedJobWaitsItsBackOff) {
+  std::unique_ptr<PgJobStore> slow = Open(std::chrono::milliseconds(700));
+  const std::string id = Insert(NewJob("train")).id;
+  Claim(slow.get());
+  std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));
+  ASSERT_EQ(*slow->ReapExpired(3), 1);
+  EXPECT_FALSE(slow->ClaimNext({"train"}, "x")->has_value());  // attempt 1 x 700 ms to wait
+  EXPECT_TRUE(Eventually([&] { return slow->ClaimNext({"train"}, "x")->has_value(); }));
+}
+
+TEST_F(PgJobStoreTest, ACancelReachesTheRunOnAnotherReplica) {
+  std::unique_ptr<PgJobStore> other = Open();
+  std::mutex mu;
+  std::vector<JobEvent> events;
+  other->SetListener([&](const JobEvent& e) {
+    std::lock_guard<std::mutex> lock(mu);
+    events.push_back(e);
+  });
+  auto heard = [&](JobEvent::Kind kind, const std::string& id) {
+    return Eventually([&] {
+      std::lock_guard<std::mutex> lock(mu);
+      return std::any_of(events.begin(), events.end(),
+                         [&](const JobEvent& e) { return e.kind == kind && e.job_id == id; });
+    });
+  };
+  const std::string queued = Insert(NewJob("train")).id;
+  EXPECT_TRUE(heard(JobEvent::Kind::kQueued, queued));
+  const JobRecord running = Claim(other.get());
+  ASSERT_EQ(running.id, queued);
+  EXPECT_FALSE(*other->Renew(queued, running.lease_epoch));
+
+  // Cancelling through this replica marks the run, tells the other one, and its renewal says so.
+  const JobRecord after = *store_->Cancel(queued);
+  EXPECT_EQ(after.state, v1::RUNNING);
+  EXPECT_GT(after.version, running.version);
+  EXPECT_TRUE(heard(JobEvent::Kind::kCancelled, queued));
+  EXPECT_TRUE(*other->Renew(queued, running.lease_epoch));
+  // A queued job is cancelled at once; a finished one stays as it is.
+  const std::string waiting = Insert(NewJob("train")).id;
+  EXPECT_EQ(store_->Cancel(waiting)->state, v1::CANCELLED);
+  EXPECT_EQ(store_->Cancel(waiting)->version, Stored(waiting).version);
+  EXPECT_EQ(store_->Cancel("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
+  other->SetListener(nullptr);
+}
+
+TEST_F(PgJobStoreTest, ArtifactsAreContentAddressedStreamedAndGoWithTheirLastJob) {
+  std::string big(3 << 20, '\0');
+  for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>(i * 7919 % 251);
+  const JobRecord a = Insert(NewJob("train", v1::SUCCEEDED), {}, big);
+  Insert(NewJob("train"));
+  const JobRecord run = Claim(store_.get());
+  ASSERT_TRUE(store_->Finish(Succeeded(run), run.lease_epoch, big).ok());
+  // One stored copy for the two jobs that made the same bytes.
+  absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(TargetFor(db_));
+  ASSERT_TRUE(conn.ok());
+  EXPECT_EQ((*conn)->Exec("SELECT count(*) FROM artifacts")->int64(0, 0), 1);
+
+  const ArtifactStore& artifacts = *store_->artifacts();
+  EXPECT_EQ(*artifacts.Size(a.id), static_cast<int64_t>(big.size()));
+  std::string streamed;
+  for (int64_t offset = 0;; offset += 1 << 20) {
+    absl::StatusOr<std::string> chunk = artifacts.ReadRange(a.id, offset, 1 << 20);
+    ASSERT_TRUE(chunk.ok()) << chunk.status();
+    if (chunk->empty()) break;
+    streamed += *chunk;
+  }
+  EXPECT_EQ(streamed, big);
+  EXPECT_EQ(*artifacts.ReadBytes(run.id), big);
+
+  ASSERT_TRUE(store_->Delete(a.id).ok());
+  EXPECT_EQ(artifacts.ReadBytes(a.id).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(*artifacts.ReadBytes(run.id), big);  // still the other job's
+  ASSERT_TRUE(store_->Delete(run.id).ok());
+  EXPECT_EQ((*conn)->Exec("SELECT count(*) FROM artifacts")->int64(0, 0), 0);
+}
+
+TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
+  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "t");
+  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "d");
+  const JobRecord queued = Insert(NewJob("train"));
+  const absl::Status s = store_->Delete(teacher.id);
+  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(s.message()), HasSubstr(dataset.id));
+  EXPECT_EQ(store_->Delete(queued.id).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(store_->Delete("j0123456789abcdef").code(), absl::StatusCode::kNotFound);
+  // A reference to an unfinished or missing job is refused at insert.
+  EXPECT_EQ(store_->Insert(NewJob("collect"), {queued.id}, 0, std::nullopt).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(
+      store_->Insert(NewJob("collect"), {"j0123456789abcdef"}, 0, std::nullopt).status().code(),
+      absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(store_->Delete(dataset.id).ok());
+  ASSERT_TRUE(store_->Delete(teacher.id).ok());
+  // The queue bound.
+  EXPECT_EQ(store_->Insert(NewJob("train"), {}, 1, std::nullopt).status().code(),
+            absl::StatusCode::kResourceExhausted);
+}
+
+TEST_F(PgJobStoreTest, ANewerSchemaIsRefusedAndAMissingServerIsUnavailable) {
+  ASSERT_TRUE(Sql("INSERT INTO schema_version (version) VALUES (99)").ok());
+  PgStoreOptions options;
+  options.target = TargetFor(db_);
+  absl::StatusOr<std::unique_ptr<PgJobStore>> newer = PgJobStore::Open(options);
+  EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(newer.status().message()), HasSubstr("upgrade xrld"));
+
+  options.target = {"postgresql://nobody@/xrl?host=/nonexistent-socket-dir", "s3cret"};
+  absl::StatusOr<std::unique_ptr<PgJobStore>> missing = PgJobStore::Open(options);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(std::string(missing.status().message()), ::testing::Not(HasSubstr("s3cret")));
+  const PgTarget with_password{"postgresql://u:pw@h:5/db", std::nullopt};
+  EXPECT_EQ(with_password.Redacted(), "postgresql://u@h:5/db");
+}
+
+}  // namespace
+}  // namespace xrl::server
