@@ -11,10 +11,11 @@
 
 namespace xrl::exports {
 
-// Per environment in input order, per agent in its order (trees in EnvResults::trees, then
-// "logreg" when EnvResults::logreg is set): "rules/<slug>-<agent>.onnx" then
-// "rules/<slug>-<agent>.c" (slug report::EnvSlug; the C function xrl_policy_<CName(slug_agent)>,
-// e.g. xrl_policy_cartpole_v1_tree_d3). Errors as ExportStudent. Deterministic; thread-safe.
+// Per environment in input order, per agent in EnvResults::agents order (each agent with a tree
+// in EnvResults::trees, and "logreg" when EnvResults::logreg is set): "rules/<slug>-<agent>.onnx"
+// then "rules/<slug>-<agent>.c" (slug report::EnvSlug; the C function
+// xrl_policy_<CName(slug_agent)>, e.g. xrl_policy_cartpole_v1_tree_d3). Errors as ExportStudent,
+// with the file's path in front. Deterministic; thread-safe.
 absl::StatusOr<std::vector<report::ReportFile>> StudentExportFiles(
     const report::ReportInput& input);
 
