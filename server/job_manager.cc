@@ -21,6 +21,12 @@ std::string OwnerName() {
   return absl::StrCat(host, ":", getpid(), ":", NewJobId().substr(1, 8));
 }
 
+// The compute pool's size: options.workers, or one per core.
+int WorkerThreads(const JobManagerOptions& options) {
+  return options.workers > 0 ? options.workers
+                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 }  // namespace
 
 absl::Status JobManagerOptions::Validate() const {
@@ -66,9 +72,7 @@ absl::Status JobManager::Start() {
     stopping_ = false;
   }
   store_->SetListener([this](const JobEvent& event) { OnStoreEvent(event); });
-  const int workers = options_.workers > 0
-                          ? options_.workers
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int workers = WorkerThreads(options_);
   if (options_.run_jobs) {
     for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { WorkerLoop(0); });
     for (int i = 0; i < options_.coordinators; ++i) {
@@ -333,6 +337,18 @@ absl::StatusOr<JobRecord> JobManager::WaitForChange(const std::string& id, int64
           [&] { return stopping_ || live_.contains(id); });
     }
   }
+}
+
+JobManager::PoolUsage JobManager::Usage(bool coordinator) const {
+  PoolUsage usage;
+  if (!options_.run_jobs) return usage;
+  usage.threads = coordinator ? options_.coordinators : WorkerThreads(options_);
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto& [id, live] : live_) {
+    const JobKind* kind = kinds_->Find(live.job.kind);
+    if (kind != nullptr && kind->coordinator == coordinator) ++usage.busy;
+  }
+  return usage;
 }
 
 int64_t JobManager::ChangeCount() const {

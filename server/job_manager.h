@@ -101,6 +101,14 @@ class JobManager {
   // the count then.
   int64_t WaitForAnyChange(int64_t after, std::chrono::milliseconds timeout) const;
 
+  // A pool's threads (compute workers, or the coordinators that run pipelines) and how many of
+  // them run a job of this server now; both 0 on a server that runs no job (for /metrics).
+  struct PoolUsage {
+    int threads = 0;
+    int busy = 0;
+  };
+  PoolUsage Usage(bool coordinator) const;
+
  private:
   // A run on this server.
   struct Live {
