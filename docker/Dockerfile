@@ -10,7 +10,7 @@ RUN bash scripts/bootstrap.sh && bash scripts/build.sh build -DCMAKE_BUILD_TYPE=
 
 FROM debian:12
 RUN apt-get update && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libsqlite3-0 \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libsqlite3-0 libpq5 libonnx1 \
       gnuplot-nox graphviz fonts-dejavu-core && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/bin/xrld /src/build/bin/xrlctl /usr/local/bin/
 VOLUME /var/lib/xrl

@@ -435,9 +435,16 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_ && token->cancelled() && !result.ok() && !live_.at(id).cancel_requested) {
-      // Interrupted by shutdown: left RUNNING in the store, so the next start runs it again.
+      // Interrupted by shutdown: left RUNNING in a store of its own, so the next start runs it
+      // again; handed back to the queue of a shared one, for another server to run now.
       live_.erase(id);
       spdlog::info("job {} interrupted by shutdown", id);
+      if (store_->shared()) {
+        if (absl::Status s = store_->Release(id, epoch); !s.ok()) {
+          spdlog::warn("job {}: cannot hand it back to the queue ({}); its lease will lapse", id,
+                       s.ToString());
+        }
+      }
       return;
     }
     if (live_.at(id).lease_lost) {

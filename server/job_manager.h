@@ -62,8 +62,9 @@ class JobManager {
   // Re-queues unfinished jobs (a store owned by this server only; in a shared store the reaper
   // takes over runs whose server died) and starts the workers and the lease keeper.
   absl::Status Start();
-  // Stops the workers; running jobs are interrupted and stay RUNNING in the store, so the next
-  // Start runs them again. Idempotent; also done by the destructor.
+  // Stops the workers; running jobs are interrupted and stay RUNNING in a store of this server's
+  // own, so the next Start runs them again; in a shared store they are queued again at once for
+  // any server. Idempotent; also done by the destructor.
   void Shutdown();
 
   // The spec as its kind validates it (defaults filled in, references checked).

@@ -98,6 +98,11 @@ class JobStore {
   // database) go back to QUEUED after a back-off, or to FAILED once they have been claimed
   // `max_attempts` times. Returns how many changed. A store owned by one server has no leases.
   virtual absl::StatusOr<int> ReapExpired(int /*max_attempts*/) { return 0; }
+  // For a shared store: run `epoch`, interrupted by its server's orderly shutdown, goes back to
+  // QUEUED at once, and the claim does not count as an attempt. ABORTED as for Renew.
+  virtual absl::Status Release(const std::string& /*id*/, int64_t /*epoch*/) {
+    return absl::OkStatus();
+  }
 
   // True when several servers share the store (leases, reaper, events); false when one server owns
   // it (RequeueRunning at start).

@@ -558,6 +558,22 @@ absl::StatusOr<int> PgJobStore::ReapExpired(int max_attempts) {
   return r->rows();
 }
 
+absl::Status PgJobStore::Release(const std::string& id, int64_t epoch) {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      absl::StrCat("WITH q AS (UPDATE jobs SET state = ", S(v1::QUEUED),
+                   ", progress = 0, metrics = NULL, start_time_ms = 0, lease_owner = '', "
+                   "lease_expires_at = NULL, attempt = greatest(attempt - 1, 0), version = "
+                   "version + 1 WHERE id = $1 AND lease_epoch = $2::bigint AND state = ",
+                   S(v1::RUNNING), " RETURNING id) SELECT pg_notify('", kChannel,
+                   "', 'queued:' || q.id) FROM q"),
+      {PgParam::Text(id), PgParam::Int(epoch)});
+  if (!r.ok()) return WithContext(r.status(), "release");
+  if (r->rows() == 0) return LostClaim(id, epoch);
+  return absl::OkStatus();
+}
+
 absl::Status PgJobStore::Delete(const std::string& id) {
   absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
   if (!conn.ok()) return conn.status();

@@ -60,6 +60,7 @@ class PgJobStore final : public JobStore {
   absl::StatusOr<JobRecord> Cancel(const std::string& id) override;
   absl::StatusOr<int> RequeueRunning() override;
   absl::StatusOr<int> ReapExpired(int max_attempts) override;
+  absl::Status Release(const std::string& id, int64_t epoch) override;
   absl::Status Delete(const std::string& id) override;
   bool shared() const override { return true; }
   absl::Status Ping() override;

@@ -159,6 +159,12 @@ add_test(NAME integration.jobs
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
 
+# Three replicas on a real PostgreSQL of its own (it kills and restarts the database).
+add_test(NAME integration.replicas
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/replicas_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_server.sh)
+set_tests_properties(integration.replicas PROPERTIES LABELS integration TIMEOUT 600)
+
 add_test(NAME integration.pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pipeline_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)

@@ -264,6 +264,24 @@ TEST_F(PgJobStoreTest, AJobWhoseServerKeepsDyingFailsAfterMaxAttempts) {
   EXPECT_FALSE(store_->ClaimNext({"train"}, "x")->has_value());
 }
 
+TEST_F(PgJobStoreTest, ARunHandedBackAtShutdownIsQueuedAtOnceAndNotCountedAsAnAttempt) {
+  const std::string id = Insert(NewJob("train")).id;
+  int64_t epoch = 0;
+  for (int i = 0; i < 3; ++i) {
+    const JobRecord run = Claim(store_.get());
+    EXPECT_GT(run.lease_epoch, epoch);
+    epoch = run.lease_epoch;
+    ASSERT_TRUE(store_->Release(id, epoch).ok());
+    EXPECT_EQ(Stored(id).state, v1::QUEUED);
+    EXPECT_EQ(store_->Release(id, epoch).code(), absl::StatusCode::kAborted);  // not its run now
+  }
+  // Three orderly shutdowns later the job still has its one attempt.
+  Claim(store_.get());
+  std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));
+  ASSERT_EQ(*store_->ReapExpired(/*max_attempts=*/1), 1);
+  EXPECT_THAT(Stored(id).error, HasSubstr("each of 1 attempts"));
+}
+
 TEST_F(PgJobStoreTest, AReQueuedJobWaitsItsBackOff) {
   std::unique_ptr<PgJobStore> slow = Open(std::chrono::milliseconds(700));
   const std::string id = Insert(NewJob("train")).id;
