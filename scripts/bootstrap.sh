@@ -3,6 +3,7 @@
 # renders plots with gnuplot and trees with Graphviz; its test opens the page in headless Chromium;
 # the Python client uses Debian's grpcio and protobuf, its tests pytest, pandas and nbconvert.
 # Student exports build ONNX models with libonnx-dev, checked by Debian's python3-onnx and numpy.
+# xrld --http serves Chart.js from libjs-chart.js; its test scrapes it with a real Prometheus.
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 set -euo pipefail
 
@@ -15,6 +16,8 @@ packages=(
   libpq-dev postgresql-15
   libonnx-dev python3-onnx
   gnuplot-nox graphviz fonts-dejavu-core chromium
+  # xrld --http: cpp-httplib, the dashboard's charts (served by xrld), its Prometheus test, curl.
+  libcpp-httplib-dev libjs-chart.js prometheus curl
   # The Python client (client/python) and its tests: scripts/python_client.sh, tests/python.
   python3-grpcio python3-protobuf python3-venv python3-setuptools python3-wheel python3-pytest
   python3-numpy python3-pandas python3-matplotlib python3-tqdm

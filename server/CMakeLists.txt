@@ -34,6 +34,10 @@ target_link_libraries(xrl_server_lib
   PUBLIC xrl_core xrl_export xrl_proto gRPC::grpc++ spdlog::spdlog SQLite::SQLite3 PkgConfig::LIBPQ
   PRIVATE xrl_build_flags)
 
+add_subdirectory(metrics)
+add_subdirectory(http)
+
 add_executable(xrld main.cc)
-target_link_libraries(xrld PRIVATE xrl_server_lib gRPC::grpc++_reflection CLI11::CLI11
+target_link_libraries(xrld PRIVATE xrl_server_lib xrl_http_lib xrl_metrics_lib
+  gRPC::grpc++_reflection CLI11::CLI11
   Threads::Threads xrl_build_flags)

@@ -18,18 +18,21 @@ absl::StatusOr<TokenAuth> TokenAuth::FromFile(const std::string& path) {
   return auth;
 }
 
+bool TokenAuth::Allows(std::string_view got) const {
+  if (token_.empty()) return true;
+  const std::string expected = "Bearer " + token_;
+  // Constant-time comparison of equal-length values.
+  unsigned char diff = got.size() == expected.size() ? 0 : 1;
+  for (size_t i = 0; i < expected.size() && i < got.size(); ++i) diff |= got[i] ^ expected[i];
+  return diff == 0;
+}
+
 grpc::Status TokenAuth::Check(const grpc::ServerContext* context) const {
   if (token_.empty()) return grpc::Status::OK;
   const auto& metadata = context->client_metadata();
   auto it = metadata.find("authorization");
-  const std::string expected = "Bearer " + token_;
-  if (it != metadata.end()) {
-    const grpc::string_ref got = it->second;
-    // Constant-time comparison of equal-length values.
-    unsigned char diff = got.size() == expected.size() ? 0 : 1;
-    for (size_t i = 0; i < expected.size() && i < got.size(); ++i)
-      diff |= got.data()[i] ^ expected[i];
-    if (diff == 0) return grpc::Status::OK;
+  if (it != metadata.end() && Allows(std::string_view(it->second.data(), it->second.size()))) {
+    return grpc::Status::OK;
   }
   return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
                       "missing or invalid bearer token (xrlctl --token-file)");

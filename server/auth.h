@@ -5,6 +5,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 
@@ -21,6 +22,9 @@ class TokenAuth {
   bool enabled() const { return !token_.empty(); }
   // OK, or UNAUTHENTICATED unless the call carries "authorization: Bearer <token>".
   grpc::Status Check(const grpc::ServerContext* context) const;
+  // True when `authorization` (an HTTP Authorization header's value; empty when absent) is
+  // "Bearer <token>", or when no token is required. Constant time in the token's length.
+  bool Allows(std::string_view authorization) const;
 
  private:
   std::string token_;

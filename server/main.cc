@@ -18,9 +18,11 @@
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/environment_service.h"
+#include "server/http/http_frontend.h"
 #include "server/job_manager.h"
 #include "server/job_service.h"
 #include "server/local_artifact_store.h"
+#include "server/metrics/rpc_metrics.h"
 #include "server/pg_job_store.h"
 #include "server/jobs/job_kinds.h"
 #include "server/server_options.h"
@@ -161,6 +163,10 @@ int Run(const xrl::server::ServerOptions& options) {
     builder.RegisterService(&job_service);
     builder.RegisterService(&artifact_service);
   }
+  xrl::server::metrics::RpcMetrics rpc_metrics;  // per method and code, for --http's /metrics
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(rpc_metrics.InterceptorFactory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
     spdlog::critical("cannot listen on '{}'", options.listen);
@@ -174,6 +180,25 @@ int Run(const xrl::server::ServerOptions& options) {
     spdlog::critical("cannot write --port-file '{}'", options.port_file);
     server->Shutdown();
     return 1;
+  }
+
+  std::unique_ptr<xrl::server::http::HttpFrontend> http;
+  if (!options.http.empty()) {
+    absl::StatusOr<std::unique_ptr<xrl::server::http::HttpFrontend>> started =
+        xrl::server::http::HttpFrontend::Start(
+            {.listen = options.http,
+             .tmp_dir = scratch_dir,
+             .jobs_db = options.store.empty() ? data_dir + "/jobs.db" : "",
+             .artifact_dir = options.store.empty() ? artifact_dir : ""},
+            &jobs, artifacts, &sessions, &auth, &rpc_metrics);
+    if (!started.ok()) {
+      spdlog::critical("{}", started.status().ToString());
+      server->Shutdown();
+      return 1;
+    }
+    http = *std::move(started);
+    spdlog::info("HTTP (/metrics, dashboard) on {}:{}",
+                 options.http.substr(0, options.http.rfind(':')), http->port());
   }
 
   // Health follows the store: NOT_SERVING while the database cannot be reached.
@@ -212,6 +237,7 @@ int Run(const xrl::server::ServerOptions& options) {
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
   });
   server->Wait();
+  if (http != nullptr) http->Stop();
   signal_thread.join();
   health_thread.join();
   jobs.Shutdown();
@@ -265,6 +291,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-attempts", options.max_attempts,
                  "Shared store: claims before a job whose server keeps dying fails (1..100)")
       ->capture_default_str();
+  app.add_option("--http", options.http,
+                 "Serve /metrics (Prometheus) and the dashboard on HOST:PORT (port 0: any free); "
+                 "--auth-token-file protects it too, /healthz stays open");
   int64_t idle_seconds = options.sessions.idle_timeout.count();
   app.add_option("--session-idle-timeout", idle_seconds,
                  "Seconds after which an unused session is closed (>= 1)")

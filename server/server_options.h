@@ -39,6 +39,8 @@ struct ServerOptions {
   // whose server keeps dying fails after this many claims (1..100).
   int64_t lease_ttl_ms = 30000;
   int max_attempts = 3;
+  // If set, HOST:PORT of the HTTP port (/metrics, the dashboard); off by default.
+  std::string http;
 
   absl::Status Validate() const;
 };

@@ -137,6 +137,11 @@ target_link_libraries(server_pg_test PRIVATE xrl_server_lib GTest::gmock GTest::
 gtest_discover_tests(server_pg_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
   FIXTURES_REQUIRED pg ENVIRONMENT "XRL_TEST_PG_HOST=${XRL_TEST_PG_DIR}/sock")
 
+xrl_add_test(server_metrics_test LABEL unit
+  SOURCES
+    server/metrics/prometheus_text_test.cc
+  LIBS xrl_metrics_lib)
+
 xrl_add_test(client_test LABEL unit
   SOURCES
     client/job_pages_test.cc
@@ -169,6 +174,13 @@ add_test(NAME integration.pipeline
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pipeline_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.pipeline PROPERTIES LABELS integration TIMEOUT 600)
+
+# xrld --http: a real Prometheus scrapes it while jobs run, headless Chromium opens the dashboard,
+# then bad input (Debian's prometheus, chromium and curl).
+add_test(NAME integration.http
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/http_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+set_tests_properties(integration.http PROPERTIES LABELS integration TIMEOUT 300)
 
 # The Python client (client/python) against the real xrld: tests/python/run_tests.sh installs the
 # package into a venv under the build dir (from Debian's /usr/bin/python3) and runs pytest there.
