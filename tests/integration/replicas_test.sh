@@ -15,7 +15,7 @@ source "$(dirname "$0")/lib.sh"
 pgdir=$(mktemp -d /tmp/xrl-pg-replicas.XXXXXX)
 declare -A pid port
 stop_all() {
-  for r in a b c; do
+  for r in a b c api worker; do
     if [[ -n "${pid[$r]:-}" ]] && kill -0 "${pid[$r]}" 2>/dev/null; then
       kill -CONT "${pid[$r]}" 2>/dev/null
       kill -KILL "${pid[$r]}" 2>/dev/null
@@ -58,11 +58,27 @@ await_state() {
   done
   return 1
 }
+# health REPLICA: grpc.health.v1 status of the whole server (SERVING, NOT_SERVING or an error),
+# with raw protobuf bytes: HealthCheckResponse{status = 1} is 08 01, NOT_SERVING 08 02.
+health() {
+  /usr/bin/python3 - "${port[$1]}" <<'PY' 2>/dev/null || echo ERROR
+import sys, grpc
+ch = grpc.insecure_channel(f"127.0.0.1:{sys.argv[1]}")
+raw = ch.unary_unary("/grpc.health.v1.Health/Check")(b"", timeout=2)
+print({b"\x08\x01": "SERVING", b"\x08\x02": "NOT_SERVING"}.get(raw, raw.hex()))
+PY
+}
+# await_health REPLICA STATUS SECONDS
+await_health() {
+  for _ in $(seq 1 $(($3 * 5))); do [[ "$(health "$1")" == "$2" ]] && return 0; sleep 0.2; done
+  return 1
+}
 started_count() { cat "$work"/{a,b,c}.log 2>/dev/null | grep -c "job $1 (.*) started"; }
 succeeded_count() { cat "$work"/{a,b,c}.log 2>/dev/null | grep -c "job $1 SUCCEEDED"; }
 
 for r in a b c; do start_replica $r; done
 check '[[ -n "${port[a]}" && -n "${port[b]}" && -n "${port[c]}" ]]' "three replicas listen"
+check '[[ "$(health a)" == SERVING ]]' "health: SERVING"
 check 'grep -q "shared; lease TTL 2000 ms" "$work/a.log"' "replica logs its shared store"
 
 # 1. The paper's pipeline through replica a, its children spread over a, b and c.
@@ -158,8 +174,9 @@ bash "$PG" kill "$pgdir"
 on a jobs list >/dev/null 2>"$work/down.txt"
 check '[[ $? -ne 0 ]]' "while the database is down, reads fail"
 check 'grep -qi "unavailable\|connect\|database" "$work/down.txt"' "with an error that says so"
-sleep 1.5
+check 'await_health b NOT_SERVING 10' "health: NOT_SERVING while the database is down"
 bash "$PG" restart "$pgdir" >/dev/null
+check 'await_health b SERVING 10' "health: SERVING again once it is back"
 check 'await_state a "$id" SUCCEEDED 60' "the job submitted before the restart finishes"
 after=$(on a -o json jobs list --page-size 1000 | /usr/bin/python3 -c "import json,sys; print(len(json.load(sys.stdin).get('jobs', [])))")
 check '[[ $after -eq $((before + 1)) ]]' "no job lost or duplicated ($before + 1 = $after)"
@@ -167,7 +184,35 @@ for r in a b c; do
   check 'grep -q "reachable again\|listening again" "$work/$r.log"' "replica $r reconnected"
 done
 
+# 6. Roles: an api replica serves RPCs and runs nothing; a worker replica runs jobs and serves
+# only health checks.
+rm -f "$work/api.port" "$work/worker.port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/api.port" --data-dir "$work/api" --role api \
+  --store "$store" --lease-ttl-ms 2000 >>"$work/api.log" 2>&1 &
+pid[api]=$!
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/worker.port" --data-dir "$work/worker" \
+  --role worker --workers 1 --store "$store" --lease-ttl-ms 2000 >>"$work/worker.log" 2>&1 &
+pid[worker]=$!
+for _ in $(seq 1 200); do [[ -s "$work/api.port" && -s "$work/worker.port" ]] && break; sleep 0.05; done
+port[api]=$(cat "$work/api.port")
+port[worker]=$(cat "$work/worker.port")
+for r in a b c; do kill -TERM "${pid[$r]}"; wait "${pid[$r]}" 2>/dev/null; done
+id=$(on api -o json submit train --env CartPole-v1 --timesteps 20000 | /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
+check 'await_state api "$id" SUCCEEDED 60' "a job submitted to the api replica runs on the worker"
+check 'grep -q "job $id (train) started" "$work/worker.log"' "on the worker replica"
+check '! grep -q "(train) started" "$work/api.log"' "the api replica runs nothing"
+on worker jobs list >/dev/null 2>"$work/worker_rpc.txt"
+check '[[ $? -ne 0 ]]' "the worker replica serves no job RPCs"
+check '[[ "$(health worker)" == SERVING ]]' "but answers health checks"
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/bad" --role worker >"$work/bad.txt" 2>&1
+check '[[ $? -eq 2 ]] && grep -q "needs a shared --store" "$work/bad.txt"' \
+  "a worker role without a shared store is a usage error"
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/bad" --store "postgresql://u:pw@h/db" >"$work/bad.txt" 2>&1
+check '[[ $? -eq 2 ]] && grep -q "store-password-file" "$work/bad.txt" && ! grep -q "pw@" "$work/bad.txt"' \
+  "a password in the URI is refused without echoing it"
+for r in api worker; do kill -TERM "${pid[$r]}"; wait "${pid[$r]}" 2>/dev/null; done
+
 if [[ $failures -gt 0 ]]; then
-  for r in a b c; do echo "--- $r.log"; tail -30 "$work/$r.log"; done
+  for r in a b c api worker; do echo "--- $r.log"; tail -30 "$work/$r.log" 2>/dev/null; done
 fi
 finish
