@@ -315,12 +315,13 @@ HttpReply DashboardApi::Report(const std::string& id, const QueryParams& params)
     return ErrorReply(
         grpc::Status(grpc::StatusCode::INTERNAL, std::string(bundle.status().message())));
   }
-  // {"format": "xrl.report_bundle", "files": [{"path", "base64"}, ...]}, written by this server.
-  const nlohmann::json& files = (*bundle)["files"];
-  if (files.is_array()) {
-    for (const nlohmann::json& file : files) {
-      if (!file.is_object() || file.value("path", "") != "index.html" || !file.contains("base64") ||
-          !file["base64"].is_string()) {
+  // {"format": "xrl.report_bundle", "files": [{"path", "base64"}, ...]}, written by this server;
+  // read with type checks all the same (operator[] and value() would throw on a wrong type).
+  const nlohmann::json& doc = *bundle;
+  if (doc.is_object() && doc.contains("files") && doc["files"].is_array()) {
+    for (const nlohmann::json& file : doc["files"]) {
+      if (!file.is_object() || !file.contains("path") || file["path"] != "index.html" ||
+          !file.contains("base64") || !file["base64"].is_string()) {
         continue;
       }
       absl::StatusOr<std::string> page = util::Base64Decode(file["base64"].get<std::string>());

@@ -71,8 +71,17 @@ dataset=$(json "$work/collect.json" "d['id']")
 ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --wait >"$work/tree.json"
 tree=$(json "$work/tree.json" "d['id']")
 check '[[ "$(json "$work/tree.json" "d[\"state\"]")" == SUCCEEDED ]]' "the tree job succeeded"
+# A small pipeline: its report through the dashboard's link.
+ctl -o json pipeline --env CartPole-v1 --timesteps 5120 --steps 800 --episodes 3 --depths 1 \
+  --no-logreg >"$work/pipeline.json"
+pipeline=$(json "$work/pipeline.json" "d['id']")
+ctl jobs watch "$pipeline" >/dev/null 2>&1
+check '[[ "$(get "/api/v1/jobs/$pipeline/report" "${auth[@]}")" == 200 ]] && grep -q "CartPole-v1" "$work/body" && grep -qi "<html" "$work/body"' \
+  "the pipeline's report page is served"
+check '[[ "$(get "/api/v1/jobs/$train/report" "${auth[@]}")" == 409 ]] && grep -q "no report" "$work/body"' \
+  "a train job has no report: 409"
 # A longer training run, followed live (cancelled at the end).
-ctl -o json submit train --env CartPole-v1 --timesteps 3000000 --seed 1 >"$work/long.json"
+ctl -o json submit train --env CartPole-v1 --timesteps 50000000 --seed 1 >"$work/long.json"
 long=$(json "$work/long.json" "d['id']")
 wait_state "$long" RUNNING
 check '[[ $? -eq 0 ]]' "the long training runs"
@@ -80,10 +89,11 @@ check '[[ $? -eq 0 ]]' "the long training runs"
 # /metrics itself.
 check '[[ "$(get /metrics "${auth[@]}")" == 200 ]]' "/metrics with the token"
 cp "$work/body" "$work/metrics.txt"
-check 'grep -q "^xrl_jobs{kind=\"train\",state=\"SUCCEEDED\"} 1$" "$work/metrics.txt"' "xrl_jobs counts the finished train job"
-check 'grep -q "^xrl_jobs{kind=\"distill\",state=\"SUCCEEDED\"} 1$" "$work/metrics.txt"' "xrl_jobs counts the distill job"
+check 'grep -q "^xrl_jobs{kind=\"train\",state=\"SUCCEEDED\"} 2$" "$work/metrics.txt"' "xrl_jobs counts the finished train jobs"
+check 'grep -q "^xrl_jobs{kind=\"pipeline\",state=\"SUCCEEDED\"} 1$" "$work/metrics.txt"' "xrl_jobs counts the pipeline"
+check 'grep -q "^xrl_jobs{kind=\"train\",state=\"RUNNING\"} 1$" "$work/metrics.txt"' "xrl_jobs counts the running train job"
 check 'grep -q "^# TYPE xrl_job_duration_seconds histogram$" "$work/metrics.txt"' "job durations are a histogram"
-check 'grep -q "^xrl_job_duration_seconds_count{kind=\"collect\"} 1$" "$work/metrics.txt"' "the collect job's duration observed"
+check 'grep -q "^xrl_job_duration_seconds_count{kind=\"collect\"} 2$" "$work/metrics.txt"' "the collect jobs' durations observed"
 check 'grep -q "^xrl_workers{pool=\"compute\"} 2$" "$work/metrics.txt"' "two compute workers"
 check 'grep -q "^xrl_workers_busy{pool=\"compute\"} 1$" "$work/metrics.txt"' "one compute worker busy"
 check 'grep -q "^xrl_rpc_handled_total{method=\"xrl.v1.JobService/SubmitJob\",code=\"OK\"} [1-9]" "$work/metrics.txt"' "SubmitJob calls counted"
@@ -101,8 +111,8 @@ for _ in $(seq 1 60); do
   [[ "$found_jobs" != "[]" && -n "$found_jobs" && "$found_speed" != "[]" && -n "$found_speed" ]] && break
   sleep 0.5
 done
-check '[[ "$(echo "$found_jobs" | /usr/bin/python3 -c "import json,sys; print(sorted(r[\"metric\"][\"kind\"] for r in json.load(sys.stdin)))")" == "['"'"'collect'"'"', '"'"'distill'"'"', '"'"'train'"'"']" ]]' \
-  "Prometheus has xrl_jobs samples for the finished train, collect and distill jobs ($found_jobs)"
+check '[[ "$(echo "$found_jobs" | /usr/bin/python3 -c "import json,sys; print(sorted(r[\"metric\"][\"kind\"] for r in json.load(sys.stdin)))")" == "['"'"'collect'"'"', '"'"'distill'"'"', '"'"'evaluate'"'"', '"'"'pipeline'"'"', '"'"'train'"'"']" ]]' \
+  "Prometheus has xrl_jobs samples for every kind of finished job ($found_jobs)"
 check '[[ "$found_speed" != "[]" && -n "$found_speed" ]]' "Prometheus has a non-zero steps/s sample of the running training"
 check '[[ "$(promql "up{job=\"xrld\"}" | /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)[0][\"value\"][1])")" == 1 ]]' \
   "Prometheus' scrape target is up"
@@ -111,14 +121,16 @@ check '[[ "$(promql "up{job=\"xrld\"}" | /usr/bin/python3 -c "import json,sys; p
 chrome=(chromium --headless --no-sandbox --disable-gpu --disable-background-networking
   --user-data-dir="$work/chrome" --virtual-time-budget=4000)
 dom() { "${chrome[@]}" --dump-dom "$1" 2>>"$work/chrome.log"; }
+ctl -o json jobs list >"$work/all.json"
 dom "$base/#token=$token" >"$work/jobs.html"
 for id in "$train" "$dataset" "$tree" "$long"; do
   check 'grep -q "data-id=\"$id\"" "$work/jobs.html"' "the jobs table lists $id"
 done
-check '[[ $(grep -o "class=\"job-row\"" "$work/jobs.html" | wc -l) -eq 4 ]]' "the jobs table has 4 rows"
+check '[[ $(grep -o "class=\"job-row\"" "$work/jobs.html" | wc -l) -eq $(json "$work/all.json" "len(d[\"jobs\"])") ]]' \
+  "the jobs table has a row per job"
 dom "$base/#token=$token&kind=distill" >"$work/distill.html"
-check '[[ $(grep -o "class=\"job-row\"" "$work/distill.html" | wc -l) -eq 1 ]] && grep -q "data-id=\"$tree\"" "$work/distill.html"' \
-  "the kind filter shows only the distill job"
+check '[[ $(grep -o "class=\"job-row\"" "$work/distill.html" | wc -l) -eq $(grep -o "data-kind=\"distill\"" "$work/distill.html" | wc -l) ]] && grep -q "data-id=\"$tree\"" "$work/distill.html" && ! grep -q "data-kind=\"train\"" "$work/distill.html"' \
+  "the kind filter shows only distill jobs"
 
 # The live curve: the page follows the job's event stream, so it never goes idle: read its DOM
 # twice, seconds apart, over the DevTools protocol.
@@ -130,6 +142,10 @@ p1=$(json "$work/live.json" "d[0]")
 p2=$(json "$work/live.json" "d[1]")
 check '[[ "$(json "$work/live.json" "d[2]")" == RUNNING ]]' "the job page shows the run as RUNNING"
 check '[[ "${p1:-0}" -ge 1 && "${p2:-0}" -gt "${p1:-0}" ]]' "the training curve gains points while it trains ($p1 then $p2)"
+# Done with live figures: the long run stops (and leaves the cores to the browser).
+ctl jobs cancel "$long" >/dev/null
+wait_state "$long" CANCELLED
+check '[[ $? -eq 0 ]]' "the long training is cancelled"
 
 # The tree and the explanation form against xrlctl explain.
 obs="0.01,0.2,-0.03,-0.4"
@@ -211,9 +227,6 @@ done
 check '[[ "$(get /static/app.js)" == 200 ]] && grep -q "sessionStorage" "$work/body"' "the page's script is served"
 check '[[ "$(get /static/chart.min.js)" == 200 ]] && grep -q "Chart.js v3" "$work/body"' "Chart.js served from libjs-chart.js"
 
-ctl jobs cancel "$long" >/dev/null
-wait_state "$long" CANCELLED
-check '[[ $? -eq 0 ]]' "the long training is cancelled"
 kill -TERM "$server_pid"
 wait "$server_pid"
 check '[[ $? -eq 0 ]]' "xrld stops cleanly with the HTTP port open"
