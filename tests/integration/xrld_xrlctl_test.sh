@@ -55,8 +55,10 @@ done
 expect_rc 0 "env reset from state" -- ctl -o json env reset MountainCar-v0 --state=-0.5,0.01
 expect_in "$work/out" '"state":[-0.5,0.01]' "explicit state echoed"
 
-# Replay every golden file; the output compares equal to the golden values.
-for f in "$DATA"/golden/*.jsonl; do
+# Replay every golden file of the environments xrld serves (the paper's three; the continuous ones
+# are exact in core_envs_test, and reach the service and `env replay` with float actions later);
+# the output compares equal to the golden values.
+for f in "$DATA"/golden/{CartPole-v1,MountainCar-v0,Acrobot-v1}*.jsonl; do
   name=$(basename "$f")
   expect_rc 0 "replay $name" -- ctl env replay "$f" --out "$work/replayed-$name"
   expect_in "$work/err" " 0 differ" "replay $name summary"
