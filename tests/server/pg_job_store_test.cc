@@ -293,9 +293,10 @@ TEST_F(PgJobStoreTest, AReQueuedJobWaitsItsBackOff) {
 }
 
 TEST_F(PgJobStoreTest, ACancelReachesTheRunOnAnotherReplica) {
-  std::unique_ptr<PgJobStore> other = Open();
+  // Declared before the store whose listener uses them, so they outlive its thread.
   std::mutex mu;
   std::vector<JobEvent> events;
+  std::unique_ptr<PgJobStore> other = Open();
   other->SetListener([&](const JobEvent& e) {
     std::lock_guard<std::mutex> lock(mu);
     events.push_back(e);
