@@ -13,6 +13,8 @@ option(XRL_BUILD_TESTS "Build the GoogleTest suites and register them with CTest
 option(XRL_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(XRL_WERROR "Treat compiler warnings as errors" OFF)
 option(XRL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets in tests/fuzz (clang only; every target gets coverage instrumentation).
+option(XRL_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 # The networks' speed depends on SIMD width (AVX-512 is ~4x the baseline x86-64 target). The
 # environments stay bit-exact either way: FMA contraction is off and libm is called as is.
 option(XRL_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
@@ -52,6 +54,12 @@ if(XRL_SANITIZE)
   target_compile_options(xrl_build_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(xrl_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(XRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "XRL_FUZZ needs clang (libFuzzer): configure with CXX=clang++-15")
+  endif()
+  target_compile_options(xrl_build_flags INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(proto)

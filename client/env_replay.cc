@@ -9,6 +9,7 @@
 #include "client/commands.h"
 #include "client/connection.h"
 #include "client/replay.h"
+#include "core/util/json_parse.h"
 
 namespace xrl::client {
 namespace {
@@ -46,13 +47,9 @@ void Run(const GlobalOptions& global, const ReplayArgs& args) {
   for (int line_no = 1; std::getline(in, line); ++line_no) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = absl::StrCat(args.input, ":", line_no);
-    nlohmann::json record;
-    try {
-      record = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw CommandError(kExitFailure, absl::StrCat(where, ": malformed JSON: ", e.what()));
-    }
-    absl::StatusOr<ReplayOutcome> outcome = ReplayRecord(client, record);
+    absl::StatusOr<nlohmann::json> record = util::ParseJson(line, where);
+    if (!record.ok()) throw CommandError(kExitFailure, std::string(record.status().message()));
+    absl::StatusOr<ReplayOutcome> outcome = ReplayRecord(client, *record);
     ThrowIfError(outcome.status(), where);
     out << outcome->output_line << "\n";
     ++sum.records;

@@ -1,13 +1,12 @@
 // xrlctl: command-line client of xrld. Exit codes: 0 ok, 1 failure, 2 usage.
 #include <CLI/CLI.hpp>
-#include <cctype>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 
 #include "client/command_error.h"
 #include "client/commands.h"
 #include "client/global_options.h"
+#include "core/util/secret_file.h"
 
 int main(int argc, char** argv) {
   using xrl::client::CommandError;
@@ -29,14 +28,18 @@ int main(int argc, char** argv) {
   // Read once, before any verb runs.
   app.parse_complete_callback([&global] {
     if (global.token_file.empty()) return;
-    std::ifstream in(global.token_file);
-    std::getline(in, global.token);
-    while (!global.token.empty() && std::isspace(static_cast<unsigned char>(global.token.back()))) {
-      global.token.pop_back();
+    // The same reading as xrld's --auth-token-file, so one file is one token on both sides.
+    absl::StatusOr<xrl::util::SecretFile> file =
+        xrl::util::ReadSecretFile(global.token_file, "--token-file");
+    if (!file.ok())
+      throw CommandError(xrl::client::kExitUsage, std::string(file.status().message()));
+    if (file->exposed) {
+      // A warning, not a refusal: the client only uses the token; xrld refuses such a file.
+      std::cerr << "xrlctl: warning: "
+                << xrl::util::ExposedSecretMessage(global.token_file, "--token-file", file->mode)
+                << "\n";
     }
-    if (global.token.empty()) {
-      throw CommandError(xrl::client::kExitUsage, "--token-file: the file is empty");
-    }
+    global.token = std::move(file->secret);
   });
   app.add_option("--timeout", global.timeout_seconds, "Deadline of each RPC in seconds (1..3600)")
       ->check(CLI::Range(1, 3600))

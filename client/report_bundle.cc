@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/util/base64.h"
+#include "core/util/json_parse.h"
 
 namespace xrl::client {
 namespace {
@@ -20,31 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr size_t kMaxPathBytes = 1024;
-// A bundle is three levels deep; anything much deeper is not one, and is refused before the
-// recursive parser sees it.
+// A bundle is three levels deep; anything much deeper is not one.
 constexpr int kMaxJsonDepth = 16;
-
-bool NestedDeeperThan(const std::string& text, int limit) {
-  int depth = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '{' || c == '[') {
-      if (++depth > limit) return true;
-    } else if (c == '}' || c == ']') {
-      --depth;
-    }
-  }
-  return false;
-}
 
 struct BundleFile {
   std::string path;
@@ -54,9 +32,10 @@ struct BundleFile {
 absl::StatusOr<std::vector<BundleFile>> ParseBundle(const std::string& bundle_json) {
   const absl::Status not_a_bundle =
       absl::InvalidArgumentError("not a report bundle (format xrl.report_bundle)");
-  if (NestedDeeperThan(bundle_json, kMaxJsonDepth)) return not_a_bundle;
-  const nlohmann::json bundle = nlohmann::json::parse(bundle_json, nullptr, false);
-  if (bundle.is_discarded() || !bundle.is_object()) return not_a_bundle;
+  absl::StatusOr<nlohmann::json> parsed =
+      util::ParseJson(bundle_json, "report bundle", {.max_depth = kMaxJsonDepth});
+  if (!parsed.ok() || !parsed->is_object()) return not_a_bundle;
+  const nlohmann::json& bundle = *parsed;
   const auto format = bundle.find("format");
   const auto files = bundle.find("files");
   if (format == bundle.end() || !format->is_string() || *format != "xrl.report_bundle" ||

@@ -74,7 +74,10 @@ add_library(xrl_core STATIC
   util/base64.cc
   util/file_io.cc
   util/helper_thread.cc
+  util/json_parse.cc
   util/json_reader.cc
+  util/quote.cc
+  util/secret_file.cc
   util/shortest_double.cc
   util/subprocess.cc
 )

@@ -12,7 +12,9 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libsqlite3-dev openssl python3
+  # The sanitizer build and its fuzz targets (scripts/test.sh, tests/fuzz).
+  clang-15 libfuzzer-15-dev
+  libsqlite3-dev openssl libssl-dev python3
   libpq-dev postgresql-15
   libonnx-dev python3-onnx
   gnuplot-nox graphviz fonts-dejavu-core chromium

@@ -1,9 +1,11 @@
 # xrld: service implementations over core/, plus the server binary.
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 add_library(xrl_server_lib STATIC
+  admission.cc
   artifact_service.cc
   artifact_store.cc
   auth.cc
@@ -25,14 +27,16 @@ add_library(xrl_server_lib STATIC
   pg_job_store.cc
   proto_convert.cc
   sqlite_job_store.cc
+  scratch_dir.cc
   server_options.cc
   session_manager.cc
+  sha256.cc
   status_mapping.cc
 )
 target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_server_lib
   PUBLIC xrl_core xrl_export xrl_proto gRPC::grpc++ spdlog::spdlog SQLite::SQLite3 PkgConfig::LIBPQ
-  PRIVATE xrl_build_flags)
+  PRIVATE OpenSSL::Crypto xrl_build_flags)
 
 add_subdirectory(metrics)
 add_subdirectory(http)

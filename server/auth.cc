@@ -1,29 +1,31 @@
 #include "server/auth.h"
 
-#include "absl/strings/ascii.h"
-#include "absl/strings/str_cat.h"
-#include "core/util/file_io.h"
+#include "core/util/secret_file.h"
 
 namespace xrl::server {
 
 absl::StatusOr<TokenAuth> TokenAuth::FromFile(const std::string& path) {
-  absl::StatusOr<std::string> text = util::ReadFile(path);
-  if (!text.ok()) return text.status();
-  std::string token(absl::StripAsciiWhitespace(text->substr(0, text->find('\n'))));
-  if (token.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("--auth-token-file '", path, "' is empty"));
+  absl::StatusOr<util::SecretFile> file = util::ReadSecretFile(path, "--auth-token-file");
+  if (!file.ok()) return file.status();
+  if (file->exposed) {
+    return absl::PermissionDeniedError(
+        util::ExposedSecretMessage(path, "--auth-token-file", file->mode));
   }
   TokenAuth auth;
-  auth.token_ = std::move(token);
+  auth.token_ = std::move(file->secret);
   return auth;
 }
 
 bool TokenAuth::Allows(std::string_view got) const {
   if (token_.empty()) return true;
   const std::string expected = "Bearer " + token_;
-  // Constant-time comparison of equal-length values.
+  // Every byte of `expected` is compared, whatever `got` holds: a short or long `got` costs the
+  // same as a right one, so timing tells nothing about the token.
   unsigned char diff = got.size() == expected.size() ? 0 : 1;
-  for (size_t i = 0; i < expected.size() && i < got.size(); ++i) diff |= got[i] ^ expected[i];
+  for (size_t i = 0; i < expected.size(); ++i) {
+    const unsigned char g = i < got.size() ? static_cast<unsigned char>(got[i]) : 0;
+    diff |= g ^ static_cast<unsigned char>(expected[i]);
+  }
   return diff == 0;
 }
 

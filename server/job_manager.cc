@@ -197,6 +197,7 @@ absl::StatusOr<ValidatedSpec> JobManager::Validate(const v1::JobSpec& spec) cons
 absl::StatusOr<JobRecord> JobManager::Submit(const v1::JobSpec& spec, const std::string& parent) {
   absl::StatusOr<ValidatedSpec> validated = Validate(spec);
   if (!validated.ok()) return validated.status();
+  if (absl::Status s = Admit(validated->spec, options_.admission); !s.ok()) return s;
   return SubmitValidated(*validated, parent);
 }
 

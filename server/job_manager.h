@@ -17,6 +17,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/util/cancel_token.h"
+#include "server/admission.h"
 #include "server/job.h"
 #include "server/job_kind.h"
 #include "server/job_store.h"
@@ -45,6 +46,8 @@ struct JobManagerOptions {
   // server keeps dying fails (1..100).
   std::chrono::milliseconds reap_interval{5000};
   int max_attempts = 3;
+  // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED).
+  AdmissionLimits admission;
 
   absl::Status Validate() const;
 };

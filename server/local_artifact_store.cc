@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/util/file_io.h"
 #include "server/job.h"
+#include "server/sha256.h"
 
 namespace xrl::server {
 namespace {
@@ -30,7 +31,37 @@ absl::Status Unreadable(const std::string& job_id, const std::string& path) {
       absl::StrCat("artifact of job '", job_id, "' exists but cannot be read: ", path));
 }
 
+std::string DigestPath(const std::string& artifact_path) {
+  return artifact_path.substr(0, artifact_path.size() - 5) + ".sha256";  // ".json" -> ".sha256"
+}
+
 }  // namespace
+
+absl::Status LocalArtifactStore::CheckDigest(const std::string& job_id,
+                                             const std::string& actual) const {
+  absl::StatusOr<std::string> path = PathFor(job_id);
+  if (!path.ok()) return path.status();
+  const std::string digest_path = DigestPath(*path);
+  std::error_code ec;
+  if (!std::filesystem::exists(digest_path, ec)) return absl::OkStatus();  // written before digests
+  absl::StatusOr<std::string> recorded = util::ReadFile(digest_path);
+  if (!recorded.ok()) return Unreadable(job_id, digest_path);
+  if (recorded->substr(0, 64) != actual) {
+    return absl::DataLossError(absl::StrCat(
+        "artifact of job '", job_id, "' is damaged: its SHA-256 is ", actual.substr(0, 16),
+        "..., recorded ", recorded->substr(0, 16), "... (", *path, ")"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LocalArtifactStore::Verify(const std::string& job_id) const {
+  absl::StatusOr<std::string> path = PathFor(job_id);
+  if (!path.ok()) return path.status();
+  if (absl::Status s = CheckExists(job_id, *path); !s.ok()) return s;
+  absl::StatusOr<std::string> actual = Sha256HexOfFile(*path);
+  if (!actual.ok()) return Unreadable(job_id, *path);
+  return CheckDigest(job_id, *actual);
+}
 
 absl::StatusOr<std::string> LocalArtifactStore::PathFor(const std::string& job_id) const {
   if (absl::Status s = ValidateJobId(job_id); !s.ok()) return s;
@@ -40,6 +71,12 @@ absl::StatusOr<std::string> LocalArtifactStore::PathFor(const std::string& job_i
 absl::Status LocalArtifactStore::Write(const std::string& job_id, const std::string& bytes) const {
   absl::StatusOr<std::string> path = PathFor(job_id);
   if (!path.ok()) return path.status();
+  // The digest goes first: a crash between the two leaves a digest without its file (NOT_FOUND
+  // as before) or an old file with a new digest (DATA_LOSS), never bytes passed off as intact.
+  if (absl::Status s = util::WriteFileAtomically(DigestPath(*path), Sha256Hex(bytes) + "\n");
+      !s.ok()) {
+    return s;
+  }
   return util::WriteFileAtomically(*path, bytes);
 }
 
@@ -49,6 +86,7 @@ absl::StatusOr<std::string> LocalArtifactStore::ReadBytes(const std::string& job
   if (absl::Status s = CheckExists(job_id, *path); !s.ok()) return s;
   absl::StatusOr<std::string> bytes = util::ReadFile(*path);
   if (!bytes.ok()) return Unreadable(job_id, *path);
+  if (absl::Status s = CheckDigest(job_id, Sha256Hex(*bytes)); !s.ok()) return s;
   return bytes;
 }
 
@@ -68,6 +106,10 @@ absl::StatusOr<std::string> LocalArtifactStore::ReadRange(const std::string& job
   absl::StatusOr<std::string> path = PathFor(job_id);
   if (!path.ok()) return path.status();
   if (absl::Status s = CheckExists(job_id, *path); !s.ok()) return s;
+  // A download starts at offset 0: the whole file is checked before its first byte is sent.
+  if (offset == 0) {
+    if (absl::Status s = Verify(job_id); !s.ok()) return s;
+  }
   std::ifstream in(*path, std::ios::binary);
   if (!in) return Unreadable(job_id, *path);
   in.seekg(offset);
@@ -81,9 +123,11 @@ absl::StatusOr<std::string> LocalArtifactStore::ReadRange(const std::string& job
 absl::Status LocalArtifactStore::Remove(const std::string& job_id) const {
   absl::StatusOr<std::string> path = PathFor(job_id);
   if (!path.ok()) return path.status();
-  std::error_code ec;
-  std::filesystem::remove(*path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("cannot remove ", *path, ": ", ec.message()));
+  for (const std::string& p : {*path, DigestPath(*path)}) {
+    std::error_code ec;
+    std::filesystem::remove(p, ec);
+    if (ec) return absl::InternalError(absl::StrCat("cannot remove ", p, ": ", ec.message()));
+  }
   return absl::OkStatus();
 }
 

@@ -4,6 +4,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <condition_variable>
@@ -21,10 +22,11 @@
 #include "server/http/http_frontend.h"
 #include "server/job_manager.h"
 #include "server/job_service.h"
+#include "server/jobs/job_kinds.h"
 #include "server/local_artifact_store.h"
 #include "server/metrics/rpc_metrics.h"
 #include "server/pg_job_store.h"
-#include "server/jobs/job_kinds.h"
+#include "server/scratch_dir.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
 #include "server/sqlite_job_store.h"
@@ -48,11 +50,21 @@ int Run(const xrl::server::ServerOptions& options) {
   spdlog::set_level(spdlog::level::from_str(options.log_level));
   const std::string data_dir =
       options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
+  // Models, datasets and the job database are the users' data: everything xrld creates is its
+  // owner's alone (directories 0700, files 0600).
+  umask(077);
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   if (ec) {
     spdlog::critical("cannot create --data-dir '{}': {}", data_dir, ec.message());
     return 1;
+  }
+  const auto data_perms = std::filesystem::status(data_dir, ec).permissions();
+  if (!ec && (data_perms & (std::filesystem::perms::group_all |
+                            std::filesystem::perms::others_all)) != std::filesystem::perms::none) {
+    // An existing directory is left as the operator made it, but said loudly.
+    spdlog::warn("--data-dir '{}' is accessible by other users (mode {:04o}): run chmod 700 '{}'",
+                 data_dir, static_cast<unsigned>(data_perms), data_dir);
   }
 
   // SIGINT/SIGTERM are taken by a dedicated thread (blocked everywhere else, inherited by gRPC's
@@ -78,14 +90,17 @@ int Run(const xrl::server::ServerOptions& options) {
 
   // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
   const std::string artifact_dir = data_dir + "/artifacts";
-  const std::string scratch_dir = data_dir + "/scratch";
-  for (const std::string& dir : {artifact_dir, scratch_dir}) {
-    std::filesystem::create_directories(dir, ec);
-    if (ec) {
-      spdlog::critical("cannot create '{}': {}", dir, ec.message());
-      return 1;
-    }
+  std::filesystem::create_directories(artifact_dir, ec);
+  if (ec) {
+    spdlog::critical("cannot create '{}': {}", artifact_dir, ec.message());
+    return 1;
   }
+  absl::StatusOr<std::string> scratch = xrl::server::MakeScratchDir(data_dir + "/scratch");
+  if (!scratch.ok()) {
+    spdlog::critical("{}", scratch.status().ToString());
+    return 1;
+  }
+  const std::string scratch_dir = *scratch;
   // SQLite + artifact files in the data dir (one server), or PostgreSQL shared by replicas.
   const xrl::server::LocalArtifactStore local_artifacts(artifact_dir);
   std::unique_ptr<xrl::server::JobStore> store;
@@ -132,7 +147,8 @@ int Run(const xrl::server::ServerOptions& options) {
                                 .run_jobs = options.role != "api",
                                 .renew_interval = ttl / 3,
                                 .reap_interval = ttl / 2,
-                                .max_attempts = options.max_attempts});
+                                .max_attempts = options.max_attempts,
+                                .admission = options.admission});
   xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, artifacts, {.tmp_dir = scratch_dir});
   if (absl::Status s = jobs.Start(); !s.ok()) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
@@ -156,6 +172,9 @@ int Run(const xrl::server::ServerOptions& options) {
     credentials = grpc::SslServerCredentials(ssl);
   }
   grpc::ServerBuilder builder;
+  grpc::ResourceQuota quota("xrld");
+  quota.SetMaxThreads(options.max_rpc_threads);
+  builder.SetResourceQuota(quota);
   int port = 0;
   builder.AddListeningPort(options.listen, credentials, &port);
   if (options.role != "worker") {
@@ -169,7 +188,16 @@ int Run(const xrl::server::ServerOptions& options) {
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
-    spdlog::critical("cannot listen on '{}'", options.listen);
+    if (options.tls_cert.empty()) {
+      spdlog::critical("cannot listen on '{}' (address in use or not local?)", options.listen);
+    } else {
+      // gRPC reports a key that does not belong to its certificate (or a file that is not PEM)
+      // only as a failure to listen.
+      spdlog::critical(
+          "cannot listen on '{}' with TLS: check that --tls-key '{}' is the private key of "
+          "--tls-cert '{}' and that both are PEM, and that the address is free",
+          options.listen, options.tls_key, options.tls_cert);
+    }
     return 1;
   }
   const std::string host = options.listen.substr(0, options.listen.rfind(':'));
@@ -290,6 +318,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", options.max_attempts,
                  "Shared store: claims before a job whose server keeps dying fails (1..100)")
+      ->capture_default_str();
+  app.add_option("--max-rpc-threads", options.max_rpc_threads,
+                 "Bound on gRPC server threads; calls beyond it get RESOURCE_EXHAUSTED (16..4096)")
+      ->capture_default_str();
+  app.add_option("--max-job-steps", options.admission.max_job_steps,
+                 "Environment steps one job may take (training, collection, rollouts, "
+                 "evaluation episodes at their time limit); more is RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--max-dataset-rows", options.admission.max_dataset_rows,
+                 "Rows of a dataset one job may make or aggregate")
+      ->capture_default_str();
+  app.add_option("--max-rollout-bytes", options.admission.max_rollout_bytes,
+                 "Estimated bytes of one PPO rollout buffer (num_envs x n_steps)")
       ->capture_default_str();
   app.add_option("--http", options.http,
                  "Serve /metrics (Prometheus) and the dashboard on HOST:PORT (port 0: any free); "

@@ -146,13 +146,20 @@ class PgArtifactStore final : public ArtifactStore {
     absl::StatusOr<PgPool::Lease> conn = pool_->Acquire();
     if (!conn.ok()) return conn.status();
     const int64_t length = std::clamp<int64_t>(max_bytes, 0, std::numeric_limits<int32_t>::max());
+    // Artifacts are keyed by their SHA-256; a read from offset 0 (every ReadBytes, the first
+    // piece of every download) checks that the bytes still hash to their key.
     absl::StatusOr<PgResult> r = (*conn)->Exec(
-        "SELECT substring(a.data FROM $2::int FOR $3::int) FROM jobs j JOIN artifacts a ON "
-        "a.sha256 = j.artifact WHERE j.id = $1",
+        "SELECT substring(a.data FROM $2::int FOR $3::int), $2::int > 1 OR sha256(a.data) = "
+        "a.sha256 FROM jobs j JOIN artifacts a ON a.sha256 = j.artifact WHERE j.id = $1",
         {PgParam::Text(job_id), PgParam::Int(offset + 1), PgParam::Int(length)},
         /*binary_results=*/true);
     if (!r.ok()) return WithContext(r.status(), "artifact read");
     if (r->rows() == 0) return Missing(job_id);
+    if (r->text(0, 1) != std::string(1, '\x01')) {
+      return absl::DataLossError(absl::StrCat("artifact of job '", job_id,
+                                              "' is damaged: its bytes no longer match their "
+                                              "SHA-256 in the database"));
+    }
     return r->text(0, 0);
   }
 

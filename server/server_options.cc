@@ -55,9 +55,14 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-attempts ", max_attempts, " is out of range: allowed 1..100"));
   }
+  if (max_rpc_threads < 16 || max_rpc_threads > 4096) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--max-rpc-threads ", max_rpc_threads, " is out of range: allowed 16..4096"));
+  }
   if (tls_cert.empty() != tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
+  if (absl::Status s = admission.Validate(); !s.ok()) return s;
   return sessions.Validate();
 }
 

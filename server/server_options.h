@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "server/admission.h"
 #include "server/session_manager.h"
 
 namespace xrl::server {
@@ -41,6 +42,12 @@ struct ServerOptions {
   int max_attempts = 3;
   // If set, HOST:PORT of the HTTP port (/metrics, the dashboard); off by default.
   std::string http;
+  // Bound on the gRPC server's threads (16..4096): each open call holds one (a WatchJob stream
+  // for as long as it is watched), and calls beyond the bound get RESOURCE_EXHAUSTED instead of
+  // a new thread.
+  int max_rpc_threads = 256;
+  // What one job may cost (--max-job-steps, --max-dataset-rows, --max-rollout-bytes).
+  AdmissionLimits admission;
 
   absl::Status Validate() const;
 };

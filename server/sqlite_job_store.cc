@@ -1,6 +1,10 @@
 #include "server/sqlite_job_store.h"
 
+#include <spdlog/spdlog.h>
 #include <sqlite3.h>
+
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -84,22 +88,37 @@ absl::Status ParseColumn(sqlite3_stmt* stmt, int i, const std::string& id, Messa
   return absl::OkStatus();
 }
 
+// The problem with a row's stored fields (spec, state, metrics, result), or OK.
+absl::Status RowProblem(sqlite3_stmt* stmt, const std::string& id, JobRecord* job) {
+  if (absl::Status s = ParseColumn(stmt, 3, id, &job->spec); !s.ok()) return s;
+  const int state = sqlite3_column_int(stmt, 4);
+  if (!v1::JobState_IsValid(state)) {
+    return absl::DataLossError(absl::StrCat("job store: job ", id, ": unknown state ", state));
+  }
+  job->state = static_cast<v1::JobState>(state);
+  if (absl::Status s = ParseColumn(stmt, 6, id, &job->metrics); !s.ok()) return s;
+  return ParseColumn(stmt, 7, id, &job->result);
+}
+
+// A damaged row reads as a FAILED job with DATA_LOSS saying what is wrong (its bytes stay in
+// jobs.db as found); Open has already taken such a row out of the queue (Quarantine).
 absl::StatusOr<JobRecord> RowToJob(sqlite3_stmt* stmt) {
   JobRecord job;
   job.id = Column(stmt, 0);
   job.kind = Column(stmt, 1);
   job.parent = Column(stmt, 2);
-  if (absl::Status s = ParseColumn(stmt, 3, job.id, &job.spec); !s.ok()) return s;
-  const int state = sqlite3_column_int(stmt, 4);
-  if (!v1::JobState_IsValid(state)) {
-    return absl::DataLossError(absl::StrCat("job store: job ", job.id, ": unknown state ", state));
-  }
-  job.state = static_cast<v1::JobState>(state);
+  const absl::Status problem = RowProblem(stmt, job.id, &job);
   job.progress = sqlite3_column_double(stmt, 5);
-  if (absl::Status s = ParseColumn(stmt, 6, job.id, &job.metrics); !s.ok()) return s;
-  if (absl::Status s = ParseColumn(stmt, 7, job.id, &job.result); !s.ok()) return s;
   job.error_code = sqlite3_column_int(stmt, 8);
   job.error = Column(stmt, 9);
+  if (!problem.ok()) {
+    job.spec.Clear();
+    job.metrics.Clear();
+    job.result.Clear();
+    job.state = v1::FAILED;
+    job.error_code = static_cast<int>(absl::StatusCode::kDataLoss);
+    job.error = absl::StrCat(problem.message(), " (quarantined; the row is kept as found)");
+  }
   job.sequence = sqlite3_column_int64(stmt, 10);
   job.create_time_ms = sqlite3_column_int64(stmt, 11);
   job.start_time_ms = sqlite3_column_int64(stmt, 12);
@@ -137,6 +156,9 @@ absl::StatusOr<std::unique_ptr<SqliteJobStore>> SqliteJobStore::Open(
   if (absl::Status s = store->MigrateLocked(); !s.ok()) {
     return absl::Status(s.code(), absl::StrCat(path, ": ", s.message()));
   }
+  if (absl::Status s = store->QuarantineLocked(); !s.ok()) {
+    return absl::Status(s.code(), absl::StrCat(path, ": ", s.message()));
+  }
   return store;
 }
 
@@ -148,6 +170,38 @@ absl::Status SqliteJobStore::Exec(const char* sql) {
     const std::string message = error != nullptr ? error : "unknown error";
     sqlite3_free(error);
     return absl::InternalError(absl::StrCat("job store: ", message));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::QuarantineLocked() {
+  // Only unfinished rows can be claimed; a finished damaged row already reads as FAILED.
+  Statement scan(db_, absl::StrCat("SELECT ", kColumns, " FROM jobs WHERE state NOT IN (",
+                                   static_cast<int>(v1::SUCCEEDED), ", ",
+                                   static_cast<int>(v1::FAILED), ", ",
+                                   static_cast<int>(v1::CANCELLED), ");"));
+  if (!scan.ok()) return SqlError(db_, "prepare quarantine scan");
+  scan.Bind(1, int64_t{1});
+  std::vector<std::pair<std::string, std::string>> damaged;  // id, problem
+  int rc;
+  while ((rc = scan.Step()) == SQLITE_ROW) {
+    JobRecord job;
+    const std::string id = Column(scan.get(), 0);
+    if (absl::Status s = RowProblem(scan.get(), id, &job); !s.ok()) {
+      damaged.emplace_back(id, std::string(s.message()));
+    }
+  }
+  if (rc != SQLITE_DONE) return SqlError(db_, "quarantine scan");
+  for (const auto& [id, problem] : damaged) {
+    spdlog::error("{}: the job is quarantined (shown FAILED with DATA_LOSS)", problem);
+    Statement update(db_, "UPDATE jobs SET state = ?1, error_code = ?2, error_message = ?3, "
+                          "version = version + 1 WHERE id = ?4;");
+    if (!update.ok()) return SqlError(db_, "prepare quarantine");
+    update.Bind(1, static_cast<int64_t>(v1::FAILED));
+    update.Bind(2, static_cast<int64_t>(absl::StatusCode::kDataLoss));
+    update.Bind(3, absl::StrCat(problem, " (quarantined; the row is kept as found)"));
+    update.Bind(4, id);
+    if (update.Step() != SQLITE_DONE) return SqlError(db_, "quarantine");
   }
   return absl::OkStatus();
 }

@@ -49,6 +49,9 @@ class SqliteJobStore final : public JobStore {
   absl::Status WriteArtifact(const std::string& id, const std::optional<std::string>& artifact);
   absl::Status Exec(const char* sql);
   absl::Status MigrateLocked();
+  // Marks every unfinished row that cannot be read FAILED with DATA_LOSS (logged), so one bad
+  // row neither stops the server nor gets run.
+  absl::Status QuarantineLocked();
   absl::StatusOr<JobRecord> GetLocked(const std::string& id, bool full);
 
   std::mutex mu_;

@@ -53,7 +53,9 @@ xrl_add_test(core_students_test LABEL unit
     core/students/policy_file_test.cc
     core/students/regression_cart_test.cc
     core/students/regression_reference_test.cc
+    core/util/json_parse_test.cc
     core/util/json_reader_test.cc
+    core/util/quote_test.cc
   LIBS xrl_core)
 
 xrl_add_test(core_imitation_test LABEL unit
@@ -107,14 +109,18 @@ xrl_add_test(core_report_test LABEL unit
 
 xrl_add_test(server_test LABEL unit
   SOURCES
+    server/admission_test.cc
     server/environment_service_test.cc
     server/job_kinds_test.cc
     server/job_manager_test.cc
     server/job_service_test.cc
+    server/local_artifact_store_test.cc
     server/pipeline_test.cc
     server/proto_convert_test.cc
+    server/scratch_dir_test.cc
     server/session_manager_test.cc
     server/sqlite_job_store_test.cc
+    server/status_mapping_test.cc
   LIBS xrl_server_lib xrl_client_lib GTest::gmock)
 
 # PostgreSQL for the shared-store tests: one throw-away server per build tree (its socket under
@@ -188,3 +194,7 @@ add_test(NAME integration.python_client
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/run_tests.sh $<TARGET_FILE:xrld>
     ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.python_client PROPERTIES LABELS integration TIMEOUT 600)
+
+if(XRL_FUZZ)
+  add_subdirectory(fuzz)
+endif()

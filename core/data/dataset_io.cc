@@ -9,10 +9,14 @@
 #include "core/envs/registry.h"
 #include "core/util/file_io.h"
 #include "core/util/json_reader.h"
+#include "core/util/quote.h"
 #include "core/util/shortest_double.h"
 
 namespace xrl::data {
 namespace {
+
+// The largest finite float32, as a double.
+constexpr double kFloat32Max = 3.4028234663852886e38;
 
 absl::Status CsvError(int line, int column, const std::string& what) {
   return absl::InvalidArgumentError(
@@ -106,11 +110,16 @@ absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env
     }
     for (int j = 0; j < layout->columns; ++j) {
       if (!ParseNumber(row[j], &cells[j])) {
-        return CsvError(line_no, j + 1,
-                        absl::StrCat("'", std::string(row[j]), "' is not a number"));
+        return CsvError(line_no, j + 1, absl::StrCat(util::Quote(row[j]), " is not a number"));
       }
       if (!std::isfinite(cells[j])) {
         return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
+      }
+      // Observations are float32: a larger value has no float32 form (actions: below).
+      if (j < d.obs_dim && std::abs(cells[j]) > kFloat32Max) {
+        return CsvError(line_no, j + 1,
+                        absl::StrCat(util::Quote(row[j]),
+                                     " is outside the float32 range (|x| <= ", kFloat32Max, ")"));
       }
     }
     for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
@@ -182,17 +191,22 @@ absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
     }
     for (int j = 0; j < layout->columns; ++j) {
       if (!ParseNumber(row[j], &cells[j])) {
-        return CsvError(line_no, j + 1,
-                        absl::StrCat("'", std::string(row[j]), "' is not a number"));
+        return CsvError(line_no, j + 1, absl::StrCat(util::Quote(row[j]), " is not a number"));
       }
       if (!std::isfinite(cells[j])) {
         return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
+      }
+      // Observations are float32: a larger value has no float32 form (actions: below).
+      if (j < d.obs_dim && std::abs(cells[j]) > kFloat32Max) {
+        return CsvError(line_no, j + 1,
+                        absl::StrCat(util::Quote(row[j]),
+                                     " is outside the float32 range (|x| <= ", kFloat32Max, ")"));
       }
     }
     for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
     const double a = cells[d.obs_dim];
     // Actions become float32: a value beyond float32's range would become infinite.
-    if (std::abs(a) > 3.4028234663852886e38) {
+    if (std::abs(a) > kFloat32Max) {
       return CsvError(line_no, d.obs_dim + 1, "action is outside the float32 range");
     }
     d.actions.push_back(static_cast<float>(a));

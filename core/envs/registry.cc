@@ -10,6 +10,7 @@
 #include "core/envs/mountain_car.h"
 #include "core/envs/mountain_car_continuous.h"
 #include "core/envs/pendulum.h"
+#include "core/util/quote.h"
 
 namespace xrl::envs {
 namespace {
@@ -125,8 +126,9 @@ absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
   for (const EnvSpec& spec : ContinuousEnvs()) {
     if (spec.id == id) return &spec;
   }
-  return absl::NotFoundError(absl::StrCat("unknown environment '", std::string(id),
-                                          "'; known environments: ", KnownIds()));
+  return absl::NotFoundError(absl::StrCat("unknown environment ",
+                                          util::Quote(absl::string_view(id.data(), id.size())),
+                                          "; known environments: ", KnownIds()));
 }
 
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {

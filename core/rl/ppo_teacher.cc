@@ -7,6 +7,7 @@
 #include "core/rl/categorical.h"
 #include "core/rl/mlp_json.h"
 #include "core/util/file_io.h"
+#include "core/util/json_parse.h"
 #include "core/util/json_reader.h"
 
 namespace xrl::rl {
@@ -139,11 +140,9 @@ absl::StatusOr<PpoTeacher> PpoTeacher::Load(const std::string& path,
                                             std::string_view expected_env_id) {
   absl::StatusOr<std::string> text = util::ReadFile(path);
   if (!text.ok()) return text.status();
-  nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) {
-    return absl::InvalidArgumentError(absl::StrCat("'", path, "' is not valid JSON"));
-  }
-  absl::StatusOr<PpoTeacher> teacher = FromJson(j, expected_env_id);
+  absl::StatusOr<nlohmann::json> j = util::ParseJson(*text, absl::StrCat("'", path, "'"));
+  if (!j.ok()) return j.status();
+  absl::StatusOr<PpoTeacher> teacher = FromJson(*j, expected_env_id);
   if (!teacher.ok()) {
     return absl::Status(teacher.status().code(),
                         absl::StrCat("'", path, "': ", teacher.status().message()));

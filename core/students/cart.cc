@@ -58,7 +58,7 @@ struct Split {
 class Builder {
  public:
   Builder(const data::Dataset& data, const CartOptions& options, Criterion criterion,
-          std::span<const double> weights)
+          std::span<const double> weights, const util::CancelToken* cancel)
       : data_(data),
         options_(options),
         criterion_(criterion),
@@ -72,12 +72,14 @@ class Builder {
         scratch_(n_),
         scratch_values_(n_),
         scratch_actions_(n_),
-        goes_left_(n_) {
+        goes_left_(n_),
+        cancel_(cancel) {
     // Per feature, the rows sorted by value (stable: the row index breaks ties, which keeps the
     // order deterministic).
     std::vector<uint32_t> keys(n_);
     std::vector<float> col(n_);
     for (int f = 0; f < d_; ++f) {
+      if (Cancelled()) return;  // FitCart checks before building
       for (int i = 0; i < n_; ++i) {
         col[i] = data.obs[static_cast<size_t>(i) * d_ + f];
         keys[i] = SortKey(col[i]);
@@ -92,6 +94,9 @@ class Builder {
       }
     }
   }
+
+  // True once the token is set; the tree built so far is then incomplete and must be dropped.
+  bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
 
   std::vector<TreeNode> Build() {
     Grow(0, n_, 0);
@@ -121,7 +126,7 @@ class Builder {
     const bool is_leaf = depth >= options_.max_depth || node.samples < options_.min_samples_split ||
                          node.samples < 2 * options_.min_samples_leaf ||
                          node.impurity <= kEpsilon || node.weighted_samples <= 0.0;
-    if (is_leaf) return index;
+    if (is_leaf || Cancelled()) return index;
     const Split split = BestSplit(begin, end, node);
     if (split.feature < 0) return index;
     Partition(begin, end, split);
@@ -159,7 +164,7 @@ class Builder {
     std::vector<double> left(k_), right(k_);
     const int min_leaf = options_.min_samples_leaf;
     const double total = node.weighted_samples;
-    for (int f = 0; f < d_; ++f) {
+    for (int f = 0; f < d_ && !Cancelled(); ++f) {
       const size_t block = static_cast<size_t>(f) * n_;
       const int* ord = &order_[block];
       const float* val = &sorted_values_[block];
@@ -278,6 +283,7 @@ class Builder {
   std::vector<float> scratch_values_;
   std::vector<int> scratch_actions_;
   std::vector<unsigned char> goes_left_;
+  const util::CancelToken* cancel_;  // may be null
   // Split-search scratch, reused across nodes.
   std::vector<double> prefix_;  // k_ blocks: left class counts per candidate position
   std::vector<double> w_left_;
@@ -327,14 +333,18 @@ absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
 }
 
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
-                                     std::span<const double> weights) {
+                                     std::span<const double> weights,
+                                     const util::CancelToken* cancel) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (absl::Status s = data.Validate(); !s.ok()) return s;
   if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
   if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;
   const Criterion criterion = *ParseCriterion(options.criterion);
-  Builder builder(data, options, criterion, weights);
-  DecisionTree tree(data.env_id, data.obs_dim, data.num_actions, builder.Build(),
+  Builder builder(data, options, criterion, weights, cancel);
+  if (builder.Cancelled()) return absl::CancelledError("cancelled while fitting the tree");
+  std::vector<TreeNode> nodes = builder.Build();
+  if (builder.Cancelled()) return absl::CancelledError("cancelled while fitting the tree");
+  DecisionTree tree(data.env_id, data.obs_dim, data.num_actions, std::move(nodes),
                     options.criterion);
   if (options.merge_same_action_leaves) return tree.MergeSameActionLeaves();
   return tree;

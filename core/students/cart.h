@@ -9,6 +9,7 @@
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
 #include "core/students/decision_tree.h"
+#include "core/util/cancel_token.h"
 
 namespace xrl::students {
 
@@ -39,9 +40,11 @@ absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o);
 // split over all features; thresholds halfway between consecutive distinct sorted values (values
 // closer than 1e-7 count as equal, as in scikit-learn); a split is made only if it lowers the
 // weighted impurity; ties between splits go to the lower feature index, then the lower threshold.
-// Classes absent from the data simply get zero counts.
+// Classes absent from the data simply get zero counts. `cancel` (optional, not owned) is polled
+// once per feature of each node and of the initial sort: CancelledError once it is set.
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
-                                     std::span<const double> weights = {});
+                                     std::span<const double> weights = {},
+                                     const util::CancelToken* cancel = nullptr);
 
 }  // namespace xrl::students
 

@@ -259,7 +259,8 @@ absl::StatusOr<LogisticRegression> LogisticRegression::FromJson(const nlohmann::
 
 absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& data,
                                                          const LogRegOptions& options,
-                                                         std::span<const double> weights) {
+                                                         std::span<const double> weights,
+                                                         const util::CancelToken* cancel) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   if (absl::Status s = data.Validate(); !s.ok()) return s;
   const int n = data.size();
@@ -328,6 +329,9 @@ absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& da
   // shrink below rounding noise as the dataset grows.
   const double gradient_scale = std::max(1.0, options.C * sw.sum());
   for (int it = 0; it < options.max_iter; ++it) {
+    if (cancel != nullptr && cancel->cancelled()) {
+      return absl::CancelledError("cancelled while fitting the logistic regression");
+    }
     problem.GradientHessian(theta, &g, &h);
     m.iterations_ = it;
     if (g.lpNorm<Eigen::Infinity>() < options.tol * gradient_scale) break;

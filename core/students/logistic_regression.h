@@ -12,6 +12,7 @@
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
 #include "core/rl/policy.h"
+#include "core/util/cancel_token.h"
 
 namespace xrl::students {
 
@@ -86,7 +87,8 @@ class LogisticRegression final : public rl::Policy {
  private:
   friend absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset&,
                                                                   const LogRegOptions&,
-                                                                  std::span<const double>);
+                                                                  std::span<const double>,
+                                                                  const util::CancelToken*);
   // Logits of the present classes (binary: {0, z}).
   Eigen::VectorXd Logits(std::span<const float> obs) const;
 
@@ -103,10 +105,12 @@ class LogisticRegression final : public rl::Policy {
 };
 
 // `weights` is empty (all 1) or one finite, non-negative weight per row (data::ValidateWeights:
-// InvalidArgumentError naming the row otherwise).
+// InvalidArgumentError naming the row otherwise). `cancel` (optional, not owned) is polled once
+// per Newton iteration: CancelledError once it is set.
 absl::StatusOr<LogisticRegression> FitLogisticRegression(const data::Dataset& data,
                                                          const LogRegOptions& options,
-                                                         std::span<const double> weights = {});
+                                                         std::span<const double> weights = {},
+                                                         const util::CancelToken* cancel = nullptr);
 
 }  // namespace xrl::students
 

@@ -5,6 +5,7 @@
 #include "core/students/decision_tree.h"
 #include "core/students/logistic_regression.h"
 #include "core/util/file_io.h"
+#include "core/util/json_parse.h"
 #include "core/util/json_reader.h"
 
 namespace xrl::students {
@@ -35,9 +36,9 @@ absl::StatusOr<std::unique_ptr<rl::Policy>> PolicyFromJson(const nlohmann::json&
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const std::string& path) {
   absl::StatusOr<std::string> text = util::ReadFile(path);
   if (!text.ok()) return text.status();
-  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return absl::InvalidArgumentError(absl::StrCat("'", path, "' is not JSON"));
-  return PolicyFromJson(j);
+  absl::StatusOr<nlohmann::json> j = util::ParseJson(*text, absl::StrCat("'", path, "'"));
+  if (!j.ok()) return j.status();
+  return PolicyFromJson(*j);
 }
 
 }  // namespace xrl::students

@@ -134,7 +134,7 @@ class Distillation {
       const students::CartOptions options = CartOptionsFrom(spec_.tree());
       absl::StatusOr<students::DecisionTree> tree =
           Fit<students::DecisionTree>([&](const data::Dataset& data, std::span<const double> w) {
-            return students::FitCart(data, options, w);
+            return students::FitCart(data, options, w, &ctx_.cancel);
           });
       if (!tree.ok()) return tree.status();
       if (spec_.method() == v1::METHOD_TUNE) {
@@ -150,7 +150,7 @@ class Distillation {
       const students::LogRegOptions options = LogRegOptionsFrom(spec_.logreg());
       absl::StatusOr<students::LogisticRegression> model = Fit<students::LogisticRegression>(
           [&](const data::Dataset& data, std::span<const double> w) {
-            return students::FitLogisticRegression(data, options, w);
+            return students::FitLogisticRegression(data, options, w, &ctx_.cancel);
           });
       if (!model.ok()) return model.status();
       r->set_fit_seconds(SecondsSince(start));

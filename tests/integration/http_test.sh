@@ -21,6 +21,7 @@ free_port() { /usr/bin/python3 -c "import socket; s=socket.socket(); s.bind(('12
 
 token=t0k3n-$RANDOM$RANDOM
 echo "$token" >"$work/token"
+chmod 600 "$work/token"
 hport=$(free_port)
 rm -f "$work/port"
 "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" --workers 2 \

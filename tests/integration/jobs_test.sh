@@ -157,6 +157,11 @@ check '[[ $? -eq 1 ]] && grep -q "needs a dataset collected from a teacher" "$wo
 printf 'obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,x,0,1\n' >"$work/bad.csv"
 ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
+# Issue 15: 1e300 became infinity, then JSON null, and every distill on it failed later.
+printf 'obs_0,obs_1,obs_2,obs_3,action\n0,1e300,0,0,1\n' >"$work/huge.csv"
+ctl datasets upload "$work/huge.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "column 2: .1e300. is outside the float32 range" "$work/err"' \
+  "a value beyond float32 is refused at upload"
 
 # PPO overrides from a file, read as xrl.v1.PpoOverrides: the stored spec has them, and the
 # preset's value for every key the file leaves out.
@@ -236,6 +241,13 @@ ctl submit train --env CartPole-v1 --timesteps -1 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "negative timesteps is a usage error"
 ctl submit train --env CartPole-v1 --timesteps 0 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "zero timesteps is a usage error (leave it out for the preset's)"
+# Admission control (issue 15): work far beyond the machine is refused before it starts.
+ctl pipeline --env CartPole-v1 --steps 10000000 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: pipeline.steps: 10000000 dataset rows exceed this server.s limit of 2000000 (xrld --max-dataset-rows)" "$work/err"' \
+  "a 10M-row pipeline is refused naming the limit"
+ctl submit train --env CartPole-v1 --timesteps 1 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "train.timesteps: 1 is less than one rollout" "$work/err"' \
+  "fewer timesteps than one rollout is refused, saying the least"
 ctl submit train --env CartPole-v1 --seed -1 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "negative seed is a usage error"
 ctl submit train --env CartPole-v1 --config "$work/no-such.json" >/dev/null 2>&1
@@ -277,6 +289,16 @@ server_pid=""
 # Bearer-token authentication: every RPC needs the token; health checks do not.
 echo "s3cret-token" >"$work/token"
 echo "wrong" >"$work/wrong"
+# Hygiene (issue 15): a token file others can read is refused, naming the fix.
+chmod 644 "$work/token"
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data-auth" --auth-token-file "$work/token" \
+  >"$work/err" 2>&1
+check '[[ $? -eq 1 ]] && grep -q "readable or writable by others (mode 0644): run chmod 600" "$work/err"' \
+  "token file readable by others refused"
+chmod 600 "$work/token"
+# Both sides read the same token from a file with surrounding blanks.
+printf '  s3cret-token \t\nsecond line\n' >"$work/token-blanks"
+chmod 600 "$work/token-blanks"
 rm -f "$work/port"
 "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data-auth" \
   --auth-token-file "$work/token" >>"$work/xrld.log" 2>&1 &
@@ -293,6 +315,14 @@ ctl --token-file "$work/token" jobs list >/dev/null
 check '[[ $? -eq 0 ]]' "right token accepted"
 XRL_TOKEN_FILE="$work/token" ctl envs list >/dev/null
 check '[[ $? -eq 0 ]]' "token from XRL_TOKEN_FILE"
+ctl --token-file "$work/token-blanks" envs list >/dev/null 2>"$work/err"
+check '[[ $? -eq 0 ]] && ! grep -q warning "$work/err"' "xrlctl strips the token as xrld does"
+ctl --token-file "$work/wrong" jobs list >/dev/null 2>"$work/err"
+check 'grep -q "warning: --token-file .* is readable or writable by others" "$work/err"' \
+  "xrlctl warns about a token file others can read"
+# Everything under the data dir is the owner's alone.
+check '[[ $(stat -c %a "$work/data-auth") == 700 && $(stat -c %a "$work/data-auth/jobs.db") == 600 ]]' \
+  "data dir 0700, jobs.db 0600"
 kill -TERM "$server_pid"
 wait "$server_pid"
 server_pid=""
@@ -312,6 +342,15 @@ ctl --timeout 3 envs list >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]]' "plaintext client refused by a TLS server"
 "$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data-x" --tls-cert "$work/cert.pem" >/dev/null 2>"$work/err"
 check '[[ $? -eq 2 ]] && grep -q "given together" "$work/err"' "--tls-cert without --tls-key"
+openssl req -x509 -newkey rsa:2048 -nodes -keyout "$work/key2.pem" -out "$work/cert2.pem" -days 1 \
+  -subj "/CN=other" >/dev/null 2>&1
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data-x" --tls-cert "$work/cert.pem" \
+  --tls-key "$work/key2.pem" >"$work/err" 2>&1
+check '[[ $? -eq 1 ]] && grep -q "is the private key of" "$work/err"' \
+  "a key that is not the certificate's is named as such"
+"$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data-x" --max-rpc-threads 3 >/dev/null 2>"$work/err"
+check '[[ $? -eq 2 ]] && grep -q "max-rpc-threads 3 is out of range: allowed 16..4096" "$work/err"' \
+  "--max-rpc-threads range"
 kill -TERM "$server_pid"
 wait "$server_pid"
 server_pid=""

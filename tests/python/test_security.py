@@ -10,6 +10,7 @@ import xrl
 def token_server(start_server, tmp_path_factory):
     token_file = tmp_path_factory.mktemp("token") / "token"
     token_file.write_text("s3cret-token\n")
+    token_file.chmod(0o600)  # xrld refuses a token file others can read
     return start_server("--auth-token-file", str(token_file)), token_file
 
 

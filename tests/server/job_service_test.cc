@@ -424,8 +424,18 @@ TEST_F(JobServiceTest, CancelJobOfAFinishedJobReturnsItUnchanged) {
 TEST_F(JobServiceTest, ATokenIsRequiredOnceOneIsConfigured) {
   const std::string path = (dir_ / "token").string();
   std::ofstream(path) << "  s3cret \nignored\n";
+  // Issue 15: a token file others can read is refused, naming the fix.
+  std::filesystem::permissions(path, std::filesystem::perms(0644));
+  const absl::StatusOr<TokenAuth> exposed = TokenAuth::FromFile(path);
+  EXPECT_EQ(exposed.status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_NE(exposed.status().message().find("run chmod 600"), std::string::npos);
+  std::filesystem::permissions(path, std::filesystem::perms(0600));
   const absl::StatusOr<TokenAuth> auth = TokenAuth::FromFile(path);
   ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_TRUE(auth->Allows("Bearer s3cret"));
+  for (const char* wrong : {"", "Bearer s3cre", "Bearer s3cretX", "Bearer S3cret", "s3cret"}) {
+    EXPECT_FALSE(auth->Allows(wrong)) << wrong;
+  }
   StopServer();
   StartServer(&*auth);
   v1::Job job;

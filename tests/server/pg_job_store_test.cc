@@ -359,6 +359,19 @@ TEST_F(PgJobStoreTest, ArtifactsAreContentAddressedStreamedAndGoWithTheirLastJob
   EXPECT_EQ((*conn)->Exec("SELECT count(*) FROM artifacts")->int64(0, 0), 0);
 }
 
+// Issue 15: a damaged artifact was served as if intact.
+TEST_F(PgJobStoreTest, ADamagedArtifactIsDataLossNamingItsJob) {
+  const JobRecord a = Insert(NewJob("train", v1::SUCCEEDED), {}, std::string("teacher bytes"));
+  absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(TargetFor(db_));
+  ASSERT_TRUE(conn.ok());
+  ASSERT_TRUE((*conn)->Exec("UPDATE artifacts SET data = 'teacher bytez'::bytea").ok());
+  const ArtifactStore& artifacts = *store_->artifacts();
+  absl::StatusOr<std::string> read = artifacts.ReadBytes(a.id);
+  EXPECT_EQ(read.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(read.status().message().find(a.id), std::string::npos) << read.status();
+  EXPECT_EQ(artifacts.ReadRange(a.id, 0, 4).status().code(), absl::StatusCode::kDataLoss);
+}
+
 TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "t");
   const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "d");

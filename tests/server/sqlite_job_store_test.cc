@@ -490,14 +490,36 @@ TEST_F(SqliteJobStoreTest, ConcurrentClaimsNeverTakeAJobTwice) {
   EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()), queued);
 }
 
-TEST_F(SqliteJobStoreTest, ACorruptStoredMessageIsDataLoss) {
-  const JobRecord job = Insert(NewJob("train", v1::SUCCEEDED));
+// Issue 15: one bad row (invalid bytes, an unknown state) stopped xrld from starting at all.
+TEST_F(SqliteJobStoreTest, ADamagedRowIsQuarantinedAndTheRestIsServed) {
+  const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
+  const JobRecord queued = Insert(NewJob("train"));
+  const JobRecord odd_state = Insert(NewJob("collect"));
+  const JobRecord fine = Insert(NewJob("evaluate"));
   store_.reset();
-  ExecSql(DbPath(), "UPDATE jobs SET result = x'ffffffff' WHERE id = '" + job.id + "';");
+  ExecSql(DbPath(), "UPDATE jobs SET result = x'ffffffff' WHERE id = '" + done.id + "';");
+  ExecSql(DbPath(), "UPDATE jobs SET spec = x'0a03ffffff' WHERE id = '" + queued.id + "';");
+  ExecSql(DbPath(), "UPDATE jobs SET state = 99 WHERE id = '" + odd_state.id + "';");
   OpenStore();
-  EXPECT_EQ(store_->Get(job.id, /*full=*/true).status().code(), absl::StatusCode::kDataLoss);
-  // The basic view does not read the result.
-  EXPECT_TRUE(store_->Get(job.id, /*full=*/false).ok());
+  ASSERT_NE(store_, nullptr);
+  for (const std::string& id : {done.id, queued.id, odd_state.id}) {
+    absl::StatusOr<JobRecord> job = store_->Get(id, /*full=*/true);
+    ASSERT_TRUE(job.ok()) << job.status();
+    EXPECT_EQ(job->state, v1::FAILED) << id;
+    EXPECT_EQ(job->error_code, static_cast<int>(absl::StatusCode::kDataLoss)) << id;
+    EXPECT_NE(job->error.find("quarantined"), std::string::npos) << job->error;
+  }
+  EXPECT_NE(store_->Get(odd_state.id, false)->error.find("unknown state 99"), std::string::npos);
+  // The basic view of the finished job does not read the damaged result.
+  EXPECT_EQ(store_->Get(done.id, /*full=*/false)->state, v1::SUCCEEDED);
+  // Listing works, and only the intact job is ever claimed.
+  JobFilter all;
+  all.limit = 10;
+  absl::StatusOr<JobPage> page = store_->List(all);
+  ASSERT_TRUE(page.ok()) << page.status();
+  EXPECT_EQ(page->jobs.size(), 4u);
+  EXPECT_EQ(Claim({"train", "collect", "evaluate"}).id, fine.id);
+  EXPECT_FALSE(store_->ClaimNext({"train", "collect", "evaluate"}, "o")->has_value());
 }
 
 TEST_F(SqliteJobStoreTest, AnOldSchemaDatabaseIsRefused) {

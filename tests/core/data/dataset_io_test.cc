@@ -113,6 +113,15 @@ TEST(DatasetIoTest, RejectsBadCsvNamingLineAndColumn) {
   EXPECT_EQ(ErrorOf(h + "0,0,abc,0,1\n"), "CSV line 2, column 3: 'abc' is not a number");
   EXPECT_EQ(ErrorOf(h + "0,nan,0,0,1\n"), "CSV line 2, column 2: NaN and infinity are not allowed");
   EXPECT_EQ(ErrorOf(h + "0,0,0,inf,1\n"), "CSV line 2, column 4: NaN and infinity are not allowed");
+  // Beyond float32 (issue 15: 1e300 used to be stored as infinity, then as JSON null).
+  EXPECT_EQ(ErrorOf(h + "0,1e300,0,0,1\n"),
+            "CSV line 2, column 2: '1e300' is outside the float32 range (|x| <= 3.40282e+38)");
+  EXPECT_EQ(ErrorOf(h + "0,0,-3.5e38,0,1\n").substr(0, 36), "CSV line 2, column 3: '-3.5e38' is o");
+  EXPECT_TRUE(ParseCsv(h + "0,0,0,3.4028234e38,1\n", "CartPole-v1").ok());
+  // A huge cell is quoted in part, with its size.
+  const std::string error = ErrorOf(h + "0," + std::string(1 << 20, 'x') + ",0,0,1\n");
+  EXPECT_LT(error.size(), 200u);
+  EXPECT_NE(error.find("... (1048576 bytes) is not a number"), std::string::npos);
   EXPECT_NE(ErrorOf(h + "0,0,0,0,2\n").find("CSV line 2, column 5: action 2 is not one of 0..1"),
             std::string::npos);
   EXPECT_NE(ErrorOf(h + "0,0,0,0,0.5\n").find("column 5"), std::string::npos);

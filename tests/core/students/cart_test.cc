@@ -46,6 +46,16 @@ TEST(CartTest, LearnsAThresholdHalfwayBetweenValues) {
   EXPECT_EQ(tree->FeatureImportances(), (std::vector<double>{0.0, 1.0}));
 }
 
+// Issue 15: a cancelled distill went on fitting (the fit never looked at the token).
+TEST(CartTest, StopsWhenCancelled) {
+  const data::Dataset d = FromRule(5000, 2, Xor);
+  util::CancelToken cancel;
+  EXPECT_TRUE(FitCart(d, {}, {}, &cancel).ok());
+  cancel.Cancel();
+  const absl::StatusOr<DecisionTree> tree = FitCart(d, {}, {}, &cancel);
+  EXPECT_EQ(tree.status().code(), absl::StatusCode::kCancelled);
+}
+
 TEST(CartTest, RecoversASimpleRuleExactly) {
   const data::Dataset d = FromRule(2000, 1, ByVelocity);
   CartOptions options;

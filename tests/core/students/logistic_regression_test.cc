@@ -87,6 +87,16 @@ TEST(LogRegTest, MultinomialFitsThreeSeparatedClasses) {
   }
 }
 
+// Issue 15: a cancelled distill went on fitting (the fit never looked at the token).
+TEST(LogRegTest, StopsWhenCancelled) {
+  const data::Dataset d = Load("CartPole-v1");
+  util::CancelToken cancel;
+  EXPECT_TRUE(FitLogisticRegression(d, {}, {}, &cancel).ok());
+  cancel.Cancel();
+  EXPECT_EQ(FitLogisticRegression(d, {}, {}, &cancel).status().code(),
+            absl::StatusCode::kCancelled);
+}
+
 TEST(LogRegTest, JsonRoundTripPredictsIdentically) {
   const data::Dataset d = Load("CartPole-v1");
   const LogisticRegression model = *FitLogisticRegression(d, {.standardize = true});

@@ -1,0 +1,139 @@
+#include "server/admission.h"
+
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "core/envs/registry.h"
+#include "core/rl/ppo_config.h"
+
+namespace xrl::server {
+namespace {
+
+// RESOURCE_EXHAUSTED unless estimate <= limit.
+absl::Status Within(const std::string& field, int64_t estimate, const std::string& what,
+                    int64_t limit, const char* flag) {
+  if (estimate <= limit) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrCat(field, ": ", estimate, " ", what,
+                                                   " exceed this server's limit of ", limit,
+                                                   " (xrld ", flag, ")"));
+}
+
+// The environment's time limit; 0 for an unknown one (validation has named it already).
+int64_t EpisodeSteps(const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  return spec.ok() ? (*spec)->max_episode_steps : 0;
+}
+
+// Steps of `episodes` whole episodes at worst (each to the time limit), saturating.
+int64_t EpisodeBudget(int64_t episodes, const std::string& env_id) {
+  return episodes * EpisodeSteps(env_id);
+}
+
+absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
+  const v1::PpoOverrides& c = t.config();
+  const int64_t rollout = int64_t{c.num_envs()} * c.n_steps();
+  if (t.timesteps() < rollout) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "train.timesteps: ", t.timesteps(), " is less than one rollout (config.num_envs ",
+        c.num_envs(), " x config.n_steps ", c.n_steps(), " = ", rollout,
+        " steps), the least PPO trains; ask for at least ", rollout));
+  }
+  if (absl::Status s = Within("train.timesteps", t.timesteps(), "environment steps",
+                              limits.max_job_steps, "--max-job-steps");
+      !s.ok()) {
+    return s;
+  }
+  // Per rollout step: the observation (float32), and about a dozen doubles of PPO bookkeeping
+  // (action, log-probability, value, reward, advantage, return, done, per action probabilities).
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(t.env_id());
+  const int64_t obs_dim = env.ok() ? static_cast<int64_t>((*env)->observation_names.size()) : 1;
+  const int64_t bytes = rollout * (obs_dim * 4 + 12 * 8);
+  return Within("train.config.num_envs x train.config.n_steps", bytes, "bytes of rollout buffer",
+                limits.max_rollout_bytes, "--max-rollout-bytes");
+}
+
+absl::Status AdmitDagger(const std::string& field, const v1::DaggerOptions& d,
+                         const std::string& env_id, const AdmissionLimits& limits) {
+  const int64_t rows = int64_t{d.iterations()} * d.steps_per_iteration();
+  if (absl::Status s =
+          Within(field + ".iterations x " + field + ".steps_per_iteration", rows,
+                 "aggregated dataset rows", limits.max_dataset_rows, "--max-dataset-rows");
+      !s.ok()) {
+    return s;
+  }
+  const int64_t steps = rows + int64_t{d.iterations()} * EpisodeBudget(d.eval_episodes(), env_id);
+  return Within(field, steps, "environment steps (rollouts and evaluation episodes)",
+                limits.max_job_steps, "--max-job-steps");
+}
+
+}  // namespace
+
+absl::Status AdmissionLimits::Validate() const {
+  if (max_job_steps < 1) return absl::InvalidArgumentError("--max-job-steps must be >= 1");
+  if (max_dataset_rows < 1) return absl::InvalidArgumentError("--max-dataset-rows must be >= 1");
+  if (max_rollout_bytes < 1) return absl::InvalidArgumentError("--max-rollout-bytes must be >= 1");
+  return absl::OkStatus();
+}
+
+absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits) {
+  switch (spec.kind_case()) {
+    case v1::JobSpec::kTrain:
+      return AdmitTrain(spec.train(), limits);
+    case v1::JobSpec::kCollect: {
+      const int64_t steps = spec.collect().steps();
+      if (absl::Status s = Within("collect.steps", steps, "dataset rows", limits.max_dataset_rows,
+                                  "--max-dataset-rows");
+          !s.ok()) {
+        return s;
+      }
+      return Within("collect.steps", steps, "environment steps", limits.max_job_steps,
+                    "--max-job-steps");
+    }
+    case v1::JobSpec::kDistill: {
+      const v1::DistillSpec& d = spec.distill();
+      if (d.method() == v1::METHOD_DAGGER || d.method() == v1::METHOD_VIPER) {
+        return AdmitDagger("distill.dagger", d.dagger(), d.env_id(), limits);
+      }
+      return absl::OkStatus();
+    }
+    case v1::JobSpec::kEvaluate: {
+      const v1::EvaluateSpec& e = spec.evaluate();
+      return Within("evaluate.episodes", EpisodeBudget(e.episodes(), e.env_id()),
+                    absl::StrCat("environment steps at most (", e.episodes(), " episodes of up to ",
+                                 EpisodeSteps(e.env_id()), ")"),
+                    limits.max_job_steps, "--max-job-steps");
+    }
+    case v1::JobSpec::kPipeline: {
+      const v1::PipelineSpec& p = spec.pipeline();
+      if (absl::Status s = Within("pipeline.steps", p.steps(), "dataset rows",
+                                  limits.max_dataset_rows, "--max-dataset-rows");
+          !s.ok()) {
+        return s;
+      }
+      for (const std::string& env : p.env_ids()) {
+        absl::StatusOr<rl::PpoConfig> preset = rl::PpoPreset(env);
+        const int64_t timesteps =
+            p.has_timesteps() ? p.timesteps() : (preset.ok() ? preset->total_timesteps : 0);
+        if (absl::Status s = Within("pipeline.timesteps", timesteps,
+                                    absl::StrCat("environment steps of training on ", env),
+                                    limits.max_job_steps, "--max-job-steps");
+            !s.ok()) {
+          return s;
+        }
+        if (absl::Status s =
+                Within("pipeline.episodes", EpisodeBudget(p.episodes(), env),
+                       absl::StrCat("environment steps at most per evaluation on ", env, " (",
+                                    p.episodes(), " episodes of up to ", EpisodeSteps(env), ")"),
+                       limits.max_job_steps, "--max-job-steps");
+            !s.ok()) {
+          return s;
+        }
+      }
+      return absl::OkStatus();
+    }
+    default:
+      return absl::OkStatus();
+  }
+}
+
+}  // namespace xrl::server

@@ -1,0 +1,36 @@
+// Admission control: what one job may cost, decided from its validated spec before it is stored.
+// A spec beyond a limit is refused with RESOURCE_EXHAUSTED naming the field, its estimate, the
+// limit and the xrld flag that sets it, so work far beyond the machine never starts.
+#ifndef XRL_SERVER_ADMISSION_H_
+#define XRL_SERVER_ADMISSION_H_
+
+#include <cstdint>
+
+#include "absl/status/status.h"
+#include "xrl/v1/jobs.pb.h"
+
+namespace xrl::server {
+
+// Defaults fit a laptop: the paper's pipeline (at most 1M training steps per environment, 10,000
+// dataset rows, 100 evaluation episodes) is far inside every one.
+struct AdmissionLimits {
+  // Environment steps one job may take: training timesteps, collection steps, DAgger rollouts,
+  // evaluation episodes times the environment's time limit (--max-job-steps).
+  int64_t max_job_steps = 100'000'000;
+  // Rows of a dataset a job makes or aggregates (--max-dataset-rows).
+  int64_t max_dataset_rows = 2'000'000;
+  // Estimated memory of one PPO rollout buffer, bytes (--max-rollout-bytes).
+  int64_t max_rollout_bytes = int64_t{2} << 30;
+
+  // Each limit >= 1; INVALID_ARGUMENT naming the flag otherwise.
+  absl::Status Validate() const;
+};
+
+// OK, or RESOURCE_EXHAUSTED as above. `spec` has every default filled in (JobKind::validate's
+// output). A train job asking for fewer timesteps than one rollout is INVALID_ARGUMENT (it would
+// train a whole rollout anyway).
+absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits);
+
+}  // namespace xrl::server
+
+#endif  // XRL_SERVER_ADMISSION_H_
