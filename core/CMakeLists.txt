@@ -65,6 +65,7 @@ add_library(xrl_core STATIC
   students/regression_cart.cc
   students/regression_tree.cc
   students/tree_nodes.cc
+  tune/best_start.cc
   tune/cmaes.cc
   tune/compact_tree.cc
   tune/exhaustive_depth2.cc

@@ -184,6 +184,7 @@ tune::TuneOptions TuneOptionsFrom(const v1::TuneOptions& p, tune::TuneOptions o)
   if (p.has_tune_leaf_actions()) o.tune_leaf_actions = p.tune_leaf_actions();
   if (p.has_tune_split_features()) o.tune_split_features = p.tune_split_features();
   if (p.has_round_digits()) o.round_digits = p.round_digits();
+  if (p.has_exhaustive_grid()) o.exhaustive_grid = p.exhaustive_grid();
   return o;
 }
 
@@ -197,6 +198,7 @@ v1::TuneOptions ToProto(const tune::TuneOptions& o) {
   p.set_tune_leaf_actions(o.tune_leaf_actions);
   p.set_tune_split_features(o.tune_split_features);
   p.set_round_digits(o.round_digits);
+  p.set_exhaustive_grid(o.exhaustive_grid);
   return p;
 }
 
@@ -210,6 +212,22 @@ v1::TuneFigures ToProto(const tune::TuneResult& r) {
   p.set_cmaes_runs(r.cmaes_runs);
   p.set_leaf_changes(r.leaf_changes);
   p.set_feature_changes(r.feature_changes);
+  return p;
+}
+
+v1::TuneFigures ToProto(const tune::BestStartResult& r) {
+  v1::TuneFigures p = ToProto(r.tuned);
+  p.set_wall_seconds(r.wall_seconds);
+  *p.mutable_start_tree() = ToProto(*r.start_tree);
+  p.set_start(std::string(tune::StartKindName(r.start)));
+  for (const tune::StartOutcome& o : r.starts) {
+    v1::TuneStart* s = p.add_starts();
+    s->set_kind(std::string(tune::StartKindName(o.kind)));
+    s->set_start_search_return(o.start_search_return);
+    s->set_search_return(o.search_return);
+    s->set_evaluations(o.evaluations);
+    s->set_seconds(o.seconds);
+  }
   return p;
 }
 

@@ -18,6 +18,7 @@
 #include "core/students/cart.h"
 #include "core/students/decision_tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/tune/best_start.h"
 #include "core/tune/tune_tree.h"
 #include "server/job.h"
 #include "xrl/v1/artifacts.pb.h"
@@ -46,6 +47,8 @@ tune::TuneOptions TuneOptionsFrom(const v1::TuneOptions& p, tune::TuneOptions ba
 v1::TuneOptions ToProto(const tune::TuneOptions& o);
 // The figures of a tuning (not its tree).
 v1::TuneFigures ToProto(const tune::TuneResult& r);
+// The winner's figures, the whole tuning's wall time, the winning start and every start tried.
+v1::TuneFigures ToProto(const tune::BestStartResult& r);
 
 v1::TrainMetrics ToProto(const rl::TrainProgress& p);
 v1::DaggerRound ToProto(const imitation::DaggerRound& r);

@@ -65,6 +65,7 @@ xrl_add_test(core_imitation_test LABEL unit
 
 xrl_add_test(core_tune_test LABEL unit
   SOURCES
+    core/tune/best_start_test.cc
     core/tune/cmaes_test.cc
     core/tune/exhaustive_depth2_test.cc
     core/tune/mountain_car_bound_test.cc

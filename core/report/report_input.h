@@ -51,8 +51,12 @@ struct EnvResults {
   std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
   // Agent name -> that agent's fitted tree (every tree student of the environment).
   std::map<std::string, students::DecisionTree> trees;
-  // Return-tuned tree agents ("tune-tree-d<k>") -> the behaviour-cloning tree each started from.
+  // Return-tuned tree agents ("tune-tree-d<k>") -> the tree each started from: the
+  // behaviour-cloning tree, unless tune_start_kinds names another start.
   std::map<std::string, students::DecisionTree> tune_starts;
+  // Return-tuned tree agents -> the winning start when it was not the behaviour-cloning tree
+  // (TuneFigures.start, e.g. "exhaustive_grid": the exhaustive depth-2 grid search's best tree).
+  std::map<std::string, std::string> tune_start_kinds;
   // The behaviour-cloning logistic regression ("logreg"), when the pipeline fitted one.
   std::optional<students::LogisticRegression> logreg;
 

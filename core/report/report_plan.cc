@@ -252,6 +252,12 @@ TuningTable TuningTableOf(const EnvResults& e, const std::vector<const AgentResu
       EpisodesText(EpisodesOf(evaluated)),
       "); <i>search</i> is the tuned tree's mean return on the search set; <i>gap</i> = search "
       "&minus; evaluation, how much the search set overstates the tree (its overfit).");
+  for (const AgentResult* a : tuned) {
+    if (!e.tune_start_kinds.contains(a->name)) continue;
+    absl::StrAppend(&table.caption, " ", HtmlEscape(a->label),
+                    " started instead from the exhaustive depth-2 grid search's best tree, which "
+                    "tuned higher on the search set.");
+  }
   return table;
 }
 
@@ -268,14 +274,21 @@ absl::Status PlanTuning(const EnvResults& e, EnvPlan* plan) {
     auto tuned_tree = std::find_if(plan->trees.begin(), plan->trees.end(),
                                    [&](const PlannedTree& t) { return t.agent == a->name; });
     if (start == e.tune_starts.end() || tuned_tree == plan->trees.end()) continue;
+    const bool from_grid = e.tune_start_kinds.contains(a->name);
     absl::StatusOr<PlannedTree> start_tree =
         PlanTree(slug, a->name + "-start",
-                 absl::StrCat("start of ", a->label, " (behaviour cloning)"), start->second);
+                 absl::StrCat("start of ", a->label,
+                              from_grid ? " (exhaustive grid search)" : " (behaviour cloning)"),
+                 start->second);
     if (!start_tree.ok()) return start_tree.status();
     plan->figures.push_back(TreeFigure(
         FigureKind::kTuneStart, absl::StrCat("fig-", slug, "-", a->name, "-start"), *start_tree,
-        absl::StrCat("Start: the behaviour-cloning tree that ", HtmlEscape(a->label),
-                     " started from, ", start_tree->leaves, " leaves.")));
+        absl::StrCat("Start: the ",
+                     from_grid ? "exhaustive depth-2 grid search's best tree (it tuned higher on "
+                                 "the search set than the behaviour-cloning tree)"
+                               : "behaviour-cloning tree",
+                     " that ", HtmlEscape(a->label), " started from, ", start_tree->leaves,
+                     " leaves.")));
     plan->figures.push_back(TreeFigure(
         FigureKind::kTunedTree, absl::StrCat("fig-", slug, "-", a->name, "-tuned"), *tuned_tree,
         absl::StrCat("Tuned: ", HtmlEscape(a->label), ", ", tuned_tree->leaves,

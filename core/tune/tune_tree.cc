@@ -305,6 +305,10 @@ absl::Status TuneOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "round_digits = ", round_digits, " is out of range: allowed 0 (no rounding) or 1..17"));
   }
+  if (exhaustive_grid != 0 && (exhaustive_grid < 4 || exhaustive_grid > 64)) {
+    return absl::InvalidArgumentError(absl::StrCat("exhaustive_grid = ", exhaustive_grid,
+                                                   " is out of range: allowed 0 (off) or 4..64"));
+  }
   return absl::OkStatus();
 }
 
@@ -316,7 +320,8 @@ nlohmann::json ToJson(const TuneOptions& o) {
           {"initial_sigma", o.initial_sigma},
           {"tune_leaf_actions", o.tune_leaf_actions},
           {"tune_split_features", o.tune_split_features},
-          {"round_digits", o.round_digits}};
+          {"round_digits", o.round_digits},
+          {"exhaustive_grid", o.exhaustive_grid}};
 }
 
 absl::Status ApplyJson(const nlohmann::json& j, TuneOptions* o) {
@@ -330,6 +335,7 @@ absl::Status ApplyJson(const nlohmann::json& j, TuneOptions* o) {
   r.ReadOptional("tune_leaf_actions", &read.tune_leaf_actions);
   r.ReadOptional("tune_split_features", &read.tune_split_features);
   r.ReadOptional("round_digits", &read.round_digits);
+  r.ReadOptional("exhaustive_grid", &read.exhaustive_grid);
   r.RejectUnknownKeys();
   if (r.ok()) *o = read;
   return r.status();

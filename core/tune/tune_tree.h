@@ -56,6 +56,10 @@ struct TuneOptions {
   // rounded tree is kept if its search return is no lower than the unrounded one's, else every
   // threshold stays as found (all or nothing: TuneResult::rounded says which).
   int round_digits = 0;
+  // Thresholds per feature of the exhaustive depth-2 search that supplies a second start to
+  // TuneFromBestStart (best_start.h: depth-2 MountainCar-v0 tunes only; TuneTree ignores it),
+  // 0 (off) or 4..64. The search's cost grows as its tree count, ~T^4 (T = 8: 79,872 trees).
+  int exhaustive_grid = 8;
 
   // InvalidArgumentError naming the first out-of-range field and its allowed range.
   absl::Status Validate() const;

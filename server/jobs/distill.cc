@@ -169,22 +169,24 @@ class Distillation {
   }
 
  private:
-  // METHOD_TUNE: the behaviour-cloning `start` tuned for return on the search set.
+  // METHOD_TUNE: the behaviour-cloning `start`, and for depth-2 MountainCar-v0 the exhaustive
+  // grid's best tree, each tuned for return on the search set; the better wins (best_start.h).
   absl::StatusOr<students::DecisionTree> Tune(const students::DecisionTree& start) {
     v1::JobMetrics metrics;
     v1::TuneProgress* progress = metrics.mutable_distill()->mutable_tune();
     const tune::TuneOptions options = TuneOptionsFrom(spec_.tune());
-    absl::StatusOr<tune::TuneResult> tuned =
-        tune::TuneTree(start, options, &ctx_.cancel, [&](const tune::TuneProgress& p) {
+    const int max_depth = CartOptionsFrom(spec_.tree()).max_depth;
+    const int starts = tune::MaxStarts(start.env_id(), max_depth, options);
+    absl::StatusOr<tune::BestStartResult> tuned = tune::TuneFromBestStart(
+        start, max_depth, options, &ctx_.cancel, [&](int index, const tune::TuneProgress& p) {
           progress->set_evaluations(p.evaluations);
           progress->set_best_search_return(p.best_search_return);
-          ctx_.report(static_cast<double>(p.evaluations) / options.budget, metrics);
+          ctx_.report((index + static_cast<double>(p.evaluations) / options.budget) / starts,
+                      metrics);
         });
     if (!tuned.ok()) return tuned.status();
-    v1::TuneFigures* figures = result_.mutable_distill()->mutable_tune();
-    *figures = ToProto(*tuned);
-    *figures->mutable_start_tree() = ToProto(start);
-    return *std::move(tuned->tree);
+    *result_.mutable_distill()->mutable_tune() = ToProto(*tuned);
+    return *std::move(tuned->tuned.tree);
   }
 
   template <typename Model>

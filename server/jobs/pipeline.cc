@@ -101,6 +101,13 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     p->add_methods(method);
   }
   if (p->methods().empty()) p->add_methods(v1::METHOD_BC);
+  if (methods.contains(v1::METHOD_TUNE)) {
+    const tune::TuneOptions tune = TuneOptionsFrom(in.tune());
+    if (absl::Status s = tune.Validate(); !s.ok()) return FieldPath("pipeline.tune", s);
+    *p->mutable_tune() = ToProto(tune);
+  } else if (in.has_tune()) {
+    return FieldError("pipeline.tune", "only with METHOD_TUNE in pipeline.methods");
+  }
   p->set_logreg(in.has_logreg() ? in.logreg() : true);
   if (in.command().size() > 1000) {
     return FieldError("pipeline.command",
@@ -305,6 +312,7 @@ class PipelineRun {
       d->set_student(plan.student);
       d->set_method(plan.method);
       if (plan.student == v1::STUDENT_TREE) d->mutable_tree()->set_max_depth(plan.max_depth);
+      if (plan.method == v1::METHOD_TUNE) *d->mutable_tune() = spec_.tune();
       if (absl::Status s = Ensure(env, "distill", plan.name, distill); !s.ok()) return s;
       const JobRecord* model = Succeeded(Role(env, "distill", plan.name));
       if (model == nullptr) continue;
@@ -418,6 +426,8 @@ class PipelineRun {
               TreeFromProto(distill->result.distill().tune().start_tree());
           if (!start.ok()) return Prefixed(absl::StrCat("job ", model_id), start.status());
           e.tune_starts.emplace(plan->name, *std::move(start));
+          const std::string& kind = distill->result.distill().tune().start();
+          if (!kind.empty() && kind != "imitation") e.tune_start_kinds.emplace(plan->name, kind);
         }
       } else if (plan->name == "logreg") {
         absl::StatusOr<students::LogisticRegression> model =

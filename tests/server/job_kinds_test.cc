@@ -537,6 +537,10 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
   EXPECT_GE(tuned.tune().search_return(), tuned.tune().start_search_return());
   EXPECT_LE(tuned.tune().evaluations(), 30);
   EXPECT_GT(tuned.tune().evaluations(), 0);
+  // CartPole-v1: the imitation tree is the only start.
+  EXPECT_EQ(tuned.tune().start(), "imitation");
+  ASSERT_EQ(tuned.tune().starts_size(), 1);
+  EXPECT_EQ(tuned.tune().starts(0).search_return(), tuned.tune().search_return());
   // The start is the behaviour-cloning tree of the same depth: the bc job's tree.
   EXPECT_EQ(tuned.tune().start_tree().nodes_size(), tree.tree().nodes_size());
   for (int i = 0; i < tree.tree().nodes_size(); ++i) {
@@ -575,7 +579,8 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
        {train->FindFieldByName("teacher"), train->FindFieldByName("wall_seconds"),
         data->FindFieldByName("dataset"), distill->FindFieldByName("model"),
         distill->FindFieldByName("fit_seconds"),
-        v1::TuneFigures::descriptor()->FindFieldByName("wall_seconds")}) {
+        v1::TuneFigures::descriptor()->FindFieldByName("wall_seconds"),
+        v1::TuneStart::descriptor()->FindFieldByName("seconds")}) {
     diff.IgnoreField(f);
   }
   if (diff.Compare(a, b)) return ::testing::AssertionSuccess();

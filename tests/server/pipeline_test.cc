@@ -1,11 +1,13 @@
 // The pipeline kind through a real manager, with the real kinds on tiny budgets (some replaced by
 // fakes to fail, block or count).
 #include <gmock/gmock.h>
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <map>
 
+#include "absl/strings/str_format.h"
 #include "core/util/base64.h"
 #include "server/jobs/job_kinds.h"
 #include "tests/server/job_test_fixture.h"
@@ -200,6 +202,110 @@ TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
   // The children's artifacts are still needed by one another: the teacher cannot go.
   EXPECT_EQ(manager().Delete(env.agents(0).model_job()).code(),
             absl::StatusCode::kFailedPrecondition);
+}
+
+// MountainCar-v0 at depth 2 by bc and tune, small tuning budgets: the tuned tree's rows, both of
+// its starts (the exhaustive grid applies at depth 2), the gap in the report, and the same tree
+// from the same distill spec again.
+TEST_F(PipelineTest, TunedTreesGetTheirRowsStartsAndGap) {
+  const auto manager_scope = Start();
+  v1::JobSpec spec;
+  v1::PipelineSpec* p = spec.mutable_pipeline();
+  p->add_env_ids("MountainCar-v0");
+  p->set_timesteps(2048);
+  p->set_steps(400);
+  p->set_episodes(3);
+  p->add_depths(2);
+  p->set_logreg(false);
+  p->add_methods(v1::METHOD_BC);
+  p->add_methods(v1::METHOD_TUNE);
+  p->mutable_tune()->set_search_episodes(4);
+  p->mutable_tune()->set_budget(30);
+  p->mutable_tune()->set_exhaustive_grid(4);
+  const JobRecord pipeline = AwaitDone(manager(), Submit(spec).id, std::chrono::seconds(120));
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  const v1::TuneOptions& stored = pipeline.spec.pipeline().tune();
+  EXPECT_EQ(stored.budget(), 30);
+  EXPECT_EQ(stored.exhaustive_grid(), 4);
+  EXPECT_TRUE(stored.has_round_digits());  // every field set
+
+  const std::vector<JobRecord> children = Children(pipeline.id);
+  EXPECT_EQ(children.size(), 7u);  // train, collect, 2 distill, 3 evaluate
+  const JobRecord* tuned_job = nullptr;
+  for (const JobRecord& c : children) {
+    if (c.kind == "distill" && c.spec.distill().method() == v1::METHOD_TUNE) tuned_job = &c;
+  }
+  ASSERT_NE(tuned_job, nullptr);
+  EXPECT_TRUE(
+      google::protobuf::util::MessageDifferencer::Equals(tuned_job->spec.distill().tune(), stored));
+  const v1::TuneFigures& figures = tuned_job->result.distill().tune();
+  ASSERT_EQ(figures.starts_size(), 2);
+  EXPECT_EQ(figures.starts(0).kind(), "imitation");
+  EXPECT_EQ(figures.starts(1).kind(), "exhaustive_grid");
+  bool winner_listed = false;
+  for (const v1::TuneStart& s : figures.starts()) {
+    EXPECT_LE(s.evaluations(), 30);
+    EXPECT_GE(s.search_return(), s.start_search_return());
+    EXPECT_LE(s.search_return(), figures.search_return());
+    winner_listed = winner_listed ||
+                    (s.kind() == figures.start() && s.search_return() == figures.search_return());
+  }
+  EXPECT_TRUE(winner_listed) << figures.start();
+  EXPECT_GT(figures.start_tree().nodes_size(), 0);
+
+  const v1::PipelineEnvResult& env = pipeline.result.pipeline().envs(0);
+  const v1::AgentResult* tuned = nullptr;
+  std::vector<std::string> names;
+  for (const v1::AgentResult& a : env.agents()) {
+    names.push_back(a.name());
+    if (a.name() == "tune-tree-d2") tuned = &a;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"teacher", "tree-d2", "tune-tree-d2"}));
+  ASSERT_NE(tuned, nullptr);
+  EXPECT_EQ(tuned->method(), v1::METHOD_TUNE);
+  EXPECT_EQ(tuned->model_job(), tuned_job->id);
+  ASSERT_TRUE(tuned->has_search_return());
+  EXPECT_EQ(tuned->search_return(), figures.search_return());
+  EXPECT_EQ(tuned->episodes(), 3);
+
+  // The report's "Return tuning" table shows the gap, search - evaluation.
+  absl::StatusOr<nlohmann::json> bundle = artifacts_->Read(pipeline.id);
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  const absl::StatusOr<std::string> html =
+      util::Base64Decode((*bundle)["files"][0]["base64"].get<std::string>());
+  ASSERT_TRUE(html.ok());
+  EXPECT_THAT(*html, HasSubstr("<h3>Return tuning</h3>"));
+  EXPECT_THAT(*html, HasSubstr("gap (search - evaluation)"));
+  const bool from_grid = figures.start() == "exhaustive_grid";
+  EXPECT_EQ(
+      html->find("started instead from the exhaustive depth-2 grid search") != std::string::npos,
+      from_grid);
+  EXPECT_THAT(*html, HasSubstr(absl::StrFormat("<td class=\"num\">%.1f</td>",
+                                               tuned->search_return() - tuned->mean_return())));
+
+  // Determinism: the same distill spec gives the same tree and the same winning start.
+  v1::JobSpec again;
+  *again.mutable_distill() = tuned_job->spec.distill();
+  again.mutable_distill()->clear_env_id();
+  again.mutable_distill()->clear_teacher();
+  const JobRecord repeat = AwaitDone(manager(), Submit(again).id);
+  ASSERT_EQ(repeat.state, v1::SUCCEEDED) << repeat.error;
+  EXPECT_EQ(repeat.result.distill().tune().start(), figures.start());
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      repeat.result.distill().tree(), tuned_job->result.distill().tree()));
+
+  // pipeline.tune is checked, and only allowed with METHOD_TUNE.
+  v1::JobSpec bad = spec;
+  bad.mutable_pipeline()->mutable_tune()->set_budget(0);
+  absl::StatusOr<ValidatedSpec> v = manager().Validate(bad);
+  ASSERT_EQ(v.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(v.status().message(), HasSubstr("pipeline.tune"));
+  EXPECT_THAT(v.status().message(), HasSubstr("budget"));
+  bad = spec;
+  bad.mutable_pipeline()->clear_methods();
+  v = manager().Validate(bad);
+  ASSERT_EQ(v.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(v.status().message(), HasSubstr("pipeline.tune"));
 }
 
 TEST_F(PipelineTest, AFailedChildFailsThePipelineAndNamesItsRole) {
