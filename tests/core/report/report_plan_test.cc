@@ -293,6 +293,30 @@ TEST(ReportPlanTest, TunedTreesAreDrawnBesideTheirStart) {
   EXPECT_EQ(FindTree(plan->envs[0], "tune-tree-d2-start"), nullptr);
 }
 
+TEST(ReportPlanTest, AStartFromTheExhaustiveGridIsNamedAsSuch) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d2", "exhaustive_grid");
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const EnvPlan& env = plan->envs[0];
+  EXPECT_TRUE(Contains(env.tuning->caption,
+                       "tuned tree d2 started instead from the exhaustive depth-2 grid search"))
+      << env.tuning->caption;
+  EXPECT_FALSE(Contains(env.tuning->caption, "tuned tree d1 started instead"));
+  EXPECT_EQ(FindTree(env, "tune-tree-d2-start")->label,
+            "start of tuned tree d2 (exhaustive grid search)");
+  EXPECT_EQ(FindTree(env, "tune-tree-d1-start")->label,
+            "start of tuned tree d1 (behaviour cloning)");
+  const PlannedFigure* d2_start = nullptr;
+  for (const PlannedFigure& f : env.figures) {
+    if (f.id == "fig-cartpole-v1-tune-tree-d2-start") d2_start = &f;
+  }
+  ASSERT_NE(d2_start, nullptr);
+  EXPECT_TRUE(Contains(d2_start->caption, "exhaustive depth-2 grid search's best tree"))
+      << d2_start->caption;
+}
+
 TEST(ReportPlanTest, WithoutTunedTreesThereIsNoTuningTableOrFigure) {
   for (bool dagger : {false, true}) {
     ReportInput input = CartPoleInput();
