@@ -1,16 +1,19 @@
 // Return-tuned trees end to end in core/ (no server). For each environment and seed: trains the
 // PPO teacher with xrl's preset, collects 10,000 steps (episode k reset with seed 20000 + k),
 // fits the behaviour-cloning tree of the environment's depth and the DAgger tree (default
-// options: selection episodes 50000 + j), starts from the one with the higher mean return on the
-// search set (200 episodes, seeds 70000 + i), tunes it (core/tune/tune_tree.h) and evaluates
-// start and result over 100 episodes reset with seeds 10000 + i. Prints one Markdown row each.
+// options: selection episodes 50000 + j; with --viper 1 also the VIPER tree), takes the one with
+// the higher mean return on the search set (200 episodes, seeds 70000 + i) as the imitation
+// start, tunes from the best of the starts as a distill job does (core/tune/best_start.h: for
+// MountainCar-v0 depth 2 also the exhaustive grid's best) and evaluates the imitation start and
+// the result over 100 episodes reset with seeds 10000 + i. Prints one Markdown row each.
 // Then, for MountainCar-v0, the exhaustive depth-2 search (core/tune/exhaustive_depth2.h) on the
 // same search set, its best trees evaluated on the evaluation seeds, the same trees after tuning
 // from them, and the grid's best tuned with each of the seeds as the tuning seed.
 // Usage: tune_bench [--env ID|all] [--seeds 0,1,2] [--budget N] [--round-digits K]
 //        [--split-features 0|1] [--sigma S] [--grid T (0: no exhaustive search)] [--keep K]
 //        [--bound-cells N]
-//        [--exhaustive-only 0|1] [--print-trees 0|1 (to stderr)]
+//        [--exhaustive-only 0|1] [--print-trees 0|1 (to stderr)] [--viper 0|1 (a VIPER start
+//        too)] [--search-episodes N] [--exhaustive-grid T (the tune's second start; 0: off)]
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -25,6 +28,7 @@
 #include "core/imitation/dagger.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/students/cart.h"
+#include "core/tune/best_start.h"
 #include "core/tune/exhaustive_depth2.h"
 #include "core/tune/return_evaluator.h"
 #include "core/tune/tune_tree.h"
@@ -51,7 +55,7 @@ double EvalReturn(const xrl::rl::Policy& policy) {
 }
 
 // The teacher, its imitation trees and the tuned tree for one environment and seed.
-int RunTask(const Task& task, uint64_t seed, const xrl::tune::TuneOptions& options,
+int RunTask(const Task& task, uint64_t seed, const xrl::tune::TuneOptions& options, bool with_viper,
             bool print_trees) {
   const auto start_clock = std::chrono::steady_clock::now();
   xrl::rl::PpoConfig config = *xrl::rl::PpoPreset(task.env);
@@ -77,25 +81,53 @@ int RunTask(const Task& task, uint64_t seed, const xrl::tune::TuneOptions& optio
     std::fprintf(stderr, "%s\n", dagger.status().ToString().c_str());
     return 1;
   }
-  const double bc_search = SearchReturn(bc, options);
-  const double dagger_search = SearchReturn(*dagger->best, options);
-  const bool use_dagger = dagger_search > bc_search;
-  const xrl::students::DecisionTree& start = use_dagger ? *dagger->best : bc;
+  // The imitation start: the best on the search set of bc, DAgger and (with --viper 1) VIPER.
+  std::vector<std::pair<const char*, xrl::students::DecisionTree>> imitation = {
+      {"bc", bc}, {"dagger", *dagger->best}};
+  if (with_viper) {
+    dagger_options.viper = true;
+    auto viper = xrl::imitation::RunDagger(teacher, fit, dagger_options);
+    if (!viper.ok()) {
+      std::fprintf(stderr, "%s\n", viper.status().ToString().c_str());
+      return 1;
+    }
+    imitation.emplace_back("viper", *viper->best);
+  }
+  size_t chosen = 0;
+  double chosen_search = SearchReturn(imitation[0].second, options);
+  for (size_t i = 1; i < imitation.size(); ++i) {
+    const double v = SearchReturn(imitation[i].second, options);
+    if (v > chosen_search) {
+      chosen = i;
+      chosen_search = v;
+    }
+  }
+  const xrl::students::DecisionTree& start = imitation[chosen].second;
   const double setup_s = Seconds(start_clock);
 
-  auto tuned = xrl::tune::TuneTree(start, options);
-  if (!tuned.ok()) {
-    std::fprintf(stderr, "%s\n", tuned.status().ToString().c_str());
+  // As the distill job does: the best of the starts (core/tune/best_start.h).
+  auto best = xrl::tune::TuneFromBestStart(start, task.depth, options);
+  if (!best.ok()) {
+    std::fprintf(stderr, "%s\n", best.status().ToString().c_str());
     return 1;
   }
+  const xrl::tune::TuneResult* tuned = &best->tuned;
   const double start_eval = EvalReturn(start);
   const double tuned_eval = EvalReturn(*tuned->tree);
   std::printf(
-      "| %s d%d | %llu | %.1f | %s %.2f | %.1f | %.2f | %.1f | %+.2f | %lld | %.1f | %.1f | %s |\n",
+      "| %s d%d | %llu | %.1f | %s %.2f | %.1f | %s | %.2f | %.2f | %.1f | %+.2f | %lld | %.1f | "
+      "%.1f | %s |\n",
       task.env.c_str(), task.depth, static_cast<unsigned long long>(seed), EvalReturn(teacher),
-      use_dagger ? "dagger" : "bc", tuned->start_search_return, start_eval, tuned->search_return,
-      tuned_eval, tuned->search_return - tuned_eval, static_cast<long long>(tuned->evaluations),
-      tuned->wall_seconds, setup_s, tuned->rounded ? "yes" : "no");
+      imitation[chosen].first, chosen_search, start_eval,
+      std::string(xrl::tune::StartKindName(best->start)).c_str(), tuned->start_search_return,
+      tuned->search_return, tuned_eval, tuned->search_return - tuned_eval,
+      static_cast<long long>(tuned->evaluations), best->wall_seconds, setup_s,
+      tuned->rounded ? "yes" : "no");
+  for (const xrl::tune::StartOutcome& o : best->starts) {
+    std::fprintf(stderr, "  start %s: %.2f -> %.2f on the search set, %lld evaluations, %.1f s\n",
+                 std::string(xrl::tune::StartKindName(o.kind)).c_str(), o.start_search_return,
+                 o.search_return, static_cast<long long>(o.evaluations), o.seconds);
+  }
   if (print_trees) {
     std::fprintf(stderr, "%s seed %llu start:\n%s\ntuned:\n%s\n", task.env.c_str(),
                  static_cast<unsigned long long>(seed),
@@ -192,7 +224,7 @@ int main(int argc, char** argv) {
   std::vector<uint64_t> seeds = {0, 1, 2};
   xrl::tune::TuneOptions options;
   int grid = 16, keep = 5, bound_cells = 1500;
-  bool exhaustive_only = false, print_trees = false;
+  bool exhaustive_only = false, print_trees = false, with_viper = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--env" && value != "all") {
@@ -214,6 +246,9 @@ int main(int argc, char** argv) {
     if (flag == "--bound-cells") bound_cells = std::stoi(value);
     if (flag == "--exhaustive-only") exhaustive_only = value == "1";
     if (flag == "--print-trees") print_trees = value == "1";
+    if (flag == "--viper") with_viper = value == "1";
+    if (flag == "--search-episodes") options.search_episodes = std::stoi(value);
+    if (flag == "--exhaustive-grid") options.exhaustive_grid = std::stoi(value);
   }
   if (absl::Status s = options.Validate(); !s.ok()) {
     std::fprintf(stderr, "%s\n", s.ToString().c_str());
@@ -223,18 +258,19 @@ int main(int argc, char** argv) {
   if (!exhaustive_only) {
     std::printf(
         "tune: budget %lld, search set %d episodes (seeds %llu + i), initial sigma %g, leaf "
-        "actions %s, split features %s, round digits %d\n\n",
+        "actions %s, split features %s, round digits %d, exhaustive grid %d\n\n",
         static_cast<long long>(options.budget), options.search_episodes,
         static_cast<unsigned long long>(options.search_seed), options.initial_sigma,
         options.tune_leaf_actions ? "on" : "off", options.tune_split_features ? "on" : "off",
-        options.round_digits);
+        options.round_digits, options.exhaustive_grid);
     std::printf(
-        "| env | seed | teacher eval | start search | start eval | tuned search | tuned eval | gap "
-        "(search - eval) | evaluations | tune s | teacher + imitation s | rounded |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "| env | seed | teacher eval | imitation start (search) | its eval | winning start | its "
+        "search | tuned search | tuned eval | gap (search - eval) | evaluations | tune s (all "
+        "starts) | teacher + imitation s | rounded |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Task& task : tasks) {
       for (uint64_t seed : seeds) {
-        if (RunTask(task, seed, options, print_trees) != 0) return 1;
+        if (RunTask(task, seed, options, with_viper, print_trees) != 0) return 1;
       }
     }
   }
