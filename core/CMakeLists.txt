@@ -86,17 +86,21 @@ target_link_libraries(xrl_core
 # Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).
 target_compile_options(xrl_core PUBLIC -ffp-contract=off)
 
-# xrl_export: students as ONNX models and C functions (core/export/). A target of its own because
-# it links ONNX's protobuf messages (Debian's libonnx-dev, found in the top-level CMakeLists.txt);
-# xrl_core stays free of them.
+# xrl_export: students as ONNX models and C functions, and ONNX teachers read in (core/export/).
+# A target of its own because it links ONNX's protobuf messages (Debian's libonnx-dev, found in
+# the top-level CMakeLists.txt); xrl_core stays free of them.
 add_library(xrl_export STATIC
   export/c_export.cc
   export/float32_threshold.cc
   export/onnx_export.cc
+  export/onnx_graph.cc
   export/onnx_model.cc
+  export/onnx_policy.cc
   export/report_exports.cc
+  export/saved_policy.cc
   export/student_env.cc
   export/student_export.cc
+  export/vec_normalize.cc
 )
 target_link_libraries(xrl_export PUBLIC xrl_core onnx PRIVATE xrl_build_flags)
 target_compile_definitions(xrl_export PRIVATE XRL_VERSION="${PROJECT_VERSION}")

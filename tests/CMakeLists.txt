@@ -76,9 +76,10 @@ xrl_add_test(core_export_test LABEL unit
     core/export/c_export_test.cc
     core/export/float32_threshold_test.cc
     core/export/onnx_export_test.cc
+    core/export/onnx_policy_test.cc
     core/export/report_exports_test.cc
     core/report/report_fixtures.cc
-  LIBS xrl_export)
+  LIBS xrl_export GTest::gmock)
 
 # The ONNX and C exports checked by code that shares nothing with xrl: Debian's onnx 1.12 checker,
 # a numpy evaluator of the ai.onnx.ml classifiers and the system C compiler, against xrl's labels
@@ -90,6 +91,11 @@ add_test(NAME core_export.onnx_c_independent
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/export/onnx_c_independent_test.py
     $<TARGET_FILE:xrl_export_check> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(core_export.onnx_c_independent PROPERTIES LABELS unit TIMEOUT 300)
+# ONNX teachers built with onnx.helper (not by xrl): xrl's imported actions against numpy's.
+add_test(NAME core_export.onnx_teacher_independent
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/export/onnx_teacher_independent_test.py
+    $<TARGET_FILE:xrl_export_check>)
+set_tests_properties(core_export.onnx_teacher_independent PROPERTIES LABELS unit TIMEOUT 120)
 
 xrl_add_test(core_report_test LABEL unit
   SOURCES

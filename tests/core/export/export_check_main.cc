@@ -6,9 +6,13 @@
 //     of a hand-written controller (for environments without a reference dataset). Writes
 //     OUT_DIR/model.json (the xrl artifact), model.onnx, model.c (xrl_policy_check) and
 //     dataset.csv (the training data).
+//   xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- OUT_JSON
+//     Imports an ONNX policy as a teacher (OUTPUT_KIND auto|logits|probabilities|action; "-": no
+//     observation normaliser) and writes its saved form.
 //   xrl_export_check label MODEL_JSON OBS_FILE
-//     OBS_FILE: one observation a line, whitespace-separated float32 decimals (read exactly with
-//     strtof). Prints xrl's action per line.
+//     MODEL_JSON: any saved policy (ONNX teachers too). OBS_FILE: one observation a line,
+//     whitespace-separated float32 decimals (read exactly with strtof). Prints xrl's action per
+//     line.
 // Exit code 0 ok, 1 failure (message on stderr), 2 usage.
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +28,8 @@
 #include "core/envs/registry.h"
 #include "core/export/c_export.h"
 #include "core/export/onnx_export.h"
+#include "core/export/onnx_policy.h"
+#include "core/export/saved_policy.h"
 #include "core/students/cart.h"
 #include "core/students/logistic_regression.h"
 #include "core/students/policy_file.h"
@@ -114,8 +120,40 @@ int Fit(const std::string& env_id, const std::string& student, const std::string
   return 0;
 }
 
+int ImportOnnx(const std::string& onnx_path, const std::string& env_id, const std::string& kind,
+               const std::string& norm_path, const std::string& out_path) {
+  absl::StatusOr<std::string> bytes = xrl::util::ReadFile(onnx_path);
+  if (!bytes.ok()) return Fail(bytes.status(), onnx_path);
+  absl::StatusOr<const xrl::envs::EnvSpec*> env = xrl::envs::FindEnv(env_id);
+  if (!env.ok()) return Fail(env.status(), "env");
+  xrl::exports::OnnxPolicyOptions options;
+  absl::StatusOr<xrl::exports::OnnxOutputKind> k = xrl::exports::ParseOnnxOutputKind(kind);
+  if (!k.ok()) return Fail(k.status(), "output kind");
+  options.output_kind = *k;
+  if (norm_path != "-") {
+    absl::StatusOr<std::string> text = xrl::util::ReadFile(norm_path);
+    if (!text.ok()) return Fail(text.status(), norm_path);
+    const nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+    absl::StatusOr<xrl::exports::VecNormalize> norm = xrl::exports::VecNormalize::FromJson(j);
+    if (!norm.ok()) return Fail(norm.status(), norm_path);
+    options.obs_norm = *std::move(norm);
+  }
+  absl::StatusOr<xrl::exports::OnnxPolicy> policy =
+      xrl::exports::OnnxPolicy::FromBytes(*bytes, **env, std::move(options));
+  if (!policy.ok()) return Fail(policy.status(), onnx_path);
+  if (absl::Status s = xrl::util::WriteFileAtomically(out_path, policy->ToJson().dump());
+      !s.ok()) {
+    return Fail(s, out_path);
+  }
+  return 0;
+}
+
 int Label(const std::string& model_path, const std::string& obs_path) {
-  absl::StatusOr<std::unique_ptr<xrl::rl::Policy>> policy = xrl::students::LoadPolicy(model_path);
+  absl::StatusOr<std::string> text = xrl::util::ReadFile(model_path);
+  if (!text.ok()) return Fail(text.status(), model_path);
+  const nlohmann::json saved = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  absl::StatusOr<std::unique_ptr<xrl::rl::Policy>> policy =
+      xrl::exports::SavedPolicyFromJson(saved);
   if (!policy.ok()) return Fail(policy.status(), model_path);
   std::ifstream in(obs_path);
   if (!in) return Fail(absl::NotFoundError("cannot open"), obs_path);
@@ -145,7 +183,12 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() == 5 && args[0] == "fit") return Fit(args[1], args[2], args[3], args[4]);
   if (args.size() == 3 && args[0] == "label") return Label(args[1], args[2]);
+  if (args.size() == 6 && args[0] == "import-onnx") {
+    return ImportOnnx(args[1], args[2], args[3], args[4], args[5]);
+  }
   std::cerr << "usage: xrl_export_check fit ENV STUDENT DATASET_CSV|- OUT_DIR\n"
+               "       xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- "
+               "OUT_JSON\n"
                "       xrl_export_check label MODEL_JSON OBS_FILE\n";
   return 2;
 }
