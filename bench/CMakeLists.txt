@@ -32,3 +32,7 @@ target_link_libraries(tune_bench PRIVATE xrl_core xrl_build_flags)
 # Job-layer scale (a gRPC client of a running xrld; see job_scale_bench.sh).
 add_executable(job_scale_bench job_scale_bench.cc)
 target_link_libraries(job_scale_bench PRIVATE xrl_proto gRPC::grpc++ xrl_build_flags)
+
+# Forward pass of an imported ONNX teacher against xrl's own.
+add_executable(onnx_teacher_bench onnx_teacher_bench.cc)
+target_link_libraries(onnx_teacher_bench PRIVATE xrl_export benchmark::benchmark xrl_build_flags)

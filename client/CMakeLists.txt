@@ -52,5 +52,6 @@ add_executable(xrlctl
   submit_distill.cc
   submit_evaluate.cc
   submit_train.cc
+  teachers_import.cc
 )
 target_link_libraries(xrlctl PRIVATE xrl_client_lib CLI11::CLI11 xrl_build_flags)

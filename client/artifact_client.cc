@@ -39,6 +39,26 @@ absl::StatusOr<v1::Job> ArtifactClient::UploadDataset(const std::string& env_id,
   return job;
 }
 
+absl::StatusOr<v1::Job> ArtifactClient::ImportTeacher(const v1::ImportTeacherChunk& header,
+                                                      const std::string& onnx) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::Job job;
+  std::unique_ptr<grpc::ClientWriter<v1::ImportTeacherChunk>> writer =
+      stub_->ImportTeacher(&context, &job);
+  constexpr size_t kChunk = 1 << 20;
+  for (size_t offset = 0; offset == 0 || offset < onnx.size(); offset += kChunk) {
+    v1::ImportTeacherChunk chunk;
+    if (offset == 0) chunk = header;
+    chunk.set_data(onnx.substr(offset, kChunk));
+    if (!writer->Write(chunk)) break;  // the server ended the call; Finish says why
+    if (onnx.empty()) break;
+  }
+  writer->WritesDone();
+  if (absl::Status s = FromGrpcStatus(writer->Finish(), address_); !s.ok()) return s;
+  return job;
+}
+
 absl::StatusOr<v1::GetRulesResponse> ArtifactClient::GetRules(const std::string& id,
                                                               const std::string& format,
                                                               const std::string& c_name) {

@@ -25,6 +25,10 @@ class ArtifactClient {
 
   // Streams `csv` in 1 MiB chunks; returns the upload job.
   absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
+  // Streams the ONNX model `onnx` in 1 MiB chunks, the first carrying `header`'s fields (its data
+  // is ignored); returns the import job.
+  absl::StatusOr<v1::Job> ImportTeacher(const v1::ImportTeacherChunk& header,
+                                        const std::string& onnx);
   // `c_name`: the C function's name suffix for format "c" (empty: the server's default).
   absl::StatusOr<v1::GetRulesResponse> GetRules(const std::string& id, const std::string& format,
                                                 const std::string& c_name = "");

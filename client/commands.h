@@ -29,6 +29,7 @@ void RegisterJobsDelete(CLI::App& jobs, const GlobalOptions& global);
 // `datasets upload FILE --env ENV`, `rules get ID`, `explain ID --obs ...`,
 // `artifacts download ID --out FILE`.
 void RegisterDatasetsUpload(CLI::App& app, const GlobalOptions& global);
+void RegisterTeachersImport(CLI::App& app, const GlobalOptions& global);
 void RegisterRulesGet(CLI::App& app, const GlobalOptions& global);
 void RegisterExplain(CLI::App& app, const GlobalOptions& global);
 // `explain regions ID [--where Q] [--action A]`; `explain` is the parent.

@@ -164,6 +164,8 @@ std::string SpecEnv(const v1::JobSpec& spec) {
       return absl::StrJoin(spec.pipeline().env_ids(), ",");
     case v1::JobSpec::kUpload:
       return spec.upload().env_id();
+    case v1::JobSpec::kTeacherImport:
+      return spec.teacher_import().env_id();
     case v1::JobSpec::KIND_NOT_SET:
       break;
   }
@@ -235,6 +237,15 @@ FieldRows SpecRows(const v1::JobSpec& spec) {
       rows.emplace_back("env_id", spec.upload().env_id());
       rows.emplace_back("bytes", absl::StrCat(spec.upload().bytes()));
       break;
+    case v1::JobSpec::kTeacherImport: {
+      const v1::TeacherImportSpec& s = spec.teacher_import();
+      rows.emplace_back("env_id", s.env_id());
+      rows.emplace_back("bytes", absl::StrCat(s.bytes()));
+      rows.emplace_back("output", s.output());
+      rows.emplace_back("output_kind", s.output_kind());
+      rows.emplace_back("obs_norm", s.obs_norm() ? "true" : "false");
+      break;
+    }
     case v1::JobSpec::KIND_NOT_SET:
       break;
   }
@@ -296,6 +307,11 @@ FieldRows ResultRows(const v1::JobResult& result) {
       break;
     case v1::JobResult::kUpload:
       AddDatasetResult(result.upload(), rows);
+      break;
+    case v1::JobResult::kTeacherImport:
+      rows.emplace_back("teacher", result.teacher_import().teacher());
+      rows.emplace_back("env_id", result.teacher_import().env_id());
+      rows.emplace_back("num_actions", absl::StrCat(result.teacher_import().num_actions()));
       break;
     case v1::JobResult::kDistill:
       AddDistillResult(result.distill(), rows);

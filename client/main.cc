@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   xrl::client::RegisterJobsCancel(*jobs, global);
   xrl::client::RegisterJobsDelete(*jobs, global);
   xrl::client::RegisterDatasetsUpload(app, global);
+  xrl::client::RegisterTeachersImport(app, global);
   xrl::client::RegisterRulesGet(app, global);
   xrl::client::RegisterExplain(app, global);
   xrl::client::RegisterArtifactsDownload(app, global);

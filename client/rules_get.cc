@@ -19,8 +19,9 @@ void RegisterRulesGet(CLI::App& app, const GlobalOptions& global) {
   CLI::App* get = rules->add_subcommand(
       "get",
       "Print or save a tree's rules (json, text, dot) or a tree or logistic regression as "
-      "ONNX (onnx, needs --out) or C99 source (c)");
-  get->add_option("ID", args->id, "Id of a distill job")->required();
+      "ONNX (onnx, needs --out) or C99 source (c); a train job's teacher as ONNX (onnx), "
+      "which `teachers import` reads back");
+  get->add_option("ID", args->id, "Id of a distill job (or of a train job for onnx)")->required();
   get->add_option("--format", args->format, "json, text, dot, onnx or c")
       ->check(CLI::IsMember({"json", "text", "dot", "onnx", "c"}))
       ->capture_default_str();

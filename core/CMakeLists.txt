@@ -100,6 +100,7 @@ add_library(xrl_export STATIC
   export/saved_policy.cc
   export/student_env.cc
   export/student_export.cc
+  export/teacher_export.cc
   export/vec_normalize.cc
 )
 target_link_libraries(xrl_export PUBLIC xrl_core onnx PRIVATE xrl_build_flags)

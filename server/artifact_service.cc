@@ -8,8 +8,12 @@
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
 #include "core/explain/tree_export.h"
+#include "core/envs/registry.h"
 #include "core/export/c_export.h"
+#include "core/export/onnx_policy.h"
 #include "core/export/student_export.h"
+#include "core/export/teacher_export.h"
+#include "core/rl/ppo_teacher.h"
 #include "core/students/decision_tree.h"
 #include "core/students/policy_file.h"
 #include "server/jobs/common.h"
@@ -65,6 +69,74 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
 
 namespace {
 
+exports::VecNormalize FromProto(const xrl::v1::VecNormalizeStats& in) {
+  exports::VecNormalize n;
+  n.mean.assign(in.mean().begin(), in.mean().end());
+  n.var.assign(in.var().begin(), in.var().end());
+  if (in.has_clip_obs()) n.clip_obs = in.clip_obs();
+  if (in.has_epsilon()) n.epsilon = in.epsilon();
+  return n;
+}
+
+}  // namespace
+
+grpc::Status ArtifactServiceImpl::ImportTeacher(
+    grpc::ServerContext* context, grpc::ServerReader<xrl::v1::ImportTeacherChunk>* reader,
+    xrl::v1::Job* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
+  xrl::v1::ImportTeacherChunk chunk;
+  xrl::v1::ImportTeacherChunk first;
+  std::string bytes;
+  bool is_first = true;
+  while (reader->Read(&chunk)) {
+    if (static_cast<int64_t>(bytes.size() + chunk.data().size()) > exports::kMaxOnnxPolicyBytes) {
+      return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
+          "data: the model exceeds ", exports::kMaxOnnxPolicyBytes >> 20, " MiB")));
+    }
+    bytes += chunk.data();
+    if (is_first) {
+      chunk.clear_data();
+      first = chunk;
+    }
+    is_first = false;
+  }
+  if (first.env_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(first.env_id());
+  if (!env.ok()) return ToGrpcStatus(absl::InvalidArgumentError(env.status().message()));
+  exports::OnnxPolicyOptions options;
+  options.output = first.output();
+  absl::StatusOr<exports::OnnxOutputKind> kind =
+      exports::ParseOnnxOutputKind(first.output_kind().empty() ? "auto" : first.output_kind());
+  if (!kind.ok()) return ToGrpcStatus(kind.status());
+  options.output_kind = *kind;
+  if (first.has_obs_norm()) options.obs_norm = FromProto(first.obs_norm());
+  absl::StatusOr<exports::OnnxPolicy> policy =
+      exports::OnnxPolicy::FromBytes(bytes, **env, std::move(options));
+  if (!policy.ok()) return ToGrpcStatus(policy.status());
+  xrl::v1::JobSpec spec;
+  xrl::v1::TeacherImportSpec* s = spec.mutable_teacher_import();
+  s->set_env_id(first.env_id());
+  s->set_bytes(static_cast<int64_t>(bytes.size()));
+  s->set_output(policy->output());
+  s->set_output_kind(exports::OnnxOutputKindName(policy->output_kind()));
+  s->set_obs_norm(policy->obs_norm().has_value());
+  absl::StatusOr<JobRecord> job =
+      jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<JobOutput> {
+        JobOutput out;
+        out.artifact = policy->ToJson().dump();
+        xrl::v1::TeacherImportResult* r = out.result.mutable_teacher_import();
+        r->set_teacher(id);
+        r->set_env_id(first.env_id());
+        r->set_num_actions(policy->num_actions());
+        return out;
+      });
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  ToProto(*job, /*full=*/true, response);
+  return grpc::Status::OK;
+}
+
+namespace {
+
 // GetRules for the model formats (onnx, c). Precondition: the job is a SUCCEEDED distill job of a
 // tree or logistic regression, `artifact` its saved model.
 grpc::Status ExportModel(const JobRecord& job, const nlohmann::json& artifact,
@@ -91,6 +163,21 @@ grpc::Status ExportModel(const JobRecord& job, const nlohmann::json& artifact,
   return grpc::Status::OK;
 }
 
+// GetRules "onnx" of a train job: the teacher in the op subset ImportTeacher reads.
+grpc::Status ExportTeacher(const JobRecord& job, const nlohmann::json& artifact,
+                           xrl::v1::GetRulesResponse* response) {
+  absl::StatusOr<rl::PpoTeacher> teacher = rl::PpoTeacher::FromJson(artifact);
+  absl::StatusOr<std::string> bytes =
+      teacher.ok() ? exports::TeacherToOnnx(*teacher) : teacher.status();
+  if (!bytes.ok()) {
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat(
+        "artifact of job ", job.id, " cannot be exported: ", bytes.status().message())));
+  }
+  response->set_format("onnx");
+  response->set_data(*std::move(bytes));
+  return grpc::Status::OK;
+}
+
 }  // namespace
 
 grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
@@ -111,6 +198,14 @@ grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
     }
     if (absl::Status s = exports::ValidateCName(request->c_name()); !s.ok()) {
       return ToGrpcStatus(jobs::Prefixed("c_name", s));
+    }
+  }
+  if (format == "onnx") {
+    absl::StatusOr<JobRecord> teacher = SucceededJob(request->id(), {"train"});
+    if (teacher.ok()) {
+      absl::StatusOr<nlohmann::json> artifact = artifacts_->Read(request->id());
+      if (!artifact.ok()) return ToGrpcStatus(artifact.status());
+      return ExportTeacher(*teacher, *artifact, response);
     }
   }
   absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"distill"});
@@ -145,7 +240,7 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
                                           const xrl::v1::ExplainRequest* request,
                                           xrl::v1::ExplainResponse* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
-  absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"train", "distill"});
+  absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"train", "import", "distill"});
   if (!job.ok()) return ToGrpcStatus(job.status());
   absl::StatusOr<std::unique_ptr<rl::Policy>> policy = jobs::LoadPolicy(*artifacts_, job->id);
   if (!policy.ok()) return ToGrpcStatus(policy.status());

@@ -1,4 +1,4 @@
-// xrl.v1.ArtifactService: dataset upload, tree rules, per-decision explanations (with
+// xrl.v1.ArtifactService: dataset upload, teacher import, tree rules, per-decision explanations (with
 // counterfactuals), region queries and artifact downloads. Validates, converts and delegates to
 // the job manager, the artifact store and core/.
 #ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
@@ -22,6 +22,9 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
 
   grpc::Status UploadDataset(grpc::ServerContext* context,
                              grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
+                             xrl::v1::Job* response) override;
+  grpc::Status ImportTeacher(grpc::ServerContext* context,
+                             grpc::ServerReader<xrl::v1::ImportTeacherChunk>* reader,
                              xrl::v1::Job* response) override;
   grpc::Status GetRules(grpc::ServerContext* context, const xrl::v1::GetRulesRequest* request,
                         xrl::v1::GetRulesResponse* response) override;

@@ -16,6 +16,8 @@ std::string KindName(const v1::JobSpec& spec) {
       return "pipeline";
     case v1::JobSpec::kUpload:
       return "upload";
+    case v1::JobSpec::kTeacherImport:
+      return "import";
     case v1::JobSpec::KIND_NOT_SET:
       break;
   }

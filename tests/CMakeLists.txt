@@ -78,6 +78,7 @@ xrl_add_test(core_export_test LABEL unit
     core/export/onnx_export_test.cc
     core/export/onnx_policy_test.cc
     core/export/report_exports_test.cc
+    core/export/teacher_export_test.cc
     core/report/report_fixtures.cc
   LIBS xrl_export GTest::gmock)
 
@@ -169,6 +170,11 @@ add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME integration.onnx_teacher
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+set_tests_properties(integration.onnx_teacher PROPERTIES LABELS integration TIMEOUT 120)
 
 # Three replicas on a real PostgreSQL of its own (it kills and restarts the database).
 add_test(NAME integration.replicas

@@ -16,7 +16,7 @@ data::CollectConfig ConfigOf(const v1::CollectSpec& spec) {
 
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
   const v1::CollectSpec& in = spec.collect();
-  absl::StatusOr<JobRecord> teacher = Reference(lookup, "collect.teacher", in.teacher(), {"train"});
+  absl::StatusOr<JobRecord> teacher = Reference(lookup, "collect.teacher", in.teacher(), kTeacherKinds);
   if (!teacher.ok()) return teacher.status();
   const data::CollectConfig config = ConfigOf(in);
   if (absl::Status s = config.Validate(); !s.ok()) return FieldPath("collect", s);
@@ -25,7 +25,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   c->set_teacher(in.teacher());
   c->set_steps(config.steps);
   c->set_seed(config.seed);
-  c->set_env_id(teacher->spec.train().env_id());
+  c->set_env_id(TeacherEnvId(*teacher));
   out.refs = {in.teacher()};
   return out;
 }

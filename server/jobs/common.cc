@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
-#include "core/students/policy_file.h"
+#include "core/export/saved_policy.h"
 
 namespace xrl::server::jobs {
 
@@ -60,11 +60,16 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
   return job;
 }
 
+std::string TeacherEnvId(const JobRecord& teacher) {
+  return teacher.kind == "import" ? teacher.spec.teacher_import().env_id()
+                                  : teacher.spec.train().env_id();
+}
+
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
                                                        const std::string& id) {
   absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
   if (!saved.ok()) return saved.status();
-  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = students::PolicyFromJson(*saved);
+  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = exports::SavedPolicyFromJson(*saved);
   if (!policy.ok()) {
     return absl::DataLossError(absl::StrCat("artifact of job ", id,
                                             " is not a valid policy: ", policy.status().message()));

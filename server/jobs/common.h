@@ -32,6 +32,10 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
                                     const std::string& id,
                                     std::initializer_list<const char*> kinds);
 
+// The kinds whose artifact is a teacher, and the environment of such a job.
+inline constexpr std::initializer_list<const char*> kTeacherKinds = {"train", "import"};
+std::string TeacherEnvId(const JobRecord& teacher);
+
 // The policy (teacher or student) or dataset a job produced.
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
                                                        const std::string& id);

@@ -28,15 +28,23 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   }
   const v1::CollectSpec& collect = dataset.spec.collect();
   absl::StatusOr<JobRecord> teacher =
-      Reference(lookup, "distill.dataset (its teacher)", collect.teacher(), {"train"});
+      Reference(lookup, "distill.dataset (its teacher)", collect.teacher(), kTeacherKinds);
   if (!teacher.ok()) return teacher.status();
   imitation::DaggerOptions base;
   base.steps_per_iteration = collect.steps();
   base.rollout_seed = collect.seed();
-  base.q.gamma = teacher->spec.train().config().gamma();
+  // An imported teacher has no recorded discount: the Q estimator's default stays.
+  if (teacher->kind == "train") base.q.gamma = teacher->spec.train().config().gamma();
   base.viper = in.method() == v1::METHOD_VIPER;
   const imitation::DaggerOptions options = DaggerOptionsFrom(in.dagger(), base);
   if (absl::Status s = options.Validate(); !s.ok()) return FieldPath("distill.dagger", s);
+  if (options.viper && teacher->kind == "import" &&
+      options.q.estimator == imitation::QEstimator::kCritic) {
+    return FieldError("distill.dagger.q_estimator",
+                      absl::StrCat("VIPER's critic estimator needs a teacher with a value "
+                                   "function; the imported teacher ",
+                                   collect.teacher(), " has none: use Q_ESTIMATOR_ROLLOUT"));
+  }
   *out.spec.mutable_distill()->mutable_dagger() = ToProto(options);
   out.refs.push_back(collect.teacher());
   return absl::OkStatus();

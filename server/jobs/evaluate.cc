@@ -20,7 +20,7 @@ eval::EvalConfig ConfigOf(const v1::EvaluateSpec& spec) {
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
   const v1::EvaluateSpec& in = spec.evaluate();
   absl::StatusOr<JobRecord> policy =
-      Reference(lookup, "evaluate.policy", in.policy(), {"train", "distill"});
+      Reference(lookup, "evaluate.policy", in.policy(), {"train", "import", "distill"});
   if (!policy.ok()) return policy.status();
   const eval::EvalConfig config = ConfigOf(in);
   if (absl::Status s = config.Validate(); !s.ok()) return FieldPath("evaluate", s);
@@ -30,8 +30,8 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   e->set_episodes(config.episodes);
   e->set_seed(config.seed);
   out.refs = {in.policy()};
-  if (policy->kind == "train") {
-    e->set_env_id(policy->spec.train().env_id());
+  if (policy->kind != "distill") {
+    e->set_env_id(TeacherEnvId(*policy));
   } else {
     e->set_env_id(policy->spec.distill().env_id());
     e->set_teacher(policy->spec.distill().teacher());

@@ -17,6 +17,8 @@ JobKind DistillKind(const ArtifactStore* artifacts);
 JobKind EvaluateKind(const ArtifactStore* artifacts);
 // Uploads are created by ArtifactService.UploadDataset, never submitted or run.
 JobKind UploadKind();
+// Teacher imports are created by ArtifactService.ImportTeacher, never submitted or run.
+JobKind ImportKind();
 // The pipeline submits and watches children through `jobs`.
 JobKind PipelineKind(JobManager* jobs, const ArtifactStore* artifacts,
                      report::ReportOptions report_options);

@@ -9,6 +9,7 @@ void RegisterJobKinds(JobKindRegistry* registry, JobManager* jobs, const Artifac
   registry->Add(DistillKind(artifacts));
   registry->Add(EvaluateKind(artifacts));
   registry->Add(UploadKind());
+  registry->Add(ImportKind());
   registry->Add(PipelineKind(jobs, artifacts, report_options));
 }
 

@@ -1,5 +1,6 @@
-// Upload jobs: datasets that arrived through ArtifactService.UploadDataset. They are recorded as
-// SUCCEEDED when the upload ends (JobManager::AddFinished), so the kind has no validate or run.
+// Upload jobs: datasets that arrived through ArtifactService.UploadDataset; import jobs: teachers
+// that arrived through ArtifactService.ImportTeacher. Both are recorded as SUCCEEDED when the
+// upload ends (JobManager::AddFinished), so the kinds have no validate or run.
 #include "server/jobs/job_kinds.h"
 
 namespace xrl::server::jobs {
@@ -7,6 +8,12 @@ namespace xrl::server::jobs {
 JobKind UploadKind() {
   JobKind kind;
   kind.name = "upload";
+  return kind;
+}
+
+JobKind ImportKind() {
+  JobKind kind;
+  kind.name = "import";
   return kind;
 }
 
