@@ -20,7 +20,7 @@ struct CollectArgs {
 void RegisterSubmitCollect(CLI::App& submit, const GlobalOptions& global) {
   auto args = std::make_shared<CollectArgs>();
   CLI::App* collect = submit.add_subcommand("collect", "Collect a dataset from a teacher");
-  collect->add_option("--teacher", args->teacher, "Id of a train job")->required();
+  collect->add_option("--teacher", args->teacher, "Id of a train or import job")->required();
   CLI::Option* steps =
       collect->add_option("--steps", args->steps, "Steps to record, 1..1e7 (default 10000)")
           ->check(CLI::Range(1, 10000000));

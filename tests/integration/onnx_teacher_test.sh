@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End to end: an ONNX policy built with onnx.helper (not by xrl) imported as a teacher through the
 # real xrld and xrlctl (`teachers import`), then collect, distill (BC and DAgger) and evaluate on
-# it; and the import's refusals (an op outside the subset, a wrong input width, a bad flag).
+# it; export -> import of a trained teacher; and the import's refusals (an op outside the subset, a wrong input width, a bad flag).
 # Usage: onnx_teacher_test.sh XRLD XRLCTL
 set -uo pipefail
 
@@ -98,6 +98,21 @@ raw=$(json "$work/import_raw.json" "d['id']")
 ctl -o json submit evaluate --policy "$raw" --episodes 5 --wait >"$work/eval_raw.json"
 check '[[ "$(json "$work/eval_raw.json" "d[\"response\"][\"evaluate\"][\"mean_return\"] < 50")" == True ]]' \
   "without the normaliser the shifted model fails"
+
+# Export -> import of a trained teacher: xrl's teacher as ONNX, imported back, plays the same
+# episodes (same evaluation seed, same actions, so the same returns).
+ctl -o json submit train --env CartPole-v1 --timesteps 4096 --seed 5 --wait >"$work/train.json"
+train=$(json "$work/train.json" "d['id']")
+ctl rules get "$train" --format onnx --out "$work/exported.onnx"
+check '[[ $? -eq 0 && -s "$work/exported.onnx" ]]' "rules get --format onnx of a train job"
+ctl -o json teachers import "$work/exported.onnx" --env CartPole-v1 >"$work/reimport.json"
+reimported=$(json "$work/reimport.json" "d['id']")
+check '[[ "$(json "$work/reimport.json" "d[\"state\"], d[\"spec\"][\"teacher_import\"][\"output\"]")" == "SUCCEEDED logits" ]]' \
+  "the exported teacher imports"
+ctl -o json submit evaluate --policy "$train" --episodes 10 --seed 11 --wait >"$work/eval_native.json"
+ctl -o json submit evaluate --policy "$reimported" --episodes 10 --seed 11 --wait >"$work/eval_round.json"
+check '[[ "$(json "$work/eval_round.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" == "$(json "$work/eval_native.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" ]]' \
+  "export -> import: the same returns episode by episode as xrl's teacher"
 
 # Refusals.
 ctl teachers import "$work/elu.onnx" --env CartPole-v1 >/dev/null 2>"$work/err"
