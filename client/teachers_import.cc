@@ -58,15 +58,16 @@ void RegisterTeachersImport(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* teachers = app.add_subcommand("teachers", "Teachers trained elsewhere");
   teachers->require_subcommand(1);
-  CLI::App* import = teachers->add_subcommand(
-      "import", "Import an ONNX MLP policy as a teacher (at most 64 MiB)");
+  CLI::App* import =
+      teachers->add_subcommand("import", "Import an ONNX MLP policy as a teacher (at most 64 MiB)");
   import->add_option("FILE", args->file, "ONNX model (.onnx)")
       ->required()
       ->check(CLI::ExistingFile);
   import->add_option("--env", args->env_id, "Environment id (discrete actions)")->required();
-  import->add_option("--obs-norm", args->obs_norm,
-                     "VecNormalize statistics JSON: {\"mean\": [..], \"var\": [..], "
-                     "\"clip_obs\": 10, \"epsilon\": 1e-8}")
+  import
+      ->add_option("--obs-norm", args->obs_norm,
+                   "VecNormalize statistics JSON: {\"mean\": [..], \"var\": [..], "
+                   "\"clip_obs\": 10, \"epsilon\": 1e-8}")
       ->check(CLI::ExistingFile);
   import->add_option("--output", args->output,
                      "Graph output that decides the action (default: the first)");
@@ -74,20 +75,20 @@ void RegisterTeachersImport(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"auto", "logits", "probabilities", "action"}));
   import->callback([&global, args] {
     absl::StatusOr<std::string> onnx = ReadFileAtMost(args->file, kMaxModelBytes);
-    ThrowIfError(onnx.status(), "teachers import");
-    v1::ImportTeacherChunk header;
-    header.set_env_id(args->env_id);
-    header.set_output(args->output);
-    header.set_output_kind(args->output_kind);
-    if (!args->obs_norm.empty()) {
-      absl::StatusOr<v1::VecNormalizeStats> norm = ReadObsNorm(args->obs_norm);
-      ThrowIfError(norm.status(), "teachers import");
-      *header.mutable_obs_norm() = *std::move(norm);
-    }
-    absl::StatusOr<v1::Job> job = MakeArtifactClient(global).ImportTeacher(header, *onnx);
-    ThrowIfError(job.status(), absl::StrCat("teachers import ", args->file));
-    PrintJob(*job, global, std::cout);
-  });
-}
+  ThrowIfError(onnx.status(), "teachers import");
+  v1::ImportTeacherChunk header;
+  header.set_env_id(args->env_id);
+  header.set_output(args->output);
+  header.set_output_kind(args->output_kind);
+  if (!args->obs_norm.empty()) {
+    absl::StatusOr<v1::VecNormalizeStats> norm = ReadObsNorm(args->obs_norm);
+    ThrowIfError(norm.status(), "teachers import");
+    *header.mutable_obs_norm() = *std::move(norm);
+  }
+  absl::StatusOr<v1::Job> job = MakeArtifactClient(global).ImportTeacher(header, *onnx);
+  ThrowIfError(job.status(), absl::StrCat("teachers import ", args->file));
+  PrintJob(*job, global, std::cout);
+});
+}  // namespace xrl::client
 
 }  // namespace xrl::client

@@ -17,8 +17,23 @@ namespace xrl::exports {
 namespace {
 
 enum class Op {
-  kGemm, kMatMul, kAdd, kSub, kMul, kDiv, kTanh, kRelu, kSigmoid, kSoftmax, kLogSoftmax,
-  kArgMax, kFlatten, kReshape, kIdentity, kClip, kConcat,
+  kGemm,
+  kMatMul,
+  kAdd,
+  kSub,
+  kMul,
+  kDiv,
+  kTanh,
+  kRelu,
+  kSigmoid,
+  kSoftmax,
+  kLogSoftmax,
+  kArgMax,
+  kFlatten,
+  kReshape,
+  kIdentity,
+  kClip,
+  kConcat,
 };
 
 struct OpInfo {
@@ -99,9 +114,8 @@ int64_t Product(const std::vector<int64_t>& shape, size_t begin, size_t end) {
 absl::StatusOr<int> NormalisedAxis(int64_t axis, int rank) {
   const int64_t hi = rank;
   if (axis < -hi || axis >= hi) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("axis = ", axis, " is out of range for rank ", rank, ": must be in ", -hi,
-                     "..", hi - 1));
+    return absl::InvalidArgumentError(absl::StrCat("axis = ", axis, " is out of range for rank ",
+                                                   rank, ": must be in ", -hi, "..", hi - 1));
   }
   return static_cast<int>(axis < 0 ? axis + hi : axis);
 }
@@ -150,9 +164,9 @@ absl::StatusOr<OnnxTensor> ReadInitializer(const onnx::TensorProto& t) {
     }
     return out;
   }
-  return Invalid(where, absl::StrCat("has data type ",
-                                     onnx::TensorProto_DataType_Name(t.data_type()),
-                                     "; only FLOAT (and INT64 for Reshape shapes) is supported"));
+  return Invalid(where,
+                 absl::StrCat("has data type ", onnx::TensorProto_DataType_Name(t.data_type()),
+                              "; only FLOAT (and INT64 for Reshape shapes) is supported"));
 }
 
 float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
@@ -163,8 +177,8 @@ using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 
 struct OnnxGraph::Step {
   Op op;
-  std::string label;     // "node 'name' (op Gemm)"
-  std::vector<int> in;   // value numbers; -1 for an omitted optional input
+  std::string label;    // "node 'name' (op Gemm)"
+  std::vector<int> in;  // value numbers; -1 for an omitted optional input
   int out = 0;
   int64_t axis = 0;
   bool keepdims = true;
@@ -192,8 +206,8 @@ absl::Status ReadAttributes(const onnx::NodeProto& node, const OpInfo& info,
     if (!known) {
       return Invalid(step->label, absl::StrCat("attribute '", a.name(), "' is not supported"));
     }
-    const bool is_float = a.name() == "alpha" || a.name() == "beta" || a.name() == "min" ||
-                          a.name() == "max";
+    const bool is_float =
+        a.name() == "alpha" || a.name() == "beta" || a.name() == "min" || a.name() == "max";
     const onnx::AttributeProto::AttributeType want =
         is_float ? onnx::AttributeProto::FLOAT : onnx::AttributeProto::INT;
     if (a.type() != want) {
@@ -222,8 +236,8 @@ absl::StatusOr<std::vector<int64_t>> BroadcastShape(const std::vector<int64_t>& 
     const int64_t da = k < rank - a.size() ? 1 : a[k - (rank - a.size())];
     const int64_t db = k < rank - b.size() ? 1 : b[k - (rank - b.size())];
     if (da != db && da != 1 && db != 1) {
-      return absl::InvalidArgumentError(absl::StrCat("shapes ", ShapeText(a), " and ",
-                                                     ShapeText(b), " do not broadcast"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("shapes ", ShapeText(a), " and ", ShapeText(b), " do not broadcast"));
     }
     out[k] = da == 1 ? db : da;
   }
@@ -245,10 +259,14 @@ std::vector<int64_t> BroadcastStrides(const std::vector<int64_t>& shape,
 
 float Apply(Op op, float x, float y) {
   switch (op) {
-    case Op::kAdd: return x + y;
-    case Op::kSub: return x - y;
-    case Op::kMul: return x * y;
-    default: return x / y;
+    case Op::kAdd:
+      return x + y;
+    case Op::kSub:
+      return x - y;
+    case Op::kMul:
+      return x * y;
+    default:
+      return x / y;
   }
 }
 
@@ -284,21 +302,21 @@ absl::StatusOr<OnnxTensor> Binary(Op op, const OnnxTensor& a, const OnnxTensor& 
   return out;
 }
 
-absl::StatusOr<OnnxTensor> Gemm(const OnnxGraph::Step& s, const OnnxTensor& a,
-                                const OnnxTensor& b, const OnnxTensor* c) {
+absl::StatusOr<OnnxTensor> Gemm(const OnnxGraph::Step& s, const OnnxTensor& a, const OnnxTensor& b,
+                                const OnnxTensor* c) {
   if (a.shape.size() != 2 || b.shape.size() != 2) {
-    return absl::InvalidArgumentError(absl::StrCat("A ", ShapeText(a.shape), " and B ",
-                                                   ShapeText(b.shape), " must both be 2-D"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("A ", ShapeText(a.shape), " and B ", ShapeText(b.shape), " must both be 2-D"));
   }
   const int64_t m = s.trans_a ? a.shape[1] : a.shape[0];
   const int64_t k = s.trans_a ? a.shape[0] : a.shape[1];
   const int64_t kb = s.trans_b ? b.shape[1] : b.shape[0];
   const int64_t n = s.trans_b ? b.shape[0] : b.shape[1];
   if (k != kb) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "A ", ShapeText(a.shape), (s.trans_a ? " (transposed)" : ""), " and B ",
-        ShapeText(b.shape), (s.trans_b ? " (transposed)" : ""), " have inner dimensions ", k,
-        " and ", kb, " (must be equal)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("A ", ShapeText(a.shape), (s.trans_a ? " (transposed)" : ""), " and B ",
+                     ShapeText(b.shape), (s.trans_b ? " (transposed)" : ""),
+                     " have inner dimensions ", k, " and ", kb, " (must be equal)"));
   }
   OnnxTensor out;
   out.shape = {m, n};
@@ -322,8 +340,8 @@ absl::StatusOr<OnnxTensor> Gemm(const OnnxGraph::Step& s, const OnnxTensor& a,
     // C broadcasts to [M, N] one way only.
     absl::StatusOr<std::vector<int64_t>> shape = BroadcastShape(c->shape, out.shape);
     if (!shape.ok() || *shape != out.shape) {
-      return absl::InvalidArgumentError(absl::StrCat("C ", ShapeText(c->shape),
-                                                     " does not broadcast to [", m, ", ", n, "]"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("C ", ShapeText(c->shape), " does not broadcast to [", m, ", ", n, "]"));
     }
     const std::vector<int64_t> sc = BroadcastStrides(c->shape, out.shape);
     for (int64_t i = 0; i < m; ++i) {
@@ -349,8 +367,8 @@ absl::StatusOr<OnnxTensor> MatMul(const OnnxTensor& a, const OnnxTensor& b) {
   const int64_t n = b.shape.size() == 2 ? b.shape[1] : 1;
   if (k != kb) {
     return absl::InvalidArgumentError(absl::StrCat("A ", ShapeText(a.shape), " and B ",
-                                                   ShapeText(b.shape), " have inner dimensions ",
-                                                   k, " and ", kb, " (must be equal)"));
+                                                   ShapeText(b.shape), " have inner dimensions ", k,
+                                                   " and ", kb, " (must be equal)"));
   }
   OnnxTensor out;
   if (a.shape.size() == 2) out.shape.push_back(m);
@@ -422,8 +440,8 @@ absl::StatusOr<OnnxTensor> Reshape(const OnnxGraph::Step& s, const OnnxTensor& x
   if (!known.ok()) return known.status();
   if (infer >= 0) {
     if (*known == 0 || x.size() % *known != 0) {
-      return absl::InvalidArgumentError(absl::StrCat("cannot reshape ", ShapeText(x.shape),
-                                                     " to ", ShapeText(shape.i)));
+      return absl::InvalidArgumentError(
+          absl::StrCat("cannot reshape ", ShapeText(x.shape), " to ", ShapeText(shape.i)));
     }
     out[static_cast<size_t>(infer)] = x.size() / *known;
   } else if (*known != x.size()) {
@@ -447,9 +465,9 @@ absl::StatusOr<OnnxTensor> Concat(int64_t axis, const std::vector<const OnnxTens
     bool same = x->shape.size() == first.size() && !x->is_int;
     for (size_t k = 0; same && k < first.size(); ++k) same = k == ax || x->shape[k] == first[k];
     if (!same) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("float inputs ", ShapeText(first), " and ", ShapeText(x->shape),
-                       " differ outside axis ", ax));
+      return absl::InvalidArgumentError(absl::StrCat("float inputs ", ShapeText(first), " and ",
+                                                     ShapeText(x->shape), " differ outside axis ",
+                                                     ax));
     }
     out.shape[ax] += x->shape[ax];
   }
@@ -483,7 +501,9 @@ absl::StatusOr<OnnxTensor> ArgMax(const OnnxGraph::Step& s, const OnnxTensor& x)
   }
   for (int64_t o = 0; o < sp->outer; ++o) {
     for (int64_t in = 0; in < sp->inner; ++in) {
-      auto at = [&](int64_t j) { return x.f[static_cast<size_t>((o * sp->n + j) * sp->inner + in)]; };
+      auto at = [&](int64_t j) {
+        return x.f[static_cast<size_t>((o * sp->n + j) * sp->inner + in)];
+      };
       int64_t best = 0;
       for (int64_t j = 1; j < sp->n; ++j) {
         if (s.select_last ? at(j) >= at(best) : at(j) > at(best)) best = j;
@@ -509,18 +529,19 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
   }
   if (opset < 7 || opset > 21) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "opset_import: the ai.onnx opset is ", opset < 0 ? std::string("missing") :
-        absl::StrCat(opset), "; opsets 7..21 are supported"));
+        "opset_import: the ai.onnx opset is ",
+        opset < 0 ? std::string("missing") : absl::StrCat(opset), "; opsets 7..21 are supported"));
   }
   if (!model.has_graph()) return absl::InvalidArgumentError("the model has no graph");
   const onnx::GraphProto& g = model.graph();
   if (g.node_size() > kMaxOnnxNodes) {
-    return absl::InvalidArgumentError(absl::StrCat("graph: ", g.node_size(),
-                                                   " nodes exceed the limit ", kMaxOnnxNodes));
+    return absl::InvalidArgumentError(
+        absl::StrCat("graph: ", g.node_size(), " nodes exceed the limit ", kMaxOnnxNodes));
   }
   if (g.sparse_initializer_size() > 0) {
-    return Invalid(absl::StrCat("sparse initializer '", g.sparse_initializer(0).values().name(), "'"),
-                   "sparse initializers are not supported");
+    return Invalid(
+        absl::StrCat("sparse initializer '", g.sparse_initializer(0).values().name(), "'"),
+        "sparse initializers are not supported");
   }
 
   OnnxGraph graph;
@@ -560,18 +581,19 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
   const std::string in_where = absl::StrCat("input '", input->name(), "'");
   if (!input->type().has_tensor_type() ||
       input->type().tensor_type().elem_type() != onnx::TensorProto::FLOAT) {
-    const std::string type = input->type().has_tensor_type()
-        ? onnx::TensorProto_DataType_Name(input->type().tensor_type().elem_type())
-        : std::string("not a tensor");
-    return Invalid(in_where, absl::StrCat("has element type ", type,
-                                          "; observations are float32 (FLOAT)"));
+    const std::string type =
+        input->type().has_tensor_type()
+            ? onnx::TensorProto_DataType_Name(input->type().tensor_type().elem_type())
+            : std::string("not a tensor");
+    return Invalid(in_where,
+                   absl::StrCat("has element type ", type, "; observations are float32 (FLOAT)"));
   }
   graph.input_shape_ = {1, obs_dim};
   if (input->type().tensor_type().has_shape()) {
     const onnx::TensorShapeProto& shape = input->type().tensor_type().shape();
     if (shape.dim_size() != 1 && shape.dim_size() != 2) {
-      return Invalid(in_where, absl::StrCat("has rank ", shape.dim_size(),
-                                            "; must be [N, ", obs_dim, "] or [", obs_dim, "]"));
+      return Invalid(in_where, absl::StrCat("has rank ", shape.dim_size(), "; must be [N, ",
+                                            obs_dim, "] or [", obs_dim, "]"));
     }
     if (shape.dim_size() == 1) graph.input_shape_ = {obs_dim};
     const onnx::TensorShapeProto::Dimension& width = shape.dim(shape.dim_size() - 1);
@@ -595,9 +617,9 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
   for (int k = 0; k < g.node_size(); ++k) {
     const onnx::NodeProto& node = g.node(k);
     Step& s = steps[static_cast<size_t>(k)];
-    s.label = absl::StrCat("node ", node.name().empty() ? absl::StrCat("#", k)
-                                                         : absl::StrCat("'", node.name(), "'"),
-                           " (op ", node.op_type(), ")");
+    s.label = absl::StrCat(
+        "node ", node.name().empty() ? absl::StrCat("#", k) : absl::StrCat("'", node.name(), "'"),
+        " (op ", node.op_type(), ")");
     if (!node.domain().empty() && node.domain() != "ai.onnx") {
       return Invalid(s.label, absl::StrCat("domain '", node.domain(),
                                            "' is not supported; only ai.onnx ops are"));
@@ -616,20 +638,21 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
     if (absl::Status st = ReadAttributes(node, *it, &s); !st.ok()) return st;
     const int max_in = s.op == Op::kClip && s.legacy_clip ? 1 : it->max_inputs;
     if (node.input_size() < it->min_inputs || (max_in >= 0 && node.input_size() > max_in)) {
-      return Invalid(s.label, absl::StrCat("has ", node.input_size(), " inputs; the op takes ",
-                                           it->min_inputs, max_in < 0 ? " or more" :
-                                           absl::StrCat("..", max_in)));
+      return Invalid(
+          s.label, absl::StrCat("has ", node.input_size(), " inputs; the op takes ", it->min_inputs,
+                                max_in < 0 ? " or more" : absl::StrCat("..", max_in)));
     }
     if (node.output_size() != 1) {
-      return Invalid(s.label, absl::StrCat("has ", node.output_size(),
-                                           " outputs; exactly one is supported"));
+      return Invalid(
+          s.label, absl::StrCat("has ", node.output_size(), " outputs; exactly one is supported"));
     }
     absl::StatusOr<int> out = define(node.output(0), s.label);
     if (!out.ok()) return out.status();
     s.out = *out;
   }
   std::vector<int> producer(graph.is_constant_.size(), -1);
-  for (size_t k = 0; k < steps.size(); ++k) producer[static_cast<size_t>(steps[k].out)] = static_cast<int>(k);
+  for (size_t k = 0; k < steps.size(); ++k)
+    producer[static_cast<size_t>(steps[k].out)] = static_cast<int>(k);
   std::vector<int> pending(steps.size(), 0);
   std::vector<std::vector<int>> users(steps.size());
   for (int k = 0; k < g.node_size(); ++k) {
@@ -679,7 +702,8 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
   }
   if (order.size() != steps.size()) {
     for (size_t k = 0; k < steps.size(); ++k) {
-      if (pending[k] > 0) return Invalid(steps[k].label, "is on a cycle (its inputs depend on its output)");
+      if (pending[k] > 0)
+        return Invalid(steps[k].label, "is on a cycle (its inputs depend on its output)");
     }
   }
   for (int k : order) graph.steps_.push_back(std::move(steps[static_cast<size_t>(k)]));
@@ -690,9 +714,9 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
   for (const onnx::ValueInfoProto& o : g.output()) names.push_back(o.name());
   graph.output_ = output.empty() ? names[0] : output;
   if (std::find(names.begin(), names.end(), graph.output_) == names.end()) {
-    return absl::InvalidArgumentError(absl::StrCat("output '", graph.output_,
-                                                   "' is not a graph output; the graph's outputs: ",
-                                                   absl::StrJoin(names, ", ")));
+    return absl::InvalidArgumentError(
+        absl::StrCat("output '", graph.output_,
+                     "' is not a graph output; the graph's outputs: ", absl::StrJoin(names, ", ")));
   }
   const auto out = value_of.find(graph.output_);
   if (out == value_of.end()) {
@@ -773,8 +797,9 @@ absl::StatusOr<OnnxTensor> OnnxGraph::Run(std::span<const float> obs) const {
       case Op::kFlatten: {
         const int64_t rank = static_cast<int64_t>(in[0]->shape.size());
         if (s.axis < -rank || s.axis > rank) {
-          y = absl::InvalidArgumentError(absl::StrCat("axis = ", s.axis, " is out of range for rank ",
-                                                      rank, ": must be in ", -rank, "..", rank));
+          y = absl::InvalidArgumentError(absl::StrCat("axis = ", s.axis,
+                                                      " is out of range for rank ", rank,
+                                                      ": must be in ", -rank, "..", rank));
           break;
         }
         OnnxTensor t = *in[0];
@@ -795,7 +820,8 @@ absl::StatusOr<OnnxTensor> OnnxGraph::Run(std::span<const float> obs) const {
         for (size_t j = 1; j < in.size(); ++j) {
           if (in[j] == nullptr) continue;
           if (in[j]->size() != 1) {
-            y = absl::InvalidArgumentError(absl::StrCat("input ", j, " (the bound) must hold one value"));
+            y = absl::InvalidArgumentError(
+                absl::StrCat("input ", j, " (the bound) must hold one value"));
             ok = false;
             break;
           }

@@ -20,7 +20,9 @@ struct OnnxTensor {
   bool is_int = false;
   std::vector<float> f;    // !is_int: the values
   std::vector<int64_t> i;  // is_int: the values
-  int64_t size() const { return is_int ? static_cast<int64_t>(i.size()) : static_cast<int64_t>(f.size()); }
+  int64_t size() const {
+    return is_int ? static_cast<int64_t>(i.size()) : static_cast<int64_t>(f.size());
+  }
 };
 
 // Limits applied to every initializer and computed tensor, and to the graph.

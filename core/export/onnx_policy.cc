@@ -53,10 +53,14 @@ OnnxOutputKind InferKind(const OnnxGraph& graph, const OnnxTensor& sample) {
 
 const char* OnnxOutputKindName(OnnxOutputKind kind) {
   switch (kind) {
-    case OnnxOutputKind::kAuto: return "auto";
-    case OnnxOutputKind::kLogits: return "logits";
-    case OnnxOutputKind::kProbabilities: return "probabilities";
-    case OnnxOutputKind::kAction: return "action";
+    case OnnxOutputKind::kAuto:
+      return "auto";
+    case OnnxOutputKind::kLogits:
+      return "logits";
+    case OnnxOutputKind::kProbabilities:
+      return "probabilities";
+    case OnnxOutputKind::kAction:
+      return "action";
   }
   return "auto";
 }
@@ -83,9 +87,10 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
                                                    " are accepted"));
   }
   if (env.continuous_actions() || env.num_actions() < 1) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "env: ", env.id, " has continuous actions; ONNX teachers need a discrete-action "
-        "environment"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("env: ", env.id,
+                     " has continuous actions; ONNX teachers need a discrete-action "
+                     "environment"));
   }
   if (options.obs_norm) {
     if (absl::Status s = options.obs_norm->Validate(env.obs_dim()); !s.ok()) {
@@ -94,9 +99,10 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
   }
   onnx::ModelProto model;
   if (bytes.empty() || !model.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "the ", bytes.size(), " bytes are not an ONNX model (they do not parse as a ModelProto: "
-        "truncated, or not ONNX)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("the ", bytes.size(),
+                     " bytes are not an ONNX model (they do not parse as a ModelProto: "
+                     "truncated, or not ONNX)"));
   }
   absl::StatusOr<OnnxGraph> graph = OnnxGraph::Compile(model, env.obs_dim(), options.output);
   if (!graph.ok()) return graph.status();
@@ -106,7 +112,8 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
 
   OnnxOutputKind kind = options.output_kind;
   if (kind == OnnxOutputKind::kAuto) kind = InferKind(*graph, *sample);
-  const std::string where = absl::StrCat("output '", graph->output(), "' (", OnnxOutputKindName(kind), ")");
+  const std::string where =
+      absl::StrCat("output '", graph->output(), "' (", OnnxOutputKindName(kind), ")");
   if (kind == OnnxOutputKind::kAction) {
     if (sample->size() != 1) {
       return absl::InvalidArgumentError(absl::StrCat(where, ": holds ", sample->size(),
@@ -118,10 +125,9 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
           absl::StrCat(where, ": is INT64; scores must be FLOAT (use output kind 'action')"));
     }
     if (sample->size() != env.num_actions()) {
-      return absl::InvalidArgumentError(absl::StrCat(where, ": holds ", sample->size(),
-                                                     " values per observation; ", env.id,
-                                                     " has ", env.num_actions(),
-                                                     " actions (must be equal)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": holds ", sample->size(), " values per observation; ", env.id,
+                       " has ", env.num_actions(), " actions (must be equal)"));
     }
   }
   auto impl = std::make_unique<Impl>();

@@ -15,9 +15,9 @@
 #include <optional>
 #include <span>
 #include <string>
-#include "absl/strings/string_view.h"
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "core/envs/env_spec.h"
 #include "core/export/vec_normalize.h"
 #include "core/rl/policy.h"

@@ -56,8 +56,8 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
   opset->set_version(kOnnxOpset);
   onnx::GraphProto* g = model.mutable_graph();
   g->set_name("xrl_ppo_teacher");
-  g->set_doc_string(absl::StrCat("xrl PPO teacher for ", teacher.env_id(),
-                                 ": argmax(logits) is its action"));
+  g->set_doc_string(
+      absl::StrCat("xrl PPO teacher for ", teacher.env_id(), ": argmax(logits) is its action"));
   SetType(g->add_input(), kObsInput, teacher.obs_dim());
 
   std::string x = kObsInput;
@@ -86,7 +86,8 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
     // Invariant (nn::Mlp): layer l's W (out x in, column-major) then its b, in params().
     std::vector<float> w(static_cast<size_t>(out) * in);
     for (int r = 0; r < out; ++r) {
-      for (int c = 0; c < in; ++c) w[static_cast<size_t>(r) * in + c] = actor.params()[offset + c * out + r];
+      for (int c = 0; c < in; ++c)
+        w[static_cast<size_t>(r) * in + c] = actor.params()[offset + c * out + r];
     }
     offset += out * in;
     std::vector<float> b(actor.params().data() + offset, actor.params().data() + offset + out);

@@ -224,15 +224,16 @@ TEST(OnnxPolicyTest, ChosenOutputAmongSeveral) {
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->output_kind(), OnnxOutputKind::kLogits);
   EXPECT_EQ(p->Act(std::vector<float>{0.1f, 0.2f, 9, 9}), 1);
-  absl::StatusOr<OnnxPolicy> wrong =
-      OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {.output = "value", .output_kind = OnnxOutputKind::kLogits});
+  absl::StatusOr<OnnxPolicy> wrong = OnnxPolicy::FromBytes(
+      b.Bytes(), CartPole(), {.output = "value", .output_kind = OnnxOutputKind::kLogits});
   ASSERT_FALSE(wrong.ok());
   EXPECT_THAT(std::string(wrong.status().message()), HasSubstr("output 'value' (logits)"));
   EXPECT_THAT(std::string(wrong.status().message()), HasSubstr("2 actions"));
   absl::StatusOr<OnnxPolicy> missing =
       OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {.output = "pi"});
   ASSERT_FALSE(missing.ok());
-  EXPECT_THAT(std::string(missing.status().message()), HasSubstr("output 'pi' is not a graph output"));
+  EXPECT_THAT(std::string(missing.status().message()),
+              HasSubstr("output 'pi' is not a graph output"));
 }
 
 TEST(OnnxPolicyTest, ShapeOpsAndBroadcastingAgreeWithAHandComputation) {
@@ -265,7 +266,7 @@ TEST(OnnxPolicyTest, ShapeOpsAndBroadcastingAgreeWithAHandComputation) {
   const std::vector<float> x = {1.5f, 0, 0, 1};
   const std::vector<float> y = p->Evaluate(x);
   ASSERT_EQ(y.size(), 2u);
-  EXPECT_FLOAT_EQ(y[0], 0.5f);                              // clip(2 * (1.5 - 1) / 2)
+  EXPECT_FLOAT_EQ(y[0], 0.5f);                             // clip(2 * (1.5 - 1) / 2)
   EXPECT_FLOAT_EQ(y[1], 1.0f / (1.0f + std::exp(-1.0f)));  // sigmoid(obs[3])
 }
 
@@ -313,8 +314,8 @@ TEST(OnnxPolicyTest, ObservationNormaliserRunsBeforeTheGraph) {
 
 TEST(OnnxPolicyTest, JsonRoundTripGivesTheSameOutputs) {
   const CartPoleMlp mlp;
-  VecNormalize norm{.mean = {0.1, 0.2, 0.0, -0.1}, .var = {1, 2, 0.5, 3}, .clip_obs = 5,
-                    .epsilon = 1e-6};
+  VecNormalize norm{
+      .mean = {0.1, 0.2, 0.0, -0.1}, .var = {1, 2, 0.5, 3}, .clip_obs = 5, .epsilon = 1e-6};
   absl::StatusOr<OnnxPolicy> p =
       OnnxPolicy::FromBytes(mlp.Build().Bytes(), CartPole(), {.obs_norm = norm});
   ASSERT_TRUE(p.ok()) << p.status();

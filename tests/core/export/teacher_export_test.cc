@@ -34,7 +34,8 @@ rl::PpoTeacher MakeTeacher(const std::string& env_id, nn::Activation activation,
     norm.emplace(env.obs_dim(), 5.0);
     std::vector<float> batch(static_cast<size_t>(env.obs_dim()) * 500);
     for (size_t i = 0; i < batch.size(); ++i) {
-      batch[i] = static_cast<float>(3.0 * rng.NextDouble() - 1.0 + 0.5 * static_cast<double>(i % 3));
+      batch[i] =
+          static_cast<float>(3.0 * rng.NextDouble() - 1.0 + 0.5 * static_cast<double>(i % 3));
     }
     norm->Update(batch, 500);
   }
@@ -66,7 +67,8 @@ TEST_P(TeacherRoundTripTest, ImportedExportActsAsXrlOnTenThousandObservations) {
     const std::vector<float> logits = imported->Evaluate(x);
     std::vector<float> sorted = logits;
     std::sort(sorted.begin(), sorted.end());
-    const bool tie = sorted.back() - sorted[sorted.size() - 2] <= 1e-5f * std::max(1.0f, std::abs(sorted.back()));
+    const bool tie = sorted.back() - sorted[sorted.size() - 2] <=
+                     1e-5f * std::max(1.0f, std::abs(sorted.back()));
     near_ties += tie;
     if (imported->Act(x) != want) {
       ++differ;
@@ -98,10 +100,11 @@ TEST(TeacherExportTest, SameTeacherSameBytesAndMetadata) {
   ASSERT_TRUE(model.ParseFromString(*a));
   std::vector<std::string> ops;
   for (const onnx::NodeProto& n : model.graph().node()) ops.push_back(n.op_type());
-  EXPECT_THAT(ops, ::testing::ElementsAre("Sub", "Div", "Clip", "Gemm", "Tanh", "Gemm", "Tanh",
-                                          "Gemm"));
+  EXPECT_THAT(ops,
+              ::testing::ElementsAre("Sub", "Div", "Clip", "Gemm", "Tanh", "Gemm", "Tanh", "Gemm"));
   bool env_found = false;
-  for (const auto& p : model.metadata_props()) env_found |= p.key() == "env_id" && p.value() == "CartPole-v1";
+  for (const auto& p : model.metadata_props())
+    env_found |= p.key() == "env_id" && p.value() == "CartPole-v1";
   EXPECT_TRUE(env_found);
 }
 
