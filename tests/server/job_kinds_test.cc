@@ -198,7 +198,7 @@ TEST_F(JobKindsTest, ReferencesAreCheckedWithTheFieldNamed) {
                 {"collect.teacher", "FAILED"});
   ExpectRefused(Refusal(Evaluate("")), absl::StatusCode::kInvalidArgument, {"evaluate.policy"});
   ExpectRefused(Refusal(Evaluate(dataset_.id)), absl::StatusCode::kInvalidArgument,
-                {"evaluate.policy", "train or distill"});
+                {"evaluate.policy", "train or import or distill"});
   ExpectRefused(Refusal(Distill("", v1::STUDENT_TREE)), absl::StatusCode::kInvalidArgument,
                 {"distill.dataset"});
   ExpectRefused(Refusal(Distill(teacher_.id, v1::STUDENT_TREE)), absl::StatusCode::kInvalidArgument,
