@@ -1,10 +1,27 @@
 #include "client/env_client.h"
 
 #include <chrono>
+#include <variant>
+#include <vector>
 
 #include "client/grpc_status.h"
 
 namespace xrl::client {
+namespace {
+
+// Sets the request's `action_kind` oneof from `action`.
+template <typename Request>
+void SetAction(const EnvAction& action, Request& request) {
+  if (const int* index = std::get_if<int>(&action)) {
+    request.set_action(*index);
+    return;
+  }
+  // Set even when empty, so that the server sees the kind the caller meant.
+  v1::ContinuousAction* values = request.mutable_continuous_action();
+  for (float v : std::get<std::vector<float>>(action)) values->add_values(v);
+}
+
+}  // namespace
 
 EnvClient::EnvClient(std::shared_ptr<grpc::Channel> channel, std::string address,
                      int timeout_seconds, std::string token)
@@ -49,12 +66,13 @@ absl::StatusOr<v1::ResetSessionResponse> EnvClient::NewSession(const std::string
   return response;
 }
 
-absl::StatusOr<v1::StepResponse> EnvClient::Step(const std::string& session_id, int action) {
+absl::StatusOr<v1::StepResponse> EnvClient::Step(const std::string& session_id,
+                                                 const EnvAction& action) {
   grpc::ClientContext context;
   Prepare(context);
   v1::StepSessionRequest request;
   request.set_session_id(session_id);
-  request.set_action(action);
+  SetAction(action, request);
   v1::StepResponse response;
   if (absl::Status s = Convert(stub_->StepSession(&context, request, &response)); !s.ok()) return s;
   return response;
@@ -70,14 +88,15 @@ absl::Status EnvClient::Close(const std::string& session_id) {
 }
 
 absl::StatusOr<v1::StepResponse> EnvClient::StepFromState(const std::string& env_id,
-                                                          std::span<const double> state, int action,
+                                                          std::span<const double> state,
+                                                          const EnvAction& action,
                                                           bool already_terminated) {
   grpc::ClientContext context;
   Prepare(context);
   v1::StepFromStateRequest request;
   request.set_env_id(env_id);
   for (double v : state) request.add_state(v);
-  request.set_action(action);
+  SetAction(action, request);
   request.set_already_terminated(already_terminated);
   v1::StepResponse response;
   if (absl::Status s = Convert(stub_->StepFromState(&context, request, &response)); !s.ok()) {

@@ -27,10 +27,12 @@ class EnvClient final : public EnvApi {
   absl::StatusOr<v1::ResetSessionResponse> NewSession(const std::string& env_id,
                                                       std::optional<uint64_t> seed,
                                                       std::span<const double> state) override;
-  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id, int action) override;
+  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id,
+                                        const EnvAction& action) override;
   absl::Status Close(const std::string& session_id) override;
   absl::StatusOr<v1::StepResponse> StepFromState(const std::string& env_id,
-                                                 std::span<const double> state, int action,
+                                                 std::span<const double> state,
+                                                 const EnvAction& action,
                                                  bool already_terminated) override;
 
  private:

@@ -1,5 +1,7 @@
 // xrlctl envs list: the registered environments.
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -13,6 +15,19 @@
 namespace xrl::client {
 namespace {
 
+// "2" for two discrete actions; "Box [-2.0, 2.0]" for one float32 action component; several
+// components are listed one interval each.
+std::string ActionsCell(const v1::EnvironmentSpec& e) {
+  if (!e.has_action_space()) return absl::StrCat(e.num_actions());
+  std::vector<std::string> intervals;
+  const v1::BoxSpace& box = e.action_space();
+  for (int i = 0; i < box.low_size() && i < box.high_size(); ++i) {
+    intervals.push_back(
+        absl::StrCat("[", ShortestDouble(box.low(i)), ", ", ShortestDouble(box.high(i)), "]"));
+  }
+  return absl::StrCat("Box ", absl::StrJoin(intervals, " x "));
+}
+
 void PrintJson(const v1::ListEnvironmentsResponse& response) {
   JsonWriter w;
   w.BeginArray();
@@ -21,8 +36,23 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
     w.Key("observation_low").Doubles(AsSpan(e.observation_space().low()));
     w.Key("observation_high").Doubles(AsSpan(e.observation_space().high()));
     w.Key("num_actions").Int(e.num_actions());
+    // null for a discrete environment; float32 bounds otherwise.
+    w.Key("action_space");
+    if (e.has_action_space()) {
+      w.BeginObject().Key("dtype").String("float32");
+      w.Key("low").Doubles(AsSpan(e.action_space().low()));
+      w.Key("high").Doubles(AsSpan(e.action_space().high()));
+      w.EndObject();
+    } else {
+      w.Null();
+    }
     w.Key("max_episode_steps").Int(e.max_episode_steps());
-    w.Key("reward_threshold").Double(e.reward_threshold());
+    w.Key("reward_threshold");
+    if (e.has_reward_threshold()) {
+      w.Double(e.reward_threshold());
+    } else {
+      w.Null();
+    }
     for (const auto& [key, names] : {std::pair{"observation_names", &e.observation_names()},
                                      std::pair{"action_names", &e.action_names()},
                                      std::pair{"state_names", &e.state_names()}}) {
@@ -37,11 +67,14 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
 }
 
 void PrintTable(const v1::ListEnvironmentsResponse& response) {
-  TablePrinter table({"ID", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD", "OBSERVATION NAMES"});
+  TablePrinter table(
+      {"ID", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD", "OBSERVATION NAMES", "ACTION NAMES"});
   for (const v1::EnvironmentSpec& e : response.environments()) {
-    table.AddRow({e.id(), absl::StrCat(e.observation_names_size()), absl::StrCat(e.num_actions()),
-                  absl::StrCat(e.max_episode_steps()), absl::StrCat(e.reward_threshold()),
-                  absl::StrJoin(e.observation_names(), ", ")});
+    table.AddRow({e.id(), absl::StrCat(e.observation_names_size()), ActionsCell(e),
+                  absl::StrCat(e.max_episode_steps()),
+                  e.has_reward_threshold() ? absl::StrCat(e.reward_threshold()) : "-",
+                  absl::StrJoin(e.observation_names(), ", "),
+                  absl::StrJoin(e.action_names(), ", ")});
   }
   table.Print(std::cout);
 }

@@ -1,6 +1,8 @@
 #include "client/replay.h"
 
 #include <optional>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -28,12 +30,33 @@ absl::StatusOr<std::vector<double>> GetNumbers(const json& object, const std::st
   return out;
 }
 
-absl::StatusOr<int> GetAction(const json& object, const std::string& field) {
+// An integer (a discrete action) or an array of numbers (a continuous action: float32 values,
+// written as their exact doubles in golden files). Whether the kind suits the environment is the
+// server's to say.
+absl::StatusOr<EnvAction> GetAction(const json& object, const std::string& field) {
+  constexpr char kExpected[] = "an integer action or an array of float32 action values";
   auto it = object.find(field);
-  if (it == object.end() || !it->is_number_integer()) return FieldError(field, "an integer action");
+  if (it == object.end()) return FieldError(field, kExpected);
+  if (it->is_array()) {
+    std::vector<float> values;
+    for (const json& v : *it) {
+      if (!v.is_number()) return FieldError(field, kExpected);
+      values.push_back(static_cast<float>(v.get<double>()));
+    }
+    return EnvAction(std::move(values));
+  }
+  if (!it->is_number_integer()) return FieldError(field, kExpected);
   const long long a = it->get<long long>();
   if (a < -1000000 || a > 1000000) return FieldError(field, "an action index");
-  return static_cast<int>(a);
+  return EnvAction(static_cast<int>(a));
+}
+
+void WriteAction(JsonWriter& w, const EnvAction& action) {
+  if (const int* index = std::get_if<int>(&action)) {
+    w.Int(*index);
+  } else {
+    w.Floats(std::get<std::vector<float>>(action));
+  }
 }
 
 absl::StatusOr<std::string> GetEnvId(const json& record) {
@@ -119,7 +142,7 @@ absl::StatusOr<ReplayOutcome> ReplayTransition(EnvApi& env, const json& record) 
   if (!env_id.ok()) return env_id.status();
   absl::StatusOr<std::vector<double>> s = GetNumbers(record, "s");
   if (!s.ok()) return s.status();
-  absl::StatusOr<int> a = GetAction(record, "a");
+  absl::StatusOr<EnvAction> a = GetAction(record, "a");
   if (!a.ok()) return a.status();
   bool already_terminated = false;
   if (auto it = record.find("already_terminated"); it != record.end()) {
@@ -151,12 +174,12 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvApi& env, const json& record) {
     return FieldError("steps", "an array of steps");
   }
   const json& steps = *steps_it;
-  std::vector<int> actions;
+  std::vector<EnvAction> actions;
   for (size_t k = 0; k < steps.size(); ++k) {
     if (!steps[k].is_object()) return FieldError(absl::StrCat("steps[", k, "]"), "an object");
-    absl::StatusOr<int> a = GetAction(steps[k], "a");
-    if (!a.ok()) return FieldError(absl::StrCat("steps[", k, "].a"), "an integer action");
-    actions.push_back(*a);
+    absl::StatusOr<EnvAction> a = GetAction(steps[k], "a");
+    if (!a.ok()) return FieldError(absl::StrCat("steps[", k, "].a"), "an action");
+    actions.push_back(*std::move(a));
   }
   // Start from the seed when there is one (this also checks Gymnasium-compatible seeding), else
   // from the recorded initial state.
@@ -201,7 +224,8 @@ absl::StatusOr<ReplayOutcome> ReplayEpisode(EnvApi& env, const json& record) {
     check.Flag(steps[k], "term", r->terminated(), where);
     check.Flag(steps[k], "trunc", r->truncated(), where);
     w.BeginObject();
-    w.Key("a").Int(actions[k]);
+    w.Key("a");
+    WriteAction(w, actions[k]);
     WriteStep(w, *r, /*with_trunc=*/true);
     w.EndObject();
     total += r->reward();

@@ -1,5 +1,7 @@
 #include "server/environment_service.h"
 
+#include <cmath>
+#include <span>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -9,13 +11,18 @@
 namespace xrl::server {
 namespace {
 
+void ToProto(const envs::BoxSpace& box, xrl::v1::BoxSpace* out) {
+  for (float v : box.low) out->add_low(v);
+  for (float v : box.high) out->add_high(v);
+}
+
 void ToProto(const envs::EnvSpec& spec, xrl::v1::EnvironmentSpec* out) {
   out->set_id(spec.id);
-  for (float v : spec.observation_space.low) out->mutable_observation_space()->add_low(v);
-  for (float v : spec.observation_space.high) out->mutable_observation_space()->add_high(v);
+  ToProto(spec.observation_space, out->mutable_observation_space());
   out->set_num_actions(spec.num_actions());
+  if (spec.continuous_actions()) ToProto(spec.action_box, out->mutable_action_space());
   out->set_max_episode_steps(spec.max_episode_steps);
-  out->set_reward_threshold(spec.reward_threshold);
+  if (spec.has_reward_threshold) out->set_reward_threshold(spec.reward_threshold);
   for (const auto& n : spec.observation_names) out->add_observation_names(n);
   for (const auto& n : spec.action_names) out->add_action_names(n);
   for (const auto& n : spec.state_names) out->add_state_names(n);
@@ -42,6 +49,42 @@ void FillStep(const envs::Env& env, const std::vector<float>& obs, const envs::S
   out->set_terminated(r.terminated);
   out->set_truncated(r.truncated);
   out->set_elapsed_steps(env.elapsed_steps());
+}
+
+// Checks the request's action against `env`'s action space and steps with it. Request is
+// StepSessionRequest or StepFromStateRequest (the same `action_kind` oneof). A failed check leaves
+// `env` untouched. Core accepts infinite continuous actions (Gymnasium defines them); the service
+// refuses them since no client means one.
+template <typename Request>
+absl::StatusOr<envs::StepResult> CheckedStep(const Request& request, envs::Env& env,
+                                             std::span<float> obs) {
+  if (request.action_kind_case() == Request::kContinuousAction) {
+    const auto& values = request.continuous_action().values();
+    const std::span<const float> action(values.data(), values.size());
+    if (absl::Status s = env.ValidateAction(action); !s.ok()) {
+      return ForField("continuous_action", s);
+    }
+    for (size_t i = 0; i < action.size(); ++i) {
+      if (!std::isfinite(action[i])) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("continuous_action.values[", i, "] (", env.spec().action_names[i], ") is ",
+                         action[i], ": allowed finite float32 values (clipped to [",
+                         env.spec().action_box.low[i], ", ", env.spec().action_box.high[i], "])"));
+      }
+    }
+    return env.Step(action, obs);
+  }
+  if (env.continuous_actions()) {
+    const char* field =
+        request.action_kind_case() == Request::kAction ? "action" : "continuous_action";
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": ", env.spec().id, " has a Box action space: send continuous_action",
+                     " with ", env.action_dim(), " float value(s), not an action index"));
+  }
+  // Unset is action 0: a client built before the oneof sends nothing for it.
+  const int action = request.action();
+  if (absl::Status s = env.ValidateAction(action); !s.ok()) return ForField("action", s);
+  return env.Step(action, obs);
 }
 
 // Resets `env` as the request asks; fills state and observation.
@@ -79,8 +122,9 @@ grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext* conte
                                                       const xrl::v1::ListEnvironmentsRequest*,
                                                       xrl::v1::ListEnvironmentsResponse* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
-  for (const envs::EnvSpec& spec : envs::RegisteredEnvs())
-    ToProto(spec, response->add_environments());
+  for (const auto* list : {&envs::RegisteredEnvs(), &envs::ContinuousEnvs()}) {
+    for (const envs::EnvSpec& spec : *list) ToProto(spec, response->add_environments());
+  }
   return grpc::Status::OK;
 }
 
@@ -115,12 +159,10 @@ grpc::Status EnvironmentServiceImpl::StepSession(grpc::ServerContext* context,
                                                  xrl::v1::StepResponse* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   return ToGrpcStatus(sessions_->WithSession(request->session_id(), [&](envs::Env& env) {
-    if (absl::Status s = env.ValidateAction(request->action()); !s.ok()) {
-      return ForField("action", s);
-    }
     std::vector<float> obs(env.obs_dim());
-    const envs::StepResult r = env.Step(request->action(), obs);
-    FillStep(env, obs, r, response);
+    const absl::StatusOr<envs::StepResult> r = CheckedStep(*request, env, obs);
+    if (!r.ok()) return r.status();
+    FillStep(env, obs, *r, response);
     return absl::OkStatus();
   }));
 }
@@ -145,11 +187,9 @@ grpc::Status EnvironmentServiceImpl::StepFromState(grpc::ServerContext* context,
   if (absl::Status s = env.SetState(state, obs, request->already_terminated()); !s.ok()) {
     return ToGrpcStatus(ForField("state", s));
   }
-  if (absl::Status s = env.ValidateAction(request->action()); !s.ok()) {
-    return ToGrpcStatus(ForField("action", s));
-  }
-  const envs::StepResult r = env.Step(request->action(), obs);
-  FillStep(env, obs, r, response);
+  const absl::StatusOr<envs::StepResult> r = CheckedStep(*request, env, obs);
+  if (!r.ok()) return ToGrpcStatus(r.status());
+  FillStep(env, obs, *r, response);
   response->set_elapsed_steps(0);
   return grpc::Status::OK;
 }

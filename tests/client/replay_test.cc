@@ -6,6 +6,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "client/env_api.h"
@@ -16,8 +18,9 @@ namespace {
 using nlohmann::json;
 
 // An in-memory EnvApi over a toy environment, "Line-v0": the state is one number x, action 1
-// adds 1 and action 0 subtracts 1, the observation is float(x) / 2, every step rewards 1, and
-// |x| >= 3 terminates. A reset seed s starts at x = s % 2. Counts open sessions; can fail a step.
+// adds 1 and action 0 subtracts 1, a continuous action {v} adds v, the observation is float(x) / 2,
+// every step rewards 1, and |x| >= 3 terminates. A reset seed s starts at x = s % 2. Counts open
+// sessions; can fail a step.
 class FakeEnv final : public EnvApi {
  public:
   absl::StatusOr<v1::ResetSessionResponse> NewSession(const std::string& env_id,
@@ -39,7 +42,8 @@ class FakeEnv final : public EnvApi {
     return r;
   }
 
-  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id, int action) override {
+  absl::StatusOr<v1::StepResponse> Step(const std::string& session_id,
+                                        const EnvAction& action) override {
     auto it = sessions_.find(session_id);
     if (it == sessions_.end()) return absl::NotFoundError("no session " + session_id);
     if (steps_taken_++ == fail_at_step_) return absl::InternalError("the server broke");
@@ -52,7 +56,8 @@ class FakeEnv final : public EnvApi {
   }
 
   absl::StatusOr<v1::StepResponse> StepFromState(const std::string& env_id,
-                                                 std::span<const double> state, int action,
+                                                 std::span<const double> state,
+                                                 const EnvAction& action,
                                                  bool already_terminated) override {
     if (env_id != "Line-v0") return absl::NotFoundError("unknown environment " + env_id);
     if (state.size() != 1) return absl::InvalidArgumentError("state needs 1 value");
@@ -68,8 +73,12 @@ class FakeEnv final : public EnvApi {
   void FailStep(int n) { fail_at_step_ = n; }
 
  private:
-  static v1::StepResponse Advance(double& x, int action) {
-    x += action == 1 ? 1.0 : -1.0;
+  static v1::StepResponse Advance(double& x, const EnvAction& action) {
+    if (const int* index = std::get_if<int>(&action)) {
+      x += *index == 1 ? 1.0 : -1.0;
+    } else {
+      x += static_cast<double>(std::get<std::vector<float>>(action).at(0));
+    }
     v1::StepResponse r;
     r.add_state(x);
     r.add_observation(static_cast<float>(x / 2));
@@ -154,6 +163,27 @@ TEST(ReplayTest, EpisodeFromItsSeedMatchesAndClosesTheSession) {
   EXPECT_EQ(line["steps"][1]["term"], true);
 }
 
+TEST(ReplayTest, ContinuousActionsReachTheServerAsFloatsAndAreEchoed) {
+  FakeEnv env;
+  // From x = 1: +0.25 then -3.5 (x = -2.25), float32 values written as their exact doubles.
+  json record = RightEpisode();
+  record["steps"] = json::parse(R"([
+      {"a": [0.25], "s_next": [1.25], "obs": [0.625], "term": false},
+      {"a": [-3.5], "s_next": [-2.25], "obs": [-1.125], "term": false}])");
+  for (const char* key : {"length", "return", "terminated", "truncated"}) record.erase(key);
+  absl::StatusOr<ReplayOutcome> out = ReplayRecord(env, record);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->first_divergence, "");
+  const json line = json::parse(out->output_line);
+  EXPECT_EQ(line["steps"][0]["a"], json::parse("[0.25]"));
+  EXPECT_EQ(line["steps"][1]["a"], json::parse("[-3.5]"));
+  absl::StatusOr<ReplayOutcome> transition = ReplayRecord(
+      env, json::parse(R"({"env_id": "Line-v0", "s": [0.0], "a": [0.5], "s_next": [0.5]})"));
+  ASSERT_TRUE(transition.ok()) << transition.status();
+  EXPECT_EQ(transition->fields_checked, 1);
+  EXPECT_EQ(transition->first_divergence, "");
+}
+
 TEST(ReplayTest, EpisodeWithoutASeedStartsFromItsInitialState) {
   FakeEnv env;
   json record = RightEpisode();
@@ -207,6 +237,7 @@ TEST(ReplayTest, MalformedRecordsNameTheField) {
       {R"({"env_id": "Line-v0", "s": [0.0, "x"], "a": 0})", "'s'"},
       {R"({"env_id": "Line-v0", "s": [0.0]})", "'a'"},
       {R"({"env_id": "Line-v0", "s": [0.0], "a": 0.5})", "'a'"},
+      {R"({"env_id": "Line-v0", "s": [0.0], "a": [0.5, "x"]})", "'a'"},
       {R"({"env_id": "Line-v0", "s": [0.0], "a": 0, "already_terminated": 1})",
        "already_terminated"},
       {R"({"kind": "movie", "env_id": "Line-v0"})", "kind"},

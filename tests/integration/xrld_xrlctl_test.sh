@@ -45,9 +45,13 @@ expect_in "$work/out" "Pole Angular Velocity" "envs list names"
 expect_rc 0 "envs list json" -- ctl -o json envs list
 expect_in "$work/out" '"action_names":["Push cart to the left","Push cart to the right"]' "json names"
 expect_in "$work/out" '"reward_threshold":-110.0' "json threshold"
+expect_in "$work/out" '"action_names":["Torque"]' "json continuous action names"
+expect_in "$work/out" '"action_space":{"dtype":"float32","low":[-2.0],"high":[2.0]}' "json Box action space"
+expect_in "$work/out" '"id":"Pendulum-v1","observation_low":[-1.0,-1.0,-8.0]' "json Pendulum observation bounds"
+expect_in "$work/out" '"reward_threshold":null' "json Pendulum has no threshold"
 
 # env reset with a seed gives Gymnasium's initial state (golden episode 0 uses reset_seed 1000).
-for env in CartPole-v1 MountainCar-v0 Acrobot-v1; do
+for env in CartPole-v1 MountainCar-v0 Acrobot-v1 Pendulum-v1 MountainCarContinuous-v0; do
   expect_rc 0 "env reset $env" -- ctl -o json env reset "$env" --seed 1000
   want=$(head -n 1 "$DATA/golden/$env.jsonl" | grep -o '"initial_state":\[[^]]*\]' | sed 's/initial_state/state/')
   expect_in "$work/out" "$want" "env reset $env state equals golden initial_state"
@@ -55,10 +59,9 @@ done
 expect_rc 0 "env reset from state" -- ctl -o json env reset MountainCar-v0 --state=-0.5,0.01
 expect_in "$work/out" '"state":[-0.5,0.01]' "explicit state echoed"
 
-# Replay every golden file of the environments xrld serves (the paper's three; the continuous ones
-# are exact in core_envs_test, and reach the service and `env replay` with float actions later);
-# the output compares equal to the golden values.
-for f in "$DATA"/golden/{CartPole-v1,MountainCar-v0,Acrobot-v1}*.jsonl; do
+# Replay every golden file (all five environments; the continuous ones with float actions); the
+# output compares equal to the golden values.
+for f in "$DATA"/golden/*.jsonl; do
   name=$(basename "$f")
   expect_rc 0 "replay $name" -- ctl env replay "$f" --out "$work/replayed-$name"
   expect_in "$work/err" " 0 differ" "replay $name summary"
@@ -92,6 +95,13 @@ echo '{"kind":"transition","env_id":"CartPole-v1","s":[0,0,0,0],"a":7}' >"$work/
 expect_rc 1 "bad action" -- ctl env replay "$work/action.jsonl"
 expect_in "$work/err" "INVALID_ARGUMENT: action" "bad action status"
 expect_in "$work/err" "allowed 0..1" "bad action range"
+echo '{"kind":"transition","env_id":"Pendulum-v1","s":[0,0],"a":1}' >"$work/kind.jsonl"
+expect_rc 1 "discrete action for a Box env" -- ctl env replay "$work/kind.jsonl"
+expect_in "$work/err" "INVALID_ARGUMENT: action: Pendulum-v1 has a Box action space" "wrong action kind"
+echo '{"kind":"transition","env_id":"MountainCarContinuous-v0","s":[-0.5,0],"a":[0.5,0.5]}' \
+  >"$work/length.jsonl"
+expect_rc 1 "wrong-length continuous action" -- ctl env replay "$work/length.jsonl"
+expect_in "$work/err" "INVALID_ARGUMENT: continuous_action: action has 2 values" "wrong action length"
 echo '{"kind":"transition","env_id":"Acrobot-v1","s":[0,0],"a":0}' >"$work/state.jsonl"
 expect_rc 1 "bad state length" -- ctl env replay "$work/state.jsonl"
 expect_in "$work/err" "needs 4" "bad state length message"

@@ -4,12 +4,19 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "client/env_client.h"
 #include "core/envs/registry.h"
 #include "server/status_mapping.h"
 
 namespace xrl::server {
 namespace {
+
+using client::EnvAction;
 
 class EnvironmentServiceTest : public ::testing::Test {
  protected:
@@ -40,13 +47,112 @@ class EnvironmentServiceTest : public ::testing::Test {
 TEST_F(EnvironmentServiceTest, ListsSpecsWithNames) {
   auto list = client_->ListEnvironments();
   ASSERT_TRUE(list.ok()) << list.status();
-  ASSERT_EQ(list->environments_size(), 3);
+  ASSERT_EQ(list->environments_size(), 5);
   const auto& acrobot = list->environments(2);
   EXPECT_EQ(acrobot.id(), "Acrobot-v1");
   EXPECT_EQ(acrobot.observation_names_size(), 6);
   EXPECT_EQ(acrobot.action_names_size(), 3);
   EXPECT_EQ(acrobot.observation_space().high_size(), 6);
   EXPECT_EQ(acrobot.reward_threshold(), -100.0);
+  EXPECT_FALSE(acrobot.has_action_space());
+}
+
+TEST_F(EnvironmentServiceTest, ListsBoxActionSpacesOfTheContinuousEnvironments) {
+  auto list = client_->ListEnvironments();
+  ASSERT_TRUE(list.ok()) << list.status();
+  ASSERT_EQ(list->environments_size(), 5);
+  const auto& pendulum = list->environments(3);
+  EXPECT_EQ(pendulum.id(), "Pendulum-v1");
+  EXPECT_EQ(pendulum.num_actions(), 0);
+  ASSERT_TRUE(pendulum.has_action_space());
+  EXPECT_EQ(std::vector<double>(pendulum.action_space().low().begin(),
+                                pendulum.action_space().low().end()),
+            std::vector<double>{-2.0});
+  EXPECT_EQ(std::vector<double>(pendulum.action_space().high().begin(),
+                                pendulum.action_space().high().end()),
+            std::vector<double>{2.0});
+  ASSERT_EQ(pendulum.action_names_size(), 1);
+  EXPECT_EQ(pendulum.action_names(0), "Torque");
+  EXPECT_EQ(pendulum.observation_names(2), "Angular velocity");
+  EXPECT_FALSE(pendulum.has_reward_threshold());  // Gymnasium registers none
+  EXPECT_EQ(pendulum.max_episode_steps(), 200);
+  const auto& car = list->environments(4);
+  EXPECT_EQ(car.id(), "MountainCarContinuous-v0");
+  ASSERT_EQ(car.action_space().low_size(), 1);
+  EXPECT_EQ(car.action_space().low(0), -1.0);
+  EXPECT_EQ(car.action_space().high(0), 1.0);
+  EXPECT_EQ(car.action_names(0), "Force");
+  EXPECT_TRUE(car.has_reward_threshold());
+  EXPECT_EQ(car.reward_threshold(), 90.0);
+  EXPECT_EQ(car.max_episode_steps(), 999);
+}
+
+TEST_F(EnvironmentServiceTest, ContinuousSessionStepsMatchTheLibraryAndTruncate) {
+  auto session = client_->NewSession("Pendulum-v1", 1003, {});
+  ASSERT_TRUE(session.ok()) << session.status();
+  auto local = *envs::MakeEnv("Pendulum-v1");
+  std::vector<float> obs(3);
+  local->Reset(1003, obs);
+  for (int t = 1; t <= 200; ++t) {
+    // Torques inside and outside the bounds (the dynamics clip them).
+    const std::vector<float> torque = {static_cast<float>(t % 7) - 3.0f};
+    auto step = client_->Step(session->session_id(), torque);
+    ASSERT_TRUE(step.ok()) << step.status();
+    const envs::StepResult r = local->Step(torque, obs);
+    ASSERT_EQ(std::vector<double>(step->state().begin(), step->state().end()), local->GetState());
+    ASSERT_EQ(std::vector<float>(step->observation().begin(), step->observation().end()), obs);
+    ASSERT_EQ(step->reward(), r.reward);
+    ASSERT_EQ(step->truncated(), r.truncated);
+  }
+  auto last = client_->Step(session->session_id(), std::vector<float>{0.0f});
+  ASSERT_TRUE(last.ok());
+  EXPECT_EQ(last->elapsed_steps(), 201);
+  const std::vector<double> state = {-0.5, 0.01};
+  auto from_state =
+      client_->StepFromState("MountainCarContinuous-v0", state, std::vector<float>{0.75f}, false);
+  ASSERT_TRUE(from_state.ok()) << from_state.status();
+  auto car = *envs::MakeEnv("MountainCarContinuous-v0");
+  std::vector<float> car_obs(2);
+  ASSERT_TRUE(car->SetState(state, car_obs).ok());
+  const envs::StepResult r = car->Step(std::vector<float>{0.75f}, car_obs);
+  EXPECT_EQ(std::vector<double>(from_state->state().begin(), from_state->state().end()),
+            car->GetState());
+  EXPECT_EQ(from_state->reward(), r.reward);
+}
+
+TEST_F(EnvironmentServiceTest, ActionsOfTheWrongKindOrShapeNameTheField) {
+  auto pendulum = client_->NewSession("Pendulum-v1", 0, {});
+  ASSERT_TRUE(pendulum.ok());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<std::pair<EnvAction, std::string>> cases = {
+      {EnvAction(1), "action: Pendulum-v1 has a Box action space"},
+      {EnvAction(std::vector<float>{nan}), "continuous_action: action[0] (Torque) is NaN"},
+      {EnvAction(std::vector<float>{-inf}), "continuous_action.values[0] (Torque) is -inf"},
+      {EnvAction(std::vector<float>{0.5f, 0.5f}), "continuous_action: action has 2 values"},
+      {EnvAction(std::vector<float>{}), "continuous_action: action has 0 values"},
+  };
+  for (const auto& [action, message] : cases) {
+    auto step = client_->Step(pendulum->session_id(), action);
+    EXPECT_EQ(step.status().code(), absl::StatusCode::kInvalidArgument) << message;
+    EXPECT_NE(step.status().message().find(message), std::string::npos) << step.status();
+  }
+  // None of the refused steps moved the session.
+  EXPECT_EQ(client_->Step(pendulum->session_id(), std::vector<float>{0.0f})->elapsed_steps(), 1);
+  const std::vector<double> state = {0.5, 0.0};
+  auto inf_from_state =
+      client_->StepFromState("Pendulum-v1", state, std::vector<float>{inf}, false);
+  EXPECT_EQ(inf_from_state.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(inf_from_state.status().message().find("continuous_action.values[0]"),
+            std::string::npos);
+  auto cartpole = client_->NewSession("CartPole-v1", 0, {});
+  ASSERT_TRUE(cartpole.ok());
+  auto floats_for_discrete = client_->Step(cartpole->session_id(), std::vector<float>{1.0f});
+  EXPECT_EQ(floats_for_discrete.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(floats_for_discrete.status().message().find(
+                "continuous_action: CartPole-v1 has discrete actions 0..1"),
+            std::string::npos)
+      << floats_for_discrete.status();
 }
 
 TEST_F(EnvironmentServiceTest, SessionStepsMatchTheLibraryAndTruncate) {

@@ -110,7 +110,9 @@ def results_frame(pipeline):
     client = pipeline._client if isinstance(pipeline, Job) else (
         pipeline[0]._client if isinstance(pipeline, (list, tuple)) and pipeline else None)
     if client is not None:
-        thresholds = {e.id: e.reward_threshold for e in client.envs()}
+        # Pendulum-v1 has no threshold (the field is absent): NaN, so it is never "solved".
+        thresholds = {e.id: e.reward_threshold if e.HasField("reward_threshold") else float("nan")
+                      for e in client.envs()}
         frame["reward_threshold"] = frame["env_id"].map(thresholds).astype("float64")
         frame["solved"] = frame["mean_return"] >= frame["reward_threshold"]
     return frame
