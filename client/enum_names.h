@@ -14,7 +14,7 @@ namespace xrl::client {
 
 // "QUEUED", "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED" (the proto names); "UNSPECIFIED".
 std::string StateName(v1::JobState state);
-// "tree", "logreg"; "-" for STUDENT_UNSPECIFIED or an unknown value.
+// "tree", "logreg", "linear"; "-" for STUDENT_UNSPECIFIED or an unknown value.
 std::string StudentName(v1::Student student);
 // "bc", "dagger", "viper", "tune"; "-" for METHOD_UNSPECIFIED (a teacher) or an unknown value.
 std::string MethodName(v1::Method method);

@@ -10,23 +10,30 @@
 namespace xrl::client {
 namespace {
 
-void PrintTree(const v1::TreeExplanation& tree, std::ostream& out) {
+// `regression`: the leaf holds the mean action per component, not class counts.
+void PrintTree(const v1::TreeExplanation& tree, bool regression, std::ostream& out) {
   out << "path of tests (tree):\n";
   for (const v1::PathStep& step : tree.path()) {
     out << "  because " << step.text() << "   (node " << step.node() << ")\n";
   }
   std::vector<std::string> counts;
   for (double v : tree.leaf_value()) counts.push_back(Number(v));
-  out << "  leaf node " << tree.leaf_node() << ": " << tree.leaf_samples()
-      << " training samples, class counts " << absl::StrJoin(counts, ", ") << "\n";
+  out << "  leaf node " << tree.leaf_node() << ": " << tree.leaf_samples() << " training samples, "
+      << (regression ? "mean action " : "class counts ") << absl::StrJoin(counts, ", ") << "\n";
 }
 
-void PrintLinear(const v1::LinearExplanation& linear, std::ostream& out) {
-  out << "contributions (logistic regression, " << (linear.standardized() ? "standardised" : "raw")
-      << " features, logit units):\n";
+// `regression`: a linear student's rows give action components in the action's units.
+void PrintLinear(const v1::LinearExplanation& linear, bool regression, std::ostream& out) {
+  if (regression) {
+    out << "contributions (linear student, raw features, action units, before clipping):\n";
+  } else {
+    out << "contributions (logistic regression, "
+        << (linear.standardized() ? "standardised" : "raw") << " features, logit units):\n";
+  }
   TablePrinter table({"ACTION", "FEATURE", "CONTRIBUTION"});
   for (const v1::ClassContribution& c : linear.contributions()) {
-    table.AddRow({absl::StrCat(c.action(), " ", c.action_name()), "logit", Number(c.logit())});
+    table.AddRow({regression ? c.action_name() : absl::StrCat(c.action(), " ", c.action_name()),
+                  regression ? "value" : "logit", Number(c.logit())});
     table.AddRow({"", "intercept", Number(c.intercept())});
     for (const v1::FeatureContribution& f : c.features()) {
       table.AddRow({"", f.name(), Number(f.contribution())});
@@ -37,6 +44,7 @@ void PrintLinear(const v1::LinearExplanation& linear, std::ostream& out) {
 
 void PrintTeacher(const v1::TeacherExplanation& teacher, std::ostream& out) {
   out << "value estimate (critic): " << Number(teacher.value()) << "\n";
+  if (teacher.sensitivity().empty()) return;  // Gaussian teachers report the value only
   out << "sensitivities (d log p(action) / d feature):\n";
   TablePrinter table({"FEATURE", "D LOG PROB"});
   for (const v1::FeatureSensitivity& s : teacher.sensitivity()) {
@@ -69,9 +77,15 @@ void PrintCounterfactuals(const v1::Explanation& e, std::ostream& out) {
 }  // namespace
 
 void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
+  // Continuous actions carry their values; action_name is then "Torque = 1.73".
+  const bool continuous = e.action_values_size() > 0;
   const double p =
       e.action() >= 0 && e.action() < e.probabilities_size() ? e.probabilities(e.action()) : -1.0;
-  out << "action: " << e.action() << " (" << e.action_name() << ")";
+  if (continuous) {
+    out << "action: " << e.action_name();
+  } else {
+    out << "action: " << e.action() << " (" << e.action_name() << ")";
+  }
   if (p >= 0) out << ", probability " << Number(p);
   out << "\n";
   std::vector<std::string> obs;
@@ -81,10 +95,13 @@ void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
   out << "observation (" << e.env_id() << "): " << absl::StrJoin(obs, ", ") << "\n";
   switch (e.model_case()) {
     case v1::Explanation::kTree:
-      PrintTree(e.tree(), out);
+      PrintTree(e.tree(), continuous, out);
       break;
     case v1::Explanation::kLogreg:
-      PrintLinear(e.logreg(), out);
+      PrintLinear(e.logreg(), /*regression=*/false, out);
+      break;
+    case v1::Explanation::kLinear:
+      PrintLinear(e.linear(), /*regression=*/true, out);
       break;
     case v1::Explanation::kTeacher:
       PrintTeacher(e.teacher(), out);

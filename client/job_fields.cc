@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -81,7 +83,12 @@ std::string Importances(const google::protobuf::RepeatedField<double>& importanc
 void AddDistillResult(const v1::DistillResult& r, FieldRows& rows) {
   rows.emplace_back("student", StudentName(r.student()));
   rows.emplace_back("method", MethodName(r.method()));
-  rows.emplace_back("train_accuracy", Number(r.train_accuracy()));
+  if (r.has_train_mae()) {  // a continuous-action student: distances, not agreement
+    rows.emplace_back("train_mae", Number(r.train_mae()));
+    rows.emplace_back("train_r_squared", Number(r.train_r_squared()));
+  } else {
+    rows.emplace_back("train_accuracy", Number(r.train_accuracy()));
+  }
   rows.emplace_back("fit_seconds", Number(r.fit_seconds()));
   std::map<int, std::string> names;
   if (r.has_tree()) {
@@ -97,6 +104,15 @@ void AddDistillResult(const v1::DistillResult& r, FieldRows& rows) {
     rows.emplace_back("iterations", absl::StrCat(r.logreg().iterations()));
     for (int i = 0; i < r.logreg().feature_names_size(); ++i) {
       names[i] = r.logreg().feature_names(i);
+    }
+  } else if (r.has_linear()) {
+    rows.emplace_back("alpha", Number(r.linear().alpha()));
+    for (const v1::LinearRow& row : r.linear().rows()) {
+      std::vector<std::string> terms = {Number(row.intercept())};
+      for (int j = 0; j < row.weights_size() && j < r.linear().feature_names_size(); ++j) {
+        terms.push_back(absl::StrCat(Number(row.weights(j)), " * ", r.linear().feature_names(j)));
+      }
+      rows.emplace_back(row.action_name(), absl::StrJoin(terms, " + "));
     }
   }
   rows.emplace_back("feature_importances", Importances(r.feature_importances(), names));
@@ -121,6 +137,10 @@ void AddEvaluateResult(const v1::EvaluateResult& r, FieldRows& rows) {
   rows.emplace_back("solved", absl::StrCat(r.solved() ? "yes" : "no", " (threshold ",
                                            Number(r.reward_threshold()), ")"));
   if (r.has_fidelity()) rows.emplace_back("fidelity", Number(r.fidelity()));
+  if (r.has_action_mae()) {
+    rows.emplace_back("action_mae", Number(r.action_mae()));
+    rows.emplace_back("action_r_squared", Number(r.action_r_squared()));
+  }
 }
 
 void AddDatasetResult(const v1::DatasetResult& r, FieldRows& rows) {

@@ -48,11 +48,12 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
     for (const google::protobuf::FieldDescriptor* field : set) {
       if (field->number() != v1::DistillSpec::kTreeFieldNumber &&
           field->number() != v1::DistillSpec::kLogregFieldNumber &&
+          field->number() != v1::DistillSpec::kLinearFieldNumber &&
           field->number() != v1::DistillSpec::kDaggerFieldNumber &&
           field->number() != v1::DistillSpec::kTuneFieldNumber) {
         return absl::InvalidArgumentError(
             absl::StrCat("--options ", flags.options_file, ": ", field->name(),
-                         ": not an option (allowed: tree, logreg, dagger, tune)"));
+                         ": not an option (allowed: tree, logreg, linear, dagger, tune)"));
       }
     }
   }

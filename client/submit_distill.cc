@@ -29,7 +29,10 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
   CLI::App* distill = submit.add_subcommand("distill", "Fit a student to a dataset");
   distill->add_option("--dataset", args->flags.dataset, "Id of a collect or upload job")
       ->required();
-  distill->add_option("--student", args->flags.student, "tree or logreg")
+  distill
+      ->add_option(
+          "--student", args->flags.student,
+          "tree or logreg; for continuous-action datasets tree (a regression tree) or linear")
       ->required()
       ->check(CLI::IsMember(StudentNames()));
   distill

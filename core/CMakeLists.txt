@@ -22,6 +22,7 @@ add_library(xrl_core STATIC
   eval/evaluate_continuous.cc
   eval/fidelity.cc
   explain/counterfactual.cc
+  explain/continuous_explanation.cc
   explain/decision_explanation.cc
   explain/regression_tree_export.cc
   explain/regions.cc

@@ -4,9 +4,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
+#include "core/explain/continuous_explanation.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
+#include "core/explain/regression_tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/export/c_export.h"
 #include "core/export/student_export.h"
@@ -22,6 +24,28 @@ absl::StatusOr<JobRecord> ArtifactServiceImpl::SucceededJob(
     const std::string& id, std::initializer_list<const char*> kinds) const {
   return jobs::Reference([this](const std::string& ref) { return jobs_->Get(ref, false); }, "id",
                          id, kinds);
+}
+
+grpc::Status ArtifactServiceImpl::UploadContinuous(const std::string& env_id,
+                                                   const std::string& csv, xrl::v1::Job* response) {
+  absl::StatusOr<data::ContinuousDataset> d = data::ParseContinuousCsv(csv, env_id);
+  if (!d.ok()) return ToGrpcStatus(d.status());
+  xrl::v1::JobSpec spec;
+  spec.mutable_upload()->set_env_id(env_id);
+  spec.mutable_upload()->set_bytes(static_cast<int64_t>(csv.size()));
+  absl::StatusOr<JobRecord> job =
+      jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<JobOutput> {
+        JobOutput out;
+        out.artifact = data::ContinuousDatasetToJson(*d).dump();
+        xrl::v1::DatasetResult* r = out.result.mutable_upload();
+        r->set_dataset(id);
+        r->set_rows(d->size());
+        r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
+        return out;
+      });
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  ToProto(*job, /*full=*/true, response);
+  return grpc::Status::OK;
 }
 
 grpc::Status ArtifactServiceImpl::UploadDataset(
@@ -42,6 +66,7 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
     csv += chunk.data();
   }
   if (env_id.empty()) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
+  if (jobs::IsContinuousEnv(env_id)) return UploadContinuous(env_id, csv, response);
   absl::StatusOr<data::Dataset> d = data::ParseCsv(csv, env_id);
   if (!d.ok()) return ToGrpcStatus(d.status());
   xrl::v1::JobSpec spec;
@@ -93,6 +118,35 @@ grpc::Status ExportModel(const JobRecord& job, const nlohmann::json& artifact,
 
 }  // namespace
 
+grpc::Status ArtifactServiceImpl::RegressionRules(const JobRecord& job, const std::string& format,
+                                                  xrl::v1::GetRulesResponse* response) const {
+  const xrl::v1::Student student = job.spec.distill().student();
+  if (student != xrl::v1::STUDENT_TREE) {
+    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
+        "id: job ", job.id, " distilled a ", StudentName(student),
+        " student, which has no rules (only trees do; its coefficients are in the job's result)")));
+  }
+  if (format != "json" && format != "text" && format != "dot") {
+    return ToGrpcStatus(absl::FailedPreconditionError(
+        absl::StrCat("format: '", format, "' exports discrete-action students only; job ", job.id,
+                     "'s regression tree has json, text and dot")));
+  }
+  absl::StatusOr<nlohmann::json> artifact = artifacts_->Read(job.id);
+  if (!artifact.ok()) return ToGrpcStatus(artifact.status());
+  absl::StatusOr<students::RegressionTree> tree = students::RegressionTree::FromJson(*artifact);
+  if (!tree.ok()) {
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat(
+        "artifact of job ", job.id, " is not a valid regression tree: ", tree.status().message())));
+  }
+  response->set_format(format);
+  if (format == "json") response->set_content(explain::RegressionTreeRulesJson(*tree).dump(2));
+  if (format == "text") {
+    response->set_content(explain::RegressionTreeRulesText(*tree, 6, /*action_names=*/true));
+  }
+  if (format == "dot") response->set_content(explain::RegressionTreeDot(*tree));
+  return grpc::Status::OK;
+}
+
 grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
                                            const xrl::v1::GetRulesRequest* request,
                                            xrl::v1::GetRulesResponse* response) {
@@ -116,6 +170,9 @@ grpc::Status ArtifactServiceImpl::GetRules(grpc::ServerContext* context,
   absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"distill"});
   if (!job.ok()) return ToGrpcStatus(job.status());
   const xrl::v1::Student student = job->spec.distill().student();
+  if (jobs::IsContinuousEnv(job->spec.distill().env_id())) {
+    return RegressionRules(*job, format, response);
+  }
   if (rules && student != xrl::v1::STUDENT_TREE) {
     return ToGrpcStatus(absl::FailedPreconditionError(
         absl::StrCat("id: job ", request->id(), " distilled a ", StudentName(student),
@@ -147,6 +204,22 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"train", "distill"});
   if (!job.ok()) return ToGrpcStatus(job.status());
+  const std::string& env_id =
+      job->kind == "train" ? job->spec.train().env_id() : job->spec.distill().env_id();
+  if (jobs::IsContinuousEnv(env_id)) {
+    // Continuous actions: the action value and the path or contributions; no counterfactuals.
+    absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
+        jobs::LoadContinuousPolicy(*artifacts_, job->id);
+    if (!policy.ok()) return ToGrpcStatus(policy.status());
+    const std::vector<float> obs(request->observation().begin(), request->observation().end());
+    absl::StatusOr<explain::ContinuousDecisionExplanation> explanation =
+        explain::ExplainContinuousDecision(**policy, obs);
+    if (!explanation.ok()) {
+      return ToGrpcStatus(jobs::Prefixed("observation", explanation.status()));
+    }
+    *response->mutable_explanation() = ToProto(*explanation);
+    return grpc::Status::OK;
+  }
   absl::StatusOr<std::unique_ptr<rl::Policy>> policy = jobs::LoadPolicy(*artifacts_, job->id);
   if (!policy.ok()) return ToGrpcStatus(policy.status());
   const std::vector<float> obs(request->observation().begin(), request->observation().end());

@@ -4,6 +4,8 @@
 #ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
 #define XRL_SERVER_ARTIFACT_SERVICE_H_
 
+#include <string>
+
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/job_manager.h"
@@ -39,6 +41,13 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
   // naming "id" otherwise).
   absl::StatusOr<JobRecord> SucceededJob(const std::string& id,
                                          std::initializer_list<const char*> kinds) const;
+  // GetRules for a distill job of a continuous-action environment: a regression tree's rules in
+  // json, text or dot; FAILED_PRECONDITION for other students and formats.
+  grpc::Status RegressionRules(const JobRecord& job, const std::string& format,
+                               xrl::v1::GetRulesResponse* response) const;
+  // UploadDataset's end for a continuous-action environment: float actions.
+  grpc::Status UploadContinuous(const std::string& env_id, const std::string& csv,
+                                xrl::v1::Job* response);
 
   JobManager* jobs_;
   const ArtifactStore* artifacts_;

@@ -1,6 +1,7 @@
 #include "server/proto_convert.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "core/envs/registry.h"
 
 namespace xrl::server {
@@ -106,6 +107,31 @@ v1::PpoOverrides ToProto(const rl::PpoConfig& c) {
   p.set_eval_episodes(c.eval_episodes);
   p.set_eval_seed(c.eval_seed);
   return p;
+}
+
+void ApplyOverrides(const v1::PpoOverrides& p, rl::GaussianPpoConfig* c) {
+  ApplyOverrides(p, &c->ppo);
+  if (p.has_log_std_init()) c->log_std_init = p.log_std_init();
+  if (p.has_use_sde()) c->use_sde = p.use_sde();
+  if (p.has_sde_sample_freq()) c->sde_sample_freq = p.sde_sample_freq();
+  if (p.has_ortho_init()) c->ortho_init = p.ortho_init();
+}
+
+v1::PpoOverrides ToProto(const rl::GaussianPpoConfig& c) {
+  v1::PpoOverrides p = ToProto(c.ppo);
+  p.set_log_std_init(c.log_std_init);
+  p.set_use_sde(c.use_sde);
+  p.set_sde_sample_freq(c.sde_sample_freq);
+  p.set_ortho_init(c.ortho_init);
+  return p;
+}
+
+std::string FirstGaussianOverride(const v1::PpoOverrides& p) {
+  if (p.has_log_std_init()) return "log_std_init";
+  if (p.has_use_sde()) return "use_sde";
+  if (p.has_sde_sample_freq()) return "sde_sample_freq";
+  if (p.has_ortho_init()) return "ortho_init";
+  return "";
 }
 
 students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOptions o) {
@@ -280,6 +306,93 @@ v1::TreeModel ToProto(const students::DecisionTree& tree) {
   return p;
 }
 
+v1::TreeModel ToProto(const students::RegressionTree& tree) {
+  const Names names = NamesOf(tree.env_id());
+  const std::string action_names = absl::StrJoin(names.actions, ", ");
+  v1::TreeModel p;
+  p.set_env_id(tree.env_id());
+  p.set_criterion("squared_error");
+  p.set_depth(tree.depth());
+  p.set_n_leaves(tree.num_leaves());
+  for (const students::TreeNode& n : tree.nodes()) {
+    v1::TreeNode* out = p.add_nodes();
+    out->set_feature(n.feature);
+    out->set_feature_name(n.is_leaf() ? "" : names.Feature(n.feature));
+    out->set_threshold(n.threshold);
+    out->set_left(n.left);
+    out->set_right(n.right);
+    out->set_samples(n.samples);
+    out->set_weighted_samples(n.weighted_samples);
+    out->set_impurity(n.impurity);
+    for (double v : n.value) out->add_value(v);
+    out->set_action(0);
+    out->set_action_name(action_names);
+  }
+  return p;
+}
+
+v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double alpha) {
+  const Names names = NamesOf(model.env_id());
+  v1::LinearRegressionModel p;
+  p.set_env_id(model.env_id());
+  for (const std::string& f : names.features) p.add_feature_names(f);
+  for (int k = 0; k < model.action_dim(); ++k) {
+    v1::LinearRow* row = p.add_rows();
+    row->set_action(k);
+    row->set_action_name(names.Action(k));
+    for (int j = 0; j < model.obs_dim(); ++j) {
+      row->add_weights(model.coef()[static_cast<size_t>(k) * model.obs_dim() + j]);
+    }
+    row->set_intercept(model.intercept()[k]);
+  }
+  p.set_alpha(alpha);
+  return p;
+}
+
+v1::TreeOptions ToProto(const students::RegressionCartOptions& o) {
+  v1::TreeOptions p;
+  p.set_max_depth(o.max_depth);
+  p.set_min_samples_split(o.min_samples_split);
+  p.set_min_samples_leaf(o.min_samples_leaf);
+  p.set_criterion("squared_error");
+  p.set_merge_same_action_leaves(false);
+  return p;
+}
+
+students::RegressionCartOptions RegressionCartOptionsFrom(const v1::TreeOptions& p,
+                                                          students::RegressionCartOptions o) {
+  if (p.has_max_depth()) o.max_depth = p.max_depth();
+  if (p.has_min_samples_split()) o.min_samples_split = p.min_samples_split();
+  if (p.has_min_samples_leaf()) o.min_samples_leaf = p.min_samples_leaf();
+  return o;
+}
+
+students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
+                                                    students::LinearRegressionOptions o) {
+  if (p.has_alpha()) o.alpha = p.alpha();
+  return o;
+}
+
+v1::LinearOptions ToProto(const students::LinearRegressionOptions& o) {
+  v1::LinearOptions p;
+  p.set_alpha(o.alpha);
+  return p;
+}
+
+v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r) {
+  v1::DaggerRound p;
+  p.set_iteration(r.iteration);
+  p.set_beta(r.beta);
+  p.set_rows(r.rows);
+  p.set_teacher_share(r.teacher_share);
+  p.set_eval_mean_return(r.eval_mean_return);
+  p.set_eval_std_return(r.eval_std_return);
+  p.set_train_accuracy(0.0);
+  p.set_mean_weight(1.0);
+  p.set_train_r_squared(r.train_r_squared);
+  return p;
+}
+
 absl::StatusOr<students::DecisionTree> TreeFromProto(const v1::TreeModel& p) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(p.env_id());
   if (!spec.ok()) return spec.status();
@@ -330,49 +443,80 @@ v1::LogisticModel ToProto(const students::LogisticRegression& m) {
   return p;
 }
 
-v1::Explanation ToProto(const explain::DecisionExplanation& e) {
-  v1::Explanation p;
-  p.set_env_id(e.env_id);
-  for (const explain::FeatureValue& f : e.observation) {
-    v1::FeatureValue* out = p.add_observation();
+namespace {
+
+void AddPath(const explain::TreeDecision& t, v1::TreeExplanation* tree) {
+  for (const explain::PathStep& s : t.path) {
+    v1::PathStep* out = tree->add_path();
+    out->set_node(s.node);
+    out->set_feature(s.feature);
+    out->set_name(s.name);
+    out->set_value(s.value);
+    out->set_threshold(s.threshold);
+    out->set_op(s.went_left ? "<=" : ">");
+    out->set_text(s.text);
+  }
+  tree->set_leaf_node(t.leaf_node);
+  tree->set_leaf_samples(t.leaf_samples);
+  for (double v : t.leaf_value) tree->add_leaf_value(v);
+}
+
+void AddContributions(const explain::LinearDecision& l, v1::LinearExplanation* linear) {
+  linear->set_standardized(l.standardized);
+  for (const explain::ClassContribution& c : l.contributions) {
+    v1::ClassContribution* out = linear->add_contributions();
+    out->set_action(c.action);
+    out->set_action_name(c.action_name);
+    out->set_logit(c.logit);
+    out->set_intercept(c.intercept);
+    for (const explain::FeatureContribution& f : c.features) {
+      v1::FeatureContribution* fc = out->add_features();
+      fc->set_feature(f.feature);
+      fc->set_name(f.name);
+      fc->set_contribution(f.contribution);
+    }
+  }
+}
+
+void AddObservation(const std::vector<explain::FeatureValue>& observation, v1::Explanation* p) {
+  for (const explain::FeatureValue& f : observation) {
+    v1::FeatureValue* out = p->add_observation();
     out->set_feature(f.feature);
     out->set_name(f.name);
     out->set_value(f.value);
   }
+}
+
+}  // namespace
+
+v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
+  v1::Explanation p;
+  p.set_env_id(e.env_id);
+  AddObservation(e.observation, &p);
+  p.set_action(0);
+  p.set_action_name(e.text);
+  for (double v : e.action) p.add_action_values(v);
+  if (e.tree.has_value()) {
+    AddPath(*e.tree, p.mutable_tree());
+  } else if (e.linear.has_value()) {
+    AddContributions(*e.linear, p.mutable_linear());
+  } else if (e.value.has_value()) {
+    p.mutable_teacher()->set_value(*e.value);
+  }
+  return p;
+}
+
+v1::Explanation ToProto(const explain::DecisionExplanation& e) {
+  v1::Explanation p;
+  p.set_env_id(e.env_id);
+  AddObservation(e.observation, &p);
   p.set_action(e.action);
   p.set_action_name(e.action_name);
   for (double v : e.probabilities) p.add_probabilities(v);
   if (e.tree.has_value()) {
-    v1::TreeExplanation* tree = p.mutable_tree();
-    for (const explain::PathStep& s : e.tree->path) {
-      v1::PathStep* out = tree->add_path();
-      out->set_node(s.node);
-      out->set_feature(s.feature);
-      out->set_name(s.name);
-      out->set_value(s.value);
-      out->set_threshold(s.threshold);
-      out->set_op(s.went_left ? "<=" : ">");
-      out->set_text(s.text);
-    }
-    tree->set_leaf_node(e.tree->leaf_node);
-    tree->set_leaf_samples(e.tree->leaf_samples);
-    for (double v : e.tree->leaf_value) tree->add_leaf_value(v);
+    AddPath(*e.tree, p.mutable_tree());
   } else if (e.logreg.has_value()) {
-    v1::LinearExplanation* linear = p.mutable_logreg();
-    linear->set_standardized(e.logreg->standardized);
-    for (const explain::ClassContribution& c : e.logreg->contributions) {
-      v1::ClassContribution* out = linear->add_contributions();
-      out->set_action(c.action);
-      out->set_action_name(c.action_name);
-      out->set_logit(c.logit);
-      out->set_intercept(c.intercept);
-      for (const explain::FeatureContribution& f : c.features) {
-        v1::FeatureContribution* fc = out->add_features();
-        fc->set_feature(f.feature);
-        fc->set_name(f.name);
-        fc->set_contribution(f.contribution);
-      }
-    }
+    AddContributions(*e.logreg, p.mutable_logreg());
   } else if (e.teacher.has_value()) {
     v1::TeacherExplanation* teacher = p.mutable_teacher();
     teacher->set_value(e.teacher->value);

@@ -8,16 +8,22 @@
 #include <string>
 
 #include "core/eval/evaluate.h"
+#include "core/explain/continuous_explanation.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
+#include "core/imitation/continuous_dagger.h"
 #include "core/imitation/dagger.h"
 #include "core/report/report_input.h"
+#include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/ppo_config.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/students/cart.h"
 #include "core/students/decision_tree.h"
+#include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/regression_cart.h"
+#include "core/students/regression_tree.h"
 #include "core/tune/tune_tree.h"
 #include "server/job.h"
 #include "xrl/v1/artifacts.pb.h"
@@ -31,7 +37,14 @@ std::string StudentName(v1::Student student);
 
 void ApplyOverrides(const v1::PpoOverrides& overrides, rl::PpoConfig* config);
 // Every hyperparameter of `config` except env_id, total_timesteps and seed (TrainSpec's own).
+// The Gaussian-only fields stay unset.
 v1::PpoOverrides ToProto(const rl::PpoConfig& config);
+// Gaussian PPO: the shared fields into config->ppo, the Gaussian-only ones into *config.
+void ApplyOverrides(const v1::PpoOverrides& overrides, rl::GaussianPpoConfig* config);
+// As ToProto(config.ppo), plus every Gaussian-only field.
+v1::PpoOverrides ToProto(const rl::GaussianPpoConfig& config);
+// The name of the first Gaussian-only field set in `overrides` ("log_std_init", ...), or "".
+std::string FirstGaussianOverride(const v1::PpoOverrides& overrides);
 
 students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOptions base = {});
 v1::TreeOptions ToProto(const students::CartOptions& o);
@@ -55,7 +68,23 @@ v1::TreeModel ToProto(const students::DecisionTree& tree);
 // The tree back from its summary (names are not needed); DATA_LOSS for a malformed one.
 absl::StatusOr<students::DecisionTree> TreeFromProto(const v1::TreeModel& p);
 v1::LogisticModel ToProto(const students::LogisticRegression& model);
+// Regression trees: criterion "squared_error", node values the mean actions, action_name the
+// action components' names.
+v1::TreeModel ToProto(const students::RegressionTree& tree);
+// `alpha`: the L2 penalty of the fit (the model does not keep it).
+v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double alpha);
+// The regression-tree options as TreeOptions (criterion "squared_error") and back; the
+// classification-only fields are the caller's to refuse.
+v1::TreeOptions ToProto(const students::RegressionCartOptions& o);
+students::RegressionCartOptions RegressionCartOptionsFrom(
+    const v1::TreeOptions& p, students::RegressionCartOptions base = {});
+students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
+                                                    students::LinearRegressionOptions base = {});
+v1::LinearOptions ToProto(const students::LinearRegressionOptions& o);
+// train_accuracy 0 and mean_weight 1 (VIPER is not offered for continuous actions).
+v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r);
 v1::Explanation ToProto(const explain::DecisionExplanation& e);
+v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e);
 // Adds the counterfactuals (per feature, nearest, the scale) to an explanation.
 void AddCounterfactuals(const explain::Counterfactuals& c, v1::Explanation* out);
 v1::LeafRegion ToProto(const explain::Region& r);

@@ -12,15 +12,13 @@
 #include "core/students/logistic_regression.h"
 
 namespace xrl::explain {
-namespace {
 
-TreeDecision TreePart(const students::DecisionTree& tree, const envs::EnvSpec& spec,
-                      std::span<const float> obs) {
+TreeDecision TreePathDecision(std::span<const students::TreeNode> tree, std::span<const int> nodes,
+                              const envs::EnvSpec& spec, std::span<const float> obs) {
   TreeDecision out;
-  const std::vector<int> nodes = tree.Path(obs);
   // Invariant: nodes.back() is the leaf; every earlier entry is a split.
   for (size_t k = 0; k + 1 < nodes.size(); ++k) {
-    const students::TreeNode& n = tree.nodes()[nodes[k]];
+    const students::TreeNode& n = tree[nodes[k]];
     PathStep step;
     step.node = nodes[k];
     step.feature = n.feature;
@@ -32,11 +30,18 @@ TreeDecision TreePart(const students::DecisionTree& tree, const envs::EnvSpec& s
                                 step.went_left ? "<=" : ">", step.threshold);
     out.path.push_back(std::move(step));
   }
-  const students::TreeNode& leaf = tree.nodes()[nodes.back()];
+  const students::TreeNode& leaf = tree[nodes.back()];
   out.leaf_node = nodes.back();
   out.leaf_samples = leaf.samples;
   out.leaf_value = leaf.value;
   return out;
+}
+
+namespace {
+
+TreeDecision TreePart(const students::DecisionTree& tree, const envs::EnvSpec& spec,
+                      std::span<const float> obs) {
+  return TreePathDecision(tree.nodes(), tree.Path(obs), spec, obs);
 }
 
 LinearDecision LogRegPart(const students::LogisticRegression& model, const envs::EnvSpec& spec,

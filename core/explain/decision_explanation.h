@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/envs/env_spec.h"
 #include "core/rl/policy.h"
+#include "core/students/decision_tree.h"
 
 namespace xrl::explain {
 
@@ -82,6 +84,12 @@ struct DecisionExplanation {
   std::optional<LinearDecision> logreg;
   std::optional<TeacherDecision> teacher;
 };
+
+// The path part of a tree's explanation: `nodes` are the node indices from the root to the leaf
+// (DecisionTree::Path / RegressionTree::Path of `obs`), `tree` the tree's nodes. The leaf's value
+// is copied as stored (class counts, or a regression leaf's mean action).
+TreeDecision TreePathDecision(std::span<const students::TreeNode> tree, std::span<const int> nodes,
+                              const envs::EnvSpec& spec, std::span<const float> obs);
 
 // InvalidArgumentError if `obs` has the wrong length or a non-finite value.
 absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,

@@ -4,6 +4,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
+#include "core/envs/registry.h"
+#include "core/students/continuous_policy_file.h"
 #include "core/students/policy_file.h"
 
 namespace xrl::server::jobs {
@@ -81,6 +83,38 @@ absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const 
         absl::StrCat("artifact of job ", id, " is not a valid dataset: ", d.status().message()));
   }
   return d;
+}
+
+absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
+    const ArtifactStore& artifacts, const std::string& id) {
+  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
+  if (!saved.ok()) return saved.status();
+  absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
+      students::ContinuousPolicyFromJson(*saved);
+  if (!policy.ok()) {
+    return absl::DataLossError(
+        absl::StrCat("artifact of job ", id,
+                     " is not a valid continuous-action policy: ", policy.status().message()));
+  }
+  return policy;
+}
+
+absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStore& artifacts,
+                                                              const std::string& id) {
+  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
+  if (!saved.ok()) return saved.status();
+  absl::StatusOr<data::ContinuousDataset> d = data::ContinuousDatasetFromJson(*saved);
+  if (!d.ok()) {
+    return absl::DataLossError(
+        absl::StrCat("artifact of job ", id,
+                     " is not a valid continuous-action dataset: ", d.status().message()));
+  }
+  return d;
+}
+
+bool IsContinuousEnv(const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+  return spec.ok() && (*spec)->continuous_actions();
 }
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {

@@ -9,7 +9,9 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
+#include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
 #include "server/artifact_store.h"
 #include "server/job_kind.h"
@@ -36,6 +38,16 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
                                                        const std::string& id);
 absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const std::string& id);
+// The same for jobs of a continuous-action environment (Gaussian PPO teachers, regression
+// students, float-action datasets).
+absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
+    const ArtifactStore& artifacts, const std::string& id);
+absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStore& artifacts,
+                                                              const std::string& id);
+
+// True when `env_id` is a registered environment with a Box action space. Unknown ids are false:
+// callers then take the discrete path, whose own checks name the unknown id as before.
+bool IsContinuousEnv(const std::string& env_id);
 
 double SecondsSince(std::chrono::steady_clock::time_point start);
 

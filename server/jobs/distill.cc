@@ -1,11 +1,13 @@
 // Distill jobs: an interpretable student (CART tree or logistic regression) fitted to a dataset by
-// behaviour cloning, or through DAgger / VIPER rounds that ask the dataset's teacher.
+// behaviour cloning, or through DAgger / VIPER rounds that ask the dataset's teacher. Datasets of
+// continuous-action environments go to continuous_distill.cc.
 #include <chrono>
 
 #include "core/eval/fidelity.h"
 #include "core/explain/counterfactual.h"
 #include "core/imitation/dagger.h"
 #include "server/jobs/common.h"
+#include "server/jobs/continuous_distill.h"
 #include "server/jobs/job_kinds.h"
 #include "server/proto_convert.h"
 
@@ -16,8 +18,9 @@ absl::Status FieldError(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
 }
 
-// Fills `out.dagger` for a dagger/viper spec: defaults from the collect job (so round 0 is its
-// dataset exactly) and the teacher's discount.
+}  // namespace
+
+// Defaults from the collect job, so that round 0 is its dataset exactly.
 absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
                             const JobLookup& lookup, ValidatedSpec& out) {
   const std::string method = MethodName(in.method());
@@ -42,6 +45,14 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   return absl::OkStatus();
 }
 
+namespace {
+
+// The environment of a SUCCEEDED collect or upload job.
+const std::string& DatasetEnv(const JobRecord& dataset) {
+  return dataset.kind == "collect" ? dataset.spec.collect().env_id()
+                                   : dataset.spec.upload().env_id();
+}
+
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
   const v1::DistillSpec& in = spec.distill();
   absl::StatusOr<JobRecord> dataset =
@@ -58,6 +69,10 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     return FieldError("distill.dagger.q_estimator",
                       absl::StrCat("unknown value ", in.dagger().q_estimator()));
   }
+  if (IsContinuousEnv(DatasetEnv(*dataset))) {
+    return ValidateContinuousDistill(in, *dataset, lookup);
+  }
+  if (in.has_linear()) return FieldError("distill.linear", "only for a STUDENT_LINEAR student");
   ValidatedSpec out;
   v1::DistillSpec* d = out.spec.mutable_distill();
   d->set_dataset(in.dataset());
@@ -76,6 +91,10 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
       return FieldPath("distill.logreg", s,
                        [](const std::string& f) { return f == "C" ? std::string("c") : f; });
     *d->mutable_logreg() = ToProto(logreg);
+  } else if (in.student() == v1::STUDENT_LINEAR) {
+    return FieldError("distill.student",
+                      "STUDENT_LINEAR is for continuous-action datasets; this one is " +
+                          DatasetEnv(*dataset) + "'s (STUDENT_TREE or STUDENT_LOGREG)");
   } else {
     return FieldError("distill.student", "required: STUDENT_TREE or STUDENT_LOGREG");
   }
@@ -225,6 +244,9 @@ JobKind DistillKind(const ArtifactStore* artifacts) {
   return {.name = "distill",
           .validate = Validate,
           .run = [artifacts](const JobRecord& job, JobContext& ctx) {
+            if (IsContinuousEnv(job.spec.distill().env_id())) {
+              return RunContinuousDistill(*artifacts, job, ctx);
+            }
             return Distillation(*artifacts, job, ctx).Run();
           }};
 }

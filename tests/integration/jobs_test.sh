@@ -158,6 +158,24 @@ printf 'obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,x,0,1\n' >"$work/bad.csv"
 ctl datasets upload "$work/bad.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "CSV line 3, column 3" "$work/err"' "bad CSV names line and column"
 
+# A continuous-action upload (float actions): a regression tree whose R^2 on the data is
+# scikit-learn's (0.407032 at depth 3, reference/sklearn_regression_reference.json; the service
+# scores the float32, clipped actions, hence the margin), its rules with leaf values, an explanation
+# with the action value, and the students a continuous dataset does not take.
+ctl -o json datasets upload "$DATA/reference/Pendulum-v1_controller_10k.csv" --env Pendulum-v1 \
+  >"$work/cupload.json"
+cupload=$(json "$work/cupload.json" "d['id']")
+check '[[ "$(json "$work/cupload.json" "int(d[\"response\"][\"upload\"][\"rows\"])")" == 10000 ]]' "continuous upload rows"
+ctl -o json submit distill --dataset "$cupload" --student tree --max-depth 3 --wait >"$work/cref.json"
+check '[[ "$(json "$work/cref.json" "abs(d[\"response\"][\"distill\"][\"train_r_squared\"] - 0.407032031132901) < 1e-4")" == True ]]' "regression tree R^2 is scikit-learn's"
+ctree=$(json "$work/cref.json" "d['id']")
+ctl rules get "$ctree" --format text >"$work/crules.txt"
+check 'grep -q "|--- Torque = " "$work/crules.txt"' "regression rules show leaf values"
+ctl -o json explain "$ctree" --obs 1,0,0 >"$work/cexplain.json"
+check '[[ "$(json "$work/cexplain.json" "len(d[\"action_values\"]), d[\"action_name\"].startswith(\"Torque = \")")" == "1 True" ]]' "explain gives the action value"
+ctl submit distill --dataset "$cupload" --student logreg >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "distill.student" "$work/err"' "logreg refused for a continuous dataset"
+
 # PPO overrides from a file, read as xrl.v1.PpoOverrides: the stored spec has them, and the
 # preset's value for every key the file leaves out.
 printf '{"n_steps": 64, "hidden": [16]}\n' >"$work/ppo.json"

@@ -6,10 +6,13 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 #include <optional>
 
 #include "core/rl/ppo_config.h"
+#include "server/artifact_service.h"
+#include "server/auth.h"
 #include "server/proto_convert.h"
 #include "tests/server/job_test_fixture.h"
 
@@ -616,6 +619,221 @@ TEST_F(JobKindsTest, ARunningTrainingStopsWhenCancelled) {
   EXPECT_EQ(done.state, v1::CANCELLED);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
   EXPECT_FALSE(artifacts_->ReadBytes(job->id).ok());  // no artifact for a cancelled job
+}
+
+TEST_F(JobKindsTest, TrainOfAContinuousEnvironmentFillsTheGaussianPreset) {
+  const ValidatedSpec v = Valid(TrainSpec(3, 0, "Pendulum-v1"));
+  const v1::TrainSpec& train = v.spec.train();
+  EXPECT_EQ(train.timesteps(), 100000);
+  const v1::PpoOverrides& c = train.config();
+  EXPECT_EQ(c.num_envs(), 4);
+  EXPECT_EQ(c.n_steps(), 1024);
+  EXPECT_EQ(c.gamma(), 0.9);
+  ASSERT_TRUE(c.has_use_sde());
+  EXPECT_TRUE(c.use_sde());
+  EXPECT_EQ(c.sde_sample_freq(), 4);
+  EXPECT_EQ(c.log_std_init(), 0.0);
+  EXPECT_TRUE(c.ortho_init());
+  const ValidatedSpec car = Valid(TrainSpec(3, 0, "MountainCarContinuous-v0"));
+  EXPECT_EQ(car.spec.train().config().log_std_init(), -3.29);
+  EXPECT_FALSE(car.spec.train().config().ortho_init());
+  EXPECT_EQ(car.spec.train().config().eval_interval(), 1000);
+  // The discrete path stores no Gaussian field.
+  const v1::PpoOverrides& discrete = Valid(TrainSpec(3)).spec.train().config();
+  EXPECT_FALSE(discrete.has_use_sde() || discrete.has_log_std_init() ||
+               discrete.has_sde_sample_freq() || discrete.has_ortho_init());
+}
+
+TEST_F(JobKindsTest, GaussianFieldsAreCheckedAndRefusedForDiscreteEnvironments) {
+  v1::JobSpec sde_for_discrete = TrainSpec(1);
+  sde_for_discrete.mutable_train()->mutable_config()->set_use_sde(true);
+  ExpectRefused(Refusal(sde_for_discrete), absl::StatusCode::kInvalidArgument,
+                {"train.config.use_sde", "continuous-action", "CartPole-v1"});
+  v1::JobSpec bad_freq = TrainSpec(1, 0, "Pendulum-v1");
+  bad_freq.mutable_train()->mutable_config()->set_sde_sample_freq(0);
+  ExpectRefused(Refusal(bad_freq), absl::StatusCode::kInvalidArgument,
+                {"train.config.sde_sample_freq = 0", "-1 or 1..1000000"});
+  v1::JobSpec bad_std = TrainSpec(1, 0, "MountainCarContinuous-v0");
+  bad_std.mutable_train()->mutable_config()->set_log_std_init(5.0);
+  ExpectRefused(Refusal(bad_std), absl::StatusCode::kInvalidArgument,
+                {"train.config.log_std_init = 5", "[-20, 2]"});
+}
+
+// A Pendulum-v1 chain on tiny budgets: a Gaussian teacher of 128 steps, 300 collected rows,
+// a depth-2 regression tree, a ridge student, a 2-round DAgger tree, evaluations of 2 episodes.
+struct ContinuousChain {
+  JobRecord train, collect, tree, linear, dagger, eval_tree, eval_teacher;
+};
+
+class ContinuousJobsTest : public JobKindsTest {
+ protected:
+  ContinuousChain RunChain() {
+    ContinuousChain c;
+    v1::JobSpec train = TrainSpec(7, 128, "Pendulum-v1");
+    v1::PpoOverrides* config = train.mutable_train()->mutable_config();
+    config->set_num_envs(2);
+    config->set_n_steps(64);
+    config->set_n_epochs(2);
+    c.train = Run(train);
+    c.collect = Run(Collect(c.train.id, 300));
+    v1::JobSpec tree = Distill(c.collect.id, v1::STUDENT_TREE);
+    tree.mutable_distill()->mutable_tree()->set_max_depth(2);
+    c.tree = Run(tree);
+    v1::JobSpec linear = Distill(c.collect.id, v1::STUDENT_LINEAR);
+    linear.mutable_distill()->mutable_linear()->set_alpha(0.5);
+    c.linear = Run(linear);
+    v1::JobSpec dagger = Distill(c.collect.id, v1::STUDENT_TREE, v1::METHOD_DAGGER);
+    dagger.mutable_distill()->mutable_tree()->set_max_depth(2);
+    dagger.mutable_distill()->mutable_dagger()->set_iterations(2);
+    dagger.mutable_distill()->mutable_dagger()->set_steps_per_iteration(100);
+    dagger.mutable_distill()->mutable_dagger()->set_eval_episodes(1);
+    c.dagger = Run(dagger);
+    c.eval_tree = Run(Evaluate(c.tree.id, 2));
+    c.eval_teacher = Run(Evaluate(c.train.id, 2));
+    return c;
+  }
+};
+
+TEST_F(ContinuousJobsTest, TrainCollectDistillEvaluate) {
+  const ContinuousChain c = RunChain();
+  const v1::TrainResult& train = c.train.result.train();
+  EXPECT_EQ(train.env_id(), "Pendulum-v1");
+  EXPECT_EQ(train.timesteps(), 128);
+  EXPECT_EQ(train.curve_size(), 1);  // one rollout of 2 x 64 steps
+
+  const v1::DatasetResult& data = c.collect.result.collect();
+  EXPECT_EQ(data.rows(), 300);
+  EXPECT_EQ(data.episodes(), 2);  // Pendulum-v1 episodes are 200 steps
+  EXPECT_EQ(data.class_counts_size(), 0);
+
+  const v1::DistillResult& tree = c.tree.result.distill();
+  ASSERT_TRUE(tree.has_tree());
+  EXPECT_EQ(tree.tree().criterion(), "squared_error");
+  EXPECT_LE(tree.tree().n_leaves(), 4);
+  EXPECT_EQ(tree.tree().nodes(0).feature_name().empty(), tree.tree().n_leaves() == 1);
+  EXPECT_EQ(tree.tree().nodes(0).value_size(), 1);  // one action component
+  EXPECT_EQ(tree.tree().nodes(0).action_name(), "Torque");
+  EXPECT_EQ(tree.train_accuracy(), 0.0);
+  ASSERT_TRUE(tree.has_train_mae() && tree.has_train_r_squared());
+  EXPECT_GE(tree.train_mae(), 0.0);
+  EXPECT_LE(tree.train_mae(), 4.0);  // torques lie in [-2, 2]
+  EXPECT_LE(tree.train_r_squared(), 1.0);
+  EXPECT_EQ(tree.feature_importances_size(), 3);
+  EXPECT_EQ(tree.feature_std_size(), 3);
+  EXPECT_EQ(c.tree.spec.distill().tree().criterion(), "squared_error");
+
+  const v1::DistillResult& linear = c.linear.result.distill();
+  ASSERT_TRUE(linear.has_linear());
+  ASSERT_EQ(linear.linear().rows_size(), 1);
+  EXPECT_EQ(linear.linear().rows(0).weights_size(), 3);
+  EXPECT_EQ(linear.linear().rows(0).action_name(), "Torque");
+  EXPECT_EQ(linear.linear().alpha(), 0.5);
+  EXPECT_EQ(linear.linear().feature_names(2), "Angular velocity");
+
+  const v1::DistillResult& dagger = c.dagger.result.distill();
+  ASSERT_EQ(dagger.rounds_size(), 2);
+  EXPECT_EQ(dagger.rounds(0).rows(), 100);
+  EXPECT_EQ(dagger.rounds(1).rows(), 200);
+  EXPECT_TRUE(dagger.rounds(1).has_train_r_squared());
+  EXPECT_EQ(dagger.aggregated_rows(), 200);
+
+  const v1::EvaluateResult& eval_tree = c.eval_tree.result.evaluate();
+  EXPECT_EQ(eval_tree.episodes(), 2);
+  EXPECT_EQ(eval_tree.lengths(0), 200);
+  EXPECT_LE(eval_tree.max_return(), 0.0);  // Pendulum-v1 rewards are never positive
+  EXPECT_FALSE(eval_tree.solved());        // no threshold
+  EXPECT_FALSE(eval_tree.has_fidelity());
+  ASSERT_TRUE(eval_tree.has_action_mae() && eval_tree.has_action_r_squared());
+  EXPECT_GE(eval_tree.action_mae(), 0.0);
+  EXPECT_LE(eval_tree.action_mae(), 4.0);
+  EXPECT_EQ(c.eval_tree.spec.evaluate().teacher(), c.train.id);
+  const v1::EvaluateResult& eval_teacher = c.eval_teacher.result.evaluate();
+  EXPECT_FALSE(eval_teacher.has_action_mae());
+  EXPECT_EQ(eval_teacher.lengths(1), 200);
+
+  // Rules and explanations of the students (the handlers called directly; auth is disabled).
+  TokenAuth auth;
+  ArtifactServiceImpl service(&manager(), artifacts_.get(), &auth);
+  v1::GetRulesRequest rules;
+  rules.set_id(c.tree.id);
+  rules.set_format("text");
+  v1::GetRulesResponse text;
+  ASSERT_TRUE(service.GetRules(nullptr, &rules, &text).ok());
+  EXPECT_THAT(text.content(), HasSubstr("Torque = "));
+  rules.set_format("dot");
+  v1::GetRulesResponse dot;
+  ASSERT_TRUE(service.GetRules(nullptr, &rules, &dot).ok());
+  EXPECT_THAT(dot.content(), HasSubstr("digraph"));
+  rules.set_format("onnx");
+  v1::GetRulesResponse onnx;
+  EXPECT_EQ(service.GetRules(nullptr, &rules, &onnx).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  rules.set_id(c.linear.id);
+  rules.set_format("json");
+  EXPECT_EQ(service.GetRules(nullptr, &rules, &onnx).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+
+  v1::ExplainRequest explain;
+  explain.set_id(c.tree.id);
+  for (float v : {0.5f, -0.5f, 1.0f}) explain.add_observation(v);
+  v1::ExplainResponse why;
+  ASSERT_TRUE(service.Explain(nullptr, &explain, &why).ok());
+  const v1::Explanation& e = why.explanation();
+  ASSERT_EQ(e.action_values_size(), 1);
+  EXPECT_GE(e.action_values(0), -2.0);
+  EXPECT_LE(e.action_values(0), 2.0);
+  EXPECT_THAT(e.action_name(), HasSubstr("Torque = "));
+  ASSERT_TRUE(e.has_tree());
+  EXPECT_EQ(e.tree().path_size(), tree.tree().depth());
+  ASSERT_EQ(e.tree().leaf_value_size(), 1);
+  // Inside the box the action is the leaf's mean, rounded to float32.
+  if (std::abs(e.tree().leaf_value(0)) <= 2.0) {
+    EXPECT_EQ(e.action_values(0), static_cast<float>(e.tree().leaf_value(0)));
+  }
+  explain.set_id(c.linear.id);
+  ASSERT_TRUE(service.Explain(nullptr, &explain, &why).ok());
+  ASSERT_TRUE(why.explanation().has_linear());
+  const v1::ClassContribution& torque = why.explanation().linear().contributions(0);
+  double sum = torque.intercept();
+  for (const v1::FeatureContribution& f : torque.features()) sum += f.contribution();
+  EXPECT_NEAR(sum, torque.logit(), 1e-12);
+  explain.add_observation(0.0f);  // 4 values for a 3-feature environment
+  EXPECT_EQ(service.Explain(nullptr, &explain, &why).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ContinuousJobsTest, StudentChoicesThatDoNotFitAreRefused) {
+  v1::JobSpec train = TrainSpec(7, 128, "Pendulum-v1");
+  const JobRecord teacher = AddSucceeded(train);
+  const JobRecord dataset = AddSucceeded(Collect(teacher.id, 100));
+  ExpectRefused(Refusal(Distill(dataset.id, v1::STUDENT_LOGREG)),
+                absl::StatusCode::kInvalidArgument, {"distill.student", "STUDENT_LINEAR"});
+  ExpectRefused(Refusal(Distill(dataset.id, v1::STUDENT_TREE, v1::METHOD_VIPER)),
+                absl::StatusCode::kInvalidArgument, {"distill.method", "viper"});
+  v1::JobSpec gini = Distill(dataset.id, v1::STUDENT_TREE);
+  gini.mutable_distill()->mutable_tree()->set_criterion("gini");
+  ExpectRefused(Refusal(gini), absl::StatusCode::kInvalidArgument,
+                {"distill.tree.criterion", "squared_error"});
+  v1::JobSpec deep = Distill(dataset.id, v1::STUDENT_TREE);
+  deep.mutable_distill()->mutable_tree()->set_max_depth(40);
+  ExpectRefused(Refusal(deep), absl::StatusCode::kInvalidArgument,
+                {"distill.tree.max_depth = 40", "1..32"});
+  v1::JobSpec negative = Distill(dataset.id, v1::STUDENT_LINEAR);
+  negative.mutable_distill()->mutable_linear()->set_alpha(-1.0);
+  ExpectRefused(Refusal(negative), absl::StatusCode::kInvalidArgument, {"distill.linear.alpha"});
+  AddReferences();  // a discrete collect job
+  ExpectRefused(Refusal(Distill(dataset_.id, v1::STUDENT_LINEAR)),
+                absl::StatusCode::kInvalidArgument,
+                {"distill.student", "STUDENT_LINEAR is for continuous-action datasets"});
+}
+
+TEST_F(ContinuousJobsTest, TheSameSeedGivesTheSameBits) {
+  const ContinuousChain a = RunChain();
+  const ContinuousChain b = RunChain();
+  EXPECT_EQ(*artifacts_->ReadBytes(a.train.id), *artifacts_->ReadBytes(b.train.id));
+  EXPECT_EQ(*artifacts_->ReadBytes(a.collect.id), *artifacts_->ReadBytes(b.collect.id));
+  EXPECT_EQ(*artifacts_->ReadBytes(a.dagger.id), *artifacts_->ReadBytes(b.dagger.id));
+  EXPECT_TRUE(SameResult(a.eval_tree.result, b.eval_tree.result));
 }
 
 }  // namespace

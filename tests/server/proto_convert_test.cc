@@ -89,8 +89,11 @@ TEST(ProtoConvertTest, PpoConfigToProtoSetsEveryField) {
   EXPECT_EQ(p.eval_interval(), 12345);
   EXPECT_EQ(p.eval_episodes(), 13);
   EXPECT_EQ(p.eval_seed(), 777u);
-  // A normalised spec: every optional field is present, even those equal to proto defaults.
+  // A normalised spec: every optional field is present, even those equal to proto defaults;
+  // the Gaussian-only ones (26 and up) are absent from a discrete configuration and present in a
+  // Gaussian one.
   const v1::PpoOverrides defaults = ToProto(rl::PpoConfig{});
+  const v1::PpoOverrides gaussian = ToProto(*rl::GaussianPpoPreset("Pendulum-v1"));
   const google::protobuf::Descriptor* d = v1::PpoOverrides::descriptor();
   const google::protobuf::Reflection* r = v1::PpoOverrides::GetReflection();
   for (int i = 0; i < d->field_count(); ++i) {
@@ -98,9 +101,23 @@ TEST(ProtoConvertTest, PpoConfigToProtoSetsEveryField) {
     if (f->is_repeated()) {
       EXPECT_GT(r->FieldSize(defaults, f), 0) << f->name();
     } else {
-      EXPECT_TRUE(r->HasField(defaults, f)) << f->name();
+      EXPECT_EQ(r->HasField(defaults, f), f->number() < 26) << f->name();
+      EXPECT_TRUE(r->HasField(gaussian, f)) << f->name();
     }
   }
+  EXPECT_EQ(FirstGaussianOverride(defaults), "");
+  EXPECT_EQ(FirstGaussianOverride(gaussian), "log_std_init");
+}
+
+TEST(ProtoConvertTest, GaussianOverridesOntoAnotherConfigGiveTheOriginal) {
+  const rl::GaussianPpoConfig original = *rl::GaussianPpoPreset("MountainCarContinuous-v0");
+  rl::GaussianPpoConfig other = *rl::GaussianPpoPreset("Pendulum-v1");
+  other.ppo.env_id = original.ppo.env_id;
+  other.ppo.total_timesteps = original.ppo.total_timesteps;
+  other.ppo.seed = original.ppo.seed;
+  ASSERT_NE(rl::ToJson(other), rl::ToJson(original));
+  ApplyOverrides(ToProto(original), &other);
+  EXPECT_EQ(rl::ToJson(other), rl::ToJson(original));
 }
 
 TEST(ProtoConvertTest, PpoOverridesOntoAnotherConfigGiveTheOriginal) {
