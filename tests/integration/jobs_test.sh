@@ -202,7 +202,7 @@ check '[[ $? -eq 1 ]] && grep -q "depth" "$work/err" && grep -q -- "--options" "
   "unknown key in --options: refused, naming it"
 
 # Listing: the basic view by default (no results, no progress figures), every page followed.
-jobs_so_far=$((12 + extra_jobs))  # with the tuned tree
+jobs_so_far=$((14 + extra_jobs))  # with the tuned tree and the continuous upload and its tree
 ctl -o json jobs list >"$work/list.json"
 check '[[ "$(json "$work/list.json" "len(d[\"jobs\"]), d[\"next_page_token\"]")" == "$jobs_so_far " ]]' "every job listed"
 check '[[ "$(json "$work/list.json" "d[\"jobs\"][0][\"id\"]")" == "$train" ]]' "submission order"
@@ -220,7 +220,7 @@ ctl -o json jobs list --page-size 2 >"$work/paged.json"
 check '[[ "$(json "$work/paged.json" "[j[\"id\"] for j in d[\"jobs\"]]")" == "$(json "$work/list.json" "[j[\"id\"] for j in d[\"jobs\"]]")" ]]' \
   "pages of 2 give the same $jobs_so_far jobs in the same order"
 ctl -o json jobs list --page-size 1000 --view full --kind distill >"$work/one.json"
-check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 6 ]]' "filter by kind"
+check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 7 ]]' "filter by kind"
 ctl jobs list --page-size 3 >"$work/list.txt"
 check '[[ $(grep -c "^j[0-9a-f]\{16\} " "$work/list.txt") -eq $jobs_so_far ]]' "table listing over pages of 3"
 check 'grep -q "^$train  *train  *SUCCEEDED  *100%  *CartPole-v1" "$work/list.txt"' "table row: id, kind, state, progress, env"
