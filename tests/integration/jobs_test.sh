@@ -163,6 +163,24 @@ ctl datasets upload "$work/huge.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "column 2: .1e300. is outside the float32 range" "$work/err"' \
   "a value beyond float32 is refused at upload"
 
+# A continuous-action upload (float actions): a regression tree whose R^2 on the data is
+# scikit-learn's (0.407032 at depth 3, reference/sklearn_regression_reference.json; the service
+# scores the float32, clipped actions, hence the margin), its rules with leaf values, an explanation
+# with the action value, and the students a continuous dataset does not take.
+ctl -o json datasets upload "$DATA/reference/Pendulum-v1_controller_10k.csv" --env Pendulum-v1 \
+  >"$work/cupload.json"
+cupload=$(json "$work/cupload.json" "d['id']")
+check '[[ "$(json "$work/cupload.json" "int(d[\"response\"][\"upload\"][\"rows\"])")" == 10000 ]]' "continuous upload rows"
+ctl -o json submit distill --dataset "$cupload" --student tree --max-depth 3 --wait >"$work/cref.json"
+check '[[ "$(json "$work/cref.json" "abs(d[\"response\"][\"distill\"][\"train_r_squared\"] - 0.407032031132901) < 1e-4")" == True ]]' "regression tree R^2 is scikit-learn's"
+ctree=$(json "$work/cref.json" "d['id']")
+ctl rules get "$ctree" --format text >"$work/crules.txt"
+check 'grep -q "|--- Torque = " "$work/crules.txt"' "regression rules show leaf values"
+ctl -o json explain "$ctree" --obs 1,0,0 >"$work/cexplain.json"
+check '[[ "$(json "$work/cexplain.json" "len(d[\"action_values\"]), d[\"action_name\"].startswith(\"Torque = \")")" == "1 True" ]]' "explain gives the action value"
+ctl submit distill --dataset "$cupload" --student logreg >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "distill.student" "$work/err"' "logreg refused for a continuous dataset"
+
 # PPO overrides from a file, read as xrl.v1.PpoOverrides: the stored spec has them, and the
 # preset's value for every key the file leaves out.
 printf '{"n_steps": 64, "hidden": [16]}\n' >"$work/ppo.json"
@@ -189,7 +207,7 @@ check '[[ $? -eq 1 ]] && grep -q "depth" "$work/err" && grep -q -- "--options" "
   "unknown key in --options: refused, naming it"
 
 # Listing: the basic view by default (no results, no progress figures), every page followed.
-jobs_so_far=$((12 + extra_jobs))  # with the tuned tree
+jobs_so_far=$((14 + extra_jobs))  # with the tuned tree and the continuous upload and its tree
 ctl -o json jobs list >"$work/list.json"
 check '[[ "$(json "$work/list.json" "len(d[\"jobs\"]), d[\"next_page_token\"]")" == "$jobs_so_far " ]]' "every job listed"
 check '[[ "$(json "$work/list.json" "d[\"jobs\"][0][\"id\"]")" == "$train" ]]' "submission order"
@@ -207,7 +225,7 @@ ctl -o json jobs list --page-size 2 >"$work/paged.json"
 check '[[ "$(json "$work/paged.json" "[j[\"id\"] for j in d[\"jobs\"]]")" == "$(json "$work/list.json" "[j[\"id\"] for j in d[\"jobs\"]]")" ]]' \
   "pages of 2 give the same $jobs_so_far jobs in the same order"
 ctl -o json jobs list --page-size 1000 --view full --kind distill >"$work/one.json"
-check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 6 ]]' "filter by kind"
+check '[[ "$(json "$work/one.json" "len(d[\"jobs\"])")" == 7 ]]' "filter by kind"
 ctl jobs list --page-size 3 >"$work/list.txt"
 check '[[ $(grep -c "^j[0-9a-f]\{16\} " "$work/list.txt") -eq $jobs_so_far ]]' "table listing over pages of 3"
 check 'grep -q "^$train  *train  *SUCCEEDED  *100%  *CartPole-v1" "$work/list.txt"' "table row: id, kind, state, progress, env"
