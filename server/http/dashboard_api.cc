@@ -168,8 +168,9 @@ HttpReply DashboardApi::ListJobs(const QueryParams& params) const {
   v1::ListJobsRequest request;
   const std::string kind = Get(params, "kind");
   if (!kind.empty() && kind != "train" && kind != "collect" && kind != "distill" &&
-      kind != "evaluate" && kind != "pipeline" && kind != "upload") {
-    return BadParam("kind", "must be train, collect, distill, evaluate, pipeline or upload");
+      kind != "evaluate" && kind != "pipeline" && kind != "upload" && kind != "import") {
+    return BadParam("kind",
+                    "must be train, collect, distill, evaluate, pipeline, upload or import");
   }
   request.set_kind(kind);
   if (const std::string state = Get(params, "state"); !state.empty()) {
