@@ -22,3 +22,5 @@ xrl_add_fuzzer(saved_json LIBS xrl_core)
 xrl_add_fuzzer(report_bundle LIBS xrl_client_lib)
 # Seeds are text-format JobSpecs (readable in review), encoded to bytes by protoc before the run.
 xrl_add_fuzzer(job_spec ENCODE xrl.v1.JobSpec LIBS xrl_server_lib)
+xrl_add_fuzzer(onnx_import LIBS xrl_export)
+xrl_add_fuzzer(replay_record LIBS xrl_client_lib)

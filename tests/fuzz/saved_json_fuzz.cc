@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
-#include <string_view>
 #include <vector>
 
+#include "absl/strings/string_view.h"
 #include "core/data/dataset_io.h"
 #include "core/imitation/dagger.h"
 #include "core/rl/gaussian_ppo_config.h"
@@ -45,7 +45,7 @@ void ApplyAndValidate(const nlohmann::json& j) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
-  const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
+  const absl::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   absl::StatusOr<nlohmann::json> j = xrl::util::ParseJson(text, "input");
   if (!j.ok()) return 0;
   namespace students = xrl::students;

@@ -644,7 +644,8 @@ TEST_F(JobKindsTest, TrainOfAContinuousEnvironmentFillsTheGaussianPreset) {
   EXPECT_FALSE(car.spec.train().config().ortho_init());
   EXPECT_EQ(car.spec.train().config().eval_interval(), 1000);
   // The discrete path stores no Gaussian field.
-  const v1::PpoOverrides& discrete = Valid(TrainSpec(3)).spec.train().config();
+  const ValidatedSpec discrete_spec = Valid(TrainSpec(3));
+  const v1::PpoOverrides& discrete = discrete_spec.spec.train().config();
   EXPECT_FALSE(discrete.has_use_sde() || discrete.has_log_std_init() ||
                discrete.has_sde_sample_freq() || discrete.has_ortho_init());
 }
