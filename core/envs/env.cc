@@ -75,6 +75,10 @@ absl::Status Env::ValidateAction(std::span<const float> action) const {
   return absl::OkStatus();
 }
 
+namespace {
+constexpr double kMaxStateMagnitude = 1e6;
+}  // namespace
+
 absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
                            bool already_terminated) {
   if (static_cast<int>(state.size()) != state_dim()) {
@@ -85,6 +89,13 @@ absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
     if (!std::isfinite(state[i])) {
       return absl::InvalidArgumentError(
           absl::StrCat("state[", i, "] (", spec_->state_names[i], ") is not a finite number"));
+    }
+    // Far beyond any state the dynamics reach; larger values overflow float32 observations or
+    // the next step's arithmetic (1e308 gave infinite observations and NaN states).
+    if (std::abs(state[i]) > kMaxStateMagnitude) {
+      return absl::InvalidArgumentError(absl::StrCat("state[", i, "] (", spec_->state_names[i],
+                                                     ") = ", state[i],
+                                                     " is out of range: allowed -1e6..1e6"));
     }
   }
   assert(static_cast<int>(obs.size()) == obs_dim());

@@ -60,9 +60,10 @@ class Env {
   // are accepted: Gymnasium's dynamics define them.
   absl::Status ValidateAction(std::span<const float> action) const;
 
-  // Sets the internal state (state_dim() finite values) as a reset would: the time-limit counter
-  // restarts at 0 and the "already terminated" memory is set to `already_terminated`. The
-  // generator is left alone. Writes the matching observation to `obs`.
+  // Sets the internal state (state_dim() finite values, each within -1e6..1e6: an error naming
+  // the value otherwise) as a reset would: the time-limit counter restarts at 0 and the "already
+  // terminated" memory is set to `already_terminated`. The generator is left alone. Writes the
+  // matching observation to `obs`.
   absl::Status SetState(std::span<const double> state, std::span<float> obs,
                         bool already_terminated = false);
 

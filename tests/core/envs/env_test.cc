@@ -164,6 +164,15 @@ TEST_P(EnvPropertyTest, SetStateRejectsWrongLengthAndNonFinite) {
   s = env->SetState(nan_state, obs);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find(env->spec().state_names.back()), std::string::npos) << s;
+  // Issue 15: 1e308 gave an infinite observation, and a step from it NaN states.
+  std::vector<double> huge(env->state_dim(), 0.0);
+  huge.front() = 1e308;
+  s = env->SetState(huge, obs);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("is out of range: allowed -1e6..1e6"), std::string::npos) << s;
+  huge.front() = -1e6;
+  EXPECT_TRUE(env->SetState(huge, obs).ok());
+  EXPECT_TRUE(env->SetState(kept, obs).ok());
   EXPECT_EQ(env->GetState(), kept);  // a rejected state changes nothing
 }
 
