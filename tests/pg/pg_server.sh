@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # A throw-away PostgreSQL 15 server for the tests: a fresh cluster in DIR, Unix socket only
-# (DIR/sock, no TCP), trust authentication, no fsync. Nothing is installed as a service and
+# (DIR/sock, no TCP), trust authentication, no fsync. Commits still wait for their WAL write
+# (synchronous_commit stays on), so `kill` (a server crash, not a machine crash) loses no
+# committed transaction, as with a production server. Nothing is installed as a service and
 # nothing outside DIR is touched.
 #   pg_server.sh start DIR   initdb (if needed) + start; prints the socket dir and the user
 #   pg_server.sh stop DIR    fast stop, then removes DIR
@@ -38,7 +40,7 @@ start() {
   fi
   "${as[@]}" "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
     -o "-c listen_addresses='' -c unix_socket_directories='$dir/sock' -c fsync=off \
--c synchronous_commit=off -c full_page_writes=off -c max_connections=200" start >/dev/null \
+-c full_page_writes=off -c max_connections=200" start >/dev/null \
     || { cat "$dir/server.log" >&2; exit 1; }
   echo "host=$dir/sock user=$user"
 }
