@@ -55,6 +55,7 @@ add_library(xrl_core STATIC
   rl/ppo_teacher.cc
   rl/ppo_trainer.cc
   rl/running_stats.cc
+  rl/train_checkpoint.cc
   students/cart.cc
   students/continuous_policy_file.cc
   students/decision_tree.cc
@@ -74,6 +75,7 @@ add_library(xrl_core STATIC
   tune/return_evaluator.cc
   tune/tune_tree.cc
   util/base64.cc
+  util/byte_codec.cc
   util/file_io.cc
   util/helper_thread.cc
   util/json_parse.cc

@@ -34,6 +34,7 @@ xrl_add_test(core_rl_test LABEL unit
     core/rl/ppo_loss_test.cc
     core/rl/ppo_trainer_test.cc
     core/rl/running_stats_test.cc
+    core/rl/train_checkpoint_test.cc
   LIBS xrl_core)
 
 xrl_add_test(core_students_test LABEL unit

@@ -112,4 +112,35 @@ std::vector<double> Env::GetState() const {
   return state;
 }
 
+EnvSnapshot Env::Save() const {
+  return {GetState(), rng_.RawState(), elapsed_steps_, max_episode_steps_, already_terminated_};
+}
+
+absl::Status Env::Restore(const EnvSnapshot& snapshot) {
+  if (static_cast<int>(snapshot.state.size()) != state_dim()) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: ",
+                                                   snapshot.state.size(), " state values, ",
+                                                   state_dim(), " expected"));
+  }
+  for (size_t i = 0; i < snapshot.state.size(); ++i) {
+    if (!std::isfinite(snapshot.state[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(spec_->id, " snapshot: state[", i, "] is not finite"));
+    }
+  }
+  const std::optional<random::Pcg64> rng = random::Pcg64::FromRawState(snapshot.rng);
+  if (!rng.has_value()) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: bad generator state"));
+  }
+  if (snapshot.elapsed_steps < 0 || snapshot.max_episode_steps < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: negative step counter"));
+  }
+  ReadState(snapshot.state);
+  rng_ = *rng;
+  elapsed_steps_ = snapshot.elapsed_steps;
+  max_episode_steps_ = snapshot.max_episode_steps;
+  already_terminated_ = snapshot.already_terminated;
+  return absl::OkStatus();
+}
+
 }  // namespace xrl::envs

@@ -2,6 +2,7 @@
 #ifndef XRL_CORE_ENVS_ENV_H_
 #define XRL_CORE_ENVS_ENV_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -20,6 +21,16 @@ struct StepResult {
   double reward = 0.0;
   bool terminated = false;
   bool truncated = false;
+};
+
+// Everything an environment's future depends on (what Clone copies), as plain values: for
+// training checkpoints that must resume bit for bit.
+struct EnvSnapshot {
+  std::vector<double> state;        // state_dim() values
+  std::array<uint64_t, 4> rng{};    // the reset generator, Pcg64::RawState()
+  int elapsed_steps = 0;            // since the last reset
+  int max_episode_steps = 0;        // the time limit (0: none)
+  bool already_terminated = false;  // a step since the last reset returned terminated
 };
 
 // One environment instance. The internal state is double; observations are float32 roundings of
@@ -69,6 +80,13 @@ class Env {
 
   // The current internal state, state_dim() values.
   std::vector<double> GetState() const;
+
+  // The environment as it is now; Restore(Save()) on an instance of the same environment makes it
+  // behave exactly as this one from here on. Restore refuses (InvalidArgumentError naming the
+  // part, nothing changed) a state of the wrong length or with non-finite values, an impossible
+  // generator state, or negative counters.
+  EnvSnapshot Save() const;
+  absl::Status Restore(const EnvSnapshot& snapshot);
 
   // Steps taken since the last Reset/SetState.
   int elapsed_steps() const { return elapsed_steps_; }

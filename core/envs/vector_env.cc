@@ -62,4 +62,39 @@ void VectorEnv::AfterStep(int i) {
   envs_[i]->Reset(std::nullopt, row);
 }
 
+void VectorEnv::Save(util::ByteWriter& out) const {
+  out.U64(envs_.size());
+  for (const std::unique_ptr<Env>& env : envs_) {
+    const EnvSnapshot s = env->Save();
+    out.F64s(s.state);
+    for (uint64_t word : s.rng) out.U64(word);
+    out.I64(s.elapsed_steps);
+    out.I64(s.max_episode_steps);
+    out.U8(s.already_terminated ? 1 : 0);
+  }
+  out.F32s(obs_);
+}
+
+absl::Status VectorEnv::Restore(util::ByteReader& in) {
+  const uint64_t n = in.U64();
+  if (in.ok() && n != envs_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("checkpoint of ", n, " environments, ",
+                                                   envs_.size(), " expected"));
+  }
+  for (size_t i = 0; i < envs_.size() && in.ok(); ++i) {
+    EnvSnapshot s;
+    s.state = in.F64s();
+    for (uint64_t& word : s.rng) word = in.U64();
+    s.elapsed_steps = static_cast<int>(in.I64());
+    s.max_episode_steps = static_cast<int>(in.I64());
+    s.already_terminated = in.U8() != 0;
+    if (!in.ok()) break;
+    if (absl::Status st = envs_[i]->Restore(s); !st.ok()) return st;
+  }
+  in.F32sInto(obs_);
+  std::fill(final_obs_.begin(), final_obs_.end(), 0.f);
+  std::fill(results_.begin(), results_.end(), StepResult{});
+  return in.status();
+}
+
 }  // namespace xrl::envs

@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env.h"
+#include "core/util/byte_codec.h"
 
 namespace xrl::envs {
 
@@ -45,6 +46,13 @@ class VectorEnv {
   // Results of the last Step for environment i.
   const StepResult& result(int i) const { return results_[i]; }
   Env& env(int i) { return *envs_[i]; }
+
+  // Checkpoints: writes every environment's snapshot and the current observations; Restore reads
+  // them back into a vector of the same environment and size (an error naming the mismatch
+  // otherwise; the reader's status says when the bytes are damaged). After Restore, result() and
+  // final_obs() describe no step until the next Step.
+  void Save(util::ByteWriter& out) const;
+  absl::Status Restore(util::ByteReader& in);
 
  private:
   // Auto-reset after environment i's step that wrote its observation to obs(i).

@@ -9,6 +9,14 @@ Adam::Adam(int num_params, AdamConfig config)
       m_(Eigen::VectorXf::Zero(num_params)),
       v_(Eigen::VectorXf::Zero(num_params)) {}
 
+bool Adam::Restore(int steps, Eigen::VectorXf m, Eigen::VectorXf v) {
+  if (steps < 0 || m.size() != m_.size() || v.size() != v_.size()) return false;
+  steps_ = steps;
+  m_ = std::move(m);
+  v_ = std::move(v);
+  return true;
+}
+
 void Adam::Step(Eigen::VectorXf& params, const Eigen::VectorXf& grad, double lr) {
   ++steps_;
   const float b1 = static_cast<float>(config_.beta1);

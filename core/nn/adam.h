@@ -24,6 +24,9 @@ class Adam {
   int steps() const { return steps_; }
   const Eigen::VectorXf& first_moment() const { return m_; }
   const Eigen::VectorXf& second_moment() const { return v_; }
+  // Restores a checkpointed state; false (unchanged) when the moments' sizes differ from this
+  // optimiser's or steps < 0.
+  bool Restore(int steps, Eigen::VectorXf m, Eigen::VectorXf v);
 
  private:
   AdamConfig config_;

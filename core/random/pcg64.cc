@@ -28,6 +28,19 @@ Pcg64::Pcg64(uint64_t seed) {
   Step();
 }
 
+std::array<uint64_t, 4> Pcg64::RawState() const {
+  return {static_cast<uint64_t>(state_ >> 64), static_cast<uint64_t>(state_),
+          static_cast<uint64_t>(increment_ >> 64), static_cast<uint64_t>(increment_)};
+}
+
+std::optional<Pcg64> Pcg64::FromRawState(const std::array<uint64_t, 4>& raw) {
+  if ((raw[3] & 1u) == 0) return std::nullopt;
+  Pcg64 g(0);
+  g.state_ = (static_cast<Uint128>(raw[0]) << 64) | raw[1];
+  g.increment_ = (static_cast<Uint128>(raw[2]) << 64) | raw[3];
+  return g;
+}
+
 void Pcg64::Step() { state_ = state_ * kMultiplier + increment_; }
 
 uint64_t Pcg64::NextUint64() {

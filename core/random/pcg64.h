@@ -4,7 +4,9 @@
 #ifndef XRL_CORE_RANDOM_PCG64_H_
 #define XRL_CORE_RANDOM_PCG64_H_
 
+#include <array>
 #include <cstdint>
+#include <optional>
 
 namespace xrl::random {
 
@@ -23,6 +25,12 @@ class Pcg64 {
   double Uniform(double low, double high);
 
   bool operator==(const Pcg64& other) const = default;
+
+  // The generator's whole state as four words (state high, state low, increment high, increment
+  // low), for checkpoints; FromRawState rebuilds the same generator, or nullopt when the
+  // increment is even (no PCG64 has one).
+  std::array<uint64_t, 4> RawState() const;
+  static std::optional<Pcg64> FromRawState(const std::array<uint64_t, 4>& raw);
 
  private:
   __extension__ using Uint128 = unsigned __int128;

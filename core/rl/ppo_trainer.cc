@@ -1,11 +1,14 @@
 #include "core/rl/ppo_trainer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <numeric>
+#include <string_view>
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
@@ -15,6 +18,7 @@
 #include "core/rl/categorical.h"
 #include "core/rl/gae.h"
 #include "core/rl/ppo_loss.h"
+#include "core/util/byte_codec.h"
 #include "core/util/helper_thread.h"
 
 namespace xrl::rl {
@@ -42,6 +46,8 @@ struct Rollout {
         final_values(size) {}
 };
 
+constexpr std::string_view kCheckpointKind = "ppo";
+
 class Trainer {
  public:
   Trainer(const PpoConfig& config, envs::VectorEnv venv)
@@ -54,8 +60,10 @@ class Trainer {
         actor_(d_, config.hidden, venv_.spec().num_actions(), activation_),
         critic_(d_, config.hidden, 1, activation_),
         rollout_(d_, config.n_steps * n_),
-        episode_return_(n_, 0.0),
-        episode_length_(n_, 0) {
+        current_obs_(static_cast<size_t>(n_) * d_),
+        result_{PpoTeacher(c_, actor_, critic_, normalizer_), {}, {}, 0, 0.0, {}} {
+    book_.episode_return.assign(n_, 0.0);
+    book_.episode_length.assign(n_, 0);
     actor_.InitOrthogonal(rng_, std::sqrt(2.0), 0.01);
     critic_.InitOrthogonal(rng_, std::sqrt(2.0), 1.0);
     const nn::AdamConfig adam{0.9, 0.999, config.adam_epsilon};
@@ -64,6 +72,7 @@ class Trainer {
     if (config.normalize_obs) normalizer_.emplace(d_, config.clip_obs);
     if (config.normalize_reward) reward_normalizer_.emplace(n_, config.gamma, config.clip_reward);
     if (config.threads == 2) helper_ = std::make_unique<util::HelperThread>();
+    next_eval_ = c_.eval_interval;
   }
 
   // The model as it is now, with the reward scale its critic learnt under.
@@ -73,68 +82,162 @@ class Trainer {
     return t;
   }
 
+  // Continues training from where it stands (the start, or a restored checkpoint) to the end.
   absl::StatusOr<TrainResult> Run(const std::function<void(const TrainProgress&)>& on_progress,
-                                  const util::CancelToken* cancel) {
-    const auto start = std::chrono::steady_clock::now();
-    const int64_t per_rollout = static_cast<int64_t>(c_.n_steps) * n_;
-    const int64_t iterations = (c_.total_timesteps + per_rollout - 1) / per_rollout;
-    TrainResult result{PpoTeacher(c_, actor_, critic_, normalizer_), {}, {}, 0, 0.0};
-    double best_return = -std::numeric_limits<double>::infinity();
-    int64_t next_eval = c_.eval_interval;
-    venv_.Reset(c_.seed);
-    current_obs_.resize(static_cast<size_t>(n_) * d_);
-    ObserveAfterStep();
-    int64_t timesteps = 0;
-    for (int64_t it = 1; it <= iterations; ++it) {
+                                  const util::CancelToken* cancel,
+                                  const TrainCheckpointing* checkpointing) {
+    start_ = std::chrono::steady_clock::now();
+    const int64_t per_rollout = PerRollout();
+    const int64_t iterations = Iterations();
+    if (!restored_) {
+      venv_.Reset(c_.seed);
+      ObserveAfterStep();
+    }
+    for (int64_t it = iterations_done_ + 1; it <= iterations; ++it) {
       if (cancel != nullptr && cancel->cancelled()) {
         return absl::CancelledError("training cancelled");
       }
       CollectRollout();
-      timesteps += per_rollout;
+      timesteps_ += per_rollout;
       const double remaining =
-          std::max(0.0, 1.0 - static_cast<double>(timesteps) / c_.total_timesteps);
+          std::max(0.0, 1.0 - static_cast<double>(timesteps_) / c_.total_timesteps);
       TrainProgress p = Update(remaining);
       p.iteration = static_cast<int>(it);
-      p.timesteps = timesteps;
+      p.timesteps = timesteps_;
       p.total_timesteps = iterations * per_rollout;
-      p.episodes = episodes_;
-      if (!recent_returns_.empty()) {
-        p.mean_return = std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0) /
-                        recent_returns_.size();
-        p.mean_length = std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0) /
-                        recent_lengths_.size();
+      p.episodes = book_.episodes;
+      if (!book_.recent_returns.empty()) {
+        p.mean_return =
+            std::accumulate(book_.recent_returns.begin(), book_.recent_returns.end(), 0.0) /
+            book_.recent_returns.size();
+        p.mean_length =
+            std::accumulate(book_.recent_lengths.begin(), book_.recent_lengths.end(), 0.0) /
+            book_.recent_lengths.size();
       }
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      p.steps_per_second = timesteps / std::max(seconds, 1e-9);
-      result.curve.push_back(p);
+      p.steps_per_second = timesteps_ / std::max(Seconds(), 1e-9);
+      result_.curve.push_back(p);
       if (on_progress) on_progress(p);
-      if (c_.eval_interval > 0 && (timesteps >= next_eval || it == iterations)) {
-        while (next_eval <= timesteps) next_eval += c_.eval_interval;
+      if (c_.eval_interval > 0 && (timesteps_ >= next_eval_ || it == iterations)) {
+        while (next_eval_ <= timesteps_) next_eval_ += c_.eval_interval;
         PpoTeacher snapshot = Snapshot();
         absl::StatusOr<eval::EvalResult> e =
             eval::Evaluate(snapshot, {c_.eval_episodes, c_.eval_seed}, cancel);
         if (!e.ok()) return e.status();
-        result.checkpoints.push_back({timesteps, e->mean});
-        if (e->mean >= best_return) {
-          best_return = e->mean;
-          result.teacher = std::move(snapshot);
-          result.selected_timesteps = timesteps;
+        result_.checkpoints.push_back({timesteps_, e->mean});
+        if (e->mean >= best_return_) {
+          best_return_ = e->mean;
+          result_.teacher = std::move(snapshot);
+          result_.selected_timesteps = timesteps_;
         }
+      }
+      iterations_done_ = it;
+      if (checkpointing != nullptr && checkpointing->save && checkpointing->due &&
+          it < iterations && checkpointing->due()) {
+        if (absl::Status s = checkpointing->save(Checkpoint()); !s.ok()) return s;
+        ++result_.resume.saved;
       }
     }
     if (c_.eval_interval == 0) {
-      result.teacher = Snapshot();
-      result.selected_timesteps = timesteps;
+      result_.teacher = Snapshot();
+      result_.selected_timesteps = timesteps_;
     }
-    result.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return result;
+    result_.wall_seconds = Seconds();
+    return std::move(result_);
+  }
+
+  // Everything the rest of the run depends on, between two iterations (see train_checkpoint.h).
+  std::string Checkpoint() const {
+    util::ByteWriter out;
+    PutHeader(kCheckpointKind, ToJson(c_).dump(), out);
+    out.I64(iterations_done_);
+    out.I64(timesteps_);
+    for (uint64_t word : rng_.RawState()) out.U64(word);
+    PutParams(actor_.params(), out);
+    PutParams(critic_.params(), out);
+    PutAdam(actor_opt_, out);
+    PutAdam(critic_opt_, out);
+    PutObsNormalizer(normalizer_, out);
+    PutRewardNormalizer(reward_normalizer_, out);
+    venv_.Save(out);
+    out.F32s(current_obs_);
+    PutEpisodes(book_, out);
+    PutCurve(result_.curve, out);
+    PutEvals(result_.checkpoints, out);
+    out.F64(best_return_);
+    out.I64(next_eval_);
+    out.I64(result_.selected_timesteps);
+    const bool has_best = !result_.checkpoints.empty();
+    out.U8(has_best ? 1 : 0);
+    if (has_best) {
+      PutParams(result_.teacher.actor().params(), out);
+      PutParams(result_.teacher.critic().params(), out);
+      PutObsNormalizer(result_.teacher.normalizer(), out);
+      out.F64(result_.teacher.reward_scale());
+    }
+    out.F64(Seconds());
+    return out.Take();
+  }
+
+  // Takes a Checkpoint() of the same configuration. On error this trainer is in an unspecified
+  // state: make a new one.
+  absl::Status Restore(std::string_view bytes) {
+    util::ByteReader in(bytes, "training checkpoint");
+    if (absl::Status s = CheckHeader(kCheckpointKind, ToJson(c_).dump(), in); !s.ok()) return s;
+    iterations_done_ = in.I64();
+    timesteps_ = in.I64();
+    std::array<uint64_t, 4> raw{};
+    for (uint64_t& word : raw) word = in.U64();
+    GetParams(in, &actor_.params());
+    GetParams(in, &critic_.params());
+    GetAdam(in, &actor_opt_);
+    GetAdam(in, &critic_opt_);
+    GetObsNormalizer(in, &normalizer_);
+    GetRewardNormalizer(in, &reward_normalizer_);
+    if (in.ok()) {
+      if (absl::Status s = venv_.Restore(in); !s.ok()) return s;
+    }
+    in.F32sInto(current_obs_);
+    GetEpisodes(in, &book_);
+    result_.curve = GetCurve(in);
+    result_.checkpoints = GetEvals(in);
+    best_return_ = in.F64();
+    next_eval_ = in.I64();
+    result_.selected_timesteps = in.I64();
+    if (in.U8() != 0) {
+      nn::Mlp actor = actor_, critic = critic_;
+      std::optional<ObservationNormalizer> normalizer = normalizer_;
+      GetParams(in, &actor.params());
+      GetParams(in, &critic.params());
+      GetObsNormalizer(in, &normalizer);
+      const double reward_scale = in.F64();
+      result_.teacher = PpoTeacher(c_, std::move(actor), std::move(critic), std::move(normalizer));
+      result_.teacher.set_reward_scale(reward_scale);
+    }
+    prior_seconds_ = in.F64();
+    if (absl::Status s = in.status(/*require_end=*/true); !s.ok()) return s;
+    const std::optional<random::Pcg64> rng = random::Pcg64::FromRawState(raw);
+    if (!rng.has_value() || iterations_done_ < 1 || iterations_done_ > Iterations() ||
+        timesteps_ != iterations_done_ * PerRollout() ||
+        static_cast<int64_t>(result_.curve.size()) != iterations_done_) {
+      return absl::DataLossError("training checkpoint: inconsistent progress or generator");
+    }
+    rng_ = *rng;
+    restored_ = true;
+    result_.resume.resumed_timesteps = timesteps_;
+    return absl::OkStatus();
   }
 
  private:
   // Takes the vector's current observations: updates the normaliser (VecNormalize does so on
   // every reset and step) and stores the normalised copy in current_obs_.
+  int64_t PerRollout() const { return static_cast<int64_t>(c_.n_steps) * n_; }
+  int64_t Iterations() const { return (c_.total_timesteps + PerRollout() - 1) / PerRollout(); }
+  // Wall time of this run and its predecessors.
+  double Seconds() const {
+    return prior_seconds_ +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
   void ObserveAfterStep() {
     const std::span<const float> raw = venv_.observations();
     if (normalizer_.has_value()) {
@@ -172,18 +275,18 @@ class Trainer {
         ended[e] = r.terminated || r.truncated;
         rollout_.terminated[base + e] = r.terminated;
         rollout_.truncated[base + e] = r.truncated;
-        episode_return_[e] += r.reward;
-        ++episode_length_[e];
+        book_.episode_return[e] += r.reward;
+        ++book_.episode_length[e];
         if (ended[e]) {
-          recent_returns_.push_back(episode_return_[e]);
-          recent_lengths_.push_back(episode_length_[e]);
-          if (recent_returns_.size() > 100) {
-            recent_returns_.pop_front();
-            recent_lengths_.pop_front();
+          book_.recent_returns.push_back(book_.episode_return[e]);
+          book_.recent_lengths.push_back(book_.episode_length[e]);
+          if (book_.recent_returns.size() > 100) {
+            book_.recent_returns.pop_front();
+            book_.recent_lengths.pop_front();
           }
-          ++episodes_;
-          episode_return_[e] = 0.0;
-          episode_length_[e] = 0;
+          ++book_.episodes;
+          book_.episode_return[e] = 0.0;
+          book_.episode_length[e] = 0;
         }
       }
       ObserveAfterStep();
@@ -326,27 +429,47 @@ class Trainer {
   std::unique_ptr<util::HelperThread> helper_;  // set when config.threads == 2
   Rollout rollout_;
   std::vector<float> current_obs_;  // row-major n x d == column-major d x n
-  std::vector<double> episode_return_;
-  std::vector<int> episode_length_;
-  std::deque<double> recent_returns_;
-  std::deque<int> recent_lengths_;
-  int episodes_ = 0;
+  EpisodeBook book_;
+  // Where the run stands; a checkpoint holds all of it.
+  TrainResult result_;
+  double best_return_ = -std::numeric_limits<double>::infinity();
+  int64_t next_eval_ = 0;
+  int64_t iterations_done_ = 0;
+  int64_t timesteps_ = 0;
+  bool restored_ = false;
+  double prior_seconds_ = 0.0;  // wall time of earlier runs (a resumed one's predecessors)
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace
 
 absl::StatusOr<TrainResult> TrainPpo(const PpoConfig& config,
                                      const std::function<void(const TrainProgress&)>& on_progress,
-                                     const util::CancelToken* cancel) {
+                                     const util::CancelToken* cancel,
+                                     const TrainCheckpointing* checkpointing) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   if ((*envs::FindEnv(config.env_id))->continuous_actions()) {  // found: Validate checked it
     return absl::InvalidArgumentError(absl::StrCat(
         "env_id: ", config.env_id, " has continuous actions: train it with TrainGaussianPpo"));
   }
-  absl::StatusOr<envs::VectorEnv> venv = envs::VectorEnv::Create(config.env_id, config.num_envs);
-  if (!venv.ok()) return venv.status();
-  Trainer trainer(config, *std::move(venv));
-  return trainer.Run(on_progress, cancel);
+  const auto make = [&]() -> absl::StatusOr<std::unique_ptr<Trainer>> {
+    absl::StatusOr<envs::VectorEnv> venv = envs::VectorEnv::Create(config.env_id, config.num_envs);
+    if (!venv.ok()) return venv.status();
+    return std::make_unique<Trainer>(config, *std::move(venv));
+  };
+  absl::StatusOr<std::unique_ptr<Trainer>> trainer = make();
+  if (!trainer.ok()) return trainer.status();
+  absl::Status resume_error;
+  if (checkpointing != nullptr && !checkpointing->resume_from.empty()) {
+    resume_error = (*trainer)->Restore(checkpointing->resume_from);
+    if (!resume_error.ok()) {
+      trainer = make();
+      if (!trainer.ok()) return trainer.status();
+    }
+  }
+  absl::StatusOr<TrainResult> result = (*trainer)->Run(on_progress, cancel, checkpointing);
+  if (result.ok()) result->resume.resume_error = resume_error;
+  return result;
 }
 
 }  // namespace xrl::rl

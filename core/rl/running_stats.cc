@@ -47,15 +47,24 @@ absl::Status RunningMeanStd::FromJson(const nlohmann::json& j) {
   r.Read("mean", &mean);
   r.Read("var", &var);
   r.Read("count", &count);
-  if (r.ok() && mean.size() != var.size()) {
-    r.Fail("var", absl::StrCat("has ", var.size(), " entries, mean has ", mean.size()));
-  }
-  for (size_t k = 0; k < var.size() && r.ok(); ++k) {
-    if (!(var[k] >= 0.0))
-      r.Fail("var", absl::StrCat("entry ", k, " is ", var[k], ": must be >= 0"));
-  }
-  if (r.ok() && !(count > 0.0)) r.Fail("count", absl::StrCat("must be > 0, got ", count));
   if (!r.ok()) return r.status();
+  return Set(std::move(mean), std::move(var), count);
+}
+
+absl::Status RunningMeanStd::Set(std::vector<double> mean, std::vector<double> var, double count) {
+  if (mean.size() != var.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("var: has ", var.size(), " entries, mean has ", mean.size()));
+  }
+  for (size_t k = 0; k < var.size(); ++k) {
+    if (!(var[k] >= 0.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("var: entry ", k, " is ", var[k], ": must be >= 0"));
+    }
+  }
+  if (!(count > 0.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("count: must be > 0, got ", count));
+  }
   mean_ = std::move(mean);
   var_ = std::move(var);
   count_ = count;
@@ -96,6 +105,17 @@ RewardNormalizer::RewardNormalizer(int num_envs, double gamma, double clip)
     : stats_(1), returns_(num_envs, 0.0), gamma_(gamma), clip_(clip) {}
 
 double RewardNormalizer::Scale() const { return 1.0 / std::sqrt(stats_.var()[0] + 1e-8); }
+
+absl::Status RewardNormalizer::Restore(RunningMeanStd stats, std::vector<double> returns) {
+  if (stats.dim() != 1 || returns.size() != returns_.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("reward normaliser: ", returns.size(),
+                                                   " returns of dimension ", stats.dim(), ", ",
+                                                   returns_.size(), " of dimension 1 expected"));
+  }
+  stats_ = std::move(stats);
+  returns_ = std::move(returns);
+  return absl::OkStatus();
+}
 
 void RewardNormalizer::Apply(std::span<double> rewards, std::span<const unsigned char> ended) {
   for (size_t e = 0; e < returns_.size(); ++e) returns_[e] = returns_[e] * gamma_ + rewards[e];

@@ -30,6 +30,8 @@ class RunningMeanStd {
   // an InvalidArgumentError naming the key and leaves *this unchanged.
   nlohmann::json ToJson() const;
   absl::Status FromJson(const nlohmann::json& j);
+  // Sets the statistics (same checks and messages as FromJson; unchanged on error).
+  absl::Status Set(std::vector<double> mean, std::vector<double> var, double count);
 
  private:
   template <typename T>
@@ -51,6 +53,7 @@ class ObservationNormalizer {
   void Normalize(std::span<const float> in, std::span<float> out) const;
 
   const RunningMeanStd& stats() const { return stats_; }
+  RunningMeanStd& mutable_stats() { return stats_; }
   double clip() const { return clip_; }
   // {"stats": RunningMeanStd's form, "clip" (> 0)}; FromJson as RunningMeanStd's.
   nlohmann::json ToJson() const;
@@ -72,6 +75,12 @@ class RewardNormalizer {
   void Apply(std::span<double> rewards, std::span<const unsigned char> ended);
   // The factor Apply multiplies rewards by now (before clipping): 1 / sqrt(var + 1e-8).
   double Scale() const;
+
+  // The state a checkpoint keeps: the return statistics and each environment's discounted return.
+  // Restore refuses (InvalidArgumentError, unchanged) another number of environments.
+  const RunningMeanStd& stats() const { return stats_; }
+  const std::vector<double>& returns() const { return returns_; }
+  absl::Status Restore(RunningMeanStd stats, std::vector<double> returns);
 
  private:
   RunningMeanStd stats_;
