@@ -17,9 +17,17 @@ namespace xrl::server {
 
 // What a run gets: the cancel token to poll (return CancelledError once it is set) and a progress
 // reporter (fraction 0..1 and the kind's metrics; cheap, call it as often as useful; thread-safe).
+// Kinds that can resume (training) also get the checkpoint an earlier run of the job saved
+// (empty: none, or checkpoints are off), `checkpoint_due` (true once the server's checkpoint
+// interval has passed since the run started or last saved) and `save_checkpoint` (replaces the
+// job's checkpoint; an error means the run lost its claim and must stop). Both null when the
+// server takes no checkpoints.
 struct JobContext {
   const util::CancelToken& cancel;
   std::function<void(double progress, const v1::JobMetrics& metrics)> report;
+  std::string resume_from = {};
+  std::function<bool()> checkpoint_due = nullptr;
+  std::function<absl::Status(std::string bytes)> save_checkpoint = nullptr;
 };
 
 // What a run produces: its typed result and, for kinds that make one, the artifact (the model,

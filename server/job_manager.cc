@@ -42,6 +42,11 @@ absl::Status JobManagerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("max_attempts = ", max_attempts, " is out of range: allowed 1..100"));
   }
+  if (checkpoint_interval.count() < 0 || checkpoint_interval.count() > 86400000) {
+    return absl::InvalidArgumentError(absl::StrCat("checkpoint_interval = ",
+                                                   checkpoint_interval.count(),
+                                                   " ms is out of range: allowed 0..86400000"));
+  }
   if (renew_interval.count() < 1 || reap_interval.count() < 1 || poll_interval.count() < 1) {
     return absl::InvalidArgumentError("renew, reap and poll intervals must be >= 1 ms");
   }
@@ -415,12 +420,37 @@ void JobManager::WorkerLoop(int pool) {
   }
 }
 
+void JobManager::AttachCheckpoints(const std::string& id, int64_t epoch, JobContext* context) {
+  absl::StatusOr<std::optional<std::string>> saved = store_->LoadCheckpoint(id);
+  if (!saved.ok()) {
+    spdlog::warn("job {}: its checkpoint cannot be used ({}); it starts from the beginning", id,
+                 saved.status().ToString());
+  } else if (saved->has_value()) {
+    context->resume_from = std::move(**saved);
+  }
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(
+      std::chrono::steady_clock::now());
+  const std::chrono::milliseconds interval = options_.checkpoint_interval;
+  context->checkpoint_due = [last, interval] {
+    return std::chrono::steady_clock::now() - *last >= interval;
+  };
+  context->save_checkpoint = [this, id, epoch, last](std::string bytes) {
+    *last = std::chrono::steady_clock::now();
+    absl::Status s = store_->SaveCheckpoint(id, epoch, bytes);
+    if (s.code() == absl::StatusCode::kAborted) return s;  // another run owns the job now
+    // Any other failure (a full disk, the database away) costs only a longer resume.
+    if (!s.ok()) spdlog::warn("job {}: checkpoint not saved: {}", id, s.ToString());
+    return absl::OkStatus();
+  };
+}
+
 void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord job) {
   const std::string id = job.id;
   const int64_t epoch = job.lease_epoch;
   JobContext context{*token, [this, &id](double progress, const v1::JobMetrics& metrics) {
                        Report(id, progress, metrics);
                      }};
+  if (options_.checkpoint_interval.count() > 0) AttachCheckpoints(id, epoch, &context);
   spdlog::info("job {} ({}) started", id, job.kind);
   const JobKind* kind = kinds_->Find(job.kind);
   absl::StatusOr<JobOutput> result =

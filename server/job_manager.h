@@ -46,6 +46,9 @@ struct JobManagerOptions {
   // server keeps dying fails (1..100).
   std::chrono::milliseconds reap_interval{5000};
   int max_attempts = 3;
+  // Resumable runs (training) save a checkpoint at most this often, so a job interrupted by a
+  // crash or restart resumes from it instead of starting over; 0 disables checkpoints.
+  std::chrono::milliseconds checkpoint_interval{30000};
   // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED).
   AdmissionLimits admission;
 
@@ -53,7 +56,7 @@ struct JobManagerOptions {
 };
 
 // Thread-safe. Jobs that were QUEUED or RUNNING when the server stopped (or crashed) run again
-// from the start after Start().
+// after Start(): from their last checkpoint if their kind takes them, else from the start.
 class JobManager {
  public:
   // `store` and `kinds` must outlive the manager; kinds may still be added until Start().
@@ -131,6 +134,8 @@ class JobManager {
   void WorkerLoop(int pool);
   void RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord job);
   void Report(const std::string& id, double progress, const v1::JobMetrics& metrics);
+  // Gives a run of job `id` its checkpoint and the hooks to save more (checkpoints on).
+  void AttachCheckpoints(const std::string& id, int64_t epoch, JobContext* context);
   // Wakes watchers and idle workers of `pool` (-1: none). Requires mu_.
   void NotifyLocked(int pool);
   // A change made by another server (a store event).

@@ -86,6 +86,15 @@ class JobStore {
   // written then).
   virtual absl::Status Finish(const JobRecord& job, int64_t epoch,
                               const std::optional<std::string>& artifact) = 0;
+  // Checkpoints of resumable runs (training): at most one per job, the latest a run saved. Save
+  // replaces it; ABORTED as for Renew (nothing is written then). Load returns nullopt when there
+  // is none and DATA_LOSS when its bytes no longer match the checksum stored with them. A
+  // checkpoint survives RequeueRunning and expired leases (the next run resumes from it) and goes
+  // with the job's Finish and Delete.
+  virtual absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
+                                      const std::string& bytes) = 0;
+  virtual absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) = 0;
+
   // A QUEUED job becomes CANCELLED (end time now, version + 1). A RUNNING one in a shared store is
   // marked for cancellation (its run learns it from Renew or a kCancelled event); in a store
   // owned by one server the caller stops the run itself. A finished one is left as it is.

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
@@ -148,6 +149,8 @@ int Run(const xrl::server::ServerOptions& options) {
                                 .renew_interval = ttl / 3,
                                 .reap_interval = ttl / 2,
                                 .max_attempts = options.max_attempts,
+                                .checkpoint_interval = std::chrono::milliseconds(
+                                    std::llround(options.checkpoint_seconds * 1000.0)),
                                 .admission = options.admission});
   xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, artifacts, {.tmp_dir = scratch_dir});
   if (absl::Status s = jobs.Start(); !s.ok()) {
@@ -318,6 +321,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-attempts", options.max_attempts,
                  "Shared store: claims before a job whose server keeps dying fails (1..100)")
+      ->capture_default_str();
+  app.add_option("--checkpoint-seconds", options.checkpoint_seconds,
+                 "Training jobs save a checkpoint at most this often and resume from it after a "
+                 "crash or restart, bit for bit (0..86400 s; 0: never)")
       ->capture_default_str();
   app.add_option("--max-rpc-threads", options.max_rpc_threads,
                  "Bound on gRPC server threads; calls beyond it get RESOURCE_EXHAUSTED (16..4096)")

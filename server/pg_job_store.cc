@@ -228,7 +228,10 @@ absl::Status PgJobStore::Migrate() {
   if (!tx.begun().ok()) return tx.begun();
   for (const std::string& sql :
        {absl::StrCat("SELECT pg_advisory_xact_lock(", kAdvisoryLockKey, ")"),
-        std::string("CREATE TABLE IF NOT EXISTS schema_version (version integer NOT NULL)")}) {
+        std::string("CREATE TABLE IF NOT EXISTS schema_version (version integer NOT NULL)"),
+        // Added to the schema without a version change: older replicas never read it.
+        std::string("CREATE TABLE IF NOT EXISTS checkpoints (job_id text PRIMARY KEY, epoch "
+                    "bigint NOT NULL, sha256 bytea NOT NULL, data bytea NOT NULL)")}) {
     if (absl::Status s = (*conn)->Run(sql); !s.ok()) return WithContext(s, "schema");
   }
   absl::StatusOr<PgResult> version = (*conn)->Exec("SELECT max(version) FROM schema_version");
@@ -490,9 +493,47 @@ absl::Status PgJobStore::Finish(const JobRecord& job, int64_t epoch,
   if (!r.ok()) return WithContext(r.status(), "finish");
   // Fencing: a run that lost its claim commits nothing, not even its artifact.
   if (r->affected() == 0) return LostClaim(job.id, epoch);
+  if (absl::StatusOr<PgResult> c = (*conn)->Exec("DELETE FROM checkpoints WHERE job_id = $1",
+                                                 {PgParam::Text(job.id)});
+      !c.ok()) {
+    return WithContext(c.status(), "checkpoint removal");
+  }
   if (absl::Status s = Notify(**conn, "changed", job.id); !s.ok()) return WithContext(s, "notify");
   if (absl::Status s = tx.Commit(); !s.ok()) return WithContext(s, "commit finish");
   return absl::OkStatus();
+}
+
+absl::Status PgJobStore::SaveCheckpoint(const std::string& id, int64_t epoch,
+                                        const std::string& bytes) {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      absl::StrCat("INSERT INTO checkpoints (job_id, epoch, sha256, data) SELECT id, lease_epoch, "
+                   "sha256($3::bytea), $3::bytea FROM jobs WHERE id = $1 AND lease_epoch = "
+                   "$2::bigint AND state = ",
+                   S(v1::RUNNING),
+                   " ON CONFLICT (job_id) DO UPDATE SET epoch = EXCLUDED.epoch, sha256 = "
+                   "EXCLUDED.sha256, data = EXCLUDED.data"),
+      {PgParam::Text(id), PgParam::Int(epoch), PgParam::Binary(bytes)});
+  if (!r.ok()) return WithContext(r.status(), "checkpoint");
+  if (r->affected() == 0) return LostClaim(id, epoch);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::optional<std::string>> PgJobStore::LoadCheckpoint(const std::string& id) {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      "SELECT data, sha256(data) = sha256 FROM checkpoints WHERE job_id = $1",
+      {PgParam::Text(id)}, /*binary_results=*/true);
+  if (!r.ok()) return WithContext(r.status(), "checkpoint read");
+  if (r->rows() == 0) return std::optional<std::string>();
+  if (r->text(0, 1) != std::string(1, '\x01')) {
+    return absl::DataLossError(
+        absl::StrCat("checkpoint of job '", id, "' is damaged: its bytes no longer match their "
+                     "SHA-256"));
+  }
+  return std::optional<std::string>(r->text(0, 0));
 }
 
 absl::StatusOr<JobRecord> PgJobStore::Cancel(const std::string& id) {
@@ -607,7 +648,7 @@ absl::Status PgJobStore::Delete(const std::string& id) {
        {"WITH gone AS (DELETE FROM jobs WHERE id = $1 RETURNING artifact) DELETE FROM artifacts "
         "a USING gone WHERE a.sha256 = gone.artifact AND NOT EXISTS (SELECT 1 FROM jobs j WHERE "
         "j.artifact = gone.artifact AND j.id <> $1)",
-        "DELETE FROM job_refs WHERE job_id = $1"}) {
+        "DELETE FROM job_refs WHERE job_id = $1", "DELETE FROM checkpoints WHERE job_id = $1"}) {
     absl::StatusOr<PgResult> r = (*conn)->Exec(sql, {PgParam::Text(id)});
     if (!r.ok()) return WithContext(r.status(), "delete");
   }

@@ -62,6 +62,9 @@ class PgJobStore final : public JobStore {
   absl::StatusOr<int> ReapExpired(int max_attempts) override;
   absl::Status Release(const std::string& id, int64_t epoch) override;
   absl::Status Delete(const std::string& id) override;
+  absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
+                              const std::string& bytes) override;
+  absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) override;
   bool shared() const override { return true; }
   absl::Status Ping() override;
   void SetListener(std::function<void(const JobEvent&)> listener) override;

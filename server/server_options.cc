@@ -51,6 +51,10 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "--lease-ttl-ms ", lease_ttl_ms, " is out of range: allowed 100..3600000"));
   }
+  if (!(checkpoint_seconds >= 0.0 && checkpoint_seconds <= 86400.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--checkpoint-seconds ", checkpoint_seconds, " is out of range: allowed 0..86400"));
+  }
   if (max_attempts < 1 || max_attempts > 100) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-attempts ", max_attempts, " is out of range: allowed 1..100"));

@@ -40,6 +40,9 @@ struct ServerOptions {
   // whose server keeps dying fails after this many claims (1..100).
   int64_t lease_ttl_ms = 30000;
   int max_attempts = 3;
+  // Training jobs save a checkpoint at most this often (seconds, 0..86400; 0: never), so a job
+  // interrupted by a crash or restart resumes from it, ending with the same model bit for bit.
+  double checkpoint_seconds = 30.0;
   // If set, HOST:PORT of the HTTP port (/metrics, the dashboard); off by default.
   std::string http;
   // Bound on the gRPC server's threads (16..4096): each open call holds one (a WatchJob stream

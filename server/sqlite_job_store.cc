@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "server/sha256.h"
 
 namespace xrl::server {
 namespace {
@@ -252,6 +253,13 @@ absl::Status SqliteJobStore::MigrateLocked() {
       if (absl::Status s = Exec(sql); !s.ok()) return s;
     }
   }
+  // Added to schema 2 without a version change: older servers never read it.
+  if (absl::Status s =
+          Exec("CREATE TABLE IF NOT EXISTS checkpoints (job_id TEXT PRIMARY KEY, epoch INTEGER "
+               "NOT NULL, sha256 TEXT NOT NULL, data BLOB NOT NULL);");
+      !s.ok()) {
+    return s;
+  }
   return tx.Commit();
 }
 
@@ -478,10 +486,55 @@ absl::Status SqliteJobStore::Finish(const JobRecord& job, int64_t epoch,
   if (sqlite3_changes(db_) == 0) {
     return absl::AbortedError(absl::StrCat("job ", job.id, ": run ", epoch, " lost its claim"));
   }
+  if (absl::Status s = DeleteCheckpointLocked(job.id); !s.ok()) return s;
   // Inside the transaction, after the fencing check: a run that lost its claim writes no file,
   // and the record commits only once its artifact is durable.
   if (absl::Status s = WriteArtifact(job.id, artifact); !s.ok()) return s;
   return tx.Commit();
+}
+
+absl::Status SqliteJobStore::DeleteCheckpointLocked(const std::string& id) {
+  Statement stmt(db_, "DELETE FROM checkpoints WHERE job_id = ?;");
+  if (!stmt.ok()) return SqlError(db_, "prepare checkpoint removal");
+  stmt.Bind(1, id);
+  if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "checkpoint removal");
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::SaveCheckpoint(const std::string& id, int64_t epoch,
+                                            const std::string& bytes) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement stmt(db_, absl::StrCat("INSERT OR REPLACE INTO checkpoints (job_id, epoch, sha256, "
+                                   "data) SELECT id, lease_epoch, ?, ? FROM jobs WHERE id = ? AND "
+                                   "lease_epoch = ? AND state = ",
+                                   v1::RUNNING, ";"));
+  if (!stmt.ok()) return SqlError(db_, "prepare checkpoint");
+  stmt.Bind(1, Sha256Hex(bytes));
+  stmt.BindBlob(2, bytes);
+  stmt.Bind(3, id);
+  stmt.Bind(4, epoch);
+  if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "checkpoint");
+  if (sqlite3_changes(db_) == 0) {
+    return absl::AbortedError(absl::StrCat("job ", id, ": run ", epoch, " lost its claim"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::optional<std::string>> SqliteJobStore::LoadCheckpoint(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement stmt(db_, "SELECT sha256, data FROM checkpoints WHERE job_id = ?;");
+  if (!stmt.ok()) return SqlError(db_, "prepare checkpoint read");
+  stmt.Bind(1, id);
+  const int rc = stmt.Step();
+  if (rc == SQLITE_DONE) return std::optional<std::string>();
+  if (rc != SQLITE_ROW) return SqlError(db_, "checkpoint read");
+  std::string data = Column(stmt.get(), 1);
+  if (Sha256Hex(data) != Column(stmt.get(), 0)) {
+    return absl::DataLossError(
+        absl::StrCat("checkpoint of job '", id, "' is damaged: its bytes no longer match their "
+                     "SHA-256"));
+  }
+  return std::optional<std::string>(std::move(data));
 }
 
 absl::StatusOr<JobRecord> SqliteJobStore::Cancel(const std::string& id) {
@@ -526,8 +579,8 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
     return absl::FailedPreconditionError(absl::StrCat(
         "job '", id, "' is used by job ", Column(users.get(), 0), "; delete that one first"));
   }
-  for (const char* sql :
-       {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;"}) {
+  for (const char* sql : {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;",
+                          "DELETE FROM checkpoints WHERE job_id = ?;"}) {
     Statement stmt(db_, sql);
     if (!stmt.ok()) return SqlError(db_, "prepare delete");
     stmt.Bind(1, id);

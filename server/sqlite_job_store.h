@@ -42,6 +42,9 @@ class SqliteJobStore final : public JobStore {
   absl::StatusOr<JobRecord> Cancel(const std::string& id) override;
   absl::StatusOr<int> RequeueRunning() override;
   absl::Status Delete(const std::string& id) override;
+  absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
+                              const std::string& bytes) override;
+  absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) override;
 
  private:
   SqliteJobStore(sqlite3* db, const LocalArtifactStore* artifacts)
@@ -53,6 +56,8 @@ class SqliteJobStore final : public JobStore {
   // row neither stops the server nor gets run.
   absl::Status QuarantineLocked();
   absl::StatusOr<JobRecord> GetLocked(const std::string& id, bool full);
+  // Removes job `id`'s checkpoint (inside the caller's transaction).
+  absl::Status DeleteCheckpointLocked(const std::string& id);
 
   std::mutex mu_;
   sqlite3* db_;  // owned; guarded by mu_

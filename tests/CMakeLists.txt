@@ -184,6 +184,12 @@ add_test(NAME integration.onnx_teacher
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
 set_tests_properties(integration.onnx_teacher PROPERTIES LABELS integration TIMEOUT 120)
 
+# SIGKILLs during training: the resumed job's model is byte-identical to an uninterrupted run's.
+add_test(NAME integration.resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/resume_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+set_tests_properties(integration.resume PROPERTIES LABELS integration TIMEOUT 600)
+
 # Three replicas on a real PostgreSQL of its own (it kills and restarts the database).
 add_test(NAME integration.replicas
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/replicas_test.sh

@@ -82,6 +82,8 @@ class Trainer {
     return t;
   }
 
+  int64_t resumed_timesteps() const { return result_.resume.resumed_timesteps; }
+
   // Continues training from where it stands (the start, or a restored checkpoint) to the end.
   absl::StatusOr<TrainResult> Run(const std::function<void(const TrainProgress&)>& on_progress,
                                   const util::CancelToken* cancel,
@@ -466,6 +468,13 @@ absl::StatusOr<TrainResult> TrainPpo(const PpoConfig& config,
       trainer = make();
       if (!trainer.ok()) return trainer.status();
     }
+  }
+  if (checkpointing != nullptr && !checkpointing->resume_from.empty() &&
+      checkpointing->on_resume) {
+    ResumeInfo info;
+    info.resume_error = resume_error;
+    if (resume_error.ok()) info.resumed_timesteps = (*trainer)->resumed_timesteps();
+    checkpointing->on_resume(info);
   }
   absl::StatusOr<TrainResult> result = (*trainer)->Run(on_progress, cancel, checkpointing);
   if (result.ok()) result->resume.resume_error = resume_error;

@@ -22,6 +22,13 @@
 
 namespace xrl::rl {
 
+// How a run used its checkpointing, reported with the trained model.
+struct ResumeInfo {
+  int64_t resumed_timesteps = 0;  // the checkpoint's timesteps when it resumed; 0 when it did not
+  absl::Status resume_error;      // why resume_from was not used (OK when it was, or was empty)
+  int saved = 0;                  // checkpoints saved by this run
+};
+
 // Given to a trainer by its caller (xrld's train jobs). Every member may be empty/null.
 struct TrainCheckpointing {
   // A checkpoint an earlier run of the same configuration saved; empty starts afresh. One that
@@ -32,13 +39,8 @@ struct TrainCheckpointing {
   std::function<bool()> due;
   // Receives the checkpoint's bytes; an error stops training with it.
   std::function<absl::Status(std::string bytes)> save;
-};
-
-// How a run used its checkpointing, reported with the trained model.
-struct ResumeInfo {
-  int64_t resumed_timesteps = 0;  // the checkpoint's timesteps when it resumed; 0 when it did not
-  absl::Status resume_error;      // why resume_from was not used (OK when it was, or was empty)
-  int saved = 0;                  // checkpoints saved by this run
+  // Called once, before the first iteration, when resume_from was given: whether it was used.
+  std::function<void(const ResumeInfo&)> on_resume;
 };
 
 // The header every checkpoint starts with: a magic string, the trainer's `kind` and the

@@ -1,5 +1,7 @@
 // Train jobs: a PPO teacher from the environment's preset with the spec's overrides; a Gaussian
 // PPO teacher (GaussianPpoPreset) for a continuous-action environment.
+#include <spdlog/spdlog.h>
+
 #include <string>
 #include <vector>
 
@@ -97,6 +99,17 @@ void FillResult(const JobRecord& job, const std::string& env_id,
   }
 }
 
+// What the server's log says about a run's checkpoints.
+void LogResume(const std::string& id, const rl::ResumeInfo& resume) {
+  if (!resume.resume_error.ok()) {
+    spdlog::warn("job {}: its checkpoint was not used ({}); trained from the start", id,
+                 resume.resume_error.ToString());
+  } else if (resume.resumed_timesteps > 0) {
+    spdlog::info("job {}: resumed from its checkpoint at {} timesteps", id,
+                 resume.resumed_timesteps);
+  }
+}
+
 absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   const auto on_progress = [&](const rl::TrainProgress& p) {
     v1::JobMetrics metrics;
@@ -117,7 +130,13 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   }
   absl::StatusOr<rl::PpoConfig> config = ConfigOf(job.spec.train());
   if (!config.ok()) return config.status();
-  absl::StatusOr<rl::TrainResult> trained = rl::TrainPpo(*config, on_progress, &ctx.cancel);
+  rl::TrainCheckpointing checkpointing;
+  checkpointing.resume_from = std::move(ctx.resume_from);
+  checkpointing.due = ctx.checkpoint_due;
+  checkpointing.save = ctx.save_checkpoint;
+  checkpointing.on_resume = [&job](const rl::ResumeInfo& info) { LogResume(job.id, info); };
+  absl::StatusOr<rl::TrainResult> trained =
+      rl::TrainPpo(*config, on_progress, &ctx.cancel, &checkpointing);
   if (!trained.ok()) return trained.status();
   out.artifact = trained->teacher.ToJson().dump();
   FillResult(job, config->env_id, trained->curve, trained->selected_timesteps,

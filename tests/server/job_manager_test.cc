@@ -403,6 +403,13 @@ class PausingStore final : public JobStore {
   absl::StatusOr<JobRecord> Cancel(const std::string& id) override { return store_->Cancel(id); }
   absl::StatusOr<int> RequeueRunning() override { return store_->RequeueRunning(); }
   absl::Status Delete(const std::string& id) override { return store_->Delete(id); }
+  absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
+                              const std::string& bytes) override {
+    return store_->SaveCheckpoint(id, epoch, bytes);
+  }
+  absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) override {
+    return store_->LoadCheckpoint(id);
+  }
 
  private:
   JobStore* store_;

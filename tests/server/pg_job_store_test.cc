@@ -372,6 +372,33 @@ TEST_F(PgJobStoreTest, ADamagedArtifactIsDataLossNamingItsJob) {
   EXPECT_EQ(artifacts.ReadRange(a.id, 0, 4).status().code(), absl::StatusCode::kDataLoss);
 }
 
+// A checkpoint belongs to the job's current run, survives a lapsed lease for the next run to
+// resume from, is verified on read, and goes with the job's end.
+TEST_F(PgJobStoreTest, CheckpointsAreFencedSurviveALapsedLeaseAndGoWithTheEnd) {
+  const std::string id = Insert(NewJob("train")).id;
+  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
+  const JobRecord first = Claim(store_.get());
+  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, std::string("one\0", 4)).ok());
+  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, "two").ok());
+  EXPECT_EQ(**store_->LoadCheckpoint(id), "two");
+  std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));
+  ASSERT_EQ(*store_->ReapExpired(3), 1);
+  // Another replica's run resumes from it; the stale run can no longer replace it.
+  std::unique_ptr<PgJobStore> other = Open();
+  const JobRecord second = Claim(other.get());
+  EXPECT_EQ(**other->LoadCheckpoint(id), "two");
+  EXPECT_EQ(store_->SaveCheckpoint(id, first.lease_epoch, "stale").code(),
+            absl::StatusCode::kAborted);
+  ASSERT_TRUE(other->SaveCheckpoint(id, second.lease_epoch, "three").ok());
+  ASSERT_TRUE(Sql("UPDATE checkpoints SET data = 'thref'::bytea").ok());
+  EXPECT_EQ(store_->LoadCheckpoint(id).status().code(), absl::StatusCode::kDataLoss);
+  ASSERT_TRUE(other->SaveCheckpoint(id, second.lease_epoch, "four").ok());
+  ASSERT_TRUE(other->Finish(Succeeded(second), second.lease_epoch, "teacher").ok());
+  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
+  EXPECT_EQ(other->SaveCheckpoint(id, second.lease_epoch, "late").code(),
+            absl::StatusCode::kAborted);
+}
+
 TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "t");
   const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "d");

@@ -491,6 +491,39 @@ TEST_F(SqliteJobStoreTest, ConcurrentClaimsNeverTakeAJobTwice) {
 }
 
 // Issue 15: one bad row (invalid bytes, an unknown state) stopped xrld from starting at all.
+// A checkpoint belongs to the job's current run, survives a restart (RequeueRunning) for the
+// next run to resume from, is verified on read, and goes with the job's end or deletion.
+TEST_F(SqliteJobStoreTest, CheckpointsAreFencedSurviveARestartAndGoWithTheEnd) {
+  const std::string id = Insert(NewJob("train")).id;
+  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
+  EXPECT_EQ(store_->SaveCheckpoint(id, 1, "queued").code(), absl::StatusCode::kAborted);
+  const JobRecord first = Claim();
+  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, std::string("one\0", 4)).ok());
+  EXPECT_EQ(**store_->LoadCheckpoint(id), std::string("one\0", 4));
+  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, "two").ok());
+  store_.reset();
+  OpenStore();
+  ASSERT_EQ(*store_->RequeueRunning(), 1);
+  const JobRecord second = Claim();
+  EXPECT_EQ(**store_->LoadCheckpoint(id), "two");
+  EXPECT_EQ(store_->SaveCheckpoint(id, first.lease_epoch, "stale").code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(**store_->LoadCheckpoint(id), "two");
+  ExecSql(DbPath(), "UPDATE checkpoints SET data = x'74776f21';");
+  absl::StatusOr<std::optional<std::string>> damaged = store_->LoadCheckpoint(id);
+  EXPECT_EQ(damaged.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(std::string(damaged.status().message()), HasSubstr(id));
+  ASSERT_TRUE(store_->SaveCheckpoint(id, second.lease_epoch, "three").ok());
+  JobRecord done = second;
+  done.state = v1::SUCCEEDED;
+  done.result.mutable_train()->set_teacher(id);
+  done.end_time_ms = NowMs();
+  ASSERT_TRUE(store_->Finish(done, second.lease_epoch, std::nullopt).ok());
+  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
+  EXPECT_EQ(store_->SaveCheckpoint(id, second.lease_epoch, "late").code(),
+            absl::StatusCode::kAborted);
+}
+
 TEST_F(SqliteJobStoreTest, ADamagedRowIsQuarantinedAndTheRestIsServed) {
   const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
   const JobRecord queued = Insert(NewJob("train"));
