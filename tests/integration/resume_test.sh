@@ -3,6 +3,9 @@
 # and restarted each time resumes from its last checkpoint and ends with the same model file,
 # byte for byte, as an uninterrupted run of the same spec on another data dir.
 # Usage: resume_test.sh XRLD XRLCTL
+# XRL_RESUME_TIMESTEPS and XRL_RESUME_CHECKPOINT_SECONDS change the job's length and the
+# checkpoint interval (bench/resume_bench.sh uses them); the last line but one reports the wall
+# times of both runs.
 set -uo pipefail
 XRLD=$1
 XRLCTL=$2
@@ -21,7 +24,8 @@ start_in() {
   port=$(cat "$work/port")
 }
 # About 12 s uninterrupted on an idle machine: more than ten kills' worth of running time.
-spec=(submit train --env CartPole-v1 --seed 11 --timesteps 600000)
+spec=(submit train --env CartPole-v1 --seed 11 --timesteps "${XRL_RESUME_TIMESTEPS:-600000}")
+interval=${XRL_RESUME_CHECKPOINT_SECONDS:-0.2}
 submit() { ctl -o json "${spec[@]}" | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])"; }
 await_done() {  # await_done ID SECONDS
   for _ in $(seq 1 $(($2 * 10))); do
@@ -47,9 +51,9 @@ kill -TERM "$server_pid"
 wait "$server_pid" 2>/dev/null
 check '! grep -q "resumed from its checkpoint" "$work/xrld.log"' "no checkpoint is taken with --checkpoint-seconds 0"
 
-# 2. The same spec, SIGKILLed at 10 random moments; checkpoints every 0.2 s.
+# 2. The same spec, SIGKILLed at 10 random moments; checkpoints every $interval s.
 : >"$work/xrld.log"
-start_in "$work/killed" --checkpoint-seconds 0.2
+start_in "$work/killed" --checkpoint-seconds "$interval"
 t2=$(date +%s.%N)
 killed=$(submit)
 kills=0
@@ -70,7 +74,7 @@ for delay in "${delays[@]}"; do
   kill -KILL "$server_pid"
   wait "$server_pid" 2>/dev/null
   kills=$((kills + 1))
-  start_in "$work/killed" --checkpoint-seconds 0.2
+  start_in "$work/killed" --checkpoint-seconds "$interval"
 done
 check '[[ $kills -eq 10 ]]' "the job was still running at each of the 10 kills (killed $kills times)"
 check 'await_done "$killed" 300' "the killed job ends after its last restart"
