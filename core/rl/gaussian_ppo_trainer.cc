@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
-#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
 #include <numeric>
 
 #include "core/envs/vector_env.h"
@@ -13,6 +15,8 @@
 #include "core/rl/gae.h"
 #include "core/rl/gaussian.h"
 #include "core/rl/gaussian_ppo_loss.h"
+#include "core/rl/ppo_run.h"
+#include "core/util/byte_codec.h"
 
 namespace xrl::rl {
 namespace {
@@ -39,23 +43,19 @@ struct GaussianRollout {
         final_values(size) {}
 };
 
-class GaussianTrainer {
+class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher> {
  public:
+  static constexpr std::string_view kCheckpointKind = "gaussian_ppo";
+
   GaussianTrainer(const GaussianPpoConfig& config, envs::VectorEnv venv)
-      : g_(config),
-        c_(g_.ppo),
-        venv_(std::move(venv)),
-        n_(venv_.num_envs()),
-        d_(venv_.obs_dim()),
+      : PpoRun(config.ppo, std::move(venv)),
+        g_(config),
         a_(venv_.action_dim()),
-        rng_(c_.seed),
         activation_(c_.activation == "tanh" ? nn::Activation::kTanh : nn::Activation::kRelu),
         actor_(d_, c_.hidden, a_, activation_),
         critic_(d_, c_.hidden, 1, activation_),
         latent_(c_.hidden.back()),
-        rollout_(d_, a_, c_.n_steps * n_),
-        episode_return_(n_, 0.0),
-        episode_length_(n_, 0) {
+        rollout_(d_, a_, c_.n_steps * n_) {
     if (g_.ortho_init) {
       actor_.InitOrthogonal(rng_, std::sqrt(2.0), 0.01);
       critic_.InitOrthogonal(rng_, std::sqrt(2.0), 1.0);
@@ -69,12 +69,14 @@ class GaussianTrainer {
     actor_opt_ = nn::Adam(actor_.num_params(), adam);
     log_std_opt_ = nn::Adam(static_cast<int>(log_std_.size()), adam);
     critic_opt_ = nn::Adam(critic_.num_params(), adam);
-    if (c_.normalize_obs) normalizer_.emplace(d_, c_.clip_obs);
-    if (c_.normalize_reward) reward_normalizer_.emplace(n_, c_.gamma, c_.clip_reward);
     const envs::EnvSpec& spec = venv_.spec();
     low_ = spec.action_box.low;
     high_ = spec.action_box.high;
   }
+
+  // PpoRun's interface (see ppo_run.h). gSDE's exploration matrices are drawn afresh at the
+  // start of every rollout, so no checkpoint needs them.
+  std::string ConfigJson() const { return ToJson(g_).dump(); }
 
   GaussianPpoTeacher Snapshot() const {
     GaussianPpoTeacher t(g_, actor_, critic_, log_std_, normalizer_);
@@ -82,75 +84,50 @@ class GaussianTrainer {
     return t;
   }
 
-  absl::StatusOr<GaussianTrainResult> Run(
-      const std::function<void(const TrainProgress&)>& on_progress,
-      const util::CancelToken* cancel) {
-    const auto start = std::chrono::steady_clock::now();
-    const int64_t per_rollout = static_cast<int64_t>(c_.n_steps) * n_;
-    const int64_t iterations = (c_.total_timesteps + per_rollout - 1) / per_rollout;
-    GaussianTrainResult result{Snapshot(), {}, {}, 0, 0.0};
-    double best_return = -std::numeric_limits<double>::infinity();
-    int64_t next_eval = c_.eval_interval;
-    venv_.Reset(c_.seed);
-    current_obs_.resize(static_cast<size_t>(n_) * d_);
-    ObserveAfterStep();
-    int64_t timesteps = 0;
-    for (int64_t it = 1; it <= iterations; ++it) {
-      if (cancel != nullptr && cancel->cancelled()) {
-        return absl::CancelledError("training cancelled");
-      }
-      CollectRollout();
-      timesteps += per_rollout;
-      const double remaining =
-          std::max(0.0, 1.0 - static_cast<double>(timesteps) / c_.total_timesteps);
-      TrainProgress p = Update(remaining);
-      p.iteration = static_cast<int>(it);
-      p.timesteps = timesteps;
-      p.total_timesteps = iterations * per_rollout;
-      p.episodes = episodes_;
-      if (!recent_returns_.empty()) {
-        p.mean_return = std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0) /
-                        recent_returns_.size();
-        p.mean_length = std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0) /
-                        recent_lengths_.size();
-      }
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      p.steps_per_second = timesteps / std::max(seconds, 1e-9);
-      result.curve.push_back(p);
-      if (on_progress) on_progress(p);
-      if (c_.eval_interval > 0 && (timesteps >= next_eval || it == iterations)) {
-        while (next_eval <= timesteps) next_eval += c_.eval_interval;
-        GaussianPpoTeacher snapshot = Snapshot();
-        absl::StatusOr<eval::EvalResult> e =
-            eval::EvaluateContinuous(snapshot, {c_.eval_episodes, c_.eval_seed}, cancel);
-        if (!e.ok()) return e.status();
-        result.checkpoints.push_back({timesteps, e->mean});
-        if (e->mean >= best_return) {
-          best_return = e->mean;
-          result.teacher = std::move(snapshot);
-          result.selected_timesteps = timesteps;
-        }
-      }
-    }
-    if (c_.eval_interval == 0) {
-      result.teacher = Snapshot();
-      result.selected_timesteps = timesteps;
-    }
-    result.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return result;
+  absl::StatusOr<eval::EvalResult> Evaluate(const GaussianPpoTeacher& teacher,
+                                            const util::CancelToken* cancel) const {
+    return eval::EvaluateContinuous(teacher, {c_.eval_episodes, c_.eval_seed}, cancel);
   }
 
- private:
-  void ObserveAfterStep() {
-    const std::span<const float> raw = venv_.observations();
-    if (normalizer_.has_value()) {
-      normalizer_->Update(raw, n_);
-      normalizer_->Normalize(raw, current_obs_);
-    } else {
-      std::copy(raw.begin(), raw.end(), current_obs_.begin());
-    }
+  void SaveModel(util::ByteWriter& out) const {
+    PutParams(actor_.params(), out);
+    PutParams(log_std_, out);
+    PutParams(critic_.params(), out);
+    PutAdam(actor_opt_, out);
+    PutAdam(log_std_opt_, out);
+    PutAdam(critic_opt_, out);
+  }
+
+  void RestoreModel(util::ByteReader& in) {
+    GetParams(in, &actor_.params());
+    GetParams(in, &log_std_);
+    GetParams(in, &critic_.params());
+    GetAdam(in, &actor_opt_);
+    GetAdam(in, &log_std_opt_);
+    GetAdam(in, &critic_opt_);
+  }
+
+  void SaveTeacher(const GaussianPpoTeacher& t, util::ByteWriter& out) const {
+    PutParams(t.actor().params(), out);
+    PutParams(t.log_std(), out);
+    PutParams(t.critic().params(), out);
+    PutObsNormalizer(t.normalizer(), out);
+    out.F64(t.reward_scale());
+  }
+
+  std::optional<GaussianPpoTeacher> ReadTeacher(util::ByteReader& in) const {
+    nn::Mlp actor = actor_, critic = critic_;
+    Eigen::VectorXf log_std = log_std_;
+    std::optional<ObservationNormalizer> normalizer = normalizer_;
+    GetParams(in, &actor.params());
+    GetParams(in, &log_std);
+    GetParams(in, &critic.params());
+    GetObsNormalizer(in, &normalizer);
+    const double reward_scale = in.F64();
+    GaussianPpoTeacher t(g_, std::move(actor), std::move(critic), std::move(log_std),
+                         std::move(normalizer));
+    t.set_reward_scale(reward_scale);
+    return t;
   }
 
   // gSDE: one exploration matrix per environment, E_e = exp(log_std) * N(0, 1) elementwise.
@@ -216,19 +193,7 @@ class GaussianTrainer {
         ended[e] = r.terminated || r.truncated;
         rollout_.terminated[base + e] = r.terminated;
         rollout_.truncated[base + e] = r.truncated;
-        episode_return_[e] += r.reward;
-        ++episode_length_[e];
-        if (ended[e]) {
-          recent_returns_.push_back(episode_return_[e]);
-          recent_lengths_.push_back(episode_length_[e]);
-          if (recent_returns_.size() > 100) {
-            recent_returns_.pop_front();
-            recent_lengths_.pop_front();
-          }
-          ++episodes_;
-          episode_return_[e] = 0.0;
-          episode_length_[e] = 0;
-        }
+        RecordStep(e, r.reward, ended[e]);
       }
       ObserveAfterStep();
       if (reward_normalizer_.has_value()) reward_normalizer_->Apply(rewards, ended);
@@ -348,13 +313,9 @@ class GaussianTrainer {
     return p;
   }
 
+ private:
   const GaussianPpoConfig g_;
-  const PpoConfig& c_;  // g_.ppo
-  envs::VectorEnv venv_;
-  const int n_;
-  const int d_;
   const int a_;
-  random::Pcg64 rng_;
   nn::Activation activation_;
   nn::Mlp actor_;
   nn::Mlp critic_;
@@ -367,30 +328,25 @@ class GaussianTrainer {
   nn::MlpCache<float> critic_cache_;
   nn::MlpCache<float> rollout_cache_;
   std::vector<Eigen::MatrixXf> exploration_;  // gSDE: per environment, latent x action
-  std::optional<ObservationNormalizer> normalizer_;
-  std::optional<RewardNormalizer> reward_normalizer_;
   std::vector<float> low_;
   std::vector<float> high_;
   GaussianRollout rollout_;
-  std::vector<float> current_obs_;  // row-major n x d == column-major d x n
-  std::vector<double> episode_return_;
-  std::vector<int> episode_length_;
-  std::deque<double> recent_returns_;
-  std::deque<int> recent_lengths_;
-  int episodes_ = 0;
 };
 
 }  // namespace
 
 absl::StatusOr<GaussianTrainResult> TrainGaussianPpo(
     const GaussianPpoConfig& config, const std::function<void(const TrainProgress&)>& on_progress,
-    const util::CancelToken* cancel) {
+    const util::CancelToken* cancel, const TrainCheckpointing* checkpointing) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
-  absl::StatusOr<envs::VectorEnv> venv =
-      envs::VectorEnv::Create(config.ppo.env_id, config.ppo.num_envs);
-  if (!venv.ok()) return venv.status();
-  GaussianTrainer trainer(config, *std::move(venv));
-  return trainer.Run(on_progress, cancel);
+  return RunResumable<GaussianTrainer>(
+      [&]() -> absl::StatusOr<std::unique_ptr<GaussianTrainer>> {
+        absl::StatusOr<envs::VectorEnv> venv =
+            envs::VectorEnv::Create(config.ppo.env_id, config.ppo.num_envs);
+        if (!venv.ok()) return venv.status();
+        return std::make_unique<GaussianTrainer>(config, *std::move(venv));
+      },
+      on_progress, cancel, checkpointing);
 }
 
 }  // namespace xrl::rl

@@ -10,30 +10,26 @@
 #include "absl/status/statusor.h"
 #include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/gaussian_ppo_teacher.h"
+#include "core/rl/ppo_run.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::rl {
 
-struct GaussianTrainResult {
-  // The final policy, or the best checkpoint when config.ppo.eval_interval > 0.
-  GaussianPpoTeacher teacher;
-  std::vector<TrainProgress> curve;  // one entry per iteration; entropy is the Gaussian's
-  std::vector<CheckpointEval> checkpoints;
-  int64_t selected_timesteps = 0;
-  double wall_seconds = 0.0;
-};
+// As TrainResult; the curve's entropy is the Gaussian's.
+using GaussianTrainResult = PpoRunResult<GaussianPpoTeacher>;
 
 // SB3's conventions: actions are sampled from N(mean, sigma) and stored unclipped (their
 // log-probability is the unclipped sample's), clipped to the action box only when stepping; the
 // greedy policy is the clipped mean. Everything else (GAE with terminated/truncated kept apart,
 // VecNormalize, Adam, global gradient clipping over actor, log-std and critic, checkpoint
 // selection, schedules) is TrainPpo's. config.ppo.threads is accepted but the update runs on the
-// calling thread. Same config and seed on the same machine give a bit-identical teacher.
+// calling thread. Same config and seed on the same machine give a bit-identical teacher, also
+// when resumed from any of its checkpoints (as TrainPpo's).
 absl::StatusOr<GaussianTrainResult> TrainGaussianPpo(
     const GaussianPpoConfig& config,
     const std::function<void(const TrainProgress&)>& on_progress = nullptr,
-    const util::CancelToken* cancel = nullptr);
+    const util::CancelToken* cancel = nullptr, const TrainCheckpointing* checkpointing = nullptr);
 
 }  // namespace xrl::rl
 

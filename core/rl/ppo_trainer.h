@@ -8,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/rl/ppo_config.h"
+#include "core/rl/ppo_run.h"
 #include "core/rl/ppo_teacher.h"
 #include "core/rl/train_checkpoint.h"
 #include "core/rl/train_progress.h"
@@ -15,15 +16,9 @@
 
 namespace xrl::rl {
 
-struct TrainResult {
-  // The final policy, or the best checkpoint when eval_interval > 0.
-  PpoTeacher teacher;
-  std::vector<TrainProgress> curve;  // one entry per iteration
-  std::vector<CheckpointEval> checkpoints;
-  int64_t selected_timesteps = 0;  // when the returned teacher was taken
-  double wall_seconds = 0.0;       // of this run and, when resumed, the runs before it
-  ResumeInfo resume;
-};
+// The final policy (or the best evaluated one when eval_interval > 0), the curve, the
+// evaluations and how checkpoints were used.
+using TrainResult = PpoRunResult<PpoTeacher>;
 
 // Trains until at least config.total_timesteps steps (whole rollouts of num_envs * n_steps).
 // `on_progress` (may be null) runs on the calling thread after each iteration. `cancel` (may be

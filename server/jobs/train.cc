@@ -110,6 +110,16 @@ void LogResume(const std::string& id, const rl::ResumeInfo& resume) {
   }
 }
 
+// The run's checkpoint hooks for the trainers; `job` must outlive them.
+rl::TrainCheckpointing CheckpointingOf(const JobRecord& job, JobContext& ctx) {
+  rl::TrainCheckpointing checkpointing;
+  checkpointing.resume_from = std::move(ctx.resume_from);
+  checkpointing.due = ctx.checkpoint_due;
+  checkpointing.save = ctx.save_checkpoint;
+  checkpointing.on_resume = [&job](const rl::ResumeInfo& info) { LogResume(job.id, info); };
+  return checkpointing;
+}
+
 absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   const auto on_progress = [&](const rl::TrainProgress& p) {
     v1::JobMetrics metrics;
@@ -120,8 +130,9 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   if (IsContinuousEnv(job.spec.train().env_id())) {
     absl::StatusOr<rl::GaussianPpoConfig> config = GaussianConfigOf(job.spec.train());
     if (!config.ok()) return config.status();
+    rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx);
     absl::StatusOr<rl::GaussianTrainResult> trained =
-        rl::TrainGaussianPpo(*config, on_progress, &ctx.cancel);
+        rl::TrainGaussianPpo(*config, on_progress, &ctx.cancel, &checkpointing);
     if (!trained.ok()) return trained.status();
     out.artifact = trained->teacher.ToJson().dump();
     FillResult(job, config->ppo.env_id, trained->curve, trained->selected_timesteps,
@@ -130,11 +141,7 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   }
   absl::StatusOr<rl::PpoConfig> config = ConfigOf(job.spec.train());
   if (!config.ok()) return config.status();
-  rl::TrainCheckpointing checkpointing;
-  checkpointing.resume_from = std::move(ctx.resume_from);
-  checkpointing.due = ctx.checkpoint_due;
-  checkpointing.save = ctx.save_checkpoint;
-  checkpointing.on_resume = [&job](const rl::ResumeInfo& info) { LogResume(job.id, info); };
+  rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx);
   absl::StatusOr<rl::TrainResult> trained =
       rl::TrainPpo(*config, on_progress, &ctx.cancel, &checkpointing);
   if (!trained.ok()) return trained.status();

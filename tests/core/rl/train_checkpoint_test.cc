@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rl/gaussian_ppo_trainer.h"
 #include "core/rl/ppo_trainer.h"
 
 namespace xrl::rl {
@@ -38,7 +39,8 @@ void SaveEveryIteration(Saved* saved) {
   };
 }
 
-void ExpectSameRun(const TrainResult& a, const TrainResult& b) {
+template <typename Result>
+void ExpectSameRun(const Result& a, const Result& b) {
   EXPECT_EQ(a.teacher.ToJson().dump(), b.teacher.ToJson().dump());
   EXPECT_EQ(a.selected_timesteps, b.selected_timesteps);
   ASSERT_EQ(a.curve.size(), b.curve.size());
@@ -82,6 +84,48 @@ TEST(TrainCheckpointTest, ResumingFromEveryCheckpointGivesTheSameTeacherBitForBi
       EXPECT_EQ(reported, static_cast<int>(plain->curve.size() - k - 1));
       ExpectSameRun(*plain, *resumed);
     }
+  }
+}
+
+// The Gaussian trainer (gSDE on Pendulum-v1; normalisation and evaluated checkpoints on
+// MountainCarContinuous-v0) shares the loop: the same holds.
+TEST(TrainCheckpointTest, GaussianPpoResumesBitForBitToo) {
+  for (const char* env : {"Pendulum-v1", "MountainCarContinuous-v0"}) {
+    SCOPED_TRACE(env);
+    GaussianPpoConfig c = *GaussianPpoPreset(env);
+    const int64_t per_rollout = static_cast<int64_t>(c.ppo.n_steps) * c.ppo.num_envs;
+    c.ppo.total_timesteps = 5 * per_rollout;
+    c.ppo.eval_interval = std::string(env) == "Pendulum-v1" ? 0 : 2 * per_rollout;
+    c.ppo.eval_episodes = 1;
+    c.ppo.seed = 3;
+    const absl::StatusOr<GaussianTrainResult> plain = TrainGaussianPpo(c);
+    ASSERT_TRUE(plain.ok()) << plain.status();
+    Saved saved;
+    SaveEveryIteration(&saved);
+    ASSERT_TRUE(TrainGaussianPpo(c, nullptr, nullptr, &saved.hooks).ok());
+    ASSERT_EQ(saved.checkpoints.size(), 4u);
+    for (size_t k = 0; k < saved.checkpoints.size(); ++k) {
+      SCOPED_TRACE(k);
+      TrainCheckpointing resume;
+      resume.resume_from = saved.checkpoints[k];
+      const absl::StatusOr<GaussianTrainResult> resumed =
+          TrainGaussianPpo(c, nullptr, nullptr, &resume);
+      ASSERT_TRUE(resumed.ok()) << resumed.status();
+      EXPECT_TRUE(resumed->resume.resume_error.ok()) << resumed->resume.resume_error;
+      ExpectSameRun(*plain, *resumed);
+    }
+    // A discrete trainer's checkpoint is not one of these.
+    TrainCheckpointing foreign;
+    PpoConfig discrete = *PpoPreset("CartPole-v1");
+    Saved d;
+    SaveEveryIteration(&d);
+    discrete.total_timesteps = 2 * discrete.n_steps * discrete.num_envs;
+    ASSERT_TRUE(TrainPpo(discrete, nullptr, nullptr, &d.hooks).ok());
+    foreign.resume_from = d.checkpoints.at(0);
+    const absl::StatusOr<GaussianTrainResult> r = TrainGaussianPpo(c, nullptr, nullptr, &foreign);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->resume.resume_error.code(), absl::StatusCode::kFailedPrecondition);
+    ExpectSameRun(*plain, *r);
   }
 }
 
