@@ -1,7 +1,6 @@
 #include "core/rl/gaussian_ppo_trainer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>

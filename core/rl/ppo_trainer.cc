@@ -1,11 +1,7 @@
 #include "core/rl/ppo_trainer.h"
 
 #include <algorithm>
-#include <array>
-#include <chrono>
 #include <cmath>
-#include <deque>
-#include <limits>
 #include <memory>
 #include <numeric>
 #include <string_view>
