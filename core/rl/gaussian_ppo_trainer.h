@@ -11,7 +11,6 @@
 #include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/gaussian_ppo_teacher.h"
 #include "core/rl/ppo_run.h"
-#include "core/rl/ppo_trainer.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::rl {
