@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env.h"
+#include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
 
 namespace xrl::imitation {
@@ -44,6 +45,20 @@ const char* QEstimatorName(QEstimator estimator);
 // policy without a critic.
 absl::StatusOr<std::vector<double>> ActionValues(const envs::Env& env, const rl::Policy& teacher,
                                                  const ActionValueOptions& options);
+
+// The same for a continuous-action teacher, for each of `actions` (each env.action_dim() values;
+// the rollout estimator follows the teacher's deterministic action).
+absl::StatusOr<std::vector<double>> ContinuousActionValues(
+    const envs::Env& env, const rl::ContinuousPolicy& teacher,
+    const std::vector<std::vector<float>>& actions, const ActionValueOptions& options);
+
+// The actions VIPER compares in a state of a continuous-action environment, since max_a Q cannot
+// be enumerated: the teacher's own action, and per dimension a grid of `grid` (>= 2) evenly
+// spaced values from the lower to the upper bound with the other dimensions at the teacher's
+// action (infinite bounds are replaced by the teacher's action +/- 1). 1 + dims * grid actions.
+std::vector<std::vector<float>> CandidateActions(const envs::BoxSpace& box,
+                                                 std::span<const float> teacher_action,
+                                                 int grid = 5);
 
 // max_a Q(s, a) - min_a Q(s, a): how much choosing the wrong action can cost in this state.
 double ActionGap(const std::vector<double>& q);

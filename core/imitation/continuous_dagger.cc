@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/envs/registry.h"
+#include "core/imitation/action_values.h"
 #include "core/eval/evaluate_continuous.h"
 #include "core/random/pcg64.h"
 #include "core/students/linear_regression.h"
@@ -30,9 +31,6 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     const DaggerOptions& options, const util::CancelToken* cancel,
     const std::function<void(const ContinuousDaggerRound&)>& on_round) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
-  if (options.viper) {
-    return absl::InvalidArgumentError("viper: not available for continuous actions");
-  }
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
   if (!made.ok()) return made.status();
   envs::Env& env = **made;
@@ -65,6 +63,12 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
       d.obs.insert(d.obs.end(), obs.begin(), obs.end());
       d.actions.insert(d.actions.end(), label.begin(), label.end());
       d.episode_ids.push_back(static_cast<int>(episode));
+      if (options.viper) {
+        absl::StatusOr<std::vector<double>> q = ContinuousActionValues(
+            env, teacher, CandidateActions(env.spec().action_box, label), options.q);
+        if (!q.ok()) return q.status();
+        result.weights.push_back(ActionGap(*q));
+      }
       bool by_teacher = round.beta >= 1.0;
       if (!by_teacher && round.beta > 0.0) by_teacher = coins.NextDouble() < round.beta;
       teacher_steps += by_teacher;
@@ -81,7 +85,15 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     }
     round.rows = d.size();
     round.teacher_share = static_cast<double>(teacher_steps) / options.steps_per_iteration;
-    absl::StatusOr<Model> fitted = fit(d, {});
+    std::span<const double> weights = result.weights;
+    if (options.viper) {
+      double sum = 0.0;
+      for (double w : result.weights) sum += w;
+      round.mean_weight = sum / d.size();
+      // No state where the action matters yet: fit unweighted rather than on nothing.
+      if (!(sum > 0.0)) weights = {};
+    }
+    absl::StatusOr<Model> fitted = fit(d, weights);
     if (!fitted.ok()) return fitted.status();
     round.train_r_squared = TrainRSquared(*fitted, d);
     absl::StatusOr<eval::EvalResult> e =

@@ -2,7 +2,11 @@
 // probability beta_i = beta_decay^i per step), labelling every visited state with the teacher's
 // deterministic action (its clipped mean), aggregating and refitting a regression student; the
 // round whose student scores best on separate selection episodes is kept. Round 0 (beta = 1) is
-// behaviour cloning on the teacher's own states. VIPER's weighting is not offered here yet.
+// behaviour cloning on the teacher's own states. With options.viper every state is weighted by
+// how much the action matters there, max_a Q(s, a) - min_a Q(s, a) over CandidateActions (the
+// teacher's action and a 5-point grid over each action dimension's bounds; a continuous max is
+// not enumerable, and the bounds are where bang-bang control and its opposite lie), Q estimated
+// as options.q says (the critic look-ahead by default).
 #ifndef XRL_CORE_IMITATION_CONTINUOUS_DAGGER_H_
 #define XRL_CORE_IMITATION_CONTINUOUS_DAGGER_H_
 
@@ -27,6 +31,7 @@ struct ContinuousDaggerRound {
   double eval_mean_return = 0.0;  // the round's student over the selection episodes
   double eval_std_return = 0.0;
   double train_r_squared = 0.0;  // the student's (clipped) actions against the labels
+  double mean_weight = 0.0;       // VIPER: the mean sample weight after this round
 };
 
 template <typename Model>
@@ -35,6 +40,7 @@ struct ContinuousDaggerResult {
   int best_iteration = 0;
   std::vector<ContinuousDaggerRound> rounds;
   data::ContinuousDataset dataset;  // every labelled state, in rollout order
+  std::vector<double> weights;      // VIPER: one per row of `dataset`; empty otherwise
 };
 
 template <typename Model>
@@ -42,7 +48,7 @@ using ContinuousStudentFitter = std::function<absl::StatusOr<Model>(
     const data::ContinuousDataset&, std::span<const double> weights)>;
 
 // `options` as for RunDagger (iterations, steps_per_iteration, beta_decay, rollout_seed,
-// eval_episodes, eval_seed, seed); options.viper is an InvalidArgumentError. Model must be an
+// eval_episodes, eval_seed, seed, viper, q). Model must be an
 // rl::ContinuousPolicy (RegressionTree, LinearStudent). Deterministic for fixed options. Checks
 // `cancel` every 1,000 steps.
 template <typename Model>

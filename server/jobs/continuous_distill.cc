@@ -78,13 +78,13 @@ class ContinuousDistillation {
     absl::StatusOr<data::ContinuousDataset> d = LoadContinuousDataset(artifacts_, spec_.dataset());
     if (!d.ok()) return d.status();
     dataset_ = *std::move(d);
-    if (spec_.method() == v1::METHOD_DAGGER) {
+    if (spec_.method() == v1::METHOD_DAGGER || spec_.method() == v1::METHOD_VIPER) {
       absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> t =
           LoadContinuousPolicy(artifacts_, spec_.teacher());
       if (!t.ok()) return t.status();
       teacher_ = *std::move(t);
       dagger_ = DaggerOptionsFrom(spec_.dagger(), {});
-      dagger_.viper = false;
+      dagger_.viper = spec_.method() == v1::METHOD_VIPER;
     }
     v1::DistillResult* r = result_.mutable_distill();
     r->set_model(job_.id);
@@ -154,7 +154,7 @@ class ContinuousDistillation {
   const v1::DistillSpec& spec_;
   JobContext& ctx_;
   data::ContinuousDataset dataset_;
-  std::unique_ptr<rl::ContinuousPolicy> teacher_;  // dagger only
+  std::unique_ptr<rl::ContinuousPolicy> teacher_;  // dagger / viper only
   imitation::DaggerOptions dagger_;
   v1::JobResult result_;
   std::string artifact_;  // the fitted student's JSON
@@ -183,13 +183,13 @@ absl::StatusOr<ValidatedSpec> ValidateContinuousDistill(const v1::DistillSpec& i
   if (in.has_tune()) return FieldError("distill.tune", "only for METHOD_TUNE");
   if (d->method() == v1::METHOD_BC) {
     if (in.has_dagger()) return FieldError("distill.dagger", "only for METHOD_DAGGER");
-  } else if (d->method() == v1::METHOD_DAGGER) {
+  } else if (d->method() == v1::METHOD_DAGGER || d->method() == v1::METHOD_VIPER) {
     if (absl::Status s = ValidateDagger(in, dataset, lookup, out); !s.ok()) return s;
   } else {
     return FieldError("distill.method",
                       absl::StrCat(MethodName(d->method()),
-                                   " is not offered for continuous actions: METHOD_BC or "
-                                   "METHOD_DAGGER"));
+                                   " is not offered for continuous actions: METHOD_BC, "
+                                   "METHOD_DAGGER or METHOD_VIPER"));
   }
   if (dataset.kind == "collect") {
     d->set_env_id(dataset.spec.collect().env_id());

@@ -808,14 +808,34 @@ TEST_F(ContinuousJobsTest, TrainCollectDistillEvaluate) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+// VIPER for continuous actions: the Gaussian teacher's critic weights the states; the job
+// runs its rounds and records the method.
+TEST_F(ContinuousJobsTest, ViperDistillsWithTheGaussianTeachersCritic) {
+  v1::JobSpec train = TrainSpec(7, 128, "Pendulum-v1");
+  train.mutable_train()->mutable_config()->set_num_envs(2);
+  train.mutable_train()->mutable_config()->set_n_steps(64);
+  const JobRecord teacher = Run(train);
+  const JobRecord dataset = Run(Collect(teacher.id, 200));
+  v1::JobSpec viper = Distill(dataset.id, v1::STUDENT_TREE, v1::METHOD_VIPER);
+  viper.mutable_distill()->mutable_tree()->set_max_depth(2);
+  viper.mutable_distill()->mutable_dagger()->set_iterations(2);
+  viper.mutable_distill()->mutable_dagger()->set_steps_per_iteration(100);
+  viper.mutable_distill()->mutable_dagger()->set_eval_episodes(1);
+  const JobRecord done = Run(viper);
+  ASSERT_EQ(done.state, v1::SUCCEEDED) << done.error;
+  EXPECT_EQ(done.result.distill().method(), v1::METHOD_VIPER);
+  EXPECT_EQ(done.result.distill().rounds_size(), 2);
+  EXPECT_EQ(done.result.distill().aggregated_rows(), 200);
+}
+
 TEST_F(ContinuousJobsTest, StudentChoicesThatDoNotFitAreRefused) {
   v1::JobSpec train = TrainSpec(7, 128, "Pendulum-v1");
   const JobRecord teacher = AddSucceeded(train);
   const JobRecord dataset = AddSucceeded(Collect(teacher.id, 100));
   ExpectRefused(Refusal(Distill(dataset.id, v1::STUDENT_LOGREG)),
                 absl::StatusCode::kInvalidArgument, {"distill.student", "STUDENT_LINEAR"});
-  ExpectRefused(Refusal(Distill(dataset.id, v1::STUDENT_TREE, v1::METHOD_VIPER)),
-                absl::StatusCode::kInvalidArgument, {"distill.method", "viper"});
+  ExpectRefused(Refusal(Distill(dataset.id, v1::STUDENT_TREE, v1::METHOD_TUNE)),
+                absl::StatusCode::kInvalidArgument, {"distill.method", "METHOD_VIPER"});
   v1::JobSpec gini = Distill(dataset.id, v1::STUDENT_TREE);
   gini.mutable_distill()->mutable_tree()->set_criterion("gini");
   ExpectRefused(Refusal(gini), absl::StatusCode::kInvalidArgument,

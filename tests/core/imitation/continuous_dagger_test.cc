@@ -7,6 +7,8 @@
 #include <string>
 
 #include "core/data/continuous_collector.h"
+#include "core/envs/registry.h"
+#include "core/imitation/action_values.h"
 #include "core/students/regression_cart.h"
 
 namespace xrl::imitation {
@@ -64,11 +66,51 @@ TEST(ContinuousDaggerTest, RoundZeroIsBehaviourCloningAndRoundsAggregate) {
   EXPECT_TRUE(again->best->Equal(*r->best));
 }
 
-TEST(ContinuousDaggerTest, ViperIsRefused) {
+TEST(ContinuousDaggerTest, CandidateActionsAreTheTeachersAndAGridOverTheBounds) {
+  envs::BoxSpace box;
+  box.low = {-1.f};
+  box.high = {1.f};
+  const std::vector<float> own = {0.3f};
+  const std::vector<std::vector<float>> c = CandidateActions(box, own);
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_EQ(c[0], own);
+  const std::vector<float> grid = {-1.f, -0.5f, 0.f, 0.5f, 1.f};
+  for (int g = 0; g < 5; ++g) EXPECT_EQ(c[1 + g], std::vector<float>{grid[g]});
+}
+
+// VIPER for continuous actions: every visited state weighted by the gap of Q over the candidate
+// actions (checked against ContinuousActionValues from the same state), deterministic; the
+// critic estimator is refused for a teacher without a value function.
+TEST(ContinuousDaggerTest, ViperWeightsEveryStateByItsActionGap) {
   DaggerOptions o = Small();
   o.viper = true;
   EXPECT_EQ(RunContinuousDagger(KinkedPump(), TreeFitter(2), o).status().code(),
-            absl::StatusCode::kInvalidArgument);
+            absl::StatusCode::kFailedPrecondition);
+  o.q.estimator = QEstimator::kRollout;
+  o.q.horizon = 10;
+  o.iterations = 2;
+  o.steps_per_iteration = 400;
+  const KinkedPump teacher;
+  const auto r = RunContinuousDagger(teacher, TreeFitter(2), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->weights.size(), static_cast<size_t>(r->dataset.size()));
+  const auto [lo, hi] = std::minmax_element(r->weights.begin(), r->weights.end());
+  EXPECT_GE(*lo, 0.0);
+  EXPECT_GT(*hi, *lo);  // the action matters more in some states than in others
+  EXPECT_GT(r->rounds.back().mean_weight, 0.0);
+  // Row 0 is the first state of the rollout (reset with rollout_seed): its weight by hand.
+  auto env = *envs::MakeEnv("MountainCarContinuous-v0");
+  std::vector<float> obs(2), label(1);
+  env->Reset(o.rollout_seed, obs);
+  ASSERT_EQ(std::vector<float>(r->dataset.row(0).begin(), r->dataset.row(0).end()), obs);
+  teacher.Act(obs, label);
+  const auto q = ContinuousActionValues(*env, teacher,
+                                        CandidateActions(env->spec().action_box, label), o.q);
+  ASSERT_TRUE(q.ok()) << q.status();
+  EXPECT_EQ(r->weights[0], ActionGap(*q));
+  const auto again = RunContinuousDagger(teacher, TreeFitter(2), o);
+  EXPECT_EQ(again->weights, r->weights);
+  EXPECT_TRUE(again->best->Equal(*r->best));
 }
 
 }  // namespace
