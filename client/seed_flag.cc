@@ -4,7 +4,8 @@
 
 namespace xrl::client {
 
-CLI::Option* AddSeedFlag(CLI::App* cmd, uint64_t* seed, const std::string& what) {
+CLI::Option* AddSeedFlag(CLI::App* cmd, uint64_t* seed, const std::string& what,
+                         const std::string& flag) {
   const CLI::Validator digits(
       [](std::string& value) -> std::string {
         if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos) {
@@ -18,7 +19,7 @@ CLI::Option* AddSeedFlag(CLI::App* cmd, uint64_t* seed, const std::string& what)
         return "";
       },
       "0..2^64-1");
-  return cmd->add_option("--seed", *seed, what + " (0..2^64-1)")->check(digits);
+  return cmd->add_option(flag, *seed, what + " (0..2^64-1)")->check(digits);
 }
 
 }  // namespace xrl::client

@@ -11,7 +11,9 @@ namespace xrl::client {
 // Adds `--seed` to `cmd`, stored in `*seed` (which must outlive parsing), with help text
 // "<what> (0..2^64-1)". Any uint64 is accepted; a sign or anything but decimal digits is a usage
 // error (CLI11 alone would read "-1" as 2^64-1, and saturate values past 2^64-1).
-CLI::Option* AddSeedFlag(CLI::App* cmd, uint64_t* seed, const std::string& what);
+// `flag` names it ("--tune-seed" for the CMA-ES seed); every seed flag has this type and range.
+CLI::Option* AddSeedFlag(CLI::App* cmd, uint64_t* seed, const std::string& what,
+                         const std::string& flag = "--seed");
 
 }  // namespace xrl::client
 

@@ -4,6 +4,7 @@
 #include "client/command_error.h"
 #include "client/commands.h"
 #include "client/enum_names.h"
+#include "client/seed_flag.h"
 #include "client/spec_builders.h"
 #include "client/submit_common.h"
 
@@ -59,7 +60,7 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
   CLI::Option* search = distill->add_option("--search-episodes", args->search_episodes,
                                             "tune: search episodes, 1..100000 (default 200)");
   CLI::Option* tune_seed =
-      distill->add_option("--tune-seed", args->tune_seed, "tune: CMA-ES seed (default 0)");
+      AddSeedFlag(distill, &args->tune_seed, "tune: CMA-ES seed, default 0", "--tune-seed");
   distill
       ->add_option("--options", args->flags.options_file,
                    "JSON object of student options: \"tree\" (xrl.v1.TreeOptions), \"logreg\" "

@@ -9,6 +9,7 @@ add_library(xrl_server_lib STATIC
   artifact_service.cc
   artifact_store.cc
   auth.cc
+  data_dir_check.cc
   environment_service.cc
   job.cc
   job_kind.cc

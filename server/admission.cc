@@ -72,7 +72,23 @@ absl::Status AdmissionLimits::Validate() const {
   if (max_job_steps < 1) return absl::InvalidArgumentError("--max-job-steps must be >= 1");
   if (max_dataset_rows < 1) return absl::InvalidArgumentError("--max-dataset-rows must be >= 1");
   if (max_rollout_bytes < 1) return absl::InvalidArgumentError("--max-rollout-bytes must be >= 1");
+  if (max_upload_bytes < 1) return absl::InvalidArgumentError("--max-upload-bytes must be >= 1");
+  if (max_artifact_bytes < 1) {
+    return absl::InvalidArgumentError("--max-artifact-bytes must be >= 1");
+  }
   return absl::OkStatus();
+}
+
+absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
+                              const AdmissionLimits& limits) {
+  if (received <= limits.max_upload_bytes) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrCat(field, ": the upload passed this server's limit of ", limits.max_upload_bytes,
+                   " bytes (xrld --max-upload-bytes); refused at ", received, " bytes"));
+}
+
+absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits) {
+  return Within("artifact", bytes, "bytes", limits.max_artifact_bytes, "--max-artifact-bytes");
 }
 
 absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits) {

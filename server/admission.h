@@ -5,6 +5,7 @@
 #define XRL_SERVER_ADMISSION_H_
 
 #include <cstdint>
+#include <string>
 
 #include "absl/status/status.h"
 #include "xrl/v1/jobs.pb.h"
@@ -21,6 +22,12 @@ struct AdmissionLimits {
   int64_t max_dataset_rows = 2'000'000;
   // Estimated memory of one PPO rollout buffer, bytes (--max-rollout-bytes).
   int64_t max_rollout_bytes = int64_t{2} << 30;
+  // Bytes of one upload (a dataset CSV, a teacher model) as received (--max-upload-bytes): 64 MiB,
+  // about a million rows of CSV; a parsed dataset takes a few times its CSV in memory.
+  int64_t max_upload_bytes = int64_t{64} << 20;
+  // Bytes of one job's stored artifact (--max-artifact-bytes): 512 MiB holds the JSON of
+  // --max-dataset-rows rows of every environment.
+  int64_t max_artifact_bytes = int64_t{512} << 20;
 
   // Each limit >= 1; INVALID_ARGUMENT naming the flag otherwise.
   absl::Status Validate() const;
@@ -30,6 +37,15 @@ struct AdmissionLimits {
 // output). A train job asking for fewer timesteps than one rollout is INVALID_ARGUMENT (it would
 // train a whole rollout anyway).
 absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits);
+
+// OK while `received` bytes of an upload are within max_upload_bytes; RESOURCE_EXHAUSTED naming
+// `field`, the limit and --max-upload-bytes otherwise. Called as chunks arrive, before a chunk is
+// kept.
+absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
+                              const AdmissionLimits& limits);
+// OK when an artifact of `bytes` fits max_artifact_bytes; RESOURCE_EXHAUSTED naming the size, the
+// limit and --max-artifact-bytes otherwise (the job then fails and nothing is stored).
+absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits);
 
 }  // namespace xrl::server
 

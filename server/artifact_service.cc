@@ -23,6 +23,19 @@
 #include "server/status_mapping.h"
 
 namespace xrl::server {
+namespace {
+
+// OK for a registered environment; INVALID_ARGUMENT naming env_id (and listing the known ids)
+// otherwise, as everywhere else.
+absl::Status CheckEnvId(const std::string& env_id) {
+  if (env_id.empty()) return absl::InvalidArgumentError("env_id: required");
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(env_id);
+  if (!env.ok())
+    return absl::InvalidArgumentError(absl::StrCat("env_id: ", env.status().message()));
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<JobRecord> ArtifactServiceImpl::SucceededJob(
     const std::string& id, std::initializer_list<const char*> kinds) const {
@@ -61,15 +74,19 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
   std::string csv;
   bool first = true;
   while (reader->Read(&chunk)) {
-    if (first) env_id = chunk.env_id();
+    if (first) {
+      // The environment is checked before any data is kept: an unknown one costs no buffering.
+      env_id = chunk.env_id();
+      if (absl::Status s = CheckEnvId(env_id); !s.ok()) return ToGrpcStatus(s);
+    }
     first = false;
-    if (static_cast<int64_t>(csv.size() + chunk.data().size()) > kMaxUploadBytes) {
-      return ToGrpcStatus(absl::ResourceExhaustedError(
-          absl::StrCat("upload exceeds ", kMaxUploadBytes >> 20, " MiB")));
+    const int64_t received = static_cast<int64_t>(csv.size() + chunk.data().size());
+    if (absl::Status s = AdmitUploadBytes("data", received, limits_); !s.ok()) {
+      return ToGrpcStatus(s);
     }
     csv += chunk.data();
   }
-  if (env_id.empty()) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
+  if (first) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
   if (jobs::IsContinuousEnv(env_id)) return UploadContinuous(env_id, csv, response);
   absl::StatusOr<data::Dataset> d = data::ParseCsv(csv, env_id);
   if (!d.ok()) return ToGrpcStatus(d.status());
@@ -114,7 +131,14 @@ grpc::Status ArtifactServiceImpl::ImportTeacher(
   std::string bytes;
   bool is_first = true;
   while (reader->Read(&chunk)) {
-    if (static_cast<int64_t>(bytes.size() + chunk.data().size()) > exports::kMaxOnnxPolicyBytes) {
+    if (is_first) {
+      if (absl::Status s = CheckEnvId(chunk.env_id()); !s.ok()) return ToGrpcStatus(s);
+    }
+    const int64_t received = static_cast<int64_t>(bytes.size() + chunk.data().size());
+    if (absl::Status s = AdmitUploadBytes("data", received, limits_); !s.ok()) {
+      return ToGrpcStatus(s);
+    }
+    if (received > exports::kMaxOnnxPolicyBytes) {
       return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
           "data: the model exceeds ", exports::kMaxOnnxPolicyBytes >> 20, " MiB")));
     }
@@ -125,9 +149,9 @@ grpc::Status ArtifactServiceImpl::ImportTeacher(
     }
     is_first = false;
   }
-  if (first.env_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
+  if (is_first) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
   absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(first.env_id());
-  if (!env.ok()) return ToGrpcStatus(absl::InvalidArgumentError(env.status().message()));
+  if (!env.ok()) return ToGrpcStatus(env.status());
   exports::OnnxPolicyOptions options;
   options.output = first.output();
   absl::StatusOr<exports::OnnxOutputKind> kind =

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "server/admission.h"
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/job_manager.h"
@@ -15,12 +16,12 @@ namespace xrl::server {
 
 class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
  public:
-  // Uploads above this many bytes are refused with RESOURCE_EXHAUSTED.
-  static constexpr int64_t kMaxUploadBytes = 256LL << 20;
-
-  // All three must outlive the service.
-  ArtifactServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth)
-      : jobs_(jobs), artifacts_(artifacts), auth_(auth) {}
+  // All three must outlive the service. An upload (dataset or teacher) is refused with
+  // RESOURCE_EXHAUSTED as soon as its received bytes pass limits.max_upload_bytes, so no more
+  // than that is ever buffered; an unknown env_id is refused at the first chunk.
+  ArtifactServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth,
+                      const AdmissionLimits& limits = {})
+      : jobs_(jobs), artifacts_(artifacts), auth_(auth), limits_(limits) {}
 
   grpc::Status UploadDataset(grpc::ServerContext* context,
                              grpc::ServerReader<xrl::v1::UploadDatasetChunk>* reader,
@@ -55,6 +56,7 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
   JobManager* jobs_;
   const ArtifactStore* artifacts_;
   const TokenAuth* auth_;
+  const AdmissionLimits limits_;
 };
 
 }  // namespace xrl::server

@@ -27,6 +27,10 @@ int WorkerThreads(const JobManagerOptions& options) {
                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
+int64_t ArtifactBytes(const JobOutput& output) {
+  return output.artifact.has_value() ? static_cast<int64_t>(output.artifact->size()) : 0;
+}
+
 }  // namespace
 
 absl::Status JobManagerOptions::Validate() const {
@@ -234,6 +238,9 @@ absl::StatusOr<JobRecord> JobManager::AddFinished(
   } while (store_->Get(job.id, /*full=*/false).ok());
   absl::StatusOr<JobOutput> output = make_output(job.id);
   if (!output.ok()) return output.status();
+  if (absl::Status s = AdmitArtifactBytes(ArtifactBytes(*output), options_.admission); !s.ok()) {
+    return s;
+  }
   job.kind = KindName(spec);
   job.spec = spec;
   job.state = v1::SUCCEEDED;
@@ -458,6 +465,11 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
     }
     final = live_.at(id).job;
   }
+  if (result.ok()) {
+    if (absl::Status s = AdmitArtifactBytes(ArtifactBytes(*result), options_.admission); !s.ok()) {
+      result = s;
+    }
+  }
   std::optional<std::string> artifact;
   final.end_time_ms = NowMs();
   ++final.version;
@@ -488,6 +500,17 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
       // Fencing: the job was claimed again (this server paused or lost the database past its
       // lease), so this late result is rejected and the newer run's stands.
       spdlog::warn("job {}: late result of run {} rejected: {}", id, epoch, s.ToString());
+    } else if (artifact.has_value()) {
+      // The result could not be stored (a full disk, say): the job fails for good, recorded
+      // without an artifact, rather than staying RUNNING and running again at the next start.
+      spdlog::error("job {}: cannot store its result: {}", id, s.ToString());
+      final.state = v1::FAILED;
+      final.result.Clear();
+      final.error = absl::StrCat("cannot store its result: ", s.message());
+      final.error_code = static_cast<int>(s.code());
+      if (absl::Status f = store_->Finish(final, epoch, std::nullopt); !f.ok()) {
+        spdlog::error("job {}: cannot record its failure either: {}", id, f.ToString());
+      }
     } else {
       spdlog::error("job {}: cannot record its end: {}", id, s.ToString());
     }

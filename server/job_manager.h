@@ -46,7 +46,10 @@ struct JobManagerOptions {
   // server keeps dying fails (1..100).
   std::chrono::milliseconds reap_interval{5000};
   int max_attempts = 3;
-  // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED).
+  // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED); a job whose
+  // artifact passes admission.max_artifact_bytes ends FAILED with RESOURCE_EXHAUSTED, as does
+  // one whose artifact the store cannot write (a full disk): either is recorded without an
+  // artifact and never runs again.
   AdmissionLimits admission;
 
   absl::Status Validate() const;

@@ -77,7 +77,13 @@ absl::Status LocalArtifactStore::Write(const std::string& job_id, const std::str
       !s.ok()) {
     return s;
   }
-  return util::WriteFileAtomically(*path, bytes);
+  absl::Status written = util::WriteFileAtomically(*path, bytes);
+  if (!written.ok()) {
+    // A job's artifact is written once: a digest without its bytes would only mislead --check.
+    std::error_code ec;
+    std::filesystem::remove(DigestPath(*path), ec);
+  }
+  return written;
 }
 
 absl::StatusOr<std::string> LocalArtifactStore::ReadBytes(const std::string& job_id) const {

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -18,6 +19,7 @@
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
 #include "server/auth.h"
+#include "server/data_dir_check.h"
 #include "server/environment_service.h"
 #include "server/http/http_frontend.h"
 #include "server/job_manager.h"
@@ -44,6 +46,26 @@ bool WritePortFile(const std::string& path, int port) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   return !ec;
+}
+
+// xrld --check: prints each problem of the data dir on its own line; 0 when clean, 1 when a
+// problem was found, 2 when there is no data dir to check. Changes nothing.
+int RunCheck(const xrl::server::ServerOptions& options) {
+  if (!options.store.empty()) {
+    std::cerr << "xrld: --check verifies a SQLite --data-dir; it cannot check --store\n";
+    return 2;
+  }
+  const std::string data_dir =
+      options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
+  absl::StatusOr<xrl::server::DataDirReport> report = xrl::server::CheckDataDir(data_dir);
+  if (!report.ok()) {
+    std::cerr << "xrld: " << report.status().message() << "\n";
+    return 2;
+  }
+  for (const std::string& problem : report->problems) std::cout << problem << "\n";
+  std::cerr << "xrld --check " << data_dir << ": " << report->jobs << " jobs, " << report->artifacts
+            << " artifacts verified, " << report->problems.size() << " problem(s)\n";
+  return report->problems.empty() ? 0 : 1;
 }
 
 int Run(const xrl::server::ServerOptions& options) {
@@ -155,7 +177,7 @@ int Run(const xrl::server::ServerOptions& options) {
     return 1;
   }
   xrl::server::JobServiceImpl job_service(&jobs, artifacts, &auth);
-  xrl::server::ArtifactServiceImpl artifact_service(&jobs, artifacts, &auth);
+  xrl::server::ArtifactServiceImpl artifact_service(&jobs, artifacts, &auth, options.admission);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -332,9 +354,20 @@ int main(int argc, char** argv) {
   app.add_option("--max-rollout-bytes", options.admission.max_rollout_bytes,
                  "Estimated bytes of one PPO rollout buffer (num_envs x n_steps)")
       ->capture_default_str();
+  app.add_option("--max-upload-bytes", options.admission.max_upload_bytes,
+                 "Bytes of one dataset upload or teacher import; refused once passed")
+      ->capture_default_str();
+  app.add_option("--max-artifact-bytes", options.admission.max_artifact_bytes,
+                 "Bytes of one job's stored artifact; a job making more fails")
+      ->capture_default_str();
   app.add_option("--http", options.http,
                  "Serve /metrics (Prometheus) and the dashboard on HOST:PORT (port 0: any free); "
                  "--auth-token-file protects it too, /healthz stays open");
+  bool check = false;
+  app.add_flag("--check", check,
+               "Verify --data-dir and exit, changing nothing: every job row parses, every "
+               "SUCCEEDED job's artifact exists and matches its SHA-256, no orphan files, modes "
+               "0700/0600; prints each problem, exits 0 if clean, 1 if not");
   int64_t idle_seconds = options.sessions.idle_timeout.count();
   app.add_option("--session-idle-timeout", idle_seconds,
                  "Seconds after which an unused session is closed (>= 1)")
@@ -350,6 +383,7 @@ int main(int argc, char** argv) {
     std::cerr << "xrld: " << s.message() << "\n";
     return 2;
   }
+  if (check) return RunCheck(options);
   try {
     return Run(options);
   } catch (const std::exception& e) {

@@ -3,10 +3,12 @@
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
+#include <filesystem>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 
 namespace xrl::server {
@@ -163,6 +165,57 @@ absl::StatusOr<std::unique_ptr<SqliteJobStore>> SqliteJobStore::Open(
 }
 
 SqliteJobStore::~SqliteJobStore() { sqlite3_close(db_); }
+
+absl::StatusOr<std::vector<SqliteJobStore::RowCheck>> SqliteJobStore::ScanReadOnly(
+    const std::string& path) {
+  // A URI, so that the file is opened read-only and, without a WAL file (after a clean stop),
+  // as immutable: SQLite then creates no -wal or -shm file beside it.
+  std::string uri = "file:";
+  for (const char c : path) {
+    if (c == '%' || c == '?' || c == '#') {
+      absl::StrAppend(&uri, absl::StrFormat("%%%02X", c));
+    } else {
+      uri += c;
+    }
+  }
+  uri += "?mode=ro";
+  std::error_code ec;
+  if (!std::filesystem::exists(path + "-wal", ec)) uri += "&immutable=1";
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(uri.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
+  const std::unique_ptr<sqlite3, int (*)(sqlite3*)> owned(db, sqlite3_close);
+  if (rc != SQLITE_OK) {
+    return absl::InternalError(absl::StrCat("cannot open '", path, "' read-only: ",
+                                            db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
+  }
+  Statement version(db, "SELECT MAX(version) FROM schema_version;");
+  if (!version.ok() || version.Step() != SQLITE_ROW) {
+    return absl::InternalError(
+        absl::StrCat(path, ": no schema version (", sqlite3_errmsg(db), ")"));
+  }
+  if (sqlite3_column_int64(version.get(), 0) != kSchemaVersion) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(path, ": schema version ", sqlite3_column_int64(version.get(), 0),
+                     "; this xrld knows version ", kSchemaVersion));
+  }
+  Statement scan(db, absl::StrCat("SELECT ", kColumns, " FROM jobs ORDER BY seq;"));
+  if (!scan.ok()) return SqlError(db, "prepare scan");
+  scan.Bind(1, int64_t{1});
+  std::vector<RowCheck> rows;
+  int step;
+  while ((step = scan.Step()) == SQLITE_ROW) {
+    RowCheck row;
+    JobRecord job;
+    row.id = Column(scan.get(), 0);
+    row.kind = Column(scan.get(), 1);
+    row.problem = ValidateJobId(row.id);
+    if (row.problem.ok()) row.problem = RowProblem(scan.get(), row.id, &job);
+    row.state = job.state;
+    rows.push_back(std::move(row));
+  }
+  if (step != SQLITE_DONE) return SqlError(db, "scan");
+  return rows;
+}
 
 absl::Status SqliteJobStore::Exec(const char* sql) {
   char* error = nullptr;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "server/job_store.h"
 #include "server/local_artifact_store.h"
@@ -27,6 +28,20 @@ class SqliteJobStore final : public JobStore {
   static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(
       const std::string& path, const LocalArtifactStore* artifacts);
   ~SqliteJobStore() override;
+
+  // One row of jobs.db as ScanReadOnly found it; `problem` says why it cannot be read (OK when
+  // it can, and then `state` is its state).
+  struct RowCheck {
+    std::string id;
+    std::string kind;
+    v1::JobState state = v1::JOB_STATE_UNSPECIFIED;
+    absl::Status problem;
+  };
+  // Every row of the database at `path` in submission order, read without changing anything: the
+  // file is opened read-only (immutable when no WAL file exists), no schema is made and nothing is
+  // quarantined (for xrld --check). FAILED_PRECONDITION for another schema version; INTERNAL when
+  // the file cannot be read as a database.
+  static absl::StatusOr<std::vector<RowCheck>> ScanReadOnly(const std::string& path);
 
   absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
                                    int max_queued,

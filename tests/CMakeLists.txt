@@ -178,6 +178,11 @@ add_test(NAME integration.jobs
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
 
+add_test(NAME integration.hardening
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardening_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.hardening PROPERTIES LABELS integration TIMEOUT 300)
+
 add_test(NAME integration.onnx_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)

@@ -126,9 +126,9 @@ absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
   for (const EnvSpec& spec : ContinuousEnvs()) {
     if (spec.id == id) return &spec;
   }
-  return absl::NotFoundError(absl::StrCat("unknown environment ",
-                                          util::Quote(absl::string_view(id.data(), id.size())),
-                                          "; known environments: ", KnownIds()));
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown environment ", util::Quote(absl::string_view(id.data(), id.size())),
+                   "; known environments: ", KnownIds()));
 }
 
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {

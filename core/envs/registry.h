@@ -21,12 +21,14 @@ const std::vector<EnvSpec>& RegisteredEnvs();
 // discrete actions only ever lists discrete environments.
 const std::vector<EnvSpec>& ContinuousEnvs();
 
-// The spec of `id` (discrete or continuous), or NotFoundError listing the known ids. Callers that
+// The spec of `id` (discrete or continuous), or InvalidArgumentError listing the known ids: the
+// ids are a fixed set, like an enum's values, so an unknown one is bad input wherever it comes
+// from (never NOT_FOUND, which is for stored things such as jobs and sessions). Callers that
 // handle one kind of action check spec->continuous_actions().
 absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id);
 
-// A new instance of `id` (discrete or continuous) with its registered time limit, or NotFoundError
-// listing the known ids.
+// A new instance of `id` (discrete or continuous) with its registered time limit, or
+// InvalidArgumentError listing the known ids (as FindEnv).
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id);
 
 }  // namespace xrl::envs

@@ -13,7 +13,8 @@
 //   [low, high] (where they are finite); a change that would need a value outside them is not
 //   offered. Features left unchanged keep their values, in bounds or not.
 // - Errors: InvalidArgumentError naming the problem for an observation of the wrong length or
-//   with a non-finite value, and for a bad feature_std; NotFoundError for an unregistered env.
+//   with a non-finite value, and for a bad feature_std; InvalidArgumentError for an unregistered
+//   env.
 #ifndef XRL_CORE_EXPLAIN_COUNTERFACTUAL_H_
 #define XRL_CORE_EXPLAIN_COUNTERFACTUAL_H_
 

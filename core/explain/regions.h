@@ -58,7 +58,7 @@ std::vector<LeafBox> LeafBoxes(const students::DecisionTree& tree);
 // all-whitespace) query is the whole space. At most 4096 characters. InvalidArgumentError naming
 // the term or feature for: a malformed term, an unknown name (the error lists the known names), a
 // NaN number, `=` with a non-float32 number, and an empty box (some feature with lower >= upper,
-// or with no float32 value in the observation space). NotFoundError for an unknown env_id.
+// or with no float32 value in the observation space). InvalidArgumentError for an unknown env_id.
 absl::StatusOr<Box> ParseRegionQuery(std::string_view env_id, std::string_view query);
 
 // Teacher states that fall in a region: counts and their shares of all the dataset's rows (0

@@ -70,7 +70,7 @@ struct PpoConfig {
 };
 
 // The tuned RL Baselines3 Zoo hyperparameters of `env_id` (CartPole-v1, MountainCar-v0,
-// Acrobot-v1), exactly, or NotFoundError listing the known ids (InvalidArgumentError for a
+// Acrobot-v1), exactly, or InvalidArgumentError listing the known ids (also for a
 // continuous-action environment: see gaussian_ppo_config.h).
 absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id);
 

@@ -19,8 +19,8 @@ namespace xrl::tune {
 class ReturnEvaluator {
  public:
   // Episode i (0 <= i < episodes) is reset with seed + i, as eval::Evaluate does, so a tree
-  // scores here exactly what Evaluate reports for {episodes, seed}. NotFoundError for an unknown
-  // env; InvalidArgumentError unless 1 <= episodes <= 100000.
+  // scores here exactly what Evaluate reports for {episodes, seed}. InvalidArgumentError for an
+  // unknown env, and unless 1 <= episodes <= 100000.
   static absl::StatusOr<ReturnEvaluator> Create(std::string_view env_id, int episodes,
                                                 uint64_t seed);
 

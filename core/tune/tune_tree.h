@@ -103,7 +103,7 @@ nlohmann::json ToJson(const TuneResult& r);  // the figures (not the tree)
 // CMA-ES generation and every move's evaluation: once set, returns CancelledError. `on_progress`
 // (may be null) runs on the calling thread after the start's evaluation, every accepted move and
 // every CMA-ES generation. InvalidArgumentError for bad options or a malformed tree;
-// NotFoundError for an unknown environment.
+// InvalidArgumentError for an unknown environment too (envs::FindEnv).
 absl::StatusOr<TuneResult> TuneTree(
     const students::DecisionTree& start, const TuneOptions& options,
     const util::CancelToken* cancel = nullptr,

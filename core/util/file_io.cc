@@ -14,8 +14,14 @@
 namespace xrl::util {
 namespace {
 
+// RESOURCE_EXHAUSTED when the disk, a quota or the file size limit is full; INTERNAL otherwise.
 absl::Status Errno(const std::string& what, const std::string& path) {
-  return absl::InternalError(absl::StrCat(what, " '", path, "': ", std::strerror(errno)));
+  const int error = errno;
+  std::string message = absl::StrCat(what, " '", path, "': ", std::strerror(error));
+  if (error == ENOSPC || error == EDQUOT || error == EFBIG) {
+    return absl::ResourceExhaustedError(std::move(message));
+  }
+  return absl::InternalError(std::move(message));
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 namespace xrl::util {
 
 // Writes `contents` to a temporary file beside `path`, fsyncs it, then renames it over `path`: a
-// reader sees the old file or the new one, never a partial one.
+// reader sees the old file or the new one, never a partial one. On failure the temporary file is
+// removed; RESOURCE_EXHAUSTED when the disk (or a quota, or the file size limit) is full.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
 // The file's bytes; NotFoundError if it does not exist.

@@ -26,7 +26,7 @@ class FakeEnv final : public EnvApi {
   absl::StatusOr<v1::ResetSessionResponse> NewSession(const std::string& env_id,
                                                       std::optional<uint64_t> seed,
                                                       std::span<const double> state) override {
-    if (env_id != "Line-v0") return absl::NotFoundError("unknown environment " + env_id);
+    if (env_id != "Line-v0") return absl::InvalidArgumentError("unknown environment " + env_id);
     if (!seed.has_value() && state.size() != 1) {
       return absl::InvalidArgumentError("state needs 1 value");
     }
@@ -59,7 +59,7 @@ class FakeEnv final : public EnvApi {
                                                  std::span<const double> state,
                                                  const EnvAction& action,
                                                  bool already_terminated) override {
-    if (env_id != "Line-v0") return absl::NotFoundError("unknown environment " + env_id);
+    if (env_id != "Line-v0") return absl::InvalidArgumentError("unknown environment " + env_id);
     if (state.size() != 1) return absl::InvalidArgumentError("state needs 1 value");
     double x = state[0];
     v1::StepResponse r = Advance(x, action);
@@ -225,7 +225,7 @@ TEST(ReplayTest, ServerErrorsPassThrough) {
   EXPECT_EQ(ReplayRecord(env, json::parse(R"({"env_id": "Pong-v0", "s": [0.0], "a": 0})"))
                 .status()
                 .code(),
-            absl::StatusCode::kNotFound);
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(ReplayTest, MalformedRecordsNameTheField) {

@@ -177,7 +177,7 @@ TEST_F(EnvironmentServiceTest, SessionStepsMatchTheLibraryAndTruncate) {
 
 TEST_F(EnvironmentServiceTest, BadRequestsGetPreciseStatuses) {
   auto unknown = client_->NewSession("Pong-v5", 1, {});
-  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(unknown.status().message().find("env_id"), std::string::npos);
   auto no_init = client_->NewSession("CartPole-v1", std::nullopt, {});
   EXPECT_EQ(no_init.status().code(), absl::StatusCode::kInvalidArgument);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -734,6 +735,90 @@ TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
       });
   EXPECT_EQ(failed.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(Count(), 1u);
+}
+
+// A "train" kind whose runs count themselves and return an artifact of `bytes` bytes; with
+// `block_artifact` a run first puts a directory where its artifact file goes, so the store's
+// write of it fails (as on a full disk) after the job's work is done.
+struct ArtifactMaker {
+  std::atomic<int> runs{0};
+  size_t bytes = 16;
+  bool block_artifact = false;
+  std::filesystem::path artifact_dir;
+  JobKind Kind() {
+    JobKind kind = FakeKind("train", nullptr);
+    kind.run = [this](const JobRecord& job, JobContext&) -> absl::StatusOr<JobOutput> {
+      ++runs;
+      if (block_artifact) std::filesystem::create_directory(artifact_dir / (job.id + ".json"));
+      return JobOutput(TrainResultOf(job, 1), std::string(bytes, 'a'));
+    };
+    return kind;
+  }
+};
+
+// Issue 15 item 7: the result of a job that cannot be stored fails the job for good; it used to
+// stay RUNNING in the store (shown FAILED to nobody) and ran again after a restart.
+TEST_F(JobManagerTest, AJobWhoseArtifactCannotBeStoredFailsAndDoesNotRunAgain) {
+  ArtifactMaker maker;
+  maker.block_artifact = true;
+  maker.artifact_dir = dir_ / "artifacts";
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(maker.Kind()); }, OneWorker());
+  const std::string id = Submit(TrainSpec(1)).id;
+  const JobRecord done = AwaitDone(manager(), id);
+  EXPECT_EQ(done.state, v1::FAILED);
+  EXPECT_THAT(done.error, HasSubstr("cannot store its result"));
+  EXPECT_EQ(done.result.kind_case(), v1::JobResult::KIND_NOT_SET);
+  const JobRecord stored = *store_->Get(id, /*full=*/true);
+  EXPECT_EQ(stored.state, v1::FAILED);
+  EXPECT_THAT(stored.error, HasSubstr("cannot store its result"));
+  EXPECT_NE(stored.error_code, 0);
+  // No digest is left behind for bytes that were never written.
+  EXPECT_FALSE(std::filesystem::exists(maker.artifact_dir / (id + ".sha256")));
+
+  Restart();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // five poll intervals
+  EXPECT_EQ(manager().Get(id)->state, v1::FAILED);
+  EXPECT_EQ(maker.runs.load(), 1);
+}
+
+TEST_F(JobManagerTest, AnArtifactBeyondMaxArtifactBytesFailsTheJobAndIsNotStored) {
+  ArtifactMaker maker;
+  maker.bytes = 101;
+  JobManagerOptions options = OneWorker();
+  options.admission.max_artifact_bytes = 100;
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) {
+        kinds->Add(maker.Kind());
+        JobKind upload;
+        upload.name = "upload";
+        kinds->Add(upload);
+      },
+      options);
+  const std::string id = Submit(TrainSpec(1)).id;
+  const JobRecord done = AwaitDone(manager(), id);
+  EXPECT_EQ(done.state, v1::FAILED);
+  EXPECT_EQ(done.error_code, static_cast<int>(absl::StatusCode::kResourceExhausted));
+  EXPECT_THAT(done.error, HasSubstr("101 bytes exceed this server's limit of 100"));
+  EXPECT_THAT(done.error, HasSubstr("--max-artifact-bytes"));
+  EXPECT_EQ(artifacts_->ReadBytes(id).status().code(), absl::StatusCode::kNotFound);
+
+  // An upload's artifact is held to the same limit, and nothing is stored for it.
+  v1::JobSpec spec;
+  spec.mutable_upload()->set_env_id("CartPole-v1");
+  const size_t jobs_before = Count();
+  const absl::StatusOr<JobRecord> refused =
+      manager().AddFinished(spec, [](const std::string& new_id) -> absl::StatusOr<JobOutput> {
+        v1::JobResult result;
+        result.mutable_upload()->set_dataset(new_id);
+        return JobOutput(result, std::string(101, 'a'));
+      });
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(refused.status().message(), HasSubstr("--max-artifact-bytes"));
+  EXPECT_EQ(Count(), jobs_before);
+  // At the limit it is stored.
+  maker.bytes = 100;
+  EXPECT_EQ(AwaitDone(manager(), Submit(TrainSpec(2)).id).state, v1::SUCCEEDED);
 }
 
 TEST_F(JobManagerTest, BadOptionsAreRefusedAtStart) {

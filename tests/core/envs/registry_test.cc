@@ -84,12 +84,13 @@ TEST(RegistryTest, CartPoleBoundsAreGymnasiums) {
 TEST(RegistryTest, UnknownIdListsKnownIds) {
   const auto spec = FindEnv("Pong-v5");
   ASSERT_FALSE(spec.ok());
-  EXPECT_EQ(spec.status().code(), absl::StatusCode::kNotFound);
+  // Issue 15: an id is bad input, like an enum value, never NOT_FOUND (kept for stored things).
+  EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument);
   for (const char* id : {"Pong-v5", "CartPole-v1", "MountainCar-v0", "Acrobot-v1", "Pendulum-v1",
                          "MountainCarContinuous-v0"}) {
     EXPECT_NE(spec.status().message().find(id), std::string::npos) << spec.status();
   }
-  EXPECT_EQ(MakeEnv("cartpole").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(MakeEnv("cartpole").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@ TEST(VectorEnvTest, RejectsBadSizeAndUnknownId) {
   auto bad = VectorEnv::Create("CartPole-v1", 0);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("num_envs"), std::string::npos);
-  EXPECT_EQ(VectorEnv::Create("Nope-v0", 2).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(VectorEnv::Create("Nope-v0", 2).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(VectorEnvTest, EnvIResetsWithSeedPlusI) {

@@ -169,7 +169,7 @@ TEST(ParseRegionQueryTest, BadQueriesAreInvalidArgumentsNamingTheProblem) {
     EXPECT_NE(box.status().message().find(message), std::string::npos)
         << query << ": " << box.status();
   }
-  EXPECT_EQ(ParseRegionQuery("Pong-v5", "x>0").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ParseRegionQuery("Pong-v5", "x>0").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 // ---- Queries against an exhaustive grid ----

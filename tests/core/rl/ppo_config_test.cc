@@ -37,7 +37,7 @@ TEST(PpoConfigTest, ZooPresetsAreTheZoosHyperparameters) {
     EXPECT_EQ(c.eval_interval, 0);
   }
   EXPECT_EQ(mc.n_epochs, 4);
-  EXPECT_EQ(PpoZooPreset("Pong-v5").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(PpoZooPreset("Pong-v5").status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(PpoZooPreset("Pendulum-v1").status().code(), absl::StatusCode::kInvalidArgument);
 }
 

@@ -64,7 +64,8 @@ TEST(ReturnEvaluatorTest, RejectsBadTreesAndSettings) {
   EXPECT_NE(evaluator->Check(t).message().find("node 1"), std::string::npos);
   EXPECT_EQ(ReturnEvaluator::Create("CartPole-v1", 0, 0).status().code(),
             absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(ReturnEvaluator::Create("Pong-v5", 1, 0).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ReturnEvaluator::Create("Pong-v5", 1, 0).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(CompactTreeTest, ReachableRenumbersInPreorder) {
