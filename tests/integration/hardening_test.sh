@@ -79,6 +79,7 @@ done
 sleep 3
 threads_during=$(ls "/proc/$server_pid/task" | wc -l)
 refused=$(grep -l RESOURCE_EXHAUSTED "$work"/watch.*.err 2>/dev/null | wc -l)
+echo "xrld threads: $threads_before before, $threads_during with 60 streams ($refused refused)"
 check '[[ $((threads_during - threads_before)) -le 20 ]]' \
   "60 open streams: threads $threads_before -> $threads_during (at most 16 for RPCs, and a few of gRPC's own)"
 check '[[ $refused -ge 1 ]]' "streams beyond the cap are refused with RESOURCE_EXHAUSTED ($refused of 60)"
