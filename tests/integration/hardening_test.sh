@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 15's leftovers end to end, on the real xrld and xrlctl: upload and artifact limits
-# (--max-upload-bytes, --max-artifact-bytes), one status for an unknown environment everywhere,
+# (--max-upload-bytes, --max-artifact-bytes), a result that a full disk cannot take (FAILED for
+# good), one status for an unknown environment everywhere,
 # seed flags out of range, a cap on server threads under many open streams (--max-rpc-threads),
 # and xrld --check on a damaged data dir (every problem named, nothing changed).
 # Usage: hardening_test.sh XRLD XRLCTL TESTDATA_DIR
@@ -88,6 +89,44 @@ for pid in "${watchers[@]}"; do wait "$pid" 2>/dev/null; done
 sleep 0.5
 ctl jobs cancel "$blocker" >/dev/null 2>&1
 ctl jobs cancel "$queued" >/dev/null 2>&1
+kill -TERM "$server_pid"
+wait "$server_pid"
+server_pid=""
+
+# --- A full disk, played by the file size limit (ulimit -f, KiB; SIGXFSZ ignored, so writes past
+# it fail with EFBIG) without root: a collect job's 100,000-row dataset cannot be stored. ---
+rm -f "$work/port"
+(
+  trap '' XFSZ
+  ulimit -f 2048
+  exec "$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/full" --workers 1
+) >>"$work/full.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
+ctl -o json submit train --env CartPole-v1 --timesteps 1024 --wait >"$work/t.json"
+check '[[ "$(json "$work/t.json" "d[\"state\"]")" == SUCCEEDED ]]' "a small artifact fits under the limit"
+ctl -o json submit collect --teacher "$(json "$work/t.json" "d['id']")" --steps 100000 --wait \
+  >"$work/c.json" 2>/dev/null
+full=$(json "$work/c.json" "d['id']")
+check '[[ "$(json "$work/c.json" "d[\"state\"], d[\"error\"][\"code\"]")" == "FAILED 8" ]]' \
+  "a job whose artifact cannot be written FAILS with RESOURCE_EXHAUSTED (8)"
+check 'json "$work/c.json" "d[\"error\"][\"message\"]" | grep -q "cannot store its result: .*File too large"' \
+  "its error says why"
+kill -TERM "$server_pid"
+wait "$server_pid"
+rm -f "$work/port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/full" --workers 1 \
+  >"$work/full2.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
+sleep 1
+ctl -o json jobs get "$full" >"$work/c2.json"
+check '[[ "$(json "$work/c2.json" "d[\"state\"]")" == FAILED ]]' "after a restart the job is still FAILED"
+check '! grep -q "job $full (collect) started" "$work/full2.log"' "and it did not run again"
+check '[[ ! -e "$work/full/artifacts/$full.json" && ! -e "$work/full/artifacts/$full.sha256" ]]' \
+  "no artifact or digest of it is left"
 kill -TERM "$server_pid"
 wait "$server_pid"
 server_pid=""
