@@ -15,9 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Evaluate jobs store no artifact (server/jobs/evaluate.cc); every other SUCCEEDED job has one.
-bool HasArtifact(const std::string& kind) { return kind != "evaluate"; }
-
 // Adds a problem when `path` (not followed if a symlink) grants anything to group or others.
 void CheckMode(const fs::path& path, DataDirReport* report) {
   std::error_code ec;
@@ -45,6 +42,8 @@ std::string ArtifactOwner(const std::string& name) {
 }
 
 }  // namespace
+
+bool KindStoresArtifact(const std::string& kind) { return kind != "evaluate"; }
 
 absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
   std::error_code ec;
@@ -85,7 +84,7 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
   }
   const LocalArtifactStore artifacts(artifact_dir.string());
   for (const auto& [id, kind] : succeeded) {
-    if (!HasArtifact(kind)) continue;
+    if (!KindStoresArtifact(kind)) continue;
     const fs::path file = artifact_dir / (id + ".json");
     const fs::path digest = artifact_dir / (id + ".sha256");
     if (!fs::exists(file, ec)) {
@@ -119,7 +118,7 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
                          ": not an artifact or digest (a temporary file left by a "
                          "crash, or a stranger)"));
       } else if (!damaged.contains(id) &&
-                 (!succeeded.contains(id) || !HasArtifact(succeeded[id]))) {
+                 (!succeeded.contains(id) || !KindStoresArtifact(succeeded[id]))) {
         report.problems.push_back(
             absl::StrCat(path.string(), ": orphan: no SUCCEEDED job ", id, " owns it"));
       }

@@ -1,5 +1,6 @@
 // xrld --check: verifies a data dir (jobs.db and artifacts/, the SQLite mode's layout) and reports
-// every problem, changing nothing.
+// every problem, changing nothing. A shared PostgreSQL store is checked by
+// PgJobStore::CheckReadOnly into the same report.
 #ifndef XRL_SERVER_DATA_DIR_CHECK_H_
 #define XRL_SERVER_DATA_DIR_CHECK_H_
 
@@ -23,6 +24,10 @@ struct DataDirReport {
 // Reads `data_dir` without writing to it (jobs.db is opened read-only). NotFoundError when
 // `data_dir` is not a directory; everything else found is a problem in the report.
 absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir);
+
+// True for the job kinds whose SUCCEEDED jobs store an artifact: all but evaluate
+// (server/jobs/evaluate.cc makes none).
+bool KindStoresArtifact(const std::string& kind);
 
 }  // namespace xrl::server
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "core/util/file_io.h"
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
@@ -48,22 +49,45 @@ bool WritePortFile(const std::string& path, int port) {
   return !ec;
 }
 
-// xrld --check: prints each problem of the data dir on its own line; 0 when clean, 1 when a
-// problem was found, 2 when there is no data dir to check. Changes nothing.
-int RunCheck(const xrl::server::ServerOptions& options) {
-  if (!options.store.empty()) {
-    std::cerr << "xrld: --check verifies a SQLite --data-dir; it cannot check --store\n";
-    return 2;
+// xrld --check: prints each problem of the data dir (or of --store) on its own line; 0 when
+// clean, 1 when a problem was found or the store cannot be read, 2 when --data-dir is not a
+// directory. Changes nothing.
+// Where --store points, with the password of --store-password-file (its first line), if any.
+absl::StatusOr<xrl::server::PgTarget> StoreTarget(const xrl::server::ServerOptions& options) {
+  xrl::server::PgTarget target;
+  target.uri = options.store;
+  if (!options.store_password_file.empty()) {
+    absl::StatusOr<std::string> password = xrl::util::ReadFile(options.store_password_file);
+    if (!password.ok()) {
+      return absl::Status(password.status().code(),
+                          absl::StrCat("--store-password-file: ", password.status().ToString()));
+    }
+    while (!password->empty() && (password->back() == '\n' || password->back() == '\r')) {
+      password->pop_back();
+    }
+    target.password = *std::move(password);
   }
+  return target;
+}
+
+int RunCheck(const xrl::server::ServerOptions& options) {
   const std::string data_dir =
       options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
-  absl::StatusOr<xrl::server::DataDirReport> report = xrl::server::CheckDataDir(data_dir);
+  absl::StatusOr<xrl::server::DataDirReport> report;
+  std::string checked = data_dir;
+  if (options.store.empty()) {
+    report = xrl::server::CheckDataDir(data_dir);
+  } else {
+    absl::StatusOr<xrl::server::PgTarget> target = StoreTarget(options);
+    report = target.ok() ? xrl::server::PgJobStore::CheckReadOnly(*target) : target.status();
+    if (target.ok()) checked = target->Redacted();
+  }
   if (!report.ok()) {
     std::cerr << "xrld: " << report.status().message() << "\n";
-    return 2;
+    return report.status().code() == absl::StatusCode::kNotFound ? 2 : 1;
   }
   for (const std::string& problem : report->problems) std::cout << problem << "\n";
-  std::cerr << "xrld --check " << data_dir << ": " << report->jobs << " jobs, " << report->artifacts
+  std::cerr << "xrld --check " << checked << ": " << report->jobs << " jobs, " << report->artifacts
             << " artifacts verified, " << report->problems.size() << " problem(s)\n";
   return report->problems.empty() ? 0 : 1;
 }
@@ -137,18 +161,12 @@ int Run(const xrl::server::ServerOptions& options) {
     store = *std::move(sqlite);
   } else {
     xrl::server::PgStoreOptions pg;
-    pg.target.uri = options.store;
-    if (!options.store_password_file.empty()) {
-      absl::StatusOr<std::string> password = xrl::util::ReadFile(options.store_password_file);
-      if (!password.ok()) {
-        spdlog::critical("--store-password-file: {}", password.status().ToString());
-        return 1;
-      }
-      while (!password->empty() && (password->back() == '\n' || password->back() == '\r')) {
-        password->pop_back();
-      }
-      pg.target.password = *std::move(password);
+    absl::StatusOr<xrl::server::PgTarget> target = StoreTarget(options);
+    if (!target.ok()) {
+      spdlog::critical("{}", std::string(target.status().message()));
+      return 1;
     }
+    pg.target = *std::move(target);
     pg.lease_ttl = std::chrono::milliseconds(options.lease_ttl_ms);
     absl::StatusOr<std::unique_ptr<xrl::server::PgJobStore>> shared =
         xrl::server::PgJobStore::Open(pg);
@@ -365,9 +383,9 @@ int main(int argc, char** argv) {
                  "--auth-token-file protects it too, /healthz stays open");
   bool check = false;
   app.add_flag("--check", check,
-               "Verify --data-dir and exit, changing nothing: every job row parses, every "
-               "SUCCEEDED job's artifact exists and matches its SHA-256, no orphan files, modes "
-               "0700/0600; prints each problem, exits 0 if clean, 1 if not");
+               "Verify --data-dir (or --store) and exit, changing nothing: every job row "
+               "parses, every SUCCEEDED job's artifact exists and matches its SHA-256, no orphan "
+               "files, modes 0700/0600; prints each problem, exits 0 if clean, 1 if not");
   int64_t idle_seconds = options.sessions.idle_timeout.count();
   app.add_option("--session-idle-timeout", idle_seconds,
                  "Seconds after which an unused session is closed (>= 1)")

@@ -216,6 +216,66 @@ absl::StatusOr<std::unique_ptr<PgJobStore>> PgJobStore::Open(PgStoreOptions opti
   return store;
 }
 
+absl::StatusOr<DataDirReport> PgJobStore::CheckReadOnly(const PgTarget& target) {
+  absl::StatusOr<std::unique_ptr<PgConnection>> opened = PgConnection::Open(target);
+  if (!opened.ok()) return opened.status();
+  PgConnection& conn = **opened;
+  // One snapshot of everything, and the server refuses any write inside it.
+  if (absl::Status s = conn.Run("BEGIN TRANSACTION ISOLATION LEVEL REPEATABLE READ READ ONLY");
+      !s.ok()) {
+    return s;
+  }
+  DataDirReport report;
+  absl::StatusOr<PgResult> version = conn.Exec("SELECT max(version) FROM schema_version");
+  if (!version.ok() || version->rows() != 1 || version->is_null(0, 0) ||
+      version->int64(0, 0) != kSchemaVersion) {
+    report.problems.push_back(
+        absl::StrCat(target.Redacted(), ": not a job store of schema version ", kSchemaVersion,
+                     version.ok() ? "" : absl::StrCat(" (", version.status().message(), ")")));
+    conn.Run("ROLLBACK").IgnoreError();
+    return report;
+  }
+  // Per job: its row, whether it names an artifact, and whether that artifact's bytes still hash
+  // to its key.
+  absl::StatusOr<PgResult> rows = conn.Exec(
+      absl::StrCat("SELECT ", kColumns,
+                   ", j.artifact IS NOT NULL, a.sha256 = sha256(a.data) FROM jobs j LEFT JOIN "
+                   "artifacts a ON a.sha256 = j.artifact ORDER BY j.seq"),
+      {PgParam::Text("true")});
+  if (!rows.ok()) return rows.status();
+  for (int row = 0; row < rows->rows(); ++row) {
+    ++report.jobs;
+    const std::string id = rows->text(row, 0);
+    absl::StatusOr<JobRecord> job = RowToJob(*rows, row);
+    if (!job.ok()) {
+      report.problems.push_back(
+          absl::StrCat("job ", id, ": damaged row: ", job.status().message()));
+      continue;
+    }
+    if (job->state != v1::SUCCEEDED || !KindStoresArtifact(job->kind)) continue;
+    const std::string what = absl::StrCat("job ", id, " (", job->kind, ", SUCCEEDED): ");
+    if (rows->text(row, 16) != "t") {
+      report.problems.push_back(absl::StrCat(what, "its artifact is missing"));
+      continue;
+    }
+    ++report.artifacts;
+    if (rows->text(row, 17) != "t") {
+      report.problems.push_back(
+          absl::StrCat(what, "its artifact is damaged: its bytes do not match their SHA-256 key"));
+    }
+  }
+  absl::StatusOr<PgResult> orphans = conn.Exec(
+      "SELECT encode(a.sha256, 'hex') FROM artifacts a WHERE NOT EXISTS (SELECT 1 FROM jobs j "
+      "WHERE j.artifact = a.sha256) ORDER BY 1");
+  if (!orphans.ok()) return orphans.status();
+  for (int row = 0; row < orphans->rows(); ++row) {
+    report.problems.push_back(
+        absl::StrCat("artifact ", orphans->text(row, 0), ": orphan: no job refers to it"));
+  }
+  conn.Run("ROLLBACK").IgnoreError();
+  return report;
+}
+
 PgJobStore::~PgJobStore() {
   stop_ = true;
   if (listen_thread_.joinable()) listen_thread_.join();

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "server/artifact_store.h"
+#include "server/data_dir_check.h"
 #include "server/job_store.h"
 #include "server/pg_connection.h"
 
@@ -44,6 +45,11 @@ class PgJobStore final : public JobStore {
   // migrate once) and starts listening. FAILED_PRECONDITION for a database written by a newer
   // schema; UNAVAILABLE when the database cannot be reached.
   static absl::StatusOr<std::unique_ptr<PgJobStore>> Open(PgStoreOptions options);
+  // xrld --check --store: reads the store in one READ ONLY transaction (no schema made, nothing
+  // changed) and reports, as CheckDataDir does, every row that does not parse, every SUCCEEDED
+  // job without its artifact or whose artifact's bytes do not match its SHA-256 key, and every
+  // artifact no job refers to. UNAVAILABLE when the database cannot be reached.
+  static absl::StatusOr<DataDirReport> CheckReadOnly(const PgTarget& target);
   ~PgJobStore() override;
 
   absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,

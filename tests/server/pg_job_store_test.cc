@@ -372,6 +372,43 @@ TEST_F(PgJobStoreTest, ADamagedArtifactIsDataLossNamingItsJob) {
   EXPECT_EQ(artifacts.ReadRange(a.id, 0, 4).status().code(), absl::StatusCode::kDataLoss);
 }
 
+// xrld --check --store: every problem named, nothing changed.
+TEST_F(PgJobStoreTest, CheckReadOnlyNamesDamagedRowsAndArtifactsAndChangesNothing) {
+  const JobRecord good = Insert(NewJob("train", v1::SUCCEEDED), {}, std::string("teacher"));
+  const JobRecord damaged = Insert(NewJob("collect", v1::SUCCEEDED), {}, std::string("dataset"));
+  const JobRecord bad_row = Insert(NewJob("train", v1::SUCCEEDED), {}, std::string("other"));
+  Insert(NewJob("evaluate", v1::SUCCEEDED));  // evaluations store no artifact
+  absl::StatusOr<DataDirReport> clean = PgJobStore::CheckReadOnly(TargetFor(db_));
+  ASSERT_TRUE(clean.ok()) << clean.status();
+  EXPECT_TRUE(clean->problems.empty()) << ::testing::PrintToString(clean->problems);
+  EXPECT_EQ(clean->jobs, 4);
+  EXPECT_EQ(clean->artifacts, 3);
+
+  ASSERT_TRUE(
+      Sql("UPDATE artifacts SET data = 'datasez'::bytea WHERE data = 'dataset'::bytea").ok());
+  ASSERT_TRUE(Sql(absl::StrCat("UPDATE jobs SET state = 99 WHERE id = '", bad_row.id, "'")).ok());
+  ASSERT_TRUE(Sql("INSERT INTO artifacts (sha256, size, data) VALUES (sha256('x'::bytea), 1, "
+                  "'x'::bytea)")
+                  .ok());
+  const std::string digest_sql =
+      "SELECT md5(string_agg(t::text, ',' ORDER BY t::text)) FROM (SELECT j::text AS t FROM jobs "
+      "j UNION ALL SELECT a::text FROM artifacts a) s";
+  absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Open(TargetFor(db_));
+  ASSERT_TRUE(conn.ok());
+  const std::string before = (*conn)->Exec(digest_sql)->text(0, 0);
+  absl::StatusOr<DataDirReport> report = PgJobStore::CheckReadOnly(TargetFor(db_));
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ((*conn)->Exec(digest_sql)->text(0, 0), before);
+  ASSERT_EQ(report->problems.size(), 3u) << ::testing::PrintToString(report->problems);
+  EXPECT_THAT(report->problems[0], HasSubstr(absl::StrCat("job ", damaged.id,
+                                                          " (collect, SUCCEEDED): its artifact is "
+                                                          "damaged")));
+  EXPECT_THAT(report->problems[1], HasSubstr(absl::StrCat("job ", bad_row.id, ": damaged row: ")));
+  EXPECT_THAT(report->problems[1], HasSubstr("unknown state 99"));
+  EXPECT_THAT(report->problems[2], HasSubstr(": orphan: no job refers to it"));
+  EXPECT_EQ(Stored(good.id).state, v1::SUCCEEDED);
+}
+
 TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "t");
   const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "d");
