@@ -34,6 +34,7 @@ xrl_add_test(core_rl_test LABEL unit
     core/rl/ppo_loss_test.cc
     core/rl/ppo_trainer_test.cc
     core/rl/running_stats_test.cc
+    core/rl/train_checkpoint_test.cc
   LIBS xrl_core)
 
 xrl_add_test(core_students_test LABEL unit
@@ -188,6 +189,12 @@ add_test(NAME integration.onnx_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
 set_tests_properties(integration.onnx_teacher PROPERTIES LABELS integration TIMEOUT 120)
+
+# SIGKILLs during training: the resumed job's model is byte-identical to an uninterrupted run's.
+add_test(NAME integration.resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/resume_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
+set_tests_properties(integration.resume PROPERTIES LABELS integration TIMEOUT 600)
 
 # Three replicas on a real PostgreSQL of its own (it kills and restarts the database).
 add_test(NAME integration.replicas
