@@ -49,7 +49,10 @@ struct JobManagerOptions {
   // Resumable runs (training) save a checkpoint at most this often, so a job interrupted by a
   // crash or restart resumes from it instead of starting over; 0 disables checkpoints.
   std::chrono::milliseconds checkpoint_interval{30000};
-  // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED).
+  // What one submitted job may cost (Submit refuses more with RESOURCE_EXHAUSTED); a job whose
+  // artifact passes admission.max_artifact_bytes ends FAILED with RESOURCE_EXHAUSTED, as does
+  // one whose artifact the store cannot write (a full disk): either is recorded without an
+  // artifact and never runs again.
   AdmissionLimits admission;
 
   absl::Status Validate() const;

@@ -119,6 +119,7 @@ xrl_add_test(core_report_test LABEL unit
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/admission_test.cc
+    server/data_dir_check_test.cc
     server/environment_service_test.cc
     server/job_kinds_test.cc
     server/job_manager_test.cc
@@ -178,6 +179,11 @@ add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME integration.hardening
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardening_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.hardening PROPERTIES LABELS integration TIMEOUT 300)
 
 add_test(NAME integration.onnx_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh
