@@ -7,7 +7,14 @@
 namespace xrl::client {
 namespace {
 
+// Agreement with the teacher as a percentage; for continuous actions the distance (mean absolute
+// action difference) and R^2 instead.
 std::string Fidelity(const v1::AgentResult& agent) {
+  if (agent.has_action_mae()) {
+    return agent.has_action_r_squared()
+               ? absl::StrFormat("mae %.4f r2 %.3f", agent.action_mae(), agent.action_r_squared())
+               : absl::StrFormat("mae %.4f", agent.action_mae());
+  }
   return agent.has_fidelity() ? absl::StrFormat("%.1f%%", 100.0 * agent.fidelity()) : "-";
 }
 
@@ -27,7 +34,9 @@ std::string AgentKey(const v1::AgentResult& agent) {
 std::string AgentLine(const v1::AgentResult& agent) {
   std::string line = absl::StrFormat("%-15s %-20s return %8.1f ± %6.1f", agent.env_id(),
                                      agent.label(), agent.mean_return(), agent.std_return());
-  if (agent.has_fidelity()) absl::StrAppend(&line, "  fidelity ", Fidelity(agent));
+  if (agent.has_fidelity() || agent.has_action_mae()) {
+    absl::StrAppend(&line, "  fidelity ", Fidelity(agent));
+  }
   if (agent.n_leaves() > 0) absl::StrAppend(&line, "  leaves ", agent.n_leaves());
   return line;
 }

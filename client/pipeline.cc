@@ -122,10 +122,12 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand(
       "pipeline",
       "Run the paper's experiment as server jobs: train the PPO teacher, collect 10,000 steps, "
-      "distil trees of depth 1-4 and a logistic regression, evaluate all, build the report");
+      "distil trees of depth 1-4 and a logistic regression (continuous actions: regression "
+      "trees and a linear student), evaluate all, build the report");
   cmd->add_option("--env", args->flags.envs,
-                  "Environment id(s), comma-separated, or 'all' (CartPole-v1, MountainCar-v0, "
-                  "Acrobot-v1)")
+                  "Environment id(s), comma-separated, or sets: 'paper' (CartPole-v1, "
+                  "MountainCar-v0, Acrobot-v1; 'all' means the same, as before), 'continuous' "
+                  "(Pendulum-v1, MountainCarContinuous-v0); 'paper,continuous' is all five")
       ->required()
       ->delimiter(',');
   AddSeedFlag(cmd, &args->flags.seed, "Teacher seed");

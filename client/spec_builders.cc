@@ -1,5 +1,7 @@
 #include "client/spec_builders.h"
 
+#include <algorithm>
+
 #include <google/protobuf/descriptor.h>
 
 #include "absl/strings/str_cat.h"
@@ -83,11 +85,19 @@ const std::vector<std::string>& PaperEnvs() {
   return *envs;
 }
 
+const std::vector<std::string>& ContinuousEnvIds() {
+  static const auto* envs =
+      new std::vector<std::string>{"Pendulum-v1", "MountainCarContinuous-v0"};
+  return *envs;
+}
+
 absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
   v1::PipelineSpec spec;
   for (const std::string& env : flags.envs) {
-    if (env == "all") {
+    if (env == "all" || env == "paper") {
       for (const std::string& e : PaperEnvs()) spec.add_env_ids(e);
+    } else if (env == "continuous") {
+      for (const std::string& e : ContinuousEnvIds()) spec.add_env_ids(e);
     } else {
       spec.add_env_ids(env);
     }
@@ -100,7 +110,15 @@ absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
   std::vector<std::string> methods = flags.methods;
   if (flags.frontier) {
     if (depths.empty()) depths = {1, 2, 3, 4, 5, 6};
-    if (methods.empty()) methods = {"bc", "dagger", "viper"};
+    const bool continuous =
+        std::any_of(spec.env_ids().begin(), spec.env_ids().end(), [](const std::string& e) {
+          return std::find(ContinuousEnvIds().begin(), ContinuousEnvIds().end(), e) !=
+                 ContinuousEnvIds().end();
+        });
+    if (methods.empty()) {
+      methods = continuous ? std::vector<std::string>{"bc", "dagger"}
+                           : std::vector<std::string>{"bc", "dagger", "viper"};
+    }
   }
   for (int32_t d : depths) spec.add_depths(d);
   for (const std::string& name : methods) {

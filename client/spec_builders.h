@@ -56,7 +56,8 @@ struct DistillFlags {
 absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags);
 
 struct PipelineFlags {
-  // Environment ids; "all" stands for the paper's three (PaperEnvs()).
+  // Environment ids; "paper" and "all" stand for the paper's three (PaperEnvs()), "continuous"
+  // for ContinuousEnvIds().
   std::vector<std::string> envs;
   uint64_t seed = 0;
   std::optional<int64_t> timesteps;
@@ -65,15 +66,18 @@ struct PipelineFlags {
   std::vector<int32_t> depths;
   // MethodNames().
   std::vector<std::string> methods;
-  // Unless depths / methods are given: depths 1..6 by bc, dagger and viper.
+  // Unless depths / methods are given: depths 1..6 by bc, dagger and viper (bc and dagger when a
+  // continuous-action environment is listed: the server refuses viper for those).
   bool frontier = false;
   bool no_logreg = false;
 };
 
 // CartPole-v1, MountainCar-v0, Acrobot-v1.
 const std::vector<std::string>& PaperEnvs();
+// Pendulum-v1, MountainCarContinuous-v0.
+const std::vector<std::string>& ContinuousEnvIds();
 
-// `envs` with "all" expanded (order kept), `command` = PipelineCommandLine(flags); logreg is
+// `envs` with "paper", "all" and "continuous" expanded (order kept), `command` = PipelineCommandLine(flags); logreg is
 // set (to false) only with no_logreg.
 absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags);
 

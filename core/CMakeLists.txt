@@ -37,6 +37,7 @@ add_library(xrl_core STATIC
   report/format.cc
   report/html.cc
   report/paper_reference.cc
+  report/policy_map.cc
   report/render.cc
   report/report_builder.cc
   report/report_input.cc

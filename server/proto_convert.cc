@@ -612,6 +612,10 @@ v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id)
   if (a.fidelity.has_value()) p.set_fidelity(*a.fidelity);
   if (a.train_accuracy.has_value()) p.set_train_accuracy(*a.train_accuracy);
   if (a.search_return.has_value()) p.set_search_return(*a.search_return);
+  if (a.action_mae.has_value()) p.set_action_mae(*a.action_mae);
+  if (a.action_r_squared.has_value()) p.set_action_r_squared(*a.action_r_squared);
+  if (a.train_mae.has_value()) p.set_train_mae(*a.train_mae);
+  if (a.train_r_squared.has_value()) p.set_train_r_squared(*a.train_r_squared);
   p.set_n_leaves(a.n_leaves);
   p.set_depth(a.depth);
   p.set_max_depth(a.max_depth);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/util/shortest_double.h"
 
 namespace xrl::report {
@@ -14,16 +15,17 @@ constexpr char kDefaultColor[] = "#4c72b0";
 std::string Num(double v) { return util::ShortestDouble(v); }
 
 // Terminal set-up shared by both outputs; `plot_commands` is drawn once per output.
+// `width` x `height`: the SVG's size in px (the PNG has twice as many each way).
 std::string Render(const std::string& body, const std::string& plot_commands,
-                   const std::string& svg_path, const std::string& png_path) {
+                   const std::string& svg_path, const std::string& png_path, int width = 720,
+                   int height = 420) {
   std::string s = "reset\n";
   absl::StrAppend(&s, body);
-  absl::StrAppend(&s,
-                  "set terminal svg size 720,420 font 'DejaVu Sans,12' background rgb 'white' "
-                  "noenhanced\n",
+  absl::StrAppend(&s, "set terminal svg size ", width, ",", height,
+                  " font 'DejaVu Sans,12' background rgb 'white' noenhanced\n",
                   "set output ", GnuplotQuote(svg_path), "\n", plot_commands,
-                  "set terminal pngcairo size 1440,840 font 'DejaVu Sans,22' linewidth 2 "
-                  "background rgb 'white' noenhanced\n",
+                  "set terminal pngcairo size ", 2 * width, ",", 2 * height,
+                  " font 'DejaVu Sans,22' linewidth 2 background rgb 'white' noenhanced\n",
                   "set output ", GnuplotQuote(png_path), "\n", plot_commands, "unset output\n");
   return s;
 }
@@ -175,6 +177,87 @@ std::string GnuplotScript(const LineChart& chart, const std::string& svg_path,
   }
   absl::StrAppend(&plot, "\n");
   return Render(body, plot, svg_path, png_path);
+}
+
+std::string GnuplotScript(const PolicyMap& map, const std::string& title,
+                          const std::string& svg_path, const std::string& png_path) {
+  auto num = [](double v) { return absl::StrFormat("%.6g", v); };
+  std::string body;
+  for (size_t p = 0; p < map.panels.size(); ++p) {
+    const PolicyMapPanel& panel = map.panels[p];
+    absl::StrAppend(&body, "$map", p, " << EOD\n");
+    for (int iy = 0; iy < map.ny; ++iy) {
+      for (int ix = 0; ix < map.nx; ++ix) {
+        const size_t i = static_cast<size_t>(iy) * map.nx + ix;
+        absl::StrAppend(&body, ix == 0 ? "" : " ", i < panel.values.size() ? num(panel.values[i])
+                                                                          : std::string("NaN"));
+      }
+      body += "\n";
+    }
+    body += "EOD\n";
+    if (!panel.splits.empty()) {
+      absl::StrAppend(&body, "$splits", p, " << EOD\n");
+      for (const Segment& s : panel.splits) {
+        absl::StrAppend(&body, num(s[0]), " ", num(s[1]), "\n", num(s[2]), " ", num(s[3]), "\n\n");
+      }
+      body += "EOD\n";
+    }
+    if (!panel.trajectories.empty()) {
+      absl::StrAppend(&body, "$paths", p, " << EOD\n");
+      for (const auto& line : panel.trajectories) {
+        for (const auto& [x, y] : line) absl::StrAppend(&body, num(x), " ", num(y), "\n");
+        body += "\n";
+      }
+      body += "EOD\n";
+    }
+  }
+  const double dx = (map.x_high - map.x_low) / std::max(1, map.nx);
+  const double dy = (map.y_high - map.y_low) / std::max(1, map.ny);
+  absl::StrAppend(&body, "set xrange [", num(map.x_low), ":", num(map.x_high), "]\n",
+                  "set yrange [", num(map.y_low), ":", num(map.y_high), "]\n",
+                  "set xlabel ", GnuplotQuote(map.x_name), "\n", "set ylabel ",
+                  GnuplotQuote(map.y_name), "\n", "set tics out nomirror\n");
+  if (map.action_names.empty()) {
+    // A diverging palette, white at the middle of the action box.
+    absl::StrAppend(&body, "set cbrange [", num(map.action_low), ":", num(map.action_high), "]\n",
+                    "set palette defined (0 '#3b4cc0', 0.5 '#f7f7f7', 1 '#b40426')\n",
+                    "set cblabel ", GnuplotQuote(map.action_name), "\n");
+  } else {
+    static constexpr const char* kColors[] = {"#4c72b0", "#e0e0e0", "#dd8452", "#55a868",
+                                              "#8172b3", "#c44e52"};
+    const int n = static_cast<int>(map.action_names.size());
+    absl::StrAppend(&body, "set cbrange [-0.5:", num(n - 0.5), "]\n", "set palette maxcolors ", n,
+                    "\nset palette defined (");
+    for (int a = 0; a < n; ++a) {
+      absl::StrAppend(&body, a == 0 ? "" : ", ", a, " '", kColors[a % 6], "'");
+    }
+    body += ")\nset cbtics (";
+    for (int a = 0; a < n; ++a) {
+      absl::StrAppend(&body, a == 0 ? "" : ", ", GnuplotQuote(map.action_names[a]), " ", a);
+    }
+    body += ")\n";
+  }
+  const int panels = static_cast<int>(map.panels.size());
+  const int cols = std::max(1, std::min(panels, 3));
+  const int rows = std::max(1, (panels + cols - 1) / cols);
+  std::string plot = absl::StrCat("set multiplot layout ", rows, ",", cols, " title ",
+                                  GnuplotQuote(title), "\n");
+  for (int p = 0; p < panels; ++p) {
+    const PolicyMapPanel& panel = map.panels[p];
+    absl::StrAppend(&plot, "set title ", GnuplotQuote(panel.label), "\n",
+                    "plot $map", p, " matrix using (", num(map.x_low), "+($1+0.5)*", num(dx),
+                    "):(", num(map.y_low), "+($2+0.5)*", num(dy), "):3 with image notitle");
+    if (!panel.splits.empty()) {
+      absl::StrAppend(&plot, ", $splits", p, " using 1:2 with lines lc rgb 'black' lw 2 notitle");
+    }
+    if (!panel.trajectories.empty()) {
+      absl::StrAppend(&plot, ", $paths", p,
+                      " using 1:2 with lines lc rgb '#222222' lw 1 dt 2 notitle");
+    }
+    plot += "\n";
+  }
+  plot += "unset multiplot\n";
+  return Render(body, plot, svg_path, png_path, 380 * cols + 60, 330 * rows + 50);
 }
 
 }  // namespace xrl::report

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "core/report/policy_map.h"
+
 namespace xrl::report {
 
 // One bar per category, with optional error bars and a dashed horizontal reference line.
@@ -55,6 +57,12 @@ std::string GnuplotScript(const GroupedBarChart& chart, const std::string& svg_p
                           const std::string& png_path);
 std::string GnuplotScript(const LineChart& chart, const std::string& svg_path,
                           const std::string& png_path);
+
+// The policy map's panels side by side (up to three a row, 380x330 px each in the SVG): each
+// agent's action as an image (discrete actions one colour each, continuous ones a diverging
+// palette over the action box), the tree's split lines solid black and its trajectories dashed.
+std::string GnuplotScript(const PolicyMap& map, const std::string& title,
+                          const std::string& svg_path, const std::string& png_path);
 
 // `s` as a double-quoted gnuplot string literal.
 std::string GnuplotQuote(const std::string& s);

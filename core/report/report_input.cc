@@ -1,6 +1,7 @@
 #include "core/report/report_input.h"
 
 #include "absl/strings/str_cat.h"
+#include "core/explain/regression_tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/util/shortest_double.h"
 
@@ -43,6 +44,11 @@ nlohmann::json ToJson(const AgentResult& a) {
                       {"fit_seconds", a.fit_seconds}};
   // Only tuned trees have it, so results of pipelines without tuning keep their bytes.
   if (a.search_return.has_value()) j["search_return"] = *a.search_return;
+  // Likewise only continuous-action students have these.
+  if (a.action_mae.has_value()) j["action_mae"] = *a.action_mae;
+  if (a.action_r_squared.has_value()) j["action_r_squared"] = *a.action_r_squared;
+  if (a.train_mae.has_value()) j["train_mae"] = *a.train_mae;
+  if (a.train_r_squared.has_value()) j["train_r_squared"] = *a.train_r_squared;
   return j;
 }
 
@@ -64,6 +70,14 @@ nlohmann::json ToJson(const EnvResults& e) {
     for (const auto& [name, tree] : e.tune_starts) starts[name] = explain::TreeRulesJson(tree);
     j["tune_start_rules"] = starts;
   }
+  if (!e.regression_trees.empty() || e.linear.has_value()) {
+    nlohmann::json rules = nlohmann::json::object();
+    for (const auto& [name, tree] : e.regression_trees) {
+      rules[name] = explain::RegressionTreeRulesJson(tree);
+    }
+    j["regression_tree_rules"] = rules;
+    j["linear"] = e.linear.has_value() ? e.linear->ToJson() : nlohmann::json(nullptr);
+  }
   return j;
 }
 
@@ -82,7 +96,8 @@ nlohmann::json ToJson(const ReportInput& r) {
 std::string ResultsCsv(const ReportInput& r) {
   std::string out =
       "env_id,agent,label,method,episodes,mean_return,std_return,min_return,max_return,fidelity,"
-      "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job\n";
+      "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job,action_mae,action_r_squared,"
+      "train_mae,train_r_squared\n";
   for (const EnvResults& e : r.envs) {
     for (const AgentResult& a : e.agents) {
       absl::StrAppend(&out, e.env_id, ",", a.name, ",\"", a.label, "\",", a.method, ",", a.episodes,
@@ -92,7 +107,8 @@ std::string ResultsCsv(const ReportInput& r) {
                       Cell(a.train_accuracy), ",", a.n_leaves > 0 ? std::to_string(a.n_leaves) : "",
                       ",", a.n_leaves > 0 ? std::to_string(a.depth) : "", ",",
                       util::ShortestDouble(a.fit_seconds), ",", a.model_job, ",", a.evaluate_job,
-                      "\n");
+                      ",", Cell(a.action_mae), ",", Cell(a.action_r_squared), ",",
+                      Cell(a.train_mae), ",", Cell(a.train_r_squared), "\n");
     }
   }
   return out;

@@ -11,8 +11,11 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/report/policy_map.h"
 #include "core/students/decision_tree.h"
+#include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/regression_tree.h"
 
 namespace xrl::report {
 
@@ -30,12 +33,22 @@ struct AgentResult {
   double std_return = 0.0;  // population standard deviation over the episodes
   double min_return = 0.0;
   double max_return = 0.0;
-  // Students: fraction of the states the student visits on which it picks the teacher's action.
+  // Students of discrete-action environments: fraction of the states the student visits on which
+  // it picks the teacher's action.
   std::optional<double> fidelity;
+  // Students of continuous-action environments instead (EvaluateResult's definitions): on the
+  // states the student visits, the mean |student action - teacher action| in the action's units
+  // and the R^2 of the student's actions as predictions of the teacher's.
+  std::optional<double> action_mae;
+  std::optional<double> action_r_squared;
+  // The same on the training dataset (DistillResult.train_mae / train_r_squared).
+  std::optional<double> train_mae;
+  std::optional<double> train_r_squared;
   // Return-tuned trees: the mean return over the tuning's search episodes (the gap to mean_return,
   // measured on the evaluation seeds, is the search set's overfit).
   std::optional<double> search_return;
-  // Students: agreement with the teacher's labels on the training dataset.
+  // Students of discrete-action environments: agreement with the teacher's labels on the
+  // training dataset.
   std::optional<double> train_accuracy;
   int n_leaves = 0;  // trees only
   int depth = 0;     // trees only: the fitted depth (<= max depth)
@@ -59,6 +72,14 @@ struct EnvResults {
   std::map<std::string, std::string> tune_start_kinds;
   // The behaviour-cloning logistic regression ("logreg"), when the pipeline fitted one.
   std::optional<students::LogisticRegression> logreg;
+  // Continuous-action environments: agent name -> its regression tree (in place of `trees`), and
+  // the behaviour-cloning linear student ("linear"), when the pipeline fitted one.
+  std::map<std::string, students::RegressionTree> regression_trees;
+  std::optional<students::LinearStudent> linear;
+  // Environments with a policy map (HasPolicyMap): per tree method ("bc", "dagger", ...) the map
+  // of the teacher and that method's trees, teacher first, trees by max depth. Not exported to
+  // results.json (the report draws it).
+  std::map<std::string, PolicyMap> policy_maps;
 
   const AgentResult* Find(const std::string& name) const;
 };
@@ -73,14 +94,18 @@ struct ReportInput {
 
 nlohmann::json ToJson(const AgentResult& a);
 // "tree_rules" holds explain::TreeRulesJson of each tree, "logreg" LogisticRegression::ToJson
-// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules.
+// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules;
+// continuous-action environments also "regression_tree_rules" (explain::RegressionTreeRulesJson)
+// and "linear" (LinearStudent::ToJson or null).
 // Precondition: every tree is of a registered environment (PlanReport checks this and the trees'
 // shape before it exports them).
 nlohmann::json ToJson(const EnvResults& e);
 // The report's results.json.
 nlohmann::json ToJson(const ReportInput& r);
 
-// results.csv: one row per (environment, agent), RFC 4180, header first.
+// results.csv: one row per (environment, agent), RFC 4180, header first; the continuous
+// students' action_mae, action_r_squared, train_mae, train_r_squared are the last columns (empty
+// for other agents).
 std::string ResultsCsv(const ReportInput& r);
 
 }  // namespace xrl::report

@@ -1,5 +1,6 @@
 #include "core/report/report_page.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -62,7 +63,30 @@ std::string FigureHtml(const PlannedFigure& f, const std::string& svg, const std
       "</a>; made by <code>", HtmlEscape(command), "</code>.</figcaption></figure>\n");
 }
 
-std::string ResultsTable(const EnvResults& e) {
+std::string OptionalFixed(const std::optional<double>& v, int decimals) {
+  return v.has_value() ? Fixed(*v, decimals) : "&ndash;";
+}
+
+// A continuous-action environment's table: distances to the teacher's actions, no percentages.
+std::string ContinuousResultsTable(const EnvResults& e) {
+  std::vector<std::vector<std::string>> rows;
+  for (const AgentResult& a : e.agents) {
+    rows.push_back({HtmlEscape(a.label), Fixed(a.mean_return, 1), Fixed(a.std_return, 1),
+                    Fixed(a.min_return, 0), Fixed(a.max_return, 0), OptionalFixed(a.action_mae, 4),
+                    OptionalFixed(a.action_r_squared, 3), OptionalFixed(a.train_mae, 4),
+                    OptionalFixed(a.train_r_squared, 3),
+                    a.n_leaves > 0 ? std::to_string(a.n_leaves) : "&ndash;",
+                    a.n_leaves > 0 ? std::to_string(a.depth) : "&ndash;", FitTime(a)});
+  }
+  return HtmlTable({"agent", "mean return", "std", "min", "max",
+                    "action MAE (on-policy)",
+                    "R&sup2; (on-policy)", "train MAE", "train R&sup2;", "leaves", "depth",
+                    "fit time"},
+                   rows, {false, true, true, true, true, true, true, true, true, true, true, true});
+}
+
+std::string ResultsTable(const EnvResults& e, const EnvPlan& env) {
+  if (env.continuous) return ContinuousResultsTable(e);
   std::vector<std::vector<std::string>> rows;
   for (const AgentResult& a : e.agents) {
     rows.push_back({HtmlEscape(a.label), Fixed(a.mean_return, 1), Fixed(a.std_return, 1),
@@ -120,11 +144,13 @@ std::string TargetsTable(const ReportInput& input, const ReportPlan& plan) {
   for (size_t i = 0; i < input.envs.size(); ++i) {
     const EnvResults& e = input.envs[i];
     const AgentResult* d2 = BestTreeOfDepth(e, 2);
+    const EnvPlan& env = plan.envs[i];
     rows.push_back({HtmlEscape(e.env_id), GapToTeacher(BestTreeOfDepth(e, 3), e.Find("teacher")),
                     d2 == nullptr
                         ? "&ndash;"
                         : absl::StrCat(HtmlEscape(d2->label), ": ", Fixed(d2->mean_return, 1),
-                                       d2->mean_return >= plan.envs[i].reward_threshold
+                                       !env.has_reward_threshold ? " (no solved threshold)"
+                                       : d2->mean_return >= env.reward_threshold
                                            ? " (solves it)"
                                            : " (does not solve it)")});
   }
@@ -135,22 +161,35 @@ std::string TargetsTable(const ReportInput& input, const ReportPlan& plan) {
 }
 
 // Mean return of the paper's agents per environment; the columns are the first environment's.
+// With discrete and continuous environments mixed ("logistic regression" beside "linear
+// regression"), the columns are every label in order of first appearance, "&ndash;" where an
+// environment has no such agent.
 std::string SummaryTable(const ReportInput& input) {
-  std::vector<std::string> header = {"environment"};
-  std::vector<std::vector<std::string>> rows;
-  std::vector<bool> numeric = {false};
+  std::vector<std::string> labels;
   for (const EnvResults& e : input.envs) {
-    const std::vector<const AgentResult*> paper = PaperAgents(e);
-    if (header.size() == 1) {
-      for (const AgentResult* a : paper) {
-        header.push_back(a->label);
-        numeric.push_back(true);
+    for (const AgentResult* a : PaperAgents(e)) {
+      if (std::find(labels.begin(), labels.end(), a->label) == labels.end()) {
+        labels.push_back(a->label);
       }
     }
+  }
+  std::vector<std::string> header = {"environment"};
+  std::vector<bool> numeric = {false};
+  for (const std::string& label : labels) {
+    header.push_back(label);
+    numeric.push_back(true);
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const EnvResults& e : input.envs) {
+    const std::vector<const AgentResult*> paper = PaperAgents(e);
     std::vector<std::string> row = {
         absl::StrCat("<a href=\"#", EnvSlug(e.env_id), "\">", HtmlEscape(e.env_id), "</a>")};
-    for (const AgentResult* a : paper) {
-      row.push_back(absl::StrCat(Fixed(a->mean_return, 1), " &plusmn; ", Fixed(a->std_return, 1)));
+    for (const std::string& label : labels) {
+      auto a = std::find_if(paper.begin(), paper.end(),
+                            [&](const AgentResult* p) { return p->label == label; });
+      row.push_back(a == paper.end() ? "&ndash;"
+                                     : absl::StrCat(Fixed((*a)->mean_return, 1), " &plusmn; ",
+                                                    Fixed((*a)->std_return, 1)));
     }
     rows.push_back(std::move(row));
   }
@@ -192,7 +231,7 @@ std::string WeightsTable(const LogRegWeights& w) {
     for (double v : w.weights[r]) row.push_back(Fixed(v, 4));
     rows.push_back(std::move(row));
   }
-  std::vector<std::string> header = {"logit"};
+  std::vector<std::string> header = {w.row_header};
   for (const std::string& n : w.features) header.push_back(n);
   return HtmlTable(header, rows, std::vector<bool>(header.size(), true));
 }
@@ -257,18 +296,30 @@ std::string EnvIntro(const EnvResults& e, const EnvPlan& env) {
       env.episodes.uniform()
           ? absl::StrCat("Every agent evaluated over ", env.episodes.most, " episodes")
           : absl::StrCat("Agents evaluated over ", EpisodesText(env.episodes));
-  return absl::StrCat("<p>Teacher: PPO trained for ", e.teacher_timesteps,
-                      " environment steps. Students: fitted on ", e.dataset_rows,
-                      " (observation, teacher action) pairs. ", evaluated,
-                      "; fidelity is the fraction of the states a student visits on which it "
-                      "takes the teacher's action. Solved threshold: ",
-                      util::ShortestDouble(env.reward_threshold), ".</p>\n");
+  const std::string closeness =
+      env.continuous
+          ? "; the teacher's actions are real numbers, so a student is compared with them by "
+            "distance, not agreement: action MAE is the mean absolute difference between the "
+            "student's and the teacher's action (both clipped to the action box, in the action's "
+            "units) on the states the student visits, R&sup2; how much of the teacher's action "
+            "variance there the student's actions explain (1 perfect, 0 no better than the "
+            "teacher's mean action); train MAE and R&sup2; the same on the training dataset"
+          : "; fidelity is the fraction of the states a student visits on which it takes the "
+            "teacher's action";
+  return absl::StrCat(
+      "<p>Teacher: ", env.continuous ? "Gaussian PPO" : "PPO", " trained for ",
+      e.teacher_timesteps, " environment steps. Students: fitted on ", e.dataset_rows,
+      " (observation, teacher action) pairs. ", evaluated, closeness, ". ",
+      env.has_reward_threshold
+          ? absl::StrCat("Solved threshold: ", util::ShortestDouble(env.reward_threshold), ".")
+          : std::string("No solved threshold (Gymnasium registers none)."),
+      "</p>\n");
 }
 
 std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::string& command,
                        const std::map<std::string, std::string>& svgs) {
   std::string html = absl::StrCat("<section id=\"", env.slug, "\">\n<h2>", HtmlEscape(e.env_id),
-                                  "</h2>\n", EnvIntro(e, env), ResultsTable(e));
+                                  "</h2>\n", EnvIntro(e, env), ResultsTable(e, env));
   for (const PlannedFigure& f : env.figures) {
     // The tuning section shows these, beside each other, after the table.
     if (f.kind == FigureKind::kTuneStart || f.kind == FigureKind::kTunedTree) continue;
@@ -277,7 +328,7 @@ std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::strin
     absl::StrAppend(&html, FigureHtml(f, svg == svgs.end() ? "" : svg->second, command));
     // Invariant: PlanEnv adds a kLogRegWeights figure exactly when it sets env.logreg.
     if (f.kind == FigureKind::kLogRegWeights) absl::StrAppend(&html, WeightsTable(*env.logreg));
-    if (f.kind == FigureKind::kFrontier) {
+    if (f.kind == FigureKind::kFrontier && env.has_reward_threshold) {
       absl::StrAppend(&html, FrontierTable(e, env.reward_threshold));
     }
   }

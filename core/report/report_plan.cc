@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/explain/regression_tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/report/charts.h"
 #include "core/report/format.h"
@@ -22,7 +23,7 @@ constexpr char kLogRegColor[] = "#dd8452";
 
 std::string Color(const AgentResult& a) {
   if (a.name == "teacher") return kTeacherColor;
-  if (a.name == "logreg") return kLogRegColor;
+  if (a.name == "logreg" || a.name == "linear") return kLogRegColor;
   return kTreeColor;
 }
 
@@ -77,6 +78,23 @@ absl::Status CheckTree(const std::string& env_id, const std::string& name,
   return absl::OkStatus();
 }
 
+// CheckTree's counterpart for a regression tree (RegressionTree::FromJson holds its rules).
+absl::Status CheckRegressionTree(const std::string& env_id, const std::string& name,
+                                 const students::RegressionTree& tree) {
+  const std::string where = absl::StrCat(env_id, " ", name, ": ");
+  if (!IsPlainName(name)) {
+    return absl::InvalidArgumentError(absl::StrCat(where, "not a plain file-name part"));
+  }
+  if (tree.env_id() != env_id) {
+    return absl::InvalidArgumentError(absl::StrCat(where, "a tree of ", tree.env_id()));
+  }
+  absl::StatusOr<students::RegressionTree> checked =
+      students::RegressionTree::FromJson(tree.ToJson());
+  if (!checked.ok())
+    return absl::InvalidArgumentError(absl::StrCat(where, checked.status().message()));
+  return absl::OkStatus();
+}
+
 // A chart figure: the script draws `base`.svg and `base`.png and is saved as `base`.gp.
 template <typename Chart>
 PlannedFigure ChartFigure(FigureKind kind, std::string id, const std::string& base,
@@ -99,25 +117,28 @@ PlannedFigure ReturnsFigure(const EnvResults& e, const envs::EnvSpec& spec,
     chart.errors.push_back(a->std_return);
     chart.colors.push_back(Color(*a));
   }
-  chart.reference = spec.reward_threshold;
-  chart.reference_label = absl::StrCat("solved: ", util::ShortestDouble(spec.reward_threshold));
+  if (spec.has_reward_threshold) {
+    chart.reference = spec.reward_threshold;
+    chart.reference_label = absl::StrCat("solved: ", util::ShortestDouble(spec.reward_threshold));
+  }
   return ChartFigure(FigureKind::kReturns, absl::StrCat("fig-", slug, "-returns"),
                      absl::StrCat("figures/", slug, "-returns"),
                      absl::StrCat("Mean return of the teacher and each student over ", episodes,
-                                  ", error bars one standard deviation, dashed line the solved "
-                                  "threshold",
+                                  ", error bars one standard deviation",
+                                  spec.has_reward_threshold ? ", dashed line the solved threshold"
+                                                            : " (the task has no solved threshold)",
                                   PaperRef(e.env_id, PaperFigure::kReturns), "."),
                      chart);
 }
 
 // Feature importances of the behaviour-cloning depth-3 tree.
 PlannedFigure ImportancesFigure(const std::string& env_id, const envs::EnvSpec& spec,
-                                const std::string& slug, const students::DecisionTree& tree) {
+                                const std::string& slug, std::vector<double> importances) {
   BarChart chart;
   chart.title = absl::StrCat(env_id, ": feature importances of the depth-3 tree");
   chart.y_label = "importance (impurity decrease, sums to 1)";
   chart.categories = spec.observation_names;
-  chart.values = tree.FeatureImportances();
+  chart.values = std::move(importances);
   chart.colors.assign(chart.values.size(), kTreeColor);
   return ChartFigure(FigureKind::kImportances, absl::StrCat("fig-", slug, "-importances"),
                      absl::StrCat("figures/", slug, "-importances-d3"),
@@ -149,6 +170,89 @@ absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const std::string&
   return t;
 }
 
+// PlanTree for a regression tree: leaves read "Torque = 1.73". Precondition: CheckRegressionTree
+// passed.
+absl::StatusOr<PlannedTree> PlanRegressionTree(const std::string& slug, const std::string& name,
+                                               const std::string& label,
+                                               const students::RegressionTree& tree) {
+  PlannedTree t;
+  t.agent = name;
+  t.label = label;
+  t.leaves = tree.num_leaves();
+  t.base = absl::StrCat("figures/", slug, "-", name);
+  t.dot = {t.base + ".dot", explain::RegressionTreeDot(tree)};
+  const std::string rules = absl::StrCat("rules/", slug, "-", name);
+  absl::StatusOr<std::string> json = Dump(explain::RegressionTreeRulesJson(tree), rules + ".json");
+  if (!json.ok()) return json.status();
+  t.rules_json = {rules + ".json", *std::move(json)};
+  t.rules_text = {rules + ".txt",
+                  explain::RegressionTreeRulesText(tree, 4, /*action_names=*/true)};
+  return t;
+}
+
+// The regression trees' files and figures, as PlanTrees does for classification trees.
+absl::Status PlanRegressionTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* plan) {
+  const AgentResult* smallest =
+      spec.has_reward_threshold ? SmallestSolving(e, spec.reward_threshold) : nullptr;
+  const std::string& slug = plan->slug;
+  for (const AgentResult& agent : e.agents) {
+    auto found = e.regression_trees.find(agent.name);
+    if (found == e.regression_trees.end()) continue;
+    absl::StatusOr<PlannedTree> tree =
+        PlanRegressionTree(slug, agent.name, agent.label, found->second);
+    if (!tree.ok()) return tree.status();
+    if (agent.name == "tree-d3") {
+      plan->figures.push_back(
+          ImportancesFigure(e.env_id, spec, slug, found->second.FeatureImportances()));
+      plan->figures.push_back(TreeFigure(
+          FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"), *tree,
+          "The depth-3 regression tree: each box a test on one feature (True to the left) or a "
+          "leaf with its action value, coloured from the lowest leaf value (white) to the "
+          "highest (orange)."));
+    } else if (&agent == smallest) {
+      plan->figures.push_back(
+          TreeFigure(FigureKind::kSmallestTree, absl::StrCat("fig-", slug, "-smallest"), *tree,
+                     absl::StrCat("The smallest tree that solves ", HtmlEscape(e.env_id), ": ",
+                                  HtmlEscape(agent.label), ", ", tree->leaves,
+                                  " leaves, mean return ", Fixed(agent.mean_return, 1), ".")));
+    }
+    plan->trees.push_back(*std::move(tree));
+  }
+  return absl::OkStatus();
+}
+
+// One policy-map figure per method of e.policy_maps.
+void PlanPolicyMaps(const EnvResults& e, EnvPlan* plan) {
+  for (const auto& [method, map] : e.policy_maps) {
+    const std::string base = absl::StrCat("figures/", plan->slug, "-policy-map-", method);
+    const bool pendulum = e.env_id == "Pendulum-v1";
+    std::string caption = absl::StrCat(
+        "Policy map (", HtmlEscape(MethodName(method)),
+        "): the action of the teacher and of each tree at the centre of every cell of a ", map.nx,
+        " &times; ", map.ny, " grid over ",
+        pendulum ? "(angle, angular velocity), the angle's cosine and sine making the observation"
+                 : HtmlEscape(absl::StrCat("(", map.x_name, ", ", map.y_name, ")")),
+        map.action_names.empty()
+            ? absl::StrCat(", coloured by ", HtmlEscape(map.action_name), " (blue lowest, white "
+                           "the middle of the action range, red highest)")
+            : ", one colour per action",
+        ". Solid black: the tree's split lines",
+        pendulum ? " (drawn where neighbouring cells reach different leaves, since the splits on "
+                   "cosine and sine are curved in this view)"
+                 : "",
+        "; dashed: ",
+        map.panels.empty() || map.panels[0].trajectories.empty()
+            ? std::string("no trajectories")
+            : absl::StrCat("each agent's first evaluation episodes"),
+        ".");
+    plan->figures.push_back(
+        {FigureKind::kPolicyMap, absl::StrCat("fig-", plan->slug, "-policy-map-", method), base,
+         base + ".gp", std::move(caption),
+         GnuplotScript(map, absl::StrCat(e.env_id, ": policy map, ", MethodName(method)),
+                       base + ".svg", base + ".png")});
+  }
+}
+
 // Every tree agent's files and, in agent order, the tree figures: the behaviour-cloning depth-3
 // tree (with its importances first, the paper's order) and the smallest solving tree.
 absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* plan) {
@@ -162,7 +266,8 @@ absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* 
     // Invariant: a tree figure's source is the DOT file of a tree in plan->trees, which
     // RenderFigures draws as SVG for every tree and as PNG for figures.
     if (agent.name == "tree-d3") {
-      plan->figures.push_back(ImportancesFigure(e.env_id, spec, slug, found->second));
+      plan->figures.push_back(
+          ImportancesFigure(e.env_id, spec, slug, found->second.FeatureImportances()));
       plan->figures.push_back(TreeFigure(
           FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"), *tree,
           absl::StrCat("The depth-3 tree: each box a test on one feature (True to the left) or a "
@@ -182,7 +287,7 @@ absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* 
 
 // Return against depth per method, drawn when there is more to see than the paper's bars: more
 // than one method, or depths beyond 4.
-std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, double threshold,
+std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, std::optional<double> threshold,
                                             const std::string& slug) {
   const std::vector<std::string> methods = TreeMethods(e);
   std::vector<const AgentResult*> trees;
@@ -214,13 +319,15 @@ std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, double threshol
     chart.references.push_back(teacher->mean_return);
     chart.reference_labels.push_back(absl::StrCat("teacher: ", Fixed(teacher->mean_return, 1)));
   }
-  chart.references.push_back(threshold);
-  chart.reference_labels.push_back(absl::StrCat("solved: ", util::ShortestDouble(threshold)));
+  if (threshold.has_value()) {
+    chart.references.push_back(*threshold);
+    chart.reference_labels.push_back(absl::StrCat("solved: ", util::ShortestDouble(*threshold)));
+  }
   return ChartFigure(FigureKind::kFrontier, absl::StrCat("fig-", slug, "-frontier"),
                      absl::StrCat("figures/", slug, "-frontier"),
                      absl::StrCat("Mean return over ", EpisodesText(episodes),
-                                  " against the trees' max depth, per method; dashed: the teacher "
-                                  "and the solved threshold."),
+                                  " against the trees' max depth, per method; dashed: the teacher",
+                                  threshold.has_value() ? " and the solved threshold." : "."),
                      chart);
 }
 
@@ -330,6 +437,45 @@ absl::StatusOr<LogRegWeights> WeightsOf(const std::string& env_id, const envs::E
   return w;
 }
 
+// The linear student's coefficients by action component, the intercept last. Fails for a model of
+// another environment.
+absl::StatusOr<LogRegWeights> LinearWeightsOf(const std::string& env_id, const envs::EnvSpec& spec,
+                                              const students::LinearStudent& model) {
+  if (model.env_id() != env_id || model.obs_dim() != spec.obs_dim() ||
+      model.action_dim() != spec.action_dim() ||
+      model.coef().size() != static_cast<size_t>(spec.obs_dim() * spec.action_dim())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(env_id, " linear: a linear student of ", model.env_id()));
+  }
+  LogRegWeights w;
+  w.row_header = "action";
+  w.features = spec.observation_names;
+  w.features.push_back("intercept");
+  for (int k = 0; k < model.action_dim(); ++k) {
+    w.logits.push_back(spec.action_names[k]);
+    w.weights.emplace_back(model.coef().begin() + k * spec.obs_dim(),
+                           model.coef().begin() + (k + 1) * spec.obs_dim());
+    w.weights.back().push_back(model.intercept()[k]);
+  }
+  return w;
+}
+
+PlannedFigure LinearFigure(const std::string& env_id, const std::string& slug,
+                           const LogRegWeights& w) {
+  GroupedBarChart chart;
+  chart.title = absl::StrCat(env_id, ": linear-student coefficients");
+  chart.y_label = "coefficient (action units per feature unit)";
+  chart.categories = w.features;
+  chart.series = w.logits;
+  chart.values = w.weights;
+  return ChartFigure(FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, "-linear-weights"),
+                     absl::StrCat("figures/", slug, "-linear-weights"),
+                     "Coefficients of the linear student (least squares on raw features) per "
+                     "action component, and its intercept; its action is clipped to the action "
+                     "box.",
+                     chart);
+}
+
 PlannedFigure LogRegFigure(const std::string& env_id, const std::string& slug,
                            const LogRegWeights& w) {
   GroupedBarChart chart;
@@ -357,15 +503,36 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   for (const auto& [name, tree] : e.tune_starts) {
     if (absl::Status s = CheckTree(e.env_id, name + "-start", tree); !s.ok()) return s;
   }
+  for (const auto& [name, tree] : e.regression_trees) {
+    if (absl::Status s = CheckRegressionTree(e.env_id, name, tree); !s.ok()) return s;
+  }
+  for (const auto& [method, map] : e.policy_maps) {
+    if (!IsPlainName(method) || map.env_id != e.env_id) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(e.env_id, " policy map '", method, "': not a plain name or of ", map.env_id));
+    }
+  }
   EnvPlan plan;
   plan.env_id = e.env_id;
   plan.slug = EnvSlug(e.env_id);
   plan.reward_threshold = spec.reward_threshold;
+  plan.has_reward_threshold = spec.has_reward_threshold;
+  plan.continuous = spec.continuous_actions();
   plan.episodes = EpisodesOf(e.agents);
   plan.figures.push_back(ReturnsFigure(e, spec, plan.slug));
   if (absl::Status s = PlanTrees(e, spec, &plan); !s.ok()) return s;
-  if (std::optional<PlannedFigure> frontier = FrontierFigure(e, spec.reward_threshold, plan.slug)) {
+  if (absl::Status s = PlanRegressionTrees(e, spec, &plan); !s.ok()) return s;
+  if (std::optional<PlannedFigure> frontier = FrontierFigure(
+          e, spec.has_reward_threshold ? std::optional<double>(spec.reward_threshold) : std::nullopt,
+          plan.slug)) {
     plan.figures.push_back(*std::move(frontier));
+  }
+  PlanPolicyMaps(e, &plan);
+  if (e.linear.has_value()) {
+    absl::StatusOr<LogRegWeights> weights = LinearWeightsOf(e.env_id, spec, *e.linear);
+    if (!weights.ok()) return weights.status();
+    plan.figures.push_back(LinearFigure(e.env_id, plan.slug, *weights));
+    plan.logreg = *std::move(weights);
   }
   if (e.logreg.has_value()) {
     absl::StatusOr<LogRegWeights> weights = WeightsOf(e.env_id, spec, *e.logreg);

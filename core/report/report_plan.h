@@ -24,6 +24,7 @@ enum class FigureKind {
   kLogRegWeights,  // chart: the logistic regression's weights
   kTuneStart,      // tree: a return-tuned tree's behaviour-cloning start (EnvResults::tune_starts)
   kTunedTree,      // tree: that return-tuned tree, shown beside its start
+  kPolicyMap,      // chart: the teacher's and one method's trees' actions over the state space
 };
 
 // A picture shown in the page: `base`.svg (inline in index.html) and `base`.png. Two figures may
@@ -57,9 +58,12 @@ struct PlannedTree {
   ReportFile rules_text;  // "rules/cartpole-v1-tree-d3.txt": explain::TreeRulesText, 4 decimals
 };
 
-// The logistic regression's weights as the page shows them (chart and table).
+// The logistic regression's weights as the page shows them (chart and table); for a
+// continuous-action environment the linear student's coefficients (one row per action component,
+// the intercept as the last column).
 struct LogRegWeights {
   bool standardized = false;
+  std::string row_header = "logit";          // the table's first column: "logit" or "action"
   std::vector<std::string> logits;           // one name per row: an action, or "log-odds of ..."
   std::vector<std::string> features;         // the environment's observation names
   std::vector<std::vector<double>> weights;  // [logit][feature]
@@ -89,6 +93,11 @@ struct EnvPlan {
   std::string env_id;
   std::string slug;  // EnvSlug(env_id)
   double reward_threshold = 0.0;
+  // False for Pendulum-v1 (Gymnasium registers it without a threshold): nothing is "solved".
+  bool has_reward_threshold = true;
+  // Continuous actions: students are compared with the teacher by action MAE and R^2, not
+  // agreement rates.
+  bool continuous = false;
   EpisodeRange episodes;  // over every agent of the environment
   // In page order. Invariant: the kTuneStart and kTunedTree figures come last, each kTuneStart
   // directly followed by the kTunedTree of its tuned tree.

@@ -4,7 +4,11 @@
 // ({"format": "xrl.report_bundle", "version": 1, "files": [{"path", "base64"}]}).
 //
 // Student agents are named "tree-d<k>" and "logreg" (bc), "dagger-tree-d<k>", "dagger-logreg",
-// "viper-tree-d<k>", "tune-tree-d<k>" (return-tuned). Children are tagged with the pipeline as
+// "viper-tree-d<k>", "tune-tree-d<k>" (return-tuned). A continuous-action environment (Pendulum-v1,
+// MountainCarContinuous-v0) gets regression trees under the same names and, where a discrete one
+// gets a logistic regression, the linear student "linear" / "dagger-linear" (STUDENT_LINEAR);
+// METHOD_VIPER and METHOD_TUNE are refused for it (see Validate), so a mixed pipeline's methods are
+// all BC / DAgger or it has no continuous environment. Children are tagged with the pipeline as
 // parent. A pipeline that runs again after a restart reuses the children it already submitted (same
 // kind and normalised spec) instead of starting over; one failed child fails the pipeline and
 // cancels the rest; cancelling the pipeline cancels them.
@@ -21,8 +25,13 @@
 #include "core/eval/evaluate.h"
 #include "core/export/report_exports.h"
 #include "core/report/report_input.h"
+#include "core/report/agent_selection.h"
+#include "core/report/policy_map.h"
+#include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
+#include "core/students/linear_regression.h"
+#include "core/students/regression_tree.h"
 #include "core/util/base64.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
@@ -40,6 +49,17 @@ absl::Status FieldError(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
 }
 
+// The teacher's PPO settings for `env_id` (the Gaussian preset's shared part for a
+// continuous-action environment), or NotFound naming the known environments.
+absl::StatusOr<rl::PpoConfig> TeacherPreset(const std::string& env_id) {
+  if (IsContinuousEnv(env_id)) {
+    absl::StatusOr<rl::GaussianPpoConfig> c = rl::GaussianPpoPreset(env_id);
+    if (!c.ok()) return c.status();
+    return c->ppo;
+  }
+  return rl::PpoPreset(env_id);
+}
+
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&) {
   const v1::PipelineSpec& in = spec.pipeline();
   ValidatedSpec out;
@@ -49,14 +69,16 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     return FieldError("pipeline.env_ids", "required: a non-empty list of environment ids");
   }
   std::set<std::string> envs;
+  std::vector<std::string> continuous;  // the continuous-action environments listed
   for (const std::string& env : in.env_ids()) {
-    absl::StatusOr<rl::PpoConfig> preset = rl::PpoPreset(env);
+    absl::StatusOr<rl::PpoConfig> preset = TeacherPreset(env);
     if (!preset.ok()) {
       return FieldError("pipeline.env_ids", std::string(preset.status().message()));
     }
     if (!envs.insert(env).second) {
       return FieldError("pipeline.env_ids", absl::StrCat("'", env, "' is listed twice"));
     }
+    if (IsContinuousEnv(env)) continuous.push_back(env);
     if (in.has_timesteps()) {
       preset->total_timesteps = in.timesteps();
       if (absl::Status s = preset->Validate(); !s.ok()) {
@@ -98,6 +120,19 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
       return FieldError("pipeline.methods",
                         absl::StrCat(v1::Method_Name(method), " is listed twice"));
     }
+    // Continuous distill jobs fit by behaviour cloning or DAgger only (continuous_distill.h).
+    if (!continuous.empty() && (method == v1::METHOD_VIPER || method == v1::METHOD_TUNE)) {
+      return FieldError(
+          "pipeline.methods",
+          absl::StrCat(v1::Method_Name(method), " does not apply to continuous-action environment ",
+                       continuous.front(), " in pipeline.env_ids: ",
+                       method == v1::METHOD_VIPER
+                           ? "VIPER weights states by the teacher's Q-value gap between discrete "
+                             "actions"
+                           : "return tuning searches classification trees' leaf actions",
+                       "; continuous environments take METHOD_BC and METHOD_DAGGER (run them in "
+                       "a pipeline of their own)"));
+    }
     p->add_methods(method);
   }
   if (p->methods().empty()) p->add_methods(v1::METHOD_BC);
@@ -131,6 +166,7 @@ std::string AgentLabel(const std::string& agent, v1::Method method) {
                              : method == v1::METHOD_TUNE  ? "tuned "
                                                           : "";
   if (agent.ends_with("logreg")) return absl::StrCat(prefix, "logistic regression");
+  if (agent.ends_with("linear")) return absl::StrCat(prefix, "linear regression");
   return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
 }
 
@@ -155,15 +191,22 @@ class PipelineRun {
         spec_(job.spec.pipeline()),
         context_(context),
         start_(std::chrono::steady_clock::now()) {
-    for (int m : spec_.methods()) {
-      const v1::Method method = v1::Method(m);
-      const std::string prefix = method == v1::METHOD_BC ? "" : MethodName(method) + "-";
-      for (int d : spec_.depths()) {
-        students_.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
-      }
-      // Logistic regression by behaviour cloning (the paper's) and by DAgger.
-      if (spec_.logreg() && (method == v1::METHOD_BC || method == v1::METHOD_DAGGER)) {
-        students_.push_back({prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
+    for (const std::string& env : spec_.env_ids()) {
+      const bool continuous = IsContinuousEnv(env);
+      std::vector<StudentPlan>& students = students_[env];
+      for (int m : spec_.methods()) {
+        const v1::Method method = v1::Method(m);
+        const std::string prefix = method == v1::METHOD_BC ? "" : MethodName(method) + "-";
+        for (int d : spec_.depths()) {
+          students.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
+        }
+        // The linear model by behaviour cloning (the paper's) and by DAgger: a logistic
+        // regression, or least squares for continuous actions.
+        if (spec_.logreg() && (method == v1::METHOD_BC || method == v1::METHOD_DAGGER)) {
+          students.push_back(continuous
+                                 ? StudentPlan{prefix + "linear", method, v1::STUDENT_LINEAR, 0}
+                                 : StudentPlan{prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
+        }
       }
     }
   }
@@ -175,7 +218,10 @@ class PipelineRun {
     std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
       return PresetSteps(a) > PresetSteps(b);
     });
-    const int planned = (3 + 2 * static_cast<int>(students_.size())) * spec_.env_ids_size();
+    int planned = 0;
+    for (const auto& [env, students] : students_) {
+      planned += 3 + 2 * static_cast<int>(students.size());
+    }
     int64_t seen = jobs_->ChangeCount();
     while (true) {
       if (context_.cancel.cancelled()) {
@@ -206,7 +252,7 @@ class PipelineRun {
 
  private:
   static int64_t PresetSteps(const std::string& env_id) {
-    absl::StatusOr<rl::PpoConfig> c = rl::PpoPreset(env_id);
+    absl::StatusOr<rl::PpoConfig> c = TeacherPreset(env_id);
     return c.ok() ? c->total_timesteps : 0;
   }
 
@@ -305,7 +351,7 @@ class PipelineRun {
     }
     const JobRecord* dataset = Succeeded(Role(env, "collect", ""));
     if (dataset == nullptr) return absl::OkStatus();
-    for (const StudentPlan& plan : students_) {
+    for (const StudentPlan& plan : students_.at(env)) {
       v1::JobSpec distill;
       v1::DistillSpec* d = distill.mutable_distill();
       d->set_dataset(dataset->id);
@@ -356,12 +402,19 @@ class PipelineRun {
     a.min_return = r.min_return();
     a.max_return = r.max_return();
     if (r.has_fidelity()) a.fidelity = r.fidelity();
+    if (r.has_action_mae()) a.action_mae = r.action_mae();
+    if (r.has_action_r_squared()) a.action_r_squared = r.action_r_squared();
     if (plan == nullptr) {
       a.fit_seconds = model->result.train().wall_seconds();
     } else {
       const v1::DistillResult& m = model->result.distill();
       a.fit_seconds = m.fit_seconds();
-      a.train_accuracy = m.train_accuracy();
+      if (m.has_train_mae()) {  // a continuous-action student: no agreement rate
+        a.train_mae = m.train_mae();
+        if (m.has_train_r_squared()) a.train_r_squared = m.train_r_squared();
+      } else {
+        a.train_accuracy = m.train_accuracy();
+      }
       if (m.has_tune()) a.search_return = m.tune().search_return();
       if (m.has_tree()) {
         a.n_leaves = m.tree().n_leaves();
@@ -372,9 +425,9 @@ class PipelineRun {
     return a;
   }
 
-  std::vector<const StudentPlan*> Agents() const {
+  std::vector<const StudentPlan*> Agents(const std::string& env) const {
     std::vector<const StudentPlan*> agents = {nullptr};  // the teacher
-    for (const StudentPlan& p : students_) agents.push_back(&p);
+    for (const StudentPlan& p : students_.at(env)) agents.push_back(&p);
     return agents;
   }
 
@@ -393,7 +446,7 @@ class PipelineRun {
     v1::PipelineMetrics* p = metrics.mutable_pipeline();
     AddChildren(p->mutable_children());
     for (const std::string& env : spec_.env_ids()) {
-      for (const StudentPlan* plan : Agents()) {
+      for (const StudentPlan* plan : Agents(env)) {
         if (std::optional<report::AgentResult> a = Agent(env, plan)) {
           *p->add_agents() = ToProto(*a, env);
         }
@@ -408,7 +461,8 @@ class PipelineRun {
     e.env_id = env;
     e.teacher_timesteps = Succeeded(Role(env, "train", "teacher"))->result.train().timesteps();
     e.dataset_rows = Succeeded(Role(env, "collect", ""))->result.collect().rows();
-    for (const StudentPlan* plan : Agents()) {
+    const bool continuous = IsContinuousEnv(env);
+    for (const StudentPlan* plan : Agents(env)) {
       std::optional<report::AgentResult> a = Agent(env, plan);
       if (!a.has_value()) return absl::InternalError(absl::StrCat(env, ": an agent is missing"));
       e.agents.push_back(*std::move(a));
@@ -416,7 +470,22 @@ class PipelineRun {
       const std::string& model_id = e.agents.back().model_job;
       absl::StatusOr<nlohmann::json> saved = artifacts_->Read(model_id);
       if (!saved.ok()) return saved.status();
-      if (plan->student == v1::STUDENT_TREE) {
+      if (continuous) {
+        if (plan->student == v1::STUDENT_TREE) {
+          absl::StatusOr<students::RegressionTree> tree =
+              students::RegressionTree::FromJson(*saved);
+          if (!tree.ok()) {
+            return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
+          }
+          e.regression_trees.emplace(plan->name, *std::move(tree));
+        } else if (plan->name == "linear") {
+          absl::StatusOr<students::LinearStudent> model = students::LinearStudent::FromJson(*saved);
+          if (!model.ok()) {
+            return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
+          }
+          e.linear = *std::move(model);
+        }
+      } else if (plan->student == v1::STUDENT_TREE) {
         absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*saved);
         if (!tree.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
         e.trees.emplace(plan->name, *std::move(tree));
@@ -440,6 +509,54 @@ class PipelineRun {
     return e;
   }
 
+  // The environment's policy maps (report::HasPolicyMap), one per tree method: the teacher and
+  // that method's trees. `e` holds the trees (EnvResultsOf).
+  absl::Status AddPolicyMaps(report::EnvResults& e) const {
+    if (!report::HasPolicyMap(e.env_id)) return absl::OkStatus();
+    const std::string& teacher_id = Succeeded(Role(e.env_id, "train", "teacher"))->id;
+    std::unique_ptr<rl::Policy> discrete;
+    std::unique_ptr<rl::ContinuousPolicy> continuous;
+    if (IsContinuousEnv(e.env_id)) {
+      absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> p =
+          LoadContinuousPolicy(*artifacts_, teacher_id);
+      if (!p.ok()) return p.status();
+      continuous = *std::move(p);
+    } else {
+      absl::StatusOr<std::unique_ptr<rl::Policy>> p = LoadPolicy(*artifacts_, teacher_id);
+      if (!p.ok()) return p.status();
+      discrete = *std::move(p);
+    }
+    using Act = std::function<double(std::span<const float>)>;
+    auto continuous_act = [](const rl::ContinuousPolicy* p) -> Act {
+      return [p](std::span<const float> obs) {
+        std::vector<float> action(p->action_dim());
+        p->Act(obs, action);
+        return static_cast<double>(action[0]);
+      };
+    };
+    auto discrete_act = [](const rl::Policy* p) -> Act {
+      return [p](std::span<const float> obs) { return static_cast<double>(p->Act(obs)); };
+    };
+    const report::AgentResult* teacher = e.Find("teacher");
+    for (const std::string& method : report::TreeMethods(e)) {
+      std::vector<report::MapAgent> agents;
+      agents.push_back({"teacher", teacher == nullptr ? "PPO teacher" : teacher->label,
+                        continuous ? continuous_act(continuous.get()) : discrete_act(discrete.get()),
+                        nullptr});
+      for (const report::AgentResult* a : report::TreesOf(e, method)) {
+        if (auto t = e.regression_trees.find(a->name); t != e.regression_trees.end()) {
+          agents.push_back({a->name, a->label, continuous_act(&t->second), &t->second.nodes()});
+        } else if (auto d = e.trees.find(a->name); d != e.trees.end()) {
+          agents.push_back({a->name, a->label, discrete_act(&d->second), &d->second.nodes()});
+        }
+      }
+      absl::StatusOr<report::PolicyMap> map = report::ComputePolicyMap(e.env_id, agents);
+      if (!map.ok()) return Prefixed(absl::StrCat(e.env_id, " policy map"), map.status());
+      e.policy_maps.emplace(method, *std::move(map));
+    }
+    return absl::OkStatus();
+  }
+
   absl::StatusOr<JobOutput> Finish() {
     report::ReportInput input;
     input.command =
@@ -448,6 +565,7 @@ class PipelineRun {
     for (const std::string& env : spec_.env_ids()) {
       absl::StatusOr<report::EnvResults> e = EnvResultsOf(env);
       if (!e.ok()) return e.status();
+      if (absl::Status s = AddPolicyMaps(*e); !s.ok()) return s;
       input.envs.push_back(*std::move(e));
     }
     input.wall_seconds = SecondsSince(start_);
@@ -488,7 +606,7 @@ class PipelineRun {
   const v1::PipelineSpec& spec_;
   JobContext& context_;
   const std::chrono::steady_clock::time_point start_;
-  std::vector<StudentPlan> students_;
+  std::map<std::string, std::vector<StudentPlan>> students_;  // by environment
   std::vector<JobRecord> previous_;
   std::map<std::string, Child> children_;  // by role "<env>/<kind>[/<agent>]"
   v1::JobMetrics reported_;                // the metrics last reported
