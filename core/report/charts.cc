@@ -213,10 +213,23 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
   }
   const double dx = (map.x_high - map.x_low) / std::max(1, map.nx);
   const double dy = (map.y_high - map.y_low) / std::max(1, map.ny);
+  // About four tics an axis, at 1, 2 or 5 times a power of ten (gnuplot's own choice crowds the
+  // narrow panels).
+  auto tic_step = [](double range) {
+    const double raw = range / 4.0;
+    const double power = std::pow(10.0, std::floor(std::log10(raw)));
+    for (double f : {1.0, 2.0, 5.0}) {
+      if (f * power >= raw) return f * power;
+    }
+    return 10.0 * power;
+  };
+  absl::StrAppend(&body, "set xtics ", num(tic_step(map.x_high - map.x_low)), "\n", "set ytics ",
+                  num(tic_step(map.y_high - map.y_low)), "\n");
   absl::StrAppend(&body, "set xrange [", num(map.x_low), ":", num(map.x_high), "]\n",
                   "set yrange [", num(map.y_low), ":", num(map.y_high), "]\n",
                   "set xlabel ", GnuplotQuote(map.x_name), "\n", "set ylabel ",
-                  GnuplotQuote(map.y_name), "\n", "set tics out nomirror\n");
+                  GnuplotQuote(map.y_name), "\n", "set tics out nomirror\n", "unset key\n");
+  std::string discrete_key;  // keyentry plot elements naming the discrete actions' colours
   if (map.action_names.empty()) {
     // A diverging palette, white at the middle of the action box.
     absl::StrAppend(&body, "set cbrange [", num(map.action_low), ":", num(map.action_high), "]\n",
@@ -231,11 +244,12 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
     for (int a = 0; a < n; ++a) {
       absl::StrAppend(&body, a == 0 ? "" : ", ", a, " '", kColors[a % 6], "'");
     }
-    body += ")\nset cbtics (";
+    // The actions are named in a key under each panel instead of a colour bar.
+    body += ")\nunset colorbox\nset key below vertical noautotitle\n";
     for (int a = 0; a < n; ++a) {
-      absl::StrAppend(&body, a == 0 ? "" : ", ", GnuplotQuote(map.action_names[a]), " ", a);
+      absl::StrAppend(&discrete_key, ", keyentry with boxes fill solid 1.0 fc rgb '",
+                      kColors[a % 6], "' title ", GnuplotQuote(map.action_names[a]));
     }
-    body += ")\n";
   }
   const int panels = static_cast<int>(map.panels.size());
   const int cols = std::max(1, std::min(panels, 3));
@@ -254,10 +268,11 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
       absl::StrAppend(&plot, ", $paths", p,
                       " using 1:2 with lines lc rgb '#222222' lw 1 dt 2 notitle");
     }
-    plot += "\n";
+    absl::StrAppend(&plot, discrete_key, "\n");
   }
   plot += "unset multiplot\n";
-  return Render(body, plot, svg_path, png_path, 380 * cols + 60, 330 * rows + 50);
+  const int key_height = map.action_names.empty() ? 0 : 18 * static_cast<int>(map.action_names.size());
+  return Render(body, plot, svg_path, png_path, 380 * cols + 60, (330 + key_height) * rows + 50);
 }
 
 }  // namespace xrl::report
