@@ -1,8 +1,8 @@
 #include "client/spec_builders.h"
 
-#include <algorithm>
-
 #include <google/protobuf/descriptor.h>
+
+#include <algorithm>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -86,8 +86,7 @@ const std::vector<std::string>& PaperEnvs() {
 }
 
 const std::vector<std::string>& ContinuousEnvIds() {
-  static const auto* envs =
-      new std::vector<std::string>{"Pendulum-v1", "MountainCarContinuous-v0"};
+  static const auto* envs = new std::vector<std::string>{"Pendulum-v1", "MountainCarContinuous-v0"};
   return *envs;
 }
 

@@ -77,8 +77,8 @@ const std::vector<std::string>& PaperEnvs();
 // Pendulum-v1, MountainCarContinuous-v0.
 const std::vector<std::string>& ContinuousEnvIds();
 
-// `envs` with "paper", "all" and "continuous" expanded (order kept), `command` = PipelineCommandLine(flags); logreg is
-// set (to false) only with no_logreg.
+// `envs` with "paper", "all" and "continuous" expanded (order kept), `command` =
+// PipelineCommandLine(flags); logreg is set (to false) only with no_logreg.
 absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags);
 
 // "xrlctl pipeline --env CartPole-v1 --seed 3 ..." with the flags that differ from the defaults,

@@ -105,8 +105,10 @@ xrl_add_test(core_report_test LABEL unit
   SOURCES
     core/report/agent_selection_test.cc
     core/report/charts_test.cc
+    core/report/continuous_report_test.cc
     core/report/html_test.cc
     core/report/paper_reference_test.cc
+    core/report/policy_map_test.cc
     core/report/report_builder_test.cc
     core/report/report_fixtures.cc
     core/report/report_input_test.cc

@@ -22,9 +22,9 @@ std::string Render(const std::string& body, const std::string& plot_commands,
   std::string s = "reset\n";
   absl::StrAppend(&s, body);
   absl::StrAppend(&s, "set terminal svg size ", width, ",", height,
-                  " font 'DejaVu Sans,12' background rgb 'white' noenhanced\n",
-                  "set output ", GnuplotQuote(svg_path), "\n", plot_commands,
-                  "set terminal pngcairo size ", 2 * width, ",", 2 * height,
+                  " font 'DejaVu Sans,12' background rgb 'white' noenhanced\n", "set output ",
+                  GnuplotQuote(svg_path), "\n", plot_commands, "set terminal pngcairo size ",
+                  2 * width, ",", 2 * height,
                   " font 'DejaVu Sans,22' linewidth 2 background rgb 'white' noenhanced\n",
                   "set output ", GnuplotQuote(png_path), "\n", plot_commands, "unset output\n");
   return s;
@@ -189,8 +189,8 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
     for (int iy = 0; iy < map.ny; ++iy) {
       for (int ix = 0; ix < map.nx; ++ix) {
         const size_t i = static_cast<size_t>(iy) * map.nx + ix;
-        absl::StrAppend(&body, ix == 0 ? "" : " ", i < panel.values.size() ? num(panel.values[i])
-                                                                          : std::string("NaN"));
+        absl::StrAppend(&body, ix == 0 ? "" : " ",
+                        i < panel.values.size() ? num(panel.values[i]) : std::string("NaN"));
       }
       body += "\n";
     }
@@ -226,9 +226,9 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
   absl::StrAppend(&body, "set xtics ", num(tic_step(map.x_high - map.x_low)), "\n", "set ytics ",
                   num(tic_step(map.y_high - map.y_low)), "\n");
   absl::StrAppend(&body, "set xrange [", num(map.x_low), ":", num(map.x_high), "]\n",
-                  "set yrange [", num(map.y_low), ":", num(map.y_high), "]\n",
-                  "set xlabel ", GnuplotQuote(map.x_name), "\n", "set ylabel ",
-                  GnuplotQuote(map.y_name), "\n", "set tics out nomirror\n", "unset key\n");
+                  "set yrange [", num(map.y_low), ":", num(map.y_high), "]\n", "set xlabel ",
+                  GnuplotQuote(map.x_name), "\n", "set ylabel ", GnuplotQuote(map.y_name), "\n",
+                  "set tics out nomirror\n", "unset key\n");
   std::string discrete_key;  // keyentry plot elements naming the discrete actions' colours
   if (map.action_names.empty()) {
     // A diverging palette, white at the middle of the action box.
@@ -236,8 +236,8 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
                     "set palette defined (0 '#3b4cc0', 0.5 '#f7f7f7', 1 '#b40426')\n",
                     "set cblabel ", GnuplotQuote(map.action_name), "\n");
   } else {
-    static constexpr const char* kColors[] = {"#4c72b0", "#e0e0e0", "#dd8452", "#55a868",
-                                              "#8172b3", "#c44e52"};
+    static constexpr const char* kColors[] = {"#4c72b0", "#e0e0e0", "#dd8452",
+                                              "#55a868", "#8172b3", "#c44e52"};
     const int n = static_cast<int>(map.action_names.size());
     absl::StrAppend(&body, "set cbrange [-0.5:", num(n - 0.5), "]\n", "set palette maxcolors ", n,
                     "\nset palette defined (");
@@ -254,13 +254,13 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
   const int panels = static_cast<int>(map.panels.size());
   const int cols = std::max(1, std::min(panels, 3));
   const int rows = std::max(1, (panels + cols - 1) / cols);
-  std::string plot = absl::StrCat("set multiplot layout ", rows, ",", cols, " title ",
-                                  GnuplotQuote(title), "\n");
+  std::string plot =
+      absl::StrCat("set multiplot layout ", rows, ",", cols, " title ", GnuplotQuote(title), "\n");
   for (int p = 0; p < panels; ++p) {
     const PolicyMapPanel& panel = map.panels[p];
-    absl::StrAppend(&plot, "set title ", GnuplotQuote(panel.label), "\n",
-                    "plot $map", p, " matrix using (", num(map.x_low), "+($1+0.5)*", num(dx),
-                    "):(", num(map.y_low), "+($2+0.5)*", num(dy), "):3 with image notitle");
+    absl::StrAppend(&plot, "set title ", GnuplotQuote(panel.label), "\n", "plot $map", p,
+                    " matrix using (", num(map.x_low), "+($1+0.5)*", num(dx), "):(", num(map.y_low),
+                    "+($2+0.5)*", num(dy), "):3 with image notitle");
     if (!panel.splits.empty()) {
       absl::StrAppend(&plot, ", $splits", p, " using 1:2 with lines lc rgb 'black' lw 2 notitle");
     }
@@ -271,7 +271,8 @@ std::string GnuplotScript(const PolicyMap& map, const std::string& title,
     absl::StrAppend(&plot, discrete_key, "\n");
   }
   plot += "unset multiplot\n";
-  const int key_height = map.action_names.empty() ? 0 : 18 * static_cast<int>(map.action_names.size());
+  const int key_height =
+      map.action_names.empty() ? 0 : 18 * static_cast<int>(map.action_names.size());
   return Render(body, plot, svg_path, png_path, 380 * cols + 60, (330 + key_height) * rows + 50);
 }
 

@@ -22,14 +22,14 @@ absl::StatusOr<View> ViewOf(const std::string& env_id) {
   }
   if (env_id == "Pendulum-v1") return View::kPendulum;
   return absl::InvalidArgumentError(
-      absl::StrCat(env_id, " has no policy map (MountainCar-v0, MountainCarContinuous-v0 and "
-                           "Pendulum-v1 have)"));
+      absl::StrCat(env_id,
+                   " has no policy map (MountainCar-v0, MountainCarContinuous-v0 and "
+                   "Pendulum-v1 have)"));
 }
 
 std::vector<float> ObsAt(View view, double x, double y) {
   if (view == View::kObservation) return {static_cast<float>(x), static_cast<float>(y)};
-  return {static_cast<float>(std::cos(x)), static_cast<float>(std::sin(x)),
-          static_cast<float>(y)};
+  return {static_cast<float>(std::cos(x)), static_cast<float>(std::sin(x)), static_cast<float>(y)};
 }
 
 std::pair<double, double> PointOf(View view, std::span<const float> obs) {
@@ -65,8 +65,7 @@ std::vector<Segment> LeafBoundaries(const std::vector<int>& leaf, const PolicyMa
     const double x = m.x_low + (ix + 1) * dx;
     int start = -1;
     for (int iy = 0; iy <= m.ny; ++iy) {
-      const bool edge =
-          iy < m.ny && leaf[iy * m.nx + ix] != leaf[iy * m.nx + ix + 1];
+      const bool edge = iy < m.ny && leaf[iy * m.nx + ix] != leaf[iy * m.nx + ix + 1];
       if (edge && start < 0) start = iy;
       if (!edge && start >= 0) {
         out.push_back({x, m.y_low + start * dy, x, m.y_low + iy * dy});
@@ -112,7 +111,8 @@ absl::StatusOr<std::vector<std::vector<std::pair<double, double>>>> Trajectories
       }
       const std::pair<double, double> p = PointOf(view, obs);
       // The angle wraps from +pi to -pi: start a new polyline rather than draw across the map.
-      if (view == View::kPendulum && std::abs(p.first - out.back().back().first) > std::numbers::pi) {
+      if (view == View::kPendulum &&
+          std::abs(p.first - out.back().back().first) > std::numbers::pi) {
         out.emplace_back();
       }
       out.back().push_back(p);
@@ -132,13 +132,12 @@ absl::StatusOr<PolicyMap> ComputePolicyMap(const std::string& env_id,
   absl::StatusOr<View> view = ViewOf(env_id);
   if (!view.ok()) return view.status();
   if (options.nx < 2 || options.nx > 1000 || options.ny < 2 || options.ny > 1000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("policy map grid: nx and ny must be 2..1000, got ", options.nx, " x ",
-                     options.ny));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "policy map grid: nx and ny must be 2..1000, got ", options.nx, " x ", options.ny));
   }
   if (options.trajectories < 0 || options.trajectories > 100) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "policy map trajectories: must be 0..100, got ", options.trajectories));
+    return absl::InvalidArgumentError(
+        absl::StrCat("policy map trajectories: must be 0..100, got ", options.trajectories));
   }
   absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(env_id);
   if (!found.ok()) return found.status();
@@ -180,9 +179,9 @@ absl::StatusOr<PolicyMap> ComputePolicyMap(const std::string& env_id,
     if (agent.tree != nullptr) {
       for (const students::TreeNode& n : *agent.tree) {
         if (n.feature >= spec.obs_dim()) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("policy map agent ", agent.name, ": a split on feature ", n.feature,
-                           " of ", spec.obs_dim()));
+          return absl::InvalidArgumentError(absl::StrCat("policy map agent ", agent.name,
+                                                         ": a split on feature ", n.feature, " of ",
+                                                         spec.obs_dim()));
         }
       }
     }
@@ -192,8 +191,8 @@ absl::StatusOr<PolicyMap> ComputePolicyMap(const std::string& env_id,
     std::vector<int> leaf;
     for (int iy = 0; iy < m.ny; ++iy) {
       for (int ix = 0; ix < m.nx; ++ix) {
-        const std::vector<float> obs = ObsAt(*view, m.x_low + (ix + 0.5) * dx,
-                                             m.y_low + (iy + 0.5) * dy);
+        const std::vector<float> obs =
+            ObsAt(*view, m.x_low + (ix + 0.5) * dx, m.y_low + (iy + 0.5) * dy);
         panel.values.push_back(agent.act(obs));
         if (agent.tree != nullptr) leaf.push_back(students::LeafOf(*agent.tree, obs));
       }

@@ -62,9 +62,9 @@ struct PolicyMap {
 };
 
 struct PolicyMapOptions {
-  int nx = 64, ny = 64;     // grid cells per axis, 2..1000
-  int trajectories = 3;     // evaluation episodes per agent, 0..100
-  uint64_t seed = 10000;    // episode i is reset with seed + i (the evaluation seeds)
+  int nx = 64, ny = 64;   // grid cells per axis, 2..1000
+  int trajectories = 3;   // evaluation episodes per agent, 0..100
+  uint64_t seed = 10000;  // episode i is reset with seed + i (the evaluation seeds)
 };
 
 // Whether the environment has a policy map (MountainCar-v0, MountainCarContinuous-v0,

@@ -96,7 +96,8 @@ nlohmann::json ToJson(const ReportInput& r) {
 std::string ResultsCsv(const ReportInput& r) {
   std::string out =
       "env_id,agent,label,method,episodes,mean_return,std_return,min_return,max_return,fidelity,"
-      "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job,action_mae,action_r_squared,"
+      "train_accuracy,n_leaves,depth,fit_seconds,model_job,evaluate_job,action_mae,action_r_"
+      "squared,"
       "train_mae,train_r_squared\n";
   for (const EnvResults& e : r.envs) {
     for (const AgentResult& a : e.agents) {

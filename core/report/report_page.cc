@@ -78,10 +78,8 @@ std::string ContinuousResultsTable(const EnvResults& e) {
                     a.n_leaves > 0 ? std::to_string(a.n_leaves) : "&ndash;",
                     a.n_leaves > 0 ? std::to_string(a.depth) : "&ndash;", FitTime(a)});
   }
-  return HtmlTable({"agent", "mean return", "std", "min", "max",
-                    "action MAE (on-policy)",
-                    "R&sup2; (on-policy)", "train MAE", "train R&sup2;", "leaves", "depth",
-                    "fit time"},
+  return HtmlTable({"agent", "mean return", "std", "min", "max", "action MAE (on-policy)",
+                    "R² (on-policy)", "train MAE", "train R²", "leaves", "depth", "fit time"},
                    rows, {false, true, true, true, true, true, true, true, true, true, true, true});
 }
 
@@ -145,14 +143,14 @@ std::string TargetsTable(const ReportInput& input, const ReportPlan& plan) {
     const EnvResults& e = input.envs[i];
     const AgentResult* d2 = BestTreeOfDepth(e, 2);
     const EnvPlan& env = plan.envs[i];
-    rows.push_back({HtmlEscape(e.env_id), GapToTeacher(BestTreeOfDepth(e, 3), e.Find("teacher")),
-                    d2 == nullptr
-                        ? "&ndash;"
-                        : absl::StrCat(HtmlEscape(d2->label), ": ", Fixed(d2->mean_return, 1),
-                                       !env.has_reward_threshold ? " (no solved threshold)"
-                                       : d2->mean_return >= env.reward_threshold
-                                           ? " (solves it)"
-                                           : " (does not solve it)")});
+    rows.push_back(
+        {HtmlEscape(e.env_id), GapToTeacher(BestTreeOfDepth(e, 3), e.Find("teacher")),
+         d2 == nullptr
+             ? "&ndash;"
+             : absl::StrCat(HtmlEscape(d2->label), ": ", Fixed(d2->mean_return, 1),
+                            !env.has_reward_threshold                 ? " (no solved threshold)"
+                            : d2->mean_return >= env.reward_threshold ? " (solves it)"
+                                                                      : " (does not solve it)")});
   }
   return absl::StrCat(
       "<h2>Targets</h2>\n<p>The best depth-3 tree against its teacher (the paper's sweet spot), "
@@ -307,8 +305,8 @@ std::string EnvIntro(const EnvResults& e, const EnvPlan& env) {
           : "; fidelity is the fraction of the states a student visits on which it takes the "
             "teacher's action";
   return absl::StrCat(
-      "<p>Teacher: ", env.continuous ? "Gaussian PPO" : "PPO", " trained for ",
-      e.teacher_timesteps, " environment steps. Students: fitted on ", e.dataset_rows,
+      "<p>Teacher: ", env.continuous ? "Gaussian PPO" : "PPO", " trained for ", e.teacher_timesteps,
+      " environment steps. Students: fitted on ", e.dataset_rows,
       " (observation, teacher action) pairs. ", evaluated, closeness, ". ",
       env.has_reward_threshold
           ? absl::StrCat("Solved threshold: ", util::ShortestDouble(env.reward_threshold), ".")

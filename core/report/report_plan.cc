@@ -185,8 +185,7 @@ absl::StatusOr<PlannedTree> PlanRegressionTree(const std::string& slug, const st
   absl::StatusOr<std::string> json = Dump(explain::RegressionTreeRulesJson(tree), rules + ".json");
   if (!json.ok()) return json.status();
   t.rules_json = {rules + ".json", *std::move(json)};
-  t.rules_text = {rules + ".txt",
-                  explain::RegressionTreeRulesText(tree, 4, /*action_names=*/true)};
+  t.rules_text = {rules + ".txt", explain::RegressionTreeRulesText(tree, 4, /*action_names=*/true)};
   return t;
 }
 
@@ -232,10 +231,10 @@ void PlanPolicyMaps(const EnvResults& e, EnvPlan* plan) {
         " &times; ", map.ny, " grid over ",
         pendulum ? "(angle, angular velocity), the angle's cosine and sine making the observation"
                  : HtmlEscape(absl::StrCat("(", map.x_name, ", ", map.y_name, ")")),
-        map.action_names.empty()
-            ? absl::StrCat(", coloured by ", HtmlEscape(map.action_name), " (blue lowest, white "
-                           "the middle of the action range, red highest)")
-            : ", one colour per action",
+        map.action_names.empty() ? absl::StrCat(", coloured by ", HtmlEscape(map.action_name),
+                                                " (blue lowest, white "
+                                                "the middle of the action range, red highest)")
+                                 : ", one colour per action",
         ". Solid black: the tree's split lines",
         pendulum ? " (drawn where neighbouring cells reach different leaves, since the splits on "
                    "cosine and sine are curved in this view)"
@@ -508,8 +507,8 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   }
   for (const auto& [method, map] : e.policy_maps) {
     if (!IsPlainName(method) || map.env_id != e.env_id) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(e.env_id, " policy map '", method, "': not a plain name or of ", map.env_id));
+      return absl::InvalidArgumentError(absl::StrCat(e.env_id, " policy map '", method,
+                                                     "': not a plain name or of ", map.env_id));
     }
   }
   EnvPlan plan;
@@ -523,7 +522,8 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   if (absl::Status s = PlanTrees(e, spec, &plan); !s.ok()) return s;
   if (absl::Status s = PlanRegressionTrees(e, spec, &plan); !s.ok()) return s;
   if (std::optional<PlannedFigure> frontier = FrontierFigure(
-          e, spec.has_reward_threshold ? std::optional<double>(spec.reward_threshold) : std::nullopt,
+          e,
+          spec.has_reward_threshold ? std::optional<double>(spec.reward_threshold) : std::nullopt,
           plan.slug)) {
     plan.figures.push_back(*std::move(frontier));
   }

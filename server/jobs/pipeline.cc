@@ -24,9 +24,9 @@
 #include "core/envs/registry.h"
 #include "core/eval/evaluate.h"
 #include "core/export/report_exports.h"
-#include "core/report/report_input.h"
 #include "core/report/agent_selection.h"
 #include "core/report/policy_map.h"
+#include "core/report/report_input.h"
 #include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
@@ -540,9 +540,9 @@ class PipelineRun {
     const report::AgentResult* teacher = e.Find("teacher");
     for (const std::string& method : report::TreeMethods(e)) {
       std::vector<report::MapAgent> agents;
-      agents.push_back({"teacher", teacher == nullptr ? "PPO teacher" : teacher->label,
-                        continuous ? continuous_act(continuous.get()) : discrete_act(discrete.get()),
-                        nullptr});
+      agents.push_back(
+          {"teacher", teacher == nullptr ? "PPO teacher" : teacher->label,
+           continuous ? continuous_act(continuous.get()) : discrete_act(discrete.get()), nullptr});
       for (const report::AgentResult* a : report::TreesOf(e, method)) {
         if (auto t = e.regression_trees.find(a->name); t != e.regression_trees.end()) {
           agents.push_back({a->name, a->label, continuous_act(&t->second), &t->second.nodes()});

@@ -197,4 +197,30 @@ check 'grep -q "id=\"fig-cartpole-v1-frontier\"[^>]*data-rendered=\"[1-9][0-9]*x
 check '[[ "$(sed -n "s/.*data-figures=\"\([0-9]*\)\".*/\1/p" "$work/dom2.html")" == "$(sed -n "s/.*data-figures-rendered=\"\([0-9]*\)\".*/\1/p" "$work/dom2.html")" ]]' \
   "every figure of the frontier report rendered"
 
+# Continuous control beside a discrete environment, on small budgets: the env set names, the
+# continuous table and the policy maps, and the methods refused for continuous actions.
+ctl pipeline --env MountainCar-v0,continuous --timesteps 2048 --steps 400 --episodes 2 \
+  --depths 1,2 --wait --out "$work/continuous" >"$work/continuous.txt" 2>&1
+check '[[ $? -eq 0 ]]' "pipeline --env MountainCar-v0,continuous"
+c="$work/continuous"
+check '[[ "$(json "$c/results.json" "[e[\"env_id\"] for e in d[\"envs\"]]")" == "['"'"'MountainCar-v0'"'"', '"'"'Pendulum-v1'"'"', '"'"'MountainCarContinuous-v0'"'"']" ]]' \
+  "'continuous' stands for Pendulum-v1 and MountainCarContinuous-v0"
+check '[[ "$(json "$c/results.json" "[a[\"name\"] for a in d[\"envs\"][1][\"agents\"]]")" == "['"'"'teacher'"'"', '"'"'tree-d1'"'"', '"'"'tree-d2'"'"', '"'"'linear'"'"']" ]]' \
+  "Pendulum-v1: teacher, regression trees d1-d2, linear"
+check '[[ "$(json "$c/results.json" "all(a[\"action_mae\"] >= 0 and a[\"fidelity\"] is None for e in d[\"envs\"][1:] for a in e[\"agents\"][1:])")" == True ]]' \
+  "continuous students: action MAE, no fidelity"
+check 'grep -q "mae [0-9.]* r2" "$work/continuous.txt"' "the results table shows MAE and R2"
+check 'grep -q "action MAE (on-policy)" "$c/index.html"' "the report's continuous table"
+for m in mountaincar-v0 pendulum-v1 mountaincarcontinuous-v0; do
+  check '[[ -s "$c/figures/$m-policy-map-bc.svg" && -s "$c/figures/$m-policy-map-bc.png" ]]' \
+    "policy map of $m"
+done
+check 'grep -q "Torque = " "$c/rules/pendulum-v1-tree-d2.txt"' "regression rules name the action"
+"${chrome[@]}" --dump-dom "file://$c/index.html" >"$work/dom3.html" 2>>"$work/chrome.log"
+check '[[ "$(sed -n "s/.*data-figures=\"\([0-9]*\)\".*/\1/p" "$work/dom3.html")" == "$(sed -n "s/.*data-figures-rendered=\"\([0-9]*\)\".*/\1/p" "$work/dom3.html")" ]]' \
+  "every figure of the continuous report rendered"
+ctl pipeline --env Pendulum-v1 --methods bc,viper >/dev/null 2>"$work/err.txt"
+check '[[ $? -eq 1 ]] && grep -q "pipeline.methods" "$work/err.txt" && grep -q "METHOD_VIPER" "$work/err.txt"' \
+  "viper with a continuous environment: exit 1 naming pipeline.methods"
+
 finish

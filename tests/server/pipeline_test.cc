@@ -7,6 +7,7 @@
 #include <atomic>
 #include <map>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/util/base64.h"
 #include "server/jobs/job_kinds.h"
@@ -417,6 +418,131 @@ TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
     EXPECT_EQ(c.lease_epoch, 2);
   }
   EXPECT_EQ(collects, 1);
+}
+
+// Continuous-action environments beside a discrete one, by bc and DAgger, on tiny budgets:
+// regression trees and the linear student, compared with the teacher by action MAE and R^2 (no
+// agreement rate), and the report's continuous table and policy maps.
+TEST_F(PipelineTest, ContinuousEnvironmentsMixWithDiscreteOnes) {
+  const auto manager_scope = Start();
+  v1::JobSpec spec;
+  v1::PipelineSpec* p = spec.mutable_pipeline();
+  for (const char* env : {"MountainCar-v0", "Pendulum-v1", "MountainCarContinuous-v0"}) {
+    p->add_env_ids(env);
+  }
+  p->set_timesteps(2048);
+  p->set_steps(400);
+  p->set_episodes(2);
+  p->add_depths(1);
+  p->add_depths(2);
+  p->add_methods(v1::METHOD_BC);
+  p->add_methods(v1::METHOD_DAGGER);
+  const JobRecord pipeline = AwaitDone(manager(), Submit(spec).id, std::chrono::seconds(120));
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  // Per environment: train, collect, the teacher's evaluation, and 6 students (trees d1, d2 and
+  // the linear model, by each method) distilled and evaluated.
+  EXPECT_EQ(Children(pipeline.id).size(), 3u * 15u);
+
+  const v1::PipelineResult& r = pipeline.result.pipeline();
+  ASSERT_EQ(r.envs_size(), 3);
+  const std::vector<std::string> discrete = {"teacher",        "tree-d1",        "tree-d2",
+                                             "logreg",         "dagger-tree-d1", "dagger-tree-d2",
+                                             "dagger-logreg"};
+  for (const v1::PipelineEnvResult& env : r.envs()) {
+    const bool continuous = env.env_id() != "MountainCar-v0";
+    ASSERT_EQ(env.agents_size(), 7) << env.env_id();
+    for (int i = 0; i < 7; ++i) {
+      const v1::AgentResult& a = env.agents(i);
+      std::string name = discrete[i];
+      if (continuous && name.ends_with("logreg")) name.replace(name.size() - 6, 6, "linear");
+      EXPECT_EQ(a.name(), name) << env.env_id();
+      if (i == 0) {
+        EXPECT_FALSE(a.has_fidelity() || a.has_action_mae()) << env.env_id();
+        continue;
+      }
+      EXPECT_EQ(a.has_fidelity(), !continuous) << env.env_id() << " " << name;
+      EXPECT_EQ(a.has_train_accuracy(), !continuous) << env.env_id() << " " << name;
+      EXPECT_EQ(a.has_action_mae(), continuous) << env.env_id() << " " << name;
+      EXPECT_EQ(a.has_train_mae(), continuous) << env.env_id() << " " << name;
+      if (continuous) {
+        EXPECT_GE(a.action_mae(), 0.0) << name;
+        EXPECT_LE(a.action_mae(), 4.0) << name;  // Pendulum's torque spans 4 N m
+        EXPECT_LE(a.action_r_squared(), 1.0) << name;
+        EXPECT_LE(a.train_r_squared(), 1.0) << name;
+      }
+      if (name.find("tree-d") != std::string::npos) {
+        EXPECT_GE(a.n_leaves(), 1) << name;
+        EXPECT_LE(a.n_leaves(), 1 << a.max_depth()) << name;
+      }
+    }
+    EXPECT_EQ(env.agents(3).label(), continuous ? "linear regression" : "logistic regression");
+    EXPECT_EQ(env.agents(6).label(),
+              continuous ? "DAgger linear regression" : "DAgger logistic regression");
+  }
+
+  // The report: a continuous table per continuous environment, policy maps, regression rules.
+  absl::StatusOr<nlohmann::json> bundle = artifacts_->Read(pipeline.id);
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  std::map<std::string, std::string> files;
+  for (const nlohmann::json& f : (*bundle)["files"]) {
+    absl::StatusOr<std::string> content = util::Base64Decode(f["base64"].get<std::string>());
+    ASSERT_TRUE(content.ok());
+    files[f["path"].get<std::string>()] = *std::move(content);
+  }
+  for (const char* slug : {"mountaincar-v0", "pendulum-v1", "mountaincarcontinuous-v0"}) {
+    for (const char* method : {"bc", "dagger"}) {
+      for (const char* ext : {".svg", ".png", ".gp"}) {
+        const std::string path = absl::StrCat("figures/", slug, "-policy-map-", method, ext);
+        ASSERT_TRUE(files.contains(path)) << path;
+        EXPECT_GT(files[path].size(), 1000u) << path;
+      }
+    }
+  }
+  EXPECT_THAT(files["figures/pendulum-v1-policy-map-bc.gp"], HasSubstr("tree d2"));
+  EXPECT_THAT(files["rules/pendulum-v1-tree-d2.txt"], HasSubstr("Torque = "));
+  EXPECT_THAT(files["rules/mountaincarcontinuous-v0-tree-d1.txt"], HasSubstr("Force = "));
+  EXPECT_TRUE(files.contains("figures/pendulum-v1-linear-weights.svg"));
+  const std::string& html = files["index.html"];
+  const size_t pendulum = html.find("<section id=\"pendulum-v1\">");
+  ASSERT_NE(pendulum, std::string::npos);
+  const std::string section = html.substr(pendulum, html.find("</section>", pendulum) - pendulum);
+  EXPECT_THAT(section, HasSubstr("action MAE (on-policy)"));
+  EXPECT_THAT(section, HasSubstr("No solved threshold"));
+  EXPECT_THAT(section, ::testing::Not(HasSubstr("fidelity (on-policy)")));
+  EXPECT_THAT(section, ::testing::Not(HasSubstr("%</td>")));  // no percentage where it is a distance
+  EXPECT_THAT(section, HasSubstr("fig-pendulum-v1-policy-map-bc"));
+  const size_t car = html.find("<section id=\"mountaincar-v0\">");
+  ASSERT_NE(car, std::string::npos);
+  EXPECT_THAT(html.substr(car, html.find("</section>", car) - car),
+              HasSubstr("fidelity (on-policy)"));
+  // results.csv: the continuous students' distances in the last columns.
+  const std::string& csv = files["results.csv"];
+  EXPECT_THAT(csv.substr(0, csv.find('\n')),
+              ::testing::EndsWith(",action_mae,action_r_squared,train_mae,train_r_squared"));
+  EXPECT_THAT(csv, ::testing::ContainsRegex("\nPendulum-v1,linear,[^\n]*,[0-9.e-]+,[0-9.e-]+,"
+                                            "[0-9.e-]+,[0-9.e-]+\n"));
+}
+
+TEST_F(PipelineTest, MethodsThatNeedDiscreteActionsAreRefusedForContinuousOnes) {
+  const auto manager_scope = Start();
+  for (const v1::Method method : {v1::METHOD_VIPER, v1::METHOD_TUNE}) {
+    v1::JobSpec spec = TinyPipeline();
+    spec.mutable_pipeline()->add_env_ids("Pendulum-v1");
+    spec.mutable_pipeline()->add_methods(method);
+    const absl::Status s = manager().Validate(spec).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr("pipeline.methods")) << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr(v1::Method_Name(method))) << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr("Pendulum-v1")) << s;
+  }
+  // Without them a continuous environment is accepted, with the presets' own timesteps check.
+  v1::JobSpec spec = TinyPipeline();
+  spec.mutable_pipeline()->add_env_ids("MountainCarContinuous-v0");
+  spec.mutable_pipeline()->add_methods(v1::METHOD_DAGGER);
+  EXPECT_TRUE(manager().Validate(spec).ok()) << manager().Validate(spec).status();
+  spec.mutable_pipeline()->set_timesteps(0);
+  EXPECT_THAT(std::string(manager().Validate(spec).status().message()),
+              HasSubstr("pipeline.timesteps"));
 }
 
 }  // namespace
