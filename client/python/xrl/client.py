@@ -13,6 +13,9 @@ from xrl.v1 import (artifacts_pb2, artifacts_pb2_grpc, environment_pb2, environm
 DEFAULT_TARGET = "127.0.0.1:50051"
 # The environments of the paper, what xrlctl's `--env all` means.
 PAPER_ENVS = ("CartPole-v1", "MountainCar-v0", "Acrobot-v1")
+CONTINUOUS_ENVS = ("Pendulum-v1", "MountainCarContinuous-v0")
+# xrlctl pipeline's environment sets ("all" keeps its meaning from before the continuous ones).
+ENV_SETS = {"paper": PAPER_ENVS, "all": PAPER_ENVS, "continuous": CONTINUOUS_ENVS}
 # The server refuses uploads above 256 MiB (ArtifactService.UploadDataset).
 MAX_UPLOAD_BYTES = 256 << 20
 # Downloads are abandoned past this size (xrlctl's limit).
@@ -218,10 +221,11 @@ class Client:
         """Submits the paper's whole experiment (xrlctl pipeline): per environment a teacher,
         its dataset, trees of each depth (default 1-4) by each method (default bc) and a
         logistic regression (logreg=False: none), all evaluated; then the report.
-        envs: an id, "all" (the paper's three) or a sequence of ids. None arguments take the
-        server's defaults."""
+        envs: an id, a set ("paper" or "all": the paper's three; "continuous": Pendulum-v1 and
+        MountainCarContinuous-v0) or a sequence of them. None arguments take the server's
+        defaults."""
         env_ids = [envs] if isinstance(envs, str) else list(envs)
-        env_ids = [e for env in env_ids for e in (PAPER_ENVS if env == "all" else (env,))]
+        env_ids = [e for env in env_ids for e in ENV_SETS.get(env, (env,))]
         spec = jobs_pb2.PipelineSpec(env_ids=env_ids, seed=seed)
         for name, value in (("timesteps", timesteps), ("steps", steps), ("episodes", episodes),
                             ("logreg", logreg), ("command", command)):

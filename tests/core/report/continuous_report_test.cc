@@ -117,6 +117,12 @@ TEST(ContinuousReportTest, PlanHasRegressionRulesLinearWeightsAndPolicyMaps) {
 TEST(ContinuousReportTest, PageShowsDistancesNotPercentagesAndMixesWithDiscrete) {
   ReportInput input = testing::CartPoleInput();
   input.envs.push_back(PendulumResults());
+  // A depth-2 tree for the targets table (its row's verdict).
+  AgentResult d2 = *input.envs[1].Find("tree-d1");
+  d2.name = "tree-d2";
+  d2.label = "tree d2";
+  d2.max_depth = 2;
+  input.envs[1].agents.push_back(d2);
   absl::StatusOr<ReportPlan> plan = PlanReport(input);
   ASSERT_TRUE(plan.ok()) << plan.status();
   std::map<std::string, std::string> svgs;
@@ -139,7 +145,7 @@ TEST(ContinuousReportTest, PageShowsDistancesNotPercentagesAndMixesWithDiscrete)
   EXPECT_THAT(summary, HasSubstr("logistic regression"));
   EXPECT_THAT(summary, HasSubstr("linear regression"));
   EXPECT_THAT(summary, HasSubstr("&ndash;"));
-  EXPECT_THAT(html, HasSubstr("(no solved threshold)"));  // Pendulum's targets row
+  EXPECT_THAT(html, HasSubstr("tree d2: -900.0 (no solved threshold)"));  // Pendulum's targets
 }
 
 }  // namespace
