@@ -299,6 +299,25 @@ TEST(AgentTableTest, PipelineJobPrintsItsResultsTable) {
   EXPECT_EQ(AgentKey(agents[1]), "CartPole-v1/tree-d3");
 }
 
+TEST(AgentTableTest, ContinuousStudentsShowTheirDistanceNotAPercentage) {
+  v1::AgentResult a;
+  a.set_env_id("Pendulum-v1");
+  a.set_name("tree-d2");
+  a.set_label("tree d2");
+  a.set_mean_return(-250.5);
+  a.set_std_return(10.5);
+  a.set_n_leaves(4);
+  a.set_action_mae(0.12345);
+  a.set_action_r_squared(0.875);
+  EXPECT_EQ(AgentLine(a),
+            "Pendulum-v1     tree d2              return   -250.5 ±   10.5  fidelity mae 0.1235 "
+            "r2 0.875  leaves 4");
+  std::ostringstream out;
+  PrintAgentTable({a}, out);
+  EXPECT_NE(out.str().find("mae 0.1235 r2 0.875"), std::string::npos) << out.str();
+  EXPECT_EQ(out.str().find('%'), std::string::npos) << out.str();
+}
+
 TEST(ExplanationPrinterTest, TreePathNamesItsTests) {
   v1::Explanation e;
   e.set_env_id("CartPole-v1");

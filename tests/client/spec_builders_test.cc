@@ -242,5 +242,24 @@ TEST(BuildPipelineSpecTest, FrontierFillsOnlyWhatIsNotGiven) {
   EXPECT_EQ(spec->depths_size(), 6);
 }
 
+TEST(BuildPipelineSpecTest, EnvSetsExpandInOrderAndMixWithIds) {
+  PipelineFlags flags = Pipeline("paper");
+  flags.envs.push_back("continuous");
+  absl::StatusOr<v1::PipelineSpec> spec = BuildPipelineSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(std::vector<std::string>(spec->env_ids().begin(), spec->env_ids().end()),
+            (std::vector<std::string>{"CartPole-v1", "MountainCar-v0", "Acrobot-v1", "Pendulum-v1",
+                                      "MountainCarContinuous-v0"}));
+  EXPECT_EQ(spec->command(), "xrlctl pipeline --env paper,continuous");
+  // With a continuous environment --frontier leaves viper out (the server refuses it there).
+  flags = Pipeline("continuous");
+  flags.frontier = true;
+  spec = BuildPipelineSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  ASSERT_EQ(spec->methods_size(), 2);
+  EXPECT_EQ(spec->methods(0), v1::METHOD_BC);
+  EXPECT_EQ(spec->methods(1), v1::METHOD_DAGGER);
+}
+
 }  // namespace
 }  // namespace xrl::client
