@@ -257,7 +257,11 @@ function setPipeline(job) {
   for (const e of envs) for (const a of e.agents || []) {
     rows.push(el("tr", {}, el("td", {}, e.env_id), el("td", {}, a.label || a.name),
       el("td", { class: "num" }, Number(a.mean_return).toFixed(1)),
-      el("td", { class: "num" }, a.fidelity === undefined ? "" : Number(a.fidelity).toFixed(3)),
+      // Continuous-action students have a distance to the teacher (MAE, R^2), not an agreement rate.
+      el("td", { class: "num" }, a.fidelity !== undefined ? Number(a.fidelity).toFixed(3)
+        : a.action_mae !== undefined ? `MAE ${Number(a.action_mae).toFixed(4)}` +
+          (a.action_r_squared !== undefined ? `, R² ${Number(a.action_r_squared).toFixed(3)}` : "")
+        : ""),
       el("td", { class: "num" }, a.n_leaves || "")));
   }
   $("agents").replaceChildren(...rows);
