@@ -146,6 +146,8 @@ absl::StatusOr<PolicyMap> ComputePolicyMap(const std::string& env_id,
   m.env_id = env_id;
   m.nx = options.nx;
   m.ny = options.ny;
+  m.episodes = options.trajectories;
+  m.seed = options.seed;
   if (*view == View::kObservation) {
     m.x_name = spec.observation_names[0];
     m.y_name = spec.observation_names[1];

@@ -41,7 +41,8 @@ struct PolicyMapPanel {
   // Where the tree's split tests change its leaf, in map coordinates; empty for a non-tree. For a
   // map over the observation itself (the two MountainCars) the exact split segments, each clipped
   // to its node's region; for Pendulum-v1, whose splits are on cos and sin of the angle, the
-  // boundaries between cells that reach different leaves (exact to one cell).
+  // boundaries between cells that reach different leaves (exact to one cell; a test on the cosine
+  // or sine is a pair of vertical lines there, and a node's region a union of angle intervals).
   std::vector<Segment> splits;
   // Each evaluation trajectory as polylines of (x, y); a trajectory is cut where it wraps round
   // (Pendulum-v1's angle passing +-pi).
@@ -58,6 +59,9 @@ struct PolicyMap {
   std::vector<std::string> action_names;
   std::string action_name;
   double action_low = 0, action_high = 0;
+  // Each panel's trajectories are its agent's episodes reset with seeds seed .. seed+episodes-1.
+  int episodes = 0;
+  uint64_t seed = 0;
   std::vector<PolicyMapPanel> panels;  // in the agents' order
 };
 

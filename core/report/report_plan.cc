@@ -236,13 +236,16 @@ void PlanPolicyMaps(const EnvResults& e, EnvPlan* plan) {
                                                 "the middle of the action range, red highest)")
                                  : ", one colour per action",
         ". Solid black: the tree's split lines",
-        pendulum ? " (drawn where neighbouring cells reach different leaves, since the splits on "
-                   "cosine and sine are curved in this view)"
+        pendulum ? " (drawn where neighbouring cells reach different leaves: a test on the "
+                   "angle's cosine or sine is a pair of vertical lines in this view)"
                  : "",
         "; dashed: ",
-        map.panels.empty() || map.panels[0].trajectories.empty()
+        map.episodes == 0
             ? std::string("no trajectories")
-            : absl::StrCat("each agent's first evaluation episodes"),
+            : absl::StrCat(
+                  "each agent's evaluation episode", map.episodes == 1 ? "" : "s", " from seed ",
+                  map.seed,
+                  map.episodes == 1 ? "" : absl::StrCat(" to ", map.seed + map.episodes - 1)),
         ".");
     plan->figures.push_back(
         {FigureKind::kPolicyMap, absl::StrCat("fig-", plan->slug, "-policy-map-", method), base,

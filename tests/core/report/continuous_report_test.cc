@@ -91,6 +91,7 @@ TEST(ContinuousReportTest, PlanHasRegressionRulesLinearWeightsAndPolicyMaps) {
   EXPECT_EQ(env.figures[1].base, "figures/pendulum-v1-policy-map-bc");
   EXPECT_THAT(env.figures[1].script, HasSubstr("$splits1"));  // the tree's, not the teacher's
   EXPECT_THAT(env.figures[1].caption, HasSubstr("angle"));
+  EXPECT_THAT(env.figures[1].caption, HasSubstr("evaluation episode from seed 10000."));
   ASSERT_EQ(env.trees.size(), 1u);
   EXPECT_EQ(env.trees[0].rules_text.path, "rules/pendulum-v1-tree-d1.txt");
   EXPECT_THAT(env.trees[0].rules_text.content, HasSubstr("Angular velocity <= 0.5"));
