@@ -1,9 +1,11 @@
 // The paper's pipeline on the continuous environments: Gaussian PPO teacher (xrl preset), a
 // 10,000-step dataset of its deterministic actions (episode k reset with 20000 + k), regression
 // trees of depth 1-4 and a linear student fitted to it (behaviour cloning) and, with --dagger,
-// the same trees by DAgger (10 rounds of 10,000 steps); everything evaluated over 100 episodes
+// the same trees by DAgger (10 rounds of 10,000 steps) and, with --viper, by VIPER (the same with
+// states weighted by the critic's Q gap over the candidate actions); everything evaluated over 100 episodes
 // (reset seeds 10000 + i) with fidelity on the student's own states (mean |a_s - a_t|, R^2).
-// Usage: continuous_bc_bench [--env ID|all] [--seeds 0,1,2] [--dagger 0|1] [--teacher-dir DIR]
+// Usage: continuous_bc_bench [--env ID|all] [--seeds 0,1,2] [--dagger 0|1] [--viper 0|1]
+//        [--teacher-dir DIR]
 // (DIR: teachers are loaded from DIR/<env>_<seed>.json when present, else trained and saved).
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +30,7 @@ struct Args {
   std::vector<std::string> envs = {"Pendulum-v1", "MountainCarContinuous-v0"};
   std::vector<uint64_t> seeds = {0, 1, 2};
   bool dagger = false;
+  bool viper = false;
   std::string teacher_dir;
 };
 
@@ -44,6 +47,8 @@ Args Parse(int argc, char** argv) {
         args.seeds.push_back(std::stoull(std::string(s)));
     } else if (flag == "--dagger") {
       args.dagger = value == "1";
+    } else if (flag == "--viper") {
+      args.viper = value == "1";
     } else if (flag == "--teacher-dir") {
       args.teacher_dir = value;
     } else {
@@ -110,7 +115,6 @@ int main(int argc, char** argv) {
             Check(xrl::students::FitRegressionCart(d, o)), teacher);
       }
       Row(env, seed, "linear", Check(xrl::students::FitLinearRegression(d, {})), teacher);
-      if (!args.dagger) continue;
       for (int depth = 1; depth <= 4; ++depth) {
         xrl::students::RegressionCartOptions o;
         o.max_depth = depth;
@@ -118,8 +122,17 @@ int main(int argc, char** argv) {
             [&](const xrl::data::ContinuousDataset& data, std::span<const double> w) {
               return xrl::students::FitRegressionCart(data, o, w);
             };
-        const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, {}));
-        Row(env, seed, "dagger d" + std::to_string(depth), *result.best, teacher);
+        if (args.dagger) {
+          const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, {}));
+          Row(env, seed, "dagger d" + std::to_string(depth), *result.best, teacher);
+        }
+        if (args.viper) {
+          xrl::imitation::DaggerOptions viper;
+          viper.viper = true;
+          viper.q.gamma = teacher.config().ppo.gamma;
+          const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, viper));
+          Row(env, seed, "viper d" + std::to_string(depth), *result.best, teacher);
+        }
       }
     }
   }

@@ -7,8 +7,8 @@
 // "viper-tree-d<k>", "tune-tree-d<k>" (return-tuned). A continuous-action environment (Pendulum-v1,
 // MountainCarContinuous-v0) gets regression trees under the same names and, where a discrete one
 // gets a logistic regression, the linear student "linear" / "dagger-linear" (STUDENT_LINEAR);
-// METHOD_VIPER and METHOD_TUNE are refused for it (see Validate), so a mixed pipeline's methods are
-// all BC / DAgger or it has no continuous environment. Children are tagged with the pipeline as
+// METHOD_TUNE is refused for it (see Validate), so a mixed pipeline has no tuned trees; VIPER
+// weights its states by the Q gap over candidate actions (continuous_dagger.h). Children are tagged with the pipeline as
 // parent. A pipeline that runs again after a restart reuses the children it already submitted (same
 // kind and normalised spec) instead of starting over; one failed child fails the pipeline and
 // cancels the rest; cancelling the pipeline cancels them.
@@ -120,18 +120,15 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
       return FieldError("pipeline.methods",
                         absl::StrCat(v1::Method_Name(method), " is listed twice"));
     }
-    // Continuous distill jobs fit by behaviour cloning or DAgger only (continuous_distill.h).
-    if (!continuous.empty() && (method == v1::METHOD_VIPER || method == v1::METHOD_TUNE)) {
+    // Continuous distill jobs fit by behaviour cloning, DAgger or VIPER (continuous_distill.h).
+    if (!continuous.empty() && method == v1::METHOD_TUNE) {
       return FieldError(
           "pipeline.methods",
           absl::StrCat(v1::Method_Name(method), " does not apply to continuous-action environment ",
-                       continuous.front(), " in pipeline.env_ids: ",
-                       method == v1::METHOD_VIPER
-                           ? "VIPER weights states by the teacher's Q-value gap between discrete "
-                             "actions"
-                           : "return tuning searches classification trees' leaf actions",
-                       "; continuous environments take METHOD_BC and METHOD_DAGGER (run them in "
-                       "a pipeline of their own)"));
+                       continuous.front(),
+                       " in pipeline.env_ids: return tuning searches classification trees' leaf "
+                       "actions; continuous environments take METHOD_BC, METHOD_DAGGER and "
+                       "METHOD_VIPER (run tuning in a pipeline of its own)"));
     }
     p->add_methods(method);
   }

@@ -525,7 +525,7 @@ TEST_F(PipelineTest, ContinuousEnvironmentsMixWithDiscreteOnes) {
 
 TEST_F(PipelineTest, MethodsThatNeedDiscreteActionsAreRefusedForContinuousOnes) {
   const auto manager_scope = Start();
-  for (const v1::Method method : {v1::METHOD_VIPER, v1::METHOD_TUNE}) {
+  for (const v1::Method method : {v1::METHOD_TUNE}) {
     v1::JobSpec spec = TinyPipeline();
     spec.mutable_pipeline()->add_env_ids("Pendulum-v1");
     spec.mutable_pipeline()->add_methods(method);
@@ -539,6 +539,7 @@ TEST_F(PipelineTest, MethodsThatNeedDiscreteActionsAreRefusedForContinuousOnes) 
   v1::JobSpec spec = TinyPipeline();
   spec.mutable_pipeline()->add_env_ids("MountainCarContinuous-v0");
   spec.mutable_pipeline()->add_methods(v1::METHOD_DAGGER);
+  spec.mutable_pipeline()->add_methods(v1::METHOD_VIPER);
   EXPECT_TRUE(manager().Validate(spec).ok()) << manager().Validate(spec).status();
   spec.mutable_pipeline()->set_timesteps(0);
   EXPECT_THAT(std::string(manager().Validate(spec).status().message()),
