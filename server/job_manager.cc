@@ -530,9 +530,12 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
       // Fencing: the job was claimed again (this server paused or lost the database past its
       // lease), so this late result is rejected and the newer run's stands.
       spdlog::warn("job {}: late result of run {} rejected: {}", id, epoch, s.ToString());
-    } else if (artifact.has_value()) {
+    } else if (artifact.has_value() &&
+               (!store_->shared() || s.code() == absl::StatusCode::kResourceExhausted)) {
       // The result could not be stored (a full disk, say): the job fails for good, recorded
       // without an artifact, rather than staying RUNNING and running again at the next start.
+      // A shared store's other errors (a database restart) are left to the lease: another run
+      // commits the result once the database is back.
       spdlog::error("job {}: cannot store its result: {}", id, s.ToString());
       final.state = v1::FAILED;
       final.result.Clear();
