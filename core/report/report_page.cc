@@ -348,7 +348,7 @@ std::string PageHead(const ReportInput& input, const ReportPlan& plan) {
       " s). The same figures as files: <a href=\"results.json\">results.json</a>, <a "
       "href=\"results.csv\">results.csv</a>, <code>figures/</code> (SVG, PNG and the gnuplot / DOT "
       "sources) and <code>rules/</code> (every tree as JSON and text; in xrld's report every "
-      "tree and logistic regression also as ONNX and C99 source).</p>\n<h2>",
+      "classification tree and logistic regression also as ONNX and C99 source).</p>\n<h2>",
       summary, "</h2>\n");
 }
 
