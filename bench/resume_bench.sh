@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The cost of resuming: a CartPole-v1 training job uninterrupted, then the same job with its xrld
-# SIGKILLed 10 times (each 0.4..1.0 s of running after a restart) and resumed from checkpoints
+# SIGKILLed 10 times (each 0.3..0.6 s of running after a restart) and resumed from checkpoints
 # taken every INTERVAL seconds; both wall times, and whether the model files are byte-identical.
-# Usage: bench/resume_bench.sh [BUILD_DIR] [TIMESTEPS] [INTERVAL...]  (default build 600000 0.2 1)
+# Usage: bench/resume_bench.sh [BUILD_DIR] [TIMESTEPS] [INTERVAL...]  (default build 1200000 0.2 1)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-timesteps=${2:-600000}
+timesteps=${2:-1200000}
 shift $(($# > 2 ? 2 : $#))
 intervals=("$@")
 [[ ${#intervals[@]} -gt 0 ]] || intervals=(0.2 1)

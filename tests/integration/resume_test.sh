@@ -23,8 +23,12 @@ start_in() {
   [[ -s "$work/port" ]] || { echo "FAIL: xrld did not start"; cat "$work/xrld.log"; exit 1; }
   port=$(cat "$work/port")
 }
-# About 12 s uninterrupted on an idle machine: more than ten kills' worth of running time.
-spec=(submit train --env CartPole-v1 --seed 11 --timesteps "${XRL_RESUME_TIMESTEPS:-600000}")
+# About 14 s uninterrupted on an idle machine (85,000 steps/s), twice the most running time ten
+# kills take (10 x 0.6 s), so even a machine twice as fast is still training at the tenth.
+# Rollouts of 8 x 256 steps keep the curve, and so each checkpoint, small (~590 iterations).
+echo '{"n_steps": 256}' >"$work/config.json"
+spec=(submit train --env CartPole-v1 --seed 11 --timesteps "${XRL_RESUME_TIMESTEPS:-1200000}"
+  --config "$work/config.json")
 interval=${XRL_RESUME_CHECKPOINT_SECONDS:-0.2}
 submit() { ctl -o json "${spec[@]}" | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])"; }
 await_done() {  # await_done ID SECONDS
@@ -57,13 +61,13 @@ start_in "$work/killed" --checkpoint-seconds "$interval"
 t2=$(date +%s.%N)
 killed=$(submit)
 kills=0
-# Each kill comes 0.4..1.0 s (fixed-seed random) after the run started on the restarted server,
+# Each kill comes 0.3..0.6 s (fixed-seed random) after the run started on the restarted server,
 # as its log says: moments of the job's own running time, so a loaded machine changes when they
 # come, not whether the job is still running then.
 mapfile -t delays < <(python3 -c "
 import random
 r = random.Random(20261218)
-print(*(round(r.uniform(0.4, 1.0), 3) for _ in range(10)), sep='\n')")
+print(*(round(r.uniform(0.3, 0.6), 3) for _ in range(10)), sep='\n')")
 for delay in "${delays[@]}"; do
   for _ in $(seq 1 1200); do
     [[ $(grep -c "job $killed (train) started" "$work/xrld.log") -gt $kills ]] && break
