@@ -30,6 +30,7 @@ add_library(xrl_core STATIC
   imitation/action_values.cc
   imitation/continuous_dagger.cc
   imitation/dagger.cc
+  imitation/dagger_checkpoint.cc
   nn/adam.cc
   nn/mlp.cc
   report/agent_selection.cc

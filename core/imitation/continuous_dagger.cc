@@ -1,9 +1,12 @@
 #include "core/imitation/continuous_dagger.h"
 
 #include <cmath>
+#include <string>
 
+#include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 #include "core/imitation/action_values.h"
+#include "core/imitation/dagger_checkpoint.h"
 #include "core/eval/evaluate_continuous.h"
 #include "core/random/pcg64.h"
 #include "core/students/linear_regression.h"
@@ -12,6 +15,8 @@
 
 namespace xrl::imitation {
 namespace {
+
+constexpr std::string_view kContinuousDaggerKind = "continuous_dagger";
 
 double TrainRSquared(const rl::ContinuousPolicy& student, const data::ContinuousDataset& d) {
   std::vector<double> predicted, labels(d.actions.begin(), d.actions.end());
@@ -29,7 +34,8 @@ template <typename Model>
 absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     const rl::ContinuousPolicy& teacher, const ContinuousStudentFitter<Model>& fit,
     const DaggerOptions& options, const util::CancelToken* cancel,
-    const std::function<void(const ContinuousDaggerRound&)>& on_round) {
+    const std::function<void(const ContinuousDaggerRound&)>& on_round,
+    const rl::TrainCheckpointing* checkpointing) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
   if (!made.ok()) return made.status();
@@ -49,7 +55,13 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
   uint64_t episode = 0;
   std::vector<float> obs(d.obs_dim), label(d.action_dim), action(d.action_dim);
   env.Reset(options.rollout_seed, obs);
-  for (int it = 0; it < options.iterations; ++it) {
+  const std::string config =
+      absl::StrCat(ToJson(options).dump(), "\n", checkpointing ? checkpointing->context : "");
+  absl::StatusOr<int> start = ResumeDagger(kContinuousDaggerKind, config, checkpointing, options,
+                                            fit, env, &result, &student, &coins, &obs, &episode,
+                                            &best_return);
+  if (!start.ok()) return start.status();
+  for (int it = *start; it < options.iterations; ++it) {
     ContinuousDaggerRound round;
     round.iteration = it;
     round.beta = it == 0 ? 1.0 : std::pow(options.beta_decay, it);
@@ -85,13 +97,11 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     }
     round.rows = d.size();
     round.teacher_share = static_cast<double>(teacher_steps) / options.steps_per_iteration;
-    std::span<const double> weights = result.weights;
+    const std::span<const double> weights = FitWeights(result.weights);
     if (options.viper) {
       double sum = 0.0;
       for (double w : result.weights) sum += w;
       round.mean_weight = sum / d.size();
-      // No state where the action matters yet: fit unweighted rather than on nothing.
-      if (!(sum > 0.0)) weights = {};
     }
     absl::StatusOr<Model> fitted = fit(d, weights);
     if (!fitted.ok()) return fitted.status();
@@ -109,6 +119,11 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     student = *std::move(fitted);
     result.rounds.push_back(round);
     if (on_round) on_round(round);
+    if (absl::Status s = SaveDaggerIfDue(kContinuousDaggerKind, config, checkpointing, options, it,
+                                         coins, env, obs, episode, best_return, result);
+        !s.ok()) {
+      return s;
+    }
   }
   return result;
 }
@@ -116,10 +131,10 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
 template absl::StatusOr<ContinuousDaggerResult<students::RegressionTree>> RunContinuousDagger(
     const rl::ContinuousPolicy&, const ContinuousStudentFitter<students::RegressionTree>&,
     const DaggerOptions&, const util::CancelToken*,
-    const std::function<void(const ContinuousDaggerRound&)>&);
+    const std::function<void(const ContinuousDaggerRound&)>&, const rl::TrainCheckpointing*);
 template absl::StatusOr<ContinuousDaggerResult<students::LinearStudent>> RunContinuousDagger(
     const rl::ContinuousPolicy&, const ContinuousStudentFitter<students::LinearStudent>&,
     const DaggerOptions&, const util::CancelToken*,
-    const std::function<void(const ContinuousDaggerRound&)>&);
+    const std::function<void(const ContinuousDaggerRound&)>&, const rl::TrainCheckpointing*);
 
 }  // namespace xrl::imitation

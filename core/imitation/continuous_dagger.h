@@ -49,13 +49,14 @@ using ContinuousStudentFitter = std::function<absl::StatusOr<Model>(
 
 // `options` as for RunDagger (iterations, steps_per_iteration, beta_decay, rollout_seed,
 // eval_episodes, eval_seed, seed, viper, q). Model must be an
-// rl::ContinuousPolicy (RegressionTree, LinearStudent). Deterministic for fixed options. Checks
-// `cancel` every 1,000 steps.
+// rl::ContinuousPolicy (RegressionTree, LinearStudent). Deterministic for fixed options, also
+// when resumed (`checkpointing`, as for RunDagger). Checks `cancel` every 1,000 steps.
 template <typename Model>
 absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
     const rl::ContinuousPolicy& teacher, const ContinuousStudentFitter<Model>& fit,
     const DaggerOptions& options, const util::CancelToken* cancel = nullptr,
-    const std::function<void(const ContinuousDaggerRound&)>& on_round = {});
+    const std::function<void(const ContinuousDaggerRound&)>& on_round = {},
+    const rl::TrainCheckpointing* checkpointing = nullptr);
 
 }  // namespace xrl::imitation
 

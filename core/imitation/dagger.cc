@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/imitation/dagger_checkpoint.h"
 #include "core/eval/evaluate.h"
 #include "core/random/pcg64.h"
 #include "core/students/decision_tree.h"
@@ -13,6 +15,8 @@
 
 namespace xrl::imitation {
 namespace {
+
+constexpr std::string_view kDaggerKind = "dagger";
 
 absl::Status Range(const char* name, double v, double lo, double hi) {
   if (v >= lo && v <= hi) return absl::OkStatus();
@@ -94,7 +98,8 @@ nlohmann::json ToJson(const DaggerRound& r) {
 template <typename Model>
 absl::StatusOr<DaggerResult<Model>> RunDagger(
     const rl::Policy& teacher, const StudentFitter<Model>& fit, const DaggerOptions& options,
-    const util::CancelToken* cancel, const std::function<void(const DaggerRound&)>& on_round) {
+    const util::CancelToken* cancel, const std::function<void(const DaggerRound&)>& on_round,
+    const rl::TrainCheckpointing* checkpointing) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
   if (!made.ok()) return made.status();
@@ -113,7 +118,13 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
   uint64_t episode = 0;
   std::vector<float> obs(d.obs_dim);
   env.Reset(options.rollout_seed, obs);
-  for (int it = 0; it < options.iterations; ++it) {
+  const std::string config =
+      absl::StrCat(ToJson(options).dump(), "\n", checkpointing ? checkpointing->context : "");
+  absl::StatusOr<int> start = ResumeDagger(kDaggerKind, config, checkpointing, options, fit, env,
+                                            &result, &student, &coins, &obs, &episode,
+                                            &best_return);
+  if (!start.ok()) return start.status();
+  for (int it = *start; it < options.iterations; ++it) {
     DaggerRound round;
     round.iteration = it;
     round.beta = it == 0 ? 1.0 : std::pow(options.beta_decay, it);
@@ -144,14 +155,11 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
     }
     round.rows = d.size();
     round.teacher_share = static_cast<double>(teacher_steps) / options.steps_per_iteration;
-    std::span<const double> weights = result.weights;
-    std::vector<double> uniform;
+    const std::span<const double> weights = FitWeights(result.weights);
     if (options.viper) {
       double sum = 0.0;
       for (double w : result.weights) sum += w;
       round.mean_weight = sum / d.size();
-      // No state where the action matters yet: fit unweighted rather than on nothing.
-      if (!(sum > 0.0)) weights = {};
     }
     absl::StatusOr<Model> fitted = fit(d, weights);
     if (!fitted.ok()) return fitted.status();
@@ -169,15 +177,22 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
     student = *std::move(fitted);
     result.rounds.push_back(round);
     if (on_round) on_round(round);
+    if (absl::Status s = SaveDaggerIfDue(kDaggerKind, config, checkpointing, options, it, coins,
+                                         env, obs, episode, best_return, result);
+        !s.ok()) {
+      return s;
+    }
   }
   return result;
 }
 
 template absl::StatusOr<DaggerResult<students::DecisionTree>> RunDagger(
     const rl::Policy&, const StudentFitter<students::DecisionTree>&, const DaggerOptions&,
-    const util::CancelToken*, const std::function<void(const DaggerRound&)>&);
+    const util::CancelToken*, const std::function<void(const DaggerRound&)>&,
+    const rl::TrainCheckpointing*);
 template absl::StatusOr<DaggerResult<students::LogisticRegression>> RunDagger(
     const rl::Policy&, const StudentFitter<students::LogisticRegression>&, const DaggerOptions&,
-    const util::CancelToken*, const std::function<void(const DaggerRound&)>&);
+    const util::CancelToken*, const std::function<void(const DaggerRound&)>&,
+    const rl::TrainCheckpointing*);
 
 }  // namespace xrl::imitation

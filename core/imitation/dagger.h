@@ -19,6 +19,7 @@
 #include "core/data/dataset.h"
 #include "core/imitation/action_values.h"
 #include "core/rl/policy.h"
+#include "core/rl/train_checkpoint.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::imitation {
@@ -84,12 +85,15 @@ using StudentFitter =
 
 // Runs DAgger (or VIPER with options.viper) for `teacher` on its environment. Model must be an
 // rl::Policy (DecisionTree, LogisticRegression). `on_round` (optional) is called after each round.
-// Deterministic for fixed options. Checks `cancel` every 1,000 steps.
+// Deterministic for fixed options, also when resumed from a checkpoint (`checkpointing`, may be
+// null; saved between rounds, see dagger_checkpoint.h; its resumed_timesteps count rollout steps).
+// Checks `cancel` every 1,000 steps.
 template <typename Model>
 absl::StatusOr<DaggerResult<Model>> RunDagger(
     const rl::Policy& teacher, const StudentFitter<Model>& fit, const DaggerOptions& options,
     const util::CancelToken* cancel = nullptr,
-    const std::function<void(const DaggerRound&)>& on_round = {});
+    const std::function<void(const DaggerRound&)>& on_round = {},
+    const rl::TrainCheckpointing* checkpointing = nullptr);
 
 }  // namespace xrl::imitation
 

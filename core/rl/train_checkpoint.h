@@ -41,6 +41,9 @@ struct TrainCheckpointing {
   std::function<absl::Status(std::string bytes)> save;
   // Called once, before the first iteration, when resume_from was given: whether it was used.
   std::function<void(const ResumeInfo&)> on_resume;
+  // What else the run depends on that its own configuration does not say (DAgger: the student's
+  // options), as text; a checkpoint saved with another is not used.
+  std::string context;
 };
 
 // The header every checkpoint starts with: a magic string, the trainer's `kind` and the

@@ -1,5 +1,7 @@
 #include "server/jobs/common.h"
 
+#include <spdlog/spdlog.h>
+
 #include <cctype>
 
 #include "absl/strings/str_cat.h"
@@ -121,6 +123,25 @@ absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStor
 bool IsContinuousEnv(const std::string& env_id) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   return spec.ok() && (*spec)->continuous_actions();
+}
+
+rl::TrainCheckpointing CheckpointingOf(const JobRecord& job, JobContext& ctx,
+                                       const std::string& unit) {
+  rl::TrainCheckpointing checkpointing;
+  checkpointing.resume_from = std::move(ctx.resume_from);
+  checkpointing.due = ctx.checkpoint_due;
+  checkpointing.save = ctx.save_checkpoint;
+  checkpointing.context = job.spec.ShortDebugString();
+  checkpointing.on_resume = [&job, unit](const rl::ResumeInfo& info) {
+    if (!info.resume_error.ok()) {
+      spdlog::warn("job {}: its checkpoint was not used ({}); it runs from the start", job.id,
+                   info.resume_error.ToString());
+    } else if (info.resumed_timesteps > 0) {
+      spdlog::info("job {}: resumed from its checkpoint at {} {}", job.id,
+                   info.resumed_timesteps, unit);
+    }
+  };
+  return checkpointing;
 }
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {

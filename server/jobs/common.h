@@ -13,6 +13,7 @@
 #include "core/data/dataset.h"
 #include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
+#include "core/rl/train_checkpoint.h"
 #include "server/artifact_store.h"
 #include "server/job_kind.h"
 
@@ -54,6 +55,13 @@ absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStor
 bool IsContinuousEnv(const std::string& env_id);
 
 double SecondsSince(std::chrono::steady_clock::time_point start);
+
+// A resumable run's checkpoint hooks (training, DAgger): the context's checkpoint and save hooks,
+// `context` = the job's spec (so a checkpoint is only ever used by the job that saved it), and a
+// log line when it resumes ("resumed from its checkpoint at N <unit>") or ignores one. `job` and
+// `ctx` must outlive the hooks; the context's resume_from is moved out.
+rl::TrainCheckpointing CheckpointingOf(const JobRecord& job, JobContext& ctx,
+                                       const std::string& unit);
 
 }  // namespace xrl::server::jobs
 

@@ -132,13 +132,15 @@ class ContinuousDistillation {
     v1::JobMetrics metrics;
     v1::DistillMetrics* progress = metrics.mutable_distill();
     progress->set_iterations(dagger_.iterations);
+    const rl::TrainCheckpointing checkpointing = CheckpointingOf(job_, ctx_, "rollout steps");
     absl::StatusOr<imitation::ContinuousDaggerResult<Model>> r =
         imitation::RunContinuousDagger<Model>(
             *teacher_, fit, dagger_, &ctx_.cancel,
             [&](const imitation::ContinuousDaggerRound& round) {
               *progress->add_rounds() = ToProto(round);
               ctx_.report(static_cast<double>(round.iteration + 1) / dagger_.iterations, metrics);
-            });
+            },
+            &checkpointing);
     if (!r.ok()) return r.status();
     v1::DistillResult* out = result_.mutable_distill();
     for (const imitation::ContinuousDaggerRound& round : r->rounds) {

@@ -1,7 +1,5 @@
 // Train jobs: a PPO teacher from the environment's preset with the spec's overrides; a Gaussian
 // PPO teacher (GaussianPpoPreset) for a continuous-action environment.
-#include <spdlog/spdlog.h>
-
 #include <string>
 #include <vector>
 
@@ -99,27 +97,6 @@ void FillResult(const JobRecord& job, const std::string& env_id,
   }
 }
 
-// What the server's log says about a run's checkpoints.
-void LogResume(const std::string& id, const rl::ResumeInfo& resume) {
-  if (!resume.resume_error.ok()) {
-    spdlog::warn("job {}: its checkpoint was not used ({}); trained from the start", id,
-                 resume.resume_error.ToString());
-  } else if (resume.resumed_timesteps > 0) {
-    spdlog::info("job {}: resumed from its checkpoint at {} timesteps", id,
-                 resume.resumed_timesteps);
-  }
-}
-
-// The run's checkpoint hooks for the trainers; `job` must outlive them.
-rl::TrainCheckpointing CheckpointingOf(const JobRecord& job, JobContext& ctx) {
-  rl::TrainCheckpointing checkpointing;
-  checkpointing.resume_from = std::move(ctx.resume_from);
-  checkpointing.due = ctx.checkpoint_due;
-  checkpointing.save = ctx.save_checkpoint;
-  checkpointing.on_resume = [&job](const rl::ResumeInfo& info) { LogResume(job.id, info); };
-  return checkpointing;
-}
-
 absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   const auto on_progress = [&](const rl::TrainProgress& p) {
     v1::JobMetrics metrics;
@@ -130,7 +107,7 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   if (IsContinuousEnv(job.spec.train().env_id())) {
     absl::StatusOr<rl::GaussianPpoConfig> config = GaussianConfigOf(job.spec.train());
     if (!config.ok()) return config.status();
-    rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx);
+    rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx, "timesteps");
     absl::StatusOr<rl::GaussianTrainResult> trained =
         rl::TrainGaussianPpo(*config, on_progress, &ctx.cancel, &checkpointing);
     if (!trained.ok()) return trained.status();
@@ -141,7 +118,7 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
   }
   absl::StatusOr<rl::PpoConfig> config = ConfigOf(job.spec.train());
   if (!config.ok()) return config.status();
-  rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx);
+  rl::TrainCheckpointing checkpointing = CheckpointingOf(job, ctx, "timesteps");
   absl::StatusOr<rl::TrainResult> trained =
       rl::TrainPpo(*config, on_progress, &ctx.cancel, &checkpointing);
   if (!trained.ok()) return trained.status();

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Bit-identical resume (issue 15): a training job whose xrld is SIGKILLed at 10 random moments
 # and restarted each time resumes from its last checkpoint and ends with the same model file,
-# byte for byte, as an uninterrupted run of the same spec on another data dir.
+# byte for byte, as an uninterrupted run of the same spec on another data dir; then a DAgger
+# distill of that teacher, killed 3 times, ends with the tree file of the same spec run whole.
 # Usage: resume_test.sh XRLD XRLCTL
 # XRL_RESUME_TIMESTEPS and XRL_RESUME_CHECKPOINT_SECONDS change the job's length and the
 # checkpoint interval (bench/resume_bench.sh uses them); the last line but one reports the wall
@@ -96,6 +97,33 @@ check '! grep -q "checkpoint was not used\|checkpoint cannot be used" "$work/xrl
 ctl -o json jobs get "$killed" >"$work/final.json"
 curve() { json "$1" "[(p['timesteps'], p['mean_return']) for p in d['response']['train']['curve']]"; }
 check '[[ "$(curve "$work/final.json")" == "$(curve "$work/plain_job.json")" ]]' "its training curve is the uninterrupted run's, point for point"
+# 3. A DAgger distill of that teacher, SIGKILLed 3 times, ends with the same tree file as the same
+# spec run uninterrupted on the same server: DAgger resumes from its rounds' checkpoints.
+collect=$(ctl -o json submit collect --teacher "$killed" --steps 1500 --wait | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
+echo '{"dagger": {"eval_episodes": 20}}' >"$work/dagger.json"
+distill=(submit distill --dataset "$collect" --student tree --max-depth 3 --method dagger
+  --iterations 20 --steps-per-iteration 20000 --options "$work/dagger.json")
+ref=$(ctl -o json "${distill[@]}" --wait | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
+ctl artifacts download "$ref" --out "$work/ref_tree.json" >/dev/null
+dagger=$(ctl -o json "${distill[@]}" | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
+dkills=0
+for delay in 0.5 0.4 0.6; do
+  for _ in $(seq 1 1200); do
+    [[ $(grep -c "job $dagger (distill) started" "$work/xrld.log") -gt $dkills ]] && break
+    sleep 0.05
+  done
+  sleep "$delay"
+  grep -q "job $dagger SUCCEEDED" "$work/xrld.log" && break
+  kill -KILL "$server_pid"
+  wait "$server_pid" 2>/dev/null
+  dkills=$((dkills + 1))
+  start_in "$work/killed" --checkpoint-seconds "$interval"
+done
+check '[[ $dkills -eq 3 ]]' "the distill was still running at each of the 3 kills (killed $dkills times)"
+check 'await_done "$dagger" 300' "the killed DAgger distill ends"
+ctl artifacts download "$dagger" --out "$work/dagger_tree.json" >/dev/null
+check 'cmp -s "$work/ref_tree.json" "$work/dagger_tree.json"' "its tree file is byte-identical to the uninterrupted distill's (after $dkills kills)"
+check 'grep -q "job $dagger: resumed from its checkpoint at [0-9]* rollout steps" "$work/xrld.log"' "a restart resumed the DAgger rounds"
 python3 - "$t0" "$t1" "$t2" "$t3" "$kills" <<'PY'
 import sys
 t0, t1, t2, t3, kills = map(float, sys.argv[1:])
