@@ -31,17 +31,20 @@ void ByteWriter::Bytes(std::string_view bytes) {
 
 void ByteWriter::F32s(std::span<const float> v) {
   U64(v.size());
-  out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
+  // memcpy from an empty span's null data is undefined, even for zero bytes.
+  if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
 }
 
 void ByteWriter::F64s(std::span<const double> v) {
   U64(v.size());
-  out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
+  // memcpy from an empty span's null data is undefined, even for zero bytes.
+  if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
 }
 
 void ByteWriter::I64s(std::span<const int64_t> v) {
   U64(v.size());
-  out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
+  // memcpy from an empty span's null data is undefined, even for zero bytes.
+  if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
 }
 
 const char* ByteReader::Take(size_t n) {
@@ -96,21 +99,27 @@ std::string ByteReader::Bytes() {
 std::vector<float> ByteReader::F32s() {
   const size_t n = Length(sizeof(float));
   std::vector<float> v(n);
-  if (const char* p = Take(n * sizeof(float)); p != nullptr) std::memcpy(v.data(), p, n * 4);
+  if (const char* p = Take(n * sizeof(float)); p != nullptr && n > 0) {
+    std::memcpy(v.data(), p, n * 4);
+  }
   return v;
 }
 
 std::vector<double> ByteReader::F64s() {
   const size_t n = Length(sizeof(double));
   std::vector<double> v(n);
-  if (const char* p = Take(n * sizeof(double)); p != nullptr) std::memcpy(v.data(), p, n * 8);
+  if (const char* p = Take(n * sizeof(double)); p != nullptr && n > 0) {
+    std::memcpy(v.data(), p, n * 8);
+  }
   return v;
 }
 
 std::vector<int64_t> ByteReader::I64s() {
   const size_t n = Length(sizeof(int64_t));
   std::vector<int64_t> v(n);
-  if (const char* p = Take(n * sizeof(int64_t)); p != nullptr) std::memcpy(v.data(), p, n * 8);
+  if (const char* p = Take(n * sizeof(int64_t)); p != nullptr && n > 0) {
+    std::memcpy(v.data(), p, n * 8);
+  }
   return v;
 }
 
@@ -121,7 +130,9 @@ void ByteReader::F32sInto(std::span<float> out) {
     Fail(absl::StrCat("an array of ", n, " floats where ", out.size(), " were expected"));
     return;
   }
-  if (const char* p = Take(n * sizeof(float)); p != nullptr) std::memcpy(out.data(), p, n * 4);
+  if (const char* p = Take(n * sizeof(float)); p != nullptr && n > 0) {
+    std::memcpy(out.data(), p, n * 4);
+  }
 }
 
 void ByteReader::Fail(absl::string_view message) {
