@@ -43,6 +43,28 @@ await_done() {  # await_done ID SECONDS
   return 1
 }
 
+# kill_during ID KIND DELAY...: for each DELAY, waits until the job (one that has not started
+# before) has started on the current server (its log's next "(KIND) started"), lets it run DELAY
+# seconds, then SIGKILLs xrld and restarts it, unless the job has ended by then; sets `kills` to
+# the number of kills.
+kill_during() {
+  local id=$1 kind=$2 delay
+  shift 2
+  kills=0
+  for delay in "$@"; do
+    for _ in $(seq 1 1200); do
+      [[ $(grep -c "job $id ($kind) started" "$work/xrld.log") -gt $kills ]] && break
+      sleep 0.05
+    done
+    sleep "$delay"
+    grep -q "job $id SUCCEEDED" "$work/xrld.log" && break
+    kill -KILL "$server_pid"
+    wait "$server_pid" 2>/dev/null
+    kills=$((kills + 1))
+    start_in "$work/killed" --checkpoint-seconds "$interval"
+  done
+}
+
 # 1. Uninterrupted, checkpoints off.
 start_in "$work/plain" --checkpoint-seconds 0
 t0=$(date +%s.%N)
@@ -61,7 +83,6 @@ check '! grep -q "resumed from its checkpoint" "$work/xrld.log"' "no checkpoint 
 start_in "$work/killed" --checkpoint-seconds "$interval"
 t2=$(date +%s.%N)
 killed=$(submit)
-kills=0
 # Each kill comes 0.3..0.6 s (fixed-seed random) after the run started on the restarted server,
 # as its log says: moments of the job's own running time, so a loaded machine changes when they
 # come, not whether the job is still running then.
@@ -69,18 +90,8 @@ mapfile -t delays < <(python3 -c "
 import random
 r = random.Random(20261218)
 print(*(round(r.uniform(0.3, 0.6), 3) for _ in range(10)), sep='\n')")
-for delay in "${delays[@]}"; do
-  for _ in $(seq 1 1200); do
-    [[ $(grep -c "job $killed (train) started" "$work/xrld.log") -gt $kills ]] && break
-    sleep 0.05
-  done
-  sleep "$delay"
-  grep -q "job $killed SUCCEEDED" "$work/xrld.log" && break
-  kill -KILL "$server_pid"
-  wait "$server_pid" 2>/dev/null
-  kills=$((kills + 1))
-  start_in "$work/killed" --checkpoint-seconds "$interval"
-done
+kill_during "$killed" train "${delays[@]}"
+tkills=$kills
 check '[[ $kills -eq 10 ]]' "the job was still running at each of the 10 kills (killed $kills times)"
 check 'await_done "$killed" 300' "the killed job ends after its last restart"
 t3=$(date +%s.%N)
@@ -106,25 +117,14 @@ distill=(submit distill --dataset "$collect" --student tree --max-depth 3 --meth
 ref=$(ctl -o json "${distill[@]}" --wait | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
 ctl artifacts download "$ref" --out "$work/ref_tree.json" >/dev/null
 dagger=$(ctl -o json "${distill[@]}" | python3 -c "import json,sys; print(json.load(sys.stdin)['id'])")
-dkills=0
-for delay in 0.5 0.4 0.6; do
-  for _ in $(seq 1 1200); do
-    [[ $(grep -c "job $dagger (distill) started" "$work/xrld.log") -gt $dkills ]] && break
-    sleep 0.05
-  done
-  sleep "$delay"
-  grep -q "job $dagger SUCCEEDED" "$work/xrld.log" && break
-  kill -KILL "$server_pid"
-  wait "$server_pid" 2>/dev/null
-  dkills=$((dkills + 1))
-  start_in "$work/killed" --checkpoint-seconds "$interval"
-done
+kill_during "$dagger" distill 0.5 0.4 0.6
+dkills=$kills
 check '[[ $dkills -eq 3 ]]' "the distill was still running at each of the 3 kills (killed $dkills times)"
 check 'await_done "$dagger" 300' "the killed DAgger distill ends"
 ctl artifacts download "$dagger" --out "$work/dagger_tree.json" >/dev/null
 check 'cmp -s "$work/ref_tree.json" "$work/dagger_tree.json"' "its tree file is byte-identical to the uninterrupted distill's (after $dkills kills)"
 check 'grep -q "job $dagger: resumed from its checkpoint at [0-9]* rollout steps" "$work/xrld.log"' "a restart resumed the DAgger rounds"
-python3 - "$t0" "$t1" "$t2" "$t3" "$kills" <<'PY'
+python3 - "$t0" "$t1" "$t2" "$t3" "$tkills" <<'PY'
 import sys
 t0, t1, t2, t3, kills = map(float, sys.argv[1:])
 print(f"uninterrupted {t1 - t0:.1f} s; with {kills:.0f} kills {t3 - t2:.1f} s")
