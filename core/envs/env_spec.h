@@ -2,6 +2,7 @@
 #ifndef XRL_CORE_ENVS_ENV_SPEC_H_
 #define XRL_CORE_ENVS_ENV_SPEC_H_
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct EnvSpec {
   // when has_reward_threshold (Gymnasium registers Pendulum-v1 without one).
   double reward_threshold = 0.0;
   bool has_reward_threshold = true;
+  // The largest reward a single step can give (a bound, not a typical value): what the return
+  // tuners' evaluations use to stop a candidate that can no longer win. +inf when unknown.
+  double max_step_reward = std::numeric_limits<double>::infinity();
   // One name per observation component / action (discrete: per action; continuous: per action
   // component, e.g. "Torque") / internal-state component, in order.
   std::vector<std::string> observation_names;

@@ -28,6 +28,7 @@ std::vector<EnvSpec> BuildSpecs() {
   cartpole.action_space = {2};
   cartpole.max_episode_steps = 500;
   cartpole.reward_threshold = 475.0;
+  cartpole.max_step_reward = 1.0;
   cartpole.observation_names = {"Cart Position", "Cart Velocity", "Pole Angle",
                                 "Pole Angular Velocity"};
   cartpole.action_names = {"Push cart to the left", "Push cart to the right"};
@@ -42,6 +43,7 @@ std::vector<EnvSpec> BuildSpecs() {
   mountain_car.action_space = {3};
   mountain_car.max_episode_steps = 200;
   mountain_car.reward_threshold = -110.0;
+  mountain_car.max_step_reward = -1.0;  // every step, the one reaching the flag included
   mountain_car.observation_names = {"Position", "Velocity"};
   mountain_car.action_names = {"Accelerate to the left", "Don't accelerate",
                                "Accelerate to the right"};
@@ -56,6 +58,7 @@ std::vector<EnvSpec> BuildSpecs() {
   acrobot.action_space = {3};
   acrobot.max_episode_steps = 500;
   acrobot.reward_threshold = -100.0;
+  acrobot.max_step_reward = 0.0;  // -1 per step, 0 on the terminal one
   acrobot.observation_names = {"Cosine of theta1",           "Sine of theta1",
                                "Cosine of theta2",           "Sine of theta2",
                                "Angular velocity of theta1", "Angular velocity of theta2"};
@@ -79,6 +82,7 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   pendulum.action_box = {{-max_torque}, {max_torque}};
   pendulum.max_episode_steps = 200;
   pendulum.has_reward_threshold = false;  // Gymnasium registers none
+  pendulum.max_step_reward = 0.0;           // minus a cost
   pendulum.observation_names = {"Cosine of theta", "Sine of theta", "Angular velocity"};
   pendulum.action_names = {"Torque"};
   pendulum.state_names = {"theta", "Angular velocity"};
@@ -93,6 +97,7 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   car.action_box = {{static_cast<float>(Mcc::kMinAction)}, {static_cast<float>(Mcc::kMaxAction)}};
   car.max_episode_steps = 999;
   car.reward_threshold = 90.0;
+  car.max_step_reward = 100.0;  // the goal's reward, minus an action cost
   car.observation_names = {"Position", "Velocity"};
   car.action_names = {"Force"};
   car.state_names = car.observation_names;

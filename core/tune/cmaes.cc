@@ -126,6 +126,14 @@ absl::StatusOr<CmaesResult> MinimizeCmaes(
     const CmaesObjective& f, const Eigen::VectorXd& x0, const CmaesOptions& options,
     const util::CancelToken* cancel,
     const std::function<void(const CmaesProgress&)>& on_generation) {
+  return MinimizeCmaes([&f](const Eigen::VectorXd& x, double /*cutoff*/) { return f(x); }, x0,
+                       options, cancel, on_generation);
+}
+
+absl::StatusOr<CmaesResult> MinimizeCmaes(
+    const CmaesCutoffObjective& f, const Eigen::VectorXd& x0, const CmaesOptions& options,
+    const util::CancelToken* cancel,
+    const std::function<void(const CmaesProgress&)>& on_generation) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   const int n = static_cast<int>(x0.size());
   if (n < 1 || n > 10000) {
@@ -155,6 +163,8 @@ absl::StatusOr<CmaesResult> MinimizeCmaes(
   Eigen::MatrixXd z(n, p.lambda), y(n, p.lambda), x(n, p.lambda);
   std::vector<double> values(p.lambda);
   std::vector<int> order(p.lambda);
+  std::vector<double> smallest;
+  smallest.reserve(p.mu + 1);
   for (int generation = 0;; ++generation) {
     if (cancel != nullptr && cancel->cancelled()) return absl::CancelledError("CMA-ES cancelled");
     // Sample the whole generation before evaluating, so the stream never depends on the budget.
@@ -166,11 +176,17 @@ absl::StatusOr<CmaesResult> MinimizeCmaes(
     const int64_t left = options.max_evaluations - result.evaluations;
     const int count = static_cast<int>(std::min<int64_t>(p.lambda, left));
     bool hit_target = false;
+    smallest.clear();  // the generation's mu smallest values so far, ascending
     for (int k = 0; k < count; ++k) {
       const Eigen::VectorXd candidate = x.col(k);
-      double v = f(candidate);
+      const double cutoff = static_cast<int>(smallest.size()) == p.mu
+                                ? smallest.back()
+                                : std::numeric_limits<double>::infinity();
+      double v = f(candidate, cutoff);
       if (std::isnan(v)) v = std::numeric_limits<double>::infinity();
       values[k] = v;
+      smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), v), v);
+      if (static_cast<int>(smallest.size()) > p.mu) smallest.pop_back();
       ++result.evaluations;
       if (v < result.best_value) {
         result.best_value = v;

@@ -103,12 +103,27 @@ struct CmaesResult {
 // order. It must return a finite value or +inf (an infeasible point); NaN is treated as +inf.
 using CmaesObjective = std::function<double(const Eigen::VectorXd& x)>;
 
+// An objective that may stop evaluating a point that cannot be selected. Called with `cutoff`, it
+// returns f(x) exactly when f(x) <= cutoff, and may return any v with cutoff < v <= f(x) when
+// f(x) > cutoff. MinimizeCmaes passes the mu-th smallest value of the generation so far (+inf
+// until mu points are evaluated): a point above it can no longer be among the mu selected, nor
+// the best, so the run is the one the exact objective gives (same points, same result, bit for
+// bit) as long as tol_fun is 0 or negative; with tol_fun > 0 the flatness test sees the returned
+// values and may stop sooner.
+using CmaesCutoffObjective = std::function<double(const Eigen::VectorXd& x, double cutoff)>;
+
 // Minimises `f` from the mean `x0` (1..10000 finite entries). x0 itself is not evaluated: the
 // best-ever point is the best of the sampled ones. `cancel` (may be null) is checked before every
 // generation: once set, returns CancelledError. `on_generation` (may be null) runs after every
 // generation's update. InvalidArgumentError for bad options or x0.
 absl::StatusOr<CmaesResult> MinimizeCmaes(
     const CmaesObjective& f, const Eigen::VectorXd& x0, const CmaesOptions& options,
+    const util::CancelToken* cancel = nullptr,
+    const std::function<void(const CmaesProgress&)>& on_generation = nullptr);
+
+// The same with an objective that may stop early (see CmaesCutoffObjective).
+absl::StatusOr<CmaesResult> MinimizeCmaes(
+    const CmaesCutoffObjective& f, const Eigen::VectorXd& x0, const CmaesOptions& options,
     const util::CancelToken* cancel = nullptr,
     const std::function<void(const CmaesProgress&)>& on_generation = nullptr);
 

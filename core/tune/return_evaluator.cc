@@ -1,5 +1,6 @@
 #include "core/tune/return_evaluator.h"
 
+#include <cmath>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
@@ -47,15 +48,42 @@ double ReturnEvaluator::ReturnCeiling() const {
 }
 
 double ReturnEvaluator::MeanReturn(const CompactTree& tree, std::vector<float>* visited) {
+  return Run(tree, visited, -std::numeric_limits<double>::infinity());
+}
+
+double ReturnEvaluator::MeanReturnAbove(const CompactTree& tree, double floor) {
+  return Run(tree, nullptr, floor);
+}
+
+double ReturnEvaluator::Run(const CompactTree& tree, std::vector<float>* visited, double floor) {
+  // What a step may still add at most: r_max per step up to the time limit when r_max > 0; 0 when
+  // r_max <= 0 (an episode may end at its next step); no bound (+inf) otherwise.
+  const double r_max = spec().max_step_reward;
+  const int limit = env_->max_episode_steps();
+  const bool bounded = floor > -std::numeric_limits<double>::infinity() &&
+                       (r_max <= 0.0 || (std::isfinite(r_max) && limit > 0));
+  const double per_step = r_max > 0.0 ? r_max : 0.0;
+  const double floor_total = floor * episodes_;
   double total = 0.0;
   for (int e = 0; e < episodes_; ++e) {
     env_->Reset(seed_ + static_cast<uint64_t>(e), obs_);
     double episode_return = 0.0;  // summed per episode, then over episodes: Evaluate's order
-    while (true) {
+    for (int t = 1;; ++t) {
       if (visited != nullptr) visited->insert(visited->end(), obs_.begin(), obs_.end());
       const envs::StepResult r = env_->Step(tree.Act(obs_), obs_);
       episode_return += r.reward;
       if (r.terminated || r.truncated) break;
+      if (bounded) {
+        const double rest =
+            per_step > 0.0 ? per_step * (static_cast<double>(limit - t) +
+                                         static_cast<double>(limit) * (episodes_ - e - 1))
+                           : 0.0;
+        const double best_total = total + episode_return + rest;
+        if (best_total < floor_total) {
+          const double v = best_total / episodes_;
+          if (v < floor) return v;
+        }
+      }
     }
     total += episode_return;
   }

@@ -33,6 +33,15 @@ class ReturnEvaluator {
   // Precondition: Check(tree) is OK.
   double MeanReturn(const CompactTree& tree, std::vector<float>* visited = nullptr);
 
+  // The same mean when it is at least `floor`. Below it, some value v with mean <= v < floor:
+  // the rollouts stop once the largest return the remaining steps could still add (at most
+  // EnvSpec::max_step_reward per step within the time limit, nothing more where that is <= 0)
+  // cannot lift the mean to `floor`. A search that only needs to know whether a candidate beats
+  // `floor` (or where it ranks among those above it) gets the same answer for less work: a
+  // candidate stuck at Acrobot-v1's 500-step limit is dropped after a few episodes. No stop for
+  // floor = -inf, or where the bound is +inf. Precondition: Check(tree) is OK.
+  double MeanReturnAbove(const CompactTree& tree, double floor);
+
   // An upper bound on any tree's mean return that some tree can reach: CartPole-v1's time limit
   // (+1 per step); +inf for the others (their bounds are not attainable).
   double ReturnCeiling() const;
@@ -45,6 +54,7 @@ class ReturnEvaluator {
 
  private:
   ReturnEvaluator(std::unique_ptr<envs::Env> env, int episodes, uint64_t seed);
+  double Run(const CompactTree& tree, std::vector<float>* visited, double floor);
 
   std::unique_ptr<envs::Env> env_;
   int episodes_;

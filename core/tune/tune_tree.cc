@@ -128,6 +128,13 @@ class Search {
     return evaluator_->MeanReturn(tree, visited);
   }
 
+  // Evaluates one candidate exactly when its mean return is at least `floor`, else returns some
+  // value below `floor` (ReturnEvaluator::MeanReturnAbove). Precondition: budget_left().
+  double EvaluateAbove(const CompactTree& tree, double floor) {
+    ++evaluations_;
+    return evaluator_->MeanReturnAbove(tree, floor);
+  }
+
   void SetBest(const CompactTree& tree, double value) {
     best_ = tree;
     best_return_ = value;
@@ -137,7 +144,7 @@ class Search {
   // Evaluates `candidate` if the budget allows; it becomes the best if strictly better.
   bool Offer(const CompactTree& candidate) {
     if (!budget_left() || cancelled()) return false;
-    const double value = Evaluate(candidate);
+    const double value = EvaluateAbove(candidate, best_return_);
     if (!(value > best_return_)) return false;
     best_ = candidate;
     best_return_ = value;
@@ -272,9 +279,11 @@ absl::StatusOr<bool> CmaesMove(Search& search, const std::vector<int>& splits,
       n.threshold = x[k] * scale[n.feature];
     }
   };
-  const CmaesObjective objective = [&](const Eigen::VectorXd& x) {
+  // A point CMA-ES cannot select (worse than the generation's mu-th best so far) is dropped as
+  // soon as its rollouts show it: the run is the exact objective's (cmaes.h).
+  const CmaesCutoffObjective objective = [&](const Eigen::VectorXd& x, double cutoff) {
     set_thresholds(x);
-    return -search.Evaluate(candidate);
+    return -search.EvaluateAbove(candidate, -cutoff);
   };
   absl::StatusOr<CmaesResult> run = MinimizeCmaes(
       objective, x0, cma, cancel, [&](const CmaesProgress& p) { search.Report(-p.best_value); });

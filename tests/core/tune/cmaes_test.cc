@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include <cmath>
 
 namespace xrl::tune {
@@ -120,6 +124,69 @@ TEST(CmaesTest, SameSeedSameRunBitForBit) {
       Eigen::VectorXd::Constant(3, -0.5), options);
   ASSERT_TRUE(c.ok());
   EXPECT_NE(first, other);
+}
+
+// A cutoff objective that gives up on every point above the cutoff (returning a value just above
+// it, far below the truth) runs exactly as the exact objective does: same points, same result.
+TEST(CmaesTest, ACutoffObjectiveThatStopsEarlyGivesTheExactRun) {
+  CmaesOptions options;
+  options.max_evaluations = 900;
+  options.seed = 7;
+  options.tol_fun = 0.0;
+  std::vector<Eigen::VectorXd> exact_points, cut_points;
+  auto exact = MinimizeCmaes(
+      [&](const Eigen::VectorXd& x) {
+        exact_points.push_back(x);
+        return Rosenbrock(x);
+      },
+      Eigen::VectorXd::Constant(4, -0.5), options);
+  int stopped_early = 0, finite_cutoffs = 0;
+  auto cut = MinimizeCmaes(
+      [&](const Eigen::VectorXd& x, double cutoff) {
+        cut_points.push_back(x);
+        const double v = Rosenbrock(x);
+        if (std::isfinite(cutoff)) ++finite_cutoffs;
+        if (v <= cutoff) return v;
+        ++stopped_early;
+        return std::nextafter(cutoff, std::numeric_limits<double>::infinity());
+      },
+      Eigen::VectorXd::Constant(4, -0.5), options);
+  ASSERT_TRUE(exact.ok() && cut.ok());
+  EXPECT_GT(finite_cutoffs, 0);
+  EXPECT_GT(stopped_early, 100);  // the test means something: most points were cut
+  EXPECT_EQ(exact_points, cut_points);
+  EXPECT_EQ(exact->best_x, cut->best_x);
+  EXPECT_EQ(exact->best_value, cut->best_value);
+  EXPECT_EQ(exact->final_mean, cut->final_mean);
+  EXPECT_EQ(exact->final_sigma, cut->final_sigma);
+  EXPECT_EQ(exact->generations, cut->generations);
+  EXPECT_EQ(exact->stop, cut->stop);
+}
+
+// The cutoff is the generation's mu-th smallest value so far: +inf for the first mu points.
+TEST(CmaesTest, TheCutoffIsTheMuThBestOfTheGenerationSoFar) {
+  CmaesOptions options;
+  options.population = 6;  // mu = 3
+  options.max_evaluations = 6;
+  std::vector<double> values, cutoffs;
+  auto r = MinimizeCmaes(
+      [&](const Eigen::VectorXd& x, double cutoff) {
+        values.push_back(x.squaredNorm());
+        cutoffs.push_back(cutoff);
+        return values.back();
+      },
+      Eigen::VectorXd::Constant(2, 1.0), options);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(values.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
+    if (k < 3) {
+      EXPECT_EQ(cutoffs[k], std::numeric_limits<double>::infinity()) << k;
+      continue;
+    }
+    std::vector<double> seen(values.begin(), values.begin() + k);
+    std::sort(seen.begin(), seen.end());
+    EXPECT_EQ(cutoffs[k], seen[2]) << k;
+  }
 }
 
 TEST(CmaesTest, NeverExceedsTheBudgetAndUsesItAll) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "core/data/collector.h"
 #include "core/eval/evaluate.h"
@@ -52,6 +53,46 @@ TEST(ReturnEvaluatorTest, ScoresWhatEvaluateReports) {
   for (int l : expected.lengths) steps += l;
   EXPECT_EQ(visited.size(), static_cast<size_t>(steps) * 4);
   EXPECT_EQ(evaluator->MeanReturn(compact), mean);  // repeatable
+}
+
+// MeanReturnAbove: exact at or above the floor; below it, a value in [mean, floor), for envs whose
+// step reward is bounded above by a positive (CartPole-v1) or non-positive bound.
+TEST(ReturnEvaluatorTest, MeanReturnAboveIsExactAboveTheFloorAndABoundBelowIt) {
+  struct Case {
+    const char* env;
+    CompactTree tree;
+  };
+  CompactTree cart_good = CompactTree::From(SmallCartPoleTree());
+  CompactTree cart_bad = CompactTree::From(Backwards());
+  CompactTree car, acrobot;
+  car.nodes = {{1, 0.0, 1, 2, 0}, {-1, 0.0, -1, -1, 0}, {-1, 0.0, -1, -1, 2}};  // push with v
+  acrobot.nodes = {{4, 0.0, 1, 2, 0}, {-1, 0.0, -1, -1, 2}, {-1, 0.0, -1, -1, 0}};
+  CompactTree car_stuck = car, acrobot_stuck = acrobot;
+  car_stuck.nodes[1].action = car_stuck.nodes[2].action = 1;
+  acrobot_stuck.nodes[1].action = acrobot_stuck.nodes[2].action = 1;
+  const std::vector<Case> cases = {{"CartPole-v1", cart_good}, {"CartPole-v1", cart_bad},
+                                   {"MountainCar-v0", car},    {"MountainCar-v0", car_stuck},
+                                   {"Acrobot-v1", acrobot},    {"Acrobot-v1", acrobot_stuck}};
+  for (const Case& c : cases) {
+    auto evaluator = ReturnEvaluator::Create(c.env, 20, 70000);
+    ASSERT_TRUE(evaluator.ok());
+    const double mean = evaluator->MeanReturn(c.tree);
+    for (double floor : {-std::numeric_limits<double>::infinity(), mean - 50.0, mean - 1e-9, mean,
+                         mean + 1e-9, mean + 5.0, mean + 100.0}) {
+      const double v = evaluator->MeanReturnAbove(c.tree, floor);
+      if (mean >= floor) {
+        EXPECT_EQ(v, mean) << c.env << " floor " << floor;
+      } else {
+        EXPECT_LT(v, floor) << c.env << " floor " << floor;
+        EXPECT_GE(v, mean) << c.env << " floor " << floor;
+      }
+    }
+  }
+  // The stop saves work: a stuck Acrobot-v1 tree (500 steps an episode, mean -500) is known to
+  // lose against -100 once its first 4 episodes are in, far sooner than 20 full episodes.
+  auto evaluator = ReturnEvaluator::Create("Acrobot-v1", 20, 70000);
+  ASSERT_EQ(evaluator->MeanReturn(acrobot_stuck), -500.0);
+  EXPECT_EQ(evaluator->MeanReturnAbove(acrobot_stuck, -100.0), -2001.0 / 20);
 }
 
 TEST(ReturnEvaluatorTest, RejectsBadTreesAndSettings) {
