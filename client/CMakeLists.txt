@@ -24,6 +24,7 @@ add_library(xrl_client_lib STATIC
   spec_builders.cc
   submit_common.cc
   table_printer.cc
+  tune_flags.cc
 )
 target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_client_lib

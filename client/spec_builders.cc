@@ -76,6 +76,9 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
     spec.mutable_tune()->set_search_episodes(*flags.search_episodes);
   }
   if (flags.tune_seed.has_value()) spec.mutable_tune()->set_seed(*flags.tune_seed);
+  if (flags.exhaustive_grid.has_value()) {
+    spec.mutable_tune()->set_exhaustive_grid(*flags.exhaustive_grid);
+  }
   return spec;
 }
 

@@ -40,10 +40,12 @@ struct DistillFlags {
   std::optional<int32_t> max_depth;
   std::optional<int32_t> iterations;
   std::optional<int32_t> steps_per_iteration;
-  // tune.budget, tune.search_episodes and tune.seed (method tune).
+  // tune.budget, tune.search_episodes, tune.seed and tune.exhaustive_grid (method tune; a
+  // given exhaustive_grid of 0, "off", is sent as set).
   std::optional<int64_t> budget;
   std::optional<int32_t> search_episodes;
   std::optional<uint64_t> tune_seed;
+  std::optional<int32_t> exhaustive_grid;
   // A JSON object with any of "tree" (xrl.v1.TreeOptions), "logreg" (LogRegOptions) and
   // "dagger" (DaggerOptions) and "tune" (TuneOptions); the flags above override what it sets.
   // Empty: none.

@@ -7,6 +7,7 @@
 #include "client/seed_flag.h"
 #include "client/spec_builders.h"
 #include "client/submit_common.h"
+#include "client/tune_flags.h"
 
 namespace xrl::client {
 namespace {
@@ -20,6 +21,7 @@ struct DistillArgs {
   int64_t budget = 0;
   int32_t search_episodes = 0;
   uint64_t tune_seed = 0;
+  int32_t exhaustive_grid = 0;
   WaitFlags wait;
 };
 
@@ -61,6 +63,7 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
                                             "tune: search episodes, 1..100000 (default 200)");
   CLI::Option* tune_seed =
       AddSeedFlag(distill, &args->tune_seed, "tune: CMA-ES seed, default 0", "--tune-seed");
+  CLI::Option* grid = AddExhaustiveGridFlag(distill, &args->exhaustive_grid);
   distill
       ->add_option("--options", args->flags.options_file,
                    "JSON object of student options: \"tree\" (xrl.v1.TreeOptions), \"logreg\" "
@@ -69,10 +72,11 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
                    "override it; an unknown key is refused (exit 1)")
       ->check(CLI::ExistingFile);
   AddWaitFlags(distill, &args->wait);
-  distill->callback([&global, args, depth, iterations, steps, budget, search, tune_seed] {
+  distill->callback([&global, args, depth, iterations, steps, budget, search, tune_seed, grid] {
     if (budget->count() > 0) args->flags.budget = args->budget;
     if (search->count() > 0) args->flags.search_episodes = args->search_episodes;
     if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;
+    if (grid->count() > 0) args->flags.exhaustive_grid = args->exhaustive_grid;
     if (depth->count() > 0) args->flags.max_depth = args->max_depth;
     if (iterations->count() > 0) args->flags.iterations = args->iterations;
     if (steps->count() > 0) args->flags.steps_per_iteration = args->steps_per_iteration;

@@ -170,6 +170,7 @@ xrl_add_test(client_test LABEL unit
     client/report_bundle_test.cc
     client/seed_flag_test.cc
     client/spec_builders_test.cc
+    client/tune_flags_test.cc
   LIBS xrl_client_lib xrl_core)
 
 # End to end: the real xrld on an ephemeral port, driven by the real xrlctl.

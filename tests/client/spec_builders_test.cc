@@ -165,6 +165,49 @@ TEST(BuildDistillSpecTest, ReadsAnOptionsFileThatFlagsOverride) {
   EXPECT_EQ(spec->method(), v1::METHOD_DAGGER);
 }
 
+TEST(BuildDistillSpecTest, MapsTheTuneFlagsOntoTuneOptions) {
+  DistillFlags flags = Distill("tree", "tune");
+  flags.budget = 40;
+  flags.search_episodes = 10;
+  flags.tune_seed = 7;
+  flags.exhaustive_grid = 16;
+  absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->method(), v1::METHOD_TUNE);
+  EXPECT_EQ(spec->tune().budget(), 40);
+  EXPECT_EQ(spec->tune().search_episodes(), 10);
+  EXPECT_EQ(spec->tune().seed(), 7u);
+  ASSERT_TRUE(spec->tune().has_exhaustive_grid());
+  EXPECT_EQ(spec->tune().exhaustive_grid(), 16);
+
+  // 0 turns the grid start off: sent as set, not left to the server's default (8).
+  flags.exhaustive_grid = 0;
+  spec = BuildDistillSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  ASSERT_TRUE(spec->tune().has_exhaustive_grid());
+  EXPECT_EQ(spec->tune().exhaustive_grid(), 0);
+
+  // Unset flags leave the fields unset.
+  spec = BuildDistillSpec(Distill("tree", "tune"));
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_FALSE(spec->has_tune());
+}
+
+TEST(BuildDistillSpecTest, TheExhaustiveGridFlagOverridesTheOptionsFile) {
+  TempDir tmp;
+  const std::string file =
+      tmp.Write("options.json", R"({"tune": {"exhaustive_grid": 32, "budget": 99}})");
+  DistillFlags flags = Distill("tree", "tune", file);
+  absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->tune().exhaustive_grid(), 32);
+  flags.exhaustive_grid = 4;
+  spec = BuildDistillSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->tune().exhaustive_grid(), 4) << "--exhaustive-grid wins over the file";
+  EXPECT_EQ(spec->tune().budget(), 99);
+}
+
 TEST(BuildDistillSpecTest, RefusesOptionsFileKeysThatAreNotOptions) {
   TempDir tmp;
   const std::vector<std::pair<std::string, std::string>> cases = {

@@ -64,6 +64,12 @@ done
 ctl submit distill --dataset j0123456789abcdef --student tree --method tune --tune-seed=-1 \
   >/dev/null 2>"$work/err"
 check '[[ $? -eq 2 ]] && grep -q -- "--tune-seed" "$work/err"' "--tune-seed=-1: exit 2 naming the flag"
+for grid in 3 65 -1; do
+  ctl submit distill --dataset j0123456789abcdef --student tree --method tune --exhaustive-grid "$grid" \
+    >/dev/null 2>"$work/err"
+  check '[[ $? -eq 2 ]] && grep -q -- "--exhaustive-grid" "$work/err" && grep -q "0 (off) or 4..64" "$work/err"' \
+    "--exhaustive-grid $grid: exit 2 naming the flag and 0 (off) or 4..64"
+done
 
 # --- Many open streams do not grow the server's threads past --max-rpc-threads (16). ---
 # A long training job holds the only worker, so the job behind it stays QUEUED and every

@@ -136,10 +136,11 @@ check '[[ $? -eq 1 ]] && grep -q "Pole Wobble" "$work/err" && grep -q "Pole Angl
 ctl explain regions "$tree" --where "Pole Angle>0.1,Pole Angle<0.05" >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -qi "empty" "$work/err"' "empty query box refused"
 # A return-tuned depth-2 tree with a small budget: its search return never falls below its start's.
+# --exhaustive-grid reaches the stored spec (CartPole-v1 tunes have one start whatever it is).
 ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method tune --budget 40 \
-  --search-episodes 10 --wait >"$work/tune.json"
-check '[[ "$(json "$work/tune.json" "(t := d[\"response\"][\"distill\"][\"tune\"])[\"search_return\"] >= t[\"start_search_return\"] and 0 < int(t[\"evaluations\"]) <= 40 and len(t[\"start_tree\"][\"nodes\"]) >= 1 and d[\"spec\"][\"distill\"][\"tune\"][\"search_episodes\"] == 10")" == True ]]' \
-  "tune: search return >= start, budget kept, start tree recorded"
+  --search-episodes 10 --exhaustive-grid 16 --wait >"$work/tune.json"
+check '[[ "$(json "$work/tune.json" "(t := d[\"response\"][\"distill\"][\"tune\"])[\"search_return\"] >= t[\"start_search_return\"] and 0 < int(t[\"evaluations\"]) <= 40 and len(t[\"start_tree\"][\"nodes\"]) >= 1 and d[\"spec\"][\"distill\"][\"tune\"][\"search_episodes\"] == 10 and d[\"spec\"][\"distill\"][\"tune\"][\"exhaustive_grid\"] == 16 and t[\"start\"] == \"imitation\"")" == True ]]' \
+  "tune: search return >= start, budget and grid kept, start tree recorded, imitation start"
 ctl submit distill --dataset "$dataset" --student logreg --method tune >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "METHOD_TUNE tunes trees only" "$work/err"' "tune of a logistic regression refused"
 ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"

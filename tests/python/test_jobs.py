@@ -87,6 +87,19 @@ def test_dagger_distill_runs_its_rounds(client, dataset):
     assert result.tree.depth <= 2
 
 
+def test_tune_keywords_reach_the_stored_spec(client, dataset):
+    # exhaustive_grid=0 (off) is sent as set, not dropped for the server's default (8).
+    job = client.distill(dataset, max_depth=2, method="tune", budget=5, search_episodes=2,
+                         exhaustive_grid=0).wait(timeout=90)
+    tune = job.spec.tune
+    assert tune.budget == 5 and tune.search_episodes == 2
+    assert tune.HasField("exhaustive_grid") and tune.exhaustive_grid == 0
+    assert job.result.method == jobs_pb2.METHOD_TUNE
+    assert job.result.tune.start == "imitation"  # CartPole-v1: the only start
+    with pytest.raises(xrl.InvalidArgument, match="exhaustive_grid"):
+        client.distill(dataset, max_depth=2, method="tune", exhaustive_grid=3)
+
+
 def test_watch_yields_updates_and_ends_when_the_job_does(client):
     job = client.train("CartPole-v1", seed=1, timesteps=8192)
     snapshots = list(job.watch(progress=False, timeout=90))  # ends by itself, or times out

@@ -168,15 +168,17 @@ class Client:
         return self._submit(collect=spec)
 
     def distill(self, dataset, student="tree", max_depth=None, method="bc", *, iterations=None,
-                steps_per_iteration=None, budget=None, search_episodes=None, tree=None,
-                logreg=None, dagger=None, tune=None):
+                steps_per_iteration=None, budget=None, search_episodes=None,
+                exhaustive_grid=None, tree=None, logreg=None, dagger=None, tune=None):
         """Submits the fitting of a student to a dataset (a collect or upload job).
 
         student: "tree" or "logreg". method: "bc", "dagger", "viper" (collect datasets only) or
         "tune" (trees). max_depth: the tree's (None: the server's default, 3). iterations and
-        steps_per_iteration: DAgger/VIPER rounds; budget and search_episodes: tuning. tree,
-        logreg, dagger, tune: the full option messages (TreeOptions, ...) as dicts or messages;
-        the keyword arguments above override them.
+        steps_per_iteration: DAgger/VIPER rounds; budget, search_episodes and exhaustive_grid
+        (thresholds per feature of the exhaustive depth-2 search whose best tree is a second
+        start of depth-2 MountainCar-v0 tunes: 0 turns it off, else 4..64; the server checks
+        it): tuning. tree, logreg, dagger, tune: the full option messages (TreeOptions, ...) as
+        dicts or messages; the keyword arguments above override them.
         """
         student_value = _choice(student, _STUDENTS, jobs_pb2.Student, "student")
         method_value = _choice(method, _METHODS, jobs_pb2.Method, "method")
@@ -195,6 +197,8 @@ class Client:
             tune_options.budget = budget
         if search_episodes is not None:
             tune_options.search_episodes = search_episodes
+        if exhaustive_grid is not None:
+            tune_options.exhaustive_grid = exhaustive_grid
         # Only the options given are sent: the server refuses, e.g., tree options of a logreg.
         for name, options, given in (("tree", tree_options, tree is not None),
                                      ("dagger", dagger_options, dagger is not None),
