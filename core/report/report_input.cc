@@ -1,8 +1,11 @@
 #include "core/report/report_input.h"
 
+#include <set>
+
 #include "absl/strings/str_cat.h"
 #include "core/explain/regression_tree_export.h"
 #include "core/explain/tree_export.h"
+#include "core/tune/best_start.h"
 #include "core/util/shortest_double.h"
 
 namespace xrl::report {
@@ -69,6 +72,27 @@ nlohmann::json ToJson(const EnvResults& e) {
     nlohmann::json starts = nlohmann::json::object();
     for (const auto& [name, tree] : e.tune_starts) starts[name] = explain::TreeRulesJson(tree);
     j["tune_start_rules"] = starts;
+  }
+  // Per tuned tree with any start figure: the winning start's kind ("imitation" unless
+  // tune_start_kinds says otherwise) and its search return before tuning (null if unrecorded).
+  std::set<std::string> tuned;
+  for (const auto& [name, tree] : e.tune_starts) tuned.insert(name);
+  for (const auto& [name, kind] : e.tune_start_kinds) tuned.insert(name);
+  for (const auto& [name, r] : e.tune_start_search_returns) tuned.insert(name);
+  if (!tuned.empty()) {
+    nlohmann::json winners = nlohmann::json::object();
+    for (const std::string& name : tuned) {
+      auto kind = e.tune_start_kinds.find(name);
+      auto search = e.tune_start_search_returns.find(name);
+      winners[name] = {
+          {"kind", kind != e.tune_start_kinds.end() && !kind->second.empty()
+                       ? kind->second
+                       : std::string(tune::StartKindName(tune::StartKind::kImitation))},
+          {"start_search_return", search != e.tune_start_search_returns.end()
+                                      ? nlohmann::json(search->second)
+                                      : nlohmann::json(nullptr)}};
+    }
+    j["tune_start"] = winners;
   }
   if (!e.regression_trees.empty() || e.linear.has_value()) {
     nlohmann::json rules = nlohmann::json::object();

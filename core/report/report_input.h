@@ -67,9 +67,13 @@ struct EnvResults {
   // Return-tuned tree agents ("tune-tree-d<k>") -> the tree each started from: the
   // behaviour-cloning tree, unless tune_start_kinds names another start.
   std::map<std::string, students::DecisionTree> tune_starts;
-  // Return-tuned tree agents -> the winning start when it was not the behaviour-cloning tree
-  // (TuneFigures.start, e.g. "exhaustive_grid": the exhaustive depth-2 grid search's best tree).
+  // Return-tuned tree agents -> the winning start (TuneFigures.start, a tune::StartKindName such
+  // as "exhaustive_grid": the exhaustive depth-2 grid search's best tree). Absent or "imitation":
+  // the behaviour-cloning tree. Any other name is shown as it is.
   std::map<std::string, std::string> tune_start_kinds;
+  // Return-tuned tree agents -> the winning start's mean return over the tuning's search set,
+  // before tuning (TuneFigures.start_search_return); absent when the job result had no figures.
+  std::map<std::string, double> tune_start_search_returns;
   // The behaviour-cloning logistic regression ("logreg"), when the pipeline fitted one.
   std::optional<students::LogisticRegression> logreg;
   // Continuous-action environments: agent name -> its regression tree (in place of `trees`), and
@@ -94,7 +98,9 @@ struct ReportInput {
 
 nlohmann::json ToJson(const AgentResult& a);
 // "tree_rules" holds explain::TreeRulesJson of each tree, "logreg" LogisticRegression::ToJson
-// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules;
+// (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules and
+// "tune_start" (likewise) per tuned tree {"kind": its winning start, "imitation" unless
+// tune_start_kinds names another, "start_search_return": number or null};
 // continuous-action environments also "regression_tree_rules" (explain::RegressionTreeRulesJson)
 // and "linear" (LinearStudent::ToJson or null).
 // Precondition: every tree is of a registered environment (PlanReport checks this and the trees'

@@ -245,15 +245,18 @@ std::string TuningSection(const EnvPlan& env, const std::string& command,
   const TuningTable& table = *env.tuning;
   std::vector<std::vector<std::string>> rows;
   for (const TuningRow& r : table.rows) {
-    rows.push_back({HtmlEscape(r.label), std::to_string(r.max_depth),
-                    OptionalReturn(r.start_return), OptionalReturn(r.search_return),
-                    Fixed(r.evaluation_return, 1), OptionalReturn(r.gap)});
+    rows.push_back({HtmlEscape(r.label), std::to_string(r.max_depth), HtmlEscape(r.start),
+                    OptionalReturn(r.start_search_return), OptionalReturn(r.search_return),
+                    Fixed(r.evaluation_return, 1), OptionalReturn(r.gap),
+                    OptionalReturn(r.bc_evaluation_return)});
   }
+  // The start, the search-set returns, the tuned tree's evaluation and gap, then the bc tree's
+  // evaluation to compare with (the caption says which seeds each is on).
   std::string html =
       absl::StrCat("<h3>Return tuning</h3>\n<p class=\"tuning\">", table.caption, "</p>\n",
-                   HtmlTable({"tuned tree", "max depth", "start (evaluation)", "search",
-                              "evaluation", "gap (search - evaluation)"},
-                             rows, {false, true, true, true, true, true}));
+                   HtmlTable({"tuned tree", "max depth", "start", "start (search)", "search",
+                              "evaluation", "gap (search - evaluation)", "bc tree (evaluation)"},
+                             rows, {false, true, false, true, true, true, true, true}));
   auto svg_of = [&](const PlannedFigure& f) {
     auto svg = svgs.find(f.base + ".svg");
     assert(svg != svgs.end());

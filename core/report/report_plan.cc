@@ -12,6 +12,7 @@
 #include "core/report/format.h"
 #include "core/report/html.h"
 #include "core/report/paper_reference.h"
+#include "core/tune/best_start.h"
 #include "core/util/shortest_double.h"
 
 namespace xrl::report {
@@ -333,7 +334,47 @@ std::optional<PlannedFigure> FrontierFigure(const EnvResults& e, std::optional<d
                      chart);
 }
 
-// The "Return tuning" table: per tuned tree, its start's, search and evaluation returns.
+// The winning start of tuned tree `agent` as a tune::StartKindName; "imitation" when none is
+// recorded (EnvResults::tune_start_kinds).
+std::string StartKindOf(const EnvResults& e, const std::string& agent) {
+  auto kind = e.tune_start_kinds.find(agent);
+  return kind == e.tune_start_kinds.end() || kind->second.empty()
+             ? std::string(tune::StartKindName(tune::StartKind::kImitation))
+             : kind->second;
+}
+
+bool IsImitation(const std::string& kind) {
+  return kind == tune::StartKindName(tune::StartKind::kImitation);
+}
+
+// A start kind for the table's "start" column (plain text): "bc tree", "exhaustive grid", or the
+// raw name of a kind this report does not know.
+std::string StartLabel(const std::string& kind) {
+  if (IsImitation(kind)) return "bc tree";
+  if (kind == tune::StartKindName(tune::StartKind::kExhaustiveGrid)) return "exhaustive grid";
+  return kind;
+}
+
+// A start kind for a tree's label, "start of <tuned tree> (<this>)" (plain text).
+std::string StartMethod(const std::string& kind) {
+  if (IsImitation(kind)) return "behaviour cloning";
+  if (kind == tune::StartKindName(tune::StartKind::kExhaustiveGrid)) {
+    return "exhaustive grid search";
+  }
+  return absl::StrCat("start \"", kind, "\"");
+}
+
+// A start kind in a sentence, "started from <this>" (HTML).
+std::string StartDescription(const std::string& kind) {
+  if (IsImitation(kind)) return "the behaviour-cloning tree";
+  if (kind == tune::StartKindName(tune::StartKind::kExhaustiveGrid)) {
+    return "the exhaustive depth-2 grid search's best tree";
+  }
+  return absl::StrCat("the start &ldquo;", HtmlEscape(kind), "&rdquo;");
+}
+
+// The "Return tuning" table: per tuned tree, its winning start, the start's and the tuned tree's
+// search returns, the tuned tree's evaluation return and the behaviour-cloning tree's.
 TuningTable TuningTableOf(const EnvResults& e, const std::vector<const AgentResult*>& tuned) {
   TuningTable table;
   std::vector<const AgentResult*> evaluated = tuned;
@@ -342,30 +383,39 @@ TuningTable TuningTableOf(const EnvResults& e, const std::vector<const AgentResu
     row.agent = a->name;
     row.label = a->label;
     row.max_depth = a->max_depth;
-    if (const AgentResult* start = ImitationCounterpart(e, *a)) {
-      row.start_return = start->mean_return;
-      evaluated.push_back(start);
+    row.start = StartLabel(StartKindOf(e, a->name));
+    if (auto s = e.tune_start_search_returns.find(a->name);
+        s != e.tune_start_search_returns.end()) {
+      row.start_search_return = s->second;
     }
     row.search_return = a->search_return;
     row.evaluation_return = a->mean_return;
     if (a->search_return.has_value()) row.gap = *a->search_return - a->mean_return;
+    if (const AgentResult* bc = ImitationCounterpart(e, *a)) {
+      row.bc_evaluation_return = bc->mean_return;
+      evaluated.push_back(bc);
+    }
     table.rows.push_back(std::move(row));
   }
   table.caption = absl::StrCat(
       "Return-tuned trees of ", HtmlEscape(e.env_id),
-      ": each started from the behaviour-cloning tree of its depth and had its thresholds (and "
-      "possibly leaf actions and split features) optimised for mean return on the tuning's search "
+      ": each was tuned from the behaviour-cloning tree of its depth and, where the tuning tries "
+      "more starts, from each of them; the start whose tuned tree scored highest on the tuning's "
+      "search set won (<i>start</i>; bc tree: the behaviour-cloning tree). Tuning optimised the "
+      "thresholds (and possibly leaf actions and split features) for mean return on the search "
       "set, a fixed set of episodes whose seeds are disjoint from the evaluation seeds. "
-      "<i>Start</i> is the return of the behaviour-cloning tree of the same depth and "
-      "<i>evaluation</i> the tuned tree's, both on the usual evaluation seeds (",
+      "<i>Start (search)</i> is the winning start's mean return on the search set before tuning "
+      "and <i>search</i> the tuned tree's. <i>Evaluation</i> is the tuned tree's mean return and "
+      "<i>bc tree (evaluation)</i> that of the behaviour-cloning tree of the same depth (whichever "
+      "start won), both on the usual evaluation seeds (",
       EpisodesText(EpisodesOf(evaluated)),
-      "); <i>search</i> is the tuned tree's mean return on the search set; <i>gap</i> = search "
-      "&minus; evaluation, how much the search set overstates the tree (its overfit).");
+      "); <i>gap</i> = search &minus; evaluation, how much the search set overstates the tree "
+      "(its overfit).");
   for (const AgentResult* a : tuned) {
-    if (!e.tune_start_kinds.contains(a->name)) continue;
-    absl::StrAppend(&table.caption, " ", HtmlEscape(a->label),
-                    " started instead from the exhaustive depth-2 grid search's best tree, which "
-                    "tuned higher on the search set.");
+    const std::string kind = StartKindOf(e, a->name);
+    if (IsImitation(kind)) continue;
+    absl::StrAppend(&table.caption, " ", HtmlEscape(a->label), " started instead from ",
+                    StartDescription(kind), ", which tuned higher on the search set.");
   }
   return table;
 }
@@ -383,19 +433,17 @@ absl::Status PlanTuning(const EnvResults& e, EnvPlan* plan) {
     auto tuned_tree = std::find_if(plan->trees.begin(), plan->trees.end(),
                                    [&](const PlannedTree& t) { return t.agent == a->name; });
     if (start == e.tune_starts.end() || tuned_tree == plan->trees.end()) continue;
-    const bool from_grid = e.tune_start_kinds.contains(a->name);
+    const std::string kind = StartKindOf(e, a->name);
     absl::StatusOr<PlannedTree> start_tree =
         PlanTree(slug, a->name + "-start",
-                 absl::StrCat("start of ", a->label,
-                              from_grid ? " (exhaustive grid search)" : " (behaviour cloning)"),
-                 start->second);
+                 absl::StrCat("start of ", a->label, " (", StartMethod(kind), ")"), start->second);
     if (!start_tree.ok()) return start_tree.status();
     plan->figures.push_back(TreeFigure(
         FigureKind::kTuneStart, absl::StrCat("fig-", slug, "-", a->name, "-start"), *start_tree,
-        absl::StrCat("Start: the ",
-                     from_grid ? "exhaustive depth-2 grid search's best tree (it tuned higher on "
-                                 "the search set than the behaviour-cloning tree)"
-                               : "behaviour-cloning tree",
+        absl::StrCat("Start: ", StartDescription(kind),
+                     IsImitation(kind) ? ""
+                                       : " (it tuned higher on the search set than the "
+                                         "behaviour-cloning tree)",
                      " that ", HtmlEscape(a->label), " started from, ", start_tree->leaves,
                      " leaves.")));
     plan->figures.push_back(TreeFigure(

@@ -74,13 +74,19 @@ struct TuningRow {
   std::string agent;  // "tune-tree-d2"
   std::string label;  // "tuned tree d2"
   int max_depth = 0;
-  // The mean return of the behaviour-cloning tree of the same max depth ("tree-d<k>") on the
-  // evaluation seeds; nullopt when the pipeline fitted none.
-  std::optional<double> start_return;
+  // The winning start for people (from EnvResults::tune_start_kinds): "bc tree" for the
+  // imitation start, "exhaustive grid", or an unknown start's raw name. Plain text.
+  std::string start;
+  // The winning start's mean return on the search set, before tuning
+  // (EnvResults::tune_start_search_returns); nullopt when not recorded.
+  std::optional<double> start_search_return;
   std::optional<double> search_return;  // AgentResult::search_return: on the search set
   double evaluation_return = 0.0;       // AgentResult::mean_return: on the evaluation seeds
   // search_return - evaluation_return (the search set's overfit); nullopt without a search return.
   std::optional<double> gap;
+  // The mean return of the behaviour-cloning tree of the same max depth ("tree-d<k>") on the
+  // evaluation seeds, whichever start won; nullopt when the pipeline fitted none.
+  std::optional<double> bc_evaluation_return;
 };
 
 // The "Return tuning" table of an environment with return-tuned trees.

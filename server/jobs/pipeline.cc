@@ -492,8 +492,11 @@ class PipelineRun {
               TreeFromProto(distill->result.distill().tune().start_tree());
           if (!start.ok()) return Prefixed(absl::StrCat("job ", model_id), start.status());
           e.tune_starts.emplace(plan->name, *std::move(start));
-          const std::string& kind = distill->result.distill().tune().start();
-          if (!kind.empty() && kind != "imitation") e.tune_start_kinds.emplace(plan->name, kind);
+          const v1::TuneFigures& figures = distill->result.distill().tune();
+          if (!figures.start().empty() && figures.start() != "imitation") {
+            e.tune_start_kinds.emplace(plan->name, figures.start());
+          }
+          e.tune_start_search_returns.emplace(plan->name, figures.start_search_return());
         }
       } else if (plan->name == "logreg") {
         absl::StatusOr<students::LogisticRegression> model =

@@ -283,6 +283,11 @@ TEST_F(PipelineTest, TunedTreesGetTheirRowsStartsAndGap) {
       from_grid);
   EXPECT_THAT(*html, HasSubstr(absl::StrFormat("<td class=\"num\">%.1f</td>",
                                                tuned->search_return() - tuned->mean_return())));
+  // The winning start and its search return before tuning, from the tune's own figures.
+  EXPECT_THAT(*html, HasSubstr(absl::StrFormat("<td>%s</td><td class=\"num\">%.1f</td>",
+                                               from_grid ? "exhaustive grid" : "bc tree",
+                                               figures.start_search_return())));
+  EXPECT_THAT(*html, HasSubstr("bc tree (evaluation)"));
 
   // Determinism: the same distill spec gives the same tree and the same winning start.
   v1::JobSpec again;

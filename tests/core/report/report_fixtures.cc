@@ -131,6 +131,7 @@ void AddTunedTrees(EnvResults* e, int episodes) {
   e->agents.push_back(d1);
   e->trees.emplace("tune-tree-d1", tuned);
   e->tune_starts.emplace("tune-tree-d1", stump);
+  e->tune_start_search_returns.emplace("tune-tree-d1", 210.0);
   const students::DecisionTree d2_tree = FitTree(2);
   AgentResult d2 = TreeAgent("tune-tree-d2", "tuned tree d2", "tune", d2_tree, 2, 470.0, episodes);
   d2.search_return = 465.0;

@@ -28,8 +28,10 @@ void AddDaggerTrees(EnvResults* e, int episodes = 100);
 // Adds return-tuned trees to `e` (a CartPole environment), each evaluated over `episodes`:
 // "tune-tree-d1" (the stump with its threshold moved to 0.1, mean return 476 on the evaluation
 // seeds and 490 on the search set, so the smallest solving tree; its start, the stump, in
-// e->tune_starts) and "tune-tree-d2" (FitCart depth 2, evaluation 470, search 465; started from
-// itself; no "tree-d2" in the fixture, so no start return).
+// e->tune_starts, with search return 210 in e->tune_start_search_returns) and "tune-tree-d2"
+// (FitCart depth 2, evaluation 470, search 465; started from itself, no start search return
+// recorded; no "tree-d2" in the fixture, so no behaviour-cloning evaluation return). Neither has
+// a tune_start_kinds entry: both won from the imitation start.
 void AddTunedTrees(EnvResults* e, int episodes = 100);
 
 }  // namespace xrl::report::testing

@@ -28,6 +28,19 @@ TEST(ReportInputTest, JsonExportsTheTypedModelsAsBefore) {
   EXPECT_EQ(b["tree_rules"], nlohmann::json::object());
 }
 
+TEST(ReportInputTest, JsonNamesEachTunedTreesWinningStart) {
+  ReportInput input = testing::CartPoleInput();
+  EXPECT_FALSE(ToJson(input.envs[0]).contains("tune_start"));  // no tuned trees: bytes as before
+  testing::AddTunedTrees(&input.envs[0]);
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d2", "exhaustive_grid");
+  const nlohmann::json j = ToJson(input.envs[0]);
+  ASSERT_TRUE(j.contains("tune_start"));
+  EXPECT_EQ(j["tune_start"]["tune-tree-d1"],
+            (nlohmann::json{{"kind", "imitation"}, {"start_search_return", 210.0}}));
+  EXPECT_EQ(j["tune_start"]["tune-tree-d2"]["kind"], "exhaustive_grid");
+  EXPECT_TRUE(j["tune_start"]["tune-tree-d2"]["start_search_return"].is_null());
+}
+
 TEST(ReportInputTest, CsvHasOneRowPerAgent) {
   const std::string csv = ResultsCsv(testing::CartPoleInput());
   const std::vector<std::string> lines = absl::StrSplit(csv, '\n', absl::SkipEmpty());

@@ -92,16 +92,24 @@ TEST(ReportPageTest, TuningTableAndEachTunedTreeBesideItsStart) {
   EXPECT_GT(section, html.find("id=\"fig-cartpole-v1-logreg-weights\""));
   EXPECT_LT(section, html.find("<h3>Rules of every tree</h3>"));
   EXPECT_TRUE(Contains(html, "<p class=\"tuning\">" + plan.envs[0].tuning->caption + "</p>"));
-  EXPECT_TRUE(Contains(html, "<th class=\"num\">gap (search - evaluation)</th>"));
-  // Depth, the start's evaluation return, search, evaluation, gap.
   EXPECT_TRUE(Contains(html,
-                       "<tr><td>tuned tree d1</td><td class=\"num\">1</td><td "
-                       "class=\"num\">200.5</td><td class=\"num\">490.0</td><td "
-                       "class=\"num\">476.0</td><td class=\"num\">14.0</td></tr>"));
+                       "<tr><th>tuned tree</th><th class=\"num\">max depth</th><th>start</th><th "
+                       "class=\"num\">start (search)</th><th class=\"num\">search</th><th "
+                       "class=\"num\">evaluation</th><th class=\"num\">gap (search - "
+                       "evaluation)</th><th class=\"num\">bc tree (evaluation)</th></tr>"))
+      << html.substr(html.find("<h3>Return tuning</h3>"), 2000);
+  // Depth, the winning start, its search return, search, evaluation, gap, the bc tree's
+  // evaluation return.
   EXPECT_TRUE(Contains(html,
-                       "<tr><td>tuned tree d2</td><td class=\"num\">2</td><td "
+                       "<tr><td>tuned tree d1</td><td class=\"num\">1</td><td>bc tree</td><td "
+                       "class=\"num\">210.0</td><td class=\"num\">490.0</td><td "
+                       "class=\"num\">476.0</td><td class=\"num\">14.0</td><td "
+                       "class=\"num\">200.5</td></tr>"));
+  EXPECT_TRUE(Contains(html,
+                       "<tr><td>tuned tree d2</td><td class=\"num\">2</td><td>bc tree</td><td "
                        "class=\"num\">&ndash;</td><td class=\"num\">465.0</td><td "
-                       "class=\"num\">470.0</td><td class=\"num\">-5.0</td></tr>"));
+                       "class=\"num\">470.0</td><td class=\"num\">-5.0</td><td "
+                       "class=\"num\">&ndash;</td></tr>"));
   // Each pair side by side, start first, after the table.
   const size_t pair = html.find("<div class=\"tune-pair\"", section);
   ASSERT_NE(pair, std::string::npos);
@@ -118,6 +126,32 @@ TEST(ReportPageTest, TuningTableAndEachTunedTreeBesideItsStart) {
   // The start's rules are listed with the others.
   EXPECT_TRUE(Contains(html, "<a href=\"rules/cartpole-v1-tune-tree-d1-start.txt\">text</a>"));
   EXPECT_TRUE(Contains(html, "start of tuned tree d1 (behaviour cloning) (2 leaves)"));
+}
+
+TEST(ReportPageTest, TuningTableNamesAWinnerOtherThanTheBcTree) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d1", "exhaustive_grid");
+  input.envs[0].tune_start_search_returns["tune-tree-d1"] = 321.5;
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d2", "restarts<2>");
+  const ReportPlan plan = *PlanReport(input);
+  const std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  // The grid's start and its search return; the bc tree's evaluation in its own column.
+  EXPECT_TRUE(Contains(html,
+                       "<tr><td>tuned tree d1</td><td class=\"num\">1</td><td>exhaustive "
+                       "grid</td><td class=\"num\">321.5</td><td class=\"num\">490.0</td><td "
+                       "class=\"num\">476.0</td><td class=\"num\">14.0</td><td "
+                       "class=\"num\">200.5</td></tr>"))
+      << html.substr(html.find("<h3>Return tuning</h3>"), 3000);
+  // A start the report does not know: its raw name, escaped.
+  EXPECT_TRUE(Contains(html,
+                       "<tr><td>tuned tree d2</td><td class=\"num\">2</td><td>restarts&lt;2&gt;"
+                       "</td>"));
+  EXPECT_FALSE(Contains(html, "restarts<2>"));
+  EXPECT_TRUE(Contains(html, "tuned tree d1 started instead from the exhaustive depth-2 grid"));
+  // Deterministic: the same input gives the same bytes.
+  const ReportPlan again = *PlanReport(input);
+  EXPECT_EQ(ReportPage(input, again, FakeSvgs(again)), html);
 }
 
 TEST(ReportPageTest, NoTuningSectionWithoutTunedTrees) {

@@ -209,13 +209,17 @@ TEST(ReportPlanTest, TunedTreesGetATableOfTheirReturnsAndTheGapIsSearchMinusEval
   EXPECT_EQ(d1.agent, "tune-tree-d1");
   EXPECT_EQ(d1.label, "tuned tree d1");
   EXPECT_EQ(d1.max_depth, 1);
-  EXPECT_EQ(d1.start_return, 200.5);  // "tree-d1", on the evaluation seeds
+  EXPECT_EQ(d1.start, "bc tree");  // no tune_start_kinds entry: the imitation start
+  EXPECT_EQ(d1.start_search_return, 210.0);
+  EXPECT_EQ(d1.bc_evaluation_return, 200.5);  // "tree-d1", on the evaluation seeds
   EXPECT_EQ(d1.search_return, 490.0);
   EXPECT_EQ(d1.evaluation_return, 476.0);
   ASSERT_TRUE(d1.gap.has_value());
   EXPECT_DOUBLE_EQ(*d1.gap, 490.0 - 476.0);
   const TuningRow& d2 = table.rows[1];
-  EXPECT_EQ(d2.start_return, std::nullopt);  // the fixture has no "tree-d2"
+  EXPECT_EQ(d2.start, "bc tree");
+  EXPECT_EQ(d2.start_search_return, std::nullopt);   // not recorded
+  EXPECT_EQ(d2.bc_evaluation_return, std::nullopt);  // the fixture has no "tree-d2"
   ASSERT_TRUE(d2.gap.has_value());
   EXPECT_DOUBLE_EQ(*d2.gap, 465.0 - 470.0);  // a search set that understates the tree
   EXPECT_TRUE(Contains(table.caption, "evaluation seeds (100 episodes)")) << table.caption;
@@ -308,6 +312,10 @@ TEST(ReportPlanTest, AStartFromTheExhaustiveGridIsNamedAsSuch) {
             "start of tuned tree d2 (exhaustive grid search)");
   EXPECT_EQ(FindTree(env, "tune-tree-d1-start")->label,
             "start of tuned tree d1 (behaviour cloning)");
+  // The table names each row's winning start; an explicit "imitation" is the bc tree too.
+  ASSERT_EQ(env.tuning->rows.size(), 2u);
+  EXPECT_EQ(env.tuning->rows[0].start, "bc tree");
+  EXPECT_EQ(env.tuning->rows[1].start, "exhaustive grid");
   const PlannedFigure* d2_start = nullptr;
   for (const PlannedFigure& f : env.figures) {
     if (f.id == "fig-cartpole-v1-tune-tree-d2-start") d2_start = &f;
@@ -315,6 +323,58 @@ TEST(ReportPlanTest, AStartFromTheExhaustiveGridIsNamedAsSuch) {
   ASSERT_NE(d2_start, nullptr);
   EXPECT_TRUE(Contains(d2_start->caption, "exhaustive depth-2 grid search's best tree"))
       << d2_start->caption;
+
+  // An explicit "imitation" is the bc tree too.
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d1", "imitation");
+  plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->envs[0].tuning->rows[0].start, "bc tree");
+  EXPECT_EQ(FindTree(plan->envs[0], "tune-tree-d1-start")->label,
+            "start of tuned tree d1 (behaviour cloning)");
+  EXPECT_FALSE(Contains(plan->envs[0].tuning->caption, "tuned tree d1 started instead"));
+}
+
+TEST(ReportPlanTest, TheWinningStartsColumnsComeFromItsOwnFigures) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  EnvResults& e = input.envs[0];
+  e.tune_start_kinds.emplace("tune-tree-d1", "exhaustive_grid");
+  e.tune_start_search_returns["tune-tree-d1"] = 321.5;
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const TuningRow& d1 = plan->envs[0].tuning->rows[0];
+  EXPECT_EQ(d1.start, "exhaustive grid");
+  EXPECT_EQ(d1.start_search_return, 321.5);  // the winner's, not the bc tree's
+  // The bc tree's evaluation stays in its own column, whichever start won.
+  EXPECT_EQ(d1.bc_evaluation_return, 200.5);
+  EXPECT_EQ(d1.evaluation_return, 476.0);
+  EXPECT_TRUE(Contains(plan->envs[0].tuning->caption, "<i>bc tree (evaluation)</i>"))
+      << plan->envs[0].tuning->caption;
+  EXPECT_TRUE(Contains(plan->envs[0].tuning->caption, "whichever start won"));
+}
+
+TEST(ReportPlanTest, AStartOfAKindTheReportDoesNotKnowIsShownByItsName) {
+  ReportInput input = CartPoleInput();
+  AddTunedTrees(&input.envs[0]);
+  input.envs[0].tune_start_kinds.emplace("tune-tree-d1", "restarts<2>");
+  absl::StatusOr<ReportPlan> plan = PlanReport(input);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const EnvPlan& env = plan->envs[0];
+  EXPECT_EQ(env.tuning->rows[0].start, "restarts<2>");  // plain text, escaped by the page
+  EXPECT_EQ(env.tuning->rows[1].start, "bc tree");
+  EXPECT_TRUE(Contains(env.tuning->caption,
+                       "tuned tree d1 started instead from the start &ldquo;restarts&lt;2&gt;"
+                       "&rdquo;, which tuned higher on the search set."))
+      << env.tuning->caption;
+  EXPECT_EQ(FindTree(env, "tune-tree-d1-start")->label,
+            "start of tuned tree d1 (start \"restarts<2>\")");
+  ASSERT_GE(env.figures.size(), 8u);
+  const PlannedFigure& start = env.figures[6];
+  ASSERT_EQ(start.id, "fig-cartpole-v1-tune-tree-d1-start");
+  EXPECT_TRUE(Contains(start.caption,
+                       "Start: the start &ldquo;restarts&lt;2&gt;&rdquo; (it tuned "
+                       "higher on the search set than the behaviour-cloning tree)"))
+      << start.caption;
 }
 
 TEST(ReportPlanTest, WithoutTunedTreesThereIsNoTuningTableOrFigure) {
