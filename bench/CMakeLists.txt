@@ -29,6 +29,11 @@ target_link_libraries(imitation_bench PRIVATE xrl_core xrl_build_flags)
 add_executable(tune_bench tune_bench.cc)
 target_link_libraries(tune_bench PRIVATE xrl_core xrl_build_flags)
 
+# Structure searches for trees beyond tuning an imitation tree (random restarts, iterated local
+# search): the "best found" evidence where no exhaustive search is feasible.
+add_executable(tree_search_bench tree_search_bench.cc)
+target_link_libraries(tree_search_bench PRIVATE xrl_core xrl_build_flags)
+
 # Job-layer scale (a gRPC client of a running xrld; see job_scale_bench.sh).
 add_executable(job_scale_bench job_scale_bench.cc)
 target_link_libraries(job_scale_bench PRIVATE xrl_proto gRPC::grpc++ xrl_build_flags)
