@@ -20,7 +20,10 @@
 //     the next one doubles both the population and the step size (IPOP, with a growing step:
 //     up to 32x the default population and a step of max(initial_sigma, 2) scales); after an
 //     improvement both return to their start values.
-// Moves 1 and 2 run first and again only after a CMA-ES run improved the tree.
+// Moves 1 and 2 run first and again only after a CMA-ES run improved the tree. Every candidate's
+// rollouts stop as soon as it can no longer be kept (ReturnEvaluator::MeanReturnAbove: beat the
+// best tree, or for CMA-ES the generation's mu-th best so far); that changes no result, only the
+// time, and a stopped candidate still counts as one evaluation of the budget.
 #ifndef XRL_CORE_TUNE_TUNE_TREE_H_
 #define XRL_CORE_TUNE_TUNE_TREE_H_
 
