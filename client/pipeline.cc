@@ -20,6 +20,7 @@
 #include "client/report_fetch.h"
 #include "client/seed_flag.h"
 #include "client/spec_builders.h"
+#include "client/tune_flags.h"
 
 namespace xrl::client {
 namespace {
@@ -30,6 +31,10 @@ struct PipelineArgs {
   int64_t timesteps = 0;
   int32_t steps = 0;
   int32_t episodes = 0;
+  int64_t tune_budget = 0;
+  int32_t tune_search_episodes = 0;
+  uint64_t tune_seed = 0;
+  int32_t exhaustive_grid = 0;
   std::string out = "xrl-report";
   bool wait = false;
   bool watch = false;
@@ -153,13 +158,29 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
                 "The tree-size frontier: depths 1-6 by bc, dagger and viper (unless --depths or "
                 "--methods say otherwise)");
   cmd->add_flag("--no-logreg", args->flags.no_logreg, "Skip the logistic-regression students");
+  CLI::Option* tune_budget =
+      cmd->add_option("--tune-budget", args->tune_budget,
+                      "tune children: search-set evaluations, 1..1e7 (default 3000)")
+          ->check(CLI::Range(int64_t{1}, int64_t{10000000}));
+  CLI::Option* tune_search =
+      cmd->add_option("--tune-search-episodes", args->tune_search_episodes,
+                      "tune children: search episodes, 1..100000 (default 200)")
+          ->check(CLI::Range(1, 100000));
+  CLI::Option* tune_seed =
+      AddSeedFlag(cmd, &args->tune_seed, "tune children: CMA-ES seed, default 0", "--tune-seed");
+  CLI::Option* grid = AddExhaustiveGridFlag(cmd, &args->exhaustive_grid);
   cmd->add_option("--out", args->out, "Directory the report is downloaded to")
       ->capture_default_str();
   CLI::Option* wait = cmd->add_flag("--wait", args->wait, "Wait, then print the results table");
   CLI::Option* watch = cmd->add_flag(
       "--watch", args->watch, "Follow it: each child job on stderr, each result row as it comes");
   wait->excludes(watch);
-  cmd->callback([&global, args, timesteps, steps, episodes] {
+  cmd->callback([&global, args, timesteps, steps, episodes, tune_budget, tune_search, tune_seed,
+                 grid] {
+    if (tune_budget->count() > 0) args->flags.tune_budget = args->tune_budget;
+    if (tune_search->count() > 0) args->flags.tune_search_episodes = args->tune_search_episodes;
+    if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;
+    if (grid->count() > 0) args->flags.exhaustive_grid = args->exhaustive_grid;
     if (timesteps->count() > 0) args->flags.timesteps = args->timesteps;
     if (steps->count() > 0) args->flags.steps = args->steps;
     if (episodes->count() > 0) args->flags.episodes = args->episodes;

@@ -129,6 +129,14 @@ absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
     spec.add_methods(*method);
   }
   if (flags.no_logreg) spec.set_logreg(false);
+  if (flags.tune_budget.has_value()) spec.mutable_tune()->set_budget(*flags.tune_budget);
+  if (flags.tune_search_episodes.has_value()) {
+    spec.mutable_tune()->set_search_episodes(*flags.tune_search_episodes);
+  }
+  if (flags.tune_seed.has_value()) spec.mutable_tune()->set_seed(*flags.tune_seed);
+  if (flags.exhaustive_grid.has_value()) {
+    spec.mutable_tune()->set_exhaustive_grid(*flags.exhaustive_grid);
+  }
   spec.set_command(PipelineCommandLine(flags));
   return spec;
 }
@@ -145,6 +153,14 @@ std::string PipelineCommandLine(const PipelineFlags& flags) {
     absl::StrAppend(&cmd, " --methods ", absl::StrJoin(flags.methods, ","));
   }
   if (flags.no_logreg) absl::StrAppend(&cmd, " --no-logreg");
+  if (flags.tune_budget.has_value()) absl::StrAppend(&cmd, " --tune-budget ", *flags.tune_budget);
+  if (flags.tune_search_episodes.has_value()) {
+    absl::StrAppend(&cmd, " --tune-search-episodes ", *flags.tune_search_episodes);
+  }
+  if (flags.tune_seed.has_value()) absl::StrAppend(&cmd, " --tune-seed ", *flags.tune_seed);
+  if (flags.exhaustive_grid.has_value()) {
+    absl::StrAppend(&cmd, " --exhaustive-grid ", *flags.exhaustive_grid);
+  }
   return cmd;
 }
 

@@ -72,6 +72,12 @@ struct PipelineFlags {
   // continuous-action environment is listed: the server refuses viper for those).
   bool frontier = false;
   bool no_logreg = false;
+  // The tune children's tune.budget, tune.search_episodes, tune.seed and tune.exhaustive_grid
+  // (PipelineSpec.tune; only with the tune method, the server refuses them otherwise).
+  std::optional<int64_t> tune_budget;
+  std::optional<int32_t> tune_search_episodes;
+  std::optional<uint64_t> tune_seed;
+  std::optional<int32_t> exhaustive_grid;
 };
 
 // CartPole-v1, MountainCar-v0, Acrobot-v1.

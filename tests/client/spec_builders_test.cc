@@ -246,6 +246,28 @@ TEST(BuildPipelineSpecTest, ExpandsAllAndLeavesDefaultsToTheServer) {
   EXPECT_EQ(spec->depths_size(), 0);
   EXPECT_EQ(spec->methods_size(), 0);
   EXPECT_EQ(spec->command(), "xrlctl pipeline --env all");
+  EXPECT_FALSE(spec->has_tune());
+}
+
+TEST(BuildPipelineSpecTest, MapsTheTuneFlagsAndShowsThemInTheCommand) {
+  PipelineFlags flags = Pipeline("MountainCar-v0");
+  flags.methods = {"tune"};
+  flags.tune_budget = 500;
+  flags.tune_search_episodes = 50;
+  flags.tune_seed = 3;
+  flags.exhaustive_grid = 0;  // off: sent as set
+  absl::StatusOr<v1::PipelineSpec> spec = BuildPipelineSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  ASSERT_TRUE(spec->has_tune());
+  EXPECT_EQ(spec->tune().budget(), 500);
+  EXPECT_EQ(spec->tune().search_episodes(), 50);
+  EXPECT_EQ(spec->tune().seed(), 3u);
+  ASSERT_TRUE(spec->tune().has_exhaustive_grid());
+  EXPECT_EQ(spec->tune().exhaustive_grid(), 0);
+  EXPECT_FALSE(spec->tune().has_initial_sigma()) << "unset flags stay unset";
+  EXPECT_EQ(spec->command(),
+            "xrlctl pipeline --env MountainCar-v0 --methods tune --tune-budget 500 "
+            "--tune-search-episodes 50 --tune-seed 3 --exhaustive-grid 0");
 }
 
 TEST(BuildPipelineSpecTest, MapsMethodsDepthsAndNoLogreg) {

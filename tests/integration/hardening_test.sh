@@ -70,6 +70,13 @@ for grid in 3 65 -1; do
   check '[[ $? -eq 2 ]] && grep -q -- "--exhaustive-grid" "$work/err" && grep -q "0 (off) or 4..64" "$work/err"' \
     "--exhaustive-grid $grid: exit 2 naming the flag and 0 (off) or 4..64"
 done
+for flag in "--tune-budget 0" "--tune-search-episodes 100001" "--exhaustive-grid 3" "--tune-seed=-1"; do
+  # shellcheck disable=SC2086  # the flag and its value are two words
+  ctl pipeline --env CartPole-v1 --methods tune $flag >/dev/null 2>"$work/err"
+  check '[[ $? -eq 2 ]] && grep -q -- "${flag%%[ =]*}" "$work/err"' "pipeline $flag: exit 2 naming the flag"
+done
+ctl pipeline --env CartPole-v1 --tune-budget 5 >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "tune" "$work/err"' "pipeline tune options without the tune method: refused"
 
 # --- Many open streams do not grow the server's threads past --max-rpc-threads (16). ---
 # A long training job holds the only worker, so the job behind it stays QUEUED and every

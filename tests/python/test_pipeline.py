@@ -83,3 +83,15 @@ def test_report_is_downloaded_safely(client, pipeline, tmp_path):
     assert client.report(pipeline.id, out, overwrite=True) == written
     with pytest.raises(xrl.FailedPrecondition, match="not a pipeline"):
         client.report(next(iter(pipeline.children())), tmp_path / "no")
+
+
+def test_pipeline_tune_options_reach_the_stored_spec(client):
+    job = client.pipeline(envs="CartPole-v1", seed=0, timesteps=4096, steps=1000, episodes=5,
+                          depths=[1], methods=["tune"], tune={"budget": 5, "search_episodes": 2})
+    try:
+        tune = client.job(job).spec.tune
+        assert tune.budget == 5 and tune.search_episodes == 2
+    finally:
+        client.cancel(job)
+    with pytest.raises(xrl.InvalidArgument, match="tune"):
+        client.pipeline(envs="CartPole-v1", tune={"budget": 5})  # no tune method

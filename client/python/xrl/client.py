@@ -221,13 +221,14 @@ class Client:
         return self._submit(evaluate=spec)
 
     def pipeline(self, envs=PAPER_ENVS, seed=0, timesteps=None, steps=None, episodes=None,
-                 depths=None, methods=None, logreg=None, command=None):
+                 depths=None, methods=None, logreg=None, command=None, tune=None):
         """Submits the paper's whole experiment (xrlctl pipeline): per environment a teacher,
         its dataset, trees of each depth (default 1-4) by each method (default bc) and a
         logistic regression (logreg=False: none), all evaluated; then the report.
         envs: an id, a set ("paper" or "all": the paper's three; "continuous": Pendulum-v1 and
-        MountainCarContinuous-v0) or a sequence of them. None arguments take the server's
-        defaults."""
+        MountainCarContinuous-v0) or a sequence of them. tune: the tune children's options
+        (TuneOptions as a dict or message; only with the "tune" method). None arguments take
+        the server's defaults."""
         env_ids = [envs] if isinstance(envs, str) else list(envs)
         env_ids = [e for env in env_ids for e in ENV_SETS.get(env, (env,))]
         spec = jobs_pb2.PipelineSpec(env_ids=env_ids, seed=seed)
@@ -238,6 +239,8 @@ class Client:
         spec.depths.extend(depths or ())
         spec.methods.extend(_choice(m, _METHODS, jobs_pb2.Method, "method")
                             for m in (methods or ()))
+        if tune is not None:
+            spec.tune.CopyFrom(_messages.from_value(tune, jobs_pb2.TuneOptions, "pipeline tune"))
         return self._submit(pipeline=spec)
 
     def job(self, job, view="full"):
