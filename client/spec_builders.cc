@@ -21,6 +21,19 @@ absl::Status ReadOptionsFile(const std::string& flag, const std::string& file,
   return absl::OkStatus();
 }
 
+// Sets the tune flags given on `spec`'s TuneOptions (a DistillSpec or a PipelineSpec); the
+// message is created only when at least one is given.
+template <typename Spec>
+void SetTuneFlags(const std::optional<int64_t>& budget,
+                  const std::optional<int32_t>& search_episodes,
+                  const std::optional<uint64_t>& seed, const std::optional<int32_t>& grid,
+                  Spec* spec) {
+  if (budget.has_value()) spec->mutable_tune()->set_budget(*budget);
+  if (search_episodes.has_value()) spec->mutable_tune()->set_search_episodes(*search_episodes);
+  if (seed.has_value()) spec->mutable_tune()->set_seed(*seed);
+  if (grid.has_value()) spec->mutable_tune()->set_exhaustive_grid(*grid);
+}
+
 }  // namespace
 
 absl::StatusOr<v1::TrainSpec> BuildTrainSpec(const TrainFlags& flags) {
@@ -71,14 +84,7 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   if (flags.steps_per_iteration.has_value()) {
     spec.mutable_dagger()->set_steps_per_iteration(*flags.steps_per_iteration);
   }
-  if (flags.budget.has_value()) spec.mutable_tune()->set_budget(*flags.budget);
-  if (flags.search_episodes.has_value()) {
-    spec.mutable_tune()->set_search_episodes(*flags.search_episodes);
-  }
-  if (flags.tune_seed.has_value()) spec.mutable_tune()->set_seed(*flags.tune_seed);
-  if (flags.exhaustive_grid.has_value()) {
-    spec.mutable_tune()->set_exhaustive_grid(*flags.exhaustive_grid);
-  }
+  SetTuneFlags(flags.budget, flags.search_episodes, flags.tune_seed, flags.exhaustive_grid, &spec);
   return spec;
 }
 
@@ -129,14 +135,8 @@ absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
     spec.add_methods(*method);
   }
   if (flags.no_logreg) spec.set_logreg(false);
-  if (flags.tune_budget.has_value()) spec.mutable_tune()->set_budget(*flags.tune_budget);
-  if (flags.tune_search_episodes.has_value()) {
-    spec.mutable_tune()->set_search_episodes(*flags.tune_search_episodes);
-  }
-  if (flags.tune_seed.has_value()) spec.mutable_tune()->set_seed(*flags.tune_seed);
-  if (flags.exhaustive_grid.has_value()) {
-    spec.mutable_tune()->set_exhaustive_grid(*flags.exhaustive_grid);
-  }
+  SetTuneFlags(flags.tune_budget, flags.tune_search_episodes, flags.tune_seed,
+               flags.exhaustive_grid, &spec);
   spec.set_command(PipelineCommandLine(flags));
   return spec;
 }
