@@ -1,4 +1,5 @@
-# xrl_core: environments and (later) learning code. No gRPC or Protobuf here.
+# xrl_core: the library: environments, learning, students, evaluation, explanation, reports and
+# exports. No gRPC or Protobuf here.
 add_library(xrl_core STATIC
   random/pcg64.cc
   random/seed_sequence.cc

@@ -323,8 +323,8 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = SucceededJob(request->id(), {"train", "import", "distill"});
   if (!job.ok()) return ToGrpcStatus(job.status());
-  const std::string& env_id =
-      job->kind == "train" ? job->spec.train().env_id() : job->spec.distill().env_id();
+  const std::string env_id =
+      job->kind == "distill" ? job->spec.distill().env_id() : jobs::TeacherEnvId(*job);
   if (jobs::IsContinuousEnv(env_id)) {
     // Continuous actions: the action value and the path or contributions; no counterfactuals.
     absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
@@ -372,6 +372,11 @@ grpc::Status ArtifactServiceImpl::QueryRegions(grpc::ServerContext* context,
     return ToGrpcStatus(absl::FailedPreconditionError(
         absl::StrCat("id: job ", request->id(), " distilled a ", StudentName(spec.student()),
                      " student; regions are a tree's leaves")));
+  }
+  if (jobs::IsContinuousEnv(spec.env_id())) {
+    return ToGrpcStatus(absl::FailedPreconditionError(
+        absl::StrCat("id: job ", request->id(), " distilled a regression tree (", spec.env_id(),
+                     " has continuous actions); regions are a classification tree's leaves")));
   }
   absl::StatusOr<explain::Box> box = explain::ParseRegionQuery(spec.env_id(), request->where());
   if (!box.ok()) return ToGrpcStatus(jobs::Prefixed("where", box.status()));

@@ -156,7 +156,9 @@ void JobManager::RenewLiveRuns() {
 
 void JobManager::KeeperLoop() {
   auto next_renew = std::chrono::steady_clock::now() + options_.renew_interval;
-  auto next_reap = std::chrono::steady_clock::now();
+  // Only a shared store has other servers' expired leases to reap; a private one never wakes for it.
+  auto next_reap = store_->shared() ? std::chrono::steady_clock::now()
+                                    : std::chrono::steady_clock::time_point::max();
   while (true) {
     {
       std::unique_lock<std::mutex> lock(mu_);
@@ -168,7 +170,7 @@ void JobManager::KeeperLoop() {
       RenewLiveRuns();
       next_renew = now + options_.renew_interval;
     }
-    if (now >= next_reap && store_->shared()) {
+    if (now >= next_reap) {
       absl::StatusOr<int> reaped = store_->ReapExpired(options_.max_attempts);
       if (!reaped.ok()) {
         spdlog::warn("reaping expired leases: {}", reaped.status().ToString());

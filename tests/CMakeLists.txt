@@ -122,6 +122,7 @@ xrl_add_test(core_report_test LABEL unit
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/admission_test.cc
+    server/artifact_service_test.cc
     server/data_dir_check_test.cc
     server/environment_service_test.cc
     server/job_kinds_test.cc

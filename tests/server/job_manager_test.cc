@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -95,6 +96,29 @@ JobManagerOptions OneWorker() {
   JobManagerOptions options = TestManagerOptions();
   options.workers = 1;
   return options;
+}
+
+// Process CPU time (user + system) so far, in seconds.
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + t.tv_usec * 1e-6; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+// Issue 25, defect 1: over a private (SQLite) store the keeper thread woke at once forever (the
+// reap deadline was never advanced), burning most of a core with no job at all.
+TEST_F(JobManagerTest, AnIdleManagerCostsNoCpu) {
+  JobManagerOptions options;  // the server's defaults: 1 s queue polls, 10 s renewals
+  Recorder recorder;
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(recorder.Kind()); }, options);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const double before = ProcessCpuSeconds();
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const double used = ProcessCpuSeconds() - before;
+  // Polling the queue once a second per worker costs microseconds; the busy keeper cost ~2 s.
+  EXPECT_LT(used, 0.25) << "an idle manager used " << used << " CPU seconds in 3 s";
 }
 
 TEST_F(JobManagerTest, RunsJobsInSubmissionOrderAndStoresTheirResults) {
