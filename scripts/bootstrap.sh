@@ -16,6 +16,8 @@ packages=(
   clang-15 libfuzzer-15-dev
   libsqlite3-dev openssl libssl-dev python3
   libpq-dev postgresql-15
+  # The documentation's examples pick job ids out of `xrlctl -o json` (tests/docs).
+  jq
   libonnx-dev python3-onnx
   gnuplot-nox graphviz fonts-dejavu-core chromium
   # xrld --http: cpp-httplib, the dashboard's charts (served by xrld), its Prometheus test, curl.

@@ -2,10 +2,11 @@
 """Turns the runnable blocks of Markdown files into one bash script per file (docs/README.md
 describes the markers). Usage: extract_blocks.py OUT_DIR FILE.md...
 
-For the n-th FILE it writes OUT_DIR/<n>.sh: its runnable blocks in order as one bash script, each
-command preceded by `__at FILE:LINE`, a command ending in `# (exit N)` followed by `__expect N $?`,
-and each python block as `"$DOC_PYTHON" OUT_DIR/<n>-<line>.py` (the block's text). It prints one line
-per block: `run sh FILE LINE`, `run python FILE LINE` or `skip FILE LINE REASON`.
+For the n-th FILE it writes OUT_DIR/<n>.sh: its runnable blocks in order as one bash script.
+Each command is preceded by `__at FILE:LINE`; a command whose comment ends in `(exit N)` runs
+with errexit off and is followed by `__expect N $?`; a python block becomes
+`"$DOC_PYTHON" OUT_DIR/<n>-<line>.py` (the block's text). It prints one line per block:
+`run sh FILE LINE`, `run python FILE LINE` or `skip FILE LINE REASON`.
 An sh or python block without a marker, a marker without a reason, or a marker in front of
 anything but a fenced block is an error (exit 1, naming the file and line)."""
 import os
@@ -14,7 +15,7 @@ import sys
 
 COMMAND_LANGS = {"sh", "bash", "shell", "console", "python", "py"}
 MARKER = re.compile(r"^<!--\s*(runnable|not-run)\s*(?::\s*(.*?))?\s*-->$")
-EXPECT = re.compile(r"#\s*\(exit (\d+)\)\s*$")
+EXPECT = re.compile(r"#[^#'\"]*\(exit (\d+)\)\s*$")
 HEREDOC = re.compile(r"<<-?\s*'?([A-Za-z_]+)'?")
 
 

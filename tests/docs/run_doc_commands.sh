@@ -59,6 +59,8 @@ __fail() { echo "FAIL: $__where: $*" >&2; exit 1; }
 __trap='echo "FAIL: $__where: exit code $?" >&2'
 __expect() { [[ "$2" == "$1" ]] || __fail "exit code $2, expected $1"; echo "(exit $2, as the doc says)"; }
 trap "$__trap" ERR
+# Servers a page starts in the background are stopped when its session ends.
+trap '__pids=$(jobs -p); [[ -z "$__pids" ]] || kill -TERM $__pids 2>/dev/null; wait' EXIT
 PRELUDE
 
 n=0
