@@ -225,6 +225,15 @@ add_test(NAME integration.python_client
     ${CMAKE_BINARY_DIR})
 set_tests_properties(integration.python_client PROPERTIES LABELS integration TIMEOUT 600)
 
+# Every command the README and docs/ show, run against a fresh xrld (tests/docs/run_doc_commands.sh;
+# docs/README.md describes the block markers). The docs run the benchmark programs too, so the test
+# exists only in builds that have them.
+if(XRL_BUILD_BENCH)
+  add_test(NAME integration.docs
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_commands.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(integration.docs PROPERTIES LABELS integration TIMEOUT 600)
+endif()
+
 if(XRL_FUZZ)
   add_subdirectory(fuzz)
 endif()
