@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every command that README.md, CHANGELOG.md and docs/*.md show (ctest integration.docs).
+# Runs every command that README.md, CHANGELOG.md and docs/*.md show (ctest integration.docs),
+# after checking their relative links and anchors (tests/docs/check_links.py).
 # The blocks to run are marked as docs/README.md describes: `<!-- runnable -->` on the line before
 # a ```sh or ```python fence runs it, `<!-- not-run: REASON -->` skips it (the reasons are listed
 # at the end), an unmarked sh or python block is an error. Each Markdown file runs as one bash
@@ -9,7 +10,8 @@
 # write only into the scratch directory. One fresh xrld serves all files: port 0, a port file, a
 # temporary data dir, as tests/integration/lib.sh starts it; XRL_SERVER points at it and
 # BUILD_DIR/bin is first on PATH. Python blocks run in a venv made by scripts/python_client.sh
-# (BUILD_DIR/docs-venv, or $XRL_DOC_VENV). The first failing command stops the run, naming its file and line.
+# (BUILD_DIR/docs-venv, or $XRL_DOC_VENV). The first failing command stops the run, naming its
+# file and line; a server a page leaves running in the background is stopped when its page ends.
 # XRL_DOC_VERBOSE=1 prints every file's output, not only a failing one's.
 # Usage: tests/docs/run_doc_commands.sh BUILD_DIR [FILE.md...]   (default: all of them)
 set -euo pipefail
@@ -32,6 +34,10 @@ mkdir -p "$work/scripts"
 # Paths relative to the repository, so that messages name docs/xrlctl.md and not /abs/path.
 rel=()
 for f in "${files[@]}"; do rel+=("$(realpath --relative-to="$repo" "$f")"); done
+if ! (cd "$repo" && python3 "$repo/tests/docs/check_links.py" "${rel[@]}") >"$work/links.txt"; then
+  sed 's/^/FAIL: /' "$work/links.txt"
+  exit 1
+fi
 if ! (cd "$repo" && python3 "$repo/tests/docs/extract_blocks.py" "$work/scripts" "${rel[@]}") \
   >"$work/blocks.txt"; then
   grep '^error ' "$work/blocks.txt" | sed 's/^error /FAIL: /'
