@@ -160,7 +160,14 @@ gtest_discover_tests(server_pg_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
 xrl_add_test(server_metrics_test LABEL unit
   SOURCES
     server/metrics/prometheus_text_test.cc
-  LIBS xrl_metrics_lib)
+    server/metrics/server_metrics_test.cc
+  LIBS xrl_metrics_lib GTest::gmock)
+
+xrl_add_test(server_http_test LABEL unit
+  SOURCES
+    server/http/curve_recorder_test.cc
+    server/http/dashboard_api_test.cc
+  LIBS xrl_http_lib xrl_server_lib GTest::gmock)
 
 xrl_add_test(client_test LABEL unit
   SOURCES

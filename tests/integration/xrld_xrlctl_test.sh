@@ -38,6 +38,20 @@ port=$(cat "$work/port")
 ctl() { "$XRLCTL" --server "127.0.0.1:$port" "$@"; }
 [[ -d "$work/data" ]] && pass || fail "xrld did not create --data-dir"
 
+# An idle server costs nothing (issue 25): user + system CPU time of xrld over 3 s with no job
+# ever submitted, from /proc (the keeper thread of d8034cd spun at 0.4-1.0 cores here).
+cpu_ticks() { awk '{print $14 + $15}' "/proc/$server_pid/stat"; }
+idle_before=$(cpu_ticks)
+sleep 3
+idle_used=$(($(cpu_ticks) - idle_before))
+ticks_per_second=$(getconf CLK_TCK)
+# Generous: 0.3 CPU seconds in 3 s (the fixed server uses about 0.003).
+if ((idle_used * 10 > 3 * ticks_per_second)); then
+  fail "idle xrld used $idle_used CPU ticks (1/$ticks_per_second s) in 3 s"
+else
+  pass
+fi
+
 # envs list, both formats.
 expect_rc 0 "envs list" -- ctl envs list
 expect_in "$work/out" "MountainCar-v0" "envs list table"
