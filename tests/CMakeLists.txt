@@ -128,6 +128,7 @@ xrl_add_test(server_test LABEL unit
     server/job_kinds_test.cc
     server/job_manager_test.cc
     server/job_service_test.cc
+    server/job_store_conformance_test.cc
     server/local_artifact_store_test.cc
     server/pipeline_test.cc
     server/proto_convert_test.cc
@@ -150,7 +151,7 @@ add_test(NAME pg.stop
 set_tests_properties(pg.start PROPERTIES FIXTURES_SETUP pg LABELS "unit;integration" TIMEOUT 120)
 set_tests_properties(pg.stop PROPERTIES FIXTURES_CLEANUP pg LABELS "unit;integration" TIMEOUT 120)
 
-add_executable(server_pg_test server/pg_job_store_test.cc)
+add_executable(server_pg_test server/pg_job_store_test.cc server/job_store_conformance_test.cc)
 target_include_directories(server_pg_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_pg_test PRIVATE xrl_server_lib GTest::gmock GTest::gtest_main
   xrl_build_flags)

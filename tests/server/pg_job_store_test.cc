@@ -17,11 +17,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "tests/server/job_records.h"
+#include "tests/server/job_store_conformance.h"
 
 namespace xrl::server {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::JobStoreConformanceTest;
 
 std::string Env(const char* name) {
   const char* v = std::getenv(name);
@@ -51,6 +53,51 @@ bool Eventually(Pred done, std::chrono::milliseconds limit = std::chrono::second
   }
   return done();
 }
+
+// A fresh database on the test server, for the conformance suite.
+class PgHarness final : public testing::JobStoreHarness {
+ public:
+  PgHarness() {
+    EXPECT_FALSE(Env("XRL_TEST_PG_HOST").empty()) << "no PostgreSQL: run through ctest";
+    std::random_device rd;
+    db_ = absl::StrCat("xrl_conformance_", getpid(), "_", rd() % 1000000);
+    absl::StatusOr<std::unique_ptr<PgConnection>> admin = PgConnection::Open(TargetFor("postgres"));
+    EXPECT_TRUE(admin.ok()) << admin.status();
+    if (!admin.ok()) return;
+    admin_ = *std::move(admin);
+    EXPECT_TRUE(admin_->Run(absl::StrCat("CREATE DATABASE ", db_)).ok());
+    Reopen();
+  }
+  ~PgHarness() override {
+    store_.reset();
+    if (admin_ != nullptr) {
+      EXPECT_TRUE(admin_->Run(absl::StrCat("DROP DATABASE IF EXISTS ", db_, " WITH (FORCE)")).ok());
+    }
+  }
+  JobStore* store() override { return store_.get(); }
+  const ArtifactStore* artifacts() override {
+    return store_ != nullptr ? store_->artifacts() : nullptr;
+  }
+  void Reopen() override {
+    store_.reset();
+    PgStoreOptions options;
+    options.target = TargetFor(db_);
+    absl::StatusOr<std::unique_ptr<PgJobStore>> store = PgJobStore::Open(options);
+    EXPECT_TRUE(store.ok()) << store.status();
+    if (store.ok()) store_ = *std::move(store);
+  }
+
+ private:
+  std::string db_;
+  std::unique_ptr<PgConnection> admin_;
+  std::unique_ptr<PgJobStore> store_;
+};
+
+INSTANTIATE_TEST_SUITE_P(
+    Pg, JobStoreConformanceTest,
+    ::testing::Values(testing::JobStoreKind{
+        "Pg", [] { return std::unique_ptr<testing::JobStoreHarness>(new PgHarness); }}),
+    testing::JobStoreKindName);
 
 class PgJobStoreTest : public ::testing::Test {
  protected:
@@ -128,64 +175,6 @@ class PgJobStoreTest : public ::testing::Test {
   std::unique_ptr<PgJobStore> store_;
   std::vector<std::unique_ptr<PgJobStore>> stores_;
 };
-
-TEST_F(PgJobStoreTest, JobsRoundTripAndListFiltersAndPages) {
-  const std::string parent = Insert(NewJob("pipeline")).id;
-  const JobRecord t1 = Insert(NewJob("train", v1::QUEUED, parent));
-  const JobRecord c1 = Insert(NewJob("collect", v1::QUEUED, parent));
-  const JobRecord t2 = Insert(BigJob(50));
-  const JobRecord f1 = Insert(NewJob("train", v1::FAILED, parent));
-  EXPECT_LT(t1.sequence, c1.sequence);
-
-  const JobRecord got = Stored(t2.id);
-  EXPECT_EQ(got.state, v1::SUCCEEDED);
-  EXPECT_EQ(got.result.train().curve_size(), 50);
-  EXPECT_EQ(got.metrics.train().timesteps(), t2.metrics.train().timesteps());
-  EXPECT_EQ(got.sequence, t2.sequence);
-  // The basic view leaves results and metrics out.
-  const JobRecord basic = *store_->Get(t2.id, /*full=*/false);
-  EXPECT_EQ(basic.result.kind_case(), v1::JobResult::KIND_NOT_SET);
-  EXPECT_EQ(basic.state, v1::SUCCEEDED);
-  EXPECT_EQ(store_->Get("j0123456789abcdef", true).status().code(), absl::StatusCode::kNotFound);
-  JobRecord twin = NewJob("train");
-  twin.id = t1.id;
-  EXPECT_EQ(store_->Insert(twin, {}, 0, std::nullopt).status().code(),
-            absl::StatusCode::kAlreadyExists);
-
-  JobFilter filter;
-  filter.kind = "train";
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id, t2.id, f1.id}));
-  filter.state = v1::QUEUED;
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id}));
-  filter = {};
-  filter.parent = parent;
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1.id, c1.id, f1.id}));
-  // Paging: two at a time, continuing after the last one's sequence.
-  filter = {};
-  filter.limit = 2;
-  std::vector<std::string> all;
-  for (int page = 0; page < 5; ++page) {
-    const JobPage p = *store_->List(filter);
-    for (const std::string& id : Ids(p)) all.push_back(id);
-    if (p.next_after == 0) break;
-    filter.after_sequence = p.next_after;
-  }
-  EXPECT_EQ(all, (std::vector<std::string>{parent, t1.id, c1.id, t2.id, f1.id}));
-}
-
-TEST_F(PgJobStoreTest, ClaimsTakeTheOldestQueuedJobOfTheKindsOnce) {
-  const JobRecord t1 = Insert(NewJob("train"));
-  const JobRecord c1 = Insert(NewJob("collect"));
-  const JobRecord t2 = Insert(NewJob("train"));
-  const JobRecord claimed = Claim(store_.get(), {"train"});
-  EXPECT_EQ(claimed.id, t1.id);
-  EXPECT_EQ(claimed.state, v1::RUNNING);
-  EXPECT_EQ(claimed.lease_epoch, 1);
-  EXPECT_EQ(Claim(store_.get(), {"collect", "train"}).id, c1.id);
-  EXPECT_EQ(Claim(store_.get(), {"train"}).id, t2.id);
-  EXPECT_FALSE(store_->ClaimNext({"train", "collect"}, "x")->has_value());
-  EXPECT_FALSE(store_->ClaimNext({}, "x")->has_value());
-}
 
 TEST_F(PgJobStoreTest, EightConcurrentClaimersOnFourReplicasNeverTakeAJobTwice) {
   std::set<std::string> queued;
@@ -434,28 +423,6 @@ TEST_F(PgJobStoreTest, CheckpointsAreFencedSurviveALapsedLeaseAndGoWithTheEnd) {
   EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
   EXPECT_EQ(other->SaveCheckpoint(id, second.lease_epoch, "late").code(),
             absl::StatusCode::kAborted);
-}
-
-TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
-  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "t");
-  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "d");
-  const JobRecord queued = Insert(NewJob("train"));
-  const absl::Status s = store_->Delete(teacher.id);
-  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_THAT(std::string(s.message()), HasSubstr(dataset.id));
-  EXPECT_EQ(store_->Delete(queued.id).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(store_->Delete("j0123456789abcdef").code(), absl::StatusCode::kNotFound);
-  // A reference to an unfinished or missing job is refused at insert.
-  EXPECT_EQ(store_->Insert(NewJob("collect"), {queued.id}, 0, std::nullopt).status().code(),
-            absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ(
-      store_->Insert(NewJob("collect"), {"j0123456789abcdef"}, 0, std::nullopt).status().code(),
-      absl::StatusCode::kFailedPrecondition);
-  ASSERT_TRUE(store_->Delete(dataset.id).ok());
-  ASSERT_TRUE(store_->Delete(teacher.id).ok());
-  // The queue bound.
-  EXPECT_EQ(store_->Insert(NewJob("train"), {}, 1, std::nullopt).status().code(),
-            absl::StatusCode::kResourceExhausted);
 }
 
 TEST_F(PgJobStoreTest, ANewerSchemaIsRefusedAndAMissingServerIsUnavailable) {

@@ -11,12 +11,14 @@
 #include <thread>
 
 #include "tests/server/job_records.h"
+#include "tests/server/job_store_conformance.h"
 #include "tests/server/job_test_fixture.h"
 
 namespace xrl::server {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::JobStoreConformanceTest;
 using testing::ProtoEquals;
 
 // Runs `sql` on the database file directly (another program, or an older or newer xrld).
@@ -93,210 +95,49 @@ TEST(JobRecordTest, IdsHaveOneFormThatCannotNameAPath) {
   }
 }
 
-TEST_F(SqliteJobStoreTest, InsertAssignsIncreasingSequences) {
-  std::vector<JobRecord> stored;
-  for (const char* kind : {"train", "collect", "evaluate", "train"}) {
-    stored.push_back(Insert(NewJob(kind)));
+// A fresh SQLite store in a temp directory, for the conformance suite.
+class SqliteHarness final : public testing::JobStoreHarness {
+ public:
+  SqliteHarness() : dir_(xrl::testing::MakeTempDir("xrl_sqlite_conformance_")) {
+    std::filesystem::create_directory(dir_ / "artifacts");
+    artifacts_ = std::make_unique<LocalArtifactStore>((dir_ / "artifacts").string());
+    Reopen();
   }
-  EXPECT_GE(stored[0].sequence, 1);
-  for (size_t i = 1; i < stored.size(); ++i) {
-    EXPECT_GT(stored[i].sequence, stored[i - 1].sequence);
+  ~SqliteHarness() override {
+    store_.reset();
+    std::filesystem::remove_all(dir_);
   }
-  // The returned record is the stored one.
-  for (const JobRecord& job : stored) ExpectSameRecord(Stored(job.id), job);
-  // A taken id is refused, and nothing changes.
-  JobRecord twin = NewJob("train");
-  twin.id = stored[1].id;
-  EXPECT_EQ(store_->Insert(twin, {}, 0, std::nullopt).status().code(), absl::StatusCode::kAlreadyExists);
-  EXPECT_EQ(Stored(stored[1].id).kind, "collect");
-  EXPECT_EQ(Count(), 4u);
-}
-
-TEST_F(SqliteJobStoreTest, GetFullHasResultAndMetricsBasicHasNeither) {
-  JobRecord done = NewJob("train", v1::SUCCEEDED, "j00000000000000aa", 3);
-  done.start_time_ms = done.create_time_ms + 5;
-  done.end_time_ms = done.create_time_ms + 9;
-  done.version = 4;
-  const JobRecord stored = Insert(done);
-  const JobRecord full = Stored(done.id, /*full=*/true);
-  ExpectSameRecord(full, stored);
-  EXPECT_EQ(full.result.train().timesteps(), 300);
-  EXPECT_EQ(full.metrics.train().timesteps(), 300);
-
-  const JobRecord basic = Stored(done.id, /*full=*/false);
-  EXPECT_EQ(basic.result.kind_case(), v1::JobResult::KIND_NOT_SET);
-  EXPECT_EQ(basic.metrics.kind_case(), v1::JobMetrics::KIND_NOT_SET);
-  // Everything else is there.
-  JobRecord without = stored;
-  without.result.Clear();
-  without.metrics.Clear();
-  ExpectSameRecord(basic, without);
-
-  EXPECT_EQ(store_->Get("j0123456789abcdef", true).status().code(), absl::StatusCode::kNotFound);
-}
-
-TEST_F(SqliteJobStoreTest, ListFiltersByKindStateAndParent) {
-  const std::string parent = Insert(NewJob("pipeline")).id;
-  const std::string t1 = Insert(NewJob("train", v1::QUEUED, parent)).id;
-  const std::string c1 = Insert(NewJob("collect", v1::QUEUED, parent)).id;
-  const std::string t2 = Insert(NewJob("train", v1::SUCCEEDED)).id;
-  const std::string t3 = Insert(NewJob("train", v1::FAILED, parent)).id;
-
-  JobFilter filter;
-  filter.kind = "train";
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1, t2, t3}));
-  filter = {};
-  filter.state = v1::QUEUED;
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{parent, t1, c1}));
-  filter = {};
-  filter.parent = parent;
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t1, c1, t3}));
-  filter.kind = "train";
-  filter.state = v1::FAILED;
-  EXPECT_EQ(Ids(*store_->List(filter)), (std::vector<std::string>{t3}));
-  filter.kind = "evaluate";
-  const JobPage none = *store_->List(filter);
-  EXPECT_TRUE(none.jobs.empty());
-  EXPECT_EQ(none.next_after, 0);
-}
-
-TEST_F(SqliteJobStoreTest, ListPagesPastOnePage) {
-  std::vector<std::string> ids;
-  for (int i = 0; i < 5; ++i) ids.push_back(Insert(NewJob("train")).id);
-  JobFilter filter;
-  filter.limit = 2;
-  std::vector<std::vector<std::string>> pages;
-  do {
-    const JobPage page = *store_->List(filter);
-    ASSERT_FALSE(page.jobs.empty());
-    pages.push_back(Ids(page));
-    if (page.next_after != 0) {
-      EXPECT_EQ(page.next_after, page.jobs.back().sequence);
-    }
-    filter.after_sequence = page.next_after;
-  } while (filter.after_sequence != 0 && pages.size() < 10);
-  EXPECT_EQ(pages,
-            (std::vector<std::vector<std::string>>{{ids[0], ids[1]}, {ids[2], ids[3]}, {ids[4]}}));
-  // A last page that is exactly full says no more follow.
-  filter.after_sequence = Stored(ids[2]).sequence;
-  const JobPage last = *store_->List(filter);
-  EXPECT_EQ(Ids(last), (std::vector<std::string>{ids[3], ids[4]}));
-  EXPECT_EQ(last.next_after, 0);
-  // Past the end.
-  filter.after_sequence = Stored(ids[4]).sequence;
-  EXPECT_TRUE(store_->List(filter)->jobs.empty());
-}
-
-TEST_F(SqliteJobStoreTest, ByteCapEndsAPageEarlyButKeepsAtLeastOneJob) {
-  std::vector<std::string> ids;
-  for (int i = 0; i < 3; ++i) ids.push_back(Insert(BigJob(2000)).id);  // ~40 KB of result each
-  JobFilter filter;
-  filter.full = true;
-  filter.max_bytes = 1;  // smaller than any job
-  std::vector<std::string> seen;
-  int pages = 0;
-  do {
-    const JobPage page = *store_->List(filter);
-    ASSERT_EQ(page.jobs.size(), 1u);
-    EXPECT_EQ(page.jobs[0].result.train().curve_size(), 2000);
-    seen.push_back(page.jobs[0].id);
-    filter.after_sequence = page.next_after;
-    ++pages;
-  } while (filter.after_sequence != 0 && pages < 10);
-  EXPECT_EQ(seen, ids);
-
-  // A cap between one and two jobs' size: two per page in the full view. The basic view holds
-  // no results, so the same cap fits all three.
-  filter.after_sequence = 0;
-  filter.max_bytes = BigJob(2000).result.ByteSizeLong() * 3 / 2;
-  JobPage page = *store_->List(filter);
-  EXPECT_EQ(Ids(page), (std::vector<std::string>{ids[0], ids[1]}));
-  EXPECT_EQ(page.next_after, page.jobs.back().sequence);
-  filter.full = false;
-  page = *store_->List(filter);
-  EXPECT_EQ(Ids(page), ids);
-  EXPECT_EQ(page.next_after, 0);
-}
-
-TEST_F(SqliteJobStoreTest, ClaimsOldestQueuedOfTheGivenKinds) {
-  const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
-  const JobRecord t1 = Insert(NewJob("train"));
-  const JobRecord c1 = Insert(NewJob("collect"));
-  const JobRecord t2 = Insert(NewJob("train"));
-  const JobRecord p1 = Insert(NewJob("pipeline"));
-
-  const JobRecord collect = Claim({"collect"});
-  EXPECT_EQ(collect.id, c1.id);
-  const JobRecord train = Claim({"evaluate", "train"});
-  EXPECT_EQ(train.id, t1.id);  // the oldest queued one, not the finished one before it
-  EXPECT_EQ(train.state, v1::RUNNING);
-  EXPECT_GE(train.start_time_ms, t1.create_time_ms);
-  EXPECT_EQ(train.lease_epoch, t1.lease_epoch + 1);
-  EXPECT_GT(train.version, t1.version);
-  ExpectSameRecord(Stored(t1.id), train);
-  EXPECT_EQ(Claim({"train"}).id, t2.id);
-
-  // Nothing of those kinds waits any more; the pipeline is never taken for them.
-  for (const std::vector<std::string>& kinds :
-       std::vector<std::vector<std::string>>{{"train"}, {"collect", "train"}, {}}) {
-    absl::StatusOr<std::optional<JobRecord>> none = store_->ClaimNext(kinds, "test-owner");
-    ASSERT_TRUE(none.ok()) << none.status();
-    EXPECT_FALSE(none->has_value());
+  JobStore* store() override { return store_.get(); }
+  const ArtifactStore* artifacts() override { return artifacts_.get(); }
+  void Reopen() override {
+    store_.reset();
+    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store =
+        SqliteJobStore::Open((dir_ / "jobs.db").string(), artifacts_.get());
+    EXPECT_TRUE(store.ok()) << store.status();
+    if (store.ok()) store_ = *std::move(store);
   }
-  EXPECT_EQ(Stored(p1.id).state, v1::QUEUED);
-  EXPECT_EQ(Stored(done.id).state, v1::SUCCEEDED);
-  EXPECT_EQ(Claim({"pipeline"}).id, p1.id);
-}
 
-TEST_F(SqliteJobStoreTest, EveryClaimIncrementsTheLeaseEpoch) {
+ private:
+  std::filesystem::path dir_;
+  std::unique_ptr<LocalArtifactStore> artifacts_;
+  std::unique_ptr<SqliteJobStore> store_;
+};
+
+INSTANTIATE_TEST_SUITE_P(
+    Sqlite, JobStoreConformanceTest,
+    ::testing::Values(testing::JobStoreKind{
+        "Sqlite", [] { return std::unique_ptr<testing::JobStoreHarness>(new SqliteHarness); }}),
+    testing::JobStoreKindName);
+
+// A checkpoint whose bytes no longer match its digest is DATA_LOSS naming the job.
+TEST_F(SqliteJobStoreTest, ADamagedCheckpointIsDataLossNamingItsJob) {
   const std::string id = Insert(NewJob("train")).id;
-  EXPECT_EQ(Claim().lease_epoch, 1);
-  ASSERT_EQ(*store_->RequeueRunning(), 1);
-  EXPECT_EQ(Stored(id).lease_epoch, 1);  // requeueing does not: only a new claim does
-  EXPECT_EQ(Claim().lease_epoch, 2);
-}
-
-TEST_F(SqliteJobStoreTest, WritesOfAStaleRunAreAbortedAndChangeNothing) {
-  const std::string id = Insert(NewJob("train")).id;
-  const JobRecord first = Claim();
-  ASSERT_EQ(*store_->RequeueRunning(), 1);
-  const JobRecord second = Claim();  // another run of the same job
-  ASSERT_EQ(second.lease_epoch, first.lease_epoch + 1);
-
-  JobRecord stale = first;
-  stale.progress = 0.5;
-  stale.metrics.mutable_train()->set_timesteps(99);
-  stale.version = second.version + 10;
-  EXPECT_EQ(store_->SaveProgress(stale, first.lease_epoch).code(), absl::StatusCode::kAborted);
-  EXPECT_EQ(store_->Renew(id, first.lease_epoch).status().code(), absl::StatusCode::kAborted);
-  stale.state = v1::SUCCEEDED;
-  stale.result.mutable_train()->set_teacher(id);
-  stale.end_time_ms = NowMs();
-  EXPECT_EQ(store_->Finish(stale, first.lease_epoch, std::nullopt).code(), absl::StatusCode::kAborted);
-  ExpectSameRecord(Stored(id), second);
-
-  // The current run's writes go through.
-  EXPECT_TRUE(store_->Renew(id, second.lease_epoch).ok());
-  EXPECT_FALSE(*store_->Renew(id, second.lease_epoch));  // nobody asked to cancel it
-  JobRecord now = second;
-  now.progress = 0.25;
-  now.metrics.mutable_train()->set_timesteps(64);
-  now.version = second.version + 1;
-  ASSERT_TRUE(store_->SaveProgress(now, second.lease_epoch).ok());
-  ExpectSameRecord(Stored(id), now);
-  now.state = v1::FAILED;
-  now.error = "boom";
-  now.error_code = static_cast<int>(absl::StatusCode::kInternal);
-  now.end_time_ms = NowMs();
-  now.version += 1;
-  ASSERT_TRUE(store_->Finish(now, second.lease_epoch, std::nullopt).ok());
-  ExpectSameRecord(Stored(id), now);
-  // A finished run's claim is over too.
-  EXPECT_EQ(store_->Renew(id, second.lease_epoch).status().code(), absl::StatusCode::kAborted);
-  EXPECT_EQ(store_->SaveProgress(now, second.lease_epoch).code(), absl::StatusCode::kAborted);
-  EXPECT_EQ(store_->Finish(now, second.lease_epoch, std::nullopt).code(), absl::StatusCode::kAborted);
-  // And so is that of a job that is gone.
-  EXPECT_EQ(store_->Renew("j0123456789abcdef", 1).status().code(), absl::StatusCode::kAborted);
+  const JobRecord run = Claim();
+  ASSERT_TRUE(store_->SaveCheckpoint(id, run.lease_epoch, "two").ok());
+  ExecSql(DbPath(), "UPDATE checkpoints SET data = x'74776f21';");
+  absl::StatusOr<std::optional<std::string>> damaged = store_->LoadCheckpoint(id);
+  EXPECT_EQ(damaged.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(std::string(damaged.status().message()), HasSubstr(id));
 }
 
 TEST_F(SqliteJobStoreTest, CancelCancelsAQueuedJobAndLeavesOthers) {
@@ -325,95 +166,6 @@ TEST_F(SqliteJobStoreTest, CancelCancelsAQueuedJobAndLeavesOthers) {
             absl::StatusCode::kNotFound);
 }
 
-TEST_F(SqliteJobStoreTest, RequeueRunningPutsRunningJobsBackInTheQueue) {
-  const JobRecord a = Insert(NewJob("train"));
-  const JobRecord b = Insert(NewJob("train"));
-  const JobRecord c = Insert(NewJob("train"));
-  const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
-  JobRecord run_a = Claim();
-  Claim();
-  run_a.progress = 0.5;
-  run_a.metrics.mutable_train()->set_timesteps(10);
-  run_a.version += 1;
-  ASSERT_TRUE(store_->SaveProgress(run_a, run_a.lease_epoch).ok());
-
-  EXPECT_EQ(*store_->RequeueRunning(), 2);
-  for (const JobRecord& job : {a, b}) {
-    const JobRecord now = Stored(job.id);
-    EXPECT_EQ(now.state, v1::QUEUED);
-    EXPECT_EQ(now.progress, 0.0);
-    EXPECT_EQ(now.metrics.kind_case(), v1::JobMetrics::KIND_NOT_SET);
-    EXPECT_EQ(now.start_time_ms, 0);
-    EXPECT_GT(now.version, job.version);
-  }
-  ExpectSameRecord(Stored(c.id), c);
-  ExpectSameRecord(Stored(done.id), done);
-  // They run again in submission order.
-  EXPECT_EQ(Claim().id, a.id);
-  EXPECT_EQ(Claim().id, b.id);
-  EXPECT_EQ(*store_->RequeueRunning(), 2);
-  EXPECT_EQ(*store_->RequeueRunning(), 0);
-}
-
-TEST_F(SqliteJobStoreTest, InsertRefusesReferencesToMissingOrUnfinishedJobs) {
-  const JobRecord queued = Insert(NewJob("train"));
-  const JobRecord failed = Insert(NewJob("train", v1::FAILED));
-  const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
-  const size_t before = Count();
-  for (const std::string& ref : {std::string("j0123456789abcdef"), queued.id, failed.id}) {
-    absl::StatusOr<JobRecord> refused = store_->Insert(NewJob("collect"), {done.id, ref}, 0, std::nullopt);
-    EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition) << ref;
-    EXPECT_THAT(std::string(refused.status().message()), HasSubstr(ref));
-  }
-  EXPECT_EQ(Count(), before);  // nothing was stored
-  const JobRecord collect = Insert(NewJob("collect"), {done.id, done.id});
-  EXPECT_EQ(Stored(collect.id).state, v1::QUEUED);
-}
-
-TEST_F(SqliteJobStoreTest, InsertRefusesAQueuedJobBeyondTheQueueLimit) {
-  ASSERT_TRUE(store_->Insert(NewJob("train"), {}, 2, std::nullopt).ok());
-  ASSERT_TRUE(store_->Insert(NewJob("collect"), {}, 2, std::nullopt).ok());
-  absl::StatusOr<JobRecord> full = store_->Insert(NewJob("train"), {}, 2, std::nullopt);
-  EXPECT_EQ(full.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_THAT(std::string(full.status().message()), HasSubstr("2"));
-  EXPECT_EQ(Count(), 2u);
-  // Finished jobs (uploads) are not queued, and a running job no longer waits.
-  EXPECT_TRUE(store_->Insert(NewJob("upload", v1::SUCCEEDED), {}, 2, std::nullopt).ok());
-  Claim();
-  EXPECT_TRUE(store_->Insert(NewJob("train"), {}, 2, std::nullopt).ok());
-  EXPECT_EQ(store_->Insert(NewJob("train"), {}, 2, std::nullopt).status().code(),
-            absl::StatusCode::kResourceExhausted);
-}
-
-TEST_F(SqliteJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
-  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "teacher bytes");
-  const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
-  const JobRecord queued = Insert(NewJob("train"));
-  Insert(NewJob("collect"));
-  const JobRecord running = Claim({"collect"});
-
-  absl::Status s = store_->Delete(teacher.id);
-  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_THAT(std::string(s.message()), HasSubstr(dataset.id));  // names who uses it
-  for (const std::string& id : {queued.id, running.id}) {
-    EXPECT_EQ(store_->Delete(id).code(), absl::StatusCode::kFailedPrecondition) << id;
-  }
-  EXPECT_EQ(store_->Delete("j0123456789abcdef").code(), absl::StatusCode::kNotFound);
-  // No artifact went while its record stayed.
-  EXPECT_EQ(*artifacts_->ReadBytes(teacher.id), "teacher bytes");
-  EXPECT_EQ(*artifacts_->ReadBytes(dataset.id), "rows");
-
-  ASSERT_TRUE(store_->Delete(dataset.id).ok());
-  EXPECT_EQ(artifacts_->ReadBytes(dataset.id).status().code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(store_->Get(dataset.id, false).status().code(), absl::StatusCode::kNotFound);
-  // With its user gone the teacher can go too; a cancelled job is finished and can go.
-  ASSERT_TRUE(store_->Delete(teacher.id).ok());
-  EXPECT_EQ(artifacts_->ReadBytes(teacher.id).status().code(), absl::StatusCode::kNotFound);
-  ASSERT_EQ(store_->Cancel(queued.id)->state, v1::CANCELLED);
-  ASSERT_TRUE(store_->Delete(queued.id).ok());
-  EXPECT_EQ(Count(), 1u);  // the running one
-}
-
 TEST_F(SqliteJobStoreTest, AFailedArtifactRemovalLeavesTheRecordInPlace) {
   const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED), {}, "teacher");
   const JobRecord dataset = Insert(NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
@@ -433,97 +185,7 @@ TEST_F(SqliteJobStoreTest, AFailedArtifactRemovalLeavesTheRecordInPlace) {
   EXPECT_TRUE(store_->Delete(teacher.id).ok());
 }
 
-TEST_F(SqliteJobStoreTest, ReopeningTheFileKeepsEverything) {
-  const JobRecord teacher = Insert(NewJob("train", v1::SUCCEEDED, "", 5));
-  const JobRecord child = Insert(NewJob("collect", v1::QUEUED, "j00000000000000aa"), {teacher.id});
-  const JobRecord failed = Insert(NewJob("evaluate", v1::FAILED));
-  JobRecord running = Claim({"collect"});
-  running.progress = 0.75;
-  running.metrics.mutable_train()->set_timesteps(123);
-  running.version += 1;
-  ASSERT_TRUE(store_->SaveProgress(running, running.lease_epoch).ok());
-  const JobRecord queued = Insert(NewJob("train"));
-
-  store_.reset();
-  OpenStore();
-  ASSERT_NE(store_, nullptr);
-  ExpectSameRecord(Stored(teacher.id), teacher);
-  ExpectSameRecord(Stored(running.id), running);
-  ExpectSameRecord(Stored(failed.id), failed);
-  ExpectSameRecord(Stored(queued.id), queued);
-  EXPECT_EQ(child.id, running.id);
-  // The references survive, and sequences continue after the largest.
-  EXPECT_EQ(store_->Delete(teacher.id).code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_GT(Insert(NewJob("train")).sequence, queued.sequence);
-  // A new claim continues the epochs.
-  ASSERT_EQ(*store_->RequeueRunning(), 1);
-  EXPECT_EQ(Claim({"collect"}).lease_epoch, running.lease_epoch + 1);
-}
-
-TEST_F(SqliteJobStoreTest, SequencesAreNeverReusedAfterADelete) {
-  Insert(NewJob("train", v1::SUCCEEDED));
-  const JobRecord last = Insert(NewJob("train", v1::SUCCEEDED));
-  ASSERT_TRUE(store_->Delete(last.id).ok());
-  // A page token naming the deleted job still means "after it".
-  EXPECT_GT(Insert(NewJob("train")).sequence, last.sequence);
-}
-
-TEST_F(SqliteJobStoreTest, ConcurrentClaimsNeverTakeAJobTwice) {
-  std::set<std::string> queued;
-  for (int i = 0; i < 40; ++i) queued.insert(Insert(NewJob("train")).id);
-  std::mutex mu;
-  std::multiset<std::string> claimed;
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&, t] {
-      while (true) {
-        absl::StatusOr<std::optional<JobRecord>> next =
-            store_->ClaimNext({"train"}, "owner-" + std::to_string(t));
-        if (!next.ok() || !next->has_value()) return;
-        std::lock_guard<std::mutex> lock(mu);
-        claimed.insert((*next)->id);
-      }
-    });
-  }
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(claimed.size(), queued.size());
-  EXPECT_EQ(std::set<std::string>(claimed.begin(), claimed.end()), queued);
-}
-
 // Issue 15: one bad row (invalid bytes, an unknown state) stopped xrld from starting at all.
-// A checkpoint belongs to the job's current run, survives a restart (RequeueRunning) for the
-// next run to resume from, is verified on read, and goes with the job's end or deletion.
-TEST_F(SqliteJobStoreTest, CheckpointsAreFencedSurviveARestartAndGoWithTheEnd) {
-  const std::string id = Insert(NewJob("train")).id;
-  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
-  EXPECT_EQ(store_->SaveCheckpoint(id, 1, "queued").code(), absl::StatusCode::kAborted);
-  const JobRecord first = Claim();
-  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, std::string("one\0", 4)).ok());
-  EXPECT_EQ(**store_->LoadCheckpoint(id), std::string("one\0", 4));
-  ASSERT_TRUE(store_->SaveCheckpoint(id, first.lease_epoch, "two").ok());
-  store_.reset();
-  OpenStore();
-  ASSERT_EQ(*store_->RequeueRunning(), 1);
-  const JobRecord second = Claim();
-  EXPECT_EQ(**store_->LoadCheckpoint(id), "two");
-  EXPECT_EQ(store_->SaveCheckpoint(id, first.lease_epoch, "stale").code(),
-            absl::StatusCode::kAborted);
-  EXPECT_EQ(**store_->LoadCheckpoint(id), "two");
-  ExecSql(DbPath(), "UPDATE checkpoints SET data = x'74776f21';");
-  absl::StatusOr<std::optional<std::string>> damaged = store_->LoadCheckpoint(id);
-  EXPECT_EQ(damaged.status().code(), absl::StatusCode::kDataLoss);
-  EXPECT_THAT(std::string(damaged.status().message()), HasSubstr(id));
-  ASSERT_TRUE(store_->SaveCheckpoint(id, second.lease_epoch, "three").ok());
-  JobRecord done = second;
-  done.state = v1::SUCCEEDED;
-  done.result.mutable_train()->set_teacher(id);
-  done.end_time_ms = NowMs();
-  ASSERT_TRUE(store_->Finish(done, second.lease_epoch, std::nullopt).ok());
-  EXPECT_FALSE(store_->LoadCheckpoint(id)->has_value());
-  EXPECT_EQ(store_->SaveCheckpoint(id, second.lease_epoch, "late").code(),
-            absl::StatusCode::kAborted);
-}
-
 TEST_F(SqliteJobStoreTest, ADamagedRowIsQuarantinedAndTheRestIsServed) {
   const JobRecord done = Insert(NewJob("train", v1::SUCCEEDED));
   const JobRecord queued = Insert(NewJob("train"));
