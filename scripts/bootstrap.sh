@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # The sanitizer build and its fuzz targets (scripts/test.sh, tests/fuzz).
   clang-15 libfuzzer-15-dev
+  # Format and naming checks (scripts/check_style.sh).
+  clang-format clang-tidy
   libsqlite3-dev openssl libssl-dev python3
   libpq-dev postgresql-15
   # The documentation's examples pick job ids out of `xrlctl -o json` (tests/docs).
