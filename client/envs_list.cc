@@ -60,6 +60,8 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
       for (const std::string& n : *names) w.String(n);
       w.EndArray();
     }
+    w.Key("state_low").Doubles(AsSpan(e.state_low()));
+    w.Key("state_high").Doubles(AsSpan(e.state_high()));
     w.EndObject();
   }
   w.EndArray();

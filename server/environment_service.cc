@@ -26,6 +26,8 @@ void ToProto(const envs::EnvSpec& spec, xrl::v1::EnvironmentSpec* out) {
   for (const auto& n : spec.observation_names) out->add_observation_names(n);
   for (const auto& n : spec.action_names) out->add_action_names(n);
   for (const auto& n : spec.state_names) out->add_state_names(n);
+  for (double v : spec.state_low) out->add_state_low(v);
+  for (double v : spec.state_high) out->add_state_high(v);
 }
 
 // Prefixes a core error with the request field it concerns.

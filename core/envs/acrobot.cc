@@ -37,7 +37,17 @@ State Advance(const State& y, double h, const State& k) {
   return out;
 }
 
+// Gymnasium's wrap(): subtracts (adds) 2 pi while above pi (below -pi), each subtraction rounded.
+// Within kLoopTurns turns of [-pi, pi] that loop runs here as written (at most kLoopTurns + 1
+// passes, so the bits are Gymnasium's on every golden trajectory and transition). Beyond it the
+// loop's cost grows with |t| and never ends once t - 2 pi == t (about 1e16), so the angle is
+// reduced once, modularly: std::remainder is exact and lands in [-pi, pi] (kTwoPi / 2 == kPi).
+// There the result can differ from Gymnasium's loop in the low bits the loop's roundings add up.
+// Angles that large come only from a set state with angles far outside [-pi, pi] (a step from
+// velocities within the clamps moves an angle by a few tens of radians at most).
 double Wrap(double t) {
+  constexpr double kLoopTurns = 32.0;
+  if (std::abs(t) > kLoopTurns * Acrobot::kTwoPi) return std::remainder(t, Acrobot::kTwoPi);
   while (t > Acrobot::kPi) t = t - Acrobot::kTwoPi;
   while (t < -Acrobot::kPi) t = t + Acrobot::kTwoPi;
   return t;

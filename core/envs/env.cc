@@ -2,11 +2,26 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace xrl::envs {
+namespace {
+
+// Shortest text that reads back as the same double for the bounds' irrational values (4 pi),
+// plain for round ones ("1e+06" for 1e6).
+std::string FormatBound(double v) {
+  for (int digits = 6; digits < 17; ++digits) {
+    const std::string text = absl::StrFormat("%.*g", digits, v);
+    if (std::strtod(text.c_str(), nullptr) == v) return text;
+  }
+  return absl::StrFormat("%.17g", v);
+}
+
+}  // namespace
 
 void Env::Reset(std::optional<uint64_t> seed, std::span<float> obs) {
   assert(static_cast<int>(obs.size()) == obs_dim());
@@ -75,12 +90,7 @@ absl::Status Env::ValidateAction(std::span<const float> action) const {
   return absl::OkStatus();
 }
 
-namespace {
-constexpr double kMaxStateMagnitude = 1e6;
-}  // namespace
-
-absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
-                           bool already_terminated) {
+absl::Status Env::CheckState(std::span<const double> state) const {
   if (static_cast<int>(state.size()) != state_dim()) {
     return absl::InvalidArgumentError(
         absl::StrCat("state has ", state.size(), " values; ", spec_->id, " needs ", state_dim()));
@@ -90,14 +100,23 @@ absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
       return absl::InvalidArgumentError(
           absl::StrCat("state[", i, "] (", spec_->state_names[i], ") is not a finite number"));
     }
-    // Far beyond any state the dynamics reach; larger values overflow float32 observations or
-    // the next step's arithmetic (1e308 gave infinite observations and NaN states).
-    if (std::abs(state[i]) > kMaxStateMagnitude) {
-      return absl::InvalidArgumentError(absl::StrCat("state[", i, "] (", spec_->state_names[i],
-                                                     ") = ", state[i],
-                                                     " is out of range: allowed -1e6..1e6"));
+    // Outside the stated range a step may not be defined or may not finish (Acrobot's RK4 from
+    // a velocity of 1e6 gave angles of 1e14); 1e308 gave infinite observations and NaN states.
+    const double low = spec_->state_low[i];
+    const double high = spec_->state_high[i];
+    if (state[i] < low || state[i] > high) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("state[", i, "] (", spec_->state_names[i], ") = ", FormatBound(state[i]),
+                       " is out of range for ", spec_->id, ": allowed ", FormatBound(low), "..",
+                       FormatBound(high)));
     }
   }
+  return absl::OkStatus();
+}
+
+absl::Status Env::SetState(std::span<const double> state, std::span<float> obs,
+                           bool already_terminated) {
+  if (absl::Status s = CheckState(state); !s.ok()) return s;
   assert(static_cast<int>(obs.size()) == obs_dim());
   ReadState(state);
   elapsed_steps_ = 0;
@@ -122,11 +141,8 @@ absl::Status Env::Restore(const EnvSnapshot& snapshot) {
                                                    snapshot.state.size(), " state values, ",
                                                    state_dim(), " expected"));
   }
-  for (size_t i = 0; i < snapshot.state.size(); ++i) {
-    if (!std::isfinite(snapshot.state[i])) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(spec_->id, " snapshot: state[", i, "] is not finite"));
-    }
+  if (absl::Status s = CheckState(snapshot.state); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: ", s.message()));
   }
   const std::optional<random::Pcg64> rng = random::Pcg64::FromRawState(snapshot.rng);
   if (!rng.has_value()) {

@@ -71,8 +71,9 @@ class Env {
   // are accepted: Gymnasium's dynamics define them.
   absl::Status ValidateAction(std::span<const float> action) const;
 
-  // Sets the internal state (state_dim() finite values, each within -1e6..1e6: an error naming
-  // the value otherwise) as a reset would: the time-limit counter restarts at 0 and the "already
+  // Sets the internal state (state_dim() finite values, each within its spec().state_low ..
+  // state_high: an InvalidArgumentError naming the component, the value and the range otherwise,
+  // nothing changed) as a reset would: the time-limit counter restarts at 0 and the "already
   // terminated" memory is set to `already_terminated`. The generator is left alone. Writes the
   // matching observation to `obs`.
   absl::Status SetState(std::span<const double> state, std::span<float> obs,
@@ -83,7 +84,7 @@ class Env {
 
   // The environment as it is now; Restore(Save()) on an instance of the same environment makes it
   // behave exactly as this one from here on. Restore refuses (InvalidArgumentError naming the
-  // part, nothing changed) a state of the wrong length or with non-finite values, an impossible
+  // part, nothing changed) a state SetState would refuse, an impossible
   // generator state, or negative counters.
   EnvSnapshot Save() const;
   absl::Status Restore(const EnvSnapshot& snapshot);
@@ -121,6 +122,9 @@ class Env {
   virtual void ReadState(std::span<const double> state) = 0;
 
  private:
+  // OK when `state` has state_dim() finite values within the spec's ranges; otherwise an
+  // InvalidArgumentError naming the first bad component and its range.
+  absl::Status CheckState(std::span<const double> state) const;
   // The time-limit and termination bookkeeping shared by both Step forms; writes the observation.
   StepResult FinishStep(StepResult result, std::span<float> obs);
 

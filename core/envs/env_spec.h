@@ -10,6 +10,9 @@
 
 namespace xrl::envs {
 
+// The bound of state components that no dynamics bound more tightly (see EnvSpec::state_low).
+inline constexpr double kMaxStateMagnitude = 1e6;
+
 struct EnvSpec {
   // Gymnasium id, e.g. "CartPole-v1".
   std::string id;
@@ -33,6 +36,14 @@ struct EnvSpec {
   std::vector<std::string> observation_names;
   std::vector<std::string> action_names;
   std::vector<std::string> state_names;
+  // The closed interval of each internal-state component that SetState accepts, in state_names
+  // order (both state_dim() long): the states from which one step is defined and finishes in
+  // bounded time. Components Gymnasium never bounds before integrating get the numeric bound
+  // +-kMaxStateMagnitude (far beyond any reachable state; float32 observations and the next step's
+  // arithmetic stay finite); Acrobot-v1's angular velocities get Gymnasium's clamps (+-4 pi,
+  // +-9 pi), since its RK4 step integrates them before clamping.
+  std::vector<double> state_low;
+  std::vector<double> state_high;
 
   int obs_dim() const { return observation_space.dim(); }
   // Number of discrete actions; 0 for a continuous-action environment.

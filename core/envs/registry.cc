@@ -17,6 +17,13 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// Every state component within +-kMaxStateMagnitude: for dynamics that clamp (MountainCar's
+// velocity, Pendulum's speed) or bound nothing (CartPole) before a step's plain arithmetic.
+void SetNumericStateBounds(EnvSpec& spec) {
+  spec.state_low.assign(spec.state_names.size(), -kMaxStateMagnitude);
+  spec.state_high.assign(spec.state_names.size(), kMaxStateMagnitude);
+}
+
 std::vector<EnvSpec> BuildSpecs() {
   std::vector<EnvSpec> specs;
 
@@ -33,6 +40,7 @@ std::vector<EnvSpec> BuildSpecs() {
                                 "Pole Angular Velocity"};
   cartpole.action_names = {"Push cart to the left", "Push cart to the right"};
   cartpole.state_names = cartpole.observation_names;
+  SetNumericStateBounds(cartpole);
   specs.push_back(cartpole);
 
   EnvSpec mountain_car;
@@ -48,6 +56,7 @@ std::vector<EnvSpec> BuildSpecs() {
   mountain_car.action_names = {"Accelerate to the left", "Don't accelerate",
                                "Accelerate to the right"};
   mountain_car.state_names = mountain_car.observation_names;
+  SetNumericStateBounds(mountain_car);
   specs.push_back(mountain_car);
 
   EnvSpec acrobot;
@@ -67,6 +76,12 @@ std::vector<EnvSpec> BuildSpecs() {
                           "Apply +1 torque to the actuated joint"};
   acrobot.state_names = {"theta1", "theta2", "Angular velocity of theta1",
                          "Angular velocity of theta2"};
+  // Any angle (a step wraps it into [-pi, pi]); velocities within Gymnasium's clamps: RK4 integrates
+  // them before the clamp, and beyond it the integrated angles explode (1e6 gave 1e14).
+  acrobot.state_low = {-kMaxStateMagnitude, -kMaxStateMagnitude, -Acrobot::kMaxVel1,
+                       -Acrobot::kMaxVel2};
+  acrobot.state_high = {kMaxStateMagnitude, kMaxStateMagnitude, Acrobot::kMaxVel1,
+                        Acrobot::kMaxVel2};
   specs.push_back(acrobot);
   return specs;
 }
@@ -86,6 +101,7 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   pendulum.observation_names = {"Cosine of theta", "Sine of theta", "Angular velocity"};
   pendulum.action_names = {"Torque"};
   pendulum.state_names = {"theta", "Angular velocity"};
+  SetNumericStateBounds(pendulum);
   specs.push_back(pendulum);
 
   EnvSpec car;
@@ -101,6 +117,7 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   car.observation_names = {"Position", "Velocity"};
   car.action_names = {"Force"};
   car.state_names = car.observation_names;
+  SetNumericStateBounds(car);
   specs.push_back(car);
   return specs;
 }

@@ -200,6 +200,26 @@ TEST_F(EnvironmentServiceTest, BadRequestsGetPreciseStatuses) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// Issue 25 item 2: the probe's StepFromState (inside the old +-1e6) never returned; it is refused
+// naming the component and Gymnasium's clamp, and ListEnvironments states every range.
+TEST_F(EnvironmentServiceTest, StepFromStateRefusesAcrobotVelocitiesBeyondTheStatedRange) {
+  const std::vector<double> probe = {0, 0, 1e6, 1e6};
+  auto r = client_->StepFromState("Acrobot-v1", probe, 0, false);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("state[2] (Angular velocity of theta1)"), std::string::npos)
+      << r.status();
+  EXPECT_NE(r.status().message().find("12.566370614359172"), std::string::npos) << r.status();
+  auto list = client_->ListEnvironments();
+  ASSERT_TRUE(list.ok()) << list.status();
+  for (const auto& e : list->environments()) {
+    EXPECT_EQ(e.state_low_size(), e.state_names_size()) << e.id();
+    EXPECT_EQ(e.state_high_size(), e.state_names_size()) << e.id();
+  }
+  const auto& acrobot = list->environments(2);
+  ASSERT_EQ(acrobot.state_high_size(), 4);
+  EXPECT_EQ(acrobot.state_high(3), 9 * 3.141592653589793);
+}
+
 TEST_F(EnvironmentServiceTest, SessionCapAnswersResourceExhausted) {
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->NewSession("Acrobot-v1", i, {}).ok());
   auto over = client_->NewSession("Acrobot-v1", 9, {});

@@ -3,10 +3,17 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <functional>
+#include <future>
+#include <limits>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "core/envs/acrobot.h"
 #include "core/envs/pendulum.h"
 #include "core/envs/registry.h"
 #include "core/random/pcg64.h"
@@ -59,6 +66,26 @@ Trace RunRandom(Env& env, uint64_t seed, uint64_t action_seed, int steps) {
     if (r.terminated || r.truncated) env.Reset(std::nullopt, obs);
   }
   return trace;
+}
+
+// Runs `fn` on a thread of its own and waits up to `limit`: false if it has not returned by then
+// (the thread is left running, detached, so that a step that never ends fails the test instead of
+// hanging it). `fn` must own everything it touches.
+bool FinishesWithin(std::chrono::milliseconds limit, std::function<void()> fn) {
+  auto done = std::make_shared<std::promise<void>>();
+  std::future<void> finished = done->get_future();
+  std::thread([done, fn = std::move(fn)] {
+    fn();
+    done->set_value();
+  }).detach();
+  return finished.wait_for(limit) == std::future_status::ready;
+}
+
+// Every action worth trying from one state: each discrete action; for continuous environments the
+// box's corners, zero and a far out-of-box value (clipped by the dynamics).
+std::vector<std::vector<float>> ContinuousProbeActions(const Env& env) {
+  return {env.spec().action_box.low, env.spec().action_box.high,
+          std::vector<float>(env.action_dim(), 0.f), std::vector<float>(env.action_dim(), 1e30f)};
 }
 
 class EnvPropertyTest : public ::testing::TestWithParam<std::string> {
@@ -169,11 +196,85 @@ TEST_P(EnvPropertyTest, SetStateRejectsWrongLengthAndNonFinite) {
   huge.front() = 1e308;
   s = env->SetState(huge, obs);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.message().find("is out of range: allowed -1e6..1e6"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("is out of range for " + env->spec().id), std::string::npos) << s;
   huge.front() = -1e6;
   EXPECT_TRUE(env->SetState(huge, obs).ok());
   EXPECT_TRUE(env->SetState(kept, obs).ok());
   EXPECT_EQ(env->GetState(), kept);  // a rejected state changes nothing
+}
+
+// Issue 25 item 2: every component states its range; SetState accepts both ends and refuses the
+// next double beyond either, naming the component and the range.
+TEST_P(EnvPropertyTest, SetStateEnforcesEveryComponentsStatedRange) {
+  auto env = Make();
+  const EnvSpec& spec = env->spec();
+  ASSERT_EQ(static_cast<int>(spec.state_low.size()), env->state_dim());
+  ASSERT_EQ(static_cast<int>(spec.state_high.size()), env->state_dim());
+  std::vector<float> obs(env->obs_dim());
+  for (int i = 0; i < env->state_dim(); ++i) {
+    ASSERT_LT(spec.state_low[i], 0.0) << i;  // zero is inside: the other components stay there
+    ASSERT_GT(spec.state_high[i], 0.0) << i;
+    std::vector<double> state(env->state_dim(), 0.0);
+    for (double edge : {spec.state_low[i], spec.state_high[i]}) {
+      state[i] = edge;
+      EXPECT_TRUE(env->SetState(state, obs).ok()) << spec.state_names[i] << " = " << edge;
+    }
+    for (double beyond : {std::nextafter(spec.state_low[i], -1e308),
+                          std::nextafter(spec.state_high[i], 1e308)}) {
+      state[i] = beyond;
+      const absl::Status s = env->SetState(state, obs);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << spec.state_names[i];
+      EXPECT_NE(s.message().find("(" + spec.state_names[i] + ")"), std::string::npos) << s;
+      EXPECT_NE(s.message().find("allowed "), std::string::npos) << s;
+    }
+  }
+}
+
+// Issue 25 item 2: one step from any state SetState accepts finishes promptly and stays finite:
+// random states across the whole ranges and near zero, every corner of the ranges, each with
+// every action (continuous: the box's corners, zero and 1e30).
+TEST_P(EnvPropertyTest, OneStepFromAnyValidStateFinishesPromptly) {
+  auto env = Make();
+  const EnvSpec& spec = env->spec();
+  const int dim = env->state_dim();
+  std::vector<std::vector<double>> states;
+  random::Pcg64 rng(2025);
+  for (int k = 0; k < 300; ++k) {
+    std::vector<double> s(dim);
+    for (int i = 0; i < dim; ++i) {
+      const double scale = k % 3 == 0 ? 1.0 : (k % 3 == 1 ? 1e-3 : 1e-6);  // wide and near zero
+      s[i] = rng.Uniform(spec.state_low[i] * scale, spec.state_high[i] * scale);
+    }
+    states.push_back(s);
+  }
+  for (int mask = 0; mask < (1 << dim); ++mask) {
+    std::vector<double> s(dim);
+    for (int i = 0; i < dim; ++i) s[i] = (mask >> i) & 1 ? spec.state_high[i] : spec.state_low[i];
+    states.push_back(s);
+  }
+  std::shared_ptr<Env> shared = std::move(env);
+  auto steps_and_finite = std::make_shared<bool>(false);
+  const bool finished = FinishesWithin(std::chrono::seconds(20), [shared, states,
+                                                                  steps_and_finite] {
+    Env& e = *shared;
+    std::vector<float> obs(e.obs_dim());
+    bool all_finite = true;
+    for (const std::vector<double>& s : states) {
+      const int n = e.continuous_actions() ? 4 : e.num_actions();
+      for (int a = 0; a < n; ++a) {
+        if (!e.SetState(s, obs).ok()) return;  // a valid state refused: steps_and_finite stays false
+        const StepResult r = e.continuous_actions()
+                                 ? e.Step(ContinuousProbeActions(e)[a], obs)
+                                 : e.Step(a, obs);
+        all_finite = all_finite && std::isfinite(r.reward);
+        for (double v : e.GetState()) all_finite = all_finite && std::isfinite(v);
+        for (float v : obs) all_finite = all_finite && std::isfinite(v);
+      }
+    }
+    *steps_and_finite = all_finite;
+  });
+  ASSERT_TRUE(finished) << spec.id << ": a step from a valid state did not finish within 20 s";
+  EXPECT_TRUE(*steps_and_finite) << spec.id << ": a valid state was refused or a step gave non-finite values";
 }
 
 TEST_P(EnvPropertyTest, ValidateActionNamesTheRange) {
@@ -223,6 +324,49 @@ TEST(CartPoleTest, RewardIsZeroAfterTerminationUntilReset) {
   EXPECT_EQ(r.reward, 0.0);
   env->Reset(0, obs);
   EXPECT_FALSE(env->already_terminated());
+}
+
+// Issue 25 item 2: the probe's state (inside the old +-1e6) made the integrated angle about 1e14
+// and the wrap loop never ended. Gymnasium clamps the velocities to +-4 pi and +-9 pi; SetState
+// refuses anything beyond, naming the component and the range.
+TEST(AcrobotTest, SetStateRefusesVelocitiesBeyondGymnasiumsClamps) {
+  auto env = *MakeEnv("Acrobot-v1");
+  std::vector<float> obs(6);
+  absl::Status s = env->SetState(std::vector<double>{0.0, 0.0, 1e6, 1e6}, obs);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("(Angular velocity of theta1)"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("allowed -12.566370614359172..12.566370614359172"), std::string::npos)
+      << s;
+  s = env->SetState(std::vector<double>{0.0, 0.0, 0.0, -29.0}, obs);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("(Angular velocity of theta2)"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("allowed -28.274333882308138..28.274333882308138"), std::string::npos)
+      << s;
+  EXPECT_TRUE(
+      env->SetState(std::vector<double>{0.0, 0.0, Acrobot::kMaxVel1, -Acrobot::kMaxVel2}, obs).ok());
+}
+
+// Issue 25 item 2: angles are periodic, so any angle within the numeric bound is accepted and one
+// step wraps it into [-pi, pi] at once (the old loop ran 2 pi at a time: 1e5 turns here).
+TEST(AcrobotTest, StepFromHugeAnglesWrapsOnceAndFinishes) {
+  std::shared_ptr<Env> env = *MakeEnv("Acrobot-v1");
+  auto state = std::make_shared<std::vector<double>>();
+  const bool finished = FinishesWithin(std::chrono::seconds(5), [env, state] {
+    std::vector<float> obs(6);
+    for (double angle : {1e6, -1e6, 654321.5}) {
+      if (!env->SetState(std::vector<double>{angle, -angle, Acrobot::kMaxVel1, Acrobot::kMaxVel2},
+                         obs)
+               .ok()) {
+        return;
+      }
+      env->Step(2, obs);
+    }
+    *state = env->GetState();
+  });
+  ASSERT_TRUE(finished);
+  ASSERT_EQ(state->size(), 4u);
+  EXPECT_LE(std::abs((*state)[0]), Acrobot::kPi);
+  EXPECT_LE(std::abs((*state)[1]), Acrobot::kPi);
 }
 
 // numpy's % on doubles: floor modulo with the divisor's sign, and Gymnasium's angle_normalize.

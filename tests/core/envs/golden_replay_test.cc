@@ -114,9 +114,24 @@ TEST_P(GoldenEpisodeTest, TransitionsMatchExactly) {
   env->set_max_episode_steps(0);  // single steps of the unwrapped environment
   std::vector<float> obs(env->obs_dim());
   int mismatches = 0;
+  int refused = 0;
   for (const nlohmann::json& t : transitions) {
     const bool already = t.value("already_terminated", false);
-    ASSERT_TRUE(env->SetState(t["s"].get<std::vector<double>>(), obs, already).ok());
+    const std::vector<double> s = t["s"].get<std::vector<double>>();
+    // Issue 25 item 2: a few recorded states lie outside the ranges SetState accepts (Acrobot's
+    // velocities beyond Gymnasium's own clamps); those are refused, naming the component.
+    bool in_range = true;
+    for (size_t i = 0; i < s.size(); ++i) {
+      in_range = in_range && s[i] >= env->spec().state_low[i] && s[i] <= env->spec().state_high[i];
+    }
+    if (!in_range) {
+      const absl::Status refusal = env->SetState(s, obs, already);
+      EXPECT_EQ(refusal.code(), absl::StatusCode::kInvalidArgument) << t["tag"];
+      EXPECT_NE(refusal.message().find("is out of range"), std::string::npos) << refusal;
+      ++refused;
+      continue;
+    }
+    ASSERT_TRUE(env->SetState(s, obs, already).ok()) << t["tag"];
     const StepResult r = StepRecorded(*env, t["a"], obs);
     const bool ok = env->GetState() == t["s_next"].get<std::vector<double>>() &&
                     obs == AsFloats(t["obs"]) && r.reward == t["r"].get<double>() &&
@@ -127,6 +142,9 @@ TEST_P(GoldenEpisodeTest, TransitionsMatchExactly) {
     }
   }
   EXPECT_EQ(mismatches, 0);
+  // Only Acrobot bounds a component more tightly than the numeric +-1e6 (44 of its 1021 recorded
+  // transitions start beyond its velocity clamps); every other transition replays.
+  EXPECT_EQ(refused, GetParam() == "Acrobot-v1" ? 44 : 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEnvs, GoldenEpisodeTest,
