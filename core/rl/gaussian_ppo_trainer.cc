@@ -150,7 +150,9 @@ class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher>
     return SdeLogSigma(latent, log_std);
   }
 
-  void CollectRollout() {
+  // False as soon as `cancel` (may be null) is set, checked before every step (the rollout is
+  // then incomplete: the run ends).
+  bool CollectRollout(const util::CancelToken* cancel) {
     std::vector<float> clipped(static_cast<size_t>(n_) * a_);
     std::vector<double> rewards(n_);
     std::vector<unsigned char> ended(n_);
@@ -159,6 +161,7 @@ class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher>
     Eigen::MatrixXf mean, values, final_value;
     if (g_.use_sde) ResampleNoise();
     for (int t = 0; t < c_.n_steps; ++t) {
+      if (cancel != nullptr && cancel->cancelled()) return false;
       if (g_.use_sde && g_.sde_sample_freq > 0 && t % g_.sde_sample_freq == 0) ResampleNoise();
       const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
       actor_.Forward(x, &mean, &rollout_cache_);
@@ -212,9 +215,12 @@ class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher>
         }
       }
     }
+    return true;
   }
 
-  TrainProgress Update(double progress_remaining) {
+  // The epochs over the rollout; nullopt as soon as `cancel` (may be null) is set, checked before
+  // every minibatch (the networks are then part-updated: the run ends).
+  std::optional<TrainProgress> Update(double progress_remaining, const util::CancelToken* cancel) {
     const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
     Eigen::MatrixXf last;
     critic_.Forward(x, &last);
@@ -250,6 +256,7 @@ class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher>
         std::swap(order[i], order[rng_.NextUint64() % static_cast<uint64_t>(i + 1)]);
       }
       for (int startb = 0; startb < size; startb += c_.batch_size) {
+        if (cancel != nullptr && cancel->cancelled()) return std::nullopt;
         const int b = std::min(c_.batch_size, size - startb);
         xb.resize(d_, b);
         ab.resize(a_, b);

@@ -24,7 +24,7 @@ using GaussianTrainResult = PpoRunResult<GaussianPpoTeacher>;
 // VecNormalize, Adam, global gradient clipping over actor, log-std and critic, checkpoint
 // selection, schedules) is TrainPpo's. config.ppo.threads is accepted but the update runs on the
 // calling thread. Same config and seed on the same machine give a bit-identical teacher, also
-// when resumed from any of its checkpoints (as TrainPpo's).
+// when resumed from any of its checkpoints (as TrainPpo's); `cancel` is checked as TrainPpo does.
 absl::StatusOr<GaussianTrainResult> TrainGaussianPpo(
     const GaussianPpoConfig& config,
     const std::function<void(const TrainProgress&)>& on_progress = nullptr,

@@ -4,8 +4,10 @@
 // and provides, besides its networks:
 //   static constexpr std::string_view kCheckpointKind;  // "ppo", "gaussian_ppo"
 //   std::string ConfigJson() const;                      // its whole configuration
-//   void CollectRollout();                               // one rollout from current_obs_
-//   TrainProgress Update(double progress_remaining);     // the epochs over it
+//   bool CollectRollout(const util::CancelToken*);       // one rollout from current_obs_
+//   std::optional<TrainProgress> Update(double progress_remaining,
+//                                       const util::CancelToken*);  // the epochs over it
+// (both stop early, false / nullopt, once the token is set)
 //   Teacher Snapshot() const;                            // the policy as it is now
 //   absl::StatusOr<eval::EvalResult> Evaluate(const Teacher&, const util::CancelToken*) const;
 //   void SaveModel(util::ByteWriter&) const;             // networks and optimisers
@@ -75,11 +77,15 @@ class PpoRun {
       if (cancel != nullptr && cancel->cancelled()) {
         return absl::CancelledError("training cancelled");
       }
-      derived().CollectRollout();
+      // Inside an iteration the token is checked at every rollout step and every minibatch, so a
+      // cancel takes effect within one step or one minibatch whatever the iteration's size.
+      if (!derived().CollectRollout(cancel)) return absl::CancelledError("training cancelled");
       timesteps_ += per_rollout;
       const double remaining =
           std::max(0.0, 1.0 - static_cast<double>(timesteps_) / c_.total_timesteps);
-      TrainProgress p = derived().Update(remaining);
+      std::optional<TrainProgress> updated = derived().Update(remaining, cancel);
+      if (!updated.has_value()) return absl::CancelledError("training cancelled");
+      TrainProgress p = *std::move(updated);
       p.iteration = static_cast<int>(it);
       p.timesteps = timesteps_;
       p.total_timesteps = iterations * per_rollout;

@@ -109,13 +109,16 @@ class Trainer final : public PpoRun<Trainer, PpoTeacher> {
     return t;
   }
 
-  void CollectRollout() {
+  // False as soon as `cancel` (may be null) is set, checked before every step (the rollout is
+  // then incomplete: the run ends).
+  bool CollectRollout(const util::CancelToken* cancel) {
     std::vector<int> actions(n_);
     std::vector<double> rewards(n_);
     std::vector<unsigned char> ended(n_);
     std::vector<float> final_norm(d_);
     Eigen::MatrixXf logits, values, final_value;
     for (int t = 0; t < c_.n_steps; ++t) {
+      if (cancel != nullptr && cancel->cancelled()) return false;
       const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
       actor_.Forward(x, &logits);
       critic_.Forward(x, &values);
@@ -157,9 +160,12 @@ class Trainer final : public PpoRun<Trainer, PpoTeacher> {
         }
       }
     }
+    return true;
   }
 
-  TrainProgress Update(double progress_remaining) {
+  // The epochs over the rollout; nullopt as soon as `cancel` (may be null) is set, checked before
+  // every minibatch (the networks are then part-updated: the run ends).
+  std::optional<TrainProgress> Update(double progress_remaining, const util::CancelToken* cancel) {
     const Eigen::Map<const Eigen::MatrixXf> x(current_obs_.data(), d_, n_);
     Eigen::MatrixXf last;
     critic_.Forward(x, &last);
@@ -196,6 +202,7 @@ class Trainer final : public PpoRun<Trainer, PpoTeacher> {
         std::swap(order[i], order[rng_.NextUint64() % static_cast<uint64_t>(i + 1)]);
       }
       for (int startb = 0; startb < size; startb += c_.batch_size) {
+        if (cancel != nullptr && cancel->cancelled()) return std::nullopt;
         const int b = std::min(c_.batch_size, size - startb);
         xb.resize(d_, b);
         actions.resize(b);

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <future>
+#include <memory>
+#include <optional>
+#include <thread>
 
 #include "core/eval/evaluate.h"
 #include "core/util/file_io.h"
@@ -108,6 +113,56 @@ TEST(PpoTrainerTest, ProgressIsReportedAndCancelStops) {
       &cancel);
   EXPECT_EQ(result.status().code(), absl::StatusCode::kCancelled);
   EXPECT_EQ(calls, 3);
+}
+
+// Runs TrainPpo(config) on a thread of its own, sets its cancel token `after` in, and returns how
+// long the run took to end after that (nullopt if it had not ended `limit` later: the thread is
+// then left behind, detached, so that the test fails instead of hanging). `status` gets the run's.
+std::optional<std::chrono::milliseconds> CancelLatency(const PpoConfig& config,
+                                                       std::chrono::milliseconds after,
+                                                       std::chrono::milliseconds limit,
+                                                       absl::StatusCode* status) {
+  auto cancel = std::make_shared<util::CancelToken>();
+  auto done = std::make_shared<std::promise<absl::StatusCode>>();
+  std::future<absl::StatusCode> ended = done->get_future();
+  std::thread([config, cancel, done] {
+    done->set_value(TrainPpo(config, nullptr, cancel.get()).status().code());
+  }).detach();
+  std::this_thread::sleep_for(after);
+  const auto t0 = std::chrono::steady_clock::now();
+  cancel->Cancel();
+  if (ended.wait_for(limit) != std::future_status::ready) return std::nullopt;
+  *status = ended.get();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
+                                                               t0);
+}
+
+// Issue 25 item 4: cancel was checked only between iterations (45 s with hidden [1024]*3). One
+// huge rollout, then one huge update: each is stopped within a step or a minibatch.
+TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
+  PpoConfig rollout_heavy = SmallCartPole(0);
+  rollout_heavy.num_envs = 64;
+  rollout_heavy.n_steps = 100000;  // 6.4M steps before the first update
+  rollout_heavy.total_timesteps = rollout_heavy.num_envs * rollout_heavy.n_steps;
+  absl::StatusCode code = absl::StatusCode::kOk;
+  std::optional<std::chrono::milliseconds> latency = CancelLatency(
+      rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
+  ASSERT_TRUE(latency.has_value()) << "a cancel during the rollout was not seen within 20 s";
+  EXPECT_EQ(code, absl::StatusCode::kCancelled);
+  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
+
+  PpoConfig update_heavy = SmallCartPole(0);
+  update_heavy.num_envs = 1;
+  update_heavy.n_steps = 512;
+  update_heavy.batch_size = 1;
+  update_heavy.n_epochs = 1000;  // 512,000 minibatches in the first update
+  update_heavy.hidden = {256, 256};
+  update_heavy.total_timesteps = 512;
+  latency = CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20),
+                          &code);
+  ASSERT_TRUE(latency.has_value()) << "a cancel during the update was not seen within 20 s";
+  EXPECT_EQ(code, absl::StatusCode::kCancelled);
+  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
 }
 
 TEST(PpoTrainerTest, CheckpointSelectionReturnsTheBestEvaluatedSnapshot) {
