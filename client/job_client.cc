@@ -79,21 +79,28 @@ absl::Status JobClient::Delete(const std::string& id) {
 
 absl::StatusOr<v1::Job> JobClient::Watch(const std::string& id,
                                          const std::function<void(const v1::Job&)>& on_update) {
-  grpc::ClientContext context;
-  if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
-  v1::WatchJobRequest request;
-  request.set_id(id);
-  std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&context, request);
-  v1::Job job, last;
+  v1::Job last;
   bool any = false;
-  while (reader->Read(&job)) {
-    on_update(job);
-    last = job;
-    any = true;
+  // The server ends a stream after --max-watch-seconds (OK, the job not done); the watch then
+  // resumes, skipping versions it has seen, so the caller sees one stream until the job is done.
+  while (true) {
+    grpc::ClientContext context;
+    if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
+    v1::WatchJobRequest request;
+    request.set_id(id);
+    std::unique_ptr<grpc::ClientReader<v1::Job>> reader = stub_->WatchJob(&context, request);
+    v1::Job job;
+    while (reader->Read(&job)) {
+      // A resumed stream starts with the job as it is: already seen unless it has changed.
+      if (any && job.version() <= last.version()) continue;
+      on_update(job);
+      last = job;
+      any = true;
+    }
+    if (absl::Status s = FromGrpcStatus(reader->Finish(), address_); !s.ok()) return s;
+    if (any && last.done()) return last;
+    if (!any) return absl::UnavailableError("the watch ended without an update");
   }
-  if (absl::Status s = FromGrpcStatus(reader->Finish(), address_); !s.ok()) return s;
-  if (!any) return absl::UnavailableError("the watch ended without an update");
-  return last;
 }
 
 }  // namespace xrl::client

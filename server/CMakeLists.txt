@@ -9,7 +9,9 @@ add_library(xrl_server_lib STATIC
   artifact_service.cc
   artifact_store.cc
   auth.cc
+  csv_row_counter.cc
   data_dir_check.cc
+  data_dir_lock.cc
   environment_service.cc
   job.cc
   job_kind.cc
@@ -34,6 +36,7 @@ add_library(xrl_server_lib STATIC
   session_manager.cc
   sha256.cc
   status_mapping.cc
+  watch_limits.cc
 )
 target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_server_lib

@@ -29,6 +29,54 @@ int64_t EpisodeBudget(int64_t episodes, const std::string& env_id) {
   return episodes * EpisodeSteps(env_id);
 }
 
+// Parameters of an MLP from `in` inputs through `hidden` to `out` outputs (weights and biases).
+int64_t MlpParams(int64_t in, const google::protobuf::RepeatedField<int32_t>& hidden,
+                  int64_t out) {
+  int64_t params = 0;
+  for (const int32_t width : hidden) {
+    params += in * width + width;
+    in = width;
+  }
+  return params + in * out + out;
+}
+
+}  // namespace
+
+TrainCost EstimateTrainCost(const v1::TrainSpec& t) {
+  const v1::PpoOverrides& c = t.config();
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(t.env_id());
+  const int64_t obs_dim = env.ok() ? (*env)->obs_dim() : 1;
+  const bool continuous = env.ok() && (*env)->continuous_actions();
+  const int64_t action_dim = !env.ok() ? 1 : (continuous ? (*env)->action_dim() : 1);
+  const int64_t actor_out = !env.ok() ? 1 : (continuous ? action_dim : (*env)->num_actions());
+  const int64_t params =
+      MlpParams(obs_dim, c.hidden(), actor_out) + MlpParams(obs_dim, c.hidden(), 1) + action_dim;
+  int64_t widths = 0;  // activations of one sample through one network
+  for (const int32_t width : c.hidden()) widths += width;
+  widths += actor_out + 1;
+  const int64_t rows = int64_t{c.num_envs()} * c.n_steps();
+  TrainCost cost;
+  // Per rollout row: the float32 observation and action, the log-probability (4), value, reward
+  // and bootstrap value (8 each), two flags, GAE's advantage and return (8 each), the shuffle
+  // index (4), rounded up to 64 bytes beside the observation and action.
+  cost.memory_bytes = rows * (4 * obs_dim + 4 * action_dim + 64);
+  // A minibatch through both networks: inputs, pre-activations, activations and their gradients.
+  cost.memory_bytes += int64_t{c.batch_size()} * (obs_dim + 4 * widths) * 4 * 2;
+  // A rollout step's forward pass over num_envs observations, both networks.
+  cost.memory_bytes += int64_t{c.num_envs()} * widths * 4 * 2 * 2;
+  // Weights, gradients, two Adam moments, the best snapshot and a checkpoint's copy: float32.
+  cost.memory_bytes += params * 4 * 6;
+  // Each collected step runs both networks forward (2 operations per parameter); each epoch runs
+  // every row forward and backward (6). Training runs whole rollouts.
+  const int64_t steps = rows > 0 ? (t.timesteps() + rows - 1) / rows * rows : 0;
+  const double flops = static_cast<double>(steps) * static_cast<double>(params) *
+                       (2.0 + 6.0 * static_cast<double>(c.n_epochs()));
+  cost.flops = flops >= 9e18 ? int64_t{9'000'000'000'000'000'000} : static_cast<int64_t>(flops);
+  return cost;
+}
+
+namespace {
+
 absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
   const v1::PpoOverrides& c = t.config();
   const int64_t rollout = int64_t{c.num_envs()} * c.n_steps();
@@ -43,13 +91,16 @@ absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
       !s.ok()) {
     return s;
   }
-  // Per rollout step: the observation (float32), and about a dozen doubles of PPO bookkeeping
-  // (action, log-probability, value, reward, advantage, return, done, per action probabilities).
-  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(t.env_id());
-  const int64_t obs_dim = env.ok() ? static_cast<int64_t>((*env)->observation_names.size()) : 1;
-  const int64_t bytes = rollout * (obs_dim * 4 + 12 * 8);
-  return Within("train.config.num_envs x train.config.n_steps", bytes, "bytes of rollout buffer",
-                limits.max_rollout_bytes, "--max-rollout-bytes");
+  const TrainCost cost = EstimateTrainCost(t);
+  if (absl::Status s = Within("train.config (num_envs x n_steps, batch_size, hidden)",
+                              cost.memory_bytes, "bytes of training memory (rollout, minibatch, "
+                              "networks)",
+                              limits.max_rollout_bytes, "--max-rollout-bytes");
+      !s.ok()) {
+    return s;
+  }
+  return Within("train (timesteps x n_epochs x the networks' size)", cost.flops,
+                "floating-point operations", limits.max_train_flops, "--max-train-flops");
 }
 
 absl::Status AdmitDagger(const std::string& field, const v1::DaggerOptions& d,
@@ -72,6 +123,7 @@ absl::Status AdmissionLimits::Validate() const {
   if (max_job_steps < 1) return absl::InvalidArgumentError("--max-job-steps must be >= 1");
   if (max_dataset_rows < 1) return absl::InvalidArgumentError("--max-dataset-rows must be >= 1");
   if (max_rollout_bytes < 1) return absl::InvalidArgumentError("--max-rollout-bytes must be >= 1");
+  if (max_train_flops < 1) return absl::InvalidArgumentError("--max-train-flops must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("--max-upload-bytes must be >= 1");
   if (max_artifact_bytes < 1) {
     return absl::InvalidArgumentError("--max-artifact-bytes must be >= 1");
@@ -85,6 +137,14 @@ absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
   return absl::ResourceExhaustedError(
       absl::StrCat(field, ": the upload passed this server's limit of ", limits.max_upload_bytes,
                    " bytes (xrld --max-upload-bytes); refused at ", received, " bytes"));
+}
+
+absl::Status AdmitUploadRows(const std::string& field, int64_t rows,
+                             const AdmissionLimits& limits) {
+  if (rows <= limits.max_dataset_rows) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrCat(field, ": the upload passed this server's limit of ", limits.max_dataset_rows,
+                   " dataset rows (xrld --max-dataset-rows); refused at row ", rows));
 }
 
 absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits) {

@@ -18,10 +18,16 @@ struct AdmissionLimits {
   // Environment steps one job may take: training timesteps, collection steps, DAgger rollouts,
   // evaluation episodes times the environment's time limit (--max-job-steps).
   int64_t max_job_steps = 100'000'000;
-  // Rows of a dataset a job makes or aggregates (--max-dataset-rows).
+  // Rows of a dataset a job makes or aggregates, or an upload holds (--max-dataset-rows).
   int64_t max_dataset_rows = 2'000'000;
-  // Estimated memory of one PPO rollout buffer, bytes (--max-rollout-bytes).
+  // Estimated memory of one training job (EstimateTrainCost: its rollout, a minibatch's
+  // activations and the networks with their optimiser state), bytes (--max-rollout-bytes).
   int64_t max_rollout_bytes = int64_t{2} << 30;
+  // Estimated floating-point operations of one training job (EstimateTrainCost), the bound on
+  // its compute (--max-train-flops): 1e15, a day or so on a laptop core, 1,000 times the paper's
+  // largest preset (Acrobot-v1, about 6e11) and 2.5e14 for hidden [1024, 1024, 1024] over 1M
+  // steps of 10 epochs.
+  int64_t max_train_flops = 1'000'000'000'000'000;
   // Bytes of one upload (a dataset CSV, a teacher model) as received (--max-upload-bytes): 64 MiB,
   // about a million rows of CSV; a parsed dataset takes a few times its CSV in memory.
   int64_t max_upload_bytes = int64_t{64} << 20;
@@ -33,6 +39,13 @@ struct AdmissionLimits {
   absl::Status Validate() const;
 };
 
+// What a training job costs by estimate, from its validated spec.
+struct TrainCost {
+  int64_t memory_bytes = 0;  // rollout buffers + GAE + a minibatch's activations + networks
+  int64_t flops = 0;         // rollouts' forward passes + every epoch's forward and backward
+};
+TrainCost EstimateTrainCost(const v1::TrainSpec& spec);
+
 // OK, or RESOURCE_EXHAUSTED as above. `spec` has every default filled in (JobKind::validate's
 // output). A train job asking for fewer timesteps than one rollout is INVALID_ARGUMENT (it would
 // train a whole rollout anyway).
@@ -43,6 +56,11 @@ absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits);
 // kept.
 absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
                               const AdmissionLimits& limits);
+// OK while an upload's `rows` data rows so far are within max_dataset_rows; RESOURCE_EXHAUSTED
+// naming `field`, the limit and --max-dataset-rows otherwise. Called as chunks arrive (with
+// CsvRowCounter's count), and once more with the parsed dataset's size.
+absl::Status AdmitUploadRows(const std::string& field, int64_t rows,
+                             const AdmissionLimits& limits);
 // OK when an artifact of `bytes` fits max_artifact_bytes; RESOURCE_EXHAUSTED naming the size, the
 // limit and --max-artifact-bytes otherwise (the job then fails and nothing is stored).
 absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits);

@@ -18,6 +18,7 @@
 #include "core/rl/ppo_teacher.h"
 #include "core/students/decision_tree.h"
 #include "core/students/policy_file.h"
+#include "server/csv_row_counter.h"
 #include "server/jobs/common.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
@@ -47,6 +48,9 @@ grpc::Status ArtifactServiceImpl::UploadContinuous(const std::string& env_id,
                                                    const std::string& csv, xrl::v1::Job* response) {
   absl::StatusOr<data::ContinuousDataset> d = data::ParseContinuousCsv(csv, env_id);
   if (!d.ok()) return ToGrpcStatus(d.status());
+  if (absl::Status s = AdmitUploadRows("data", d->size(), limits_); !s.ok()) {
+    return ToGrpcStatus(s);
+  }
   xrl::v1::JobSpec spec;
   spec.mutable_upload()->set_env_id(env_id);
   spec.mutable_upload()->set_bytes(static_cast<int64_t>(csv.size()));
@@ -72,6 +76,7 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
   xrl::v1::UploadDatasetChunk chunk;
   std::string env_id;
   std::string csv;
+  CsvRowCounter rows;
   bool first = true;
   while (reader->Read(&chunk)) {
     if (first) {
@@ -84,12 +89,21 @@ grpc::Status ArtifactServiceImpl::UploadDataset(
     if (absl::Status s = AdmitUploadBytes("data", received, limits_); !s.ok()) {
       return ToGrpcStatus(s);
     }
+    // Rows are counted as they arrive: an upload past --max-dataset-rows stops here, before the
+    // rest is buffered or parsed.
+    rows.Add(chunk.data());
+    if (absl::Status s = AdmitUploadRows("data", rows.rows(), limits_); !s.ok()) {
+      return ToGrpcStatus(s);
+    }
     csv += chunk.data();
   }
   if (first) return ToGrpcStatus(absl::InvalidArgumentError("env_id: required"));
   if (jobs::IsContinuousEnv(env_id)) return UploadContinuous(env_id, csv, response);
   absl::StatusOr<data::Dataset> d = data::ParseCsv(csv, env_id);
   if (!d.ok()) return ToGrpcStatus(d.status());
+  if (absl::Status s = AdmitUploadRows("data", d->size(), limits_); !s.ok()) {
+    return ToGrpcStatus(s);
+  }
   xrl::v1::JobSpec spec;
   spec.mutable_upload()->set_env_id(env_id);
   spec.mutable_upload()->set_bytes(static_cast<int64_t>(csv.size()));

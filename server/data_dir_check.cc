@@ -4,6 +4,8 @@
 #include <map>
 #include <set>
 
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/job.h"
@@ -100,6 +102,34 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
     } else if (absl::Status s = artifacts.Verify(id); !s.ok()) {
       report.problems.push_back(
           absl::StrCat("job ", id, " (", kind, ", SUCCEEDED): ", s.message()));
+    }
+  }
+
+  // scratch/: every run-<pid> directory and what is in it, at the same modes (report pages and
+  // downloads pass through it); what is not a run-<pid> directory is a stranger.
+  const fs::path scratch = root / "scratch";
+  if (fs::is_directory(scratch, ec)) {
+    std::set<fs::path> entries;
+    for (const fs::directory_entry& entry : fs::directory_iterator(scratch, ec)) {
+      entries.insert(entry.path());
+    }
+    for (const fs::path& run : entries) {
+      const std::string name = run.filename().string();
+      int64_t pid = 0;
+      if (!absl::StartsWith(name, "run-") || !absl::SimpleAtoi(name.substr(4), &pid) ||
+          !fs::is_directory(fs::symlink_status(run, ec))) {
+        report.problems.push_back(absl::StrCat(
+            run.string(), ": not a run-<pid> scratch directory (removed at the next start)"));
+        continue;
+      }
+      CheckMode(run, &report);
+      for (auto it = fs::recursive_directory_iterator(run, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        CheckMode(it->path(), &report);
+      }
+    }
+    if (ec) {
+      report.problems.push_back(absl::StrCat(scratch.string(), ": cannot be listed: ", ec.message()));
     }
   }
 

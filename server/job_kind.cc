@@ -1,5 +1,10 @@
 #include "server/job_kind.h"
 
+#include <algorithm>
+#include <vector>
+
+#include "absl/strings/str_join.h"
+
 namespace xrl::server {
 
 std::string KindName(const v1::JobSpec& spec) {
@@ -22,6 +27,36 @@ std::string KindName(const v1::JobSpec& spec) {
       break;
   }
   return "";
+}
+
+namespace {
+
+// KindName of every spec case, in JobSpec's order.
+const std::vector<std::string>& AllKindNames() {
+  static const std::vector<std::string>* const names = [] {
+    auto* out = new std::vector<std::string>;
+    const google::protobuf::OneofDescriptor* kinds =
+        v1::JobSpec::descriptor()->FindOneofByName("kind");
+    for (int i = 0; i < kinds->field_count(); ++i) {
+      v1::JobSpec spec;
+      spec.GetReflection()->MutableMessage(&spec, kinds->field(i));
+      if (std::string name = KindName(spec); !name.empty()) out->push_back(std::move(name));
+    }
+    return out;
+  }();
+  return *names;
+}
+
+}  // namespace
+
+bool IsKindName(const std::string& name) {
+  const std::vector<std::string>& names = AllKindNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+const std::string& KindNameList() {
+  static const std::string* const list = new std::string(absl::StrJoin(AllKindNames(), ", "));
+  return *list;
 }
 
 }  // namespace xrl::server

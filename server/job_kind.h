@@ -91,6 +91,11 @@ class JobKindRegistry {
 // "train", "collect", ... for the spec's case; empty when none is set.
 std::string KindName(const v1::JobSpec& spec);
 
+// True when `name` is KindName of some spec case (what a ListJobs kind filter may name).
+bool IsKindName(const std::string& name);
+// Every KindName, comma-separated in JobSpec's order, for error messages.
+const std::string& KindNameList();
+
 }  // namespace xrl::server
 
 #endif  // XRL_SERVER_JOB_KIND_H_

@@ -295,7 +295,23 @@ absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
     // Jobs interrupted by a shutdown run again at the next start; nothing to cancel now.
     return absl::UnavailableError("xrld is shutting down");
   }
-  if (auto it = live_.find(id); it != live_.end() && !it->second.finishing) {
+  if (auto it = live_.find(id); it != live_.end() && it->second.finishing) {
+    // Asked again: the first request decided the end (CANCELLED, unless the run failed first).
+    if (it->second.cancel_requested) return it->second.job;
+    // Its end (state, result, artifact) is being committed: the answer is "too late", not an OK
+    // that the job's end would then contradict.
+    return absl::FailedPreconditionError(
+        absl::StrCat("job ", id, " is already storing its end; too late to cancel it"));
+  }
+  if (auto it = live_.find(id); it != live_.end()) {
+    // The request is stored before the run is told, so that it outlives this process: a crash
+    // before the run ends leaves the job marked, and the restart (or, with a shared store, the
+    // reaper) ends it CANCELLED instead of running it again.
+    if (absl::StatusOr<JobRecord> marked = store_->Cancel(id); !marked.ok()) {
+      spdlog::warn("job {}: the cancel request could not be stored ({}); the run is stopped, but "
+                   "a crash before it ends would run the job again",
+                   id, marked.status().ToString());
+    }
     it->second.cancel_requested = true;
     it->second.token->Cancel();
     return it->second.job;
@@ -412,7 +428,7 @@ void JobManager::WorkerLoop(int pool) {
       const int64_t seen = submissions_[pool];
       // Claimed under mu_ so that Cancel never misses a job between its claim and its run.
       absl::StatusOr<std::optional<JobRecord>> next = store_->ClaimNext(pool_kinds_[pool], owner_);
-      if (!next.ok()) spdlog::error("claiming a job: {}", next.status().ToString());
+      NoteClaimLocked(next.status());
       if (next.ok() && next->has_value()) {
         claimed = std::move(**next);
         live_[claimed->id] = {*claimed, token, std::chrono::steady_clock::now()};
@@ -425,6 +441,34 @@ void JobManager::WorkerLoop(int pool) {
     }
     RunClaimed(token, *std::move(claimed));
   }
+}
+
+void JobManager::NoteClaimLocked(const absl::Status& status) {
+  // While the store is down every worker fails every poll: one line per kClaimLogInterval, with
+  // the count of the failures in between, and one when claims work again.
+  constexpr auto kClaimLogInterval = std::chrono::seconds(30);
+  if (status.ok()) {
+    if (claim_failures_ > 0) {
+      spdlog::info("claiming jobs works again after {} failed claim(s)", claim_failures_);
+    }
+    claim_failures_ = 0;
+    claim_failures_unlogged_ = 0;
+    return;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  ++claim_failures_;
+  if (claim_failures_ > 1 && now - last_claim_log_ < kClaimLogInterval) {
+    ++claim_failures_unlogged_;
+    return;
+  }
+  if (claim_failures_unlogged_ > 0) {
+    spdlog::error("claiming a job: {} ({} more failed claim(s) since the last report)",
+                  status.ToString(), claim_failures_unlogged_);
+  } else {
+    spdlog::error("claiming a job: {}", status.ToString());
+  }
+  last_claim_log_ = now;
+  claim_failures_unlogged_ = 0;
 }
 
 void JobManager::AttachCheckpoints(const std::string& id, int64_t epoch, JobContext* context) {
@@ -470,6 +514,7 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
     }
   }
   JobRecord final;
+  bool cancel_requested = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_ && token->cancelled() && !result.ok() && !live_.at(id).cancel_requested) {
@@ -494,6 +539,17 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
       return;
     }
     final = live_.at(id).job;
+    cancel_requested = live_.at(id).cancel_requested;
+    // Invariant: from here until the live record goes, readers read the store, which has the run
+    // RUNNING until Finish commits and finished afterwards: no reader sees the end before it is
+    // durable, nor RUNNING again after it has seen the end. A cancel from here on is too late;
+    // one before it is honoured (below).
+    live_.at(id).finishing = true;
+  }
+  if (result.ok() && cancel_requested) {
+    // Cancel answered OK while the run was still working (a collect serialising its dataset, a
+    // run that checks its token only now and then): an acknowledged cancel is honoured.
+    result = absl::CancelledError("");
   }
   if (result.ok()) {
     if (absl::Status s = AdmitArtifactBytes(ArtifactBytes(*result), options_.admission); !s.ok()) {
@@ -518,13 +574,6 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
     final.error_code = static_cast<int>(result.status().code());
   }
   spdlog::info("job {} {}", id, JobStateName(final.state));
-  // Invariant: from here until the live record goes, readers read the store, which has the run
-  // RUNNING until Finish commits and finished afterwards: no reader sees the end before it is
-  // durable, nor RUNNING again after it has seen the end.
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    live_.at(id).finishing = true;
-  }
   if (absl::Status s = store_->Finish(final, epoch, artifact); !s.ok()) {
     if (s.code() == absl::StatusCode::kAborted) {
       // Fencing: the job was claimed again (this server paused or lost the database past its

@@ -96,8 +96,10 @@ class JobManager {
   absl::StatusOr<JobPage> List(const JobFilter& filter) const;
   // A queued job is cancelled at once; a running one is asked to stop (its run sees the token
   // within its polling interval; one running on another server sharing the store hears of it by
-  // a store event, or at its next renewal). A finished job is returned unchanged. UNAVAILABLE
-  // during shutdown.
+  // a store event, or at its next renewal). The request is stored with the job first, so it
+  // survives a crash (the restart ends the job CANCELLED), and a run that ends successfully after
+  // it was acknowledged still ends CANCELLED. FAILED_PRECONDITION ("too late") once the run's end
+  // is being stored. A finished job is returned unchanged. UNAVAILABLE during shutdown.
   absl::StatusOr<JobRecord> Cancel(const std::string& id);
   // Removes a finished job that no other job refers to, and its artifact (see JobStore::Delete).
   absl::Status Delete(const std::string& id);
@@ -139,6 +141,8 @@ class JobManager {
   void Report(const std::string& id, double progress, const v1::JobMetrics& metrics);
   // Gives a run of job `id` its checkpoint and the hooks to save more (checkpoints on).
   void AttachCheckpoints(const std::string& id, int64_t epoch, JobContext* context);
+  // Logs a failed claim (rate-limited) or the recovery after failed ones. Requires mu_.
+  void NoteClaimLocked(const absl::Status& status);
   // Wakes watchers and idle workers of `pool` (-1: none). Requires mu_.
   void NotifyLocked(int pool);
   // A change made by another server (a store event).
@@ -160,6 +164,11 @@ class JobManager {
   int64_t submissions_[2] = {0, 0};   // guarded by mu_; wakes idle workers
   int64_t changes_ = 0;               // guarded by mu_
   bool stopping_ = false;             // guarded by mu_
+  // Failed claims in a row, those not logged since the last report, and when that was; all
+  // guarded by mu_.
+  int64_t claim_failures_ = 0;
+  int64_t claim_failures_unlogged_ = 0;
+  std::chrono::steady_clock::time_point last_claim_log_;
   std::condition_variable keeper_cv_;
   std::vector<std::thread> workers_;
   std::thread keeper_;

@@ -2,6 +2,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "server/job_kind.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
 
@@ -20,6 +21,10 @@ grpc::Status JobServiceImpl::SubmitJob(grpc::ServerContext* context,
 grpc::Status JobServiceImpl::GetJob(grpc::ServerContext* context,
                                     const xrl::v1::GetJobRequest* request, xrl::v1::Job* response) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
+  if (!xrl::v1::JobView_IsValid(request->view())) {
+    return ToGrpcStatus(absl::InvalidArgumentError(
+        "view: not a JobView value (JOB_VIEW_UNSPECIFIED, JOB_VIEW_BASIC or JOB_VIEW_FULL)"));
+  }
   const bool full = request->view() != xrl::v1::JOB_VIEW_BASIC;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id(), full);
   if (!job.ok()) return ToGrpcStatus(job.status());
@@ -37,14 +42,31 @@ grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext* context,
     return ToGrpcStatus(absl::InvalidArgumentError(
         absl::StrCat("page_size = ", filter.limit, " is out of range: allowed 1..1000")));
   }
+  // A token is what a response wrote: a positive decimal without sign, blanks or leading zeros
+  // (so "+1", " 1" and "00001", which SimpleAtoi takes, are not tokens).
   if (!request->page_token().empty() &&
       (!absl::SimpleAtoi(request->page_token(), &filter.after_sequence) ||
-       filter.after_sequence < 1)) {
+       filter.after_sequence < 1 ||
+       std::to_string(filter.after_sequence) != request->page_token())) {
     return ToGrpcStatus(
         absl::InvalidArgumentError("page_token: not a next_page_token from ListJobs"));
   }
   if (!xrl::v1::JobState_IsValid(request->state())) {
     return ToGrpcStatus(absl::InvalidArgumentError("state: not a JobState value"));
+  }
+  // The filters name things that exist in one form only (as the HTTP API refuses them too): a
+  // kind that is no kind or a parent that is no job id would only ever match nothing.
+  if (!request->kind().empty() && !IsKindName(request->kind())) {
+    return ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("kind: must be one of ", KindNameList(), " (or empty for any)")));
+  }
+  if (!request->parent().empty() && !ValidateJobId(request->parent()).ok()) {
+    return ToGrpcStatus(
+        absl::InvalidArgumentError("parent: not a job id (\"j\" and 16 lowercase hex digits)"));
+  }
+  if (!xrl::v1::JobView_IsValid(request->view())) {
+    return ToGrpcStatus(absl::InvalidArgumentError(
+        "view: not a JobView value (JOB_VIEW_UNSPECIFIED, JOB_VIEW_BASIC or JOB_VIEW_FULL)"));
   }
   filter.kind = request->kind();
   filter.state = request->state();
@@ -64,8 +86,19 @@ grpc::Status JobServiceImpl::WatchJob(grpc::ServerContext* context,
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
   absl::StatusOr<JobRecord> job = jobs_->Get(request->id());
   if (!job.ok()) return ToGrpcStatus(job.status());
+  const std::string client = WatchAdmission::ClientAddress(context->peer());
+  if (absl::Status s = watches_.Acquire(client); !s.ok()) return ToGrpcStatus(s);
+  struct Release {
+    WatchAdmission* watches;
+    const std::string& client;
+    ~Release() { watches->Release(client); }
+  } release{&watches_, client};
+  // Invariant: a stream holds a thread of the server's bounded pool; it gives it back after
+  // max_lifetime at the latest (the stream then ends OK with the job not done, and the client
+  // watches again, skipping what it has seen: JobClient::Watch).
+  const auto end = std::chrono::steady_clock::now() + watches_.limits().max_lifetime;
   int64_t sent = -1;
-  while (!context->IsCancelled()) {
+  while (!context->IsCancelled() && std::chrono::steady_clock::now() < end) {
     if (job->version != sent) {
       xrl::v1::Job message;
       ToProto(*job, /*full=*/true, &message);

@@ -5,6 +5,7 @@
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/job_manager.h"
+#include "server/watch_limits.h"
 #include "xrl/v1/jobs.grpc.pb.h"
 
 namespace xrl::server {
@@ -14,9 +15,11 @@ class JobServiceImpl final : public xrl::v1::JobService::Service {
   // A ListJobs page holds at most this many bytes of stored jobs (at least one job).
   static constexpr size_t kMaxPageBytes = 4u << 20;
 
-  // All three must outlive the service.
-  JobServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth)
-      : jobs_(jobs), artifacts_(artifacts), auth_(auth) {}
+  // All three must outlive the service. `watch` bounds WatchJob streams (resolved:
+  // WatchLimits::Resolve); the default suits a server of 256 RPC threads.
+  JobServiceImpl(JobManager* jobs, const ArtifactStore* artifacts, const TokenAuth* auth,
+                 const WatchLimits& watch = *WatchLimits().Resolve(256))
+      : jobs_(jobs), artifacts_(artifacts), auth_(auth), watches_(watch) {}
 
   grpc::Status SubmitJob(grpc::ServerContext* context, const xrl::v1::SubmitJobRequest* request,
                          xrl::v1::Job* response) override;
@@ -35,6 +38,7 @@ class JobServiceImpl final : public xrl::v1::JobService::Service {
   JobManager* jobs_;
   const ArtifactStore* artifacts_;
   const TokenAuth* auth_;
+  WatchAdmission watches_;
 };
 
 }  // namespace xrl::server

@@ -95,20 +95,26 @@ class JobStore {
                                       const std::string& bytes) = 0;
   virtual absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) = 0;
 
-  // A QUEUED job becomes CANCELLED (end time now, version + 1). A RUNNING one in a shared store is
-  // marked for cancellation (its run learns it from Renew or a kCancelled event); in a store
-  // owned by one server the caller stops the run itself. A finished one is left as it is.
-  // Returns the job as it is afterwards; NOT_FOUND if there is no such job.
+  // A QUEUED job becomes CANCELLED (end time now, version + 1). A RUNNING one is marked for
+  // cancellation, durably (its run learns it from Renew or, in a shared store, a kCancelled
+  // event; in a store owned by one server the caller also stops the run itself): if its server
+  // dies before the run ends, the job ends CANCELLED (RequeueRunning, ReapExpired, Release)
+  // instead of running again. A finished one is left as it is. Returns the job as it is
+  // afterwards; NOT_FOUND if there is no such job.
   virtual absl::StatusOr<JobRecord> Cancel(const std::string& id) = 0;
-  // For a store owned by one server: every RUNNING job back to QUEUED (progress and metrics
-  // cleared), as at a restart after a stop or crash. Returns how many.
+  // For a store owned by one server, as at a restart after a stop or crash: every RUNNING job
+  // marked for cancellation becomes CANCELLED (end time now, its checkpoint dropped), every other
+  // RUNNING job goes back to QUEUED (progress and metrics cleared). Returns how many were
+  // re-queued.
   virtual absl::StatusOr<int> RequeueRunning() = 0;
   // For a shared store: RUNNING jobs whose lease expired (their server died, paused or lost the
   // database) go back to QUEUED after a back-off, or to FAILED once they have been claimed
-  // `max_attempts` times. Returns how many changed. A store owned by one server has no leases.
+  // `max_attempts` times, or to CANCELLED when marked for cancellation. Returns how many
+  // changed. A store owned by one server has no leases.
   virtual absl::StatusOr<int> ReapExpired(int /*max_attempts*/) { return 0; }
   // For a shared store: run `epoch`, interrupted by its server's orderly shutdown, goes back to
-  // QUEUED at once, and the claim does not count as an attempt. ABORTED as for Renew.
+  // QUEUED at once (CANCELLED when marked for cancellation), and the claim does not count as an
+  // attempt. ABORTED as for Renew.
   virtual absl::Status Release(const std::string& /*id*/, int64_t /*epoch*/) {
     return absl::OkStatus();
   }

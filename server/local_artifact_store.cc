@@ -1,5 +1,7 @@
 #include "server/local_artifact_store.h"
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -19,16 +21,19 @@ absl::Status CheckExists(const std::string& job_id, const std::string& path) {
     return absl::NotFoundError(absl::StrCat("job '", job_id, "' has no artifact"));
   }
   if (ec) {
+    spdlog::error("artifact of job {}: cannot stat {}: {}", job_id, path, ec.message());
     return absl::InternalError(
-        absl::StrCat("artifact of job '", job_id, "': cannot stat ", path, ": ", ec.message()));
+        absl::StrCat("artifact of job '", job_id, "' cannot be looked at (see the server log)"));
   }
   return absl::OkStatus();
 }
 
 absl::Status Unreadable(const std::string& job_id, const std::string& path) {
-  // The file exists, so this is permission or I/O trouble, not a missing artifact.
-  return absl::InternalError(
-      absl::StrCat("artifact of job '", job_id, "' exists but cannot be read: ", path));
+  // The file exists, so this is permission or I/O trouble, not a missing artifact. Clients learn
+  // the job, the operator the file (a server's paths are not the clients' business).
+  spdlog::error("artifact of job {} exists but cannot be read: {}", job_id, path);
+  return absl::InternalError(absl::StrCat("artifact of job '", job_id,
+                                          "' exists but cannot be read (see the server log)"));
 }
 
 std::string DigestPath(const std::string& artifact_path) {
@@ -47,9 +52,11 @@ absl::Status LocalArtifactStore::CheckDigest(const std::string& job_id,
   absl::StatusOr<std::string> recorded = util::ReadFile(digest_path);
   if (!recorded.ok()) return Unreadable(job_id, digest_path);
   if (recorded->substr(0, 64) != actual) {
+    spdlog::error("artifact of job {} is damaged: {} no longer matches the SHA-256 in {}", job_id,
+                  *path, digest_path);
     return absl::DataLossError(absl::StrCat(
         "artifact of job '", job_id, "' is damaged: its SHA-256 is ", actual.substr(0, 16),
-        "..., recorded ", recorded->substr(0, 16), "... (", *path, ")"));
+        "..., recorded ", recorded->substr(0, 16), "..."));
   }
   return absl::OkStatus();
 }

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -22,6 +23,7 @@
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/data_dir_check.h"
+#include "server/data_dir_lock.h"
 #include "server/environment_service.h"
 #include "server/http/http_frontend.h"
 #include "server/job_manager.h"
@@ -135,6 +137,18 @@ int Run(const xrl::server::ServerOptions& options) {
   xrl::server::SessionManager sessions(options.sessions);
   xrl::server::EnvironmentServiceImpl environment_service(&sessions, &auth);
 
+  // One server owns the data dir's job database: a second one would re-queue and run the first
+  // one's running jobs (RequeueRunning). Held until Run returns; the kernel drops it if xrld dies.
+  std::optional<xrl::server::DataDirLock> data_dir_lock;
+  if (options.store.empty()) {
+    absl::StatusOr<xrl::server::DataDirLock> lock = xrl::server::DataDirLock::Acquire(data_dir);
+    if (!lock.ok()) {
+      spdlog::critical("{}", std::string(lock.status().message()));
+      return 1;
+    }
+    data_dir_lock.emplace(*std::move(lock));
+  }
+
   // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
   const std::string artifact_dir = data_dir + "/artifacts";
   std::filesystem::create_directories(artifact_dir, ec);
@@ -197,7 +211,9 @@ int Run(const xrl::server::ServerOptions& options) {
     spdlog::critical("cannot start the job manager: {}", s.ToString());
     return 1;
   }
-  xrl::server::JobServiceImpl job_service(&jobs, artifacts, &auth);
+  // Validate() has resolved the watch limits once already.
+  xrl::server::JobServiceImpl job_service(&jobs, artifacts, &auth,
+                                          *options.watch.Resolve(options.max_rpc_threads));
   xrl::server::ArtifactServiceImpl artifact_service(&jobs, artifacts, &auth, options.admission);
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -369,6 +385,18 @@ int main(int argc, char** argv) {
   app.add_option("--max-rpc-threads", options.max_rpc_threads,
                  "Bound on gRPC server threads; calls beyond it get RESOURCE_EXHAUSTED (16..4096)")
       ->capture_default_str();
+  app.add_option("--max-watch-streams", options.watch.max_streams,
+                 "WatchJob streams open at once (0: half of --max-rpc-threads; at most "
+                 "--max-rpc-threads - 8, kept for unary calls)")
+      ->capture_default_str();
+  app.add_option("--max-watch-streams-per-client", options.watch.max_per_client,
+                 "WatchJob streams open at once from one client address (0: a quarter of "
+                 "--max-watch-streams)")
+      ->capture_default_str();
+  int64_t max_watch_seconds = options.watch.max_lifetime.count();
+  app.add_option("--max-watch-seconds", max_watch_seconds,
+                 "A WatchJob stream ends after this long; xrlctl resumes it (1..86400)")
+      ->capture_default_str();
   app.add_option("--max-job-steps", options.admission.max_job_steps,
                  "Environment steps one job may take (training, collection, rollouts, "
                  "evaluation episodes at their time limit); more is RESOURCE_EXHAUSTED")
@@ -377,7 +405,12 @@ int main(int argc, char** argv) {
                  "Rows of a dataset one job may make or aggregate")
       ->capture_default_str();
   app.add_option("--max-rollout-bytes", options.admission.max_rollout_bytes,
-                 "Estimated bytes of one PPO rollout buffer (num_envs x n_steps)")
+                 "Estimated bytes one training job holds (rollout of num_envs x n_steps, a "
+                 "minibatch's activations, the networks and their optimiser state)")
+      ->capture_default_str();
+  app.add_option("--max-train-flops", options.admission.max_train_flops,
+                 "Estimated floating-point operations of one training job (timesteps x "
+                 "(2 + 6 n_epochs) x the networks' parameters)")
       ->capture_default_str();
   app.add_option("--max-upload-bytes", options.admission.max_upload_bytes,
                  "Bytes of one dataset upload or teacher import; refused once passed")
@@ -404,6 +437,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   options.sessions.idle_timeout = std::chrono::seconds(idle_seconds);
+  options.watch.max_lifetime = std::chrono::seconds(max_watch_seconds);
   if (absl::Status s = options.Validate(); !s.ok()) {
     std::cerr << "xrld: " << s.message() << "\n";
     return 2;

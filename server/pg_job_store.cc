@@ -27,6 +27,24 @@ constexpr char kAllColumns[] =
 
 std::string S(v1::JobState state) { return std::to_string(static_cast<int>(state)); }
 
+// Why a run marked for cancellation ended without its run ending it.
+constexpr char kCancelledAtRestart[] =
+    "cancelled while running (its server stopped before the run did; ended by the store)";
+
+// The SET terms that end a RUNNING job marked for cancellation (cancel_requested) at time
+// $<now_param>, and clear the run's progress for one going back to the queue; the state term is
+// the caller's.
+std::string EndIfCancelRequested(int now_param) {
+  return absl::StrCat(
+      "progress = CASE WHEN cancel_requested THEN progress ELSE 0 END, metrics = CASE WHEN "
+      "cancel_requested THEN metrics END, start_time_ms = CASE WHEN cancel_requested THEN "
+      "start_time_ms ELSE 0 END, end_time_ms = CASE WHEN cancel_requested THEN $",
+      now_param, "::bigint ELSE end_time_ms END, error_code = CASE WHEN cancel_requested THEN ",
+      static_cast<int>(absl::StatusCode::kCancelled),
+      " ELSE error_code END, error_message = CASE WHEN cancel_requested THEN '",
+      kCancelledAtRestart, "' ELSE error_message END");
+}
+
 // A double as text that parses back to the same value.
 PgParam Real(double v) { return PgParam::Text(absl::StrFormat("%.17g", v)); }
 
@@ -263,6 +281,19 @@ absl::StatusOr<DataDirReport> PgJobStore::CheckReadOnly(const PgTarget& target) 
       report.problems.push_back(
           absl::StrCat(what, "its artifact is damaged: its bytes do not match their SHA-256 key"));
     }
+  }
+  // Permissions: the job store's tables hold every user's models and datasets, so no role but
+  // their owner's (and those it was granted to by name) may read or write them: PUBLIC gets none.
+  absl::StatusOr<PgResult> grants = conn.Exec(
+      "SELECT table_name, string_agg(privilege_type, ', ' ORDER BY privilege_type) FROM "
+      "information_schema.role_table_grants WHERE grantee = 'PUBLIC' AND table_schema = "
+      "current_schema() AND table_name IN ('jobs', 'job_refs', 'artifacts', 'checkpoints', "
+      "'schema_version') GROUP BY table_name ORDER BY table_name");
+  if (!grants.ok()) return grants.status();
+  for (int row = 0; row < grants->rows(); ++row) {
+    report.problems.push_back(absl::StrCat("table ", grants->text(row, 0), ": PUBLIC may ",
+                                           grants->text(row, 1), " (REVOKE ALL ON ",
+                                           grants->text(row, 0), " FROM PUBLIC)"));
   }
   absl::StatusOr<PgResult> orphans = conn.Exec(
       "SELECT encode(a.sha256, 'hex') FROM artifacts a WHERE NOT EXISTS (SELECT 1 FROM jobs j "
@@ -624,14 +655,20 @@ absl::StatusOr<JobRecord> PgJobStore::Cancel(const std::string& id) {
 absl::StatusOr<int> PgJobStore::RequeueRunning() {
   absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
   if (!conn.ok()) return conn.status();
-  absl::StatusOr<PgResult> r = (*conn)->Exec(absl::StrCat(
-      "WITH q AS (UPDATE jobs SET state = ", S(v1::QUEUED),
-      ", progress = 0, metrics = NULL, start_time_ms = 0, lease_owner = '', lease_expires_at = "
-      "NULL, version = version + 1 WHERE state = ",
-      S(v1::RUNNING), " RETURNING id) SELECT pg_notify('", kChannel,
-      "', 'queued:' || q.id) FROM q"));
+  // Runs marked for cancellation end CANCELLED; the others are re-queued.
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      absl::StrCat("WITH q AS (UPDATE jobs SET state = CASE WHEN cancel_requested THEN ",
+                   S(v1::CANCELLED), " ELSE ", S(v1::QUEUED), " END, ", EndIfCancelRequested(1),
+                   ", lease_owner = '', lease_expires_at = NULL, cancel_requested = false, "
+                   "version = version + 1 WHERE state = ",
+                   S(v1::RUNNING), " RETURNING id, state) SELECT pg_notify('", kChannel,
+                   "', CASE WHEN q.state = ", S(v1::QUEUED),
+                   " THEN 'queued:' ELSE 'changed:' END || q.id), q.state FROM q"),
+      {PgParam::Int(NowMs())});
   if (!r.ok()) return WithContext(r.status(), "requeue");
-  return r->rows();
+  int requeued = 0;
+  for (int i = 0; i < r->rows(); ++i) requeued += r->int64(i, 1) == v1::QUEUED ? 1 : 0;
+  return requeued;
 }
 
 absl::StatusOr<int> PgJobStore::ReapExpired(int max_attempts) {
@@ -644,17 +681,21 @@ absl::StatusOr<int> PgJobStore::ReapExpired(int max_attempts) {
       absl::StrCat(
           "WITH expired AS (SELECT id FROM jobs WHERE state = ", S(v1::RUNNING),
           " AND lease_expires_at < now() FOR UPDATE SKIP LOCKED), reaped AS (UPDATE jobs j SET "
-          "state = CASE WHEN ",
-          fail, " THEN ", S(v1::FAILED), " ELSE ", S(v1::QUEUED), " END, error_code = CASE WHEN ",
-          fail, " THEN ", static_cast<int>(absl::StatusCode::kAborted),
-          " ELSE 0 END, error_message = CASE WHEN ", fail,
+          "state = CASE WHEN j.cancel_requested THEN ",
+          S(v1::CANCELLED), " WHEN ", fail, " THEN ", S(v1::FAILED), " ELSE ", S(v1::QUEUED),
+          " END, error_code = CASE WHEN j.cancel_requested THEN ",
+          static_cast<int>(absl::StatusCode::kCancelled), " WHEN ", fail, " THEN ",
+          static_cast<int>(absl::StatusCode::kAborted),
+          " ELSE 0 END, error_message = CASE WHEN j.cancel_requested THEN '",
+          kCancelledAtRestart, "' WHEN ", fail,
           " THEN 'its server stopped renewing its lease (crashed, paused or cut off) on each of "
           "' || j.attempt || ' attempts; max_attempts is ' || $1::int ELSE '' END, end_time_ms "
-          "= CASE WHEN ",
-          fail, " THEN $2::bigint ELSE 0 END, progress = CASE WHEN ", fail,
-          " THEN j.progress ELSE 0 END, metrics = CASE WHEN ", fail,
-          " THEN j.metrics END, start_time_ms = CASE WHEN ", fail,
+          "= CASE WHEN j.cancel_requested OR ",
+          fail, " THEN $2::bigint ELSE 0 END, progress = CASE WHEN j.cancel_requested OR ", fail,
+          " THEN j.progress ELSE 0 END, metrics = CASE WHEN j.cancel_requested OR ", fail,
+          " THEN j.metrics END, start_time_ms = CASE WHEN j.cancel_requested OR ", fail,
           " THEN j.start_time_ms ELSE 0 END, lease_owner = '', lease_expires_at = NULL, "
+          "cancel_requested = false, "
           "run_after = now() + j.attempt * $3::bigint * interval '1 millisecond', version = "
           "j.version + 1 FROM expired WHERE j.id = expired.id RETURNING j.id, j.state) SELECT "
           "pg_notify('",
@@ -670,13 +711,15 @@ absl::Status PgJobStore::Release(const std::string& id, int64_t epoch) {
   absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
   if (!conn.ok()) return conn.status();
   absl::StatusOr<PgResult> r = (*conn)->Exec(
-      absl::StrCat("WITH q AS (UPDATE jobs SET state = ", S(v1::QUEUED),
-                   ", progress = 0, metrics = NULL, start_time_ms = 0, lease_owner = '', "
-                   "lease_expires_at = NULL, attempt = greatest(attempt - 1, 0), version = "
-                   "version + 1 WHERE id = $1 AND lease_epoch = $2::bigint AND state = ",
-                   S(v1::RUNNING), " RETURNING id) SELECT pg_notify('", kChannel,
-                   "', 'queued:' || q.id) FROM q"),
-      {PgParam::Text(id), PgParam::Int(epoch)});
+      absl::StrCat("WITH q AS (UPDATE jobs SET state = CASE WHEN cancel_requested THEN ",
+                   S(v1::CANCELLED), " ELSE ", S(v1::QUEUED), " END, ", EndIfCancelRequested(3),
+                   ", lease_owner = '', lease_expires_at = NULL, cancel_requested = false, "
+                   "attempt = greatest(attempt - 1, 0), version = version + 1 WHERE id = $1 AND "
+                   "lease_epoch = $2::bigint AND state = ",
+                   S(v1::RUNNING), " RETURNING id, state) SELECT pg_notify('", kChannel,
+                   "', CASE WHEN q.state = ", S(v1::QUEUED),
+                   " THEN 'queued:' ELSE 'changed:' END || q.id) FROM q"),
+      {PgParam::Text(id), PgParam::Int(epoch), PgParam::Int(NowMs())});
   if (!r.ok()) return WithContext(r.status(), "release");
   if (r->rows() == 0) return LostClaim(id, epoch);
   return absl::OkStatus();
@@ -696,6 +739,20 @@ absl::Status PgJobStore::Delete(const std::string& id) {
   if (!probe.done()) {
     return absl::FailedPreconditionError(
         absl::StrCat("job '", id, "' is ", JobStateName(probe.state), "; cancel it first"));
+  }
+  // A pipeline reads its children's results until it ends: a child goes only after its parent.
+  absl::StatusOr<PgResult> parent = (*conn)->Exec(
+      "SELECT p.id, p.state FROM jobs c JOIN jobs p ON p.id = c.parent WHERE c.id = $1",
+      {PgParam::Text(id)});
+  if (!parent.ok()) return WithContext(parent.status(), "parent check");
+  if (parent->rows() > 0) {
+    JobRecord owner;
+    owner.state = static_cast<v1::JobState>(parent->int64(0, 1));
+    if (!owner.done()) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "job '", id, "' is a child of pipeline ", parent->text(0, 0), ", which is ",
+          JobStateName(owner.state), " and still reads it; delete it once the pipeline has ended"));
+    }
   }
   absl::StatusOr<PgResult> users = (*conn)->Exec(
       "SELECT job_id FROM job_refs WHERE ref_id = $1 LIMIT 1", {PgParam::Text(id)});

@@ -63,6 +63,7 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "--max-rpc-threads ", max_rpc_threads, " is out of range: allowed 16..4096"));
   }
+  if (absl::StatusOr<WatchLimits> w = watch.Resolve(max_rpc_threads); !w.ok()) return w.status();
   if (tls_cert.empty() != tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "server/admission.h"
 #include "server/session_manager.h"
+#include "server/watch_limits.h"
 
 namespace xrl::server {
 
@@ -49,6 +50,9 @@ struct ServerOptions {
   // for as long as it is watched), and calls beyond the bound get RESOURCE_EXHAUSTED instead of
   // a new thread.
   int max_rpc_threads = 256;
+  // Bounds on WatchJob streams (--max-watch-streams, --max-watch-streams-per-client,
+  // --max-watch-seconds), resolved against max_rpc_threads by Validate.
+  WatchLimits watch;
   // What one job may cost (--max-job-steps, --max-dataset-rows, --max-rollout-bytes).
   AdmissionLimits admission;
 

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <utility>
 #include <vector>
@@ -47,8 +48,31 @@ class Statement {
   int rc_;
 };
 
+// True when SQLite's last error on `db` means the disk (or the process's file size limit) has no
+// room: SQLITE_FULL, or an I/O error whose errno says so.
+bool DiskFull(sqlite3* db, int code, int saved_errno) {
+  const int primary = code & 0xff;
+  // SQLite keeps the errno of some failed calls only; the caller's errno, saved right after the
+  // failing call, covers a write past the file size limit (EFBIG) in a commit.
+  const int error = sqlite3_system_errno(db) != 0 ? sqlite3_system_errno(db) : saved_errno;
+  return primary == SQLITE_FULL ||
+         (primary == SQLITE_IOERR && (error == ENOSPC || error == EFBIG || error == EDQUOT));
+}
+
+// RESOURCE_EXHAUSTED for a full disk (the README's promise: a client may retry once space is
+// freed), INTERNAL for anything else.
+absl::Status SqlStatus(sqlite3* db, int code, int saved_errno, const std::string& message) {
+  if (DiskFull(db, code, saved_errno)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat(message, " (no space left for the job database; free some and retry)"));
+  }
+  return absl::InternalError(absl::StrCat(message, " (SQLite code ", code, ")"));
+}
+
 absl::Status SqlError(sqlite3* db, const std::string& what) {
-  return absl::InternalError(absl::StrCat("job store: ", what, ": ", sqlite3_errmsg(db)));
+  const int saved_errno = errno;  // first: anything below may change it
+  return SqlStatus(db, sqlite3_extended_errcode(db), saved_errno,
+                   absl::StrCat("job store: ", what, ": ", sqlite3_errmsg(db)));
 }
 
 // BEGIN IMMEDIATE ... COMMIT, rolled back unless Commit() succeeds.
@@ -220,10 +244,12 @@ absl::StatusOr<std::vector<SqliteJobStore::RowCheck>> SqliteJobStore::ScanReadOn
 
 absl::Status SqliteJobStore::Exec(const char* sql) {
   char* error = nullptr;
-  if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
+  if (const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &error); rc != SQLITE_OK) {
+    const int saved_errno = errno;
     const std::string message = error != nullptr ? error : "unknown error";
     sqlite3_free(error);
-    return absl::InternalError(absl::StrCat("job store: ", message));
+    return SqlStatus(db_, sqlite3_extended_errcode(db_), saved_errno,
+                     absl::StrCat("job store: ", message));
   }
   return absl::OkStatus();
 }
@@ -306,10 +332,16 @@ absl::Status SqliteJobStore::MigrateLocked() {
       if (absl::Status s = Exec(sql); !s.ok()) return s;
     }
   }
-  // Added to schema 2 without a version change: older servers never read it.
+  // Added to schema 2 without a version change: older servers never read them.
   if (absl::Status s =
           Exec("CREATE TABLE IF NOT EXISTS checkpoints (job_id TEXT PRIMARY KEY, epoch INTEGER "
                "NOT NULL, sha256 TEXT NOT NULL, data BLOB NOT NULL);");
+      !s.ok()) {
+    return s;
+  }
+  // A user asked to cancel the RUNNING job job_id: a restart ends it CANCELLED (RequeueRunning)
+  // instead of running it again. Goes with the job's Finish and Delete.
+  if (absl::Status s = Exec("CREATE TABLE IF NOT EXISTS cancel_requests (job_id TEXT PRIMARY KEY);");
       !s.ok()) {
     return s;
   }
@@ -481,15 +513,15 @@ absl::StatusOr<std::optional<JobRecord>> SqliteJobStore::ClaimNext(
 
 absl::StatusOr<bool> SqliteJobStore::Renew(const std::string& id, int64_t epoch) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement stmt(db_, absl::StrCat("SELECT 1 FROM jobs WHERE id = ? AND lease_epoch = ? AND "
+  Statement stmt(db_, absl::StrCat("SELECT EXISTS (SELECT 1 FROM cancel_requests WHERE job_id = "
+                                   "jobs.id) FROM jobs WHERE id = ? AND lease_epoch = ? AND "
                                    "state = ",
                                    v1::RUNNING, ";"));
   if (!stmt.ok()) return SqlError(db_, "prepare renew");
   stmt.Bind(1, id);
   stmt.Bind(2, epoch);
   const int rc = stmt.Step();
-  // One server owns this store, so it stops its runs itself: no cancel request is stored.
-  if (rc == SQLITE_ROW) return false;
+  if (rc == SQLITE_ROW) return sqlite3_column_int(stmt.get(), 0) != 0;
   if (rc == SQLITE_DONE) {
     return absl::AbortedError(absl::StrCat("job ", id, ": run ", epoch, " lost its claim"));
   }
@@ -540,6 +572,7 @@ absl::Status SqliteJobStore::Finish(const JobRecord& job, int64_t epoch,
     return absl::AbortedError(absl::StrCat("job ", job.id, ": run ", epoch, " lost its claim"));
   }
   if (absl::Status s = DeleteCheckpointLocked(job.id); !s.ok()) return s;
+  if (absl::Status s = DeleteCancelRequestLocked(job.id); !s.ok()) return s;
   // Inside the transaction, after the fencing check: a run that lost its claim writes no file,
   // and the record commits only once its artifact is durable.
   if (absl::Status s = WriteArtifact(job.id, artifact); !s.ok()) return s;
@@ -551,6 +584,14 @@ absl::Status SqliteJobStore::DeleteCheckpointLocked(const std::string& id) {
   if (!stmt.ok()) return SqlError(db_, "prepare checkpoint removal");
   stmt.Bind(1, id);
   if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "checkpoint removal");
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::DeleteCancelRequestLocked(const std::string& id) {
+  Statement stmt(db_, "DELETE FROM cancel_requests WHERE job_id = ?;");
+  if (!stmt.ok()) return SqlError(db_, "prepare cancel request removal");
+  stmt.Bind(1, id);
+  if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "cancel request removal");
   return absl::OkStatus();
 }
 
@@ -592,6 +633,8 @@ absl::StatusOr<std::optional<std::string>> SqliteJobStore::LoadCheckpoint(const 
 
 absl::StatusOr<JobRecord> SqliteJobStore::Cancel(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
+  Transaction tx(db_);
+  if (!tx.ok()) return SqlError(db_, "begin cancel");
   Statement stmt(db_, absl::StrCat("UPDATE jobs SET state = ", v1::CANCELLED,
                                    ", error_code = 1, error_message = 'cancelled before it "
                                    "started', end_time_ms = ?, version = version + 1 WHERE id = ? "
@@ -601,18 +644,57 @@ absl::StatusOr<JobRecord> SqliteJobStore::Cancel(const std::string& id) {
   stmt.Bind(1, NowMs());
   stmt.Bind(2, id);
   if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "cancel");
-  return GetLocked(id, /*full=*/true);
+  // A running job keeps running until its run sees the token, but the request is durable: if the
+  // server dies first, RequeueRunning ends the job CANCELLED instead of running it again.
+  Statement mark(db_, absl::StrCat("INSERT OR IGNORE INTO cancel_requests (job_id) SELECT id FROM "
+                                   "jobs WHERE id = ? AND state = ",
+                                   v1::RUNNING, ";"));
+  if (!mark.ok()) return SqlError(db_, "prepare cancel request");
+  mark.Bind(1, id);
+  if (mark.Step() != SQLITE_DONE) return SqlError(db_, "cancel request");
+  absl::StatusOr<JobRecord> job = GetLocked(id, /*full=*/true);
+  if (!job.ok()) return job.status();
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return job;
 }
 
 absl::StatusOr<int> SqliteJobStore::RequeueRunning() {
   std::lock_guard<std::mutex> lock(mu_);
+  Transaction tx(db_);
+  if (!tx.ok()) return SqlError(db_, "begin requeue");
+  // Runs a user asked to cancel end now, as their run would have ended them; the rest go back to
+  // the queue.
+  const std::string requested = absl::StrCat("state = ", v1::RUNNING,
+                                             " AND id IN (SELECT job_id FROM cancel_requests)");
+  Statement drop(db_, absl::StrCat("DELETE FROM checkpoints WHERE job_id IN (SELECT id FROM jobs "
+                                   "WHERE ",
+                                   requested, ");"));
+  if (!drop.ok()) return SqlError(db_, "prepare requeue");
+  if (drop.Step() != SQLITE_DONE) return SqlError(db_, "requeue");
+  Statement end(db_, absl::StrCat("UPDATE jobs SET state = ", v1::CANCELLED, ", error_code = ",
+                                  static_cast<int>(absl::StatusCode::kCancelled),
+                                  ", error_message = 'cancelled while running (the server "
+                                  "stopped before the run did; ended at the restart)', "
+                                  "end_time_ms = ?, lease_owner = '', version = version + 1 "
+                                  "WHERE ",
+                                  requested, ";"));
+  if (!end.ok()) return SqlError(db_, "prepare requeue");
+  end.Bind(1, NowMs());
+  if (end.Step() != SQLITE_DONE) return SqlError(db_, "requeue");
+  if (const int cancelled = sqlite3_changes(db_); cancelled > 0) {
+    spdlog::info("{} interrupted job(s) asked to cancel before the restart ended CANCELLED",
+                 cancelled);
+  }
+  if (absl::Status s = Exec("DELETE FROM cancel_requests;"); !s.ok()) return s;
   Statement stmt(db_, absl::StrCat("UPDATE jobs SET state = ", v1::QUEUED,
                                    ", progress = 0, metrics = NULL, start_time_ms = 0, "
                                    "lease_owner = '', version = version + 1 WHERE state = ",
                                    v1::RUNNING, ";"));
   if (!stmt.ok()) return SqlError(db_, "prepare requeue");
   if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "requeue");
-  return sqlite3_changes(db_);
+  const int requeued = sqlite3_changes(db_);
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return requeued;
 }
 
 absl::Status SqliteJobStore::Delete(const std::string& id) {
@@ -625,6 +707,18 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
     return absl::FailedPreconditionError(
         absl::StrCat("job '", id, "' is ", JobStateName(job->state), "; cancel it first"));
   }
+  // A pipeline reads its children's results until it ends: a child goes only after its parent.
+  if (!job->parent.empty()) {
+    absl::StatusOr<JobRecord> parent = GetLocked(job->parent, /*full=*/false);
+    if (parent.ok() && !parent->done()) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "job '", id, "' is a child of pipeline ", parent->id, ", which is ",
+          JobStateName(parent->state), " and still reads it; delete it once the pipeline has ended"));
+    }
+    if (!parent.ok() && parent.status().code() != absl::StatusCode::kNotFound) {
+      return parent.status();
+    }
+  }
   Statement users(db_, "SELECT job_id FROM job_refs WHERE ref_id = ? LIMIT 1;");
   if (!users.ok()) return SqlError(db_, "prepare reference check");
   users.Bind(1, id);
@@ -633,7 +727,8 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
         "job '", id, "' is used by job ", Column(users.get(), 0), "; delete that one first"));
   }
   for (const char* sql : {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;",
-                          "DELETE FROM checkpoints WHERE job_id = ?;"}) {
+                          "DELETE FROM checkpoints WHERE job_id = ?;",
+                          "DELETE FROM cancel_requests WHERE job_id = ?;"}) {
     Statement stmt(db_, sql);
     if (!stmt.ok()) return SqlError(db_, "prepare delete");
     stmt.Bind(1, id);

@@ -73,6 +73,8 @@ class SqliteJobStore final : public JobStore {
   absl::StatusOr<JobRecord> GetLocked(const std::string& id, bool full);
   // Removes job `id`'s checkpoint (inside the caller's transaction).
   absl::Status DeleteCheckpointLocked(const std::string& id);
+  // Removes job `id`'s cancel request, if any (inside the caller's transaction).
+  absl::Status DeleteCancelRequestLocked(const std::string& id);
 
   std::mutex mu_;
   sqlite3* db_;  // owned; guarded by mu_

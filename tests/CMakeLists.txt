@@ -122,7 +122,9 @@ xrl_add_test(core_report_test LABEL unit
 xrl_add_test(server_test LABEL unit
   SOURCES
     server/admission_test.cc
+    server/csv_row_counter_test.cc
     server/data_dir_check_test.cc
+    server/data_dir_lock_test.cc
     server/environment_service_test.cc
     server/job_kinds_test.cc
     server/job_manager_test.cc
@@ -188,6 +190,12 @@ add_test(NAME integration.hardening
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardening_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.hardening PROPERTIES LABELS integration TIMEOUT 300)
+
+# Issue 25's probe: data-dir lock, cancel across SIGKILL, upload rows, streams, slowloris.
+add_test(NAME integration.hostile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hostile_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.hostile PROPERTIES LABELS integration TIMEOUT 300)
 
 add_test(NAME integration.onnx_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh

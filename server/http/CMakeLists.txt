@@ -19,6 +19,7 @@ add_custom_command(
 add_library(xrl_http_lib STATIC
   curve_recorder.cc
   dashboard_api.cc
+  guarded_server.cc
   http_frontend.cc
   http_server.cc
   ${XRL_HTTP_ASSETS_CC}

@@ -9,6 +9,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/util/base64.h"
 #include "core/util/file_io.h"
 #include "core/util/subprocess.h"
@@ -83,7 +84,60 @@ class ScratchDir {
   std::string path_;
 };
 
+// The length of the valid UTF-8 sequence at text[i], or 0 when the byte there starts none
+// (stray continuation bytes, overlong forms, surrogates and values past U+10FFFF included).
+size_t Utf8SequenceAt(std::string_view text, size_t i) {
+  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char b = byte(i);
+  if (b < 0x80) return 1;
+  size_t n;
+  unsigned char low = 0x80, high = 0xBF;  // allowed range of the second byte
+  if (b >= 0xC2 && b <= 0xDF) {
+    n = 2;
+  } else if (b >= 0xE0 && b <= 0xEF) {
+    n = 3;
+    if (b == 0xE0) low = 0xA0;
+    if (b == 0xED) high = 0x9F;
+  } else if (b >= 0xF0 && b <= 0xF4) {
+    n = 4;
+    if (b == 0xF0) low = 0x90;
+    if (b == 0xF4) high = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > text.size() || byte(i + 1) < low || byte(i + 1) > high) return 0;
+  for (size_t k = 2; k < n; ++k) {
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+  }
+  return n;
+}
+
 }  // namespace
+
+std::optional<size_t> FirstInvalidUtf8(std::string_view text) {
+  for (size_t i = 0; i < text.size();) {
+    const size_t n = Utf8SequenceAt(text, i);
+    if (n == 0) return i;
+    i += n;
+  }
+  return std::nullopt;
+}
+
+std::string EscapeInvalidUtf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = 0; i < text.size();) {
+    const size_t n = Utf8SequenceAt(text, i);
+    if (n == 0) {
+      absl::StrAppend(&out, absl::StrFormat("\\x%02X", static_cast<unsigned char>(text[i])));
+      ++i;
+    } else {
+      out.append(text.substr(i, n));
+      i += n;
+    }
+  }
+  return out;
+}
 
 HttpReply ErrorReply(const grpc::Status& status) {
   int http = 500;
@@ -136,8 +190,10 @@ HttpReply ErrorReply(const grpc::Status& status) {
                                        "DATA_LOSS",
                                        "UNAUTHENTICATED"};
   const int code = static_cast<int>(status.error_code());
+  // Messages may quote a request (a path, a parameter, a parser's view of a body): bytes that are
+  // not UTF-8 are shown as \xHH, never passed on raw nor silently replaced.
   const nlohmann::json body = {{"code", code >= 0 && code <= 16 ? kNames[code] : "UNKNOWN"},
-                               {"message", status.error_message()}};
+                               {"message", EscapeInvalidUtf8(status.error_message())}};
   return {http, "application/json",
           body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
 }
@@ -335,6 +391,13 @@ HttpReply DashboardApi::Report(const std::string& id, const QueryParams& params)
 }
 
 HttpReply DashboardApi::Explain(const std::string& body) const {
+  // Refused before parsing, so that no parser's message quotes the bad bytes back.
+  if (const std::optional<size_t> bad = FirstInvalidUtf8(body); bad.has_value()) {
+    return ErrorReply(grpc::Status(
+        grpc::StatusCode::INVALID_ARGUMENT,
+        absl::StrFormat("body: not valid UTF-8 (byte %d, 0x%02X, starts no UTF-8 character)", *bad,
+                        static_cast<unsigned char>(body[*bad]))));
+  }
   v1::ExplainRequest request;
   google::protobuf::util::JsonParseOptions options;  // unknown fields are refused
   if (auto s = google::protobuf::util::JsonStringToMessage(body, &request, options); !s.ok()) {

@@ -7,7 +7,9 @@
 #define XRL_SERVER_HTTP_DASHBOARD_API_H_
 
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
@@ -31,6 +33,11 @@ using QueryParams = std::map<std::string, std::string>;
 // (INVALID_ARGUMENT 400, NOT_FOUND 404, FAILED_PRECONDITION 409, UNAUTHENTICATED 401,
 // RESOURCE_EXHAUSTED 429, UNAVAILABLE 503, others 500).
 HttpReply ErrorReply(const grpc::Status& status);
+
+// The offset of the first byte of `text` that starts no valid UTF-8 character, if any.
+std::optional<size_t> FirstInvalidUtf8(std::string_view text);
+// `text` with every such byte written as the four characters \xHH.
+std::string EscapeInvalidUtf8(std::string_view text);
 // `message` printed with xrlctl -o json's options (field names as in the .proto, defaults shown).
 std::string ToJson(const google::protobuf::Message& message);
 

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 
@@ -15,6 +16,8 @@
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen (reached through
 // proto_convert.h) when Eigen comes after it.
 #include <httplib.h>
+
+#include "server/http/guarded_server.h"
 
 namespace xrl::server::http {
 namespace {
@@ -77,7 +80,15 @@ absl::Status HttpServer::Start() {
     spdlog::warn("dashboard charts off: cannot read {} (Debian package libjs-chart.js)",
                  kChartJsPath);
   }
-  server_ = std::make_unique<httplib::Server>();
+  ConnectionLimits limits;
+  limits.header_timeout = options_.header_timeout;
+  limits.max_connections =
+      options_.max_connections > 0 ? options_.max_connections : std::max(1, options_.threads - 2);
+  limits.max_per_client = options_.max_connections_per_client > 0
+                              ? options_.max_connections_per_client
+                              : std::max(1, limits.max_connections / 2);
+  limits.max_requests_per_connection = options_.max_requests_per_connection;
+  server_ = std::make_unique<GuardedServer>(limits);
   const int threads = options_.threads;
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   server_->set_payload_max_length(options_.max_body_bytes);

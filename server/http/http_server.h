@@ -12,6 +12,7 @@
 #define XRL_SERVER_HTTP_HTTP_SERVER_H_
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
@@ -35,6 +36,15 @@ struct HttpServerOptions {
   int threads = 16;
   // Event streams open at once at most (503 beyond), so streams never take every thread.
   int max_streams = 8;
+  // A request's headers must arrive within this long of its first byte (slowloris); the
+  // connection is closed otherwise.
+  std::chrono::milliseconds header_timeout{10000};
+  // Connections served at once in total (0: threads - 2, so that a refusal finds a thread) and
+  // from one client address (0: half the total); 503 beyond.
+  int max_connections = 0;
+  int max_connections_per_client = 0;
+  // Requests one kept-alive connection may make before it is closed.
+  int max_requests_per_connection = 100;
 };
 
 // Thread-safe. Start once, Stop once (also done by the destructor).

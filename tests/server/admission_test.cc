@@ -98,6 +98,37 @@ TEST(Admission, WorkFarBeyondTheLimitsIsRefusedNamingFieldAndFlag) {
                 absl::StatusCode::kResourceExhausted, "xrld --max-rollout-bytes");
 }
 
+// Issue 25 item 4: admitted by estimate 100x the time of anything else; the compute of one
+// training job is now bounded, the refusal naming --max-train-flops.
+TEST(Admission, TrainingComputeIsBoundedNamingTheFlag) {
+  v1::JobSpec train;
+  train.mutable_train()->set_env_id("CartPole-v1");
+  train.mutable_train()->set_timesteps(10000000);
+  v1::PpoOverrides* c = train.mutable_train()->mutable_config();
+  for (int i = 0; i < 4; ++i) c->add_hidden(1024);
+  c->set_n_epochs(1000);
+  c->set_batch_size(1);
+  const v1::JobSpec probe = Validated(jobs::TrainKind(), train);
+  EXPECT_GT(EstimateTrainCost(probe.train()).flops, int64_t{100'000'000'000'000'000});
+  ExpectRefused(Admit(probe, {}), absl::StatusCode::kResourceExhausted,
+                "floating-point operations exceed this server's limit of 1000000000000000 (xrld "
+                "--max-train-flops)");
+  // The presets are far inside it, and the estimate grows with every factor.
+  for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1"}) {
+    v1::JobSpec preset;
+    preset.mutable_train()->set_env_id(env);
+    const TrainCost cost = EstimateTrainCost(Validated(jobs::TrainKind(), preset).train());
+    EXPECT_LT(cost.flops, int64_t{1'000'000'000'000}) << env;
+    EXPECT_GT(cost.flops, int64_t{1'000'000'000}) << env;
+  }
+  AdmissionLimits tight;
+  tight.max_train_flops = 1000;
+  v1::JobSpec preset;
+  preset.mutable_train()->set_env_id("CartPole-v1");
+  ExpectRefused(Admit(Validated(jobs::TrainKind(), preset), tight),
+                absl::StatusCode::kResourceExhausted, "--max-train-flops");
+}
+
 TEST(Admission, FewerTimestepsThanOneRolloutIsInvalid) {
   v1::JobSpec train;
   train.mutable_train()->set_env_id("CartPole-v1");
@@ -115,6 +146,9 @@ TEST(Admission, LimitsValidate) {
   EXPECT_TRUE(l.Validate().ok());
   l.max_dataset_rows = 0;
   ExpectRefused(l.Validate(), absl::StatusCode::kInvalidArgument, "--max-dataset-rows");
+  l = AdmissionLimits();
+  l.max_train_flops = 0;
+  ExpectRefused(l.Validate(), absl::StatusCode::kInvalidArgument, "--max-train-flops");
 }
 
 }  // namespace

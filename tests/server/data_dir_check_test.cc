@@ -93,6 +93,31 @@ TEST_F(DataDirCheckTest, NamesAMissingDigestALeftOverTemporaryFileAndWideModes) 
   EXPECT_EQ(Snapshot(), before);
 }
 
+// Issue 25 "also open": --check skipped scratch/ (report pages and downloads pass through it).
+TEST_F(DataDirCheckTest, NamesWideModesAndStrangersInScratch) {
+  const fs::path run = dir_ / "scratch" / "run-12345";
+  fs::create_directories(run / "report-j1");
+  fs::permissions(dir_ / "scratch", fs::perms(0700));
+  fs::permissions(run, fs::perms(0700));
+  fs::permissions(run / "report-j1", fs::perms(0755));
+  std::ofstream(run / "report-j1" / "page.html") << "x";
+  fs::permissions(run / "report-j1" / "page.html", fs::perms(0644));
+  std::ofstream(dir_ / "scratch" / "stray.txt") << "x";
+  fs::permissions(dir_ / "scratch" / "stray.txt", fs::perms(0600));
+  for (const char* side : {"jobs.db-wal", "jobs.db-shm"}) {
+    if (fs::exists(dir_ / side)) fs::permissions(dir_ / side, fs::perms(0600));
+  }
+  const std::string before = Snapshot();
+  const DataDirReport report = Check();
+  EXPECT_THAT(report.problems,
+              ::testing::UnorderedElementsAre(
+                  HasSubstr((run / "report-j1").string() + ": mode 0755 is wider than 0700"),
+                  HasSubstr((run / "report-j1" / "page.html").string() +
+                            ": mode 0644 is wider than 0600"),
+                  HasSubstr("stray.txt: not a run-<pid> scratch directory")));
+  EXPECT_EQ(Snapshot(), before);  // nothing changed
+}
+
 TEST_F(DataDirCheckTest, ADatabaseThatIsNotOneIsAProblemNotACrash) {
   store_.reset();
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(DbPath() + suffix);

@@ -4,11 +4,14 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -192,16 +195,21 @@ TEST_F(JobManagerTest, CancelsQueuedAndRunningJobs) {
   EXPECT_EQ(manager().Cancel(queued)->version, cancelled.version);
 }
 
-TEST_F(JobManagerTest, ARunThatFinishesBeforeItNoticesTheCancelSucceeds) {
+// Issue 25 item 9: a cancel acknowledged during a collect's artifact phase (a run that no longer
+// looks at its token) ended SUCCEEDED seconds later. An acknowledged cancel is honoured.
+TEST_F(JobManagerTest, ACancelAcknowledgedBeforeTheRunEndsIsHonouredEvenIfTheRunSucceeds) {
   Blocker blocker;
   blocker.ignore_cancel = true;
   const auto manager_scope =
       StartManager([&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); });
   const std::string id = Submit(TrainSpec(1)).id;
   ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
-  ASSERT_TRUE(manager().Cancel(id).ok());
+  ASSERT_EQ(manager().Cancel(id)->state, v1::RUNNING);
   blocker.gate.Open();
-  EXPECT_EQ(AwaitDone(manager(), id).state, v1::SUCCEEDED);
+  const JobRecord done = AwaitDone(manager(), id);
+  EXPECT_EQ(done.state, v1::CANCELLED);
+  EXPECT_EQ(done.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_EQ(artifacts_->ReadBytes(id).status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_F(JobManagerTest, ShutdownLeavesRunningJobsRunningAndARestartRunsThemAgain) {
@@ -255,6 +263,30 @@ TEST_F(JobManagerTest, ACancelAcceptedBeforeAShutdownIsKept) {
   gate.Open();
   shutdown.join();
   EXPECT_EQ(store_->Get(id, false)->state, v1::CANCELLED);
+}
+
+// Issue 25 item 3: CancelJob of a RUNNING job answered OK, then a SIGKILL and a restart ran the
+// job again. The run here ignores the token (a long step), the process "dies" (a new store on the
+// same file, as the restarted xrld opens it), and the restart ends the job CANCELLED.
+TEST_F(JobManagerTest, ACancelOfARunningJobSurvivesACrashAndTheRestartEndsItCancelled) {
+  Blocker blocker;
+  blocker.ignore_cancel = true;
+  const auto manager_scope = StartManager(
+      [&](JobKindRegistry* kinds, JobManager*) { kinds->Add(blocker.Kind()); }, OneWorker());
+  const std::string id = Submit(TrainSpec(1)).id;
+  ASSERT_TRUE(AwaitTrue([&] { return blocker.started.load() == 1; }));
+  ASSERT_EQ(manager().Cancel(id)->state, v1::RUNNING);
+
+  absl::StatusOr<std::unique_ptr<SqliteJobStore>> restarted =
+      SqliteJobStore::Open(DbPath(), artifacts_.get());
+  ASSERT_TRUE(restarted.ok()) << restarted.status();
+  EXPECT_EQ(*(*restarted)->RequeueRunning(), 0);
+  const JobRecord after = *(*restarted)->Get(id, /*full=*/true);
+  EXPECT_EQ(after.state, v1::CANCELLED);
+  EXPECT_EQ(after.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_FALSE((*restarted)->ClaimNext({"train"}, "restarted")->has_value());
+  blocker.gate.Open();  // the "dead" run ends; its late finish is fenced off
+  EXPECT_TRUE(AwaitTrue([&] { return manager().Get(id)->state == v1::CANCELLED; }));
 }
 
 TEST_F(JobManagerTest, WatchersSeeEveryProgressReport) {
@@ -383,8 +415,10 @@ class PausingStore final : public JobStore {
   absl::StatusOr<JobPage> List(const JobFilter& filter) override { return store_->List(filter); }
   absl::StatusOr<std::optional<JobRecord>> ClaimNext(const std::vector<std::string>& kinds,
                                                      const std::string& owner) override {
+    if (fail_claims.load()) return absl::UnavailableError("the database is down");
     return store_->ClaimNext(kinds, owner);
   }
+  std::atomic<bool> fail_claims{false};
   absl::StatusOr<bool> Renew(const std::string& id, int64_t epoch) override {
     return store_->Renew(id, epoch);
   }
@@ -415,6 +449,39 @@ class PausingStore final : public JobStore {
  private:
   JobStore* store_;
 };
+
+// Issue 25 "also open": while PostgreSQL was down every worker logged every failed claim on every
+// poll. One line reports the failure (more only every 30 s, with a count), one the recovery.
+TEST_F(JobManagerTest, FailedClaimsAreLoggedOnceNotOnEveryPoll) {
+  std::ostringstream log;  // read only once the manager has stopped
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(log);
+  spdlog::default_logger()->sinks().push_back(sink);
+  PausingStore pausing(store_.get());
+  pausing.fail_claims = true;
+  {
+    const auto manager_scope = StartManager(
+        [](JobKindRegistry* kinds, JobManager*) {
+          kinds->Add(FakeKind("train", [](const JobRecord& job, JobContext&) {
+            return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
+          }));
+        },
+        TestManagerOptions(), &pausing);
+    const std::string id = Submit(TrainSpec(1)).id;
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));  // ~30 polls of 4 workers
+    pausing.fail_claims = false;
+    EXPECT_EQ(AwaitDone(manager(), id).state, v1::SUCCEEDED);  // claimed once it works again
+  }
+  spdlog::default_logger()->sinks().pop_back();
+  const std::string text = log.str();
+  EXPECT_NE(text.find("claiming jobs works again after"), std::string::npos) << text;
+  size_t failures = 0;
+  for (size_t at = text.find("claiming a job:"); at != std::string::npos;
+       at = text.find("claiming a job:", at + 1)) {
+    ++failures;
+  }
+  EXPECT_EQ(failures, 1u) << text;
+  EXPECT_NE(text.find("the database is down"), std::string::npos) << text;
+}
 
 // Once a reader has seen a job SUCCEEDED, no read shows it RUNNING again: not the manager's Get,
 // nor a validation that looks the job up (a pipeline resumed after a restart lists its children,

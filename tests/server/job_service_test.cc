@@ -308,6 +308,52 @@ TEST_F(JobServiceTest, ListJobsRefusesBadPagingArguments) {
   EXPECT_TRUE(response.next_page_token().empty());
 }
 
+// Issue 25 item 9: these gave an empty OK page (the HTTP API says 400 for the same); tokens that
+// SimpleAtoi takes but no response ever wrote were accepted.
+TEST_F(JobServiceTest, ListJobsRefusesFiltersThatNameNothingAndForeignTokens) {
+  const v1::Job job = SubmitAndWait(TrainSpec(1));
+  const std::string huge(1 << 20, 'k');
+  struct Case {
+    std::string kind, parent, token;
+    int view;
+    const char* field;
+  };
+  for (const Case& c : std::vector<Case>{{"train' OR 1=1", "", "", 0, "kind: must be one of"},
+                                         {huge, "", "", 0, "kind: must be one of"},
+                                         {"", "../x", "", 0, "parent: not a job id"},
+                                         {"", "", "", 99, "view: not a JobView value"},
+                                         {"", "", "+1", 0, "page_token"},
+                                         {"", "", " 1", 0, "page_token"},
+                                         {"", "", "00001", 0, "page_token"},
+                                         {"", "", "1 ", 0, "page_token"}}) {
+    v1::ListJobsRequest request;
+    request.set_kind(c.kind);
+    request.set_parent(c.parent);
+    request.set_page_token(c.token);
+    request.set_view(static_cast<v1::JobView>(c.view));
+    v1::ListJobsResponse response;
+    const grpc::Status s = List(request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.field;
+    EXPECT_THAT(s.error_message(), HasSubstr(c.field));
+    EXPECT_LT(s.error_message().size(), 200u);  // the 1 MB kind is not echoed
+  }
+  // What the filters may name still works.
+  v1::ListJobsRequest request;
+  request.set_kind("train");
+  request.set_parent("j0123456789abcdef");
+  v1::ListJobsResponse response;
+  ASSERT_TRUE(List(request, &response).ok());
+  EXPECT_EQ(response.jobs_size(), 0);
+  request.clear_parent();
+  request.set_page_size(1);
+  ASSERT_TRUE(List(request, &response).ok());
+  ASSERT_EQ(response.jobs_size(), 1);
+  EXPECT_EQ(response.jobs(0).id(), job.id());
+  v1::Job bad_view;
+  EXPECT_EQ(GetJob(job.id(), static_cast<v1::JobView>(7), &bad_view).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST_F(JobServiceTest, ListJobsDefaultViewHasNoResponse) {
   SubmitAndWait(TrainSpec(1));
   v1::ListJobsRequest request;

@@ -57,6 +57,9 @@ TEST_F(LocalArtifactStoreTest, ATruncatedOrAlteredArtifactIsDataLossNamingTheJob
         store.Read(id_).status()}) {
     EXPECT_EQ(s.code(), absl::StatusCode::kDataLoss) << s;
     EXPECT_NE(s.message().find("artifact of job '" + id_ + "' is damaged"), std::string::npos) << s;
+    // Issue 25 item 9: the client is told the job, not the server's file path (that is logged).
+    EXPECT_EQ(s.message().find(dir_.string()), std::string::npos) << s;
+    EXPECT_EQ(s.message().find(".json"), std::string::npos) << s;
   }
   // Same size, one byte changed.
   ASSERT_TRUE(store.Write(id_, "0123456789").ok());

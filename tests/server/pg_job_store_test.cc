@@ -282,6 +282,39 @@ TEST_F(PgJobStoreTest, ARunHandedBackAtShutdownIsQueuedAtOnceAndNotCountedAsAnAt
   EXPECT_THAT(Stored(id).error, HasSubstr("each of 1 attempts"));
 }
 
+// Issue 25 item 3: a cancel of a RUNNING job, then its server killed: the lapsed lease used to
+// put the job back in the queue (and the next claim cleared the mark). It ends CANCELLED, by the
+// reaper, by an orderly hand-back, and by RequeueRunning alike.
+TEST_F(PgJobStoreTest, ACancelOfARunningJobSurvivesItsServersDeath) {
+  const std::string killed = Insert(NewJob("train")).id;
+  const JobRecord run = Claim(store_.get());
+  ASSERT_TRUE(store_->SaveCheckpoint(killed, run.lease_epoch, "half a training").ok());
+  EXPECT_EQ(store_->Cancel(killed)->state, v1::RUNNING);
+  std::this_thread::sleep_for(kTtl + std::chrono::milliseconds(100));  // no renewals: it died
+  EXPECT_EQ(*store_->ReapExpired(3), 1);
+  const JobRecord reaped = Stored(killed);
+  EXPECT_EQ(reaped.state, v1::CANCELLED);
+  EXPECT_EQ(reaped.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_THAT(reaped.error, HasSubstr("cancelled while running"));
+  EXPECT_GT(reaped.end_time_ms, 0);
+  EXPECT_FALSE(store_->ClaimNext({"train"}, "x")->has_value());
+
+  const std::string released = Insert(NewJob("train")).id;
+  const JobRecord second = Claim(store_.get());
+  ASSERT_EQ(store_->Cancel(released)->state, v1::RUNNING);
+  ASSERT_TRUE(store_->Release(released, second.lease_epoch).ok());
+  EXPECT_EQ(Stored(released).state, v1::CANCELLED);
+
+  const std::string requeued = Insert(NewJob("train")).id;
+  const std::string untouched = Insert(NewJob("train")).id;
+  Claim(store_.get());
+  Claim(store_.get());
+  ASSERT_EQ(store_->Cancel(requeued)->state, v1::RUNNING);
+  EXPECT_EQ(*store_->RequeueRunning(), 1);
+  EXPECT_EQ(Stored(requeued).state, v1::CANCELLED);
+  EXPECT_EQ(Stored(untouched).state, v1::QUEUED);
+}
+
 TEST_F(PgJobStoreTest, AReQueuedJobWaitsItsBackOff) {
   std::unique_ptr<PgJobStore> slow = Open(std::chrono::milliseconds(700));
   const std::string id = Insert(NewJob("train")).id;
@@ -456,6 +489,33 @@ TEST_F(PgJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   // The queue bound.
   EXPECT_EQ(store_->Insert(NewJob("train"), {}, 1, std::nullopt).status().code(),
             absl::StatusCode::kResourceExhausted);
+}
+
+// Issue 25 "also open": --check --store looked at rows and artifacts but not at who may read them.
+TEST_F(PgJobStoreTest, CheckReadOnlyNamesTablesThatPublicMayRead) {
+  ASSERT_TRUE(Sql("GRANT SELECT, UPDATE ON jobs TO PUBLIC").ok());
+  absl::StatusOr<DataDirReport> report = PgJobStore::CheckReadOnly(TargetFor(db_));
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->problems.size(), 1u) << ::testing::PrintToString(report->problems);
+  EXPECT_EQ(report->problems[0],
+            "table jobs: PUBLIC may SELECT, UPDATE (REVOKE ALL ON jobs FROM PUBLIC)");
+  ASSERT_TRUE(Sql("REVOKE ALL ON jobs FROM PUBLIC").ok());
+  EXPECT_TRUE(PgJobStore::CheckReadOnly(TargetFor(db_))->problems.empty());
+}
+
+// Issue 25 item 9: a SUCCEEDED child of a running pipeline could be deleted under it.
+TEST_F(PgJobStoreTest, AChildOfAnUnfinishedPipelineCannotBeDeleted) {
+  const std::string pipeline = Insert(NewJob("pipeline")).id;
+  JobRecord run = Claim(store_.get(), {"pipeline"});
+  const std::string child = Insert(NewJob("train", v1::SUCCEEDED, pipeline)).id;
+  const absl::Status refused = store_->Delete(child);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("child of pipeline " + pipeline));
+  run.state = v1::FAILED;
+  run.error = "stopped";
+  ++run.version;
+  ASSERT_TRUE(store_->Finish(run, run.lease_epoch, std::nullopt).ok());
+  EXPECT_TRUE(store_->Delete(child).ok());
 }
 
 TEST_F(PgJobStoreTest, ANewerSchemaIsRefusedAndAMissingServerIsUnavailable) {

@@ -5,6 +5,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <mutex>
 #include <set>
@@ -355,6 +360,45 @@ TEST_F(SqliteJobStoreTest, RequeueRunningPutsRunningJobsBackInTheQueue) {
   EXPECT_EQ(*store_->RequeueRunning(), 0);
 }
 
+// Issue 25 item 3: a cancel of a RUNNING job answered OK, then SIGKILL and restart ran the job
+// again. The request is stored with the job; the restart ends the job CANCELLED.
+TEST_F(SqliteJobStoreTest, ACancelOfARunningJobSurvivesACrashAndEndsItCancelledAtRestart) {
+  const JobRecord asked = Insert(NewJob("train"));
+  const JobRecord other = Insert(NewJob("train"));
+  const JobRecord run = Claim();
+  ASSERT_TRUE(store_->SaveCheckpoint(run.id, run.lease_epoch, "half a training").ok());
+  Claim();
+  EXPECT_EQ(store_->Cancel(asked.id)->state, v1::RUNNING);  // the run stops it, if it lives
+  EXPECT_TRUE(*store_->Renew(asked.id, run.lease_epoch));  // and its renewal says so
+
+  store_.reset();  // the process dies with both runs unfinished
+  OpenStore();
+  ASSERT_NE(store_, nullptr);
+  EXPECT_EQ(*store_->RequeueRunning(), 1);  // only `other` runs again
+  const JobRecord cancelled = Stored(asked.id);
+  EXPECT_EQ(cancelled.state, v1::CANCELLED);
+  EXPECT_EQ(cancelled.error_code, static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_THAT(cancelled.error, HasSubstr("cancelled while running"));
+  EXPECT_GE(cancelled.end_time_ms, run.start_time_ms);
+  EXPECT_FALSE(store_->LoadCheckpoint(asked.id)->has_value());  // goes with the end
+  EXPECT_EQ(Stored(other.id).state, v1::QUEUED);
+  EXPECT_EQ(Claim().id, other.id);
+  EXPECT_FALSE(store_->ClaimNext({"train"}, "test-owner")->has_value());
+}
+
+// A request that came too late (the run finished anyway) goes with the job's end.
+TEST_F(SqliteJobStoreTest, ACancelRequestGoesWithTheRunsFinish) {
+  const JobRecord job = Insert(NewJob("train"));
+  JobRecord run = Claim();
+  ASSERT_EQ(store_->Cancel(job.id)->state, v1::RUNNING);
+  run.state = v1::SUCCEEDED;
+  run.end_time_ms = NowMs();
+  ++run.version;
+  ASSERT_TRUE(store_->Finish(run, run.lease_epoch, std::nullopt).ok());
+  EXPECT_EQ(*store_->RequeueRunning(), 0);
+  EXPECT_EQ(Stored(job.id).state, v1::SUCCEEDED);
+}
+
 TEST_F(SqliteJobStoreTest, InsertRefusesReferencesToMissingOrUnfinishedJobs) {
   const JobRecord queued = Insert(NewJob("train"));
   const JobRecord failed = Insert(NewJob("train", v1::FAILED));
@@ -412,6 +456,59 @@ TEST_F(SqliteJobStoreTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   ASSERT_EQ(store_->Cancel(queued.id)->state, v1::CANCELLED);
   ASSERT_TRUE(store_->Delete(queued.id).ok());
   EXPECT_EQ(Count(), 1u);  // the running one
+}
+
+// Issue 25 item 9: deleting a SUCCEEDED child of a running pipeline answered OK, and the pipeline
+// then failed ("child job ... is gone").
+TEST_F(SqliteJobStoreTest, AChildOfAnUnfinishedPipelineCannotBeDeleted) {
+  const JobRecord pipeline = Insert(NewJob("pipeline"));
+  JobRecord run = Claim({"pipeline"});
+  const JobRecord child = Insert(NewJob("train", v1::SUCCEEDED, pipeline.id));
+  const absl::Status refused = store_->Delete(child.id);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("child of pipeline " + pipeline.id));
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("RUNNING"));
+  EXPECT_EQ(Stored(child.id).state, v1::SUCCEEDED);
+  run.state = v1::FAILED;
+  run.error = "stopped";
+  ++run.version;
+  ASSERT_TRUE(store_->Finish(run, run.lease_epoch, std::nullopt).ok());
+  EXPECT_TRUE(store_->Delete(child.id).ok());  // once the pipeline has ended
+}
+
+// Issue 25 item 9: SubmitJob on a full disk answered INTERNAL "database or disk is full" where the
+// README promises RESOURCE_EXHAUSTED. The full disk is a file size limit (RLIMIT_FSIZE, SIGXFSZ
+// ignored, so writes past it fail with EFBIG) in a child process with a store of its own.
+TEST_F(SqliteJobStoreTest, AFullDiskIsResourceExhausted) {
+  const std::string path = (dir_ / "full.db").string();
+  int report[2];
+  ASSERT_EQ(pipe(report), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    signal(SIGXFSZ, SIG_IGN);
+    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store = SqliteJobStore::Open(path, nullptr);
+    std::string out = store.ok() ? "" : "open: " + store.status().ToString();
+    const rlimit limit{512 << 10, 512 << 10};
+    if (out.empty() && setrlimit(RLIMIT_FSIZE, &limit) != 0) out = "setrlimit failed";
+    for (int i = 0; out.empty() && i < 1000; ++i) {
+      absl::StatusOr<JobRecord> job = (*store)->Insert(BigJob(2000), {}, 0, std::nullopt);
+      if (!job.ok()) {
+        out = absl::StrCat(static_cast<int>(job.status().code()), " ", job.status().message());
+      }
+    }
+    (void)!write(report[1], out.data(), out.size());
+    _exit(0);
+  }
+  close(report[1]);
+  std::string got;
+  char buf[512];
+  for (ssize_t n; (n = read(report[0], buf, sizeof(buf))) > 0;) got.append(buf, n);
+  close(report[0]);
+  waitpid(child, nullptr, 0);
+  EXPECT_THAT(got, ::testing::StartsWith(
+                       absl::StrCat(static_cast<int>(absl::StatusCode::kResourceExhausted), " ")));
+  EXPECT_THAT(got, HasSubstr("no space left for the job database"));
 }
 
 TEST_F(SqliteJobStoreTest, AFailedArtifactRemovalLeavesTheRecordInPlace) {
