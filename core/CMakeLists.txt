@@ -104,7 +104,9 @@ add_library(xrl_export STATIC
   export/onnx_export.cc
   export/onnx_graph.cc
   export/onnx_model.cc
+  export/onnx_ops.cc
   export/onnx_policy.cc
+  export/onnx_tensor.cc
   export/report_exports.cc
   export/saved_policy.cc
   export/student_env.cc

@@ -1,56 +1,70 @@
-// An interpreter of the small ONNX op subset an MLP policy needs (see onnx_policy.h), for one
-// observation at a time: the graph is checked and sorted once, then evaluated with Eigen.
+// An interpreter of the ONNX ops MLP policies are exported with (onnx_ops.h lists them), for one
+// observation at a time. Compile checks and sorts the graph once, keeps only the nodes the chosen
+// output needs, folds everything that does not depend on the observation (Shape, Gather,
+// Unsqueeze, Concat, ConstantOfShape, ... on static shapes) into constants and fuses Gemm/MatMul
+// with a following bias Add and activation; Run then evaluates the remaining nodes into buffers
+// reused from call to call.
 #ifndef XRL_CORE_EXPORT_ONNX_GRAPH_H_
 #define XRL_CORE_EXPORT_ONNX_GRAPH_H_
 
 #include <onnx/onnx_pb.h>
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/export/onnx_tensor.h"
 
 namespace xrl::exports {
 
-// A dense row-major tensor of float32 or (Reshape shapes, ArgMax results) int64 values.
-struct OnnxTensor {
-  std::vector<int64_t> shape;
-  bool is_int = false;
-  std::vector<float> f;    // !is_int: the values
-  std::vector<int64_t> i;  // is_int: the values
-  int64_t size() const {
-    return is_int ? static_cast<int64_t>(i.size()) : static_cast<int64_t>(f.size());
-  }
+struct OnnxGraphOptions {
+  // The graph output to compute; empty: the graph's first output.
+  std::string output = "";
+  // When the output is an ArgMax's result (possibly behind Cast, Reshape, Flatten, Squeeze,
+  // Unsqueeze or Identity), compute the ArgMax's input instead: the scores the action is the
+  // argmax of. Behind a Softmax, its input (the logits).
+  bool scores_behind_argmax = false;
 };
 
-// Limits applied to every initializer and computed tensor, and to the graph.
-inline constexpr int64_t kMaxOnnxTensorElements = int64_t{1} << 24;
-inline constexpr int kMaxOnnxRank = 8;
-inline constexpr int kMaxOnnxNodes = 4096;
-
-// Immutable after Compile; Run is thread-safe.
+// Immutable after Compile; Run is thread-safe (each concurrent call takes its own buffers from a
+// pool, so threads never wait on one another's evaluation).
 class OnnxGraph {
  public:
-  // Checks `model` (opset, domains, ops, attributes, initializers, the one float input of width
-  // `obs_dim`), sorts its nodes (refusing dangling names and cycles) and evaluates it once on a
-  // zero observation so that every shape error surfaces here. `output` names the graph output to
-  // compute; empty: the first. InvalidArgumentError naming the node and op, or the input, output
-  // or initializer.
+  // Checks `model` (opset 7..21, domains, ops, attributes, initializers, the one float input of
+  // width `obs_dim`), sorts its nodes (refusing dangling names and cycles), prunes, folds and
+  // fuses (see above) and evaluates it once on a zero observation so that every shape error
+  // surfaces here. InvalidArgumentError naming the node and op (or the input, output or
+  // initializer); an unsupported op's error lists the supported ones.
   static absl::StatusOr<OnnxGraph> Compile(const onnx::ModelProto& model, int obs_dim,
-                                           const std::string& output);
+                                           const OnnxGraphOptions& options);
 
-  // The computed output's name, and the op type of the node producing it ("" for a graph input or
-  // initializer).
+  // The chosen graph output's name.
   const std::string& output() const { return output_; }
+  // The op type of the node computing what Run returns ("" for the input or a constant).
   const std::string& output_producer() const { return output_producer_; }
+  // Whether Run returns the scores behind the output's ArgMax (options.scores_behind_argmax).
+  bool follows_argmax() const { return follows_argmax_; }
+  // What Run returns for every observation: its shape, element count and type.
+  const std::vector<int64_t>& output_shape() const { return output_shape_; }
+  int64_t output_size() const;
+  bool output_is_int() const { return output_is_int_; }
+  // Nodes evaluated per call (after pruning, folding and fusion) and in the model.
+  int num_run_steps() const;
+  int num_model_nodes() const { return num_model_nodes_; }
 
-  // The output for one observation (obs_dim values). Every shape is fixed by Compile's check, so
-  // an error here is an xrl bug.
+  // Writes the output for one observation (obs_dim values) into `out` (output_size() values;
+  // int64 outputs converted to float). Allocates nothing once every pooled buffer has been used
+  // once. Every shape and index is fixed by Compile's checks, so an error here is an xrl bug.
+  absl::Status Run(std::span<const float> obs, std::span<float> out) const;
+  // The same, as a tensor (allocates).
   absl::StatusOr<OnnxTensor> Run(std::span<const float> obs) const;
 
   struct Step;
+  struct Workspace;
+  struct Pool;
 
   OnnxGraph();
   OnnxGraph(OnnxGraph&&) noexcept;
@@ -58,8 +72,16 @@ class OnnxGraph {
   ~OnnxGraph();
 
  private:
-  // Invariant: values are numbered; constants_[v] is set for initializers (is_constant_[v]), the
-  // input is value input_, steps_ are in dependency order and each writes one value.
+  friend class OnnxGraphCompiler;
+  // Evaluates steps_ into a pooled workspace and calls f(result) on success.
+  template <typename F>
+  absl::Status Evaluate(std::span<const float> obs, F f) const;
+  const OnnxTensor& Value(const Workspace& ws, int v) const;
+
+  // Invariant: values are numbered; constants_[v] is set where is_constant_[v] (initializers,
+  // Constant nodes and every folded node); the input is value input_; steps_ are in dependency
+  // order, each writes one value that is not constant, and together they compute
+  // output_value_.
   std::vector<OnnxTensor> constants_;
   std::vector<bool> is_constant_;
   int input_ = 0;
@@ -68,6 +90,11 @@ class OnnxGraph {
   std::vector<Step> steps_;
   std::string output_;
   std::string output_producer_;
+  bool follows_argmax_ = false;
+  std::vector<int64_t> output_shape_;
+  bool output_is_int_ = false;
+  int num_model_nodes_ = 0;
+  std::unique_ptr<Pool> pool_;
 };
 
 }  // namespace xrl::exports

@@ -3,6 +3,7 @@
 #include <onnx/onnx_pb.h>
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cctype>
 #include <cmath>
@@ -23,6 +24,11 @@ struct OnnxPolicy::Impl {
   OnnxOutputKind kind = OnnxOutputKind::kLogits;
   std::optional<VecNormalize> obs_norm;
   std::string bytes;
+
+  // Normalises `obs` and evaluates the graph into stack buffers (when small), then calls
+  // f(the output's values).
+  template <typename F>
+  void WithOutput(std::span<const float> obs, F f) const;
 };
 
 namespace {
@@ -32,22 +38,27 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// The kind an output has when the user did not say: its type, its producer, then its name.
-OnnxOutputKind InferKind(const OnnxGraph& graph, const OnnxTensor& sample) {
-  if (sample.is_int) return OnnxOutputKind::kAction;
+// The kind an output has when the user did not say: the scores behind an ArgMax, its type, its
+// producer, then its name.
+OnnxOutputKind InferKind(const OnnxGraph& graph) {
+  if (graph.follows_argmax()) return OnnxOutputKind::kLogits;
+  if (graph.output_is_int()) return OnnxOutputKind::kAction;
   if (graph.output_producer() == "LogSoftmax") return OnnxOutputKind::kLogits;
   if (graph.output_producer() == "Softmax") return OnnxOutputKind::kProbabilities;
   const std::string name = Lower(graph.output());
-  if (name.find("action") != std::string::npos && sample.size() == 1) {
+  if (name.find("action") != std::string::npos && graph.output_size() == 1) {
     return OnnxOutputKind::kAction;
   }
   if (name.find("logit") != std::string::npos || name.find("log") != std::string::npos) {
     return OnnxOutputKind::kLogits;
   }
   if (name.find("prob") != std::string::npos) return OnnxOutputKind::kProbabilities;
-  if (sample.size() == 1) return OnnxOutputKind::kAction;
+  if (graph.output_size() == 1) return OnnxOutputKind::kAction;
   return OnnxOutputKind::kLogits;
 }
+
+// Observations and outputs this small live on the stack during a decision.
+constexpr size_t kStackValues = 64;
 
 }  // namespace
 
@@ -104,30 +115,34 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
                      " bytes are not an ONNX model (they do not parse as a ModelProto: "
                      "truncated, or not ONNX)"));
   }
-  absl::StatusOr<OnnxGraph> graph = OnnxGraph::Compile(model, env.obs_dim(), options.output);
+  OnnxGraphOptions graph_options;
+  graph_options.output = options.output;
+  // An ArgMax output is read through its scores unless the user asked for the action itself.
+  graph_options.scores_behind_argmax = options.output_kind == OnnxOutputKind::kAuto ||
+                                       options.output_kind == OnnxOutputKind::kLogits;
+  absl::StatusOr<OnnxGraph> graph = OnnxGraph::Compile(model, env.obs_dim(), graph_options);
   if (!graph.ok()) return graph.status();
-  const std::vector<float> zeros(static_cast<size_t>(env.obs_dim()), 0.0f);
-  absl::StatusOr<OnnxTensor> sample = graph->Run(zeros);
-  if (!sample.ok()) return sample.status();
 
   OnnxOutputKind kind = options.output_kind;
-  if (kind == OnnxOutputKind::kAuto) kind = InferKind(*graph, *sample);
-  const std::string where =
-      absl::StrCat("output '", graph->output(), "' (", OnnxOutputKindName(kind), ")");
+  if (kind == OnnxOutputKind::kAuto) kind = InferKind(*graph);
+  const std::string where = absl::StrCat(
+      "output '", graph->output(), "' (", OnnxOutputKindName(kind),
+      graph->follows_argmax() ? ", read as the scores behind its ArgMax" : "", ")");
+  const int64_t size = graph->output_size();
   if (kind == OnnxOutputKind::kAction) {
-    if (sample->size() != 1) {
-      return absl::InvalidArgumentError(absl::StrCat(where, ": holds ", sample->size(),
-                                                     " values per observation; an action is one"));
+    if (size != 1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": holds ", size, " values per observation; an action is one"));
     }
   } else {
-    if (sample->is_int) {
+    if (graph->output_is_int()) {
       return absl::InvalidArgumentError(
           absl::StrCat(where, ": is INT64; scores must be FLOAT (use output kind 'action')"));
     }
-    if (sample->size() != env.num_actions()) {
+    if (size != env.num_actions()) {
       return absl::InvalidArgumentError(
-          absl::StrCat(where, ": holds ", sample->size(), " values per observation; ", env.id,
-                       " has ", env.num_actions(), " actions (must be equal)"));
+          absl::StrCat(where, ": holds ", size, " values per observation; ", env.id, " has ",
+                       env.num_actions(), " actions (must be equal)"));
     }
   }
   auto impl = std::make_unique<Impl>();
@@ -149,28 +164,49 @@ OnnxOutputKind OnnxPolicy::output_kind() const { return impl_->kind; }
 const std::optional<VecNormalize>& OnnxPolicy::obs_norm() const { return impl_->obs_norm; }
 const std::string& OnnxPolicy::model_bytes() const { return impl_->bytes; }
 
+template <typename F>
+void OnnxPolicy::Impl::WithOutput(std::span<const float> obs, F f) const {
+  const size_t width = static_cast<size_t>(obs_dim);
+  const size_t n = static_cast<size_t>(graph.output_size());
+  std::array<float, kStackValues> x_stack, y_stack;
+  std::vector<float> x_heap, y_heap;
+  if (width > kStackValues) x_heap.resize(width);
+  if (n > kStackValues) y_heap.resize(n);
+  const std::span<float> x = width > kStackValues ? std::span<float>(x_heap)
+                                                  : std::span<float>(x_stack.data(), width);
+  const std::span<float> y =
+      n > kStackValues ? std::span<float>(y_heap) : std::span<float>(y_stack.data(), n);
+  if (obs_norm) {
+    obs_norm->Apply(obs, x);
+  } else {
+    std::copy(obs.begin(), obs.end(), x.begin());
+  }
+  const absl::Status s = graph.Run(x, y);
+  // Invariant: FromBytes compiled the graph for obs_dim; shapes and indices are fixed.
+  assert(s.ok());
+  if (!s.ok()) std::fill(y.begin(), y.end(), 0.0f);
+  f(std::span<const float>(y.data(), y.size()));
+}
+
 std::vector<float> OnnxPolicy::Evaluate(std::span<const float> obs) const {
-  std::vector<float> x(obs.begin(), obs.end());
-  if (impl_->obs_norm) impl_->obs_norm->Apply(obs, x);
-  absl::StatusOr<OnnxTensor> y = impl_->graph.Run(x);
-  // Invariant: FromBytes evaluated the graph once; shapes do not depend on the values.
-  assert(y.ok());
-  if (!y.ok()) return std::vector<float>(static_cast<size_t>(impl_->num_actions), 0.0f);
-  if (y->is_int) return {static_cast<float>(y->i[0])};
-  return std::move(y->f);
+  std::vector<float> out;
+  impl_->WithOutput(obs, [&](std::span<const float> y) { out.assign(y.begin(), y.end()); });
+  return out;
 }
 
 int OnnxPolicy::Act(std::span<const float> obs) const {
-  const std::vector<float> y = Evaluate(obs);
-  if (impl_->kind == OnnxOutputKind::kAction) {
-    const float a = y[0];
-    if (!(a >= 0.0f)) return 0;
-    return static_cast<int>(std::min(std::floor(a), static_cast<float>(impl_->num_actions - 1)));
-  }
   int best = 0;
-  for (int a = 1; a < impl_->num_actions; ++a) {
-    if (y[static_cast<size_t>(a)] > y[static_cast<size_t>(best)]) best = a;
-  }
+  impl_->WithOutput(obs, [&](std::span<const float> y) {
+    if (impl_->kind == OnnxOutputKind::kAction) {
+      const float a = y[0];
+      if (!(a >= 0.0f)) return;
+      best = static_cast<int>(std::min(std::floor(a), static_cast<float>(impl_->num_actions - 1)));
+      return;
+    }
+    for (int a = 1; a < impl_->num_actions; ++a) {
+      if (y[static_cast<size_t>(a)] > y[static_cast<size_t>(best)]) best = a;
+    }
+  });
   return best;
 }
 
@@ -179,15 +215,16 @@ void OnnxPolicy::ActionProbabilities(std::span<const float> obs, std::span<doubl
     rl::Policy::ActionProbabilities(obs, probs);
     return;
   }
-  const std::vector<float> y = Evaluate(obs);
-  if (impl_->kind == OnnxOutputKind::kProbabilities) {
-    for (size_t a = 0; a < probs.size(); ++a) probs[a] = y[a];
-    return;
-  }
-  const double mx = *std::max_element(y.begin(), y.end());
-  double sum = 0.0;
-  for (size_t a = 0; a < probs.size(); ++a) sum += probs[a] = std::exp(y[a] - mx);
-  for (double& p : probs) p /= sum;
+  impl_->WithOutput(obs, [&](std::span<const float> y) {
+    if (impl_->kind == OnnxOutputKind::kProbabilities) {
+      for (size_t a = 0; a < probs.size(); ++a) probs[a] = y[a];
+      return;
+    }
+    const double mx = *std::max_element(y.begin(), y.end());
+    double sum = 0.0;
+    for (size_t a = 0; a < probs.size(); ++a) sum += probs[a] = std::exp(y[a] - mx);
+    for (double& p : probs) p /= sum;
+  });
 }
 
 nlohmann::json OnnxPolicy::ToJson() const {

@@ -1,11 +1,13 @@
 // A discrete-action policy imported from an ONNX model (an MLP as Stable-Baselines3's or
 // torch.onnx.export's writer produces it), evaluated with Eigen: xrl has no ONNX runtime.
 //
-// Supported: one float32 graph input (the observation, [N, F] or [F], N symbolic or 1), float32
-// (and, as Reshape shapes, int64) initializers, and the ai.onnx ops Gemm, MatMul (rank <= 2), Add,
-// Sub, Mul, Div (numpy broadcasting), Tanh, Relu, Sigmoid, Softmax, LogSoftmax, ArgMax, Flatten,
-// Reshape (constant shape), Identity, Clip and Concat, opsets 7..21. Everything else is refused
-// with an error naming the node and its op.
+// Supported: one float32 graph input (the observation, [N, F] or [F], N symbolic or 1), float32,
+// int64 and int32 initializers and Constant nodes, and the ai.onnx ops onnx_ops.h lists (what
+// torch.onnx.export writes for MLP policies and Stable-Baselines3's policies, opsets 7..21).
+// Everything else is refused with an error naming the node and its op and listing the supported
+// ops. Only the nodes the chosen output needs are evaluated (an SB3 export's value and
+// log-probability heads never run), and an ArgMax output (possibly behind Cast/Reshape) is read
+// through the scores it is the argmax of.
 #ifndef XRL_CORE_EXPORT_ONNX_POLICY_H_
 #define XRL_CORE_EXPORT_ONNX_POLICY_H_
 
@@ -41,7 +43,9 @@ const char* OnnxOutputKindName(OnnxOutputKind kind);
 absl::StatusOr<OnnxOutputKind> ParseOnnxOutputKind(absl::string_view name);
 
 struct OnnxPolicyOptions {
-  // The graph output that decides the action; empty: the graph's first output.
+  // The graph output that decides the action; empty: the graph's first output. With output_kind
+  // kAuto or kLogits, an output that is an ArgMax's result is read through the ArgMax's input
+  // (behind a Softmax, the Softmax's input) as the teacher's logits.
   std::string output = "";
   OnnxOutputKind output_kind = OnnxOutputKind::kAuto;
   // Applied to raw observations before the graph (a teacher trained behind VecNormalize).

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/envs/registry.h"
+#include "tests/core/export/onnx_model_builder.h"
 #include "core/export/saved_policy.h"
 #include "core/random/pcg64.h"
 
@@ -16,74 +17,6 @@ namespace xrl::exports {
 namespace {
 
 using ::testing::HasSubstr;
-
-// A ModelProto written field by field, as any ONNX writer would.
-class ModelBuilder {
- public:
-  explicit ModelBuilder(int opset = 17) {
-    model_.set_ir_version(8);
-    onnx::OperatorSetIdProto* o = model_.add_opset_import();
-    o->set_domain("");
-    o->set_version(opset);
-    model_.mutable_graph()->set_name("test");
-  }
-  // dims: -1 is a symbolic dimension.
-  void Input(const std::string& name, std::vector<int64_t> dims,
-             int32_t elem = onnx::TensorProto::FLOAT) {
-    ValueInfo(model_.mutable_graph()->add_input(), name, dims, elem);
-  }
-  void Output(const std::string& name, int32_t elem = onnx::TensorProto::FLOAT) {
-    ValueInfo(model_.mutable_graph()->add_output(), name, {}, elem);
-  }
-  void Init(const std::string& name, std::vector<int64_t> dims, std::vector<float> values) {
-    onnx::TensorProto* t = model_.mutable_graph()->add_initializer();
-    t->set_name(name);
-    t->set_data_type(onnx::TensorProto::FLOAT);
-    for (int64_t d : dims) t->add_dims(d);
-    for (float v : values) t->add_float_data(v);
-  }
-  void InitInt(const std::string& name, std::vector<int64_t> dims, std::vector<int64_t> values) {
-    onnx::TensorProto* t = model_.mutable_graph()->add_initializer();
-    t->set_name(name);
-    t->set_data_type(onnx::TensorProto::INT64);
-    for (int64_t d : dims) t->add_dims(d);
-    for (int64_t v : values) t->add_int64_data(v);
-  }
-  onnx::NodeProto* Node(const std::string& op, std::vector<std::string> inputs,
-                        const std::string& output, const std::string& name = "") {
-    onnx::NodeProto* n = model_.mutable_graph()->add_node();
-    n->set_op_type(op);
-    n->set_name(name.empty() ? output + "_node" : name);
-    for (const std::string& i : inputs) n->add_input(i);
-    n->add_output(output);
-    return n;
-  }
-  static void IntAttr(onnx::NodeProto* n, const std::string& name, int64_t v) {
-    onnx::AttributeProto* a = n->add_attribute();
-    a->set_name(name);
-    a->set_type(onnx::AttributeProto::INT);
-    a->set_i(v);
-  }
-  std::string Bytes() const { return model_.SerializeAsString(); }
-  onnx::ModelProto& model() { return model_; }
-
- private:
-  static void ValueInfo(onnx::ValueInfoProto* v, const std::string& name,
-                        const std::vector<int64_t>& dims, int32_t elem) {
-    v->set_name(name);
-    onnx::TypeProto_Tensor* t = v->mutable_type()->mutable_tensor_type();
-    t->set_elem_type(elem);
-    if (dims.empty()) return;
-    for (int64_t d : dims) {
-      if (d < 0) {
-        t->mutable_shape()->add_dim()->set_dim_param("N");
-      } else {
-        t->mutable_shape()->add_dim()->set_dim_value(d);
-      }
-    }
-  }
-  onnx::ModelProto model_;
-};
 
 const envs::EnvSpec& CartPole() { return **envs::FindEnv("CartPole-v1"); }
 const envs::EnvSpec& Acrobot() { return **envs::FindEnv("Acrobot-v1"); }
@@ -188,7 +121,7 @@ TEST(OnnxPolicyTest, MatMulAddReluSoftmaxIsReadAsProbabilities) {
   EXPECT_FLOAT_EQ(static_cast<float>(probs[2]), y[2]);
 }
 
-TEST(OnnxPolicyTest, ArgMaxOutputIsTheAction) {
+TEST(OnnxPolicyTest, ArgMaxOutputIsReadThroughItsScoresOrAsTheAction) {
   // logits = obs[:, 2:4] via a selection matrix; ArgMax over axis 1.
   ModelBuilder b;
   b.Input("obs", {-1, 4});
@@ -196,7 +129,14 @@ TEST(OnnxPolicyTest, ArgMaxOutputIsTheAction) {
   b.Node("MatMul", {"obs", "sel"}, "logits");
   ModelBuilder::IntAttr(b.Node("ArgMax", {"logits"}, "actions"), "axis", 1);
   b.Output("actions", onnx::TensorProto::INT64);
-  absl::StatusOr<OnnxPolicy> p = OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {});
+  absl::StatusOr<OnnxPolicy> scores = OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {});
+  ASSERT_TRUE(scores.ok()) << scores.status();
+  EXPECT_EQ(scores->output_kind(), OnnxOutputKind::kLogits);
+  EXPECT_EQ(scores->Evaluate(std::vector<float>{0, 0, -0.5f, 0.25f}),
+            (std::vector<float>{-0.5f, 0.25f}));
+  EXPECT_EQ(scores->Act(std::vector<float>{0, 0, 0.5f, 0.25f}), 0);
+  absl::StatusOr<OnnxPolicy> p =
+      OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {.output_kind = OnnxOutputKind::kAction});
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->output_kind(), OnnxOutputKind::kAction);
   EXPECT_EQ(p->Act(std::vector<float>{0, 0, 0.5f, 0.25f}), 0);
@@ -353,10 +293,10 @@ std::string ErrorOf(const std::string& bytes, const envs::EnvSpec& env = CartPol
 
 TEST(OnnxPolicyTest, RefusesAnUnsupportedOpNamingNodeAndOp) {
   ModelBuilder b = CartPoleMlp().Build();
-  b.model().mutable_graph()->mutable_node(1)->set_op_type("Elu");
+  b.model().mutable_graph()->mutable_node(1)->set_op_type("Erf");
   const std::string e = ErrorOf(b.Bytes());
-  EXPECT_THAT(e, HasSubstr("node 'a1_node' (op Elu)"));
-  EXPECT_THAT(e, HasSubstr("not supported"));
+  EXPECT_THAT(e, HasSubstr("node 'a1_node' (op Erf)"));
+  EXPECT_THAT(e, HasSubstr("not supported; supported ops: Abs, Add"));
 }
 
 TEST(OnnxPolicyTest, RefusesAWrongInputWidth) {
