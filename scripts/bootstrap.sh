@@ -17,6 +17,8 @@ packages=(
   libsqlite3-dev openssl libssl-dev python3
   libpq-dev postgresql-15
   libonnx-dev python3-onnx
+  # Real PyTorch ONNX exports of policies (tests/core/export/onnx_torch_export_test.py).
+  python3-torch
   gnuplot-nox graphviz fonts-dejavu-core chromium
   # xrld --http: cpp-httplib, the dashboard's charts (served by xrld), its Prometheus test, curl.
   libcpp-httplib-dev libjs-chart.js prometheus curl

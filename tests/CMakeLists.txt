@@ -81,6 +81,8 @@ xrl_add_test(core_export_test LABEL unit
     core/export/c_export_test.cc
     core/export/float32_threshold_test.cc
     core/export/onnx_export_test.cc
+    core/export/onnx_graph_test.cc
+    core/export/onnx_ops_test.cc
     core/export/onnx_policy_test.cc
     core/export/report_exports_test.cc
     core/export/teacher_export_test.cc
@@ -102,6 +104,12 @@ add_test(NAME core_export.onnx_teacher_independent
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/export/onnx_teacher_independent_test.py
     $<TARGET_FILE:xrl_export_check>)
 set_tests_properties(core_export.onnx_teacher_independent PROPERTIES LABELS unit TIMEOUT 120)
+# Real torch.onnx.export files of Stable-Baselines3-shaped policies (Debian's python3-torch),
+# opsets 11/13/17, discrete and continuous: xrl's actions against the PyTorch module's.
+add_test(NAME core_export.onnx_torch_export
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/export/onnx_torch_export_test.py
+    $<TARGET_FILE:xrl_export_check>)
+set_tests_properties(core_export.onnx_torch_export PROPERTIES LABELS unit TIMEOUT 600)
 
 xrl_add_test(core_report_test LABEL unit
   SOURCES

@@ -6,9 +6,13 @@
 //     of a hand-written controller (for environments without a reference dataset). Writes
 //     OUT_DIR/model.json (the xrl artifact), model.onnx, model.c (xrl_policy_check) and
 //     dataset.csv (the training data).
-//   xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- OUT_JSON
+//   xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- OUT_JSON [OUTPUT]
 //     Imports an ONNX policy as a teacher (OUTPUT_KIND auto|logits|probabilities|action; "-": no
-//     observation normaliser) and writes its saved form.
+//     observation normaliser; OUTPUT: the graph output, default the first) and writes its saved
+//     form.
+//   xrl_export_check run-onnx MODEL_ONNX OBS_DIM OUTPUT|- OBS_FILE
+//     Evaluates graph output OUTPUT ("-": the first) with xrl's interpreter on each observation
+//     line; prints the output's values (%.9g, one observation a line).
 //   xrl_export_check label MODEL_JSON OBS_FILE
 //     MODEL_JSON: any saved policy (ONNX teachers too). OBS_FILE: one observation a line,
 //     whitespace-separated float32 decimals (read exactly with strtof). Prints xrl's action per
@@ -23,11 +27,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "core/data/collector.h"
 #include "core/data/dataset_io.h"
 #include "core/envs/registry.h"
 #include "core/export/c_export.h"
 #include "core/export/onnx_export.h"
+#include "core/export/onnx_graph.h"
 #include "core/export/onnx_policy.h"
 #include "core/export/saved_policy.h"
 #include "core/students/cart.h"
@@ -120,13 +126,66 @@ int Fit(const std::string& env_id, const std::string& student, const std::string
   return 0;
 }
 
+// The observations of OBS_FILE (one a line, whitespace-separated float32 decimals read exactly
+// with strtof), each of `dim` values.
+absl::StatusOr<std::vector<std::vector<float>>> ReadObservations(const std::string& path,
+                                                                 int dim) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(path + ": cannot open");
+  std::vector<std::vector<float>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<float> obs;
+    std::istringstream fields(line);
+    std::string field;
+    while (fields >> field) obs.push_back(std::strtof(field.c_str(), nullptr));
+    if (static_cast<int>(obs.size()) != dim) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, " line ", rows.size() + 1, ": wrong number of values"));
+    }
+    rows.push_back(std::move(obs));
+  }
+  return rows;
+}
+
+int RunOnnx(const std::string& onnx_path, const std::string& dim_text, const std::string& output,
+            const std::string& obs_path) {
+  absl::StatusOr<std::string> bytes = xrl::util::ReadFile(onnx_path);
+  if (!bytes.ok()) return Fail(bytes.status(), onnx_path);
+  onnx::ModelProto model;
+  if (!model.ParseFromString(*bytes)) {
+    return Fail(absl::InvalidArgumentError("not an ONNX model"), onnx_path);
+  }
+  const int dim = std::atoi(dim_text.c_str());
+  absl::StatusOr<xrl::exports::OnnxGraph> graph = xrl::exports::OnnxGraph::Compile(
+      model, dim, {.output = output == "-" ? "" : output, .scores_behind_argmax = false});
+  if (!graph.ok()) return Fail(graph.status(), onnx_path);
+  absl::StatusOr<std::vector<std::vector<float>>> rows = ReadObservations(obs_path, dim);
+  if (!rows.ok()) return Fail(rows.status(), obs_path);
+  std::vector<float> y(static_cast<size_t>(graph->output_size()));
+  std::string out;
+  char buf[32];
+  for (const std::vector<float>& obs : *rows) {
+    if (absl::Status s = graph->Run(obs, y); !s.ok()) return Fail(s, onnx_path);
+    for (size_t k = 0; k < y.size(); ++k) {
+      std::snprintf(buf, sizeof(buf), k == 0 ? "%.9g" : " %.9g", static_cast<double>(y[k]));
+      out += buf;
+    }
+    out += "\n";
+  }
+  std::cout << out;
+  return 0;
+}
+
 int ImportOnnx(const std::string& onnx_path, const std::string& env_id, const std::string& kind,
-               const std::string& norm_path, const std::string& out_path) {
+               const std::string& norm_path, const std::string& out_path,
+               const std::string& output) {
   absl::StatusOr<std::string> bytes = xrl::util::ReadFile(onnx_path);
   if (!bytes.ok()) return Fail(bytes.status(), onnx_path);
   absl::StatusOr<const xrl::envs::EnvSpec*> env = xrl::envs::FindEnv(env_id);
   if (!env.ok()) return Fail(env.status(), "env");
   xrl::exports::OnnxPolicyOptions options;
+  options.output = output;
   absl::StatusOr<xrl::exports::OnnxOutputKind> k = xrl::exports::ParseOnnxOutputKind(kind);
   if (!k.ok()) return Fail(k.status(), "output kind");
   options.output_kind = *k;
@@ -183,12 +242,15 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (args.size() == 5 && args[0] == "fit") return Fit(args[1], args[2], args[3], args[4]);
   if (args.size() == 3 && args[0] == "label") return Label(args[1], args[2]);
-  if (args.size() == 6 && args[0] == "import-onnx") {
-    return ImportOnnx(args[1], args[2], args[3], args[4], args[5]);
+  if ((args.size() == 6 || args.size() == 7) && args[0] == "import-onnx") {
+    return ImportOnnx(args[1], args[2], args[3], args[4], args[5],
+                      args.size() == 7 ? args[6] : "");
   }
+  if (args.size() == 5 && args[0] == "run-onnx") return RunOnnx(args[1], args[2], args[3], args[4]);
   std::cerr << "usage: xrl_export_check fit ENV STUDENT DATASET_CSV|- OUT_DIR\n"
                "       xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- "
-               "OUT_JSON\n"
+               "OUT_JSON [OUTPUT]\n"
+               "       xrl_export_check run-onnx MODEL_ONNX OBS_DIM OUTPUT|- OBS_FILE\n"
                "       xrl_export_check label MODEL_JSON OBS_FILE\n";
   return 2;
 }
