@@ -21,6 +21,8 @@ packages=(
   # The documentation's examples pick job ids out of `xrlctl -o json` (tests/docs).
   jq
   libonnx-dev python3-onnx
+  # Real PyTorch ONNX exports of policies (tests/core/export/onnx_torch_export_test.py).
+  python3-torch
   gnuplot-nox graphviz fonts-dejavu-core chromium
   # xrld --http: cpp-httplib, the dashboard's charts (served by xrld), its Prometheus test, curl.
   libcpp-httplib-dev libjs-chart.js prometheus curl
