@@ -30,8 +30,7 @@ int64_t EpisodeBudget(int64_t episodes, const std::string& env_id) {
 }
 
 // Parameters of an MLP from `in` inputs through `hidden` to `out` outputs (weights and biases).
-int64_t MlpParams(int64_t in, const google::protobuf::RepeatedField<int32_t>& hidden,
-                  int64_t out) {
+int64_t MlpParams(int64_t in, const google::protobuf::RepeatedField<int32_t>& hidden, int64_t out) {
   int64_t params = 0;
   for (const int32_t width : hidden) {
     params += in * width + width;
@@ -92,10 +91,11 @@ absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
     return s;
   }
   const TrainCost cost = EstimateTrainCost(t);
-  if (absl::Status s = Within("train.config (num_envs x n_steps, batch_size, hidden)",
-                              cost.memory_bytes, "bytes of training memory (rollout, minibatch, "
-                              "networks)",
-                              limits.max_rollout_bytes, "--max-rollout-bytes");
+  if (absl::Status s =
+          Within("train.config (num_envs x n_steps, batch_size, hidden)", cost.memory_bytes,
+                 "bytes of training memory (rollout, minibatch, "
+                 "networks)",
+                 limits.max_rollout_bytes, "--max-rollout-bytes");
       !s.ok()) {
     return s;
   }

@@ -59,8 +59,7 @@ absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
 // OK while an upload's `rows` data rows so far are within max_dataset_rows; RESOURCE_EXHAUSTED
 // naming `field`, the limit and --max-dataset-rows otherwise. Called as chunks arrive (with
 // CsvRowCounter's count), and once more with the parsed dataset's size.
-absl::Status AdmitUploadRows(const std::string& field, int64_t rows,
-                             const AdmissionLimits& limits);
+absl::Status AdmitUploadRows(const std::string& field, int64_t rows, const AdmissionLimits& limits);
 // OK when an artifact of `bytes` fits max_artifact_bytes; RESOURCE_EXHAUSTED naming the size, the
 // limit and --max-artifact-bytes otherwise (the job then fails and nothing is stored).
 absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits);

@@ -100,8 +100,9 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
                                              ", SUCCEEDED): no recorded SHA-256 (", digest.string(),
                                              " is missing)"));
     } else if (absl::Status s = artifacts.Verify(id); !s.ok()) {
-      report.problems.push_back(
-          absl::StrCat("job ", id, " (", kind, ", SUCCEEDED): ", s.message()));
+      // The store's message names the job only (what clients see); the operator gets the file.
+      report.problems.push_back(absl::StrCat("job ", id, " (", kind, ", SUCCEEDED): ", s.message(),
+                                             " (", file.string(), ")"));
     }
   }
 
@@ -129,7 +130,8 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
       }
     }
     if (ec) {
-      report.problems.push_back(absl::StrCat(scratch.string(), ": cannot be listed: ", ec.message()));
+      report.problems.push_back(
+          absl::StrCat(scratch.string(), ": cannot be listed: ", ec.message()));
     }
   }
 

@@ -40,12 +40,11 @@ absl::StatusOr<DataDirLock> DataDirLock::Acquire(const std::string& dir) {
   if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     if (error == EWOULDBLOCK) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "--data-dir '", dir, "' is in use by another xrld (pid ", HolderPid(fd),
-          ", holding ", path, "); stop it or give this one another --data-dir"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("--data-dir '", dir, "' is in use by another xrld (pid ", HolderPid(fd),
+                       ", holding ", path, "); stop it or give this one another --data-dir"));
     }
-    return absl::InternalError(
-        absl::StrCat("cannot lock '", path, "': ", std::strerror(error)));
+    return absl::InternalError(absl::StrCat("cannot lock '", path, "': ", std::strerror(error)));
   }
   // Invariant: only the holder writes the file, so a reader that fails to lock reads a complete
   // pid or, in the instant between this truncation and the write, an empty file ("unknown").

@@ -74,6 +74,8 @@ absl::StatusOr<xrl::server::PgTarget> StoreTarget(const xrl::server::ServerOptio
 }
 
 int RunCheck(const xrl::server::ServerOptions& options) {
+  // The report is the output; what the stores log for a server's operator would only repeat it.
+  spdlog::set_level(spdlog::level::off);
   const std::string data_dir =
       options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
   absl::StatusOr<xrl::server::DataDirReport> report;

@@ -23,9 +23,9 @@ using TrainResult = PpoRunResult<PpoTeacher>;
 // Trains until at least config.total_timesteps steps (whole rollouts of num_envs * n_steps).
 // `on_progress` (may be null) runs on the calling thread after each iteration. `cancel` (may be
 // null) is checked before every rollout step and every minibatch of the update, so a cancel takes
-// effect within one vector step or one minibatch; once set, returns CancelledError. Same config and seed
-// on the same machine give a bit-identical teacher, also when the run is interrupted and resumed
-// from any of its checkpoints (`checkpointing`, may be null: none saved or resumed).
+// effect within one vector step or one minibatch; once set, returns CancelledError. Same config and
+// seed on the same machine give a bit-identical teacher, also when the run is interrupted and
+// resumed from any of its checkpoints (`checkpointing`, may be null: none saved or resumed).
 absl::StatusOr<TrainResult> TrainPpo(
     const PpoConfig& config, const std::function<void(const TrainProgress&)>& on_progress = nullptr,
     const util::CancelToken* cancel = nullptr, const TrainCheckpointing* checkpointing = nullptr);

@@ -120,9 +120,8 @@ class DeadlineStream final : public httplib::Stream {
 
 // Answers 503 with the dashboard's JSON error shape, best effort, and does not wait for the peer.
 void RefuseBusy(int sock, const std::string& why) {
-  const std::string body =
-      nlohmann::json{{"code", "UNAVAILABLE"}, {"message", why}}.dump(
-          -1, ' ', false, nlohmann::json::error_handler_t::replace);
+  const std::string body = nlohmann::json{{"code", "UNAVAILABLE"}, {"message", why}}.dump(
+      -1, ' ', false, nlohmann::json::error_handler_t::replace);
   const std::string reply =
       "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nRetry-After: "
       "1\r\nConnection: close\r\nContent-Length: " +
@@ -141,8 +140,8 @@ std::chrono::milliseconds Ms(time_t sec, time_t usec) {
 bool GuardedServer::Admit(const std::string& client, std::string* why) {
   std::lock_guard<std::mutex> lock(mu_);
   if (open_ >= limits_.max_connections) {
-    *why = "too many connections open (" + std::to_string(limits_.max_connections) +
-           "); retry later";
+    *why =
+        "too many connections open (" + std::to_string(limits_.max_connections) + "); retry later";
     return false;
   }
   int& mine = clients_[client];

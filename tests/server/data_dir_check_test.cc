@@ -109,12 +109,12 @@ TEST_F(DataDirCheckTest, NamesWideModesAndStrangersInScratch) {
   }
   const std::string before = Snapshot();
   const DataDirReport report = Check();
-  EXPECT_THAT(report.problems,
-              ::testing::UnorderedElementsAre(
-                  HasSubstr((run / "report-j1").string() + ": mode 0755 is wider than 0700"),
-                  HasSubstr((run / "report-j1" / "page.html").string() +
-                            ": mode 0644 is wider than 0600"),
-                  HasSubstr("stray.txt: not a run-<pid> scratch directory")));
+  EXPECT_THAT(
+      report.problems,
+      ::testing::UnorderedElementsAre(
+          HasSubstr((run / "report-j1").string() + ": mode 0755 is wider than 0700"),
+          HasSubstr((run / "report-j1" / "page.html").string() + ": mode 0644 is wider than 0600"),
+          HasSubstr("stray.txt: not a run-<pid> scratch directory")));
   EXPECT_EQ(Snapshot(), before);  // nothing changed
 }
 

@@ -219,8 +219,8 @@ TEST_P(EnvPropertyTest, SetStateEnforcesEveryComponentsStatedRange) {
       state[i] = edge;
       EXPECT_TRUE(env->SetState(state, obs).ok()) << spec.state_names[i] << " = " << edge;
     }
-    for (double beyond : {std::nextafter(spec.state_low[i], -1e308),
-                          std::nextafter(spec.state_high[i], 1e308)}) {
+    for (double beyond :
+         {std::nextafter(spec.state_low[i], -1e308), std::nextafter(spec.state_high[i], 1e308)}) {
       state[i] = beyond;
       const absl::Status s = env->SetState(state, obs);
       EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << spec.state_names[i];
@@ -254,27 +254,28 @@ TEST_P(EnvPropertyTest, OneStepFromAnyValidStateFinishesPromptly) {
   }
   std::shared_ptr<Env> shared = std::move(env);
   auto steps_and_finite = std::make_shared<bool>(false);
-  const bool finished = FinishesWithin(std::chrono::seconds(20), [shared, states,
-                                                                  steps_and_finite] {
-    Env& e = *shared;
-    std::vector<float> obs(e.obs_dim());
-    bool all_finite = true;
-    for (const std::vector<double>& s : states) {
-      const int n = e.continuous_actions() ? 4 : e.num_actions();
-      for (int a = 0; a < n; ++a) {
-        if (!e.SetState(s, obs).ok()) return;  // a valid state refused: steps_and_finite stays false
-        const StepResult r = e.continuous_actions()
-                                 ? e.Step(ContinuousProbeActions(e)[a], obs)
-                                 : e.Step(a, obs);
-        all_finite = all_finite && std::isfinite(r.reward);
-        for (double v : e.GetState()) all_finite = all_finite && std::isfinite(v);
-        for (float v : obs) all_finite = all_finite && std::isfinite(v);
-      }
-    }
-    *steps_and_finite = all_finite;
-  });
+  const bool finished =
+      FinishesWithin(std::chrono::seconds(20), [shared, states, steps_and_finite] {
+        Env& e = *shared;
+        std::vector<float> obs(e.obs_dim());
+        bool all_finite = true;
+        for (const std::vector<double>& s : states) {
+          const int n = e.continuous_actions() ? 4 : e.num_actions();
+          for (int a = 0; a < n; ++a) {
+            if (!e.SetState(s, obs).ok())
+              return;  // a valid state refused: steps_and_finite stays false
+            const StepResult r =
+                e.continuous_actions() ? e.Step(ContinuousProbeActions(e)[a], obs) : e.Step(a, obs);
+            all_finite = all_finite && std::isfinite(r.reward);
+            for (double v : e.GetState()) all_finite = all_finite && std::isfinite(v);
+            for (float v : obs) all_finite = all_finite && std::isfinite(v);
+          }
+        }
+        *steps_and_finite = all_finite;
+      });
   ASSERT_TRUE(finished) << spec.id << ": a step from a valid state did not finish within 20 s";
-  EXPECT_TRUE(*steps_and_finite) << spec.id << ": a valid state was refused or a step gave non-finite values";
+  EXPECT_TRUE(*steps_and_finite) << spec.id
+                                 << ": a valid state was refused or a step gave non-finite values";
 }
 
 TEST_P(EnvPropertyTest, ValidateActionNamesTheRange) {
@@ -343,7 +344,8 @@ TEST(AcrobotTest, SetStateRefusesVelocitiesBeyondGymnasiumsClamps) {
   EXPECT_NE(s.message().find("allowed -28.274333882308138..28.274333882308138"), std::string::npos)
       << s;
   EXPECT_TRUE(
-      env->SetState(std::vector<double>{0.0, 0.0, Acrobot::kMaxVel1, -Acrobot::kMaxVel2}, obs).ok());
+      env->SetState(std::vector<double>{0.0, 0.0, Acrobot::kMaxVel1, -Acrobot::kMaxVel2}, obs)
+          .ok());
 }
 
 // Issue 25 item 2: angles are periodic, so any angle within the numeric bound is accepted and one

@@ -145,8 +145,8 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
   rollout_heavy.n_steps = 100000;  // 6.4M steps before the first update
   rollout_heavy.total_timesteps = rollout_heavy.num_envs * rollout_heavy.n_steps;
   absl::StatusCode code = absl::StatusCode::kOk;
-  std::optional<std::chrono::milliseconds> latency = CancelLatency(
-      rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
+  std::optional<std::chrono::milliseconds> latency =
+      CancelLatency(rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the rollout was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
   EXPECT_LT(*latency, std::chrono::milliseconds(1000));
@@ -158,8 +158,8 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
   update_heavy.n_epochs = 1000;  // 512,000 minibatches in the first update
   update_heavy.hidden = {256, 256};
   update_heavy.total_timesteps = 512;
-  latency = CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20),
-                          &code);
+  latency =
+      CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the update was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
   EXPECT_LT(*latency, std::chrono::milliseconds(1000));
