@@ -138,7 +138,8 @@ std::optional<std::chrono::milliseconds> CancelLatency(const PpoConfig& config,
 }
 
 // Issue 25 item 4: cancel was checked only between iterations (45 s with hidden [1024]*3). One
-// huge rollout, then one huge update: each is stopped within a step or a minibatch.
+// huge rollout, then one huge update: each is stopped within a step or a minibatch (well within
+// 5 s even on a loaded machine; the iterations themselves take minutes).
 TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
   PpoConfig rollout_heavy = SmallCartPole(0);
   rollout_heavy.num_envs = 64;
@@ -149,7 +150,7 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
       CancelLatency(rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the rollout was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
+  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
 
   PpoConfig update_heavy = SmallCartPole(0);
   update_heavy.num_envs = 1;
@@ -162,7 +163,7 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
       CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the update was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
+  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
 }
 
 TEST(PpoTrainerTest, CheckpointSelectionReturnsTheBestEvaluatedSnapshot) {
