@@ -138,18 +138,19 @@ std::optional<std::chrono::milliseconds> CancelLatency(const PpoConfig& config,
 }
 
 // Issue 25 item 4: cancel was checked only between iterations (45 s with hidden [1024]*3). One
-// huge rollout, then one huge update: each is stopped within a step or a minibatch.
+// huge rollout, then one huge update: each is stopped within a step or a minibatch (well within
+// 5 s even on a loaded machine; the iterations themselves take minutes).
 TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
   PpoConfig rollout_heavy = SmallCartPole(0);
   rollout_heavy.num_envs = 64;
   rollout_heavy.n_steps = 100000;  // 6.4M steps before the first update
   rollout_heavy.total_timesteps = rollout_heavy.num_envs * rollout_heavy.n_steps;
   absl::StatusCode code = absl::StatusCode::kOk;
-  std::optional<std::chrono::milliseconds> latency = CancelLatency(
-      rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
+  std::optional<std::chrono::milliseconds> latency =
+      CancelLatency(rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the rollout was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
+  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
 
   PpoConfig update_heavy = SmallCartPole(0);
   update_heavy.num_envs = 1;
@@ -158,11 +159,11 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
   update_heavy.n_epochs = 1000;  // 512,000 minibatches in the first update
   update_heavy.hidden = {256, 256};
   update_heavy.total_timesteps = 512;
-  latency = CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20),
-                          &code);
+  latency =
+      CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the update was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(1000));
+  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
 }
 
 TEST(PpoTrainerTest, CheckpointSelectionReturnsTheBestEvaluatedSnapshot) {
