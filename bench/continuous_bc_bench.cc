@@ -22,7 +22,7 @@
 #include "core/imitation/continuous_dagger.h"
 #include "core/rl/gaussian_ppo_trainer.h"
 #include "core/students/linear_regression.h"
-#include "core/students/regression_cart.h"
+#include "core/students/cart.h"
 
 namespace {
 
@@ -109,18 +109,18 @@ int main(int argc, char** argv) {
       const xrl::data::ContinuousDataset d =
           Check(xrl::data::CollectContinuous(teacher, xrl::data::CollectConfig{}));
       for (int depth = 1; depth <= 4; ++depth) {
-        xrl::students::RegressionCartOptions o;
+        xrl::students::CartOptions o = xrl::students::RegressionCartDefaults();
         o.max_depth = depth;
         Row(env, seed, "tree d" + std::to_string(depth),
-            Check(xrl::students::FitRegressionCart(d, o)), teacher);
+            Check(xrl::students::FitCart(d, o)), teacher);
       }
       Row(env, seed, "linear", Check(xrl::students::FitLinearRegression(d, {})), teacher);
       for (int depth = 1; depth <= 4; ++depth) {
-        xrl::students::RegressionCartOptions o;
+        xrl::students::CartOptions o = xrl::students::RegressionCartDefaults();
         o.max_depth = depth;
         const xrl::imitation::ContinuousStudentFitter<xrl::students::RegressionTree> fit =
             [&](const xrl::data::ContinuousDataset& data, std::span<const double> w) {
-              return xrl::students::FitRegressionCart(data, o, w);
+              return xrl::students::FitCart(data, o, w);
             };
         if (args.dagger) {
           const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, {}));

@@ -22,9 +22,7 @@ add_library(xrl_core STATIC
   eval/evaluate_continuous.cc
   eval/fidelity.cc
   explain/counterfactual.cc
-  explain/continuous_explanation.cc
   explain/decision_explanation.cc
-  explain/regression_tree_export.cc
   explain/regions.cc
   explain/tree_export.cc
   imitation/action_values.cc
@@ -59,16 +57,13 @@ add_library(xrl_core STATIC
   rl/running_stats.cc
   rl/train_checkpoint.cc
   students/cart.cc
-  students/continuous_policy_file.cc
-  students/decision_tree.cc
   students/impurity.cc
   students/logistic_regression.cc
   students/linear_regression.cc
   students/policy_file.cc
   students/r_squared.cc
-  students/regression_cart.cc
-  students/regression_tree.cc
-  students/tree_nodes.cc
+  students/tree.cc
+  students/tree_node.cc
   tune/best_start.cc
   tune/cmaes.cc
   tune/compact_tree.cc

@@ -4,11 +4,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
-#include "core/explain/continuous_explanation.h"
+#include "core/explain/decision_explanation.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
-#include "core/explain/regression_tree_export.h"
+#include "core/explain/tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/envs/registry.h"
 #include "core/export/c_export.h"
@@ -16,7 +16,7 @@
 #include "core/export/student_export.h"
 #include "core/export/teacher_export.h"
 #include "core/rl/ppo_teacher.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/policy_file.h"
 #include "server/jobs/common.h"
 #include "server/proto_convert.h"
@@ -250,11 +250,11 @@ grpc::Status ArtifactServiceImpl::RegressionRules(const JobRecord& job, const st
         "artifact of job ", job.id, " is not a valid regression tree: ", tree.status().message())));
   }
   response->set_format(format);
-  if (format == "json") response->set_content(explain::RegressionTreeRulesJson(*tree).dump(2));
+  if (format == "json") response->set_content(explain::TreeRulesJson(*tree).dump(2));
   if (format == "text") {
-    response->set_content(explain::RegressionTreeRulesText(*tree, 6, /*action_names=*/true));
+    response->set_content(explain::TreeRulesText(*tree, 6, /*action_names=*/true));
   }
-  if (format == "dot") response->set_content(explain::RegressionTreeDot(*tree));
+  if (format == "dot") response->set_content(explain::TreeDot(*tree));
   return grpc::Status::OK;
 }
 
@@ -332,7 +332,7 @@ grpc::Status ArtifactServiceImpl::Explain(grpc::ServerContext* context,
     if (!policy.ok()) return ToGrpcStatus(policy.status());
     const std::vector<float> obs(request->observation().begin(), request->observation().end());
     absl::StatusOr<explain::ContinuousDecisionExplanation> explanation =
-        explain::ExplainContinuousDecision(**policy, obs);
+        explain::ExplainDecision(**policy, obs);
     if (!explanation.ok()) {
       return ToGrpcStatus(jobs::Prefixed("observation", explanation.status()));
     }

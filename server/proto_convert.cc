@@ -367,24 +367,6 @@ v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double a
   return p;
 }
 
-v1::TreeOptions ToProto(const students::RegressionCartOptions& o) {
-  v1::TreeOptions p;
-  p.set_max_depth(o.max_depth);
-  p.set_min_samples_split(o.min_samples_split);
-  p.set_min_samples_leaf(o.min_samples_leaf);
-  p.set_criterion("squared_error");
-  p.set_merge_same_action_leaves(false);
-  return p;
-}
-
-students::RegressionCartOptions RegressionCartOptionsFrom(const v1::TreeOptions& p,
-                                                          students::RegressionCartOptions o) {
-  if (p.has_max_depth()) o.max_depth = p.max_depth();
-  if (p.has_min_samples_split()) o.min_samples_split = p.min_samples_split();
-  if (p.has_min_samples_leaf()) o.min_samples_leaf = p.min_samples_leaf();
-  return o;
-}
-
 students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
                                                     students::LinearRegressionOptions o) {
   if (p.has_alpha()) o.alpha = p.alpha();

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "core/eval/evaluate.h"
-#include "core/explain/continuous_explanation.h"
+#include "core/explain/decision_explanation.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
@@ -19,11 +19,9 @@
 #include "core/rl/ppo_config.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/students/cart.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
-#include "core/students/regression_cart.h"
-#include "core/students/regression_tree.h"
 #include "core/tune/best_start.h"
 #include "core/tune/tune_tree.h"
 #include "server/job.h"
@@ -76,11 +74,6 @@ v1::LogisticModel ToProto(const students::LogisticRegression& model);
 v1::TreeModel ToProto(const students::RegressionTree& tree);
 // `alpha`: the L2 penalty of the fit (the model does not keep it).
 v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double alpha);
-// The regression-tree options as TreeOptions (criterion "squared_error") and back; the
-// classification-only fields are the caller's to refuse.
-v1::TreeOptions ToProto(const students::RegressionCartOptions& o);
-students::RegressionCartOptions RegressionCartOptionsFrom(
-    const v1::TreeOptions& p, students::RegressionCartOptions base = {});
 students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
                                                     students::LinearRegressionOptions base = {});
 v1::LinearOptions ToProto(const students::LinearRegressionOptions& o);

@@ -50,10 +50,11 @@ xrl_add_test(core_students_test LABEL unit
     core/students/cart_reference_test.cc
     core/students/cart_test.cc
     core/students/impurity_test.cc
+    core/students/linear_regression_test.cc
     core/students/logistic_regression_test.cc
     core/students/policy_file_test.cc
-    core/students/regression_cart_test.cc
     core/students/regression_reference_test.cc
+    core/students/tree_test.cc
     core/util/json_parse_test.cc
     core/util/json_reader_test.cc
     core/util/quote_test.cc

@@ -26,7 +26,7 @@
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
 #include "core/rl/policy.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::explain {

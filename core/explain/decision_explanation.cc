@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/envs/registry.h"
+#include "core/rl/gaussian_ppo_teacher.h"
 #include "core/rl/ppo_teacher.h"
-#include "core/students/decision_tree.h"
+#include "core/students/linear_regression.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::explain {
@@ -84,6 +87,47 @@ TeacherDecision TeacherPart(const rl::PpoTeacher& teacher, const envs::EnvSpec& 
   return out;
 }
 
+LinearDecision LinearPart(const students::LinearStudent& model, const envs::EnvSpec& spec,
+                          std::span<const float> obs) {
+  LinearDecision out;
+  std::vector<double> prediction(model.action_dim());
+  model.Predict(obs, prediction);
+  for (int k = 0; k < model.action_dim(); ++k) {
+    ClassContribution component;
+    component.action = k;
+    component.action_name = spec.action_names[k];
+    component.logit = prediction[k];
+    component.intercept = model.intercept()[k];
+    const std::vector<double> c = model.Contributions(obs, k);
+    for (int j = 0; j < model.obs_dim(); ++j) {
+      component.features.push_back({j, spec.observation_names[j], c[j]});
+    }
+    out.contributions.push_back(std::move(component));
+  }
+  return out;
+}
+
+// The policy's environment, after checking `obs` against it; its named values go to *named.
+absl::StatusOr<const envs::EnvSpec*> CheckObservation(const std::string& env_id, int obs_dim,
+                                                      std::span<const float> obs,
+                                                      std::vector<FeatureValue>* named) {
+  absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(env_id);
+  if (!found.ok()) return found.status();
+  const envs::EnvSpec& spec = **found;
+  if (static_cast<int>(obs.size()) != obs_dim) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("observation has ", obs.size(), " values; ", spec.id, " needs ", obs_dim));
+  }
+  for (size_t j = 0; j < obs.size(); ++j) {
+    if (!std::isfinite(obs[j])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("observation[", j, "] (", spec.observation_names[j], ") is not finite"));
+    }
+    named->push_back({static_cast<int>(j), spec.observation_names[j], static_cast<double>(obs[j])});
+  }
+  return &spec;
+}
+
 nlohmann::json ToJson(const TreeDecision& t) {
   nlohmann::json path = nlohmann::json::array();
   for (const PathStep& s : t.path) {
@@ -128,23 +172,12 @@ nlohmann::json ToJson(const TeacherDecision& t) {
 
 absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
                                                     std::span<const float> obs) {
-  absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(policy.env_id());
+  DecisionExplanation out;
+  absl::StatusOr<const envs::EnvSpec*> found =
+      CheckObservation(policy.env_id(), policy.obs_dim(), obs, &out.observation);
   if (!found.ok()) return found.status();
   const envs::EnvSpec& spec = **found;
-  if (static_cast<int>(obs.size()) != policy.obs_dim()) {
-    return absl::InvalidArgumentError(absl::StrCat("observation has ", obs.size(), " values; ",
-                                                   spec.id, " needs ", policy.obs_dim()));
-  }
-  DecisionExplanation out;
   out.env_id = spec.id;
-  for (size_t j = 0; j < obs.size(); ++j) {
-    if (!std::isfinite(obs[j])) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("observation[", j, "] (", spec.observation_names[j], ") is not finite"));
-    }
-    out.observation.push_back(
-        {static_cast<int>(j), spec.observation_names[j], static_cast<double>(obs[j])});
-  }
   out.action = policy.Act(obs);
   out.action_name = spec.action_names[out.action];
   out.probabilities.resize(policy.num_actions());
@@ -161,6 +194,37 @@ absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
   } else {
     out.model = "policy";
   }
+  return out;
+}
+
+absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(
+    const rl::ContinuousPolicy& policy, std::span<const float> obs) {
+  ContinuousDecisionExplanation out;
+  absl::StatusOr<const envs::EnvSpec*> found =
+      CheckObservation(policy.env_id(), policy.obs_dim(), obs, &out.observation);
+  if (!found.ok()) return found.status();
+  const envs::EnvSpec& spec = **found;
+  out.env_id = spec.id;
+  std::vector<float> action(policy.action_dim());
+  policy.Act(obs, action);
+  for (int k = 0; k < policy.action_dim(); ++k) {
+    out.action.push_back(action[k]);
+    out.action_names.push_back(spec.action_names[k]);
+    absl::StrAppend(&out.text, k == 0 ? "" : ", ",
+                    absl::StrFormat("%s = %.6g", spec.action_names[k], action[k]));
+  }
+  if (const auto* tree = dynamic_cast<const students::RegressionTree*>(&policy)) {
+    out.model = "regression_tree";
+    out.tree = TreePathDecision(tree->nodes(), tree->Path(obs), spec, obs);
+  } else if (const auto* linear = dynamic_cast<const students::LinearStudent*>(&policy)) {
+    out.model = "linear_regression";
+    out.linear = LinearPart(*linear, spec, obs);
+  } else if (dynamic_cast<const rl::GaussianPpoTeacher*>(&policy) != nullptr) {
+    out.model = "gaussian_ppo_teacher";
+  } else {
+    out.model = "policy";
+  }
+  out.value = policy.StateValue(obs);
   return out;
 }
 

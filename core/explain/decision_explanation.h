@@ -1,4 +1,7 @@
-// Why a policy chose its action for one observation, with the registry's feature and action names.
+// Why a policy chose its action for one observation, with the registry's feature and action names:
+// for either action kind (rl::Policy, rl::ContinuousPolicy), the observation's named values, the
+// action, and the model's own reasons (a tree's path, a linear model's per-feature contributions,
+// a teacher's critic).
 #ifndef XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 #define XRL_CORE_EXPLAIN_DECISION_EXPLANATION_H_
 
@@ -10,8 +13,9 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env_spec.h"
+#include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::explain {
 
@@ -85,15 +89,38 @@ struct DecisionExplanation {
   std::optional<TeacherDecision> teacher;
 };
 
+struct ContinuousDecisionExplanation {
+  std::string env_id;
+  // "regression_tree", "linear_regression", "gaussian_ppo_teacher" or "policy" (another kind).
+  std::string model;
+  std::vector<FeatureValue> observation;
+  // The policy's Act: its deterministic action, clipped to the action box, one value per
+  // component, in the action's units.
+  std::vector<double> action;
+  std::vector<std::string> action_names;  // the components' ("Torque")
+  // For people: "Torque = 1.73" (components joined by ", ", %.6g).
+  std::string text;
+  // Regression trees: the path; leaf_value is the leaf's mean action per component (as fitted,
+  // before clipping).
+  std::optional<TreeDecision> tree;
+  // Linear students: one ClassContribution per action component (`action` its index), whose
+  // `logit` is the component's unclipped prediction = intercept + the features' coef * x.
+  std::optional<LinearDecision> linear;
+  // Policies with a critic (the Gaussian PPO teacher): its state value.
+  std::optional<double> value;
+};
+
 // The path part of a tree's explanation: `nodes` are the node indices from the root to the leaf
-// (DecisionTree::Path / RegressionTree::Path of `obs`), `tree` the tree's nodes. The leaf's value
+// (Tree::Path of `obs`), `tree` the tree's nodes. The leaf's value
 // is copied as stored (class counts, or a regression leaf's mean action).
 TreeDecision TreePathDecision(std::span<const students::TreeNode> tree, std::span<const int> nodes,
                               const envs::EnvSpec& spec, std::span<const float> obs);
 
-// InvalidArgumentError if `obs` has the wrong length or a non-finite value.
+// InvalidArgumentError if `obs` has the wrong length or a non-finite value (naming the feature).
 absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
                                                     std::span<const float> obs);
+absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(const rl::ContinuousPolicy& policy,
+                                                              std::span<const float> obs);
 
 // The JSON form (for files and the library's users): "env_id", "model", "observation"
 // [{feature, name, value}], "action", "action_name", "probabilities"; trees "path" [{node,

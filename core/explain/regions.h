@@ -16,7 +16,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::explain {
 

@@ -14,18 +14,35 @@
 namespace xrl::explain {
 namespace {
 
-const envs::EnvSpec& SpecOf(const students::DecisionTree& tree) {
-  // A DecisionTree is only built for registered environments.
+template <typename Space>
+constexpr bool kRegression = Space::kContinuous;
+template <typename Space>
+constexpr const char* kRulesFormat =
+    Space::kContinuous ? "xrl.regression_tree_rules" : "xrl.tree_rules";
+
+template <typename Space>
+const envs::EnvSpec& SpecOf(const students::Tree<Space>& tree) {
+  // A tree is only built for registered environments.
   return **envs::FindEnv(tree.env_id());
 }
 
 std::string Compact(double v) { return absl::StrFormat("%.6g", v); }
 
+// A regression leaf for people: "Torque = 1.73" (one component) or "Force_x = .., Force_y = .."
+// joined by ", ".
+std::string LeafRule(const envs::EnvSpec& spec, const std::vector<double>& value, int decimals) {
+  std::vector<std::string> parts;
+  for (size_t k = 0; k < value.size(); ++k) {
+    parts.push_back(absl::StrFormat("%s = %.*f", spec.action_names[k], decimals, value[k]));
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
 // Rules nodes nest one level per tree level; deeper input is refused before the recursion that
 // reads it could exhaust the stack.
 constexpr int kMaxRulesNesting = 1000;
 
-// One node of the flat form (DecisionTree::ToJson's arrays), as read from the rules.
+// One node of the flat form (Tree::ToJson's arrays), as read from the rules.
 struct FlatNode {
   int feature = -1;
   double threshold = 0.0;
@@ -37,53 +54,70 @@ struct FlatNode {
   std::vector<double> value;
 };
 
+// "#rrggbb" of `rgb` blended towards white by 1 - alpha, as export_graphviz does.
+std::string Fill(const int rgb[3], double alpha) {
+  return absl::StrFormat("#%02x%02x%02x", static_cast<int>(255 - alpha * (255 - rgb[0]) + 0.5),
+                         static_cast<int>(255 - alpha * (255 - rgb[1]) + 0.5),
+                         static_cast<int>(255 - alpha * (255 - rgb[2]) + 0.5));
+}
+
 }  // namespace
 
-nlohmann::json TreeRulesJson(const students::DecisionTree& tree) {
+template <rl::ActionSpace Space>
+nlohmann::json TreeRulesJson(const students::Tree<Space>& tree) {
   const envs::EnvSpec& spec = SpecOf(tree);
   const auto& nodes = tree.nodes();
   std::function<nlohmann::json(int, int)> node_json = [&](int i, int depth) {
     const students::TreeNode& n = nodes[i];
-    nlohmann::json j = {{"nodeid", i}, {"depth", depth}};
+    nlohmann::json j = {{"nodeid", i},
+                        {"depth", depth},
+                        {"samples", n.samples},
+                        {"weighted_samples", n.weighted_samples},
+                        {"impurity", n.impurity},
+                        {"value", n.value}};
     if (n.is_leaf()) {
-      j["leaf"] = n.action;
-      j["action_name"] = spec.action_names[n.action];
-    } else {
-      j["split"] = spec.observation_names[n.feature];
-      j["split_index"] = n.feature;
-      j["split_condition"] = n.threshold;
-      j["yes"] = n.left;
-      j["no"] = n.right;
+      if constexpr (kRegression<Space>) {
+        j["leaf"] = n.value;
+        j["rule"] = LeafRule(spec, n.value, 6);
+      } else {
+        j["leaf"] = n.action;
+        j["action_name"] = spec.action_names[n.action];
+      }
+      return j;
     }
-    j["samples"] = n.samples;
-    j["weighted_samples"] = n.weighted_samples;
-    j["impurity"] = n.impurity;
-    j["value"] = n.value;
-    if (!n.is_leaf()) j["children"] = {node_json(n.left, depth + 1), node_json(n.right, depth + 1)};
+    j["split"] = spec.observation_names[n.feature];
+    j["split_index"] = n.feature;
+    j["split_condition"] = n.threshold;
+    j["yes"] = n.left;
+    j["no"] = n.right;
+    j["children"] = {node_json(n.left, depth + 1), node_json(n.right, depth + 1)};
     return j;
   };
-  return {{"format", "xrl.tree_rules"},
-          {"version", kRulesFormatVersion},
-          {"env_id", tree.env_id()},
-          {"criterion", tree.criterion()},
-          {"depth", tree.depth()},
-          {"leaves", tree.num_leaves()},
-          {"feature_names", spec.observation_names},
-          {"action_names", spec.action_names},
-          {"tree", node_json(0, 0)}};
+  nlohmann::json rules = {{"format", kRulesFormat<Space>},
+                          {"version", kRulesFormatVersion},
+                          {"env_id", tree.env_id()},
+                          {"depth", tree.depth()},
+                          {"leaves", tree.num_leaves()},
+                          {"feature_names", spec.observation_names},
+                          {"action_names", spec.action_names},
+                          {"tree", node_json(0, 0)}};
+  if constexpr (!kRegression<Space>) rules["criterion"] = tree.criterion();
+  return rules;
 }
 
-absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& rules) {
+template <rl::ActionSpace Space>
+absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& rules) {
   util::JsonReader r(rules);
-  r.ReadHeader("xrl.tree_rules", kRulesFormatVersion, "tree rules");
+  r.ReadHeader(kRulesFormat<Space>, kRulesFormatVersion,
+               kRegression<Space> ? "regression tree rules" : "tree rules");
   std::string env_id, criterion;
   r.Read("env_id", &env_id);
-  r.Read("criterion", &criterion);
+  if constexpr (!kRegression<Space>) r.Read("criterion", &criterion);
   if (!r.ok()) return r.status();
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
 
-  // The nested nodes by id, read depth first; DecisionTree::FromJson checks the structure.
+  // The nested nodes by id, read depth first; Tree::FromJson checks the structure.
   std::map<int, FlatNode> by_id;
   std::function<void(util::JsonReader&, int)> collect = [&](util::JsonReader& n, int level) {
     if (level > kMaxRulesNesting) {
@@ -132,16 +166,24 @@ absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& r
     flat_nodes["impurity"].push_back(f.impurity);
     flat_nodes["value"].push_back(f.value);
   }
-  return students::DecisionTree::FromJson({{"format", "xrl.decision_tree"},
-                                           {"version", students::DecisionTree::kFormatVersion},
-                                           {"env_id", env_id},
-                                           {"obs_dim", (*spec)->obs_dim()},
-                                           {"num_actions", (*spec)->num_actions()},
-                                           {"criterion", criterion},
-                                           {"nodes", flat_nodes}});
+  nlohmann::json flat = {{"format", kRegression<Space> ? "xrl.regression_tree"
+                                                       : "xrl.decision_tree"},
+                         {"version", students::Tree<Space>::kFormatVersion},
+                         {"env_id", env_id},
+                         {"obs_dim", (*spec)->obs_dim()},
+                         {"nodes", flat_nodes}};
+  if constexpr (kRegression<Space>) {
+    flat["action_low"] = (*spec)->action_box.low;
+    flat["action_high"] = (*spec)->action_box.high;
+  } else {
+    flat["num_actions"] = (*spec)->num_actions();
+    flat["criterion"] = criterion;
+  }
+  return students::Tree<Space>::FromJson(flat);
 }
 
-std::string TreeRulesText(const students::DecisionTree& tree, int decimals, bool action_names) {
+template <rl::ActionSpace Space>
+std::string TreeRulesText(const students::Tree<Space>& tree, int decimals, bool action_names) {
   const envs::EnvSpec& spec = SpecOf(tree);
   const auto& nodes = tree.nodes();
   std::string out;
@@ -150,8 +192,20 @@ std::string TreeRulesText(const students::DecisionTree& tree, int decimals, bool
     for (int k = 0; k < depth; ++k) indent += "|   ";
     const students::TreeNode& n = nodes[i];
     if (n.is_leaf()) {
-      absl::StrAppend(&out, indent, "|--- class: ",
-                      action_names ? spec.action_names[n.action] : absl::StrCat(n.action), "\n");
+      std::string leaf;
+      if constexpr (kRegression<Space>) {
+        if (action_names) {
+          leaf = LeafRule(spec, n.value, decimals);
+        } else {
+          std::vector<std::string> values;
+          for (double v : n.value) values.push_back(absl::StrFormat("%.*f", decimals, v));
+          leaf = absl::StrCat("value: [", absl::StrJoin(values, ", "), "]");
+        }
+      } else {
+        leaf = absl::StrCat("class: ",
+                            action_names ? spec.action_names[n.action] : absl::StrCat(n.action));
+      }
+      absl::StrAppend(&out, indent, "|--- ", leaf, "\n");
       return;
     }
     const std::string& name = spec.observation_names[n.feature];
@@ -165,38 +219,48 @@ std::string TreeRulesText(const students::DecisionTree& tree, int decimals, bool
   return out;
 }
 
-std::string TreeDot(const students::DecisionTree& tree) {
+template <rl::ActionSpace Space>
+std::string TreeDot(const students::Tree<Space>& tree) {
   const envs::EnvSpec& spec = SpecOf(tree);
-  // One base colour per action (RGB), blended towards white by impurity as export_graphviz does.
+  const auto& nodes = tree.nodes();
+  // Regression colouring: alpha from the node's first value's place in the tree's [lo, hi].
+  double lo = nodes[0].value[0], hi = nodes[0].value[0];
+  for (const students::TreeNode& n : nodes) {
+    lo = std::min(lo, n.value[0]);
+    hi = std::max(hi, n.value[0]);
+  }
+  // Classification: one base colour per action (RGB).
   static constexpr int kPalette[][3] = {
       {229, 129, 57}, {57, 157, 229}, {100, 200, 100}, {200, 80, 200}, {220, 200, 60}};
   std::string out =
       "digraph Tree {\n"
       "node [shape=box, style=\"filled, rounded\", color=\"black\", fontname=\"helvetica\"] ;\n"
       "edge [fontname=\"helvetica\"] ;\n";
-  const auto& nodes = tree.nodes();
   for (size_t i = 0; i < nodes.size(); ++i) {
     const students::TreeNode& n = nodes[i];
-    std::vector<double> sorted = n.value;
-    std::sort(sorted.rbegin(), sorted.rend());
-    const double total = n.weighted_samples > 0 ? n.weighted_samples : 1.0;
-    const double first = sorted[0] / total;
-    const double second = sorted.size() > 1 ? sorted[1] / total : 0.0;
-    const double alpha = second >= 1.0 ? 0.0 : (first - second) / (1.0 - second);
-    const int* rgb = kPalette[n.action % 5];
-    const std::string fill =
-        absl::StrFormat("#%02x%02x%02x", static_cast<int>(255 - alpha * (255 - rgb[0]) + 0.5),
-                        static_cast<int>(255 - alpha * (255 - rgb[1]) + 0.5),
-                        static_cast<int>(255 - alpha * (255 - rgb[2]) + 0.5));
+    std::string fill, tail;
     std::vector<std::string> value_cells;
-    for (double v : n.value) value_cells.push_back(Compact(v));
+    if constexpr (kRegression<Space>) {
+      fill = Fill(kPalette[0], hi > lo ? (n.value[0] - lo) / (hi - lo) : 0.0);
+      for (double v : n.value) value_cells.push_back(absl::StrFormat("%.3f", v));
+      if (n.is_leaf()) tail = absl::StrCat("\\n", LeafRule(spec, n.value, 3));
+    } else {
+      std::vector<double> sorted = n.value;
+      std::sort(sorted.rbegin(), sorted.rend());
+      const double total = n.weighted_samples > 0 ? n.weighted_samples : 1.0;
+      const double first = sorted[0] / total;
+      const double second = sorted.size() > 1 ? sorted[1] / total : 0.0;
+      fill = Fill(kPalette[n.action % 5], second >= 1.0 ? 0.0 : (first - second) / (1.0 - second));
+      for (double v : n.value) value_cells.push_back(Compact(v));
+      tail = absl::StrCat("\\nclass = ", spec.action_names[n.action]);
+    }
     std::string label;
     if (!n.is_leaf()) {
       label = absl::StrCat(spec.observation_names[n.feature], " <= ", Compact(n.threshold), "\\n");
     }
     absl::StrAppend(&label, tree.criterion(), " = ", absl::StrFormat("%.3f", n.impurity),
                     "\\nsamples = ", n.samples, "\\nvalue = [", absl::StrJoin(value_cells, ", "),
-                    "]\\nclass = ", spec.action_names[n.action]);
+                    "]", tail);
     absl::StrAppend(&out, i, " [label=\"", label, "\", fillcolor=\"", fill, "\"] ;\n");
   }
   for (size_t i = 0; i < nodes.size(); ++i) {
@@ -214,5 +278,15 @@ std::string TreeDot(const students::DecisionTree& tree) {
   out += "}\n";
   return out;
 }
+
+template nlohmann::json TreeRulesJson(const students::Tree<rl::Discrete>&);
+template nlohmann::json TreeRulesJson(const students::Tree<rl::Box>&);
+template absl::StatusOr<students::Tree<rl::Discrete>> TreeFromRulesJson<rl::Discrete>(
+    const nlohmann::json&);
+template absl::StatusOr<students::Tree<rl::Box>> TreeFromRulesJson<rl::Box>(const nlohmann::json&);
+template std::string TreeRulesText(const students::Tree<rl::Discrete>&, int, bool);
+template std::string TreeRulesText(const students::Tree<rl::Box>&, int, bool);
+template std::string TreeDot(const students::Tree<rl::Discrete>&);
+template std::string TreeDot(const students::Tree<rl::Box>&);
 
 }  // namespace xrl::explain

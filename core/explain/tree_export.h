@@ -1,6 +1,7 @@
-// Human-readable forms of a decision tree, with the registry's feature and action names:
-// nested rules JSON (xgboost-style dump keys), scikit-learn export_text-style text, and Graphviz
-// DOT in the style of export_graphviz.
+// Human-readable forms of a fitted tree of either action kind, with the registry's feature and
+// action names: nested rules JSON (xgboost-style dump keys) with a reader back, scikit-learn
+// export_text-style text, and Graphviz DOT in the style of export_graphviz. What a leaf shows is
+// the kind's: a class (classification) or the action values ("Torque = 1.73", regression).
 #ifndef XRL_CORE_EXPLAIN_TREE_EXPORT_H_
 #define XRL_CORE_EXPLAIN_TREE_EXPORT_H_
 
@@ -8,32 +9,42 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/students/decision_tree.h"
+#include "core/rl/action_space.h"
+#include "core/students/tree.h"
 
 namespace xrl::explain {
 
 inline constexpr int kRulesFormatVersion = 1;
 
-// {"format": "xrl.tree_rules", "version": 1, "env_id", "criterion", "depth", "leaves",
-//  "feature_names", "action_names", "tree": NODE}. A split NODE has "nodeid", "depth", "split"
-// (feature name), "split_index", "split_condition" (threshold), "yes" (node id taken when
-// feature <= threshold), "no", "samples", "weighted_samples", "impurity", "value" (weighted class
-// counts) and "children" [yes node, no node]; a leaf has "leaf" (action id) and "action_name"
-// instead of the split keys. Node ids are the flat tree's indices.
-nlohmann::json TreeRulesJson(const students::DecisionTree& tree);
+// {"format", "version": 1, "env_id", "depth", "leaves", "feature_names", "action_names",
+//  "tree": NODE}; format "xrl.tree_rules" with "criterion" for a classification tree,
+// "xrl.regression_tree_rules" for a regression tree. Every NODE has "nodeid" (the flat tree's
+// index), "depth", "samples", "weighted_samples", "impurity", "value" (weighted class counts, or
+// the mean action per component). A split NODE adds "split" (feature name), "split_index",
+// "split_condition" (threshold), "yes" (node id taken when feature <= threshold), "no" and
+// "children" [yes node, no node]. A leaf adds "leaf": the action id and "action_name"
+// (classification), or the action values, unclipped as fitted, and "rule" ("Torque = 1.73").
+template <rl::ActionSpace Space>
+nlohmann::json TreeRulesJson(const students::Tree<Space>& tree);
 
-// Rebuilds the tree from TreeRulesJson's output (round trip).
-absl::StatusOr<students::DecisionTree> TreeFromRulesJson(const nlohmann::json& rules);
+// Rebuilds the tree from TreeRulesJson's output (round trip); a regression tree takes its
+// environment's action box. InvalidArgumentError naming the key on malformed rules.
+template <rl::ActionSpace Space>
+absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& rules);
 
-// scikit-learn's export_text layout ("|--- Pole Angle <= 0.001597"), thresholds with `decimals`
-// digits. Leaves print "class: <id>" or, with action_names, "class: <name>".
-std::string TreeRulesText(const students::DecisionTree& tree, int decimals = 6,
+// scikit-learn's export_text layout ("|--- Pole Angle <= 0.001597"), numbers with `decimals`
+// digits. Classification leaves print "class: <id>" or, with action_names, "class: <name>";
+// regression leaves "value: [0.793653]" or, with action_names, "Force = 0.793653".
+template <rl::ActionSpace Space>
+std::string TreeRulesText(const students::Tree<Space>& tree, int decimals = 6,
                           bool action_names = false);
 
-// Graphviz DOT, one box per node (condition, impurity, samples, value, class name), filled with
-// the majority action's colour, more opaque the purer the node; edges from the root are labelled
-// True / False.
-std::string TreeDot(const students::DecisionTree& tree);
+// Graphviz DOT, one box per node (condition, impurity, samples, value, and the class name or the
+// leaf's "Torque = 1.73"); edges from the root are labelled True / False. Classification boxes
+// are filled with the majority action's colour, more opaque the purer the node; regression boxes
+// from white (lowest first-component value of the tree) to orange (highest).
+template <rl::ActionSpace Space>
+std::string TreeDot(const students::Tree<Space>& tree);
 
 }  // namespace xrl::explain
 

@@ -13,7 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::exports {

@@ -6,7 +6,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env_spec.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::exports {

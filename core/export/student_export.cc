@@ -3,7 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/export/c_export.h"
 #include "core/export/onnx_export.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::exports {

@@ -11,7 +11,7 @@
 #include "core/random/pcg64.h"
 #include "core/students/linear_regression.h"
 #include "core/students/r_squared.h"
-#include "core/students/regression_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::imitation {
 namespace {

@@ -9,7 +9,7 @@
 #include "core/imitation/dagger_checkpoint.h"
 #include "core/eval/evaluate.h"
 #include "core/random/pcg64.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
 #include "core/util/json_reader.h"
 

@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
-#include "core/students/tree_nodes.h"
+#include "core/students/tree.h"
 
 namespace xrl::report {
 namespace {

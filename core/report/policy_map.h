@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::report {
 

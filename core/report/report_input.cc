@@ -3,7 +3,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
-#include "core/explain/regression_tree_export.h"
+#include "core/explain/tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/tune/best_start.h"
 #include "core/util/shortest_double.h"
@@ -97,7 +97,7 @@ nlohmann::json ToJson(const EnvResults& e) {
   if (!e.regression_trees.empty() || e.linear.has_value()) {
     nlohmann::json rules = nlohmann::json::object();
     for (const auto& [name, tree] : e.regression_trees) {
-      rules[name] = explain::RegressionTreeRulesJson(tree);
+      rules[name] = explain::TreeRulesJson(tree);
     }
     j["regression_tree_rules"] = rules;
     j["linear"] = e.linear.has_value() ? e.linear->ToJson() : nlohmann::json(nullptr);

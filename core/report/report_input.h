@@ -12,10 +12,9 @@
 
 #include "absl/status/statusor.h"
 #include "core/report/policy_map.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
-#include "core/students/regression_tree.h"
 
 namespace xrl::report {
 
@@ -101,7 +100,7 @@ nlohmann::json ToJson(const AgentResult& a);
 // (null without one), "tune_start_rules" (only when there are tuned trees) the starts' rules and
 // "tune_start" (likewise) per tuned tree {"kind": its winning start, "imitation" unless
 // tune_start_kinds names another, "start_search_return": number or null};
-// continuous-action environments also "regression_tree_rules" (explain::RegressionTreeRulesJson)
+// continuous-action environments also "regression_tree_rules" (explain::TreeRulesJson)
 // and "linear" (LinearStudent::ToJson or null).
 // Precondition: every tree is of a registered environment (PlanReport checks this and the trees'
 // shape before it exports them).

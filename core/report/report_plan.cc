@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
-#include "core/explain/regression_tree_export.h"
+#include "core/explain/tree_export.h"
 #include "core/explain/tree_export.h"
 #include "core/report/charts.h"
 #include "core/report/format.h"
@@ -181,12 +181,12 @@ absl::StatusOr<PlannedTree> PlanRegressionTree(const std::string& slug, const st
   t.label = label;
   t.leaves = tree.num_leaves();
   t.base = absl::StrCat("figures/", slug, "-", name);
-  t.dot = {t.base + ".dot", explain::RegressionTreeDot(tree)};
+  t.dot = {t.base + ".dot", explain::TreeDot(tree)};
   const std::string rules = absl::StrCat("rules/", slug, "-", name);
-  absl::StatusOr<std::string> json = Dump(explain::RegressionTreeRulesJson(tree), rules + ".json");
+  absl::StatusOr<std::string> json = Dump(explain::TreeRulesJson(tree), rules + ".json");
   if (!json.ok()) return json.status();
   t.rules_json = {rules + ".json", *std::move(json)};
-  t.rules_text = {rules + ".txt", explain::RegressionTreeRulesText(tree, 4, /*action_names=*/true)};
+  t.rules_text = {rules + ".txt", explain::TreeRulesText(tree, 4, /*action_names=*/true)};
   return t;
 }
 

@@ -1,4 +1,6 @@
-// CART classification-tree learner with scikit-learn's DecisionTreeClassifier semantics.
+// CART tree learner with scikit-learn's DecisionTreeClassifier (criterion "gini" or "entropy")
+// and DecisionTreeRegressor (criterion "squared_error") semantics: one learner for both action
+// kinds, the criterion a parameter.
 #ifndef XRL_CORE_STUDENTS_CART_H_
 #define XRL_CORE_STUDENTS_CART_H_
 
@@ -7,12 +9,15 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
-#include "core/students/decision_tree.h"
+#include "core/rl/action_space.h"
+#include "core/students/tree.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::students {
 
+// The one home of every CART option and its range.
 struct CartOptions {
   // Deepest split level: the root is depth 0, so a tree of max_depth d has at most 2^d leaves.
   // Range 1..32 (the paper uses 1..4).
@@ -21,30 +26,55 @@ struct CartOptions {
   int min_samples_split = 2;
   // Every child keeps at least this many samples. Range 1..1e9 (default 1).
   int min_samples_leaf = 1;
-  // "gini" or "entropy" (log base 2).
+  // "gini" or "entropy" (log base 2) for discrete actions; "squared_error" for continuous ones.
   std::string criterion = "gini";
   // Collapse splits whose subtrees predict one action everywhere (predictions unchanged).
+  // Discrete actions only.
   bool merge_same_action_leaves = false;
 
+  // The ranges above and a known criterion name. InvalidArgumentError naming the field otherwise.
   absl::Status Validate() const;
+  // Validate(), and that the criterion and merge_same_action_leaves suit the action space.
+  template <rl::ActionSpace Space>
+  absl::Status ValidateFor() const;
   bool operator==(const CartOptions&) const = default;
 };
+
+// The default options of a regression tree (criterion "squared_error").
+CartOptions RegressionCartDefaults();
 
 nlohmann::json ToJson(const CartOptions& o);
 // Overrides the fields present (ToJson's keys); an unknown key or a wrong type is an
 // InvalidArgumentError naming the key, and leaves *o unchanged. Ranges: Validate().
 absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o);
 
-// Fits a tree to (observations, actions). `weights` is empty (all 1) or one finite, non-negative
-// weight per row (data::ValidateWeights: InvalidArgumentError naming the row otherwise). Best
-// split over all features; thresholds halfway between consecutive distinct sorted values (values
-// closer than 1e-7 count as equal, as in scikit-learn); a split is made only if it lowers the
-// weighted impurity; ties between splits go to the lower feature index, then the lower threshold.
-// Classes absent from the data simply get zero counts. `cancel` (optional, not owned) is polled
-// once per feature of each node and of the initial sort: CancelledError once it is set.
+// Fits a tree to (observations, actions): a classification tree to a discrete-action dataset, a
+// regression tree (one output per action component) to a continuous-action one.
+// `options` must suit the dataset's action space (CartOptions::ValidateFor). `weights` is empty
+// (all 1) or one finite, non-negative weight per row (data::ValidateWeights: InvalidArgumentError
+// naming the row otherwise); candidate splits leaving zero weight on a side are skipped.
+//
+// Both kinds: the best split over all features, visited in index order; thresholds halfway
+// between consecutive distinct sorted float32 values (values closer than 1e-7 count as equal, as
+// in scikit-learn); ties between splits go to the lower feature index, then the lower threshold
+// (scikit-learn visits features in a random order); nodes with impurity <= DBL_EPSILON stay
+// leaves. `cancel` (optional, not owned) is polled once per feature of each node (and of the
+// initial sort): CancelledError once it is set.
+//
+// Classification: node value = weighted class counts, impurity Gini or entropy; a split is made
+// only if it lowers the weighted impurity (beyond rounding); classes absent from the data get
+// zero counts.
+// Regression: scikit-learn's arithmetic: node value = weighted mean target, impurity = weighted
+// mean squared error (sum of w y^2 / W - mean^2, averaged over outputs), splits ranked by
+// sum_left^2 / W_left + sum_right^2 / W_right with the running sums updated as scikit-learn
+// updates them, the best split taken unless the impurity decrease is below -DBL_EPSILON.
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
                                      std::span<const double> weights = {},
                                      const util::CancelToken* cancel = nullptr);
+absl::StatusOr<RegressionTree> FitCart(const data::ContinuousDataset& data,
+                                       const CartOptions& options,
+                                       std::span<const double> weights = {},
+                                       const util::CancelToken* cancel = nullptr);
 
 }  // namespace xrl::students
 

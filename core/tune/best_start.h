@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/tune/tune_tree.h"
 #include "core/util/cancel_token.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::tune {
 

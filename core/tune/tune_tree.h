@@ -33,7 +33,7 @@
 #include <optional>
 
 #include "absl/status/statusor.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::tune {

@@ -34,8 +34,10 @@ absl::Status ValidateTree(const v1::DistillSpec& in, v1::DistillSpec* d) {
     return FieldError("distill.tree.merge_same_action_leaves",
                       "only for discrete-action datasets (a regression tree's leaves differ)");
   }
-  const students::RegressionCartOptions options = RegressionCartOptionsFrom(tree);
-  if (absl::Status s = options.Validate(); !s.ok()) return FieldPath("distill.tree", s);
+  const students::CartOptions options = CartOptionsFrom(tree, students::RegressionCartDefaults());
+  if (absl::Status s = options.ValidateFor<rl::Box>(); !s.ok()) {
+    return FieldPath("distill.tree", s);
+  }
   *d->mutable_tree() = ToProto(options);
   return absl::OkStatus();
 }
@@ -93,10 +95,11 @@ class ContinuousDistillation {
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<rl::ContinuousPolicy> student;
     if (spec_.student() == v1::STUDENT_TREE) {
-      const students::RegressionCartOptions options = RegressionCartOptionsFrom(spec_.tree());
+      const students::CartOptions options =
+          CartOptionsFrom(spec_.tree(), students::RegressionCartDefaults());
       absl::StatusOr<students::RegressionTree> tree = Fit<students::RegressionTree>(
           [&](const data::ContinuousDataset& data, std::span<const double> w) {
-            return students::FitRegressionCart(data, options, w);
+            return students::FitCart(data, options, w, &ctx_.cancel);
           });
       if (!tree.ok()) return tree.status();
       r->set_fit_seconds(SecondsSince(start));

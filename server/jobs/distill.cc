@@ -90,7 +90,9 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   if (in.student() == v1::STUDENT_TREE) {
     if (in.has_logreg()) return FieldError("distill.logreg", "only for a STUDENT_LOGREG student");
     const students::CartOptions tree = CartOptionsFrom(in.tree());
-    if (absl::Status s = tree.Validate(); !s.ok()) return FieldPath("distill.tree", s);
+    if (absl::Status s = tree.ValidateFor<rl::Discrete>(); !s.ok()) {
+      return FieldPath("distill.tree", s);
+    }
     *d->mutable_tree() = ToProto(tree);
   } else if (in.student() == v1::STUDENT_LOGREG) {
     if (in.has_tree()) return FieldError("distill.tree", "only for a STUDENT_TREE student");

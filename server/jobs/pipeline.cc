@@ -31,7 +31,7 @@
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
 #include "core/students/linear_regression.h"
-#include "core/students/regression_tree.h"
+#include "core/students/tree.h"
 #include "core/util/base64.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"

@@ -15,11 +15,9 @@
 #include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
-#include "core/students/continuous_policy_file.h"
+#include "core/students/policy_file.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
-#include "core/students/policy_file.h"
-#include "core/students/regression_cart.h"
 #include "core/tune/tune_tree.h"
 #include "core/util/json_parse.h"
 
@@ -63,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     case 1: {
       absl::StatusOr<std::unique_ptr<xrl::rl::ContinuousPolicy>> p =
-          students::ContinuousPolicyFromJson(*j);
+          students::PolicyFromJson<rl::Box>(*j);
       if (!p.ok()) return 0;
       Check((*p)->obs_dim() > 0 && (*p)->action_dim() > 0);
       std::vector<float> action(static_cast<size_t>((*p)->action_dim()));
@@ -91,8 +89,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 7:
       ApplyAndValidate<students::LogRegOptions>(*j);
       return 0;
-    case 8:
-      ApplyAndValidate<students::RegressionCartOptions>(*j);
+    case 8:  // was RegressionCartOptions, now CartOptions for both kinds
+      ApplyAndValidate<students::CartOptions>(*j);
       return 0;
     case 9:
       ApplyAndValidate<students::LinearRegressionOptions>(*j);

@@ -9,7 +9,7 @@
 
 #include "core/data/continuous_collector.h"
 #include "core/eval/evaluate_continuous.h"
-#include "core/students/regression_cart.h"
+#include "core/students/cart.h"
 
 namespace xrl::eval {
 namespace {
@@ -55,9 +55,9 @@ TEST(ContinuousCollectorTest, RecordsTheActionsPerEpisode) {
 TEST(ContinuousFidelityTest, AClonedControllerIsPerfectAndAnotherIsNot) {
   const HalfPump teacher;
   const auto d = *data::CollectContinuous(teacher, {.steps = 2000, .seed = 20000});
-  students::RegressionCartOptions o;
+  students::CartOptions o = students::RegressionCartDefaults();
   o.max_depth = 1;
-  const students::RegressionTree tree = *students::FitRegressionCart(d, o);
+  const students::RegressionTree tree = *students::FitCart(d, o);
   const auto on_data = DatasetActionFidelity(tree, d);
   ASSERT_TRUE(on_data.ok()) << on_data.status();
   EXPECT_NEAR(on_data->mean_abs_difference, 0.0, 1e-7);

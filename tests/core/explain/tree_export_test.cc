@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
 #include "core/students/cart.h"
@@ -33,18 +37,70 @@ TEST(TreeExportTest, RulesJsonIsNestedWithNamesAndRoundTrips) {
   const nlohmann::json* leaf = &root;
   while (!leaf->contains("leaf")) leaf = &(*leaf)["children"][0];
   EXPECT_EQ((*leaf)["action_name"], "Push cart to the left");
-  auto back = TreeFromRulesJson(nlohmann::json::parse(rules.dump()));
+  auto back = TreeFromRulesJson<rl::Discrete>(nlohmann::json::parse(rules.dump()));
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_TRUE(back->Equal(tree));
   nlohmann::json bad = rules;
   bad["tree"]["children"][1]["nodeid"] = 1;  // duplicate id
-  EXPECT_FALSE(TreeFromRulesJson(bad).ok());
+  EXPECT_FALSE(TreeFromRulesJson<rl::Discrete>(bad).ok());
+}
+
+// A Pendulum-v1 regression tree of depth 3 fitted to a smooth law of the observation.
+students::RegressionTree PendulumTree() {
+  data::ContinuousDataset d;
+  d.env_id = "Pendulum-v1";
+  d.obs_dim = 3;
+  d.action_dim = 1;
+  for (int i = 0; i < 200; ++i) {
+    const float c = static_cast<float>(std::cos(0.1 * i));
+    const float s = static_cast<float>(std::sin(0.1 * i));
+    const float w = static_cast<float>((i % 17) - 8) * 0.5f;
+    d.obs.insert(d.obs.end(), {c, s, w});
+    d.actions.push_back(std::clamp(-2.0f * s - 0.1f * w, -2.0f, 2.0f));
+  }
+  students::CartOptions options = students::RegressionCartDefaults();
+  options.max_depth = 3;
+  return *students::FitCart(d, options);
+}
+
+// Issue 24: regression trees had rules JSON but no reader, so that serialiser could not
+// round-trip.
+TEST(TreeExportTest, RegressionRulesJsonRoundTripsAndLeavesShowValues) {
+  const students::RegressionTree tree = PendulumTree();
+  ASSERT_EQ(tree.depth(), 3);
+  const nlohmann::json rules = TreeRulesJson(tree);
+  EXPECT_EQ(rules["format"], "xrl.regression_tree_rules");
+  EXPECT_FALSE(rules.contains("criterion"));
+  EXPECT_EQ(rules["action_names"][0], "Torque");
+  const nlohmann::json* leaf = &rules["tree"];
+  while (!leaf->contains("leaf")) leaf = &(*leaf)["children"][1];
+  EXPECT_EQ((*leaf)["leaf"], (*leaf)["value"]);
+  EXPECT_EQ((*leaf)["rule"].get<std::string>().rfind("Torque = ", 0), 0u);
+  auto back = TreeFromRulesJson<rl::Box>(nlohmann::json::parse(rules.dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->Equal(tree));
+  EXPECT_EQ(TreeRulesJson(*back), rules);
+  // Each kind's reader refuses the other's rules.
+  EXPECT_FALSE(TreeFromRulesJson<rl::Discrete>(rules).ok());
+  EXPECT_FALSE(TreeFromRulesJson<rl::Box>(TreeRulesJson(CartPoleTree(1))).ok());
+  nlohmann::json bad = rules;
+  bad["tree"]["children"][0]["value"] = {1.0, 2.0};  // Pendulum-v1 has one action component
+  EXPECT_FALSE(TreeFromRulesJson<rl::Box>(bad).ok());
+  const std::string text = TreeRulesText(tree, 3);
+  EXPECT_NE(text.find("|   |   |   |--- value: ["), std::string::npos) << text;
+  EXPECT_NE(TreeRulesText(tree, 3, /*action_names=*/true).find("|--- Torque = "),
+            std::string::npos);
+  const std::string dot = TreeDot(tree);
+  EXPECT_NE(dot.find("0 [label=\""), std::string::npos) << dot;
+  EXPECT_NE(dot.find("squared_error = "), std::string::npos) << dot;
+  EXPECT_NE(dot.find("\\nTorque = "), std::string::npos) << dot;
+  EXPECT_EQ(dot.find("class = "), std::string::npos) << dot;
 }
 
 TEST(TreeExportTest, RulesJsonErrorsNameTheKey) {
   const nlohmann::json rules = TreeRulesJson(CartPoleTree(2));
   auto error = [](const nlohmann::json& j) {
-    return std::string(TreeFromRulesJson(j).status().message());
+    return std::string(TreeFromRulesJson<rl::Discrete>(j).status().message());
   };
   nlohmann::json bad = rules;
   bad.erase("criterion");  // every rules file has it
@@ -77,7 +133,7 @@ TEST(TreeExportTest, RulesNestedTooDeepAreRefused) {
     node = std::move(parent);
   }
   rules["tree"] = std::move(node);
-  EXPECT_NE(TreeFromRulesJson(rules).status().message().find("deeper than 1000 levels"),
+  EXPECT_NE(TreeFromRulesJson<rl::Discrete>(rules).status().message().find("deeper than 1000 levels"),
             std::string::npos);
 }
 

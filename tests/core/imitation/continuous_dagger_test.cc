@@ -9,7 +9,7 @@
 #include "core/data/continuous_collector.h"
 #include "core/envs/registry.h"
 #include "core/imitation/action_values.h"
-#include "core/students/regression_cart.h"
+#include "core/students/cart.h"
 
 namespace xrl::imitation {
 namespace {
@@ -31,9 +31,9 @@ class KinkedPump final : public rl::ContinuousPolicy {
 
 ContinuousStudentFitter<students::RegressionTree> TreeFitter(int depth) {
   return [depth](const data::ContinuousDataset& d, std::span<const double> w) {
-    students::RegressionCartOptions o;
+    students::CartOptions o = students::RegressionCartDefaults();
     o.max_depth = depth;
-    return students::FitRegressionCart(d, o, w);
+    return students::FitCart(d, o, w);
   };
 }
 

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "core/students/cart.h"
-#include "core/students/regression_cart.h"
 #include "tests/fake_policies.h"
 
 namespace xrl::imitation {
@@ -140,9 +139,9 @@ TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
   const Pump teacher;
   const ContinuousStudentFitter<students::RegressionTree> fit =
       [](const data::ContinuousDataset& d, std::span<const double> w) {
-        students::RegressionCartOptions o;
+        students::CartOptions o = students::RegressionCartDefaults();
         o.max_depth = 2;
-        return students::FitRegressionCart(d, o, w);
+        return students::FitCart(d, o, w);
       };
   for (bool viper : {false, true}) {
     SCOPED_TRACE(viper ? "viper" : "dagger");

@@ -10,7 +10,7 @@
 
 #include "core/envs/registry.h"
 #include "core/report/charts.h"
-#include "core/students/regression_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::report {
 namespace {

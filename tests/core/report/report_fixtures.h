@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/report/report_input.h"
-#include "core/students/decision_tree.h"
+#include "core/students/tree.h"
 
 namespace xrl::report::testing {
 

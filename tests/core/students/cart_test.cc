@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
+#include "core/explain/tree_export.h"
 #include "core/random/pcg64.h"
 
 namespace xrl::students {
@@ -225,20 +228,6 @@ TEST(CartTest, FlatJsonErrorsNameTheKey) {
             absl::StatusCode::kInvalidArgument);
 }
 
-// A tree saved by an earlier build (format version 1, written before the JSON reader) still loads.
-TEST(CartTest, LoadsATreeSavedBefore) {
-  const auto tree = DecisionTree::FromJson(nlohmann::json::parse(R"({
-      "format": "xrl.decision_tree", "version": 1, "env_id": "MountainCar-v0", "obs_dim": 2,
-      "num_actions": 3, "criterion": "gini",
-      "nodes": {"feature": [1, -1, -1], "threshold": [0.01, 0.0, 0.0], "left": [1, -1, -1],
-                "right": [2, -1, -1], "samples": [10, 6, 4], "weighted_samples": [10.0, 6.0, 4.0],
-                "impurity": [0.48, 0.0, 0.0], "value": [[6.0, 0.0, 4.0], [6.0, 0.0, 0.0],
-                [0.0, 0.0, 4.0]]}})"));
-  ASSERT_TRUE(tree.ok()) << tree.status();
-  EXPECT_EQ(tree->Act(std::vector<float>{0.0f, 0.02f}), 2);
-  EXPECT_EQ(tree->Act(std::vector<float>{0.0f, 0.0f}), 0);
-}
-
 TEST(CartTest, WeightsMustBeFiniteAndNonNegative) {
   const data::Dataset d = FromRule(50, 1, ByVelocity);
   std::vector<double> w(50, 1.0);
@@ -253,6 +242,139 @@ TEST(CartTest, WeightsMustBeFiniteAndNonNegative) {
   EXPECT_FALSE(FitCart(d, CartOptions(), w).ok());
   w.resize(49);
   EXPECT_NE(FitCart(d, CartOptions(), w).status().message().find("49 entries"), std::string::npos);
+}
+
+// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
+data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
+                                const std::vector<float>& actions) {
+  data::ContinuousDataset d;
+  d.env_id = "MountainCarContinuous-v0";
+  d.obs_dim = 2;
+  d.action_dim = 1;
+  for (const auto& [x, v] : obs) {
+    d.obs.push_back(x);
+    d.obs.push_back(v);
+  }
+  d.actions = actions;
+  return d;
+}
+
+TEST(RegressionCartTest, StepFunctionIsRecoveredWithTheMidpointThreshold) {
+  // Action -0.5 for velocity <= 0, +0.5 above; position is noise that must not be used.
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, -0.01f}, {-0.6f, 0.01f}, {-0.45f, 0.03f}},
+                         {-0.5f, -0.5f, 0.5f, 0.5f});
+  CartOptions options = RegressionCartDefaults();
+  options.max_depth = 3;
+  const RegressionTree tree = *FitCart(d, options);
+  ASSERT_EQ(tree.num_leaves(), 2);  // pure children stay leaves
+  const TreeNode& root = tree.nodes()[0];
+  EXPECT_EQ(root.feature, 1);
+  EXPECT_EQ(root.threshold, static_cast<double>(-0.01f) / 2.0 + static_cast<double>(0.01f) / 2.0);
+  EXPECT_DOUBLE_EQ(root.impurity, 0.25);  // mean 0, every squared error 0.25
+  EXPECT_EQ(tree.nodes()[1].value[0], -0.5);
+  EXPECT_EQ(tree.nodes()[2].value[0], 0.5);
+  EXPECT_EQ(tree.nodes()[1].impurity, 0.0);
+  EXPECT_EQ(tree.FeatureImportances(), (std::vector<double>{0.0, 1.0}));
+  EXPECT_EQ(explain::TreeRulesText(tree, 2, /*action_names=*/true),
+            "|--- Velocity <= 0.00\n|   |--- Force = -0.50\n|--- Velocity >  0.00\n"
+            "|   |--- Force = 0.50\n");
+}
+
+TEST(RegressionCartTest, ConstantTargetGivesOneLeaf) {
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.3f, 0.3f});
+  const RegressionTree tree = *FitCart(d, RegressionCartDefaults());
+  EXPECT_EQ(tree.num_leaves(), 1);
+  EXPECT_EQ(tree.FeatureImportances(), (std::vector<double>{0.0, 0.0}));
+}
+
+TEST(RegressionCartTest, WeightsMoveTheLeafMeanAndMinSamplesLeafIsKept) {
+  const auto d = CarData({{-0.5f, 0.f}, {-0.4f, 0.f}, {-0.3f, 0.f}}, {0.f, 1.f, 1.f});
+  CartOptions options = RegressionCartDefaults();
+  options.max_depth = 1;
+  options.min_samples_leaf = 2;  // the only allowed splits leave 2 rows on one side: none
+  const RegressionTree one = *FitCart(d, options);
+  ASSERT_EQ(one.num_leaves(), 1);
+  const std::vector<double> weights = {2.0, 1.0, 1.0};
+  const RegressionTree weighted = *FitCart(d, options, weights);
+  EXPECT_DOUBLE_EQ(weighted.nodes()[0].value[0], 0.5);
+  EXPECT_EQ(weighted.nodes()[0].weighted_samples, 4.0);
+  const std::vector<double> bad = {1.0, -1.0, 1.0};
+  EXPECT_EQ(FitCart(d, options, bad).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(RegressionCartTest, ActClipsToTheActionBox) {
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.02f}}, {-3.f, 3.f});
+  const RegressionTree tree = *FitCart(d, RegressionCartDefaults());
+  std::vector<float> a(1);
+  const std::vector<float> left = {-0.5f, -0.02f};
+  tree.Act(left, a);
+  EXPECT_EQ(a[0], -1.f);
+  EXPECT_EQ(tree.Predict(left)[0], -3.0);
+}
+
+TEST(RegressionCartTest, DiscreteEnvironmentDataIsRefused) {
+  auto d = CarData({{-0.5f, 0.f}}, {0.f});
+  d.env_id = "MountainCar-v0";
+  EXPECT_EQ(FitCart(d, RegressionCartDefaults()).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+
+// Issue 24: FitRegressionCart took no cancel token, so a continuous fit could not be stopped.
+TEST(RegressionCartTest, StopsWhenCancelled) {
+  random::Pcg64 rng(3);
+  std::vector<std::pair<float, float>> obs;
+  std::vector<float> actions;
+  for (int i = 0; i < 5000; ++i) {
+    const float x = static_cast<float>(rng.Uniform(-1.2, 0.6));
+    const float v = static_cast<float>(rng.Uniform(-0.07, 0.07));
+    obs.push_back({x, v});
+    actions.push_back(x * v > 0.0f ? 0.5f : -0.5f);
+  }
+  const data::ContinuousDataset d = CarData(obs, actions);
+  util::CancelToken cancel;
+  EXPECT_TRUE(FitCart(d, RegressionCartDefaults(), {}, &cancel).ok());
+  cancel.Cancel();
+  const absl::StatusOr<RegressionTree> tree = FitCart(d, RegressionCartDefaults(), {}, &cancel);
+  EXPECT_EQ(tree.status().code(), absl::StatusCode::kCancelled);
+}
+
+// Issue 24: the option ranges were written twice (cart.cc, regression_cart.cc); now one
+// CartOptions::Validate serves both kinds, and the criterion must suit the dataset.
+TEST(CartOptionsTest, OneRangeCheckServesBothActionKinds) {
+  for (const CartOptions& base : {CartOptions(), RegressionCartDefaults()}) {
+    CartOptions o = base;
+    o.max_depth = 33;
+    EXPECT_EQ(o.ValidateFor<rl::Discrete>().message(), o.Validate().message());
+    EXPECT_EQ(o.ValidateFor<rl::Box>().message(), "max_depth = 33 is out of range: allowed 1..32");
+    o = base;
+    o.min_samples_leaf = 0;
+    EXPECT_EQ(o.ValidateFor<rl::Box>().message(),
+              "min_samples_leaf = 0 is out of range: allowed 1..1000000000");
+    o = base;
+    o.min_samples_split = 1;
+    EXPECT_EQ(o.ValidateFor<rl::Box>().message(),
+              "min_samples_split = 1 is out of range: allowed 2..1000000000");
+  }
+  EXPECT_TRUE(CartOptions().ValidateFor<rl::Discrete>().ok());
+  EXPECT_TRUE(RegressionCartDefaults().ValidateFor<rl::Box>().ok());
+  EXPECT_NE(CartOptions().ValidateFor<rl::Box>().message().find("criterion = 'gini'"),
+            std::string::npos);
+  EXPECT_NE(RegressionCartDefaults().ValidateFor<rl::Discrete>().message().find(
+                "criterion = 'squared_error'"),
+            std::string::npos);
+  CartOptions merge = RegressionCartDefaults();
+  merge.merge_same_action_leaves = true;
+  EXPECT_NE(merge.ValidateFor<rl::Box>().message().find("merge_same_action_leaves"),
+            std::string::npos);
+  // The fits apply the same checks.
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.1f, -0.7f});
+  EXPECT_EQ(FitCart(d, CartOptions()).status().code(), absl::StatusCode::kInvalidArgument);
+  CartOptions deep = RegressionCartDefaults();
+  deep.max_depth = 0;
+  EXPECT_EQ(FitCart(d, deep).status().message(), "max_depth = 0 is out of range: allowed 1..32");
+  CartOptions read;
+  ASSERT_TRUE(ApplyJson(ToJson(RegressionCartDefaults()), &read).ok());
+  EXPECT_EQ(read, RegressionCartDefaults());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/students/cart.h"
+#include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
 
 namespace xrl::students {
@@ -44,6 +45,39 @@ TEST(PolicyFileTest, BadFormatsAreErrorsNotExceptions) {
             "\"xrl.logistic_regression\" for a saved policy, got \"xrl.dataset\"");
   EXPECT_EQ(error(nlohmann::json{{"format", "xrl.decision_tree"}, {"version", "1"}}),
             "version: must be an integer, got \"1\"");
+}
+
+// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
+data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
+                                const std::vector<float>& actions) {
+  data::ContinuousDataset d;
+  d.env_id = "MountainCarContinuous-v0";
+  d.obs_dim = 2;
+  d.action_dim = 1;
+  for (const auto& [x, v] : obs) {
+    d.obs.push_back(x);
+    d.obs.push_back(v);
+  }
+  d.actions = actions;
+  return d;
+}
+
+TEST(ContinuousPolicyFileTest, LoadsEveryContinuousFormat) {
+  const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}, {-0.3f, 0.03f}}, {0.1f, -0.7f, 0.4f});
+  const RegressionTree tree = *FitCart(d, RegressionCartDefaults());
+  const LinearStudent linear = *FitLinearRegression(d, {});
+  for (const nlohmann::json& j : {tree.ToJson(), linear.ToJson()}) {
+    auto loaded = PolicyFromJson<rl::Box>(j);
+    ASSERT_TRUE(loaded.ok()) << loaded.status();
+    EXPECT_EQ((*loaded)->env_id(), "MountainCarContinuous-v0");
+    std::vector<float> a(1), b(1);
+    (*loaded)->Act(d.row(1), a);
+    (j["format"] == "xrl.regression_tree" ? static_cast<const rl::ContinuousPolicy&>(tree) : linear)
+        .Act(d.row(1), b);
+    EXPECT_EQ(a, b);
+  }
+  const auto bad = PolicyFromJson<rl::Box>({{"format", "xrl.decision_tree"}});
+  EXPECT_NE(bad.status().message().find("xrl.regression_tree"), std::string::npos);
 }
 
 }  // namespace

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "core/data/dataset_io.h"
-#include "core/explain/regression_tree_export.h"
+#include "core/explain/tree_export.h"
 #include "core/students/linear_regression.h"
 #include "core/students/r_squared.h"
-#include "core/students/regression_cart.h"
+#include "core/students/cart.h"
 #include "core/util/file_io.h"
 #include "tests/env_param_name.h"
 #include "tests/testdata_path.h"
@@ -51,9 +51,9 @@ TEST_P(RegressionReferenceTest, TreesMatchScikitLearnNodeForNodeAtDepthsOneToFou
   for (int depth = 1; depth <= 4; ++depth) {
     SCOPED_TRACE(depth);
     const nlohmann::json& r = ref["trees"][std::to_string(depth)];
-    RegressionCartOptions options;
+    CartOptions options = RegressionCartDefaults();
     options.max_depth = depth;
-    auto tree = FitRegressionCart(d, options);
+    auto tree = FitCart(d, options);
     ASSERT_TRUE(tree.ok()) << tree.status();
     const nlohmann::json& nodes = r["nodes"];
     ASSERT_EQ(tree->nodes().size(), nodes["feature"].size());
@@ -83,7 +83,7 @@ TEST_P(RegressionReferenceTest, TreesMatchScikitLearnNodeForNodeAtDepthsOneToFou
     const auto want = r["feature_importances"].get<std::vector<double>>();
     ASSERT_EQ(importances.size(), want.size());
     for (size_t f = 0; f < want.size(); ++f) ExpectClose(importances[f], want[f], 1e-10, "imp");
-    EXPECT_EQ(explain::RegressionTreeRulesText(*tree, 6), r["export_text"].get<std::string>());
+    EXPECT_EQ(explain::TreeRulesText(*tree, 6), r["export_text"].get<std::string>());
   }
 }
 
