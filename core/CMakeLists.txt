@@ -18,6 +18,7 @@ add_library(xrl_core STATIC
   envs/space.cc
   envs/vector_env.cc
   eval/continuous_fidelity.cc
+  eval/eval_summary.cc
   eval/evaluate.cc
   eval/evaluate_continuous.cc
   eval/fidelity.cc

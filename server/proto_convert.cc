@@ -388,7 +388,7 @@ v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r) {
   p.set_eval_mean_return(r.eval_mean_return);
   p.set_eval_std_return(r.eval_std_return);
   p.set_train_accuracy(0.0);
-  p.set_mean_weight(1.0);
+  p.set_mean_weight(r.mean_weight);
   p.set_train_r_squared(r.train_r_squared);
   return p;
 }

@@ -42,6 +42,7 @@ xrl_add_test(core_students_test LABEL unit
     core/data/collector_test.cc
     core/data/dataset_io_test.cc
     core/eval/continuous_fidelity_test.cc
+    core/eval/eval_summary_test.cc
     core/eval/fidelity_test.cc
     core/explain/counterfactual_test.cc
     core/explain/decision_explanation_test.cc

@@ -1,11 +1,10 @@
 #include "core/eval/evaluate_continuous.h"
 
-#include <algorithm>
-#include <cmath>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/eval/eval_summary.h"
 
 namespace xrl::eval {
 
@@ -47,18 +46,7 @@ absl::StatusOr<EvalResult> EvaluateContinuous(const rl::ContinuousPolicy& policy
     result.returns.push_back(total);
     result.lengths.push_back(length);
   }
-  const double n = static_cast<double>(result.returns.size());
-  double sum = 0.0;
-  for (double r : result.returns) sum += r;
-  result.mean = sum / n;
-  double sq = 0.0;
-  for (double r : result.returns) sq += (r - result.mean) * (r - result.mean);
-  result.std = std::sqrt(sq / n);
-  result.min = *std::min_element(result.returns.begin(), result.returns.end());
-  result.max = *std::max_element(result.returns.begin(), result.returns.end());
-  const envs::EnvSpec& spec = env.spec();
-  result.reward_threshold = spec.has_reward_threshold ? spec.reward_threshold : 0.0;
-  result.solved = spec.has_reward_threshold && result.mean >= spec.reward_threshold;
+  Summarize(env.spec(), &result);
   return result;
 }
 

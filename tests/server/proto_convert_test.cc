@@ -361,6 +361,30 @@ TEST(ProtoConvertTest, DaggerRoundToProto) {
   EXPECT_EQ(p.mean_weight(), 3.25);
 }
 
+// Issue 24: continuous VIPER rounds compute their mean weight, but the converter wrote 1.0.
+TEST(ProtoConvertTest, ContinuousDaggerRoundToProtoKeepsTheMeanWeight) {
+  imitation::ContinuousDaggerRound r;
+  r.iteration = 2;
+  r.beta = 0.25;
+  r.rows = 3000;
+  r.teacher_share = 0.3;
+  r.eval_mean_return = -160.5;
+  r.eval_std_return = 20.25;
+  r.train_r_squared = 0.875;
+  r.mean_weight = 0.4375;
+  const v1::DaggerRound p = ToProto(r);
+  EXPECT_EQ(p.iteration(), 2);
+  EXPECT_EQ(p.beta(), 0.25);
+  EXPECT_EQ(p.rows(), 3000);
+  EXPECT_EQ(p.teacher_share(), 0.3);
+  EXPECT_EQ(p.eval_mean_return(), -160.5);
+  EXPECT_EQ(p.eval_std_return(), 20.25);
+  EXPECT_EQ(p.train_r_squared(), 0.875);
+  EXPECT_EQ(p.mean_weight(), 0.4375);
+  // DAgger rounds (no weights) report 1, as the discrete ones do.
+  EXPECT_EQ(ToProto(imitation::ContinuousDaggerRound{}).mean_weight(), 1.0);
+}
+
 TEST(ProtoConvertTest, EvalResultToProto) {
   eval::EvalResult e;
   e.returns = {10.0, 20.0, 31.0};
