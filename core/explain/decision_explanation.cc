@@ -107,11 +107,15 @@ LinearDecision LinearPart(const students::LinearStudent& model, const envs::EnvS
   return out;
 }
 
-// The policy's environment, after checking `obs` against it; its named values go to *named.
-absl::StatusOr<const envs::EnvSpec*> CheckObservation(const std::string& env_id, int obs_dim,
+// The policy's environment, after checking `obs` against it; sets out->env_id and the
+// observation's named values (both explanation kinds have those fields).
+template <typename Policy, typename Explanation>
+absl::StatusOr<const envs::EnvSpec*> CheckObservation(const Policy& policy,
                                                       std::span<const float> obs,
-                                                      std::vector<FeatureValue>* named) {
-  absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(env_id);
+                                                      Explanation* out) {
+  const int obs_dim = policy.obs_dim();
+  std::vector<FeatureValue>* named = &out->observation;
+  absl::StatusOr<const envs::EnvSpec*> found = envs::FindEnv(policy.env_id());
   if (!found.ok()) return found.status();
   const envs::EnvSpec& spec = **found;
   if (static_cast<int>(obs.size()) != obs_dim) {
@@ -125,6 +129,7 @@ absl::StatusOr<const envs::EnvSpec*> CheckObservation(const std::string& env_id,
     }
     named->push_back({static_cast<int>(j), spec.observation_names[j], static_cast<double>(obs[j])});
   }
+  out->env_id = spec.id;
   return &spec;
 }
 
@@ -173,11 +178,9 @@ nlohmann::json ToJson(const TeacherDecision& t) {
 absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
                                                     std::span<const float> obs) {
   DecisionExplanation out;
-  absl::StatusOr<const envs::EnvSpec*> found =
-      CheckObservation(policy.env_id(), policy.obs_dim(), obs, &out.observation);
+  absl::StatusOr<const envs::EnvSpec*> found = CheckObservation(policy, obs, &out);
   if (!found.ok()) return found.status();
   const envs::EnvSpec& spec = **found;
-  out.env_id = spec.id;
   out.action = policy.Act(obs);
   out.action_name = spec.action_names[out.action];
   out.probabilities.resize(policy.num_actions());
@@ -200,11 +203,9 @@ absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
 absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(
     const rl::ContinuousPolicy& policy, std::span<const float> obs) {
   ContinuousDecisionExplanation out;
-  absl::StatusOr<const envs::EnvSpec*> found =
-      CheckObservation(policy.env_id(), policy.obs_dim(), obs, &out.observation);
+  absl::StatusOr<const envs::EnvSpec*> found = CheckObservation(policy, obs, &out);
   if (!found.ok()) return found.status();
   const envs::EnvSpec& spec = **found;
-  out.env_id = spec.id;
   std::vector<float> action(policy.action_dim());
   policy.Act(obs, action);
   for (int k = 0; k < policy.action_dim(); ++k) {

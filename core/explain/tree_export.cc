@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -41,18 +42,6 @@ std::string LeafRule(const envs::EnvSpec& spec, const std::vector<double>& value
 // Rules nodes nest one level per tree level; deeper input is refused before the recursion that
 // reads it could exhaust the stack.
 constexpr int kMaxRulesNesting = 1000;
-
-// One node of the flat form (Tree::ToJson's arrays), as read from the rules.
-struct FlatNode {
-  int feature = -1;
-  double threshold = 0.0;
-  int left = -1;
-  int right = -1;
-  int samples = 0;
-  double weighted_samples = 0.0;
-  double impurity = 0.0;
-  std::vector<double> value;
-};
 
 // "#rrggbb" of `rgb` blended towards white by 1 - alpha, as export_graphviz does.
 std::string Fill(const int rgb[3], double alpha) {
@@ -118,14 +107,14 @@ absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& ru
   if (!spec.ok()) return spec.status();
 
   // The nested nodes by id, read depth first; Tree::FromJson checks the structure.
-  std::map<int, FlatNode> by_id;
+  std::map<int, students::TreeNode> by_id;
   std::function<void(util::JsonReader&, int)> collect = [&](util::JsonReader& n, int level) {
     if (level > kMaxRulesNesting) {
       n.Fail("", absl::StrCat("nodes nest deeper than ", kMaxRulesNesting, " levels"));
       return;
     }
     int id = 0;
-    FlatNode f;
+    students::TreeNode f;
     n.Read("nodeid", &id);
     const bool leaf = n.Find("leaf") != nullptr;
     if (!leaf) {
@@ -151,35 +140,18 @@ absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& ru
   if (by_id.begin()->first != 0 || by_id.rbegin()->first != static_cast<int>(by_id.size()) - 1) {
     return absl::InvalidArgumentError("tree rules: node ids are not 0..(number of nodes - 1)");
   }
-  nlohmann::json flat_nodes = {
-      {"feature", nlohmann::json::array()},  {"threshold", nlohmann::json::array()},
-      {"left", nlohmann::json::array()},     {"right", nlohmann::json::array()},
-      {"samples", nlohmann::json::array()},  {"weighted_samples", nlohmann::json::array()},
-      {"impurity", nlohmann::json::array()}, {"value", nlohmann::json::array()}};
-  for (const auto& [id, f] : by_id) {
-    flat_nodes["feature"].push_back(f.feature);
-    flat_nodes["threshold"].push_back(f.threshold);
-    flat_nodes["left"].push_back(f.left);
-    flat_nodes["right"].push_back(f.right);
-    flat_nodes["samples"].push_back(f.samples);
-    flat_nodes["weighted_samples"].push_back(f.weighted_samples);
-    flat_nodes["impurity"].push_back(f.impurity);
-    flat_nodes["value"].push_back(f.value);
-  }
-  nlohmann::json flat = {{"format", kRegression<Space> ? "xrl.regression_tree"
-                                                       : "xrl.decision_tree"},
-                         {"version", students::Tree<Space>::kFormatVersion},
-                         {"env_id", env_id},
-                         {"obs_dim", (*spec)->obs_dim()},
-                         {"nodes", flat_nodes}};
+  std::vector<students::TreeNode> nodes;
+  for (auto& [id, f] : by_id) nodes.push_back(std::move(f));
+  // The tree as read, unchecked; its flat form goes through Tree::FromJson, which checks the
+  // structure as for a saved tree.
+  std::optional<students::Tree<Space>> read;
   if constexpr (kRegression<Space>) {
-    flat["action_low"] = (*spec)->action_box.low;
-    flat["action_high"] = (*spec)->action_box.high;
+    read.emplace(env_id, (*spec)->obs_dim(), (*spec)->action_box.low, (*spec)->action_box.high,
+                 std::move(nodes));
   } else {
-    flat["num_actions"] = (*spec)->num_actions();
-    flat["criterion"] = criterion;
+    read.emplace(env_id, (*spec)->obs_dim(), (*spec)->num_actions(), std::move(nodes), criterion);
   }
-  return students::Tree<Space>::FromJson(flat);
+  return students::Tree<Space>::FromJson(read->ToJson());
 }
 
 template <rl::ActionSpace Space>

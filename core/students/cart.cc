@@ -549,6 +549,16 @@ class TreeGrower {
   std::vector<TreeNode> nodes_;
 };
 
+// The options (for the kind), the dataset, at least one row, and the weights.
+template <typename Space, typename Data>
+absl::Status CheckFitInputs(const Data& data, const CartOptions& options,
+                            std::span<const double> weights) {
+  if (absl::Status s = options.ValidateFor<Space>(); !s.ok()) return s;
+  if (absl::Status s = data.Validate(); !s.ok()) return s;
+  if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
+  return data::ValidateWeights(data, weights);
+}
+
 absl::Status CancelledFit() { return absl::CancelledError("cancelled while fitting the tree"); }
 
 }  // namespace
@@ -625,10 +635,7 @@ absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
 absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOptions& options,
                                      std::span<const double> weights,
                                      const util::CancelToken* cancel) {
-  if (absl::Status s = options.ValidateFor<rl::Discrete>(); !s.ok()) return s;
-  if (absl::Status s = data.Validate(); !s.ok()) return s;
-  if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
-  if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;
+  if (absl::Status s = CheckFitInputs<rl::Discrete>(data, options, weights); !s.ok()) return s;
   ClassSplitter splitter(data, options, *ParseCriterion(options.criterion), weights, cancel);
   TreeGrower<ClassSplitter> grower(splitter, options, data.size(), cancel);
   if (grower.Cancelled()) return CancelledFit();
@@ -644,10 +651,7 @@ absl::StatusOr<RegressionTree> FitCart(const data::ContinuousDataset& data,
                                        const CartOptions& options,
                                        std::span<const double> weights,
                                        const util::CancelToken* cancel) {
-  if (absl::Status s = options.ValidateFor<rl::Box>(); !s.ok()) return s;
-  if (absl::Status s = data.Validate(); !s.ok()) return s;
-  if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
-  if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;
+  if (absl::Status s = CheckFitInputs<rl::Box>(data, options, weights); !s.ok()) return s;
   const envs::EnvSpec& spec = **envs::FindEnv(data.env_id);  // checked by Validate
   RegressionSplitter splitter(data, options, weights);
   TreeGrower<RegressionSplitter> grower(splitter, options, data.size(), cancel);
