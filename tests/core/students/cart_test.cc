@@ -8,6 +8,7 @@
 
 #include "core/explain/tree_export.h"
 #include "core/random/pcg64.h"
+#include "tests/core/students/car_data.h"
 
 namespace xrl::students {
 namespace {
@@ -244,20 +245,7 @@ TEST(CartTest, WeightsMustBeFiniteAndNonNegative) {
   EXPECT_NE(FitCart(d, CartOptions(), w).status().message().find("49 entries"), std::string::npos);
 }
 
-// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
-data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
-                                const std::vector<float>& actions) {
-  data::ContinuousDataset d;
-  d.env_id = "MountainCarContinuous-v0";
-  d.obs_dim = 2;
-  d.action_dim = 1;
-  for (const auto& [x, v] : obs) {
-    d.obs.push_back(x);
-    d.obs.push_back(v);
-  }
-  d.actions = actions;
-  return d;
-}
+using fixtures::CarData;
 
 TEST(RegressionCartTest, StepFunctionIsRecoveredWithTheMidpointThreshold) {
   // Action -0.5 for velocity <= 0, +0.5 above; position is noise that must not be used.

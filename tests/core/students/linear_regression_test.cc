@@ -9,24 +9,12 @@
 
 #include "core/data/dataset_io.h"
 #include "core/students/r_squared.h"
+#include "tests/core/students/car_data.h"
 
 namespace xrl::students {
 namespace {
 
-// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
-data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
-                                const std::vector<float>& actions) {
-  data::ContinuousDataset d;
-  d.env_id = "MountainCarContinuous-v0";
-  d.obs_dim = 2;
-  d.action_dim = 1;
-  for (const auto& [x, v] : obs) {
-    d.obs.push_back(x);
-    d.obs.push_back(v);
-  }
-  d.actions = actions;
-  return d;
-}
+using fixtures::CarData;
 
 TEST(LinearRegressionTest, RecoversAnExactLinearLawAndRidgeShrinks) {
   // action = 0.25 + 2 x - 10 v exactly (values chosen to be exact in float32 and double).

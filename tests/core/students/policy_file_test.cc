@@ -5,6 +5,7 @@
 #include "core/students/cart.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "tests/core/students/car_data.h"
 
 namespace xrl::students {
 namespace {
@@ -47,20 +48,7 @@ TEST(PolicyFileTest, BadFormatsAreErrorsNotExceptions) {
             "version: must be an integer, got \"1\"");
 }
 
-// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
-data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
-                                const std::vector<float>& actions) {
-  data::ContinuousDataset d;
-  d.env_id = "MountainCarContinuous-v0";
-  d.obs_dim = 2;
-  d.action_dim = 1;
-  for (const auto& [x, v] : obs) {
-    d.obs.push_back(x);
-    d.obs.push_back(v);
-  }
-  d.actions = actions;
-  return d;
-}
+using fixtures::CarData;
 
 TEST(ContinuousPolicyFileTest, LoadsEveryContinuousFormat) {
   const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}, {-0.3f, 0.03f}}, {0.1f, -0.7f, 0.4f});

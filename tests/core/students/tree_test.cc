@@ -10,24 +10,12 @@
 
 #include "core/explain/tree_export.h"
 #include "core/students/cart.h"
+#include "tests/core/students/car_data.h"
 
 namespace xrl::students {
 namespace {
 
-// MountainCarContinuous-v0 rows (position, velocity) with the given actions.
-data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
-                                const std::vector<float>& actions) {
-  data::ContinuousDataset d;
-  d.env_id = "MountainCarContinuous-v0";
-  d.obs_dim = 2;
-  d.action_dim = 1;
-  for (const auto& [x, v] : obs) {
-    d.obs.push_back(x);
-    d.obs.push_back(v);
-  }
-  d.actions = actions;
-  return d;
-}
+using fixtures::CarData;
 
 TEST(RegressionTreeTest, JsonRoundTripIsExact) {
   const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, -0.01f}, {-0.6f, 0.01f}, {-0.45f, 0.03f}},
