@@ -42,6 +42,7 @@ xrl_add_test(core_students_test LABEL unit
     core/data/collector_test.cc
     core/data/dataset_io_test.cc
     core/eval/continuous_fidelity_test.cc
+    core/eval/eval_summary_test.cc
     core/eval/fidelity_test.cc
     core/explain/counterfactual_test.cc
     core/explain/decision_explanation_test.cc
@@ -50,10 +51,11 @@ xrl_add_test(core_students_test LABEL unit
     core/students/cart_reference_test.cc
     core/students/cart_test.cc
     core/students/impurity_test.cc
+    core/students/linear_regression_test.cc
     core/students/logistic_regression_test.cc
     core/students/policy_file_test.cc
-    core/students/regression_cart_test.cc
     core/students/regression_reference_test.cc
+    core/students/tree_test.cc
     core/util/json_parse_test.cc
     core/util/json_reader_test.cc
     core/util/quote_test.cc
