@@ -1,7 +1,9 @@
 # xrl_core: environments and (later) learning code. No gRPC or Protobuf here.
 add_library(xrl_core STATIC
+  random/mt19937.cc
   random/pcg64.cc
   random/seed_sequence.cc
+  random/sklearn_rand_r.cc
   data/collector.cc
   data/continuous_collector.cc
   data/continuous_dataset.cc
@@ -57,6 +59,7 @@ add_library(xrl_core STATIC
   rl/running_stats.cc
   rl/train_checkpoint.cc
   students/cart.cc
+  students/feature_order.cc
   students/impurity.cc
   students/logistic_regression.cc
   students/linear_regression.cc

@@ -19,7 +19,9 @@ xrl_add_test(core_envs_test LABEL unit
     core/envs/golden_replay_test.cc
     core/envs/registry_test.cc
     core/envs/vector_env_test.cc
+    core/random/mt19937_test.cc
     core/random/pcg64_test.cc
+    core/random/sklearn_rand_r_test.cc
   LIBS xrl_core)
 
 xrl_add_test(core_rl_test LABEL unit
@@ -49,6 +51,7 @@ xrl_add_test(core_students_test LABEL unit
     core/explain/tree_export_test.cc
     core/students/cart_reference_test.cc
     core/students/cart_test.cc
+    core/students/feature_order_test.cc
     core/students/impurity_test.cc
     core/students/linear_regression_test.cc
     core/students/logistic_regression_test.cc
