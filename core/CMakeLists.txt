@@ -65,6 +65,7 @@ add_library(xrl_core STATIC
   students/linear_regression.cc
   students/policy_file.cc
   students/r_squared.cc
+  students/split_sort.cc
   students/tree.cc
   students/tree_node.cc
   tune/best_start.cc

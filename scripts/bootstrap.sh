@@ -23,6 +23,9 @@ packages=(
   # The Python client (client/python) and its tests: scripts/python_client.sh, tests/python.
   python3-grpcio python3-protobuf python3-venv python3-setuptools python3-wheel python3-pytest
   python3-numpy python3-pandas python3-matplotlib python3-tqdm
+  # scikit-learn 1.2, which regenerates the tree tests' fixtures (tests/testdata/golden,
+  # tests/testdata/sklearn_ties).
+  python3-sklearn
   jupyter-nbconvert python3-nbformat python3-ipykernel
 )
 

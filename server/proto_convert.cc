@@ -140,6 +140,7 @@ students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOp
   if (p.has_min_samples_leaf()) o.min_samples_leaf = p.min_samples_leaf();
   if (p.has_criterion()) o.criterion = p.criterion();
   if (p.has_merge_same_action_leaves()) o.merge_same_action_leaves = p.merge_same_action_leaves();
+  if (p.has_random_state()) o.random_state = p.random_state();
   return o;
 }
 
@@ -150,6 +151,7 @@ v1::TreeOptions ToProto(const students::CartOptions& o) {
   p.set_min_samples_leaf(o.min_samples_leaf);
   p.set_criterion(o.criterion);
   p.set_merge_same_action_leaves(o.merge_same_action_leaves);
+  p.set_random_state(o.random_state);
   return p;
 }
 

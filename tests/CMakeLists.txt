@@ -57,11 +57,27 @@ xrl_add_test(core_students_test LABEL unit
     core/students/logistic_regression_test.cc
     core/students/policy_file_test.cc
     core/students/regression_reference_test.cc
+    core/students/sklearn_ties_test.cc
+    core/students/split_sort_test.cc
     core/students/tree_test.cc
     core/util/json_parse_test.cc
     core/util/json_reader_test.cc
     core/util/quote_test.cc
   LIBS xrl_core)
+
+# The committed scikit-learn fixtures are what Debian's numpy 1.24 / scikit-learn 1.2 produce:
+# each generator is rerun and its output compared byte for byte with the file in the tree.
+foreach(fixture
+    "golden/make_sklearn_rng_vectors.py;golden/sklearn_rng_vectors.json"
+    "sklearn_ties/make_sklearn_ties.py;sklearn_ties/sklearn_ties.json")
+  list(GET fixture 0 script)
+  list(GET fixture 1 json)
+  get_filename_component(name ${json} NAME_WE)
+  add_test(NAME core_students.fixture_${name}_is_current
+    COMMAND sh -c "/usr/bin/python3 \"$1\" | cmp - \"$2\"" sh
+      ${CMAKE_CURRENT_SOURCE_DIR}/testdata/${script} ${CMAKE_CURRENT_SOURCE_DIR}/testdata/${json})
+  set_tests_properties(core_students.fixture_${name}_is_current PROPERTIES LABELS unit TIMEOUT 120)
+endforeach()
 
 xrl_add_test(core_imitation_test LABEL unit
   SOURCES

@@ -5,11 +5,15 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <span>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/students/feature_order.h"
 #include "core/students/impurity.h"
+#include "core/students/split_sort.h"
 #include "core/util/json_reader.h"
 
 namespace xrl::students {
@@ -300,8 +304,10 @@ class ClassSplitter {
   std::vector<double> right_;
 };
 
-// Regression (squared error), scikit-learn's RegressionCriterion: each node's rows sorted per
-// feature during its search, running left-hand sums updated as scikit-learn updates them.
+// Regression (squared error), scikit-learn's RegressionCriterion: each node's rows sorted in
+// place per feature during its search (SplitSort, from the order the previous feature left), the
+// running left-hand sums updated as scikit-learn updates them, the rows partitioned by the best
+// split as scikit-learn's splitter partitions them.
 class RegressionSplitter {
  public:
   RegressionSplitter(const data::ContinuousDataset& data, const CartOptions& options,
@@ -312,7 +318,8 @@ class RegressionSplitter {
         d_(data.obs_dim),
         k_(data.action_dim),
         weights_(weights),
-        samples_(n_) {
+        samples_(n_),
+        values_(n_) {
     for (int i = 0; i < n_; ++i) samples_[i] = i;
     for (int i = 0; i < n_; ++i) w_root_ += Weight(i);
   }
@@ -339,12 +346,14 @@ class RegressionSplitter {
     const int m = end - begin;
     const int min_leaf = options_.min_samples_leaf;
     Sums& sums = sums_;
-    const std::vector<int> order = SortedBy(begin, end, f);
-    if (X(order[m - 1], f) <= X(order[0], f) + kFeatureThreshold) return false;  // constant
+    SortBy(begin, end, f);
+    const std::span<const int> order = std::span<const int>(samples_).subspan(begin, m);
+    const float* xf = values_.data() + begin;                  // the node's values of f, ascending
+    if (xf[m - 1] <= xf[0] + kFeatureThreshold) return false;  // constant
     ResetLeft(sums);
     int p = 0;
     while (p < m) {
-      while (p + 1 < m && X(order[p + 1], f) <= X(order[p], f) + kFeatureThreshold) ++p;
+      while (p + 1 < m && xf[p + 1] <= xf[p] + kFeatureThreshold) ++p;
       ++p;
       if (p >= m) break;
       if (p < min_leaf || m - p < min_leaf) continue;
@@ -362,20 +371,20 @@ class RegressionSplitter {
         best->proxy = proxy;
         best->feature = f;
         best->position = p;
-        best->threshold = Midpoint(X(order[p - 1], f), X(order[p], f));
+        best->threshold = Midpoint(xf[p - 1], xf[p]);
       }
     }
     return true;
   }
 
-  // Puts the node's rows in the split feature's order (left rows first), computes the children's
-  // impurity and the improvement as scikit-learn does after the search, and refuses a split whose
-  // impurity decrease is below -DBL_EPSILON.
+  // Partitions the node's rows by the best split (left rows first) as scikit-learn does, computes
+  // the children's impurity and the improvement as it does after the search, and refuses a split
+  // whose impurity decrease is below -DBL_EPSILON.
   bool Finish(int begin, int end, const TreeNode& node, Split* best) {
     if (best->feature < 0) return false;
     Sums& sums = sums_;
-    const std::vector<int> order = SortedBy(begin, end, best->feature);
-    std::copy(order.begin(), order.end(), samples_.begin() + begin);
+    Partition(begin, end, best->feature, best->threshold);
+    const std::span<const int> order = std::span<const int>(samples_).subspan(begin, end - begin);
     ResetLeft(sums);
     Update(order, best->position, sums);
     double sq_left = 0.0;
@@ -393,7 +402,7 @@ class RegressionSplitter {
     return !(best->improvement + kEpsilon < 0.0);
   }
 
-  // Finish has already ordered the rows.
+  // Finish has already partitioned the rows.
   void Apply(int /*begin*/, int /*end*/, const Split& /*split*/) {}
 
  private:
@@ -435,7 +444,7 @@ class RegressionSplitter {
   // scikit-learn's update(new_pos) over `order` (the node's rows, sorted): adds rows
   // [pos, new_pos) to the left sums, or, when fewer rows remain to the right, restarts from the
   // totals and subtracts rows [new_pos, m) from the end backwards.
-  void Update(const std::vector<int>& order, int new_pos, Sums& s) const {
+  void Update(std::span<const int> order, int new_pos, Sums& s) const {
     const int m = static_cast<int>(order.size());
     if (new_pos - s.pos <= m - new_pos) {
       for (int q = s.pos; q < new_pos; ++q) {
@@ -461,11 +470,27 @@ class RegressionSplitter {
     s.pos = 0;
   }
 
-  // samples_[begin, end) as a new vector, stably sorted by feature f.
-  std::vector<int> SortedBy(int begin, int end, int f) const {
-    std::vector<int> order(samples_.begin() + begin, samples_.begin() + end);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return X(a, f) < X(b, f); });
-    return order;
+  // Sorts samples_[begin, end) by feature f in place as scikit-learn does (its sort, from the
+  // rows' current order), leaving the sorted values in values_[begin, end).
+  void SortBy(int begin, int end, int f) {
+    for (int p = begin; p < end; ++p) values_[p] = X(samples_[p], f);
+    SplitSort(std::span<float>(values_).subspan(begin, end - begin),
+              std::span<int>(samples_).subspan(begin, end - begin));
+  }
+
+  // scikit-learn's final partition of samples_[begin, end): rows with x[feature] <= threshold
+  // first, by swapping each row that goes right with the last unexamined one.
+  void Partition(int begin, int end, int feature, double threshold) {
+    int p = begin;
+    int partition_end = end;
+    while (p < partition_end) {
+      if (static_cast<double>(X(samples_[p], feature)) <= threshold) {
+        ++p;
+      } else {
+        --partition_end;
+        std::swap(samples_[p], samples_[partition_end]);
+      }
+    }
   }
 
   // Mean squared error of one side given its sums: sq / w - sum_k (sum_k / w)^2, per output.
@@ -482,9 +507,10 @@ class RegressionSplitter {
   const int k_;
   std::span<const double> weights_;
   double w_root_ = 0.0;
-  // Invariant: every node's rows are a contiguous range of samples_; after a split the left
-  // child's rows come first.
+  // Invariant: every node's rows are a contiguous range of samples_, in the order scikit-learn's
+  // splitter leaves them in; after a split the left child's rows come first.
   std::vector<int> samples_;
+  std::vector<float> values_;  // scikit-learn's feature_values: the sorted values per node range
   // The node being split (InitNode's; a child's InitNode replaces it once the parent is split).
   Sums sums_;
   std::vector<double> right_;
@@ -497,19 +523,25 @@ class TreeGrower {
  public:
   TreeGrower(Splitter& splitter, const CartOptions& options, int rows,
              const util::CancelToken* cancel)
-      : splitter_(splitter), options_(options), rows_(rows), cancel_(cancel) {}
+      : splitter_(splitter),
+        options_(options),
+        rows_(rows),
+        cancel_(cancel),
+        feature_order_(splitter.features(), static_cast<uint32_t>(options.random_state)) {}
 
   // True once the token is set; the tree grown so far is then incomplete and must be dropped.
   bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
 
   std::vector<TreeNode> Grow() {
-    Grow(0, rows_, 0, 0.0, /*is_root=*/true);
+    Grow(0, rows_, 0, 0.0, /*is_root=*/true, 0);
     return std::move(nodes_);
   }
 
  private:
-  // Adds the node for rows [begin, end) and, recursively, its subtree.
-  int Grow(int begin, int end, int depth, double parent_impurity, bool is_root) {
+  // Adds the node for rows [begin, end) and, recursively, its subtree. `known_constants`:
+  // FeatureOrder's count of features constant on an ancestor's rows.
+  int Grow(int begin, int end, int depth, double parent_impurity, bool is_root,
+           int known_constants) {
     const int index = static_cast<int>(nodes_.size());
     nodes_.emplace_back();
     splitter_.InitNode(begin, end, parent_impurity, is_root, &nodes_.back());
@@ -518,27 +550,32 @@ class TreeGrower {
                          node.samples < 2 * options_.min_samples_leaf ||
                          node.impurity <= kEpsilon || !(node.weighted_samples > 0.0);
     if (is_leaf || Cancelled()) return index;
-    Split split = BestSplit(begin, end, node);
+    int child_constants = 0;
+    Split split = BestSplit(begin, end, node, known_constants, &child_constants);
     if (!splitter_.Finish(begin, end, node, &split)) return index;
     splitter_.Apply(begin, end, split);
     nodes_[index].feature = split.feature;
     nodes_[index].threshold = split.threshold;
     const int mid = begin + split.position;
-    const int left = Grow(begin, mid, depth + 1, split.impurity_left, false);
-    const int right = Grow(mid, end, depth + 1, split.impurity_right, false);
+    const int left = Grow(begin, mid, depth + 1, split.impurity_left, false, child_constants);
+    const int right = Grow(mid, end, depth + 1, split.impurity_right, false, child_constants);
     nodes_[index].left = left;
     nodes_[index].right = right;
     return index;
   }
 
-  // The per-node feature loop: features in index order, the first strictly better split kept
-  // (so ties go to the lower feature index). A different visit order goes here.
-  Split BestSplit(int begin, int end, const TreeNode& node) {
+  // The per-node feature loop: features in scikit-learn's order (FeatureOrder), the first
+  // strictly better split kept, so ties go to the feature scikit-learn tries first. Sets
+  // *child_constants to the children's known_constants.
+  Split BestSplit(int begin, int end, const TreeNode& node, int known_constants,
+                  int* child_constants) {
     Split best;
     splitter_.StartSearch(begin, end, node);
-    for (int f = 0; f < splitter_.features() && !Cancelled(); ++f) {
-      splitter_.SearchFeature(f, begin, end, node, &best);
+    feature_order_.BeginNode(known_constants);
+    for (int f = feature_order_.Next(); f >= 0 && !Cancelled(); f = feature_order_.Next()) {
+      if (!splitter_.SearchFeature(f, begin, end, node, &best)) feature_order_.MarkConstant();
     }
+    *child_constants = feature_order_.EndNode();
     return best;
   }
 
@@ -546,6 +583,7 @@ class TreeGrower {
   const CartOptions& options_;
   const int rows_;
   const util::CancelToken* cancel_;  // may be null
+  FeatureOrder feature_order_;       // scikit-learn's splitter state, across nodes
   std::vector<TreeNode> nodes_;
 };
 
@@ -566,6 +604,7 @@ absl::Status CartOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("min_samples_leaf = ", min_samples_leaf,
                                                    " is out of range: allowed 1..1000000000"));
   }
+  if (absl::Status s = ValidateRandomState(random_state); !s.ok()) return s;
   return ParseCriterion(criterion).status();
 }
 
@@ -606,7 +645,8 @@ nlohmann::json ToJson(const CartOptions& o) {
           {"min_samples_split", o.min_samples_split},
           {"min_samples_leaf", o.min_samples_leaf},
           {"criterion", o.criterion},
-          {"merge_same_action_leaves", o.merge_same_action_leaves}};
+          {"merge_same_action_leaves", o.merge_same_action_leaves},
+          {"random_state", o.random_state}};
 }
 
 absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
@@ -617,6 +657,7 @@ absl::Status ApplyJson(const nlohmann::json& j, CartOptions* o) {
   r.ReadOptional("min_samples_leaf", &read.min_samples_leaf);
   r.ReadOptional("criterion", &read.criterion);
   r.ReadOptional("merge_same_action_leaves", &read.merge_same_action_leaves);
+  r.ReadOptional("random_state", &read.random_state);
   r.RejectUnknownKeys();
   if (r.ok()) *o = std::move(read);
   return r.status();
@@ -641,8 +682,7 @@ absl::StatusOr<DecisionTree> FitCart(const data::Dataset& data, const CartOption
 }
 
 absl::StatusOr<RegressionTree> FitCart(const data::ContinuousDataset& data,
-                                       const CartOptions& options,
-                                       std::span<const double> weights,
+                                       const CartOptions& options, std::span<const double> weights,
                                        const util::CancelToken* cancel) {
   if (absl::Status s = options.ValidateFor<rl::Box>(); !s.ok()) return s;
   if (absl::Status s = data.Validate(); !s.ok()) return s;

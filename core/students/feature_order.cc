@@ -5,7 +5,17 @@
 #include <numeric>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
+
 namespace xrl::students {
+
+absl::Status ValidateRandomState(int64_t random_state) {
+  if (random_state < 0 || random_state > 4294967295) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("random_state = ", random_state, " is out of range: allowed 0..4294967295"));
+  }
+  return absl::OkStatus();
+}
 
 FeatureOrder::FeatureOrder(int num_features, uint32_t random_state)
     : FeatureOrder(num_features, random::SklearnRandR::ForRandomState(random_state)) {}

@@ -19,9 +19,14 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "core/random/sklearn_rand_r.h"
 
 namespace xrl::students {
+
+// The range scikit-learn accepts for an integer random_state, 0..4294967295 (numpy's
+// RandomState seeds): InvalidArgumentError naming random_state otherwise.
+absl::Status ValidateRandomState(int64_t random_state);
 
 class FeatureOrder {
  public:

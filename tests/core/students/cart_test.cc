@@ -174,12 +174,13 @@ TEST(CartTest, OptionsJsonRoundTripGivesEqualOptions) {
   o.min_samples_leaf = 5;
   o.criterion = "entropy";
   o.merge_same_action_leaves = true;
+  o.random_state = 4294967295;
   CartOptions back;
   ASSERT_TRUE(ApplyJson(nlohmann::json::parse(ToJson(o).dump()), &back).ok());
   EXPECT_EQ(back, o);
   EXPECT_EQ(ToJson(back).dump(),
             R"({"criterion":"entropy","max_depth":7,"merge_same_action_leaves":true,)"
-            R"("min_samples_leaf":5,"min_samples_split":11})");
+            R"("min_samples_leaf":5,"min_samples_split":11,"random_state":4294967295})");
 }
 
 TEST(CartTest, OptionsJsonErrorsNameTheKeyAndLeaveTheOptions) {
@@ -196,7 +197,8 @@ TEST(CartTest, OptionsJsonErrorsNameTheKeyAndLeaveTheOptions) {
             "merge_same_action_leaves: must be true or false, got 1");
   EXPECT_EQ(error(R"({"max_depth": 2, "depth": 2})"),
             "depth: unknown key; known keys: max_depth, min_samples_split, min_samples_leaf, "
-            "criterion, merge_same_action_leaves");
+            "criterion, merge_same_action_leaves, random_state");
+  EXPECT_EQ(error(R"({"random_state": "0"})"), "random_state: must be an integer, got \"0\"");
   EXPECT_EQ(error("[]"), "must be a JSON object, got []");
   EXPECT_EQ(o, before);  // nothing applied from a rejected object
 }
