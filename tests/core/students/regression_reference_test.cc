@@ -70,9 +70,9 @@ TEST_P(RegressionReferenceTest, TreesMatchScikitLearnNodeForNodeAtDepthsOneToFou
       EXPECT_EQ(n.right, nodes["right"][i].get<int>());
       EXPECT_EQ(n.samples, nodes["n_node_samples"][i].get<int>());
       EXPECT_EQ(n.weighted_samples, nodes["n_node_samples"][i].get<double>());
-      // Sums in another order: equal to a few ulps.
-      ExpectClose(n.value[0], nodes["value"][i].get<double>(), 1e-12, "value");
-      ExpectClose(n.impurity, nodes["impurity"][i].get<double>(), 1e-12, "impurity");
+      // The rows are summed in scikit-learn's order (its sort and partition): bit for bit.
+      EXPECT_EQ(n.value[0], nodes["value"][i].get<double>());
+      EXPECT_EQ(n.impurity, nodes["impurity"][i].get<double>());
     }
     EXPECT_EQ(tree->num_leaves(), r["n_leaves"].get<int>());
     EXPECT_EQ(tree->depth(), r["depth"].get<int>());

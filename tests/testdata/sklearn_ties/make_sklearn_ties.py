@@ -82,6 +82,12 @@ def regression_sets(rng):
     s = rng.uniform(-1, 1, N)
     y = np.tanh(3 * s + rng.normal(0, 0.3, N))
     sets.append(("repeated_float", "MountainCarContinuous-v0", np.column_stack([s, s]), y))
+    # Pendulum-v1 shape: coarse sensors (many rows share each value) and arbitrary float targets:
+    # the order in which rows of equal value enter the sums is scikit-learn's sort's.
+    a = np.round(rng.uniform(-1, 1, N) * 3) / 3
+    b = np.round(rng.uniform(-1, 1, N) * 2) / 2
+    y = np.sin(2 * a + b) + rng.normal(0, 0.2, N)
+    sets.append(("coarse_float", "Pendulum-v1", np.column_stack([a, b, -a]), y))
     return sets
 
 
