@@ -156,12 +156,14 @@ TEST(ProtoConvertTest, CartOptionsBothWays) {
   o.min_samples_leaf = 4;
   o.criterion = "entropy";
   o.merge_same_action_leaves = true;
+  o.random_state = 4294967295;
   const v1::TreeOptions p = ToProto(o);
   EXPECT_EQ(p.max_depth(), 7);
   EXPECT_EQ(p.min_samples_split(), 9);
   EXPECT_EQ(p.min_samples_leaf(), 4);
   EXPECT_EQ(p.criterion(), "entropy");
   EXPECT_TRUE(p.merge_same_action_leaves());
+  EXPECT_EQ(p.random_state(), 4294967295);
   EXPECT_EQ(students::ToJson(CartOptionsFrom(p)), students::ToJson(o));
 
   // Unset fields keep the base (the core defaults unless given); set ones override.
@@ -175,6 +177,25 @@ TEST(ProtoConvertTest, CartOptionsBothWays) {
   expected.max_depth = 2;
   expected.merge_same_action_leaves = false;
   EXPECT_EQ(students::ToJson(CartOptionsFrom(depth, o)), students::ToJson(expected));
+}
+
+TEST(ProtoConvertTest, RegressionCartOptionsBothWays) {
+  students::RegressionCartOptions o;
+  o.max_depth = 5;
+  o.min_samples_split = 6;
+  o.min_samples_leaf = 3;
+  o.random_state = 42;
+  const v1::TreeOptions p = ToProto(o);
+  EXPECT_EQ(p.random_state(), 42);
+  EXPECT_EQ(p.criterion(), "squared_error");
+  EXPECT_EQ(RegressionCartOptionsFrom(p), o);
+  // Unset fields keep the base; a set random_state overrides it.
+  EXPECT_EQ(RegressionCartOptionsFrom(v1::TreeOptions(), o), o);
+  v1::TreeOptions seed;
+  seed.set_random_state(7);
+  students::RegressionCartOptions expected = o;
+  expected.random_state = 7;
+  EXPECT_EQ(RegressionCartOptionsFrom(seed, o), expected);
 }
 
 TEST(ProtoConvertTest, LogRegOptionsBothWays) {

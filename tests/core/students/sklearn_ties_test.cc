@@ -1,10 +1,13 @@
 // Trees node for node equal to scikit-learn 1.2.1's on data full of ties (a feature repeated, a
-// one-hot pair, rounded copies of a sensor, constant columns), for several random_state values:
-// tests/testdata/sklearn_ties/sklearn_ties.json, written by make_sklearn_ties.py there.
+// one-hot pair, rounded copies of a sensor, constant columns), for several random_state values,
+// classification with and without (integer) sample weights, regression with exact and with
+// arbitrary float targets: tests/testdata/sklearn_ties/sklearn_ties.json, written by
+// make_sklearn_ties.py there. Every compared figure is bit for bit.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +46,7 @@ void ExpectSameStructure(const std::vector<TreeNode>& nodes, const nlohmann::jso
     EXPECT_EQ(n.left, want["left"][i].get<int>());
     EXPECT_EQ(n.right, want["right"][i].get<int>());
     EXPECT_EQ(n.samples, want["n_node_samples"][i].get<int>());
+    EXPECT_EQ(n.weighted_samples, want["weighted_n_node_samples"][i].get<double>());
     EXPECT_EQ(n.impurity, want["impurity"][i].get<double>());
   }
 }
@@ -57,14 +61,17 @@ TEST(SklearnTiesTest, ClassificationTreesEqualScikitLearnsForEveryRandomState) {
     d.obs_dim = static_cast<int>(set["obs"][0].size());
     d.obs = Obs(set);
     d.actions = set["actions"].get<std::vector<int>>();
+    const std::vector<double> weights = set["weights"].get<std::vector<double>>();
     for (const nlohmann::json& fit : set["fits"]) {
+      const bool weighted = fit["weighted"].get<bool>();
       SCOPED_TRACE(::testing::Message()
                    << set["name"].get<std::string>() << " max_depth " << fit["max_depth"]
-                   << " random_state " << fit["random_state"]);
+                   << " random_state " << fit["random_state"] << (weighted ? " weighted" : ""));
       CartOptions options;
       options.max_depth = fit["max_depth"].get<int>();
       options.random_state = fit["random_state"].get<int64_t>();
-      const absl::StatusOr<DecisionTree> tree = FitCart(d, options);
+      const absl::StatusOr<DecisionTree> tree = FitCart(
+          d, options, weighted ? std::span<const double>(weights) : std::span<const double>());
       ASSERT_TRUE(tree.ok()) << tree.status();
       const nlohmann::json& want = fit["nodes"];
       ExpectSameStructure(tree->nodes(), want);

@@ -65,6 +65,11 @@ def classification_sets(rng):
     return sets
 
 
+# Integer sample weights (sums stay exact) for the classification sets fitted a second time.
+def weights(rng):
+    return rng.integers(1, 4, N).astype(float)
+
+
 def regression_sets(rng):
     sets = []
     # Pendulum-v1 shape (3 features): a repeated feature, a constant column; targets on a 1/8
@@ -99,6 +104,7 @@ def nodes(tree, classification):
         "left": t.children_left.tolist(),
         "right": t.children_right.tolist(),
         "n_node_samples": t.n_node_samples.tolist(),
+        "weighted_n_node_samples": t.weighted_n_node_samples.tolist(),
         "impurity": t.impurity.tolist(),
     }
     if classification:
@@ -130,18 +136,21 @@ def main():
     for name, env, k, X, y in classification_sets(rng):
         X = f32(X)
         assert sorted(set(y.tolist())) == list(range(k)), name
+        w = weights(rng)
         fits = []
-        for depth in DEPTHS:
-            for rs in RANDOM_STATES:
-                tree = DecisionTreeClassifier(max_depth=depth, random_state=rs).fit(X, y)
-                bad = zero_gain_splits(tree)
-                if bad:
-                    sys.exit(f"{name} depth {depth} random_state {rs}: zero-gain splits at {bad}")
-                fits.append({"max_depth": depth, "random_state": rs,
-                             "nodes": nodes(tree, True)})
+        for weighted in (False, True):
+            for depth in DEPTHS:
+                for rs in RANDOM_STATES:
+                    tree = DecisionTreeClassifier(max_depth=depth, random_state=rs).fit(
+                        X, y, sample_weight=w if weighted else None)
+                    bad = zero_gain_splits(tree)
+                    if bad:
+                        sys.exit(f"{name} depth {depth} random_state {rs}: zero-gain splits {bad}")
+                    fits.append({"max_depth": depth, "random_state": rs, "weighted": weighted,
+                                 "nodes": nodes(tree, True)})
         out["classification"].append({"name": name, "env_id": env, "num_actions": k,
                                       "obs": X.astype(float).tolist(), "actions": y.tolist(),
-                                      "fits": fits})
+                                      "weights": w.tolist(), "fits": fits})
     for name, env, X, y in regression_sets(rng):
         X = f32(X)
         y = f32(y).astype(np.float64)  # xrl's actions are float32
