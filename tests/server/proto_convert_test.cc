@@ -179,23 +179,21 @@ TEST(ProtoConvertTest, CartOptionsBothWays) {
   EXPECT_EQ(students::ToJson(CartOptionsFrom(depth, o)), students::ToJson(expected));
 }
 
-TEST(ProtoConvertTest, RegressionCartOptionsBothWays) {
-  students::RegressionCartOptions o;
+TEST(ProtoConvertTest, RegressionTreeOptionsKeepTheRandomState) {
+  students::CartOptions o = students::RegressionCartDefaults();
   o.max_depth = 5;
-  o.min_samples_split = 6;
-  o.min_samples_leaf = 3;
   o.random_state = 42;
   const v1::TreeOptions p = ToProto(o);
   EXPECT_EQ(p.random_state(), 42);
   EXPECT_EQ(p.criterion(), "squared_error");
-  EXPECT_EQ(RegressionCartOptionsFrom(p), o);
+  EXPECT_EQ(CartOptionsFrom(p), o);
   // Unset fields keep the base; a set random_state overrides it.
-  EXPECT_EQ(RegressionCartOptionsFrom(v1::TreeOptions(), o), o);
+  EXPECT_EQ(CartOptionsFrom(v1::TreeOptions(), o), o);
   v1::TreeOptions seed;
   seed.set_random_state(7);
-  students::RegressionCartOptions expected = o;
+  students::CartOptions expected = o;
   expected.random_state = 7;
-  EXPECT_EQ(RegressionCartOptionsFrom(seed, o), expected);
+  EXPECT_EQ(CartOptionsFrom(seed, o), expected);
 }
 
 TEST(ProtoConvertTest, LogRegOptionsBothWays) {
