@@ -1,8 +1,10 @@
 # xrl_core: the library: environments, learning, students, evaluation, explanation, reports and
 # exports. No gRPC or Protobuf here.
 add_library(xrl_core STATIC
+  random/mt19937.cc
   random/pcg64.cc
   random/seed_sequence.cc
+  random/sklearn_rand_r.cc
   data/collector.cc
   data/continuous_collector.cc
   data/continuous_dataset.cc
@@ -59,11 +61,13 @@ add_library(xrl_core STATIC
   rl/running_stats.cc
   rl/train_checkpoint.cc
   students/cart.cc
+  students/feature_order.cc
   students/impurity.cc
   students/logistic_regression.cc
   students/linear_regression.cc
   students/policy_file.cc
   students/r_squared.cc
+  students/split_sort.cc
   students/tree.cc
   students/tree_node.cc
   tune/best_start.cc
