@@ -64,8 +64,8 @@ bool IsPassThrough(OnnxOp op) {
 }
 
 bool IsArithmetic(OnnxOp op) {
-  return op == OnnxOp::kAdd || op == OnnxOp::kSub || op == OnnxOp::kMul ||
-         op == OnnxOp::kDiv || op == OnnxOp::kPow || op == OnnxOp::kNeg || op == OnnxOp::kAbs;
+  return op == OnnxOp::kAdd || op == OnnxOp::kSub || op == OnnxOp::kMul || op == OnnxOp::kDiv ||
+         op == OnnxOp::kPow || op == OnnxOp::kNeg || op == OnnxOp::kAbs;
 }
 
 OnnxActivation ActivationOf(OnnxOp op) {
@@ -87,7 +87,8 @@ OnnxActivation ActivationOf(OnnxOp op) {
 // Fold (prune, evaluate once, fold constants), Fuse.
 class OnnxGraphCompiler {
  public:
-  OnnxGraphCompiler(const onnx::ModelProto& model, int obs_dim) : model_(model), obs_dim_(obs_dim) {}
+  OnnxGraphCompiler(const onnx::ModelProto& model, int obs_dim)
+      : model_(model), obs_dim_(obs_dim) {}
 
   absl::StatusOr<OnnxGraph> Compile(const OnnxGraphOptions& options) {
     if (absl::Status s = Opset(); !s.ok()) return s;
@@ -160,9 +161,9 @@ class OnnxGraphCompiler {
     for (const onnx::ValueInfoProto& in : g.input()) {
       if (value_of_.count(in.name()) > 0) continue;
       if (input != nullptr) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "graph inputs '", input->name(), "' and '", in.name(),
-            "': a policy takes exactly one input, the observation"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("graph inputs '", input->name(), "' and '", in.name(),
+                         "': a policy takes exactly one input, the observation"));
       }
       input = &in;
     }
@@ -221,9 +222,9 @@ class OnnxGraphCompiler {
       }
       const OnnxOpInfo* info = FindOnnxOp(node.op_type());
       if (info == nullptr) {
-        return Invalid(s.label, absl::StrCat("op '", node.op_type(),
-                                             "' is not supported; supported ops: ",
-                                             SupportedOnnxOps()));
+        return Invalid(s.label,
+                       absl::StrCat("op '", node.op_type(),
+                                    "' is not supported; supported ops: ", SupportedOnnxOps()));
       }
       absl::StatusOr<OnnxNodeParams> p = ReadOnnxNodeParams(node, *info, opset_);
       if (!p.ok()) return Invalid(s.label, p.status().message());
@@ -440,13 +441,15 @@ class OnnxGraphCompiler {
               mm->p.activation != OnnxActivation::kNone ||
               !g_.is_constant_[static_cast<size_t>(bias)] ||
               g_.constants_[static_cast<size_t>(bias)].is_int ||
-              sample_[static_cast<size_t>(s.out)].shape != sample_[static_cast<size_t>(mm->out)].shape) {
+              sample_[static_cast<size_t>(s.out)].shape !=
+                  sample_[static_cast<size_t>(mm->out)].shape) {
             continue;
           }
           mm->in.push_back(bias);
           mm->p.matmul_bias = true;
           mm->out = s.out;
-          writer[static_cast<size_t>(s.out)] = writer[static_cast<size_t>(s.in[static_cast<size_t>(j)])];
+          writer[static_cast<size_t>(s.out)] =
+              writer[static_cast<size_t>(s.in[static_cast<size_t>(j)])];
           removed[k] = true;
           break;
         }
@@ -473,7 +476,7 @@ class OnnxGraphCompiler {
   int64_t opset_ = -1;
   OnnxGraph g_;
   std::map<std::string, int> value_of_;
-  std::vector<int> producer_;  // by value: the node index writing it, -1 for none
+  std::vector<int> producer_;           // by value: the node index writing it, -1 for none
   std::vector<OnnxGraph::Step> steps_;  // by node index
   std::vector<int> order_;              // node indices in dependency order
   std::vector<OnnxTensor> sample_;      // by value: the zero observation's values
@@ -539,10 +542,9 @@ absl::Status OnnxGraph::Evaluate(std::span<const float> obs, F f) const {
 absl::Status OnnxGraph::Run(std::span<const float> obs, std::span<float> out) const {
   if (static_cast<int64_t>(obs.size()) != input_shape_.back() ||
       static_cast<int64_t>(out.size()) != output_size()) {
-    return absl::InvalidArgumentError(absl::StrCat("Run: ", obs.size(), " observation and ",
-                                                   out.size(), " output values; the graph takes ",
-                                                   input_shape_.back(), " and gives ",
-                                                   output_size()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "Run: ", obs.size(), " observation and ", out.size(), " output values; the graph takes ",
+        input_shape_.back(), " and gives ", output_size()));
   }
   return Evaluate(obs, [&](const OnnxTensor& y) {
     if (y.is_int) {
@@ -555,9 +557,8 @@ absl::Status OnnxGraph::Run(std::span<const float> obs, std::span<float> out) co
 
 absl::StatusOr<OnnxTensor> OnnxGraph::Run(std::span<const float> obs) const {
   if (static_cast<int64_t>(obs.size()) != input_shape_.back()) {
-    return absl::InvalidArgumentError(absl::StrCat("Run: ", obs.size(),
-                                                   " observation values; the graph takes ",
-                                                   input_shape_.back()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "Run: ", obs.size(), " observation values; the graph takes ", input_shape_.back()));
   }
   OnnxTensor t;
   if (absl::Status s = Evaluate(obs, [&](const OnnxTensor& y) { t = y; }); !s.ok()) return s;

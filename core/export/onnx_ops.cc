@@ -109,12 +109,11 @@ std::vector<std::string> AttributesOf(OnnxOp op) {
 
 onnx::AttributeProto::AttributeType TypeOfAttribute(const std::string& name) {
   static const std::map<std::string, onnx::AttributeProto::AttributeType> types = {
-      {"alpha", onnx::AttributeProto::FLOAT},     {"beta", onnx::AttributeProto::FLOAT},
-      {"min", onnx::AttributeProto::FLOAT},       {"max", onnx::AttributeProto::FLOAT},
-      {"value_float", onnx::AttributeProto::FLOAT},
-      {"value_floats", onnx::AttributeProto::FLOATS},
-      {"value_ints", onnx::AttributeProto::INTS}, {"axes", onnx::AttributeProto::INTS},
-      {"starts", onnx::AttributeProto::INTS},     {"ends", onnx::AttributeProto::INTS},
+      {"alpha", onnx::AttributeProto::FLOAT},       {"beta", onnx::AttributeProto::FLOAT},
+      {"min", onnx::AttributeProto::FLOAT},         {"max", onnx::AttributeProto::FLOAT},
+      {"value_float", onnx::AttributeProto::FLOAT}, {"value_floats", onnx::AttributeProto::FLOATS},
+      {"value_ints", onnx::AttributeProto::INTS},   {"axes", onnx::AttributeProto::INTS},
+      {"starts", onnx::AttributeProto::INTS},       {"ends", onnx::AttributeProto::INTS},
       {"value", onnx::AttributeProto::TENSOR},
   };
   const auto it = types.find(name);
@@ -298,12 +297,11 @@ void BroadcastLoop(const std::vector<A>& a, const std::vector<int64_t>& a_shape,
     for (size_t k = 0; k < out->size(); ++k) (*out)[k] = f(a[k], b[k % n]);
     return;
   }
-  ForEachStrided(out_shape, BroadcastStrides(a_shape, out_shape),
-                 BroadcastStrides(b_shape, out_shape), static_cast<int64_t>(out->size()),
-                 [&](int64_t k, int64_t ia, int64_t ib) {
-                   (*out)[static_cast<size_t>(k)] =
-                       f(a[static_cast<size_t>(ia)], b[static_cast<size_t>(ib)]);
-                 });
+  ForEachStrided(
+      out_shape, BroadcastStrides(a_shape, out_shape), BroadcastStrides(b_shape, out_shape),
+      static_cast<int64_t>(out->size()), [&](int64_t k, int64_t ia, int64_t ib) {
+        (*out)[static_cast<size_t>(k)] = f(a[static_cast<size_t>(ia)], b[static_cast<size_t>(ib)]);
+      });
 }
 
 // Two's-complement int64 arithmetic without signed-overflow UB (shape computations only).
@@ -633,8 +631,8 @@ absl::Status Reshape(const OnnxNodeParams& p, const OnnxTensor& x, const OnnxTen
                      OnnxTensor* out) {
   if (absl::Status s = RequireInt(shape, 1, "the shape"); !s.ok()) return s;
   if (shape->i.size() > static_cast<size_t>(kMaxOnnxRank)) {
-    return Invalid(absl::StrCat("the shape has rank ", shape->i.size(), "; at most ",
-                                kMaxOnnxRank, " is supported"));
+    return Invalid(absl::StrCat("the shape has rank ", shape->i.size(), "; at most ", kMaxOnnxRank,
+                                " is supported"));
   }
   out->shape.clear();
   int infer = -1;
@@ -660,20 +658,19 @@ absl::Status Reshape(const OnnxNodeParams& p, const OnnxTensor& x, const OnnxTen
   if (!known.ok()) return known.status();
   if (infer >= 0) {
     if (*known == 0 || x.size() % *known != 0) {
-      return Invalid(absl::StrCat("cannot reshape ", OnnxShapeText(x.shape), " to ",
-                                  OnnxShapeText(shape->i)));
+      return Invalid(
+          absl::StrCat("cannot reshape ", OnnxShapeText(x.shape), " to ", OnnxShapeText(shape->i)));
     }
     out->shape[static_cast<size_t>(infer)] = x.size() / *known;
   } else if (*known != x.size()) {
-    return Invalid(absl::StrCat("cannot reshape ", OnnxShapeText(x.shape), " to ",
-                                OnnxShapeText(shape->i)));
+    return Invalid(
+        absl::StrCat("cannot reshape ", OnnxShapeText(x.shape), " to ", OnnxShapeText(shape->i)));
   }
   CopyValues(x, out);
   return absl::OkStatus();
 }
 
-absl::Status Clip(const OnnxNodeParams& p, std::span<const OnnxTensor* const> in,
-                  OnnxTensor* out) {
+absl::Status Clip(const OnnxNodeParams& p, std::span<const OnnxTensor* const> in, OnnxTensor* out) {
   if (absl::Status s = RequireFloat(*in[0], 0); !s.ok()) return s;
   float lo = p.clip_min, hi = p.clip_max;
   for (size_t j = 1; j < in.size(); ++j) {
@@ -717,9 +714,11 @@ absl::Status Concat(const OnnxNodeParams& p, std::span<const OnnxTensor* const> 
       const size_t block = static_cast<size_t>(Product(x->shape, ax, x->shape.size()));
       const size_t begin = static_cast<size_t>(o) * block;
       if (first.is_int) {
-        std::copy_n(x->i.begin() + static_cast<std::ptrdiff_t>(begin), block, out->i.begin() + static_cast<std::ptrdiff_t>(e));
+        std::copy_n(x->i.begin() + static_cast<std::ptrdiff_t>(begin), block,
+                    out->i.begin() + static_cast<std::ptrdiff_t>(e));
       } else {
-        std::copy_n(x->f.begin() + static_cast<std::ptrdiff_t>(begin), block, out->f.begin() + static_cast<std::ptrdiff_t>(e));
+        std::copy_n(x->f.begin() + static_cast<std::ptrdiff_t>(begin), block,
+                    out->f.begin() + static_cast<std::ptrdiff_t>(e));
       }
       e += block;
     }
@@ -769,12 +768,14 @@ absl::Status Cast(const OnnxNodeParams& p, const OnnxTensor& x, OnnxTensor* out)
 
 absl::Status Shape(const OnnxNodeParams& p, const OnnxTensor& x, OnnxTensor* out) {
   const int64_t rank = static_cast<int64_t>(x.shape.size());
-  const int64_t start = std::clamp<int64_t>(p.shape_start < 0 ? p.shape_start + rank : p.shape_start, 0, rank);
+  const int64_t start =
+      std::clamp<int64_t>(p.shape_start < 0 ? p.shape_start + rank : p.shape_start, 0, rank);
   const int64_t end = std::clamp<int64_t>(
       p.shape_end < 0 ? p.shape_end + rank : std::min(p.shape_end, rank), 0, rank);
   out->shape = {std::max<int64_t>(end - start, 0)};
   if (absl::Status s = Prepare(true, out); !s.ok()) return s;
-  for (int64_t k = start; k < end; ++k) out->i[static_cast<size_t>(k - start)] = x.shape[static_cast<size_t>(k)];
+  for (int64_t k = start; k < end; ++k)
+    out->i[static_cast<size_t>(k - start)] = x.shape[static_cast<size_t>(k)];
   return absl::OkStatus();
 }
 
@@ -916,8 +917,8 @@ absl::Status Squeeze(const OnnxNodeParams& p, std::span<const OnnxTensor* const>
   for (size_t k = 0; k < x.shape.size(); ++k) {
     const bool drop = given ? mask[k] : x.shape[k] == 1;
     if (drop && x.shape[k] != 1) {
-      return Invalid(absl::StrCat("axis ", k, " of ", OnnxShapeText(x.shape),
-                                  " has size ", x.shape[k], "; only size-1 axes squeeze"));
+      return Invalid(absl::StrCat("axis ", k, " of ", OnnxShapeText(x.shape), " has size ",
+                                  x.shape[k], "; only size-1 axes squeeze"));
     }
     if (!drop) out->shape.push_back(x.shape[k]);
   }
@@ -990,7 +991,8 @@ absl::Status Slice(const OnnxNodeParams& p, std::span<const OnnxTensor* const> i
   for (int d = 0; d < rank; ++d) step[static_cast<size_t>(d)] = 1;
   std::array<bool, kMaxOnnxRank> seen{};
   for (size_t k = 0; k < n; ++k) {
-    absl::StatusOr<int> a = NormalisedAxis(axes != nullptr ? (*axes)[k] : static_cast<int64_t>(k), rank);
+    absl::StatusOr<int> a =
+        NormalisedAxis(axes != nullptr ? (*axes)[k] : static_cast<int64_t>(k), rank);
     if (!a.ok()) return a.status();
     const size_t d = static_cast<size_t>(*a);
     if (seen[d]) return Invalid(absl::StrCat("axis ", d, " repeats"));
@@ -1208,9 +1210,9 @@ absl::StatusOr<OnnxTensor> ReadOnnxTensor(const onnx::TensorProto& t, const std:
     } else if (!is64 && static_cast<size_t>(t.int32_data_size()) == count) {
       std::copy(t.int32_data().begin(), t.int32_data().end(), out.i.begin());
     } else {
-      return invalid(absl::StrCat(
-          "has ", is64 ? t.int64_data_size() : t.int32_data_size(), " integer values; shape ",
-          OnnxShapeText(out.shape), " needs ", count));
+      return invalid(absl::StrCat("has ", is64 ? t.int64_data_size() : t.int32_data_size(),
+                                  " integer values; shape ", OnnxShapeText(out.shape), " needs ",
+                                  count));
     }
     return out;
   }
@@ -1235,9 +1237,9 @@ absl::StatusOr<OnnxNodeParams> ReadOnnxNodeParams(const onnx::NodeProto& node,
   for (const onnx::AttributeProto& a : node.attribute()) {
     const std::string& name = a.name();
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
-      return Invalid(absl::StrCat("attribute '", name, "' is not supported (the op's: ",
-                                  allowed.empty() ? std::string("none") : absl::StrJoin(allowed, ", "),
-                                  ")"));
+      return Invalid(
+          absl::StrCat("attribute '", name, "' is not supported (the op's: ",
+                       allowed.empty() ? std::string("none") : absl::StrJoin(allowed, ", "), ")"));
     }
     const onnx::AttributeProto::AttributeType want = TypeOfAttribute(name);
     if (a.type() != want) {
@@ -1246,9 +1248,11 @@ absl::StatusOr<OnnxNodeParams> ReadOnnxNodeParams(const onnx::NodeProto& node,
     const bool legacy_axes =
         (p.op == OnnxOp::kSqueeze || p.op == OnnxOp::kUnsqueeze || p.op == OnnxOp::kReduceSum)
             ? opset < 13
-            : p.op == OnnxOp::kSlice ? opset < 10 : opset < 18;
+        : p.op == OnnxOp::kSlice ? opset < 10
+                                 : opset < 18;
     const bool legacy_slice = p.op == OnnxOp::kSlice && opset < 10;
-    if ((name == "axes" && !legacy_axes) || ((name == "starts" || name == "ends") && !legacy_slice) ||
+    if ((name == "axes" && !legacy_axes) ||
+        ((name == "starts" || name == "ends") && !legacy_slice) ||
         ((name == "min" || name == "max") && opset >= 11)) {
       return Invalid(absl::StrCat("attribute '", name, "' is an input at opset ", opset));
     }

@@ -24,8 +24,8 @@ absl::StatusOr<int64_t> OnnxCheckedSize(const std::vector<int64_t>& shape) {
     n *= d;
   }
   if (n > kMaxOnnxTensorElements) {
-    return absl::InvalidArgumentError(absl::StrCat("shape ", OnnxShapeText(shape), " has more than ",
-                                                   kMaxOnnxTensorElements, " elements"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "shape ", OnnxShapeText(shape), " has more than ", kMaxOnnxTensorElements, " elements"));
   }
   return n;
 }

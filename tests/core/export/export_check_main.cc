@@ -128,8 +128,7 @@ int Fit(const std::string& env_id, const std::string& student, const std::string
 
 // The observations of OBS_FILE (one a line, whitespace-separated float32 decimals read exactly
 // with strtof), each of `dim` values.
-absl::StatusOr<std::vector<std::vector<float>>> ReadObservations(const std::string& path,
-                                                                 int dim) {
+absl::StatusOr<std::vector<std::vector<float>>> ReadObservations(const std::string& path, int dim) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(path + ": cannot open");
   std::vector<std::vector<float>> rows;
@@ -200,8 +199,7 @@ int ImportOnnx(const std::string& onnx_path, const std::string& env_id, const st
   absl::StatusOr<xrl::exports::OnnxPolicy> policy =
       xrl::exports::OnnxPolicy::FromBytes(*bytes, **env, std::move(options));
   if (!policy.ok()) return Fail(policy.status(), onnx_path);
-  if (absl::Status s = xrl::util::WriteFileAtomically(out_path, policy->ToJson().dump());
-      !s.ok()) {
+  if (absl::Status s = xrl::util::WriteFileAtomically(out_path, policy->ToJson().dump()); !s.ok()) {
     return Fail(s, out_path);
   }
   return 0;
@@ -243,8 +241,7 @@ int main(int argc, char** argv) {
   if (args.size() == 5 && args[0] == "fit") return Fit(args[1], args[2], args[3], args[4]);
   if (args.size() == 3 && args[0] == "label") return Label(args[1], args[2]);
   if ((args.size() == 6 || args.size() == 7) && args[0] == "import-onnx") {
-    return ImportOnnx(args[1], args[2], args[3], args[4], args[5],
-                      args.size() == 7 ? args[6] : "");
+    return ImportOnnx(args[1], args[2], args[3], args[4], args[5], args.size() == 7 ? args[6] : "");
   }
   if (args.size() == 5 && args[0] == "run-onnx") return RunOnnx(args[1], args[2], args[3], args[4]);
   std::cerr << "usage: xrl_export_check fit ENV STUDENT DATASET_CSV|- OUT_DIR\n"
