@@ -17,7 +17,7 @@ void RegisterExplain(CLI::App& app, const GlobalOptions& global) {
       "explain",
       "Explain one decision of a teacher or student, with counterfactuals for students (-o json: "
       "the Explanation); `explain regions` queries a tree's leaves");
-  explain->add_option("ID", args->id, "Id of a train or distill job");
+  explain->add_option("ID", args->id, "Id of a train, import or distill job");
   explain->add_option("--obs", args->obs, "Observation, comma-separated")->delimiter(',');
   RegisterExplainRegions(*explain, global);
   explain->callback([&global, args, explain] {

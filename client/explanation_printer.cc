@@ -43,12 +43,23 @@ void PrintLinear(const v1::LinearExplanation& linear, bool regression, std::ostr
 }
 
 void PrintTeacher(const v1::TeacherExplanation& teacher, std::ostream& out) {
-  out << "value estimate (critic): " << Number(teacher.value()) << "\n";
+  if (teacher.has_value()) {
+    out << "value estimate (critic): " << Number(teacher.value()) << "\n";
+  } else {
+    out << "value estimate: none (the teacher has no critic)\n";
+  }
+  if (teacher.has_margin()) {
+    out << "margin (logit of the action minus the best other): " << Number(teacher.margin())
+        << "\n";
+  }
   if (teacher.sensitivity().empty()) return;  // Gaussian teachers report the value only
-  out << "sensitivities (d log p(action) / d feature):\n";
-  TablePrinter table({"FEATURE", "D LOG PROB"});
+  out << "sensitivities (d log p(action) / d feature, from the logits):\n";
+  TablePrinter table({"FEATURE", "D LOG PROB", "RESOLUTION"});
   for (const v1::FeatureSensitivity& s : teacher.sensitivity()) {
-    table.AddRow({s.name(), Number(s.d_log_prob())});
+    table.AddRow({s.name(),
+                  s.below_resolution() ? absl::StrCat(Number(s.d_log_prob()), " (below resolution)")
+                                       : Number(s.d_log_prob()),
+                  Number(s.resolution())});
   }
   table.Print(out);
 }

@@ -537,12 +537,15 @@ v1::Explanation ToProto(const explain::DecisionExplanation& e) {
     AddContributions(*e.logreg, p.mutable_logreg());
   } else if (e.teacher.has_value()) {
     v1::TeacherExplanation* teacher = p.mutable_teacher();
-    teacher->set_value(e.teacher->value);
+    if (e.teacher->value) teacher->set_value(*e.teacher->value);
+    if (e.teacher->margin) teacher->set_margin(*e.teacher->margin);
     for (const explain::FeatureSensitivity& s : e.teacher->sensitivity) {
       v1::FeatureSensitivity* out = teacher->add_sensitivity();
       out->set_feature(s.feature);
       out->set_name(s.name);
       out->set_d_log_prob(s.d_log_prob);
+      out->set_resolution(s.resolution);
+      out->set_below_resolution(s.below_resolution);
     }
   }
   return p;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -63,23 +64,53 @@ LinearDecision LogRegPart(const students::LogisticRegression& model, const envs:
   return out;
 }
 
-TeacherDecision TeacherPart(const rl::PpoTeacher& teacher, const envs::EnvSpec& spec,
-                            std::span<const float> obs, int action) {
+// log softmax(z)[a] in double, and 1 - softmax(z)[a] without cancellation.
+double LogProb(std::span<const double> z, int a, double* one_minus_p) {
+  const double mx = *std::max_element(z.begin(), z.end());
+  double sum = 0.0, others = 0.0;
+  for (size_t k = 0; k < z.size(); ++k) {
+    const double e = std::exp(z[k] - mx);
+    sum += e;
+    if (static_cast<int>(k) != a) others += e;
+  }
+  if (one_minus_p != nullptr) *one_minus_p = others / sum;
+  return z[a] - mx - std::log(sum);
+}
+
+// The sensitivities of a policy with logits (rl::Policy::ActionLogits), and its margin.
+TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
+                           std::span<const float> obs, int action) {
   TeacherDecision out;
-  out.value = teacher.Value(obs);
+  const size_t n = static_cast<size_t>(policy.num_actions());
+  std::vector<double> z(n), up_z(n), down_z(n);
+  policy.ActionLogits(obs, z);
+  if (n > 1) {
+    double best_other = -std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < n; ++k) {
+      if (static_cast<int>(k) != action) best_other = std::max(best_other, z[k]);
+    }
+    out.margin = z[static_cast<size_t>(action)] - best_other;
+  }
+  double one_minus_p = 0.0;
+  LogProb(z, action, &one_minus_p);
   std::vector<float> probe(obs.begin(), obs.end());
-  std::vector<double> probs(teacher.num_actions());
-  for (int j = 0; j < teacher.obs_dim(); ++j) {
+  for (int j = 0; j < policy.obs_dim(); ++j) {
     // The step is a float32 so that obs[j] +/- h is exactly what the network sees.
     const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
     probe[j] = obs[j] + h;
-    teacher.ActionProbabilities(probe, probs);
-    const double up = std::log(std::max(probs[action], 1e-300));
+    policy.ActionLogits(probe, up_z);
     probe[j] = obs[j] - h;
-    teacher.ActionProbabilities(probe, probs);
-    const double down = std::log(std::max(probs[action], 1e-300));
+    policy.ActionLogits(probe, down_z);
     probe[j] = obs[j];
-    out.sensitivity.push_back({j, spec.observation_names[j], (up - down) / (2.0 * h)});
+    FeatureSensitivity s{j, spec.observation_names[j], 0.0};
+    s.d_log_prob = (LogProb(up_z, action, nullptr) - LogProb(down_z, action, nullptr)) / (2.0 * h);
+    double largest = 0.0;
+    for (size_t k = 0; k < n; ++k)
+      largest = std::max({largest, std::abs(up_z[k]), std::abs(down_z[k])});
+    const double eps = 4.0 * largest * std::numeric_limits<float>::epsilon() / 2.0;
+    s.resolution = 2.0 * one_minus_p * eps / h;
+    s.below_resolution = std::abs(s.d_log_prob) <= s.resolution;
+    out.sensitivity.push_back(std::move(s));
   }
   return out;
 }
@@ -119,9 +150,15 @@ nlohmann::json ToJson(const LinearDecision& l) {
 nlohmann::json ToJson(const TeacherDecision& t) {
   nlohmann::json sensitivity = nlohmann::json::array();
   for (const FeatureSensitivity& s : t.sensitivity) {
-    sensitivity.push_back({{"feature", s.feature}, {"name", s.name}, {"d_log_prob", s.d_log_prob}});
+    sensitivity.push_back({{"feature", s.feature},
+                           {"name", s.name},
+                           {"d_log_prob", s.d_log_prob},
+                           {"resolution", s.resolution},
+                           {"below_resolution", s.below_resolution}});
   }
-  return {{"value", t.value}, {"sensitivity", sensitivity}};
+  return {{"value", t.value ? nlohmann::json(*t.value) : nlohmann::json(nullptr)},
+          {"margin", t.margin ? nlohmann::json(*t.margin) : nlohmann::json(nullptr)},
+          {"sensitivity", sensitivity}};
 }
 
 }  // namespace
@@ -157,7 +194,12 @@ absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
     out.logreg = LogRegPart(*logreg, spec, obs);
   } else if (const auto* teacher = dynamic_cast<const rl::PpoTeacher*>(&policy)) {
     out.model = "ppo_teacher";
-    out.teacher = TeacherPart(*teacher, spec, obs, out.action);
+    out.teacher = ScoresPart(*teacher, spec, obs, out.action);
+    out.teacher->value = teacher->Value(obs);
+  } else if (std::vector<double> z(static_cast<size_t>(policy.num_actions()));
+             policy.ActionLogits(obs, z)) {
+    out.model = "imported_teacher";
+    out.teacher = ScoresPart(policy, spec, obs, out.action);
   } else {
     out.model = "policy";
   }

@@ -62,24 +62,36 @@ struct FeatureSensitivity {
   int feature = 0;
   std::string name;
   // Central finite-difference derivative of the chosen action's log-probability with respect to
-  // the raw feature (step 1e-3 * max(1, |x|)).
+  // the raw feature (step 1e-3 * max(1, |x|), a float32), computed in double from the policy's
+  // logits (log p = z_a - logsumexp(z)), so that a near-certain policy's tiny derivatives are not
+  // float32 rounding of probabilities near 1.
   double d_log_prob = 0.0;
+  // What float32 rounding of the logits alone can produce: 2 (1 - p(action)) * eps / step, eps =
+  // 4 float32 ulps of the largest |logit|. |d_log_prob| <= resolution: below_resolution.
+  double resolution = 0.0;
+  bool below_resolution = false;
 };
 
 struct TeacherDecision {
-  double value = 0.0;  // the critic's (PpoTeacher::Value)
+  // The critic's (PpoTeacher::Value); none for a teacher without one (an imported ONNX policy).
+  std::optional<double> value;
   std::vector<FeatureSensitivity> sensitivity;
+  // Discrete actions: the chosen action's logit minus the best other action's (logit units, >=
+  // 0 up to ties); none with one action.
+  std::optional<double> margin;
 };
 
 struct DecisionExplanation {
   std::string env_id;
-  // "decision_tree", "logistic_regression", "ppo_teacher" or "policy" (another kind).
+  // "decision_tree", "logistic_regression", "ppo_teacher", "imported_teacher" (another policy
+  // with logits: an imported ONNX teacher) or "policy" (another kind).
   std::string model;
   std::vector<FeatureValue> observation;
   int action = 0;
   std::string action_name;
   std::vector<double> probabilities;
-  // Exactly one is set for the three known models, none for another policy.
+  // Exactly one is set for the known models (teacher: PPO and imported teachers), none for
+  // another policy.
   std::optional<TreeDecision> tree;
   std::optional<LinearDecision> logreg;
   std::optional<TeacherDecision> teacher;
@@ -99,8 +111,9 @@ absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
 // [{feature, name, value}], "action", "action_name", "probabilities"; trees "path" [{node,
 // feature, name, value, threshold, op ("<=" or ">"), text}], "leaf" {node, samples, value};
 // logistic regression "contributions" [{action, action_name, logit, intercept, features:
-// [{feature, name, contribution}]}], "standardized"; teachers "value", "sensitivity" [{feature,
-// name, d_log_prob}].
+// [{feature, name, contribution}]}], "standardized"; teachers "value" (null without a critic),
+// "margin" (null with one action), "sensitivity" [{feature, name, d_log_prob, resolution,
+// below_resolution}].
 nlohmann::json ToJson(const DecisionExplanation& e);
 
 }  // namespace xrl::explain

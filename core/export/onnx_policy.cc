@@ -125,9 +125,9 @@ absl::StatusOr<OnnxPolicy> OnnxPolicy::FromBytes(std::string_view bytes, const e
 
   OnnxOutputKind kind = options.output_kind;
   if (kind == OnnxOutputKind::kAuto) kind = InferKind(*graph);
-  const std::string where = absl::StrCat(
-      "output '", graph->output(), "' (", OnnxOutputKindName(kind),
-      graph->follows_argmax() ? ", read as the scores behind its ArgMax" : "", ")");
+  const std::string where =
+      absl::StrCat("output '", graph->output(), "' (", OnnxOutputKindName(kind),
+                   graph->follows_argmax() ? ", read as the scores behind its ArgMax" : "", ")");
   const int64_t size = graph->output_size();
   if (kind == OnnxOutputKind::kAction) {
     if (size != 1) {
@@ -172,8 +172,8 @@ void OnnxPolicy::Impl::WithOutput(std::span<const float> obs, F f) const {
   std::vector<float> x_heap, y_heap;
   if (width > kStackValues) x_heap.resize(width);
   if (n > kStackValues) y_heap.resize(n);
-  const std::span<float> x = width > kStackValues ? std::span<float>(x_heap)
-                                                  : std::span<float>(x_stack.data(), width);
+  const std::span<float> x =
+      width > kStackValues ? std::span<float>(x_heap) : std::span<float>(x_stack.data(), width);
   const std::span<float> y =
       n > kStackValues ? std::span<float>(y_heap) : std::span<float>(y_stack.data(), n);
   if (obs_norm) {
@@ -225,6 +225,18 @@ void OnnxPolicy::ActionProbabilities(std::span<const float> obs, std::span<doubl
     for (size_t a = 0; a < probs.size(); ++a) sum += probs[a] = std::exp(y[a] - mx);
     for (double& p : probs) p /= sum;
   });
+}
+
+bool OnnxPolicy::ActionLogits(std::span<const float> obs, std::span<double> logits) const {
+  if (impl_->kind == OnnxOutputKind::kAction) return false;
+  impl_->WithOutput(obs, [&](std::span<const float> y) {
+    for (size_t a = 0; a < logits.size(); ++a) {
+      logits[a] = impl_->kind == OnnxOutputKind::kProbabilities
+                      ? std::log(std::max(static_cast<double>(y[a]), 1e-300))
+                      : static_cast<double>(y[a]);
+    }
+  });
+  return true;
 }
 
 nlohmann::json OnnxPolicy::ToJson() const {

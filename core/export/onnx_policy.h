@@ -76,6 +76,9 @@ class OnnxPolicy final : public rl::Policy {
   int Act(std::span<const float> obs) const override;
   // The probabilities output, the softmax of logits, or a one-hot of the action output.
   void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
+  // The logits output as read; for a probabilities output their logarithm (floored at 1e-300);
+  // false for an action output.
+  bool ActionLogits(std::span<const float> obs, std::span<double> logits) const override;
   // No value function: StateValue stays nullopt (VIPER's "critic" Q estimator refuses such a
   // teacher; "rollout" works).
 

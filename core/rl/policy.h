@@ -29,6 +29,14 @@ class Policy {
     for (int i = 0; i < static_cast<int>(probs.size()); ++i) probs[i] = i == a ? 1.0 : 0.0;
   }
 
+  // The action scores whose softmax is ActionProbabilities (num_actions() entries), for policies
+  // that have them (PPO and imported teachers): true and `logits` written; false (and `logits`
+  // untouched) otherwise. Explanations differentiate these rather than the probabilities, which
+  // float32 rounds to 1 for a near-certain policy.
+  virtual bool ActionLogits(std::span<const float> /*obs*/, std::span<double> /*logits*/) const {
+    return false;
+  }
+
   // The policy's estimate of the return from `obs`, for policies that have one (a critic).
   virtual std::optional<double> StateValue(std::span<const float> /*obs*/) const {
     return std::nullopt;

@@ -47,6 +47,13 @@ void PpoTeacher::ActionProbabilities(std::span<const float> obs, std::span<doubl
   for (int a = 0; a < num_actions(); ++a) probs[a] = std::exp(static_cast<double>(log_p(a, 0)));
 }
 
+bool PpoTeacher::ActionLogits(std::span<const float> obs, std::span<double> logits) const {
+  Eigen::MatrixXf z;
+  actor_.Forward(Prepare(obs), &z);
+  for (int a = 0; a < num_actions(); ++a) logits[a] = z(a, 0);
+  return true;
+}
+
 double PpoTeacher::Value(std::span<const float> obs) const {
   Eigen::MatrixXf v;
   critic_.Forward(Prepare(obs), &v);

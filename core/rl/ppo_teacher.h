@@ -33,6 +33,8 @@ class PpoTeacher final : public Policy {
   int Act(std::span<const float> obs) const override;
   // softmax of the logits.
   void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
+  // The actor's output (float32, widened).
+  bool ActionLogits(std::span<const float> obs, std::span<double> logits) const override;
   // The critic's estimate of the return from `obs`, in the units it was trained on: rewards times
   // reward_scale().
   double Value(std::span<const float> obs) const;

@@ -362,6 +362,22 @@ TEST(ExplanationPrinterTest, LinearAndTeacherExplanations) {
   PrintExplanation(t, out);
   EXPECT_NE(out.str().find("value estimate (critic): 42.5"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("-3.25"), std::string::npos) << out.str();
+  // An imported teacher: no critic, a margin, a sensitivity below the resolution.
+  v1::Explanation imported;
+  imported.mutable_teacher()->set_margin(12.5);
+  s = imported.mutable_teacher()->add_sensitivity();
+  s->set_name("Cart Position");
+  s->set_d_log_prob(1e-12);
+  s->set_resolution(1e-9);
+  s->set_below_resolution(true);
+  out.str("");
+  PrintExplanation(imported, out);
+  EXPECT_NE(out.str().find("value estimate: none (the teacher has no critic)"), std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("margin (logit of the action minus the best other): 12.5"),
+            std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("(below resolution)"), std::string::npos) << out.str();
 }
 
 TEST(EnumNamesTest, NamesRoundTrip) {

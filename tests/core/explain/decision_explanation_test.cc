@@ -118,18 +118,58 @@ TEST(DecisionExplanationTest, TeacherReportsValueAndSensitivity) {
   EXPECT_FALSE(e->tree.has_value() || e->logreg.has_value());
   EXPECT_EQ(e->teacher->value, teacher.Value(obs));
   ASSERT_EQ(e->teacher->sensitivity.size(), 4u);
-  // Feature 3 by hand: the central difference with step 1e-3 * max(1, |x|) in float32.
+  // Feature 3 by hand: the central difference with step 1e-3 * max(1, |x|) in float32, of the
+  // log-softmax of the logits in double.
   const float h = 1e-3f;
   std::vector<float> probe = obs;
-  std::vector<double> p(2);
+  std::vector<double> z(2);
+  auto log_p = [&](const std::vector<double>& l) {
+    const double mx = std::max(l[0], l[1]);
+    return l[e->action] - mx - std::log(std::exp(l[0] - mx) + std::exp(l[1] - mx));
+  };
   probe[3] = obs[3] + h;
-  teacher.ActionProbabilities(probe, p);
-  const double up = std::log(p[e->action]);
+  ASSERT_TRUE(teacher.ActionLogits(probe, z));
+  const double up = log_p(z);
   probe[3] = obs[3] - h;
-  teacher.ActionProbabilities(probe, p);
-  const double down = std::log(p[e->action]);
-  EXPECT_EQ(e->teacher->sensitivity[3].d_log_prob, (up - down) / (2.0 * h));
+  teacher.ActionLogits(probe, z);
+  const double down = log_p(z);
+  EXPECT_NEAR(e->teacher->sensitivity[3].d_log_prob, (up - down) / (2.0 * h), 1e-12);
   EXPECT_EQ(e->teacher->sensitivity[3].name, "Pole Angular Velocity");
+  teacher.ActionLogits(obs, z);
+  ASSERT_TRUE(e->teacher->margin.has_value());
+  EXPECT_DOUBLE_EQ(*e->teacher->margin, z[e->action] - z[1 - e->action]);
+}
+
+// A linear actor, logits (0, 20 + w.x): action 1 is near-certain (p(0) ~ 2e-9). Its sensitivities
+// are d log p(1) / dx_j = w_j * sigmoid(-(20 + w.x)), about 1e-9 * w_j; float32 probabilities
+// round p(1) to 1 and gave 0 or +-5.96e-05 (one float32 ulp below 1 over the step) instead.
+TEST(DecisionExplanationTest, NearCertainTeacherSensitivitiesAreMeaningful) {
+  rl::PpoConfig c = *rl::PpoPreset("CartPole-v1");
+  nn::Mlp actor(4, {}, 2);
+  nn::Mlp critic(4, {}, 1);
+  const std::vector<double> w = {0.5, -1.0, 2.0, 0.0};
+  actor.params().setZero();
+  critic.params().setZero();
+  // params: W (2 x 4, column-major), then b (2).
+  for (int j = 0; j < 4; ++j) actor.params()(j * 2 + 1) = static_cast<float>(w[j]);
+  actor.params()(9) = 20.0f;
+  const rl::PpoTeacher teacher(c, std::move(actor), std::move(critic), std::nullopt);
+  const std::vector<float> obs = {0.1f, -0.2f, 0.05f, 0.3f};
+  absl::StatusOr<DecisionExplanation> e = ExplainDecision(teacher, obs);
+  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_EQ(e->action, 1);
+  double d = 20.0;
+  for (int j = 0; j < 4; ++j) d += w[j] * obs[j];
+  const double sig = 1.0 / (1.0 + std::exp(d));
+  for (int j = 0; j < 3; ++j) {
+    const FeatureSensitivity& s = e->teacher->sensitivity[j];
+    EXPECT_NEAR(s.d_log_prob, w[j] * sig, 1e-3 * std::abs(w[j] * sig)) << j;
+    EXPECT_FALSE(s.below_resolution) << j << ": resolution " << s.resolution;
+  }
+  // The feature the actor ignores: 0 up to rounding, and said to be below the resolution.
+  EXPECT_LE(std::abs(e->teacher->sensitivity[3].d_log_prob), 1e-15);
+  EXPECT_TRUE(e->teacher->sensitivity[3].below_resolution);
+  EXPECT_NEAR(*e->teacher->margin, d, 1e-5);
 }
 
 TEST(DecisionExplanationTest, OtherPoliciesGetOnlyTheCommonPart) {
@@ -182,11 +222,17 @@ TEST(DecisionExplanationTest, LogisticAndTeacherJsonHaveTheDocumentedKeys) {
 
   DecisionExplanation t;
   t.model = "ppo_teacher";
-  t.teacher = TeacherDecision{0.5, {{2, "Pole Angle", -1.25}}};
+  t.teacher = TeacherDecision{0.5, {{2, "Pole Angle", -1.25, 0.5, false}}, 3.0};
   const nlohmann::json tj = ToJson(t);
-  EXPECT_EQ(Keys(tj), CommonKeysAnd({"value", "sensitivity"}));
-  EXPECT_EQ(tj["sensitivity"][0],
-            (nlohmann::json{{"feature", 2}, {"name", "Pole Angle"}, {"d_log_prob", -1.25}}));
+  EXPECT_EQ(Keys(tj), CommonKeysAnd({"value", "margin", "sensitivity"}));
+  EXPECT_EQ(tj["sensitivity"][0], (nlohmann::json{{"feature", 2},
+                                                  {"name", "Pole Angle"},
+                                                  {"d_log_prob", -1.25},
+                                                  {"resolution", 0.5},
+                                                  {"below_resolution", false}}));
+  EXPECT_EQ(tj["margin"], 3.0);
+  t.teacher->value.reset();
+  EXPECT_TRUE(ToJson(t)["value"].is_null());
 
   const xrl::testing::CartPolePdPolicy pd;
   EXPECT_EQ(Keys(ToJson(*ExplainDecision(pd, obs))), kCommonKeys);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/envs/registry.h"
+#include "core/explain/decision_explanation.h"
 #include "core/export/onnx_policy.h"
 #include "core/random/pcg64.h"
 #include "tests/core/export/onnx_model_builder.h"
@@ -181,7 +182,8 @@ TEST(OnnxGraphTest, RefusesIndicesThatDependOnTheObservationNamingTheNode) {
 TEST(OnnxGraphTest, ImportedSb3ShapedTeacherActsOnTheLogits) {
   const Sb3Discrete net;
   ModelBuilder b = net.Build();
-  absl::StatusOr<OnnxPolicy> p = OnnxPolicy::FromBytes(b.Bytes(), **envs::FindEnv("CartPole-v1"), {});
+  absl::StatusOr<OnnxPolicy> p =
+      OnnxPolicy::FromBytes(b.Bytes(), **envs::FindEnv("CartPole-v1"), {});
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->output(), "actions");
   EXPECT_EQ(p->output_kind(), OnnxOutputKind::kLogits);
@@ -205,6 +207,34 @@ TEST(OnnxGraphTest, ImportedSb3ShapedTeacherActsOnTheLogits) {
   EXPECT_EQ(action->Act(x), p->Act(x));
 }
 
+TEST(OnnxGraphTest, ImportedTeacherIsExplainedFromItsLogits) {
+  const Sb3Discrete net;
+  ModelBuilder b = net.Build();
+  absl::StatusOr<OnnxPolicy> p =
+      OnnxPolicy::FromBytes(b.Bytes(), **envs::FindEnv("CartPole-v1"), {});
+  ASSERT_TRUE(p.ok()) << p.status();
+  const std::vector<float> x = {0.3f, -0.5f, 0.1f, 0.8f};
+  absl::StatusOr<explain::DecisionExplanation> e = explain::ExplainDecision(*p, x);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->model, "imported_teacher");
+  ASSERT_TRUE(e->teacher.has_value());
+  EXPECT_FALSE(e->teacher->value.has_value());
+  const std::vector<double> z = net.NormLogits(x);
+  ASSERT_TRUE(e->teacher->margin.has_value());
+  EXPECT_NEAR(*e->teacher->margin, z[e->action] - z[1 - e->action], 1e-5);
+  ASSERT_EQ(e->teacher->sensitivity.size(), 4u);
+  for (int j = 0; j < 4; ++j) {
+    // The same central difference on the double-precision network.
+    const double h = 1e-3f;
+    std::vector<float> up = x, down = x;
+    up[j] += static_cast<float>(h);
+    down[j] -= static_cast<float>(h);
+    const double want = (net.NormLogits(up)[e->action] - net.NormLogits(down)[e->action]) / (2 * h);
+    EXPECT_NEAR(e->teacher->sensitivity[j].d_log_prob, want, 1e-3 * std::max(1.0, std::abs(want)))
+        << j;
+  }
+}
+
 TEST(OnnxGraphTest, ShapeComputationsFoldIntoConstants) {
   // Reshape(obs, Concat(Unsqueeze(Gather(Shape(obs), 0)), [4])) -> Identity: only the Reshape
   // and Identity depend on the observation.
@@ -216,9 +246,9 @@ TEST(OnnxGraphTest, ShapeComputationsFoldIntoConstants) {
     b.InitInt("axes0", {1}, {0});
     b.Node("Shape", {"obs"}, "shape");
     b.Node("Gather", {"shape", "zero"}, "n");
-    onnx::NodeProto* u = b.Node("Unsqueeze", opset < 13 ? std::vector<std::string>{"n"}
-                                                        : std::vector<std::string>{"n", "axes0"},
-                                "n1");
+    onnx::NodeProto* u = b.Node(
+        "Unsqueeze",
+        opset < 13 ? std::vector<std::string>{"n"} : std::vector<std::string>{"n", "axes0"}, "n1");
     if (opset < 13) ModelBuilder::IntsAttr(u, "axes", {0});
     ModelBuilder::IntAttr(b.Node("Concat", {"n1", "four"}, "target"), "axis", 0);
     b.Node("Reshape", {"obs", "target"}, "r");
@@ -285,7 +315,8 @@ TEST(OnnxGraphTest, GemmActivationAndMatMulBiasActivationFuse) {
 TEST(OnnxGraphTest, RunAllocatesNothingOnceWarm) {
   const Sb3Discrete net;
   ModelBuilder b = net.Build();
-  absl::StatusOr<OnnxPolicy> p = OnnxPolicy::FromBytes(b.Bytes(), **envs::FindEnv("CartPole-v1"), {});
+  absl::StatusOr<OnnxPolicy> p =
+      OnnxPolicy::FromBytes(b.Bytes(), **envs::FindEnv("CartPole-v1"), {});
   ASSERT_TRUE(p.ok()) << p.status();
   const std::vector<float> x = {0.1f, -0.2f, 0.3f, 0.05f};
   int sink = p->Act(x);
@@ -305,7 +336,8 @@ TEST(OnnxGraphTest, UnsupportedOpsAreRefusedListingTheSupportedOnes) {
   b.Output("out");
   absl::StatusOr<OnnxGraph> g = CompileBuilt(b, 4, {});
   ASSERT_FALSE(g.ok());
-  EXPECT_THAT(g.status().message(), HasSubstr("node 'tiler' (op Tile): op 'Tile' is not supported"));
+  EXPECT_THAT(g.status().message(),
+              HasSubstr("node 'tiler' (op Tile): op 'Tile' is not supported"));
   EXPECT_THAT(g.status().message(), HasSubstr("supported ops: Abs, Add, ArgMax, Cast"));
   EXPECT_THAT(g.status().message(), HasSubstr("GatherElements"));
   EXPECT_THAT(g.status().message(), HasSubstr("ReduceLogSumExp"));
