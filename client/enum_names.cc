@@ -24,6 +24,8 @@ constexpr std::pair<v1::Method, const char*> kMethods[] = {{v1::METHOD_BC, "bc"}
                                                            {v1::METHOD_DAGGER, "dagger"},
                                                            {v1::METHOD_VIPER, "viper"},
                                                            {v1::METHOD_TUNE, "tune"}};
+constexpr std::pair<v1::QEstimator, const char*> kQEstimators[] = {
+    {v1::Q_ESTIMATOR_CRITIC, "critic"}, {v1::Q_ESTIMATOR_ROLLOUT, "rollout"}};
 constexpr std::pair<v1::JobView, const char*> kViews[] = {{v1::JOB_VIEW_BASIC, "basic"},
                                                           {v1::JOB_VIEW_FULL, "full"}};
 
@@ -62,6 +64,9 @@ std::string StudentName(v1::Student student) {
 }
 std::string MethodName(v1::Method method) { return NameOf<v1::Method>(kMethods, method, "-"); }
 std::string ViewName(v1::JobView view) { return NameOf<v1::JobView>(kViews, view, "-"); }
+std::string QEstimatorName(v1::QEstimator q) {
+  return NameOf<v1::QEstimator>(kQEstimators, q, "-");
+}
 
 absl::StatusOr<v1::JobState> ParseState(std::string_view name) {
   return Parse<v1::JobState>(kStates, name, "state");
@@ -75,10 +80,14 @@ absl::StatusOr<v1::Method> ParseMethod(std::string_view name) {
 absl::StatusOr<v1::JobView> ParseView(std::string_view name) {
   return Parse<v1::JobView>(kViews, name, "view");
 }
+absl::StatusOr<v1::QEstimator> ParseQEstimator(std::string_view name) {
+  return Parse<v1::QEstimator>(kQEstimators, name, "q estimator");
+}
 
 std::vector<std::string> StateNames() { return Names<v1::JobState>(kStates); }
 std::vector<std::string> StudentNames() { return Names<v1::Student>(kStudents); }
 std::vector<std::string> MethodNames() { return Names<v1::Method>(kMethods); }
 std::vector<std::string> ViewNames() { return Names<v1::JobView>(kViews); }
+std::vector<std::string> QEstimatorNames() { return Names<v1::QEstimator>(kQEstimators); }
 
 }  // namespace xrl::client

@@ -20,6 +20,8 @@ std::string StudentName(v1::Student student);
 std::string MethodName(v1::Method method);
 // "basic", "full"; "-" otherwise.
 std::string ViewName(v1::JobView view);
+// "critic", "rollout" (VIPER's Q estimators); "-" otherwise.
+std::string QEstimatorName(v1::QEstimator q);
 
 // The inverses, for the names above only (not "-"); InvalidArgumentError listing the allowed
 // names otherwise.
@@ -27,12 +29,14 @@ absl::StatusOr<v1::JobState> ParseState(std::string_view name);
 absl::StatusOr<v1::Student> ParseStudent(std::string_view name);
 absl::StatusOr<v1::Method> ParseMethod(std::string_view name);
 absl::StatusOr<v1::JobView> ParseView(std::string_view name);
+absl::StatusOr<v1::QEstimator> ParseQEstimator(std::string_view name);
 
 // The accepted names, in the enums' order (for CLI::IsMember and help texts).
 std::vector<std::string> StateNames();
 std::vector<std::string> StudentNames();
 std::vector<std::string> MethodNames();
 std::vector<std::string> ViewNames();
+std::vector<std::string> QEstimatorNames();
 
 }  // namespace xrl::client
 

@@ -32,6 +32,7 @@ struct PipelineArgs {
   int32_t steps = 0;
   int32_t episodes = 0;
   int64_t tune_budget = 0;
+  std::string q_estimator;
   int32_t tune_search_episodes = 0;
   uint64_t tune_seed = 0;
   int32_t exhaustive_grid = 0;
@@ -158,6 +159,11 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
                 "The tree-size frontier: depths 1-6 by bc, dagger and viper (unless --depths or "
                 "--methods say otherwise)");
   cmd->add_flag("--no-logreg", args->flags.no_logreg, "Skip the logistic-regression students");
+  CLI::Option* q_estimator =
+      cmd->add_option("--q-estimator", args->q_estimator,
+                      "viper children: critic (default) or rollout (teacher rollouts after each "
+                      "action)")
+          ->check(CLI::IsMember(QEstimatorNames()));
   CLI::Option* tune_budget =
       cmd->add_option("--tune-budget", args->tune_budget,
                       "tune children: search-set evaluations, 1..1e7 (default 3000)")
@@ -175,8 +181,9 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   CLI::Option* watch = cmd->add_flag(
       "--watch", args->watch, "Follow it: each child job on stderr, each result row as it comes");
   wait->excludes(watch);
-  cmd->callback([&global, args, timesteps, steps, episodes, tune_budget, tune_search, tune_seed,
-                 grid] {
+  cmd->callback([&global, args, timesteps, steps, episodes, q_estimator, tune_budget, tune_search,
+                 tune_seed, grid] {
+    if (q_estimator->count() > 0) args->flags.q_estimator = args->q_estimator;
     if (tune_budget->count() > 0) args->flags.tune_budget = args->tune_budget;
     if (tune_search->count() > 0) args->flags.tune_search_episodes = args->tune_search_episodes;
     if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;

@@ -1,11 +1,71 @@
 #include "client/proto_json.h"
 
+#include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
+
+#include <cctype>
+#include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "client/bounded_read.h"
 
 namespace xrl::client {
+namespace {
+
+// The value of `type` a user's `name` means: itself when it is a value name, else its upper case
+// when that is one ("rollout" -> "ROLLOUT"), else the one value whose name ends in "_" and its
+// upper case ("rollout" -> "Q_ESTIMATOR_ROLLOUT"); unchanged when none or several match (the
+// parser then reports it).
+std::string CanonicalEnumName(const google::protobuf::EnumDescriptor& type,
+                              const std::string& name) {
+  if (type.FindValueByName(name) != nullptr) return name;
+  std::string upper = name;
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (type.FindValueByName(upper) != nullptr) return upper;
+  const std::string suffix = "_" + upper;
+  const google::protobuf::EnumValueDescriptor* match = nullptr;
+  for (int k = 0; k < type.value_count(); ++k) {
+    const std::string& v = type.value(k)->name();
+    if (v.size() > suffix.size() &&
+        v.compare(v.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      if (match != nullptr) return name;
+      match = type.value(k);
+    }
+  }
+  return match != nullptr ? match->name() : name;
+}
+
+// Rewrites the enum values of `j` (a JSON object for `type`) to their canonical names, through
+// nested messages. Keys that name no field are left for the parser to refuse.
+// Sets *changed when it rewrites one.
+void CanonicaliseEnums(const google::protobuf::Descriptor& type, nlohmann::json* j, int depth,
+                       bool* changed) {
+  if (!j->is_object() || depth > 32) return;
+  for (auto& [key, value] : j->items()) {
+    const google::protobuf::FieldDescriptor* field = type.FindFieldByName(key);
+    if (field == nullptr) field = type.FindFieldByCamelcaseName(key);
+    if (field == nullptr) continue;
+    auto fix = [&](nlohmann::json* v) {
+      if (field->enum_type() != nullptr && v->is_string()) {
+        const std::string name = v->get<std::string>();
+        const std::string canonical = CanonicalEnumName(*field->enum_type(), name);
+        if (canonical != name) {
+          *v = canonical;
+          *changed = true;
+        }
+      } else if (field->message_type() != nullptr && !field->is_map()) {
+        CanonicaliseEnums(*field->message_type(), v, depth + 1, changed);
+      }
+    };
+    if (field->is_repeated() && value.is_array()) {
+      for (nlohmann::json& v : value) fix(&v);
+    } else {
+      fix(&value);
+    }
+  }
+}
+
+}  // namespace
 
 absl::StatusOr<std::string> MessageToJson(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
@@ -24,7 +84,22 @@ absl::Status JsonToMessage(const std::string& json, google::protobuf::Message* m
   message->Clear();
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;
-  const auto status = google::protobuf::util::JsonStringToMessage(json, message, options);
+  // Enum values may be given as xrlctl's lower-case names ("rollout"); text that is not JSON
+  // goes to protobuf's parser as it is, for its error message.
+  std::string text = json;
+  nlohmann::json j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
+  bool changed = false;
+  if (!j.is_discarded() && j.is_object())
+    CanonicaliseEnums(*message->GetDescriptor(), &j, 0, &changed);
+  if (changed) {
+    // Invalid UTF-8 elsewhere in the text: protobuf's parser refuses the original instead.
+    try {
+      text = j.dump();
+    } catch (const nlohmann::json::exception&) {
+      text = json;
+    }
+  }
+  const auto status = google::protobuf::util::JsonStringToMessage(text, message, options);
   if (!status.ok()) return absl::InvalidArgumentError(std::string(status.message()));
   return absl::OkStatus();
 }

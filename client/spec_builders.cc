@@ -81,6 +81,13 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   spec.set_method(*method);
   if (flags.max_depth.has_value()) spec.mutable_tree()->set_max_depth(*flags.max_depth);
   if (flags.iterations.has_value()) spec.mutable_dagger()->set_iterations(*flags.iterations);
+  if (flags.q_estimator.has_value()) {
+    absl::StatusOr<v1::QEstimator> q = ParseQEstimator(*flags.q_estimator);
+    if (!q.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--q-estimator: ", q.status().message()));
+    }
+    spec.mutable_dagger()->set_q_estimator(*q);
+  }
   if (flags.steps_per_iteration.has_value()) {
     spec.mutable_dagger()->set_steps_per_iteration(*flags.steps_per_iteration);
   }
@@ -137,6 +144,13 @@ absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
   if (flags.no_logreg) spec.set_logreg(false);
   SetTuneFlags(flags.tune_budget, flags.tune_search_episodes, flags.tune_seed,
                flags.exhaustive_grid, &spec);
+  if (flags.q_estimator.has_value()) {
+    absl::StatusOr<v1::QEstimator> q = ParseQEstimator(*flags.q_estimator);
+    if (!q.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--q-estimator: ", q.status().message()));
+    }
+    spec.set_q_estimator(*q);
+  }
   spec.set_command(PipelineCommandLine(flags));
   return spec;
 }
@@ -161,6 +175,7 @@ std::string PipelineCommandLine(const PipelineFlags& flags) {
   if (flags.exhaustive_grid.has_value()) {
     absl::StrAppend(&cmd, " --exhaustive-grid ", *flags.exhaustive_grid);
   }
+  if (flags.q_estimator.has_value()) absl::StrAppend(&cmd, " --q-estimator ", *flags.q_estimator);
   return cmd;
 }
 

@@ -40,6 +40,8 @@ struct DistillFlags {
   std::optional<int32_t> max_depth;
   std::optional<int32_t> iterations;
   std::optional<int32_t> steps_per_iteration;
+  // dagger.q_estimator by QEstimatorNames() ("critic", "rollout"; VIPER only, the server's check).
+  std::optional<std::string> q_estimator;
   // tune.budget, tune.search_episodes, tune.seed and tune.exhaustive_grid (method tune; a
   // given exhaustive_grid of 0, "off", is sent as set).
   std::optional<int64_t> budget;
@@ -78,6 +80,8 @@ struct PipelineFlags {
   std::optional<int32_t> tune_search_episodes;
   std::optional<uint64_t> tune_seed;
   std::optional<int32_t> exhaustive_grid;
+  // The VIPER children's q estimator (PipelineSpec.q_estimator) by QEstimatorNames().
+  std::optional<std::string> q_estimator;
 };
 
 // CartPole-v1, MountainCar-v0, Acrobot-v1.

@@ -18,6 +18,7 @@ struct DistillArgs {
   int32_t max_depth = 0;
   int32_t iterations = 0;
   int32_t steps_per_iteration = 0;
+  std::string q_estimator;
   int64_t budget = 0;
   int32_t search_episodes = 0;
   uint64_t tune_seed = 0;
@@ -57,6 +58,13 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
           ->add_option("--steps-per-iteration", args->steps_per_iteration,
                        "DAgger/VIPER steps per round, 1..1e6 (default: the dataset's size)")
           ->check(CLI::Range(1, 1000000));
+  CLI::Option* q_estimator =
+      distill
+          ->add_option("--q-estimator", args->q_estimator,
+                       "viper: how the action values are estimated: critic (the teacher's value "
+                       "function, the default) or rollout (teacher rollouts after each action; "
+                       "teachers without a critic, e.g. imported ones, need it)")
+          ->check(CLI::IsMember(QEstimatorNames()));
   CLI::Option* budget = distill->add_option("--budget", args->budget,
                                             "tune: search-set evaluations, 1..1e7 (default 3000)");
   CLI::Option* search = distill->add_option("--search-episodes", args->search_episodes,
@@ -72,20 +80,22 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
                    "override it; an unknown key is refused (exit 1)")
       ->check(CLI::ExistingFile);
   AddWaitFlags(distill, &args->wait);
-  distill->callback([&global, args, depth, iterations, steps, budget, search, tune_seed, grid] {
-    if (budget->count() > 0) args->flags.budget = args->budget;
-    if (search->count() > 0) args->flags.search_episodes = args->search_episodes;
-    if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;
-    if (grid->count() > 0) args->flags.exhaustive_grid = args->exhaustive_grid;
-    if (depth->count() > 0) args->flags.max_depth = args->max_depth;
-    if (iterations->count() > 0) args->flags.iterations = args->iterations;
-    if (steps->count() > 0) args->flags.steps_per_iteration = args->steps_per_iteration;
-    absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(args->flags);
-    ThrowIfError(spec.status(), "submit distill");
-    v1::JobSpec job;
-    *job.mutable_distill() = *std::move(spec);
-    SubmitAndReport(global, job, args->wait);
-  });
+  distill->callback(
+      [&global, args, depth, iterations, steps, q_estimator, budget, search, tune_seed, grid] {
+        if (q_estimator->count() > 0) args->flags.q_estimator = args->q_estimator;
+        if (budget->count() > 0) args->flags.budget = args->budget;
+        if (search->count() > 0) args->flags.search_episodes = args->search_episodes;
+        if (tune_seed->count() > 0) args->flags.tune_seed = args->tune_seed;
+        if (grid->count() > 0) args->flags.exhaustive_grid = args->exhaustive_grid;
+        if (depth->count() > 0) args->flags.max_depth = args->max_depth;
+        if (iterations->count() > 0) args->flags.iterations = args->iterations;
+        if (steps->count() > 0) args->flags.steps_per_iteration = args->steps_per_iteration;
+        absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(args->flags);
+        ThrowIfError(spec.status(), "submit distill");
+        v1::JobSpec job;
+        *job.mutable_distill() = *std::move(spec);
+        SubmitAndReport(global, job, args->wait);
+      });
 }
 
 }  // namespace xrl::client

@@ -140,6 +140,15 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   } else if (in.has_tune()) {
     return FieldError("pipeline.tune", "only with METHOD_TUNE in pipeline.methods");
   }
+  if (!v1::QEstimator_IsValid(in.q_estimator())) {
+    return FieldError("pipeline.q_estimator", absl::StrCat("unknown value ", in.q_estimator()));
+  }
+  if (in.q_estimator() != v1::Q_ESTIMATOR_UNSPECIFIED) {
+    if (!methods.contains(v1::METHOD_VIPER)) {
+      return FieldError("pipeline.q_estimator", "only with METHOD_VIPER in pipeline.methods");
+    }
+    p->set_q_estimator(in.q_estimator());
+  }
   p->set_logreg(in.has_logreg() ? in.logreg() : true);
   if (in.command().size() > 1000) {
     return FieldError("pipeline.command",
@@ -356,6 +365,9 @@ class PipelineRun {
       d->set_method(plan.method);
       if (plan.student == v1::STUDENT_TREE) d->mutable_tree()->set_max_depth(plan.max_depth);
       if (plan.method == v1::METHOD_TUNE) *d->mutable_tune() = spec_.tune();
+      if (plan.method == v1::METHOD_VIPER && spec_.q_estimator() != v1::Q_ESTIMATOR_UNSPECIFIED) {
+        d->mutable_dagger()->set_q_estimator(spec_.q_estimator());
+      }
       if (absl::Status s = Ensure(env, "distill", plan.name, distill); !s.ok()) return s;
       const JobRecord* model = Succeeded(Role(env, "distill", plan.name));
       if (model == nullptr) continue;

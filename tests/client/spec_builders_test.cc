@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "tests/client/temp_dir.h"
 
 namespace xrl::client {
@@ -165,6 +166,31 @@ TEST(BuildDistillSpecTest, ReadsAnOptionsFileThatFlagsOverride) {
   EXPECT_EQ(spec->method(), v1::METHOD_DAGGER);
 }
 
+TEST(BuildDistillSpecTest, QEstimatorFlagAndLowerCaseEnumNamesInTheOptionsFile) {
+  DistillFlags flags = Distill("tree", "viper");
+  flags.q_estimator = "rollout";
+  absl::StatusOr<v1::DistillSpec> spec = BuildDistillSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->dagger().q_estimator(), v1::Q_ESTIMATOR_ROLLOUT);
+  flags.q_estimator = "ROLLOUT";
+  EXPECT_EQ(std::string(BuildDistillSpec(flags).status().message()),
+            "--q-estimator: unknown q estimator 'ROLLOUT' (allowed: critic, rollout)");
+  // In the file, the natural names work as well as the proto's.
+  TempDir tmp;
+  for (const char* name : {"rollout", "Rollout", "ROLLOUT", "Q_ESTIMATOR_ROLLOUT"}) {
+    const std::string file = tmp.Write(
+        "options.json", absl::StrCat(R"({"dagger": {"q_estimator": ")", name, R"("}})"));
+    spec = BuildDistillSpec(Distill("tree", "viper", file));
+    ASSERT_TRUE(spec.ok()) << name << ": " << spec.status();
+    EXPECT_EQ(spec->dagger().q_estimator(), v1::Q_ESTIMATOR_ROLLOUT) << name;
+  }
+  const std::string bad =
+      tmp.Write("bad.json", R"({"dagger": {"q_estimator": "rolout"}})");
+  EXPECT_NE(std::string(BuildDistillSpec(Distill("tree", "viper", bad)).status().message())
+                .find("q_estimator"),
+            std::string::npos);
+}
+
 TEST(BuildDistillSpecTest, MapsTheTuneFlagsOntoTuneOptions) {
   DistillFlags flags = Distill("tree", "tune");
   flags.budget = 40;
@@ -268,6 +294,19 @@ TEST(BuildPipelineSpecTest, MapsTheTuneFlagsAndShowsThemInTheCommand) {
   EXPECT_EQ(spec->command(),
             "xrlctl pipeline --env MountainCar-v0 --methods tune --tune-budget 500 "
             "--tune-search-episodes 50 --tune-seed 3 --exhaustive-grid 0");
+}
+
+TEST(BuildPipelineSpecTest, MapsTheQEstimatorAndShowsItInTheCommand) {
+  PipelineFlags flags = Pipeline("CartPole-v1");
+  flags.methods = {"viper"};
+  flags.q_estimator = "rollout";
+  absl::StatusOr<v1::PipelineSpec> spec = BuildPipelineSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->q_estimator(), v1::Q_ESTIMATOR_ROLLOUT);
+  EXPECT_EQ(spec->command(),
+            "xrlctl pipeline --env CartPole-v1 --methods viper --q-estimator rollout");
+  EXPECT_EQ(BuildPipelineSpec(Pipeline("CartPole-v1"))->q_estimator(),
+            v1::Q_ESTIMATOR_UNSPECIFIED);
 }
 
 TEST(BuildPipelineSpecTest, MapsMethodsDepthsAndNoLogreg) {

@@ -40,7 +40,7 @@ def model(act):
 good = model("Tanh")
 onnx.checker.check_model(good, full_check=True)
 onnx.save(good, f"{out}/policy.onnx")
-onnx.save(model("Elu"), f"{out}/elu.onnx")
+onnx.save(model("Erf"), f"{out}/erf.onnx")
 # Normalised theta = theta + 0.25; the bias subtracts 10 * 0.25 again.
 b1[0] = -2.5
 onnx.save(model("Tanh"), f"{out}/shifted.onnx")
@@ -73,6 +73,13 @@ ctl submit distill --dataset "$dataset" --student tree --max-depth 2 --method vi
   >/dev/null 2>"$work/err"
 check '[[ $? -ne 0 ]] && grep -q "distill.dagger.q_estimator" "$work/err"' \
   "VIPER's critic estimator refused for a teacher without a value function, naming the field"
+ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method viper \
+  --q-estimator rollout --iterations 2 --steps-per-iteration 300 --wait >"$work/viper.json"
+check '[[ "$(json "$work/viper.json" "d[\"state\"], d[\"spec\"][\"distill\"][\"dagger\"][\"q_estimator\"]")" == "SUCCEEDED Q_ESTIMATOR_ROLLOUT" ]]' \
+  "VIPER with --q-estimator rollout on the imported teacher"
+ctl explain "$teacher" --obs 0.01,0.02,0.03,0.4 >"$work/explain_teacher.txt"
+check '[[ $? -eq 0 ]] && grep -q "value estimate: none (the teacher has no critic)" "$work/explain_teacher.txt" && grep -q "margin (logit" "$work/explain_teacher.txt" && grep -q "Pole Angular Velocity" "$work/explain_teacher.txt"' \
+  "explain an imported teacher: margin and sensitivities, no critic"
 ctl -o json submit evaluate --policy "$teacher" --episodes 5 --wait >"$work/eval_teacher.json"
 check '[[ "$(json "$work/eval_teacher.json" "d[\"state\"], d[\"spec\"][\"evaluate\"][\"env_id\"]")" == "SUCCEEDED CartPole-v1" ]]' \
   "evaluate the imported teacher"
@@ -115,10 +122,10 @@ check '[[ "$(json "$work/eval_round.json" "d[\"response\"][\"evaluate\"][\"retur
   "export -> import: the same returns episode by episode as xrl's teacher"
 
 # Refusals.
-ctl teachers import "$work/elu.onnx" --env CartPole-v1 >/dev/null 2>"$work/err"
+ctl teachers import "$work/erf.onnx" --env CartPole-v1 >/dev/null 2>"$work/err"
 rc=$?
-check '[[ $rc -eq 1 ]] && grep -q "node '"'"'act1'"'"' (op Elu)" "$work/err"' \
-  "an op outside the subset: exit 1 naming the node and op"
+check '[[ $rc -eq 1 ]] && grep -q "node '"'"'act1'"'"' (op Erf)" "$work/err" && grep -q "supported ops: Abs, Add" "$work/err"' \
+  "an op outside the subset: exit 1 naming the node and op, listing the supported ones"
 ctl teachers import "$work/policy.onnx" --env Acrobot-v1 >/dev/null 2>"$work/err"
 rc=$?
 check '[[ $rc -eq 1 ]] && grep -q "width 4" "$work/err"' "a wrong input width: exit 1 naming it"

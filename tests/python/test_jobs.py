@@ -87,6 +87,16 @@ def test_dagger_distill_runs_its_rounds(client, dataset):
     assert result.tree.depth <= 2
 
 
+def test_viper_q_estimator_keyword_takes_lower_case_names(client, dataset):
+    job = client.distill(dataset, max_depth=2, method="viper", iterations=1,
+                         steps_per_iteration=200, q_estimator="rollout",
+                         dagger={"eval_episodes": 2, "horizon": 5}).wait(timeout=120)
+    assert job.spec.dagger.q_estimator == jobs_pb2.Q_ESTIMATOR_ROLLOUT
+    assert job.result.method == jobs_pb2.METHOD_VIPER
+    with pytest.raises(xrl.InvalidArgument, match="q_estimator"):
+        client.distill(dataset, method="viper", q_estimator="monte-carlo")
+
+
 def test_tune_keywords_reach_the_stored_spec(client, dataset):
     # exhaustive_grid=0 (off) is sent as set, not dropped for the server's default (8).
     job = client.distill(dataset, max_depth=2, method="tune", budget=5, search_episodes=2,

@@ -314,6 +314,23 @@ TEST_F(PipelineTest, TunedTreesGetTheirRowsStartsAndGap) {
   EXPECT_THAT(v.status().message(), HasSubstr("pipeline.tune"));
 }
 
+TEST_F(PipelineTest, QEstimatorIsOnlyForViperChildren) {
+  const auto manager_scope = Start();
+  v1::JobSpec spec = TinyPipeline();
+  spec.mutable_pipeline()->set_q_estimator(v1::Q_ESTIMATOR_ROLLOUT);
+  absl::StatusOr<ValidatedSpec> v = manager().Validate(spec);
+  ASSERT_EQ(v.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(v.status().message(), HasSubstr("pipeline.q_estimator"));
+  EXPECT_THAT(v.status().message(), HasSubstr("METHOD_VIPER"));
+  spec.mutable_pipeline()->add_methods(v1::METHOD_VIPER);
+  v = manager().Validate(spec);
+  ASSERT_TRUE(v.ok()) << v.status();
+  spec.mutable_pipeline()->set_q_estimator(static_cast<v1::QEstimator>(42));
+  v = manager().Validate(spec);
+  ASSERT_EQ(v.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(v.status().message(), HasSubstr("pipeline.q_estimator: unknown value 42"));
+}
+
 TEST_F(PipelineTest, AFailedChildFailsThePipelineAndNamesItsRole) {
   const auto manager_scope =
       Start({{"evaluate", [this] {

@@ -16,6 +16,8 @@ PAPER_ENVS = ("CartPole-v1", "MountainCar-v0", "Acrobot-v1")
 CONTINUOUS_ENVS = ("Pendulum-v1", "MountainCarContinuous-v0")
 # xrlctl pipeline's environment sets ("all" keeps its meaning from before the continuous ones).
 ENV_SETS = {"paper": PAPER_ENVS, "all": PAPER_ENVS, "continuous": CONTINUOUS_ENVS}
+# The server refuses teacher models above 64 MiB (ArtifactService.ImportTeacher).
+MAX_TEACHER_BYTES = 64 << 20
 # The server refuses uploads above 256 MiB (ArtifactService.UploadDataset).
 MAX_UPLOAD_BYTES = 256 << 20
 # Downloads are abandoned past this size (xrlctl's limit).
@@ -28,6 +30,7 @@ _STUDENTS = {"tree": jobs_pb2.STUDENT_TREE, "logreg": jobs_pb2.STUDENT_LOGREG}
 _METHODS = {"bc": jobs_pb2.METHOD_BC, "dagger": jobs_pb2.METHOD_DAGGER,
             "viper": jobs_pb2.METHOD_VIPER, "tune": jobs_pb2.METHOD_TUNE}
 _VIEWS = {"basic": jobs_pb2.JOB_VIEW_BASIC, "full": jobs_pb2.JOB_VIEW_FULL}
+_Q_ESTIMATORS = {"critic": jobs_pb2.Q_ESTIMATOR_CRITIC, "rollout": jobs_pb2.Q_ESTIMATOR_ROLLOUT}
 
 
 def _choice(value, choices, enum, what):
@@ -168,16 +171,18 @@ class Client:
         return self._submit(collect=spec)
 
     def distill(self, dataset, student="tree", max_depth=None, method="bc", *, iterations=None,
-                steps_per_iteration=None, budget=None, search_episodes=None,
+                steps_per_iteration=None, q_estimator=None, budget=None, search_episodes=None,
                 exhaustive_grid=None, tree=None, logreg=None, dagger=None, tune=None):
         """Submits the fitting of a student to a dataset (a collect or upload job).
 
         student: "tree" or "logreg". method: "bc", "dagger", "viper" (collect datasets only) or
         "tune" (trees). max_depth: the tree's (None: the server's default, 3). iterations and
-        steps_per_iteration: DAgger/VIPER rounds; budget, search_episodes and exhaustive_grid
-        (thresholds per feature of the exhaustive depth-2 search whose best tree is a second
-        start of depth-2 MountainCar-v0 tunes: 0 turns it off, else 4..64; the server checks
-        it): tuning. tree, logreg, dagger, tune: the full option messages (TreeOptions, ...) as
+        steps_per_iteration: DAgger/VIPER rounds; q_estimator: VIPER's action values, "critic"
+        (the server's default) or "rollout" (teachers without a critic, e.g. imported ones, need
+        it; the proto names "Q_ESTIMATOR_ROLLOUT" also work); budget, search_episodes and
+        exhaustive_grid (thresholds per feature of the exhaustive depth-2 search whose best tree
+        is a second start of depth-2 MountainCar-v0 tunes: 0 turns it off, else 4..64; the
+        server checks it): tuning. tree, logreg, dagger, tune: the full option messages (TreeOptions, ...) as
         dicts or messages; the keyword arguments above override them.
         """
         student_value = _choice(student, _STUDENTS, jobs_pb2.Student, "student")
@@ -192,6 +197,9 @@ class Client:
             dagger_options.iterations = iterations
         if steps_per_iteration is not None:
             dagger_options.steps_per_iteration = steps_per_iteration
+        if q_estimator is not None:
+            dagger_options.q_estimator = _choice(q_estimator, _Q_ESTIMATORS, jobs_pb2.QEstimator,
+                                                 "q_estimator")
         tune_options = _messages.from_value(tune, jobs_pb2.TuneOptions, "distill tune")
         if budget is not None:
             tune_options.budget = budget
@@ -221,13 +229,15 @@ class Client:
         return self._submit(evaluate=spec)
 
     def pipeline(self, envs=PAPER_ENVS, seed=0, timesteps=None, steps=None, episodes=None,
-                 depths=None, methods=None, logreg=None, command=None, tune=None):
+                 depths=None, methods=None, logreg=None, command=None, tune=None,
+                 q_estimator=None):
         """Submits the paper's whole experiment (xrlctl pipeline): per environment a teacher,
         its dataset, trees of each depth (default 1-4) by each method (default bc) and a
         logistic regression (logreg=False: none), all evaluated; then the report.
         envs: an id, a set ("paper" or "all": the paper's three; "continuous": Pendulum-v1 and
         MountainCarContinuous-v0) or a sequence of them. tune: the tune children's options
-        (TuneOptions as a dict or message; only with the "tune" method). None arguments take
+        (TuneOptions as a dict or message; only with the "tune" method). q_estimator: the viper
+        children's, "critic" or "rollout" (only with the "viper" method). None arguments take
         the server's defaults."""
         env_ids = [envs] if isinstance(envs, str) else list(envs)
         env_ids = [e for env in env_ids for e in ENV_SETS.get(env, (env,))]
@@ -241,6 +251,9 @@ class Client:
                             for m in (methods or ()))
         if tune is not None:
             spec.tune.CopyFrom(_messages.from_value(tune, jobs_pb2.TuneOptions, "pipeline tune"))
+        if q_estimator is not None:
+            spec.q_estimator = _choice(q_estimator, _Q_ESTIMATORS, jobs_pb2.QEstimator,
+                                       "q_estimator")
         return self._submit(pipeline=spec)
 
     def job(self, job, view="full"):
@@ -314,6 +327,42 @@ class Client:
             return Job(self, self._call(self._artifacts.UploadDataset, chunks()))
         finally:
             source.close()
+
+    def import_teacher(self, model, env_id, output=None, output_kind="auto", obs_norm=None):
+        """Imports an ONNX policy as a teacher (xrlctl teachers import): an "import" job, already
+        SUCCEEDED, that collect, distill and evaluate accept like a trained teacher.
+
+        model: the .onnx file's path or its bytes (xrl.export.export_policy writes one from a
+        PyTorch module). output: the graph output that decides the action (None: the first).
+        output_kind: "auto", "logits", "probabilities" or "action". obs_norm: the VecNormalize
+        statistics the policy was trained behind, anything xrl.export.vec_normalize_stats
+        reads (a VecNormalize, its obs_rms, a dict, a pickle path), or None."""
+        if isinstance(model, (bytes, bytearray)):
+            data = bytes(model)
+        else:
+            with open(os.fspath(model), "rb") as f:
+                data = f.read(MAX_TEACHER_BYTES + 1)
+        if len(data) > MAX_TEACHER_BYTES:
+            raise errors.ResourceExhausted(
+                f"the model is above the server's limit of {MAX_TEACHER_BYTES} bytes")
+        header = artifacts_pb2.ImportTeacherChunk(env_id=env_id, output=output or "",
+                                                  output_kind=output_kind or "auto")
+        if obs_norm is not None:
+            from xrl.export import vec_normalize_stats
+
+            stats = vec_normalize_stats(obs_norm)
+            header.obs_norm.mean.extend(stats["mean"])
+            header.obs_norm.var.extend(stats["var"])
+            header.obs_norm.clip_obs = stats["clip_obs"]
+            header.obs_norm.epsilon = stats["epsilon"]
+
+        def chunks():
+            header.data = data[:_CHUNK_BYTES]
+            yield header
+            for begin in range(_CHUNK_BYTES, len(data), _CHUNK_BYTES):
+                yield artifacts_pb2.ImportTeacherChunk(data=data[begin:begin + _CHUNK_BYTES])
+
+        return Job(self, self._call(self._artifacts.ImportTeacher, chunks()))
 
     def rules(self, student, format="json"):  # noqa: A002 - the API's name
         """A distilled tree's rules: format "json" gives an xrl.Tree (the nested dict, with
