@@ -178,14 +178,13 @@ TEST(BuildDistillSpecTest, QEstimatorFlagAndLowerCaseEnumNamesInTheOptionsFile) 
   // In the file, the natural names work as well as the proto's.
   TempDir tmp;
   for (const char* name : {"rollout", "Rollout", "ROLLOUT", "Q_ESTIMATOR_ROLLOUT"}) {
-    const std::string file = tmp.Write(
-        "options.json", absl::StrCat(R"({"dagger": {"q_estimator": ")", name, R"("}})"));
+    const std::string file =
+        tmp.Write("options.json", absl::StrCat(R"({"dagger": {"q_estimator": ")", name, R"("}})"));
     spec = BuildDistillSpec(Distill("tree", "viper", file));
     ASSERT_TRUE(spec.ok()) << name << ": " << spec.status();
     EXPECT_EQ(spec->dagger().q_estimator(), v1::Q_ESTIMATOR_ROLLOUT) << name;
   }
-  const std::string bad =
-      tmp.Write("bad.json", R"({"dagger": {"q_estimator": "rolout"}})");
+  const std::string bad = tmp.Write("bad.json", R"({"dagger": {"q_estimator": "rolout"}})");
   EXPECT_NE(std::string(BuildDistillSpec(Distill("tree", "viper", bad)).status().message())
                 .find("q_estimator"),
             std::string::npos);
@@ -305,8 +304,7 @@ TEST(BuildPipelineSpecTest, MapsTheQEstimatorAndShowsItInTheCommand) {
   EXPECT_EQ(spec->q_estimator(), v1::Q_ESTIMATOR_ROLLOUT);
   EXPECT_EQ(spec->command(),
             "xrlctl pipeline --env CartPole-v1 --methods viper --q-estimator rollout");
-  EXPECT_EQ(BuildPipelineSpec(Pipeline("CartPole-v1"))->q_estimator(),
-            v1::Q_ESTIMATOR_UNSPECIFIED);
+  EXPECT_EQ(BuildPipelineSpec(Pipeline("CartPole-v1"))->q_estimator(), v1::Q_ESTIMATOR_UNSPECIFIED);
 }
 
 TEST(BuildPipelineSpecTest, MapsMethodsDepthsAndNoLogreg) {

@@ -614,12 +614,22 @@ TEST(ProtoConvertTest, LinearAndTeacherExplanationsToProto) {
   EXPECT_EQ(c.features(0).contribution(), 0.5);
 
   e.logreg.reset();
-  e.teacher = explain::TeacherDecision{
-      .value = 42.5,
-      .sensitivity = {{.feature = 3, .name = "Pole Angular Velocity", .d_log_prob = -0.375}}};
+  e.teacher = explain::TeacherDecision{.value = 42.5,
+                                       .sensitivity = {{.feature = 3,
+                                                        .name = "Pole Angular Velocity",
+                                                        .d_log_prob = -0.375,
+                                                        .resolution = 1e-6,
+                                                        .below_resolution = false}},
+                                       .margin = 2.5};
   p = ToProto(e);
   ASSERT_EQ(p.model_case(), v1::Explanation::kTeacher);
   EXPECT_EQ(p.teacher().value(), 42.5);
+  EXPECT_EQ(p.teacher().margin(), 2.5);
+  EXPECT_EQ(p.teacher().sensitivity(0).resolution(), 1e-6);
+  // An imported teacher: no critic, so no value.
+  explain::DecisionExplanation imported = e;
+  imported.teacher->value.reset();
+  EXPECT_FALSE(ToProto(imported).teacher().has_value());
   ASSERT_EQ(p.teacher().sensitivity_size(), 1);
   EXPECT_EQ(p.teacher().sensitivity(0).feature(), 3);
   EXPECT_EQ(p.teacher().sensitivity(0).name(), "Pole Angular Velocity");
