@@ -2,9 +2,9 @@
 // 10,000-step dataset of its deterministic actions (episode k reset with 20000 + k), regression
 // trees of depth 1-4 and a linear student fitted to it (behaviour cloning) and, with --dagger,
 // the same trees by DAgger (10 rounds of 10,000 steps) and, with --viper, by VIPER (the same with
-// states weighted by the critic's Q gap over the candidate actions); everything evaluated over 100 episodes
-// (reset seeds 10000 + i) with fidelity on the student's own states (mean |a_s - a_t|, R^2).
-// Usage: continuous_bc_bench [--env ID|all] [--seeds 0,1,2] [--dagger 0|1] [--viper 0|1]
+// states weighted by the critic's Q gap over the candidate actions); everything evaluated over 100
+// episodes (reset seeds 10000 + i) with fidelity on the student's own states (mean |a_s - a_t|,
+// R^2). Usage: continuous_bc_bench [--env ID|all] [--seeds 0,1,2] [--dagger 0|1] [--viper 0|1]
 //        [--teacher-dir DIR]
 // (DIR: teachers are loaded from DIR/<env>_<seed>.json when present, else trained and saved).
 #include <cstdio>
@@ -21,8 +21,8 @@
 #include "core/eval/evaluate_continuous.h"
 #include "core/imitation/continuous_dagger.h"
 #include "core/rl/gaussian_ppo_trainer.h"
-#include "core/students/linear_regression.h"
 #include "core/students/cart.h"
+#include "core/students/linear_regression.h"
 
 namespace {
 
@@ -111,8 +111,8 @@ int main(int argc, char** argv) {
       for (int depth = 1; depth <= 4; ++depth) {
         xrl::students::CartOptions o = xrl::students::RegressionCartDefaults();
         o.max_depth = depth;
-        Row(env, seed, "tree d" + std::to_string(depth),
-            Check(xrl::students::FitCart(d, o)), teacher);
+        Row(env, seed, "tree d" + std::to_string(depth), Check(xrl::students::FitCart(d, o)),
+            teacher);
       }
       Row(env, seed, "linear", Check(xrl::students::FitLinearRegression(d, {})), teacher);
       for (int depth = 1; depth <= 4; ++depth) {

@@ -108,7 +108,8 @@ int Restarts(const Settings& s, const xrl::envs::EnvSpec& spec) {
       t.nodes[i].feature = f;
       t.nodes[i].threshold = (rng.NextDouble() - 0.5) * kSpread * 2.0 * Bound(spec, f);
     }
-    for (int i : t.Leaves()) t.nodes[i].action = static_cast<int>(rng.NextUint64() % spec.num_actions());
+    for (int i : t.Leaves())
+      t.nodes[i].action = static_cast<int>(rng.NextUint64() % spec.num_actions());
     xrl::tune::TuneOptions o;
     o.search_episodes = s.screen_episodes;
     o.budget = s.screen_budget;
@@ -223,7 +224,8 @@ int main(int argc, char** argv) {
   absl::StatusOr<const xrl::envs::EnvSpec*> spec = xrl::envs::FindEnv(s.env);
   if (!spec.ok() || (*spec)->num_actions() == 0 || s.depth < 1 || s.depth > 6 ||
       s.ils_feature < 0 || s.ils_feature >= (*spec)->obs_dim()) {
-    std::fprintf(stderr, "need a discrete-action --env, --depth 1..6 and --ils-feature < obs dim\n");
+    std::fprintf(stderr,
+                 "need a discrete-action --env, --depth 1..6 and --ils-feature < obs dim\n");
     return 2;
   }
   if (s.mode == "restarts") return Restarts(s, **spec);

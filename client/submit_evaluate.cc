@@ -20,7 +20,8 @@ struct EvaluateArgs {
 void RegisterSubmitEvaluate(CLI::App& submit, const GlobalOptions& global) {
   auto args = std::make_shared<EvaluateArgs>();
   CLI::App* evaluate = submit.add_subcommand("evaluate", "Evaluate a teacher or student");
-  evaluate->add_option("--policy", args->policy, "Id of a train, import or distill job")->required();
+  evaluate->add_option("--policy", args->policy, "Id of a train, import or distill job")
+      ->required();
   CLI::Option* episodes =
       evaluate->add_option("--episodes", args->episodes, "Episodes, 1..100000 (default 100)")
           ->check(CLI::Range(1, 100000));

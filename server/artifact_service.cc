@@ -4,20 +4,18 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
-#include "core/explain/decision_explanation.h"
+#include "core/envs/registry.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
 #include "core/explain/tree_export.h"
-#include "core/explain/tree_export.h"
-#include "core/envs/registry.h"
 #include "core/export/c_export.h"
 #include "core/export/onnx_policy.h"
 #include "core/export/student_export.h"
 #include "core/export/teacher_export.h"
 #include "core/rl/ppo_teacher.h"
-#include "core/students/tree.h"
 #include "core/students/policy_file.h"
+#include "core/students/tree.h"
 #include "server/csv_row_counter.h"
 #include "server/jobs/common.h"
 #include "server/proto_convert.h"
@@ -153,8 +151,8 @@ grpc::Status ArtifactServiceImpl::ImportTeacher(
       return ToGrpcStatus(s);
     }
     if (received > exports::kMaxOnnxPolicyBytes) {
-      return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
-          "data: the model exceeds ", exports::kMaxOnnxPolicyBytes >> 20, " MiB")));
+      return ToGrpcStatus(absl::ResourceExhaustedError(
+          absl::StrCat("data: the model exceeds ", exports::kMaxOnnxPolicyBytes >> 20, " MiB")));
     }
     bytes += chunk.data();
     if (is_first) {

@@ -1,6 +1,6 @@
-// xrl.v1.ArtifactService: dataset upload, teacher import, tree rules, per-decision explanations (with
-// counterfactuals), region queries and artifact downloads. Validates, converts and delegates to
-// the job manager, the artifact store and core/.
+// xrl.v1.ArtifactService: dataset upload, teacher import, tree rules, per-decision explanations
+// (with counterfactuals), region queries and artifact downloads. Validates, converts and delegates
+// to the job manager, the artifact store and core/.
 #ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
 #define XRL_SERVER_ARTIFACT_SERVICE_H_
 

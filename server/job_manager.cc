@@ -47,9 +47,9 @@ absl::Status JobManagerOptions::Validate() const {
         absl::StrCat("max_attempts = ", max_attempts, " is out of range: allowed 1..100"));
   }
   if (checkpoint_interval.count() < 0 || checkpoint_interval.count() > 86400000) {
-    return absl::InvalidArgumentError(absl::StrCat("checkpoint_interval = ",
-                                                   checkpoint_interval.count(),
-                                                   " ms is out of range: allowed 0..86400000"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("checkpoint_interval = ", checkpoint_interval.count(),
+                     " ms is out of range: allowed 0..86400000"));
   }
   if (renew_interval.count() < 1 || reap_interval.count() < 1 || poll_interval.count() < 1) {
     return absl::InvalidArgumentError("renew, reap and poll intervals must be >= 1 ms");
@@ -156,7 +156,8 @@ void JobManager::RenewLiveRuns() {
 
 void JobManager::KeeperLoop() {
   auto next_renew = std::chrono::steady_clock::now() + options_.renew_interval;
-  // Only a shared store has other servers' expired leases to reap; a private one never wakes for it.
+  // Only a shared store has other servers' expired leases to reap; a private one never wakes for
+  // it.
   auto next_reap = store_->shared() ? std::chrono::steady_clock::now()
                                     : std::chrono::steady_clock::time_point::max();
   while (true) {
@@ -310,9 +311,10 @@ absl::StatusOr<JobRecord> JobManager::Cancel(const std::string& id) {
     // before the run ends leaves the job marked, and the restart (or, with a shared store, the
     // reaper) ends it CANCELLED instead of running it again.
     if (absl::StatusOr<JobRecord> marked = store_->Cancel(id); !marked.ok()) {
-      spdlog::warn("job {}: the cancel request could not be stored ({}); the run is stopped, but "
-                   "a crash before it ends would run the job again",
-                   id, marked.status().ToString());
+      spdlog::warn(
+          "job {}: the cancel request could not be stored ({}); the run is stopped, but "
+          "a crash before it ends would run the job again",
+          id, marked.status().ToString());
     }
     it->second.cancel_requested = true;
     it->second.token->Cancel();
@@ -481,8 +483,8 @@ void JobManager::AttachCheckpoints(const std::string& id, int64_t epoch, JobCont
   } else if (saved->has_value()) {
     context->resume_from = std::move(**saved);
   }
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>(
-      std::chrono::steady_clock::now());
+  auto last =
+      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   const std::chrono::milliseconds interval = options_.checkpoint_interval;
   context->checkpoint_due = [last, interval] {
     return std::chrono::steady_clock::now() - *last >= interval;

@@ -126,8 +126,7 @@ grpc::Status JobServiceImpl::DeleteJob(grpc::ServerContext* context,
                                        const xrl::v1::DeleteJobRequest* request,
                                        xrl::v1::DeleteJobResponse*) {
   if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
-  return ToGrpcStatus(
-      jobs_->Delete(request->id()));
+  return ToGrpcStatus(jobs_->Delete(request->id()));
 }
 
 }  // namespace xrl::server

@@ -59,10 +59,10 @@ class JobStore {
 
   // Stores a new job (QUEUED, or already finished for an upload) and assigns its sequence; fills
   // `job.sequence` and returns the record as stored. A finished job (an upload) brings its
-  // `artifact`, stored in the same transaction; a queued one has none. `refs` are the ids of the jobs whose
-  // artifacts it reads: each must exist and have SUCCEEDED (else FAILED_PRECONDITION), and none
-  // can be deleted while this job exists. RESOURCE_EXHAUSTED when it is QUEUED and `max_queued`
-  // jobs already are; ALREADY_EXISTS for a taken id.
+  // `artifact`, stored in the same transaction; a queued one has none. `refs` are the ids of the
+  // jobs whose artifacts it reads: each must exist and have SUCCEEDED (else FAILED_PRECONDITION),
+  // and none can be deleted while this job exists. RESOURCE_EXHAUSTED when it is QUEUED and
+  // `max_queued` jobs already are; ALREADY_EXISTS for a taken id.
   virtual absl::StatusOr<JobRecord> Insert(JobRecord job, const std::vector<std::string>& refs,
                                            int max_queued,
                                            const std::optional<std::string>& artifact) = 0;

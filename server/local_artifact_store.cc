@@ -54,9 +54,9 @@ absl::Status LocalArtifactStore::CheckDigest(const std::string& job_id,
   if (recorded->substr(0, 64) != actual) {
     spdlog::error("artifact of job {} is damaged: {} no longer matches the SHA-256 in {}", job_id,
                   *path, digest_path);
-    return absl::DataLossError(absl::StrCat(
-        "artifact of job '", job_id, "' is damaged: its SHA-256 is ", actual.substr(0, 16),
-        "..., recorded ", recorded->substr(0, 16), "..."));
+    return absl::DataLossError(absl::StrCat("artifact of job '", job_id,
+                                            "' is damaged: its SHA-256 is ", actual.substr(0, 16),
+                                            "..., recorded ", recorded->substr(0, 16), "..."));
   }
   return absl::OkStatus();
 }
@@ -113,8 +113,7 @@ absl::StatusOr<int64_t> LocalArtifactStore::Size(const std::string& job_id) cons
   return static_cast<int64_t>(size);
 }
 
-absl::StatusOr<std::string> LocalArtifactStore::ReadRange(const std::string& job_id,
-                                                          int64_t offset,
+absl::StatusOr<std::string> LocalArtifactStore::ReadRange(const std::string& job_id, int64_t offset,
                                                           int64_t max_bytes) const {
   absl::StatusOr<std::string> path = PathFor(job_id);
   if (!path.ok()) return path.status();

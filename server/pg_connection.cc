@@ -64,7 +64,8 @@ absl::StatusOr<std::unique_ptr<PgConnection>> PgConnection::Open(const PgTarget&
         absl::StrCat("cannot connect to ", target.Redacted(), ": ", message));
   }
   // Notices (e.g. "relation already exists, skipping") are not errors; keep them out of stderr.
-  PQsetNoticeProcessor(conn, [](void*, const char*) {}, nullptr);
+  PQsetNoticeProcessor(
+      conn, [](void*, const char*) {}, nullptr);
   return std::unique_ptr<PgConnection>(new PgConnection(conn));
 }
 
@@ -89,9 +90,9 @@ absl::StatusOr<PgResult> PgConnection::Exec(const std::string& sql,
     lengths.push_back(static_cast<int>(p.value.size()));
     formats.push_back(p.binary ? 1 : 0);
   }
-  pg_result* raw = PQexecParams(conn_, sql.c_str(), static_cast<int>(params.size()), nullptr,
-                                values.data(), lengths.data(), formats.data(),
-                                binary_results ? 1 : 0);
+  pg_result* raw =
+      PQexecParams(conn_, sql.c_str(), static_cast<int>(params.size()), nullptr, values.data(),
+                   lengths.data(), formats.data(), binary_results ? 1 : 0);
   return Checked(raw);
 }
 
@@ -109,7 +110,8 @@ absl::StatusOr<PgResult> PgConnection::Checked(pg_result* raw) {
     return absl::AbortedError(absl::StrCat("database: ", message));
   }
   // Class 08 (connection exceptions) and 57P (operator intervention: shutdown) are outages.
-  if (state != nullptr && (std::strncmp(state, "08", 2) == 0 || std::strncmp(state, "57P", 3) == 0)) {
+  if (state != nullptr &&
+      (std::strncmp(state, "08", 2) == 0 || std::strncmp(state, "57P", 3) == 0)) {
     return absl::UnavailableError(absl::StrCat("database unavailable: ", message));
   }
   return absl::InternalError(absl::StrCat("database: ", message));

@@ -76,8 +76,7 @@ absl::StatusOr<std::string> DecodeBytea(const std::string& text) {
 }
 
 template <typename Message>
-absl::Status ParseColumn(const PgResult& r, int row, int col, const std::string& id,
-                         Message* out) {
+absl::Status ParseColumn(const PgResult& r, int row, int col, const std::string& id, Message* out) {
   if (r.is_null(row, col)) return absl::OkStatus();
   absl::StatusOr<std::string> bytes = DecodeBytea(r.text(row, col));
   if (!bytes.ok() || !out->ParseFromString(*bytes)) {
@@ -201,8 +200,8 @@ absl::Status Notify(PgConnection& conn, const std::string& event, const std::str
 absl::Status PgStoreOptions::Validate() const {
   if (target.uri.empty()) return absl::InvalidArgumentError("--store: a postgresql:// URI");
   if (lease_ttl.count() < 100 || lease_ttl.count() > 3600000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "lease TTL = ", lease_ttl.count(), " ms is out of range: allowed 100..3600000"));
+    return absl::InvalidArgumentError(absl::StrCat("lease TTL = ", lease_ttl.count(),
+                                                   " ms is out of range: allowed 100..3600000"));
   }
   if (retry_backoff.count() < 0 || retry_backoff.count() > 3600000) {
     return absl::InvalidArgumentError("retry back-off is out of range: allowed 0..3600000 ms");
@@ -226,9 +225,8 @@ absl::StatusOr<std::unique_ptr<PgJobStore>> PgJobStore::Open(PgStoreOptions opti
   // Listening before Open returns: no change made after it goes unheard.
   absl::StatusOr<std::unique_ptr<PgConnection>> listener = store->Listen();
   if (!listener.ok()) return listener.status();
-  store->listen_thread_ =
-      std::thread([raw = store.get(), conn = std::shared_ptr<PgConnection>(
-                                          std::move(*listener))]() mutable {
+  store->listen_thread_ = std::thread(
+      [raw = store.get(), conn = std::shared_ptr<PgConnection>(std::move(*listener))]() mutable {
         raw->ListenLoop(std::move(conn));
       });
   return store;
@@ -330,42 +328,41 @@ absl::Status PgJobStore::Migrate() {
   if (!version->is_null(0, 0)) {
     const int64_t found = version->int64(0, 0);
     if (found != kSchemaVersion) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "the job database has schema version ", found, "; this xrld knows version ",
-          kSchemaVersion, found > kSchemaVersion ? " (upgrade xrld)" : ""));
+      return absl::FailedPreconditionError(
+          absl::StrCat("the job database has schema version ", found, "; this xrld knows version ",
+                       kSchemaVersion, found > kSchemaVersion ? " (upgrade xrld)" : ""));
     }
     return tx.Commit();
   }
   const std::string running = S(v1::RUNNING);
-  for (const std::string& sql : {
-           // Content-addressed: one row per distinct artifact, shared by jobs that made the same.
-           std::string("CREATE TABLE artifacts (sha256 bytea PRIMARY KEY, size bigint NOT NULL, "
-                       "data bytea NOT NULL)"),
-           // seq is the submission order and the page token. Times in *_ms are the replicas'
-           // clocks (for display); lease times are the database's.
-           std::string(
-               "CREATE TABLE jobs (seq bigint GENERATED ALWAYS AS IDENTITY PRIMARY KEY, "
-               "id text NOT NULL UNIQUE, kind text NOT NULL, parent text NOT NULL, "
-               "spec bytea NOT NULL, state integer NOT NULL, progress double precision NOT NULL, "
-               "metrics bytea, result bytea, error_code integer NOT NULL, "
-               "error_message text NOT NULL, create_time_ms bigint NOT NULL, "
-               "start_time_ms bigint NOT NULL, end_time_ms bigint NOT NULL, "
-               "version bigint NOT NULL, lease_epoch bigint NOT NULL DEFAULT 0, "
-               "lease_owner text NOT NULL DEFAULT '', lease_expires_at timestamptz, "
-               "attempt integer NOT NULL DEFAULT 0, run_after timestamptz, "
-               "cancel_requested boolean NOT NULL DEFAULT false, "
-               "artifact bytea REFERENCES artifacts(sha256))"),
-           std::string("CREATE INDEX jobs_state ON jobs(state, seq)"),
-           std::string("CREATE INDEX jobs_kind ON jobs(kind, seq)"),
-           std::string("CREATE INDEX jobs_parent ON jobs(parent, seq)"),
-           std::string("CREATE INDEX jobs_artifact ON jobs(artifact)"),
-           absl::StrCat("CREATE INDEX jobs_leases ON jobs(lease_expires_at) WHERE state = ",
-                        running),
-           // job_id reads ref_id's artifact: ref_id cannot be deleted while job_id exists.
-           std::string("CREATE TABLE job_refs (ref_id text NOT NULL, job_id text NOT NULL, "
-                       "PRIMARY KEY (ref_id, job_id))"),
-           std::string("CREATE INDEX job_refs_job ON job_refs(job_id)"),
-           absl::StrCat("INSERT INTO schema_version (version) VALUES (", kSchemaVersion, ")")}) {
+  for (const std::string& sql :
+       {// Content-addressed: one row per distinct artifact, shared by jobs that made the same.
+        std::string("CREATE TABLE artifacts (sha256 bytea PRIMARY KEY, size bigint NOT NULL, "
+                    "data bytea NOT NULL)"),
+        // seq is the submission order and the page token. Times in *_ms are the replicas'
+        // clocks (for display); lease times are the database's.
+        std::string(
+            "CREATE TABLE jobs (seq bigint GENERATED ALWAYS AS IDENTITY PRIMARY KEY, "
+            "id text NOT NULL UNIQUE, kind text NOT NULL, parent text NOT NULL, "
+            "spec bytea NOT NULL, state integer NOT NULL, progress double precision NOT NULL, "
+            "metrics bytea, result bytea, error_code integer NOT NULL, "
+            "error_message text NOT NULL, create_time_ms bigint NOT NULL, "
+            "start_time_ms bigint NOT NULL, end_time_ms bigint NOT NULL, "
+            "version bigint NOT NULL, lease_epoch bigint NOT NULL DEFAULT 0, "
+            "lease_owner text NOT NULL DEFAULT '', lease_expires_at timestamptz, "
+            "attempt integer NOT NULL DEFAULT 0, run_after timestamptz, "
+            "cancel_requested boolean NOT NULL DEFAULT false, "
+            "artifact bytea REFERENCES artifacts(sha256))"),
+        std::string("CREATE INDEX jobs_state ON jobs(state, seq)"),
+        std::string("CREATE INDEX jobs_kind ON jobs(kind, seq)"),
+        std::string("CREATE INDEX jobs_parent ON jobs(parent, seq)"),
+        std::string("CREATE INDEX jobs_artifact ON jobs(artifact)"),
+        absl::StrCat("CREATE INDEX jobs_leases ON jobs(lease_expires_at) WHERE state = ", running),
+        // job_id reads ref_id's artifact: ref_id cannot be deleted while job_id exists.
+        std::string("CREATE TABLE job_refs (ref_id text NOT NULL, job_id text NOT NULL, "
+                    "PRIMARY KEY (ref_id, job_id))"),
+        std::string("CREATE INDEX job_refs_job ON job_refs(job_id)"),
+        absl::StrCat("INSERT INTO schema_version (version) VALUES (", kSchemaVersion, ")")}) {
     if (absl::Status s = (*conn)->Run(sql); !s.ok()) return WithContext(s, "creating the schema");
   }
   return tx.Commit();
@@ -419,8 +416,8 @@ absl::StatusOr<JobRecord> PgJobStore::Insert(JobRecord job, const std::vector<st
       "$11::bigint, $12::bigint, $13::bigint, $14::bigint, sha256($15::bytea)) ON CONFLICT (id) "
       "DO NOTHING RETURNING seq",
       {PgParam::Text(job.id), PgParam::Text(job.kind), PgParam::Text(job.parent),
-       PgParam::Binary(job.spec.SerializeAsString()), PgParam::Int(job.state),
-       Real(job.progress), PgParam::Binary(job.metrics.SerializeAsString()),
+       PgParam::Binary(job.spec.SerializeAsString()), PgParam::Int(job.state), Real(job.progress),
+       PgParam::Binary(job.metrics.SerializeAsString()),
        PgParam::Binary(job.result.SerializeAsString()), PgParam::Int(job.error_code),
        PgParam::Text(job.error), PgParam::Int(job.create_time_ms), PgParam::Int(job.start_time_ms),
        PgParam::Int(job.end_time_ms), PgParam::Int(job.version), artifact_param});
@@ -584,8 +581,8 @@ absl::Status PgJobStore::Finish(const JobRecord& job, int64_t epoch,
   if (!r.ok()) return WithContext(r.status(), "finish");
   // Fencing: a run that lost its claim commits nothing, not even its artifact.
   if (r->affected() == 0) return LostClaim(job.id, epoch);
-  if (absl::StatusOr<PgResult> c = (*conn)->Exec("DELETE FROM checkpoints WHERE job_id = $1",
-                                                 {PgParam::Text(job.id)});
+  if (absl::StatusOr<PgResult> c =
+          (*conn)->Exec("DELETE FROM checkpoints WHERE job_id = $1", {PgParam::Text(job.id)});
       !c.ok()) {
     return WithContext(c.status(), "checkpoint removal");
   }
@@ -614,15 +611,15 @@ absl::Status PgJobStore::SaveCheckpoint(const std::string& id, int64_t epoch,
 absl::StatusOr<std::optional<std::string>> PgJobStore::LoadCheckpoint(const std::string& id) {
   absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
   if (!conn.ok()) return conn.status();
-  absl::StatusOr<PgResult> r = (*conn)->Exec(
-      "SELECT data, sha256(data) = sha256 FROM checkpoints WHERE job_id = $1",
-      {PgParam::Text(id)}, /*binary_results=*/true);
+  absl::StatusOr<PgResult> r =
+      (*conn)->Exec("SELECT data, sha256(data) = sha256 FROM checkpoints WHERE job_id = $1",
+                    {PgParam::Text(id)}, /*binary_results=*/true);
   if (!r.ok()) return WithContext(r.status(), "checkpoint read");
   if (r->rows() == 0) return std::optional<std::string>();
   if (r->text(0, 1) != std::string(1, '\x01')) {
-    return absl::DataLossError(
-        absl::StrCat("checkpoint of job '", id, "' is damaged: its bytes no longer match their "
-                     "SHA-256"));
+    return absl::DataLossError(absl::StrCat("checkpoint of job '", id,
+                                            "' is damaged: its bytes no longer match their "
+                                            "SHA-256"));
   }
   return std::optional<std::string>(r->text(0, 0));
 }
@@ -641,11 +638,10 @@ absl::StatusOr<JobRecord> PgJobStore::Cancel(const std::string& id) {
             " THEN 1 ELSE error_code END, error_message = CASE WHEN state = ", queued,
             " THEN 'cancelled before it started' ELSE error_message END, end_time_ms = CASE "
             "WHEN state = ",
-            queued, " THEN $2::bigint ELSE end_time_ms END, cancel_requested = (state = ",
-            running, "), version = version + 1 WHERE id = $1 AND state IN (", queued, ", ",
-            running, ") RETURNING id, state) SELECT pg_notify('", kChannel,
-            "', CASE WHEN c.state = ", running,
-            " THEN 'cancel:' ELSE 'changed:' END || c.id) FROM c"),
+            queued, " THEN $2::bigint ELSE end_time_ms END, cancel_requested = (state = ", running,
+            "), version = version + 1 WHERE id = $1 AND state IN (", queued, ", ", running,
+            ") RETURNING id, state) SELECT pg_notify('", kChannel, "', CASE WHEN c.state = ",
+            running, " THEN 'cancel:' ELSE 'changed:' END || c.id) FROM c"),
         {PgParam::Text(id), PgParam::Int(NowMs())});
     if (!r.ok()) return WithContext(r.status(), "cancel");
   }
@@ -686,8 +682,8 @@ absl::StatusOr<int> PgJobStore::ReapExpired(int max_attempts) {
           " END, error_code = CASE WHEN j.cancel_requested THEN ",
           static_cast<int>(absl::StatusCode::kCancelled), " WHEN ", fail, " THEN ",
           static_cast<int>(absl::StatusCode::kAborted),
-          " ELSE 0 END, error_message = CASE WHEN j.cancel_requested THEN '",
-          kCancelledAtRestart, "' WHEN ", fail,
+          " ELSE 0 END, error_message = CASE WHEN j.cancel_requested THEN '", kCancelledAtRestart,
+          "' WHEN ", fail,
           " THEN 'its server stopped renewing its lease (crashed, paused or cut off) on each of "
           "' || j.attempt || ' attempts; max_attempts is ' || $1::int ELSE '' END, end_time_ms "
           "= CASE WHEN j.cancel_requested OR ",
@@ -754,8 +750,8 @@ absl::Status PgJobStore::Delete(const std::string& id) {
           JobStateName(owner.state), " and still reads it; delete it once the pipeline has ended"));
     }
   }
-  absl::StatusOr<PgResult> users = (*conn)->Exec(
-      "SELECT job_id FROM job_refs WHERE ref_id = $1 LIMIT 1", {PgParam::Text(id)});
+  absl::StatusOr<PgResult> users =
+      (*conn)->Exec("SELECT job_id FROM job_refs WHERE ref_id = $1 LIMIT 1", {PgParam::Text(id)});
   if (!users.ok()) return WithContext(users.status(), "reference check");
   if (users->rows() > 0) {
     return absl::FailedPreconditionError(absl::StrCat(

@@ -8,7 +8,6 @@
 #include <string>
 
 #include "core/eval/evaluate.h"
-#include "core/explain/decision_explanation.h"
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
@@ -19,9 +18,9 @@
 #include "core/rl/ppo_config.h"
 #include "core/rl/ppo_trainer.h"
 #include "core/students/cart.h"
-#include "core/students/tree.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 #include "core/tune/best_start.h"
 #include "core/tune/tune_tree.h"
 #include "server/job.h"

@@ -31,14 +31,16 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--role '", role, "' is not one of all, api, worker"));
   }
-  if (!store.empty() && store.rfind("postgresql://", 0) != 0 && store.rfind("postgres://", 0) != 0) {
+  if (!store.empty() && store.rfind("postgresql://", 0) != 0 &&
+      store.rfind("postgres://", 0) != 0) {
     return absl::InvalidArgumentError(absl::StrCat(
         "--store must be a postgresql:// URI (or absent for SQLite in --data-dir); got '",
         store.substr(0, store.find(':')), ":...'"));
   }
   if (store.empty() && role != "all") {
     return absl::InvalidArgumentError(
-        absl::StrCat("--role ", role, " needs a shared --store postgresql://...; a SQLite "
+        absl::StrCat("--role ", role,
+                     " needs a shared --store postgresql://...; a SQLite "
                      "store belongs to one server running every role"));
   }
   if (store.find('@') != std::string::npos &&
@@ -48,20 +50,20 @@ absl::Status ServerOptions::Validate() const {
         "(command lines are visible to every user of the machine)");
   }
   if (lease_ttl_ms < 100 || lease_ttl_ms > 3600000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--lease-ttl-ms ", lease_ttl_ms, " is out of range: allowed 100..3600000"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--lease-ttl-ms ", lease_ttl_ms, " is out of range: allowed 100..3600000"));
   }
   if (!(checkpoint_seconds >= 0.0 && checkpoint_seconds <= 86400.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--checkpoint-seconds ", checkpoint_seconds, " is out of range: allowed 0..86400"));
+    return absl::InvalidArgumentError(absl::StrCat("--checkpoint-seconds ", checkpoint_seconds,
+                                                   " is out of range: allowed 0..86400"));
   }
   if (max_attempts < 1 || max_attempts > 100) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-attempts ", max_attempts, " is out of range: allowed 1..100"));
   }
   if (max_rpc_threads < 16 || max_rpc_threads > 4096) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--max-rpc-threads ", max_rpc_threads, " is out of range: allowed 16..4096"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-rpc-threads ", max_rpc_threads, " is out of range: allowed 16..4096"));
   }
   if (absl::StatusOr<WatchLimits> w = watch.Resolve(max_rpc_threads); !w.ok()) return w.status();
   if (tls_cert.empty() != tls_key.empty()) {

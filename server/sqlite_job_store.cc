@@ -256,10 +256,10 @@ absl::Status SqliteJobStore::Exec(const char* sql) {
 
 absl::Status SqliteJobStore::QuarantineLocked() {
   // Only unfinished rows can be claimed; a finished damaged row already reads as FAILED.
-  Statement scan(db_, absl::StrCat("SELECT ", kColumns, " FROM jobs WHERE state NOT IN (",
-                                   static_cast<int>(v1::SUCCEEDED), ", ",
-                                   static_cast<int>(v1::FAILED), ", ",
-                                   static_cast<int>(v1::CANCELLED), ");"));
+  Statement scan(
+      db_, absl::StrCat("SELECT ", kColumns, " FROM jobs WHERE state NOT IN (",
+                        static_cast<int>(v1::SUCCEEDED), ", ", static_cast<int>(v1::FAILED), ", ",
+                        static_cast<int>(v1::CANCELLED), ");"));
   if (!scan.ok()) return SqlError(db_, "prepare quarantine scan");
   scan.Bind(1, int64_t{1});
   std::vector<std::pair<std::string, std::string>> damaged;  // id, problem
@@ -274,8 +274,9 @@ absl::Status SqliteJobStore::QuarantineLocked() {
   if (rc != SQLITE_DONE) return SqlError(db_, "quarantine scan");
   for (const auto& [id, problem] : damaged) {
     spdlog::error("{}: the job is quarantined (shown FAILED with DATA_LOSS)", problem);
-    Statement update(db_, "UPDATE jobs SET state = ?1, error_code = ?2, error_message = ?3, "
-                          "version = version + 1 WHERE id = ?4;");
+    Statement update(db_,
+                     "UPDATE jobs SET state = ?1, error_code = ?2, error_message = ?3, "
+                     "version = version + 1 WHERE id = ?4;");
     if (!update.ok()) return SqlError(db_, "prepare quarantine");
     update.Bind(1, static_cast<int64_t>(v1::FAILED));
     update.Bind(2, static_cast<int64_t>(absl::StatusCode::kDataLoss));
@@ -341,7 +342,8 @@ absl::Status SqliteJobStore::MigrateLocked() {
   }
   // A user asked to cancel the RUNNING job job_id: a restart ends it CANCELLED (RequeueRunning)
   // instead of running it again. Goes with the job's Finish and Delete.
-  if (absl::Status s = Exec("CREATE TABLE IF NOT EXISTS cancel_requests (job_id TEXT PRIMARY KEY);");
+  if (absl::Status s =
+          Exec("CREATE TABLE IF NOT EXISTS cancel_requests (job_id TEXT PRIMARY KEY);");
       !s.ok()) {
     return s;
   }
@@ -624,9 +626,9 @@ absl::StatusOr<std::optional<std::string>> SqliteJobStore::LoadCheckpoint(const 
   if (rc != SQLITE_ROW) return SqlError(db_, "checkpoint read");
   std::string data = Column(stmt.get(), 1);
   if (Sha256Hex(data) != Column(stmt.get(), 0)) {
-    return absl::DataLossError(
-        absl::StrCat("checkpoint of job '", id, "' is damaged: its bytes no longer match their "
-                     "SHA-256"));
+    return absl::DataLossError(absl::StrCat("checkpoint of job '", id,
+                                            "' is damaged: its bytes no longer match their "
+                                            "SHA-256"));
   }
   return std::optional<std::string>(std::move(data));
 }
@@ -664,15 +666,15 @@ absl::StatusOr<int> SqliteJobStore::RequeueRunning() {
   if (!tx.ok()) return SqlError(db_, "begin requeue");
   // Runs a user asked to cancel end now, as their run would have ended them; the rest go back to
   // the queue.
-  const std::string requested = absl::StrCat("state = ", v1::RUNNING,
-                                             " AND id IN (SELECT job_id FROM cancel_requests)");
+  const std::string requested =
+      absl::StrCat("state = ", v1::RUNNING, " AND id IN (SELECT job_id FROM cancel_requests)");
   Statement drop(db_, absl::StrCat("DELETE FROM checkpoints WHERE job_id IN (SELECT id FROM jobs "
                                    "WHERE ",
                                    requested, ");"));
   if (!drop.ok()) return SqlError(db_, "prepare requeue");
   if (drop.Step() != SQLITE_DONE) return SqlError(db_, "requeue");
-  Statement end(db_, absl::StrCat("UPDATE jobs SET state = ", v1::CANCELLED, ", error_code = ",
-                                  static_cast<int>(absl::StatusCode::kCancelled),
+  Statement end(db_, absl::StrCat("UPDATE jobs SET state = ", v1::CANCELLED,
+                                  ", error_code = ", static_cast<int>(absl::StatusCode::kCancelled),
                                   ", error_message = 'cancelled while running (the server "
                                   "stopped before the run did; ended at the restart)', "
                                   "end_time_ms = ?, lease_owner = '', version = version + 1 "
@@ -711,9 +713,10 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
   if (!job->parent.empty()) {
     absl::StatusOr<JobRecord> parent = GetLocked(job->parent, /*full=*/false);
     if (parent.ok() && !parent->done()) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "job '", id, "' is a child of pipeline ", parent->id, ", which is ",
-          JobStateName(parent->state), " and still reads it; delete it once the pipeline has ended"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("job '", id, "' is a child of pipeline ", parent->id, ", which is ",
+                       JobStateName(parent->state),
+                       " and still reads it; delete it once the pipeline has ended"));
     }
     if (!parent.ok() && parent.status().code() != absl::StatusCode::kNotFound) {
       return parent.status();
@@ -726,9 +729,10 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
     return absl::FailedPreconditionError(absl::StrCat(
         "job '", id, "' is used by job ", Column(users.get(), 0), "; delete that one first"));
   }
-  for (const char* sql : {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;",
-                          "DELETE FROM checkpoints WHERE job_id = ?;",
-                          "DELETE FROM cancel_requests WHERE job_id = ?;"}) {
+  for (const char* sql :
+       {"DELETE FROM jobs WHERE id = ?;", "DELETE FROM job_refs WHERE job_id = ?;",
+        "DELETE FROM checkpoints WHERE job_id = ?;",
+        "DELETE FROM cancel_requests WHERE job_id = ?;"}) {
     Statement stmt(db_, sql);
     if (!stmt.ok()) return SqlError(db_, "prepare delete");
     stmt.Bind(1, id);

@@ -25,8 +25,8 @@ class SqliteJobStore final : public JobStore {
   // written by another schema (an older xrld's untyped records, or a newer xrld). Artifacts of
   // finished jobs are written to `artifacts` (not owned; must outlive the store; null: a store
   // that refuses artifacts, for tests).
-  static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(
-      const std::string& path, const LocalArtifactStore* artifacts);
+  static absl::StatusOr<std::unique_ptr<SqliteJobStore>> Open(const std::string& path,
+                                                              const LocalArtifactStore* artifacts);
   ~SqliteJobStore() override;
 
   // One row of jobs.db as ScanReadOnly found it; `problem` says why it cannot be read (OK when

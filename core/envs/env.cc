@@ -137,9 +137,8 @@ EnvSnapshot Env::Save() const {
 
 absl::Status Env::Restore(const EnvSnapshot& snapshot) {
   if (static_cast<int>(snapshot.state.size()) != state_dim()) {
-    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: ",
-                                                   snapshot.state.size(), " state values, ",
-                                                   state_dim(), " expected"));
+    return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: ", snapshot.state.size(),
+                                                   " state values, ", state_dim(), " expected"));
   }
   if (absl::Status s = CheckState(snapshot.state); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(spec_->id, " snapshot: ", s.message()));

@@ -76,8 +76,8 @@ std::vector<EnvSpec> BuildSpecs() {
                           "Apply +1 torque to the actuated joint"};
   acrobot.state_names = {"theta1", "theta2", "Angular velocity of theta1",
                          "Angular velocity of theta2"};
-  // Any angle (a step wraps it into [-pi, pi]); velocities within Gymnasium's clamps: RK4 integrates
-  // them before the clamp, and beyond it the integrated angles explode (1e6 gave 1e14).
+  // Any angle (a step wraps it into [-pi, pi]); velocities within Gymnasium's clamps: RK4
+  // integrates them before the clamp, and beyond it the integrated angles explode (1e6 gave 1e14).
   acrobot.state_low = {-kMaxStateMagnitude, -kMaxStateMagnitude, -Acrobot::kMaxVel1,
                        -Acrobot::kMaxVel2};
   acrobot.state_high = {kMaxStateMagnitude, kMaxStateMagnitude, Acrobot::kMaxVel1,
@@ -97,7 +97,7 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   pendulum.action_box = {{-max_torque}, {max_torque}};
   pendulum.max_episode_steps = 200;
   pendulum.has_reward_threshold = false;  // Gymnasium registers none
-  pendulum.max_step_reward = 0.0;           // minus a cost
+  pendulum.max_step_reward = 0.0;         // minus a cost
   pendulum.observation_names = {"Cosine of theta", "Sine of theta", "Angular velocity"};
   pendulum.action_names = {"Torque"};
   pendulum.state_names = {"theta", "Angular velocity"};

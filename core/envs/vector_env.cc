@@ -78,8 +78,8 @@ void VectorEnv::Save(util::ByteWriter& out) const {
 absl::Status VectorEnv::Restore(util::ByteReader& in) {
   const uint64_t n = in.U64();
   if (in.ok() && n != envs_.size()) {
-    return absl::InvalidArgumentError(absl::StrCat("checkpoint of ", n, " environments, ",
-                                                   envs_.size(), " expected"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("checkpoint of ", n, " environments, ", envs_.size(), " expected"));
   }
   for (size_t i = 0; i < envs_.size() && in.ok(); ++i) {
     EnvSnapshot s;

@@ -26,8 +26,8 @@
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
 #include "core/rl/policy.h"
-#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 
 namespace xrl::explain {
 

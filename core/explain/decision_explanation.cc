@@ -12,8 +12,8 @@
 #include "core/rl/gaussian_ppo_teacher.h"
 #include "core/rl/ppo_teacher.h"
 #include "core/students/linear_regression.h"
-#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 
 namespace xrl::explain {
 
@@ -242,8 +242,8 @@ absl::StatusOr<DecisionExplanation> ExplainDecision(const rl::Policy& policy,
   return out;
 }
 
-absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(
-    const rl::ContinuousPolicy& policy, std::span<const float> obs) {
+absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(const rl::ContinuousPolicy& policy,
+                                                              std::span<const float> obs) {
   ContinuousDecisionExplanation out;
   absl::StatusOr<const envs::EnvSpec*> found = CheckObservation(policy, obs, &out);
   if (!found.ok()) return found.status();

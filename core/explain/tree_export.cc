@@ -82,14 +82,11 @@ nlohmann::json TreeRulesJson(const students::Tree<Space>& tree) {
     j["children"] = {node_json(n.left, depth + 1), node_json(n.right, depth + 1)};
     return j;
   };
-  nlohmann::json rules = {{"format", kRulesFormat<Space>},
-                          {"version", kRulesFormatVersion},
-                          {"env_id", tree.env_id()},
-                          {"depth", tree.depth()},
-                          {"leaves", tree.num_leaves()},
-                          {"feature_names", spec.observation_names},
-                          {"action_names", spec.action_names},
-                          {"tree", node_json(0, 0)}};
+  nlohmann::json rules = {
+      {"format", kRulesFormat<Space>},     {"version", kRulesFormatVersion},
+      {"env_id", tree.env_id()},           {"depth", tree.depth()},
+      {"leaves", tree.num_leaves()},       {"feature_names", spec.observation_names},
+      {"action_names", spec.action_names}, {"tree", node_json(0, 0)}};
   if constexpr (!kRegression<Space>) rules["criterion"] = tree.criterion();
   return rules;
 }

@@ -6,8 +6,8 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env_spec.h"
-#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 
 namespace xrl::exports {
 

@@ -3,8 +3,8 @@
 #include "absl/strings/str_cat.h"
 #include "core/export/c_export.h"
 #include "core/export/onnx_export.h"
-#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 
 namespace xrl::exports {
 

@@ -101,8 +101,7 @@ absl::StatusOr<std::vector<double>> ContinuousActionValues(
 }
 
 std::vector<std::vector<float>> CandidateActions(const envs::BoxSpace& box,
-                                                 std::span<const float> teacher_action,
-                                                 int grid) {
+                                                 std::span<const float> teacher_action, int grid) {
   grid = std::max(grid, 2);
   std::vector<std::vector<float>> out;
   out.emplace_back(teacher_action.begin(), teacher_action.end());

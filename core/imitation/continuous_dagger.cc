@@ -5,9 +5,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
+#include "core/eval/evaluate_continuous.h"
 #include "core/imitation/action_values.h"
 #include "core/imitation/dagger_checkpoint.h"
-#include "core/eval/evaluate_continuous.h"
 #include "core/random/pcg64.h"
 #include "core/students/linear_regression.h"
 #include "core/students/r_squared.h"
@@ -57,9 +57,9 @@ absl::StatusOr<ContinuousDaggerResult<Model>> RunContinuousDagger(
   env.Reset(options.rollout_seed, obs);
   const std::string config =
       absl::StrCat(ToJson(options).dump(), "\n", checkpointing ? checkpointing->context : "");
-  absl::StatusOr<int> start = ResumeDagger(kContinuousDaggerKind, config, checkpointing, options,
-                                            fit, env, &result, &student, &coins, &obs, &episode,
-                                            &best_return);
+  absl::StatusOr<int> start =
+      ResumeDagger(kContinuousDaggerKind, config, checkpointing, options, fit, env, &result,
+                   &student, &coins, &obs, &episode, &best_return);
   if (!start.ok()) return start.status();
   for (int it = *start; it < options.iterations; ++it) {
     ContinuousDaggerRound round;

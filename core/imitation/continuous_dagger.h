@@ -31,7 +31,7 @@ struct ContinuousDaggerRound {
   double eval_mean_return = 0.0;  // the round's student over the selection episodes
   double eval_std_return = 0.0;
   double train_r_squared = 0.0;  // the student's (clipped) actions against the labels
-  double mean_weight = 1.0;       // VIPER: the mean sample weight after this round; 1 for DAgger
+  double mean_weight = 1.0;      // VIPER: the mean sample weight after this round; 1 for DAgger
 };
 
 template <typename Model>

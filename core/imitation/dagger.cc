@@ -6,11 +6,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
-#include "core/imitation/dagger_checkpoint.h"
 #include "core/eval/evaluate.h"
+#include "core/imitation/dagger_checkpoint.h"
 #include "core/random/pcg64.h"
-#include "core/students/tree.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 #include "core/util/json_reader.h"
 
 namespace xrl::imitation {
@@ -121,8 +121,7 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
   const std::string config =
       absl::StrCat(ToJson(options).dump(), "\n", checkpointing ? checkpointing->context : "");
   absl::StatusOr<int> start = ResumeDagger(kDaggerKind, config, checkpointing, options, fit, env,
-                                            &result, &student, &coins, &obs, &episode,
-                                            &best_return);
+                                           &result, &student, &coins, &obs, &episode, &best_return);
   if (!start.ok()) return start.status();
   for (int it = *start; it < options.iterations; ++it) {
     DaggerRound round;

@@ -50,8 +50,8 @@ Round GetRoundCommon(util::ByteReader& in, Train Round::*train) {
   Round r;
   r.iteration = static_cast<int>(in.I64());
   r.rows = static_cast<int>(in.I64());
-  for (double* v : {&r.beta, &r.teacher_share, &r.eval_mean_return, &r.eval_std_return,
-                    &(r.*train), &r.mean_weight}) {
+  for (double* v : {&r.beta, &r.teacher_share, &r.eval_mean_return, &r.eval_std_return, &(r.*train),
+                    &r.mean_weight}) {
     *v = in.F64();
   }
   return r;
@@ -98,10 +98,10 @@ absl::Status Load(std::string_view kind, std::string_view config, std::string_vi
   const bool consistent =
       d->obs_dim > 0 && d->obs.size() == static_cast<size_t>(rows) * d->obs_dim &&
       d->episode_ids.size() == static_cast<size_t>(rows) &&
-      (weights->empty() || weights->size() == static_cast<size_t>(rows)) &&
-      p->rounds_done >= 1 && rounds->size() == static_cast<size_t>(p->rounds_done) &&
-      rounds->back().rows == rows && p->best_iteration >= 0 &&
-      p->best_iteration < p->rounds_done && p->obs.size() == static_cast<size_t>(d->obs_dim);
+      (weights->empty() || weights->size() == static_cast<size_t>(rows)) && p->rounds_done >= 1 &&
+      rounds->size() == static_cast<size_t>(p->rounds_done) && rounds->back().rows == rows &&
+      p->best_iteration >= 0 && p->best_iteration < p->rounds_done &&
+      p->obs.size() == static_cast<size_t>(d->obs_dim);
   if (!consistent) return absl::DataLossError("DAgger checkpoint: inconsistent sizes");
   return absl::OkStatus();
 }
@@ -150,8 +150,8 @@ std::string SaveDagger(std::string_view kind, std::string_view config, const Dag
 }
 
 absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::ContinuousDataset* d,
-                        std::vector<double>* weights, std::vector<ContinuousDaggerRound>* rounds) {
+                        DaggerPosition* p, data::ContinuousDataset* d, std::vector<double>* weights,
+                        std::vector<ContinuousDaggerRound>* rounds) {
   return Load(
       kind, config, bytes, p, d, weights, rounds,
       [](util::ByteReader& in, data::ContinuousDataset* data) { data->actions = in.F32s(); },

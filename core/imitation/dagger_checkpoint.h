@@ -8,8 +8,8 @@
 #define XRL_CORE_IMITATION_DAGGER_CHECKPOINT_H_
 
 #include <array>
-#include <optional>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -55,8 +55,8 @@ std::string SaveDagger(std::string_view kind, std::string_view config, const Dag
                        const data::ContinuousDataset& d, const std::vector<double>& weights,
                        const std::vector<ContinuousDaggerRound>& rounds);
 absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::ContinuousDataset* d,
-                        std::vector<double>* weights, std::vector<ContinuousDaggerRound>* rounds);
+                        DaggerPosition* p, data::ContinuousDataset* d, std::vector<double>* weights,
+                        std::vector<ContinuousDaggerRound>* rounds);
 
 // The first `rows` rows of `d` (the data a round fitted to).
 data::Dataset Prefix(const data::Dataset& d, int rows);
@@ -72,8 +72,8 @@ absl::StatusOr<int> ResumeDagger(std::string_view kind, std::string_view config,
                                  const rl::TrainCheckpointing* checkpointing,
                                  const DaggerOptions& options, const Fit& fit, envs::Env& env,
                                  Result* result, std::optional<Model>* student,
-                                 random::Pcg64* coins, std::vector<float>* obs,
-                                 uint64_t* episode, double* best_return) {
+                                 random::Pcg64* coins, std::vector<float>* obs, uint64_t* episode,
+                                 double* best_return) {
   if (checkpointing == nullptr || checkpointing->resume_from.empty()) return 0;
   DaggerPosition p;
   Result saved;
@@ -120,13 +120,13 @@ template <typename Result>
 absl::Status SaveDaggerIfDue(std::string_view kind, std::string_view config,
                              const rl::TrainCheckpointing* checkpointing,
                              const DaggerOptions& options, int it, const random::Pcg64& coins,
-                             const envs::Env& env, const std::vector<float>& obs,
-                             uint64_t episode, double best_return, const Result& result) {
+                             const envs::Env& env, const std::vector<float>& obs, uint64_t episode,
+                             double best_return, const Result& result) {
   if (checkpointing == nullptr || !checkpointing->save || !checkpointing->due ||
       it + 1 >= options.iterations || !checkpointing->due()) {
     return absl::OkStatus();
   }
-  const DaggerPosition p{it + 1,  coins.RawState(), env.Save(),          obs,
+  const DaggerPosition p{it + 1,  coins.RawState(), env.Save(),           obs,
                          episode, best_return,      result.best_iteration};
   return checkpointing->save(
       SaveDagger(kind, config, p, result.dataset, result.weights, result.rounds));

@@ -99,7 +99,8 @@ void BasicMlp<T>::Forward(const Eigen::Ref<const Matrix>& x, Matrix* out,
   }
   for (int l = 0; l < layers; ++l) {
     const Matrix& in = cache != nullptr ? cache->inputs[l] : local[l % 2];
-    Matrix& z = l + 1 == layers ? *out : (cache != nullptr ? cache->inputs[l + 1] : local[(l + 1) % 2]);
+    Matrix& z =
+        l + 1 == layers ? *out : (cache != nullptr ? cache->inputs[l + 1] : local[(l + 1) % 2]);
     z.noalias() = W(l) * in;
     z.colwise() += b(l);
     if (l + 1 < layers) {

@@ -4,7 +4,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/explain/tree_export.h"
-#include "core/explain/tree_export.h"
 #include "core/tune/best_start.h"
 #include "core/util/shortest_double.h"
 

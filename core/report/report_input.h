@@ -12,9 +12,9 @@
 
 #include "absl/status/statusor.h"
 #include "core/report/policy_map.h"
-#include "core/students/tree.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/tree.h"
 
 namespace xrl::report {
 

@@ -7,7 +7,6 @@
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 #include "core/explain/tree_export.h"
-#include "core/explain/tree_export.h"
 #include "core/report/charts.h"
 #include "core/report/format.h"
 #include "core/report/html.h"

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <numeric>
 
 #include "core/envs/vector_env.h"
 #include "core/eval/evaluate_continuous.h"

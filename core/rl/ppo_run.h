@@ -124,8 +124,8 @@ class PpoRun {
       best_ = derived().Snapshot();
       selected_timesteps_ = timesteps_;
     }
-    return Result{*std::move(best_), std::move(curve_), std::move(evals_), selected_timesteps_,
-                  Seconds(), resume_};
+    return Result{*std::move(best_),   std::move(curve_), std::move(evals_),
+                  selected_timesteps_, Seconds(),         resume_};
   }
 
   // Everything the rest of the run depends on, between two iterations.

@@ -139,9 +139,9 @@ void PutCurve(const std::vector<TrainProgress>& curve, util::ByteWriter& out) {
     out.I64(p.timesteps);
     out.I64(p.total_timesteps);
     out.I64(p.episodes);
-    for (double v : {p.mean_return, p.mean_length, p.policy_loss, p.value_loss, p.entropy,
-                     p.approx_kl, p.clip_fraction, p.learning_rate, p.clip_range,
-                     p.steps_per_second}) {
+    for (double v :
+         {p.mean_return, p.mean_length, p.policy_loss, p.value_loss, p.entropy, p.approx_kl,
+          p.clip_fraction, p.learning_rate, p.clip_range, p.steps_per_second}) {
       out.F64(v);
     }
   }
@@ -156,9 +156,9 @@ std::vector<TrainProgress> GetCurve(util::ByteReader& in) {
     p.timesteps = in.I64();
     p.total_timesteps = in.I64();
     p.episodes = static_cast<int>(in.I64());
-    for (double* v : {&p.mean_return, &p.mean_length, &p.policy_loss, &p.value_loss, &p.entropy,
-                      &p.approx_kl, &p.clip_fraction, &p.learning_rate, &p.clip_range,
-                      &p.steps_per_second}) {
+    for (double* v :
+         {&p.mean_return, &p.mean_length, &p.policy_loss, &p.value_loss, &p.entropy, &p.approx_kl,
+          &p.clip_fraction, &p.learning_rate, &p.clip_range, &p.steps_per_second}) {
       *v = in.F64();
     }
     curve.push_back(p);

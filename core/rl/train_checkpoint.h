@@ -50,8 +50,7 @@ struct TrainCheckpointing {
 // configuration's JSON text. CheckHeader fails the reader (DataLoss) on a damaged header and
 // returns FailedPrecondition when the kind or the configuration differ.
 void PutHeader(std::string_view kind, std::string_view config_json, util::ByteWriter& out);
-absl::Status CheckHeader(std::string_view kind, std::string_view config_json,
-                         util::ByteReader& in);
+absl::Status CheckHeader(std::string_view kind, std::string_view config_json, util::ByteReader& in);
 
 // Pieces. Get* fail the reader (its status() says why) on a size or range mismatch and then
 // leave the target unchanged.

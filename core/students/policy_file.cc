@@ -56,9 +56,10 @@ absl::StatusOr<std::unique_ptr<typename Space::Policy>> PolicyFromJson(const nlo
     if (format == f.name) return f.read(j);
   }
   const auto& k = kFormats<Space>;
-  return absl::InvalidArgumentError(absl::StrCat(
-      "format: must be \"", k[0].name, "\", \"", k[1].name, "\" or \"", k[2].name, "\" for a saved ",
-      Space::kContinuous ? "continuous-action policy" : "policy", ", got \"", format, "\""));
+  return absl::InvalidArgumentError(
+      absl::StrCat("format: must be \"", k[0].name, "\", \"", k[1].name, "\" or \"", k[2].name,
+                   "\" for a saved ", Space::kContinuous ? "continuous-action policy" : "policy",
+                   ", got \"", format, "\""));
 }
 
 template <rl::ActionSpace Space>

@@ -49,8 +49,8 @@ int TreePolicy<rl::Box>::action_dim() const { return self().num_outputs(); }
 void TreePolicy<rl::Box>::Act(std::span<const float> obs, std::span<float> action) const {
   const std::vector<double>& value = self().nodes()[self().Leaf(obs)].value;
   for (int k = 0; k < action_dim(); ++k) {
-    action[k] = std::clamp(static_cast<float>(value[k]), self().action_low()[k],
-                           self().action_high()[k]);
+    action[k] =
+        std::clamp(static_cast<float>(value[k]), self().action_low()[k], self().action_high()[k]);
   }
 }
 
@@ -58,8 +58,7 @@ void TreePolicy<rl::Box>::Act(std::span<const float> obs, std::span<float> actio
 
 template <rl::ActionSpace Space>
 Tree<Space>::Tree(std::string env_id, int obs_dim, int num_actions, std::vector<TreeNode> nodes,
-                  std::string criterion)
-  requires(!kRegression)
+                  std::string criterion) requires(!kRegression)
     : env_id_(std::move(env_id)),
       obs_dim_(obs_dim),
       num_outputs_(num_actions),
@@ -68,8 +67,7 @@ Tree<Space>::Tree(std::string env_id, int obs_dim, int num_actions, std::vector<
 
 template <rl::ActionSpace Space>
 Tree<Space>::Tree(std::string env_id, int obs_dim, std::vector<float> low, std::vector<float> high,
-                  std::vector<TreeNode> nodes)
-  requires(kRegression)
+                  std::vector<TreeNode> nodes) requires(kRegression)
     : env_id_(std::move(env_id)),
       obs_dim_(obs_dim),
       num_outputs_(static_cast<int>(low.size())),
@@ -125,9 +123,7 @@ std::vector<double> Tree<Space>::FeatureImportances() const {
 }
 
 template <rl::ActionSpace Space>
-Tree<Space> Tree<Space>::MergeSameActionLeaves() const
-  requires(!kRegression)
-{
+Tree<Space> Tree<Space>::MergeSameActionLeaves() const requires(!kRegression) {
   // The single action a subtree predicts everywhere, or -1.
   std::vector<int> uniform(nodes_.size(), -1);
   for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {

@@ -74,10 +74,10 @@ double ReturnEvaluator::Run(const CompactTree& tree, std::vector<float>* visited
       episode_return += r.reward;
       if (r.terminated || r.truncated) break;
       if (bounded) {
-        const double rest =
-            per_step > 0.0 ? per_step * (static_cast<double>(limit - t) +
-                                         static_cast<double>(limit) * (episodes_ - e - 1))
-                           : 0.0;
+        const double rest = per_step > 0.0
+                                ? per_step * (static_cast<double>(limit - t) +
+                                              static_cast<double>(limit) * (episodes_ - e - 1))
+                                : 0.0;
         const double best_total = total + episode_return + rest;
         if (best_total < floor_total) {
           const double v = best_total / episodes_;

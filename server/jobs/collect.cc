@@ -18,7 +18,8 @@ data::CollectConfig ConfigOf(const v1::CollectSpec& spec) {
 
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
   const v1::CollectSpec& in = spec.collect();
-  absl::StatusOr<JobRecord> teacher = Reference(lookup, "collect.teacher", in.teacher(), kTeacherKinds);
+  absl::StatusOr<JobRecord> teacher =
+      Reference(lookup, "collect.teacher", in.teacher(), kTeacherKinds);
   if (!teacher.ok()) return teacher.status();
   const data::CollectConfig config = ConfigOf(in);
   if (absl::Status s = config.Validate(); !s.ok()) return FieldPath("collect", s);

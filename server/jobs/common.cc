@@ -136,8 +136,8 @@ rl::TrainCheckpointing CheckpointingOf(const JobRecord& job, JobContext& ctx,
       spdlog::warn("job {}: its checkpoint was not used ({}); it runs from the start", job.id,
                    info.resume_error.ToString());
     } else if (info.resumed_timesteps > 0) {
-      spdlog::info("job {}: resumed from its checkpoint at {} {}", job.id,
-                   info.resumed_timesteps, unit);
+      spdlog::info("job {}: resumed from its checkpoint at {} {}", job.id, info.resumed_timesteps,
+                   unit);
     }
   };
   return checkpointing;

@@ -8,10 +8,10 @@
 // MountainCarContinuous-v0) gets regression trees under the same names and, where a discrete one
 // gets a logistic regression, the linear student "linear" / "dagger-linear" (STUDENT_LINEAR);
 // METHOD_TUNE is refused for it (see Validate), so a mixed pipeline has no tuned trees; VIPER
-// weights its states by the Q gap over candidate actions (continuous_dagger.h). Children are tagged with the pipeline as
-// parent. A pipeline that runs again after a restart reuses the children it already submitted (same
-// kind and normalised spec) instead of starting over; one failed child fails the pipeline and
-// cancels the rest; cancelling the pipeline cancels them.
+// weights its states by the Q gap over candidate actions (continuous_dagger.h). Children are tagged
+// with the pipeline as parent. A pipeline that runs again after a restart reuses the children it
+// already submitted (same kind and normalised spec) instead of starting over; one failed child
+// fails the pipeline and cancels the rest; cancelling the pipeline cancels them.
 #include <google/protobuf/util/message_differencer.h>
 
 #include <algorithm>

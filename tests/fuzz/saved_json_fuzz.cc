@@ -15,9 +15,9 @@
 #include "core/rl/gaussian_ppo_config.h"
 #include "core/rl/ppo_config.h"
 #include "core/students/cart.h"
-#include "core/students/policy_file.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/policy_file.h"
 #include "core/tune/tune_tree.h"
 #include "core/util/json_parse.h"
 

@@ -195,9 +195,9 @@ TEST_F(ArtifactServiceTest, UploadDatasetStoresTheRowsAsAnUploadJob) {
 
   // A continuous-action environment takes float actions.
   v1::Job pendulum;
-  ASSERT_TRUE(UploadCsv("Pendulum-v1", "obs_0,obs_1,obs_2,action\n1,0,0.5,-1.25\n0,1,0,2\n",
-                        &pendulum)
-                  .ok());
+  ASSERT_TRUE(
+      UploadCsv("Pendulum-v1", "obs_0,obs_1,obs_2,action\n1,0,0.5,-1.25\n0,1,0,2\n", &pendulum)
+          .ok());
   EXPECT_EQ(pendulum.response().upload().rows(), 2);
   EXPECT_EQ(pendulum.response().upload().class_counts_size(), 0);
 }
@@ -217,8 +217,7 @@ TEST_F(ArtifactServiceTest, UploadDatasetRefusesBadInputNamingIt) {
   // Past the upload limit the stream is refused as soon as the bytes arrive.
   std::string big = "obs_0,obs_1,obs_2,obs_3,action\n";
   while (static_cast<int64_t>(big.size()) <= kMaxUploadBytes) big += "0,0,0,0,1\n";
-  ExpectStatus(UploadCsv("CartPole-v1", big, &job), grpc::StatusCode::RESOURCE_EXHAUSTED,
-               {"data"});
+  ExpectStatus(UploadCsv("CartPole-v1", big, &job), grpc::StatusCode::RESOURCE_EXHAUSTED, {"data"});
   // Nothing was stored by the refusals.
   JobFilter all;
   all.limit = 100;
@@ -342,8 +341,7 @@ TEST_F(ArtifactServiceTest, QueryRegionsAnswersForClassificationTreesOnly) {
   EXPECT_EQ(all.chooses_action(), any_pushes_right);
 
   v1::QueryRegionsResponse none;
-  ExpectStatus(Regions(tree_.id, "Nope > 1", &none), grpc::StatusCode::INVALID_ARGUMENT,
-               {"where"});
+  ExpectStatus(Regions(tree_.id, "Nope > 1", &none), grpc::StatusCode::INVALID_ARGUMENT, {"where"});
   ExpectStatus(Regions(tree_.id, "", &none, 7), grpc::StatusCode::INVALID_ARGUMENT, {"action"});
   ExpectStatus(Regions(logreg_.id, "", &none), grpc::StatusCode::FAILED_PRECONDITION,
                {"regions are a tree's leaves"});
@@ -381,24 +379,28 @@ TEST_F(ArtifactServiceTest, EveryRpcNeedsTheTokenWhenOneIsSet) {
     std::ofstream out(token);
     out << "s3cret\n";
   }
-  std::filesystem::permissions(token, std::filesystem::perms::owner_read |
-                                          std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      token, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   absl::StatusOr<TokenAuth> auth = TokenAuth::FromFile(token.string());
   ASSERT_TRUE(auth.ok()) << auth.status();
   auth_ = *auth;
   v1::GetRulesResponse rules;
-  EXPECT_EQ(Rules("j0123456789abcdef", "json", &rules).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Rules("j0123456789abcdef", "json", &rules).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   v1::ExplainResponse why;
-  EXPECT_EQ(Explain("j0123456789abcdef", {0.0f}, &why).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Explain("j0123456789abcdef", {0.0f}, &why).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   v1::QueryRegionsResponse regions;
-  EXPECT_EQ(Regions("j0123456789abcdef", "", &regions).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Regions("j0123456789abcdef", "", &regions).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   std::string bytes;
   int64_t total = 0;
-  EXPECT_EQ(Download("j0123456789abcdef", &bytes, &total).error_code(), grpc::StatusCode::UNAUTHENTICATED);
-  v1::Job job;
-  EXPECT_EQ(UploadCsv("CartPole-v1", "obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n", &job)
-                .error_code(),
+  EXPECT_EQ(Download("j0123456789abcdef", &bytes, &total).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
+  v1::Job job;
+  EXPECT_EQ(
+      UploadCsv("CartPole-v1", "obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n", &job).error_code(),
+      grpc::StatusCode::UNAUTHENTICATED);
   v1::ImportTeacherChunk chunk;
   chunk.set_env_id("CartPole-v1");
   EXPECT_EQ(Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &job).error_code(),

@@ -566,8 +566,7 @@ TEST_F(JobKindsEndToEndTest, TrainCollectDistillEvaluate) {
   EXPECT_FALSE(c.eval_teacher.result.evaluate().has_fidelity());
 
   // Everything that refers to the teacher keeps it.
-  EXPECT_EQ(manager().Delete(c.train.id).code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager().Delete(c.train.id).code(), absl::StatusCode::kFailedPrecondition);
 }
 
 // Equal results, except for ids and timings.

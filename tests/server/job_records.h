@@ -35,7 +35,7 @@ inline v1::JobSpec SpecOf(const std::string& kind, uint64_t tag) {
 // A new job record as the manager makes one: QUEUED, or finished with a result (SUCCEEDED) or
 // an error (FAILED, CANCELLED).
 inline JobRecord NewJob(const std::string& kind, v1::JobState state = v1::QUEUED,
-                 const std::string& parent = "", uint64_t tag = 7) {
+                        const std::string& parent = "", uint64_t tag = 7) {
   JobRecord job;
   job.id = NewJobId();
   job.kind = kind;

@@ -25,7 +25,8 @@ using ::testing::HasSubstr;
   if (google::protobuf::util::MessageDifferencer::Equals(a, b)) {
     return ::testing::AssertionSuccess();
   }
-  return ::testing::AssertionFailure() << "\n" << a.DebugString() << "differs from\n"
+  return ::testing::AssertionFailure() << "\n"
+                                       << a.DebugString() << "differs from\n"
                                        << b.DebugString();
 }
 
@@ -383,8 +384,7 @@ TEST_P(JobStoreConformanceTest, InsertRefusesAQueuedJobBeyondTheQueueLimit) {
 
 TEST_P(JobStoreConformanceTest, DeleteIsRefusedWhileReferencedOrUnfinished) {
   const JobRecord teacher = Insert(store(), NewJob("train", v1::SUCCEEDED), {}, "teacher bytes");
-  const JobRecord dataset =
-      Insert(store(), NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
+  const JobRecord dataset = Insert(store(), NewJob("collect", v1::SUCCEEDED), {teacher.id}, "rows");
   const JobRecord queued = Insert(store(), NewJob("train"));
   Insert(store(), NewJob("collect"));
   const JobRecord running = Claim(store(), {"collect"});

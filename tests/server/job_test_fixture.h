@@ -153,7 +153,8 @@ class JobTest : public ::testing::Test {
   std::string DbPath() const { return (dir_ / "jobs.db").string(); }
 
   void OpenStore() {
-    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store = SqliteJobStore::Open(DbPath(), artifacts_.get());
+    absl::StatusOr<std::unique_ptr<SqliteJobStore>> store =
+        SqliteJobStore::Open(DbPath(), artifacts_.get());
     ASSERT_TRUE(store.ok()) << store.status();
     store_ = *std::move(store);
   }

@@ -38,8 +38,7 @@ std::string PgUser() {
 }
 
 PgTarget TargetFor(const std::string& db) {
-  return {absl::StrCat("postgresql://", PgUser(), "@/", db,
-                       "?host=", Env("XRL_TEST_PG_HOST")),
+  return {absl::StrCat("postgresql://", PgUser(), "@/", db, "?host=", Env("XRL_TEST_PG_HOST")),
           std::nullopt};
 }
 

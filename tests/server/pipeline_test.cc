@@ -467,8 +467,8 @@ TEST_F(PipelineTest, ContinuousEnvironmentsMixWithDiscreteOnes) {
 
   const v1::PipelineResult& r = pipeline.result.pipeline();
   ASSERT_EQ(r.envs_size(), 3);
-  const std::vector<std::string> discrete = {"teacher",        "tree-d1",        "tree-d2",
-                                             "logreg",         "dagger-tree-d1", "dagger-tree-d2",
+  const std::vector<std::string> discrete = {"teacher",      "tree-d1",        "tree-d2",
+                                             "logreg",       "dagger-tree-d1", "dagger-tree-d2",
                                              "dagger-logreg"};
   for (const v1::PipelineEnvResult& env : r.envs()) {
     const bool continuous = env.env_id() != "MountainCar-v0";
@@ -531,7 +531,8 @@ TEST_F(PipelineTest, ContinuousEnvironmentsMixWithDiscreteOnes) {
   EXPECT_THAT(section, HasSubstr("action MAE (on-policy)"));
   EXPECT_THAT(section, HasSubstr("No solved threshold"));
   EXPECT_THAT(section, ::testing::Not(HasSubstr("fidelity (on-policy)")));
-  EXPECT_THAT(section, ::testing::Not(HasSubstr("%</td>")));  // no percentage where it is a distance
+  EXPECT_THAT(section,
+              ::testing::Not(HasSubstr("%</td>")));  // no percentage where it is a distance
   EXPECT_THAT(section, HasSubstr("fig-pendulum-v1-policy-map-bc"));
   const size_t car = html.find("<section id=\"mountaincar-v0\">");
   ASSERT_NE(car, std::string::npos);

@@ -166,8 +166,7 @@ TEST_F(SqliteJobStoreTest, CancelCancelsAQueuedJobAndLeavesOthers) {
   EXPECT_EQ(Stored(done.id).state, v1::SUCCEEDED);
   // Cancelling twice changes nothing more.
   ExpectSameRecord(*store_->Cancel(queued.id), cancelled);
-  EXPECT_EQ(store_->Cancel("j0123456789abcdef").status().code(),
-            absl::StatusCode::kNotFound);
+  EXPECT_EQ(store_->Cancel("j0123456789abcdef").status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_F(SqliteJobStoreTest, AFailedArtifactRemovalLeavesTheRecordInPlace) {
@@ -227,7 +226,8 @@ TEST_F(SqliteJobStoreTest, AnOldSchemaDatabaseIsRefused) {
   ExecSql(path,
           "CREATE TABLE jobs (id TEXT PRIMARY KEY, seq INTEGER NOT NULL, record TEXT NOT NULL);"
           "INSERT INTO jobs VALUES ('j0123456789abcdef', 1, '{}');");
-  absl::StatusOr<std::unique_ptr<SqliteJobStore>> old = SqliteJobStore::Open(path, artifacts_.get());
+  absl::StatusOr<std::unique_ptr<SqliteJobStore>> old =
+      SqliteJobStore::Open(path, artifacts_.get());
   ASSERT_FALSE(old.ok());
   EXPECT_EQ(old.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(old.status().message()), HasSubstr(path));
@@ -239,7 +239,8 @@ TEST_F(SqliteJobStoreTest, ANewerSchemaDatabaseIsRefused) {
   store_.reset();
   ExecSql(DbPath(), "UPDATE schema_version SET version = " +
                         std::to_string(SqliteJobStore::kSchemaVersion + 1) + ";");
-  absl::StatusOr<std::unique_ptr<SqliteJobStore>> newer = SqliteJobStore::Open(DbPath(), artifacts_.get());
+  absl::StatusOr<std::unique_ptr<SqliteJobStore>> newer =
+      SqliteJobStore::Open(DbPath(), artifacts_.get());
   ASSERT_FALSE(newer.ok());
   EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(newer.status().message()), HasSubstr("upgrade xrld"));
@@ -266,7 +267,7 @@ TEST_F(SqliteJobStoreTest, ACancelOfARunningJobSurvivesACrashAndEndsItCancelledA
   ASSERT_TRUE(store_->SaveCheckpoint(run.id, run.lease_epoch, "half a training").ok());
   Claim();
   EXPECT_EQ(store_->Cancel(asked.id)->state, v1::RUNNING);  // the run stops it, if it lives
-  EXPECT_TRUE(*store_->Renew(asked.id, run.lease_epoch));  // and its renewal says so
+  EXPECT_TRUE(*store_->Renew(asked.id, run.lease_epoch));   // and its renewal says so
 
   store_.reset();  // the process dies with both runs unfinished
   OpenStore();

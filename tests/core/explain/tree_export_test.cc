@@ -133,8 +133,9 @@ TEST(TreeExportTest, RulesNestedTooDeepAreRefused) {
     node = std::move(parent);
   }
   rules["tree"] = std::move(node);
-  EXPECT_NE(TreeFromRulesJson<rl::Discrete>(rules).status().message().find("deeper than 1000 levels"),
-            std::string::npos);
+  EXPECT_NE(
+      TreeFromRulesJson<rl::Discrete>(rules).status().message().find("deeper than 1000 levels"),
+      std::string::npos);
 }
 
 TEST(TreeExportTest, TextUsesActionNamesOnRequest) {

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/envs/registry.h"
-#include "tests/core/export/onnx_model_builder.h"
 #include "core/export/saved_policy.h"
 #include "core/random/pcg64.h"
+#include "tests/core/export/onnx_model_builder.h"
 
 namespace xrl::exports {
 namespace {

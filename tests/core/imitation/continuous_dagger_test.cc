@@ -104,8 +104,8 @@ TEST(ContinuousDaggerTest, ViperWeightsEveryStateByItsActionGap) {
   env->Reset(o.rollout_seed, obs);
   ASSERT_EQ(std::vector<float>(r->dataset.row(0).begin(), r->dataset.row(0).end()), obs);
   teacher.Act(obs, label);
-  const auto q = ContinuousActionValues(*env, teacher,
-                                        CandidateActions(env->spec().action_box, label), o.q);
+  const auto q =
+      ContinuousActionValues(*env, teacher, CandidateActions(env->spec().action_box, label), o.q);
   ASSERT_TRUE(q.ok()) << q.status();
   EXPECT_EQ(r->weights[0], ActionGap(*q));
   const auto again = RunContinuousDagger(teacher, TreeFitter(2), o);

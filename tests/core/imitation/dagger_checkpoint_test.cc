@@ -137,12 +137,12 @@ class Pump final : public rl::ContinuousPolicy {
 
 TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
   const Pump teacher;
-  const ContinuousStudentFitter<students::RegressionTree> fit =
-      [](const data::ContinuousDataset& d, std::span<const double> w) {
-        students::CartOptions o = students::RegressionCartDefaults();
-        o.max_depth = 2;
-        return students::FitCart(d, o, w);
-      };
+  const ContinuousStudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
+                                                                   std::span<const double> w) {
+    students::CartOptions o = students::RegressionCartDefaults();
+    o.max_depth = 2;
+    return students::FitCart(d, o, w);
+  };
   for (bool viper : {false, true}) {
     SCOPED_TRACE(viper ? "viper" : "dagger");
     const DaggerOptions o = Options(viper);

@@ -75,8 +75,8 @@ TEST(TrainCheckpointTest, ResumingFromEveryCheckpointGivesTheSameTeacherBitForBi
       TrainCheckpointing resume;
       resume.resume_from = saved.checkpoints[k];
       int reported = 0;
-      const absl::StatusOr<TrainResult> resumed =
-          TrainPpo(c, [&](const TrainProgress&) { ++reported; }, nullptr, &resume);
+      const absl::StatusOr<TrainResult> resumed = TrainPpo(
+          c, [&](const TrainProgress&) { ++reported; }, nullptr, &resume);
       ASSERT_TRUE(resumed.ok()) << resumed.status();
       EXPECT_TRUE(resumed->resume.resume_error.ok()) << resumed->resume.resume_error;
       EXPECT_EQ(resumed->resume.resumed_timesteps, plain->curve[k].timesteps);
@@ -146,8 +146,7 @@ TEST(TrainCheckpointTest, UnusableCheckpointsAreReportedAndTrainingStartsAfresh)
     resume.resume_from = *bad;
     const absl::StatusOr<TrainResult> r = TrainPpo(c, nullptr, nullptr, &resume);
     ASSERT_TRUE(r.ok()) << r.status();
-    EXPECT_EQ(r->resume.resume_error.code(), absl::StatusCode::kDataLoss)
-        << r->resume.resume_error;
+    EXPECT_EQ(r->resume.resume_error.code(), absl::StatusCode::kDataLoss) << r->resume.resume_error;
     EXPECT_EQ(r->resume.resumed_timesteps, 0);
     ExpectSameRun(*plain, *r);
   }

@@ -11,7 +11,7 @@ namespace xrl::students::fixtures {
 
 // MountainCarContinuous-v0 rows (position, velocity) with the given actions.
 inline data::ContinuousDataset CarData(const std::vector<std::pair<float, float>>& obs,
-                                const std::vector<float>& actions) {
+                                       const std::vector<float>& actions) {
   data::ContinuousDataset d;
   d.env_id = "MountainCarContinuous-v0";
   d.obs_dim = 2;

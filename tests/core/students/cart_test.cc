@@ -305,9 +305,9 @@ TEST(RegressionCartTest, ActClipsToTheActionBox) {
 TEST(RegressionCartTest, DiscreteEnvironmentDataIsRefused) {
   auto d = CarData({{-0.5f, 0.f}}, {0.f});
   d.env_id = "MountainCar-v0";
-  EXPECT_EQ(FitCart(d, RegressionCartDefaults()).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(FitCart(d, RegressionCartDefaults()).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
-
 
 // Issue 24: FitRegressionCart took no cancel token, so a continuous fit could not be stopped.
 TEST(RegressionCartTest, StopsWhenCancelled) {

@@ -11,9 +11,9 @@
 
 #include "core/data/dataset_io.h"
 #include "core/explain/tree_export.h"
+#include "core/students/cart.h"
 #include "core/students/linear_regression.h"
 #include "core/students/r_squared.h"
-#include "core/students/cart.h"
 #include "core/util/file_io.h"
 #include "tests/env_param_name.h"
 #include "tests/testdata_path.h"

@@ -6,8 +6,6 @@
 #include <cmath>
 #include <limits>
 
-#include <cmath>
-
 namespace xrl::tune {
 namespace {
 

@@ -26,8 +26,8 @@ class DashboardApiTest : public server::testing::JobTest {
       jobs::RegisterJobKinds(kinds, m, artifacts_.get(), {.tmp_dir = dir_.string()});
     }).KeepUntilTearDown();
     curves_ = std::make_unique<CurveRecorder>(&manager());
-    api_ = std::make_unique<DashboardApi>(&manager(), artifacts_.get(), curves_.get(),
-                                          dir_.string());
+    api_ =
+        std::make_unique<DashboardApi>(&manager(), artifacts_.get(), curves_.get(), dir_.string());
     v1::JobSpec train = TrainSpec(5, 512);
     v1::PpoOverrides* config = train.mutable_train()->mutable_config();
     config->set_num_envs(2);
@@ -81,17 +81,15 @@ void ExpectError(const HttpReply& reply, int status, const std::string& code,
 TEST_F(DashboardApiTest, ListJobsFiltersAndPagesAsListJobsDoes) {
   const nlohmann::json all = nlohmann::json::parse(api_->ListJobs({}).body);
   ASSERT_EQ(all.at("jobs").size(), 4u);
-  const nlohmann::json distills =
-      nlohmann::json::parse(api_->ListJobs({{"kind", "distill"}}).body);
+  const nlohmann::json distills = nlohmann::json::parse(api_->ListJobs({{"kind", "distill"}}).body);
   ASSERT_EQ(distills.at("jobs").size(), 2u);
   for (const nlohmann::json& job : distills.at("jobs")) EXPECT_EQ(job.at("kind"), "distill");
   // Basic view by default: no result; the full view has it.
   EXPECT_FALSE(all.at("jobs")[0].contains("response"));
-  const nlohmann::json full = nlohmann::json::parse(
-      api_->ListJobs({{"kind", "train"}, {"view", "full"}}).body);
+  const nlohmann::json full =
+      nlohmann::json::parse(api_->ListJobs({{"kind", "train"}, {"view", "full"}}).body);
   EXPECT_EQ(full.at("jobs")[0].at("response").at("train").at("teacher"), teacher_.id);
-  const nlohmann::json page =
-      nlohmann::json::parse(api_->ListJobs({{"page_size", "3"}}).body);
+  const nlohmann::json page = nlohmann::json::parse(api_->ListJobs({{"page_size", "3"}}).body);
   EXPECT_EQ(page.at("jobs").size(), 3u);
   EXPECT_FALSE(page.at("next_page_token").get<std::string>().empty());
 
@@ -160,13 +158,17 @@ TEST_F(DashboardApiTest, ExplainTakesAnExplainRequestAsJson) {
 }
 
 TEST(ErrorReplyTest, MapsEveryCodeItNamesToItsHttpStatus) {
-  const std::pair<grpc::StatusCode, int> cases[] = {
-      {grpc::StatusCode::INVALID_ARGUMENT, 400},  {grpc::StatusCode::OUT_OF_RANGE, 400},
-      {grpc::StatusCode::NOT_FOUND, 404},         {grpc::StatusCode::FAILED_PRECONDITION, 409},
-      {grpc::StatusCode::UNAUTHENTICATED, 401},   {grpc::StatusCode::PERMISSION_DENIED, 403},
-      {grpc::StatusCode::RESOURCE_EXHAUSTED, 429}, {grpc::StatusCode::UNAVAILABLE, 503},
-      {grpc::StatusCode::UNIMPLEMENTED, 501},     {grpc::StatusCode::DATA_LOSS, 500},
-      {grpc::StatusCode::INTERNAL, 500}};
+  const std::pair<grpc::StatusCode, int> cases[] = {{grpc::StatusCode::INVALID_ARGUMENT, 400},
+                                                    {grpc::StatusCode::OUT_OF_RANGE, 400},
+                                                    {grpc::StatusCode::NOT_FOUND, 404},
+                                                    {grpc::StatusCode::FAILED_PRECONDITION, 409},
+                                                    {grpc::StatusCode::UNAUTHENTICATED, 401},
+                                                    {grpc::StatusCode::PERMISSION_DENIED, 403},
+                                                    {grpc::StatusCode::RESOURCE_EXHAUSTED, 429},
+                                                    {grpc::StatusCode::UNAVAILABLE, 503},
+                                                    {grpc::StatusCode::UNIMPLEMENTED, 501},
+                                                    {grpc::StatusCode::DATA_LOSS, 500},
+                                                    {grpc::StatusCode::INTERNAL, 500}};
   for (const auto& [code, http] : cases) {
     EXPECT_EQ(ErrorReply(grpc::Status(code, "m")).status, http) << code;
   }

@@ -16,13 +16,13 @@
 namespace xrl::server::metrics {
 namespace {
 
-using ::testing::HasSubstr;
-using ::testing::Not;
 using server::testing::AwaitDone;
 using server::testing::AwaitTrue;
 using server::testing::FakeKind;
 using server::testing::Gate;
 using server::testing::TrainSpec;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 // The value of the sample whose name and labels read exactly `series` (e.g.
 // `xrl_jobs{kind="train",state="QUEUED"}`); NaN when there is none.
@@ -42,7 +42,8 @@ class ServerMetricsTest : public server::testing::JobTest {
     StartManager([this](JobKindRegistry* kinds, JobManager*) {
       kinds->Add(FakeKind("train", [this](const JobRecord& job, JobContext& ctx) {
         v1::JobMetrics metrics;
-        metrics.mutable_train()->set_timesteps(1000 * static_cast<int64_t>(job.spec.train().seed()));
+        metrics.mutable_train()->set_timesteps(1000 *
+                                               static_cast<int64_t>(job.spec.train().seed()));
         metrics.mutable_train()->set_steps_per_second(250);
         metrics.mutable_train()->set_mean_return(42.5);
         ctx.report(0.5, metrics);
