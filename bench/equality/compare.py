@@ -8,7 +8,8 @@ VOLATILE = {"create_time_ms", "start_time_ms", "end_time_ms", "version", "sequen
             "id", "parent", "seconds", "steps_per_second"}
 def norm(x):
     if isinstance(x, dict):
-        return {k: norm(v) for k, v in sorted(x.items()) if k not in VOLATILE and not k.endswith("_seconds") and not k.endswith("_time_ms")}
+        # random_state 0 (the default added with scikit-learn's tie order) is the old behaviour.
+        return {k: norm(v) for k, v in sorted(x.items()) if k not in VOLATILE and not k.endswith("_seconds") and not k.endswith("_time_ms") and not (k == "random_state" and v in (0, "0"))}
     if isinstance(x, list):
         return [norm(v) for v in x]
     if isinstance(x, str):
