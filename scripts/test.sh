@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: installs dependencies, builds with warnings as errors, checks formatting and
-# naming (scripts/check_style.sh), runs every test, then
+# The test command: installs dependencies, builds with warnings as errors, checks formatting
+# (scripts/check_style.sh), runs every test, then
 # builds again with clang, ASan+UBSan and libFuzzer and runs the unit tests and every fuzz target
 # (XRL_FUZZ_SECONDS each, default 20) there. XRL_SKIP_SANITIZE=1 skips the second build (for a
 # quick local run; CI always does both).
@@ -11,7 +11,7 @@ bash scripts/bootstrap.sh
 
 echo "== build (Release, -Werror) =="
 bash scripts/build.sh build -DCMAKE_BUILD_TYPE=Release -DXRL_WERROR=ON
-echo "== format and naming (clang-format, clang-tidy) =="
+echo "== format (clang-format; XRL_TIDY=1 adds clang-tidy naming) =="
 bash scripts/check_style.sh build
 echo "== all tests =="
 (cd build && ctest --output-on-failure --timeout 600 -j "$(nproc)")

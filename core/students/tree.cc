@@ -58,7 +58,7 @@ void TreePolicy<rl::Box>::Act(std::span<const float> obs, std::span<float> actio
 
 template <rl::ActionSpace Space>
 Tree<Space>::Tree(std::string env_id, int obs_dim, int num_actions, std::vector<TreeNode> nodes,
-                  std::string criterion) requires(!kRegression)
+                  std::string criterion) requires(!Space::kContinuous)
     : env_id_(std::move(env_id)),
       obs_dim_(obs_dim),
       num_outputs_(num_actions),
@@ -67,7 +67,7 @@ Tree<Space>::Tree(std::string env_id, int obs_dim, int num_actions, std::vector<
 
 template <rl::ActionSpace Space>
 Tree<Space>::Tree(std::string env_id, int obs_dim, std::vector<float> low, std::vector<float> high,
-                  std::vector<TreeNode> nodes) requires(kRegression)
+                  std::vector<TreeNode> nodes) requires(Space::kContinuous)
     : env_id_(std::move(env_id)),
       obs_dim_(obs_dim),
       num_outputs_(static_cast<int>(low.size())),
@@ -123,7 +123,7 @@ std::vector<double> Tree<Space>::FeatureImportances() const {
 }
 
 template <rl::ActionSpace Space>
-Tree<Space> Tree<Space>::MergeSameActionLeaves() const requires(!kRegression) {
+Tree<Space> Tree<Space>::MergeSameActionLeaves() const requires(!Space::kContinuous) {
   // The single action a subtree predicts everywhere, or -1.
   std::vector<int> uniform(nodes_.size(), -1);
   for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {

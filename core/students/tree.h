@@ -66,10 +66,10 @@ class Tree final : public internal::TreePolicy<Space> {
 
   // A classification tree over `num_actions` classes; criterion "gini" or "entropy".
   Tree(std::string env_id, int obs_dim, int num_actions, std::vector<TreeNode> nodes,
-       std::string criterion = "gini") requires(!kRegression);
+       std::string criterion = "gini") requires(!Space::kContinuous);
   // A regression tree; `low`/`high`: the action box Act clips to (action_dim entries each).
   Tree(std::string env_id, int obs_dim, std::vector<float> low, std::vector<float> high,
-       std::vector<TreeNode> nodes) requires kRegression;
+       std::vector<TreeNode> nodes) requires(Space::kContinuous);
 
   const std::string& env_id() const override { return env_id_; }
   int obs_dim() const override { return obs_dim_; }
@@ -85,7 +85,7 @@ class Tree final : public internal::TreePolicy<Space> {
   int Leaf(std::span<const float> obs) const;
   std::vector<int> Path(std::span<const float> obs) const;
   // The reached leaf's value as fitted (double, unclipped): scikit-learn's predict.
-  std::span<const double> Predict(std::span<const float> obs) const requires(kRegression) {
+  std::span<const double> Predict(std::span<const float> obs) const requires(Space::kContinuous) {
     return nodes_[Leaf(obs)].value;
   }
 
@@ -100,7 +100,7 @@ class Tree final : public internal::TreePolicy<Space> {
 
   // The same predictions with every split whose two subtrees predict one action everywhere
   // collapsed into a leaf, repeatedly; the merged leaf keeps the split node's statistics.
-  Tree MergeSameActionLeaves() const requires(!kRegression);
+  Tree MergeSameActionLeaves() const requires(!Space::kContinuous);
 
   bool Equal(const Tree& other) const;
 
