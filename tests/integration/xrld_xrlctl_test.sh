@@ -74,9 +74,27 @@ expect_rc 0 "env reset from state" -- ctl -o json env reset MountainCar-v0 --sta
 expect_in "$work/out" '"state":[-0.5,0.01]' "explicit state echoed"
 
 # Replay every golden file (all five environments; the continuous ones with float actions); the
-# output compares equal to the golden values.
-for f in "$DATA"/golden/*.jsonl; do
+# output compares equal to the golden values. Acrobot-v1's recorded transitions include states
+# beyond Gymnasium's velocity clamps (+-4 pi, +-9 pi), which xrl refuses (issue 25): those are
+# replayed on their own below and the rest here.
+/usr/bin/python3 - "$DATA/golden/Acrobot-v1.transitions.jsonl" "$work/acrobot-in-range.jsonl" \
+  "$work/acrobot-beyond.jsonl" <<'PY'
+import json, math, sys
+with open(sys.argv[1]) as f, open(sys.argv[2], "w") as inside, open(sys.argv[3], "w") as beyond:
+    for line in f:
+        s = json.loads(line).get("s")
+        out = beyond if s and (abs(s[2]) > 4 * math.pi or abs(s[3]) > 9 * math.pi) else inside
+        out.write(line)
+PY
+beyond=$(grep -c . "$work/acrobot-beyond.jsonl")
+((beyond > 0)) && pass || fail "no Acrobot-v1 transition beyond the velocity clamps was found"
+head -n 1 "$work/acrobot-beyond.jsonl" >"$work/acrobot-one-beyond.jsonl"
+expect_rc 1 "replay of an Acrobot-v1 state beyond the clamps" -- \
+  ctl env replay "$work/acrobot-one-beyond.jsonl"
+expect_in "$work/err" "is out of range for Acrobot-v1: allowed" "the refusal names the range"
+for f in "$DATA"/golden/*.jsonl "$work/acrobot-in-range.jsonl"; do
   name=$(basename "$f")
+  [[ "$name" == "Acrobot-v1.transitions.jsonl" ]] && continue
   expect_rc 0 "replay $name" -- ctl env replay "$f" --out "$work/replayed-$name"
   expect_in "$work/err" " 0 differ" "replay $name summary"
   lines_in=$(grep -c . "$f")
