@@ -61,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     case 1: {
       absl::StatusOr<std::unique_ptr<xrl::rl::ContinuousPolicy>> p =
-          students::PolicyFromJson<rl::Box>(*j);
+          students::PolicyFromJson<xrl::rl::Box>(*j);
       if (!p.ok()) return 0;
       Check((*p)->obs_dim() > 0 && (*p)->action_dim() > 0);
       std::vector<float> action(static_cast<size_t>((*p)->action_dim()));
