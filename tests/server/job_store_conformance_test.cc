@@ -5,7 +5,6 @@
 #include "tests/server/job_store_conformance.h"
 
 #include <gmock/gmock.h>
-#include <google/protobuf/util/message_differencer.h>
 
 #include <mutex>
 #include <set>
@@ -13,22 +12,12 @@
 #include <vector>
 
 #include "tests/server/job_records.h"
+#include "tests/server/record_matchers.h"
 
 namespace xrl::server::testing {
 namespace {
 
 using ::testing::HasSubstr;
-
-// Success when the two messages are equal field by field; else both, as text.
-::testing::AssertionResult ProtoEquals(const google::protobuf::Message& a,
-                                       const google::protobuf::Message& b) {
-  if (google::protobuf::util::MessageDifferencer::Equals(a, b)) {
-    return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "\n"
-                                       << a.DebugString() << "differs from\n"
-                                       << b.DebugString();
-}
 
 // Inserts `job` (no queue limit) and returns it as stored.
 JobRecord Insert(JobStore& store, const JobRecord& job, const std::vector<std::string>& refs = {},
@@ -59,26 +48,6 @@ size_t Count(JobStore& store) {
   JobFilter all;
   all.limit = 1000;
   return store.List(all)->jobs.size();
-}
-
-// Every field of two records.
-void ExpectSameRecord(const JobRecord& a, const JobRecord& b) {
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.kind, b.kind);
-  EXPECT_EQ(a.parent, b.parent);
-  EXPECT_TRUE(ProtoEquals(a.spec, b.spec));
-  EXPECT_EQ(a.state, b.state);
-  EXPECT_EQ(a.progress, b.progress);
-  EXPECT_TRUE(ProtoEquals(a.metrics, b.metrics));
-  EXPECT_TRUE(ProtoEquals(a.result, b.result));
-  EXPECT_EQ(a.error, b.error);
-  EXPECT_EQ(a.error_code, b.error_code);
-  EXPECT_EQ(a.sequence, b.sequence);
-  EXPECT_EQ(a.create_time_ms, b.create_time_ms);
-  EXPECT_EQ(a.start_time_ms, b.start_time_ms);
-  EXPECT_EQ(a.end_time_ms, b.end_time_ms);
-  EXPECT_EQ(a.version, b.version);
-  EXPECT_EQ(a.lease_epoch, b.lease_epoch);
 }
 
 TEST_P(JobStoreConformanceTest, InsertAssignsIncreasingSequences) {

@@ -22,20 +22,10 @@
 #include "server/job_kind.h"
 #include "server/job_manager.h"
 #include "server/sqlite_job_store.h"
+#include "tests/server/record_matchers.h"
 #include "tests/testdata_path.h"
 
 namespace xrl::server::testing {
-
-// Success when the two messages are equal field by field; else both, as text.
-inline ::testing::AssertionResult ProtoEquals(const google::protobuf::Message& a,
-                                              const google::protobuf::Message& b) {
-  if (google::protobuf::util::MessageDifferencer::Equals(a, b)) {
-    return ::testing::AssertionSuccess();
-  }
-  return ::testing::AssertionFailure() << "\n"
-                                       << a.DebugString() << "differs from\n"
-                                       << b.DebugString();
-}
 
 // Waits until job `id` is done (or `timeout` passes: the test then fails) and returns it as the
 // manager shows it (full view).

@@ -21,6 +21,7 @@
 namespace xrl::server {
 namespace {
 
+using testing::ExpectSameRecord;
 using ::testing::HasSubstr;
 using testing::JobStoreConformanceTest;
 using testing::ProtoEquals;
@@ -64,25 +65,6 @@ class SqliteJobStoreTest : public testing::JobTest {
     JobFilter all;
     all.limit = 1000;
     return store_->List(all)->jobs.size();
-  }
-  // Every field of two records.
-  static void ExpectSameRecord(const JobRecord& a, const JobRecord& b) {
-    EXPECT_EQ(a.id, b.id);
-    EXPECT_EQ(a.kind, b.kind);
-    EXPECT_EQ(a.parent, b.parent);
-    EXPECT_TRUE(ProtoEquals(a.spec, b.spec));
-    EXPECT_EQ(a.state, b.state);
-    EXPECT_EQ(a.progress, b.progress);
-    EXPECT_TRUE(ProtoEquals(a.metrics, b.metrics));
-    EXPECT_TRUE(ProtoEquals(a.result, b.result));
-    EXPECT_EQ(a.error, b.error);
-    EXPECT_EQ(a.error_code, b.error_code);
-    EXPECT_EQ(a.sequence, b.sequence);
-    EXPECT_EQ(a.create_time_ms, b.create_time_ms);
-    EXPECT_EQ(a.start_time_ms, b.start_time_ms);
-    EXPECT_EQ(a.end_time_ms, b.end_time_ms);
-    EXPECT_EQ(a.version, b.version);
-    EXPECT_EQ(a.lease_epoch, b.lease_epoch);
   }
 };
 
