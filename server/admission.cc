@@ -39,7 +39,42 @@ int64_t MlpParams(int64_t in, const google::protobuf::RepeatedField<int32_t>& hi
   return params + in * out + out;
 }
 
+// Characters a JSON number takes at most with its separating comma, in the shortest round-trip
+// form nlohmann writes: a float32 widened to double ("-1.1754942106924411e-38,", 24), a double
+// ("-2.2250738585072014e-308,", 25), an int (12).
+constexpr int64_t kJsonFloatChars = 24;
+constexpr int64_t kJsonDoubleChars = 25;
+constexpr int64_t kJsonIntChars = 12;
+// Keys, the header and a PPO config's text: well under this.
+constexpr int64_t kJsonOverheadBytes = 64 << 10;
+
 }  // namespace
+
+int64_t DatasetArtifactBound(int64_t rows, const std::string& env_id) {
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(env_id);
+  if (!env.ok()) return 0;
+  // A row: its float32 observation and episode id; a discrete teacher's action, probabilities
+  // and value, or a continuous one's float32 action vector and value.
+  const envs::EnvSpec& e = **env;
+  const int64_t per_row =
+      e.obs_dim() * kJsonFloatChars + kJsonIntChars + kJsonDoubleChars +
+      (e.continuous_actions() ? e.action_dim() * kJsonFloatChars
+                              : kJsonIntChars + e.num_actions() * kJsonDoubleChars);
+  return rows * per_row + kJsonOverheadBytes;
+}
+
+int64_t TeacherArtifactBound(const v1::TrainSpec& t) {
+  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(t.env_id());
+  if (!env.ok()) return 0;
+  const envs::EnvSpec& e = **env;
+  const int64_t actor_out = e.continuous_actions() ? e.action_dim() : e.num_actions();
+  // Both networks' weights and biases, a Gaussian's log-std, the observation normaliser's mean,
+  // variance and count.
+  const int64_t numbers = MlpParams(e.obs_dim(), t.config().hidden(), actor_out) +
+                          MlpParams(e.obs_dim(), t.config().hidden(), 1) + actor_out +
+                          2 * e.obs_dim() + 1;
+  return numbers * kJsonDoubleChars + kJsonOverheadBytes;
+}
 
 TrainCost EstimateTrainCost(const v1::TrainSpec& t) {
   const v1::PpoOverrides& c = t.config();
@@ -99,8 +134,22 @@ absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
       !s.ok()) {
     return s;
   }
-  return Within("train (timesteps x n_epochs x the networks' size)", cost.flops,
-                "floating-point operations", limits.max_train_flops, "--max-train-flops");
+  if (absl::Status s =
+          Within("train (timesteps x n_epochs x the networks' size)", cost.flops,
+                 "floating-point operations", limits.max_train_flops, "--max-train-flops");
+      !s.ok()) {
+    return s;
+  }
+  return Within("train.config.hidden", TeacherArtifactBound(t), "bytes of saved teacher at most",
+                limits.max_artifact_bytes, "--max-artifact-bytes");
+}
+
+// The dataset artifact of `rows` rows on env_id against --max-artifact-bytes.
+absl::Status AdmitDatasetArtifact(const std::string& field, int64_t rows,
+                                  const std::string& env_id, const AdmissionLimits& limits) {
+  return Within(field, DatasetArtifactBound(rows, env_id),
+                absl::StrCat("bytes of dataset artifact at most (", rows, " rows of ", env_id, ")"),
+                limits.max_artifact_bytes, "--max-artifact-bytes");
 }
 
 absl::Status AdmitDagger(const std::string& field, const v1::DaggerOptions& d,
@@ -162,8 +211,12 @@ absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits) {
           !s.ok()) {
         return s;
       }
-      return Within("collect.steps", steps, "environment steps", limits.max_job_steps,
-                    "--max-job-steps");
+      if (absl::Status s = Within("collect.steps", steps, "environment steps",
+                                  limits.max_job_steps, "--max-job-steps");
+          !s.ok()) {
+        return s;
+      }
+      return AdmitDatasetArtifact("collect.steps", steps, spec.collect().env_id(), limits);
     }
     case v1::JobSpec::kDistill: {
       const v1::DistillSpec& d = spec.distill();
@@ -201,6 +254,10 @@ absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits) {
                        absl::StrCat("environment steps at most per evaluation on ", env, " (",
                                     p.episodes(), " episodes of up to ", EpisodeSteps(env), ")"),
                        limits.max_job_steps, "--max-job-steps");
+            !s.ok()) {
+          return s;
+        }
+        if (absl::Status s = AdmitDatasetArtifact("pipeline.steps", p.steps(), env, limits);
             !s.ok()) {
           return s;
         }

@@ -46,6 +46,12 @@ struct TrainCost {
 };
 TrainCost EstimateTrainCost(const v1::TrainSpec& spec);
 
+// Upper bounds on the bytes of the artifacts a job will store, so --max-artifact-bytes refuses it
+// before the work: a dataset of `rows` rows collected on env_id (its JSON), and the teacher a
+// train job saves (its networks' JSON). 0 for an unknown environment (validation names it).
+int64_t DatasetArtifactBound(int64_t rows, const std::string& env_id);
+int64_t TeacherArtifactBound(const v1::TrainSpec& spec);
+
 // OK, or RESOURCE_EXHAUSTED as above. `spec` has every default filled in (JobKind::validate's
 // output). A train job asking for fewer timesteps than one rollout is INVALID_ARGUMENT (it would
 // train a whole rollout anyway).
@@ -61,7 +67,8 @@ absl::Status AdmitUploadBytes(const std::string& field, int64_t received,
 // CsvRowCounter's count), and once more with the parsed dataset's size.
 absl::Status AdmitUploadRows(const std::string& field, int64_t rows, const AdmissionLimits& limits);
 // OK when an artifact of `bytes` fits max_artifact_bytes; RESOURCE_EXHAUSTED naming the size, the
-// limit and --max-artifact-bytes otherwise (the job then fails and nothing is stored).
+// limit and --max-artifact-bytes otherwise (the job then fails and nothing is stored). Train,
+// collect and pipeline specs are also checked by Admit against the bounds above, before they run.
 absl::Status AdmitArtifactBytes(int64_t bytes, const AdmissionLimits& limits);
 
 }  // namespace xrl::server

@@ -34,11 +34,11 @@ check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED.*--max-upload-bytes" "$work
 ctl datasets upload "$work/small.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: artifact: .* bytes exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
   "an upload whose artifact passes --max-artifact-bytes is refused naming the flag"
-ctl -o json submit train --env CartPole-v1 --timesteps 1024 --wait >"$work/train.json" 2>/dev/null
-check '[[ "$(json "$work/train.json" "d[\"state\"], d[\"error\"][\"code\"]")" == "FAILED 8" ]]' \
-  "a job whose artifact passes --max-artifact-bytes FAILS with RESOURCE_EXHAUSTED (8)"
-check 'json "$work/train.json" "d[\"error\"][\"message\"]" | grep -q -- "--max-artifact-bytes"' \
-  "the failed job's error names --max-artifact-bytes"
+ctl submit train --env CartPole-v1 --timesteps 1024 --wait >/dev/null 2>"$work/err"
+check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: train.config.hidden: .* bytes of saved teacher at most exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
+  "a train job whose teacher cannot fit --max-artifact-bytes is refused before it runs"
+ctl -o json jobs list --kind train >"$work/trains.json"
+check '[[ "$(json "$work/trains.json" "len(d.get(\"jobs\", []))")" == 0 ]]' "the refused job was not stored"
 check '[[ -z "$(ls "$work/limits/artifacts")" ]]' "nothing stored for refused artifacts"
 
 # --- An unknown environment: INVALID_ARGUMENT naming env_id and the known ids, everywhere. ---
@@ -79,6 +79,15 @@ ctl pipeline --env CartPole-v1 --tune-budget 5 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "tune" "$work/err"' "pipeline tune options without the tune method: refused"
 
 # --- Many open streams do not grow the server's threads past --max-rpc-threads (16). ---
+# The same server again without its tiny artifact limit, so the training jobs below are admitted.
+kill -TERM "$server_pid"
+wait "$server_pid"
+rm -f "$work/port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/limits" --workers 1 \
+  --max-upload-bytes 4096 --max-rpc-threads 16 >>"$work/xrld.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
 # A long training job holds the only worker, so the job behind it stays QUEUED and every
 # `jobs watch` of it is an open stream that waits.
 blocker=$(ctl -o json submit train --env CartPole-v1 --timesteps 5000000 | json /dev/stdin "d['id']")

@@ -9,6 +9,7 @@
 #   pg_server.sh kill DIR    immediate stop (a crash), keeps DIR
 #   pg_server.sh restart DIR start again after kill/stop
 # DIR must be enterable by the postgres user (so not under root's home): use /tmp.
+# XRL_PG_DURABLE=1 runs it as production would (fsync and full-page writes on), for benchmarks.
 # Runs the server as `postgres` when called as root (PostgreSQL refuses root), else as the caller.
 set -euo pipefail
 cmd=${1:?usage: pg_server.sh start|stop|kill|restart DIR}
@@ -38,9 +39,11 @@ start() {
       --no-instructions >"$dir/initdb.log" 2>&1 || { cat "$dir/initdb.log" >&2; exit 1; }
     "${as[@]}" mkdir -p "$dir/sock"
   fi
+  local durability="-c fsync=off -c full_page_writes=off"
+  if [[ "${XRL_PG_DURABLE:-0}" == 1 ]]; then durability="-c fsync=on -c full_page_writes=on"; fi
   "${as[@]}" "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
-    -o "-c listen_addresses='' -c unix_socket_directories='$dir/sock' -c fsync=off \
--c full_page_writes=off -c max_connections=200" start >/dev/null \
+    -o "-c listen_addresses='' -c unix_socket_directories='$dir/sock' $durability \
+-c max_connections=200" start >/dev/null \
     || { cat "$dir/server.log" >&2; exit 1; }
   echo "host=$dir/sock user=$user"
 }

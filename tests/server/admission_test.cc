@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
+#include "core/data/dataset_io.h"
+#include "core/envs/registry.h"
 #include "server/job.h"
 #include "server/jobs/job_kinds.h"
 
@@ -139,6 +142,108 @@ TEST(Admission, FewerTimestepsThanOneRolloutIsInvalid) {
                 "train.timesteps: 1 is less than one rollout");
   train.mutable_train()->set_timesteps(rollout);
   EXPECT_TRUE(Admit(Validated(jobs::TrainKind(), train), {}).ok());
+}
+
+// Issue 25: --max-artifact-bytes was checked only once the work was done.
+TEST(Admission, ArtifactsBeyondTheLimitAreRefusedBeforeTheWork) {
+  AdmissionLimits small;
+  small.max_artifact_bytes = 1 << 20;
+  v1::JobSpec collect;
+  collect.mutable_collect()->set_teacher("j0000000000000001");
+  collect.mutable_collect()->set_steps(10000);
+  ExpectRefused(Admit(Validated(jobs::CollectKind(nullptr), collect), small),
+                absl::StatusCode::kResourceExhausted,
+                "collect.steps: 2" /* its bound, about 2 MB */);
+  ExpectRefused(Admit(Validated(jobs::CollectKind(nullptr), collect), small),
+                absl::StatusCode::kResourceExhausted,
+                "bytes of dataset artifact at most (10000 rows of CartPole-v1) exceed this "
+                "server's limit of 1048576 (xrld --max-artifact-bytes)");
+  collect.mutable_collect()->set_steps(1000);
+  EXPECT_TRUE(Admit(Validated(jobs::CollectKind(nullptr), collect), small).ok());
+
+  v1::JobSpec pipeline;
+  pipeline.mutable_pipeline()->add_env_ids("Acrobot-v1");
+  ExpectRefused(Admit(Validated(jobs::PipelineKind(nullptr, nullptr, {}), pipeline), small),
+                absl::StatusCode::kResourceExhausted, "rows of Acrobot-v1) exceed");
+
+  // Networks this wide train within the memory and compute limits (one rollout) but save a
+  // teacher of about 3 MB; the preset's 64-64 networks fit.
+  v1::JobSpec wide;
+  wide.mutable_train()->set_env_id("CartPole-v1");
+  for (int i = 0; i < 2; ++i) wide.mutable_train()->mutable_config()->add_hidden(256);
+  wide.mutable_train()->set_timesteps(2048);
+  ExpectRefused(Admit(Validated(jobs::TrainKind(), wide), small),
+                absl::StatusCode::kResourceExhausted, "train.config.hidden: ");
+  ExpectRefused(Admit(Validated(jobs::TrainKind(), wide), small),
+                absl::StatusCode::kResourceExhausted,
+                "bytes of saved teacher at most exceed this server's limit of 1048576 (xrld "
+                "--max-artifact-bytes)");
+  wide.mutable_train()->mutable_config()->clear_hidden();
+  EXPECT_TRUE(Admit(Validated(jobs::TrainKind(), wide), small).ok());
+}
+
+// The default limit holds --max-dataset-rows rows of every environment, as its flag says.
+TEST(Admission, TheDefaultArtifactLimitHoldsTheLargestDatasetOfEveryEnvironment) {
+  const AdmissionLimits limits;
+  for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1", "Pendulum-v1",
+                          "MountainCarContinuous-v0"}) {
+    EXPECT_LE(DatasetArtifactBound(limits.max_dataset_rows, env), limits.max_artifact_bytes)
+        << env;
+  }
+}
+
+// The bounds are bounds: datasets of the longest numbers JSON can hold stay within them, and so
+// does a teacher that a real train job saves.
+TEST(Admission, ArtifactBoundsHoldForTheLongestNumbers) {
+  constexpr int kRows = 50;
+  const float kLongFloat = -1.1754942e-38f;  // prints as 23 characters
+  const double kLongDouble = -2.2250738585072014e-308;
+  for (const char* env : {"CartPole-v1", "Acrobot-v1"}) {
+    const envs::EnvSpec& spec = **envs::FindEnv(env);
+    data::Dataset d;
+    d.env_id = env;
+    d.obs_dim = spec.obs_dim();
+    d.num_actions = spec.num_actions();
+    d.obs.assign(kRows * d.obs_dim, kLongFloat);
+    d.actions.assign(kRows, spec.num_actions() - 1);
+    d.episode_ids.assign(kRows, std::numeric_limits<int>::max());
+    d.probs.assign(kRows * d.num_actions, kLongDouble);
+    d.values.assign(kRows, kLongDouble);
+    const int64_t bytes = static_cast<int64_t>(data::DatasetToJson(d).dump().size());
+    EXPECT_LE(bytes, DatasetArtifactBound(kRows, env)) << env;
+    // Tight per row: the bound less its fixed allowance is within 10% of the worst case.
+    EXPECT_GE(bytes * 1.1, DatasetArtifactBound(kRows, env) - DatasetArtifactBound(0, env)) << env;
+  }
+  for (const char* env : {"Pendulum-v1", "MountainCarContinuous-v0"}) {
+    const envs::EnvSpec& spec = **envs::FindEnv(env);
+    data::ContinuousDataset d;
+    d.env_id = env;
+    d.obs_dim = spec.obs_dim();
+    d.action_dim = spec.action_dim();
+    d.obs.assign(kRows * d.obs_dim, kLongFloat);
+    d.actions.assign(kRows * d.action_dim, kLongFloat);
+    d.episode_ids.assign(kRows, std::numeric_limits<int>::max());
+    d.values.assign(kRows, kLongDouble);
+    EXPECT_LE(static_cast<int64_t>(data::ContinuousDatasetToJson(d).dump().size()),
+              DatasetArtifactBound(kRows, env))
+        << env;
+  }
+
+  v1::JobSpec train;
+  train.mutable_train()->set_env_id("CartPole-v1");
+  train.mutable_train()->mutable_config()->set_num_envs(1);
+  train.mutable_train()->mutable_config()->set_n_steps(64);
+  train.mutable_train()->mutable_config()->set_batch_size(64);
+  train.mutable_train()->set_timesteps(64);
+  JobRecord job;
+  job.id = "j0000000000000009";
+  job.spec = Validated(jobs::TrainKind(), train);
+  util::CancelToken cancel;
+  JobContext ctx{.cancel = cancel, .report = [](double, const v1::JobMetrics&) {}};
+  absl::StatusOr<JobOutput> out = jobs::TrainKind().run(job, ctx);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_TRUE(out->artifact.has_value());
+  EXPECT_LE(static_cast<int64_t>(out->artifact->size()), TeacherArtifactBound(job.spec.train()));
 }
 
 TEST(Admission, LimitsValidate) {
