@@ -4,7 +4,8 @@ submitted through one gRPC channel per server, round-robin over the replicas, as
 server accepts them; throughput = jobs / (first submission .. last SUCCEEDED); claim latency =
 start_time - create_time of each job (the replicas' clocks, one machine). Then the paper's
 pipeline through one replica vs three.
-Usage: replicas_bench.py BUILD_DIR PG_SERVER_SH [N]   (run with the venv of scripts/python_client.sh)
+Usage: replicas_bench.py BUILD_DIR PG_SERVER_SH [N] [--no-pipeline]
+(run with the venv of scripts/python_client.sh; XRL_PG_DURABLE=1 runs PostgreSQL with fsync on)
 """
 import os
 import statistics
@@ -15,8 +16,10 @@ import time
 
 import xrl
 
-build, pg_script = sys.argv[1], sys.argv[2]
-n = int(sys.argv[3]) if len(sys.argv) > 3 else 1000
+args = [a for a in sys.argv[1:] if a != "--no-pipeline"]
+run_pipelines = "--no-pipeline" not in sys.argv
+build, pg_script = args[0], args[1]
+n = int(args[2]) if len(args) > 2 else 1000
 xrld = os.path.join(build, "bin", "xrld")
 work = tempfile.mkdtemp(prefix="xrl-replicas-bench-")
 procs = []
@@ -79,14 +82,16 @@ try:
         wall, submitted, lat = throughput(clients)
         stop_all()
         rows.append((label, n / wall, n / submitted, lat))
-    print(f"{n} evaluate jobs (1 episode each), 2 workers per server, one 2-core machine")
+    durable = os.environ.get("XRL_PG_DURABLE") == "1"
+    print(f"{n} evaluate jobs (1 episode each), 2 workers per server, one 2-core machine, "
+          f"PostgreSQL fsync {'on' if durable else 'off'}")
     print("| store | jobs/s submitted-to-succeeded | submissions/s | claim latency p50 / p99 ms |")
     print("|---|---|---|---|")
     for label, tput, subs, lat in rows:
         q = statistics.quantiles(lat, n=100) if len(lat) > 1 else [float("nan")] * 99
         print(f"| {label} | {tput:.0f} | {subs:.0f} | {statistics.median(lat) if lat else float('nan'):.0f} / {q[98]:.0f} |")
 
-    for label, count in (("1 replica", 1), ("3 replicas", 3)):
+    for label, count in (("1 replica", 1), ("3 replicas", 3)) if run_pipelines else ():
         store = fresh_db(pgdir, user, f"pipe{count}")
         clients = [start(f"p{count}{i}", store) for i in range(count)]
         t0 = time.monotonic()
