@@ -1,5 +1,5 @@
 // The job kinds, one module each (train.cc, collect.cc, distill.cc, evaluate.cc, pipeline.cc,
-// upload.cc): each returns its {validate, run} for the registry.
+// upload.cc for uploads and teacher imports): each returns its {validate, run} for the registry.
 #ifndef XRL_SERVER_JOBS_JOB_KINDS_H_
 #define XRL_SERVER_JOBS_JOB_KINDS_H_
 

@@ -81,9 +81,8 @@ TEST_F(ServerMetricsTest, JobsAreCountedByKindAndStateFromTheStore) {
   collect.mutable_collect()->set_teacher("j0123456789abcdef");
   EXPECT_EQ(SubmitAndWait(collect).state, v1::FAILED);
   // A job's final state is stored before its worker lets go of it: wait for the pool to empty.
-  EXPECT_TRUE(AwaitTrue([&] {
-    return SampleValue(Render(), R"(xrl_workers_busy{pool="compute"})") == 0;
-  }));
+  EXPECT_TRUE(
+      AwaitTrue([&] { return SampleValue(Render(), R"(xrl_workers_busy{pool="compute"})") == 0; }));
 
   const std::string text = Render();
   EXPECT_EQ(SampleValue(text, R"(xrl_jobs{kind="train",state="SUCCEEDED"})"), 3);
