@@ -19,7 +19,6 @@ add_library(xrl_server_lib STATIC
   job_service.cc
   jobs/collect.cc
   jobs/common.cc
-  jobs/continuous_distill.cc
   jobs/distill.cc
   jobs/evaluate.cc
   jobs/pipeline.cc

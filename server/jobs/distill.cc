@@ -1,13 +1,28 @@
-// Distill jobs: an interpretable student (CART tree or logistic regression) fitted to a dataset by
-// behaviour cloning, or through DAgger / VIPER rounds that ask the dataset's teacher. Datasets of
-// continuous-action environments go to continuous_distill.cc.
+// Distill jobs: an interpretable student fitted to a dataset by behaviour cloning, through DAgger /
+// VIPER rounds that ask the dataset's teacher, or (trees of discrete-action datasets) tuned for
+// return. One module for both action kinds: OnActionSpace picks the action space once, from the
+// dataset's environment, and the rest is written once over the ActionKind<Space> traits:
+//   rl::Discrete: STUDENT_TREE (a classification tree) or STUDENT_LOGREG; METHOD_BC,
+//     METHOD_DAGGER, METHOD_VIPER or METHOD_TUNE; fit quality: agreement with the dataset's
+//     actions (train_accuracy).
+//   rl::Box: STUDENT_TREE (a regression tree) or STUDENT_LINEAR; METHOD_BC, METHOD_DAGGER or
+//     METHOD_VIPER; fit quality: action MAE and R^2 against the dataset's actions.
 #include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "core/eval/continuous_fidelity.h"
 #include "core/eval/fidelity.h"
-#include "core/explain/counterfactual.h"
+#include "core/imitation/continuous_dagger.h"
 #include "core/imitation/dagger.h"
+#include "core/rl/action_space.h"
 #include "server/jobs/common.h"
-#include "server/jobs/continuous_distill.h"
 #include "server/jobs/job_kinds.h"
 #include "server/proto_convert.h"
 
@@ -18,9 +33,125 @@ absl::Status FieldError(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
 }
 
-}  // namespace
+// What a distill job does differently per action kind; everything else is written once below.
+template <rl::ActionSpace Space>
+struct ActionKind;
 
-// Defaults from the collect job, so that round 0 is its dataset exactly.
+template <>
+struct ActionKind<rl::Discrete> {
+  using Dataset = data::Dataset;
+  // The student beside the tree, and its spec message.
+  using Linear = students::LogisticRegression;
+  static constexpr v1::Student kLinearStudent = v1::STUDENT_LOGREG;
+  static auto LoadData(const ArtifactStore& a, const std::string& id) { return LoadDataset(a, id); }
+  static auto LoadTeacher(const ArtifactStore& a, const std::string& id) {
+    return LoadPolicy(a, id);
+  }
+  static students::CartOptions TreeDefaults() { return {}; }
+
+  template <typename Model, typename... Args>
+  static auto RunDagger(Args&&... args) {
+    return imitation::RunDagger<Model>(std::forward<Args>(args)...);
+  }
+
+  // Fills d->logreg from the spec's LogRegOptions.
+  static absl::Status NormaliseLinear(const v1::DistillSpec& in, v1::DistillSpec* d) {
+    const students::LogRegOptions logreg = LogRegOptionsFrom(in.logreg());
+    if (absl::Status s = logreg.Validate(); !s.ok()) {
+      return FieldPath("distill.logreg", s,
+                       [](const std::string& f) { return f == "C" ? std::string("c") : f; });
+    }
+    *d->mutable_logreg() = ToProto(logreg);
+    return absl::OkStatus();
+  }
+
+  static std::function<absl::StatusOr<Linear>(const Dataset&, std::span<const double>)>
+  LinearFitter(const v1::DistillSpec& spec, const util::CancelToken* cancel) {
+    return [options = LogRegOptionsFrom(spec.logreg()), cancel](const Dataset& data,
+                                                                std::span<const double> w) {
+      return students::FitLogisticRegression(data, options, w, cancel);
+    };
+  }
+
+  static void AddLinear(const Linear& model, const v1::DistillSpec&, v1::DistillResult* r) {
+    for (double v : model.FeatureImportances()) r->add_feature_importances(v);
+    *r->mutable_logreg() = ToProto(model);
+  }
+
+  // Agreement with the teacher's labels.
+  static absl::Status AddFit(const rl::Policy& student, const Dataset& d, v1::DistillResult* r) {
+    absl::StatusOr<double> accuracy = eval::DatasetAgreement(student, d);
+    if (!accuracy.ok()) return accuracy.status();
+    r->set_train_accuracy(*accuracy);
+    return absl::OkStatus();
+  }
+};
+
+template <>
+struct ActionKind<rl::Box> {
+  using Dataset = data::ContinuousDataset;
+  using Linear = students::LinearStudent;
+  static constexpr v1::Student kLinearStudent = v1::STUDENT_LINEAR;
+  static auto LoadData(const ArtifactStore& a, const std::string& id) {
+    return LoadContinuousDataset(a, id);
+  }
+  static auto LoadTeacher(const ArtifactStore& a, const std::string& id) {
+    return LoadContinuousPolicy(a, id);
+  }
+  static students::CartOptions TreeDefaults() { return students::RegressionCartDefaults(); }
+
+  template <typename Model, typename... Args>
+  static auto RunDagger(Args&&... args) {
+    return imitation::RunContinuousDagger<Model>(std::forward<Args>(args)...);
+  }
+
+  static absl::Status NormaliseLinear(const v1::DistillSpec& in, v1::DistillSpec* d) {
+    const students::LinearRegressionOptions linear = LinearOptionsFrom(in.linear());
+    if (absl::Status s = linear.Validate(); !s.ok()) return FieldPath("distill.linear", s);
+    *d->mutable_linear() = ToProto(linear);
+    return absl::OkStatus();
+  }
+
+  // (Least squares has no iterations to cancel.)
+  static std::function<absl::StatusOr<Linear>(const Dataset&, std::span<const double>)>
+  LinearFitter(const v1::DistillSpec& spec, const util::CancelToken*) {
+    return [options = LinearOptionsFrom(spec.linear())](const Dataset& data,
+                                                        std::span<const double> w) {
+      return students::FitLinearRegression(data, options, w);
+    };
+  }
+
+  static void AddLinear(const Linear& model, const v1::DistillSpec& spec, v1::DistillResult* r) {
+    *r->mutable_linear() = ToProto(model, LinearOptionsFrom(spec.linear()).alpha);
+  }
+
+  // Distances to the teacher's actions (there is no "same action" for real-valued controls).
+  static absl::Status AddFit(const rl::ContinuousPolicy& student, const Dataset& d,
+                             v1::DistillResult* r) {
+    absl::StatusOr<eval::ActionFidelity> fit = eval::DatasetActionFidelity(student, d);
+    if (!fit.ok()) return fit.status();
+    r->set_train_mae(fit->mean_abs_difference);
+    r->set_train_r_squared(fit->r_squared);
+    return absl::OkStatus();
+  }
+};
+
+// The one place the action space is chosen: calls `f` with rl::Box{} for a dataset of a
+// continuous-action environment, else with rl::Discrete{} (whose checks name an unknown id).
+template <typename F>
+auto OnActionSpace(const std::string& env_id, F&& f) {
+  return IsContinuousEnv(env_id) ? f(rl::Box{}) : f(rl::Discrete{});
+}
+
+// The environment of a SUCCEEDED collect or upload job.
+const std::string& DatasetEnv(const JobRecord& dataset) {
+  return dataset.kind == "collect" ? dataset.spec.collect().env_id()
+                                   : dataset.spec.upload().env_id();
+}
+
+// Fills out.spec's `dagger` for a METHOD_DAGGER / METHOD_VIPER spec, with defaults from the collect
+// job `dataset` (so that round 0 is its dataset exactly) and the teacher's discount, and adds the
+// teacher to out.refs. INVALID_ARGUMENT for an upload (it has no teacher to ask).
 absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
                             const JobLookup& lookup, ValidatedSpec& out) {
   const std::string method = MethodName(in.method());
@@ -53,12 +184,80 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   return absl::OkStatus();
 }
 
-namespace {
+// The student and its options: STUDENT_TREE or the kind's linear student, and no options message
+// of another student. Fills d's options message, every field set.
+template <rl::ActionSpace Space>
+absl::Status ValidateStudent(const v1::DistillSpec& in, const std::string& env_id,
+                             v1::DistillSpec* d) {
+  using Kind = ActionKind<Space>;
+  const std::string choices = absl::StrCat("STUDENT_TREE or ", v1::Student_Name(Kind::kLinearStudent));
+  if (in.student() == v1::STUDENT_UNSPECIFIED) {
+    return FieldError("distill.student", "required: " + choices);
+  }
+  if (in.student() != v1::STUDENT_TREE && in.student() != Kind::kLinearStudent) {
+    return FieldError("distill.student",
+                      absl::StrCat(v1::Student_Name(in.student()), " is for ",
+                                   Space::kContinuous ? "discrete" : "continuous",
+                                   "-action datasets; this one is ", env_id, "'s (", choices, ")"));
+  }
+  const std::pair<bool, v1::Student> options[] = {{in.has_tree(), v1::STUDENT_TREE},
+                                                  {in.has_logreg(), v1::STUDENT_LOGREG},
+                                                  {in.has_linear(), v1::STUDENT_LINEAR}};
+  for (const auto& [present, student] : options) {
+    if (present && student != in.student()) {
+      return FieldError(absl::StrCat("distill.", StudentName(student)),
+                        absl::StrCat("only for a ", v1::Student_Name(student), " student"));
+    }
+  }
+  if (in.student() != v1::STUDENT_TREE) return Kind::NormaliseLinear(in, d);
+  const students::CartOptions tree = CartOptionsFrom(in.tree(), Kind::TreeDefaults());
+  if (absl::Status s = tree.template ValidateFor<Space>(); !s.ok()) {
+    return FieldPath("distill.tree", s);
+  }
+  *d->mutable_tree() = ToProto(tree);
+  return absl::OkStatus();
+}
 
-// The environment of a SUCCEEDED collect or upload job.
-const std::string& DatasetEnv(const JobRecord& dataset) {
-  return dataset.kind == "collect" ? dataset.spec.collect().env_id()
-                                   : dataset.spec.upload().env_id();
+// The normalised spec of a distillation of `dataset` (a SUCCEEDED collect or upload job).
+template <rl::ActionSpace Space>
+absl::StatusOr<ValidatedSpec> ValidateFor(const v1::DistillSpec& in, const JobRecord& dataset,
+                                          const JobLookup& lookup) {
+  ValidatedSpec out;
+  v1::DistillSpec* d = out.spec.mutable_distill();
+  d->set_dataset(in.dataset());
+  d->set_student(in.student());
+  d->set_method(in.method() == v1::METHOD_UNSPECIFIED ? v1::METHOD_BC : in.method());
+  out.refs = {in.dataset()};
+  if (absl::Status s = ValidateStudent<Space>(in, DatasetEnv(dataset), d); !s.ok()) return s;
+  if (in.has_tune() && d->method() != v1::METHOD_TUNE) {
+    return FieldError("distill.tune", "only for METHOD_TUNE");
+  }
+  if (d->method() == v1::METHOD_TUNE) {
+    // Tuning searches leaf actions, which only classification trees have.
+    if (Space::kContinuous) {
+      return FieldError("distill.method",
+                        "METHOD_TUNE (return tuning) is not offered for continuous actions: "
+                        "METHOD_BC, METHOD_DAGGER or METHOD_VIPER");
+    }
+    if (in.student() != v1::STUDENT_TREE) {
+      return FieldError("distill.method", "METHOD_TUNE tunes trees only (student STUDENT_TREE)");
+    }
+    if (in.has_dagger()) {
+      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
+    }
+    const tune::TuneOptions tune = TuneOptionsFrom(in.tune());
+    if (absl::Status s = tune.Validate(); !s.ok()) return FieldPath("distill.tune", s);
+    *d->mutable_tune() = ToProto(tune);
+  } else if (d->method() == v1::METHOD_BC) {
+    if (in.has_dagger()) {
+      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
+    }
+  } else if (absl::Status s = ValidateDagger(in, dataset, lookup, out); !s.ok()) {
+    return s;
+  }
+  d->set_env_id(DatasetEnv(dataset));
+  if (dataset.kind == "collect") d->set_teacher(dataset.spec.collect().teacher());
+  return out;
 }
 
 absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
@@ -77,77 +276,50 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     return FieldError("distill.dagger.q_estimator",
                       absl::StrCat("unknown value ", in.dagger().q_estimator()));
   }
-  if (IsContinuousEnv(DatasetEnv(*dataset))) {
-    return ValidateContinuousDistill(in, *dataset, lookup);
-  }
-  if (in.has_linear()) return FieldError("distill.linear", "only for a STUDENT_LINEAR student");
-  ValidatedSpec out;
-  v1::DistillSpec* d = out.spec.mutable_distill();
-  d->set_dataset(in.dataset());
-  d->set_student(in.student());
-  d->set_method(in.method() == v1::METHOD_UNSPECIFIED ? v1::METHOD_BC : in.method());
-  out.refs = {in.dataset()};
-  if (in.student() == v1::STUDENT_TREE) {
-    if (in.has_logreg()) return FieldError("distill.logreg", "only for a STUDENT_LOGREG student");
-    const students::CartOptions tree = CartOptionsFrom(in.tree());
-    if (absl::Status s = tree.ValidateFor<rl::Discrete>(); !s.ok()) {
-      return FieldPath("distill.tree", s);
-    }
-    *d->mutable_tree() = ToProto(tree);
-  } else if (in.student() == v1::STUDENT_LOGREG) {
-    if (in.has_tree()) return FieldError("distill.tree", "only for a STUDENT_TREE student");
-    const students::LogRegOptions logreg = LogRegOptionsFrom(in.logreg());
-    if (absl::Status s = logreg.Validate(); !s.ok())
-      return FieldPath("distill.logreg", s,
-                       [](const std::string& f) { return f == "C" ? std::string("c") : f; });
-    *d->mutable_logreg() = ToProto(logreg);
-  } else if (in.student() == v1::STUDENT_LINEAR) {
-    return FieldError("distill.student",
-                      "STUDENT_LINEAR is for continuous-action datasets; this one is " +
-                          DatasetEnv(*dataset) + "'s (STUDENT_TREE or STUDENT_LOGREG)");
-  } else {
-    return FieldError("distill.student", "required: STUDENT_TREE or STUDENT_LOGREG");
-  }
-  if (in.has_tune() && d->method() != v1::METHOD_TUNE) {
-    return FieldError("distill.tune", "only for METHOD_TUNE");
-  }
-  if (d->method() == v1::METHOD_TUNE) {
-    if (in.student() != v1::STUDENT_TREE) {
-      return FieldError("distill.method", "METHOD_TUNE tunes trees only (student STUDENT_TREE)");
-    }
-    if (in.has_dagger())
-      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
-    const tune::TuneOptions tune = TuneOptionsFrom(in.tune());
-    if (absl::Status s = tune.Validate(); !s.ok()) return FieldPath("distill.tune", s);
-    *d->mutable_tune() = ToProto(tune);
-  } else if (d->method() == v1::METHOD_BC) {
-    if (in.has_dagger())
-      return FieldError("distill.dagger", "only for METHOD_DAGGER or METHOD_VIPER");
-  } else if (absl::Status s = ValidateDagger(in, *dataset, lookup, out); !s.ok()) {
-    return s;
-  }
-  if (dataset->kind == "collect") {
-    d->set_env_id(dataset->spec.collect().env_id());
-    d->set_teacher(dataset->spec.collect().teacher());
-  } else {
-    d->set_env_id(dataset->spec.upload().env_id());
-  }
-  return out;
+  return OnActionSpace(DatasetEnv(*dataset), [&]<typename Space>(Space) {
+    return ValidateFor<Space>(in, *dataset, lookup);
+  });
 }
 
-// One distillation: fits with behaviour cloning or through DAgger/VIPER rounds, and fills the
-// result's method-specific figures.
+// Population standard deviation of each feature of `d` (explain::FeatureStd's definition).
+template <typename Dataset>
+std::vector<double> FeatureStd(const Dataset& d) {
+  std::vector<double> mean(d.obs_dim, 0.0), sq(d.obs_dim, 0.0);
+  const int n = d.size();
+  if (n == 0) return mean;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < d.obs_dim; ++j) mean[j] += d.row(i)[j];
+  }
+  for (double& m : mean) m /= n;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < d.obs_dim; ++j) {
+      const double c = d.row(i)[j] - mean[j];
+      sq[j] += c * c;
+    }
+  }
+  for (double& v : sq) v = std::sqrt(v / n);
+  return sq;
+}
+
+// One distillation of a spec ValidateFor<Space> stored: fits with behaviour cloning or through
+// DAgger/VIPER rounds (or tunes), and fills the result's method-specific figures.
+template <rl::ActionSpace Space>
 class Distillation {
+  using Kind = ActionKind<Space>;
+  using Dataset = typename Kind::Dataset;
+  template <typename Model>
+  using Fitter = std::function<absl::StatusOr<Model>(const Dataset&, std::span<const double>)>;
+
  public:
   Distillation(const ArtifactStore& artifacts, const JobRecord& job, JobContext& ctx)
       : artifacts_(artifacts), job_(job), spec_(job.spec.distill()), ctx_(ctx) {}
 
   absl::StatusOr<JobOutput> Run() {
-    absl::StatusOr<data::Dataset> d = LoadDataset(artifacts_, spec_.dataset());
+    absl::StatusOr<Dataset> d = Kind::LoadData(artifacts_, spec_.dataset());
     if (!d.ok()) return d.status();
     dataset_ = *std::move(d);
     if (spec_.method() == v1::METHOD_DAGGER || spec_.method() == v1::METHOD_VIPER) {
-      absl::StatusOr<std::unique_ptr<rl::Policy>> t = LoadPolicy(artifacts_, spec_.teacher());
+      auto t = Kind::LoadTeacher(artifacts_, spec_.teacher());
       if (!t.ok()) return t.status();
       teacher_ = *std::move(t);
       dagger_ = DaggerOptionsFrom(spec_.dagger(), {});
@@ -157,47 +329,51 @@ class Distillation {
     r->set_model(job_.id);
     r->set_student(spec_.student());
     r->set_method(spec_.method());
-    const auto start = std::chrono::steady_clock::now();
-    std::unique_ptr<rl::Policy> student;
-    if (spec_.student() == v1::STUDENT_TREE) {
-      const students::CartOptions options = CartOptionsFrom(spec_.tree());
-      absl::StatusOr<students::DecisionTree> tree =
-          Fit<students::DecisionTree>([&](const data::Dataset& data, std::span<const double> w) {
-            return students::FitCart(data, options, w, &ctx_.cancel);
-          });
-      if (!tree.ok()) return tree.status();
-      if (spec_.method() == v1::METHOD_TUNE) {
-        tree = Tune(*tree);
-        if (!tree.ok()) return tree.status();
-      }
-      r->set_fit_seconds(SecondsSince(start));
-      artifact_ = tree->ToJson().dump();
-      for (double v : tree->FeatureImportances()) r->add_feature_importances(v);
-      *r->mutable_tree() = ToProto(*tree);
-      student = std::make_unique<students::DecisionTree>(*std::move(tree));
-    } else {
-      const students::LogRegOptions options = LogRegOptionsFrom(spec_.logreg());
-      absl::StatusOr<students::LogisticRegression> model = Fit<students::LogisticRegression>(
-          [&](const data::Dataset& data, std::span<const double> w) {
-            return students::FitLogisticRegression(data, options, w, &ctx_.cancel);
-          });
-      if (!model.ok()) return model.status();
-      r->set_fit_seconds(SecondsSince(start));
-      artifact_ = model->ToJson().dump();
-      for (double v : model->FeatureImportances()) r->add_feature_importances(v);
-      *r->mutable_logreg() = ToProto(*model);
-      student = std::make_unique<students::LogisticRegression>(*std::move(model));
-    }
-    // Agreement with the teacher's labels on the collected dataset (for DAgger and VIPER too,
-    // though they trained on more).
-    absl::StatusOr<double> accuracy = eval::DatasetAgreement(*student, dataset_);
-    if (!accuracy.ok()) return accuracy.status();
-    r->set_train_accuracy(*accuracy);
-    for (double v : explain::FeatureStd(dataset_)) r->add_feature_std(v);
+    absl::StatusOr<std::unique_ptr<typename Space::Policy>> student =
+        spec_.student() == v1::STUDENT_TREE ? FitTree() : FitLinear();
+    if (!student.ok()) return student.status();
+    // Against the dataset's own rows (for DAgger and VIPER too, though they trained on more).
+    if (absl::Status s = Kind::AddFit(**student, dataset_, r); !s.ok()) return s;
+    for (double v : FeatureStd(dataset_)) r->add_feature_std(v);
     return JobOutput(std::move(result_), std::move(artifact_));
   }
 
  private:
+  using Tree = students::Tree<Space>;
+
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> FitTree() {
+    const auto start = std::chrono::steady_clock::now();
+    const students::CartOptions options = CartOptionsFrom(spec_.tree(), Kind::TreeDefaults());
+    absl::StatusOr<Tree> tree = Fit<Tree>([&](const Dataset& data, std::span<const double> w) {
+      return students::FitCart(data, options, w, &ctx_.cancel);
+    });
+    if (!tree.ok()) return tree.status();
+    if constexpr (!Space::kContinuous) {
+      if (spec_.method() == v1::METHOD_TUNE) {
+        tree = Tune(*tree);
+        if (!tree.ok()) return tree.status();
+      }
+    }
+    v1::DistillResult* r = result_.mutable_distill();
+    r->set_fit_seconds(SecondsSince(start));
+    artifact_ = tree->ToJson().dump();
+    for (double v : tree->FeatureImportances()) r->add_feature_importances(v);
+    *r->mutable_tree() = ToProto(*tree);
+    return std::make_unique<Tree>(*std::move(tree));
+  }
+
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> FitLinear() {
+    using Linear = typename Kind::Linear;
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<Linear> model = Fit<Linear>(Kind::LinearFitter(spec_, &ctx_.cancel));
+    if (!model.ok()) return model.status();
+    v1::DistillResult* r = result_.mutable_distill();
+    r->set_fit_seconds(SecondsSince(start));
+    artifact_ = model->ToJson().dump();
+    Kind::AddLinear(*model, spec_, r);
+    return std::make_unique<Linear>(*std::move(model));
+  }
+
   // METHOD_TUNE: the behaviour-cloning `start`, and for depth-2 MountainCar-v0 the exhaustive
   // grid's best tree, each tuned for return on the search set; the better wins (best_start.h).
   absl::StatusOr<students::DecisionTree> Tune(const students::DecisionTree& start) {
@@ -218,8 +394,10 @@ class Distillation {
     return *std::move(tuned->tuned.tree);
   }
 
+  // `fit` on the dataset (METHOD_BC, METHOD_TUNE), or DAgger/VIPER rounds that call it; the
+  // rounds are reported as they finish and recorded in the result.
   template <typename Model>
-  absl::StatusOr<Model> Fit(const imitation::StudentFitter<Model>& fit) {
+  absl::StatusOr<Model> Fit(const Fitter<Model>& fit) {
     if (spec_.method() == v1::METHOD_BC || spec_.method() == v1::METHOD_TUNE) {
       return fit(dataset_, {});
     }
@@ -227,16 +405,16 @@ class Distillation {
     v1::DistillMetrics* progress = metrics.mutable_distill();
     progress->set_iterations(dagger_.iterations);
     const rl::TrainCheckpointing checkpointing = CheckpointingOf(job_, ctx_, "rollout steps");
-    absl::StatusOr<imitation::DaggerResult<Model>> r = imitation::RunDagger<Model>(
+    auto r = Kind::template RunDagger<Model>(
         *teacher_, fit, dagger_, &ctx_.cancel,
-        [&](const imitation::DaggerRound& round) {
+        [&](const auto& round) {
           *progress->add_rounds() = ToProto(round);
           ctx_.report(static_cast<double>(round.iteration + 1) / dagger_.iterations, metrics);
         },
         &checkpointing);
     if (!r.ok()) return r.status();
     v1::DistillResult* out = result_.mutable_distill();
-    for (const imitation::DaggerRound& round : r->rounds) *out->add_rounds() = ToProto(round);
+    for (const auto& round : r->rounds) *out->add_rounds() = ToProto(round);
     out->set_best_iteration(r->best_iteration);
     out->set_aggregated_rows(r->dataset.size());
     return *std::move(r->best);
@@ -246,8 +424,8 @@ class Distillation {
   const JobRecord& job_;
   const v1::DistillSpec& spec_;
   JobContext& ctx_;
-  data::Dataset dataset_;
-  std::unique_ptr<rl::Policy> teacher_;  // dagger / viper only
+  Dataset dataset_;
+  std::unique_ptr<typename Space::Policy> teacher_;  // dagger / viper only
   imitation::DaggerOptions dagger_;
   v1::JobResult result_;
   std::string artifact_;  // the fitted student's JSON
@@ -259,10 +437,9 @@ JobKind DistillKind(const ArtifactStore* artifacts) {
   return {.name = "distill",
           .validate = Validate,
           .run = [artifacts](const JobRecord& job, JobContext& ctx) {
-            if (IsContinuousEnv(job.spec.distill().env_id())) {
-              return RunContinuousDistill(*artifacts, job, ctx);
-            }
-            return Distillation(*artifacts, job, ctx).Run();
+            return OnActionSpace(job.spec.distill().env_id(), [&]<typename Space>(Space) {
+              return Distillation<Space>(*artifacts, job, ctx).Run();
+            });
           }};
 }
 
