@@ -46,6 +46,8 @@ std::string StudentName(v1::Student student) {
       return "tree";
     case v1::STUDENT_LOGREG:
       return "logreg";
+    case v1::STUDENT_LINEAR:
+      return "linear";
     default:
       return "";
   }
@@ -275,7 +277,12 @@ v1::TrainMetrics ToProto(const rl::TrainProgress& p) {
   return m;
 }
 
-v1::DaggerRound ToProto(const imitation::DaggerRound& r) {
+namespace {
+
+// A DAgger/VIPER round of either action kind: the fit figure is the discrete round's
+// train_accuracy or the continuous round's train_r_squared (train_accuracy then stays 0).
+template <typename Round>
+v1::DaggerRound RoundToProto(const Round& r) {
   v1::DaggerRound p;
   p.set_iteration(r.iteration);
   p.set_beta(r.beta);
@@ -283,10 +290,17 @@ v1::DaggerRound ToProto(const imitation::DaggerRound& r) {
   p.set_teacher_share(r.teacher_share);
   p.set_eval_mean_return(r.eval_mean_return);
   p.set_eval_std_return(r.eval_std_return);
-  p.set_train_accuracy(r.train_accuracy);
+  if constexpr (requires { r.train_accuracy; }) p.set_train_accuracy(r.train_accuracy);
+  if constexpr (requires { r.train_r_squared; }) p.set_train_r_squared(r.train_r_squared);
   p.set_mean_weight(r.mean_weight);
   return p;
 }
+
+}  // namespace
+
+v1::DaggerRound ToProto(const imitation::DaggerRound& r) { return RoundToProto(r); }
+
+v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r) { return RoundToProto(r); }
 
 v1::EvaluateResult ToProto(const eval::EvalResult& e) {
   v1::EvaluateResult p;
@@ -302,8 +316,11 @@ v1::EvaluateResult ToProto(const eval::EvalResult& e) {
   return p;
 }
 
-v1::TreeModel ToProto(const students::DecisionTree& tree) {
+template <rl::ActionSpace Space>
+v1::TreeModel ToProto(const students::Tree<Space>& tree) {
   const Names names = NamesOf(tree.env_id());
+  // A regression leaf's value holds every action component: its action names them all.
+  const std::string action_names = absl::StrJoin(names.actions, ", ");
   v1::TreeModel p;
   p.set_env_id(tree.env_id());
   p.set_criterion(tree.criterion());
@@ -320,36 +337,14 @@ v1::TreeModel ToProto(const students::DecisionTree& tree) {
     out->set_weighted_samples(n.weighted_samples);
     out->set_impurity(n.impurity);
     for (double v : n.value) out->add_value(v);
-    out->set_action(n.action);
-    out->set_action_name(names.Action(n.action));
+    out->set_action(Space::kContinuous ? 0 : n.action);
+    out->set_action_name(Space::kContinuous ? action_names : names.Action(n.action));
   }
   return p;
 }
 
-v1::TreeModel ToProto(const students::RegressionTree& tree) {
-  const Names names = NamesOf(tree.env_id());
-  const std::string action_names = absl::StrJoin(names.actions, ", ");
-  v1::TreeModel p;
-  p.set_env_id(tree.env_id());
-  p.set_criterion("squared_error");
-  p.set_depth(tree.depth());
-  p.set_n_leaves(tree.num_leaves());
-  for (const students::TreeNode& n : tree.nodes()) {
-    v1::TreeNode* out = p.add_nodes();
-    out->set_feature(n.feature);
-    out->set_feature_name(n.is_leaf() ? "" : names.Feature(n.feature));
-    out->set_threshold(n.threshold);
-    out->set_left(n.left);
-    out->set_right(n.right);
-    out->set_samples(n.samples);
-    out->set_weighted_samples(n.weighted_samples);
-    out->set_impurity(n.impurity);
-    for (double v : n.value) out->add_value(v);
-    out->set_action(0);
-    out->set_action_name(action_names);
-  }
-  return p;
-}
+template v1::TreeModel ToProto(const students::Tree<rl::Discrete>& tree);
+template v1::TreeModel ToProto(const students::Tree<rl::Box>& tree);
 
 v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double alpha) {
   const Names names = NamesOf(model.env_id());
@@ -378,20 +373,6 @@ students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
 v1::LinearOptions ToProto(const students::LinearRegressionOptions& o) {
   v1::LinearOptions p;
   p.set_alpha(o.alpha);
-  return p;
-}
-
-v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r) {
-  v1::DaggerRound p;
-  p.set_iteration(r.iteration);
-  p.set_beta(r.beta);
-  p.set_rows(r.rows);
-  p.set_teacher_share(r.teacher_share);
-  p.set_eval_mean_return(r.eval_mean_return);
-  p.set_eval_std_return(r.eval_std_return);
-  p.set_train_accuracy(0.0);
-  p.set_mean_weight(r.mean_weight);
-  p.set_train_r_squared(r.train_r_squared);
   return p;
 }
 

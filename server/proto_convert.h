@@ -29,7 +29,8 @@
 
 namespace xrl::server {
 
-// "bc", "dagger", "viper" (METHOD_UNSPECIFIED: "bc"); "tree", "logreg" ("" when unspecified).
+// "bc", "dagger", "viper", "tune" (METHOD_UNSPECIFIED: "bc"); "tree", "logreg", "linear" (""
+// when unspecified): the method's and the student's names, and their options' field names.
 std::string MethodName(v1::Method method);
 std::string StudentName(v1::Student student);
 
@@ -61,23 +62,28 @@ v1::TuneFigures ToProto(const tune::TuneResult& r);
 v1::TuneFigures ToProto(const tune::BestStartResult& r);
 
 v1::TrainMetrics ToProto(const rl::TrainProgress& p);
+// A round of either action kind: a discrete round's train_accuracy, or a continuous round's
+// train_r_squared (train_accuracy 0); mean_weight the round's (VIPER's mean action gap, 1 for
+// DAgger).
 v1::DaggerRound ToProto(const imitation::DaggerRound& r);
+v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r);
 v1::EvaluateResult ToProto(const eval::EvalResult& e);
-// With the registry's feature and action names for the tree's environment.
-v1::TreeModel ToProto(const students::DecisionTree& tree);
+// With the registry's feature and action names for the tree's environment. A classification
+// tree's nodes carry their majority action and its name; a regression tree (criterion
+// "squared_error") has node values the mean actions, action 0 and action_name every action
+// component's name ("Torque"; joined by ", " when there are several).
+template <rl::ActionSpace Space>
+v1::TreeModel ToProto(const students::Tree<Space>& tree);
+extern template v1::TreeModel ToProto(const students::Tree<rl::Discrete>& tree);
+extern template v1::TreeModel ToProto(const students::Tree<rl::Box>& tree);
 // The tree back from its summary (names are not needed); DATA_LOSS for a malformed one.
 absl::StatusOr<students::DecisionTree> TreeFromProto(const v1::TreeModel& p);
 v1::LogisticModel ToProto(const students::LogisticRegression& model);
-// Regression trees: criterion "squared_error", node values the mean actions, action_name the
-// action components' names.
-v1::TreeModel ToProto(const students::RegressionTree& tree);
 // `alpha`: the L2 penalty of the fit (the model does not keep it).
 v1::LinearRegressionModel ToProto(const students::LinearStudent& model, double alpha);
 students::LinearRegressionOptions LinearOptionsFrom(const v1::LinearOptions& p,
                                                     students::LinearRegressionOptions base = {});
 v1::LinearOptions ToProto(const students::LinearRegressionOptions& o);
-// train_accuracy 0 and mean_weight 1 (VIPER is not offered for continuous actions).
-v1::DaggerRound ToProto(const imitation::ContinuousDaggerRound& r);
 v1::Explanation ToProto(const explain::DecisionExplanation& e);
 v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e);
 // Adds the counterfactuals (per feature, nearest, the scale) to an explanation.

@@ -24,6 +24,7 @@ TEST(ProtoConvertTest, MethodAndStudentNames) {
   EXPECT_EQ(MethodName(v1::METHOD_UNSPECIFIED), "bc");
   EXPECT_EQ(StudentName(v1::STUDENT_TREE), "tree");
   EXPECT_EQ(StudentName(v1::STUDENT_LOGREG), "logreg");
+  EXPECT_EQ(StudentName(v1::STUDENT_LINEAR), "linear");
   EXPECT_EQ(StudentName(v1::STUDENT_UNSPECIFIED), "");
 }
 
