@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -55,9 +56,10 @@ bool IsPlainName(const std::string& name) {
 }
 
 // The tree exports index feature and action names by the nodes' fields, so a tree must be
-// well-formed and of `env_id` before any export sees it.
+// well-formed and of `env_id` before any export sees it. Either action kind's tree.
+template <rl::ActionSpace Space>
 absl::Status CheckTree(const std::string& env_id, const std::string& name,
-                       const students::DecisionTree& tree) {
+                       const students::Tree<Space>& tree) {
   const std::string where = absl::StrCat(env_id, " ", name, ": ");
   if (!IsPlainName(name)) {
     return absl::InvalidArgumentError(absl::StrCat(where, "not a plain file-name part"));
@@ -65,33 +67,18 @@ absl::Status CheckTree(const std::string& env_id, const std::string& name,
   if (tree.env_id() != env_id) {
     return absl::InvalidArgumentError(absl::StrCat(where, "a tree of ", tree.env_id()));
   }
-  // DecisionTree::FromJson is the one home of the structural rules (dimensions, child indices,
-  // class-count sizes); a tree that it refuses is malformed.
-  absl::StatusOr<students::DecisionTree> checked = students::DecisionTree::FromJson(tree.ToJson());
+  // Tree::FromJson is the one home of the structural rules (dimensions, child indices, value
+  // sizes); a tree that it refuses is malformed.
+  absl::StatusOr<students::Tree<Space>> checked = students::Tree<Space>::FromJson(tree.ToJson());
   if (!checked.ok())
     return absl::InvalidArgumentError(absl::StrCat(where, checked.status().message()));
-  for (const students::TreeNode& n : tree.nodes()) {
-    if (n.action < 0 || n.action >= tree.num_actions()) {
-      return absl::InvalidArgumentError(absl::StrCat(where, "a node's action is out of range"));
+  if constexpr (!Space::kContinuous) {  // the majority action of every node names an action
+    for (const students::TreeNode& n : tree.nodes()) {
+      if (n.action < 0 || n.action >= tree.num_actions()) {
+        return absl::InvalidArgumentError(absl::StrCat(where, "a node's action is out of range"));
+      }
     }
   }
-  return absl::OkStatus();
-}
-
-// CheckTree's counterpart for a regression tree (RegressionTree::FromJson holds its rules).
-absl::Status CheckRegressionTree(const std::string& env_id, const std::string& name,
-                                 const students::RegressionTree& tree) {
-  const std::string where = absl::StrCat(env_id, " ", name, ": ");
-  if (!IsPlainName(name)) {
-    return absl::InvalidArgumentError(absl::StrCat(where, "not a plain file-name part"));
-  }
-  if (tree.env_id() != env_id) {
-    return absl::InvalidArgumentError(absl::StrCat(where, "a tree of ", tree.env_id()));
-  }
-  absl::StatusOr<students::RegressionTree> checked =
-      students::RegressionTree::FromJson(tree.ToJson());
-  if (!checked.ok())
-    return absl::InvalidArgumentError(absl::StrCat(where, checked.status().message()));
   return absl::OkStatus();
 }
 
@@ -153,9 +140,12 @@ PlannedFigure TreeFigure(FigureKind kind, std::string id, const PlannedTree& tre
   return {kind, std::move(id), tree.base, tree.dot.path, std::move(caption), ""};
 }
 
-// A tree's rules files and DOT source, named after `name`. Precondition: CheckTree passed.
+// A tree's rules files and DOT source, named after `name` (a regression tree's leaves read
+// "Torque = 1.73"). Precondition: CheckTree passed.
+template <rl::ActionSpace Space>
 absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const std::string& name,
-                                     const std::string& label, const students::DecisionTree& tree) {
+                                     const std::string& label,
+                                     const students::Tree<Space>& tree) {
   PlannedTree t;
   t.agent = name;
   t.label = label;
@@ -170,54 +160,15 @@ absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const std::string&
   return t;
 }
 
-// PlanTree for a regression tree: leaves read "Torque = 1.73". Precondition: CheckRegressionTree
-// passed.
-absl::StatusOr<PlannedTree> PlanRegressionTree(const std::string& slug, const std::string& name,
-                                               const std::string& label,
-                                               const students::RegressionTree& tree) {
-  PlannedTree t;
-  t.agent = name;
-  t.label = label;
-  t.leaves = tree.num_leaves();
-  t.base = absl::StrCat("figures/", slug, "-", name);
-  t.dot = {t.base + ".dot", explain::TreeDot(tree)};
-  const std::string rules = absl::StrCat("rules/", slug, "-", name);
-  absl::StatusOr<std::string> json = Dump(explain::TreeRulesJson(tree), rules + ".json");
-  if (!json.ok()) return json.status();
-  t.rules_json = {rules + ".json", *std::move(json)};
-  t.rules_text = {rules + ".txt", explain::TreeRulesText(tree, 4, /*action_names=*/true)};
-  return t;
-}
-
-// The regression trees' files and figures, as PlanTrees does for classification trees.
-absl::Status PlanRegressionTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* plan) {
-  const AgentResult* smallest =
-      spec.has_reward_threshold ? SmallestSolving(e, spec.reward_threshold) : nullptr;
-  const std::string& slug = plan->slug;
-  for (const AgentResult& agent : e.agents) {
-    auto found = e.regression_trees.find(agent.name);
-    if (found == e.regression_trees.end()) continue;
-    absl::StatusOr<PlannedTree> tree =
-        PlanRegressionTree(slug, agent.name, agent.label, found->second);
-    if (!tree.ok()) return tree.status();
-    if (agent.name == "tree-d3") {
-      plan->figures.push_back(
-          ImportancesFigure(e.env_id, spec, slug, found->second.FeatureImportances()));
-      plan->figures.push_back(TreeFigure(
-          FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"), *tree,
-          "The depth-3 regression tree: each box a test on one feature (True to the left) or a "
-          "leaf with its action value, coloured from the lowest leaf value (white) to the "
-          "highest (orange)."));
-    } else if (&agent == smallest) {
-      plan->figures.push_back(
-          TreeFigure(FigureKind::kSmallestTree, absl::StrCat("fig-", slug, "-smallest"), *tree,
-                     absl::StrCat("The smallest tree that solves ", HtmlEscape(e.env_id), ": ",
-                                  HtmlEscape(agent.label), ", ", tree->leaves,
-                                  " leaves, mean return ", Fixed(agent.mean_return, 1), ".")));
-    }
-    plan->trees.push_back(*std::move(tree));
-  }
-  return absl::OkStatus();
+// The caption of the behaviour-cloning depth-3 tree's figure.
+std::string DepthThreeCaption(const std::string& env_id, bool regression) {
+  return regression
+             ? "The depth-3 regression tree: each box a test on one feature (True to the left) or "
+               "a leaf with its action value, coloured from the lowest leaf value (white) to the "
+               "highest (orange)."
+             : absl::StrCat("The depth-3 tree: each box a test on one feature (True to the left) "
+                            "or a leaf with its action, coloured by majority action",
+                            PaperRef(env_id, PaperFigure::kTree), ".");
 }
 
 // One policy-map figure per method of e.policy_maps.
@@ -255,14 +206,19 @@ void PlanPolicyMaps(const EnvResults& e, EnvPlan* plan) {
   }
 }
 
-// Every tree agent's files and, in agent order, the tree figures: the behaviour-cloning depth-3
-// tree (with its importances first, the paper's order) and the smallest solving tree.
-absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* plan) {
-  const AgentResult* smallest = SmallestSolving(e, spec.reward_threshold);
+// Every tree agent's files (`trees`: e.trees or e.regression_trees) and, in agent order, the
+// tree figures: the behaviour-cloning depth-3 tree (with its importances first, the paper's
+// order) and the smallest solving tree (none for a task without a solved threshold).
+template <rl::ActionSpace Space>
+absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec,
+                       const std::map<std::string, students::Tree<Space>>& trees,
+                       EnvPlan* plan) {
+  const AgentResult* smallest =
+      spec.has_reward_threshold ? SmallestSolving(e, spec.reward_threshold) : nullptr;
   const std::string& slug = plan->slug;
   for (const AgentResult& agent : e.agents) {
-    auto found = e.trees.find(agent.name);
-    if (found == e.trees.end()) continue;
+    auto found = trees.find(agent.name);
+    if (found == trees.end()) continue;
     absl::StatusOr<PlannedTree> tree = PlanTree(slug, agent.name, agent.label, found->second);
     if (!tree.ok()) return tree.status();
     // Invariant: a tree figure's source is the DOT file of a tree in plan->trees, which
@@ -270,11 +226,8 @@ absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec, EnvPlan* 
     if (agent.name == "tree-d3") {
       plan->figures.push_back(
           ImportancesFigure(e.env_id, spec, slug, found->second.FeatureImportances()));
-      plan->figures.push_back(TreeFigure(
-          FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"), *tree,
-          absl::StrCat("The depth-3 tree: each box a test on one feature (True to the left) or a "
-                       "leaf with its action, coloured by majority action",
-                       PaperRef(e.env_id, PaperFigure::kTree), ".")));
+      plan->figures.push_back(TreeFigure(FigureKind::kTree, absl::StrCat("fig-", slug, "-tree-d3"),
+                                         *tree, DepthThreeCaption(e.env_id, Space::kContinuous)));
     } else if (&agent == smallest) {
       plan->figures.push_back(
           TreeFigure(FigureKind::kSmallestTree, absl::StrCat("fig-", slug, "-smallest"), *tree,
@@ -553,7 +506,7 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
     if (absl::Status s = CheckTree(e.env_id, name + "-start", tree); !s.ok()) return s;
   }
   for (const auto& [name, tree] : e.regression_trees) {
-    if (absl::Status s = CheckRegressionTree(e.env_id, name, tree); !s.ok()) return s;
+    if (absl::Status s = CheckTree(e.env_id, name, tree); !s.ok()) return s;
   }
   for (const auto& [method, map] : e.policy_maps) {
     if (!IsPlainName(method) || map.env_id != e.env_id) {
@@ -569,8 +522,8 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   plan.continuous = spec.continuous_actions();
   plan.episodes = EpisodesOf(e.agents);
   plan.figures.push_back(ReturnsFigure(e, spec, plan.slug));
-  if (absl::Status s = PlanTrees(e, spec, &plan); !s.ok()) return s;
-  if (absl::Status s = PlanRegressionTrees(e, spec, &plan); !s.ok()) return s;
+  if (absl::Status s = PlanTrees(e, spec, e.trees, &plan); !s.ok()) return s;
+  if (absl::Status s = PlanTrees(e, spec, e.regression_trees, &plan); !s.ok()) return s;
   if (std::optional<PlannedFigure> frontier = FrontierFigure(
           e,
           spec.has_reward_threshold ? std::optional<double>(spec.reward_threshold) : std::nullopt,
