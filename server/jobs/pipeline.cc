@@ -120,7 +120,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
       return FieldError("pipeline.methods",
                         absl::StrCat(v1::Method_Name(method), " is listed twice"));
     }
-    // Continuous distill jobs fit by behaviour cloning, DAgger or VIPER (continuous_distill.h).
+    // Continuous distill jobs fit by behaviour cloning, DAgger or VIPER (distill.cc).
     if (!continuous.empty() && method == v1::METHOD_TUNE) {
       return FieldError(
           "pipeline.methods",
@@ -176,101 +176,23 @@ std::string AgentLabel(const std::string& agent, v1::Method method) {
   return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
 }
 
-// One planned or submitted child job.
-struct Child {
-  std::string kind;
-  std::string id;
-  JobRecord last;  // its state at the latest look
-};
+// A child's role in the pipeline: "<env>/<kind>[/<agent>]".
+std::string Role(const std::string& env, const std::string& kind, const std::string& agent) {
+  return absl::StrCat(env, "/", kind, agent.empty() ? "" : "/", agent);
+}
 
-// Runs one pipeline job: a loop that submits each child once its inputs have succeeded, until
-// every evaluation is done, then builds the report.
-class PipelineRun {
+// SCHEDULING: a pipeline's child jobs by role, each submitted once (or, after a restart, found
+// again among the children submitted before) and reloaded until it is done. Not thread-safe: one
+// PipelineRun drives it.
+class ChildJobs {
  public:
-  PipelineRun(JobManager* jobs, const ArtifactStore* artifacts,
-              const report::ReportOptions& report_options, const JobRecord& job,
-              JobContext& context)
-      : jobs_(jobs),
-        artifacts_(artifacts),
-        report_options_(report_options),
-        job_(job),
-        spec_(job.spec.pipeline()),
-        context_(context),
-        start_(std::chrono::steady_clock::now()) {
-    for (const std::string& env : spec_.env_ids()) {
-      const bool continuous = IsContinuousEnv(env);
-      std::vector<StudentPlan>& students = students_[env];
-      for (int m : spec_.methods()) {
-        const v1::Method method = v1::Method(m);
-        const std::string prefix = method == v1::METHOD_BC ? "" : MethodName(method) + "-";
-        for (int d : spec_.depths()) {
-          students.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
-        }
-        // The linear model by behaviour cloning (the paper's) and by DAgger: a logistic
-        // regression, or least squares for continuous actions.
-        if (spec_.logreg() && (method == v1::METHOD_BC || method == v1::METHOD_DAGGER)) {
-          students.push_back(continuous
-                                 ? StudentPlan{prefix + "linear", method, v1::STUDENT_LINEAR, 0}
-                                 : StudentPlan{prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
-        }
-      }
-    }
-  }
-
-  absl::StatusOr<JobOutput> Run() {
-    if (absl::Status s = LoadPrevious(); !s.ok()) return s;
-    // Longest trainings first, so the short ones fill in beside them.
-    std::vector<std::string> order(spec_.env_ids().begin(), spec_.env_ids().end());
-    std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
-      return PresetSteps(a) > PresetSteps(b);
-    });
-    int planned = 0;
-    for (const auto& [env, students] : students_) {
-      planned += 3 + 2 * static_cast<int>(students.size());
-    }
-    int64_t seen = jobs_->ChangeCount();
-    while (true) {
-      if (context_.cancel.cancelled()) {
-        CancelChildren();
-        return absl::CancelledError("pipeline cancelled");
-      }
-      absl::Status s = Refresh();
-      for (size_t i = 0; s.ok() && i < order.size(); ++i) s = Advance(order[i]);
-      if (!s.ok()) {
-        CancelChildren();
-        return s;
-      }
-      int done = 0;
-      for (const auto& [role, child] : children_) done += child.last.state == v1::SUCCEEDED;
-      // Reporting is a change too: only report news, or the wait below would wake at once.
-      v1::JobMetrics metrics = Metrics();
-      if (!MessageDifferencer::Equals(metrics, reported_)) {
-        context_.report(static_cast<double>(done) / (planned + 1), metrics);
-        reported_ = std::move(metrics);
-      }
-      if (done == planned) break;
-      seen = jobs_->WaitForAnyChange(seen, std::chrono::milliseconds(250));
-      // Progress reports change jobs many times a second; look at most every 20 ms.
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return Finish();
-  }
-
- private:
-  static int64_t PresetSteps(const std::string& env_id) {
-    absl::StatusOr<rl::PpoConfig> c = TeacherPreset(env_id);
-    return c.ok() ? c->total_timesteps : 0;
-  }
-
-  static std::string Role(const std::string& env, const std::string& kind,
-                          const std::string& agent) {
-    return absl::StrCat(env, "/", kind, agent.empty() ? "" : "/", agent);
-  }
+  // `jobs` and `parent` must outlive this.
+  ChildJobs(JobManager* jobs, const JobRecord& parent) : jobs_(jobs), parent_(parent) {}
 
   // The children submitted before a restart (all of them, page by page).
   absl::Status LoadPrevious() {
     JobFilter filter;
-    filter.parent = job_.id;
+    filter.parent = parent_.id;
     filter.full = true;
     filter.limit = 1000;
     do {
@@ -282,17 +204,9 @@ class PipelineRun {
     return absl::OkStatus();
   }
 
-  // The child's latest state if it has SUCCEEDED.
-  const JobRecord* Succeeded(const std::string& role) const {
-    auto it = children_.find(role);
-    if (it == children_.end() || it->second.last.state != v1::SUCCEEDED) return nullptr;
-    return &it->second.last;
-  }
-
-  // Submits the child for `role` unless it exists; reuses a matching child from before a restart.
-  absl::Status Ensure(const std::string& env, const std::string& kind, const std::string& agent,
-                      const v1::JobSpec& spec) {
-    const std::string role = Role(env, kind, agent);
+  // Submits the child for `role` unless it exists; reuses a matching child from before a restart
+  // (same kind and normalised spec, not FAILED or CANCELLED).
+  absl::Status Ensure(const std::string& role, const std::string& kind, const v1::JobSpec& spec) {
     if (children_.contains(role)) return absl::OkStatus();
     absl::StatusOr<ValidatedSpec> validated = jobs_->Validate(spec);
     if (!validated.ok()) return Prefixed(role, validated.status());
@@ -305,7 +219,7 @@ class PipelineRun {
       }
     }
     if (child.id.empty()) {
-      absl::StatusOr<JobRecord> submitted = jobs_->SubmitValidated(*validated, job_.id);
+      absl::StatusOr<JobRecord> submitted = jobs_->SubmitValidated(*validated, parent_.id);
       if (!submitted.ok()) return Prefixed(role, submitted.status());
       child.id = submitted->id;
       child.last = *submitted;
@@ -340,63 +254,75 @@ class PipelineRun {
     return absl::OkStatus();
   }
 
-  absl::Status Advance(const std::string& env) {
-    v1::JobSpec train;
-    train.mutable_train()->set_env_id(env);
-    train.mutable_train()->set_seed(spec_.seed());
-    if (spec_.has_timesteps()) train.mutable_train()->set_timesteps(spec_.timesteps());
-    if (absl::Status s = Ensure(env, "train", "teacher", train); !s.ok()) return s;
-    const JobRecord* teacher = Succeeded(Role(env, "train", "teacher"));
-    if (teacher == nullptr) return absl::OkStatus();
-    v1::JobSpec collect;
-    collect.mutable_collect()->set_teacher(teacher->id);
-    collect.mutable_collect()->set_steps(spec_.steps());
-    if (absl::Status s = Ensure(env, "collect", "", collect); !s.ok()) return s;
-    if (absl::Status s = Ensure(env, "evaluate", "teacher", EvaluateSpec(teacher->id)); !s.ok()) {
-      return s;
-    }
-    const JobRecord* dataset = Succeeded(Role(env, "collect", ""));
-    if (dataset == nullptr) return absl::OkStatus();
-    for (const StudentPlan& plan : students_.at(env)) {
-      v1::JobSpec distill;
-      v1::DistillSpec* d = distill.mutable_distill();
-      d->set_dataset(dataset->id);
-      d->set_student(plan.student);
-      d->set_method(plan.method);
-      if (plan.student == v1::STUDENT_TREE) d->mutable_tree()->set_max_depth(plan.max_depth);
-      if (plan.method == v1::METHOD_TUNE) *d->mutable_tune() = spec_.tune();
-      if (plan.method == v1::METHOD_VIPER && spec_.q_estimator() != v1::Q_ESTIMATOR_UNSPECIFIED) {
-        d->mutable_dagger()->set_q_estimator(spec_.q_estimator());
-      }
-      if (absl::Status s = Ensure(env, "distill", plan.name, distill); !s.ok()) return s;
-      const JobRecord* model = Succeeded(Role(env, "distill", plan.name));
-      if (model == nullptr) continue;
-      if (absl::Status s = Ensure(env, "evaluate", plan.name, EvaluateSpec(model->id)); !s.ok()) {
-        return s;
-      }
-    }
-    return absl::OkStatus();
+  // The child's latest state if it has SUCCEEDED, else null.
+  const JobRecord* Succeeded(const std::string& role) const {
+    auto it = children_.find(role);
+    if (it == children_.end() || it->second.last.state != v1::SUCCEEDED) return nullptr;
+    return &it->second.last;
   }
 
-  v1::JobSpec EvaluateSpec(const std::string& policy) const {
-    v1::JobSpec spec;
-    spec.mutable_evaluate()->set_policy(policy);
-    spec.mutable_evaluate()->set_episodes(spec_.episodes());
-    return spec;
+  int succeeded() const {
+    int n = 0;
+    for (const auto& [role, child] : children_) n += child.last.state == v1::SUCCEEDED;
+    return n;
   }
 
-  void CancelChildren() {
+  void CancelUnfinished() {
     for (auto& [role, child] : children_) {
       if (!child.last.done()) (void)jobs_->Cancel(child.id);
     }
   }
 
-  // The agent's result once its evaluation has succeeded.
+  // Every child, by role, as the pipeline's metrics and result list them.
+  void AddTo(google::protobuf::RepeatedPtrField<v1::PipelineChild>* out) const {
+    for (const auto& [role, child] : children_) {
+      v1::PipelineChild* c = out->Add();
+      c->set_id(child.id);
+      c->set_role(role);
+      c->set_kind(child.kind);
+      c->set_state(child.last.state);
+    }
+  }
+
+ private:
+  // One planned or submitted child job.
+  struct Child {
+    std::string kind;
+    std::string id;
+    JobRecord last;  // its state at the latest look
+  };
+
+  JobManager* const jobs_;
+  const JobRecord& parent_;
+  std::vector<JobRecord> previous_;
+  std::map<std::string, Child> children_;  // by role
+};
+
+// The student agents of each environment.
+using StudentPlans = std::map<std::string, std::vector<StudentPlan>>;
+
+// REPORT INPUTS: the agents' results, read from the succeeded children's results, and the
+// students' models, read back from their artifacts. Reads only: nothing is submitted here.
+class ReportInputs {
+ public:
+  // All three must outlive this.
+  ReportInputs(const ArtifactStore* artifacts, const ChildJobs& children,
+               const StudentPlans& students)
+      : artifacts_(artifacts), children_(children), students_(students) {}
+
+  // The teacher (null) and then every student of `env`, in plan order.
+  std::vector<const StudentPlan*> Agents(const std::string& env) const {
+    std::vector<const StudentPlan*> agents = {nullptr};  // the teacher
+    for (const StudentPlan& p : students_.at(env)) agents.push_back(&p);
+    return agents;
+  }
+
+  // The agent's result (`plan` null: the teacher) once its evaluation has succeeded.
   std::optional<report::AgentResult> Agent(const std::string& env, const StudentPlan* plan) const {
     const std::string agent = plan == nullptr ? "teacher" : plan->name;
-    const JobRecord* eval = Succeeded(Role(env, "evaluate", agent));
-    const JobRecord* model =
-        Succeeded(plan == nullptr ? Role(env, "train", agent) : Role(env, "distill", agent));
+    const JobRecord* eval = children_.Succeeded(Role(env, "evaluate", agent));
+    const JobRecord* model = children_.Succeeded(plan == nullptr ? Role(env, "train", agent)
+                                                                 : Role(env, "distill", agent));
     if (eval == nullptr || model == nullptr) return std::nullopt;
     report::AgentResult a;
     a.name = agent;
@@ -434,98 +360,73 @@ class PipelineRun {
     return a;
   }
 
-  std::vector<const StudentPlan*> Agents(const std::string& env) const {
-    std::vector<const StudentPlan*> agents = {nullptr};  // the teacher
-    for (const StudentPlan& p : students_.at(env)) agents.push_back(&p);
-    return agents;
-  }
-
-  void AddChildren(google::protobuf::RepeatedPtrField<v1::PipelineChild>* out) const {
-    for (const auto& [role, child] : children_) {
-      v1::PipelineChild* c = out->Add();
-      c->set_id(child.id);
-      c->set_role(role);
-      c->set_kind(child.kind);
-      c->set_state(child.last.state);
-    }
-  }
-
-  v1::JobMetrics Metrics() const {
-    v1::JobMetrics metrics;
-    v1::PipelineMetrics* p = metrics.mutable_pipeline();
-    AddChildren(p->mutable_children());
-    for (const std::string& env : spec_.env_ids()) {
-      for (const StudentPlan* plan : Agents(env)) {
-        if (std::optional<report::AgentResult> a = Agent(env, plan)) {
-          *p->add_agents() = ToProto(*a, env);
-        }
-      }
-    }
-    return metrics;
-  }
-
-  // The environment's results with its students' models read back from their artifacts.
+  // The environment's results with its students' models and its policy maps. Precondition:
+  // every child of `env` has succeeded.
   absl::StatusOr<report::EnvResults> EnvResultsOf(const std::string& env) const {
     report::EnvResults e;
     e.env_id = env;
-    e.teacher_timesteps = Succeeded(Role(env, "train", "teacher"))->result.train().timesteps();
-    e.dataset_rows = Succeeded(Role(env, "collect", ""))->result.collect().rows();
-    const bool continuous = IsContinuousEnv(env);
+    e.teacher_timesteps =
+        children_.Succeeded(Role(env, "train", "teacher"))->result.train().timesteps();
+    e.dataset_rows = children_.Succeeded(Role(env, "collect", ""))->result.collect().rows();
     for (const StudentPlan* plan : Agents(env)) {
       std::optional<report::AgentResult> a = Agent(env, plan);
       if (!a.has_value()) return absl::InternalError(absl::StrCat(env, ": an agent is missing"));
       e.agents.push_back(*std::move(a));
       if (plan == nullptr) continue;
-      const std::string& model_id = e.agents.back().model_job;
-      absl::StatusOr<nlohmann::json> saved = artifacts_->Read(model_id);
-      if (!saved.ok()) return saved.status();
-      if (continuous) {
-        if (plan->student == v1::STUDENT_TREE) {
-          absl::StatusOr<students::RegressionTree> tree =
-              students::RegressionTree::FromJson(*saved);
-          if (!tree.ok()) {
-            return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
-          }
-          e.regression_trees.emplace(plan->name, *std::move(tree));
-        } else if (plan->name == "linear") {
-          absl::StatusOr<students::LinearStudent> model = students::LinearStudent::FromJson(*saved);
-          if (!model.ok()) {
-            return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
-          }
-          e.linear = *std::move(model);
-        }
-      } else if (plan->student == v1::STUDENT_TREE) {
-        absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*saved);
-        if (!tree.ok()) return Prefixed(absl::StrCat("artifact of job ", model_id), tree.status());
-        e.trees.emplace(plan->name, *std::move(tree));
-        const JobRecord* distill = Succeeded(Role(env, "distill", plan->name));
-        if (plan->method == v1::METHOD_TUNE && distill->result.distill().has_tune()) {
-          absl::StatusOr<students::DecisionTree> start =
-              TreeFromProto(distill->result.distill().tune().start_tree());
-          if (!start.ok()) return Prefixed(absl::StrCat("job ", model_id), start.status());
-          e.tune_starts.emplace(plan->name, *std::move(start));
-          const v1::TuneFigures& figures = distill->result.distill().tune();
-          if (!figures.start().empty() && figures.start() != "imitation") {
-            e.tune_start_kinds.emplace(plan->name, figures.start());
-          }
-          e.tune_start_search_returns.emplace(plan->name, figures.start_search_return());
-        }
-      } else if (plan->name == "logreg") {
-        absl::StatusOr<students::LogisticRegression> model =
-            students::LogisticRegression::FromJson(*saved);
-        if (!model.ok())
-          return Prefixed(absl::StrCat("artifact of job ", model_id), model.status());
-        e.logreg = *std::move(model);
-      }
+      if (absl::Status s = AddModel(*plan, e.agents.back().model_job, e); !s.ok()) return s;
     }
+    if (absl::Status s = AddPolicyMaps(e); !s.ok()) return s;
     return e;
   }
 
+ private:
+  // The student's model (job `model_id`'s artifact) into e's trees, regression trees, logistic
+  // regression or linear student; a tuned tree's start and figures too.
+  absl::Status AddModel(const StudentPlan& plan, const std::string& model_id,
+                        report::EnvResults& e) const {
+    absl::StatusOr<nlohmann::json> saved = artifacts_->Read(model_id);
+    if (!saved.ok()) return saved.status();
+    const std::string where = absl::StrCat("artifact of job ", model_id);
+    if (IsContinuousEnv(e.env_id)) {
+      if (plan.student == v1::STUDENT_TREE) {
+        absl::StatusOr<students::RegressionTree> tree = students::RegressionTree::FromJson(*saved);
+        if (!tree.ok()) return Prefixed(where, tree.status());
+        e.regression_trees.emplace(plan.name, *std::move(tree));
+      } else if (plan.name == "linear") {
+        absl::StatusOr<students::LinearStudent> model = students::LinearStudent::FromJson(*saved);
+        if (!model.ok()) return Prefixed(where, model.status());
+        e.linear = *std::move(model);
+      }
+    } else if (plan.student == v1::STUDENT_TREE) {
+      absl::StatusOr<students::DecisionTree> tree = students::DecisionTree::FromJson(*saved);
+      if (!tree.ok()) return Prefixed(where, tree.status());
+      e.trees.emplace(plan.name, *std::move(tree));
+      const v1::DistillResult& distill =
+          children_.Succeeded(Role(e.env_id, "distill", plan.name))->result.distill();
+      if (plan.method == v1::METHOD_TUNE && distill.has_tune()) {
+        absl::StatusOr<students::DecisionTree> start = TreeFromProto(distill.tune().start_tree());
+        if (!start.ok()) return Prefixed(absl::StrCat("job ", model_id), start.status());
+        e.tune_starts.emplace(plan.name, *std::move(start));
+        const v1::TuneFigures& figures = distill.tune();
+        if (!figures.start().empty() && figures.start() != "imitation") {
+          e.tune_start_kinds.emplace(plan.name, figures.start());
+        }
+        e.tune_start_search_returns.emplace(plan.name, figures.start_search_return());
+      }
+    } else if (plan.name == "logreg") {
+      absl::StatusOr<students::LogisticRegression> model =
+          students::LogisticRegression::FromJson(*saved);
+      if (!model.ok()) return Prefixed(where, model.status());
+      e.logreg = *std::move(model);
+    }
+    return absl::OkStatus();
+  }
+
   // The environment's policy maps (report::HasPolicyMap), one per tree method: the teacher and
-  // that method's trees. `e` holds the trees (EnvResultsOf).
+  // that method's trees. `e` holds the trees.
   absl::Status AddPolicyMaps(report::EnvResults& e) const {
     if (!report::HasPolicyMap(e.env_id)) return absl::OkStatus();
-    const std::string& teacher_id = Succeeded(Role(e.env_id, "train", "teacher"))->id;
+    const std::string& teacher_id = children_.Succeeded(Role(e.env_id, "train", "teacher"))->id;
     std::unique_ptr<rl::Policy> discrete;
     std::unique_ptr<rl::ContinuousPolicy> continuous;
     if (IsContinuousEnv(e.env_id)) {
@@ -569,15 +470,173 @@ class PipelineRun {
     return absl::OkStatus();
   }
 
+  const ArtifactStore* const artifacts_;
+  const ChildJobs& children_;
+  const StudentPlans& students_;
+};
+
+// Runs one pipeline job: a loop that submits each child once its inputs have succeeded
+// (ChildJobs), until every evaluation is done, then builds the report from the children's
+// results (ReportInputs).
+class PipelineRun {
+ public:
+  PipelineRun(JobManager* jobs, const ArtifactStore* artifacts,
+              const report::ReportOptions& report_options, const JobRecord& job,
+              JobContext& context)
+      : report_options_(report_options),
+        job_(job),
+        spec_(job.spec.pipeline()),
+        context_(context),
+        start_(std::chrono::steady_clock::now()),
+        students_(PlanStudents(spec_)),
+        children_(jobs, job),
+        inputs_(artifacts, children_, students_),
+        jobs_(jobs) {}
+
+  absl::StatusOr<JobOutput> Run() {
+    if (absl::Status s = children_.LoadPrevious(); !s.ok()) return s;
+    // Longest trainings first, so the short ones fill in beside them.
+    std::vector<std::string> order(spec_.env_ids().begin(), spec_.env_ids().end());
+    std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
+      return PresetSteps(a) > PresetSteps(b);
+    });
+    int planned = 0;
+    for (const auto& [env, students] : students_) {
+      planned += 3 + 2 * static_cast<int>(students.size());
+    }
+    int64_t seen = jobs_->ChangeCount();
+    while (true) {
+      if (context_.cancel.cancelled()) {
+        children_.CancelUnfinished();
+        return absl::CancelledError("pipeline cancelled");
+      }
+      absl::Status s = children_.Refresh();
+      for (size_t i = 0; s.ok() && i < order.size(); ++i) s = Advance(order[i]);
+      if (!s.ok()) {
+        children_.CancelUnfinished();
+        return s;
+      }
+      const int done = children_.succeeded();
+      // Reporting is a change too: only report news, or the wait below would wake at once.
+      v1::JobMetrics metrics = Metrics();
+      if (!MessageDifferencer::Equals(metrics, reported_)) {
+        context_.report(static_cast<double>(done) / (planned + 1), metrics);
+        reported_ = std::move(metrics);
+      }
+      if (done == planned) break;
+      seen = jobs_->WaitForAnyChange(seen, std::chrono::milliseconds(250));
+      // Progress reports change jobs many times a second; look at most every 20 ms.
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return Finish();
+  }
+
+ private:
+  // The student agents of every environment of `spec`.
+  static StudentPlans PlanStudents(const v1::PipelineSpec& spec) {
+    StudentPlans plans;
+    for (const std::string& env : spec.env_ids()) {
+      const bool continuous = IsContinuousEnv(env);
+      std::vector<StudentPlan>& students = plans[env];
+      for (int m : spec.methods()) {
+        const v1::Method method = v1::Method(m);
+        const std::string prefix = method == v1::METHOD_BC ? "" : MethodName(method) + "-";
+        for (int d : spec.depths()) {
+          students.push_back({absl::StrCat(prefix, "tree-d", d), method, v1::STUDENT_TREE, d});
+        }
+        // The linear model by behaviour cloning (the paper's) and by DAgger: a logistic
+        // regression, or least squares for continuous actions.
+        if (spec.logreg() && (method == v1::METHOD_BC || method == v1::METHOD_DAGGER)) {
+          students.push_back(continuous
+                                 ? StudentPlan{prefix + "linear", method, v1::STUDENT_LINEAR, 0}
+                                 : StudentPlan{prefix + "logreg", method, v1::STUDENT_LOGREG, 0});
+        }
+      }
+    }
+    return plans;
+  }
+
+  static int64_t PresetSteps(const std::string& env_id) {
+    absl::StatusOr<rl::PpoConfig> c = TeacherPreset(env_id);
+    return c.ok() ? c->total_timesteps : 0;
+  }
+
+  absl::Status Ensure(const std::string& env, const std::string& kind, const std::string& agent,
+                      const v1::JobSpec& spec) {
+    return children_.Ensure(Role(env, kind, agent), kind, spec);
+  }
+
+  // Submits the children of `env` whose inputs have succeeded: train -> collect and the
+  // teacher's evaluation -> each student's distill -> its evaluation.
+  absl::Status Advance(const std::string& env) {
+    v1::JobSpec train;
+    train.mutable_train()->set_env_id(env);
+    train.mutable_train()->set_seed(spec_.seed());
+    if (spec_.has_timesteps()) train.mutable_train()->set_timesteps(spec_.timesteps());
+    if (absl::Status s = Ensure(env, "train", "teacher", train); !s.ok()) return s;
+    const JobRecord* teacher = children_.Succeeded(Role(env, "train", "teacher"));
+    if (teacher == nullptr) return absl::OkStatus();
+    v1::JobSpec collect;
+    collect.mutable_collect()->set_teacher(teacher->id);
+    collect.mutable_collect()->set_steps(spec_.steps());
+    if (absl::Status s = Ensure(env, "collect", "", collect); !s.ok()) return s;
+    if (absl::Status s = Ensure(env, "evaluate", "teacher", EvaluateSpec(teacher->id)); !s.ok()) {
+      return s;
+    }
+    const JobRecord* dataset = children_.Succeeded(Role(env, "collect", ""));
+    if (dataset == nullptr) return absl::OkStatus();
+    for (const StudentPlan& plan : students_.at(env)) {
+      v1::JobSpec distill;
+      v1::DistillSpec* d = distill.mutable_distill();
+      d->set_dataset(dataset->id);
+      d->set_student(plan.student);
+      d->set_method(plan.method);
+      if (plan.student == v1::STUDENT_TREE) d->mutable_tree()->set_max_depth(plan.max_depth);
+      if (plan.method == v1::METHOD_TUNE) *d->mutable_tune() = spec_.tune();
+      if (plan.method == v1::METHOD_VIPER && spec_.q_estimator() != v1::Q_ESTIMATOR_UNSPECIFIED) {
+        d->mutable_dagger()->set_q_estimator(spec_.q_estimator());
+      }
+      if (absl::Status s = Ensure(env, "distill", plan.name, distill); !s.ok()) return s;
+      const JobRecord* model = children_.Succeeded(Role(env, "distill", plan.name));
+      if (model == nullptr) continue;
+      if (absl::Status s = Ensure(env, "evaluate", plan.name, EvaluateSpec(model->id)); !s.ok()) {
+        return s;
+      }
+    }
+    return absl::OkStatus();
+  }
+
+  v1::JobSpec EvaluateSpec(const std::string& policy) const {
+    v1::JobSpec spec;
+    spec.mutable_evaluate()->set_policy(policy);
+    spec.mutable_evaluate()->set_episodes(spec_.episodes());
+    return spec;
+  }
+
+  // The children and every agent whose evaluation has succeeded so far.
+  v1::JobMetrics Metrics() const {
+    v1::JobMetrics metrics;
+    v1::PipelineMetrics* p = metrics.mutable_pipeline();
+    children_.AddTo(p->mutable_children());
+    for (const std::string& env : spec_.env_ids()) {
+      for (const StudentPlan* plan : inputs_.Agents(env)) {
+        if (std::optional<report::AgentResult> a = inputs_.Agent(env, plan)) {
+          *p->add_agents() = ToProto(*a, env);
+        }
+      }
+    }
+    return metrics;
+  }
+
+  // The report bundle of every environment's results, and the pipeline's result.
   absl::StatusOr<JobOutput> Finish() {
     report::ReportInput input;
     input.command =
         spec_.command().empty() ? absl::StrCat("pipeline job ", job_.id) : spec_.command();
     input.seed = spec_.seed();
     for (const std::string& env : spec_.env_ids()) {
-      absl::StatusOr<report::EnvResults> e = EnvResultsOf(env);
+      absl::StatusOr<report::EnvResults> e = inputs_.EnvResultsOf(env);
       if (!e.ok()) return e.status();
-      if (absl::Status s = AddPolicyMaps(*e); !s.ok()) return s;
       input.envs.push_back(*std::move(e));
     }
     input.wall_seconds = SecondsSince(start_);
@@ -607,21 +666,20 @@ class PipelineRun {
       for (const report::AgentResult& a : e.agents) *env->add_agents() = ToProto(a, e.env_id);
     }
     r->set_wall_seconds(input.wall_seconds);
-    AddChildren(r->mutable_children());
+    children_.AddTo(r->mutable_children());
     return out;
   }
 
-  JobManager* const jobs_;
-  const ArtifactStore* const artifacts_;
   const report::ReportOptions& report_options_;
   const JobRecord& job_;
   const v1::PipelineSpec& spec_;
   JobContext& context_;
   const std::chrono::steady_clock::time_point start_;
-  std::map<std::string, std::vector<StudentPlan>> students_;  // by environment
-  std::vector<JobRecord> previous_;
-  std::map<std::string, Child> children_;  // by role "<env>/<kind>[/<agent>]"
-  v1::JobMetrics reported_;                // the metrics last reported
+  const StudentPlans students_;
+  ChildJobs children_;
+  const ReportInputs inputs_;
+  JobManager* const jobs_;
+  v1::JobMetrics reported_;  // the metrics last reported
 };
 
 }  // namespace
