@@ -156,10 +156,15 @@ xrl_add_test(server_test LABEL unit
     server/data_dir_check_test.cc
     server/data_dir_lock_test.cc
     server/environment_service_test.cc
-    server/job_kinds_test.cc
     server/job_manager_test.cc
     server/job_service_test.cc
     server/job_store_conformance_test.cc
+    server/jobs/collect_test.cc
+    server/jobs/distill_test.cc
+    server/jobs/evaluate_test.cc
+    server/jobs/job_chain_test.cc
+    server/jobs/train_test.cc
+    server/jobs/upload_test.cc
     server/local_artifact_store_test.cc
     server/pipeline_test.cc
     server/proto_convert_test.cc

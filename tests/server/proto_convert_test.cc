@@ -489,6 +489,40 @@ TEST(ProtoConvertTest, TreeModelHasEveryNodeWithTheRegistryNames) {
   EXPECT_EQ(unknown.nodes(0).feature(), 2);
 }
 
+// A regression tree's summary: its criterion, each node's mean action as value, action 0 and the
+// action components' names.
+TEST(ProtoConvertTest, RegressionTreeModelNamesTheActionComponents) {
+  std::vector<students::TreeNode> nodes(3);
+  nodes[0] = {.feature = 1,
+              .threshold = -0.5,
+              .left = 1,
+              .right = 2,
+              .samples = 8,
+              .weighted_samples = 8.0,
+              .impurity = 0.75,
+              .value = {0.25}};
+  nodes[1] = {.samples = 3, .weighted_samples = 3.0, .impurity = 0.5, .value = {-1.5}};
+  nodes[2] = {.samples = 5, .weighted_samples = 5.0, .impurity = 0.125, .value = {1.25}};
+  const students::RegressionTree tree("Pendulum-v1", 3, {-2.0f}, {2.0f}, nodes);
+  const v1::TreeModel p = ToProto(tree);
+  EXPECT_EQ(p.env_id(), "Pendulum-v1");
+  EXPECT_EQ(p.criterion(), "squared_error");
+  EXPECT_EQ(p.depth(), 1);
+  EXPECT_EQ(p.n_leaves(), 2);
+  ASSERT_EQ(p.nodes_size(), 3);
+  EXPECT_EQ(p.nodes(0).feature_name(), Env("Pendulum-v1").observation_names[1]);
+  EXPECT_EQ(p.nodes(1).feature_name(), "");
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(p.nodes(i).action(), 0);
+    EXPECT_EQ(p.nodes(i).action_name(), "Torque");
+    ASSERT_EQ(p.nodes(i).value_size(), 1);
+    EXPECT_EQ(p.nodes(i).value(0), nodes[i].value[0]);
+    EXPECT_EQ(p.nodes(i).impurity(), nodes[i].impurity);
+    EXPECT_EQ(p.nodes(i).samples(), nodes[i].samples);
+  }
+  EXPECT_EQ(p.nodes(0).threshold(), -0.5);
+}
+
 TEST(ProtoConvertTest, TreeFromProtoGivesTheTreeBack) {
   const students::DecisionTree tree = SmallTree("CartPole-v1");
   const absl::StatusOr<students::DecisionTree> back = TreeFromProto(ToProto(tree));
