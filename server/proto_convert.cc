@@ -470,18 +470,26 @@ void AddObservation(const std::vector<explain::FeatureValue>& observation, v1::E
   }
 }
 
-}  // namespace
-
-v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
+// What the explanations of both action kinds share: the environment, the observation and a tree
+// student's path.
+template <typename Explanation>
+v1::Explanation ExplanationBase(const Explanation& e) {
   v1::Explanation p;
   p.set_env_id(e.env_id);
   AddObservation(e.observation, &p);
+  if (e.tree.has_value()) AddPath(*e.tree, p.mutable_tree());
+  return p;
+}
+
+}  // namespace
+
+v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
+  v1::Explanation p = ExplanationBase(e);
   p.set_action(0);
   p.set_action_name(e.text);
   for (double v : e.action) p.add_action_values(v);
-  if (e.tree.has_value()) {
-    AddPath(*e.tree, p.mutable_tree());
-  } else if (e.linear.has_value()) {
+  if (e.tree.has_value()) return p;
+  if (e.linear.has_value()) {
     AddContributions(*e.linear, p.mutable_linear());
   } else if (e.value.has_value()) {
     p.mutable_teacher()->set_value(*e.value);
@@ -490,15 +498,12 @@ v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
 }
 
 v1::Explanation ToProto(const explain::DecisionExplanation& e) {
-  v1::Explanation p;
-  p.set_env_id(e.env_id);
-  AddObservation(e.observation, &p);
+  v1::Explanation p = ExplanationBase(e);
   p.set_action(e.action);
   p.set_action_name(e.action_name);
   for (double v : e.probabilities) p.add_probabilities(v);
-  if (e.tree.has_value()) {
-    AddPath(*e.tree, p.mutable_tree());
-  } else if (e.logreg.has_value()) {
+  if (e.tree.has_value()) return p;
+  if (e.logreg.has_value()) {
     AddContributions(*e.logreg, p.mutable_logreg());
   } else if (e.teacher.has_value()) {
     v1::TeacherExplanation* teacher = p.mutable_teacher();
