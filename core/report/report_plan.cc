@@ -144,8 +144,7 @@ PlannedFigure TreeFigure(FigureKind kind, std::string id, const PlannedTree& tre
 // "Torque = 1.73"). Precondition: CheckTree passed.
 template <rl::ActionSpace Space>
 absl::StatusOr<PlannedTree> PlanTree(const std::string& slug, const std::string& name,
-                                     const std::string& label,
-                                     const students::Tree<Space>& tree) {
+                                     const std::string& label, const students::Tree<Space>& tree) {
   PlannedTree t;
   t.agent = name;
   t.label = label;
@@ -166,9 +165,10 @@ std::string DepthThreeCaption(const std::string& env_id, bool regression) {
              ? "The depth-3 regression tree: each box a test on one feature (True to the left) or "
                "a leaf with its action value, coloured from the lowest leaf value (white) to the "
                "highest (orange)."
-             : absl::StrCat("The depth-3 tree: each box a test on one feature (True to the left) "
-                            "or a leaf with its action, coloured by majority action",
-                            PaperRef(env_id, PaperFigure::kTree), ".");
+             : absl::StrCat(
+                   "The depth-3 tree: each box a test on one feature (True to the left) "
+                   "or a leaf with its action, coloured by majority action",
+                   PaperRef(env_id, PaperFigure::kTree), ".");
 }
 
 // One policy-map figure per method of e.policy_maps.
@@ -211,8 +211,7 @@ void PlanPolicyMaps(const EnvResults& e, EnvPlan* plan) {
 // order) and the smallest solving tree (none for a task without a solved threshold).
 template <rl::ActionSpace Space>
 absl::Status PlanTrees(const EnvResults& e, const envs::EnvSpec& spec,
-                       const std::map<std::string, students::Tree<Space>>& trees,
-                       EnvPlan* plan) {
+                       const std::map<std::string, students::Tree<Space>>& trees, EnvPlan* plan) {
   const AgentResult* smallest =
       spec.has_reward_threshold ? SmallestSolving(e, spec.reward_threshold) : nullptr;
   const std::string& slug = plan->slug;

@@ -190,7 +190,8 @@ template <rl::ActionSpace Space>
 absl::Status ValidateStudent(const v1::DistillSpec& in, const std::string& env_id,
                              v1::DistillSpec* d) {
   using Kind = ActionKind<Space>;
-  const std::string choices = absl::StrCat("STUDENT_TREE or ", v1::Student_Name(Kind::kLinearStudent));
+  const std::string choices =
+      absl::StrCat("STUDENT_TREE or ", v1::Student_Name(Kind::kLinearStudent));
   if (in.student() == v1::STUDENT_UNSPECIFIED) {
     return FieldError("distill.student", "required: " + choices);
   }

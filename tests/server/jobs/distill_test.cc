@@ -17,9 +17,9 @@ namespace xrl::server {
 namespace {
 
 using testing::ExpectRefused;
+using ::testing::HasSubstr;
 using testing::ProtoEquals;
 using testing::TrainSpec;
-using ::testing::HasSubstr;
 using DistillJobTest = testing::JobKindsTest;
 
 TEST_F(DistillJobTest, DistillFillsItsDefaults) {

@@ -18,9 +18,9 @@
 namespace xrl::server {
 namespace {
 
+using ::testing::HasSubstr;
 using testing::SameResult;
 using testing::TrainSpec;
-using ::testing::HasSubstr;
 
 // What one chain of small jobs produced.
 struct Chain {
