@@ -17,6 +17,7 @@ add_library(xrl_server_lib STATIC
   job_kind.cc
   job_manager.cc
   job_service.cc
+  jobs/child_jobs.cc
   jobs/collect.cc
   jobs/common.cc
   jobs/distill.cc

@@ -159,6 +159,7 @@ xrl_add_test(server_test LABEL unit
     server/job_manager_test.cc
     server/job_service_test.cc
     server/job_store_conformance_test.cc
+    server/jobs/child_jobs_test.cc
     server/jobs/collect_test.cc
     server/jobs/distill_test.cc
     server/jobs/evaluate_test.cc

@@ -33,6 +33,7 @@
 #include "core/students/linear_regression.h"
 #include "core/students/tree.h"
 #include "core/util/base64.h"
+#include "server/jobs/child_jobs.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
 #include "server/proto_convert.h"
@@ -180,123 +181,6 @@ std::string AgentLabel(const std::string& agent, v1::Method method) {
 std::string Role(const std::string& env, const std::string& kind, const std::string& agent) {
   return absl::StrCat(env, "/", kind, agent.empty() ? "" : "/", agent);
 }
-
-// SCHEDULING: a pipeline's child jobs by role, each submitted once (or, after a restart, found
-// again among the children submitted before) and reloaded until it is done. Not thread-safe: one
-// PipelineRun drives it.
-class ChildJobs {
- public:
-  // `jobs` and `parent` must outlive this.
-  ChildJobs(JobManager* jobs, const JobRecord& parent) : jobs_(jobs), parent_(parent) {}
-
-  // The children submitted before a restart (all of them, page by page).
-  absl::Status LoadPrevious() {
-    JobFilter filter;
-    filter.parent = parent_.id;
-    filter.full = true;
-    filter.limit = 1000;
-    do {
-      absl::StatusOr<JobPage> page = jobs_->List(filter);
-      if (!page.ok()) return page.status();
-      for (JobRecord& j : page->jobs) previous_.push_back(std::move(j));
-      filter.after_sequence = page->next_after;
-    } while (filter.after_sequence != 0);
-    return absl::OkStatus();
-  }
-
-  // Submits the child for `role` unless it exists; reuses a matching child from before a restart
-  // (same kind and normalised spec, not FAILED or CANCELLED).
-  absl::Status Ensure(const std::string& role, const std::string& kind, const v1::JobSpec& spec) {
-    if (children_.contains(role)) return absl::OkStatus();
-    absl::StatusOr<ValidatedSpec> validated = jobs_->Validate(spec);
-    if (!validated.ok()) return Prefixed(role, validated.status());
-    Child child{kind, "", {}};
-    for (const JobRecord& p : previous_) {
-      if (p.kind == kind && p.state != v1::FAILED && p.state != v1::CANCELLED &&
-          MessageDifferencer::Equals(p.spec, validated->spec)) {
-        child.id = p.id;
-        child.last = p;
-      }
-    }
-    if (child.id.empty()) {
-      absl::StatusOr<JobRecord> submitted = jobs_->SubmitValidated(*validated, parent_.id);
-      if (!submitted.ok()) return Prefixed(role, submitted.status());
-      child.id = submitted->id;
-      child.last = *submitted;
-    }
-    children_[role] = std::move(child);
-    return absl::OkStatus();
-  }
-
-  // Reloads every unfinished child (a finished one does not change again); an error if one
-  // failed or was cancelled by someone else.
-  absl::Status Refresh() {
-    for (auto& [role, child] : children_) {
-      if (child.last.done()) continue;
-      absl::StatusOr<JobRecord> now = jobs_->Get(child.id, /*full=*/true);
-      if (!now.ok()) {
-        return absl::AbortedError(absl::StrCat("child job ", child.id, " (", role,
-                                               ") is gone: ", now.status().message()));
-      }
-      child.last = *std::move(now);
-      if (child.last.state == v1::FAILED || child.last.state == v1::CANCELLED) {
-        return absl::AbortedError(absl::StrCat("child job ", child.id, " (", role, ") ",
-                                               JobStateName(child.last.state), ": ",
-                                               child.last.error));
-      }
-      // Result cases are numbered as the spec's, so a succeeded child carries its kind's result.
-      if (child.last.state == v1::SUCCEEDED && static_cast<int>(child.last.result.kind_case()) !=
-                                                   static_cast<int>(child.last.spec.kind_case())) {
-        return absl::InternalError(
-            absl::StrCat("child job ", child.id, " (", role, ") succeeded without its result"));
-      }
-    }
-    return absl::OkStatus();
-  }
-
-  // The child's latest state if it has SUCCEEDED, else null.
-  const JobRecord* Succeeded(const std::string& role) const {
-    auto it = children_.find(role);
-    if (it == children_.end() || it->second.last.state != v1::SUCCEEDED) return nullptr;
-    return &it->second.last;
-  }
-
-  int succeeded() const {
-    int n = 0;
-    for (const auto& [role, child] : children_) n += child.last.state == v1::SUCCEEDED;
-    return n;
-  }
-
-  void CancelUnfinished() {
-    for (auto& [role, child] : children_) {
-      if (!child.last.done()) (void)jobs_->Cancel(child.id);
-    }
-  }
-
-  // Every child, by role, as the pipeline's metrics and result list them.
-  void AddTo(google::protobuf::RepeatedPtrField<v1::PipelineChild>* out) const {
-    for (const auto& [role, child] : children_) {
-      v1::PipelineChild* c = out->Add();
-      c->set_id(child.id);
-      c->set_role(role);
-      c->set_kind(child.kind);
-      c->set_state(child.last.state);
-    }
-  }
-
- private:
-  // One planned or submitted child job.
-  struct Child {
-    std::string kind;
-    std::string id;
-    JobRecord last;  // its state at the latest look
-  };
-
-  JobManager* const jobs_;
-  const JobRecord& parent_;
-  std::vector<JobRecord> previous_;
-  std::map<std::string, Child> children_;  // by role
-};
 
 // The student agents of each environment.
 using StudentPlans = std::map<std::string, std::vector<StudentPlan>>;
@@ -476,8 +360,8 @@ class ReportInputs {
 };
 
 // Runs one pipeline job: a loop that submits each child once its inputs have succeeded
-// (ChildJobs), until every evaluation is done, then builds the report from the children's
-// results (ReportInputs).
+// (ChildJobs, child_jobs.h), until every evaluation is done, then builds the report from the
+// children's results (ReportInputs).
 class PipelineRun {
  public:
   PipelineRun(JobManager* jobs, const ArtifactStore* artifacts,
