@@ -461,36 +461,27 @@ absl::StatusOr<LogRegWeights> LinearWeightsOf(const std::string& env_id, const e
   return w;
 }
 
-PlannedFigure LinearFigure(const std::string& env_id, const std::string& slug,
-                           const LogRegWeights& w) {
+// The linear student's coefficients (`linear`) or the logistic regression's weights, as a grouped
+// bar chart per feature.
+PlannedFigure WeightsFigure(const std::string& env_id, const std::string& slug,
+                            const LogRegWeights& w, bool linear) {
   GroupedBarChart chart;
-  chart.title = absl::StrCat(env_id, ": linear-student coefficients");
-  chart.y_label = "coefficient (action units per feature unit)";
+  chart.title = linear ? absl::StrCat(env_id, ": linear-student coefficients")
+                       : absl::StrCat(env_id, ": logistic-regression weights",
+                                      w.standardized ? " (standardised features)" : "");
+  chart.y_label = linear ? "coefficient (action units per feature unit)" : "weight";
   chart.categories = w.features;
   chart.series = w.logits;
   chart.values = w.weights;
-  return ChartFigure(FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, "-linear-weights"),
-                     absl::StrCat("figures/", slug, "-linear-weights"),
-                     "Coefficients of the linear student (least squares on raw features) per "
-                     "action component, and its intercept; its action is clipped to the action "
-                     "box.",
-                     chart);
-}
-
-PlannedFigure LogRegFigure(const std::string& env_id, const std::string& slug,
-                           const LogRegWeights& w) {
-  GroupedBarChart chart;
-  chart.title = absl::StrCat(env_id, ": logistic-regression weights",
-                             w.standardized ? " (standardised features)" : "");
-  chart.y_label = "weight";
-  chart.categories = w.features;
-  chart.series = w.logits;
-  chart.values = w.weights;
-  return ChartFigure(FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, "-logreg-weights"),
-                     absl::StrCat("figures/", slug, "-logreg-weights"),
-                     absl::StrCat("Weights of the logistic regression, per action's logit",
-                                  w.standardized ? ", on standardised features" : "", "."),
-                     chart);
+  const std::string name = linear ? "-linear-weights" : "-logreg-weights";
+  return ChartFigure(
+      FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, name),
+      absl::StrCat("figures/", slug, name),
+      linear ? "Coefficients of the linear student (least squares on raw features) per action "
+               "component, and its intercept; its action is clipped to the action box."
+             : absl::StrCat("Weights of the logistic regression, per action's logit",
+                            w.standardized ? ", on standardised features" : "", "."),
+      chart);
 }
 
 absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
@@ -533,13 +524,13 @@ absl::StatusOr<EnvPlan> PlanEnv(const EnvResults& e) {
   if (e.linear.has_value()) {
     absl::StatusOr<LogRegWeights> weights = LinearWeightsOf(e.env_id, spec, *e.linear);
     if (!weights.ok()) return weights.status();
-    plan.figures.push_back(LinearFigure(e.env_id, plan.slug, *weights));
+    plan.figures.push_back(WeightsFigure(e.env_id, plan.slug, *weights, /*linear=*/true));
     plan.logreg = *std::move(weights);
   }
   if (e.logreg.has_value()) {
     absl::StatusOr<LogRegWeights> weights = WeightsOf(e.env_id, spec, *e.logreg);
     if (!weights.ok()) return weights.status();
-    plan.figures.push_back(LogRegFigure(e.env_id, plan.slug, *weights));
+    plan.figures.push_back(WeightsFigure(e.env_id, plan.slug, *weights, /*linear=*/false));
     plan.logreg = *std::move(weights);
   }
   if (absl::Status s = PlanTuning(e, &plan); !s.ok()) return s;
