@@ -17,9 +17,9 @@ add_library(xrl_server_lib STATIC
   job_kind.cc
   job_manager.cc
   job_service.cc
+  jobs/child_jobs.cc
   jobs/collect.cc
   jobs/common.cc
-  jobs/continuous_distill.cc
   jobs/distill.cc
   jobs/evaluate.cc
   jobs/pipeline.cc
