@@ -20,17 +20,14 @@ add_library(xrl_core STATIC
   envs/registry.cc
   envs/space.cc
   envs/vector_env.cc
-  eval/continuous_fidelity.cc
   eval/eval_summary.cc
   eval/evaluate.cc
-  eval/evaluate_continuous.cc
   eval/fidelity.cc
   explain/counterfactual.cc
   explain/decision_explanation.cc
   explain/regions.cc
   explain/tree_export.cc
   imitation/action_values.cc
-  imitation/continuous_dagger.cc
   imitation/dagger.cc
   imitation/dagger_checkpoint.cc
   nn/adam.cc

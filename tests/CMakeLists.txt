@@ -83,7 +83,6 @@ endforeach()
 xrl_add_test(core_imitation_test LABEL unit
   SOURCES
     core/imitation/action_values_test.cc
-    core/imitation/continuous_dagger_test.cc
     core/imitation/dagger_checkpoint_test.cc
     core/imitation/dagger_test.cc
   LIBS xrl_core)

@@ -124,4 +124,25 @@ double ActionGap(const std::vector<double>& q) {
   return *hi - *lo;
 }
 
+template <rl::ActionSpace Space>
+absl::StatusOr<double> StateWeight(const envs::Env& env, const typename Space::Policy& teacher,
+                                   eval::ActionOf<Space> teacher_action,
+                                   const ActionValueOptions& options) {
+  absl::StatusOr<std::vector<double>> q;
+  if constexpr (Space::kContinuous) {
+    q = ContinuousActionValues(env, teacher, CandidateActions(env.spec().action_box, teacher_action),
+                               options);
+  } else {
+    q = ActionValues(env, teacher, options);
+  }
+  if (!q.ok()) return q.status();
+  return ActionGap(*q);
+}
+
+template absl::StatusOr<double> StateWeight<rl::Discrete>(const envs::Env&, const rl::Policy&, int,
+                                                          const ActionValueOptions&);
+template absl::StatusOr<double> StateWeight<rl::Box>(const envs::Env&, const rl::ContinuousPolicy&,
+                                                     std::span<const float>,
+                                                     const ActionValueOptions&);
+
 }  // namespace xrl::imitation

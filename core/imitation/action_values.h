@@ -9,6 +9,8 @@
 
 #include "absl/status/statusor.h"
 #include "core/envs/env.h"
+#include "core/eval/action_kind.h"
+#include "core/rl/action_space.h"
 #include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
 
@@ -62,6 +64,13 @@ std::vector<std::vector<float>> CandidateActions(const envs::BoxSpace& box,
 
 // max_a Q(s, a) - min_a Q(s, a): how much choosing the wrong action can cost in this state.
 double ActionGap(const std::vector<double>& q);
+
+// VIPER's weight of `env`'s current state, where the teacher's action is `teacher_action`: the
+// ActionGap over every action (Discrete) or over CandidateActions around `teacher_action` (Box).
+template <rl::ActionSpace Space>
+absl::StatusOr<double> StateWeight(const envs::Env& env, const typename Space::Policy& teacher,
+                                   eval::ActionOf<Space> teacher_action,
+                                   const ActionValueOptions& options);
 
 }  // namespace xrl::imitation
 

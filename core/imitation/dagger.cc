@@ -7,8 +7,10 @@
 #include "absl/strings/str_cat.h"
 #include "core/envs/registry.h"
 #include "core/eval/evaluate.h"
+#include "core/eval/fidelity.h"
 #include "core/imitation/dagger_checkpoint.h"
 #include "core/random/pcg64.h"
+#include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
 #include "core/students/tree.h"
 #include "core/util/json_reader.h"
@@ -16,24 +18,34 @@
 namespace xrl::imitation {
 namespace {
 
-constexpr std::string_view kDaggerKind = "dagger";
-
 absl::Status Range(const char* name, double v, double lo, double hi) {
   if (v >= lo && v <= hi) return absl::OkStatus();
   return absl::InvalidArgumentError(
       absl::StrCat(name, " = ", v, " is out of range: allowed ", lo, "..", hi));
 }
 
-// Agreement of `student` with the labels, weighted.
-double WeightedAccuracy(const rl::Policy& student, const data::Dataset& d,
-                        std::span<const double> weights) {
-  double agree = 0.0, total = 0.0;
+// The student's fit to the aggregated data: agreement weighted by the fit's weights (Discrete),
+// R^2 of its actions (Box; unweighted, as r2_score without sample weights).
+template <typename Model>
+double TrainFigureOf(const Model& student, const eval::DatasetOf<eval::SpaceOf<Model>>& d,
+                     std::span<const double> weights) {
+  using Space = eval::SpaceOf<Model>;
+  using Kind = eval::ActionKind<Space>;
+  eval::Actor<Space> actor(Kind::Outputs(d));
+  eval::FidelityMeter<Space> meter(Kind::Outputs(d));
   for (int i = 0; i < d.size(); ++i) {
-    const double w = weights.empty() ? 1.0 : weights[i];
-    total += w;
-    if (student.Act(d.row(i)) == d.actions[i]) agree += w;
+    if constexpr (Space::kContinuous) {
+      meter.Add(actor.Act(student, d.row(i)), Kind::Label(d, i));
+    } else {
+      meter.Add(actor.Act(student, d.row(i)), Kind::Label(d, i),
+                weights.empty() ? 1.0 : weights[i]);
+    }
   }
-  return total > 0.0 ? agree / total : 0.0;
+  if constexpr (Space::kContinuous) {
+    return meter.Result().r_squared;
+  } else {
+    return meter.Result().agreement;
+  }
 }
 
 }  // namespace
@@ -97,34 +109,39 @@ nlohmann::json ToJson(const DaggerRound& r) {
 
 template <typename Model>
 absl::StatusOr<DaggerResult<Model>> RunDagger(
-    const rl::Policy& teacher, const StudentFitter<Model>& fit, const DaggerOptions& options,
-    const util::CancelToken* cancel, const std::function<void(const DaggerRound&)>& on_round,
+    const typename eval::SpaceOf<Model>::Policy& teacher, const StudentFitter<Model>& fit,
+    const DaggerOptions& options, const util::CancelToken* cancel,
+    const std::function<void(const DaggerRoundOf<eval::SpaceOf<Model>>&)>& on_round,
     const rl::TrainCheckpointing* checkpointing) {
+  using Space = eval::SpaceOf<Model>;
+  using Kind = eval::ActionKind<Space>;
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   absl::StatusOr<std::unique_ptr<envs::Env>> made = envs::MakeEnv(teacher.env_id());
   if (!made.ok()) return made.status();
   envs::Env& env = **made;
-  if (teacher.obs_dim() != env.obs_dim() || teacher.num_actions() != env.num_actions()) {
+  if (env.continuous_actions() != Space::kContinuous || teacher.obs_dim() != env.obs_dim() ||
+      Kind::Outputs(teacher) != Kind::Outputs(env)) {
     return absl::InvalidArgumentError("teacher dimensions do not match its environment");
   }
   DaggerResult<Model> result;
-  data::Dataset& d = result.dataset;
+  eval::DatasetOf<Space>& d = result.dataset;
   d.env_id = teacher.env_id();
   d.obs_dim = env.obs_dim();
-  d.num_actions = env.num_actions();
+  Kind::SetOutputs(Kind::Outputs(env), &d);
   random::Pcg64 coins(options.seed);
   std::optional<Model> student;  // the previous round's
   double best_return = 0.0;
   uint64_t episode = 0;
   std::vector<float> obs(d.obs_dim);
+  eval::Actor<Space> teacher_actor(Kind::Outputs(env)), student_actor(Kind::Outputs(env));
   env.Reset(options.rollout_seed, obs);
   const std::string config =
       absl::StrCat(ToJson(options).dump(), "\n", checkpointing ? checkpointing->context : "");
-  absl::StatusOr<int> start = ResumeDagger(kDaggerKind, config, checkpointing, options, fit, env,
-                                           &result, &student, &coins, &obs, &episode, &best_return);
+  absl::StatusOr<int> start = ResumeDagger(config, checkpointing, options, fit, env, &result,
+                                           &student, &coins, &obs, &episode, &best_return);
   if (!start.ok()) return start.status();
   for (int it = *start; it < options.iterations; ++it) {
-    DaggerRound round;
+    DaggerRoundOf<Space> round;
     round.iteration = it;
     round.beta = it == 0 ? 1.0 : std::pow(options.beta_decay, it);
     int teacher_steps = 0;
@@ -132,20 +149,21 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
       if (cancel != nullptr && t % 1000 == 0 && cancel->cancelled()) {
         return absl::CancelledError("dagger cancelled");
       }
-      const int label = teacher.Act(obs);
+      // For Box a view of teacher_actor's buffer, valid until the teacher acts again.
+      const eval::ActionOf<Space> label = teacher_actor.Act(teacher, obs);
       if (absl::Status s = env.ValidateAction(label); !s.ok()) return s;
       d.obs.insert(d.obs.end(), obs.begin(), obs.end());
-      d.actions.push_back(label);
+      Kind::AddLabel(label, &d);
       d.episode_ids.push_back(static_cast<int>(episode));
       if (options.viper) {
-        absl::StatusOr<std::vector<double>> q = ActionValues(env, teacher, options.q);
-        if (!q.ok()) return q.status();
-        result.weights.push_back(ActionGap(*q));
+        absl::StatusOr<double> w = StateWeight<Space>(env, teacher, label, options.q);
+        if (!w.ok()) return w.status();
+        result.weights.push_back(*w);
       }
       bool by_teacher = round.beta >= 1.0;
       if (!by_teacher && round.beta > 0.0) by_teacher = coins.NextDouble() < round.beta;
       teacher_steps += by_teacher;
-      const int action = by_teacher ? label : student->Act(obs);
+      const eval::ActionOf<Space> action = by_teacher ? label : student_actor.Act(*student, obs);
       const envs::StepResult r = env.Step(action, obs);
       if (r.terminated || r.truncated) {
         ++episode;
@@ -162,9 +180,9 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
     }
     absl::StatusOr<Model> fitted = fit(d, weights);
     if (!fitted.ok()) return fitted.status();
-    round.train_accuracy = WeightedAccuracy(*fitted, d, weights);
+    TrainFigure(round) = TrainFigureOf(*fitted, d, weights);
     absl::StatusOr<eval::EvalResult> e =
-        eval::Evaluate(*fitted, {options.eval_episodes, options.eval_seed}, cancel);
+        eval::Evaluate<Space>(*fitted, {options.eval_episodes, options.eval_seed}, cancel);
     if (!e.ok()) return e.status();
     round.eval_mean_return = e->mean;
     round.eval_std_return = e->std;
@@ -176,8 +194,8 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
     student = *std::move(fitted);
     result.rounds.push_back(round);
     if (on_round) on_round(round);
-    if (absl::Status s = SaveDaggerIfDue(kDaggerKind, config, checkpointing, options, it, coins,
-                                         env, obs, episode, best_return, result);
+    if (absl::Status s = SaveDaggerIfDue(config, checkpointing, options, it, coins, env, obs,
+                                         episode, best_return, result);
         !s.ok()) {
       return s;
     }
@@ -185,13 +203,15 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
   return result;
 }
 
-template absl::StatusOr<DaggerResult<students::DecisionTree>> RunDagger(
-    const rl::Policy&, const StudentFitter<students::DecisionTree>&, const DaggerOptions&,
-    const util::CancelToken*, const std::function<void(const DaggerRound&)>&,
-    const rl::TrainCheckpointing*);
-template absl::StatusOr<DaggerResult<students::LogisticRegression>> RunDagger(
-    const rl::Policy&, const StudentFitter<students::LogisticRegression>&, const DaggerOptions&,
-    const util::CancelToken*, const std::function<void(const DaggerRound&)>&,
-    const rl::TrainCheckpointing*);
+#define XRL_INSTANTIATE_RUN_DAGGER(Model)                                                    \
+  template absl::StatusOr<DaggerResult<Model>> RunDagger(                                    \
+      const eval::SpaceOf<Model>::Policy&, const StudentFitter<Model>&, const DaggerOptions&, \
+      const util::CancelToken*, const std::function<void(const DaggerRoundOf<eval::SpaceOf<Model>>&)>&, \
+      const rl::TrainCheckpointing*)
+XRL_INSTANTIATE_RUN_DAGGER(students::DecisionTree);
+XRL_INSTANTIATE_RUN_DAGGER(students::LogisticRegression);
+XRL_INSTANTIATE_RUN_DAGGER(students::RegressionTree);
+XRL_INSTANTIATE_RUN_DAGGER(students::LinearStudent);
+#undef XRL_INSTANTIATE_RUN_DAGGER
 
 }  // namespace xrl::imitation

@@ -37,62 +37,84 @@ void GetPosition(util::ByteReader& in, DaggerPosition* p) {
   p->best_iteration = static_cast<int>(in.I64());
 }
 
-// The figures both kinds of round share, then the kind's own (train accuracy or R^2).
-void PutRoundCommon(int iteration, double beta, int rows, double teacher_share, double mean,
-                    double std, double train, double mean_weight, util::ByteWriter& out) {
-  out.I64(iteration);
-  out.I64(rows);
-  for (double v : {beta, teacher_share, mean, std, train, mean_weight}) out.F64(v);
+std::vector<int64_t> Int64s(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+
+std::vector<int> Ints(const std::vector<int64_t>& v) { return {v.begin(), v.end()}; }
+
+// Invariant: the field order is the format's (kept since the first resumable DAgger).
+template <rl::ActionSpace Space>
+void PutRound(DaggerRoundOf<Space> r, util::ByteWriter& out) {
+  out.I64(r.iteration);
+  out.I64(r.rows);
+  for (double v : {r.beta, r.teacher_share, r.eval_mean_return, r.eval_std_return, TrainFigure(r),
+                   r.mean_weight}) {
+    out.F64(v);
+  }
 }
 
-template <typename Round, typename Train>
-Round GetRoundCommon(util::ByteReader& in, Train Round::*train) {
-  Round r;
+template <rl::ActionSpace Space>
+DaggerRoundOf<Space> GetRound(util::ByteReader& in) {
+  DaggerRoundOf<Space> r;
   r.iteration = static_cast<int>(in.I64());
   r.rows = static_cast<int>(in.I64());
-  for (double* v : {&r.beta, &r.teacher_share, &r.eval_mean_return, &r.eval_std_return, &(r.*train),
-                    &r.mean_weight}) {
+  for (double* v : {&r.beta, &r.teacher_share, &r.eval_mean_return, &r.eval_std_return,
+                    &TrainFigure(r), &r.mean_weight}) {
     *v = in.F64();
   }
   return r;
 }
 
-std::vector<int64_t> Int64s(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+}  // namespace
 
-std::vector<int> Ints(const std::vector<int64_t>& v) { return {v.begin(), v.end()}; }
+std::span<const double> FitWeights(std::span<const double> weights) {
+  double sum = 0.0;
+  for (double w : weights) sum += w;
+  // No state where the action matters yet: fit unweighted rather than on nothing.
+  if (!(sum > 0.0)) return {};
+  return weights;
+}
 
-template <typename Dataset, typename Round, typename PutActions, typename PutRound>
-std::string Save(std::string_view kind, std::string_view config, const DaggerPosition& p,
-                 const Dataset& d, const std::vector<double>& weights,
-                 const std::vector<Round>& rounds, const PutActions& put_actions,
-                 const PutRound& put_round) {
+template <rl::ActionSpace Space>
+std::string SaveDagger(std::string_view config, const DaggerPosition& p,
+                       const eval::DatasetOf<Space>& d, const std::vector<double>& weights,
+                       const std::vector<DaggerRoundOf<Space>>& rounds) {
   util::ByteWriter out;
-  rl::PutHeader(kind, config, out);
+  rl::PutHeader(eval::ActionKind<Space>::kDaggerKind, config, out);
   PutPosition(p, out);
   out.F32s(d.obs);
-  put_actions(d, out);
+  if constexpr (Space::kContinuous) {
+    out.F32s(d.actions);
+  } else {
+    out.I64s(Int64s(d.actions));
+  }
   out.I64s(Int64s(d.episode_ids));
   out.F64s(weights);
   out.U64(rounds.size());
-  for (const Round& r : rounds) put_round(r, out);
+  for (const DaggerRoundOf<Space>& r : rounds) PutRound<Space>(r, out);
   return out.Take();
 }
 
-template <typename Dataset, typename Round, typename GetActions, typename GetRound>
-absl::Status Load(std::string_view kind, std::string_view config, std::string_view bytes,
-                  DaggerPosition* p, Dataset* d, std::vector<double>* weights,
-                  std::vector<Round>* rounds, const GetActions& get_actions,
-                  const GetRound& get_round) {
+template <rl::ActionSpace Space>
+absl::Status LoadDagger(std::string_view config, std::string_view bytes, DaggerPosition* p,
+                        eval::DatasetOf<Space>* d, std::vector<double>* weights,
+                        std::vector<DaggerRoundOf<Space>>* rounds) {
   util::ByteReader in(bytes, "DAgger checkpoint");
-  if (absl::Status s = rl::CheckHeader(kind, config, in); !s.ok()) return s;
+  if (absl::Status s = rl::CheckHeader(eval::ActionKind<Space>::kDaggerKind, config, in);
+      !s.ok()) {
+    return s;
+  }
   GetPosition(in, p);
   d->obs = in.F32s();
-  get_actions(in, d);
+  if constexpr (Space::kContinuous) {
+    d->actions = in.F32s();
+  } else {
+    d->actions = Ints(in.I64s());
+  }
   d->episode_ids = Ints(in.I64s());
   *weights = in.F64s();
   const uint64_t n = in.U64();
   rounds->clear();
-  for (uint64_t i = 0; i < n && in.ok(); ++i) rounds->push_back(get_round(in));
+  for (uint64_t i = 0; i < n && in.ok(); ++i) rounds->push_back(GetRound<Space>(in));
   if (absl::Status s = in.status(/*require_end=*/true); !s.ok()) return s;
   const int rows = d->size();
   const bool consistent =
@@ -106,77 +128,35 @@ absl::Status Load(std::string_view kind, std::string_view config, std::string_vi
   return absl::OkStatus();
 }
 
-}  // namespace
-
-std::span<const double> FitWeights(std::span<const double> weights) {
-  double sum = 0.0;
-  for (double w : weights) sum += w;
-  // No state where the action matters yet: fit unweighted rather than on nothing.
-  if (!(sum > 0.0)) return {};
-  return weights;
-}
-
-std::string SaveDagger(std::string_view kind, std::string_view config, const DaggerPosition& p,
-                       const data::Dataset& d, const std::vector<double>& weights,
-                       const std::vector<DaggerRound>& rounds) {
-  return Save(
-      kind, config, p, d, weights, rounds,
-      [](const data::Dataset& data, util::ByteWriter& out) { out.I64s(Int64s(data.actions)); },
-      [](const DaggerRound& r, util::ByteWriter& out) {
-        PutRoundCommon(r.iteration, r.beta, r.rows, r.teacher_share, r.eval_mean_return,
-                       r.eval_std_return, r.train_accuracy, r.mean_weight, out);
-      });
-}
-
-absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::Dataset* d, std::vector<double>* weights,
-                        std::vector<DaggerRound>* rounds) {
-  return Load(
-      kind, config, bytes, p, d, weights, rounds,
-      [](util::ByteReader& in, data::Dataset* data) { data->actions = Ints(in.I64s()); },
-      [](util::ByteReader& in) { return GetRoundCommon(in, &DaggerRound::train_accuracy); });
-}
-
-std::string SaveDagger(std::string_view kind, std::string_view config, const DaggerPosition& p,
-                       const data::ContinuousDataset& d, const std::vector<double>& weights,
-                       const std::vector<ContinuousDaggerRound>& rounds) {
-  return Save(
-      kind, config, p, d, weights, rounds,
-      [](const data::ContinuousDataset& data, util::ByteWriter& out) { out.F32s(data.actions); },
-      [](const ContinuousDaggerRound& r, util::ByteWriter& out) {
-        PutRoundCommon(r.iteration, r.beta, r.rows, r.teacher_share, r.eval_mean_return,
-                       r.eval_std_return, r.train_r_squared, r.mean_weight, out);
-      });
-}
-
-absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::ContinuousDataset* d, std::vector<double>* weights,
-                        std::vector<ContinuousDaggerRound>* rounds) {
-  return Load(
-      kind, config, bytes, p, d, weights, rounds,
-      [](util::ByteReader& in, data::ContinuousDataset* data) { data->actions = in.F32s(); },
-      [](util::ByteReader& in) {
-        return GetRoundCommon(in, &ContinuousDaggerRound::train_r_squared);
-      });
-}
-
-data::Dataset Prefix(const data::Dataset& d, int rows) {
-  data::Dataset out = d;
+template <rl::ActionSpace Space>
+eval::DatasetOf<Space> Prefix(const eval::DatasetOf<Space>& d, int rows) {
+  eval::DatasetOf<Space> out = d;
   out.obs.resize(static_cast<size_t>(rows) * d.obs_dim);
-  out.actions.resize(rows);
-  if (!out.episode_ids.empty()) out.episode_ids.resize(rows);
-  if (!out.probs.empty()) out.probs.resize(static_cast<size_t>(rows) * d.num_actions);
-  if (!out.values.empty()) out.values.resize(rows);
-  return out;
-}
-
-data::ContinuousDataset Prefix(const data::ContinuousDataset& d, int rows) {
-  data::ContinuousDataset out = d;
-  out.obs.resize(static_cast<size_t>(rows) * d.obs_dim);
-  out.actions.resize(static_cast<size_t>(rows) * d.action_dim);
+  if constexpr (Space::kContinuous) {
+    out.actions.resize(static_cast<size_t>(rows) * d.action_dim);
+  } else {
+    out.actions.resize(rows);
+    if (!out.probs.empty()) out.probs.resize(static_cast<size_t>(rows) * d.num_actions);
+  }
   if (!out.episode_ids.empty()) out.episode_ids.resize(rows);
   if (!out.values.empty()) out.values.resize(rows);
   return out;
 }
+
+template std::string SaveDagger<rl::Discrete>(std::string_view, const DaggerPosition&,
+                                              const data::Dataset&, const std::vector<double>&,
+                                              const std::vector<DaggerRound>&);
+template std::string SaveDagger<rl::Box>(std::string_view, const DaggerPosition&,
+                                         const data::ContinuousDataset&,
+                                         const std::vector<double>&,
+                                         const std::vector<ContinuousDaggerRound>&);
+template absl::Status LoadDagger<rl::Discrete>(std::string_view, std::string_view,
+                                               DaggerPosition*, data::Dataset*,
+                                               std::vector<double>*, std::vector<DaggerRound>*);
+template absl::Status LoadDagger<rl::Box>(std::string_view, std::string_view, DaggerPosition*,
+                                          data::ContinuousDataset*, std::vector<double>*,
+                                          std::vector<ContinuousDaggerRound>*);
+template data::Dataset Prefix<rl::Discrete>(const data::Dataset&, int);
+template data::ContinuousDataset Prefix<rl::Box>(const data::ContinuousDataset&, int);
 
 }  // namespace xrl::imitation

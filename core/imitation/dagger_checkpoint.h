@@ -16,12 +16,11 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "core/data/continuous_dataset.h"
-#include "core/data/dataset.h"
 #include "core/envs/env.h"
-#include "core/imitation/continuous_dagger.h"
+#include "core/eval/action_kind.h"
 #include "core/imitation/dagger.h"
 #include "core/random/pcg64.h"
+#include "core/rl/action_space.h"
 #include "core/rl/train_checkpoint.h"
 
 namespace xrl::imitation {
@@ -41,45 +40,44 @@ struct DaggerPosition {
 // VIPER found no state where the action matters (all zero).
 std::span<const double> FitWeights(std::span<const double> weights);
 
-// A checkpoint of `kind` ("dagger", "continuous_dagger") for the run configured by `config` (the
-// options and whatever else the run depends on, as text). Load refuses, leaving the outputs in an
-// unspecified state, a damaged one (DataLoss) or one of another kind or configuration
-// (FailedPrecondition).
-std::string SaveDagger(std::string_view kind, std::string_view config, const DaggerPosition& p,
-                       const data::Dataset& d, const std::vector<double>& weights,
-                       const std::vector<DaggerRound>& rounds);
-absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::Dataset* d, std::vector<double>* weights,
-                        std::vector<DaggerRound>* rounds);
-std::string SaveDagger(std::string_view kind, std::string_view config, const DaggerPosition& p,
-                       const data::ContinuousDataset& d, const std::vector<double>& weights,
-                       const std::vector<ContinuousDaggerRound>& rounds);
-absl::Status LoadDagger(std::string_view kind, std::string_view config, std::string_view bytes,
-                        DaggerPosition* p, data::ContinuousDataset* d, std::vector<double>* weights,
-                        std::vector<ContinuousDaggerRound>* rounds);
+// A checkpoint of a run of the kind (named by ActionKind<Space>::kDaggerKind: "dagger",
+// "continuous_dagger") configured by `config` (the options and whatever else the run depends on,
+// as text). Load refuses, leaving the outputs in an unspecified state, a damaged one (DataLoss) or
+// one of another kind or configuration (FailedPrecondition). The layout is the same for both
+// kinds but for the labels (int64 action ids, or float32 action components) and the round's
+// train figure (train_accuracy, train_r_squared).
+template <rl::ActionSpace Space>
+std::string SaveDagger(std::string_view config, const DaggerPosition& p,
+                       const eval::DatasetOf<Space>& d, const std::vector<double>& weights,
+                       const std::vector<DaggerRoundOf<Space>>& rounds);
+template <rl::ActionSpace Space>
+absl::Status LoadDagger(std::string_view config, std::string_view bytes, DaggerPosition* p,
+                        eval::DatasetOf<Space>* d, std::vector<double>* weights,
+                        std::vector<DaggerRoundOf<Space>>* rounds);
 
 // The first `rows` rows of `d` (the data a round fitted to).
-data::Dataset Prefix(const data::Dataset& d, int rows);
-data::ContinuousDataset Prefix(const data::ContinuousDataset& d, int rows);
+template <rl::ActionSpace Space>
+eval::DatasetOf<Space> Prefix(const eval::DatasetOf<Space>& d, int rows);
 
-// Both DAgger loops' resume: when checkpointing->resume_from is given, restores `result` (its
+// RunDagger's resume: when checkpointing->resume_from is given, restores `result` (its
 // dataset must hold the run's dimensions), `env`, `coins`, `obs`, `episode` and `best_return`,
 // refits the last and the best round's students, tells on_resume, and returns the round to go on
 // from. A checkpoint that cannot be used leaves the run at its start (round 0, `env` reset with
 // options.rollout_seed) and is only told to on_resume; a refit's error is returned.
 template <typename Model, typename Result, typename Fit>
-absl::StatusOr<int> ResumeDagger(std::string_view kind, std::string_view config,
+absl::StatusOr<int> ResumeDagger(std::string_view config,
                                  const rl::TrainCheckpointing* checkpointing,
                                  const DaggerOptions& options, const Fit& fit, envs::Env& env,
                                  Result* result, std::optional<Model>* student,
                                  random::Pcg64* coins, std::vector<float>* obs, uint64_t* episode,
                                  double* best_return) {
+  using Space = typename Result::Space;
   if (checkpointing == nullptr || checkpointing->resume_from.empty()) return 0;
   DaggerPosition p;
   Result saved;
   saved.dataset = result->dataset;
-  absl::Status resumed = LoadDagger(kind, config, checkpointing->resume_from, &p, &saved.dataset,
-                                    &saved.weights, &saved.rounds);
+  absl::Status resumed = LoadDagger<Space>(config, checkpointing->resume_from, &p, &saved.dataset,
+                                           &saved.weights, &saved.rounds);
   const std::optional<random::Pcg64> saved_coins = random::Pcg64::FromRawState(p.coins);
   if (resumed.ok() && !saved_coins.has_value()) {
     resumed = absl::DataLossError("DAgger checkpoint: bad generator state");
@@ -91,7 +89,7 @@ absl::StatusOr<int> ResumeDagger(std::string_view kind, std::string_view config,
     const std::span<const double> all(saved.weights);
     absl::StatusOr<Model> last = fit(saved.dataset, FitWeights(all));
     if (!last.ok()) return last.status();
-    absl::StatusOr<Model> best = fit(Prefix(saved.dataset, best_rows),
+    absl::StatusOr<Model> best = fit(Prefix<Space>(saved.dataset, best_rows),
                                      FitWeights(all.empty() ? all : all.subspan(0, best_rows)));
     if (!best.ok()) return best.status();
     *result = std::move(saved);
@@ -115,9 +113,9 @@ absl::StatusOr<int> ResumeDagger(std::string_view kind, std::string_view config,
   return start;
 }
 
-// Both loops' save after round `it` (when due, and not after the last round).
+// RunDagger's save after round `it` (when due, and not after the last round).
 template <typename Result>
-absl::Status SaveDaggerIfDue(std::string_view kind, std::string_view config,
+absl::Status SaveDaggerIfDue(std::string_view config,
                              const rl::TrainCheckpointing* checkpointing,
                              const DaggerOptions& options, int it, const random::Pcg64& coins,
                              const envs::Env& env, const std::vector<float>& obs, uint64_t episode,
@@ -129,7 +127,7 @@ absl::Status SaveDaggerIfDue(std::string_view kind, std::string_view config,
   const DaggerPosition p{it + 1,  coins.RawState(), env.Save(),           obs,
                          episode, best_return,      result.best_iteration};
   return checkpointing->save(
-      SaveDagger(kind, config, p, result.dataset, result.weights, result.rounds));
+      SaveDagger<typename Result::Space>(config, p, result.dataset, result.weights, result.rounds));
 }
 
 }  // namespace xrl::imitation

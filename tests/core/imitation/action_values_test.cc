@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "core/envs/registry.h"
 #include "tests/fake_policies.h"
 
@@ -73,6 +75,18 @@ TEST(ActionValuesTest, BadOptionsAndMissingCriticAreErrors) {
   EXPECT_NE(bad.Validate().message().find("horizon = 0"), std::string::npos);
   EXPECT_EQ(ParseQEstimator("oracle").status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(*ParseQEstimator("rollout"), QEstimator::kRollout);
+}
+
+TEST(ActionValuesTest, CandidateActionsAreTheTeachersAndAGridOverTheBounds) {
+  envs::BoxSpace box;
+  box.low = {-1.f};
+  box.high = {1.f};
+  const std::vector<float> own = {0.3f};
+  const std::vector<std::vector<float>> c = CandidateActions(box, own);
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_EQ(c[0], own);
+  const std::vector<float> grid = {-1.f, -0.5f, 0.f, 0.5f, 1.f};
+  for (int g = 0; g < 5; ++g) EXPECT_EQ(c[1 + g], std::vector<float>{grid[g]});
 }
 
 }  // namespace

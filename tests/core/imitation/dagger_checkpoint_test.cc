@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "core/students/cart.h"
+#include "core/util/file_io.h"
 #include "tests/fake_policies.h"
+#include "tests/testdata_path.h"
 
 namespace xrl::imitation {
 namespace {
@@ -173,6 +175,47 @@ TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
     EXPECT_EQ(told.code(), absl::StatusCode::kFailedPrecondition);
     ExpectSameRun(*plain, *r);
   }
+}
+
+// testdata/dagger/*_round2.ckpt are the second checkpoints of the two VIPER runs above
+// (Options(true), students of depth 2) as written at d3b8e6c, before the discrete and
+// continuous loops were merged: today's code writes the same bytes and resumes from them to the
+// uninterrupted run.
+template <typename Model, typename Teacher, typename Fit>
+void ExpectOldCheckpointStillResumes(const Teacher& teacher, const Fit& fit,
+                                     const std::string& file) {
+  SCOPED_TRACE(file);
+  absl::StatusOr<std::string> old = util::ReadFile(xrl::testing::TestDataPath("dagger/" + file));
+  ASSERT_TRUE(old.ok()) << old.status();
+  const DaggerOptions o = Options(/*viper=*/true);
+  const auto plain = RunDagger<Model>(teacher, fit, o);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  Saved saved;
+  SaveEveryRound(&saved);
+  ASSERT_TRUE(RunDagger<Model>(teacher, fit, o, nullptr, {}, &saved.hooks).ok());
+  ASSERT_EQ(saved.checkpoints.size(), 3u);
+  EXPECT_TRUE(saved.checkpoints[1] == *old) << "the checkpoint format changed";
+  rl::TrainCheckpointing resume;
+  resume.resume_from = *old;
+  absl::Status told = absl::UnknownError("on_resume not called");
+  resume.on_resume = [&](const rl::ResumeInfo& info) { told = info.resume_error; };
+  const auto resumed = RunDagger<Model>(teacher, fit, o, nullptr, {}, &resume);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_TRUE(told.ok()) << told;
+  ExpectSameRun(*plain, *resumed);
+}
+
+TEST(DaggerCheckpointTest, CheckpointsWrittenBeforeTheMergeStillResume) {
+  ExpectOldCheckpointStillResumes<students::DecisionTree>(testing::CartPolePdPolicy(), Tree(2),
+                                                          "viper_cartpole_round2.ckpt");
+  const ContinuousStudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
+                                                                   std::span<const double> w) {
+    students::CartOptions o = students::RegressionCartDefaults();
+    o.max_depth = 2;
+    return students::FitCart(d, o, w);
+  };
+  ExpectOldCheckpointStillResumes<students::RegressionTree>(
+      Pump(), fit, "viper_mountain_car_continuous_round2.ckpt");
 }
 
 }  // namespace
