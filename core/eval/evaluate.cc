@@ -27,15 +27,15 @@ absl::StatusOr<EvalResult> Evaluate(const typename Space::Policy& policy, const 
   if (!made.ok()) return made.status();
   envs::Env& env = **made;
   if (env.continuous_actions() != Space::kContinuous) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        env.spec().id, " has ", env.continuous_actions() ? "continuous" : "discrete",
-        " actions; the policy acts in the other kind"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(env.spec().id, " has ", env.continuous_actions() ? "continuous" : "discrete",
+                     " actions; the policy acts in the other kind"));
   }
   if (policy.obs_dim() != env.obs_dim() || Kind::Outputs(policy) != Kind::Outputs(env)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "policy shapes (", policy.obs_dim(), " observation values, ", Kind::Outputs(policy),
-        " action outputs) do not fit ", env.spec().id, " (", env.obs_dim(), ", ",
-        Kind::Outputs(env), ")"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("policy shapes (", policy.obs_dim(), " observation values, ",
+                     Kind::Outputs(policy), " action outputs) do not fit ", env.spec().id, " (",
+                     env.obs_dim(), ", ", Kind::Outputs(env), ")"));
   }
   std::vector<float> obs(env.obs_dim());
   Actor<Space> actor(Kind::Outputs(env));

@@ -14,12 +14,10 @@ absl::Status CheckSameShapes(const A& student, const B& teacher) {
   using Kind = ActionKind<Space>;
   if (student.env_id() != teacher.env_id() || student.obs_dim() != teacher.obs_dim() ||
       Kind::Outputs(student) != Kind::Outputs(teacher)) {
-    return absl::InvalidArgumentError(absl::StrCat("student (", student.env_id(), ", ",
-                                                   student.obs_dim(), " obs, ",
-                                                   Kind::Outputs(student), " outputs) and teacher (",
-                                                   teacher.env_id(), ", ", teacher.obs_dim(),
-                                                   " obs, ", Kind::Outputs(teacher),
-                                                   " outputs) do not share an environment"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "student (", student.env_id(), ", ", student.obs_dim(), " obs, ", Kind::Outputs(student),
+        " outputs) and teacher (", teacher.env_id(), ", ", teacher.obs_dim(), " obs, ",
+        Kind::Outputs(teacher), " outputs) do not share an environment"));
   }
   return absl::OkStatus();
 }
@@ -77,10 +75,10 @@ absl::StatusOr<StudentStateResult<Space>> StudentStateFidelity(
   return out;
 }
 
-template absl::StatusOr<Fidelity<rl::Discrete>> DatasetFidelity<rl::Discrete>(
-    const rl::Policy&, const data::Dataset&);
-template absl::StatusOr<Fidelity<rl::Box>> DatasetFidelity<rl::Box>(
-    const rl::ContinuousPolicy&, const data::ContinuousDataset&);
+template absl::StatusOr<Fidelity<rl::Discrete>> DatasetFidelity<rl::Discrete>(const rl::Policy&,
+                                                                              const data::Dataset&);
+template absl::StatusOr<Fidelity<rl::Box>> DatasetFidelity<rl::Box>(const rl::ContinuousPolicy&,
+                                                                    const data::ContinuousDataset&);
 template absl::StatusOr<StudentStateResult<rl::Discrete>> StudentStateFidelity<rl::Discrete>(
     const rl::Policy&, const rl::Policy&, const EvalConfig&, const util::CancelToken*);
 template absl::StatusOr<StudentStateResult<rl::Box>> StudentStateFidelity<rl::Box>(
@@ -101,8 +99,7 @@ absl::StatusOr<OnPolicyFidelity> StudentStateAgreement(const rl::Policy& student
   absl::StatusOr<StudentStateResult<rl::Discrete>> r =
       StudentStateFidelity<rl::Discrete>(student, teacher, config, cancel);
   if (!r.ok()) return r.status();
-  return OnPolicyFidelity{r->fidelity.agreement, r->fidelity.states,
-                          std::move(r->student_returns)};
+  return OnPolicyFidelity{r->fidelity.agreement, r->fidelity.states, std::move(r->student_returns)};
 }
 
 }  // namespace xrl::eval

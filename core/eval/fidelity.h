@@ -54,9 +54,7 @@ class FidelityMeter<rl::Discrete> {
     ++states_;
   }
   // agreement is 0 when no weight was added.
-  Fidelity<rl::Discrete> Result() const {
-    return {total_ > 0.0 ? agree_ / total_ : 0.0, states_};
-  }
+  Fidelity<rl::Discrete> Result() const { return {total_ > 0.0 ? agree_ / total_ : 0.0, states_}; }
 
  private:
   double agree_ = 0.0;

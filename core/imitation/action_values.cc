@@ -130,8 +130,8 @@ absl::StatusOr<double> StateWeight(const envs::Env& env, const typename Space::P
                                    const ActionValueOptions& options) {
   absl::StatusOr<std::vector<double>> q;
   if constexpr (Space::kContinuous) {
-    q = ContinuousActionValues(env, teacher, CandidateActions(env.spec().action_box, teacher_action),
-                               options);
+    q = ContinuousActionValues(env, teacher,
+                               CandidateActions(env.spec().action_box, teacher_action), options);
   } else {
     q = ActionValues(env, teacher, options);
   }

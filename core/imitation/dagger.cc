@@ -203,10 +203,11 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
   return result;
 }
 
-#define XRL_INSTANTIATE_RUN_DAGGER(Model)                                                    \
-  template absl::StatusOr<DaggerResult<Model>> RunDagger(                                    \
+#define XRL_INSTANTIATE_RUN_DAGGER(Model)                                                     \
+  template absl::StatusOr<DaggerResult<Model>> RunDagger(                                     \
       const eval::SpaceOf<Model>::Policy&, const StudentFitter<Model>&, const DaggerOptions&, \
-      const util::CancelToken*, const std::function<void(const DaggerRoundOf<eval::SpaceOf<Model>>&)>&, \
+      const util::CancelToken*,                                                               \
+      const std::function<void(const DaggerRoundOf<eval::SpaceOf<Model>>&)>&,                 \
       const rl::TrainCheckpointing*)
 XRL_INSTANTIATE_RUN_DAGGER(students::DecisionTree);
 XRL_INSTANTIATE_RUN_DAGGER(students::LogisticRegression);

@@ -99,8 +99,7 @@ absl::Status LoadDagger(std::string_view config, std::string_view bytes, DaggerP
                         eval::DatasetOf<Space>* d, std::vector<double>* weights,
                         std::vector<DaggerRoundOf<Space>>* rounds) {
   util::ByteReader in(bytes, "DAgger checkpoint");
-  if (absl::Status s = rl::CheckHeader(eval::ActionKind<Space>::kDaggerKind, config, in);
-      !s.ok()) {
+  if (absl::Status s = rl::CheckHeader(eval::ActionKind<Space>::kDaggerKind, config, in); !s.ok()) {
     return s;
   }
   GetPosition(in, p);
@@ -147,12 +146,11 @@ template std::string SaveDagger<rl::Discrete>(std::string_view, const DaggerPosi
                                               const data::Dataset&, const std::vector<double>&,
                                               const std::vector<DaggerRound>&);
 template std::string SaveDagger<rl::Box>(std::string_view, const DaggerPosition&,
-                                         const data::ContinuousDataset&,
-                                         const std::vector<double>&,
+                                         const data::ContinuousDataset&, const std::vector<double>&,
                                          const std::vector<ContinuousDaggerRound>&);
-template absl::Status LoadDagger<rl::Discrete>(std::string_view, std::string_view,
-                                               DaggerPosition*, data::Dataset*,
-                                               std::vector<double>*, std::vector<DaggerRound>*);
+template absl::Status LoadDagger<rl::Discrete>(std::string_view, std::string_view, DaggerPosition*,
+                                               data::Dataset*, std::vector<double>*,
+                                               std::vector<DaggerRound>*);
 template absl::Status LoadDagger<rl::Box>(std::string_view, std::string_view, DaggerPosition*,
                                           data::ContinuousDataset*, std::vector<double>*,
                                           std::vector<ContinuousDaggerRound>*);

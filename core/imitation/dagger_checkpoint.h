@@ -115,8 +115,7 @@ absl::StatusOr<int> ResumeDagger(std::string_view config,
 
 // RunDagger's save after round `it` (when due, and not after the last round).
 template <typename Result>
-absl::Status SaveDaggerIfDue(std::string_view config,
-                             const rl::TrainCheckpointing* checkpointing,
+absl::Status SaveDaggerIfDue(std::string_view config, const rl::TrainCheckpointing* checkpointing,
                              const DaggerOptions& options, int it, const random::Pcg64& coins,
                              const envs::Env& env, const std::vector<float>& obs, uint64_t episode,
                              double best_return, const Result& result) {

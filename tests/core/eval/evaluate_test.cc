@@ -103,14 +103,13 @@ TEST(EvaluateTest, TheObserverSeesEveryStepOfEitherKind) {
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(discrete_steps, d->lengths[0] + d->lengths[1]);
   int box_steps = 0;
-  const auto b = Evaluate<rl::Box>(
-      Pump(1), {2, 10000}, nullptr,
-      [&](std::span<const float> obs, std::span<const float> action) {
-        ASSERT_EQ(action.size(), 1u);
-        EXPECT_EQ(std::abs(action[0]), 0.6f);
-        EXPECT_EQ(action[0] > 0.f, obs[1] >= 0.f);
-        ++box_steps;
-      });
+  const auto b = Evaluate<rl::Box>(Pump(1), {2, 10000}, nullptr,
+                                   [&](std::span<const float> obs, std::span<const float> action) {
+                                     ASSERT_EQ(action.size(), 1u);
+                                     EXPECT_EQ(std::abs(action[0]), 0.6f);
+                                     EXPECT_EQ(action[0] > 0.f, obs[1] >= 0.f);
+                                     ++box_steps;
+                                   });
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_EQ(box_steps, b->lengths[0] + b->lengths[1]);
   // MountainCarContinuous-v0 rewards -0.1 a^2 per step and 100 at the goal (its threshold: 90).

@@ -17,18 +17,21 @@
 namespace xrl::imitation {
 namespace {
 
-StudentFitter<students::DecisionTree> TreeFitter(int depth) {
-  return [depth](const data::Dataset& d, std::span<const double> w) {
-    students::CartOptions options;
-    options.max_depth = depth;
-    return students::FitCart(d, options, w);
+// A CART student of depth `depth` (gini for a DecisionTree, squared_error for a RegressionTree).
+template <typename Tree = students::DecisionTree>
+StudentFitter<Tree> TreeFitter(int depth) {
+  return [depth](const eval::DatasetOf<eval::SpaceOf<Tree>>& d, std::span<const double> w) {
+    students::CartOptions o =
+        Tree::kRegression ? students::RegressionCartDefaults() : students::CartOptions();
+    o.max_depth = depth;
+    return students::FitCart(d, o, w);
   };
 }
 
-DaggerOptions Small() {
+DaggerOptions Small(int iterations = 4, int steps_per_iteration = 500) {
   DaggerOptions o;
-  o.iterations = 4;
-  o.steps_per_iteration = 500;
+  o.iterations = iterations;
+  o.steps_per_iteration = steps_per_iteration;
   o.eval_episodes = 5;
   return o;
 }
@@ -188,25 +191,9 @@ class KinkedPump final : public rl::ContinuousPolicy {
   std::string id_ = "MountainCarContinuous-v0";
 };
 
-StudentFitter<students::RegressionTree> RegressionTreeFitter(int depth) {
-  return [depth](const data::ContinuousDataset& d, std::span<const double> w) {
-    students::CartOptions o = students::RegressionCartDefaults();
-    o.max_depth = depth;
-    return students::FitCart(d, o, w);
-  };
-}
-
-DaggerOptions SmallContinuous() {
-  DaggerOptions o;
-  o.iterations = 3;
-  o.steps_per_iteration = 1500;
-  o.eval_episodes = 5;
-  return o;
-}
-
 TEST(ContinuousDaggerTest, RoundZeroIsBehaviourCloningAndRoundsAggregate) {
   const KinkedPump teacher;
-  const auto r = RunDagger(teacher, RegressionTreeFitter(3), SmallContinuous());
+  const auto r = RunDagger(teacher, TreeFitter<students::RegressionTree>(3), Small(3, 1500));
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->rounds.size(), 3u);
   EXPECT_EQ(r->rounds[0].beta, 1.0);
@@ -221,7 +208,7 @@ TEST(ContinuousDaggerTest, RoundZeroIsBehaviourCloningAndRoundsAggregate) {
   EXPECT_GT(r->rounds[r->best_iteration].eval_mean_return, 90.0);
   EXPECT_GT(r->rounds.back().train_r_squared, 0.9);
   // Deterministic.
-  const auto again = RunDagger(teacher, RegressionTreeFitter(3), SmallContinuous());
+  const auto again = RunDagger(teacher, TreeFitter<students::RegressionTree>(3), Small(3, 1500));
   EXPECT_TRUE(again->best->Equal(*r->best));
 }
 
@@ -229,16 +216,16 @@ TEST(ContinuousDaggerTest, RoundZeroIsBehaviourCloningAndRoundsAggregate) {
 // actions (checked against ContinuousActionValues from the same state), deterministic; the
 // critic estimator is refused for a teacher without a value function.
 TEST(ContinuousDaggerTest, ViperWeightsEveryStateByItsActionGap) {
-  DaggerOptions o = SmallContinuous();
+  DaggerOptions o = Small(3, 1500);
   o.viper = true;
-  EXPECT_EQ(RunDagger(KinkedPump(), RegressionTreeFitter(2), o).status().code(),
+  EXPECT_EQ(RunDagger(KinkedPump(), TreeFitter<students::RegressionTree>(2), o).status().code(),
             absl::StatusCode::kFailedPrecondition);
   o.q.estimator = QEstimator::kRollout;
   o.q.horizon = 10;
   o.iterations = 2;
   o.steps_per_iteration = 400;
   const KinkedPump teacher;
-  const auto r = RunDagger(teacher, RegressionTreeFitter(2), o);
+  const auto r = RunDagger(teacher, TreeFitter<students::RegressionTree>(2), o);
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->weights.size(), static_cast<size_t>(r->dataset.size()));
   const auto [lo, hi] = std::minmax_element(r->weights.begin(), r->weights.end());
@@ -255,7 +242,7 @@ TEST(ContinuousDaggerTest, ViperWeightsEveryStateByItsActionGap) {
       ContinuousActionValues(*env, teacher, CandidateActions(env->spec().action_box, label), o.q);
   ASSERT_TRUE(q.ok()) << q.status();
   EXPECT_EQ(r->weights[0], ActionGap(*q));
-  const auto again = RunDagger(teacher, RegressionTreeFitter(2), o);
+  const auto again = RunDagger(teacher, TreeFitter<students::RegressionTree>(2), o);
   EXPECT_EQ(again->weights, r->weights);
   EXPECT_TRUE(again->best->Equal(*r->best));
 }
