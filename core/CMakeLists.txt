@@ -6,8 +6,6 @@ add_library(xrl_core STATIC
   random/seed_sequence.cc
   random/sklearn_rand_r.cc
   data/collector.cc
-  data/continuous_collector.cc
-  data/continuous_dataset.cc
   data/dataset.cc
   data/dataset_io.cc
   envs/acrobot.cc

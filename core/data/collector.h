@@ -1,4 +1,5 @@
-// Behaviour-cloning data collection: runs a policy greedily over auto-resetting episodes.
+// Behaviour-cloning data collection, one routine for both action kinds: runs a policy greedily
+// over auto-resetting episodes.
 #ifndef XRL_CORE_DATA_COLLECTOR_H_
 #define XRL_CORE_DATA_COLLECTOR_H_
 
@@ -6,7 +7,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/data/dataset.h"
-#include "core/rl/policy.h"
+#include "core/rl/action_space.h"
 #include "core/util/cancel_token.h"
 
 namespace xrl::data {
@@ -20,11 +21,33 @@ struct CollectConfig {
   absl::Status Validate() const;
 };
 
-// Records, for every step, the observation the policy saw, its deterministic action, the episode
-// index and the policy's action probabilities; also its value estimate when it has one. The last
-// episode is cut off after `steps` rows. Checks `cancel` every 1,000 steps.
-absl::StatusOr<Dataset> Collect(const rl::Policy& policy, const CollectConfig& config,
-                                const util::CancelToken* cancel = nullptr);
+// Records, for every step, the observation the policy saw, its deterministic action (Box: as the
+// policy returns it, clipped), the episode index and, for discrete actions, the policy's action
+// probabilities; also its value estimate when it has one. The last episode is cut off after
+// `steps` rows. Checks `cancel` every 1,000 steps. InvalidArgumentError when the policy's shapes
+// or action kind do not fit its environment.
+template <rl::ActionSpace Space>
+absl::StatusOr<DatasetOf<Space>> Collect(const typename Space::Policy& policy,
+                                         const CollectConfig& config,
+                                         const util::CancelToken* cancel = nullptr);
+
+// Collect with the action kind taken from the policy's interface.
+inline absl::StatusOr<Dataset> Collect(const rl::Policy& policy, const CollectConfig& config,
+                                       const util::CancelToken* cancel = nullptr) {
+  return Collect<rl::Discrete>(policy, config, cancel);
+}
+inline absl::StatusOr<ContinuousDataset> Collect(const rl::ContinuousPolicy& policy,
+                                                 const CollectConfig& config,
+                                                 const util::CancelToken* cancel = nullptr) {
+  return Collect<rl::Box>(policy, config, cancel);
+}
+
+// The former name of Collect<rl::Box>.
+inline absl::StatusOr<ContinuousDataset> CollectContinuous(
+    const rl::ContinuousPolicy& policy, const CollectConfig& config,
+    const util::CancelToken* cancel = nullptr) {
+  return Collect<rl::Box>(policy, config, cancel);
+}
 
 }  // namespace xrl::data
 

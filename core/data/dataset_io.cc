@@ -2,7 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
+#include <span>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -17,6 +20,8 @@ namespace {
 
 // The largest finite float32, as a double.
 constexpr double kFloat32Max = 3.4028234663852886e38;
+// The largest episode id (int32's maximum, as episode ids are stored).
+constexpr int kMaxEpisode = std::numeric_limits<int>::max();
 
 absl::Status CsvError(int line, int column, const std::string& what) {
   return absl::InvalidArgumentError(
@@ -77,107 +82,88 @@ bool ParseNumber(absl::string_view cell, double* out) {
   return ec == std::errc() && ptr == cell.data() + cell.size();
 }
 
-}  // namespace
-
-absl::StatusOr<Dataset> ParseCsv(const std::string& text, const std::string& env_id) {
-  absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
-  if (!spec.ok()) return spec.status();
-  if ((*spec)->continuous_actions()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(env_id, " has continuous actions: read its CSV with ParseContinuousCsv"));
+// The action-kind part of one CSV row: checks and appends the action cell (discrete: and the
+// probability cells) of `cells` to `d`.
+absl::Status AppendActions(const Layout& layout, const std::vector<double>& cells,
+                           const std::vector<absl::string_view>& row, const envs::EnvSpec& spec,
+                           int line_no, Dataset& d) {
+  const double a = cells[d.obs_dim];
+  if (a != std::floor(a) || a < 0 || a >= d.num_actions) {
+    return CsvError(line_no, d.obs_dim + 1,
+                    absl::StrCat("action ", std::string(row[d.obs_dim]), " is not one of 0..",
+                                 d.num_actions - 1, " (", spec.id, ")"));
   }
-  Dataset d;
-  d.env_id = env_id;
-  d.obs_dim = (*spec)->obs_dim();
-  d.num_actions = (*spec)->num_actions();
-
-  std::vector<absl::string_view> lines = absl::StrSplit(text, '\n');
-  while (!lines.empty() && (lines.back().empty() || lines.back() == "\r")) lines.pop_back();
-  if (lines.empty()) return CsvError(1, 1, "empty file: a header and at least one row are needed");
-  std::string header_line(lines[0]);
-  if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
-  const std::vector<std::string> header = absl::StrSplit(header_line, ',');
-  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, d.num_actions);
-  if (!layout.ok()) return layout.status();
-
-  std::vector<double> cells(layout->columns);
-  for (size_t li = 1; li < lines.size(); ++li) {
-    const int line_no = static_cast<int>(li) + 1;
-    const std::vector<absl::string_view> row = absl::StrSplit(lines[li], ',');
-    if (static_cast<int>(row.size()) != layout->columns) {
-      return CsvError(line_no, std::min<int>(row.size(), layout->columns) + 1,
-                      absl::StrCat("expected ", layout->columns, " columns, found ", row.size()));
+  d.actions.push_back(static_cast<int>(a));
+  if (layout.prob0 < 0) return absl::OkStatus();
+  for (int k = 0; k < d.num_actions; ++k) {
+    const double p = cells[layout.prob0 + k];
+    if (p < 0.0 || p > 1.0) {
+      return CsvError(line_no, layout.prob0 + k + 1, "probability outside [0, 1]");
     }
-    for (int j = 0; j < layout->columns; ++j) {
-      if (!ParseNumber(row[j], &cells[j])) {
-        return CsvError(line_no, j + 1, absl::StrCat(util::Quote(row[j]), " is not a number"));
-      }
-      if (!std::isfinite(cells[j])) {
-        return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
-      }
-      // Observations are float32: a larger value has no float32 form (actions: below).
-      if (j < d.obs_dim && std::abs(cells[j]) > kFloat32Max) {
-        return CsvError(line_no, j + 1,
-                        absl::StrCat(util::Quote(row[j]),
-                                     " is outside the float32 range (|x| <= ", kFloat32Max, ")"));
-      }
-    }
-    for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
-    const double a = cells[d.obs_dim];
-    if (a != std::floor(a) || a < 0 || a >= d.num_actions) {
-      return CsvError(line_no, d.obs_dim + 1,
-                      absl::StrCat("action ", std::string(row[d.obs_dim]), " is not one of 0..",
-                                   d.num_actions - 1, " (", env_id, ")"));
-    }
-    d.actions.push_back(static_cast<int>(a));
-    if (layout->episode >= 0) {
-      const double e = cells[layout->episode];
-      if (e != std::floor(e) || e < 0 || e > 2147483647.0) {
-        return CsvError(line_no, layout->episode + 1, "episode must be a non-negative integer");
-      }
-      d.episode_ids.push_back(static_cast<int>(e));
-    }
-    if (layout->value >= 0) d.values.push_back(cells[layout->value]);
-    if (layout->prob0 >= 0) {
-      for (int k = 0; k < d.num_actions; ++k) {
-        const double p = cells[layout->prob0 + k];
-        if (p < 0.0 || p > 1.0) {
-          return CsvError(line_no, layout->prob0 + k + 1, "probability outside [0, 1]");
-        }
-        d.probs.push_back(p);
-      }
-    }
+    d.probs.push_back(p);
   }
-  if (d.size() == 0) return CsvError(2, 1, "no data rows");
-  return d;
+  return absl::OkStatus();
 }
 
-absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
-                                                     const std::string& env_id) {
+absl::Status AppendActions(const Layout& /*layout*/, const std::vector<double>& cells,
+                           const std::vector<absl::string_view>& row, const envs::EnvSpec& spec,
+                           int line_no, ContinuousDataset& d) {
+  // Refused rather than clipped: a value outside the space is not what the teacher did. The
+  // float32 value is what is stored and what the environment would be given; a double beyond
+  // float32's range has none.
+  const double a = cells[d.obs_dim];
+  const float f =
+      std::abs(a) <= kFloat32Max ? static_cast<float>(a) : std::numeric_limits<float>::infinity();
+  const envs::BoxSpace& box = spec.action_box;
+  if (!std::isfinite(f) || !box.Contains(std::span<const float>(&f, 1))) {
+    return CsvError(line_no, d.obs_dim + 1,
+                    absl::StrCat("action ", util::Quote(row[d.obs_dim]), " is outside ", spec.id,
+                                 "'s action space: allowed [", box.low[0], ", ", box.high[0], "]"));
+  }
+  d.actions.push_back(f);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+template <rl::ActionSpace Space>
+absl::StatusOr<DatasetOf<Space>> ParseCsv(const std::string& text, const std::string& env_id) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
-  if (!(*spec)->continuous_actions()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(env_id, " has discrete actions: read its CSV with ParseCsv"));
+  if ((*spec)->continuous_actions() != Space::kContinuous) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        env_id, (*spec)->continuous_actions()
+                    ? " has continuous actions: read its CSV with ParseCsv<rl::Box>"
+                    : " has discrete actions: read its CSV with ParseCsv<rl::Discrete>"));
   }
-  ContinuousDataset d;
+  DatasetOf<Space> d;
   d.env_id = env_id;
   d.obs_dim = (*spec)->obs_dim();
-  d.action_dim = (*spec)->action_dim();
-  if (d.action_dim != 1) {
-    return absl::UnimplementedError("CSV datasets hold one action value per row");
+  // The prob_ columns the header may have: one per discrete action; for Box, one pseudo-class so
+  // that a stray prob_0 column parses as one column and is refused below.
+  int prob_columns = 1;
+  if constexpr (Space::kContinuous) {
+    d.action_dim = (*spec)->action_dim();
+    if (d.action_dim != 1) {
+      return absl::UnimplementedError("CSV datasets hold one action value per row");
+    }
+  } else {
+    d.num_actions = (*spec)->num_actions();
+    prob_columns = d.num_actions;
   }
 
-  std::vector<absl::string_view> lines = absl::StrSplit(text, '\n');
+  absl::string_view body = text;
+  // A byte order mark (spreadsheet programs write one) is not part of the first column's name.
+  if (absl::StartsWith(body, "\xEF\xBB\xBF")) body.remove_prefix(3);
+  std::vector<absl::string_view> lines = absl::StrSplit(body, '\n');
   while (!lines.empty() && (lines.back().empty() || lines.back() == "\r")) lines.pop_back();
   if (lines.empty()) return CsvError(1, 1, "empty file: a header and at least one row are needed");
   std::string header_line(lines[0]);
   if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
   const std::vector<std::string> header = absl::StrSplit(header_line, ',');
-  // One pseudo-class so that a stray prob_0 column parses as one column and is refused below.
-  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, /*num_actions=*/1);
+  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, prob_columns);
   if (!layout.ok()) return layout.status();
-  if (layout->prob0 >= 0) {
+  if (Space::kContinuous && layout->prob0 >= 0) {
     return CsvError(1, layout->prob0 + 1, "continuous-action datasets have no prob_ columns");
   }
 
@@ -196,7 +182,7 @@ absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
       if (!std::isfinite(cells[j])) {
         return CsvError(line_no, j + 1, "NaN and infinity are not allowed");
       }
-      // Observations are float32: a larger value has no float32 form (actions: below).
+      // Observations are float32: a larger value has no float32 form (actions: AppendActions).
       if (j < d.obs_dim && std::abs(cells[j]) > kFloat32Max) {
         return CsvError(line_no, j + 1,
                         absl::StrCat(util::Quote(row[j]),
@@ -204,16 +190,15 @@ absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
       }
     }
     for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
-    const double a = cells[d.obs_dim];
-    // Actions become float32: a value beyond float32's range would become infinite.
-    if (std::abs(a) > kFloat32Max) {
-      return CsvError(line_no, d.obs_dim + 1, "action is outside the float32 range");
+    if (absl::Status s = AppendActions(*layout, cells, row, **spec, line_no, d); !s.ok()) {
+      return s;
     }
-    d.actions.push_back(static_cast<float>(a));
     if (layout->episode >= 0) {
       const double e = cells[layout->episode];
-      if (e != std::floor(e) || e < 0 || e > 2147483647.0) {
-        return CsvError(line_no, layout->episode + 1, "episode must be a non-negative integer");
+      if (e != std::floor(e) || e < 0 || e > kMaxEpisode) {
+        return CsvError(line_no, layout->episode + 1,
+                        absl::StrCat("episode ", util::Quote(row[layout->episode]),
+                                     " is out of range: allowed whole numbers 0..", kMaxEpisode));
       }
       d.episode_ids.push_back(static_cast<int>(e));
     }
@@ -223,66 +208,42 @@ absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
   return d;
 }
 
-absl::StatusOr<ContinuousDataset> ReadContinuousCsv(const std::string& path,
-                                                    const std::string& env_id) {
+template <rl::ActionSpace Space>
+absl::StatusOr<DatasetOf<Space>> ReadCsv(const std::string& path, const std::string& env_id) {
   absl::StatusOr<std::string> text = util::ReadFile(path);
   if (!text.ok()) return text.status();
-  absl::StatusOr<ContinuousDataset> d = ParseContinuousCsv(*text, env_id);
+  absl::StatusOr<DatasetOf<Space>> d = ParseCsv<Space>(*text, env_id);
   if (!d.ok()) {
     return absl::Status(d.status().code(), absl::StrCat(path, ": ", d.status().message()));
   }
   return d;
 }
 
-std::string FormatContinuousCsv(const ContinuousDataset& d) {
+template <rl::ActionSpace Space>
+std::string FormatCsv(const DatasetOf<Space>& d) {
+  bool probs = false;
+  if constexpr (!Space::kContinuous) probs = !d.probs.empty();
   std::vector<std::string> header;
   for (int j = 0; j < d.obs_dim; ++j) header.push_back(absl::StrCat("obs_", j));
   header.push_back("action");
   if (!d.episode_ids.empty()) header.push_back("episode");
   if (!d.values.empty()) header.push_back("value");
-  std::string out = absl::StrJoin(header, ",") + "\n";
-  for (int i = 0; i < d.size(); ++i) {
-    for (int j = 0; j < d.obs_dim; ++j) {
-      absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.row(i)[j])), ",");
-    }
-    absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.action(i)[0])));
-    if (!d.episode_ids.empty()) absl::StrAppend(&out, ",", d.episode_ids[i]);
-    if (!d.values.empty()) absl::StrAppend(&out, ",", util::ShortestDouble(d.values[i]));
-    out += "\n";
-  }
-  return out;
-}
-
-absl::StatusOr<Dataset> ReadCsv(const std::string& path, const std::string& env_id) {
-  absl::StatusOr<std::string> text = util::ReadFile(path);
-  if (!text.ok()) return text.status();
-  absl::StatusOr<Dataset> d = ParseCsv(*text, env_id);
-  if (!d.ok()) {
-    return absl::Status(d.status().code(), absl::StrCat(path, ": ", d.status().message()));
-  }
-  return d;
-}
-
-std::string FormatCsv(const Dataset& d) {
-  std::vector<std::string> header;
-  for (int j = 0; j < d.obs_dim; ++j) header.push_back(absl::StrCat("obs_", j));
-  header.push_back("action");
-  if (!d.episode_ids.empty()) header.push_back("episode");
-  if (!d.values.empty()) header.push_back("value");
-  if (!d.probs.empty()) {
-    for (int k = 0; k < d.num_actions; ++k) header.push_back(absl::StrCat("prob_", k));
-  }
+  for (int k = 0; probs && k < d.num_outputs(); ++k) header.push_back(absl::StrCat("prob_", k));
   std::string out = absl::StrJoin(header, ",") + "\n";
   for (int i = 0; i < d.size(); ++i) {
     for (int j = 0; j < d.obs_dim; ++j) {
       // The float's exact value as a double: parses back to the same float.
       absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.row(i)[j])), ",");
     }
-    absl::StrAppend(&out, d.actions[i]);
+    if constexpr (Space::kContinuous) {
+      absl::StrAppend(&out, util::ShortestDouble(static_cast<double>(d.action(i)[0])));
+    } else {
+      absl::StrAppend(&out, d.actions[i]);
+    }
     if (!d.episode_ids.empty()) absl::StrAppend(&out, ",", d.episode_ids[i]);
     if (!d.values.empty()) absl::StrAppend(&out, ",", util::ShortestDouble(d.values[i]));
-    if (!d.probs.empty()) {
-      for (int k = 0; k < d.num_actions; ++k) {
+    if constexpr (!Space::kContinuous) {
+      for (int k = 0; probs && k < d.num_actions; ++k) {
         absl::StrAppend(&out, ",", util::ShortestDouble(d.probs[i * d.num_actions + k]));
       }
     }
@@ -291,28 +252,48 @@ std::string FormatCsv(const Dataset& d) {
   return out;
 }
 
-absl::Status WriteCsv(const Dataset& d, const std::string& path) {
+template <rl::ActionSpace Space>
+absl::Status WriteCsv(const DatasetOf<Space>& d, const std::string& path) {
   return util::WriteFileAtomically(path, FormatCsv(d));
 }
 
-nlohmann::json DatasetToJson(const Dataset& d) {
-  return {{"format", "xrl.dataset"}, {"version", kDatasetFormatVersion}, {"env_id", d.env_id},
-          {"obs_dim", d.obs_dim},    {"num_actions", d.num_actions},     {"obs", d.obs},
-          {"actions", d.actions},    {"episode_ids", d.episode_ids},     {"probs", d.probs},
-          {"values", d.values}};
+namespace {
+
+// The JSON "format" and the key of num_outputs() of each kind.
+template <rl::ActionSpace Space>
+constexpr const char* kJsonFormat = Space::kContinuous ? "xrl.continuous_dataset" : "xrl.dataset";
+template <rl::ActionSpace Space>
+constexpr const char* kOutputsKey = Space::kContinuous ? "action_dim" : "num_actions";
+
+}  // namespace
+
+template <rl::ActionSpace Space>
+nlohmann::json DatasetToJson(const DatasetOf<Space>& d) {
+  nlohmann::json j = {
+      {"format", kJsonFormat<Space>}, {"version", kDatasetFormatVersion},    {"env_id", d.env_id},
+      {"obs_dim", d.obs_dim},         {kOutputsKey<Space>, d.num_outputs()}, {"obs", d.obs},
+      {"actions", d.actions},         {"episode_ids", d.episode_ids},        {"values", d.values}};
+  if constexpr (!Space::kContinuous) j["probs"] = d.probs;
+  return j;
 }
 
-absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {
+template <rl::ActionSpace Space>
+absl::StatusOr<DatasetOf<Space>> DatasetFromJson(const nlohmann::json& j) {
   util::JsonReader r(j);
-  r.ReadHeader("xrl.dataset", kDatasetFormatVersion, "dataset");
-  Dataset d;
+  r.ReadHeader(kJsonFormat<Space>, kDatasetFormatVersion,
+               Space::kContinuous ? "continuous dataset" : "dataset");
+  DatasetOf<Space> d;
   r.Read("env_id", &d.env_id);
   r.Read("obs_dim", &d.obs_dim);
-  r.Read("num_actions", &d.num_actions);
+  if constexpr (Space::kContinuous) {
+    r.Read("action_dim", &d.action_dim);
+  } else {
+    r.Read("num_actions", &d.num_actions);
+  }
   r.Read("obs", &d.obs);
   r.Read("actions", &d.actions);
   r.Read("episode_ids", &d.episode_ids);
-  r.Read("probs", &d.probs);
+  if constexpr (!Space::kContinuous) r.Read("probs", &d.probs);
   r.Read("values", &d.values);
   if (!r.ok()) return r.status();
   if (absl::Status s = d.Validate(); !s.ok()) return s;
@@ -320,33 +301,19 @@ absl::StatusOr<Dataset> DatasetFromJson(const nlohmann::json& j) {
   return d;
 }
 
-nlohmann::json ContinuousDatasetToJson(const ContinuousDataset& d) {
-  return {{"format", "xrl.continuous_dataset"},
-          {"version", kDatasetFormatVersion},
-          {"env_id", d.env_id},
-          {"obs_dim", d.obs_dim},
-          {"action_dim", d.action_dim},
-          {"obs", d.obs},
-          {"actions", d.actions},
-          {"episode_ids", d.episode_ids},
-          {"values", d.values}};
-}
-
-absl::StatusOr<ContinuousDataset> ContinuousDatasetFromJson(const nlohmann::json& j) {
-  util::JsonReader r(j);
-  r.ReadHeader("xrl.continuous_dataset", kDatasetFormatVersion, "continuous dataset");
-  ContinuousDataset d;
-  r.Read("env_id", &d.env_id);
-  r.Read("obs_dim", &d.obs_dim);
-  r.Read("action_dim", &d.action_dim);
-  r.Read("obs", &d.obs);
-  r.Read("actions", &d.actions);
-  r.Read("episode_ids", &d.episode_ids);
-  r.Read("values", &d.values);
-  if (!r.ok()) return r.status();
-  if (absl::Status s = d.Validate(); !s.ok()) return s;
-  if (d.size() == 0) return absl::InvalidArgumentError("dataset has no rows");
-  return d;
-}
+// Every function above, for both action kinds.
+template absl::StatusOr<Dataset> ParseCsv<rl::Discrete>(const std::string&, const std::string&);
+template absl::StatusOr<ContinuousDataset> ParseCsv<rl::Box>(const std::string&,
+                                                             const std::string&);
+template absl::StatusOr<Dataset> ReadCsv<rl::Discrete>(const std::string&, const std::string&);
+template absl::StatusOr<ContinuousDataset> ReadCsv<rl::Box>(const std::string&, const std::string&);
+template std::string FormatCsv(const Dataset&);
+template std::string FormatCsv(const ContinuousDataset&);
+template absl::Status WriteCsv(const Dataset&, const std::string&);
+template absl::Status WriteCsv(const ContinuousDataset&, const std::string&);
+template nlohmann::json DatasetToJson(const Dataset&);
+template nlohmann::json DatasetToJson(const ContinuousDataset&);
+template absl::StatusOr<Dataset> DatasetFromJson<rl::Discrete>(const nlohmann::json&);
+template absl::StatusOr<ContinuousDataset> DatasetFromJson<rl::Box>(const nlohmann::json&);
 
 }  // namespace xrl::data

@@ -142,5 +142,106 @@ TEST(DatasetIoTest, AcceptsWindowsLineEndingsAndSpaces) {
   EXPECT_EQ(d->obs[0], -0.5f);
 }
 
+// Issue 25 item 9: an episode id beyond int32 is refused naming the field and the allowed range.
+TEST(DatasetIoTest, EpisodeIdBeyondInt32IsRefusedNamingTheRange) {
+  const std::string h = "obs_0,obs_1,obs_2,obs_3,action,episode\n";
+  EXPECT_TRUE(ParseCsv(h + "0,0,0,0,1,2147483647\n", "CartPole-v1").ok());
+  EXPECT_EQ(ErrorOf(h + "0,0,0,0,1,0\n0,0,0,0,1,2147483648\n"),
+            "CSV line 3, column 6: episode '2147483648' is out of range: allowed whole numbers "
+            "0..2147483647");
+  EXPECT_EQ(ErrorOf(h + "0,0,0,0,1,-1\n"),
+            "CSV line 2, column 6: episode '-1' is out of range: allowed whole numbers "
+            "0..2147483647");
+  EXPECT_EQ(ErrorOf(h + "0,0,0,0,1,1.5\n"),
+            "CSV line 2, column 6: episode '1.5' is out of range: allowed whole numbers "
+            "0..2147483647");
+  // The continuous parser shares the rule.
+  auto pendulum =
+      ParseContinuousCsv("obs_0,obs_1,obs_2,action,episode\n1,0,0,0,2147483648\n", "Pendulum-v1");
+  EXPECT_EQ(pendulum.status().message(),
+            "CSV line 2, column 5: episode '2147483648' is out of range: allowed whole numbers "
+            "0..2147483647");
+}
+
+// Issue 25 item 9: a UTF-8 byte order mark (as spreadsheet programs write) is not part of obs_0.
+TEST(DatasetIoTest, AcceptsAUtf8ByteOrderMark) {
+  auto d = ParseCsv("\xEF\xBB\xBFobs_0,obs_1,action\n0.25,0,1\n", "MountainCar-v0");
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->obs, (std::vector<float>{0.25f, 0.f}));
+  EXPECT_EQ(d->actions, std::vector<int>{1});
+  auto c = ParseContinuousCsv("\xEF\xBB\xBFobs_0,obs_1,action\r\n0.25,0,-1\r\n",
+                              "MountainCarContinuous-v0");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->actions, std::vector<float>{-1.f});
+  // Only at the very start: elsewhere it is a cell that is not a number.
+  EXPECT_EQ(ErrorOf("obs_0,obs_1,action\n\xEF\xBB\xBF"
+                    "0,0,1\n",
+                    "MountainCar-v0"),
+            "CSV line 2, column 1: '\\xef\\xbb\\xbf0' is not a number");
+}
+
+// Issue 25 item 9: a continuous action outside the environment's action space is refused (not
+// clipped), naming line, column and the allowed interval.
+TEST(DatasetIoTest, ContinuousActionOutsideTheActionSpaceIsRefused) {
+  const std::string h = "obs_0,obs_1,obs_2,action\n";
+  auto error = [](const std::string& csv, const std::string& env) {
+    return std::string(ParseContinuousCsv(csv, env).status().message());
+  };
+  EXPECT_EQ(error(h + "1,0,0,0.5\n1,0,0,1e30\n", "Pendulum-v1"),
+            "CSV line 3, column 4: action '1e30' is outside Pendulum-v1's action space: allowed "
+            "[-2, 2]");
+  EXPECT_EQ(error(h + "1,0,0,-2.5\n", "Pendulum-v1"),
+            "CSV line 2, column 4: action '-2.5' is outside Pendulum-v1's action space: allowed "
+            "[-2, 2]");
+  EXPECT_EQ(error(h + "1,0,0,1e300\n", "Pendulum-v1"),
+            "CSV line 2, column 4: action '1e300' is outside Pendulum-v1's action space: allowed "
+            "[-2, 2]");
+  EXPECT_EQ(error("obs_0,obs_1,action\n0,0,1.0001\n", "MountainCarContinuous-v0"),
+            "CSV line 2, column 3: action '1.0001' is outside MountainCarContinuous-v0's action "
+            "space: allowed [-1, 1]");
+  // The bounds themselves belong to the space.
+  auto d = ParseContinuousCsv(h + "1,0,0,-2\n1,0,0,2\n", "Pendulum-v1");
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->actions, (std::vector<float>{-2.f, 2.f}));
+}
+
+TEST(DatasetIoTest, ContinuousCsvRoundTripKeepsEveryBit) {
+  ContinuousDataset d;
+  d.env_id = "Pendulum-v1";
+  d.obs_dim = 3;
+  d.action_dim = 1;
+  d.obs = {0.1234567f, -0.99999994f, 7.5f, 1e-9f, 0.f, -8.f};
+  d.actions = {1.9999999f, -0.3333333f};
+  d.episode_ids = {0, 0};
+  d.values = {-1234.5, 0.1};
+  auto back = ParseContinuousCsv(FormatContinuousCsv(d), "Pendulum-v1");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->obs, d.obs);
+  EXPECT_EQ(back->actions, d.actions);
+  EXPECT_EQ(back->episode_ids, d.episode_ids);
+  EXPECT_EQ(back->values, d.values);
+  EXPECT_EQ(FormatContinuousCsv(*back), FormatContinuousCsv(d));
+}
+
+TEST(DatasetIoTest, ContinuousJsonRoundTripKeepsEveryField) {
+  const ContinuousDataset d = *ParseContinuousCsv(
+      "obs_0,obs_1,action,episode,value\n-0.5,0.01,0.75,0,3.5\n-0.4,0.02,-1,1,-2\n",
+      "MountainCarContinuous-v0");
+  const std::string text = ContinuousDatasetToJson(d).dump();
+  auto back = ContinuousDatasetFromJson(nlohmann::json::parse(text));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->action_dim, 1);
+  EXPECT_EQ(back->obs, d.obs);
+  EXPECT_EQ(back->actions, d.actions);
+  EXPECT_EQ(back->episode_ids, d.episode_ids);
+  EXPECT_EQ(back->values, d.values);
+  EXPECT_EQ(ContinuousDatasetToJson(*back).dump(), text);
+  // Each kind reads only its own format.
+  EXPECT_FALSE(DatasetFromJson(nlohmann::json::parse(text)).ok());
+  EXPECT_FALSE(ContinuousDatasetFromJson(
+                   DatasetToJson(*ParseCsv("obs_0,obs_1,action\n0,0,1\n", "MountainCar-v0")))
+                   .ok());
+}
+
 }  // namespace
 }  // namespace xrl::data
