@@ -43,6 +43,7 @@ xrl_add_test(core_students_test LABEL unit
   SOURCES
     core/data/collector_test.cc
     core/data/dataset_io_test.cc
+    core/data/dataset_test.cc
     core/eval/continuous_fidelity_test.cc
     core/eval/eval_summary_test.cc
     core/eval/fidelity_test.cc

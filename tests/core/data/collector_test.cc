@@ -2,12 +2,37 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
 #include "core/envs/registry.h"
+#include "core/rl/continuous_policy.h"
 #include "core/rl/ppo_trainer.h"
 #include "tests/fake_policies.h"
 
 namespace xrl::data {
 namespace {
+
+// The same torque everywhere in `env_id` (one action component), with an optional critic.
+class ConstantTorque final : public rl::ContinuousPolicy {
+ public:
+  ConstantTorque(std::string env_id, int obs_dim, float torque,
+                 std::optional<double> value = std::nullopt)
+      : id_(std::move(env_id)), obs_dim_(obs_dim), torque_(torque), value_(value) {}
+  const std::string& env_id() const override { return id_; }
+  int obs_dim() const override { return obs_dim_; }
+  int action_dim() const override { return 1; }
+  void Act(std::span<const float>, std::span<float> action) const override { action[0] = torque_; }
+  std::optional<double> StateValue(std::span<const float>) const override { return value_; }
+
+ private:
+  std::string id_;
+  int obs_dim_;
+  float torque_;
+  std::optional<double> value_;
+};
 
 TEST(CollectorTest, RecordsStepsWithEpisodeSeedsPlusK) {
   const xrl::testing::ConstantPolicy left("CartPole-v1", 4, 2, 0);  // falls within ~10 steps
@@ -45,6 +70,51 @@ TEST(CollectorTest, SameSeedSameDatasetAndTeacherExtras) {
   EXPECT_NEAR(a->probs[0] + a->probs[1], 1.0, 1e-6);
   EXPECT_EQ(a->values[0], teacher.Value(a->row(0)));
   EXPECT_FALSE(Collect(teacher, {0, 7}).ok());
+}
+
+TEST(CollectorTest, BoxPolicyEpisodesStartFromSeedPlusK) {
+  // Pendulum-v1 never terminates: episodes are its 200-step time limit.
+  const ConstantTorque push("Pendulum-v1", 3, 0.75f, -3.5);
+  auto d = Collect(push, {450, 99});
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->size(), 450);
+  EXPECT_EQ(d->action_dim, 1);
+  EXPECT_TRUE(d->Validate().ok());
+  EXPECT_EQ(d->actions, std::vector<float>(450, 0.75f));
+  EXPECT_EQ(d->values, std::vector<double>(450, -3.5));
+  auto env = *envs::MakeEnv("Pendulum-v1");
+  std::vector<float> obs(3);
+  for (int k = 0; k < 3; ++k) {
+    const int first = 200 * k;
+    EXPECT_EQ(d->episode_ids[first], k);
+    if (k > 0) {
+      EXPECT_EQ(d->episode_ids[first - 1], k - 1);
+    }
+    env->Reset(99 + k, obs);
+    EXPECT_EQ(std::vector<float>(d->row(first).begin(), d->row(first).end()), obs)
+        << "row " << first;
+  }
+  // The template and the former name give the same bits.
+  auto again = CollectContinuous(push, {450, 99});
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->obs, d->obs);
+  EXPECT_EQ(Collect<rl::Box>(push, {450, 99})->obs, d->obs);
+}
+
+TEST(CollectorTest, APolicyOfTheOtherKindOrShapeIsRefused) {
+  auto error = [](const auto& policy) {
+    auto d = Collect(policy, {10, 0});
+    EXPECT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument);
+    return std::string(d.status().message());
+  };
+  EXPECT_EQ(error(ConstantTorque("CartPole-v1", 4, 0.f)),
+            "policy shapes do not fit CartPole-v1 (continuous actions needed)");
+  EXPECT_EQ(error(xrl::testing::ConstantPolicy("Pendulum-v1", 3, 2, 0)),
+            "policy shapes do not fit Pendulum-v1 (discrete actions needed)");
+  EXPECT_EQ(error(xrl::testing::ConstantPolicy("CartPole-v1", 4, 3, 0)),
+            "policy shapes do not fit CartPole-v1 (discrete actions needed)");
+  EXPECT_EQ(error(ConstantTorque("Pendulum-v1", 2, 0.f)),
+            "policy shapes do not fit Pendulum-v1 (continuous actions needed)");
 }
 
 }  // namespace
