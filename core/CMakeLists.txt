@@ -53,11 +53,14 @@ add_library(xrl_core STATIC
   rl/gaussian_ppo_loss.cc
   rl/gaussian_ppo_teacher.cc
   rl/gaussian_ppo_trainer.cc
+  rl/minibatches.cc
   rl/mlp_json.cc
   rl/ppo_config.cc
   rl/ppo_loss.cc
   rl/ppo_teacher.cc
+  rl/ppo_teacher_base.cc
   rl/ppo_trainer.cc
+  rl/rollout_buffer.cc
   rl/running_stats.cc
   rl/train_checkpoint.cc
   students/cart.cc

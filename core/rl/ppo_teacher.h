@@ -1,4 +1,5 @@
-// A trained PPO agent: actor and critic networks plus the frozen observation normaliser.
+// A trained PPO agent for a discrete action space: actor (action logits) and critic networks plus
+// the frozen observation normaliser (see PpoTeacherBase for what every PPO teacher holds).
 #ifndef XRL_CORE_RL_PPO_TEACHER_H_
 #define XRL_CORE_RL_PPO_TEACHER_H_
 
@@ -12,11 +13,12 @@
 #include "core/nn/mlp.h"
 #include "core/rl/policy.h"
 #include "core/rl/ppo_config.h"
+#include "core/rl/ppo_teacher_base.h"
 #include "core/rl/running_stats.h"
 
 namespace xrl::rl {
 
-class PpoTeacher final : public Policy {
+class PpoTeacher final : public PpoTeacherBase<Discrete> {
  public:
   // Version of the saved format written by ToJson; Load refuses any other.
   static constexpr int kFormatVersion = 1;
@@ -25,9 +27,7 @@ class PpoTeacher final : public Policy {
   PpoTeacher(PpoConfig config, nn::Mlp actor, nn::Mlp critic,
              std::optional<ObservationNormalizer> normalizer);
 
-  const std::string& env_id() const override { return config_.env_id; }
-  int obs_dim() const override { return actor_.input_dim(); }
-  int num_actions() const override { return actor_.output_dim(); }
+  int num_actions() const override { return actor().output_dim(); }
 
   // argmax of the logits; ties to the lowest action.
   int Act(std::span<const float> obs) const override;
@@ -35,26 +35,9 @@ class PpoTeacher final : public Policy {
   void ActionProbabilities(std::span<const float> obs, std::span<double> probs) const override;
   // The actor's output (float32, widened).
   bool ActionLogits(std::span<const float> obs, std::span<double> logits) const override;
-  // The critic's estimate of the return from `obs`, in the units it was trained on: rewards times
-  // reward_scale().
-  double Value(std::span<const float> obs) const;
-  // What training multiplied rewards by before the critic learnt them: 1 / the running std of the
-  // discounted return when the config normalises rewards (its value when this model was
-  // selected), else 1. So Value(obs) / reward_scale() is in raw reward units.
-  double reward_scale() const { return reward_scale_; }
-  void set_reward_scale(double scale) { reward_scale_ = scale; }
-  // Value(obs) in raw reward units (divided by reward_scale()).
-  std::optional<double> StateValue(std::span<const float> obs) const override {
-    return Value(obs) / reward_scale_;
-  }
 
-  const PpoConfig& config() const { return config_; }
-  const nn::Mlp& actor() const { return actor_; }
-  const nn::Mlp& critic() const { return critic_; }
-  const std::optional<ObservationNormalizer>& normalizer() const { return normalizer_; }
-
-  // Same architecture, identical parameter bits and normaliser statistics.
-  bool Equal(const PpoTeacher& other) const;
+  // Same environment and architecture, identical parameter bits and normaliser statistics.
+  bool Equal(const PpoTeacher& other) const { return SameModel(other); }
 
   // {"format": "xrl.ppo_teacher", "version", "env_id" (= config.env_id), "config" (PpoConfig),
   // "actor" and "critic" {"sizes", "activation", "params"}, "obs_normalizer" (null if none),
@@ -69,16 +52,6 @@ class PpoTeacher final : public Policy {
   absl::Status Save(const std::string& path) const;
   static absl::StatusOr<PpoTeacher> Load(const std::string& path,
                                          std::string_view expected_env_id = "");
-
- private:
-  // Normalised observation as a one-column matrix.
-  Eigen::MatrixXf Prepare(std::span<const float> obs) const;
-
-  PpoConfig config_;
-  nn::Mlp actor_;
-  nn::Mlp critic_;
-  std::optional<ObservationNormalizer> normalizer_;
-  double reward_scale_ = 1.0;
 };
 
 }  // namespace xrl::rl
