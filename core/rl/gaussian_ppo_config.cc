@@ -36,20 +36,8 @@ absl::StatusOr<GaussianPpoConfig> GaussianPpoZooPreset(const std::string& env_id
         absl::StrCat(env_id, " has discrete actions: its presets are PpoZooPreset/PpoPreset"));
   }
   GaussianPpoConfig c;
+  c.ppo = Sb3PpoDefaults(env_id);
   PpoConfig& p = c.ppo;
-  p.env_id = env_id;
-  // SB3's PPO defaults where the Zoo sets nothing.
-  p.batch_size = 64;
-  p.n_epochs = 10;
-  p.gamma = 0.99;
-  p.gae_lambda = 0.95;
-  p.learning_rate = 3e-4;
-  p.linear_lr = false;
-  p.clip_range = 0.2;
-  p.linear_clip = false;
-  p.ent_coef = 0.0;
-  p.vf_coef = 0.5;
-  p.max_grad_norm = 0.5;
   c.use_sde = true;
   if (env_id == "Pendulum-v1") {
     p.num_envs = 4;

@@ -21,24 +21,15 @@ GaussianPolicyLossResult GaussianPolicyLoss(const Eigen::Ref<const Eigen::Matrix
   out.d_mean = Eigen::MatrixXf::Zero(dim, n);
   out.d_log_sigma = Eigen::MatrixXf::Zero(dim, n);
   const double inv_n = 1.0 / n;
-  double policy_sum = 0, entropy_sum = 0, kl_sum = 0;
-  int clipped = 0;
+  ClippedSurrogate surrogate;
+  double entropy_sum = 0;
   for (int i = 0; i < n; ++i) {
     const std::span<const float> mu(mean.col(i).data(), dim);
     const std::span<const float> ls(log_sigma.col(i).data(), dim);
     const std::span<const float> a(actions.col(i).data(), dim);
     const double log_ratio = GaussianLogProb(mu, ls, a) - old_log_probs[i];
-    const double ratio = std::exp(log_ratio);
-    const double adv = advantages[i];
-    const double clipped_ratio = std::clamp(ratio, 1.0 - coef.clip_range, 1.0 + coef.clip_range);
-    const double unclipped_term = adv * ratio;
-    const double clipped_term = adv * clipped_ratio;
-    policy_sum += std::min(unclipped_term, clipped_term);
-    if (std::abs(ratio - 1.0) > coef.clip_range) ++clipped;
-    kl_sum += (ratio - 1.0) - log_ratio;
+    const double d_logp = surrogate.Add(log_ratio, advantages[i], coef.clip_range, inv_n);
     entropy_sum += GaussianEntropy(ls);
-    // The unclipped branch carries the gradient when it is the minimum (as in PolicyLoss).
-    const double d_logp = unclipped_term <= clipped_term ? -adv * ratio * inv_n : 0.0;
     for (int k = 0; k < dim; ++k) {
       const double inv_sigma = std::exp(-static_cast<double>(ls[k]));
       const double z = (static_cast<double>(a[k]) - mu[k]) * inv_sigma;
@@ -47,10 +38,8 @@ GaussianPolicyLossResult GaussianPolicyLoss(const Eigen::Ref<const Eigen::Matrix
       out.d_log_sigma(k, i) = static_cast<float>(d_logp * (z * z - 1.0) - coef.ent_coef * inv_n);
     }
   }
-  out.policy_loss = -policy_sum * inv_n;
+  surrogate.Finish(inv_n, &out);
   out.entropy = entropy_sum * inv_n;
-  out.approx_kl = kl_sum * inv_n;
-  out.clip_fraction = clipped * inv_n;
   return out;
 }
 

@@ -55,6 +55,23 @@ absl::Status PpoConfig::Validate() const {
   return absl::OkStatus();
 }
 
+PpoConfig Sb3PpoDefaults(const std::string& env_id) {
+  PpoConfig c;
+  c.env_id = env_id;
+  c.batch_size = 64;
+  c.n_epochs = 10;
+  c.gamma = 0.99;
+  c.gae_lambda = 0.95;
+  c.learning_rate = 3e-4;
+  c.linear_lr = false;
+  c.clip_range = 0.2;
+  c.linear_clip = false;
+  c.ent_coef = 0.0;
+  c.vf_coef = 0.5;
+  c.max_grad_norm = 0.5;
+  return c;
+}
+
 absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
   if (!spec.ok()) return spec.status();
@@ -62,23 +79,19 @@ absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id) {
     return absl::InvalidArgumentError(absl::StrCat(
         env_id, " has continuous actions: its presets are GaussianPpoZooPreset/GaussianPpoPreset"));
   }
-  PpoConfig c;  // the defaults are CartPole-v1's preset
-  c.env_id = env_id;
-  if (env_id == "MountainCar-v0" || env_id == "Acrobot-v1") {
-    c.total_timesteps = 1000000;
-    c.num_envs = 16;
-    c.batch_size = 64;
-    c.n_epochs = 4;
-    c.gamma = 0.99;
-    c.learning_rate = 3e-4;
-    c.linear_lr = false;
-    c.clip_range = 0.2;
-    c.linear_clip = false;
-    c.normalize_obs = true;
-    c.normalize_reward = true;
-    c.n_steps = env_id == "MountainCar-v0" ? 16 : 256;
-    c.gae_lambda = env_id == "MountainCar-v0" ? 0.98 : 0.94;
+  if (env_id != "MountainCar-v0" && env_id != "Acrobot-v1") {
+    PpoConfig c;  // the defaults are CartPole-v1's preset
+    c.env_id = env_id;
+    return c;
   }
+  PpoConfig c = Sb3PpoDefaults(env_id);
+  c.total_timesteps = 1000000;
+  c.num_envs = 16;
+  c.n_epochs = 4;
+  c.normalize_obs = true;
+  c.normalize_reward = true;
+  c.n_steps = env_id == "MountainCar-v0" ? 16 : 256;
+  c.gae_lambda = env_id == "MountainCar-v0" ? 0.98 : 0.94;
   return c;
 }
 

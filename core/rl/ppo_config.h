@@ -69,6 +69,12 @@ struct PpoConfig {
   bool operator==(const PpoConfig&) const = default;
 };
 
+// Stable-Baselines3's PPO defaults where they differ from PpoConfig's (which are CartPole-v1's
+// tuned preset): batch 64, 10 epochs, gamma 0.99, GAE lambda 0.95, learning rate 3e-4 and clip
+// range 0.2 both constant, entropy 0, value 0.5, max_grad_norm 0.5. The presets of both action
+// kinds start from it where the Zoo sets nothing. `env_id` is not checked.
+PpoConfig Sb3PpoDefaults(const std::string& env_id);
+
 // The tuned RL Baselines3 Zoo hyperparameters of `env_id` (CartPole-v1, MountainCar-v0,
 // Acrobot-v1), exactly, or InvalidArgumentError listing the known ids (also for a
 // continuous-action environment: see gaussian_ppo_config.h).

@@ -21,22 +21,12 @@ void PolicyLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::D
   const Matrix p = log_p.array().exp().matrix();
   out->d_logits = Matrix::Zero(num_actions, n);
   const double inv_n = 1.0 / n;
-  double policy_sum = 0, entropy_sum = 0, kl_sum = 0;
-  int clipped = 0;
+  ClippedSurrogate surrogate;
+  double entropy_sum = 0;
   for (int i = 0; i < n; ++i) {
     const int a = actions[i];
     const double log_ratio = static_cast<double>(log_p(a, i)) - old_log_probs[i];
-    const double ratio = std::exp(log_ratio);
-    const double adv = advantages[i];
-    const double clipped_ratio = std::clamp(ratio, 1.0 - coef.clip_range, 1.0 + coef.clip_range);
-    const double unclipped_term = adv * ratio;
-    const double clipped_term = adv * clipped_ratio;
-    policy_sum += std::min(unclipped_term, clipped_term);
-    if (std::abs(ratio - 1.0) > coef.clip_range) ++clipped;
-    kl_sum += (ratio - 1.0) - log_ratio;
-    // d(-mean(min(...)))/dlogp_a: the unclipped branch carries the gradient when it is the
-    // minimum (at a tie the ratio lies inside the clip range, where both branches agree).
-    const double d_logp = unclipped_term <= clipped_term ? -adv * ratio * inv_n : 0.0;
+    const double d_logp = surrogate.Add(log_ratio, advantages[i], coef.clip_range, inv_n);
     double entropy = 0.0;
     for (int j = 0; j < num_actions; ++j) entropy -= static_cast<double>(p(j, i)) * log_p(j, i);
     entropy_sum += entropy;
@@ -48,10 +38,8 @@ void PolicyLoss(const Eigen::Ref<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::D
       out->d_logits(j, i) = static_cast<T>(g);
     }
   }
-  out->policy_loss = -policy_sum * inv_n;
+  surrogate.Finish(inv_n, out);
   out->entropy = entropy_sum * inv_n;
-  out->approx_kl = kl_sum * inv_n;
-  out->clip_fraction = clipped * inv_n;
 }
 
 template <typename T>

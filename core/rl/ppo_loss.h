@@ -6,6 +6,8 @@
 #define XRL_CORE_RL_PPO_LOSS_H_
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <span>
 
 namespace xrl::rl {
@@ -14,6 +16,36 @@ struct PpoLossCoefficients {
   double clip_range = 0.2;
   double vf_coef = 0.5;
   double ent_coef = 0.0;
+};
+
+// The clipped surrogate's per-sample part, the same for every policy distribution: the sums over
+// a mini-batch of n samples and each sample's gradient with respect to its new log-probability.
+struct ClippedSurrogate {
+  double policy_sum = 0.0;  // of min(A r, A clip(r, 1-eps, 1+eps))
+  double kl_sum = 0.0;      // of (r - 1) - log r
+  int clipped = 0;          // samples with |r - 1| > eps
+
+  // Adds one sample (log r = logp - logp_old, advantage `adv`); returns dLoss/dlogp for the
+  // loss -mean(min(...)), inv_n = 1/n. The unclipped branch carries the gradient when it is the
+  // minimum (at a tie the ratio lies inside the clip range, where both branches agree).
+  double Add(double log_ratio, double adv, double clip_range, double inv_n) {
+    const double ratio = std::exp(log_ratio);
+    const double clipped_ratio = std::clamp(ratio, 1.0 - clip_range, 1.0 + clip_range);
+    const double unclipped_term = adv * ratio;
+    const double clipped_term = adv * clipped_ratio;
+    policy_sum += std::min(unclipped_term, clipped_term);
+    if (std::abs(ratio - 1.0) > clip_range) ++clipped;
+    kl_sum += (ratio - 1.0) - log_ratio;
+    return unclipped_term <= clipped_term ? -adv * ratio * inv_n : 0.0;
+  }
+
+  // The means: policy loss (-mean of the minimum), SB3's approximate KL, the clipped fraction.
+  template <typename Result>
+  void Finish(double inv_n, Result* out) const {
+    out->policy_loss = -policy_sum * inv_n;
+    out->approx_kl = kl_sum * inv_n;
+    out->clip_fraction = clipped * inv_n;
+  }
 };
 
 template <typename T>
