@@ -32,9 +32,12 @@ xrl_add_test(core_rl_test LABEL unit
     core/rl/gae_test.cc
     core/rl/gaussian_ppo_trainer_test.cc
     core/rl/gaussian_test.cc
+    core/rl/minibatches_test.cc
     core/rl/ppo_config_test.cc
     core/rl/ppo_loss_test.cc
+    core/rl/ppo_teacher_base_test.cc
     core/rl/ppo_trainer_test.cc
+    core/rl/rollout_buffer_test.cc
     core/rl/running_stats_test.cc
     core/rl/train_checkpoint_test.cc
   LIBS xrl_core)
