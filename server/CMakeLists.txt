@@ -15,6 +15,7 @@ add_library(xrl_server_lib STATIC
   environment_service.cc
   job.cc
   job_kind.cc
+  job_kind_id.cc
   job_manager.cc
   job_service.cc
   jobs/collect.cc
@@ -27,15 +28,20 @@ add_library(xrl_server_lib STATIC
   jobs/train.cc
   jobs/upload.cc
   local_artifact_store.cc
+  model_explanation.cc
   pg_connection.cc
   pg_job_store.cc
   proto_convert.cc
+  rules_export.cc
   sqlite_job_store.cc
   scratch_dir.cc
   server_options.cc
+  server_stores.cc
   session_manager.cc
   sha256.cc
   status_mapping.cc
+  store_health.cc
+  upload_job.cc
   watch_limits.cc
 )
 target_include_directories(xrl_server_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,7 @@
 // xrl.v1.ArtifactService: dataset upload, teacher import, tree rules, per-decision explanations
-// (with counterfactuals), region queries and artifact downloads. Validates, converts and delegates
-// to the job manager, the artifact store and core/.
+// (with counterfactuals), region queries and artifact downloads. The RPC layer only: it checks the
+// token, converts and delegates to the units that do the work (upload_job.h, rules_export.h,
+// model_explanation.h), the job manager and the artifact store; statuses map in status_mapping.h.
 #ifndef XRL_SERVER_ARTIFACT_SERVICE_H_
 #define XRL_SERVER_ARTIFACT_SERVICE_H_
 
@@ -10,6 +11,7 @@
 #include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/job_manager.h"
+#include "server/upload_job.h"
 #include "xrl/v1/artifacts.grpc.pb.h"
 
 namespace xrl::server {
@@ -41,17 +43,10 @@ class ArtifactServiceImpl final : public xrl::v1::ArtifactService::Service {
                             xrl::v1::QueryRegionsResponse* response) override;
 
  private:
-  // The SUCCEEDED job `id` of one of `kinds` (INVALID_ARGUMENT, NOT_FOUND, FAILED_PRECONDITION
-  // naming "id" otherwise).
-  absl::StatusOr<JobRecord> SucceededJob(const std::string& id,
-                                         std::initializer_list<const char*> kinds) const;
-  // GetRules for a distill job of a continuous-action environment: a regression tree's rules in
-  // json, text or dot; FAILED_PRECONDITION for other students and formats.
-  grpc::Status RegressionRules(const JobRecord& job, const std::string& format,
-                               xrl::v1::GetRulesResponse* response) const;
-  // UploadDataset's end for a continuous-action environment: float actions.
-  grpc::Status UploadContinuous(const std::string& env_id, const std::string& csv,
-                                xrl::v1::Job* response);
+  // Looks a job up for the units below (with its result when `full`).
+  JobLookup Lookup(bool full) const;
+  // Stores a finished upload job and answers with it.
+  grpc::Status Store(const absl::StatusOr<UploadJob>& upload, xrl::v1::Job* response);
 
   JobManager* jobs_;
   const ArtifactStore* artifacts_;

@@ -45,7 +45,7 @@ std::string ArtifactOwner(const std::string& name) {
 
 }  // namespace
 
-bool KindStoresArtifact(const std::string& kind) { return kind != "evaluate"; }
+bool KindStoresArtifact(JobKindId kind) { return kind != JobKindId::kEvaluate; }
 
 absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
   std::error_code ec;
@@ -62,8 +62,8 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
   }
 
   // Jobs: every row parses; a SUCCEEDED one's artifact exists and matches its digest.
-  std::map<std::string, std::string> succeeded;  // id -> kind
-  std::set<std::string> damaged;                 // reported already, with their files
+  std::map<std::string, JobKindId> succeeded;  // id -> kind
+  std::set<std::string> damaged;               // reported already, with their files
   if (!fs::exists(db, ec)) {
     report.problems.push_back(absl::StrCat(db.string(), ": missing (no job database)"));
   } else {
@@ -90,19 +90,20 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir) {
     const fs::path file = artifact_dir / (id + ".json");
     const fs::path digest = artifact_dir / (id + ".sha256");
     if (!fs::exists(file, ec)) {
-      report.problems.push_back(absl::StrCat("job ", id, " (", kind, ", SUCCEEDED): its artifact ",
-                                             file.string(), " is missing"));
+      report.problems.push_back(absl::StrCat("job ", id, " (", JobKindName(kind),
+                                             ", SUCCEEDED): its artifact ", file.string(),
+                                             " is missing"));
       continue;
     }
     ++report.artifacts;
     if (!fs::exists(digest, ec)) {
-      report.problems.push_back(absl::StrCat("job ", id, " (", kind,
+      report.problems.push_back(absl::StrCat("job ", id, " (", JobKindName(kind),
                                              ", SUCCEEDED): no recorded SHA-256 (", digest.string(),
                                              " is missing)"));
     } else if (absl::Status s = artifacts.Verify(id); !s.ok()) {
       // The store's message names the job only (what clients see); the operator gets the file.
-      report.problems.push_back(absl::StrCat("job ", id, " (", kind, ", SUCCEEDED): ", s.message(),
-                                             " (", file.string(), ")"));
+      report.problems.push_back(absl::StrCat("job ", id, " (", JobKindName(kind), ", SUCCEEDED): ",
+                                             s.message(), " (", file.string(), ")"));
     }
   }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/job_kind_id.h"
 
 namespace xrl::server {
 
@@ -27,7 +28,7 @@ absl::StatusOr<DataDirReport> CheckDataDir(const std::string& data_dir);
 
 // True for the job kinds whose SUCCEEDED jobs store an artifact: all but evaluate
 // (server/jobs/evaluate.cc makes none).
-bool KindStoresArtifact(const std::string& kind);
+bool KindStoresArtifact(JobKindId kind);
 
 }  // namespace xrl::server
 

@@ -7,13 +7,15 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "server/job_kind_id.h"
 #include "xrl/v1/jobs.pb.h"
 
 namespace xrl::server {
 
 struct JobRecord {
-  std::string id;      // opaque: "j" + 16 lowercase hex digits
-  std::string kind;    // the spec's case: train | collect | distill | evaluate | pipeline | upload
+  std::string id;  // opaque: "j" + 16 lowercase hex digits
+  // The spec's case (JobKindOf(spec)); stores keep it as JobKindName text.
+  JobKindId kind = JobKindId::kTrain;
   std::string parent;  // the pipeline job that submitted this one, or empty
   v1::JobSpec spec;    // validated, every default filled in
   v1::JobState state = v1::QUEUED;

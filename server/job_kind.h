@@ -53,7 +53,7 @@ struct ValidatedSpec {
 using JobLookup = std::function<absl::StatusOr<JobRecord>(const std::string& id)>;
 
 struct JobKind {
-  std::string name;  // the JobSpec case's name: "train", ...
+  std::string name;  // JobKindName of the JobSpec case it runs: "train", ...
   // Kinds that only coordinate other jobs (pipelines) run on their own threads, so waiting for
   // their children never takes a worker.
   bool coordinator = false;
@@ -70,7 +70,8 @@ struct JobKind {
 class JobKindRegistry {
  public:
   void Add(JobKind kind) { kinds_[kind.name] = std::move(kind); }
-  // Null for an unknown name.
+  // Null for a kind that was not added (or an unknown name).
+  const JobKind* Find(JobKindId kind) const { return Find(JobKindName(kind)); }
   const JobKind* Find(const std::string& name) const {
     auto it = kinds_.find(name);
     return it == kinds_.end() ? nullptr : &it->second;
@@ -88,13 +89,8 @@ class JobKindRegistry {
   std::map<std::string, JobKind> kinds_;
 };
 
-// "train", "collect", ... for the spec's case; empty when none is set.
+// "train", "collect", ... for the spec's case; empty when none is set (JobKindName of JobKindOf).
 std::string KindName(const v1::JobSpec& spec);
-
-// True when `name` is KindName of some spec case (what a ListJobs kind filter may name).
-bool IsKindName(const std::string& name);
-// Every KindName, comma-separated in JobSpec's order, for error messages.
-const std::string& KindNameList();
 
 }  // namespace xrl::server
 

@@ -216,9 +216,10 @@ absl::StatusOr<JobRecord> JobManager::Submit(const v1::JobSpec& spec, const std:
 absl::StatusOr<JobRecord> JobManager::SubmitValidated(const ValidatedSpec& spec,
                                                       const std::string& parent) {
   JobRecord job;
-  job.kind = KindName(spec.spec);
-  const JobKind* kind = kinds_->Find(job.kind);
+  const std::optional<JobKindId> id = JobKindOf(spec.spec);
+  const JobKind* kind = id.has_value() ? kinds_->Find(*id) : nullptr;
   if (kind == nullptr) return absl::InvalidArgumentError("spec: unknown job kind");
+  job.kind = *id;
   job.parent = parent;
   job.spec = spec.spec;
   job.state = v1::QUEUED;
@@ -249,7 +250,9 @@ absl::StatusOr<JobRecord> JobManager::AddFinished(
   if (absl::Status s = AdmitArtifactBytes(ArtifactBytes(*output), options_.admission); !s.ok()) {
     return s;
   }
-  job.kind = KindName(spec);
+  const std::optional<JobKindId> kind = JobKindOf(spec);
+  if (!kind.has_value()) return absl::InvalidArgumentError("spec: unknown job kind");
+  job.kind = *kind;
   job.spec = spec;
   job.state = v1::SUCCEEDED;
   job.progress = 1.0;
@@ -506,10 +509,10 @@ void JobManager::RunClaimed(std::shared_ptr<util::CancelToken> token, JobRecord 
                        Report(id, progress, metrics);
                      }};
   if (options_.checkpoint_interval.count() > 0) AttachCheckpoints(id, epoch, &context);
-  spdlog::info("job {} ({}) started", id, job.kind);
+  spdlog::info("job {} ({}) started", id, JobKindName(job.kind));
   const JobKind* kind = kinds_->Find(job.kind);
   absl::StatusOr<JobOutput> result =
-      absl::InternalError(absl::StrCat("no runner for job kind '", job.kind, "'"));
+      absl::InternalError(absl::StrCat("no runner for job kind '", JobKindName(job.kind), "'"));
   if (kind != nullptr && kind->run) {
     try {
       result = kind->run(job, context);

@@ -56,9 +56,14 @@ grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext* context,
   }
   // The filters name things that exist in one form only (as the HTTP API refuses them too): a
   // kind that is no kind or a parent that is no job id would only ever match nothing.
-  if (!request->kind().empty() && !IsKindName(request->kind())) {
-    return ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("kind: must be one of ", KindNameList(), " (or empty for any)")));
+  // The kind is parsed here, once: past this point it is a JobKindId.
+  std::optional<JobKindId> kind;
+  if (!request->kind().empty()) {
+    kind = FindJobKind(request->kind());
+    if (!kind.has_value()) {
+      return ToGrpcStatus(absl::InvalidArgumentError(
+          absl::StrCat("kind: must be one of ", JobKindNameList(), " (or empty for any)")));
+    }
   }
   if (!request->parent().empty() && !ValidateJobId(request->parent()).ok()) {
     return ToGrpcStatus(
@@ -68,7 +73,7 @@ grpc::Status JobServiceImpl::ListJobs(grpc::ServerContext* context,
     return ToGrpcStatus(absl::InvalidArgumentError(
         "view: not a JobView value (JOB_VIEW_UNSPECIFIED, JOB_VIEW_BASIC or JOB_VIEW_FULL)"));
   }
-  filter.kind = request->kind();
+  filter.kind = kind;
   filter.state = request->state();
   filter.parent = request->parent();
   filter.full = request->view() == xrl::v1::JOB_VIEW_FULL;

@@ -18,7 +18,7 @@ namespace xrl::server {
 
 // Which jobs a List returns, in submission order.
 struct JobFilter {
-  std::string kind;                                // empty: any
+  std::optional<JobKindId> kind;                   // nullopt: any
   v1::JobState state = v1::JOB_STATE_UNSPECIFIED;  // unspecified: any
   std::string parent;                              // empty: any
   int64_t after_sequence = 0;  // only jobs submitted after this one (a page token)

@@ -8,34 +8,29 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
-#include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <mutex>
-#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/util/file_io.h"
 #include "server/artifact_service.h"
-#include "server/artifact_store.h"
 #include "server/auth.h"
 #include "server/data_dir_check.h"
-#include "server/data_dir_lock.h"
 #include "server/environment_service.h"
 #include "server/http/http_frontend.h"
 #include "server/job_manager.h"
 #include "server/job_service.h"
 #include "server/jobs/job_kinds.h"
-#include "server/local_artifact_store.h"
 #include "server/metrics/rpc_metrics.h"
 #include "server/pg_job_store.h"
-#include "server/scratch_dir.h"
 #include "server/server_options.h"
+#include "server/server_stores.h"
 #include "server/session_manager.h"
-#include "server/sqlite_job_store.h"
+#include "server/store_health.h"
 
 namespace {
 
@@ -55,24 +50,6 @@ bool WritePortFile(const std::string& path, int port) {
 // xrld --check: prints each problem of the data dir (or of --store) on its own line; 0 when
 // clean, 1 when a problem was found or the store cannot be read, 2 when --data-dir is not a
 // directory. Changes nothing.
-// Where --store points, with the password of --store-password-file (its first line), if any.
-absl::StatusOr<xrl::server::PgTarget> StoreTarget(const xrl::server::ServerOptions& options) {
-  xrl::server::PgTarget target;
-  target.uri = options.store;
-  if (!options.store_password_file.empty()) {
-    absl::StatusOr<std::string> password = xrl::util::ReadFile(options.store_password_file);
-    if (!password.ok()) {
-      return absl::Status(password.status().code(),
-                          absl::StrCat("--store-password-file: ", password.status().ToString()));
-    }
-    while (!password->empty() && (password->back() == '\n' || password->back() == '\r')) {
-      password->pop_back();
-    }
-    target.password = *std::move(password);
-  }
-  return target;
-}
-
 int RunCheck(const xrl::server::ServerOptions& options) {
   // The report is the output; what the stores log for a server's operator would only repeat it.
   spdlog::set_level(spdlog::level::off);
@@ -83,7 +60,7 @@ int RunCheck(const xrl::server::ServerOptions& options) {
   if (options.store.empty()) {
     report = xrl::server::CheckDataDir(data_dir);
   } else {
-    absl::StatusOr<xrl::server::PgTarget> target = StoreTarget(options);
+    absl::StatusOr<xrl::server::PgTarget> target = xrl::server::StoreTarget(options);
     report = target.ok() ? xrl::server::PgJobStore::CheckReadOnly(*target) : target.status();
     if (target.ok()) checked = target->Redacted();
   }
@@ -97,178 +74,181 @@ int RunCheck(const xrl::server::ServerOptions& options) {
   return report->problems.empty() ? 0 : 1;
 }
 
-int Run(const xrl::server::ServerOptions& options) {
-  spdlog::set_level(spdlog::level::from_str(options.log_level));
-  const std::string data_dir =
-      options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
-  // Models, datasets and the job database are the users' data: everything xrld creates is its
-  // owner's alone (directories 0700, files 0600).
+// Models, datasets and the job database are the users' data: everything xrld creates is its
+// owner's alone (umask 077: directories 0700, files 0600). An existing directory is left as the
+// operator made it, but said loudly.
+absl::Status PrepareDataDir(const std::string& data_dir) {
   umask(077);
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   if (ec) {
-    spdlog::critical("cannot create --data-dir '{}': {}", data_dir, ec.message());
-    return 1;
+    return absl::InternalError(
+        absl::StrCat("cannot create --data-dir '", data_dir, "': ", ec.message()));
   }
   const auto data_perms = std::filesystem::status(data_dir, ec).permissions();
   if (!ec && (data_perms & (std::filesystem::perms::group_all |
                             std::filesystem::perms::others_all)) != std::filesystem::perms::none) {
-    // An existing directory is left as the operator made it, but said loudly.
     spdlog::warn("--data-dir '{}' is accessible by other users (mode {:04o}): run chmod 700 '{}'",
                  data_dir, static_cast<unsigned>(data_perms), data_dir);
   }
+  return absl::OkStatus();
+}
 
-  // SIGINT/SIGTERM are taken by a dedicated thread (blocked everywhere else, inherited by gRPC's
-  // threads), which shuts the server down gracefully.
+// SIGINT/SIGTERM are taken by a dedicated thread (WaitForShutdown): blocked here, before any other
+// thread starts, so every thread (gRPC's included) inherits the mask.
+sigset_t BlockShutdownSignals() {
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
 
-  xrl::server::TokenAuth auth;
-  if (!options.auth_token_file.empty()) {
-    absl::StatusOr<xrl::server::TokenAuth> loaded =
-        xrl::server::TokenAuth::FromFile(options.auth_token_file);
-    if (!loaded.ok()) {
-      spdlog::critical("--auth-token-file: {}", loaded.status().ToString());
-      return 1;
-    }
-    auth = *std::move(loaded);
+// The token of --auth-token-file, or none (every call allowed) without it.
+absl::StatusOr<xrl::server::TokenAuth> LoadAuth(const xrl::server::ServerOptions& options) {
+  if (options.auth_token_file.empty()) return xrl::server::TokenAuth();
+  absl::StatusOr<xrl::server::TokenAuth> loaded =
+      xrl::server::TokenAuth::FromFile(options.auth_token_file);
+  if (!loaded.ok()) {
+    return absl::Status(loaded.status().code(),
+                        absl::StrCat("--auth-token-file: ", loaded.status().ToString()));
   }
-  xrl::server::SessionManager sessions(options.sessions);
-  xrl::server::EnvironmentServiceImpl environment_service(&sessions, &auth);
+  return loaded;
+}
 
-  // One server owns the data dir's job database: a second one would re-queue and run the first
-  // one's running jobs (RequeueRunning). Held until Run returns; the kernel drops it if xrld dies.
-  std::optional<xrl::server::DataDirLock> data_dir_lock;
-  if (options.store.empty()) {
-    absl::StatusOr<xrl::server::DataDirLock> lock = xrl::server::DataDirLock::Acquire(data_dir);
-    if (!lock.ok()) {
-      spdlog::critical("{}", std::string(lock.status().message()));
-      return 1;
-    }
-    data_dir_lock.emplace(*std::move(lock));
-  }
-
-  // Jobs and their artifacts persist under the data dir; unfinished jobs re-run after a restart.
-  const std::string artifact_dir = data_dir + "/artifacts";
-  std::filesystem::create_directories(artifact_dir, ec);
-  if (ec) {
-    spdlog::critical("cannot create '{}': {}", artifact_dir, ec.message());
-    return 1;
-  }
-  absl::StatusOr<std::string> scratch = xrl::server::MakeScratchDir(data_dir + "/scratch");
-  if (!scratch.ok()) {
-    spdlog::critical("{}", scratch.status().ToString());
-    return 1;
-  }
-  const std::string scratch_dir = *scratch;
-  // SQLite + artifact files in the data dir (one server), or PostgreSQL shared by replicas.
-  const xrl::server::LocalArtifactStore local_artifacts(artifact_dir);
-  std::unique_ptr<xrl::server::JobStore> store;
-  const xrl::server::ArtifactStore* artifacts = &local_artifacts;
-  if (options.store.empty()) {
-    absl::StatusOr<std::unique_ptr<xrl::server::SqliteJobStore>> sqlite =
-        xrl::server::SqliteJobStore::Open(data_dir + "/jobs.db", &local_artifacts);
-    if (!sqlite.ok()) {
-      spdlog::critical("{}", sqlite.status().ToString());
-      return 1;
-    }
-    store = *std::move(sqlite);
-  } else {
-    xrl::server::PgStoreOptions pg;
-    absl::StatusOr<xrl::server::PgTarget> target = StoreTarget(options);
-    if (!target.ok()) {
-      spdlog::critical("{}", std::string(target.status().message()));
-      return 1;
-    }
-    pg.target = *std::move(target);
-    pg.lease_ttl = std::chrono::milliseconds(options.lease_ttl_ms);
-    absl::StatusOr<std::unique_ptr<xrl::server::PgJobStore>> shared =
-        xrl::server::PgJobStore::Open(pg);
-    if (!shared.ok()) {
-      spdlog::critical("{}", shared.status().ToString());
-      return 1;
-    }
-    artifacts = (*shared)->artifacts();
-    store = *std::move(shared);
-    spdlog::info("job store: {} (shared; lease TTL {} ms)", pg.target.Redacted(),
-                 options.lease_ttl_ms);
-  }
-  xrl::server::JobKindRegistry kinds;
+// The job manager's options from the flags (the lease is renewed three times per TTL and reaped
+// twice).
+xrl::server::JobManagerOptions ManagerOptions(const xrl::server::ServerOptions& options) {
   const auto ttl = std::chrono::milliseconds(options.lease_ttl_ms);
-  xrl::server::JobManager jobs(store.get(), &kinds,
-                               {.workers = options.workers,
-                                .max_queued = options.max_queued_jobs,
-                                .run_jobs = options.role != "api",
-                                .renew_interval = ttl / 3,
-                                .reap_interval = ttl / 2,
-                                .max_attempts = options.max_attempts,
-                                .checkpoint_interval = std::chrono::milliseconds(
-                                    std::llround(options.checkpoint_seconds * 1000.0)),
-                                .admission = options.admission});
-  xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, artifacts, {.tmp_dir = scratch_dir});
-  if (absl::Status s = jobs.Start(); !s.ok()) {
-    spdlog::critical("cannot start the job manager: {}", s.ToString());
-    return 1;
-  }
-  // Validate() has resolved the watch limits once already.
-  xrl::server::JobServiceImpl job_service(&jobs, artifacts, &auth,
-                                          *options.watch.Resolve(options.max_rpc_threads));
-  xrl::server::ArtifactServiceImpl artifact_service(&jobs, artifacts, &auth, options.admission);
+  return {.workers = options.workers,
+          .max_queued = options.max_queued_jobs,
+          .run_jobs = options.role != "api",
+          .renew_interval = ttl / 3,
+          .reap_interval = ttl / 2,
+          .max_attempts = options.max_attempts,
+          .checkpoint_interval =
+              std::chrono::milliseconds(std::llround(options.checkpoint_seconds * 1000.0)),
+          .admission = options.admission};
+}
 
+// TLS with --tls-cert / --tls-key, plaintext without.
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(
+    const xrl::server::ServerOptions& options) {
+  if (options.tls_cert.empty()) return grpc::InsecureServerCredentials();
+  absl::StatusOr<std::string> cert = xrl::util::ReadFile(options.tls_cert);
+  absl::StatusOr<std::string> key = xrl::util::ReadFile(options.tls_key);
+  if (!cert.ok() || !key.ok()) {
+    return absl::InvalidArgumentError("cannot read --tls-cert / --tls-key");
+  }
+  grpc::SslServerCredentialsOptions ssl;
+  ssl.pem_key_cert_pairs.push_back({*key, *cert});
+  return grpc::SslServerCredentials(ssl);
+}
+
+// What the gRPC server serves and how: the services (none for --role worker), the thread bound
+// and the interceptors.
+struct GrpcServices {
+  grpc::Service* environment;
+  grpc::Service* jobs;
+  grpc::Service* artifacts;
+  xrl::server::metrics::RpcMetrics* rpc_metrics;
+};
+
+// Builds and starts the gRPC server on --listen; `*port` is the port it got. The error's message
+// says what to check.
+absl::StatusOr<std::unique_ptr<grpc::Server>> StartGrpc(
+    const xrl::server::ServerOptions& options, std::shared_ptr<grpc::ServerCredentials> credentials,
+    const GrpcServices& services, int* port) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
-  if (!options.tls_cert.empty()) {
-    absl::StatusOr<std::string> cert = xrl::util::ReadFile(options.tls_cert);
-    absl::StatusOr<std::string> key = xrl::util::ReadFile(options.tls_key);
-    if (!cert.ok() || !key.ok()) {
-      spdlog::critical("cannot read --tls-cert / --tls-key");
-      return 1;
-    }
-    grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({*key, *cert});
-    credentials = grpc::SslServerCredentials(ssl);
-  }
   grpc::ServerBuilder builder;
   grpc::ResourceQuota quota("xrld");
   quota.SetMaxThreads(options.max_rpc_threads);
   builder.SetResourceQuota(quota);
-  int port = 0;
-  builder.AddListeningPort(options.listen, credentials, &port);
+  builder.AddListeningPort(options.listen, std::move(credentials), port);
   if (options.role != "worker") {
-    builder.RegisterService(&environment_service);
-    builder.RegisterService(&job_service);
-    builder.RegisterService(&artifact_service);
+    builder.RegisterService(services.environment);
+    builder.RegisterService(services.jobs);
+    builder.RegisterService(services.artifacts);
   }
-  xrl::server::metrics::RpcMetrics rpc_metrics;  // per method and code, for --http's /metrics
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
-  interceptors.push_back(rpc_metrics.InterceptorFactory());
+  interceptors.push_back(services.rpc_metrics->InterceptorFactory());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (server == nullptr || port == 0) {
-    if (options.tls_cert.empty()) {
-      spdlog::critical("cannot listen on '{}' (address in use or not local?)", options.listen);
-    } else {
-      // gRPC reports a key that does not belong to its certificate (or a file that is not PEM)
-      // only as a failure to listen.
-      spdlog::critical(
-          "cannot listen on '{}' with TLS: check that --tls-key '{}' is the private key of "
-          "--tls-cert '{}' and that both are PEM, and that the address is free",
-          options.listen, options.tls_key, options.tls_cert);
-    }
-    return 1;
+  if (server != nullptr && *port != 0) return server;
+  if (options.tls_cert.empty()) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on '", options.listen, "' (address in use or not local?)"));
   }
+  // gRPC reports a key that does not belong to its certificate (or a file that is not PEM) only
+  // as a failure to listen.
+  return absl::UnavailableError(
+      absl::StrCat("cannot listen on '", options.listen, "' with TLS: check that --tls-key '",
+                   options.tls_key, "' is the private key of --tls-cert '", options.tls_cert,
+                   "' and that both are PEM, and that the address is free"));
+}
+
+// Waits for SIGINT or SIGTERM (blocked by BlockShutdownSignals), then stops the health monitor
+// and shuts the server down gracefully (5 s for calls under way).
+void WaitForShutdown(const sigset_t& signals, xrl::server::StoreHealth* health,
+                     grpc::Server* server) {
+  int signo = 0;
+  sigwait(&signals, &signo);
+  spdlog::info("received signal {}, shutting down", signo);
+  health->RequestStop();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+}
+
+// Logs `status` as xrld's last word and gives Run's exit code.
+int Fatal(const absl::Status& status) {
+  spdlog::critical("{}", std::string(status.message()));
+  return 1;
+}
+
+int Run(const xrl::server::ServerOptions& options) {
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  const std::string data_dir =
+      options.data_dir.empty() ? xrl::server::DefaultDataDir() : options.data_dir;
+  if (absl::Status s = PrepareDataDir(data_dir); !s.ok()) return Fatal(s);
+  const sigset_t signals = BlockShutdownSignals();
+  absl::StatusOr<xrl::server::TokenAuth> auth = LoadAuth(options);
+  if (!auth.ok()) return Fatal(auth.status());
+  xrl::server::SessionManager sessions(options.sessions);
+  xrl::server::EnvironmentServiceImpl environment_service(&sessions, &*auth);
+
+  absl::StatusOr<xrl::server::ServerStores> stores =
+      xrl::server::OpenServerStores(options, data_dir);
+  if (!stores.ok()) return Fatal(stores.status());
+  xrl::server::JobKindRegistry kinds;
+  xrl::server::JobManager jobs(stores->jobs.get(), &kinds, ManagerOptions(options));
+  xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, stores->artifacts,
+                                      {.tmp_dir = stores->scratch_dir});
+  if (absl::Status s = jobs.Start(); !s.ok()) {
+    return Fatal(absl::InternalError(absl::StrCat("cannot start the job manager: ", s.ToString())));
+  }
+  // Validate() has resolved the watch limits once already.
+  xrl::server::JobServiceImpl job_service(&jobs, stores->artifacts, &*auth,
+                                          *options.watch.Resolve(options.max_rpc_threads));
+  xrl::server::ArtifactServiceImpl artifact_service(&jobs, stores->artifacts, &*auth,
+                                                    options.admission);
+
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = Credentials(options);
+  if (!credentials.ok()) return Fatal(credentials.status());
+  xrl::server::metrics::RpcMetrics rpc_metrics;  // per method and code, for --http's /metrics
+  int port = 0;
+  absl::StatusOr<std::unique_ptr<grpc::Server>> server =
+      StartGrpc(options, *credentials,
+                {&environment_service, &job_service, &artifact_service, &rpc_metrics}, &port);
+  if (!server.ok()) return Fatal(server.status());
   const std::string host = options.listen.substr(0, options.listen.rfind(':'));
   spdlog::info("xrld listening on {}:{} role={} data_dir={} auth={} tls={}", host, port,
-               options.role, data_dir, auth.enabled() ? "bearer token" : "none",
+               options.role, data_dir, auth->enabled() ? "bearer token" : "none",
                options.tls_cert.empty() ? "off" : "on");
   if (!options.port_file.empty() && !WritePortFile(options.port_file, port)) {
-    spdlog::critical("cannot write --port-file '{}'", options.port_file);
-    server->Shutdown();
-    return 1;
+    (*server)->Shutdown();
+    return Fatal(
+        absl::InternalError(absl::StrCat("cannot write --port-file '", options.port_file, "'")));
   }
 
   std::unique_ptr<xrl::server::http::HttpFrontend> http;
@@ -276,59 +256,25 @@ int Run(const xrl::server::ServerOptions& options) {
     absl::StatusOr<std::unique_ptr<xrl::server::http::HttpFrontend>> started =
         xrl::server::http::HttpFrontend::Start(
             {.listen = options.http,
-             .tmp_dir = scratch_dir,
-             .jobs_db = options.store.empty() ? data_dir + "/jobs.db" : "",
-             .artifact_dir = options.store.empty() ? artifact_dir : ""},
-            &jobs, artifacts, &sessions, &auth, &rpc_metrics);
+             .tmp_dir = stores->scratch_dir,
+             .jobs_db = stores->shared() ? "" : data_dir + "/jobs.db",
+             .artifact_dir = stores->shared() ? "" : stores->artifact_dir},
+            &jobs, stores->artifacts, &sessions, &*auth, &rpc_metrics);
     if (!started.ok()) {
-      spdlog::critical("{}", started.status().ToString());
-      server->Shutdown();
-      return 1;
+      (*server)->Shutdown();
+      return Fatal(absl::Status(started.status().code(), started.status().ToString()));
     }
     http = *std::move(started);
     spdlog::info("HTTP (/metrics, dashboard) on {}:{}",
                  options.http.substr(0, options.http.rfind(':')), http->port());
   }
 
-  // Health follows the store: NOT_SERVING while the database cannot be reached.
-  std::mutex health_mu;
-  std::condition_variable health_cv;
-  bool stopping = false;
-  std::thread health_thread([&] {
-    bool serving = true;
-    std::unique_lock<std::mutex> lock(health_mu);
-    while (!stopping) {
-      lock.unlock();
-      const absl::Status ping = store->Ping();
-      lock.lock();
-      if (stopping) break;
-      if (ping.ok() != serving) {
-        serving = ping.ok();
-        server->GetHealthCheckService()->SetServingStatus(serving);
-        if (serving) {
-          spdlog::info("job store reachable again: SERVING");
-        } else {
-          spdlog::warn("job store unreachable, NOT_SERVING: {}", ping.ToString());
-        }
-      }
-      health_cv.wait_for(lock, std::chrono::seconds(1), [&] { return stopping; });
-    }
-  });
-  std::thread signal_thread([&] {
-    int signo = 0;
-    sigwait(&signals, &signo);
-    spdlog::info("received signal {}, shutting down", signo);
-    {
-      std::lock_guard<std::mutex> lock(health_mu);
-      stopping = true;
-    }
-    health_cv.notify_all();
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  });
-  server->Wait();
+  xrl::server::StoreHealth health(stores->jobs.get(), (*server)->GetHealthCheckService());
+  std::thread signal_thread([&] { WaitForShutdown(signals, &health, server->get()); });
+  (*server)->Wait();
   if (http != nullptr) http->Stop();
   signal_thread.join();
-  health_thread.join();
+  health.Stop();
   jobs.Shutdown();
   spdlog::info("xrld stopped");
   return 0;

@@ -89,7 +89,14 @@ absl::Status ParseColumn(const PgResult& r, int row, int col, const std::string&
 absl::StatusOr<JobRecord> RowToJob(const PgResult& r, int row) {
   JobRecord job;
   job.id = r.text(row, 0);
-  job.kind = r.text(row, 1);
+  // The kind's text becomes a JobKindId here, where it enters.
+  const std::string kind = r.text(row, 1);
+  const std::optional<JobKindId> parsed = FindJobKind(kind);
+  if (!parsed.has_value()) {
+    return absl::DataLossError(
+        absl::StrCat("job store: job ", job.id, ": unknown kind '", kind.substr(0, 64), "'"));
+  }
+  job.kind = *parsed;
   job.parent = r.text(row, 2);
   if (absl::Status s = ParseColumn(r, row, 3, job.id, &job.spec); !s.ok()) return s;
   const int64_t state = r.int64(row, 4);
@@ -269,7 +276,8 @@ absl::StatusOr<DataDirReport> PgJobStore::CheckReadOnly(const PgTarget& target) 
       continue;
     }
     if (job->state != v1::SUCCEEDED || !KindStoresArtifact(job->kind)) continue;
-    const std::string what = absl::StrCat("job ", id, " (", job->kind, ", SUCCEEDED): ");
+    const std::string what =
+        absl::StrCat("job ", id, " (", JobKindName(job->kind), ", SUCCEEDED): ");
     if (rows->text(row, 16) != "t") {
       report.problems.push_back(absl::StrCat(what, "its artifact is missing"));
       continue;
@@ -415,7 +423,7 @@ absl::StatusOr<JobRecord> PgJobStore::Insert(JobRecord job, const std::vector<st
       "$2, $3, $4::bytea, $5::int, $6::double precision, $7::bytea, $8::bytea, $9::int, $10, "
       "$11::bigint, $12::bigint, $13::bigint, $14::bigint, sha256($15::bytea)) ON CONFLICT (id) "
       "DO NOTHING RETURNING seq",
-      {PgParam::Text(job.id), PgParam::Text(job.kind), PgParam::Text(job.parent),
+      {PgParam::Text(job.id), PgParam::Text(JobKindName(job.kind)), PgParam::Text(job.parent),
        PgParam::Binary(job.spec.SerializeAsString()), PgParam::Int(job.state), Real(job.progress),
        PgParam::Binary(job.metrics.SerializeAsString()),
        PgParam::Binary(job.result.SerializeAsString()), PgParam::Int(job.error_code),
@@ -455,8 +463,8 @@ absl::StatusOr<JobPage> PgJobStore::List(const JobFilter& filter) {
   std::vector<PgParam> params = {PgParam::Text(filter.full ? "true" : "false"),
                                  PgParam::Int(filter.after_sequence)};
   std::string where = "seq > $2::bigint";
-  if (!filter.kind.empty()) {
-    params.push_back(PgParam::Text(filter.kind));
+  if (filter.kind.has_value()) {
+    params.push_back(PgParam::Text(JobKindName(*filter.kind)));
     absl::StrAppend(&where, " AND kind = $", params.size());
   }
   if (filter.state != v1::JOB_STATE_UNSPECIFIED) {

@@ -613,7 +613,7 @@ v1::AgentResult ToProto(const report::AgentResult& a, const std::string& env_id)
 
 void ToProto(const JobRecord& job, bool full, v1::Job* out) {
   out->set_id(job.id);
-  out->set_kind(job.kind);
+  out->set_kind(JobKindName(job.kind));
   out->set_parent(job.parent);
   out->set_state(job.state);
   out->set_done(job.done());

@@ -115,8 +115,16 @@ absl::Status ParseColumn(sqlite3_stmt* stmt, int i, const std::string& id, Messa
   return absl::OkStatus();
 }
 
-// The problem with a row's stored fields (spec, state, metrics, result), or OK.
+// The problem with a row's stored fields (kind, spec, state, metrics, result), or OK.
 absl::Status RowProblem(sqlite3_stmt* stmt, const std::string& id, JobRecord* job) {
+  // The kind's text becomes a JobKindId here, where it enters.
+  const std::string kind = Column(stmt, 1);
+  const std::optional<JobKindId> parsed = FindJobKind(kind);
+  if (!parsed.has_value()) {
+    return absl::DataLossError(
+        absl::StrCat("job store: job ", id, ": unknown kind '", kind.substr(0, 64), "'"));
+  }
+  job->kind = *parsed;
   if (absl::Status s = ParseColumn(stmt, 3, id, &job->spec); !s.ok()) return s;
   const int state = sqlite3_column_int(stmt, 4);
   if (!v1::JobState_IsValid(state)) {
@@ -132,7 +140,6 @@ absl::Status RowProblem(sqlite3_stmt* stmt, const std::string& id, JobRecord* jo
 absl::StatusOr<JobRecord> RowToJob(sqlite3_stmt* stmt) {
   JobRecord job;
   job.id = Column(stmt, 0);
-  job.kind = Column(stmt, 1);
   job.parent = Column(stmt, 2);
   const absl::Status problem = RowProblem(stmt, job.id, &job);
   job.progress = sqlite3_column_double(stmt, 5);
@@ -232,9 +239,9 @@ absl::StatusOr<std::vector<SqliteJobStore::RowCheck>> SqliteJobStore::ScanReadOn
     RowCheck row;
     JobRecord job;
     row.id = Column(scan.get(), 0);
-    row.kind = Column(scan.get(), 1);
     row.problem = ValidateJobId(row.id);
     if (row.problem.ok()) row.problem = RowProblem(scan.get(), row.id, &job);
+    row.kind = job.kind;
     row.state = job.state;
     rows.push_back(std::move(row));
   }
@@ -396,7 +403,7 @@ absl::StatusOr<JobRecord> SqliteJobStore::Insert(JobRecord job,
                  "?, ?, 0, '') RETURNING seq;");
   if (!stmt.ok()) return SqlError(db_, "prepare insert");
   stmt.Bind(1, job.id);
-  stmt.Bind(2, job.kind);
+  stmt.Bind(2, JobKindName(job.kind));
   stmt.Bind(3, job.parent);
   stmt.BindBlob(4, job.spec.SerializeAsString());
   stmt.Bind(5, static_cast<int64_t>(job.state));
@@ -451,7 +458,7 @@ absl::StatusOr<JobPage> SqliteJobStore::List(const JobFilter& filter) {
   // Only the filters in use appear in the SQL, so SQLite can walk the matching (column, seq)
   // index instead of scanning every job.
   std::string where = "seq > ?2";
-  if (!filter.kind.empty()) absl::StrAppend(&where, " AND kind = ?3");
+  if (filter.kind.has_value()) absl::StrAppend(&where, " AND kind = ?3");
   if (filter.state != v1::JOB_STATE_UNSPECIFIED) absl::StrAppend(&where, " AND state = ?4");
   if (!filter.parent.empty()) absl::StrAppend(&where, " AND parent = ?5");
   Statement stmt(db_, absl::StrCat("SELECT ", kColumns, " FROM jobs WHERE ", where,
@@ -459,7 +466,7 @@ absl::StatusOr<JobPage> SqliteJobStore::List(const JobFilter& filter) {
   if (!stmt.ok()) return SqlError(db_, "prepare list");
   stmt.Bind(1, static_cast<int64_t>(filter.full));
   stmt.Bind(2, filter.after_sequence);
-  if (!filter.kind.empty()) stmt.Bind(3, filter.kind);
+  if (filter.kind.has_value()) stmt.Bind(3, JobKindName(*filter.kind));
   if (filter.state != v1::JOB_STATE_UNSPECIFIED) stmt.Bind(4, static_cast<int64_t>(filter.state));
   if (!filter.parent.empty()) stmt.Bind(5, filter.parent);
   // One row more than the page tells whether another page follows.

@@ -33,7 +33,7 @@ class SqliteJobStore final : public JobStore {
   // it can, and then `state` is its state).
   struct RowCheck {
     std::string id;
-    std::string kind;
+    JobKindId kind = JobKindId::kTrain;  // when `problem` is OK
     v1::JobState state = v1::JOB_STATE_UNSPECIFIED;
     absl::Status problem;
   };

@@ -52,7 +52,7 @@ void CurveRecorder::Loop() {
 
 void CurveRecorder::Sample() {
   JobFilter filter;
-  filter.kind = "train";
+  filter.kind = JobKindId::kTrain;
   filter.state = v1::RUNNING;
   filter.limit = kMaxJobs;
   filter.full = true;

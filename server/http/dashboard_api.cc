@@ -223,8 +223,7 @@ HttpReply DashboardApi::ListJobs(const QueryParams& params) const {
     return *bad;
   v1::ListJobsRequest request;
   const std::string kind = Get(params, "kind");
-  if (!kind.empty() && kind != "train" && kind != "collect" && kind != "distill" &&
-      kind != "evaluate" && kind != "pipeline" && kind != "upload" && kind != "import") {
+  if (!kind.empty() && !FindJobKind(kind).has_value()) {
     return BadParam("kind",
                     "must be train, collect, distill, evaluate, pipeline, upload or import");
   }
@@ -352,7 +351,7 @@ HttpReply DashboardApi::Report(const std::string& id, const QueryParams& params)
   if (grpc::Status s = job_service_.GetJob(&context, &request, &job); !s.ok()) {
     return ErrorReply(s);
   }
-  if (job.kind() != "pipeline" || job.state() != v1::SUCCEEDED) {
+  if (FindJobKind(job.kind()) != JobKindId::kPipeline || job.state() != v1::SUCCEEDED) {
     return ErrorReply(grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                                    absl::StrCat("id: job ", id,
                                                 " is not a SUCCEEDED pipeline: it "

@@ -24,7 +24,9 @@
 
 namespace httplib {
 class Server;
-}
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace xrl::server::http {
 
@@ -65,7 +67,19 @@ class HttpServer {
   int port() const { return port_; }
 
  private:
+  // The route table: each path to the handler below that serves it.
   void Routes();
+  // True when `req` carries the token; otherwise answers 401 (with WWW-Authenticate) and is false.
+  bool Authorized(const httplib::Request& req, httplib::Response& res) const;
+  // GET /metrics: Prometheus' text format (503 when the store cannot be read).
+  void ServeMetrics(httplib::Response& res) const;
+  // GET / and /static/<name>: the dashboard's embedded files (404 for any other name).
+  void ServeStatic(const httplib::Request& req, httplib::Response& res) const;
+  // GET /api/v1/jobs/<id>[/curve|rules|tree.svg|report|events].
+  void ServeJob(const httplib::Request& req, httplib::Response& res);
+  // GET /api/v1/jobs/<id>/events: the job as Server-Sent Events until it is done (at most
+  // options_.max_streams at once, 503 beyond).
+  void StreamEvents(const std::string& id, httplib::Response& res);
 
   const HttpServerOptions options_;
   const TokenAuth* const auth_;

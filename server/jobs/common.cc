@@ -52,10 +52,11 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
   absl::StatusOr<JobRecord> job = lookup(id);
   if (!job.ok()) return Prefixed(field, job.status());
   bool kind_ok = false;
-  for (const char* k : kinds) kind_ok = kind_ok || job->kind == k;
+  for (const char* k : kinds) kind_ok = kind_ok || JobKindName(job->kind) == k;
   if (!kind_ok) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": job ", id, " is a ", job->kind,
-                                                   " job; a ", wanted, " job is needed"));
+    return absl::InvalidArgumentError(absl::StrCat(field, ": job ", id, " is a ",
+                                                   JobKindName(job->kind), " job; a ", wanted,
+                                                   " job is needed"));
   }
   if (job->state != v1::SUCCEEDED) {
     return absl::FailedPreconditionError(absl::StrCat(
@@ -65,8 +66,8 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
 }
 
 std::string TeacherEnvId(const JobRecord& teacher) {
-  return teacher.kind == "import" ? teacher.spec.teacher_import().env_id()
-                                  : teacher.spec.train().env_id();
+  return teacher.kind == JobKindId::kImport ? teacher.spec.teacher_import().env_id()
+                                            : teacher.spec.train().env_id();
 }
 
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,

@@ -33,7 +33,7 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   e->set_episodes(config.episodes);
   e->set_seed(config.seed);
   out.refs = {in.policy()};
-  if (policy->kind != "distill") {
+  if (policy->kind != JobKindId::kDistill) {
     e->set_env_id(TeacherEnvId(*policy));
   } else {
     e->set_env_id(policy->spec.distill().env_id());

@@ -298,7 +298,7 @@ class PipelineRun {
     if (!validated.ok()) return Prefixed(role, validated.status());
     Child child{kind, "", {}};
     for (const JobRecord& p : previous_) {
-      if (p.kind == kind && p.state != v1::FAILED && p.state != v1::CANCELLED &&
+      if (JobKindName(p.kind) == kind && p.state != v1::FAILED && p.state != v1::CANCELLED &&
           MessageDifferencer::Equals(p.spec, validated->spec)) {
         child.id = p.id;
         child.last = p;

@@ -54,7 +54,9 @@ struct JobCounts {
 absl::StatusOr<JobCounts> ScanJobs(const JobManager& jobs) {
   JobCounts counts;
   // Every state of every kind appears, so series exist (as 0) before the first such job.
-  for (const char* kind : {"train", "collect", "distill", "evaluate", "pipeline", "upload"}) {
+  for (JobKindId id : {JobKindId::kTrain, JobKindId::kCollect, JobKindId::kDistill,
+                       JobKindId::kEvaluate, JobKindId::kPipeline, JobKindId::kUpload}) {
+    const std::string kind(JobKindName(id));
     for (v1::JobState state : {v1::QUEUED, v1::RUNNING, v1::SUCCEEDED, v1::FAILED, v1::CANCELLED}) {
       counts.by_kind_state[{kind, JobStateName(state)}] = 0;
     }
@@ -68,11 +70,12 @@ absl::StatusOr<JobCounts> ScanJobs(const JobManager& jobs) {
     absl::StatusOr<JobPage> page = jobs.List(filter);
     if (!page.ok()) return page.status();
     for (const JobRecord& job : page->jobs) {
-      ++counts.by_kind_state[{job.kind, JobStateName(job.state)}];
+      const std::string kind(JobKindName(job.kind));
+      ++counts.by_kind_state[{kind, JobStateName(job.state)}];
       if (job.done() && job.start_time_ms > 0 && job.end_time_ms >= job.start_time_ms) {
-        auto it = counts.durations.find(job.kind);
+        auto it = counts.durations.find(kind);
         if (it == counts.durations.end()) {
-          it = counts.durations.emplace(job.kind, Histogram(JobDurationBuckets())).first;
+          it = counts.durations.emplace(kind, Histogram(JobDurationBuckets())).first;
         }
         it->second.Observe((job.end_time_ms - job.start_time_ms) / 1000.0);
       }
@@ -98,7 +101,8 @@ absl::Status WriteRunning(const JobManager& jobs, PrometheusWriter* out) {
   if (!page.ok()) return page.status();
   out->Family("xrl_job_progress_ratio", "gauge", "Fraction done (0..1) of each running job.");
   for (const JobRecord& job : page->jobs) {
-    out->Sample("xrl_job_progress_ratio", {{"job_id", job.id}, {"kind", job.kind}}, job.progress);
+    out->Sample("xrl_job_progress_ratio", {{"job_id", job.id}, {"kind", JobKindName(job.kind)}},
+                job.progress);
   }
   struct Figure {
     const char* name;
@@ -117,7 +121,7 @@ absl::Status WriteRunning(const JobManager& jobs, PrometheusWriter* out) {
   for (const Figure& figure : figures) {
     out->Family(figure.name, "gauge", figure.help);
     for (const JobRecord& job : page->jobs) {
-      if (job.kind != "train" || !job.metrics.has_train()) continue;
+      if (job.kind != JobKindId::kTrain || !job.metrics.has_train()) continue;
       out->Sample(figure.name, {{"job_id", job.id}, {"env", job.spec.train().env_id()}},
                   figure.get(job.metrics.train()));
     }
