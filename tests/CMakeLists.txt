@@ -156,6 +156,7 @@ xrl_add_test(server_test LABEL unit
     server/data_dir_check_test.cc
     server/data_dir_lock_test.cc
     server/environment_service_test.cc
+    server/job_kind_id_test.cc
     server/job_kinds_test.cc
     server/job_manager_test.cc
     server/job_service_test.cc
@@ -163,6 +164,7 @@ xrl_add_test(server_test LABEL unit
     server/local_artifact_store_test.cc
     server/pipeline_test.cc
     server/proto_convert_test.cc
+    server/rules_export_test.cc
     server/scratch_dir_test.cc
     server/session_manager_test.cc
     server/sqlite_job_store_test.cc

@@ -26,7 +26,7 @@ std::map<std::string, server::JobRecord> KnownJobs() {
   auto add = [&jobs](const std::string& id, const std::string& kind, v1::JobState state) {
     server::JobRecord r;
     r.id = id;
-    r.kind = kind;
+    r.kind = *server::FindJobKind(kind);
     r.state = state;
     if (kind == "train") r.spec.mutable_train()->set_env_id("CartPole-v1");
     if (kind == "collect") r.spec.mutable_collect()->set_env_id("CartPole-v1");

@@ -15,7 +15,7 @@ v1::JobSpec Validated(const JobKind& kind, const v1::JobSpec& spec) {
   const JobLookup lookup = [](const std::string& id) -> absl::StatusOr<JobRecord> {
     JobRecord r;
     r.id = id;
-    r.kind = id == "j0000000000000001" ? "train" : "collect";
+    r.kind = id == "j0000000000000001" ? JobKindId::kTrain : JobKindId::kCollect;
     r.state = v1::SUCCEEDED;
     r.spec.mutable_train()->set_env_id("CartPole-v1");
     r.spec.mutable_train()->mutable_config()->set_gamma(0.99);

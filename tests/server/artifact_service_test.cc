@@ -34,6 +34,15 @@ class ArtifactServiceTest : public testing::JobTest {
     }).KeepUntilTearDown();
     AdmissionLimits limits;
     limits.max_upload_bytes = kMaxUploadBytes;
+    StartService(limits);
+  }
+  void TearDown() override {
+    StopService();
+    testing::JobTest::TearDown();
+  }
+  // (Re)starts the service with `limits` on an in-process channel.
+  void StartService(const AdmissionLimits& limits) {
+    StopService();
     service_ = std::make_unique<ArtifactServiceImpl>(&manager(), artifacts_.get(), &auth_, limits);
     grpc::ServerBuilder builder;
     builder.RegisterService(service_.get());
@@ -41,12 +50,17 @@ class ArtifactServiceTest : public testing::JobTest {
     ASSERT_NE(server_, nullptr);
     stub_ = v1::ArtifactService::NewStub(server_->InProcessChannel(grpc::ChannelArguments()));
   }
-  void TearDown() override {
-    server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  void StopService() {
+    if (server_ != nullptr) {
+      server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    }
     stub_.reset();
     server_.reset();
     service_.reset();
-    testing::JobTest::TearDown();
+  }
+  // Every call carries "authorization: Bearer <bearer_>" when bearer_ is set.
+  void Authorize(grpc::ClientContext* context) const {
+    if (!bearer_.empty()) context->AddMetadata("authorization", "Bearer " + bearer_);
   }
 
   // Submits `spec` and waits until it has SUCCEEDED.
@@ -94,6 +108,7 @@ class ArtifactServiceTest : public testing::JobTest {
   template <typename Chunk>
   grpc::Status Upload(const std::vector<Chunk>& chunks, v1::Job* job) {
     grpc::ClientContext context;
+    Authorize(&context);
     std::unique_ptr<grpc::ClientWriter<Chunk>> writer;
     if constexpr (std::is_same_v<Chunk, v1::UploadDatasetChunk>) {
       writer = stub_->UploadDataset(&context, job);
@@ -117,6 +132,7 @@ class ArtifactServiceTest : public testing::JobTest {
   grpc::Status Rules(const std::string& id, const std::string& format,
                      v1::GetRulesResponse* response, const std::string& c_name = "") {
     grpc::ClientContext context;
+    Authorize(&context);
     v1::GetRulesRequest request;
     request.set_id(id);
     request.set_format(format);
@@ -126,6 +142,7 @@ class ArtifactServiceTest : public testing::JobTest {
   grpc::Status Explain(const std::string& id, const std::vector<float>& obs,
                        v1::ExplainResponse* response) {
     grpc::ClientContext context;
+    Authorize(&context);
     v1::ExplainRequest request;
     request.set_id(id);
     for (float v : obs) request.add_observation(v);
@@ -134,6 +151,7 @@ class ArtifactServiceTest : public testing::JobTest {
   grpc::Status Regions(const std::string& id, const std::string& where,
                        v1::QueryRegionsResponse* response, std::optional<int> action = {}) {
     grpc::ClientContext context;
+    Authorize(&context);
     v1::QueryRegionsRequest request;
     request.set_id(id);
     request.set_where(where);
@@ -143,6 +161,7 @@ class ArtifactServiceTest : public testing::JobTest {
   // The whole artifact of `id` as DownloadArtifact streams it, and how the stream ended.
   grpc::Status Download(const std::string& id, std::string* bytes, int64_t* total_size) {
     grpc::ClientContext context;
+    Authorize(&context);
     v1::DownloadArtifactRequest request;
     request.set_id(id);
     std::unique_ptr<grpc::ClientReader<v1::ArtifactChunk>> reader =
@@ -156,7 +175,8 @@ class ArtifactServiceTest : public testing::JobTest {
   }
 
   static constexpr int64_t kMaxUploadBytes = 64 * 1024;
-  TokenAuth auth_;  // no token: every call is allowed
+  TokenAuth auth_;      // no token: every call is allowed
+  std::string bearer_;  // the token the calls send, if any
   std::unique_ptr<ArtifactServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<v1::ArtifactService::Stub> stub_;
@@ -373,8 +393,9 @@ TEST_F(ArtifactServiceTest, DownloadArtifactStreamsTheStoredFile) {
                {"id"});
 }
 
-TEST_F(ArtifactServiceTest, EveryRpcNeedsTheTokenWhenOneIsSet) {
-  const std::filesystem::path token = dir_ / "token";
+// The token "s3cret", read as xrld reads --auth-token-file.
+TokenAuth SecretAuth(const std::filesystem::path& dir) {
+  const std::filesystem::path token = dir / "token";
   {
     std::ofstream out(token);
     out << "s3cret\n";
@@ -382,8 +403,14 @@ TEST_F(ArtifactServiceTest, EveryRpcNeedsTheTokenWhenOneIsSet) {
   std::filesystem::permissions(
       token, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   absl::StatusOr<TokenAuth> auth = TokenAuth::FromFile(token.string());
-  ASSERT_TRUE(auth.ok()) << auth.status();
-  auth_ = *auth;
+  EXPECT_TRUE(auth.ok()) << auth.status();
+  return auth.ok() ? *auth : TokenAuth();
+}
+
+TEST_F(ArtifactServiceTest, EveryRpcNeedsTheTokenWhenOneIsSet) {
+  auth_ = SecretAuth(dir_);
+  ASSERT_TRUE(auth_.enabled());
+  bearer_ = "not the token";
   v1::GetRulesResponse rules;
   EXPECT_EQ(Rules("j0123456789abcdef", "json", &rules).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
@@ -405,6 +432,145 @@ TEST_F(ArtifactServiceTest, EveryRpcNeedsTheTokenWhenOneIsSet) {
   chunk.set_env_id("CartPole-v1");
   EXPECT_EQ(Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &job).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
+}
+
+TEST_F(ArtifactServiceTest, WithoutATokenOrWithTheRightOneCallsGetThrough) {
+  auth_ = SecretAuth(dir_);
+  ASSERT_TRUE(auth_.enabled());
+  v1::GetRulesResponse rules;
+  // No authorization header at all.
+  ExpectStatus(Rules("j0123456789abcdef", "json", &rules), grpc::StatusCode::UNAUTHENTICATED,
+               {"bearer token"});
+  // The right token: the call reaches the handler, which answers for the (unknown) job.
+  bearer_ = "s3cret";
+  ExpectStatus(Rules("j0123456789abcdef", "json", &rules), grpc::StatusCode::NOT_FOUND, {"id"});
+  v1::ExplainResponse why;
+  ExpectStatus(Explain("j0123456789abcdef", {0.0f}, &why), grpc::StatusCode::NOT_FOUND, {"id"});
+  v1::QueryRegionsResponse regions;
+  ExpectStatus(Regions("j0123456789abcdef", "", &regions), grpc::StatusCode::NOT_FOUND, {"id"});
+  std::string bytes;
+  int64_t total = 0;
+  ExpectStatus(Download("j0123456789abcdef", &bytes, &total), grpc::StatusCode::NOT_FOUND, {});
+  v1::Job job;
+  ASSERT_TRUE(UploadCsv("CartPole-v1", "obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n", &job).ok());
+  EXPECT_EQ(job.kind(), "upload");
+  v1::ImportTeacherChunk chunk;
+  chunk.set_env_id("CartPole-v1");
+  chunk.set_data("not an onnx model");
+  ExpectStatus(Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &job),
+               grpc::StatusCode::INVALID_ARGUMENT, {});
+}
+
+TEST_F(ArtifactServiceTest, UploadDatasetStopsAtTheRowLimit) {
+  AdmissionLimits limits;
+  limits.max_upload_bytes = kMaxUploadBytes;
+  limits.max_dataset_rows = 2;
+  StartService(limits);
+  v1::Job job;
+  ASSERT_TRUE(
+      UploadCsv("CartPole-v1", "obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,0,0,0\n", &job)
+          .ok());
+  EXPECT_EQ(job.response().upload().rows(), 2);
+  ExpectStatus(UploadCsv("CartPole-v1",
+                         "obs_0,obs_1,obs_2,obs_3,action\n0,0,0,0,1\n0,0,0,0,0\n0,0,0,0,1\n", &job),
+               grpc::StatusCode::RESOURCE_EXHAUSTED, {"data"});
+  // Continuous actions are held to the same limit.
+  ExpectStatus(
+      UploadCsv("Pendulum-v1", "obs_0,obs_1,obs_2,action\n1,0,0,1\n0,1,0,2\n1,1,0,0\n", &job),
+      grpc::StatusCode::RESOURCE_EXHAUSTED, {"data"});
+  // A continuous-action dataset needs float actions in range: refused naming the line.
+  ExpectStatus(UploadCsv("Pendulum-v1", "obs_0,obs_1,obs_2,action\n1,0,0,x\n", &job),
+               grpc::StatusCode::INVALID_ARGUMENT, {"line 2"});
+}
+
+TEST_F(ArtifactServiceTest, ImportTeacherRefusesBadStreamsNamingTheField) {
+  v1::Job job;
+  ExpectStatus(Upload(std::vector<v1::ImportTeacherChunk>{}, &job),
+               grpc::StatusCode::INVALID_ARGUMENT, {"env_id: required"});
+  v1::ImportTeacherChunk chunk;
+  chunk.set_data("x");
+  ExpectStatus(Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &job),
+               grpc::StatusCode::INVALID_ARGUMENT, {"env_id: required"});
+  // Past the upload limit the stream stops at the chunk that passes it.
+  chunk.set_env_id("CartPole-v1");
+  chunk.set_data(std::string(kMaxUploadBytes / 2 + 1, 'x'));
+  v1::ImportTeacherChunk more;
+  more.set_data(chunk.data());
+  ExpectStatus(Upload(std::vector<v1::ImportTeacherChunk>{chunk, more}, &job),
+               grpc::StatusCode::RESOURCE_EXHAUSTED, {"data"});
+  // The output kind is one of a closed set.
+  teacher_ = Teacher("CartPole-v1", 256);
+  v1::GetRulesResponse onnx;
+  ASSERT_TRUE(Rules(teacher_.id, "onnx", &onnx).ok());
+  chunk.set_data(onnx.data());
+  chunk.set_output_kind("histogram");
+  ExpectStatus(Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &job),
+               grpc::StatusCode::INVALID_ARGUMENT, {"histogram"});
+  // Nothing was stored by the refusals but the teacher.
+  JobFilter all;
+  all.limit = 100;
+  EXPECT_EQ(store_->List(all)->jobs.size(), 1u);
+}
+
+TEST_F(ArtifactServiceTest, ARegressionTreeHasRulesButNoModelFiles) {
+  const JobRecord pendulum = Teacher("Pendulum-v1", 128);
+  const JobRecord dataset = Collect(pendulum.id, 200);
+  const JobRecord tree = Distill(dataset.id, v1::STUDENT_TREE);
+  v1::GetRulesResponse json;
+  ASSERT_TRUE(Rules(tree.id, "json", &json).ok());
+  EXPECT_EQ(json.format(), "json");
+  EXPECT_EQ(nlohmann::json::parse(json.content()).at("env_id"), "Pendulum-v1");
+  v1::GetRulesResponse text;
+  ASSERT_TRUE(Rules(tree.id, "text", &text).ok());
+  EXPECT_FALSE(text.content().empty());
+  v1::GetRulesResponse dot;
+  ASSERT_TRUE(Rules(tree.id, "dot", &dot).ok());
+  EXPECT_THAT(dot.content(), HasSubstr("digraph"));
+  EXPECT_TRUE(dot.data().empty());
+  v1::GetRulesResponse none;
+  for (const char* format : {"onnx", "c"}) {
+    ExpectStatus(Rules(tree.id, format, &none), grpc::StatusCode::FAILED_PRECONDITION,
+                 {"format", format, "regression tree has json, text and dot"});
+  }
+  // A dataset has no rules.
+  ExpectStatus(Rules(dataset.id, "onnx", &none), grpc::StatusCode::INVALID_ARGUMENT,
+               {"id", "collect", "distill"});
+}
+
+TEST_F(ArtifactServiceTest, ExplainAnswersForContinuousTeachersAndRegressionTrees) {
+  const JobRecord pendulum = Teacher("Pendulum-v1", 128);
+  const JobRecord tree = Distill(Collect(pendulum.id, 200).id, v1::STUDENT_TREE);
+  const std::vector<float> obs = {1.0f, 0.0f, 0.5f};
+  v1::ExplainResponse teacher;
+  const grpc::Status t = Explain(pendulum.id, obs, &teacher);
+  ASSERT_TRUE(t.ok()) << t.error_message();
+  v1::ExplainResponse student;
+  const grpc::Status s = Explain(tree.id, obs, &student);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  // The tree's answer is its path to a leaf; continuous actions have no counterfactuals.
+  EXPECT_EQ(teacher.explanation().action_values_size(), 1);  // Pendulum's torque
+  ASSERT_TRUE(student.explanation().has_tree());
+  EXPECT_LE(student.explanation().tree().path_size(), tree.result.distill().tree().depth());
+  EXPECT_EQ(student.explanation().action_values_size(), 1);
+  EXPECT_EQ(student.explanation().counterfactuals_size(), 0);
+  v1::ExplainResponse none;
+  ExpectStatus(Explain(tree.id, {1.0f, 0.0f}, &none), grpc::StatusCode::INVALID_ARGUMENT,
+               {"observation"});
+  ExpectStatus(Explain(pendulum.id, {1.0f, NAN, 0.0f}, &none), grpc::StatusCode::INVALID_ARGUMENT,
+               {"observation"});
+}
+
+TEST_F(ArtifactServiceTest, DownloadArtifactOfAJobWithoutOneIsNotFoundNamingWhy) {
+  teacher_ = Teacher("CartPole-v1", 256);
+  v1::JobSpec spec;
+  spec.mutable_evaluate()->set_policy(teacher_.id);
+  spec.mutable_evaluate()->set_episodes(1);
+  const JobRecord evaluation = Run(spec);
+  std::string bytes;
+  int64_t total = 0;
+  ExpectStatus(Download(evaluation.id, &bytes, &total), grpc::StatusCode::NOT_FOUND,
+               {"evaluate, SUCCEEDED", "has no artifact"});
+  EXPECT_TRUE(bytes.empty());
 }
 
 }  // namespace

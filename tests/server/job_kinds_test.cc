@@ -48,7 +48,7 @@ class JobKindsTest : public testing::JobTest {
   JobRecord Store(const ValidatedSpec& spec, v1::JobState state) {
     JobRecord job;
     job.id = NewJobId();
-    job.kind = KindName(spec.spec);
+    job.kind = *JobKindOf(spec.spec);
     job.spec = spec.spec;
     job.state = state;
     job.version = 1;

@@ -132,7 +132,7 @@ TEST_F(JobManagerTest, RunsJobsInSubmissionOrderAndStoresTheirResults) {
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const JobRecord job = Submit(TrainSpec(seed));
     EXPECT_EQ(job.state, v1::QUEUED);
-    EXPECT_EQ(job.kind, "train");
+    EXPECT_EQ(job.kind, JobKindId::kTrain);
     EXPECT_GT(job.create_time_ms, 0);
     ids.push_back(job.id);
   }
@@ -821,7 +821,7 @@ TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
   EXPECT_TRUE(ValidateJobId(added->id).ok());
   EXPECT_GT(manager().ChangeCount(), changes);
   const JobRecord stored = *manager().Get(added->id);
-  EXPECT_EQ(stored.kind, "upload");
+  EXPECT_EQ(stored.kind, JobKindId::kUpload);
   EXPECT_EQ(stored.state, v1::SUCCEEDED);
   EXPECT_EQ(stored.progress, 1.0);
   EXPECT_EQ(stored.result.upload().rows(), 3);

@@ -38,7 +38,7 @@ inline JobRecord NewJob(const std::string& kind, v1::JobState state = v1::QUEUED
                         const std::string& parent = "", uint64_t tag = 7) {
   JobRecord job;
   job.id = NewJobId();
-  job.kind = kind;
+  job.kind = *FindJobKind(kind);
   job.parent = parent;
   job.spec = SpecOf(kind, tag);
   job.state = state;

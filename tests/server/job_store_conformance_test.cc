@@ -66,7 +66,7 @@ TEST_P(JobStoreConformanceTest, InsertAssignsIncreasingSequences) {
   twin.id = stored[1].id;
   EXPECT_EQ(store().Insert(twin, {}, 0, std::nullopt).status().code(),
             absl::StatusCode::kAlreadyExists);
-  EXPECT_EQ(Stored(store(), stored[1].id).kind, "collect");
+  EXPECT_EQ(Stored(store(), stored[1].id).kind, JobKindId::kCollect);
   EXPECT_EQ(Count(store()), 4u);
 }
 
@@ -101,7 +101,7 @@ TEST_P(JobStoreConformanceTest, ListFiltersByKindStateAndParent) {
   const std::string t3 = Insert(store(), NewJob("train", v1::FAILED, parent)).id;
 
   JobFilter filter;
-  filter.kind = "train";
+  filter.kind = JobKindId::kTrain;
   EXPECT_EQ(Ids(*store().List(filter)), (std::vector<std::string>{t1, t2, t3}));
   filter = {};
   filter.state = v1::QUEUED;
@@ -109,10 +109,10 @@ TEST_P(JobStoreConformanceTest, ListFiltersByKindStateAndParent) {
   filter = {};
   filter.parent = parent;
   EXPECT_EQ(Ids(*store().List(filter)), (std::vector<std::string>{t1, c1, t3}));
-  filter.kind = "train";
+  filter.kind = JobKindId::kTrain;
   filter.state = v1::FAILED;
   EXPECT_EQ(Ids(*store().List(filter)), (std::vector<std::string>{t3}));
-  filter.kind = "evaluate";
+  filter.kind = JobKindId::kEvaluate;
   const JobPage none = *store().List(filter);
   EXPECT_TRUE(none.jobs.empty());
   EXPECT_EQ(none.next_after, 0);

@@ -146,8 +146,8 @@ TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
   for (const JobRecord& c : children) {
     EXPECT_EQ(c.state, v1::SUCCEEDED) << c.id;
     EXPECT_EQ(c.parent, pipeline.id);
-    ++kinds[c.kind];
-    kind_of[c.id] = c.kind;
+    ++kinds[JobKindName(c.kind)];
+    kind_of[c.id] = JobKindName(c.kind);
   }
   EXPECT_EQ(kinds, (std::map<std::string, int>{
                        {"train", 1}, {"collect", 1}, {"distill", 3}, {"evaluate", 4}}));
@@ -372,7 +372,7 @@ TEST_F(PipelineTest, CancellingThePipelineCancelsItsChildren) {
   const std::vector<JobRecord> children = Children(id);
   ASSERT_EQ(children.size(), 3u);
   for (const JobRecord& c : children) {
-    EXPECT_EQ(c.kind, "train");
+    EXPECT_EQ(c.kind, JobKindId::kTrain);
     EXPECT_EQ(AwaitDone(manager(), c.id).state, v1::CANCELLED) << c.id;
   }
   EXPECT_EQ(training.load(), 2);  // the queued one never started

@@ -829,7 +829,7 @@ TEST(ProtoConvertTest, AgentResultToProto) {
 JobRecord FullRecord(v1::JobState state) {
   JobRecord job;
   job.id = "j0123456789abcdef";
-  job.kind = "train";
+  job.kind = JobKindId::kTrain;
   job.parent = "j00000000000000aa";
   job.spec.mutable_train()->set_env_id("CartPole-v1");
   job.spec.mutable_train()->set_seed(5);
