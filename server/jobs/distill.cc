@@ -145,7 +145,7 @@ auto OnActionSpace(const std::string& env_id, F&& f) {
 
 // The environment of a SUCCEEDED collect or upload job.
 const std::string& DatasetEnv(const JobRecord& dataset) {
-  return dataset.kind == "collect" ? dataset.spec.collect().env_id()
+  return dataset.kind == JobKindId::kCollect ? dataset.spec.collect().env_id()
                                    : dataset.spec.upload().env_id();
 }
 
@@ -155,7 +155,7 @@ const std::string& DatasetEnv(const JobRecord& dataset) {
 absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
                             const JobLookup& lookup, ValidatedSpec& out) {
   const std::string method = MethodName(in.method());
-  if (dataset.kind != "collect") {
+  if (dataset.kind != JobKindId::kCollect) {
     return FieldError("distill.method", absl::StrCat(method,
                                                      " needs a dataset collected from a teacher "
                                                      "(a collect job), not an upload"));
@@ -168,11 +168,11 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   base.steps_per_iteration = collect.steps();
   base.rollout_seed = collect.seed();
   // An imported teacher has no recorded discount: the Q estimator's default stays.
-  if (teacher->kind == "train") base.q.gamma = teacher->spec.train().config().gamma();
+  if (teacher->kind == JobKindId::kTrain) base.q.gamma = teacher->spec.train().config().gamma();
   base.viper = in.method() == v1::METHOD_VIPER;
   const imitation::DaggerOptions options = DaggerOptionsFrom(in.dagger(), base);
   if (absl::Status s = options.Validate(); !s.ok()) return FieldPath("distill.dagger", s);
-  if (options.viper && teacher->kind == "import" &&
+  if (options.viper && teacher->kind == JobKindId::kImport &&
       options.q.estimator == imitation::QEstimator::kCritic) {
     return FieldError("distill.dagger.q_estimator",
                       absl::StrCat("VIPER's critic estimator needs a teacher with a value "
@@ -257,7 +257,7 @@ absl::StatusOr<ValidatedSpec> ValidateFor(const v1::DistillSpec& in, const JobRe
     return s;
   }
   d->set_env_id(DatasetEnv(dataset));
-  if (dataset.kind == "collect") d->set_teacher(dataset.spec.collect().teacher());
+  if (dataset.kind == JobKindId::kCollect) d->set_teacher(dataset.spec.collect().teacher());
   return out;
 }
 

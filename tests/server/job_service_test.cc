@@ -27,17 +27,17 @@ constexpr uint64_t kBlockingSeed = 99;
 // A typed result of the job's kind, as the real run would return (without doing the work).
 v1::JobResult FakeResult(const JobRecord& job) {
   v1::JobResult result;
-  if (job.kind == "train") {
+  if (job.kind == JobKindId::kTrain) {
     result.mutable_train()->set_teacher(job.id);
     result.mutable_train()->set_env_id(job.spec.train().env_id());
     result.mutable_train()->set_timesteps(job.spec.train().timesteps());
-  } else if (job.kind == "collect") {
+  } else if (job.kind == JobKindId::kCollect) {
     result.mutable_collect()->set_dataset(job.id);
     result.mutable_collect()->set_rows(job.spec.collect().steps());
-  } else if (job.kind == "distill") {
+  } else if (job.kind == JobKindId::kDistill) {
     result.mutable_distill()->set_model(job.id);
     result.mutable_distill()->set_student(job.spec.distill().student());
-  } else if (job.kind == "evaluate") {
+  } else if (job.kind == JobKindId::kEvaluate) {
     result.mutable_evaluate()->set_episodes(job.spec.evaluate().episodes());
   } else {
     result.mutable_pipeline()->set_report(job.id);
@@ -57,7 +57,7 @@ class JobServiceTest : public testing::JobTest {
           v1::JobMetrics metrics;
           metrics.mutable_train()->set_timesteps(1);
           ctx.report(0.5, metrics);
-          if (job.kind == "train" && job.spec.train().seed() == kBlockingSeed &&
+          if (job.kind == JobKindId::kTrain && job.spec.train().seed() == kBlockingSeed &&
               !gate_.Wait(ctx.cancel)) {
             return absl::CancelledError("stopped");
           }

@@ -146,8 +146,8 @@ TEST_F(PipelineTest, RunsEveryChildAndStoresTheReport) {
   for (const JobRecord& c : children) {
     EXPECT_EQ(c.state, v1::SUCCEEDED) << c.id;
     EXPECT_EQ(c.parent, pipeline.id);
-    ++kinds[c.kind];
-    kind_of[c.id] = c.kind;
+    ++kinds[JobKindName(c.kind)];
+    kind_of[c.id] = JobKindName(c.kind);
   }
   EXPECT_EQ(kinds, (std::map<std::string, int>{
                        {"train", 1}, {"collect", 1}, {"distill", 3}, {"evaluate", 4}}));
@@ -234,7 +234,7 @@ TEST_F(PipelineTest, TunedTreesGetTheirRowsStartsAndGap) {
   EXPECT_EQ(children.size(), 7u);  // train, collect, 2 distill, 3 evaluate
   const JobRecord* tuned_job = nullptr;
   for (const JobRecord& c : children) {
-    if (c.kind == "distill" && c.spec.distill().method() == v1::METHOD_TUNE) tuned_job = &c;
+    if (c.kind == JobKindId::kDistill && c.spec.distill().method() == v1::METHOD_TUNE) tuned_job = &c;
   }
   ASSERT_NE(tuned_job, nullptr);
   EXPECT_TRUE(
@@ -372,7 +372,7 @@ TEST_F(PipelineTest, CancellingThePipelineCancelsItsChildren) {
   const std::vector<JobRecord> children = Children(id);
   ASSERT_EQ(children.size(), 3u);
   for (const JobRecord& c : children) {
-    EXPECT_EQ(c.kind, "train");
+    EXPECT_EQ(c.kind, JobKindId::kTrain);
     EXPECT_EQ(AwaitDone(manager(), c.id).state, v1::CANCELLED) << c.id;
   }
   EXPECT_EQ(training.load(), 2);  // the queued one never started
@@ -408,8 +408,8 @@ TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
   std::string train_id, collect_id;
   ASSERT_TRUE(AwaitTrue([&] {
     for (const JobRecord& c : Children(id)) {
-      if (c.kind == "train" && c.state == v1::SUCCEEDED) train_id = c.id;
-      if (c.kind == "collect" && c.state == v1::RUNNING) collect_id = c.id;
+      if (c.kind == JobKindId::kTrain && c.state == v1::SUCCEEDED) train_id = c.id;
+      if (c.kind == JobKindId::kCollect && c.state == v1::RUNNING) collect_id = c.id;
     }
     return !train_id.empty() && !collect_id.empty();
   }));
@@ -434,7 +434,7 @@ TEST_F(PipelineTest, AfterARestartItReusesTheChildrenItHad) {
   EXPECT_EQ(children.size(), 9u);
   int collects = 0;
   for (const JobRecord& c : children) {
-    if (c.kind != "collect") continue;
+    if (c.kind != JobKindId::kCollect) continue;
     ++collects;
     EXPECT_EQ(c.id, collect_id);  // the interrupted one ran again under its id
     EXPECT_EQ(c.lease_epoch, 2);
