@@ -52,7 +52,29 @@ void PrintTeacher(const v1::TeacherExplanation& teacher, std::ostream& out) {
     out << "margin (logit of the action minus the best other): " << Number(teacher.margin())
         << "\n";
   }
-  if (teacher.sensitivity().empty()) return;  // Gaussian teachers report the value only
+  if (teacher.sensitivity().empty()) return;
+  if (teacher.sensitivity(0).d_action_size() > 0) {
+    // Continuous actions: the derivative of each action component.
+    out << "sensitivities (d action / d feature, of the clipped action):\n";
+    std::vector<std::string> header = {"FEATURE"};
+    for (int k = 0; k < teacher.sensitivity(0).d_action_size(); ++k) {
+      header.push_back(absl::StrCat("D ACTION[", k, "]"));
+    }
+    header.push_back("RESOLUTION");
+    TablePrinter table(header);
+    for (const v1::FeatureSensitivity& s : teacher.sensitivity()) {
+      std::vector<std::string> row = {s.name()};
+      for (double d : s.d_action()) {
+        row.push_back(s.below_resolution() ? absl::StrCat(Number(d), " (below resolution)")
+                                           : Number(d));
+      }
+      row.resize(header.size() - 1);
+      row.push_back(Number(s.resolution()));
+      table.AddRow(row);
+    }
+    table.Print(out);
+    return;
+  }
   out << "sensitivities (d log p(action) / d feature, from the logits):\n";
   TablePrinter table({"FEATURE", "D LOG PROB", "RESOLUTION"});
   for (const v1::FeatureSensitivity& s : teacher.sensitivity()) {

@@ -331,7 +331,11 @@ FieldRows ResultRows(const v1::JobResult& result) {
     case v1::JobResult::kTeacherImport:
       rows.emplace_back("teacher", result.teacher_import().teacher());
       rows.emplace_back("env_id", result.teacher_import().env_id());
-      rows.emplace_back("num_actions", absl::StrCat(result.teacher_import().num_actions()));
+      if (result.teacher_import().action_dim() > 0) {
+        rows.emplace_back("action_dim", absl::StrCat(result.teacher_import().action_dim()));
+      } else {
+        rows.emplace_back("num_actions", absl::StrCat(result.teacher_import().num_actions()));
+      }
       break;
     case v1::JobResult::kDistill:
       AddDistillResult(result.distill(), rows);

@@ -102,11 +102,13 @@ target_compile_options(xrl_core PUBLIC -ffp-contract=off)
 add_library(xrl_export STATIC
   export/c_export.cc
   export/float32_threshold.cc
+  export/onnx_continuous_policy.cc
   export/onnx_export.cc
   export/onnx_graph.cc
   export/onnx_model.cc
   export/onnx_ops.cc
   export/onnx_policy.cc
+  export/onnx_teacher_graph.cc
   export/onnx_tensor.cc
   export/report_exports.cc
   export/saved_policy.cc

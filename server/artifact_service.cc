@@ -10,6 +10,7 @@
 #include "core/explain/regions.h"
 #include "core/explain/tree_export.h"
 #include "core/export/c_export.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_policy.h"
 #include "core/export/student_export.h"
 #include "core/export/teacher_export.h"
@@ -171,24 +172,39 @@ grpc::Status ArtifactServiceImpl::ImportTeacher(
   if (!kind.ok()) return ToGrpcStatus(kind.status());
   options.output_kind = *kind;
   if (first.has_obs_norm()) options.obs_norm = FromProto(first.obs_norm());
-  absl::StatusOr<exports::OnnxPolicy> policy =
-      exports::OnnxPolicy::FromBytes(bytes, **env, std::move(options));
-  if (!policy.ok()) return ToGrpcStatus(policy.status());
+  // A discrete teacher (OnnxPolicy) or, for a Box action space, a continuous one; the same
+  // saved form, spec and result (num_actions or action_dim).
+  std::optional<exports::OnnxPolicy> discrete;
+  std::optional<exports::OnnxContinuousPolicy> continuous;
+  if ((*env)->continuous_actions()) {
+    absl::StatusOr<exports::OnnxContinuousPolicy> p =
+        exports::OnnxContinuousPolicy::FromBytes(bytes, **env, std::move(options));
+    if (!p.ok()) return ToGrpcStatus(p.status());
+    continuous = *std::move(p);
+  } else {
+    absl::StatusOr<exports::OnnxPolicy> p =
+        exports::OnnxPolicy::FromBytes(bytes, **env, std::move(options));
+    if (!p.ok()) return ToGrpcStatus(p.status());
+    discrete = *std::move(p);
+  }
   xrl::v1::JobSpec spec;
   xrl::v1::TeacherImportSpec* s = spec.mutable_teacher_import();
   s->set_env_id(first.env_id());
   s->set_bytes(static_cast<int64_t>(bytes.size()));
-  s->set_output(policy->output());
-  s->set_output_kind(exports::OnnxOutputKindName(policy->output_kind()));
-  s->set_obs_norm(policy->obs_norm().has_value());
+  s->set_output(discrete ? discrete->output() : continuous->output());
+  s->set_output_kind(exports::OnnxOutputKindName(discrete ? discrete->output_kind()
+                                                          : continuous->output_kind()));
+  s->set_obs_norm(discrete ? discrete->obs_norm().has_value()
+                           : continuous->obs_norm().has_value());
   absl::StatusOr<JobRecord> job =
       jobs_->AddFinished(spec, [&](const std::string& id) -> absl::StatusOr<JobOutput> {
         JobOutput out;
-        out.artifact = policy->ToJson().dump();
+        out.artifact = (discrete ? discrete->ToJson() : continuous->ToJson()).dump();
         xrl::v1::TeacherImportResult* r = out.result.mutable_teacher_import();
         r->set_teacher(id);
         r->set_env_id(first.env_id());
-        r->set_num_actions(policy->num_actions());
+        if (discrete) r->set_num_actions(discrete->num_actions());
+        if (continuous) r->set_action_dim(continuous->action_dim());
         return out;
       });
   if (!job.ok()) return ToGrpcStatus(job.status());

@@ -502,8 +502,16 @@ v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
     AddPath(*e.tree, p.mutable_tree());
   } else if (e.linear.has_value()) {
     AddContributions(*e.linear, p.mutable_linear());
-  } else if (e.value.has_value()) {
-    p.mutable_teacher()->set_value(*e.value);
+  } else if (e.value.has_value() || !e.sensitivity.empty()) {
+    if (e.value.has_value()) p.mutable_teacher()->set_value(*e.value);
+    for (const explain::FeatureSensitivity& s : e.sensitivity) {
+      v1::FeatureSensitivity* out = p.mutable_teacher()->add_sensitivity();
+      out->set_feature(s.feature);
+      out->set_name(s.name);
+      out->set_resolution(s.resolution);
+      out->set_below_resolution(s.below_resolution);
+      for (double d : s.d_action) out->add_d_action(d);
+    }
   }
   return p;
 }

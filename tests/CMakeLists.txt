@@ -101,10 +101,12 @@ xrl_add_test(core_export_test LABEL unit
   SOURCES
     core/export/c_export_test.cc
     core/export/float32_threshold_test.cc
+    core/export/onnx_continuous_policy_test.cc
     core/export/onnx_export_test.cc
     core/export/onnx_graph_test.cc
     core/export/onnx_ops_test.cc
     core/export/onnx_policy_test.cc
+    core/export/onnx_teacher_graph_test.cc
     core/export/report_exports_test.cc
     core/export/teacher_export_test.cc
     core/report/report_fixtures.cc

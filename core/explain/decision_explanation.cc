@@ -105,7 +105,7 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
     probe[j] = obs[j] - h;
     policy.ActionLogits(probe, down_z);
     probe[j] = obs[j];
-    FeatureSensitivity s{j, spec.observation_names[j], 0.0};
+    FeatureSensitivity s{j, spec.observation_names[j], 0.0, 0.0, false, {}};
     s.d_log_prob = (LogProb(up_z, action, nullptr) - LogProb(down_z, action, nullptr)) / (2.0 * h);
     double largest = 0.0;
     for (size_t k = 0; k < n; ++k)
@@ -114,6 +114,36 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
     s.resolution = 2.0 * one_minus_p * eps / h;
     s.below_resolution = std::abs(s.d_log_prob) <= s.resolution;
     out.sensitivity.push_back(std::move(s));
+  }
+  return out;
+}
+
+// The sensitivities of a continuous-action policy's (clipped) action, by central differences.
+std::vector<FeatureSensitivity> ActionSensitivities(const rl::ContinuousPolicy& policy,
+                                                    const envs::EnvSpec& spec,
+                                                    std::span<const float> obs) {
+  std::vector<FeatureSensitivity> out;
+  const size_t m = static_cast<size_t>(policy.action_dim());
+  std::vector<float> probe(obs.begin(), obs.end()), up(m), down(m);
+  for (int j = 0; j < policy.obs_dim(); ++j) {
+    // The step is a float32 so that obs[j] +/- h is exactly what the policy sees.
+    const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
+    probe[j] = obs[j] + h;
+    policy.Act(probe, up);
+    probe[j] = obs[j] - h;
+    policy.Act(probe, down);
+    probe[j] = obs[j];
+    FeatureSensitivity s{j, spec.observation_names[j], 0.0, 0.0, false, {}};
+    double largest = 0.0;
+    for (size_t k = 0; k < m; ++k) {
+      s.d_action.push_back((static_cast<double>(up[k]) - down[k]) / (2.0 * h));
+      largest = std::max({largest, std::abs(static_cast<double>(up[k])),
+                          std::abs(static_cast<double>(down[k]))});
+    }
+    s.resolution = 4.0 * largest * std::numeric_limits<float>::epsilon() / h;
+    s.below_resolution = std::all_of(s.d_action.begin(), s.d_action.end(),
+                                     [&](double d) { return std::abs(d) <= s.resolution; });
+    out.push_back(std::move(s));
   }
   return out;
 }
@@ -262,10 +292,11 @@ absl::StatusOr<ContinuousDecisionExplanation> ExplainDecision(const rl::Continuo
   } else if (const auto* linear = dynamic_cast<const students::LinearStudent*>(&policy)) {
     out.model = "linear_regression";
     out.linear = LinearPart(*linear, spec, obs);
-  } else if (dynamic_cast<const rl::GaussianPpoTeacher*>(&policy) != nullptr) {
-    out.model = "gaussian_ppo_teacher";
   } else {
-    out.model = "policy";
+    out.model = dynamic_cast<const rl::GaussianPpoTeacher*>(&policy) != nullptr
+                    ? "gaussian_ppo_teacher"
+                    : "policy";
+    out.sensitivity = ActionSensitivities(policy, spec, obs);
   }
   out.value = policy.StateValue(obs);
   return out;

@@ -74,6 +74,13 @@ struct FeatureSensitivity {
   // 4 float32 ulps of the largest |logit|. |d_log_prob| <= resolution: below_resolution.
   double resolution = 0.0;
   bool below_resolution = false;
+  // Continuous-action teachers (d_log_prob is then 0): per action component, the central
+  // finite-difference derivative of the action the policy takes (clipped to the action box, so 0
+  // where clipping holds it at a bound) with respect to the raw feature, same step, in action
+  // units per feature unit. resolution is then what float32 rounding of the actions alone can
+  // produce, (4 float32 ulps of the largest |action|) / step, and below_resolution means every
+  // component's |d_action| <= resolution.
+  std::vector<double> d_action;
 };
 
 struct TeacherDecision {
@@ -103,7 +110,8 @@ struct DecisionExplanation {
 
 struct ContinuousDecisionExplanation {
   std::string env_id;
-  // "regression_tree", "linear_regression", "gaussian_ppo_teacher" or "policy" (another kind).
+  // "regression_tree", "linear_regression", "gaussian_ppo_teacher" or "policy" (another kind: an
+  // imported ONNX teacher, which xrl_core cannot name).
   std::string model;
   std::vector<FeatureValue> observation;
   // The policy's Act: its deterministic action, clipped to the action box, one value per
@@ -120,6 +128,9 @@ struct ContinuousDecisionExplanation {
   std::optional<LinearDecision> linear;
   // Policies with a critic (the Gaussian PPO teacher): its state value.
   std::optional<double> value;
+  // Teachers (every policy that is not a regression tree or linear student: Gaussian PPO and
+  // imported ONNX teachers): one per feature, indexed like the observation (d_action set).
+  std::vector<FeatureSensitivity> sensitivity;
 };
 
 // The path part of a tree's explanation: `nodes` are the node indices from the root to the leaf

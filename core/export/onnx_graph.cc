@@ -309,6 +309,7 @@ class OnnxGraphCompiler {
     if (g.output_size() == 0) return absl::InvalidArgumentError("graph: has no output");
     std::vector<std::string> names;
     for (const onnx::ValueInfoProto& o : g.output()) names.push_back(o.name());
+    g_.graph_outputs_ = names;
     g_.output_ = options.output.empty() ? names[0] : options.output;
     if (std::find(names.begin(), names.end(), g_.output_) == names.end()) {
       return absl::InvalidArgumentError(absl::StrCat("output '", g_.output_,
@@ -381,10 +382,17 @@ class OnnxGraphCompiler {
         const int v = s.in[j];
         const bool constant = v < 0 || g_.is_constant_[static_cast<size_t>(v)];
         if (!constant && IsStaticOnnxInput(s.p.op, static_cast<int>(j))) {
-          return Invalid(s.label, absl::StrCat("input ", j,
-                                               " (a shape, axes, bounds or indices) depends on "
-                                               "the observation; it must be computable from "
-                                               "constants and shapes"));
+          const bool gather = s.p.op == OnnxOp::kGather || s.p.op == OnnxOp::kGatherElements;
+          return Invalid(s.label,
+                         absl::StrCat("input ", j,
+                                      " (a shape, axes, bounds or indices) depends on the "
+                                      "observation; it must be computable from constants and "
+                                      "shapes",
+                                      gather ? " (indices chosen per observation, as where a "
+                                               "log-probability is gathered at the chosen action, "
+                                               "are not supported: read the policy from its "
+                                               "action or logits output)"
+                                             : ""));
         }
         // Shape reads only its input's shape, which is fixed.
         if (!constant && s.p.op != OnnxOp::kShape) dynamic = true;
@@ -494,6 +502,11 @@ absl::StatusOr<OnnxGraph> OnnxGraph::Compile(const onnx::ModelProto& model, int 
 }
 
 int OnnxGraph::num_run_steps() const { return static_cast<int>(steps_.size()); }
+
+bool OnnxGraph::RunsOp(std::string_view op_type) const {
+  return std::any_of(steps_.begin(), steps_.end(),
+                     [&](const Step& s) { return s.op_type == op_type; });
+}
 
 int64_t OnnxGraph::output_size() const {
   int64_t n = 1;

@@ -13,6 +13,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -41,8 +42,9 @@ class OnnxGraph {
   static absl::StatusOr<OnnxGraph> Compile(const onnx::ModelProto& model, int obs_dim,
                                            const OnnxGraphOptions& options);
 
-  // The chosen graph output's name.
+  // The chosen graph output's name, and every graph output's (in the model's order).
   const std::string& output() const { return output_; }
+  const std::vector<std::string>& graph_outputs() const { return graph_outputs_; }
   // The op type of the node computing what Run returns ("" for the input or a constant).
   const std::string& output_producer() const { return output_producer_; }
   // Whether Run returns the scores behind the output's ArgMax (options.scores_behind_argmax).
@@ -54,6 +56,9 @@ class OnnxGraph {
   // Nodes evaluated per call (after pruning, folding and fusion) and in the model.
   int num_run_steps() const;
   int num_model_nodes() const { return num_model_nodes_; }
+  // Whether a node of `op_type` ("ReduceSum") is among those evaluated per call (a fused step
+  // counts as its first node's op).
+  bool RunsOp(std::string_view op_type) const;
 
   // Writes the output for one observation (obs_dim values) into `out` (output_size() values;
   // int64 outputs converted to float). Allocates nothing once every pooled buffer has been used
@@ -89,6 +94,7 @@ class OnnxGraph {
   int output_value_ = 0;
   std::vector<Step> steps_;
   std::string output_;
+  std::vector<std::string> graph_outputs_;
   std::string output_producer_;
   bool follows_argmax_ = false;
   std::vector<int64_t> output_shape_;

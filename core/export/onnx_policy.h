@@ -36,7 +36,9 @@ enum class OnnxOutputKind {
                    // logits
   kLogits,         // num_actions scores; the action is their argmax, probabilities their softmax
   kProbabilities,  // num_actions probabilities; the action is their argmax
-  kAction,         // one action index (int64, or float holding an integer)
+  kAction,         // one action index (int64, or float holding an integer); for a
+                   // continuous-action teacher (OnnxContinuousPolicy, whose only kind this is)
+                   // the action's action_dim float values
 };
 // "auto", "logits", "probabilities", "action".
 const char* OnnxOutputKindName(OnnxOutputKind kind);
@@ -58,8 +60,11 @@ class OnnxPolicy final : public rl::Policy {
   static constexpr int kFormatVersion = 1;
 
   // Parses and checks `bytes` (a serialised ModelProto) for `env` (a discrete-action
-  // environment): the graph is sorted, every node's shapes are checked by one evaluation of a
-  // zero observation, and the output must hold env.num_actions() scores or one action.
+  // environment; continuous ones have OnnxContinuousPolicy): the graph is sorted, every node's
+  // shapes are checked by one evaluation of a zero observation, and the output must hold
+  // env.num_actions() scores or one action. With output_kind kAuto, a one-value float output
+  // that looks like a value head (a Gemm/MatMul's result) or a log-probability (computed through
+  // ReduceSum, ReduceLogSumExp or GatherElements) is refused, naming the graph's outputs.
   // InvalidArgumentError naming the node and op (or the input, output or initializer) otherwise.
   static absl::StatusOr<OnnxPolicy> FromBytes(std::string_view bytes, const envs::EnvSpec& env,
                                               OnnxPolicyOptions options);

@@ -1,17 +1,28 @@
 #include "core/export/saved_policy.h"
 
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_policy.h"
+#include "core/export/onnx_teacher_graph.h"
 #include "core/students/policy_file.h"
 
 namespace xrl::exports {
 
-absl::StatusOr<std::unique_ptr<rl::Policy>> SavedPolicyFromJson(const nlohmann::json& j) {
-  if (j.is_object() && j.contains("format") && j["format"] == "xrl.onnx_teacher") {
-    absl::StatusOr<OnnxPolicy> p = OnnxPolicy::FromJson(j);
+template <rl::ActionSpace Space>
+absl::StatusOr<std::unique_ptr<typename Space::Policy>> SavedPolicyFromJson(
+    const nlohmann::json& j) {
+  using Result = std::unique_ptr<typename Space::Policy>;
+  if (IsSavedOnnxTeacher(j)) {
+    using Onnx = std::conditional_t<Space::kContinuous, OnnxContinuousPolicy, OnnxPolicy>;
+    absl::StatusOr<Onnx> p = Onnx::FromJson(j);
     if (!p.ok()) return p.status();
-    return std::unique_ptr<rl::Policy>(std::make_unique<OnnxPolicy>(*std::move(p)));
+    return Result(std::make_unique<Onnx>(*std::move(p)));
   }
-  return students::PolicyFromJson(j);
+  return students::PolicyFromJson<Space>(j);
 }
+
+template absl::StatusOr<std::unique_ptr<rl::Policy>> SavedPolicyFromJson<rl::Discrete>(
+    const nlohmann::json&);
+template absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> SavedPolicyFromJson<rl::Box>(
+    const nlohmann::json&);
 
 }  // namespace xrl::exports

@@ -1,5 +1,6 @@
-// Any saved discrete-action policy, ONNX teachers included: students::PolicyFromJson's formats
-// plus "xrl.onnx_teacher" (OnnxPolicy), which xrl_core cannot read because it links no ONNX.
+// Any saved policy of either action kind, ONNX teachers included: students::PolicyFromJson's
+// formats plus "xrl.onnx_teacher" (OnnxPolicy for rl::Discrete, OnnxContinuousPolicy for rl::Box),
+// which xrl_core cannot read because it links no ONNX.
 #ifndef XRL_CORE_EXPORT_SAVED_POLICY_H_
 #define XRL_CORE_EXPORT_SAVED_POLICY_H_
 
@@ -7,11 +8,14 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
-#include "core/rl/policy.h"
+#include "core/rl/action_space.h"
 
 namespace xrl::exports {
 
-absl::StatusOr<std::unique_ptr<rl::Policy>> SavedPolicyFromJson(const nlohmann::json& j);
+// An ONNX teacher of the other action kind's environment is an InvalidArgumentError saying so.
+template <rl::ActionSpace Space = rl::Discrete>
+absl::StatusOr<std::unique_ptr<typename Space::Policy>> SavedPolicyFromJson(
+    const nlohmann::json& j);
 
 }  // namespace xrl::exports
 

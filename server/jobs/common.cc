@@ -8,7 +8,6 @@
 #include "core/data/dataset_io.h"
 #include "core/envs/registry.h"
 #include "core/export/saved_policy.h"
-#include "core/students/policy_file.h"
 
 namespace xrl::server::jobs {
 
@@ -97,7 +96,7 @@ absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
   absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
   if (!saved.ok()) return saved.status();
   absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
-      students::PolicyFromJson<rl::Box>(*saved);
+      exports::SavedPolicyFromJson<rl::Box>(*saved);
   if (!policy.ok()) {
     return absl::DataLossError(
         absl::StrCat("artifact of job ", id,

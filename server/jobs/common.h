@@ -43,8 +43,8 @@ std::string TeacherEnvId(const JobRecord& teacher);
 absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
                                                        const std::string& id);
 absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const std::string& id);
-// The same for jobs of a continuous-action environment (Gaussian PPO teachers, regression
-// students, float-action datasets).
+// The same for jobs of a continuous-action environment (Gaussian PPO teachers, imported ONNX
+// teachers, regression students, float-action datasets).
 absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
     const ArtifactStore& artifacts, const std::string& id);
 absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStore& artifacts,

@@ -9,14 +9,14 @@
 //   xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- OUT_JSON [OUTPUT]
 //     Imports an ONNX policy as a teacher (OUTPUT_KIND auto|logits|probabilities|action; "-": no
 //     observation normaliser; OUTPUT: the graph output, default the first) and writes its saved
-//     form.
+//     form (a continuous-action ENV's teacher is an OnnxContinuousPolicy).
 //   xrl_export_check run-onnx MODEL_ONNX OBS_DIM OUTPUT|- OBS_FILE
 //     Evaluates graph output OUTPUT ("-": the first) with xrl's interpreter on each observation
 //     line; prints the output's values (%.9g, one observation a line).
 //   xrl_export_check label MODEL_JSON OBS_FILE
 //     MODEL_JSON: any saved policy (ONNX teachers too). OBS_FILE: one observation a line,
 //     whitespace-separated float32 decimals (read exactly with strtof). Prints xrl's action per
-//     line.
+//     line (continuous-action policies: the clipped action's values, %.9g).
 // Exit code 0 ok, 1 failure (message on stderr), 2 usage.
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +32,7 @@
 #include "core/data/dataset_io.h"
 #include "core/envs/registry.h"
 #include "core/export/c_export.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_export.h"
 #include "core/export/onnx_graph.h"
 #include "core/export/onnx_policy.h"
@@ -196,12 +197,39 @@ int ImportOnnx(const std::string& onnx_path, const std::string& env_id, const st
     if (!norm.ok()) return Fail(norm.status(), norm_path);
     options.obs_norm = *std::move(norm);
   }
-  absl::StatusOr<xrl::exports::OnnxPolicy> policy =
-      xrl::exports::OnnxPolicy::FromBytes(*bytes, **env, std::move(options));
-  if (!policy.ok()) return Fail(policy.status(), onnx_path);
-  if (absl::Status s = xrl::util::WriteFileAtomically(out_path, policy->ToJson().dump()); !s.ok()) {
+  // A continuous-action environment's teacher is an OnnxContinuousPolicy.
+  absl::StatusOr<nlohmann::json> saved;
+  if ((*env)->continuous_actions()) {
+    absl::StatusOr<xrl::exports::OnnxContinuousPolicy> policy =
+        xrl::exports::OnnxContinuousPolicy::FromBytes(*bytes, **env, std::move(options));
+    saved = policy.ok() ? absl::StatusOr<nlohmann::json>(policy->ToJson()) : policy.status();
+  } else {
+    absl::StatusOr<xrl::exports::OnnxPolicy> policy =
+        xrl::exports::OnnxPolicy::FromBytes(*bytes, **env, std::move(options));
+    saved = policy.ok() ? absl::StatusOr<nlohmann::json>(policy->ToJson()) : policy.status();
+  }
+  if (!saved.ok()) return Fail(saved.status(), onnx_path);
+  if (absl::Status s = xrl::util::WriteFileAtomically(out_path, saved->dump()); !s.ok()) {
     return Fail(s, out_path);
   }
+  return 0;
+}
+
+int LabelContinuous(const xrl::rl::ContinuousPolicy& policy, const std::string& obs_path) {
+  absl::StatusOr<std::vector<std::vector<float>>> rows = ReadObservations(obs_path, policy.obs_dim());
+  if (!rows.ok()) return Fail(rows.status(), obs_path);
+  std::vector<float> action(static_cast<size_t>(policy.action_dim()));
+  std::string out;
+  char buf[32];
+  for (const std::vector<float>& obs : *rows) {
+    policy.Act(obs, action);
+    for (size_t k = 0; k < action.size(); ++k) {
+      std::snprintf(buf, sizeof(buf), k == 0 ? "%.9g" : " %.9g", static_cast<double>(action[k]));
+      out += buf;
+    }
+    out += "\n";
+  }
+  std::cout << out;
   return 0;
 }
 
@@ -211,7 +239,13 @@ int Label(const std::string& model_path, const std::string& obs_path) {
   const nlohmann::json saved = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
   absl::StatusOr<std::unique_ptr<xrl::rl::Policy>> policy =
       xrl::exports::SavedPolicyFromJson(saved);
-  if (!policy.ok()) return Fail(policy.status(), model_path);
+  if (!policy.ok()) {
+    // A continuous-action policy: its (clipped) actions, one line per observation.
+    absl::StatusOr<std::unique_ptr<xrl::rl::ContinuousPolicy>> continuous =
+        xrl::exports::SavedPolicyFromJson<xrl::rl::Box>(saved);
+    if (continuous.ok()) return LabelContinuous(**continuous, obs_path);
+    return Fail(policy.status(), model_path);
+  }
   std::ifstream in(obs_path);
   if (!in) return Fail(absl::NotFoundError("cannot open"), obs_path);
   std::string line;
@@ -248,6 +282,7 @@ int main(int argc, char** argv) {
                "       xrl_export_check import-onnx MODEL_ONNX ENV OUTPUT_KIND OBS_NORM_JSON|- "
                "OUT_JSON [OUTPUT]\n"
                "       xrl_export_check run-onnx MODEL_ONNX OBS_DIM OUTPUT|- OBS_FILE\n"
-               "       xrl_export_check label MODEL_JSON OBS_FILE\n";
+               "       xrl_export_check label MODEL_JSON OBS_FILE   (continuous-action "
+               "policies: their clipped actions)\n";
   return 2;
 }

@@ -155,8 +155,15 @@ TEST(OnnxPolicyTest, ChosenOutputAmongSeveral) {
   b.Node("MatMul", {"obs", "sel"}, "action_logits");
   b.Output("value");
   b.Output("action_logits");
-  // The first output (a value) has one entry: read as an action index by default.
+  // The first output (a value: one float from a MatMul) is no action index: refused by default,
+  // naming the outputs, and read as one only when asked.
   absl::StatusOr<OnnxPolicy> first = OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {});
+  ASSERT_FALSE(first.ok());
+  EXPECT_THAT(std::string(first.status().message()),
+              HasSubstr("computed by a MatMul (a linear head: a value or a score)"));
+  EXPECT_THAT(std::string(first.status().message()),
+              HasSubstr("the graph's outputs: value, action_logits"));
+  first = OnnxPolicy::FromBytes(b.Bytes(), CartPole(), {.output_kind = OnnxOutputKind::kAction});
   ASSERT_TRUE(first.ok()) << first.status();
   EXPECT_EQ(first->output_kind(), OnnxOutputKind::kAction);
   absl::StatusOr<OnnxPolicy> p =
@@ -399,6 +406,71 @@ TEST(OnnxPolicyTest, RefusesOtherDomainsAndContinuousEnvironments) {
   EXPECT_THAT(ErrorOf(b.Bytes()), HasSubstr("node 'a1_node' (op Tanh): domain 'ai.onnx.ml'"));
   EXPECT_THAT(ErrorOf(CartPoleMlp().Build().Bytes(), **envs::FindEnv("Pendulum-v1")),
               HasSubstr("continuous actions"));
+}
+
+// Stable-Baselines3's discrete export, smaller: "actions" = ArgMax of the logits (int64, first),
+// "values" (a Gemm), and the chosen action's log-probability two ways: SB3's own (LogSoftmax,
+// GatherElements at the ArgMax, Squeeze) and a reduction (logits minus ReduceLogSumExp, then
+// ReduceMax: the best action's).
+ModelBuilder Sb3Discrete(const std::string& log_prob_op) {
+  ModelBuilder b = CartPoleMlp().Build();
+  b.model().mutable_graph()->clear_output();
+  b.Init("wv", {4, 1}, Weights(4, 9));
+  b.Node("Gemm", {"obs", "wv"}, "values");
+  ModelBuilder::IntAttr(b.Node("ArgMax", {"logits"}, "actions"), "axis", 1);
+  if (log_prob_op == "GatherElements") {
+    ModelBuilder::IntAttr(b.Node("LogSoftmax", {"logits"}, "lsm"), "axis", 1);
+    b.InitInt("one", {1}, {1});
+    b.Node("Unsqueeze", {"actions", "one"}, "idx");
+    ModelBuilder::IntAttr(b.Node("GatherElements", {"lsm", "idx"}, "g"), "axis", 1);
+    b.Node("Squeeze", {"g", "one"}, "lp");
+  } else {
+    onnx::NodeProto* lse = b.Node("ReduceLogSumExp", {"logits"}, "lse");
+    ModelBuilder::IntsAttr(lse, "axes", {1});
+    b.Node("Sub", {"logits", "lse"}, "lsm");
+    onnx::NodeProto* mx = b.Node("ReduceMax", {"lsm"}, "lp");
+    ModelBuilder::IntsAttr(mx, "axes", {1});
+    ModelBuilder::IntAttr(mx, "keepdims", 0);
+  }
+  b.Output("actions", onnx::TensorProto::INT64);
+  b.Output("values");
+  b.Output("lp");
+  return b;
+}
+
+TEST(OnnxPolicyTest, Sb3DiscreteOutputsAreReadOrRefusedClearly) {
+  const std::string bytes = Sb3Discrete("ReduceLogSumExp").Bytes();
+  // The first output, the ArgMax: read through its logits.
+  absl::StatusOr<OnnxPolicy> p = OnnxPolicy::FromBytes(bytes, CartPole(), {});
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->output(), "actions");
+  EXPECT_EQ(p->output_kind(), OnnxOutputKind::kLogits);
+  // The value head is not an action index.
+  absl::StatusOr<OnnxPolicy> values = OnnxPolicy::FromBytes(bytes, CartPole(), {.output = "values"});
+  ASSERT_FALSE(values.ok());
+  EXPECT_THAT(std::string(values.status().message()),
+              HasSubstr("output 'values' (action): holds one value per observation, but it is a "
+                        "float computed by a Gemm"));
+  EXPECT_THAT(std::string(values.status().message()),
+              HasSubstr("the graph's outputs: actions, values, lp"));
+  EXPECT_TRUE(OnnxPolicy::FromBytes(bytes, CartPole(),
+                                    {.output = "values", .output_kind = OnnxOutputKind::kAction})
+                  .ok());
+  // A log-probability computed by reductions is named as one.
+  absl::StatusOr<OnnxPolicy> lp = OnnxPolicy::FromBytes(bytes, CartPole(), {.output = "lp"});
+  ASSERT_FALSE(lp.ok());
+  EXPECT_THAT(std::string(lp.status().message()),
+              HasSubstr("is computed through a ReduceLogSumExp (a reduction over the actions: a "
+                        "log-probability)"));
+  // SB3's own gathers at the chosen action: refused where the graph is compiled, saying why.
+  const std::string gathered = Sb3Discrete("GatherElements").Bytes();
+  ASSERT_TRUE(OnnxPolicy::FromBytes(gathered, CartPole(), {}).ok());
+  absl::StatusOr<OnnxPolicy> g = OnnxPolicy::FromBytes(gathered, CartPole(), {.output = "lp"});
+  ASSERT_FALSE(g.ok());
+  EXPECT_THAT(std::string(g.status().message()),
+              HasSubstr("node 'g_node' (op GatherElements): input 1"));
+  EXPECT_THAT(std::string(g.status().message()), HasSubstr("read the policy from its action or "
+                                                           "logits output"));
 }
 
 TEST(OnnxPolicyTest, ParsesOutputKindNames) {

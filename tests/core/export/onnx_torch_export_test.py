@@ -17,8 +17,15 @@ xrl's interpreter must agree with the PyTorch module, both in float32, on 10,000
     which reads the ArgMax output through its scores) chooses the module's action, except where
     the module's two best logits are closer than float32 arithmetic resolves (relative gap below
     1e-5 of the logits' scale; counted, at most 0.1%);
-  - continuous: the action output (xrl_export_check run-onnx) is within 1e-5 relative of the
-    module's (relative to max(|module value|, 1e-3)); the largest difference is printed;
+  - continuous: the action output (xrl_export_check run-onnx) and the imported teacher's actions
+    (import-onnx with the default output and auto kind, then label: the output clipped to the
+    environment's action bounds, as SB3's predict() clips) are within 1e-5 relative of the
+    module's, clipped the same way (relative to max(|module value|, 1e-3)); the largest
+    differences are printed;
+  - importing the other two outputs as the teacher: for discrete actions both are refused, the
+    value head as a Gemm's float and the log-probability with the GatherElements hint; for
+    continuous actions the log-probability is refused naming its ReduceSum (the value head has
+    the action's width and is accepted as named: nothing in the graph tells it apart);
   - the other outputs as the user could name them: the value head (and, for continuous actions,
     the log-probability: Pow, Log, ReduceSum, Expand, ConstantOfShape) within 1e-5 relative to
     max(|module value|, the output's RMS over the observations). The discrete log-probability
@@ -46,6 +53,15 @@ CASES = [
     ("Pendulum-v1", 3, 1, True, 2.0),
     ("MountainCarContinuous-v0", 2, 1, True, 1.0),
 ]
+# Gymnasium's action bounds of the continuous environments.
+ACTION_BOUNDS = {"Pendulum-v1": (-2.0, 2.0), "MountainCarContinuous-v0": (-1.0, 1.0)}
+# What the import of each non-action output must say (discrete, continuous); None: accepted.
+REFUSALS = {
+    (False, 1): "float computed by a Gemm",
+    (False, 2): "read the policy from its action or logits output",
+    (True, 1): None,
+    (True, 2): "is computed through a ReduceSum",
+}
 
 
 def mlp(obs_dim):
@@ -129,6 +145,7 @@ def main():
     torch.manual_seed(0)
     failures = 0
     worst_continuous = 0.0
+    worst_teacher = 0.0
     seen_ops = set()
     with tempfile.TemporaryDirectory() as tmp:
         for ci, (env, dim, n_act, continuous, scale) in enumerate(CASES):
@@ -177,7 +194,41 @@ def main():
                               f"relative difference {rel.max():.3g} (floor: the RMS {floor:.3g})")
                         if rel.max() > 1e-5:
                             failures += 1
+                    teacher = os.path.join(tmp, "teacher.json")
+                    for k in (1, 2):
+                        imp = subprocess.run([helper, "import-onnx", path, env, "auto", "-",
+                                              teacher, names[k]], capture_output=True, text=True)
+                        want_msg = REFUSALS[(continuous, k)]
+                        if want_msg is None:
+                            ok = imp.returncode == 0
+                        else:
+                            ok = imp.returncode == 1 and want_msg in imp.stderr
+                        print(f"{label}: importing output {k} as the teacher: "
+                              f"{'accepted' if imp.returncode == 0 else imp.stderr.strip()}"
+                              f"{'' if ok else ' (UNEXPECTED)'}")
+                        if not ok:
+                            failures += 1
                     if continuous:
+                        imp = subprocess.run([helper, "import-onnx", path, env, "auto", "-", teacher],
+                                             capture_output=True, text=True)
+                        if imp.returncode != 0:
+                            print(f"{label}: xrl refused it as a teacher: {imp.stderr.strip()}")
+                            failures += 1
+                            continue
+                        got = np.array(subprocess.run([helper, "label", teacher, obs_path],
+                                                      check=True, capture_output=True,
+                                                      text=True).stdout.split(),
+                                       dtype=np.float64).reshape(N_OBS, n_act)
+                        low, high = ACTION_BOUNDS[env]
+                        want = np.clip(want_actions.astype(np.float64).reshape(N_OBS, n_act), low,
+                                       high)
+                        diff = np.abs(got - want)
+                        rel = diff / np.maximum(np.abs(want), 1e-3)
+                        worst_teacher = max(worst_teacher, float(rel.max()))
+                        print(f"{label}: imported teacher's actions: max |xrl - torch| = "
+                              f"{diff.max():.3g}, max relative {rel.max():.3g}")
+                        if rel.max() > 1e-5:
+                            failures += 1
                         run = subprocess.run([helper, "run-onnx", path, str(dim), "-", obs_path],
                                              capture_output=True, text=True)
                         if run.returncode != 0:
@@ -194,7 +245,6 @@ def main():
                         if rel.max() > 1e-5:
                             failures += 1
                     else:
-                        teacher = os.path.join(tmp, "teacher.json")
                         imp = subprocess.run([helper, "import-onnx", path, env, "auto", "-", teacher],
                                              capture_output=True, text=True)
                         if imp.returncode != 0:
@@ -218,7 +268,8 @@ def main():
                             print(f"{label}: the module always takes one action")
                             failures += 1
     print(f"ops seen: {', '.join(sorted(seen_ops))}")
-    print(f"continuous: the largest relative difference is {worst_continuous:.3g}")
+    print(f"continuous: the largest relative difference is {worst_continuous:.3g} (graph output), "
+          f"{worst_teacher:.3g} (imported teacher's clipped actions)")
     print("FAIL" if failures else "PASS")
     return 1 if failures else 0
 
