@@ -63,7 +63,11 @@ void RegisterTeachersImport(CLI::App& app, const GlobalOptions& global) {
   import->add_option("FILE", args->file, "ONNX model (.onnx)")
       ->required()
       ->check(CLI::ExistingFile);
-  import->add_option("--env", args->env_id, "Environment id (discrete actions)")->required();
+  import
+      ->add_option("--env", args->env_id,
+                   "Environment id (discrete actions: logits, probabilities or an index; "
+                   "continuous actions: the action, clipped to the bounds)")
+      ->required();
   import
       ->add_option("--obs-norm", args->obs_norm,
                    "VecNormalize statistics JSON: {\"mean\": [..], \"var\": [..], "
@@ -71,7 +75,9 @@ void RegisterTeachersImport(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::ExistingFile);
   import->add_option("--output", args->output,
                      "Graph output that decides the action (default: the first)");
-  import->add_option("--output-kind", args->output_kind, "What the output holds")
+  import
+      ->add_option("--output-kind", args->output_kind,
+                   "What the output holds (continuous actions: auto or action)")
       ->check(CLI::IsMember({"auto", "logits", "probabilities", "action"}));
   import->callback([&global, args] {
     absl::StatusOr<std::string> onnx = ReadFileAtMost(args->file, kMaxModelBytes);

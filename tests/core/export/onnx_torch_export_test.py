@@ -20,8 +20,9 @@ xrl's interpreter must agree with the PyTorch module, both in float32, on 10,000
   - continuous: the action output (xrl_export_check run-onnx) and the imported teacher's actions
     (import-onnx with the default output and auto kind, then label: the output clipped to the
     environment's action bounds, as SB3's predict() clips) are within 1e-5 relative of the
-    module's, clipped the same way (relative to max(|module value|, 1e-3)); the largest
-    differences are printed;
+    module's, clipped the same way (relative to max(|module value|, the RMS of the module's
+    action output over the observations): float32 rounding of an O(scale) sum is not relative
+    to a value that happens to cross zero); the largest differences are printed;
   - importing the other two outputs as the teacher: for discrete actions both are refused, the
     value head as a Gemm's float and the log-probability with the GatherElements hint; for
     continuous actions the log-probability is refused naming its ReduceSum (the value head has
@@ -47,11 +48,14 @@ from torch import nn
 N_OBS = 10000
 OPSETS = (11, 13, 17)
 CASES = [
-    # env, obs dim, actions (discrete) or action dims (continuous), continuous?, obs scale
-    ("CartPole-v1", 4, 2, False, 2.0),
-    ("Acrobot-v1", 6, 3, False, 1.5),
-    ("Pendulum-v1", 3, 1, True, 2.0),
-    ("MountainCarContinuous-v0", 2, 1, True, 1.0),
+    # env, obs dim, actions (discrete) or action dims (continuous), continuous?, obs scale,
+    # action head gain (SB3's 0.01; 30 stands in for a trained Pendulum policy whose mean often
+    # leaves [-2, 2], so that the teacher's clipping is exercised)
+    ("CartPole-v1", 4, 2, False, 2.0, 0.01),
+    ("Acrobot-v1", 6, 3, False, 1.5, 0.01),
+    ("Pendulum-v1", 3, 1, True, 2.0, 0.01),
+    ("MountainCarContinuous-v0", 2, 1, True, 1.0, 0.01),
+    ("Pendulum-v1", 3, 1, True, 2.0, 30.0),
 ]
 # Gymnasium's action bounds of the continuous environments.
 ACTION_BOUNDS = {"Pendulum-v1": (-2.0, 2.0), "MountainCarContinuous-v0": (-1.0, 1.0)}
@@ -78,7 +82,7 @@ def orthogonal(module, gain):
 class SB3LikePolicy(nn.Module):
     """MlpPolicy's shape and forward(obs, deterministic=True)."""
 
-    def __init__(self, obs_dim, n_act, continuous, norm):
+    def __init__(self, obs_dim, n_act, continuous, norm, action_gain=0.01):
         super().__init__()
         self.continuous = continuous
         self.flatten = nn.Flatten()
@@ -88,7 +92,7 @@ class SB3LikePolicy(nn.Module):
         self.value_net = nn.Linear(64, 1)
         orthogonal(self.policy_net, np.sqrt(2))
         orthogonal(self.value_net_body, np.sqrt(2))
-        orthogonal(self.action_net, 0.01)
+        orthogonal(self.action_net, action_gain)
         orthogonal(self.value_net, 1.0)
         self.log_std = nn.Parameter(torch.full((n_act,), -0.5)) if continuous else None
         self.norm = norm
@@ -148,7 +152,7 @@ def main():
     worst_teacher = 0.0
     seen_ops = set()
     with tempfile.TemporaryDirectory() as tmp:
-        for ci, (env, dim, n_act, continuous, scale) in enumerate(CASES):
+        for ci, (env, dim, n_act, continuous, scale, gain) in enumerate(CASES):
             for with_norm in (False, True):
                 rng = np.random.default_rng(1000 + 10 * ci + with_norm)
                 norm = None
@@ -156,7 +160,7 @@ def main():
                     norm = (rng.uniform(-0.5, 0.5, dim).tolist(), rng.uniform(0.2, 3.0, dim).tolist(),
                             5.0, 1e-8)
                 torch.manual_seed(ci * 2 + int(with_norm))
-                module = SB3LikePolicy(dim, n_act, continuous, norm).eval()
+                module = SB3LikePolicy(dim, n_act, continuous, norm, gain).eval()
                 obs = (rng.uniform(-1, 1, (N_OBS, dim)) * scale).astype(np.float32)
                 obs_path = os.path.join(tmp, "obs.txt")
                 np.savetxt(obs_path, obs, fmt="%.9g")
@@ -172,7 +176,8 @@ def main():
                                           input_names=["input"])
                     ops = op_counts(path)
                     seen_ops.update(o.split(" ")[0] for o in ops.split(", ") if o)
-                    label = (f"{env} opset {opset}{' with normalisation' if with_norm else ''} "
+                    label = (f"{env}{f' (action gain {gain})' if gain != 0.01 else ''} opset "
+                             f"{opset}{' with normalisation' if with_norm else ''} "
                              f"({os.path.getsize(path)} bytes; {ops})")
                     # The value head, and for continuous actions the log-probability (Pow, Log,
                     # ReduceSum, Expand, ConstantOfShape on real exports), as other outputs.
@@ -223,11 +228,14 @@ def main():
                         want = np.clip(want_actions.astype(np.float64).reshape(N_OBS, n_act), low,
                                        high)
                         diff = np.abs(got - want)
-                        rel = diff / np.maximum(np.abs(want), 1e-3)
+                        act_rms = float(np.sqrt(np.mean(want_actions.astype(np.float64) ** 2)))
+                        rel = diff / np.maximum(np.abs(want), act_rms)
                         worst_teacher = max(worst_teacher, float(rel.max()))
+                        clipped = int(np.sum((want == low) | (want == high)))
                         print(f"{label}: imported teacher's actions: max |xrl - torch| = "
-                              f"{diff.max():.3g}, max relative {rel.max():.3g}")
-                        if rel.max() > 1e-5:
+                              f"{diff.max():.3g}, max relative {rel.max():.3g} ({clipped} "
+                              f"clipped to the bounds)")
+                        if rel.max() > 1e-5 or (gain > 1 and clipped < N_OBS // 10):
                             failures += 1
                         run = subprocess.run([helper, "run-onnx", path, str(dim), "-", obs_path],
                                              capture_output=True, text=True)
@@ -238,10 +246,10 @@ def main():
                         got = np.array(run.stdout.split(), dtype=np.float64).reshape(N_OBS, n_act)
                         want = want_actions.astype(np.float64).reshape(N_OBS, n_act)
                         diff = np.abs(got - want)
-                        rel = diff / np.maximum(np.abs(want), 1e-3)
+                        rel = diff / np.maximum(np.abs(want), act_rms)
                         worst_continuous = max(worst_continuous, float(rel.max()))
-                        print(f"{label}: max |xrl - torch| = {diff.max():.3g}, max relative "
-                              f"{rel.max():.3g}")
+                        print(f"{label}: graph output: max |xrl - torch| = {diff.max():.3g}, max "
+                              f"relative {rel.max():.3g} (floor: the RMS {act_rms:.3g})")
                         if rel.max() > 1e-5:
                             failures += 1
                     else:
