@@ -3,9 +3,10 @@
 // first), the output kind (byte / 8 % 4: auto, logits, probabilities, action) and the graph
 // output (byte / 32: 0 the default, k the k-th output when it exists); the rest is the model.
 // Invariants: a model that imports acts on any observation of the environment's width with an
-// action in range (the importer promises that every shape and index was checked at load), and a
-// graph that compiles runs without error on any observation, also for continuous environments
-// (whose import the policy refuses).
+// action in range (the importer promises that every shape and index was checked at load): for a
+// discrete environment an index, for a continuous one (OnnxContinuousPolicy) action_dim values
+// within the action bounds, never NaN; and a graph that compiles runs without error on any
+// observation.
 #include <onnx/onnx_pb.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "core/envs/registry.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_graph.h"
 #include "core/export/onnx_policy.h"
 
@@ -60,6 +62,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
 
+  if (env.continuous_actions()) {
+    absl::StatusOr<xrl::exports::OnnxContinuousPolicy> continuous =
+        xrl::exports::OnnxContinuousPolicy::FromBytes(bytes, env, options);
+    if (!continuous.ok()) {
+      Check(!continuous.status().message().empty() &&
+            continuous.status().message().size() < 8192);
+      return 0;
+    }
+    std::vector<float> action(static_cast<size_t>(continuous->action_dim()));
+    for (const float x : kProbes) {
+      const std::vector<float> obs(static_cast<size_t>(width), x);
+      continuous->Act(obs, action);
+      for (size_t k = 0; k < action.size(); ++k) {
+        Check(action[k] >= env.action_box.low[k] && action[k] <= env.action_box.high[k]);
+      }
+    }
+    return 0;
+  }
   absl::StatusOr<xrl::exports::OnnxPolicy> policy =
       xrl::exports::OnnxPolicy::FromBytes(bytes, env, options);
   if (!policy.ok()) {
