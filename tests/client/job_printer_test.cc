@@ -378,6 +378,23 @@ TEST(ExplanationPrinterTest, LinearAndTeacherExplanations) {
             std::string::npos)
       << out.str();
   EXPECT_NE(out.str().find("(below resolution)"), std::string::npos) << out.str();
+  // A continuous-action teacher: the action and a d action / d feature column per component.
+  v1::Explanation continuous;
+  continuous.add_action_values(-1.25);
+  continuous.set_action_name("Torque = -1.25");
+  s = continuous.mutable_teacher()->add_sensitivity();
+  s->set_name("Angular Velocity");
+  s->add_d_action(-2.0);
+  s->set_resolution(1e-4);
+  out.str("");
+  PrintExplanation(continuous, out);
+  EXPECT_NE(out.str().find("action: Torque = -1.25"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("sensitivities (d action / d feature, of the clipped action)"),
+            std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("D ACTION[0]"), std::string::npos) << out.str();
+  EXPECT_EQ(out.str().find("D LOG PROB"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("-2"), std::string::npos) << out.str();
 }
 
 TEST(EnumNamesTest, NamesRoundTrip) {

@@ -76,7 +76,7 @@ ctl -o json explain "$teacher" --obs 0.99500417,0.09983342,0.1 >"$work/explain.j
 check '[[ $? -eq 0 ]]' "explain the imported continuous teacher"
 check '[[ "$(json "$work/explain.json" "abs(d[\"action_values\"][0] + 1.1983342) < 1e-5")" == True ]]' \
   "its action is the graph's output"
-check '[[ "$(json "$work/explain.json" "[round(s[\"d_action\"][0], 2) for s in d[\"teacher\"][\"sensitivity\"]], \"value\" in d[\"teacher\"]")" == "[0.0, -10.0, -2.0] False" ]]' \
+check '[[ "$(json "$work/explain.json" "[round(float(s[\"d_action\"][0]), 2) for s in d[\"teacher\"][\"sensitivity\"]], \"value\" in d[\"teacher\"]")" == "[0.0, -10.0, -2.0] False" ]]' \
   "sensitivities d torque / d feature: 0, -10, -2; no critic"
 check '[[ "$(json "$work/explain.json" "d[\"teacher\"][\"sensitivity\"][0].get(\"below_resolution\", False), d[\"teacher\"][\"sensitivity\"][1].get(\"below_resolution\", False)")" == "True False" ]]' \
   "the cosine's zero sensitivity is below the resolution, the sine's is not"
@@ -85,7 +85,7 @@ check '[[ $? -eq 0 ]] && grep -q "Torque = -1.19833" "$work/explain.txt" && grep
   "explain as text: the action, the sensitivity table, no critic"
 # theta = pi/2: -10, clipped to -2; clipping holds it there, so it does not move.
 ctl -o json explain "$teacher" --obs 0,1,0 >"$work/explain_clip.json"
-check '[[ "$(json "$work/explain_clip.json" "d[\"action_values\"], d[\"teacher\"][\"sensitivity\"][1].get(\"d_action\")")" == "[-2.0] [0.0]" ]]' \
+check '[[ "$(json "$work/explain_clip.json" "[float(v) for v in d[\"action_values\"]], [float(v) for v in d[\"teacher\"][\"sensitivity\"][1][\"d_action\"]]")" == "[-2.0] [0.0]" ]]' \
   "an action beyond the bounds is clipped to them, as SB3's predict() does"
 
 ctl -o json submit collect --teacher "$teacher" --steps 1000 --seed 3 --wait >"$work/collect.json"
