@@ -504,7 +504,7 @@ v1::Explanation ToProto(const explain::ContinuousDecisionExplanation& e) {
     AddContributions(*e.linear, p.mutable_linear());
   } else if (e.value.has_value() || !e.sensitivity.empty()) {
     if (e.value.has_value()) p.mutable_teacher()->set_value(*e.value);
-    for (const explain::FeatureSensitivity& s : e.sensitivity) {
+    for (const explain::ActionSensitivity& s : e.sensitivity) {
       v1::FeatureSensitivity* out = p.mutable_teacher()->add_sensitivity();
       out->set_feature(s.feature);
       out->set_name(s.name);

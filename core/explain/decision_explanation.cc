@@ -105,7 +105,7 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
     probe[j] = obs[j] - h;
     policy.ActionLogits(probe, down_z);
     probe[j] = obs[j];
-    FeatureSensitivity s{j, spec.observation_names[j], 0.0, 0.0, false, {}};
+    FeatureSensitivity s{j, spec.observation_names[j], 0.0};
     s.d_log_prob = (LogProb(up_z, action, nullptr) - LogProb(down_z, action, nullptr)) / (2.0 * h);
     double largest = 0.0;
     for (size_t k = 0; k < n; ++k)
@@ -119,10 +119,10 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
 }
 
 // The sensitivities of a continuous-action policy's (clipped) action, by central differences.
-std::vector<FeatureSensitivity> ActionSensitivities(const rl::ContinuousPolicy& policy,
-                                                    const envs::EnvSpec& spec,
-                                                    std::span<const float> obs) {
-  std::vector<FeatureSensitivity> out;
+std::vector<ActionSensitivity> ActionSensitivities(const rl::ContinuousPolicy& policy,
+                                                   const envs::EnvSpec& spec,
+                                                   std::span<const float> obs) {
+  std::vector<ActionSensitivity> out;
   const size_t m = static_cast<size_t>(policy.action_dim());
   std::vector<float> probe(obs.begin(), obs.end()), up(m), down(m);
   for (int j = 0; j < policy.obs_dim(); ++j) {
@@ -133,7 +133,9 @@ std::vector<FeatureSensitivity> ActionSensitivities(const rl::ContinuousPolicy& 
     probe[j] = obs[j] - h;
     policy.Act(probe, down);
     probe[j] = obs[j];
-    FeatureSensitivity s{j, spec.observation_names[j], 0.0, 0.0, false, {}};
+    ActionSensitivity s;
+    s.feature = j;
+    s.name = spec.observation_names[j];
     double largest = 0.0;
     for (size_t k = 0; k < m; ++k) {
       s.d_action.push_back((static_cast<double>(up[k]) - down[k]) / (2.0 * h));

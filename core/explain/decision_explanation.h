@@ -74,13 +74,20 @@ struct FeatureSensitivity {
   // 4 float32 ulps of the largest |logit|. |d_log_prob| <= resolution: below_resolution.
   double resolution = 0.0;
   bool below_resolution = false;
-  // Continuous-action teachers (d_log_prob is then 0): per action component, the central
-  // finite-difference derivative of the action the policy takes (clipped to the action box, so 0
-  // where clipping holds it at a bound) with respect to the raw feature, same step, in action
-  // units per feature unit. resolution is then what float32 rounding of the actions alone can
-  // produce, (4 float32 ulps of the largest |action|) / step, and below_resolution means every
-  // component's |d_action| <= resolution.
+};
+
+// How strongly one feature sways a continuous-action teacher's action.
+struct ActionSensitivity {
+  int feature = 0;
+  std::string name;
+  // Per action component, the central finite-difference derivative of the action the policy
+  // takes (clipped to the action box, so 0 where clipping holds it at a bound) with respect to
+  // the raw feature (step 1e-3 * max(1, |x|), a float32), in action units per feature unit.
   std::vector<double> d_action;
+  // What float32 rounding of the actions alone can produce: (4 float32 ulps of the largest
+  // |action|) / step. below_resolution: every component's |d_action| <= resolution.
+  double resolution = 0.0;
+  bool below_resolution = false;
 };
 
 struct TeacherDecision {
@@ -130,7 +137,7 @@ struct ContinuousDecisionExplanation {
   std::optional<double> value;
   // Teachers (every policy that is not a regression tree or linear student: Gaussian PPO and
   // imported ONNX teachers): one per feature, indexed like the observation (d_action set).
-  std::vector<FeatureSensitivity> sensitivity;
+  std::vector<ActionSensitivity> sensitivity;
 };
 
 // The path part of a tree's explanation: `nodes` are the node indices from the root to the leaf
