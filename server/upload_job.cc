@@ -1,11 +1,13 @@
 #include "server/upload_job.h"
 
 #include <memory>
+#include <type_traits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
 #include "core/envs/registry.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_policy.h"
 #include "server/jobs/common.h"
 
@@ -70,6 +72,42 @@ absl::StatusOr<UploadJob> DatasetUploadJob(const std::string& env_id, const std:
   return DatasetJob(env_id, bytes, data::ParseCsv(csv, env_id), limits);
 }
 
+namespace {
+
+// The import job of `bytes` as the teacher `Policy` (OnnxPolicy for a discrete action space,
+// OnnxContinuousPolicy for a Box): the same spec, saved form and result but for the action
+// count or width.
+template <typename Policy>
+absl::StatusOr<UploadJob> ImportAs(const v1::ImportTeacherChunk& first, const std::string& bytes,
+                                   const envs::EnvSpec& env, exports::OnnxPolicyOptions options) {
+  absl::StatusOr<Policy> policy = Policy::FromBytes(bytes, env, std::move(options));
+  if (!policy.ok()) return policy.status();
+  UploadJob job;
+  v1::TeacherImportSpec* s = job.spec.mutable_teacher_import();
+  s->set_env_id(first.env_id());
+  s->set_bytes(static_cast<int64_t>(bytes.size()));
+  s->set_output(policy->output());
+  s->set_output_kind(exports::OnnxOutputKindName(policy->output_kind()));
+  s->set_obs_norm(policy->obs_norm().has_value());
+  auto p = std::make_shared<const Policy>(*std::move(policy));
+  job.output = [p, env_id = first.env_id()](const std::string& id) -> absl::StatusOr<JobOutput> {
+    JobOutput out;
+    out.artifact = p->ToJson().dump();
+    v1::TeacherImportResult* r = out.result.mutable_teacher_import();
+    r->set_teacher(id);
+    r->set_env_id(env_id);
+    if constexpr (std::is_same_v<Policy, exports::OnnxPolicy>) {
+      r->set_num_actions(p->num_actions());
+    } else {
+      r->set_action_dim(p->action_dim());
+    }
+    return out;
+  };
+  return job;
+}
+
+}  // namespace
+
 absl::StatusOr<UploadJob> TeacherImportJob(const v1::ImportTeacherChunk& first,
                                            const std::string& bytes) {
   absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(first.env_id());
@@ -81,27 +119,10 @@ absl::StatusOr<UploadJob> TeacherImportJob(const v1::ImportTeacherChunk& first,
   if (!kind.ok()) return kind.status();
   options.output_kind = *kind;
   if (first.has_obs_norm()) options.obs_norm = FromProto(first.obs_norm());
-  absl::StatusOr<exports::OnnxPolicy> policy =
-      exports::OnnxPolicy::FromBytes(bytes, **env, std::move(options));
-  if (!policy.ok()) return policy.status();
-  UploadJob job;
-  v1::TeacherImportSpec* s = job.spec.mutable_teacher_import();
-  s->set_env_id(first.env_id());
-  s->set_bytes(static_cast<int64_t>(bytes.size()));
-  s->set_output(policy->output());
-  s->set_output_kind(exports::OnnxOutputKindName(policy->output_kind()));
-  s->set_obs_norm(policy->obs_norm().has_value());
-  auto p = std::make_shared<const exports::OnnxPolicy>(*std::move(policy));
-  job.output = [p, env_id = first.env_id()](const std::string& id) -> absl::StatusOr<JobOutput> {
-    JobOutput out;
-    out.artifact = p->ToJson().dump();
-    v1::TeacherImportResult* r = out.result.mutable_teacher_import();
-    r->set_teacher(id);
-    r->set_env_id(env_id);
-    r->set_num_actions(p->num_actions());
-    return out;
-  };
-  return job;
+  if ((*env)->continuous_actions()) {
+    return ImportAs<exports::OnnxContinuousPolicy>(first, bytes, **env, std::move(options));
+  }
+  return ImportAs<exports::OnnxPolicy>(first, bytes, **env, std::move(options));
 }
 
 }  // namespace xrl::server

@@ -76,6 +76,20 @@ struct FeatureSensitivity {
   bool below_resolution = false;
 };
 
+// How strongly one feature sways a continuous-action teacher's action.
+struct ActionSensitivity {
+  int feature = 0;
+  std::string name;
+  // Per action component, the central finite-difference derivative of the action the policy
+  // takes (clipped to the action box, so 0 where clipping holds it at a bound) with respect to
+  // the raw feature (step 1e-3 * max(1, |x|), a float32), in action units per feature unit.
+  std::vector<double> d_action;
+  // What float32 rounding of the actions alone can produce: (4 float32 ulps of the largest
+  // |action|) / step. below_resolution: every component's |d_action| <= resolution.
+  double resolution = 0.0;
+  bool below_resolution = false;
+};
+
 struct TeacherDecision {
   // The critic's (PpoTeacher::Value); none for a teacher without one (an imported ONNX policy).
   std::optional<double> value;
@@ -103,7 +117,8 @@ struct DecisionExplanation {
 
 struct ContinuousDecisionExplanation {
   std::string env_id;
-  // "regression_tree", "linear_regression", "gaussian_ppo_teacher" or "policy" (another kind).
+  // "regression_tree", "linear_regression", "gaussian_ppo_teacher" or "policy" (another kind: an
+  // imported ONNX teacher, which xrl_core cannot name).
   std::string model;
   std::vector<FeatureValue> observation;
   // The policy's Act: its deterministic action, clipped to the action box, one value per
@@ -120,6 +135,9 @@ struct ContinuousDecisionExplanation {
   std::optional<LinearDecision> linear;
   // Policies with a critic (the Gaussian PPO teacher): its state value.
   std::optional<double> value;
+  // Teachers (every policy that is not a regression tree or linear student: Gaussian PPO and
+  // imported ONNX teachers): one per feature, indexed like the observation (d_action set).
+  std::vector<ActionSensitivity> sensitivity;
 };
 
 // The path part of a tree's explanation: `nodes` are the node indices from the root to the leaf
