@@ -882,9 +882,10 @@ TEST_F(JobManagerTest, AJobWhoseArtifactCannotBeStoredFailsAndDoesNotRunAgain) {
 
 TEST_F(JobManagerTest, AnArtifactBeyondMaxArtifactBytesFailsTheJobAndIsNotStored) {
   ArtifactMaker maker;
-  maker.bytes = 101;
+  // Above the train spec's bound (about 66 KB, so admission lets it in), below what it makes.
+  maker.bytes = 70001;
   JobManagerOptions options = OneWorker();
-  options.admission.max_artifact_bytes = 100;
+  options.admission.max_artifact_bytes = 70000;
   const auto manager_scope = StartManager(
       [&](JobKindRegistry* kinds, JobManager*) {
         kinds->Add(maker.Kind());
@@ -897,7 +898,7 @@ TEST_F(JobManagerTest, AnArtifactBeyondMaxArtifactBytesFailsTheJobAndIsNotStored
   const JobRecord done = AwaitDone(manager(), id);
   EXPECT_EQ(done.state, v1::FAILED);
   EXPECT_EQ(done.error_code, static_cast<int>(absl::StatusCode::kResourceExhausted));
-  EXPECT_THAT(done.error, HasSubstr("101 bytes exceed this server's limit of 100"));
+  EXPECT_THAT(done.error, HasSubstr("70001 bytes exceed this server's limit of 70000"));
   EXPECT_THAT(done.error, HasSubstr("--max-artifact-bytes"));
   EXPECT_EQ(artifacts_->ReadBytes(id).status().code(), absl::StatusCode::kNotFound);
 
@@ -909,13 +910,13 @@ TEST_F(JobManagerTest, AnArtifactBeyondMaxArtifactBytesFailsTheJobAndIsNotStored
       manager().AddFinished(spec, [](const std::string& new_id) -> absl::StatusOr<JobOutput> {
         v1::JobResult result;
         result.mutable_upload()->set_dataset(new_id);
-        return JobOutput(result, std::string(101, 'a'));
+        return JobOutput(result, std::string(70001, 'a'));
       });
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(refused.status().message(), HasSubstr("--max-artifact-bytes"));
   EXPECT_EQ(Count(), jobs_before);
   // At the limit it is stored.
-  maker.bytes = 100;
+  maker.bytes = 70000;
   EXPECT_EQ(AwaitDone(manager(), Submit(TrainSpec(2)).id).state, v1::SUCCEEDED);
 }
 
