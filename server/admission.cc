@@ -145,8 +145,8 @@ absl::Status AdmitTrain(const v1::TrainSpec& t, const AdmissionLimits& limits) {
 }
 
 // The dataset artifact of `rows` rows on env_id against --max-artifact-bytes.
-absl::Status AdmitDatasetArtifact(const std::string& field, int64_t rows,
-                                  const std::string& env_id, const AdmissionLimits& limits) {
+absl::Status AdmitDatasetArtifact(const std::string& field, int64_t rows, const std::string& env_id,
+                                  const AdmissionLimits& limits) {
   return Within(field, DatasetArtifactBound(rows, env_id),
                 absl::StrCat("bytes of dataset artifact at most (", rows, " rows of ", env_id, ")"),
                 limits.max_artifact_bytes, "--max-artifact-bytes");
@@ -211,8 +211,8 @@ absl::Status Admit(const v1::JobSpec& spec, const AdmissionLimits& limits) {
           !s.ok()) {
         return s;
       }
-      if (absl::Status s = Within("collect.steps", steps, "environment steps",
-                                  limits.max_job_steps, "--max-job-steps");
+      if (absl::Status s = Within("collect.steps", steps, "environment steps", limits.max_job_steps,
+                                  "--max-job-steps");
           !s.ok()) {
         return s;
       }

@@ -139,8 +139,8 @@ std::vector<ActionSensitivity> ActionSensitivities(const rl::ContinuousPolicy& p
     double largest = 0.0;
     for (size_t k = 0; k < m; ++k) {
       s.d_action.push_back((static_cast<double>(up[k]) - down[k]) / (2.0 * h));
-      largest = std::max({largest, std::abs(static_cast<double>(up[k])),
-                          std::abs(static_cast<double>(down[k]))});
+      largest = std::max(
+          {largest, std::abs(static_cast<double>(up[k])), std::abs(static_cast<double>(down[k]))});
     }
     s.resolution = 4.0 * largest * std::numeric_limits<float>::epsilon() / h;
     s.below_resolution = std::all_of(s.d_action.begin(), s.d_action.end(),

@@ -38,9 +38,9 @@ absl::StatusOr<OnnxContinuousPolicy> OnnxContinuousPolicy::FromBytes(std::string
                      " has continuous actions, whose output is the action itself: 'auto' or "
                      "'action'"));
   }
-  absl::StatusOr<OnnxTeacherGraph> model = OnnxTeacherGraph::Load(
-      bytes, env, std::move(options.obs_norm),
-      {.output = options.output, .scores_behind_argmax = false});
+  absl::StatusOr<OnnxTeacherGraph> model =
+      OnnxTeacherGraph::Load(bytes, env, std::move(options.obs_norm),
+                             {.output = options.output, .scores_behind_argmax = false});
   if (!model.ok()) return model.status();
   const OnnxGraph& graph = model->graph();
   const std::string where = absl::StrCat("output '", graph.output(), "' (action)");
@@ -49,10 +49,9 @@ absl::StatusOr<OnnxContinuousPolicy> OnnxContinuousPolicy::FromBytes(std::string
         absl::StrCat(where, ": is INT64; a continuous action is FLOAT"));
   }
   if (graph.output_size() != env.action_dim()) {
-    return absl::InvalidArgumentError(absl::StrCat(where, ": holds ", graph.output_size(),
-                                                   " values per observation; ", env.id,
-                                                   "'s actions have ", env.action_dim(),
-                                                   " components (must be equal)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": holds ", graph.output_size(), " values per observation; ", env.id,
+                     "'s actions have ", env.action_dim(), " components (must be equal)"));
   }
   if (options.output_kind == OnnxOutputKind::kAuto) {
     std::string name = graph.output();

@@ -163,9 +163,7 @@ int OnnxPolicy::obs_dim() const { return impl_->model.obs_dim(); }
 int OnnxPolicy::num_actions() const { return impl_->num_actions; }
 const std::string& OnnxPolicy::output() const { return impl_->model.graph().output(); }
 OnnxOutputKind OnnxPolicy::output_kind() const { return impl_->kind; }
-const std::optional<VecNormalize>& OnnxPolicy::obs_norm() const {
-  return impl_->model.obs_norm();
-}
+const std::optional<VecNormalize>& OnnxPolicy::obs_norm() const { return impl_->model.obs_norm(); }
 const std::string& OnnxPolicy::model_bytes() const { return impl_->model.bytes(); }
 
 std::vector<float> OnnxPolicy::Evaluate(std::span<const float> obs) const {

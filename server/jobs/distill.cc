@@ -146,7 +146,7 @@ auto OnActionSpace(const std::string& env_id, F&& f) {
 // The environment of a SUCCEEDED collect or upload job.
 const std::string& DatasetEnv(const JobRecord& dataset) {
   return dataset.kind == JobKindId::kCollect ? dataset.spec.collect().env_id()
-                                   : dataset.spec.upload().env_id();
+                                             : dataset.spec.upload().env_id();
 }
 
 // Fills out.spec's `dagger` for a METHOD_DAGGER / METHOD_VIPER spec, with defaults from the collect

@@ -66,8 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     absl::StatusOr<xrl::exports::OnnxContinuousPolicy> continuous =
         xrl::exports::OnnxContinuousPolicy::FromBytes(bytes, env, options);
     if (!continuous.ok()) {
-      Check(!continuous.status().message().empty() &&
-            continuous.status().message().size() < 8192);
+      Check(!continuous.status().message().empty() && continuous.status().message().size() < 8192);
       return 0;
     }
     std::vector<float> action(static_cast<size_t>(continuous->action_dim()));

@@ -185,10 +185,9 @@ TEST(Admission, ArtifactsBeyondTheLimitAreRefusedBeforeTheWork) {
 // The default limit holds --max-dataset-rows rows of every environment, as its flag says.
 TEST(Admission, TheDefaultArtifactLimitHoldsTheLargestDatasetOfEveryEnvironment) {
   const AdmissionLimits limits;
-  for (const char* env : {"CartPole-v1", "MountainCar-v0", "Acrobot-v1", "Pendulum-v1",
-                          "MountainCarContinuous-v0"}) {
-    EXPECT_LE(DatasetArtifactBound(limits.max_dataset_rows, env), limits.max_artifact_bytes)
-        << env;
+  for (const char* env :
+       {"CartPole-v1", "MountainCar-v0", "Acrobot-v1", "Pendulum-v1", "MountainCarContinuous-v0"}) {
+    EXPECT_LE(DatasetArtifactBound(limits.max_dataset_rows, env), limits.max_artifact_bytes) << env;
   }
 }
 

@@ -234,7 +234,8 @@ TEST_F(PipelineTest, TunedTreesGetTheirRowsStartsAndGap) {
   EXPECT_EQ(children.size(), 7u);  // train, collect, 2 distill, 3 evaluate
   const JobRecord* tuned_job = nullptr;
   for (const JobRecord& c : children) {
-    if (c.kind == JobKindId::kDistill && c.spec.distill().method() == v1::METHOD_TUNE) tuned_job = &c;
+    if (c.kind == JobKindId::kDistill && c.spec.distill().method() == v1::METHOD_TUNE)
+      tuned_job = &c;
   }
   ASSERT_NE(tuned_job, nullptr);
   EXPECT_TRUE(

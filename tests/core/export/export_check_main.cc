@@ -216,7 +216,8 @@ int ImportOnnx(const std::string& onnx_path, const std::string& env_id, const st
 }
 
 int LabelContinuous(const xrl::rl::ContinuousPolicy& policy, const std::string& obs_path) {
-  absl::StatusOr<std::vector<std::vector<float>>> rows = ReadObservations(obs_path, policy.obs_dim());
+  absl::StatusOr<std::vector<std::vector<float>>> rows =
+      ReadObservations(obs_path, policy.obs_dim());
   if (!rows.ok()) return Fail(rows.status(), obs_path);
   std::vector<float> action(static_cast<size_t>(policy.action_dim()));
   std::string out;

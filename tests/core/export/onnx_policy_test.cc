@@ -446,7 +446,8 @@ TEST(OnnxPolicyTest, Sb3DiscreteOutputsAreReadOrRefusedClearly) {
   EXPECT_EQ(p->output(), "actions");
   EXPECT_EQ(p->output_kind(), OnnxOutputKind::kLogits);
   // The value head is not an action index.
-  absl::StatusOr<OnnxPolicy> values = OnnxPolicy::FromBytes(bytes, CartPole(), {.output = "values"});
+  absl::StatusOr<OnnxPolicy> values =
+      OnnxPolicy::FromBytes(bytes, CartPole(), {.output = "values"});
   ASSERT_FALSE(values.ok());
   EXPECT_THAT(std::string(values.status().message()),
               HasSubstr("output 'values' (action): holds one value per observation, but it is a "

@@ -31,8 +31,8 @@ const envs::EnvSpec& Pendulum() { return **envs::FindEnv("Pendulum-v1"); }
 
 TEST(OnnxTeacherGraphTest, EvaluatesBehindTheNormaliserAndRoundTripsItsSavedForm) {
   const VecNormalize norm{.mean = {1, 0, 0}, .var = {4, 1, 1}, .epsilon = 1e-8};
-  absl::StatusOr<OnnxTeacherGraph> g = OnnxTeacherGraph::Load(TwoOutputs().Bytes(), Pendulum(),
-                                                              norm, {.output = "y"});
+  absl::StatusOr<OnnxTeacherGraph> g =
+      OnnxTeacherGraph::Load(TwoOutputs().Bytes(), Pendulum(), norm, {.output = "y"});
   ASSERT_TRUE(g.ok()) << g.status();
   float y = 0.0f;
   g->WithOutput(std::vector<float>{3.0f, 1.0f, 1.0f}, [&](std::span<const float> out) {
@@ -71,17 +71,16 @@ TEST(OnnxTeacherGraphTest, RefusesBadSavedForms) {
               HasSubstr("onnx_base64: is not base64"));
   broken = j;
   broken.erase("obs_norm");
-  EXPECT_THAT(std::string(ReadSavedOnnxTeacher(broken).status().message()),
-              HasSubstr("obs_norm"));
+  EXPECT_THAT(std::string(ReadSavedOnnxTeacher(broken).status().message()), HasSubstr("obs_norm"));
   broken = j;
   broken["extra"] = 1;
   EXPECT_THAT(std::string(ReadSavedOnnxTeacher(broken).status().message()), HasSubstr("extra"));
   EXPECT_FALSE(IsSavedOnnxTeacher(nlohmann::json::array()));
   const VecNormalize narrow{.mean = {0}, .var = {1}};
-  EXPECT_THAT(std::string(OnnxTeacherGraph::Load(TwoOutputs().Bytes(), Pendulum(), narrow, {})
-                              .status()
-                              .message()),
-              HasSubstr("obs_norm.mean"));
+  EXPECT_THAT(
+      std::string(
+          OnnxTeacherGraph::Load(TwoOutputs().Bytes(), Pendulum(), narrow, {}).status().message()),
+      HasSubstr("obs_norm.mean"));
 }
 
 }  // namespace
