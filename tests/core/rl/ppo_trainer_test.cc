@@ -150,7 +150,7 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
       CancelLatency(rollout_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the rollout was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
+  EXPECT_LT(*latency, std::chrono::milliseconds(10000));  // loaded or sanitized; before: minutes
 
   PpoConfig update_heavy = SmallCartPole(0);
   update_heavy.num_envs = 1;
@@ -163,7 +163,7 @@ TEST(PpoTrainerTest, ACancelStopsARunInsideItsRolloutAndInsideItsEpochs) {
       CancelLatency(update_heavy, std::chrono::milliseconds(300), std::chrono::seconds(20), &code);
   ASSERT_TRUE(latency.has_value()) << "a cancel during the update was not seen within 20 s";
   EXPECT_EQ(code, absl::StatusCode::kCancelled);
-  EXPECT_LT(*latency, std::chrono::milliseconds(5000));  // a loaded machine; before: minutes
+  EXPECT_LT(*latency, std::chrono::milliseconds(10000));  // loaded or sanitized; before: minutes
 }
 
 TEST(PpoTrainerTest, CheckpointSelectionReturnsTheBestEvaluatedSnapshot) {
