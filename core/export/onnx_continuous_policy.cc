@@ -6,7 +6,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "core/envs/registry.h"
 #include "core/export/onnx_teacher_graph.h"
 
 namespace xrl::exports {
@@ -104,14 +103,7 @@ nlohmann::json OnnxContinuousPolicy::ToJson() const {
 }
 
 absl::StatusOr<OnnxContinuousPolicy> OnnxContinuousPolicy::FromJson(const nlohmann::json& j) {
-  absl::StatusOr<SavedOnnxTeacher> saved = ReadSavedOnnxTeacher(j);
-  if (!saved.ok()) return saved.status();
-  absl::StatusOr<OnnxOutputKind> kind = ParseOnnxOutputKind(saved->output_kind);
-  if (!kind.ok()) return kind.status();
-  absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(saved->env_id);
-  if (!env.ok()) return env.status();
-  return FromBytes(saved->bytes, **env,
-                   {.output = saved->output, .output_kind = *kind, .obs_norm = saved->obs_norm});
+  return OnnxTeacherFromJson<OnnxContinuousPolicy>(j);
 }
 
 }  // namespace xrl::exports

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/envs/registry.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_graph.h"
 #include "core/export/onnx_teacher_graph.h"
 
@@ -221,15 +222,24 @@ nlohmann::json OnnxPolicy::ToJson() const {
   return impl_->model.ToJson(OnnxOutputKindName(impl_->kind));
 }
 
-absl::StatusOr<OnnxPolicy> OnnxPolicy::FromJson(const nlohmann::json& j) {
+template <typename Policy>
+absl::StatusOr<Policy> OnnxTeacherFromJson(const nlohmann::json& j) {
   absl::StatusOr<SavedOnnxTeacher> saved = ReadSavedOnnxTeacher(j);
   if (!saved.ok()) return saved.status();
   absl::StatusOr<OnnxOutputKind> kind = ParseOnnxOutputKind(saved->output_kind);
   if (!kind.ok()) return kind.status();
   absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(saved->env_id);
   if (!env.ok()) return env.status();
-  return FromBytes(saved->bytes, **env,
-                   {.output = saved->output, .output_kind = *kind, .obs_norm = saved->obs_norm});
+  return Policy::FromBytes(
+      saved->bytes, **env,
+      {.output = saved->output, .output_kind = *kind, .obs_norm = saved->obs_norm});
+}
+template absl::StatusOr<OnnxPolicy> OnnxTeacherFromJson<OnnxPolicy>(const nlohmann::json& j);
+template absl::StatusOr<OnnxContinuousPolicy> OnnxTeacherFromJson<OnnxContinuousPolicy>(
+    const nlohmann::json& j);
+
+absl::StatusOr<OnnxPolicy> OnnxPolicy::FromJson(const nlohmann::json& j) {
+  return OnnxTeacherFromJson<OnnxPolicy>(j);
 }
 
 }  // namespace xrl::exports

@@ -54,6 +54,12 @@ struct OnnxPolicyOptions {
   std::optional<VecNormalize> obs_norm = std::nullopt;
 };
 
+// A teacher (OnnxPolicy, or OnnxContinuousPolicy for a Box action space) from its ToJson form:
+// the saved bytes, environment, output and normaliser through Policy::FromBytes. Instantiated for
+// both in onnx_policy.cc.
+template <typename Policy>
+absl::StatusOr<Policy> OnnxTeacherFromJson(const nlohmann::json& j);
+
 class OnnxPolicy final : public rl::Policy {
  public:
   // Version of the saved form written by ToJson.
