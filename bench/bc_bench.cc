@@ -25,10 +25,10 @@ double Ms(std::chrono::steady_clock::time_point since) {
 void Row(const char* name, const xrl::rl::Policy& agent, const xrl::rl::Policy& teacher,
          const xrl::data::Dataset& held_out, double fit_ms, const std::string& size) {
   auto eval = xrl::eval::Evaluate(agent, {100, 10000});
-  auto on_policy = xrl::eval::StudentStateAgreement(agent, teacher, {100, 10000});
-  auto agreement = xrl::eval::DatasetAgreement(agent, held_out);
+  auto on_policy = xrl::eval::StudentStateFidelity<xrl::rl::Discrete>(agent, teacher, {100, 10000});
+  auto agreement = xrl::eval::DatasetFidelity<xrl::rl::Discrete>(agent, held_out);
   std::printf("| %s | %.1f ± %.1f | %.3f | %.3f | %s | %.2f |\n", name, eval->mean, eval->std,
-              *agreement, on_policy->agreement, size.c_str(), fit_ms);
+              agreement->agreement, on_policy->fidelity.agreement, size.c_str(), fit_ms);
 }
 
 }  // namespace

@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "absl/strings/str_split.h"
-#include "core/data/continuous_collector.h"
-#include "core/eval/continuous_fidelity.h"
-#include "core/eval/evaluate_continuous.h"
-#include "core/imitation/continuous_dagger.h"
+#include "core/data/collector.h"
+#include "core/eval/evaluate.h"
+#include "core/eval/fidelity.h"
+#include "core/imitation/dagger.h"
 #include "core/rl/gaussian_ppo_trainer.h"
 #include "core/students/cart.h"
 #include "core/students/linear_regression.h"
@@ -89,7 +89,7 @@ xrl::rl::GaussianPpoTeacher Teacher(const Args& args, const std::string& env, ui
 
 void Row(const std::string& env, uint64_t seed, const std::string& agent,
          const xrl::rl::ContinuousPolicy& student, const xrl::rl::ContinuousPolicy& teacher) {
-  const auto f = Check(xrl::eval::StudentStateActionFidelity(student, teacher, {}));
+  const auto f = Check(xrl::eval::StudentStateFidelity<xrl::rl::Box>(student, teacher, {}));
   std::printf("| %s | %llu | %s | %.1f +- %.1f | %.3f | %.3f |\n", env.c_str(),
               static_cast<unsigned long long>(seed), agent.c_str(), f.student_returns.mean,
               f.student_returns.std, f.fidelity.mean_abs_difference, f.fidelity.r_squared);
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
       const xrl::rl::GaussianPpoTeacher teacher = Teacher(args, env, seed);
       Row(env, seed, "teacher", teacher, teacher);
       const xrl::data::ContinuousDataset d =
-          Check(xrl::data::CollectContinuous(teacher, xrl::data::CollectConfig{}));
+          Check(xrl::data::Collect(teacher, xrl::data::CollectConfig{}));
       for (int depth = 1; depth <= 4; ++depth) {
         xrl::students::CartOptions o = xrl::students::RegressionCartDefaults();
         o.max_depth = depth;
@@ -118,19 +118,19 @@ int main(int argc, char** argv) {
       for (int depth = 1; depth <= 4; ++depth) {
         xrl::students::CartOptions o = xrl::students::RegressionCartDefaults();
         o.max_depth = depth;
-        const xrl::imitation::ContinuousStudentFitter<xrl::students::RegressionTree> fit =
+        const xrl::imitation::StudentFitter<xrl::students::RegressionTree> fit =
             [&](const xrl::data::ContinuousDataset& data, std::span<const double> w) {
               return xrl::students::FitCart(data, o, w);
             };
         if (args.dagger) {
-          const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, {}));
+          const auto result = Check(xrl::imitation::RunDagger(teacher, fit, {}));
           Row(env, seed, "dagger d" + std::to_string(depth), *result.best, teacher);
         }
         if (args.viper) {
           xrl::imitation::DaggerOptions viper;
           viper.viper = true;
           viper.q.gamma = teacher.config().ppo.gamma;
-          const auto result = Check(xrl::imitation::RunContinuousDagger(teacher, fit, viper));
+          const auto result = Check(xrl::imitation::RunDagger(teacher, fit, viper));
           Row(env, seed, "viper d" + std::to_string(depth), *result.best, teacher);
         }
       }

@@ -26,7 +26,7 @@ void BM_TreeCounterfactuals(benchmark::State& state, const char* env_id) {
   xrl::students::CartOptions options;
   options.max_depth = static_cast<int>(state.range(0));
   const auto tree = *xrl::students::FitCart(d, options);
-  const std::vector<double> std_dev = xrl::explain::FeatureStd(d);
+  const std::vector<double> std_dev = d.FeatureStd();
   int i = 0;
   for (auto _ : state) {
     auto c = xrl::explain::TreeCounterfactuals(tree, d.row(i), std_dev);

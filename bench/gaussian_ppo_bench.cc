@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "absl/strings/str_split.h"
-#include "core/eval/evaluate_continuous.h"
+#include "core/eval/evaluate.h"
 #include "core/rl/gaussian_ppo_trainer.h"
 
 namespace {
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", trained.status().ToString().c_str());
         return 1;
       }
-      auto eval = xrl::eval::EvaluateContinuous(trained->teacher, {});
+      auto eval = xrl::eval::Evaluate(trained->teacher, {});
       const auto& last = trained->curve.back();
       const double target = env == "Pendulum-v1" ? -200.0 : 90.0;
       all_met = all_met && eval->mean >= target;

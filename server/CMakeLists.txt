@@ -14,7 +14,6 @@ add_library(xrl_server_lib STATIC
   data_dir_lock.cc
   environment_service.cc
   job.cc
-  job_kind.cc
   job_kind_id.cc
   job_manager.cc
   job_service.cc

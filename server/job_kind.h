@@ -3,6 +3,7 @@
 #ifndef XRL_SERVER_JOB_KIND_H_
 #define XRL_SERVER_JOB_KIND_H_
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <optional>
@@ -53,7 +54,7 @@ struct ValidatedSpec {
 using JobLookup = std::function<absl::StatusOr<JobRecord>(const std::string& id)>;
 
 struct JobKind {
-  std::string name;  // JobKindName of the JobSpec case it runs: "train", ...
+  JobKindId id;  // the JobSpec case it runs
   // Kinds that only coordinate other jobs (pipelines) run on their own threads, so waiting for
   // their children never takes a worker.
   bool coordinator = false;
@@ -66,31 +67,30 @@ struct JobKind {
   std::function<absl::StatusOr<JobOutput>(const JobRecord& job, JobContext& context)> run;
 };
 
-// The kinds by name. Filled before the manager starts; read-only (and thread-safe) afterwards.
+// The kinds the server runs. Filled before the manager starts; read-only (and thread-safe)
+// afterwards.
 class JobKindRegistry {
  public:
-  void Add(JobKind kind) { kinds_[kind.name] = std::move(kind); }
-  // Null for a kind that was not added (or an unknown name).
-  const JobKind* Find(JobKindId kind) const { return Find(JobKindName(kind)); }
-  const JobKind* Find(const std::string& name) const {
-    auto it = kinds_.find(name);
+  void Add(JobKind kind) { kinds_[kind.id] = std::move(kind); }
+  // Null for a kind that was not added.
+  const JobKind* Find(JobKindId id) const {
+    auto it = kinds_.find(id);
     return it == kinds_.end() ? nullptr : &it->second;
   }
-  // Names of the kinds whose `coordinator` is as given, sorted.
+  // JobKindNames of the runnable kinds whose `coordinator` is as given, sorted (the text stores
+  // match claimed rows on).
   std::vector<std::string> Names(bool coordinator) const {
     std::vector<std::string> out;
-    for (const auto& [name, kind] : kinds_) {
-      if (kind.coordinator == coordinator && kind.run) out.push_back(name);
+    for (const auto& [id, kind] : kinds_) {
+      if (kind.coordinator == coordinator && kind.run) out.push_back(JobKindName(id));
     }
+    std::sort(out.begin(), out.end());
     return out;
   }
 
  private:
-  std::map<std::string, JobKind> kinds_;
+  std::map<JobKindId, JobKind> kinds_;
 };
-
-// "train", "collect", ... for the spec's case; empty when none is set (JobKindName of JobKindOf).
-std::string KindName(const v1::JobSpec& spec);
 
 }  // namespace xrl::server
 

@@ -196,12 +196,13 @@ void JobManager::NotifyLocked(int pool) {
 }
 
 absl::StatusOr<ValidatedSpec> JobManager::Validate(const v1::JobSpec& spec) const {
-  const std::string name = KindName(spec);
-  const JobKind* kind = kinds_->Find(name);
-  if (name.empty() || kind == nullptr || !kind->validate) {
+  const std::optional<JobKindId> kind_id = JobKindOf(spec);
+  const JobKind* kind = kind_id.has_value() ? kinds_->Find(*kind_id) : nullptr;
+  if (kind == nullptr || !kind->validate) {
     return absl::InvalidArgumentError(
-        name.empty() ? "spec: one of train, collect, distill, evaluate or pipeline is required"
-                     : absl::StrCat("spec: ", name, " jobs cannot be submitted"));
+        kind_id.has_value()
+            ? absl::StrCat("spec: ", JobKindName(*kind_id), " jobs cannot be submitted")
+            : "spec: one of train, collect, distill, evaluate or pipeline is required");
   }
   return kind->validate(spec, [this](const std::string& id) { return Get(id, /*full=*/false); });
 }

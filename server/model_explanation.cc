@@ -18,7 +18,7 @@ absl::StatusOr<v1::Explanation> ExplainContinuous(const JobRecord& job,
                                                   const std::vector<float>& obs,
                                                   const ArtifactStore& artifacts) {
   absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
-      jobs::LoadContinuousPolicy(artifacts, job.id);
+      jobs::LoadPolicy<rl::Box>(artifacts, job.id);
   if (!policy.ok()) return policy.status();
   absl::StatusOr<explain::ContinuousDecisionExplanation> explanation =
       explain::ExplainDecision(**policy, obs);

@@ -11,7 +11,6 @@
 #include "core/explain/counterfactual.h"
 #include "core/explain/decision_explanation.h"
 #include "core/explain/regions.h"
-#include "core/imitation/continuous_dagger.h"
 #include "core/imitation/dagger.h"
 #include "core/report/report_input.h"
 #include "core/rl/gaussian_ppo_config.h"

@@ -45,7 +45,7 @@ absl::StatusOr<UploadJob> DatasetJob(const std::string& env_id, int64_t bytes,
       out.artifact = data::DatasetToJson(*d).dump();
       for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
     } else {
-      out.artifact = data::ContinuousDatasetToJson(*d).dump();
+      out.artifact = data::DatasetToJson(*d).dump();
     }
     return out;
   };
@@ -67,7 +67,7 @@ absl::StatusOr<UploadJob> DatasetUploadJob(const std::string& env_id, const std:
                                            const AdmissionLimits& limits) {
   const auto bytes = static_cast<int64_t>(csv.size());
   if (jobs::IsContinuousEnv(env_id)) {
-    return DatasetJob(env_id, bytes, data::ParseContinuousCsv(csv, env_id), limits);
+    return DatasetJob(env_id, bytes, data::ParseCsv<rl::Box>(csv, env_id), limits);
   }
   return DatasetJob(env_id, bytes, data::ParseCsv(csv, env_id), limits);
 }

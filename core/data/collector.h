@@ -42,13 +42,6 @@ inline absl::StatusOr<ContinuousDataset> Collect(const rl::ContinuousPolicy& pol
   return Collect<rl::Box>(policy, config, cancel);
 }
 
-// The former name of Collect<rl::Box>.
-inline absl::StatusOr<ContinuousDataset> CollectContinuous(
-    const rl::ContinuousPolicy& policy, const CollectConfig& config,
-    const util::CancelToken* cancel = nullptr) {
-  return Collect<rl::Box>(policy, config, cancel);
-}
-
 }  // namespace xrl::data
 
 #endif  // XRL_CORE_DATA_COLLECTOR_H_

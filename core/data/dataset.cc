@@ -99,6 +99,26 @@ absl::Status ValidateWeights(const DatasetOf<Space>& d, std::span<const double> 
   return absl::OkStatus();
 }
 
+template <rl::ActionSpace Space>
+std::vector<double> DatasetOf<Space>::FeatureStd() const {
+  std::vector<double> mean(obs_dim, 0.0);
+  std::vector<double> var(obs_dim, 0.0);
+  const int n = this->size();
+  if (n == 0) return var;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < obs_dim; ++j) mean[j] += row(i)[j];
+  }
+  for (double& m : mean) m /= n;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < obs_dim; ++j) {
+      const double e = row(i)[j] - mean[j];
+      var[j] += e * e;
+    }
+  }
+  for (double& v : var) v = std::sqrt(v / n);
+  return var;
+}
+
 namespace {
 
 // Entries [begin * width, end * width) of `v`, or an empty vector when `v` is empty.

@@ -65,6 +65,10 @@ struct DatasetOf : internal::ActionColumns<Space> {
     return {obs.data() + static_cast<size_t>(i) * obs_dim, static_cast<size_t>(obs_dim)};
   }
 
+  // Population standard deviation of each feature over the rows (zeros for an empty dataset): the
+  // scale counterfactuals and policy maps measure changes in.
+  std::vector<double> FeatureStd() const;
+
   // Checks the invariants above, that the env id is a registered environment of this action kind
   // with matching dimensions, and that every observation is finite.
   absl::Status Validate() const;

@@ -47,23 +47,6 @@ nlohmann::json DatasetToJson(const DatasetOf<Space>& d);
 template <rl::ActionSpace Space = rl::Discrete>
 absl::StatusOr<DatasetOf<Space>> DatasetFromJson(const nlohmann::json& j);
 
-// The former names of the Box instances.
-inline absl::StatusOr<ContinuousDataset> ParseContinuousCsv(const std::string& text,
-                                                            const std::string& env_id) {
-  return ParseCsv<rl::Box>(text, env_id);
-}
-inline absl::StatusOr<ContinuousDataset> ReadContinuousCsv(const std::string& path,
-                                                           const std::string& env_id) {
-  return ReadCsv<rl::Box>(path, env_id);
-}
-inline std::string FormatContinuousCsv(const ContinuousDataset& d) { return FormatCsv(d); }
-inline nlohmann::json ContinuousDatasetToJson(const ContinuousDataset& d) {
-  return DatasetToJson(d);
-}
-inline absl::StatusOr<ContinuousDataset> ContinuousDatasetFromJson(const nlohmann::json& j) {
-  return DatasetFromJson<rl::Box>(j);
-}
-
 }  // namespace xrl::data
 
 #endif  // XRL_CORE_DATA_DATASET_IO_H_

@@ -11,7 +11,6 @@
 #include <type_traits>
 #include <vector>
 
-#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
 #include "core/envs/env.h"
 #include "core/rl/action_space.h"

@@ -65,12 +65,6 @@ inline absl::StatusOr<EvalResult> Evaluate(const rl::ContinuousPolicy& policy,
                                            const ContinuousStepObserver& on_step = nullptr) {
   return Evaluate<rl::Box>(policy, config, cancel, on_step);
 }
-// The name continuous evaluation had before the kinds were merged.
-inline absl::StatusOr<EvalResult> EvaluateContinuous(
-    const rl::ContinuousPolicy& policy, const EvalConfig& config,
-    const util::CancelToken* cancel = nullptr, const ContinuousStepObserver& on_step = nullptr) {
-  return Evaluate<rl::Box>(policy, config, cancel, on_step);
-}
 
 extern template absl::StatusOr<EvalResult> Evaluate<rl::Discrete>(const rl::Policy&,
                                                                   const EvalConfig&,

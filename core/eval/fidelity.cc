@@ -85,21 +85,4 @@ template absl::StatusOr<StudentStateResult<rl::Box>> StudentStateFidelity<rl::Bo
     const rl::ContinuousPolicy&, const rl::ContinuousPolicy&, const EvalConfig&,
     const util::CancelToken*);
 
-absl::StatusOr<double> DatasetAgreement(const rl::Policy& student,
-                                        const data::Dataset& teacher_states) {
-  absl::StatusOr<Fidelity<rl::Discrete>> f = DatasetFidelity<rl::Discrete>(student, teacher_states);
-  if (!f.ok()) return f.status();
-  return f->agreement;
-}
-
-absl::StatusOr<OnPolicyFidelity> StudentStateAgreement(const rl::Policy& student,
-                                                       const rl::Policy& teacher,
-                                                       const EvalConfig& config,
-                                                       const util::CancelToken* cancel) {
-  absl::StatusOr<StudentStateResult<rl::Discrete>> r =
-      StudentStateFidelity<rl::Discrete>(student, teacher, config, cancel);
-  if (!r.ok()) return r.status();
-  return OnPolicyFidelity{r->fidelity.agreement, r->fidelity.states, std::move(r->student_returns)};
-}
-
 }  // namespace xrl::eval

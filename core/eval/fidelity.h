@@ -38,8 +38,6 @@ struct Fidelity<rl::Box> {
   int states = 0;
 };
 
-using ActionFidelity = Fidelity<rl::Box>;
-
 // Accumulates Fidelity<Space> over (student action, teacher action) pairs.
 template <rl::ActionSpace Space>
 class FidelityMeter;
@@ -91,7 +89,6 @@ struct StudentStateResult {
   Fidelity<Space> fidelity;    // over every state the student visited
   EvalResult student_returns;  // the same rollouts' returns
 };
-using OnPolicyActionFidelity = StudentStateResult<rl::Box>;
 
 // Rolls the student out greedily (episodes as in Evaluate) and, in every state it visits,
 // compares its action with the teacher's. InvalidArgumentError when the two policies do not
@@ -100,28 +97,6 @@ template <rl::ActionSpace Space>
 absl::StatusOr<StudentStateResult<Space>> StudentStateFidelity(
     const typename Space::Policy& student, const typename Space::Policy& teacher,
     const EvalConfig& config, const util::CancelToken* cancel = nullptr);
-
-// The names fidelity had before the kinds were merged.
-absl::StatusOr<double> DatasetAgreement(const rl::Policy& student,
-                                        const data::Dataset& teacher_states);
-struct OnPolicyFidelity {
-  double agreement = 0.0;
-  int states = 0;
-  EvalResult student_returns;
-};
-absl::StatusOr<OnPolicyFidelity> StudentStateAgreement(const rl::Policy& student,
-                                                       const rl::Policy& teacher,
-                                                       const EvalConfig& config,
-                                                       const util::CancelToken* cancel = nullptr);
-inline absl::StatusOr<ActionFidelity> DatasetActionFidelity(
-    const rl::ContinuousPolicy& student, const data::ContinuousDataset& teacher_states) {
-  return DatasetFidelity<rl::Box>(student, teacher_states);
-}
-inline absl::StatusOr<OnPolicyActionFidelity> StudentStateActionFidelity(
-    const rl::ContinuousPolicy& student, const rl::ContinuousPolicy& teacher,
-    const EvalConfig& config, const util::CancelToken* cancel = nullptr) {
-  return StudentStateFidelity<rl::Box>(student, teacher, config, cancel);
-}
 
 }  // namespace xrl::eval
 

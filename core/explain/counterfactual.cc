@@ -264,24 +264,6 @@ std::optional<std::vector<float>> LinearCrossing(const students::LogisticRegress
 
 }  // namespace
 
-std::vector<double> FeatureStd(const data::Dataset& d) {
-  std::vector<double> mean(d.obs_dim, 0.0);
-  std::vector<double> var(d.obs_dim, 0.0);
-  if (d.size() == 0) return var;
-  for (int i = 0; i < d.size(); ++i) {
-    for (int j = 0; j < d.obs_dim; ++j) mean[j] += d.row(i)[j];
-  }
-  for (double& m : mean) m /= d.size();
-  for (int i = 0; i < d.size(); ++i) {
-    for (int j = 0; j < d.obs_dim; ++j) {
-      const double e = d.row(i)[j] - mean[j];
-      var[j] += e * e;
-    }
-  }
-  for (double& v : var) v = std::sqrt(v / d.size());
-  return var;
-}
-
 absl::StatusOr<Counterfactuals> TreeCounterfactuals(const students::DecisionTree& tree,
                                                     std::span<const float> obs,
                                                     std::span<const double> feature_std) {

@@ -6,9 +6,10 @@
 // - Observations are float32 and every new value offered is a finite float32, the value "just
 //   across" the decision boundary as a float32 observation would hold it.
 // - Scale: feature_std[j] > 0 is feature j's unit of change (its standard deviation in the
-//   training data, FeatureStd); scaled_change = |change| / feature_std[j]. An empty feature_std
-//   means 1 for every feature; an entry of 0 (a feature constant in training) also means 1, so
-//   that feature's changes count in raw units. Negative, NaN or infinite entries are refused.
+//   training data, DatasetOf::FeatureStd); scaled_change = |change| / feature_std[j]. An empty
+//   feature_std means 1 for every feature; an entry of 0 (a feature constant in training) also
+//   means 1, so that feature's changes count in raw units. Negative, NaN or infinite entries are
+//   refused.
 // - Observation space: a changed feature's new value lies within the registry's bounds
 //   [low, high] (where they are finite); a change that would need a value outside them is not
 //   offered. Features left unchanged keep their values, in bounds or not.
@@ -61,9 +62,6 @@ struct Counterfactuals {
   // Unset when no observation (of the space, see the rules above) gets another action.
   std::optional<NearestCounterfactual> nearest;
 };
-
-// Population standard deviation of each feature of `d` (0 for an empty dataset).
-std::vector<double> FeatureStd(const data::Dataset& d);
 
 // Exact for a tree. per_feature: for feature j, among the leaves of another action whose boxes
 // hold the observation's other features, the nearest float32 value of j inside one (crossing a

@@ -80,6 +80,23 @@ double LogProb(std::span<const double> z, int a, double* one_minus_p) {
   return z[a] - mx - std::log(sum);
 }
 
+// Central differences over the features: for each j, `eval(probe, up)` and `eval(probe, down)` with
+// probe = obs but feature j moved by +h and -h, h = 1e-3 max(1, |obs_j|) (a float32, so obs_j +/- h
+// is exactly what the policy sees); then `use(j, h)`.
+template <typename Out, typename Eval, typename Use>
+void CentralDifferences(std::span<const float> obs, Out& up, Out& down, Eval&& eval, Use&& use) {
+  std::vector<float> probe(obs.begin(), obs.end());
+  for (size_t j = 0; j < obs.size(); ++j) {
+    const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
+    probe[j] = obs[j] + h;
+    eval(probe, up);
+    probe[j] = obs[j] - h;
+    eval(probe, down);
+    probe[j] = obs[j];
+    use(static_cast<int>(j), h);
+  }
+}
+
 // The sensitivities of a policy with logits (rl::Policy::ActionLogits), and its margin.
 TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
                            std::span<const float> obs, int action) {
@@ -96,15 +113,10 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
   }
   double one_minus_p = 0.0;
   LogProb(z, action, &one_minus_p);
-  std::vector<float> probe(obs.begin(), obs.end());
-  for (int j = 0; j < policy.obs_dim(); ++j) {
-    // The step is a float32 so that obs[j] +/- h is exactly what the network sees.
-    const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
-    probe[j] = obs[j] + h;
-    policy.ActionLogits(probe, up_z);
-    probe[j] = obs[j] - h;
-    policy.ActionLogits(probe, down_z);
-    probe[j] = obs[j];
+  auto logits = [&policy](std::span<const float> x, std::vector<double>& logits_out) {
+    policy.ActionLogits(x, logits_out);
+  };
+  CentralDifferences(obs, up_z, down_z, logits, [&](int j, float h) {
     FeatureSensitivity s{j, spec.observation_names[j], 0.0};
     s.d_log_prob = (LogProb(up_z, action, nullptr) - LogProb(down_z, action, nullptr)) / (2.0 * h);
     double largest = 0.0;
@@ -114,7 +126,7 @@ TeacherDecision ScoresPart(const rl::Policy& policy, const envs::EnvSpec& spec,
     s.resolution = 2.0 * one_minus_p * eps / h;
     s.below_resolution = std::abs(s.d_log_prob) <= s.resolution;
     out.sensitivity.push_back(std::move(s));
-  }
+  });
   return out;
 }
 
@@ -124,15 +136,9 @@ std::vector<ActionSensitivity> ActionSensitivities(const rl::ContinuousPolicy& p
                                                    std::span<const float> obs) {
   std::vector<ActionSensitivity> out;
   const size_t m = static_cast<size_t>(policy.action_dim());
-  std::vector<float> probe(obs.begin(), obs.end()), up(m), down(m);
-  for (int j = 0; j < policy.obs_dim(); ++j) {
-    // The step is a float32 so that obs[j] +/- h is exactly what the policy sees.
-    const float h = 1e-3f * std::max(1.0f, std::abs(obs[j]));
-    probe[j] = obs[j] + h;
-    policy.Act(probe, up);
-    probe[j] = obs[j] - h;
-    policy.Act(probe, down);
-    probe[j] = obs[j];
+  std::vector<float> up(m), down(m);
+  auto act = [&policy](std::span<const float> x, std::vector<float>& a) { policy.Act(x, a); };
+  CentralDifferences(obs, up, down, act, [&](int j, float h) {
     ActionSensitivity s;
     s.feature = j;
     s.name = spec.observation_names[j];
@@ -146,7 +152,7 @@ std::vector<ActionSensitivity> ActionSensitivities(const rl::ContinuousPolicy& p
     s.below_resolution = std::all_of(s.d_action.begin(), s.d_action.end(),
                                      [&](double d) { return std::abs(d) <= s.resolution; });
     out.push_back(std::move(s));
-  }
+  });
   return out;
 }
 

@@ -123,20 +123,6 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
     const std::function<void(const DaggerRoundOf<eval::SpaceOf<Model>>&)>& on_round = {},
     const rl::TrainCheckpointing* checkpointing = nullptr);
 
-// The names continuous DAgger had before the kinds were merged.
-template <typename Model>
-using ContinuousDaggerResult = DaggerResult<Model>;
-template <typename Model>
-using ContinuousStudentFitter = StudentFitter<Model>;
-template <typename Model>
-absl::StatusOr<DaggerResult<Model>> RunContinuousDagger(
-    const rl::ContinuousPolicy& teacher, const StudentFitter<Model>& fit,
-    const DaggerOptions& options, const util::CancelToken* cancel = nullptr,
-    const std::function<void(const ContinuousDaggerRound&)>& on_round = {},
-    const rl::TrainCheckpointing* checkpointing = nullptr) {
-  return RunDagger<Model>(teacher, fit, options, cancel, on_round, checkpointing);
-}
-
 }  // namespace xrl::imitation
 
 #endif  // XRL_CORE_IMITATION_DAGGER_H_

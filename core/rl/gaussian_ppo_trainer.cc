@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "core/envs/vector_env.h"
-#include "core/eval/evaluate_continuous.h"
+#include "core/eval/evaluate.h"
 #include "core/rl/gaussian.h"
 #include "core/rl/gaussian_ppo_loss.h"
 #include "core/rl/ppo_run.h"
@@ -49,7 +49,7 @@ class GaussianTrainer final : public PpoRun<GaussianTrainer, GaussianPpoTeacher>
 
   absl::StatusOr<eval::EvalResult> Evaluate(const GaussianPpoTeacher& teacher,
                                             const util::CancelToken* cancel) const {
-    return eval::EvaluateContinuous(teacher, {c_.eval_episodes, c_.eval_seed}, cancel);
+    return eval::Evaluate(teacher, {c_.eval_episodes, c_.eval_seed}, cancel);
   }
 
   void BeginRollout() {

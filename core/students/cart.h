@@ -10,7 +10,6 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
 #include "core/rl/action_space.h"
 #include "core/students/tree.h"

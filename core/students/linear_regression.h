@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/data/continuous_dataset.h"
+#include "core/data/dataset.h"
 #include "core/rl/continuous_policy.h"
 
 namespace xrl::students {

@@ -1,7 +1,6 @@
 // Collect jobs: a behaviour-cloning dataset of a trained teacher's decisions (float actions for a
 // continuous-action environment's Gaussian PPO teacher).
 #include "core/data/collector.h"
-#include "core/data/continuous_collector.h"
 #include "core/data/dataset_io.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
@@ -33,32 +32,16 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   return out;
 }
 
-// The continuous-action counterpart of Run: the teacher's deterministic (clipped) actions.
-absl::StatusOr<JobOutput> RunContinuous(const ArtifactStore& artifacts, const JobRecord& job,
-                                        JobContext& ctx) {
+// The teacher's deterministic actions (rl::Box: its clipped mean) over the spec's steps.
+template <rl::ActionSpace Space>
+absl::StatusOr<JobOutput> RunOn(const ArtifactStore& artifacts, const JobRecord& job,
+                                JobContext& ctx) {
   const v1::CollectSpec& spec = job.spec.collect();
-  absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> teacher =
-      LoadContinuousPolicy(artifacts, spec.teacher());
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> teacher =
+      LoadPolicy<Space>(artifacts, spec.teacher());
   if (!teacher.ok()) return teacher.status();
-  absl::StatusOr<data::ContinuousDataset> d =
-      data::CollectContinuous(**teacher, ConfigOf(spec), &ctx.cancel);
-  if (!d.ok()) return d.status();
-  JobOutput out;
-  out.artifact = data::ContinuousDatasetToJson(*d).dump();
-  v1::DatasetResult* r = out.result.mutable_collect();
-  r->set_dataset(job.id);
-  r->set_rows(d->size());
-  r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
-  return out;
-}
-
-absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& job,
-                              JobContext& ctx) {
-  const v1::CollectSpec& spec = job.spec.collect();
-  if (IsContinuousEnv(spec.env_id())) return RunContinuous(artifacts, job, ctx);
-  absl::StatusOr<std::unique_ptr<rl::Policy>> teacher = LoadPolicy(artifacts, spec.teacher());
-  if (!teacher.ok()) return teacher.status();
-  absl::StatusOr<data::Dataset> d = data::Collect(**teacher, ConfigOf(spec), &ctx.cancel);
+  absl::StatusOr<eval::DatasetOf<Space>> d =
+      data::Collect<Space>(**teacher, ConfigOf(spec), &ctx.cancel);
   if (!d.ok()) return d.status();
   JobOutput out;
   out.artifact = data::DatasetToJson(*d).dump();
@@ -66,14 +49,22 @@ absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& j
   r->set_dataset(job.id);
   r->set_rows(d->size());
   r->set_episodes(d->episode_ids.empty() ? 0 : d->episode_ids.back() + 1);
-  for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
+  if constexpr (!Space::kContinuous) {
+    for (int64_t n : d->ClassCounts()) r->add_class_counts(n);
+  }
   return out;
+}
+
+absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& job,
+                              JobContext& ctx) {
+  return OnActionSpace(job.spec.collect().env_id(),
+                       [&]<typename Space>(Space) { return RunOn<Space>(artifacts, job, ctx); });
 }
 
 }  // namespace
 
 JobKind CollectKind(const ArtifactStore* artifacts) {
-  return {.name = "collect",
+  return {.id = JobKindId::kCollect,
           .validate = Validate,
           .run = [artifacts](const JobRecord& job, JobContext& ctx) {
             return Run(*artifacts, job, ctx);

@@ -69,55 +69,43 @@ std::string TeacherEnvId(const JobRecord& teacher) {
                                             : teacher.spec.train().env_id();
 }
 
-absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
-                                                       const std::string& id) {
+template <rl::ActionSpace Space>
+absl::StatusOr<std::unique_ptr<typename Space::Policy>> LoadPolicy(const ArtifactStore& artifacts,
+                                                                   const std::string& id) {
   absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
   if (!saved.ok()) return saved.status();
-  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = exports::SavedPolicyFromJson(*saved);
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> policy =
+      exports::SavedPolicyFromJson<Space>(*saved);
   if (!policy.ok()) {
-    return absl::DataLossError(absl::StrCat("artifact of job ", id,
-                                            " is not a valid policy: ", policy.status().message()));
+    return absl::DataLossError(absl::StrCat("artifact of job ", id, " is not a valid ",
+                                            Space::kContinuous ? "continuous-action " : "",
+                                            "policy: ", policy.status().message()));
   }
   return policy;
 }
 
-absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const std::string& id) {
+template <rl::ActionSpace Space>
+absl::StatusOr<eval::DatasetOf<Space>> LoadDataset(const ArtifactStore& artifacts,
+                                                   const std::string& id) {
   absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
   if (!saved.ok()) return saved.status();
-  absl::StatusOr<data::Dataset> d = data::DatasetFromJson(*saved);
+  absl::StatusOr<eval::DatasetOf<Space>> d = data::DatasetFromJson<Space>(*saved);
   if (!d.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("artifact of job ", id, " is not a valid dataset: ", d.status().message()));
+    return absl::DataLossError(absl::StrCat("artifact of job ", id, " is not a valid ",
+                                            Space::kContinuous ? "continuous-action " : "",
+                                            "dataset: ", d.status().message()));
   }
   return d;
 }
 
-absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
-    const ArtifactStore& artifacts, const std::string& id) {
-  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
-  if (!saved.ok()) return saved.status();
-  absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
-      exports::SavedPolicyFromJson<rl::Box>(*saved);
-  if (!policy.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("artifact of job ", id,
-                     " is not a valid continuous-action policy: ", policy.status().message()));
-  }
-  return policy;
-}
-
-absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStore& artifacts,
-                                                              const std::string& id) {
-  absl::StatusOr<nlohmann::json> saved = artifacts.Read(id);
-  if (!saved.ok()) return saved.status();
-  absl::StatusOr<data::ContinuousDataset> d = data::ContinuousDatasetFromJson(*saved);
-  if (!d.ok()) {
-    return absl::DataLossError(
-        absl::StrCat("artifact of job ", id,
-                     " is not a valid continuous-action dataset: ", d.status().message()));
-  }
-  return d;
-}
+template absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy<rl::Discrete>(const ArtifactStore&,
+                                                                              const std::string&);
+template absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadPolicy<rl::Box>(
+    const ArtifactStore&, const std::string&);
+template absl::StatusOr<data::Dataset> LoadDataset<rl::Discrete>(const ArtifactStore&,
+                                                                 const std::string&);
+template absl::StatusOr<data::ContinuousDataset> LoadDataset<rl::Box>(const ArtifactStore&,
+                                                                      const std::string&);
 
 bool IsContinuousEnv(const std::string& env_id) {
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);

@@ -9,8 +9,9 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/data/continuous_dataset.h"
 #include "core/data/dataset.h"
+#include "core/eval/action_kind.h"
+#include "core/rl/action_space.h"
 #include "core/rl/continuous_policy.h"
 #include "core/rl/policy.h"
 #include "core/rl/train_checkpoint.h"
@@ -39,20 +40,27 @@ absl::StatusOr<JobRecord> Reference(const JobLookup& lookup, const std::string& 
 inline constexpr std::initializer_list<const char*> kTeacherKinds = {"train", "import"};
 std::string TeacherEnvId(const JobRecord& teacher);
 
-// The policy (teacher or student) or dataset a job produced.
-absl::StatusOr<std::unique_ptr<rl::Policy>> LoadPolicy(const ArtifactStore& artifacts,
-                                                       const std::string& id);
-absl::StatusOr<data::Dataset> LoadDataset(const ArtifactStore& artifacts, const std::string& id);
-// The same for jobs of a continuous-action environment (Gaussian PPO teachers, imported ONNX
-// teachers, regression students, float-action datasets).
-absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> LoadContinuousPolicy(
-    const ArtifactStore& artifacts, const std::string& id);
-absl::StatusOr<data::ContinuousDataset> LoadContinuousDataset(const ArtifactStore& artifacts,
-                                                              const std::string& id);
+// The policy (teacher or student) or dataset job `id` produced, of the action kind `Space`
+// (rl::Box: Gaussian PPO teachers, imported ONNX teachers, regression students, float-action
+// datasets). DATA_LOSS naming the job when its artifact is not of that form. Instantiated for
+// rl::Discrete and rl::Box in common.cc.
+template <rl::ActionSpace Space = rl::Discrete>
+absl::StatusOr<std::unique_ptr<typename Space::Policy>> LoadPolicy(const ArtifactStore& artifacts,
+                                                                   const std::string& id);
+template <rl::ActionSpace Space = rl::Discrete>
+absl::StatusOr<eval::DatasetOf<Space>> LoadDataset(const ArtifactStore& artifacts,
+                                                   const std::string& id);
 
 // True when `env_id` is a registered environment with a Box action space. Unknown ids are false:
 // callers then take the discrete path, whose own checks name the unknown id as before.
 bool IsContinuousEnv(const std::string& env_id);
+
+// The one way a job picks its action space: calls `f` with rl::Box{} for a continuous-action
+// environment, else with rl::Discrete{} (whose checks name an unknown id), and returns its result.
+template <typename F>
+auto OnActionSpace(const std::string& env_id, F&& f) {
+  return IsContinuousEnv(env_id) ? f(rl::Box{}) : f(rl::Discrete{});
+}
 
 double SecondsSince(std::chrono::steady_clock::time_point start);
 

@@ -17,9 +17,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/eval/continuous_fidelity.h"
 #include "core/eval/fidelity.h"
-#include "core/imitation/continuous_dagger.h"
 #include "core/imitation/dagger.h"
 #include "core/rl/action_space.h"
 #include "server/jobs/common.h"
@@ -43,16 +41,7 @@ struct ActionKind<rl::Discrete> {
   // The student beside the tree, and its spec message.
   using Linear = students::LogisticRegression;
   static constexpr v1::Student kLinearStudent = v1::STUDENT_LOGREG;
-  static auto LoadData(const ArtifactStore& a, const std::string& id) { return LoadDataset(a, id); }
-  static auto LoadTeacher(const ArtifactStore& a, const std::string& id) {
-    return LoadPolicy(a, id);
-  }
   static students::CartOptions TreeDefaults() { return {}; }
-
-  template <typename Model, typename... Args>
-  static auto RunDagger(Args&&... args) {
-    return imitation::RunDagger<Model>(std::forward<Args>(args)...);
-  }
 
   // Fills d->logreg from the spec's LogRegOptions.
   static absl::Status NormaliseLinear(const v1::DistillSpec& in, v1::DistillSpec* d) {
@@ -80,9 +69,10 @@ struct ActionKind<rl::Discrete> {
 
   // Agreement with the teacher's labels.
   static absl::Status AddFit(const rl::Policy& student, const Dataset& d, v1::DistillResult* r) {
-    absl::StatusOr<double> accuracy = eval::DatasetAgreement(student, d);
-    if (!accuracy.ok()) return accuracy.status();
-    r->set_train_accuracy(*accuracy);
+    absl::StatusOr<eval::Fidelity<rl::Discrete>> fit =
+        eval::DatasetFidelity<rl::Discrete>(student, d);
+    if (!fit.ok()) return fit.status();
+    r->set_train_accuracy(fit->agreement);
     return absl::OkStatus();
   }
 };
@@ -92,18 +82,7 @@ struct ActionKind<rl::Box> {
   using Dataset = data::ContinuousDataset;
   using Linear = students::LinearStudent;
   static constexpr v1::Student kLinearStudent = v1::STUDENT_LINEAR;
-  static auto LoadData(const ArtifactStore& a, const std::string& id) {
-    return LoadContinuousDataset(a, id);
-  }
-  static auto LoadTeacher(const ArtifactStore& a, const std::string& id) {
-    return LoadContinuousPolicy(a, id);
-  }
   static students::CartOptions TreeDefaults() { return students::RegressionCartDefaults(); }
-
-  template <typename Model, typename... Args>
-  static auto RunDagger(Args&&... args) {
-    return imitation::RunContinuousDagger<Model>(std::forward<Args>(args)...);
-  }
 
   static absl::Status NormaliseLinear(const v1::DistillSpec& in, v1::DistillSpec* d) {
     const students::LinearRegressionOptions linear = LinearOptionsFrom(in.linear());
@@ -128,20 +107,13 @@ struct ActionKind<rl::Box> {
   // Distances to the teacher's actions (there is no "same action" for real-valued controls).
   static absl::Status AddFit(const rl::ContinuousPolicy& student, const Dataset& d,
                              v1::DistillResult* r) {
-    absl::StatusOr<eval::ActionFidelity> fit = eval::DatasetActionFidelity(student, d);
+    absl::StatusOr<eval::Fidelity<rl::Box>> fit = eval::DatasetFidelity<rl::Box>(student, d);
     if (!fit.ok()) return fit.status();
     r->set_train_mae(fit->mean_abs_difference);
     r->set_train_r_squared(fit->r_squared);
     return absl::OkStatus();
   }
 };
-
-// The one place the action space is chosen: calls `f` with rl::Box{} for a dataset of a
-// continuous-action environment, else with rl::Discrete{} (whose checks name an unknown id).
-template <typename F>
-auto OnActionSpace(const std::string& env_id, F&& f) {
-  return IsContinuousEnv(env_id) ? f(rl::Box{}) : f(rl::Discrete{});
-}
 
 // The environment of a SUCCEEDED collect or upload job.
 const std::string& DatasetEnv(const JobRecord& dataset) {
@@ -282,26 +254,6 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   });
 }
 
-// Population standard deviation of each feature of `d` (explain::FeatureStd's definition).
-template <typename Dataset>
-std::vector<double> FeatureStd(const Dataset& d) {
-  std::vector<double> mean(d.obs_dim, 0.0), sq(d.obs_dim, 0.0);
-  const int n = d.size();
-  if (n == 0) return mean;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < d.obs_dim; ++j) mean[j] += d.row(i)[j];
-  }
-  for (double& m : mean) m /= n;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < d.obs_dim; ++j) {
-      const double c = d.row(i)[j] - mean[j];
-      sq[j] += c * c;
-    }
-  }
-  for (double& v : sq) v = std::sqrt(v / n);
-  return sq;
-}
-
 // One distillation of a spec ValidateFor<Space> stored: fits with behaviour cloning or through
 // DAgger/VIPER rounds (or tunes), and fills the result's method-specific figures.
 template <rl::ActionSpace Space>
@@ -316,11 +268,11 @@ class Distillation {
       : artifacts_(artifacts), job_(job), spec_(job.spec.distill()), ctx_(ctx) {}
 
   absl::StatusOr<JobOutput> Run() {
-    absl::StatusOr<Dataset> d = Kind::LoadData(artifacts_, spec_.dataset());
+    absl::StatusOr<Dataset> d = LoadDataset<Space>(artifacts_, spec_.dataset());
     if (!d.ok()) return d.status();
     dataset_ = *std::move(d);
     if (spec_.method() == v1::METHOD_DAGGER || spec_.method() == v1::METHOD_VIPER) {
-      auto t = Kind::LoadTeacher(artifacts_, spec_.teacher());
+      auto t = LoadPolicy<Space>(artifacts_, spec_.teacher());
       if (!t.ok()) return t.status();
       teacher_ = *std::move(t);
       dagger_ = DaggerOptionsFrom(spec_.dagger(), {});
@@ -335,7 +287,7 @@ class Distillation {
     if (!student.ok()) return student.status();
     // Against the dataset's own rows (for DAgger and VIPER too, though they trained on more).
     if (absl::Status s = Kind::AddFit(**student, dataset_, r); !s.ok()) return s;
-    for (double v : FeatureStd(dataset_)) r->add_feature_std(v);
+    for (double v : dataset_.FeatureStd()) r->add_feature_std(v);
     return JobOutput(std::move(result_), std::move(artifact_));
   }
 
@@ -406,7 +358,7 @@ class Distillation {
     v1::DistillMetrics* progress = metrics.mutable_distill();
     progress->set_iterations(dagger_.iterations);
     const rl::TrainCheckpointing checkpointing = CheckpointingOf(job_, ctx_, "rollout steps");
-    auto r = Kind::template RunDagger<Model>(
+    auto r = imitation::RunDagger<Model>(
         *teacher_, fit, dagger_, &ctx_.cancel,
         [&](const auto& round) {
           *progress->add_rounds() = ToProto(round);
@@ -435,7 +387,7 @@ class Distillation {
 }  // namespace
 
 JobKind DistillKind(const ArtifactStore* artifacts) {
-  return {.name = "distill",
+  return {.id = JobKindId::kDistill,
           .validate = Validate,
           .run = [artifacts](const JobRecord& job, JobContext& ctx) {
             return OnActionSpace(job.spec.distill().env_id(), [&]<typename Space>(Space) {

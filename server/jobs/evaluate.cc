@@ -3,8 +3,6 @@
 // continuous ones).
 #include "core/eval/evaluate.h"
 
-#include "core/eval/continuous_fidelity.h"
-#include "core/eval/evaluate_continuous.h"
 #include "core/eval/fidelity.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
@@ -43,29 +41,36 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   return out;
 }
 
-// The continuous-action counterpart of Run.
-absl::StatusOr<JobOutput> RunContinuous(const ArtifactStore& artifacts, const JobRecord& job,
-                                        JobContext& ctx) {
+// A student's fidelity on the states it visits, in the result's fields for the kind.
+void SetFidelity(const eval::Fidelity<rl::Discrete>& f, v1::EvaluateResult* r) {
+  r->set_fidelity(f.agreement);
+}
+void SetFidelity(const eval::Fidelity<rl::Box>& f, v1::EvaluateResult* r) {
+  r->set_action_mae(f.mean_abs_difference);
+  r->set_action_r_squared(f.r_squared);
+}
+
+template <rl::ActionSpace Space>
+absl::StatusOr<JobOutput> RunOn(const ArtifactStore& artifacts, const JobRecord& job,
+                                JobContext& ctx) {
   const v1::EvaluateSpec& spec = job.spec.evaluate();
-  absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> policy =
-      LoadContinuousPolicy(artifacts, spec.policy());
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> policy =
+      LoadPolicy<Space>(artifacts, spec.policy());
   if (!policy.ok()) return policy.status();
   const eval::EvalConfig config = ConfigOf(spec);
   v1::JobResult result;
   if (!spec.teacher().empty()) {
-    absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> teacher =
-        LoadContinuousPolicy(artifacts, spec.teacher());
+    absl::StatusOr<std::unique_ptr<typename Space::Policy>> teacher =
+        LoadPolicy<Space>(artifacts, spec.teacher());
     if (!teacher.ok()) return teacher.status();
-    absl::StatusOr<eval::OnPolicyActionFidelity> f =
-        eval::StudentStateActionFidelity(**policy, **teacher, config, &ctx.cancel);
+    absl::StatusOr<eval::StudentStateResult<Space>> f =
+        eval::StudentStateFidelity<Space>(**policy, **teacher, config, &ctx.cancel);
     if (!f.ok()) return f.status();
-    v1::EvaluateResult* r = result.mutable_evaluate();
-    *r = ToProto(f->student_returns);
-    r->set_action_mae(f->fidelity.mean_abs_difference);
-    r->set_action_r_squared(f->fidelity.r_squared);
+    *result.mutable_evaluate() = ToProto(f->student_returns);
+    SetFidelity(f->fidelity, result.mutable_evaluate());
     return JobOutput(std::move(result));
   }
-  absl::StatusOr<eval::EvalResult> e = eval::EvaluateContinuous(**policy, config, &ctx.cancel);
+  absl::StatusOr<eval::EvalResult> e = eval::Evaluate<Space>(**policy, config, &ctx.cancel);
   if (!e.ok()) return e.status();
   *result.mutable_evaluate() = ToProto(*e);
   return JobOutput(std::move(result));
@@ -73,32 +78,14 @@ absl::StatusOr<JobOutput> RunContinuous(const ArtifactStore& artifacts, const Jo
 
 absl::StatusOr<JobOutput> Run(const ArtifactStore& artifacts, const JobRecord& job,
                               JobContext& ctx) {
-  const v1::EvaluateSpec& spec = job.spec.evaluate();
-  if (IsContinuousEnv(spec.env_id())) return RunContinuous(artifacts, job, ctx);
-  absl::StatusOr<std::unique_ptr<rl::Policy>> policy = LoadPolicy(artifacts, spec.policy());
-  if (!policy.ok()) return policy.status();
-  const eval::EvalConfig config = ConfigOf(spec);
-  v1::JobResult result;
-  if (!spec.teacher().empty()) {
-    absl::StatusOr<std::unique_ptr<rl::Policy>> teacher = LoadPolicy(artifacts, spec.teacher());
-    if (!teacher.ok()) return teacher.status();
-    absl::StatusOr<eval::OnPolicyFidelity> f =
-        eval::StudentStateAgreement(**policy, **teacher, config, &ctx.cancel);
-    if (!f.ok()) return f.status();
-    *result.mutable_evaluate() = ToProto(f->student_returns);
-    result.mutable_evaluate()->set_fidelity(f->agreement);
-    return JobOutput(std::move(result));
-  }
-  absl::StatusOr<eval::EvalResult> e = eval::Evaluate(**policy, config, &ctx.cancel);
-  if (!e.ok()) return e.status();
-  *result.mutable_evaluate() = ToProto(*e);
-  return JobOutput(std::move(result));
+  return OnActionSpace(job.spec.evaluate().env_id(),
+                       [&]<typename Space>(Space) { return RunOn<Space>(artifacts, job, ctx); });
 }
 
 }  // namespace
 
 JobKind EvaluateKind(const ArtifactStore* artifacts) {
-  return {.name = "evaluate",
+  return {.id = JobKindId::kEvaluate,
           .validate = Validate,
           .run = [artifacts](const JobRecord& job, JobContext& ctx) {
             return Run(*artifacts, job, ctx);

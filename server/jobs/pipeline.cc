@@ -315,7 +315,7 @@ class ReportInputs {
     std::unique_ptr<rl::ContinuousPolicy> continuous;
     if (IsContinuousEnv(e.env_id)) {
       absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> p =
-          LoadContinuousPolicy(*artifacts_, teacher_id);
+          LoadPolicy<rl::Box>(*artifacts_, teacher_id);
       if (!p.ok()) return p.status();
       continuous = *std::move(p);
     } else {
@@ -570,7 +570,7 @@ class PipelineRun {
 
 JobKind PipelineKind(JobManager* jobs, const ArtifactStore* artifacts,
                      report::ReportOptions report_options) {
-  return {.name = "pipeline",
+  return {.id = JobKindId::kPipeline,
           .coordinator = true,
           .validate = Validate,
           .run = [jobs, artifacts, report_options](const JobRecord& job, JobContext& context) {

@@ -130,6 +130,6 @@ absl::StatusOr<JobOutput> Run(const JobRecord& job, JobContext& ctx) {
 
 }  // namespace
 
-JobKind TrainKind() { return {.name = "train", .validate = Validate, .run = Run}; }
+JobKind TrainKind() { return {.id = JobKindId::kTrain, .validate = Validate, .run = Run}; }
 
 }  // namespace xrl::server::jobs

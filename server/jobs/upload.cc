@@ -7,13 +7,13 @@ namespace xrl::server::jobs {
 
 JobKind UploadKind() {
   JobKind kind;
-  kind.name = "upload";
+  kind.id = JobKindId::kUpload;
   return kind;
 }
 
 JobKind ImportKind() {
   JobKind kind;
-  kind.name = "import";
+  kind.id = JobKindId::kImport;
   return kind;
 }
 

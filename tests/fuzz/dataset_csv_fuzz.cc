@@ -40,11 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Check(again.ok() && again->obs == d->obs && again->actions == d->actions &&
           again->episode_ids == d->episode_ids);
   } else {
-    absl::StatusOr<xrl::data::ContinuousDataset> d = xrl::data::ParseContinuousCsv(text, env);
+    absl::StatusOr<xrl::data::ContinuousDataset> d = xrl::data::ParseCsv<xrl::rl::Box>(text, env);
     if (!d.ok()) return 0;
     Check(AllFinite(d->obs) && AllFinite(d->actions));
     absl::StatusOr<xrl::data::ContinuousDataset> again =
-        xrl::data::ParseContinuousCsv(xrl::data::FormatContinuousCsv(*d), env);
+        xrl::data::ParseCsv<xrl::rl::Box>(xrl::data::FormatCsv(*d), env);
     Check(again.ok() && again->obs == d->obs && again->actions == d->actions &&
           again->episode_ids == d->episode_ids);
   }

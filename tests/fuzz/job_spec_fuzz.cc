@@ -66,19 +66,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const server::JobKind* kind = nullptr;
   switch (spec.kind_case()) {
     case v1::JobSpec::kTrain:
-      kind = registry->Find("train");
+      kind = registry->Find(server::JobKindId::kTrain);
       break;
     case v1::JobSpec::kCollect:
-      kind = registry->Find("collect");
+      kind = registry->Find(server::JobKindId::kCollect);
       break;
     case v1::JobSpec::kDistill:
-      kind = registry->Find("distill");
+      kind = registry->Find(server::JobKindId::kDistill);
       break;
     case v1::JobSpec::kEvaluate:
-      kind = registry->Find("evaluate");
+      kind = registry->Find(server::JobKindId::kEvaluate);
       break;
     case v1::JobSpec::kPipeline:
-      kind = registry->Find("pipeline");
+      kind = registry->Find(server::JobKindId::kPipeline);
       break;
     default:
       return 0;

@@ -75,7 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)xrl::data::DatasetFromJson(*j);
       return 0;
     case 3:
-      (void)xrl::data::ContinuousDatasetFromJson(*j);
+      (void)xrl::data::DatasetFromJson<xrl::rl::Box>(*j);
       return 0;
     case 4:
       ApplyAndValidate<xrl::rl::PpoConfig>(*j);

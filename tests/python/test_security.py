@@ -44,6 +44,39 @@ def test_token_server_serves_the_token_file_and_the_token(token_server):
         assert c.job(job.id).state == "SUCCEEDED"
 
 
+def _every_xrl_method():
+    """(path, descriptor) of every RPC of every xrl.v1 service, read from the generated modules, so
+    an RPC added later is covered without editing this test."""
+    from xrl.v1 import artifacts_pb2, environment_pb2, jobs_pb2
+    for module in (artifacts_pb2, environment_pb2, jobs_pb2):
+        for service in module.DESCRIPTOR.services_by_name.values():
+            for method in service.methods:
+                yield f"/{service.full_name}/{method.name}", method
+
+
+def test_every_rpc_refuses_a_tokenless_call(token_server):
+    """Auth is one check per handler (gRPC 1.51 lets no interceptor end a call): this proves that no
+    handler lacks it. Each RPC gets one empty request message, without and then with the token."""
+    import grpc
+    server, _ = token_server
+    methods = list(_every_xrl_method())
+    assert len(methods) >= 17
+    with grpc.insecure_channel(server.target) as channel:
+        for path, method in methods:
+            # Every method shape can be driven as a bidirectional stream of raw bytes.
+            call = channel.stream_stream(path, request_serializer=None,
+                                         response_deserializer=None)
+            with pytest.raises(grpc.RpcError) as refused:
+                list(call(iter([b""]), timeout=10))
+            assert refused.value.code() == grpc.StatusCode.UNAUTHENTICATED, path
+            try:
+                list(call(iter([b""]), timeout=10,
+                          metadata=[("authorization", "Bearer s3cret-token")]))
+            except grpc.RpcError as e:
+                # An empty request is bad input to most RPCs, but it got past authentication.
+                assert e.code() != grpc.StatusCode.UNAUTHENTICATED, (path, e.details())
+
+
 def _self_signed(directory, name):
     cert, key = directory / f"{name}.pem", directory / f"{name}.key"
     subprocess.run(

@@ -223,7 +223,7 @@ TEST(Admission, ArtifactBoundsHoldForTheLongestNumbers) {
     d.actions.assign(kRows * d.action_dim, kLongFloat);
     d.episode_ids.assign(kRows, std::numeric_limits<int>::max());
     d.values.assign(kRows, kLongDouble);
-    EXPECT_LE(static_cast<int64_t>(data::ContinuousDatasetToJson(d).dump().size()),
+    EXPECT_LE(static_cast<int64_t>(data::DatasetToJson(d).dump().size()),
               DatasetArtifactBound(kRows, env))
         << env;
   }

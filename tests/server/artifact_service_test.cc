@@ -63,15 +63,6 @@ class ArtifactServiceTest : public testing::JobTest {
     if (!bearer_.empty()) context->AddMetadata("authorization", "Bearer " + bearer_);
   }
 
-  // Submits `spec` and waits until it has SUCCEEDED.
-  JobRecord Run(const v1::JobSpec& spec) {
-    absl::StatusOr<JobRecord> job = manager().Submit(spec);
-    EXPECT_TRUE(job.ok()) << job.status() << "\n" << spec.DebugString();
-    if (!job.ok()) return {};
-    const JobRecord done = AwaitDone(manager(), job->id);
-    EXPECT_EQ(done.state, v1::SUCCEEDED) << done.error << "\n" << spec.DebugString();
-    return done;
-  }
   // A small teacher of `env_id` (a few PPO rollouts) and a dataset of `steps` rows from it.
   JobRecord Teacher(const std::string& env_id, int64_t timesteps) {
     v1::JobSpec train = TrainSpec(3, timesteps, env_id);

@@ -685,7 +685,7 @@ TEST_F(JobManagerTest, BadIdsAndSpecsAreRefused) {
       return absl::StatusOr<v1::JobResult>(TrainResultOf(job, 1));
     }));
     JobKind upload;
-    upload.name = "upload";
+    upload.id = JobKindId::kUpload;
     kinds->Add(upload);
   });
   for (const char* bad : {"../../etc/passwd", "", "J0123456789abcdef"}) {
@@ -800,7 +800,7 @@ TEST_F(JobManagerTest, ARunThatLostItsClaimStopsAndItsWritesAreRefused) {
 TEST_F(JobManagerTest, AddFinishedRecordsAnUploadOrNothing) {
   const auto manager_scope = StartManager([](JobKindRegistry* kinds, JobManager*) {
     JobKind upload;
-    upload.name = "upload";
+    upload.id = JobKindId::kUpload;
     kinds->Add(upload);
   });
   v1::JobSpec spec;
@@ -890,7 +890,7 @@ TEST_F(JobManagerTest, AnArtifactBeyondMaxArtifactBytesFailsTheJobAndIsNotStored
       [&](JobKindRegistry* kinds, JobManager*) {
         kinds->Add(maker.Kind());
         JobKind upload;
-        upload.name = "upload";
+        upload.id = JobKindId::kUpload;
         kinds->Add(upload);
       },
       options);

@@ -51,8 +51,9 @@ class JobServiceTest : public testing::JobTest {
     testing::JobTest::SetUp();
     StartManager([this](JobKindRegistry* kinds, JobManager* m) {
       jobs::RegisterJobKinds(kinds, m, artifacts_.get(), {.tmp_dir = dir_.string()});
-      for (const char* name : {"train", "collect", "distill", "evaluate", "pipeline"}) {
-        JobKind kind = *kinds->Find(name);
+      for (JobKindId id : {JobKindId::kTrain, JobKindId::kCollect, JobKindId::kDistill,
+                           JobKindId::kEvaluate, JobKindId::kPipeline}) {
+        JobKind kind = *kinds->Find(id);
         kind.run = [this](const JobRecord& job, JobContext& ctx) -> absl::StatusOr<v1::JobResult> {
           v1::JobMetrics metrics;
           metrics.mutable_train()->set_timesteps(1);

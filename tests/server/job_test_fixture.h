@@ -102,7 +102,7 @@ inline JobKind FakeKind(
     std::function<absl::StatusOr<v1::JobResult>(const JobRecord&, JobContext&)> run,
     bool coordinator = false) {
   JobKind kind;
-  kind.name = name;
+  kind.id = *FindJobKind(name);
   kind.coordinator = coordinator;
   kind.validate = [](const v1::JobSpec& spec, const JobLookup&) -> absl::StatusOr<ValidatedSpec> {
     return ValidatedSpec{spec, {}};
@@ -199,6 +199,16 @@ class JobTest : public ::testing::Test {
   }
 
   JobManager& manager() { return *manager_; }
+
+  // Submits `spec` to the manager and waits until it is done; the test fails unless it SUCCEEDED.
+  JobRecord Run(const v1::JobSpec& spec) {
+    absl::StatusOr<JobRecord> job = manager().Submit(spec);
+    EXPECT_TRUE(job.ok()) << job.status() << "\n" << spec.DebugString();
+    if (!job.ok()) return {};
+    const JobRecord done = AwaitDone(manager(), job->id);
+    EXPECT_EQ(done.state, v1::SUCCEEDED) << done.error << "\n" << spec.DebugString();
+    return done;
+  }
 
   std::filesystem::path dir_;
   std::unique_ptr<LocalArtifactStore> artifacts_;

@@ -53,7 +53,7 @@ class PipelineTest : public testing::JobTest {
   JobKind Wrapped(const std::string& name, const std::function<RunFn(RunFn)>& wrap) {
     JobKindRegistry real;
     jobs::RegisterJobKinds(&real, nullptr, artifacts_.get(), {});
-    JobKind kind = *real.Find(name);
+    JobKind kind = *real.Find(*FindJobKind(name));
     kind.run = wrap(kind.run);
     return kind;
   }

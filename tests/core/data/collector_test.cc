@@ -95,7 +95,7 @@ TEST(CollectorTest, BoxPolicyEpisodesStartFromSeedPlusK) {
         << "row " << first;
   }
   // The template and the former name give the same bits.
-  auto again = CollectContinuous(push, {450, 99});
+  auto again = Collect(push, {450, 99});
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->obs, d->obs);
   EXPECT_EQ(Collect<rl::Box>(push, {450, 99})->obs, d->obs);

@@ -157,7 +157,7 @@ TEST(DatasetIoTest, EpisodeIdBeyondInt32IsRefusedNamingTheRange) {
             "0..2147483647");
   // The continuous parser shares the rule.
   auto pendulum =
-      ParseContinuousCsv("obs_0,obs_1,obs_2,action,episode\n1,0,0,0,2147483648\n", "Pendulum-v1");
+      ParseCsv<rl::Box>("obs_0,obs_1,obs_2,action,episode\n1,0,0,0,2147483648\n", "Pendulum-v1");
   EXPECT_EQ(pendulum.status().message(),
             "CSV line 2, column 5: episode '2147483648' is out of range: allowed whole numbers "
             "0..2147483647");
@@ -169,8 +169,8 @@ TEST(DatasetIoTest, AcceptsAUtf8ByteOrderMark) {
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->obs, (std::vector<float>{0.25f, 0.f}));
   EXPECT_EQ(d->actions, std::vector<int>{1});
-  auto c = ParseContinuousCsv("\xEF\xBB\xBFobs_0,obs_1,action\r\n0.25,0,-1\r\n",
-                              "MountainCarContinuous-v0");
+  auto c = ParseCsv<rl::Box>("\xEF\xBB\xBFobs_0,obs_1,action\r\n0.25,0,-1\r\n",
+                             "MountainCarContinuous-v0");
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_EQ(c->actions, std::vector<float>{-1.f});
   // Only at the very start: elsewhere it is a cell that is not a number.
@@ -185,7 +185,7 @@ TEST(DatasetIoTest, AcceptsAUtf8ByteOrderMark) {
 TEST(DatasetIoTest, ContinuousActionOutsideTheActionSpaceIsRefused) {
   const std::string h = "obs_0,obs_1,obs_2,action\n";
   auto error = [](const std::string& csv, const std::string& env) {
-    return std::string(ParseContinuousCsv(csv, env).status().message());
+    return std::string(ParseCsv<rl::Box>(csv, env).status().message());
   };
   EXPECT_EQ(error(h + "1,0,0,0.5\n1,0,0,1e30\n", "Pendulum-v1"),
             "CSV line 3, column 4: action '1e30' is outside Pendulum-v1's action space: allowed "
@@ -200,7 +200,7 @@ TEST(DatasetIoTest, ContinuousActionOutsideTheActionSpaceIsRefused) {
             "CSV line 2, column 3: action '1.0001' is outside MountainCarContinuous-v0's action "
             "space: allowed [-1, 1]");
   // The bounds themselves belong to the space.
-  auto d = ParseContinuousCsv(h + "1,0,0,-2\n1,0,0,2\n", "Pendulum-v1");
+  auto d = ParseCsv<rl::Box>(h + "1,0,0,-2\n1,0,0,2\n", "Pendulum-v1");
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->actions, (std::vector<float>{-2.f, 2.f}));
 }
@@ -214,31 +214,31 @@ TEST(DatasetIoTest, ContinuousCsvRoundTripKeepsEveryBit) {
   d.actions = {1.9999999f, -0.3333333f};
   d.episode_ids = {0, 0};
   d.values = {-1234.5, 0.1};
-  auto back = ParseContinuousCsv(FormatContinuousCsv(d), "Pendulum-v1");
+  auto back = ParseCsv<rl::Box>(FormatCsv(d), "Pendulum-v1");
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->obs, d.obs);
   EXPECT_EQ(back->actions, d.actions);
   EXPECT_EQ(back->episode_ids, d.episode_ids);
   EXPECT_EQ(back->values, d.values);
-  EXPECT_EQ(FormatContinuousCsv(*back), FormatContinuousCsv(d));
+  EXPECT_EQ(FormatCsv(*back), FormatCsv(d));
 }
 
 TEST(DatasetIoTest, ContinuousJsonRoundTripKeepsEveryField) {
-  const ContinuousDataset d = *ParseContinuousCsv(
+  const ContinuousDataset d = *ParseCsv<rl::Box>(
       "obs_0,obs_1,action,episode,value\n-0.5,0.01,0.75,0,3.5\n-0.4,0.02,-1,1,-2\n",
       "MountainCarContinuous-v0");
-  const std::string text = ContinuousDatasetToJson(d).dump();
-  auto back = ContinuousDatasetFromJson(nlohmann::json::parse(text));
+  const std::string text = DatasetToJson(d).dump();
+  auto back = DatasetFromJson<rl::Box>(nlohmann::json::parse(text));
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->action_dim, 1);
   EXPECT_EQ(back->obs, d.obs);
   EXPECT_EQ(back->actions, d.actions);
   EXPECT_EQ(back->episode_ids, d.episode_ids);
   EXPECT_EQ(back->values, d.values);
-  EXPECT_EQ(ContinuousDatasetToJson(*back).dump(), text);
+  EXPECT_EQ(DatasetToJson(*back).dump(), text);
   // Each kind reads only its own format.
   EXPECT_FALSE(DatasetFromJson(nlohmann::json::parse(text)).ok());
-  EXPECT_FALSE(ContinuousDatasetFromJson(
+  EXPECT_FALSE(DatasetFromJson<rl::Box>(
                    DatasetToJson(*ParseCsv("obs_0,obs_1,action\n0,0,1\n", "MountainCar-v0")))
                    .ok());
 }

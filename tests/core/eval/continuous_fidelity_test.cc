@@ -1,14 +1,13 @@
 // Continuous-action collection, evaluation and fidelity with a hand-written controller.
-#include "core/eval/continuous_fidelity.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "core/data/continuous_collector.h"
-#include "core/eval/evaluate_continuous.h"
+#include "core/data/collector.h"
+#include "core/eval/evaluate.h"
+#include "core/eval/fidelity.h"
 #include "core/students/cart.h"
 
 namespace xrl::eval {
@@ -32,7 +31,7 @@ class HalfPump final : public rl::ContinuousPolicy {
 };
 
 TEST(ContinuousEvaluateTest, TheHalfPumpSolvesMountainCarContinuous) {
-  const auto r = EvaluateContinuous(HalfPump(), {20, 10000});
+  const auto r = Evaluate(HalfPump(), {20, 10000});
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_GT(r->mean, 93.0);
   EXPECT_LT(r->mean, 97.0);
@@ -42,7 +41,7 @@ TEST(ContinuousEvaluateTest, TheHalfPumpSolvesMountainCarContinuous) {
 }
 
 TEST(ContinuousCollectorTest, RecordsTheActionsPerEpisode) {
-  const auto d = data::CollectContinuous(HalfPump(), {.steps = 500, .seed = 20000});
+  const auto d = data::Collect(HalfPump(), {.steps = 500, .seed = 20000});
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->size(), 500);
   EXPECT_TRUE(d->Validate().ok());
@@ -54,21 +53,21 @@ TEST(ContinuousCollectorTest, RecordsTheActionsPerEpisode) {
 
 TEST(ContinuousFidelityTest, AClonedControllerIsPerfectAndAnotherIsNot) {
   const HalfPump teacher;
-  const auto d = *data::CollectContinuous(teacher, {.steps = 2000, .seed = 20000});
+  const auto d = *data::Collect(teacher, {.steps = 2000, .seed = 20000});
   students::CartOptions o = students::RegressionCartDefaults();
   o.max_depth = 1;
   const students::RegressionTree tree = *students::FitCart(d, o);
-  const auto on_data = DatasetActionFidelity(tree, d);
+  const auto on_data = DatasetFidelity<rl::Box>(tree, d);
   ASSERT_TRUE(on_data.ok()) << on_data.status();
   EXPECT_NEAR(on_data->mean_abs_difference, 0.0, 1e-7);
   EXPECT_NEAR(on_data->r_squared, 1.0, 1e-9);
-  const auto own = StudentStateActionFidelity(tree, teacher, {5, 10000});
+  const auto own = StudentStateFidelity<rl::Box>(tree, teacher, {5, 10000});
   ASSERT_TRUE(own.ok()) << own.status();
   EXPECT_NEAR(own->fidelity.mean_abs_difference, 0.0, 1e-7);
   EXPECT_GT(own->student_returns.mean, 90.0);
   // A full-force pump differs by 0.4 everywhere; its R^2 against the +-0.6 teacher is 1 - 0.16 /
   // 0.36 < 1 (the variance of +-0.6 is 0.36 when both signs are about equally common).
-  const auto other = StudentStateActionFidelity(HalfPump(1.f), teacher, {5, 10000});
+  const auto other = StudentStateFidelity<rl::Box>(HalfPump(1.f), teacher, {5, 10000});
   ASSERT_TRUE(other.ok());
   EXPECT_NEAR(other->fidelity.mean_abs_difference, 0.4, 1e-6);
   EXPECT_LT(other->fidelity.r_squared, 0.7);

@@ -273,10 +273,10 @@ TEST(FeatureStdTest, IsThePopulationStandardDeviation) {
   d.num_actions = 3;
   d.obs = {1.f, 5.f, 3.f, 5.f};
   d.actions = {0, 1};
-  EXPECT_EQ(FeatureStd(d), (std::vector<double>{1.0, 0.0}));
+  EXPECT_EQ(d.FeatureStd(), (std::vector<double>{1.0, 0.0}));
   d.obs.clear();
   d.actions.clear();
-  EXPECT_EQ(FeatureStd(d), (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(d.FeatureStd(), (std::vector<double>{0.0, 0.0}));
 }
 
 // ---- Trees: brute force ----

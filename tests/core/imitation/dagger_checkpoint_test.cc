@@ -139,8 +139,8 @@ class Pump final : public rl::ContinuousPolicy {
 
 TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
   const Pump teacher;
-  const ContinuousStudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
-                                                                   std::span<const double> w) {
+  const StudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
+                                                         std::span<const double> w) {
     students::CartOptions o = students::RegressionCartDefaults();
     o.max_depth = 2;
     return students::FitCart(d, o, w);
@@ -148,16 +148,16 @@ TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
   for (bool viper : {false, true}) {
     SCOPED_TRACE(viper ? "viper" : "dagger");
     const DaggerOptions o = Options(viper);
-    const auto plain = RunContinuousDagger(teacher, fit, o);
+    const auto plain = RunDagger(teacher, fit, o);
     ASSERT_TRUE(plain.ok()) << plain.status();
     Saved saved;
     SaveEveryRound(&saved);
-    ASSERT_TRUE(RunContinuousDagger(teacher, fit, o, nullptr, {}, &saved.hooks).ok());
+    ASSERT_TRUE(RunDagger(teacher, fit, o, nullptr, {}, &saved.hooks).ok());
     ASSERT_EQ(saved.checkpoints.size(), 3u);
     for (const std::string& checkpoint : saved.checkpoints) {
       rl::TrainCheckpointing resume;
       resume.resume_from = checkpoint;
-      const auto resumed = RunContinuousDagger(teacher, fit, o, nullptr, {}, &resume);
+      const auto resumed = RunDagger(teacher, fit, o, nullptr, {}, &resume);
       ASSERT_TRUE(resumed.ok()) << resumed.status();
       ExpectSameRun(*plain, *resumed);
     }
@@ -170,7 +170,7 @@ TEST(DaggerCheckpointTest, ContinuousDaggerResumesBitForBitToo) {
     foreign.resume_from = discrete.checkpoints[0];
     absl::Status told;
     foreign.on_resume = [&](const rl::ResumeInfo& info) { told = info.resume_error; };
-    const auto r = RunContinuousDagger(teacher, fit, o, nullptr, {}, &foreign);
+    const auto r = RunDagger(teacher, fit, o, nullptr, {}, &foreign);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(told.code(), absl::StatusCode::kFailedPrecondition);
     ExpectSameRun(*plain, *r);
@@ -208,8 +208,8 @@ void ExpectOldCheckpointStillResumes(const Teacher& teacher, const Fit& fit,
 TEST(DaggerCheckpointTest, CheckpointsWrittenBeforeTheMergeStillResume) {
   ExpectOldCheckpointStillResumes<students::DecisionTree>(testing::CartPolePdPolicy(), Tree(2),
                                                           "viper_cartpole_round2.ckpt");
-  const ContinuousStudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
-                                                                   std::span<const double> w) {
+  const StudentFitter<students::RegressionTree> fit = [](const data::ContinuousDataset& d,
+                                                         std::span<const double> w) {
     students::CartOptions o = students::RegressionCartDefaults();
     o.max_depth = 2;
     return students::FitCart(d, o, w);

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "core/data/collector.h"
-#include "core/data/continuous_collector.h"
 #include "core/envs/registry.h"
 #include "core/eval/evaluate.h"
 #include "core/imitation/action_values.h"
@@ -201,7 +200,7 @@ TEST(ContinuousDaggerTest, RoundZeroIsBehaviourCloningAndRoundsAggregate) {
   EXPECT_EQ(r->rounds[2].rows, 4500);
   EXPECT_LT(r->rounds[1].teacher_share, 0.7);
   // Round 0's data are the collected dataset exactly (same seeds).
-  const auto bc = *data::CollectContinuous(teacher, {.steps = 1500, .seed = 20000});
+  const auto bc = *data::Collect(teacher, {.steps = 1500, .seed = 20000});
   EXPECT_TRUE(std::equal(bc.actions.begin(), bc.actions.end(), r->dataset.actions.begin()));
   EXPECT_TRUE(std::equal(bc.obs.begin(), bc.obs.end(), r->dataset.obs.begin()));
   ASSERT_TRUE(r->best.has_value());

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/evaluate_continuous.h"
+#include "core/eval/evaluate.h"
 #include "core/rl/ppo_trainer.h"
 
 namespace xrl::rl {
@@ -126,7 +126,7 @@ TEST_P(GaussianPpoTrainerTest, SameSeedSameTeacherAndTheFileRoundTrips) {
   a->teacher.Act(obs, act);
   EXPECT_EQ(act[0], std::clamp(mean[0], -2.f, 2.f));
   EXPECT_EQ(a->teacher.LogSigma(obs).size(), 1u);
-  const auto e = eval::EvaluateContinuous(a->teacher, {2, 10000});
+  const auto e = eval::Evaluate(a->teacher, {2, 10000});
   ASSERT_TRUE(e.ok()) << e.status();
   EXPECT_EQ(e->lengths, (std::vector<int>{200, 200}));
   EXPECT_FALSE(e->solved);  // Pendulum-v1 has no threshold

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/data/continuous_dataset.h"
+#include "core/data/dataset.h"
 
 namespace xrl::students::fixtures {
 

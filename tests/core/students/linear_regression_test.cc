@@ -59,33 +59,33 @@ TEST(RSquaredTest, ConventionsOfScikitLearn) {
 TEST(ContinuousDatasetJsonTest, RoundTripsExactly) {
   auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.1f, -0.7f});
   d.episode_ids = {0, 1};
-  const auto back = data::ContinuousDatasetFromJson(
-      nlohmann::json::parse(data::ContinuousDatasetToJson(d).dump()));
+  const auto back =
+      data::DatasetFromJson<rl::Box>(nlohmann::json::parse(data::DatasetToJson(d).dump()));
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->obs, d.obs);
   EXPECT_EQ(back->actions, d.actions);
   EXPECT_EQ(back->episode_ids, d.episode_ids);
-  nlohmann::json wrong = data::ContinuousDatasetToJson(d);
+  nlohmann::json wrong = data::DatasetToJson(d);
   wrong["action_dim"] = 2;
-  EXPECT_FALSE(data::ContinuousDatasetFromJson(wrong).ok());
+  EXPECT_FALSE(data::DatasetFromJson<rl::Box>(wrong).ok());
 }
 
 TEST(ContinuousCsvTest, RoundTripsAndRefusesTheOtherKind) {
   const auto d = CarData({{-0.5f, -0.02f}, {-0.4f, 0.01f}}, {0.1f, -0.7f});
-  const std::string csv = data::FormatContinuousCsv(d);
-  const auto back = data::ParseContinuousCsv(csv, "MountainCarContinuous-v0");
+  const std::string csv = data::FormatCsv(d);
+  const auto back = data::ParseCsv<rl::Box>(csv, "MountainCarContinuous-v0");
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->obs, d.obs);
   EXPECT_EQ(back->actions, d.actions);
-  EXPECT_EQ(data::ParseContinuousCsv(csv, "MountainCar-v0").status().code(),
+  EXPECT_EQ(data::ParseCsv<rl::Box>(csv, "MountainCar-v0").status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(data::ParseCsv(csv, "MountainCarContinuous-v0").status().code(),
             absl::StatusCode::kInvalidArgument);
   const auto nan =
-      data::ParseContinuousCsv("obs_0,obs_1,action\n0,0,nan\n", "MountainCarContinuous-v0");
+      data::ParseCsv<rl::Box>("obs_0,obs_1,action\n0,0,nan\n", "MountainCarContinuous-v0");
   EXPECT_NE(nan.status().message().find("line 2, column 3"), std::string::npos) << nan.status();
   const auto probs =
-      data::ParseContinuousCsv("obs_0,obs_1,action,prob_0\n0,0,0,1\n", "MountainCarContinuous-v0");
+      data::ParseCsv<rl::Box>("obs_0,obs_1,action,prob_0\n0,0,0,1\n", "MountainCarContinuous-v0");
   EXPECT_FALSE(probs.ok());
 }
 

@@ -27,7 +27,7 @@ nlohmann::json Reference(const std::string& env_id) {
 }
 
 data::ContinuousDataset Load(const std::string& env_id) {
-  auto d = data::ReadContinuousCsv(
+  auto d = data::ReadCsv<rl::Box>(
       xrl::testing::TestDataPath("reference/" + env_id + "_controller_10k.csv"), env_id);
   EXPECT_TRUE(d.ok()) << d.status();
   return *d;

@@ -53,14 +53,6 @@ class DashboardApiTest : public server::testing::JobTest {
     curves_.reset();
     server::testing::JobTest::TearDown();
   }
-  JobRecord Run(const v1::JobSpec& spec) {
-    absl::StatusOr<JobRecord> job = manager().Submit(spec);
-    EXPECT_TRUE(job.ok()) << job.status();
-    if (!job.ok()) return {};
-    JobRecord done = AwaitDone(manager(), job->id);
-    EXPECT_EQ(done.state, v1::SUCCEEDED) << done.error;
-    return done;
-  }
 
   std::unique_ptr<CurveRecorder> curves_;
   std::unique_ptr<DashboardApi> api_;

@@ -276,7 +276,7 @@ TEST_F(DistillJobTest, ContinuousFitFiguresAreTheStudentsMaeAndRSquaredOnTheData
   const JobRecord teacher = Run(train);
   const JobRecord collect = Run(Collect(teacher.id, 300));
   absl::StatusOr<data::ContinuousDataset> dataset =
-      jobs::LoadContinuousDataset(*artifacts_, collect.id);
+      jobs::LoadDataset<rl::Box>(*artifacts_, collect.id);
   ASSERT_TRUE(dataset.ok()) << dataset.status();
   const int n = dataset->size();
   const int dims = dataset->action_dim;
@@ -287,7 +287,7 @@ TEST_F(DistillJobTest, ContinuousFitFiguresAreTheStudentsMaeAndRSquaredOnTheData
   linear.mutable_distill()->mutable_linear()->set_alpha(0.5);
   for (const JobRecord& job : {Run(tree), Run(linear)}) {
     absl::StatusOr<std::unique_ptr<rl::ContinuousPolicy>> student =
-        jobs::LoadContinuousPolicy(*artifacts_, job.id);
+        jobs::LoadPolicy<rl::Box>(*artifacts_, job.id);
     ASSERT_TRUE(student.ok()) << student.status();
     std::vector<float> predicted(static_cast<size_t>(n) * dims);
     for (int i = 0; i < n; ++i) {

@@ -55,8 +55,8 @@ class JobChainTest : public testing::JobKindsTest {
       return policy.ok() ? *std::move(policy) : nullptr;
     };
     if (continuous) {
-      c_student = loaded(jobs::LoadContinuousPolicy(*artifacts_, student_id));
-      c_teacher = loaded(jobs::LoadContinuousPolicy(*artifacts_, teacher_id));
+      c_student = loaded(jobs::LoadPolicy<rl::Box>(*artifacts_, student_id));
+      c_teacher = loaded(jobs::LoadPolicy<rl::Box>(*artifacts_, teacher_id));
       if (c_student == nullptr || c_teacher == nullptr) return out;
     } else {
       student = loaded(jobs::LoadPolicy(*artifacts_, student_id));

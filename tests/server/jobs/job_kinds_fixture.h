@@ -89,16 +89,6 @@ class JobKindsTest : public JobTest {
     return spec;
   }
 
-  // Submits `spec` and waits until it has SUCCEEDED.
-  JobRecord Run(const v1::JobSpec& spec) {
-    absl::StatusOr<JobRecord> job = manager().Submit(spec);
-    EXPECT_TRUE(job.ok()) << job.status() << "\n" << spec.DebugString();
-    if (!job.ok()) return {};
-    const JobRecord done = AwaitDone(manager(), job->id);
-    EXPECT_EQ(done.state, v1::SUCCEEDED) << done.error << "\n" << spec.DebugString();
-    return done;
-  }
-
   JobRecord teacher_, dataset_, upload_;
 };
 
