@@ -33,6 +33,8 @@ packages=(
   # tests/testdata/sklearn_ties).
   python3-sklearn
   jupyter-nbconvert python3-nbformat python3-ipykernel
+  # The image test (tests/image): a Debian 12 root file system of the runtime stage's packages.
+  mmdebstrap
 )
 
 missing=()

@@ -53,6 +53,8 @@ add_subdirectory(metrics)
 add_subdirectory(http)
 
 add_executable(xrld main.cc)
+# `xrld --version` prints the project version.
+target_compile_definitions(xrld PRIVATE XRL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(xrld PRIVATE xrl_server_lib xrl_http_lib xrl_metrics_lib
   gRPC::grpc++_reflection CLI11::CLI11
   Threads::Threads xrl_build_flags)

@@ -285,6 +285,7 @@ int Run(const xrl::server::ServerOptions& options) {
 int main(int argc, char** argv) {
   xrl::server::ServerOptions options;
   CLI::App app{"xrld: the xrl explainable-RL job server"};
+  app.set_version_flag("--version", std::string("xrld ") + XRL_VERSION);
   app.add_option("--listen", options.listen, "gRPC listen address HOST:PORT (port 0: any free)")
       ->capture_default_str();
   app.add_option("--data-dir", options.data_dir,

@@ -282,6 +282,16 @@ add_test(NAME integration.http
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
 set_tests_properties(integration.http PROPERTIES LABELS integration TIMEOUT 300)
 
+# The container image's runtime stage without a container engine: a Debian 12 root file system of
+# exactly docker/runtime-packages.txt (mmdebstrap, cached under ~/.cache/xrl-image), xrld and
+# xrlctl run in it under chroot. Needs root and the Debian archive; its own label (scripts/test.sh's
+# first phase runs every label, the sanitizer phase only unit and fuzz).
+add_test(NAME image.runtime
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/image/image_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${PROJECT_SOURCE_DIR}/docker/runtime-packages.txt
+    ${PROJECT_SOURCE_DIR}/docker/Dockerfile)
+set_tests_properties(image.runtime PROPERTIES LABELS image TIMEOUT 900)
+
 # The Python client (client/python) against the real xrld: tests/python/run_tests.sh installs the
 # package into a venv under the build dir (from Debian's /usr/bin/python3) and runs pytest there.
 add_test(NAME integration.python_client
