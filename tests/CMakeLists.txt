@@ -292,6 +292,13 @@ add_test(NAME image.runtime
     ${PROJECT_SOURCE_DIR}/docker/Dockerfile)
 set_tests_properties(image.runtime PROPERTIES LABELS image TIMEOUT 900)
 
+# Every dashboard page in headless Chromium against a server holding a job of every kind, checked
+# on its visible text (no "undefined", "NaN" or raw enum names).
+add_test(NAME integration.dashboard_pages
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dashboard_pages_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.dashboard_pages PROPERTIES LABELS integration TIMEOUT 300)
+
 # The Python client (client/python) against the real xrld: tests/python/run_tests.sh installs the
 # package into a venv under the build dir (from Debian's /usr/bin/python3) and runs pytest there.
 add_test(NAME integration.python_client

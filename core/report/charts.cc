@@ -124,7 +124,8 @@ std::string GnuplotScript(const GroupedBarChart& chart, const std::string& svg_p
                   "set style data histograms\n"
                   "set style histogram clustered gap 1\n"
                   "set boxwidth 0.9\n"
-                  "set key top right opaque box\n"
+                  // Below the plot: inside it the key covers the tallest bars.
+                  "set key below horizontal box\n"
                   "set xzeroaxis lt -1\n",
                   "set yrange [", Num(lo), ":", Num(hi), "]\n");
   const std::string plot = absl::StrCat("plot for [i=2:", chart.series.size() + 1,

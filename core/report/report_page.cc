@@ -24,6 +24,7 @@ th, td { border: 1px solid #ccc; padding: .25em .6em; } th { background: #f3f3f3
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
 figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { font-size: .88em; color: #555; max-width: 900px; }
+figure.tree { overflow-x: auto; } figure.tree img { max-width: none; }
 pre { background: #f7f7f7; padding: .6em; overflow-x: auto; font-size: .85em; }
 code { background: #f3f3f3; padding: 0 .2em; } .meta { color: #555; }
 )css";
@@ -98,6 +99,43 @@ std::string ResultsTable(const EnvResults& e, const EnvPlan& env) {
                    rows, {false, true, true, true, true, true, true, true, true, true});
 }
 
+// The reference pipeline's wall time beside this run's, saying what differs when this run did
+// other work than the reference's (a teacher, behaviour-cloned trees of depth 1-4 and a logistic
+// regression per environment).
+std::string WallTimeComparison(const ReportInput& input, double reference_seconds) {
+  int reference_envs = 0, students = 0, other_method = 0, other_depth = 0;
+  for (const EnvResults& e : input.envs) {
+    if (FindReferenceRun(e.env_id) != nullptr) ++reference_envs;
+    for (const AgentResult& a : e.agents) {
+      if (a.name == "teacher") continue;
+      ++students;
+      if (a.method != "bc") ++other_method;
+      if (a.max_depth > 4) ++other_depth;
+    }
+  }
+  const int reference_students = kReferenceStudentsPerEnv * reference_envs;
+  const bool same_work = reference_envs == static_cast<int>(input.envs.size()) &&
+                         students == reference_students && other_method == 0 && other_depth == 0;
+  const std::string times = absl::StrCat("That pipeline took ", Fixed(reference_seconds, 0),
+                                         " s for these environments; this one took ",
+                                         Fixed(input.wall_seconds, 1), " s");
+  if (same_work) return absl::StrCat(times, " for the same work.");
+  std::string differs = absl::StrCat(" fitting ", students, " students where the reference fitted ",
+                                     reference_students);
+  if (other_method > 0) {
+    absl::StrAppend(&differs, ", ", other_method,
+                    " of them by DAgger, VIPER or return tuning, which roll out and relabel "
+                    "many times where behaviour cloning fits once");
+  }
+  if (other_depth > 0) absl::StrAppend(&differs, ", ", other_depth, " deeper than 4");
+  if (reference_envs < static_cast<int>(input.envs.size())) {
+    absl::StrAppend(&differs, ", over ", input.envs.size(), " environments of which the reference ",
+                    "covers ", reference_envs);
+  }
+  return absl::StrCat(times, differs,
+                      ": the two times measure different work and do not compare.");
+}
+
 // Ours against the reference pipeline, for the paper's agents of the environments it covers.
 std::string ReferenceTable(const ReportInput& input) {
   std::vector<std::vector<std::string>> rows;
@@ -116,22 +154,22 @@ std::string ReferenceTable(const ReportInput& input) {
   }
   if (rows.empty()) return "";
   return absl::StrCat(
-      "<h2>Against the reference pipeline</h2>\n<p>Mean return, ours / the same pipeline built "
-      "from Stable-Baselines3 and scikit-learn on a 2-core machine (figures from the project's "
-      "issue 6). That pipeline took ",
-      Fixed(reference_seconds, 0), " s for these environments; this one took ",
-      Fixed(input.wall_seconds, 1), " s.</p>\n",
+      "<h2>Against the reference pipeline</h2>\n<p>Mean return, ours / ", kReferenceDescription,
+      ". ", WallTimeComparison(input, reference_seconds), "</p>\n",
       HtmlTable({"environment", "PPO teacher", "tree d1", "tree d2", "tree d3", "tree d4",
                  "logistic regression"},
                 rows, {false, true, true, true, true, true, true}));
 }
 
-// "tree d3: 498.0 (0.4% below the teacher; within 5%, within 2%)".
+// "tree d3: 498.0 (0.4% below the teacher; within 5%, within 2%)"; a student that beats its
+// teacher is "0.3% above the teacher" (never a negative "below").
 std::string GapToTeacher(const AgentResult* a, const AgentResult* teacher) {
   if (a == nullptr || teacher == nullptr) return "&ndash;";
   const double g = (teacher->mean_return - a->mean_return) / std::abs(teacher->mean_return);
-  return absl::StrCat(HtmlEscape(a->label), ": ", Fixed(a->mean_return, 1), " (",
-                      Fixed(100.0 * g, 1), "% below the teacher; ",
+  const std::string gap = Fixed(100.0 * std::abs(g), 1);
+  const bool above = g < 0.0 && gap != "0.0";
+  return absl::StrCat(HtmlEscape(a->label), ": ", Fixed(a->mean_return, 1), " (", gap,
+                      above ? "% above the teacher; " : "% below the teacher; ",
                       g <= 0.05 ? "within 5%" : "not within 5%", g <= 0.02 ? ", within 2%" : "",
                       ")");
 }
@@ -262,7 +300,7 @@ std::string TuningSection(const EnvPlan& env, const std::string& command,
     assert(svg != svgs.end());
     return svg == svgs.end() ? std::string() : svg->second;
   };
-  constexpr char kSide[] = " style=\"flex: 1 1 0; min-width: 0; margin: 0\"";
+  constexpr char kSide[] = " class=\"tree\" style=\"flex: 1 1 0; min-width: 0; margin: 0\"";
   for (size_t i = 0; i < env.figures.size(); ++i) {
     const PlannedFigure& start = env.figures[i];
     if (start.kind != FigureKind::kTuneStart) continue;
@@ -326,7 +364,10 @@ std::string EnvSection(const EnvResults& e, const EnvPlan& env, const std::strin
     if (f.kind == FigureKind::kTuneStart || f.kind == FigureKind::kTunedTree) continue;
     auto svg = svgs.find(f.base + ".svg");
     assert(svg != svgs.end());
-    absl::StrAppend(&html, FigureHtml(f, svg == svgs.end() ? "" : svg->second, command));
+    // A tree's picture at its own size, one per row, scrolled sideways when wider than the page:
+    // scaled to the page width a depth-3 tree's text shrinks to 6-7 px.
+    absl::StrAppend(&html, FigureHtml(f, svg == svgs.end() ? "" : svg->second, command,
+                                      f.drawn_by_dot() ? " class=\"tree\"" : ""));
     // Invariant: PlanEnv adds a kLogRegWeights figure exactly when it sets env.logreg.
     if (f.kind == FigureKind::kLogRegWeights) absl::StrAppend(&html, WeightsTable(*env.logreg));
     if (f.kind == FigureKind::kFrontier && env.has_reward_threshold) {

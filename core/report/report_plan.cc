@@ -433,7 +433,15 @@ absl::StatusOr<LogRegWeights> WeightsOf(const std::string& env_id, const envs::E
                                                                  : std::to_string(r));
     }
     w.weights.emplace_back();
-    for (int c = 0; c < model.coef().cols(); ++c) w.weights.back().push_back(model.coef()(r, c));
+    w.per_std.emplace_back();
+    for (int c = 0; c < model.coef().cols(); ++c) {
+      w.weights.back().push_back(model.coef()(r, c));
+      // A standardised model's weights are per standard deviation already.
+      const double sd = w.standardized || static_cast<size_t>(c) >= model.feature_std().size()
+                            ? 1.0
+                            : model.feature_std()[c];
+      w.per_std.back().push_back(model.coef()(r, c) * sd);
+    }
   }
   return w;
 }
@@ -467,20 +475,26 @@ PlannedFigure WeightsFigure(const std::string& env_id, const std::string& slug,
                             const LogRegWeights& w, bool linear) {
   GroupedBarChart chart;
   chart.title = linear ? absl::StrCat(env_id, ": linear-student coefficients")
-                       : absl::StrCat(env_id, ": logistic-regression weights",
-                                      w.standardized ? " (standardised features)" : "");
-  chart.y_label = linear ? "coefficient (action units per feature unit)" : "weight";
+                       : absl::StrCat(env_id, ": logistic-regression weights, standardised");
+  chart.y_label =
+      linear ? "coefficient (action units per feature unit)" : "logit change per feature std";
   chart.categories = w.features;
   chart.series = w.logits;
-  chart.values = w.weights;
+  chart.values = linear ? w.weights : w.per_std;
   const std::string name = linear ? "-linear-weights" : "-logreg-weights";
   return ChartFigure(
       FigureKind::kLogRegWeights, absl::StrCat("fig-", slug, name),
       absl::StrCat("figures/", slug, name),
       linear ? "Coefficients of the linear student (least squares on raw features) per action "
                "component, and its intercept; its action is clipped to the action box."
-             : absl::StrCat("Weights of the logistic regression, per action's logit",
-                            w.standardized ? ", on standardised features" : "", "."),
+             : absl::StrCat(
+                   "Weights of the logistic regression per action's logit, standardised: each "
+                   "is the change of the logit for one training standard deviation of its "
+                   "feature, so features of different scales compare",
+                   w.standardized ? " (the model was fitted on standardised features)"
+                                  : "; the table below gives the weights on raw features, as "
+                                    "the model applies them",
+                   "."),
       chart);
 }
 

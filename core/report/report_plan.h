@@ -66,7 +66,12 @@ struct LogRegWeights {
   std::string row_header = "logit";          // the table's first column: "logit" or "action"
   std::vector<std::string> logits;           // one name per row: an action, or "log-odds of ..."
   std::vector<std::string> features;         // the environment's observation names
-  std::vector<std::vector<double>> weights;  // [logit][feature]
+  std::vector<std::vector<double>> weights;  // [logit][feature], as the model applies them
+  // What the chart shows: each weight times its feature's training standard deviation (the
+  // change of the logit per standard deviation of the feature), so features of different scales
+  // compare; equal to `weights` for a model fitted on standardised features. Empty for the
+  // linear student, whose chart shows its raw coefficients.
+  std::vector<std::vector<double>> per_std;  // [logit][feature]
 };
 
 // One return-tuned tree in the "Return tuning" table. Returns in the environment's reward units.

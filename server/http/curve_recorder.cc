@@ -67,6 +67,8 @@ void CurveRecorder::Sample() {
     running.insert(job.id);
     if (!job.metrics.has_train()) continue;
     const v1::TrainMetrics& m = job.metrics.train();
+    // Until an episode has ended the mean return is a placeholder 0, not a figure.
+    if (m.episodes() <= 0) continue;
     std::vector<v1::CurvePoint>& curve = curves_[job.id];
     if (m.timesteps() <= 0 || (!curve.empty() && curve.back().timesteps() >= m.timesteps())) {
       continue;

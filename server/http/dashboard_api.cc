@@ -215,7 +215,17 @@ DashboardApi::DashboardApi(JobManager* jobs, const ArtifactStore* artifacts,
       curves_(curves),
       tmp_dir_(std::move(tmp_dir)),
       job_service_(jobs, artifacts, &open_),
-      artifact_service_(jobs, artifacts, &open_) {}
+      artifact_service_(jobs, artifacts, &open_),
+      env_service_(/*sessions=*/nullptr, &open_) {}
+
+HttpReply DashboardApi::Envs(const QueryParams& params) const {
+  if (auto bad = CheckParams(params, {})) return *bad;
+  grpc::ServerContext context;
+  v1::ListEnvironmentsRequest request;
+  v1::ListEnvironmentsResponse response;
+  grpc::Status s = env_service_.ListEnvironments(&context, &request, &response);
+  return s.ok() ? JsonReply(response) : ErrorReply(s);
+}
 
 HttpReply DashboardApi::ListJobs(const QueryParams& params) const {
   if (auto bad =

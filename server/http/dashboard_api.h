@@ -14,6 +14,7 @@
 #include "server/artifact_service.h"
 #include "server/artifact_store.h"
 #include "server/auth.h"
+#include "server/environment_service.h"
 #include "server/http/curve_recorder.h"
 #include "server/job_manager.h"
 #include "server/job_service.h"
@@ -53,8 +54,11 @@ class DashboardApi {
   HttpReply ListJobs(const QueryParams& params) const;
   // GET /api/v1/jobs/{id}?view=basic|full -> Job.
   HttpReply GetJob(const std::string& id, const QueryParams& params) const;
+  // GET /api/v1/envs -> ListEnvironmentsResponse (the pages name features and actions from it).
+  HttpReply Envs(const QueryParams& params) const;
   // GET /api/v1/jobs/{id}/curve -> {"curve": [CurvePoint...]}: a running train job's points so
-  // far (CurveRecorder), a finished one's TrainResult.curve.
+  // far (CurveRecorder), a finished one's TrainResult.curve; neither has a point before the
+  // first episode has ended.
   HttpReply Curve(const std::string& id, const QueryParams& params) const;
   // GET /api/v1/jobs/{id}/rules?format=json|text|dot -> GetRulesResponse.
   HttpReply Rules(const std::string& id, const QueryParams& params) const;
@@ -77,6 +81,8 @@ class DashboardApi {
   const TokenAuth open_;  // no token: the HTTP layer has checked it
   mutable JobServiceImpl job_service_;
   mutable ArtifactServiceImpl artifact_service_;
+  // ListEnvironments only, which needs no session manager.
+  mutable EnvironmentServiceImpl env_service_;
 };
 
 }  // namespace xrl::server::http

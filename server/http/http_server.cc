@@ -161,6 +161,12 @@ void HttpServer::Routes() {
     if (auto bad = Params(req, &params)) return Send(*bad, res);
     Send(api_->ListJobs(params), res);
   });
+  server_->Get("/api/v1/envs", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!Authorized(req, res)) return;
+    QueryParams params;
+    if (auto bad = Params(req, &params)) return Send(*bad, res);
+    Send(api_->Envs(params), res);
+  });
   server_->Get(R"(/api/v1/jobs/.*)", [this](const httplib::Request& req, httplib::Response& res) {
     if (Authorized(req, res)) ServeJob(req, res);
   });

@@ -91,6 +91,8 @@ void FillResult(const JobRecord& job, const std::string& env_id,
   r->set_selected_timesteps(selected_timesteps);
   r->set_wall_seconds(wall_seconds);
   for (const rl::TrainProgress& p : curve) {
+    // Before the first episode ends the mean return is a placeholder 0: no point of the curve.
+    if (p.episodes <= 0) continue;
     v1::CurvePoint* point = r->add_curve();
     point->set_timesteps(p.timesteps);
     point->set_mean_return(p.mean_return);

@@ -142,7 +142,10 @@ def test_tree_predict_refuses_what_explain_refuses(client, tree_job):
 def test_explain_teacher_and_logreg(client, teacher, dataset):
     obs = [0.01, -0.02, 0.03, 0.2]
     e = client.explain(teacher, obs)
-    assert isinstance(e, models_pb2.Explanation)
+    assert isinstance(e, xrl.Explanation) and isinstance(e.message, models_pb2.Explanation)
+    assert e.model == "teacher" and e.action_name in ("Push cart to the left", "Push cart to the right")
+    assert list(e.features) == CARTPOLE_FEATURES and e.path == []
+    assert e.to_dict()["action_name"] == e.action_name and "action" in repr(e)
     assert e.WhichOneof("model") == "teacher" and len(e.teacher.sensitivity) == 4
     assert sum(e.probabilities) == pytest.approx(1.0)
     assert [f.name for f in e.observation] == CARTPOLE_FEATURES
@@ -153,6 +156,15 @@ def test_explain_teacher_and_logreg(client, teacher, dataset):
     assert e.WhichOneof("model") == "logreg"
     d = xrl.to_dict(e)
     assert d["action_name"] == e.action_name and "logreg" in d and "tree" not in d
+    assert d == e.to_dict()
+
+
+def test_explain_of_a_tree_reads_as_its_path(client, tree_job):
+    e = client.explain(tree_job, [0.01, -0.02, 0.03, 0.2])
+    assert e.model == "tree" and e.path and all(isinstance(step, str) for step in e.path)
+    assert e.path == [step.text for step in e.message.tree.path]
+    text = str(e)
+    assert text.startswith(f"action {e.action}: {e.action_name}") and e.path[0] in text
 
 
 def test_regions(client, tree_job):

@@ -19,6 +19,14 @@ def test_envs_lists_the_registry(client):
     assert cartpole.reward_threshold == 475
     assert list(cartpole.observation_names) == [
         "Cart Position", "Cart Velocity", "Pole Angle", "Pole Angular Velocity"]
+    # Friendly like Job: names as lists, .to_dict(), a readable repr, the message underneath.
+    assert isinstance(cartpole, xrl.Env) and not cartpole.continuous
+    assert cartpole.observation_names[1] == "Cart Velocity" and len(cartpole.action_names) == 2
+    d = cartpole.to_dict()
+    assert d["id"] == "CartPole-v1" and d["observation_names"][1] == "Cart Velocity"
+    assert xrl.to_dict(cartpole) == d
+    assert repr(cartpole) == "Env(id='CartPole-v1', 4 features, 2 actions)"
+    assert envs["Pendulum-v1"].continuous and envs["Pendulum-v1"].reward_threshold is None
 
 
 def test_train_result_is_typed_and_to_dict_has_python_values(client, teacher):

@@ -1,6 +1,7 @@
 """The example notebook runs top to bottom with Debian's `jupyter nbconvert --execute`
-(jupyter-nbconvert) against a real xrld, in a kernel of this test's Python (the venv with xrl
-installed)."""
+(jupyter-nbconvert) against a real xrld, as docs/python.md says to run it: scripts/python_client.sh
+registers the venv as the Jupyter kernel "xrl", which the notebook names (Debian's default python3
+kernel runs /usr/bin/python3, which has no xrl)."""
 import json
 import os
 import pathlib
@@ -11,19 +12,20 @@ import nbformat
 
 from xrl.v1 import jobs_pb2
 
-NOTEBOOK = (pathlib.Path(__file__).resolve().parents[2] / "client" / "python" / "examples"
-            / "distill_cartpole.ipynb")
+REPO = pathlib.Path(__file__).resolve().parents[2]
+NOTEBOOK = REPO / "client" / "python" / "examples" / "distill_cartpole.ipynb"
 
 
-def _kernel_dir(root):
-    """A Jupyter data dir whose "xrl-test" kernel is this interpreter (Debian's own python3
-    kernelspec would run /usr/bin/python3, which has no xrl)."""
-    kernel = root / "kernels" / "xrl-test"
-    kernel.mkdir(parents=True)
-    (kernel / "kernel.json").write_text(json.dumps({
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": "xrl test", "language": "python"}))
-    return root
+def _register_kernel(data_dir):
+    """Runs scripts/python_client.sh on this test's venv, as docs/python.md says, with Jupyter's
+    data dir in `data_dir`: it reinstalls xrl and registers the venv as the kernel "xrl" that
+    the notebook names."""
+    env = dict(os.environ, JUPYTER_DATA_DIR=str(data_dir))
+    run = subprocess.run(["bash", str(REPO / "scripts" / "python_client.sh"), sys.prefix],
+                         env=env, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-4000:]
+    kernel = json.loads((data_dir / "kernels" / "xrl" / "kernel.json").read_text())
+    assert pathlib.Path(kernel["argv"][0]).parent == pathlib.Path(sys.prefix) / "bin", kernel
 
 
 def _outputs(cell):
@@ -36,15 +38,16 @@ def _outputs(cell):
 
 def test_example_notebook_executes_against_xrld(server, client, tmp_path):
     executed = tmp_path / "executed.ipynb"
-    env = dict(os.environ, XRL_SERVER=server.target,
-               JUPYTER_PATH=str(_kernel_dir(tmp_path / "jupyter")),
+    _register_kernel(tmp_path / "jupyter")
+    # Debian's /usr/bin/jupyter with no kernel named: the notebook's own ("xrl").
+    env = dict(os.environ, XRL_SERVER=server.target, JUPYTER_DATA_DIR=str(tmp_path / "jupyter"),
                JUPYTER_RUNTIME_DIR=str(tmp_path / "runtime"),
                JUPYTER_CONFIG_DIR=str(tmp_path / "config"), IPYTHONDIR=str(tmp_path / "ipython"))
     for name in ("XRL_TOKEN_FILE", "XRL_TLS_CA", "MPLBACKEND"):
         env.pop(name, None)
     run = subprocess.run(
         ["/usr/bin/jupyter", "nbconvert", "--to", "notebook", "--execute",
-         "--ExecutePreprocessor.kernel_name=xrl-test", "--ExecutePreprocessor.timeout=300",
+         "--ExecutePreprocessor.timeout=300",
          "--output", str(executed), str(NOTEBOOK)],
         env=env, cwd=tmp_path, capture_output=True, text=True, timeout=400)
     assert run.returncode == 0, run.stderr[-4000:]

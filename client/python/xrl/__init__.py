@@ -13,6 +13,7 @@ environment_pb2), generated when the package is built.
 """
 from xrl._messages import to_dict
 from xrl.client import PAPER_ENVS, Client, job_id
+from xrl.env import Env, Explanation
 from xrl.errors import (Aborted, AlreadyExists, Cancelled, DataLoss, DeadlineExceeded, Error,
                         FailedPrecondition, Internal, InvalidArgument, JobCancelled, JobFailed,
                         NotFound, OutOfRange, PermissionDenied, ResourceExhausted, Unauthenticated,
@@ -24,7 +25,8 @@ from xrl.tree import Tree
 __version__ = "0.1.0"
 
 __all__ = [
-    "Aborted", "AlreadyExists", "Cancelled", "Client", "DataLoss", "DeadlineExceeded", "Error",
+    "Aborted", "AlreadyExists", "Cancelled", "Client", "DataLoss", "DeadlineExceeded", "Env", "Error",
+    "Explanation",
     "FailedPrecondition", "Internal", "InvalidArgument", "Job", "JobCancelled", "JobFailed",
     "NotFound", "OutOfRange", "PAPER_ENVS", "PermissionDenied", "ResourceExhausted", "Tree",
     "Unauthenticated", "Unavailable", "Unimplemented", "Unknown", "job_id", "paper_table",

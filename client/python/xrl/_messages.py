@@ -9,7 +9,10 @@ def to_dict(message):
     """A message as a dict keyed by proto field names, like `xrlctl -o json` but with Python
     values: every field with its default, enums by name, 64-bit integers as int, bytes as bytes.
     Fields with presence (proto3 `optional`, message fields, oneof members) appear only when set.
+    The client's wrappers (xrl.Env, xrl.Explanation, xrl.Job) give their message's dict.
     """
+    if hasattr(message, "message") and hasattr(message, "to_dict"):
+        return message.to_dict()
     out = {}
     for field in message.DESCRIPTOR.fields:
         if field.label == FieldDescriptor.LABEL_REPEATED:

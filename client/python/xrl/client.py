@@ -5,6 +5,7 @@ import os
 import grpc
 
 from xrl import _files, _messages, errors
+from xrl.env import Env, Explanation
 from xrl.job import Job
 from xrl.tree import Tree
 from xrl.v1 import (artifacts_pb2, artifacts_pb2_grpc, environment_pb2, environment_pb2_grpc,
@@ -145,10 +146,11 @@ class Client:
 
     # -- environments --------------------------------------------------------------------------
     def envs(self):
-        """Every registered environment (xrl.v1.EnvironmentSpec: id, spaces, num_actions,
-        max_episode_steps, reward_threshold, observation/action names)."""
+        """Every registered environment as an xrl.Env (id, observation_names, action_names,
+        num_actions, continuous, max_episode_steps, reward_threshold; `.to_dict()`; the
+        xrl.v1.EnvironmentSpec under `.message`)."""
         response = self._call(self._env.ListEnvironments, environment_pb2.ListEnvironmentsRequest())
-        return list(response.environments)
+        return [Env(e) for e in response.environments]
 
     # -- jobs ----------------------------------------------------------------------------------
     def train(self, env_id, seed=0, timesteps=None, config=None):
@@ -378,12 +380,14 @@ class Client:
 
     def explain(self, policy, obs):
         """Why a teacher or student chooses its action for one observation (float32 values in
-        the environment's units): an xrl.v1.Explanation (action, probabilities, the tree's path
-        / the logistic regression's contributions / the teacher's sensitivities,
-        counterfactuals). xrl.to_dict() turns it into a dict."""
+        the environment's units): an xrl.Explanation (action, action_name, model, path,
+        features; every field of the xrl.v1.Explanation under `.message` reads through:
+        probabilities, the tree's path, the logistic regression's contributions, the teacher's
+        sensitivities, counterfactuals). `.to_dict()` (or xrl.to_dict) turns it into a dict;
+        print() shows it readably."""
         request = artifacts_pb2.ExplainRequest(id=job_id(policy),
                                                observation=[float(v) for v in obs])
-        return self._call(self._artifacts.Explain, request).explanation
+        return Explanation(self._call(self._artifacts.Explain, request).explanation)
 
     def regions(self, student, where="", action=None):
         """The tree's leaves (boxes) meeting a query box ("Pole Angle>0.1,Pole Angular

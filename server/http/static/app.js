@@ -78,13 +78,29 @@ function fmtDuration(job) {
   const end = Number(job.end_time_ms || 0) || Date.now();
   return ((end - start) / 1000).toFixed(1) + " s";
 }
+// The API's enum values in words (the page never shows a raw enum name).
+const STUDENTS = { STUDENT_TREE: "tree", STUDENT_LOGREG: "logistic regression", STUDENT_LINEAR: "linear regression" };
+const METHODS = { METHOD_BC: "behaviour cloning", METHOD_DAGGER: "DAgger", METHOD_VIPER: "VIPER", METHOD_TUNE: "tuned tree" };
+function studentName(v) { return STUDENTS[v] || "student"; }
+function methodName(v) { return METHODS[v] || ""; }
+// "a, b and c" of the parts that are set.
+function joined(parts) { return parts.filter((p) => p !== undefined && p !== null && p !== "").join(", "); }
 function specSummary(job) {
   const s = job.spec || {};
-  if (s.train) return `${s.train.env_id}, ${s.train.timesteps} steps, seed ${s.train.seed}`;
-  if (s.collect) return `${s.collect.steps} steps from ${s.collect.teacher}`;
-  if (s.distill) return `${s.distill.student} ${s.distill.method || ""} from ${s.distill.dataset || ""}`;
-  if (s.evaluate) return `${s.evaluate.episodes} episodes of ${s.evaluate.model}`;
-  if (s.pipeline) return (s.pipeline.env_ids || []).join(", ");
+  if (s.train) return joined([s.train.env_id, s.train.timesteps && `${s.train.timesteps} steps`, `seed ${s.train.seed}`]);
+  if (s.collect) return joined([s.collect.steps && `${s.collect.steps} steps`, `from ${s.collect.teacher}`]);
+  if (s.distill) {
+    const d = s.distill;
+    const depth = d.student === "STUDENT_TREE" && d.tree && d.tree.max_depth ? `depth ${d.tree.max_depth}` : "";
+    return joined([studentName(d.student), depth, methodName(d.method), d.dataset && `from ${d.dataset}`]);
+  }
+  if (s.evaluate) {
+    const e = s.evaluate;
+    return joined([`${e.episodes || "?"} episodes of ${e.policy}`, e.env_id]);
+  }
+  if (s.pipeline) return joined([(s.pipeline.env_ids || []).join(" "), s.pipeline.depths && s.pipeline.depths.length && `depths ${s.pipeline.depths.join(" ")}`]);
+  if (s.upload) return joined([`CSV upload for ${s.upload.env_id}`, s.upload.bytes && `${s.upload.bytes} bytes`]);
+  if (s.teacher_import) return `ONNX teacher for ${s.teacher_import.env_id}`;
   return "";
 }
 
@@ -165,9 +181,12 @@ function setTrain(job) {
   if (!m && !(job.response && job.response.train)) return;
   $("train-panel").hidden = false;
   if (m) {
-    addPoint({ x: Number(m.timesteps), y: m.mean_return });
+    // Before the first episode ends the mean return is a placeholder 0: no point, no figure.
+    const ended = Number(m.episodes) > 0;
+    if (ended) addPoint({ x: Number(m.timesteps), y: m.mean_return });
     const rows = [["timesteps", `${m.timesteps} / ${m.total_timesteps}`], ["episodes", m.episodes],
-      ["mean return", m.mean_return.toFixed(2)], ["steps/s", m.steps_per_second.toFixed(0)],
+      ["mean return", ended ? m.mean_return.toFixed(2) : "no episode has ended yet"],
+      ["steps/s", m.steps_per_second.toFixed(0)],
       ["policy loss", m.policy_loss.toFixed(4)], ["value loss", m.value_loss.toFixed(4)],
       ["entropy", m.entropy.toFixed(4)], ["approx KL", m.approx_kl.toFixed(5)]];
     $("train-metrics").replaceChildren(...rows.map(([k, v]) => el("tr", {}, el("td", {}, k), el("td", {}, v))));
@@ -191,7 +210,7 @@ async function setTree(job) {
   }
   const rules = await api(`/api/v1/jobs/${job.id}/rules?format=text`);
   $("rules").textContent = rules.content;
-  setExplainForm(job, d);
+  await setExplainForm(job, d);
   // "#job=ID&obs=a,b,c,d": an explanation link fills the form and submits it.
   const obs = route().get("obs");
   if (obs) {
@@ -200,9 +219,19 @@ async function setTree(job) {
   }
 }
 
-// One input per observation feature: as many as the distilled model has importances, named from
-// the tree's splits where a split uses the feature.
-function featureNames(result) {
+// The environments' specs (GET /api/v1/envs), fetched once.
+let envSpecs = null;
+async function envSpec(envId) {
+  if (!envSpecs) envSpecs = (await api("/api/v1/envs")).environments || [];
+  return envSpecs.find((e) => e.id === envId) || null;
+}
+
+// One input per observation feature, named as the environment names them; without the
+// environment's names, as many as the distilled model has importances, named from the tree's
+// splits where a split uses the feature.
+function featureNames(result, env) {
+  const count = (result.feature_importances || []).length;
+  if (env && env.observation_names && env.observation_names.length >= count) return env.observation_names.slice();
   const names = (result.feature_importances || []).map((_, i) => "feature " + i);
   for (const n of (result.tree && result.tree.nodes) || []) {
     if (n.feature >= 0 && n.feature < names.length && n.feature_name) names[n.feature] = n.feature_name;
@@ -210,9 +239,10 @@ function featureNames(result) {
   return names;
 }
 
-function setExplainForm(job, result) {
+async function setExplainForm(job, result) {
   $("explain-panel").hidden = false;
-  const names = featureNames(result);
+  const env = await envSpec((job.spec && job.spec.distill && job.spec.distill.env_id) || "").catch(() => null);
+  const names = featureNames(result, env);
   const inputs = $("explain-inputs");
   inputs.replaceChildren(...names.map((name, i) =>
     el("label", {}, name + " ", el("input", { id: "obs-" + i, size: 8, value: "0" }))));
@@ -236,6 +266,44 @@ function setExplainForm(job, result) {
       out.replaceChildren(el("p", { class: "error" }, err.message));
     }
   };
+}
+
+// An evaluate job's summary and a histogram of its episodes' returns.
+function histogram(values, bins) {
+  const lo = Math.min(...values), hi = Math.max(...values);
+  const width = hi > lo ? (hi - lo) / bins : 1;
+  const counts = new Array(hi > lo ? bins : 1).fill(0);
+  for (const v of values) counts[Math.min(counts.length - 1, Math.floor((v - lo) / width))]++;
+  return counts.map((n, i) => ({ from: lo + i * width, to: hi > lo ? lo + (i + 1) * width : hi, n }));
+}
+let returnsChart = null;
+function setEvaluate(job) {
+  const r = job.response && job.response.evaluate;
+  if (!r) return;
+  $("evaluate-panel").hidden = false;
+  const s = (job.spec && job.spec.evaluate) || {};
+  const f = (x, digits = 1) => Number(x).toFixed(digits);
+  const rows = [["policy", s.policy], ["environment", s.env_id], ["episodes", r.episodes],
+    ["mean return", `${f(r.mean_return)} ± ${f(r.std_return)}`], ["lowest, highest", `${f(r.min_return)}, ${f(r.max_return)}`]];
+  if (r.reward_threshold) rows.push(["solved", `${r.solved ? "yes" : "no"} (threshold ${f(r.reward_threshold)})`]);
+  if (r.fidelity !== undefined) rows.push(["fidelity to the teacher", `${f(100 * r.fidelity)}% of actions agree`]);
+  if (r.action_mae !== undefined) rows.push(["action error (MAE)", f(r.action_mae, 4)]);
+  $("evaluate-summary").replaceChildren(...rows.map(([k, v]) => el("tr", {}, el("td", {}, k), el("td", {}, v))));
+  const returns = (r.returns || []).map(Number);
+  const bins = returns.length ? histogram(returns, Math.min(20, Math.max(1, Math.ceil(Math.sqrt(returns.length))))) : [];
+  const canvas = $("returns");
+  canvas.setAttribute("data-bins", String(bins.length));
+  canvas.setAttribute("data-episodes", String(bins.reduce((a, b) => a + b.n, 0)));
+  if (returnsChart) { returnsChart.destroy(); returnsChart = null; }
+  if (typeof Chart === "undefined" || !bins.length) return;
+  returnsChart = new Chart(canvas, {
+    type: "bar",
+    data: { labels: bins.map((b) => b.from === b.to ? f(b.from) : `${f(b.from)} to ${f(b.to)}`),
+      datasets: [{ label: "episodes", data: bins.map((b) => b.n), backgroundColor: "#1a5fb4" }] },
+    options: { animation: false, maintainAspectRatio: false,
+      scales: { x: { title: { display: true, text: "return" } },
+                y: { title: { display: true, text: "episodes" }, ticks: { precision: 0 } } } },
+  });
 }
 
 function setPipeline(job) {
@@ -297,13 +365,14 @@ function follow(id) {
 
 async function showResult(job) {
   setTrain(job);
+  setEvaluate(job);
   setPipeline(job);
   await setTree(job);
 }
 
 async function renderJob(id) {
   show("job-view");
-  for (const p of ["train-panel", "tree-panel", "explain-panel", "pipeline-panel"]) $(p).hidden = true;
+  for (const p of ["train-panel", "tree-panel", "explain-panel", "evaluate-panel", "pipeline-panel"]) $(p).hidden = true;
   curve.points = [];
   if (chart) { chart.destroy(); chart = null; }
   const job = await api(`/api/v1/jobs/${encodeURIComponent(id)}`);

@@ -52,6 +52,66 @@ TEST(ReportPageTest, ShowsEveryFigureInlineWithItsCaption) {
   EXPECT_FALSE(Contains(html, "Smallest tree that solves"));  // no frontier
 }
 
+TEST(ReportPageTest, TreePicturesKeepTheirOwnSizeOnePerRow) {
+  const ReportInput input = CartPoleInput();
+  const ReportPlan plan = *PlanReport(input);
+  const std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_TRUE(Contains(html, "figure.tree img { max-width: none; }"));
+  int trees = 0;
+  for (const PlannedFigure& f : plan.envs[0].figures) {
+    const size_t at = html.find("<img class=\"figure\" id=\"" + f.id + "\"");
+    ASSERT_NE(at, std::string::npos) << f.id;
+    const size_t open = html.rfind("<figure", at);
+    const bool tree_class = html.compare(open, 21, "<figure class=\"tree\">") == 0;
+    EXPECT_EQ(tree_class, f.drawn_by_dot()) << f.id;
+    trees += f.drawn_by_dot();
+  }
+  EXPECT_GE(trees, 1);
+}
+
+TEST(ReportPageTest, AStudentAboveItsTeacherIsSaidToBeAbove) {
+  ReportInput input = CartPoleInput();
+  input.envs[0].agents[0].mean_return = 496.5;  // the teacher; the depth-3 tree has 498.0
+  const ReportPlan plan = *PlanReport(input);
+  const std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_TRUE(Contains(html, "tree d3: 498.0 (0.3% above the teacher; within 5%, within 2%)"))
+      << html.substr(html.find("<h2>Targets"), 600);
+  EXPECT_FALSE(Contains(html, "-0.3%"));
+}
+
+TEST(ReportPageTest, NamesTheReferenceMeasurementAndSaysWhenItsWorkDiffers) {
+  ReportInput input = CartPoleInput();
+  ReportPlan plan = *PlanReport(input);
+  std::string html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_FALSE(Contains(html, "issue 6"));
+  EXPECT_TRUE(Contains(html, "built from Stable-Baselines3 and scikit-learn 1.2.1"));
+  EXPECT_TRUE(Contains(html, "2-vCPU AMD EPYC (2.1 GHz) Debian 12 machine"));
+  // Three students (trees d1 and d3, a logistic regression) against the reference's five.
+  EXPECT_TRUE(Contains(html, "this one took 1.5 s fitting 3 students where the reference "
+                             "fitted 5: the two times measure different work"));
+
+  // The reference's work exactly: trees d1-d4 and a logistic regression by behaviour cloning.
+  EnvResults& e = input.envs[0];
+  for (const auto& [from, to] : {std::pair{"tree-d1", 2}, std::pair{"tree-d3", 4}}) {
+    AgentResult a = *e.Find(from);
+    a.name = "tree-d" + std::to_string(to);
+    a.label = "tree d" + std::to_string(to);
+    a.max_depth = to;
+    e.trees.emplace(a.name, e.trees.at(from));
+    e.agents.push_back(a);
+  }
+  plan = *PlanReport(input);
+  html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_TRUE(Contains(html, "this one took 1.5 s for the same work.")) << html;
+
+  // A frontier: DAgger trees roll out and relabel.
+  AddDaggerTrees(&e);
+  plan = *PlanReport(input);
+  html = ReportPage(input, plan, FakeSvgs(plan));
+  EXPECT_TRUE(Contains(html, "by DAgger, VIPER or return tuning"));
+  EXPECT_TRUE(Contains(html, "do not compare"));
+}
+
 TEST(ReportPageTest, SaysHowManyEpisodesEachAgentHad) {
   ReportInput input = CartPoleInput(/*episodes=*/3);
   ReportPlan plan = *PlanReport(input);

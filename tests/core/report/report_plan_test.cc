@@ -459,3 +459,37 @@ TEST(ReportPlanTest, EnvSlugLowercasesAndReplacesPunctuation) {
 
 }  // namespace
 }  // namespace xrl::report
+
+namespace xrl::report {
+namespace {
+
+TEST(ReportPlanTest, TheWeightChartShowsStandardisedWeightsWithItsKeyBelowTheBars) {
+  const ReportInput input = CartPoleInput();
+  const ReportPlan plan = *PlanReport(input);
+  const EnvPlan& env = plan.envs[0];
+  ASSERT_TRUE(env.logreg.has_value());
+  const students::LogisticRegression& model = *input.envs[0].logreg;
+  ASSERT_FALSE(model.standardized());  // fitted on raw features
+  const LogRegWeights& w = *env.logreg;
+  ASSERT_EQ(w.per_std.size(), w.weights.size());
+  for (size_t r = 0; r < w.weights.size(); ++r) {
+    for (size_t c = 0; c < w.weights[r].size(); ++c) {
+      EXPECT_DOUBLE_EQ(w.weights[r][c], model.coef()(r, c));
+      EXPECT_DOUBLE_EQ(w.per_std[r][c], model.coef()(r, c) * model.feature_std()[c]) << r << c;
+    }
+  }
+  const PlannedFigure* figure = nullptr;
+  for (const PlannedFigure& f : env.figures) {
+    if (f.kind == FigureKind::kLogRegWeights) figure = &f;
+  }
+  ASSERT_NE(figure, nullptr);
+  EXPECT_NE(figure->script.find("logistic-regression weights, standardised"), std::string::npos);
+  EXPECT_NE(figure->script.find("logit change per feature std"), std::string::npos);
+  EXPECT_NE(figure->script.find("set key below"), std::string::npos);
+  EXPECT_EQ(figure->script.find("set key top right"), std::string::npos);
+  EXPECT_NE(figure->caption.find("one training standard deviation"), std::string::npos);
+  EXPECT_NE(figure->caption.find("weights on raw features"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace xrl::report

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <thread>
 
 #include "tests/server/job_test_fixture.h"
 
@@ -19,14 +20,22 @@ using server::testing::TrainSpec;
 class CurveRecorderTest : public server::testing::JobTest {
  protected:
   // Train jobs report `seed` points, timesteps 10, 20, ... with mean return -timesteps, each
-  // once the recorder holds the one before, then succeed.
-  void StartKindsAndRecorder() {
-    StartManager([this](JobKindRegistry* kinds, JobManager*) {
-      kinds->Add(FakeKind("train", [this](const JobRecord& job, JobContext& ctx) {
+  // once the recorder holds the one before, then succeed. The first `silent` reports come before
+  // any episode has ended (episodes 0, mean return 0); each later one has ended one more.
+  void StartKindsAndRecorder(int silent = 0) {
+    StartManager([this, silent](JobKindRegistry* kinds, JobManager*) {
+      kinds->Add(FakeKind("train", [this, silent](const JobRecord& job, JobContext& ctx) {
         const int points = static_cast<int>(job.spec.train().seed());
         for (int i = 1; i <= points; ++i) {
           v1::JobMetrics metrics;
           metrics.mutable_train()->set_timesteps(10 * i);
+          if (i <= silent) {
+            ctx.report(static_cast<double>(i) / points, metrics);
+            // Long enough for the recorder to sample it (every millisecond).
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            continue;
+          }
+          metrics.mutable_train()->set_episodes(i - silent);
           metrics.mutable_train()->set_mean_return(-10.0 * i);
           ctx.report(static_cast<double>(i) / points, metrics);
           const bool seen = AwaitTrue([&] {
@@ -72,6 +81,30 @@ TEST_F(CurveRecorderTest, RecordsEveryReportOfARunningTrainJobAndForgetsItWhenIt
   // Finished: the job's own curve is in its result; the recorder lets go of it.
   EXPECT_TRUE(AwaitTrue([&] { return recorder_->Curve(job->id).empty(); }));
   EXPECT_TRUE(recorder_->Curve("j0123456789abcdef").empty());
+}
+
+TEST_F(CurveRecorderTest, RecordsNothingUntilTheFirstEpisodeHasEnded) {
+  // Three reports before any episode ends (MountainCar's first 200 steps): their mean return of
+  // 0 is no figure, and a curve starting there would draw a false line from 0.
+  StartKindsAndRecorder(/*silent=*/3);
+  absl::StatusOr<JobRecord> job = manager().Submit(TrainSpec(6));
+  ASSERT_TRUE(job.ok()) << job.status();
+  std::vector<v1::CurvePoint> seen_first;
+  std::vector<v1::CurvePoint> last;
+  ASSERT_TRUE(AwaitTrue([&] {
+    std::vector<v1::CurvePoint> curve = recorder_->Curve(job->id);
+    if (!curve.empty() && seen_first.empty()) seen_first = curve;
+    if (curve.size() == 3) last = curve;
+    return !last.empty() || manager().Get(job->id)->done();
+  }));
+  ASSERT_FALSE(seen_first.empty());
+  EXPECT_EQ(seen_first.front().timesteps(), 40);
+  ASSERT_EQ(last.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(last[i].timesteps(), 10 * (i + 4));
+    EXPECT_EQ(last[i].mean_return(), -10.0 * (i + 4));
+  }
+  EXPECT_EQ(AwaitDone(manager(), job->id).state, v1::SUCCEEDED);
 }
 
 TEST_F(CurveRecorderTest, ALongCurveIsThinnedKeepingItsFirstAndLatestPoints) {

@@ -125,6 +125,37 @@ TEST_F(DashboardApiTest, GetJobAndCurveShowTheStoredJob) {
   ExpectError(api_->Curve(teacher_.id, {{"x", "1"}}), 400, "INVALID_ARGUMENT", "x");
 }
 
+TEST_F(DashboardApiTest, AFinishedCurveStartsOnceAnEpisodeHasEnded) {
+  // MountainCar-v0 with 2 envs and 64-step rollouts: no episode ends before each env's 200th
+  // step (400 timesteps), so the first three iterations have no mean return to plot.
+  v1::JobSpec train = TrainSpec(7, 1024, "MountainCar-v0");
+  v1::PpoOverrides* config = train.mutable_train()->mutable_config();
+  config->set_num_envs(2);
+  config->set_n_steps(64);
+  config->set_n_epochs(1);
+  config->set_batch_size(64);
+  const JobRecord done = Run(train);
+  const nlohmann::json curve = nlohmann::json::parse(api_->Curve(done.id, {}).body).at("curve");
+  ASSERT_FALSE(curve.empty());
+  EXPECT_EQ(curve.front().at("timesteps"), 512) << curve.dump();
+  for (const nlohmann::json& p : curve) EXPECT_LT(p.at("mean_return").get<double>(), -199.0);
+}
+
+TEST_F(DashboardApiTest, EnvsListsFeatureAndActionNames) {
+  const HttpReply reply = api_->Envs({});
+  ASSERT_EQ(reply.status, 200) << reply.body;
+  const nlohmann::json body = nlohmann::json::parse(reply.body);
+  bool found = false;
+  for (const nlohmann::json& env : body.at("environments")) {
+    if (env.at("id") != "CartPole-v1") continue;
+    found = true;
+    EXPECT_EQ(env.at("observation_names")[1], "Cart Velocity") << env.dump();
+    EXPECT_EQ(env.at("action_names").size(), 2u);
+  }
+  EXPECT_TRUE(found) << reply.body;
+  ExpectError(api_->Envs({{"x", "1"}}), 400, "INVALID_ARGUMENT", "x");
+}
+
 TEST_F(DashboardApiTest, RulesAndTreePicturesOfTrees) {
   const HttpReply text = api_->Rules(tree_.id, {{"format", "text"}});
   ASSERT_EQ(text.status, 200) << text.body;
