@@ -64,9 +64,9 @@ read_page='JSON.stringify({hash: location.hash, text: document.body.innerText,
 import json, sys
 jobs = json.load(open(sys.argv[1]))["jobs"]
 read = sys.argv[2]
-steps = [[2, read], [0, "location.hash = 'kind=distill'"], [2, read]]
+steps = [[2, read], [0, "void (location.hash = 'kind=distill')"], [2, read]]
 for j in jobs:
-    steps += [[0, f"location.hash = 'job={j['id']}'"], [2.5, read]]
+    steps += [[0, f"void (location.hash = 'job={j['id']}')"], [2.5, read]]
 print(json.dumps(steps))
 PY
 /usr/bin/python3 "$(dirname "$0")/dashboard_probe.py" "$work/chrome" "$base/#" "$(cat "$work/steps.json")" \

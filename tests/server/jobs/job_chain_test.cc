@@ -291,7 +291,8 @@ TEST_F(ContinuousChainTest, TrainCollectDistillEvaluate) {
   const v1::TrainResult& train = c.train.result.train();
   EXPECT_EQ(train.env_id(), "Pendulum-v1");
   EXPECT_EQ(train.timesteps(), 128);
-  EXPECT_EQ(train.curve_size(), 1);  // one rollout of 2 x 64 steps
+  // One rollout of 2 x 64 steps ends no 200-step episode: no mean return, so no curve point.
+  EXPECT_EQ(train.curve_size(), 0);
 
   const v1::DatasetResult& data = c.collect.result.collect();
   EXPECT_EQ(data.rows(), 300);
