@@ -18,8 +18,8 @@ inline constexpr std::array<const char*, 6> kPaperAgents = {"teacher", "tree-d1"
 inline constexpr char kReferenceDescription[] =
     "the reference pipeline: the same steps (a PPO teacher with the RL Baselines3 Zoo "
     "hyperparameters, a 10,000-step dataset, behaviour-cloned trees of depth 1 to 4 and a "
-    "logistic regression, each evaluated over 100 episodes) built from Stable-Baselines3 and "
-    "scikit-learn 1.2.1, run on a 2-vCPU AMD EPYC (2.1 GHz) Debian 12 machine, the kind xrl's "
+    "logistic regression, each evaluated over a hundred episodes) built from Stable-Baselines3 "
+    "and scikit-learn 1.2.1, run on a 2-vCPU AMD EPYC (2.1 GHz) Debian 12 machine, the kind xrl's "
     "benchmarks use (bench/RESULTS.md, \"The pipeline through the server\")";
 // Students the reference pipeline fitted per environment: trees of depth 1-4 and a logistic
 // regression, all by behaviour cloning.

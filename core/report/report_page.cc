@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "core/report/agent_selection.h"
 #include "core/report/format.h"
 #include "core/report/html.h"
@@ -104,13 +105,18 @@ std::string ResultsTable(const EnvResults& e, const EnvPlan& env) {
 // regression per environment).
 std::string WallTimeComparison(const ReportInput& input, double reference_seconds) {
   int reference_envs = 0, students = 0, other_method = 0, other_depth = 0;
+  std::vector<std::string> methods;  // the methods other than behaviour cloning, in order
   for (const EnvResults& e : input.envs) {
     if (FindReferenceRun(e.env_id) != nullptr) ++reference_envs;
     for (const AgentResult& a : e.agents) {
       if (a.name == "teacher") continue;
       ++students;
-      if (a.method != "bc") ++other_method;
       if (a.max_depth > 4) ++other_depth;
+      if (a.method == "bc") continue;
+      ++other_method;
+      if (std::find(methods.begin(), methods.end(), a.method) == methods.end()) {
+        methods.push_back(a.method);
+      }
     }
   }
   const int reference_students = kReferenceStudentsPerEnv * reference_envs;
@@ -123,9 +129,10 @@ std::string WallTimeComparison(const ReportInput& input, double reference_second
   std::string differs = absl::StrCat(" fitting ", students, " students where the reference fitted ",
                                      reference_students);
   if (other_method > 0) {
-    absl::StrAppend(&differs, ", ", other_method,
-                    " of them by DAgger, VIPER or return tuning, which roll out and relabel "
-                    "many times where behaviour cloning fits once");
+    std::vector<std::string> names;
+    for (const std::string& m : methods) names.push_back(HtmlEscape(MethodName(m)));
+    absl::StrAppend(&differs, ", ", other_method, " of them by ", absl::StrJoin(names, " or "),
+                    ", which roll out and evaluate many times where behaviour cloning fits once");
   }
   if (other_depth > 0) absl::StrAppend(&differs, ", ", other_depth, " deeper than 4");
   if (reference_envs < static_cast<int>(input.envs.size())) {

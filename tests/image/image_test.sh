@@ -21,16 +21,15 @@ DATA=""
 # shellcheck source=tests/integration/lib.sh
 source "$(dirname "$0")/../integration/lib.sh"
 root="$work/root"
-mounted=0
 unshare_pid=""
+# Invariant: nothing is mounted under $root when lib.sh's cleanup removes $work: the only mounts
+# live in the private mount namespaces of `in_root`, which end with their processes (xrld's is
+# stopped here first).
 stop_image() {
   if [[ -n "$unshare_pid" ]] && kill -0 "$unshare_pid" 2>/dev/null; then
     kill -TERM "$unshare_pid"
     wait "$unshare_pid"
   fi
-  # Invariant: nothing is mounted under $root when lib.sh's cleanup removes $work (the mounts live
-  # in the private mount namespaces of `in_root`, which end with their processes).
-  if ((mounted)); then umount "$root/proc" 2>/dev/null; fi
 }
 trap 'stop_image; cleanup' EXIT
 
@@ -83,11 +82,17 @@ echo "image: root file system ready in $(($(date +%s) - t0)) s"
 install -m 755 "$XRLD" "$XRLCTL" "$root/usr/local/bin/"
 mkdir -p "$root/var/lib/xrl" "$root/tmp"
 # in_root CMD...: runs CMD under chroot in a private mount namespace with /proc mounted (the
-# mount vanishes with the namespace).
-in_root() {
-  unshare --mount --propagation private --fork --kill-child=TERM \
-    bash -c 'mount -t proc proc "$0/proc" && exec chroot "$0" "$@"' "$root" "$@"
-}
+# mount vanishes with the namespace); where no mount namespace can be made (a container without
+# CAP_SYS_ADMIN), under plain chroot without /proc.
+if unshare --mount --propagation private true 2>/dev/null; then
+  in_root() {
+    unshare --mount --propagation private --fork --kill-child=TERM \
+      bash -c 'mount -t proc proc "$0/proc" && exec chroot "$0" "$@"' "$root" "$@"
+  }
+else
+  echo "image: no mount namespace here; chroot without /proc"
+  in_root() { chroot "$root" "$@"; }
+fi
 
 check 'in_root /usr/local/bin/xrld --version >"$work/version.txt" 2>&1' "xrld --version runs in the image ($(head -c 300 "$work/version.txt" 2>/dev/null))"
 check 'grep -qi "xrld" "$work/version.txt"' "xrld --version names itself"

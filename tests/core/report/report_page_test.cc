@@ -108,7 +108,7 @@ TEST(ReportPageTest, NamesTheReferenceMeasurementAndSaysWhenItsWorkDiffers) {
   AddDaggerTrees(&e);
   plan = *PlanReport(input);
   html = ReportPage(input, plan, FakeSvgs(plan));
-  EXPECT_TRUE(Contains(html, "by DAgger, VIPER or return tuning"));
+  EXPECT_TRUE(Contains(html, "of them by DAgger, which roll out and evaluate many times"));
   EXPECT_TRUE(Contains(html, "do not compare"));
 }
 
