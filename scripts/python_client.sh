@@ -21,6 +21,6 @@ tar -C "$repo/client/python" --exclude=build --exclude='*.egg-info' --exclude=__
 XRL_PROTO_ROOT="$repo/proto" PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INDEX=1 \
   PIP_ROOT_USER_ACTION=ignore \
   "$venv/bin/python" -m pip install --quiet --no-build-isolation --no-deps --force-reinstall "$src"
-"$venv/bin/python" -m ipykernel install --user --name xrl --display-name "Python 3 (xrl)" >/dev/null
+"$venv/bin/python" -Xfrozen_modules=off -m ipykernel install --user --name xrl --display-name "Python 3 (xrl)" >/dev/null
 echo "python_client: Jupyter kernel \"xrl\" runs $venv/bin/python"
 echo "python_client: xrl installed in $venv ($("$venv/bin/python" -c 'import xrl; print(xrl.__file__)'))"
