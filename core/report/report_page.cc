@@ -122,9 +122,9 @@ std::string WallTimeComparison(const ReportInput& input, double reference_second
   const int reference_students = kReferenceStudentsPerEnv * reference_envs;
   const bool same_work = reference_envs == static_cast<int>(input.envs.size()) &&
                          students == reference_students && other_method == 0 && other_depth == 0;
-  const std::string times = absl::StrCat("That pipeline took ", Fixed(reference_seconds, 0),
-                                         " s for these environments; this one took ",
-                                         Fixed(input.wall_seconds, 1), " s");
+  const std::string times =
+      absl::StrCat("That pipeline took ", Fixed(reference_seconds, 0),
+                   " s for these environments; this one took ", Fixed(input.wall_seconds, 1), " s");
   if (same_work) return absl::StrCat(times, " for the same work.");
   std::string differs = absl::StrCat(" fitting ", students, " students where the reference fitted ",
                                      reference_students);
@@ -139,8 +139,7 @@ std::string WallTimeComparison(const ReportInput& input, double reference_second
     absl::StrAppend(&differs, ", over ", input.envs.size(), " environments of which the reference ",
                     "covers ", reference_envs);
   }
-  return absl::StrCat(times, differs,
-                      ": the two times measure different work and do not compare.");
+  return absl::StrCat(times, differs, ": the two times measure different work and do not compare.");
 }
 
 // Ours against the reference pipeline, for the paper's agents of the environments it covers.
@@ -160,12 +159,12 @@ std::string ReferenceTable(const ReportInput& input) {
     rows.push_back(std::move(row));
   }
   if (rows.empty()) return "";
-  return absl::StrCat(
-      "<h2>Against the reference pipeline</h2>\n<p>Mean return, ours / ", kReferenceDescription,
-      ". ", WallTimeComparison(input, reference_seconds), "</p>\n",
-      HtmlTable({"environment", "PPO teacher", "tree d1", "tree d2", "tree d3", "tree d4",
-                 "logistic regression"},
-                rows, {false, true, true, true, true, true, true}));
+  return absl::StrCat("<h2>Against the reference pipeline</h2>\n<p>Mean return, ours / ",
+                      kReferenceDescription, ". ", WallTimeComparison(input, reference_seconds),
+                      "</p>\n",
+                      HtmlTable({"environment", "PPO teacher", "tree d1", "tree d2", "tree d3",
+                                 "tree d4", "logistic regression"},
+                                rows, {false, true, true, true, true, true, true}));
 }
 
 // "tree d3: 498.0 (0.4% below the teacher; within 5%, within 2%)"; a student that beats its

@@ -1,9 +1,10 @@
 // The training curves of running train jobs as the dashboard draws them: a thread follows the job
 // manager's change notifications (those WatchJob waits on) and appends each running train job's
 // (timesteps, mean return) whenever its timesteps grow, from the first report after an episode
-// has ended (before it the mean return is no figure: nothing is recorded). A running job's TrainMetrics holds only
-// the latest point and its TrainResult.curve exists only once it is done; this fills the gap so a
-// page opened mid-training shows the curve so far. In memory only, running jobs only, bounded.
+// has ended (before it the mean return is no figure: nothing is recorded). A running job's
+// TrainMetrics holds only the latest point and its TrainResult.curve exists only once it is done;
+// this fills the gap so a page opened mid-training shows the curve so far. In memory only, running
+// jobs only, bounded.
 #ifndef XRL_SERVER_HTTP_CURVE_RECORDER_H_
 #define XRL_SERVER_HTTP_CURVE_RECORDER_H_
 

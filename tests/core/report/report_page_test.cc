@@ -87,8 +87,9 @@ TEST(ReportPageTest, NamesTheReferenceMeasurementAndSaysWhenItsWorkDiffers) {
   EXPECT_TRUE(Contains(html, "built from Stable-Baselines3 and scikit-learn 1.2.1"));
   EXPECT_TRUE(Contains(html, "2-vCPU AMD EPYC (2.1 GHz) Debian 12 machine"));
   // Three students (trees d1 and d3, a logistic regression) against the reference's five.
-  EXPECT_TRUE(Contains(html, "this one took 1.5 s fitting 3 students where the reference "
-                             "fitted 5: the two times measure different work"));
+  EXPECT_TRUE(Contains(html,
+                       "this one took 1.5 s fitting 3 students where the reference "
+                       "fitted 5: the two times measure different work"));
 
   // The reference's work exactly: trees d1-d4 and a logistic regression by behaviour cloning.
   EnvResults& e = input.envs[0];
