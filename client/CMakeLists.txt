@@ -10,13 +10,16 @@ add_library(xrl_client_lib STATIC
   enum_names.cc
   env_client.cc
   explanation_printer.cc
+  flag_terms.cc
   grpc_status.cc
   job_client.cc
   job_fields.cc
   job_pages.cc
   job_printer.cc
   json_writer.cc
+  ppo_config_help.cc
   proto_json.cc
+  region_query.cc
   replay.cc
   report_bundle.cc
   report_fetch.cc
@@ -28,7 +31,7 @@ add_library(xrl_client_lib STATIC
 )
 target_include_directories(xrl_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_client_lib
-  PUBLIC xrl_core xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings
+  PUBLIC xrl_core xrl_proto gRPC::grpc++ absl::status absl::statusor absl::strings absl::time
     nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE xrl_build_flags)
 

@@ -39,6 +39,42 @@ absl::StatusOr<v1::Job> ArtifactClient::UploadDataset(const std::string& env_id,
   return job;
 }
 
+absl::StatusOr<v1::Job> ArtifactClient::UploadDataset(const std::string& env_id, std::istream& in,
+                                                      const std::string& what) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::Job job;
+  std::unique_ptr<grpc::ClientWriter<v1::UploadDatasetChunk>> writer =
+      stub_->UploadDataset(&context, &job);
+  constexpr size_t kChunk = 1 << 20;
+  std::string buffer(kChunk, '\0');
+  bool first = true;
+  bool read_error = false;
+  while (true) {
+    in.read(buffer.data(), static_cast<std::streamsize>(kChunk));
+    const size_t got = static_cast<size_t>(in.gcount());
+    if (in.bad()) {
+      read_error = true;
+      break;
+    }
+    if (got == 0 && !first) break;
+    v1::UploadDatasetChunk chunk;
+    if (first) chunk.set_env_id(env_id);
+    first = false;
+    chunk.set_data(buffer.data(), got);
+    if (!writer->Write(chunk)) break;  // the server ended the call; Finish says why
+    if (got < kChunk) break;
+  }
+  if (read_error) {
+    context.TryCancel();
+    writer->Finish();
+    return absl::InternalError(absl::StrCat("cannot read ", what));
+  }
+  writer->WritesDone();
+  if (absl::Status s = FromGrpcStatus(writer->Finish(), address_); !s.ok()) return s;
+  return job;
+}
+
 absl::StatusOr<v1::Job> ArtifactClient::ImportTeacher(const v1::ImportTeacherChunk& header,
                                                       const std::string& onnx) {
   grpc::ClientContext context;

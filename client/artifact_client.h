@@ -4,6 +4,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <istream>
 #include <memory>
 #include <span>
 #include <string>
@@ -25,6 +26,11 @@ class ArtifactClient {
 
   // Streams `csv` in 1 MiB chunks; returns the upload job.
   absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, const std::string& csv);
+  // Streams what `in` holds, read 1 MiB at a time (never the whole file in memory): the server's
+  // limit (RESOURCE_EXHAUSTED naming it, as soon as it is passed) is the only one. A read error
+  // is InternalError naming `what`.
+  absl::StatusOr<v1::Job> UploadDataset(const std::string& env_id, std::istream& in,
+                                        const std::string& what);
   // Streams the ONNX model `onnx` in 1 MiB chunks, the first carrying `header`'s fields (its data
   // is ignored); returns the import job.
   absl::StatusOr<v1::Job> ImportTeacher(const v1::ImportTeacherChunk& header,

@@ -90,4 +90,8 @@ std::vector<std::string> MethodNames() { return Names<v1::Method>(kMethods); }
 std::vector<std::string> ViewNames() { return Names<v1::JobView>(kViews); }
 std::vector<std::string> QEstimatorNames() { return Names<v1::QEstimator>(kQEstimators); }
 
+std::vector<std::string> JobKindNames() {
+  return {"train", "collect", "distill", "evaluate", "pipeline", "upload", "import"};
+}
+
 }  // namespace xrl::client

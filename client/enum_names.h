@@ -37,6 +37,9 @@ std::vector<std::string> StudentNames();
 std::vector<std::string> MethodNames();
 std::vector<std::string> ViewNames();
 std::vector<std::string> QEstimatorNames();
+// The job kinds' names (Job.kind, ListJobsRequest.kind): train, collect, distill, evaluate,
+// pipeline, upload, import. Strings on the wire, not an enum: the server's JobKindName.
+std::vector<std::string> JobKindNames();
 
 }  // namespace xrl::client
 

@@ -146,14 +146,17 @@ void PrintExplanation(const v1::Explanation& e, std::ostream& out) {
   PrintCounterfactuals(e, out);
 }
 
-void PrintRegions(const v1::QueryRegionsResponse& r, std::ostream& out) {
+void PrintRegions(const v1::QueryRegionsResponse& r, std::ostream& out,
+                  const std::vector<std::string>& feature_names) {
   TablePrinter table({"LEAF", "ACTION", "TEACHER STATES", "IN QUERY", "BOX"});
   for (const v1::LeafRegion& leaf : r.regions()) {
     std::vector<std::string> bounds;
     for (int j = 0; j < leaf.lower_size() && j < leaf.upper_size(); ++j) {
       if (std::isinf(leaf.lower(j)) && std::isinf(leaf.upper(j))) continue;
-      bounds.push_back(
-          absl::StrCat(Number(leaf.lower(j)), " < x", j, " <= ", Number(leaf.upper(j))));
+      bounds.push_back(absl::StrCat(
+          Number(leaf.lower(j)), " < ",
+          j < static_cast<int>(feature_names.size()) ? feature_names[j] : absl::StrCat("x", j),
+          " <= ", Number(leaf.upper(j))));
     }
     table.AddRow({absl::StrCat(leaf.leaf()), leaf.action_name(),
                   absl::StrCat(Number(100 * leaf.share_in_leaf()), "%"),

@@ -3,6 +3,8 @@
 #define XRL_CLIENT_EXPLANATION_PRINTER_H_
 
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include "xrl/v1/artifacts.pb.h"
 #include "xrl/v1/models.pb.h"
@@ -18,8 +20,10 @@ void PrintExplanation(const v1::Explanation& explanation, std::ostream& out);
 
 // `xrlctl explain regions`: one row per leaf that meets the query box (action, the share of the
 // teacher's states in the leaf and in leaf and box, the leaf's box), then the chooses-action answer
-// when one was asked.
-void PrintRegions(const v1::QueryRegionsResponse& regions, std::ostream& out);
+// when one was asked. The box names feature j by feature_names[j] when given ("Pole Angle"), else
+// xj.
+void PrintRegions(const v1::QueryRegionsResponse& regions, std::ostream& out,
+                  const std::vector<std::string>& feature_names = {});
 
 }  // namespace xrl::client
 

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <iostream>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "client/agent_table.h"
 #include "client/command_error.h"
 #include "client/enum_names.h"
@@ -59,18 +62,40 @@ void PrintJob(const v1::Job& job, const GlobalOptions& global, std::ostream& out
   }
 }
 
-void PrintJobList(const v1::ListJobsResponse& list, const GlobalOptions& global,
-                  std::ostream& out) {
+std::string CreatedCell(int64_t epoch_ms, bool utc) {
+  if (epoch_ms <= 0) return "-";
+  return absl::FormatTime("%Y-%m-%d %H:%M:%S", absl::FromUnixMillis(epoch_ms),
+                          utc ? absl::UTCTimeZone() : absl::LocalTimeZone());
+}
+
+std::string DurationCell(const v1::Job& job, int64_t now_ms) {
+  if (job.start_time_ms() <= 0) return "-";
+  const int64_t end = job.end_time_ms() > 0 ? job.end_time_ms() : now_ms;
+  const double seconds = std::max<int64_t>(0, end - job.start_time_ms()) / 1000.0;
+  if (seconds < 60) return absl::StrFormat("%.1fs", seconds);
+  const int64_t s = static_cast<int64_t>(seconds);
+  if (s < 3600) return absl::StrFormat("%dm%02ds", s / 60, s % 60);
+  return absl::StrFormat("%dh%02dm", s / 3600, (s % 3600) / 60);
+}
+
+void PrintJobList(const v1::ListJobsResponse& list, const GlobalOptions& global, std::ostream& out,
+                  int64_t now_ms) {
   if (global.output == "json") {
     PrintMessageJson(list, out);
     return;
   }
-  TablePrinter table({"ID", "KIND", "STATE", "PROGRESS", "ENV", "PARENT"});
+  TablePrinter table({"ID", "KIND", "STATE", "PROGRESS", "ENV", "CREATED", "DURATION", "PARENT"});
   for (const v1::Job& job : list.jobs()) {
     table.AddRow({job.id(), job.kind(), StateName(job.state()), Percent(job.progress()),
-                  SpecEnv(job.spec()), job.parent()});
+                  SpecEnv(job.spec()), CreatedCell(job.create_time_ms()), DurationCell(job, now_ms),
+                  job.parent()});
   }
   table.Print(out);
+}
+
+void PrintJobList(const v1::ListJobsResponse& list, const GlobalOptions& global,
+                  std::ostream& out) {
+  PrintJobList(list, global, out, absl::ToUnixMillis(absl::Now()));
 }
 
 std::string ProgressLine(const v1::Job& job) {
@@ -83,15 +108,27 @@ std::string ProgressLine(const v1::Job& job) {
   return line;
 }
 
-ProgressReporter::ProgressReporter() : terminal_(::isatty(STDERR_FILENO) == 1) {}
+ProgressReporter::ProgressReporter()
+    : ProgressReporter(::isatty(STDERR_FILENO) == 1, std::cerr,
+                       [] { return absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch()); }) {}
+
+ProgressReporter::ProgressReporter(bool terminal, std::ostream& out, std::function<double()> now)
+    : terminal_(terminal), out_(out), now_(std::move(now)) {}
 
 ProgressReporter::~ProgressReporter() {
-  if (terminal_ && drawn_) std::cerr << "\n";
+  if (terminal_ && drawn_) out_ << "\n";
 }
 
 void ProgressReporter::Update(const v1::Job& job) {
   if (!terminal_) {
-    std::cerr << ProgressLine(job) << "\n";
+    const double now = now_();
+    if (logged_any_ && job.state() == last_state_ && now - last_line_at_ < kLogIntervalSeconds) {
+      return;
+    }
+    out_ << ProgressLine(job) << std::endl;
+    logged_any_ = true;
+    last_state_ = job.state();
+    last_line_at_ = now;
     return;
   }
   constexpr int kWidth = 30;
@@ -100,7 +137,7 @@ void ProgressReporter::Update(const v1::Job& job) {
   std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
   std::string line = ProgressLine(job);
   if (line.size() > 90) line = line.substr(0, 90);
-  std::cerr << "\r[" << bar << "] " << line << "\x1b[K" << std::flush;
+  out_ << "\r[" << bar << "] " << line << "\x1b[K" << std::flush;
   drawn_ = true;
 }
 

@@ -25,10 +25,12 @@ struct ListArgs {
 void RegisterJobsList(CLI::App& jobs, const GlobalOptions& global) {
   auto args = std::make_shared<ListArgs>();
   CLI::App* list = jobs.add_subcommand("list", "List jobs in submission order (every page)");
-  list->add_option("--kind", args->kind, "Only this kind")
-      ->check(CLI::IsMember({"train", "collect", "distill", "evaluate", "pipeline", "upload"}));
+  // Either case is accepted and turned into the canonical name.
+  list->add_option("--kind", args->kind, "Only this kind (any case)")
+      ->transform(CLI::IsMember(JobKindNames(), CLI::ignore_case));
   list->add_option("--parent", args->parent, "Only the children of this pipeline job");
-  list->add_option("--state", args->state, "Only this state")->check(CLI::IsMember(StateNames()));
+  list->add_option("--state", args->state, "Only this state (any case)")
+      ->transform(CLI::IsMember(StateNames(), CLI::ignore_case));
   list->add_option("--view", args->view,
                    "basic (no results and progress figures) or full (everything)")
       ->check(CLI::IsMember(ViewNames()))

@@ -15,8 +15,10 @@
 #include "client/commands.h"
 #include "client/connection.h"
 #include "client/enum_names.h"
+#include "client/flag_terms.h"
 #include "client/job_fields.h"
 #include "client/job_printer.h"
+#include "client/report_bundle.h"
 #include "client/report_fetch.h"
 #include "client/seed_flag.h"
 #include "client/spec_builders.h"
@@ -37,6 +39,7 @@ struct PipelineArgs {
   uint64_t tune_seed = 0;
   int32_t exhaustive_grid = 0;
   std::string out = "xrl-report";
+  bool overwrite = false;
   bool wait = false;
   bool watch = false;
 };
@@ -74,9 +77,9 @@ class PipelineFollower {
 };
 
 void DownloadAndSay(const GlobalOptions& global, const v1::Job& job, const std::string& dir,
-                    std::ostream& out) {
+                    bool overwrite, std::ostream& out) {
   ArtifactClient artifacts = MakeArtifactClient(global);
-  absl::StatusOr<std::vector<std::string>> files = FetchReport(artifacts, job, dir);
+  absl::StatusOr<std::vector<std::string>> files = FetchReport(artifacts, job, dir, overwrite);
   ThrowIfError(files.status(), "report");
   out << "report: " << (std::filesystem::path(dir) / "index.html").string() << " (" << files->size()
       << " files)\n";
@@ -85,11 +88,15 @@ void DownloadAndSay(const GlobalOptions& global, const v1::Job& job, const std::
 void RunPipeline(const GlobalOptions& global, const PipelineArgs& args) {
   absl::StatusOr<v1::PipelineSpec> spec = BuildPipelineSpec(args.flags);
   ThrowIfError(spec.status(), "pipeline");
+  // Refused before the work starts, not after it is done.
+  if (args.wait || args.watch) {
+    ThrowIfError(CheckReportDestination(args.out, args.overwrite), "pipeline");
+  }
   v1::JobSpec job_spec;
   *job_spec.mutable_pipeline() = *spec;
   JobClient client = MakeJobClient(global);
   absl::StatusOr<v1::Job> job = client.Submit(job_spec);
-  ThrowIfError(job.status(), "submit pipeline");
+  ThrowIfError(InFlagTerms(job.status(), job_spec), "submit pipeline");
   if (!args.wait && !args.watch) {
     PrintJob(*job, global, std::cout);
     return;
@@ -118,7 +125,7 @@ void RunPipeline(const GlobalOptions& global, const PipelineArgs& args) {
   } else {
     PrintJob(*last, global, std::cout);
   }
-  DownloadAndSay(global, *last, args.out, table ? std::cout : std::cerr);
+  DownloadAndSay(global, *last, args.out, args.overwrite, table ? std::cout : std::cerr);
 }
 
 }  // namespace
@@ -175,8 +182,13 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   CLI::Option* tune_seed =
       AddSeedFlag(cmd, &args->tune_seed, "tune children: CMA-ES seed, default 0", "--tune-seed");
   CLI::Option* grid = AddExhaustiveGridFlag(cmd, &args->exhaustive_grid);
-  cmd->add_option("--out", args->out, "Directory the report is downloaded to")
+  cmd->add_option("--out", args->out,
+                  "With --wait or --watch: the folder the report is downloaded to once the "
+                  "pipeline is done (open DIR/index.html); refused before submitting if it exists "
+                  "and is not empty, unless --overwrite")
       ->capture_default_str();
+  cmd->add_flag("--overwrite", args->overwrite,
+                "Replace an existing report folder --out whole (its earlier files are removed)");
   CLI::Option* wait = cmd->add_flag("--wait", args->wait, "Wait, then print the results table");
   CLI::Option* watch = cmd->add_flag(
       "--watch", args->watch, "Follow it: each child job on stderr, each result row as it comes");

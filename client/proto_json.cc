@@ -3,10 +3,14 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cctype>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "client/bounded_read.h"
 
 namespace xrl::client {
@@ -65,6 +69,65 @@ void CanonicaliseEnums(const google::protobuf::Descriptor& type, nlohmann::json*
   }
 }
 
+// Levenshtein distance of `a` and `b` (insertions, deletions and substitutions of one byte).
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// InvalidArgumentError for the first key of `j` (a JSON object for `type`, nested messages
+// included) that names no field: "<path>: unknown key (did you mean 'n_steps'?); the keys are:
+// ...". OkStatus when every key names a field (values are the parser's to check).
+absl::Status CheckKeys(const google::protobuf::Descriptor& type, const nlohmann::json& j,
+                       const std::string& path, int depth) {
+  if (!j.is_object() || depth > 32) return absl::OkStatus();
+  for (const auto& [key, value] : j.items()) {
+    const google::protobuf::FieldDescriptor* field = type.FindFieldByName(key);
+    if (field == nullptr) field = type.FindFieldByCamelcaseName(key);
+    const std::string at = path.empty() ? key : absl::StrCat(path, ".", key);
+    if (field == nullptr) {
+      std::vector<std::string> names;
+      std::string nearest;
+      size_t best = std::string::npos;
+      for (int k = 0; k < type.field_count(); ++k) {
+        names.push_back(type.field(k)->name());
+        const size_t d = EditDistance(key, names.back());
+        if (d < best) {
+          best = d;
+          nearest = names.back();
+        }
+      }
+      // A suggestion only when it is plausibly the same word.
+      const bool close = best <= std::max<size_t>(2, key.size() / 3);
+      return absl::InvalidArgumentError(absl::StrCat(
+          at, ": unknown key", close ? absl::StrCat(" (did you mean '", nearest, "'?)") : "",
+          "; the keys", path.empty() ? "" : absl::StrCat(" of ", path),
+          " are: ", absl::StrJoin(names, ", ")));
+    }
+    if (field->message_type() == nullptr || field->is_map()) continue;
+    if (field->is_repeated() && value.is_array()) {
+      for (const nlohmann::json& v : value) {
+        if (absl::Status s = CheckKeys(*field->message_type(), v, at, depth + 1); !s.ok()) {
+          return s;
+        }
+      }
+    } else if (absl::Status s = CheckKeys(*field->message_type(), value, at, depth + 1); !s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<std::string> MessageToJson(const google::protobuf::Message& message) {
@@ -89,8 +152,10 @@ absl::Status JsonToMessage(const std::string& json, google::protobuf::Message* m
   std::string text = json;
   nlohmann::json j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
   bool changed = false;
-  if (!j.is_discarded() && j.is_object())
+  if (!j.is_discarded() && j.is_object()) {
+    if (absl::Status s = CheckKeys(*message->GetDescriptor(), j, "", 0); !s.ok()) return s;
     CanonicaliseEnums(*message->GetDescriptor(), &j, 0, &changed);
+  }
   if (changed) {
     // Invalid UTF-8 elsewhere in the text: protobuf's parser refuses the original instead.
     try {

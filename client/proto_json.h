@@ -21,9 +21,11 @@ absl::StatusOr<std::string> MessageToJson(const google::protobuf::Message& messa
 
 // Parses a JSON object into `message` (cleared first). Strict: an unknown key, a value of the
 // wrong type or range, or text that is not one JSON object is InvalidArgumentError whose message
-// names the key, e.g. "n_stepz: Cannot find field." or "(num_envs): invalid value "eight" for
-// type TYPE_INT32". Both proto and lowerCamel field names are accepted, and enum values by their
-// proto name ("Q_ESTIMATOR_ROLLOUT"), in lower case, or without the enum's prefix ("rollout").
+// names the key, e.g. "n_stepz: unknown key (did you mean 'n_steps'?); the keys are: num_envs,
+// n_steps, ..." (the nearest field name by edit distance, nested keys as "tree.max_dpth") or
+// "(num_envs): invalid value "eight" for type TYPE_INT32". Both proto and lowerCamel field names
+// are accepted, and enum values by their proto name ("Q_ESTIMATOR_ROLLOUT"), in lower case, or
+// without the enum's prefix ("rollout").
 absl::Status JsonToMessage(const std::string& json, google::protobuf::Message* message);
 
 // JsonToMessage of the file at `path`, read with ReadFileAtMost(path, max_bytes) (whose errors

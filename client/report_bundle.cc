@@ -162,12 +162,52 @@ absl::Status CheckBundlePath(const std::string& path) {
   return absl::OkStatus();
 }
 
+absl::Status CheckReportDestination(const std::string& dir, bool overwrite) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);  // follows a symlink: the user named it
+  if (ec || !fs::exists(st)) return absl::OkStatus();
+  if (!fs::is_directory(st)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("report folder '", dir, "' exists and is not a directory"));
+  }
+  if (fs::is_empty(dir, ec) && !ec) return absl::OkStatus();
+  if (!overwrite) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("report folder '", dir,
+                     "' exists and is not empty: choose another --out, or pass --overwrite to "
+                     "replace it whole"));
+  }
+  if (!fs::is_regular_file(fs::symlink_status(fs::path(dir) / "index.html", ec))) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("report folder '", dir,
+                     "' holds no index.html: it is not a report, --overwrite does not empty it"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::vector<std::string>> WriteReportBundle(const std::string& bundle_json,
-                                                           const std::string& dir) {
+                                                           const std::string& dir, bool overwrite) {
   absl::StatusOr<std::vector<BundleFile>> files = ParseBundle(bundle_json);
   if (!files.ok()) return files.status();
+  // Without `overwrite` the more precise refusals (a symlink in the way) come first.
   for (const BundleFile& f : *files) {
+    if (overwrite) break;
     if (absl::Status s = CheckExistingComponents(dir, f.path); !s.ok()) return s;
+  }
+  if (absl::Status s = CheckReportDestination(dir, overwrite); !s.ok()) return s;
+  if (overwrite && fs::is_directory(dir)) {
+    // Entries are removed, never followed: remove_all on a symlink removes the link.
+    std::error_code ec;
+    std::vector<fs::path> entries;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+      entries.push_back(e.path());
+    if (ec) return absl::InternalError(absl::StrCat("cannot list ", dir, ": ", ec.message()));
+    for (const fs::path& e : entries) {
+      fs::remove_all(e, ec);
+      if (ec) {
+        return absl::InternalError(absl::StrCat("cannot remove ", e.string(), ": ", ec.message()));
+      }
+    }
   }
   std::vector<std::string> written;
   for (const BundleFile& f : *files) {

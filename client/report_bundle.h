@@ -25,8 +25,19 @@ absl::Status CheckBundlePath(const std::string& path);
 //    (inside `dir`; `dir` itself may be one, the user named it), or a non-directory where a
 //    directory is needed, or a directory where the file goes.
 // Files are written to a fresh temporary name (O_EXCL | O_NOFOLLOW) and renamed into place.
+// `dir` must pass CheckReportDestination(dir, overwrite) first; with `overwrite` its earlier
+// contents are removed (after the bundle has been parsed and checked), so that the folder holds
+// this report and nothing else.
 absl::StatusOr<std::vector<std::string>> WriteReportBundle(const std::string& bundle_json,
-                                                           const std::string& dir);
+                                                           const std::string& dir,
+                                                           bool overwrite = false);
+
+// The one rule for where a report may be written (xrlctl's pipeline and report download; the
+// Python client's report() has the same): a missing or empty `dir` is fine. A non-empty one is
+// refused (FailedPreconditionError naming --overwrite) unless `overwrite`, which replaces it
+// whole, and then only if it holds an index.html (a report: a folder that is not one is never
+// emptied). `dir` itself may be a symlink to a directory; a non-directory is refused.
+absl::Status CheckReportDestination(const std::string& dir, bool overwrite);
 
 }  // namespace xrl::client
 

@@ -16,6 +16,7 @@ namespace {
 struct ReportArgs {
   std::string id;
   std::string out = "xrl-report";
+  bool overwrite = false;
 };
 
 }  // namespace
@@ -27,12 +28,20 @@ void RegisterReportDownload(CLI::App& app, const GlobalOptions& global) {
   CLI::App* download = report->add_subcommand(
       "download", "Download a pipeline's report; print its results table (-o json: its result)");
   download->add_option("ID", args->id, "Pipeline job id")->required();
-  download->add_option("--out", args->out, "Directory")->capture_default_str();
+  download
+      ->add_option("--out", args->out,
+                   "The folder the report is written to (open DIR/index.html); refused if it "
+                   "exists and is not empty, unless --overwrite")
+      ->capture_default_str();
+  download->add_flag("--overwrite", args->overwrite,
+                     "Replace an existing report folder --out whole (its earlier files are "
+                     "removed)");
   download->callback([&global, args] {
     absl::StatusOr<v1::Job> job = MakeJobClient(global).Get(args->id, v1::JOB_VIEW_FULL);
     ThrowIfError(job.status(), "report download");
     ArtifactClient artifacts = MakeArtifactClient(global);
-    absl::StatusOr<std::vector<std::string>> files = FetchReport(artifacts, *job, args->out);
+    absl::StatusOr<std::vector<std::string>> files =
+        FetchReport(artifacts, *job, args->out, args->overwrite);
     ThrowIfError(files.status(), "report download");
     const bool json = global.output == "json";
     const v1::PipelineResult& result = job->response().pipeline();

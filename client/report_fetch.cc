@@ -9,7 +9,7 @@
 namespace xrl::client {
 
 absl::StatusOr<std::vector<std::string>> FetchReport(ArtifactClient& artifacts, const v1::Job& job,
-                                                     const std::string& dir) {
+                                                     const std::string& dir, bool overwrite) {
   if (job.kind() != "pipeline") {
     return absl::FailedPreconditionError(absl::StrCat(
         "job ", job.id(), " is a ", job.kind(), " job, not a pipeline: it has no report bundle"));
@@ -18,9 +18,10 @@ absl::StatusOr<std::vector<std::string>> FetchReport(ArtifactClient& artifacts, 
     return absl::FailedPreconditionError(absl::StrCat(
         "pipeline ", job.id(), " is ", StateName(job.state()), ": it has no report bundle"));
   }
+  if (absl::Status s = CheckReportDestination(dir, overwrite); !s.ok()) return s;
   absl::StatusOr<std::string> bytes = artifacts.Download(job.id());
   if (!bytes.ok()) return bytes.status();
-  absl::StatusOr<std::vector<std::string>> written = WriteReportBundle(*bytes, dir);
+  absl::StatusOr<std::vector<std::string>> written = WriteReportBundle(*bytes, dir, overwrite);
   if (!written.ok()) return written.status();
   const v1::PipelineResult& result = job.response().pipeline();
   const std::set<std::string> listed(result.files().begin(), result.files().end());

@@ -14,11 +14,12 @@ namespace xrl::client {
 
 // Unless `job` (full view) is a SUCCEEDED pipeline with a PipelineResult, FailedPreconditionError
 // saying it has no report bundle, before anything is downloaded. Else downloads job.id()'s
-// artifact and writes it under `dir` (WriteReportBundle, whose errors are returned as they are);
+// artifact and writes it under `dir` (WriteReportBundle with `overwrite`, whose errors are
+// returned as they are);
 // returns the files written. DataLossError if they are not the files the result lists (they stay
 // written).
 absl::StatusOr<std::vector<std::string>> FetchReport(ArtifactClient& artifacts, const v1::Job& job,
-                                                     const std::string& dir);
+                                                     const std::string& dir, bool overwrite);
 
 }  // namespace xrl::client
 

@@ -3,6 +3,7 @@
 #include <google/protobuf/descriptor.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -32,6 +33,40 @@ void SetTuneFlags(const std::optional<int64_t>& budget,
   if (search_episodes.has_value()) spec->mutable_tune()->set_search_episodes(*search_episodes);
   if (seed.has_value()) spec->mutable_tune()->set_seed(*seed);
   if (grid.has_value()) spec->mutable_tune()->set_exhaustive_grid(*grid);
+}
+
+// The flags that only some students or methods take, refused in the CLI's own terms before
+// anything is sent (the server's check speaks of spec fields).
+absl::Status CheckDistillFlagsFit(const DistillFlags& flags, v1::Student student,
+                                  v1::Method method) {
+  auto refuse = [](const std::string& flag, const std::string& fits) {
+    return absl::InvalidArgumentError(absl::StrCat(flag, " applies to ", fits, " only"));
+  };
+  const bool linear = student == v1::STUDENT_LOGREG || student == v1::STUDENT_LINEAR;
+  if (flags.max_depth.has_value() && linear) return refuse("--max-depth", "--student tree");
+  const bool rounds = method == v1::METHOD_DAGGER || method == v1::METHOD_VIPER;
+  if (flags.iterations.has_value() && !rounds) {
+    return refuse("--iterations", "--method dagger or viper");
+  }
+  if (flags.steps_per_iteration.has_value() && !rounds) {
+    return refuse("--steps-per-iteration", "--method dagger or viper");
+  }
+  if (flags.q_estimator.has_value() && method != v1::METHOD_VIPER) {
+    return refuse("--q-estimator", "--method viper");
+  }
+  if (method != v1::METHOD_TUNE) {
+    const std::pair<bool, const char*> tune_flags[] = {
+        {flags.budget.has_value(), "--budget"},
+        {flags.search_episodes.has_value(), "--search-episodes"},
+        {flags.tune_seed.has_value(), "--tune-seed"},
+        {flags.exhaustive_grid.has_value(), "--exhaustive-grid"}};
+    for (const auto& [given, flag] : tune_flags) {
+      if (given) return refuse(flag, "--method tune");
+    }
+  } else if (linear) {
+    return absl::InvalidArgumentError("--method tune tunes trees only: use --student tree");
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -79,6 +114,7 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   absl::StatusOr<v1::Method> method = ParseMethod(flags.method);
   if (!method.ok()) return method.status();
   spec.set_method(*method);
+  if (absl::Status s = CheckDistillFlagsFit(flags, *student, *method); !s.ok()) return s;
   if (flags.max_depth.has_value()) spec.mutable_tree()->set_max_depth(*flags.max_depth);
   if (flags.iterations.has_value()) spec.mutable_dagger()->set_iterations(*flags.iterations);
   if (flags.q_estimator.has_value()) {

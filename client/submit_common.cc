@@ -7,6 +7,7 @@
 #include "client/command_error.h"
 #include "client/connection.h"
 #include "client/enum_names.h"
+#include "client/flag_terms.h"
 #include "client/job_printer.h"
 
 namespace xrl::client {
@@ -14,7 +15,7 @@ namespace xrl::client {
 void SubmitAndReport(const GlobalOptions& global, const v1::JobSpec& spec, const WaitFlags& wait) {
   JobClient client = MakeJobClient(global);
   absl::StatusOr<v1::Job> job = client.Submit(spec);
-  ThrowIfError(job.status(), "submit");
+  ThrowIfError(InFlagTerms(job.status(), spec), "submit");
   if (!wait.wait && !wait.watch) {
     PrintJob(*job, global, std::cout);
     return;
@@ -38,7 +39,8 @@ void AddWaitFlags(CLI::App* cmd, WaitFlags* flags) {
   CLI::Option* wait = cmd->add_flag("--wait", flags->wait, "Wait until the job is done");
   CLI::Option* watch = cmd->add_flag(
       "--watch", flags->watch,
-      "Follow the job until done: a progress bar on a terminal, else a line per update");
+      "Follow the job until done: a progress bar on a terminal, else a line at each change of "
+      "state and at most one every 5 s between them");
   wait->excludes(watch);
 }
 

@@ -3,6 +3,7 @@
 
 #include "client/command_error.h"
 #include "client/commands.h"
+#include "client/ppo_config_help.h"
 #include "client/seed_flag.h"
 #include "client/spec_builders.h"
 #include "client/submit_common.h"
@@ -29,9 +30,13 @@ void RegisterSubmitTrain(CLI::App& submit, const GlobalOptions& global) {
                                ->check(CLI::Range(int64_t{1}, int64_t{1000000000}));
   train
       ->add_option("--config", args->flags.config_file,
-                   "JSON object of PPO overrides (xrl.v1.PpoOverrides, e.g. {\"n_steps\": 256}), "
-                   "at most 1 MiB; an unknown key or a mistyped value is refused (exit 1)")
+                   "JSON object of PPO overrides (e.g. {\"n_steps\": 256}; the keys are listed "
+                   "below), at most 1 MiB; an unknown key or a mistyped value is refused (exit 1)")
       ->check(CLI::ExistingFile);
+  train->footer([] {
+    return "PPO config keys (--config), their allowed values and each environment's preset:\n" +
+           PpoConfigKeysHelp();
+  });
   AddWaitFlags(train, &args->wait);
   train->callback([&global, args, timesteps] {
     if (timesteps->count() > 0) args->flags.timesteps = args->timesteps;

@@ -267,6 +267,12 @@ int Run(const xrl::server::ServerOptions& options) {
     http = *std::move(started);
     spdlog::info("HTTP (/metrics, dashboard) on {}:{}",
                  options.http.substr(0, options.http.rfind(':')), http->port());
+    if (!options.http_port_file.empty() && !WritePortFile(options.http_port_file, http->port())) {
+      http->Stop();
+      (*server)->Shutdown();
+      return Fatal(absl::InternalError(
+          absl::StrCat("cannot write --http-port-file '", options.http_port_file, "'")));
+    }
   }
 
   xrl::server::StoreHealth health(stores->jobs.get(), (*server)->GetHealthCheckService());
@@ -369,6 +375,8 @@ int main(int argc, char** argv) {
   app.add_option("--http", options.http,
                  "Serve /metrics (Prometheus) and the dashboard on HOST:PORT (port 0: any free); "
                  "--auth-token-file protects it too, /healthz stays open");
+  app.add_option("--http-port-file", options.http_port_file,
+                 "Write the HTTP port chosen (with --http) to this file, as --port-file does");
   bool check = false;
   app.add_flag("--check", check,
                "Verify --data-dir (or --store) and exit, changing nothing: every job row "

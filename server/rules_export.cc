@@ -162,6 +162,8 @@ absl::StatusOr<ExportedRules> ExportRules(const RulesRequest& request, const Job
   if (request.format == RulesFormat::kOnnx) {
     absl::StatusOr<JobRecord> teacher = jobs::Reference(lookup, "id", request.id, {"train"});
     if (teacher.ok()) return TeacherOnnx(*teacher, artifacts);
+    // A train job that has not succeeded (yet): its state, not "a distill job is needed".
+    if (absl::IsFailedPrecondition(teacher.status())) return teacher.status();
   }
   absl::StatusOr<JobRecord> job = jobs::Reference(lookup, "id", request.id, {"distill"});
   if (!job.ok()) return job.status();

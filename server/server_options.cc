@@ -69,6 +69,9 @@ absl::Status ServerOptions::Validate() const {
   if (tls_cert.empty() != tls_key.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
+  if (!http_port_file.empty() && http.empty()) {
+    return absl::InvalidArgumentError("--http-port-file needs --http HOST:PORT");
+  }
   if (absl::Status s = admission.Validate(); !s.ok()) return s;
   return sessions.Validate();
 }

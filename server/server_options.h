@@ -46,6 +46,9 @@ struct ServerOptions {
   double checkpoint_seconds = 30.0;
   // If set, HOST:PORT of the HTTP port (/metrics, the dashboard); off by default.
   std::string http;
+  // If set (only with `http`), the HTTP port chosen is written here as port_file is, once the
+  // HTTP server accepts connections.
+  std::string http_port_file;
   // Bound on the gRPC server's threads (16..4096): each open call holds one (a WatchJob stream
   // for as long as it is watched), and calls beyond the bound get RESOURCE_EXHAUSTED instead of
   // a new thread.

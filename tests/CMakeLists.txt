@@ -216,9 +216,12 @@ xrl_add_test(server_http_test LABEL unit
 
 xrl_add_test(client_test LABEL unit
   SOURCES
+    client/flag_terms_test.cc
     client/job_pages_test.cc
     client/job_printer_test.cc
     client/json_writer_test.cc
+    client/ppo_config_help_test.cc
+    client/region_query_test.cc
     client/replay_test.cc
     client/report_bundle_test.cc
     client/seed_flag_test.cc
@@ -231,6 +234,11 @@ add_test(NAME integration.xrld_xrlctl
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/xrld_xrlctl_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.xrld_xrlctl PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME integration.cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.cli PROPERTIES LABELS integration TIMEOUT 300)
 
 add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh

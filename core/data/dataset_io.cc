@@ -4,7 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <string>
+#include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -28,25 +31,52 @@ absl::Status CsvError(int line, int column, const std::string& what) {
       absl::StrCat("CSV line ", line, ", column ", column, ": ", what));
 }
 
-// Optional extra columns after obs_*, action.
+// Where the columns are: the observation columns (the first obs_dim, in any order) and the
+// optional extra columns after action.
 struct Layout {
+  // obs_column[j]: the header position of observation j.
+  std::vector<int> obs_column;
   int episode = -1;
   int value = -1;
   int prob0 = -1;
   int columns = 0;
 };
 
+// The observation index a header cell names: "obs_j" or the environment's name of observation j
+// (surrounding spaces and case ignored: "Cart Position", "cart position"); -1 for neither.
+int ObservationIndex(absl::string_view cell, const std::vector<std::string>& names, int obs_dim) {
+  cell = absl::StripAsciiWhitespace(cell);
+  for (int j = 0; j < obs_dim; ++j) {
+    if (cell == absl::StrCat("obs_", j)) return j;
+    if (j < static_cast<int>(names.size()) && absl::EqualsIgnoreCase(cell, names[j])) return j;
+  }
+  return -1;
+}
+
 absl::StatusOr<Layout> ParseHeader(const std::vector<std::string>& header, int obs_dim,
-                                   int num_actions) {
+                                   int num_actions, const envs::EnvSpec& spec) {
   Layout layout;
   layout.columns = static_cast<int>(header.size());
-  for (int j = 0; j < obs_dim; ++j) {
-    const std::string want = absl::StrCat("obs_", j);
-    if (j >= layout.columns || header[j] != want) {
-      return CsvError(1, j + 1,
-                      absl::StrCat("header must start with obs_0..obs_", obs_dim - 1,
-                                   ",action; expected '", want, "'"));
+  layout.obs_column.assign(obs_dim, -1);
+  const std::string allowed =
+      absl::StrCat("the first ", obs_dim, " columns name the observations of ", spec.id,
+                   ", in any order, as obs_0..obs_", obs_dim - 1, " or by name (",
+                   absl::StrJoin(spec.observation_names, ", "), "), then comes 'action'");
+  for (int c = 0; c < obs_dim; ++c) {
+    if (c >= layout.columns) {
+      return CsvError(1, c + 1, absl::StrCat("too few columns: ", allowed));
     }
+    const int j = ObservationIndex(header[c], spec.observation_names, obs_dim);
+    if (j < 0) {
+      return CsvError(1, c + 1,
+                      absl::StrCat(util::Quote(header[c]), " is not an observation: ", allowed));
+    }
+    if (layout.obs_column[j] >= 0) {
+      return CsvError(1, c + 1,
+                      absl::StrCat(util::Quote(header[c]), " names observation ", j,
+                                   " again (column ", layout.obs_column[j] + 1, "): ", allowed));
+    }
+    layout.obs_column[j] = c;
   }
   if (obs_dim >= layout.columns || header[obs_dim] != "action") {
     return CsvError(1, obs_dim + 1, "expected column 'action' after the observations");
@@ -161,7 +191,7 @@ absl::StatusOr<DatasetOf<Space>> ParseCsv(const std::string& text, const std::st
   std::string header_line(lines[0]);
   if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
   const std::vector<std::string> header = absl::StrSplit(header_line, ',');
-  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, prob_columns);
+  absl::StatusOr<Layout> layout = ParseHeader(header, d.obs_dim, prob_columns, **spec);
   if (!layout.ok()) return layout.status();
   if (Space::kContinuous && layout->prob0 >= 0) {
     return CsvError(1, layout->prob0 + 1, "continuous-action datasets have no prob_ columns");
@@ -189,7 +219,9 @@ absl::StatusOr<DatasetOf<Space>> ParseCsv(const std::string& text, const std::st
                                      " is outside the float32 range (|x| <= ", kFloat32Max, ")"));
       }
     }
-    for (int j = 0; j < d.obs_dim; ++j) d.obs.push_back(static_cast<float>(cells[j]));
+    for (int j = 0; j < d.obs_dim; ++j) {
+      d.obs.push_back(static_cast<float>(cells[layout->obs_column[j]]));
+    }
     if (absl::Status s = AppendActions(*layout, cells, row, **spec, line_no, d); !s.ok()) {
       return s;
     }

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -253,6 +254,68 @@ TEST(JobTableTest, ProgressLineShowsTheMetrics) {
   job.mutable_error()->set_message("boom");
   EXPECT_NE(ProgressLine(job).find("FAILED"), std::string::npos);
   EXPECT_NE(ProgressLine(job).find("error: boom"), std::string::npos);
+}
+
+TEST(ProgressReporterTest, WithoutATerminalLogsStateChangesAndAtMostOneLineEveryFewSeconds) {
+  std::ostringstream out;
+  double now = 0;
+  {
+    ProgressReporter progress(/*terminal=*/false, out, [&now] { return now; });
+    v1::Job job;
+    job.set_id("j1");
+    job.set_kind("train");
+    job.set_state(v1::QUEUED);
+    progress.Update(job);  // the first update: a line
+    job.set_state(v1::RUNNING);
+    progress.Update(job);  // a change of state: a line
+    // 400 PPO iterations in 12 s: lines at 5 s and 10 s only.
+    for (int k = 1; k <= 400; ++k) {
+      now = 0.03 * k;
+      job.set_progress(k / 400.0);
+      progress.Update(job);
+    }
+    job.set_state(v1::SUCCEEDED);
+    progress.Update(job);  // the end: a line, however soon
+  }
+  const std::string text = out.str();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5) << text;
+  EXPECT_NE(text.find("QUEUED"), std::string::npos);
+  EXPECT_NE(text.find("SUCCEEDED"), std::string::npos);
+  EXPECT_EQ(text.find('\r'), std::string::npos) << "no bar drawn without a terminal";
+}
+
+TEST(JobTableTest, ListingHasCreatedAndDurationColumns) {
+  v1::ListJobsResponse list;
+  v1::Job* done = list.add_jobs();
+  done->set_id("j1");
+  done->set_kind("train");
+  done->set_state(v1::SUCCEEDED);
+  done->set_create_time_ms(1000);
+  done->set_start_time_ms(2000);
+  done->set_end_time_ms(2000 + 245'000);
+  v1::Job* running = list.add_jobs();
+  running->set_id("j2");
+  running->set_kind("collect");
+  running->set_state(v1::RUNNING);
+  running->set_create_time_ms(5000);
+  running->set_start_time_ms(6000);
+  v1::Job* queued = list.add_jobs();
+  queued->set_id("j3");
+  queued->set_kind("distill");
+  queued->set_state(v1::QUEUED);
+  std::ostringstream out;
+  PrintJobList(list, Output("table"), out, /*now_ms=*/6000 + 1500);
+  const std::string text = out.str();
+  EXPECT_NE(text.find("CREATED"), std::string::npos) << text;
+  EXPECT_NE(text.find("DURATION"), std::string::npos) << text;
+  EXPECT_NE(text.find("4m05s"), std::string::npos) << text;
+  EXPECT_NE(text.find("1.5s"), std::string::npos) << text;
+  EXPECT_EQ(CreatedCell(1000, /*utc=*/true), "1970-01-01 00:00:01");
+  EXPECT_EQ(CreatedCell(0), "-");
+  EXPECT_EQ(DurationCell(*queued, 99999), "-");
+  v1::Job long_job = *done;
+  long_job.set_end_time_ms(2000 + (2 * 3600 + 3 * 60) * 1000);
+  EXPECT_EQ(DurationCell(long_job, 0), "2h03m");
 }
 
 v1::AgentResult Agent(const std::string& env, const std::string& name, const std::string& label,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -43,11 +44,48 @@ TEST(ReportBundleTest, WritesEveryFileUnderTheDirectory) {
   EXPECT_EQ(entries, 3);
 }
 
-TEST(ReportBundleTest, OverwritesAnEarlierDownload) {
+TEST(ReportBundleTest, RefusesAnEarlierDownloadUnlessOverwrite) {
   TempDir tmp;
-  ASSERT_TRUE(WriteReportBundle(Bundle({{"index.html", "old"}}), tmp.path().string()).ok());
-  ASSERT_TRUE(WriteReportBundle(Bundle({{"index.html", "new"}}), tmp.path().string()).ok());
+  ASSERT_TRUE(WriteReportBundle(Bundle({{"index.html", "old"}, {"figures/old.svg", "o"}}),
+                                tmp.path().string())
+                  .ok());
+  const absl::StatusOr<std::vector<std::string>> again =
+      WriteReportBundle(Bundle({{"index.html", "new"}}), tmp.path().string());
+  ASSERT_EQ(again.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(again.status().message().find("--overwrite"), std::string::npos) << again.status();
+  EXPECT_EQ(Slurp(tmp.path() / "index.html"), "old");
+}
+
+TEST(ReportBundleTest, OverwriteReplacesTheFolderWhole) {
+  TempDir tmp;
+  ASSERT_TRUE(WriteReportBundle(Bundle({{"index.html", "old"}, {"figures/old.svg", "o"}}),
+                                tmp.path().string())
+                  .ok());
+  ASSERT_TRUE(
+      WriteReportBundle(Bundle({{"index.html", "new"}}), tmp.path().string(), /*overwrite=*/true)
+          .ok());
   EXPECT_EQ(Slurp(tmp.path() / "index.html"), "new");
+  // Nothing of the earlier report is left beside the new one.
+  EXPECT_FALSE(fs::exists(tmp.path() / "figures"));
+}
+
+TEST(ReportBundleTest, OverwriteNeverEmptiesAFolderThatIsNotAReport) {
+  TempDir tmp;
+  { std::ofstream(tmp.path() / "thesis.tex") << "precious"; }
+  const absl::StatusOr<std::vector<std::string>> written =
+      WriteReportBundle(Bundle({{"index.html", "new"}}), tmp.path().string(), /*overwrite=*/true);
+  ASSERT_EQ(written.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(Slurp(tmp.path() / "thesis.tex"), "precious");
+  EXPECT_FALSE(fs::exists(tmp.path() / "index.html"));
+}
+
+TEST(ReportBundleTest, CheckReportDestinationAcceptsMissingAndEmptyFolders) {
+  TempDir tmp;
+  EXPECT_TRUE(CheckReportDestination((tmp.path() / "new").string(), false).ok());
+  EXPECT_TRUE(CheckReportDestination(tmp.path().string(), false).ok());
+  { std::ofstream(tmp.path() / "f") << "x"; }
+  EXPECT_EQ(CheckReportDestination((tmp.path() / "f").string(), true).code(),
+            absl::StatusCode::kFailedPrecondition);
 }
 
 TEST(ReportBundleTest, CheckBundlePathRefusesEscapesAndOddNames) {

@@ -97,6 +97,67 @@ TEST(BuildTrainSpecTest, RefusesAnUnknownOrMistypedKeyNamingIt) {
   }
 }
 
+TEST(BuildTrainSpecTest, AMisspeltKeySuggestsTheNearestAndListsTheValidOnes) {
+  TempDir tmp;
+  const std::string file = tmp.Write("typo.json", R"({"nsteps": 64})");
+  absl::StatusOr<v1::TrainSpec> spec = BuildTrainSpec(Train(file));
+  ASSERT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument);
+  const std::string message(spec.status().message());
+  EXPECT_NE(message.find("nsteps: unknown key (did you mean 'n_steps'?)"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("num_envs, n_steps, batch_size"), std::string::npos) << message;
+  EXPECT_NE(message.find("eval_seed"), std::string::npos) << message;
+  // Nothing close: no suggestion, still the list.
+  const std::string far = tmp.Write("far.json", R"({"zzzzzzzzzzzz": 1})");
+  const std::string far_message(BuildTrainSpec(Train(far)).status().message());
+  EXPECT_EQ(far_message.find("did you mean"), std::string::npos) << far_message;
+  EXPECT_NE(far_message.find("the keys are: num_envs"), std::string::npos) << far_message;
+}
+
+TEST(BuildDistillSpecTest, RefusesFlagsThatDoNotFitTheStudentOrMethodInFlagTerms) {
+  auto flags_for = [](const std::string& student, const std::string& method) {
+    DistillFlags flags;
+    flags.dataset = "j1";
+    flags.student = student;
+    flags.method = method;
+    return flags;
+  };
+  DistillFlags f = flags_for("logreg", "bc");
+  f.max_depth = 3;
+  EXPECT_EQ(BuildDistillSpec(f).status().message(), "--max-depth applies to --student tree only");
+  f = flags_for("tree", "bc");
+  f.iterations = 3;
+  EXPECT_EQ(BuildDistillSpec(f).status().message(),
+            "--iterations applies to --method dagger or viper only");
+  f = flags_for("tree", "dagger");
+  f.q_estimator = "rollout";
+  EXPECT_EQ(BuildDistillSpec(f).status().message(), "--q-estimator applies to --method viper only");
+  f = flags_for("tree", "bc");
+  f.budget = 10;
+  EXPECT_EQ(BuildDistillSpec(f).status().message(), "--budget applies to --method tune only");
+  f = flags_for("logreg", "tune");
+  EXPECT_EQ(BuildDistillSpec(f).status().code(), absl::StatusCode::kInvalidArgument);
+  // What fits is sent.
+  f = flags_for("tree", "viper");
+  f.max_depth = 3;
+  f.iterations = 2;
+  f.q_estimator = "rollout";
+  EXPECT_TRUE(BuildDistillSpec(f).ok());
+}
+
+TEST(BuildDistillSpecTest, AMisspeltNestedOptionKeyNamesItsPath) {
+  TempDir tmp;
+  DistillFlags flags;
+  flags.dataset = "j1";
+  flags.student = "tree";
+  flags.options_file = tmp.Write("o.json", R"({"tree": {"max_dpeth": 4}})");
+  const std::string message(BuildDistillSpec(flags).status().message());
+  EXPECT_NE(message.find("tree.max_dpeth: unknown key (did you mean 'max_depth'?); the keys of "
+                         "tree are: max_depth"),
+            std::string::npos)
+      << message;
+}
+
 TEST(BuildTrainSpecTest, RefusesWhatIsNotOneJsonObject) {
   TempDir tmp;
   for (const std::string text : {"[1]", "{\"n_steps\": 1", "n_steps: 1", ""}) {

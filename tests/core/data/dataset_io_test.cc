@@ -127,11 +127,39 @@ TEST(DatasetIoTest, RejectsBadCsvNamingLineAndColumn) {
   EXPECT_NE(ErrorOf(h + "0,0,0,0,0.5\n").find("column 5"), std::string::npos);
   EXPECT_EQ(ErrorOf(h), "CSV line 2, column 1: no data rows");
   EXPECT_NE(ErrorOf("").find("empty file"), std::string::npos);
-  EXPECT_NE(ErrorOf("a,b,c,d,action\n0,0,0,0,0\n").find("expected 'obs_0'"), std::string::npos);
+  EXPECT_NE(ErrorOf("a,b,c,d,action\n0,0,0,0,0\n").find("'a' is not an observation"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("obs_0,obs_1,action\n0,0,1\n").find("column 3"), std::string::npos);
   EXPECT_NE(ErrorOf(h + "0,0,0,0,1\n", "Nope-v0").find("unknown environment"), std::string::npos);
   EXPECT_NE(ErrorOf("obs_0,obs_1,action,colour\n0,0,1,3\n", "MountainCar-v0")
                 .find("unknown column 'colour'"),
+            std::string::npos);
+}
+
+// Issue 26: the environment's feature names (as `envs list` prints them) head a CSV as well as
+// obs_0.., in any order, mapped to the observation they name.
+TEST(DatasetIoTest, FeatureNameHeadersMapToTheirObservations) {
+  auto d = ParseCsv("Pole Angle,cart position, Cart Velocity ,obs_3,action\n0.25,1.5,-2,0.125,1\n",
+                    "CartPole-v1");
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->obs, (std::vector<float>{1.5f, -2.0f, 0.25f, 0.125f}));
+  EXPECT_EQ(d->actions, std::vector<int>{1});
+  // The same data headed obs_0.. gives the same dataset.
+  auto plain = ParseCsv("obs_0,obs_1,obs_2,obs_3,action\n1.5,-2,0.25,0.125,1\n", "CartPole-v1");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->obs, d->obs);
+  // Neither name: refused, naming what is allowed.
+  const std::string unknown =
+      ErrorOf("Cart Position,Cart Speed,Pole Angle,obs_3,action\n0,0,0,0,1\n");
+  EXPECT_NE(unknown.find("column 2: 'Cart Speed' is not an observation"), std::string::npos)
+      << unknown;
+  EXPECT_NE(unknown.find("obs_0..obs_3 or by name (Cart Position, Cart Velocity, Pole Angle, "
+                         "Pole Angular Velocity)"),
+            std::string::npos)
+      << unknown;
+  // One observation named twice (by both of its names).
+  EXPECT_NE(ErrorOf("obs_0,Cart Position,Pole Angle,obs_3,action\n0,0,0,0,1\n")
+                .find("column 2: 'Cart Position' names observation 0 again (column 1)"),
             std::string::npos);
 }
 
