@@ -15,7 +15,8 @@ start_server
 # --- errors in flag terms, before anything is sent -----------------------------------------
 ctl submit distill --dataset j0000000000000001 --student logreg --max-depth 3 >/dev/null \
   2>"$work/err"
-check '[[ $? -eq 1 ]]' "--student logreg --max-depth 3 exits 1"
+rc=$?
+check '[[ $rc -eq 1 ]]' "--student logreg --max-depth 3 exits 1"
 check 'grep -q -- "--max-depth applies to --student tree only" "$work/err"' \
   "--max-depth with logreg names the flag: $(cat "$work/err")"
 echo '{"nsteps": 64}' >"$work/typo.json"
@@ -36,13 +37,15 @@ check '! grep -q "METHOD_TUNE\|pipeline.env_ids" "$work/err"' "... and no proto 
 for args in "--kind import" "--kind IMPORT" "--kind Train" "--state succeeded" "--state RUNNING"; do
   # shellcheck disable=SC2086
   ctl jobs list $args >/dev/null 2>"$work/err"
-  check '[[ $? -eq 0 ]]' "jobs list $args is accepted: $(cat "$work/err")"
+  rc=$?
+  check '[[ $rc -eq 0 ]]' "jobs list $args is accepted: $(cat "$work/err")"
 done
 
 # --- --watch without a terminal: state changes and a line every few seconds at most ----------
 start=$(date +%s.%N)
 ctl submit train --env CartPole-v1 --timesteps 40960 --watch >/dev/null 2>"$work/watch.err"
-check '[[ $? -eq 0 ]]' "submit train --watch exits 0"
+rc=$?
+check '[[ $rc -eq 0 ]]' "submit train --watch exits 0"
 wall=$(python3 -c "import time; print(time.time() - $start)")
 lines=$(wc -l <"$work/watch.err")
 bound=$(python3 -c "print(4 + int($wall / 5))")
@@ -56,7 +59,7 @@ check 'grep " train .*SUCCEEDED" "$work/list.txt" | grep -Eq "20[0-9]{2}-[0-9]{2
 # --- rules get on a running train job says it is running -------------------------------------
 running=$(ctl -o json submit train --env CartPole-v1 --timesteps 50000000 | json /dev/stdin "d['id']")
 wait_state "$running" RUNNING
-ctl rules get "$running" --format onnx >/dev/null 2>"$work/err"
+ctl rules get "$running" --format onnx --out "$work/t.onnx" >/dev/null 2>"$work/err"
 check 'grep -q "is RUNNING" "$work/err"' "rules get --format onnx on a running train job: $(cat "$work/err")"
 check '! grep -q "distill job is needed" "$work/err"' "... not 'a distill job is needed'"
 ctl jobs cancel "$running" >/dev/null
@@ -84,7 +87,8 @@ tree=$(ctl -o json submit distill --dataset "$dataset" --student tree --max-dept
   json /dev/stdin "d['id']")
 ctl explain regions "$tree" --where "x2>0" --action "push cart to the right" >"$work/regions.txt" \
   2>"$work/err"
-check '[[ $? -eq 0 ]]' "--where x2>0 and --action by name are accepted: $(cat "$work/err")"
+rc=$?
+check '[[ $rc -eq 0 ]]' "--where x2>0 and --action by name are accepted: $(cat "$work/err")"
 check 'grep -q "< Pole Angle <=" "$work/regions.txt"' "the BOX column names the features"
 check 'grep -q "chooses the action in the box: yes" "$work/regions.txt"' "the action's answer"
 ctl -o json explain regions "$tree" --where "Pole Angle>0" --action 1 >"$work/r1.json"
@@ -99,24 +103,29 @@ mkdir -p "$work/taken" && echo keep >"$work/taken/notes.txt"
 before=$(ctl -o json jobs list --kind pipeline | json /dev/stdin "len(d.get('jobs', []))")
 ctl pipeline --env CartPole-v1 --timesteps 2048 --steps 500 --episodes 2 --depths 1 --no-logreg \
   --wait --out "$work/taken" >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q -- "--overwrite" "$work/err"' \
+rc=$?
+check '[[ $rc -eq 1 ]] && grep -q -- "--overwrite" "$work/err"' \
   "pipeline --out into a non-empty folder is refused naming --overwrite: $(cat "$work/err")"
 after=$(ctl -o json jobs list --kind pipeline | json /dev/stdin "len(d.get('jobs', []))")
 check '[[ $before -eq $after ]]' "... before the pipeline is submitted"
 check '[[ "$(cat "$work/taken/notes.txt")" == keep ]]' "... and the folder is untouched"
 ctl pipeline --env CartPole-v1 --timesteps 2048 --steps 500 --episodes 2 --depths 1 --no-logreg \
   --wait --out "$work/report" >"$work/pipe.txt" 2>&1
-check '[[ $? -eq 0 && -s "$work/report/index.html" ]]' "a small pipeline writes its report"
+rc=$?
+check '[[ $rc -eq 0 && -s "$work/report/index.html" ]]' "a small pipeline writes its report"
 pipeline=$(sed -n 's/^pipeline \(j[0-9a-f]*\): .*/\1/p' "$work/pipe.txt")
 echo stale >"$work/report/stale.txt"
 ctl report download "$pipeline" --out "$work/report" >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q -- "--overwrite" "$work/err"' \
+rc=$?
+check '[[ $rc -eq 1 ]] && grep -q -- "--overwrite" "$work/err"' \
   "report download into the earlier report is refused"
 ctl report download "$pipeline" --out "$work/report" --overwrite >/dev/null 2>"$work/err"
-check '[[ $? -eq 0 && -s "$work/report/index.html" && ! -e "$work/report/stale.txt" ]]' \
+rc=$?
+check '[[ $rc -eq 0 && -s "$work/report/index.html" && ! -e "$work/report/stale.txt" ]]' \
   "--overwrite replaces the folder whole: $(cat "$work/err")"
 ctl report download "$pipeline" --out "$work/taken" --overwrite >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 && "$(cat "$work/taken/notes.txt")" == keep ]]' \
+rc=$?
+check '[[ $rc -eq 1 && "$(cat "$work/taken/notes.txt")" == keep ]]' \
   "--overwrite never empties a folder that is not a report"
 check 'ctl pipeline --help | grep -q "index.html"' "pipeline --help says where the report goes"
 
@@ -134,13 +143,15 @@ check '[[ -s "$work/http_port" ]]' "--http-port-file is written"
 http_port=$(cat "$work/http_port" 2>/dev/null)
 check '[[ "$(curl -s -o /dev/null -w "%{http_code}" "http://127.0.0.1:$http_port/healthz")" == 200 ]]' \
   "the port in --http-port-file serves /healthz"
-"$XRLCTL" --server "127.0.0.1:$(cat "$work/port2")" datasets upload "$work/named.csv" \
+{ cat "$work/named.csv"; tail -n +2 "$work/named.csv"; } >"$work/big.csv"  # > 4096 bytes
+"$XRLCTL" --server "127.0.0.1:$(cat "$work/port2")" datasets upload "$work/big.csv" \
   --env CartPole-v1 >/dev/null 2>"$work/err"
 check 'grep -q "limit of 4096" "$work/err"' "a file past the server's limit is refused naming it: $(cat "$work/err")"
 kill "$second" && wait "$second" 2>/dev/null
 "$XRLD" --listen 127.0.0.1:0 --data-dir "$work/data3" --http-port-file "$work/x" \
   >"$work/xrld3.log" 2>&1
-check '[[ $? -ne 0 ]] && grep -q -- "--http-port-file needs --http" "$work/xrld3.log"' \
+rc=$?
+check '[[ $rc -ne 0 ]] && grep -q -- "--http-port-file needs --http" "$work/xrld3.log"' \
   "--http-port-file without --http is refused"
 
 finish
