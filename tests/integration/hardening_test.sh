@@ -35,7 +35,7 @@ ctl datasets upload "$work/small.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: artifact: .* bytes exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
   "an upload whose artifact passes --max-artifact-bytes is refused naming the flag"
 ctl submit train --env CartPole-v1 --timesteps 1024 --wait >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: train.config.hidden: .* bytes of saved teacher at most exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: --config key hidden: .* bytes of saved teacher at most exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
   "a train job whose teacher cannot fit --max-artifact-bytes is refused before it runs"
 ctl -o json jobs list --kind train >"$work/trains.json"
 check '[[ "$(json "$work/trains.json" "len(d.get(\"jobs\", []))")" == 0 ]]' "the refused job was not stored"

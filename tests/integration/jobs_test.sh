@@ -53,8 +53,8 @@ check '[[ "$(json "$work/dagger.json" "int(d[\"response\"][\"distill\"][\"aggreg
 check '[[ "$(json "$work/dagger.json" "d[\"spec\"][\"distill\"][\"dagger\"][\"iterations\"]")" == 3 ]]' \
   "--iterations is dagger.iterations"
 ctl submit distill --dataset "$dataset" --student tree --iterations 3 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "distill.dagger: only for METHOD_DAGGER or METHOD_VIPER" "$work/err"' \
-  "dagger options without --method dagger: refused, naming the field"
+check '[[ $? -eq 1 ]] && grep -q -- "--iterations applies to --method dagger or viper only" "$work/err"' \
+  "dagger options without --method dagger: refused, naming the flag"
 ctl submit distill --dataset "$dataset" --student tree --method boosting >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "unknown --method: usage error"
 ctl -o json submit evaluate --policy "$tree" --episodes 7 --wait >"$work/eval.json"
@@ -142,7 +142,7 @@ ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --m
 check '[[ "$(json "$work/tune.json" "(t := d[\"response\"][\"distill\"][\"tune\"])[\"search_return\"] >= t[\"start_search_return\"] and 0 < int(t[\"evaluations\"]) <= 40 and len(t[\"start_tree\"][\"nodes\"]) >= 1 and d[\"spec\"][\"distill\"][\"tune\"][\"search_episodes\"] == 10 and d[\"spec\"][\"distill\"][\"tune\"][\"exhaustive_grid\"] == 16 and t[\"start\"] == \"imitation\"")" == True ]]' \
   "tune: search return >= start, budget and grid kept, start tree recorded, imitation start"
 ctl submit distill --dataset "$dataset" --student logreg --method tune >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "METHOD_TUNE tunes trees only" "$work/err"' "tune of a logistic regression refused"
+check '[[ $? -eq 1 ]] && grep -q -- "--method tune tunes trees only" "$work/err"' "tune of a logistic regression refused"
 ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "observation: observation has 3 values" "$work/err"' "wrong observation length"
 ctl artifacts download "$train" --out "$work/teacher.json"
@@ -180,7 +180,7 @@ check 'grep -q "|--- Torque = " "$work/crules.txt"' "regression rules show leaf 
 ctl -o json explain "$ctree" --obs 1,0,0 >"$work/cexplain.json"
 check '[[ "$(json "$work/cexplain.json" "len(d[\"action_values\"]), d[\"action_name\"].startswith(\"Torque = \")")" == "1 True" ]]' "explain gives the action value"
 ctl submit distill --dataset "$cupload" --student logreg >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "distill.student" "$work/err"' "logreg refused for a continuous dataset"
+check '[[ $? -eq 1 ]] && grep -q -- "--student: --student logreg is for discrete-action" "$work/err"' "logreg refused for a continuous dataset"
 
 # PPO overrides from a file, read as xrl.v1.PpoOverrides: the stored spec has them, and the
 # preset's value for every key the file leaves out.
@@ -262,10 +262,10 @@ ctl submit train --env CartPole-v1 --timesteps 0 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "zero timesteps is a usage error (leave it out for the preset's)"
 # Admission control (issue 15): work far beyond the machine is refused before it starts.
 ctl pipeline --env CartPole-v1 --steps 10000000 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: pipeline.steps: 10000000 dataset rows exceed this server.s limit of 2000000 (xrld --max-dataset-rows)" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q -- "RESOURCE_EXHAUSTED: --steps: 10000000 dataset rows exceed this server.s limit of 2000000 (xrld --max-dataset-rows)" "$work/err"' \
   "a 10M-row pipeline is refused naming the limit"
 ctl submit train --env CartPole-v1 --timesteps 1 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "train.timesteps: 1 is less than one rollout" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q -- "--timesteps: 1 is less than one rollout" "$work/err"' \
   "fewer timesteps than one rollout is refused, saying the least"
 ctl submit train --env CartPole-v1 --seed -1 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "negative seed is a usage error"

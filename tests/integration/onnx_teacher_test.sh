@@ -71,8 +71,8 @@ ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --m
 check '[[ "$(json "$work/dagger.json" "d[\"state\"]")" == SUCCEEDED ]]' "DAgger asks the imported teacher"
 ctl submit distill --dataset "$dataset" --student tree --max-depth 2 --method viper \
   >/dev/null 2>"$work/err"
-check '[[ $? -ne 0 ]] && grep -q "distill.dagger.q_estimator" "$work/err"' \
-  "VIPER's critic estimator refused for a teacher without a value function, naming the field"
+check '[[ $? -ne 0 ]] && grep -q -- "--q-estimator" "$work/err"' \
+  "VIPER's critic estimator refused for a teacher without a value function, naming the flag"
 ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --method viper \
   --q-estimator rollout --iterations 2 --steps-per-iteration 300 --wait >"$work/viper.json"
 check '[[ "$(json "$work/viper.json" "d[\"state\"], d[\"spec\"][\"distill\"][\"dagger\"][\"q_estimator\"]")" == "SUCCEEDED Q_ESTIMATOR_ROLLOUT" ]]' \

@@ -220,7 +220,7 @@ check 'grep -q "Torque = " "$c/rules/pendulum-v1-tree-d2.txt"' "regression rules
 check '[[ "$(sed -n "s/.*data-figures=\"\([0-9]*\)\".*/\1/p" "$work/dom3.html")" == "$(sed -n "s/.*data-figures-rendered=\"\([0-9]*\)\".*/\1/p" "$work/dom3.html")" ]]' \
   "every figure of the continuous report rendered"
 ctl pipeline --env Pendulum-v1 --methods bc,tune >/dev/null 2>"$work/err.txt"
-check '[[ $? -eq 1 ]] && grep -q "pipeline.methods" "$work/err.txt" && grep -q "METHOD_TUNE" "$work/err.txt"' \
-  "tune with a continuous environment: exit 1 naming pipeline.methods"
+check '[[ $? -eq 1 ]] && grep -q -- "--methods tune does not apply" "$work/err.txt" && ! grep -q "METHOD_TUNE" "$work/err.txt"' \
+  "tune with a continuous environment: exit 1 naming --methods tune"
 
 finish
