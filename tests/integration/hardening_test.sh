@@ -46,8 +46,8 @@ for what in "submit train --env Pong-v5" "env reset Pong-v5 --seed 1" \
   "datasets upload $work/small.csv --env Pong-v5" "teachers import $work/big.onnx --env Pong-v5"; do
   # shellcheck disable=SC2086
   ctl $what >/dev/null 2>"$work/err"
-  check '[[ $? -eq 1 ]] && grep -q "INVALID_ARGUMENT: .*env_id: unknown environment .Pong-v5.; known environments: CartPole-v1" "$work/err"' \
-    "unknown environment in '$what': INVALID_ARGUMENT naming env_id"
+  check '[[ $? -eq 1 ]] && grep -Eq -- "INVALID_ARGUMENT: .*(env_id|--env): unknown environment .Pong-v5.; known environments: CartPole-v1" "$work/err"' \
+    "unknown environment in '$what': INVALID_ARGUMENT naming env_id (submit: --env)"
 done
 echo '{"kind":"transition","env_id":"Pong-v5","s":[0],"a":0}' >"$work/unknown.jsonl"
 ctl env replay "$work/unknown.jsonl" >/dev/null 2>"$work/err"

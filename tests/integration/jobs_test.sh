@@ -247,7 +247,7 @@ check '[[ $? -eq 1 ]]' "watch of a cancelled job exits 1"
 
 # Bad input: clear messages and exit codes; nothing stored changes.
 ctl submit train --env Pong-v5 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "env_id: unknown environment" "$work/err"' "unknown env"
+check '[[ $? -eq 1 ]] && grep -q -- "--env: unknown environment" "$work/err"' "unknown env, naming the flag"
 ctl submit collect --teacher "$tree" >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "a train or import job is needed" "$work/err"' "wrong-kind reference"
 ctl submit collect --teacher j0000000000000000 >/dev/null 2>"$work/err"

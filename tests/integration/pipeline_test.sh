@@ -136,7 +136,7 @@ check '[[ "${colours:-0}" -gt 50 ]]' "the screenshot is not blank ($colours colo
 
 # Bad input: usage errors exit 2, server refusals exit 1 and name the field.
 ctl pipeline --env Pong-v5 --wait >/dev/null 2>"$work/err.txt"
-check '[[ $? -eq 1 ]] && grep -q "env_ids" "$work/err.txt"' "unknown environment: exit 1 naming env_ids"
+check '[[ $? -eq 1 ]] && grep -q -- "--env: " "$work/err.txt"' "unknown environment: exit 1 naming --env"
 ctl pipeline --env all --depths 0 >/dev/null 2>&1
 check '[[ $? -eq 2 ]]' "depth 0: usage error"
 ctl pipeline --seed 3 >/dev/null 2>&1
