@@ -35,7 +35,7 @@ ctl datasets upload "$work/small.csv" --env CartPole-v1 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: artifact: .* bytes exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
   "an upload whose artifact passes --max-artifact-bytes is refused naming the flag"
 ctl submit train --env CartPole-v1 --timesteps 1024 --wait >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: train.config.hidden: .* bytes of saved teacher at most exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q "RESOURCE_EXHAUSTED: --config key hidden: .* bytes of saved teacher at most exceed this server.s limit of 1000 (xrld --max-artifact-bytes)" "$work/err"' \
   "a train job whose teacher cannot fit --max-artifact-bytes is refused before it runs"
 ctl -o json jobs list --kind train >"$work/trains.json"
 check '[[ "$(json "$work/trains.json" "len(d.get(\"jobs\", []))")" == 0 ]]' "the refused job was not stored"
@@ -46,8 +46,8 @@ for what in "submit train --env Pong-v5" "env reset Pong-v5 --seed 1" \
   "datasets upload $work/small.csv --env Pong-v5" "teachers import $work/big.onnx --env Pong-v5"; do
   # shellcheck disable=SC2086
   ctl $what >/dev/null 2>"$work/err"
-  check '[[ $? -eq 1 ]] && grep -q "INVALID_ARGUMENT: .*env_id: unknown environment .Pong-v5.; known environments: CartPole-v1" "$work/err"' \
-    "unknown environment in '$what': INVALID_ARGUMENT naming env_id"
+  check '[[ $? -eq 1 ]] && grep -Eq -- "INVALID_ARGUMENT: .*(env_id|--env): unknown environment .Pong-v5.; known environments: CartPole-v1" "$work/err"' \
+    "unknown environment in '$what': INVALID_ARGUMENT naming env_id (submit: --env)"
 done
 echo '{"kind":"transition","env_id":"Pong-v5","s":[0],"a":0}' >"$work/unknown.jsonl"
 ctl env replay "$work/unknown.jsonl" >/dev/null 2>"$work/err"
