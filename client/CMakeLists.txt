@@ -38,6 +38,7 @@ add_executable(xrlctl
   datasets_upload.cc
   env_replay.cc
   env_reset.cc
+  envs_add.cc
   envs_list.cc
   explain.cc
   explain_regions.cc

@@ -10,6 +10,9 @@ namespace xrl::client {
 
 // `envs list`. `envs` is the parent subcommand.
 void RegisterEnvsList(CLI::App& envs, const GlobalOptions& global);
+// `envs add ID --target HOST:PORT [--ppo-preset BUILTIN_ID]`, `envs remove ID`.
+void RegisterEnvsAdd(CLI::App& envs, const GlobalOptions& global);
+void RegisterEnvsRemove(CLI::App& envs, const GlobalOptions& global);
 // `env reset ENV_ID (--seed S | --state V,...)`.
 void RegisterEnvReset(CLI::App& env, const GlobalOptions& global);
 // `env replay FILE.jsonl [--out OUT.jsonl]`.

@@ -47,6 +47,23 @@ absl::StatusOr<v1::ListEnvironmentsResponse> EnvClient::ListEnvironments() {
   return response;
 }
 
+absl::StatusOr<v1::AddEnvResponse> EnvClient::AddEnv(const v1::AddEnvRequest& request) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::AddEnvResponse response;
+  if (absl::Status s = Convert(stub_->AddEnv(&context, request, &response)); !s.ok()) return s;
+  return response;
+}
+
+absl::Status EnvClient::RemoveEnv(const std::string& env_id) {
+  grpc::ClientContext context;
+  Prepare(context);
+  v1::RemoveEnvRequest request;
+  request.set_env_id(env_id);
+  v1::RemoveEnvResponse response;
+  return Convert(stub_->RemoveEnv(&context, request, &response));
+}
+
 absl::StatusOr<v1::ResetSessionResponse> EnvClient::NewSession(const std::string& env_id,
                                                                std::optional<uint64_t> seed,
                                                                std::span<const double> state) {

@@ -23,6 +23,8 @@ class EnvClient final : public EnvApi {
             std::string token = "");
 
   absl::StatusOr<v1::ListEnvironmentsResponse> ListEnvironments();
+  absl::StatusOr<v1::AddEnvResponse> AddEnv(const v1::AddEnvRequest& request);
+  absl::Status RemoveEnv(const std::string& env_id);
   // EnvApi, over RPC.
   absl::StatusOr<v1::ResetSessionResponse> NewSession(const std::string& env_id,
                                                       std::optional<uint64_t> seed,

@@ -1,4 +1,4 @@
-// xrlctl envs list: the registered environments.
+// xrlctl envs list: the registered environments, built-in and added at run time.
 #include <iostream>
 #include <string>
 #include <vector>
@@ -62,6 +62,9 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
     }
     w.Key("state_low").Doubles(AsSpan(e.state_low()));
     w.Key("state_high").Doubles(AsSpan(e.state_high()));
+    // "builtin", or "remote HOST:PORT" for one added by `envs add`.
+    w.Key("source").String(e.source().empty() ? "builtin" : e.source());
+    if (!e.ppo_preset().empty()) w.Key("ppo_preset").String(e.ppo_preset());
     w.EndObject();
   }
   w.EndArray();
@@ -70,9 +73,11 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
 
 void PrintTable(const v1::ListEnvironmentsResponse& response) {
   TablePrinter table(
-      {"ID", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD", "OBSERVATION NAMES", "ACTION NAMES"});
+      {"ID", "SOURCE", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD", "OBSERVATION NAMES",
+       "ACTION NAMES"});
   for (const v1::EnvironmentSpec& e : response.environments()) {
-    table.AddRow({e.id(), absl::StrCat(e.observation_names_size()), ActionsCell(e),
+    table.AddRow({e.id(), e.source().empty() ? "builtin" : e.source(),
+                  absl::StrCat(e.observation_names_size()), ActionsCell(e),
                   absl::StrCat(e.max_episode_steps()),
                   e.has_reward_threshold() ? absl::StrCat(e.reward_threshold()) : "-",
                   absl::StrJoin(e.observation_names(), ", "),

@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
   CLI::App* envs = app.add_subcommand("envs", "Environments hosted by xrld");
   envs->require_subcommand(1);
   xrl::client::RegisterEnvsList(*envs, global);
+  xrl::client::RegisterEnvsAdd(*envs, global);
+  xrl::client::RegisterEnvsRemove(*envs, global);
   CLI::App* env = app.add_subcommand("env", "Drive one environment");
   env->require_subcommand(1);
   xrl::client::RegisterEnvReset(*env, global);

@@ -88,7 +88,7 @@ add_library(xrl_core STATIC
 )
 target_include_directories(xrl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(xrl_core
-  PUBLIC absl::status absl::statusor absl::strings absl::str_format Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC absl::status absl::statusor absl::strings absl::str_format absl::synchronization Eigen3::Eigen nlohmann_json::nlohmann_json
     Threads::Threads
   PRIVATE xrl_build_flags)
 # Consumers that inline core arithmetic must not contract it either (golden/SPEC.md §0).

@@ -1,6 +1,7 @@
 # Generated Protobuf and gRPC code, in its own library so nothing in core/ sees it.
 set(XRL_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/environment.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/env_provider.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/models.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/jobs.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/xrl/v1/artifacts.proto

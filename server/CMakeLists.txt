@@ -12,6 +12,7 @@ add_library(xrl_server_lib STATIC
   csv_row_counter.cc
   data_dir_check.cc
   data_dir_lock.cc
+  env_registrations.cc
   environment_service.cc
   job.cc
   job_kind.cc
@@ -37,6 +38,7 @@ add_library(xrl_server_lib STATIC
   scratch_dir.cc
   server_options.cc
   server_stores.cc
+  remote_env.cc
   session_manager.cc
   sha256.cc
   status_mapping.cc

@@ -16,8 +16,11 @@ void ToProto(const envs::BoxSpace& box, xrl::v1::BoxSpace* out) {
   for (float v : box.high) out->add_high(v);
 }
 
-void ToProto(const envs::EnvSpec& spec, xrl::v1::EnvironmentSpec* out) {
+void ToProto(const envs::EnvSpec& spec, xrl::v1::EnvironmentSpec* out,
+             const std::string& source = "builtin") {
   out->set_id(spec.id);
+  out->set_source(source);
+  out->set_ppo_preset(spec.ppo_preset);
   ToProto(spec.observation_space, out->mutable_observation_space());
   out->set_num_actions(spec.num_actions());
   if (spec.continuous_actions()) ToProto(spec.action_box, out->mutable_action_space());
@@ -127,7 +130,39 @@ grpc::Status EnvironmentServiceImpl::ListEnvironments(grpc::ServerContext* conte
   for (const auto* list : {&envs::RegisteredEnvs(), &envs::ContinuousEnvs()}) {
     for (const envs::EnvSpec& spec : *list) ToProto(spec, response->add_environments());
   }
+  if (registrations_ != nullptr) {
+    // The store's list, not this process's registry: it includes other replicas' registrations.
+    absl::StatusOr<std::vector<envs::EnvEntry>> added = registrations_->List();
+    if (!added.ok()) return ToGrpcStatus(added.status());
+    for (const envs::EnvEntry& e : *added) {
+      ToProto(e.spec, response->add_environments(), e.source);
+    }
+  }
   return grpc::Status::OK;
+}
+
+grpc::Status EnvironmentServiceImpl::AddEnv(grpc::ServerContext* context,
+                                            const xrl::v1::AddEnvRequest* request,
+                                            xrl::v1::AddEnvResponse* response) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
+  if (registrations_ == nullptr) {
+    return ToGrpcStatus(absl::FailedPreconditionError("this server registers no environments"));
+  }
+  absl::StatusOr<envs::EnvSpec> spec =
+      registrations_->Add(request->env_id(), request->target(), request->ppo_preset());
+  if (!spec.ok()) return ToGrpcStatus(spec.status());
+  ToProto(*spec, response->mutable_environment(), absl::StrCat("remote ", request->target()));
+  return grpc::Status::OK;
+}
+
+grpc::Status EnvironmentServiceImpl::RemoveEnv(grpc::ServerContext* context,
+                                               const xrl::v1::RemoveEnvRequest* request,
+                                               xrl::v1::RemoveEnvResponse*) {
+  if (grpc::Status a = auth_->Check(context); !a.ok()) return a;
+  if (registrations_ == nullptr) {
+    return ToGrpcStatus(absl::FailedPreconditionError("this server registers no environments"));
+  }
+  return ToGrpcStatus(registrations_->Remove(request->env_id()));
 }
 
 grpc::Status EnvironmentServiceImpl::ResetSession(grpc::ServerContext* context,

@@ -46,6 +46,17 @@ struct JobEvent {
   std::string job_id;
 };
 
+// An environment registered at run time (EnvironmentService.AddEnv), shared by every server of
+// the store.
+struct StoredEnv {
+  std::string id;          // e.g. "MyEnv-v0"; the key
+  std::string target;      // HOST:PORT of its provider
+  std::string ppo_preset;  // built-in id whose PPO preset it trains with; empty: the default
+  // Its provider's xrl.v1.DescribeEnvResponse, serialized, as read at registration.
+  std::string description;
+  int64_t create_time_ms = 0;  // Unix ms of the (last) registration
+};
+
 // Implementations are thread-safe, and every method is one transaction.
 //
 // Execution contract: a job may run more than once (a server that lost its lease, crashed or was
@@ -131,6 +142,19 @@ class JobStore {
   // running or another job refers to it, NOT_FOUND if there is none. Its artifact goes in the
   // same transaction: if it cannot be removed, nothing is deleted and that error is returned.
   virtual absl::Status Delete(const std::string& id) = 0;
+
+  // Registered environments. PutEnv adds or replaces `env.id`; DeleteEnv gives NOT_FOUND if there
+  // is none; ListEnvs returns them ordered by id. The defaults (for stores that keep none) are
+  // UNIMPLEMENTED.
+  virtual absl::Status PutEnv(const StoredEnv& /*env*/) {
+    return absl::UnimplementedError("this job store keeps no environments");
+  }
+  virtual absl::Status DeleteEnv(const std::string& /*id*/) {
+    return absl::UnimplementedError("this job store keeps no environments");
+  }
+  virtual absl::StatusOr<std::vector<StoredEnv>> ListEnvs() {
+    return absl::UnimplementedError("this job store keeps no environments");
+  }
 };
 
 }  // namespace xrl::server

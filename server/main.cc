@@ -20,6 +20,7 @@
 #include "server/artifact_service.h"
 #include "server/auth.h"
 #include "server/data_dir_check.h"
+#include "server/env_registrations.h"
 #include "server/environment_service.h"
 #include "server/http/http_frontend.h"
 #include "server/job_manager.h"
@@ -215,11 +216,16 @@ int Run(const xrl::server::ServerOptions& options) {
   absl::StatusOr<xrl::server::TokenAuth> auth = LoadAuth(options);
   if (!auth.ok()) return Fatal(auth.status());
   xrl::server::SessionManager sessions(options.sessions);
-  xrl::server::EnvironmentServiceImpl environment_service(&sessions, &*auth);
 
   absl::StatusOr<xrl::server::ServerStores> stores =
       xrl::server::OpenServerStores(options, data_dir);
   if (!stores.ok()) return Fatal(stores.status());
+  xrl::server::EnvRegistrations env_registrations(
+      stores->jobs.get(), &xrl::envs::EnvRegistry::Global(),
+      {.allowed_targets = options.allowed_env_targets,
+       .call_timeout = std::chrono::milliseconds(options.env_call_timeout_ms)});
+  if (absl::Status s = env_registrations.LoadAll(); !s.ok()) return Fatal(s);
+  xrl::server::EnvironmentServiceImpl environment_service(&sessions, &*auth, &env_registrations);
   xrl::server::JobKindRegistry kinds;
   xrl::server::JobManager jobs(stores->jobs.get(), &kinds, ManagerOptions(options));
   xrl::server::jobs::RegisterJobKinds(&kinds, &jobs, stores->artifacts,
@@ -329,6 +335,14 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-seconds", options.checkpoint_seconds,
                  "Training jobs save a checkpoint at most this often and resume from it after a "
                  "crash or restart, bit for bit (0..86400 s; 0: never)")
+      ->capture_default_str();
+  app.add_option("--allow-env-target", options.allowed_env_targets,
+                 "Environment providers (xrlctl envs add --target) xrld may dial, HOST:PORT, "
+                 "comma-separated; none by default")
+      ->delimiter(',');
+  app.add_option("--env-call-timeout", options.env_call_timeout_ms,
+                 "Deadline of each call to an environment provider, ms (100..600000); past it the "
+                 "job fails with UNAVAILABLE")
       ->capture_default_str();
   app.add_option("--max-rpc-threads", options.max_rpc_threads,
                  "Bound on gRPC server threads; calls beyond it get RESOURCE_EXHAUSTED (16..4096)")

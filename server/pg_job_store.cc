@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -328,7 +329,12 @@ absl::Status PgJobStore::Migrate() {
         std::string("CREATE TABLE IF NOT EXISTS schema_version (version integer NOT NULL)"),
         // Added to the schema without a version change: older replicas never read it.
         std::string("CREATE TABLE IF NOT EXISTS checkpoints (job_id text PRIMARY KEY, epoch "
-                    "bigint NOT NULL, sha256 bytea NOT NULL, data bytea NOT NULL)")}) {
+                    "bigint NOT NULL, sha256 bytea NOT NULL, data bytea NOT NULL)"),
+        // Environments registered at run time (EnvironmentService.AddEnv), also added without
+        // a version change.
+        std::string("CREATE TABLE IF NOT EXISTS envs (id text PRIMARY KEY, target text NOT "
+                    "NULL, ppo_preset text NOT NULL, description bytea NOT NULL, "
+                    "create_time_ms bigint NOT NULL)")}) {
     if (absl::Status s = (*conn)->Run(sql); !s.ok()) return WithContext(s, "schema");
   }
   absl::StatusOr<PgResult> version = (*conn)->Exec("SELECT max(version) FROM schema_version");
@@ -837,6 +843,51 @@ void PgJobStore::ListenLoop(std::shared_ptr<PgConnection> conn) {
       if (listener_) listener_(e);
     }
   }
+}
+
+absl::Status PgJobStore::PutEnv(const StoredEnv& env) {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      "INSERT INTO envs (id, target, ppo_preset, description, create_time_ms) VALUES ($1, $2, "
+      "$3, $4, $5) ON CONFLICT (id) DO UPDATE SET target = EXCLUDED.target, ppo_preset = "
+      "EXCLUDED.ppo_preset, description = EXCLUDED.description, create_time_ms = "
+      "EXCLUDED.create_time_ms",
+      {PgParam::Text(env.id), PgParam::Text(env.target), PgParam::Text(env.ppo_preset),
+       PgParam::Binary(env.description), PgParam::Int(env.create_time_ms)});
+  if (!r.ok()) return WithContext(r.status(), "environment insert");
+  return absl::OkStatus();
+}
+
+absl::Status PgJobStore::DeleteEnv(const std::string& id) {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  absl::StatusOr<PgResult> r =
+      (*conn)->Exec("DELETE FROM envs WHERE id = $1", {PgParam::Text(id)});
+  if (!r.ok()) return WithContext(r.status(), "environment delete");
+  if (r->affected() == 0) {
+    return absl::NotFoundError(absl::StrCat("no registered environment '", id, "'"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<StoredEnv>> PgJobStore::ListEnvs() {
+  absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
+  if (!conn.ok()) return conn.status();
+  // Binary results for the bytea column; every other column is text (the same bytes either way).
+  absl::StatusOr<PgResult> r = (*conn)->Exec(
+      "SELECT id, target, ppo_preset, description, create_time_ms::text FROM envs ORDER BY id",
+      {}, /*binary_results=*/true);
+  if (!r.ok()) return WithContext(r.status(), "environment list");
+  std::vector<StoredEnv> out;
+  for (int row = 0; row < r->rows(); ++row) {
+    int64_t ms = 0;
+    if (!absl::SimpleAtoi(r->text(row, 4), &ms)) {
+      return absl::DataLossError("environment list: bad create_time_ms");
+    }
+    out.push_back({r->text(row, 0), r->text(row, 1), r->text(row, 2), r->text(row, 3), ms});
+  }
+  return out;
 }
 
 }  // namespace xrl::server

@@ -68,6 +68,9 @@ class PgJobStore final : public JobStore {
   absl::StatusOr<int> ReapExpired(int max_attempts) override;
   absl::Status Release(const std::string& id, int64_t epoch) override;
   absl::Status Delete(const std::string& id) override;
+  absl::Status PutEnv(const StoredEnv& env) override;
+  absl::Status DeleteEnv(const std::string& id) override;
+  absl::StatusOr<std::vector<StoredEnv>> ListEnvs() override;
   absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
                               const std::string& bytes) override;
   absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) override;

@@ -61,6 +61,18 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-attempts ", max_attempts, " is out of range: allowed 1..100"));
   }
+  if (env_call_timeout_ms < 100 || env_call_timeout_ms > 600000) {
+    return absl::InvalidArgumentError(absl::StrCat("--env-call-timeout ", env_call_timeout_ms,
+                                                   " is out of range: allowed 100..600000 ms"));
+  }
+  for (const std::string& target : allowed_env_targets) {
+    const size_t colon = target.rfind(':');
+    if (target.empty() || colon == std::string::npos || colon == 0 ||
+        colon + 1 == target.size()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--allow-env-target '", target, "' is not HOST:PORT"));
+    }
+  }
   if (max_rpc_threads < 16 || max_rpc_threads > 4096) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-rpc-threads ", max_rpc_threads, " is out of range: allowed 16..4096"));

@@ -3,6 +3,7 @@
 #define XRL_SERVER_SERVER_OPTIONS_H_
 
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "server/admission.h"
@@ -55,6 +56,12 @@ struct ServerOptions {
   WatchLimits watch;
   // What one job may cost (--max-job-steps, --max-dataset-rows, --max-rollout-bytes).
   AdmissionLimits admission;
+  // Environment providers xrld may dial (--allow-env-target HOST:PORT[,...]); empty: none, so
+  // EnvironmentService.AddEnv is refused with PERMISSION_DENIED naming the flag.
+  std::vector<std::string> allowed_env_targets;
+  // Deadline of each call to an environment provider, ms (--env-call-timeout, 100..600000):
+  // a provider that does not answer within it fails the job with UNAVAILABLE.
+  int64_t env_call_timeout_ms = 10000;
 
   absl::Status Validate() const;
 };

@@ -347,6 +347,14 @@ absl::Status SqliteJobStore::MigrateLocked() {
       !s.ok()) {
     return s;
   }
+  // Environments registered at run time (EnvironmentService.AddEnv).
+  if (absl::Status s = Exec(
+          "CREATE TABLE IF NOT EXISTS envs (id TEXT PRIMARY KEY, target TEXT NOT NULL, "
+          "ppo_preset TEXT NOT NULL, description BLOB NOT NULL, create_time_ms INTEGER NOT "
+          "NULL);");
+      !s.ok()) {
+    return s;
+  }
   // A user asked to cancel the RUNNING job job_id: a restart ends it CANCELLED (RequeueRunning)
   // instead of running it again. Goes with the job's Finish and Delete.
   if (absl::Status s =
@@ -751,6 +759,49 @@ absl::Status SqliteJobStore::Delete(const std::string& id) {
     if (absl::Status s = artifacts_->Remove(id); !s.ok()) return s;
   }
   return tx.Commit();
+}
+
+absl::Status SqliteJobStore::PutEnv(const StoredEnv& env) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement stmt(db_,
+                 "INSERT OR REPLACE INTO envs (id, target, ppo_preset, description, "
+                 "create_time_ms) VALUES (?, ?, ?, ?, ?);");
+  if (!stmt.ok()) return SqlError(db_, "prepare environment insert");
+  stmt.Bind(1, env.id);
+  stmt.Bind(2, env.target);
+  stmt.Bind(3, env.ppo_preset);
+  stmt.BindBlob(4, env.description);
+  stmt.Bind(5, env.create_time_ms);
+  if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "environment insert");
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::DeleteEnv(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement stmt(db_, "DELETE FROM envs WHERE id = ?;");
+  if (!stmt.ok()) return SqlError(db_, "prepare environment delete");
+  stmt.Bind(1, id);
+  if (stmt.Step() != SQLITE_DONE) return SqlError(db_, "environment delete");
+  if (sqlite3_changes(db_) == 0) {
+    return absl::NotFoundError(absl::StrCat("no registered environment '", id, "'"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<StoredEnv>> SqliteJobStore::ListEnvs() {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement stmt(db_,
+                 "SELECT id, target, ppo_preset, description, create_time_ms FROM envs ORDER BY "
+                 "id;");
+  if (!stmt.ok()) return SqlError(db_, "prepare environment list");
+  std::vector<StoredEnv> out;
+  int rc = 0;
+  while ((rc = stmt.Step()) == SQLITE_ROW) {
+    out.push_back({Column(stmt.get(), 0), Column(stmt.get(), 1), Column(stmt.get(), 2),
+                   Column(stmt.get(), 3), sqlite3_column_int64(stmt.get(), 4)});
+  }
+  if (rc != SQLITE_DONE) return SqlError(db_, "environment list");
+  return out;
 }
 
 }  // namespace xrl::server

@@ -57,6 +57,9 @@ class SqliteJobStore final : public JobStore {
   absl::StatusOr<JobRecord> Cancel(const std::string& id) override;
   absl::StatusOr<int> RequeueRunning() override;
   absl::Status Delete(const std::string& id) override;
+  absl::Status PutEnv(const StoredEnv& env) override;
+  absl::Status DeleteEnv(const std::string& id) override;
+  absl::StatusOr<std::vector<StoredEnv>> ListEnvs() override;
   absl::Status SaveCheckpoint(const std::string& id, int64_t epoch,
                               const std::string& bytes) override;
   absl::StatusOr<std::optional<std::string>> LoadCheckpoint(const std::string& id) override;

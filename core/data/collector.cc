@@ -90,10 +90,13 @@ absl::StatusOr<DatasetOf<Space>> Collect(const typename Space::Policy& policy,
     absl::StatusOr<envs::StepResult> r = ActAndStep(policy, obs, env, d);
     if (!r.ok()) return r.status();
     if (r->terminated || r->truncated) {
+      // An environment served by another process reports its failure as terminated.
+      if (absl::Status s = env.status(); !s.ok()) return s;
       ++episode;
       env.Reset(config.seed + static_cast<uint64_t>(episode), obs);
     }
   }
+  if (absl::Status s = env.status(); !s.ok()) return s;
   return d;
 }
 

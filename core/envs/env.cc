@@ -25,11 +25,15 @@ std::string FormatBound(double v) {
 
 void Env::Reset(std::optional<uint64_t> seed, std::span<float> obs) {
   assert(static_cast<int>(obs.size()) == obs_dim());
-  if (seed.has_value()) rng_ = random::Pcg64(*seed);
-  DrawInitialState(rng_);
+  ResetDynamics(seed);
   elapsed_steps_ = 0;
   already_terminated_ = false;
   WriteObservation(obs);
+}
+
+void Env::ResetDynamics(std::optional<uint64_t> seed) {
+  if (seed.has_value()) rng_ = random::Pcg64(*seed);
+  DrawInitialState(rng_);
 }
 
 StepResult Env::Step(int action, std::span<float> obs) {
@@ -47,7 +51,10 @@ StepResult Env::Step(std::span<const float> action, std::span<float> obs) {
 StepResult Env::FinishStep(StepResult result, std::span<float> obs) {
   if (result.terminated) already_terminated_ = true;
   ++elapsed_steps_;
-  result.truncated = max_episode_steps_ > 0 && elapsed_steps_ >= max_episode_steps_;
+  // A StepDynamics result with truncated set (an injected environment's own time limit) stays
+  // truncated; built-in dynamics never set it.
+  result.truncated =
+      result.truncated || (max_episode_steps_ > 0 && elapsed_steps_ >= max_episode_steps_);
   WriteObservation(obs);
   return result;
 }

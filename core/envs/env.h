@@ -36,6 +36,11 @@ struct EnvSnapshot {
 // One environment instance. The internal state is double; observations are float32 roundings of
 // it. Subclasses implement the raw dynamics; this class owns the reset generator and the
 // time-limit counter. Not thread-safe; copy with Clone() to use another instance elsewhere.
+//
+// An injected implementation (an environment served by another process, server/remote_env.h)
+// overrides ResetDynamics to receive the seed itself, has no internal state (state_dim() 0), and
+// reports a failure of its transport through status(): after a failure, steps return terminated
+// so that every loop ends its episode, and callers check status() at episode ends.
 class Env {
  public:
   virtual ~Env() = default;
@@ -100,6 +105,10 @@ class Env {
   // A deep copy: state, generator, counters and limit; stepping either leaves the other alone.
   virtual std::unique_ptr<Env> Clone() const = 0;
 
+  // OK, or the first failure of an injected implementation (the environment's process died, sent
+  // a reply of the wrong shape, raised an exception); sticky. Built-in environments never fail.
+  virtual absl::Status status() const { return absl::OkStatus(); }
+
  protected:
   // `spec` must outlive the environment (the registry's specs live for the whole program).
   explicit Env(const EnvSpec& spec)
@@ -107,7 +116,11 @@ class Env {
   Env(const Env&) = default;
   Env& operator=(const Env&) = default;
 
-  // Draws a start state from `rng` (Gymnasium's reset body).
+  // Gymnasium's reset body for `seed` (see Reset): by default re-seeds the generator when a seed
+  // is given and calls DrawInitialState with it. Implementations that own their generator
+  // elsewhere override this and implement DrawInitialState as a no-op.
+  virtual void ResetDynamics(std::optional<uint64_t> seed);
+  // Draws a start state from `rng`.
   virtual void DrawInitialState(random::Pcg64& rng) = 0;
   // The raw dynamics. `already_terminated`: an earlier step since reset returned terminated.
   // Returns reward and terminated; truncated is decided by this class. Discrete-action

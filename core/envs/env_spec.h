@@ -44,6 +44,9 @@ struct EnvSpec {
   // +-9 pi), since its RK4 step integrates them before clamping.
   std::vector<double> state_low;
   std::vector<double> state_high;
+  // Environments registered at run time: the built-in id whose PPO preset training starts from
+  // ("my task is like that one"); empty for the default preset (and for every built-in).
+  std::string ppo_preset;
 
   int obs_dim() const { return observation_space.dim(); }
   // Number of discrete actions; 0 for a continuous-action environment.

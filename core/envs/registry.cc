@@ -1,5 +1,6 @@
 #include "core/envs/registry.h"
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -122,14 +123,129 @@ std::vector<EnvSpec> BuildContinuousSpecs() {
   return specs;
 }
 
-std::string KnownIds() {
-  std::vector<std::string> ids;
-  for (const EnvSpec& spec : RegisteredEnvs()) ids.push_back(spec.id);
-  for (const EnvSpec& spec : ContinuousEnvs()) ids.push_back(spec.id);
-  return absl::StrJoin(ids, ", ");
+const EnvSpec* FindBuiltin(std::string_view id) {
+  for (const EnvSpec& spec : RegisteredEnvs()) {
+    if (spec.id == id) return &spec;
+  }
+  for (const EnvSpec& spec : ContinuousEnvs()) {
+    if (spec.id == id) return &spec;
+  }
+  return nullptr;
+}
+
+std::unique_ptr<Env> MakeBuiltin(const EnvSpec& s) {
+  if (s.id == "CartPole-v1") return std::make_unique<CartPole>(s);
+  if (s.id == "MountainCar-v0") return std::make_unique<MountainCar>(s);
+  if (s.id == "Acrobot-v1") return std::make_unique<Acrobot>(s);
+  if (s.id == "Pendulum-v1") return std::make_unique<Pendulum>(s);
+  return std::make_unique<MountainCarContinuous>(s);
 }
 
 }  // namespace
+
+EnvRegistry& EnvRegistry::Global() {
+  static EnvRegistry* const registry = new EnvRegistry();
+  return *registry;
+}
+
+bool EnvRegistry::IsBuiltin(std::string_view id) { return FindBuiltin(id) != nullptr; }
+
+std::string EnvRegistry::KnownIds() const {
+  std::vector<std::string> ids;
+  for (const EnvSpec& spec : RegisteredEnvs()) ids.push_back(spec.id);
+  for (const EnvSpec& spec : ContinuousEnvs()) ids.push_back(spec.id);
+  for (const auto& [id, entry] : entries_) ids.push_back(id);
+  return absl::StrJoin(ids, ", ");
+}
+
+std::shared_ptr<const EnvEntry> EnvRegistry::Lookup(std::string_view id) const {
+  {
+    absl::ReaderMutexLock lock(&mu_);
+    if (auto it = entries_.find(id); it != entries_.end()) return it->second;
+  }
+  if (!resolver_) return nullptr;
+  std::optional<EnvEntry> resolved = resolver_(id);
+  if (!resolved.has_value() || resolved->spec.id != id || !resolved->make_env) return nullptr;
+  auto shared = std::make_shared<const EnvEntry>(*std::move(resolved));
+  absl::MutexLock lock(&mu_);
+  // Another thread may have added it meanwhile: keep the first.
+  return entries_.try_emplace(shared->spec.id, shared).first->second;
+}
+
+void EnvRegistry::SetResolver(Resolver resolver) { resolver_ = std::move(resolver); }
+
+absl::StatusOr<const EnvSpec*> EnvRegistry::Find(std::string_view id) const {
+  if (const EnvSpec* spec = FindBuiltin(id); spec != nullptr) return spec;
+  // Invariant: an entry's spec outlives it in retired_, so the pointer stays valid.
+  if (std::shared_ptr<const EnvEntry> entry = Lookup(id); entry != nullptr) return &entry->spec;
+  absl::ReaderMutexLock lock(&mu_);
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown environment ", util::Quote(absl::string_view(id.data(), id.size())),
+                   "; known environments: ", KnownIds()));
+}
+
+absl::StatusOr<std::unique_ptr<Env>> EnvRegistry::Make(std::string_view id) const {
+  if (const EnvSpec* spec = FindBuiltin(id); spec != nullptr) return MakeBuiltin(*spec);
+  std::shared_ptr<const EnvEntry> entry = Lookup(id);
+  if (entry == nullptr) return Find(id).status();
+  // Outside the lock: a factory may dial another process.
+  return entry->make_env(entry->spec);
+}
+
+absl::StatusOr<std::unique_ptr<BatchEnv>> EnvRegistry::MakeBatch(std::string_view id, int n) const {
+  if (FindBuiltin(id) != nullptr) return std::unique_ptr<BatchEnv>();
+  std::shared_ptr<const EnvEntry> entry = Lookup(id);
+  if (entry == nullptr) return Find(id).status();
+  if (!entry->make_batch) return std::unique_ptr<BatchEnv>();
+  return entry->make_batch(entry->spec, n);
+}
+
+absl::Status EnvRegistry::Add(EnvEntry entry) {
+  if (entry.spec.id.empty()) return absl::InvalidArgumentError("environment id is empty");
+  if (IsBuiltin(entry.spec.id)) {
+    return absl::InvalidArgumentError(absl::StrCat("environment id ", util::Quote(entry.spec.id),
+                                                   " is a built-in environment's; choose another"));
+  }
+  if (!entry.make_env) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("environment ", util::Quote(entry.spec.id), " has no factory"));
+  }
+  auto shared = std::make_shared<const EnvEntry>(std::move(entry));
+  absl::MutexLock lock(&mu_);
+  auto [it, inserted] = entries_.try_emplace(shared->spec.id, shared);
+  // Invariant: a spec handed out stays alive (retired_), so a replaced entry is kept.
+  if (!inserted) {
+    retired_.push_back(std::move(it->second));
+    it->second = std::move(shared);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status EnvRegistry::Remove(std::string_view id) {
+  if (IsBuiltin(id)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(util::Quote(absl::string_view(id.data(), id.size())),
+                     " is a built-in environment and cannot be removed"));
+  }
+  absl::MutexLock lock(&mu_);
+  auto it = entries_.find(id);
+  if (it == entries_.end()) {
+    return absl::NotFoundError(absl::StrCat(
+        "no registered environment ", util::Quote(absl::string_view(id.data(), id.size()))));
+  }
+  retired_.push_back(std::move(it->second));
+  entries_.erase(it);
+  return absl::OkStatus();
+}
+
+std::vector<std::pair<EnvSpec, std::string>> EnvRegistry::RuntimeEntries() const {
+  std::vector<std::pair<EnvSpec, std::string>> out;
+  {
+    absl::ReaderMutexLock lock(&mu_);
+    for (const auto& [id, entry] : entries_) out.emplace_back(entry->spec, entry->source);
+  }
+  return out;
+}
 
 const std::vector<EnvSpec>& RegisteredEnvs() {
   static const std::vector<EnvSpec>* const specs = new std::vector<EnvSpec>(BuildSpecs());
@@ -142,26 +258,11 @@ const std::vector<EnvSpec>& ContinuousEnvs() {
 }
 
 absl::StatusOr<const EnvSpec*> FindEnv(std::string_view id) {
-  for (const EnvSpec& spec : RegisteredEnvs()) {
-    if (spec.id == id) return &spec;
-  }
-  for (const EnvSpec& spec : ContinuousEnvs()) {
-    if (spec.id == id) return &spec;
-  }
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown environment ", util::Quote(absl::string_view(id.data(), id.size())),
-                   "; known environments: ", KnownIds()));
+  return EnvRegistry::Global().Find(id);
 }
 
 absl::StatusOr<std::unique_ptr<Env>> MakeEnv(std::string_view id) {
-  absl::StatusOr<const EnvSpec*> spec = FindEnv(id);
-  if (!spec.ok()) return spec.status();
-  const EnvSpec& s = **spec;
-  if (s.id == "CartPole-v1") return std::make_unique<CartPole>(s);
-  if (s.id == "MountainCar-v0") return std::make_unique<MountainCar>(s);
-  if (s.id == "Acrobot-v1") return std::make_unique<Acrobot>(s);
-  if (s.id == "Pendulum-v1") return std::make_unique<Pendulum>(s);
-  return std::make_unique<MountainCarContinuous>(s);
+  return EnvRegistry::Global().Make(id);
 }
 
 }  // namespace xrl::envs

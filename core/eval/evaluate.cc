@@ -56,6 +56,8 @@ absl::StatusOr<EvalResult> Evaluate(const typename Space::Policy& policy, const 
       ++length;
       if (r.terminated || r.truncated) break;
     }
+    // An environment served by another process reports its failure as terminated.
+    if (absl::Status s = env.status(); !s.ok()) return s;
     result.returns.push_back(total);
     result.lengths.push_back(length);
   }

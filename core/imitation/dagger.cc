@@ -166,10 +166,13 @@ absl::StatusOr<DaggerResult<Model>> RunDagger(
       const eval::ActionOf<Space> action = by_teacher ? label : student_actor.Act(*student, obs);
       const envs::StepResult r = env.Step(action, obs);
       if (r.terminated || r.truncated) {
+        // An environment served by another process reports its failure as terminated.
+        if (absl::Status s = env.status(); !s.ok()) return s;
         ++episode;
         env.Reset(options.rollout_seed + episode, obs);
       }
     }
+    if (absl::Status s = env.status(); !s.ok()) return s;
     round.rows = d.size();
     round.teacher_share = static_cast<double>(teacher_steps) / options.steps_per_iteration;
     const std::span<const double> weights = FitWeights(result.weights);

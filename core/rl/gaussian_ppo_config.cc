@@ -68,6 +68,23 @@ absl::StatusOr<GaussianPpoConfig> GaussianPpoZooPreset(const std::string& env_id
 }
 
 absl::StatusOr<GaussianPpoConfig> GaussianPpoPreset(const std::string& env_id) {
+  if (!envs::EnvRegistry::IsBuiltin(env_id)) {
+    // A run-time environment: its named built-in preset, else SB3's defaults with gSDE off.
+    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+    if (!spec.ok()) return spec.status();
+    if (!(*spec)->continuous_actions()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(env_id, " has discrete actions: its presets are PpoZooPreset/PpoPreset"));
+    }
+    if ((*spec)->ppo_preset.empty()) {
+      GaussianPpoConfig c;
+      c.ppo = Sb3PpoDefaults(env_id);
+      return c;
+    }
+    absl::StatusOr<GaussianPpoConfig> c = GaussianPpoPreset((*spec)->ppo_preset);
+    if (c.ok()) c->ppo.env_id = env_id;
+    return c;
+  }
   absl::StatusOr<GaussianPpoConfig> c = GaussianPpoZooPreset(env_id);
   if (!c.ok()) return c;
   if (env_id == "MountainCarContinuous-v0") {

@@ -96,6 +96,15 @@ absl::StatusOr<PpoConfig> PpoZooPreset(const std::string& env_id) {
 }
 
 absl::StatusOr<PpoConfig> PpoPreset(const std::string& env_id) {
+  if (!envs::EnvRegistry::IsBuiltin(env_id)) {
+    // A run-time environment: its named built-in preset, else the default (PpoConfig's).
+    absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
+    if (!spec.ok()) return spec.status();
+    if ((*spec)->ppo_preset.empty()) return PpoZooPreset(env_id);
+    absl::StatusOr<PpoConfig> c = PpoPreset((*spec)->ppo_preset);
+    if (c.ok()) c->env_id = env_id;
+    return c;
+  }
   absl::StatusOr<PpoConfig> c = PpoZooPreset(env_id);
   if (!c.ok()) return c;
   if (env_id == "MountainCar-v0" || env_id == "Acrobot-v1") c->n_epochs = 10;

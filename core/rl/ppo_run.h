@@ -91,6 +91,8 @@ class PpoRun {
       // Inside an iteration the token is checked at every rollout step and every minibatch, so a
       // cancel takes effect within one step or one minibatch whatever the iteration's size.
       if (!CollectRollout(cancel)) return absl::CancelledError("training cancelled");
+      // An environment served by another process can fail; its error ends the run.
+      if (!venv_.status().ok()) return venv_.status();
       timesteps_ += per_rollout;
       const double remaining =
           std::max(0.0, 1.0 - static_cast<double>(timesteps_) / c_.total_timesteps);

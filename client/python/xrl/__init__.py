@@ -17,6 +17,7 @@ from xrl.errors import (Aborted, AlreadyExists, Cancelled, DataLoss, DeadlineExc
                         FailedPrecondition, Internal, InvalidArgument, JobCancelled, JobFailed,
                         NotFound, OutOfRange, PermissionDenied, ResourceExhausted, Unauthenticated,
                         Unavailable, Unimplemented, Unknown)
+from xrl.env_server import EnvServer, serve_env
 from xrl.frames import paper_table, plot_returns, results_frame
 from xrl.job import Job
 from xrl.tree import Tree
@@ -24,9 +25,10 @@ from xrl.tree import Tree
 __version__ = "0.1.0"
 
 __all__ = [
-    "Aborted", "AlreadyExists", "Cancelled", "Client", "DataLoss", "DeadlineExceeded", "Error",
+    "Aborted", "AlreadyExists", "Cancelled", "Client", "DataLoss", "DeadlineExceeded", "EnvServer",
+    "Error",
     "FailedPrecondition", "Internal", "InvalidArgument", "Job", "JobCancelled", "JobFailed",
     "NotFound", "OutOfRange", "PAPER_ENVS", "PermissionDenied", "ResourceExhausted", "Tree",
     "Unauthenticated", "Unavailable", "Unimplemented", "Unknown", "job_id", "paper_table",
-    "plot_returns", "results_frame", "to_dict",
+    "plot_returns", "results_frame", "serve_env", "to_dict",
 ]
