@@ -182,6 +182,11 @@ xrl_add_test(server_test LABEL unit
     server/status_mapping_test.cc
   LIBS xrl_server_lib xrl_client_lib GTest::gmock)
 
+# Environments served by another process (server/remote_env.h) against an in-process provider.
+xrl_add_test(server_remote_env_test LABEL unit
+  SOURCES server/remote_env_test.cc
+  LIBS xrl_server_lib)
+
 # PostgreSQL for the shared-store tests: one throw-away server per build tree (its socket under
 # /tmp, which the postgres user can enter), started before the first test that needs it and
 # stopped after the last (ctest adds the two to any selection, e.g. -L unit).
@@ -301,3 +306,10 @@ endif()
 if(XRL_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Issue 29: a pure-Python CartPole-v1 served through the env bridge gives the built-in's results;
+# failures of the env server end jobs FAILED, naming it.
+add_test(NAME integration.remote_env
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/remote_env_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_BINARY_DIR})
+set_tests_properties(integration.remote_env PROPERTIES LABELS integration TIMEOUT 300)

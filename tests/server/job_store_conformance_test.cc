@@ -466,5 +466,27 @@ TEST_P(JobStoreConformanceTest, CheckpointsAreFencedSurviveARestartAndGoWithTheE
             absl::StatusCode::kAborted);
 }
 
+// Registered environments: put, replace, list by id, delete, survive a restart.
+TEST_P(JobStoreConformanceTest, RegisteredEnvsAreKeptReplacedListedAndDeleted) {
+  EXPECT_TRUE(store().ListEnvs()->empty());
+  ASSERT_TRUE(store().PutEnv({"b-env", "127.0.0.1:1", "", std::string("d\0b", 3), 5}).ok());
+  ASSERT_TRUE(store().PutEnv({"a-env", "127.0.0.1:2", "CartPole-v1", "da", 6}).ok());
+  ASSERT_TRUE(store().PutEnv({"b-env", "127.0.0.1:3", "", "d2", 7}).ok());
+  harness_->Reopen();
+  absl::StatusOr<std::vector<StoredEnv>> envs = store().ListEnvs();
+  ASSERT_TRUE(envs.ok()) << envs.status();
+  ASSERT_EQ(envs->size(), 2u);
+  EXPECT_EQ((*envs)[0].id, "a-env");
+  EXPECT_EQ((*envs)[0].ppo_preset, "CartPole-v1");
+  EXPECT_EQ((*envs)[0].description, "da");
+  EXPECT_EQ((*envs)[0].create_time_ms, 6);
+  EXPECT_EQ((*envs)[1].id, "b-env");
+  EXPECT_EQ((*envs)[1].target, "127.0.0.1:3");
+  EXPECT_EQ((*envs)[1].description, "d2");
+  ASSERT_TRUE(store().DeleteEnv("a-env").ok());
+  EXPECT_EQ(store().DeleteEnv("a-env").code(), absl::StatusCode::kNotFound);
+  ASSERT_EQ(store().ListEnvs()->size(), 1u);
+}
+
 }  // namespace
 }  // namespace xrl::server::testing

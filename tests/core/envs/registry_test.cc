@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "core/envs/cartpole.h"
 
 namespace xrl::envs {
 namespace {
@@ -91,6 +96,83 @@ TEST(RegistryTest, UnknownIdListsKnownIds) {
     EXPECT_NE(spec.status().message().find(id), std::string::npos) << spec.status();
   }
   EXPECT_EQ(MakeEnv("cartpole").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// A run-time entry whose instances are CartPole's dynamics under another id.
+EnvEntry CartPoleTwin(const std::string& id) {
+  EnvEntry entry;
+  entry.spec = *FindEnv("CartPole-v1").value();
+  entry.spec.id = id;
+  entry.source = "test";
+  entry.make_env = [](const EnvSpec& spec) -> absl::StatusOr<std::unique_ptr<Env>> {
+    return std::unique_ptr<Env>(std::make_unique<CartPole>(spec));
+  };
+  return entry;
+}
+
+TEST(EnvRegistryTest, RunTimeEntriesAreFoundMadeListedAndRemoved) {
+  EnvRegistry registry;
+  EXPECT_EQ(registry.Find("Twin-v0").status().code(), absl::StatusCode::kInvalidArgument);
+  ASSERT_TRUE(registry.Add(CartPoleTwin("Twin-v0")).ok());
+  absl::StatusOr<const EnvSpec*> spec = registry.Find("Twin-v0");
+  ASSERT_TRUE(spec.ok());
+  EXPECT_EQ((*spec)->id, "Twin-v0");
+  absl::StatusOr<std::unique_ptr<Env>> env = registry.Make("Twin-v0");
+  ASSERT_TRUE(env.ok());
+  EXPECT_EQ(&(*env)->spec(), *spec);
+  EXPECT_EQ(registry.Find("Nope").status().message(),
+            "unknown environment 'Nope'; known environments: CartPole-v1, MountainCar-v0, "
+            "Acrobot-v1, Pendulum-v1, MountainCarContinuous-v0, Twin-v0");
+  ASSERT_EQ(registry.RuntimeEntries().size(), 1u);
+  EXPECT_EQ(registry.RuntimeEntries()[0].second, "test");
+  ASSERT_TRUE(registry.Remove("Twin-v0").ok());
+  EXPECT_EQ(registry.Remove("Twin-v0").code(), absl::StatusCode::kNotFound);
+  EXPECT_FALSE(registry.Find("Twin-v0").ok());
+  // The removed spec stays valid for instances made before.
+  EXPECT_EQ((*env)->spec().id, "Twin-v0");
+}
+
+TEST(EnvRegistryTest, BuiltinIdsCannotBeShadowedOrRemoved) {
+  EnvRegistry registry;
+  absl::Status s = registry.Add(CartPoleTwin("CartPole-v1"));
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("built-in"), std::string::npos) << s;
+  EXPECT_EQ(registry.Remove("Acrobot-v1").code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(registry.Add(CartPoleTwin("")).code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(EnvRegistryTest, TheResolverAnswersAMissOnce) {
+  EnvRegistry registry;
+  int calls = 0;
+  registry.SetResolver([&calls](std::string_view id) -> std::optional<EnvEntry> {
+    ++calls;
+    if (id != "Shared-v0") return std::nullopt;
+    return CartPoleTwin("Shared-v0");
+  });
+  EXPECT_TRUE(registry.Find("Shared-v0").ok());
+  EXPECT_TRUE(registry.Make("Shared-v0").ok());
+  EXPECT_EQ(calls, 1);
+  EXPECT_FALSE(registry.Find("Other-v0").ok());
+  EXPECT_EQ(calls, 2);
+}
+
+// A run-time twin steps exactly as the built-in, and the built-ins' free functions still work.
+TEST(EnvRegistryTest, TwinStepsAsTheBuiltin) {
+  EnvRegistry registry;
+  ASSERT_TRUE(registry.Add(CartPoleTwin("Twin-v0")).ok());
+  std::unique_ptr<Env> twin = *registry.Make("Twin-v0");
+  std::unique_ptr<Env> builtin = *MakeEnv("CartPole-v1");
+  std::vector<float> a(4), b(4);
+  twin->Reset(7, a);
+  builtin->Reset(7, b);
+  EXPECT_EQ(a, b);
+  for (int t = 0; t < 20; ++t) {
+    const StepResult ra = twin->Step(t % 2, a);
+    const StepResult rb = builtin->Step(t % 2, b);
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(ra.reward, rb.reward);
+    EXPECT_EQ(ra.terminated, rb.terminated);
+  }
 }
 
 }  // namespace
