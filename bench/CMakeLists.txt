@@ -41,3 +41,8 @@ target_link_libraries(job_scale_bench PRIVATE xrl_proto gRPC::grpc++ xrl_build_f
 # Forward pass of an imported ONNX teacher against xrl's own.
 add_executable(onnx_teacher_bench onnx_teacher_bench.cc)
 target_link_libraries(onnx_teacher_bench PRIVATE xrl_export benchmark::benchmark xrl_build_flags)
+
+# Steps per second through the environment bridge (a gRPC client of a Python env server; see
+# remote_env_bench.sh, which also measures the plain Python loop).
+add_executable(remote_env_bench remote_env_bench.cc)
+target_link_libraries(remote_env_bench PRIVATE xrl_server_lib xrl_build_flags)

@@ -305,7 +305,8 @@ absl::Status RemoteBatchEnv::Step(std::span<const int> actions, std::span<float>
   if (!status_.ok()) return status_;
   xrl::v1::StepBatch* step = stream_->request.mutable_step();
   step->clear_continuous_actions();
-  step->mutable_actions()->Assign(actions.begin(), actions.end());
+  step->clear_actions();  // keeps its capacity: no allocation once grown
+  for (int a : actions) step->add_actions(a);
   if (absl::Status st = Call("step"); !st.ok()) return st;
   return TakeStep(obs, results);
 }
@@ -315,7 +316,8 @@ absl::Status RemoteBatchEnv::Step(std::span<const float> actions, std::span<floa
   if (!status_.ok()) return status_;
   xrl::v1::StepBatch* step = stream_->request.mutable_step();
   step->clear_actions();
-  step->mutable_continuous_actions()->Assign(actions.begin(), actions.end());
+  step->clear_continuous_actions();
+  for (float a : actions) step->add_continuous_actions(a);
   if (absl::Status st = Call("step"); !st.ok()) return st;
   return TakeStep(obs, results);
 }
@@ -359,7 +361,8 @@ RemoteEnv::RemoteEnv(const envs::EnvSpec& spec, std::unique_ptr<RemoteBatchEnv> 
   if (batch_ == nullptr) {
     status_ = absl::FailedPreconditionError(absl::StrCat(
         "environment ", spec.id,
-        " is served by another process and cannot be copied: it has no snapshot support"));
+        " is served by another process and cannot be copied (VIPER's look-ahead, counterfactual "
+        "rollouts): xrld does not use the provider's snapshot capability yet"));
   }
 }
 

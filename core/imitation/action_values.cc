@@ -51,6 +51,8 @@ absl::StatusOr<std::vector<double>> LookAhead(const envs::Env& env, const Teache
   std::vector<double> q(count);
   for (int a = 0; a < count; ++a) {
     std::unique_ptr<envs::Env> copy = env.Clone();
+    // An environment served by another process may not be copyable: its error says why.
+    if (absl::Status s = copy->status(); !s.ok()) return s;
     envs::StepResult r = step(a, *copy, obs);
     double value = r.reward;
     if (options.estimator == QEstimator::kCritic) {

@@ -99,11 +99,19 @@ check 'cmp -s "$work/builtin-teacher.json" "$work/remote-teacher.json"' \
   "the teacher trained through the bridge is byte-identical"
 check 'cmp -s "$work/builtin-tree-rules.json" "$work/remote-tree-rules.json"' "tree rules identical"
 check 'cmp -s "$work/builtin-dagger-rules.json" "$work/remote-dagger-rules.json"' "DAgger rules identical"
+# Results without the artifact ids (which differ by job).
 for j in collect eval-tree eval-teacher; do
   key=$(echo "$j" | cut -d- -f1)
-  check '[[ "$(json "$work/builtin-$j.json" "d[\"response\"][\"$key\"]")" == "$(json "$work/remote-$j.json" "d[\"response\"][\"$key\"]")" ]]' \
+  expr="{k: v for k, v in d['response']['$key'].items() if k != 'dataset'}"
+  check '[[ "$(json "$work/builtin-$j.json" "$expr")" == "$(json "$work/remote-$j.json" "$expr")" ]]' \
     "$j results identical"
 done
+check '[[ "$(json "$work/remote-eval-tree.json" "len(d[\"response\"][\"evaluate\"][\"returns\"])")" == 5 ]]' \
+  "the remote evaluation ran 5 episodes"
+bdata=$(json "$work/builtin-collect.json" "d['id']")
+rdata=$(json "$work/remote-collect.json" "d['id']")
+check 'cmp -s <(sed "s/PyCartPole-v1/CartPole-v1/g" "$work/data/artifacts/$rdata".*) "$work/data/artifacts/$bdata".*' \
+  "the collected datasets are byte-identical"
 
 # An exception in the environment's step: FAILED naming it and its line.
 ctl envs add PyBroken-v0 --target "127.0.0.1:$broken_port" >/dev/null

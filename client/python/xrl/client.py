@@ -150,6 +150,18 @@ class Client:
         response = self._call(self._env.ListEnvironments, environment_pb2.ListEnvironmentsRequest())
         return list(response.environments)
 
+    def add_env(self, env_id, target, ppo_preset=""):
+        """Registers an environment served at target ("HOST:PORT", e.g. xrl.serve_env(...).address;
+        xrld must allow it with --allow-env-target) under env_id; returns its EnvironmentSpec.
+        ppo_preset: a built-in id whose PPO preset training starts from."""
+        request = environment_pb2.AddEnvRequest(env_id=env_id, target=target,
+                                                ppo_preset=ppo_preset)
+        return self._call(self._env.AddEnv, request).environment
+
+    def remove_env(self, env_id):
+        """Unregisters an environment added by add_env."""
+        self._call(self._env.RemoveEnv, environment_pb2.RemoveEnvRequest(env_id=env_id))
+
     # -- jobs ----------------------------------------------------------------------------------
     def train(self, env_id, seed=0, timesteps=None, config=None):
         """Submits a PPO teacher's training. timesteps None: the preset's (CartPole-v1 100k,
