@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const int num_actions = d->spec.num_actions();
-  if (absl::Status s = xrl::envs::EnvRegistry::Global().Add(
-          xrl::server::RemoteEnvEntry(*std::move(d), where));
+  if (absl::Status s =
+          xrl::envs::EnvRegistry::Global().Add(xrl::server::RemoteEnvEntry(*std::move(d), where));
       !s.ok()) {
     std::fprintf(stderr, "%s\n", s.ToString().c_str());
     return 1;
@@ -61,9 +61,10 @@ int main(int argc, char** argv) {
       steps += n;
       elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
-    std::printf("{\"bench\": \"bridge\", \"num_envs\": %d, \"steps\": %lld, \"seconds\": %.3f, "
-                "\"steps_per_second\": %.0f}\n",
-                n, static_cast<long long>(steps), elapsed, steps / elapsed);
+    std::printf(
+        "{\"bench\": \"bridge\", \"num_envs\": %d, \"steps\": %lld, \"seconds\": %.3f, "
+        "\"steps_per_second\": %.0f}\n",
+        n, static_cast<long long>(steps), elapsed, steps / elapsed);
     std::fflush(stdout);
   }
   return 0;

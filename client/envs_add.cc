@@ -24,11 +24,11 @@ void RegisterEnvsAdd(CLI::App& envs, const GlobalOptions& global) {
     absl::StatusOr<v1::AddEnvResponse> response = client.AddEnv(*request);
     ThrowIfError(response.status(), "envs add");
     const v1::EnvironmentSpec& e = response->environment();
-    std::cout << "registered " << e.id() << " (" << e.source() << "): "
-              << e.observation_names_size() << " observation values, "
-              << (e.has_action_space() ? std::to_string(e.action_space().low_size()) +
-                                             " continuous action values"
-                                       : std::to_string(e.num_actions()) + " actions")
+    std::cout << "registered " << e.id() << " (" << e.source()
+              << "): " << e.observation_names_size() << " observation values, "
+              << (e.has_action_space()
+                      ? std::to_string(e.action_space().low_size()) + " continuous action values"
+                      : std::to_string(e.num_actions()) + " actions")
               << ", " << e.max_episode_steps() << " steps per episode\n";
   });
 }

@@ -72,9 +72,8 @@ void PrintJson(const v1::ListEnvironmentsResponse& response) {
 }
 
 void PrintTable(const v1::ListEnvironmentsResponse& response) {
-  TablePrinter table(
-      {"ID", "SOURCE", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD", "OBSERVATION NAMES",
-       "ACTION NAMES"});
+  TablePrinter table({"ID", "SOURCE", "OBS", "ACTIONS", "MAX STEPS", "THRESHOLD",
+                      "OBSERVATION NAMES", "ACTION NAMES"});
   for (const v1::EnvironmentSpec& e : response.environments()) {
     table.AddRow({e.id(), e.source().empty() ? "builtin" : e.source(),
                   absl::StrCat(e.observation_names_size()), ActionsCell(e),

@@ -14,8 +14,8 @@ constexpr size_t kMaxIdLength = 128;
 
 absl::Status CheckId(const std::string& env_id) {
   if (env_id.empty() || env_id.size() > kMaxIdLength) {
-    return absl::InvalidArgumentError(absl::StrCat("env_id: ", env_id.size(),
-                                                   " characters; allowed 1..", kMaxIdLength));
+    return absl::InvalidArgumentError(
+        absl::StrCat("env_id: ", env_id.size(), " characters; allowed 1..", kMaxIdLength));
   }
   for (char c : env_id) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
@@ -41,9 +41,10 @@ absl::Status CheckPreset(const std::string& preset, const envs::EnvSpec& spec) {
         absl::StrCat("ppo_preset: ", preset, " is not a built-in environment"));
   }
   if ((*builtin)->continuous_actions() != spec.continuous_actions()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "ppo_preset: ", preset, " has ", (*builtin)->continuous_actions() ? "continuous" : "discrete",
-        " actions, ", spec.id, " has the other kind"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("ppo_preset: ", preset, " has ",
+                     (*builtin)->continuous_actions() ? "continuous" : "discrete", " actions, ",
+                     spec.id, " has the other kind"));
   }
   return absl::OkStatus();
 }

@@ -47,8 +47,8 @@ class EnvRegistrations {
   // The entry of a stored environment, or INVALID_ARGUMENT/DATA_LOSS for a damaged row.
   absl::StatusOr<envs::EnvEntry> EntryOf(const StoredEnv& stored) const;
 
-  JobStore* store_;               // not owned
-  envs::EnvRegistry* registry_;   // not owned
+  JobStore* store_;              // not owned
+  envs::EnvRegistry* registry_;  // not owned
   EnvRegistrationOptions options_;
 };
 

@@ -38,9 +38,9 @@ class EnvironmentServiceImpl final : public xrl::v1::EnvironmentService::Service
                          xrl::v1::RemoveEnvResponse* response) override;
 
  private:
-  SessionManager* sessions_;            // not owned
-  const TokenAuth* auth_;               // not owned
-  EnvRegistrations* registrations_;     // not owned; may be null
+  SessionManager* sessions_;         // not owned
+  const TokenAuth* auth_;            // not owned
+  EnvRegistrations* registrations_;  // not owned; may be null
 };
 
 }  // namespace xrl::server

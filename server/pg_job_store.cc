@@ -862,8 +862,7 @@ absl::Status PgJobStore::PutEnv(const StoredEnv& env) {
 absl::Status PgJobStore::DeleteEnv(const std::string& id) {
   absl::StatusOr<PgPool::Lease> conn = pool_.Acquire();
   if (!conn.ok()) return conn.status();
-  absl::StatusOr<PgResult> r =
-      (*conn)->Exec("DELETE FROM envs WHERE id = $1", {PgParam::Text(id)});
+  absl::StatusOr<PgResult> r = (*conn)->Exec("DELETE FROM envs WHERE id = $1", {PgParam::Text(id)});
   if (!r.ok()) return WithContext(r.status(), "environment delete");
   if (r->affected() == 0) {
     return absl::NotFoundError(absl::StrCat("no registered environment '", id, "'"));
@@ -876,8 +875,8 @@ absl::StatusOr<std::vector<StoredEnv>> PgJobStore::ListEnvs() {
   if (!conn.ok()) return conn.status();
   // Binary results for the bytea column; every other column is text (the same bytes either way).
   absl::StatusOr<PgResult> r = (*conn)->Exec(
-      "SELECT id, target, ppo_preset, description, create_time_ms::text FROM envs ORDER BY id",
-      {}, /*binary_results=*/true);
+      "SELECT id, target, ppo_preset, description, create_time_ms::text FROM envs ORDER BY id", {},
+      /*binary_results=*/true);
   if (!r.ok()) return WithContext(r.status(), "environment list");
   std::vector<StoredEnv> out;
   for (int row = 0; row < r->rows(); ++row) {

@@ -35,8 +35,8 @@ absl::StatusOr<envs::BoxSpace> BoxFromProto(const xrl::v1::BoxSpace& box, const 
                                             int max_dim, bool finite) {
   if (box.low_size() != box.high_size() || box.low_size() < 1 || box.low_size() > max_dim) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": ", box.low_size(), " low and ",
-                                                   box.high_size(),
-                                                   " high bounds; allowed 1..", max_dim, " each"));
+                                                   box.high_size(), " high bounds; allowed 1..",
+                                                   max_dim, " each"));
   }
   envs::BoxSpace out;
   for (int i = 0; i < box.low_size(); ++i) {
@@ -45,8 +45,8 @@ absl::StatusOr<envs::BoxSpace> BoxFromProto(const xrl::v1::BoxSpace& box, const 
     if (std::isnan(low) || std::isnan(high) || low > high ||
         (finite && (!std::isfinite(low) || !std::isfinite(high)))) {
       return absl::InvalidArgumentError(absl::StrCat(field, "[", i, "]: [", low, ", ", high,
-                                                     "] is not a ",
-                                                     finite ? "finite " : "", "interval"));
+                                                     "] is not a ", finite ? "finite " : "",
+                                                     "interval"));
     }
     out.low.push_back(low);
     out.high.push_back(high);
@@ -71,9 +71,8 @@ absl::StatusOr<RemoteEnvDescription> FromProto(const std::string& env_id,
   switch (d.action_space_case()) {
     case xrl::v1::DescribeEnvResponse::kNumActions:
       if (d.num_actions() < 1 || d.num_actions() > kMaxActions) {
-        return absl::InvalidArgumentError(absl::StrCat("num_actions = ", d.num_actions(),
-                                                       " is out of range: allowed 1..",
-                                                       kMaxActions));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "num_actions = ", d.num_actions(), " is out of range: allowed 1..", kMaxActions));
       }
       spec.action_space = {d.num_actions()};
       action_count = d.num_actions();
@@ -90,8 +89,9 @@ absl::StatusOr<RemoteEnvDescription> FromProto(const std::string& env_id,
       return absl::InvalidArgumentError("action_space: neither num_actions nor action_box is set");
   }
   if (d.observation_names_size() != spec.obs_dim()) {
-    return absl::InvalidArgumentError(absl::StrCat("observation_names: ", d.observation_names_size(),
-                                                   " names for ", spec.obs_dim(), " components"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("observation_names: ", d.observation_names_size(), " names for ",
+                     spec.obs_dim(), " components"));
   }
   if (d.action_names_size() != action_count) {
     return absl::InvalidArgumentError(absl::StrCat("action_names: ", d.action_names_size(),
@@ -137,9 +137,9 @@ absl::StatusOr<RemoteEnvDescription> DescribeRemoteEnv(const std::string& env_id
   }
   absl::StatusOr<RemoteEnvDescription> d = FromProto(env_id, response);
   if (!d.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("environment ", env_id, " at ", where.target,
-                                                   " describes itself badly: ",
-                                                   d.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("environment ", env_id, " at ", where.target,
+                     " describes itself badly: ", d.status().message()));
   }
   return d;
 }
@@ -249,14 +249,15 @@ absl::Status RemoteBatchEnv::Call(const char* call) {
     }
     const absl::StatusCode code = status.ok() ? absl::StatusCode::kUnavailable
                                               : static_cast<absl::StatusCode>(status.error_code());
-    return Fail(absl::Status(code, absl::StrCat(Where(*spec_, where_), ": ", call, " failed: ",
-                                                status.ok() ? "stream ended" : status.error_message())));
+    return Fail(absl::Status(
+        code, absl::StrCat(Where(*spec_, where_), ": ", call,
+                           " failed: ", status.ok() ? "stream ended" : status.error_message())));
   }
   if (s.response.has_failure()) {
     const xrl::v1::EnvFailure& f = s.response.failure();
     return Fail(absl::FailedPreconditionError(absl::StrCat(
-        Where(*spec_, where_), " raised in ", f.call().empty() ? call : f.call(), ": ",
-        f.message(), f.location().empty() ? "" : absl::StrCat(" (", f.location(), ")"))));
+        Where(*spec_, where_), " raised in ", f.call().empty() ? call : f.call(), ": ", f.message(),
+        f.location().empty() ? "" : absl::StrCat(" (", f.location(), ")"))));
   }
   return absl::OkStatus();
 }
@@ -281,8 +282,8 @@ absl::Status RemoteBatchEnv::Reset(std::span<const int> indices,
   const auto& got = stream_->response.observations();
   if (got.size() != count * d) {
     return Fail(absl::InvalidArgumentError(absl::StrCat(Where(*spec_, where_), ": reset answered ",
-                                                        got.size(), " observation values, ",
-                                                        count, " x ", d, " expected")));
+                                                        got.size(), " observation values, ", count,
+                                                        " x ", d, " expected")));
   }
   for (int k = 0; k < count; ++k) {
     const int i = indices.empty() ? k : indices[k];
@@ -330,9 +331,8 @@ absl::Status RemoteBatchEnv::TakeStep(std::span<float> obs, std::span<envs::Step
       r.truncated_size() != n) {
     return Fail(absl::InvalidArgumentError(absl::StrCat(
         Where(*spec_, where_), ": step answered ", r.observations_size(), " observation values, ",
-        r.rewards_size(), " rewards, ", r.terminated_size(), " terminated and ",
-        r.truncated_size(), " truncated flags for ", n, " sub-environments of ", d,
-        " observation values")));
+        r.rewards_size(), " rewards, ", r.terminated_size(), " terminated and ", r.truncated_size(),
+        " truncated flags for ", n, " sub-environments of ", d, " observation values")));
   }
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < d; ++j) {
@@ -401,8 +401,8 @@ envs::EnvEntry RemoteEnvEntry(RemoteEnvDescription description, RemoteEnvTarget 
   envs::EnvEntry entry;
   entry.spec = std::move(description.spec);
   entry.source = absl::StrCat("remote ", where.target);
-  entry.make_env = [where](const envs::EnvSpec& spec)
-      -> absl::StatusOr<std::unique_ptr<envs::Env>> {
+  entry.make_env =
+      [where](const envs::EnvSpec& spec) -> absl::StatusOr<std::unique_ptr<envs::Env>> {
     absl::StatusOr<std::unique_ptr<RemoteBatchEnv>> batch = RemoteBatchEnv::Open(spec, where, 1);
     if (!batch.ok()) return batch.status();
     return std::make_unique<RemoteEnv>(spec, *std::move(batch));

@@ -67,8 +67,7 @@ absl::Status ServerOptions::Validate() const {
   }
   for (const std::string& target : allowed_env_targets) {
     const size_t colon = target.rfind(':');
-    if (target.empty() || colon == std::string::npos || colon == 0 ||
-        colon + 1 == target.size()) {
+    if (target.empty() || colon == std::string::npos || colon == 0 || colon + 1 == target.size()) {
       return absl::InvalidArgumentError(
           absl::StrCat("--allow-env-target '", target, "' is not HOST:PORT"));
     }

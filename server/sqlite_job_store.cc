@@ -348,10 +348,10 @@ absl::Status SqliteJobStore::MigrateLocked() {
     return s;
   }
   // Environments registered at run time (EnvironmentService.AddEnv).
-  if (absl::Status s = Exec(
-          "CREATE TABLE IF NOT EXISTS envs (id TEXT PRIMARY KEY, target TEXT NOT NULL, "
-          "ppo_preset TEXT NOT NULL, description BLOB NOT NULL, create_time_ms INTEGER NOT "
-          "NULL);");
+  if (absl::Status s =
+          Exec("CREATE TABLE IF NOT EXISTS envs (id TEXT PRIMARY KEY, target TEXT NOT NULL, "
+               "ppo_preset TEXT NOT NULL, description BLOB NOT NULL, create_time_ms INTEGER NOT "
+               "NULL);");
       !s.ok()) {
     return s;
   }

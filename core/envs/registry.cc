@@ -230,8 +230,8 @@ absl::Status EnvRegistry::Remove(std::string_view id) {
   absl::MutexLock lock(&mu_);
   auto it = entries_.find(id);
   if (it == entries_.end()) {
-    return absl::NotFoundError(absl::StrCat(
-        "no registered environment ", util::Quote(absl::string_view(id.data(), id.size()))));
+    return absl::NotFoundError(absl::StrCat("no registered environment ",
+                                            util::Quote(absl::string_view(id.data(), id.size()))));
   }
   retired_.push_back(std::move(it->second));
   entries_.erase(it);

@@ -59,8 +59,8 @@ class VectorEnv {
   // Checkpoints: writes every environment's snapshot and the current observations; Restore reads
   // them back into a vector of the same environment and size (an error naming the mismatch
   // otherwise; the reader's status says when the bytes are damaged). A batched environment
-  // cannot be restored (FailedPreconditionError saying so): it saves only its size. After Restore, result() and
-  // final_obs() describe no step until the next Step.
+  // cannot be restored (FailedPreconditionError saying so): it saves only its size. After Restore,
+  // result() and final_obs() describe no step until the next Step.
   void Save(util::ByteWriter& out) const;
   absl::Status Restore(util::ByteReader& in);
 

@@ -3,10 +3,12 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -40,9 +42,9 @@ class FakeProvider final : public v1::EnvProvider::Service {
     return grpc::Status::OK;
   }
 
-  grpc::Status Step(grpc::ServerContext* context,
-                    grpc::ServerReaderWriter<v1::EnvBatchResponse, v1::EnvBatchRequest>* stream)
-      override {
+  grpc::Status Step(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::EnvBatchResponse, v1::EnvBatchRequest>* stream) override {
     std::vector<std::unique_ptr<envs::Env>> envs;
     v1::EnvBatchRequest req;
     while (stream->Read(&req)) {
