@@ -49,12 +49,6 @@ absl::Status CheckPreset(const std::string& preset, const envs::EnvSpec& spec) {
   return absl::OkStatus();
 }
 
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 }  // namespace
 
 absl::StatusOr<envs::EnvSpec> EnvRegistrations::Add(const std::string& env_id,

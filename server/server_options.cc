@@ -66,8 +66,8 @@ absl::Status ServerOptions::Validate() const {
                                                    " is out of range: allowed 100..600000 ms"));
   }
   for (const std::string& target : allowed_env_targets) {
-    const size_t colon = target.rfind(':');
-    if (target.empty() || colon == std::string::npos || colon == 0 || colon + 1 == target.size()) {
+    const size_t sep = target.rfind(':');
+    if (target.empty() || sep == std::string::npos || sep == 0 || sep + 1 == target.size()) {
       return absl::InvalidArgumentError(
           absl::StrCat("--allow-env-target '", target, "' is not HOST:PORT"));
     }
