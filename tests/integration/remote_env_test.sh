@@ -11,7 +11,7 @@ set -uo pipefail
 
 XRLD=$1
 XRLCTL=$2
-BUILD=$3
+BUILD=$(realpath "$3")
 DATA=""
 # shellcheck source=tests/integration/lib.sh
 source "$(dirname "$0")/lib.sh"
@@ -26,8 +26,9 @@ trap stop_envs EXIT
 # serve_env FACTORY ID: starts an env server, sets env_port and env_pid.
 serve_env() {
   rm -f "$work/envport"
-  (cd "$work" && PYTHONPATH="$repo/tests/integration/envs" "$py" -m xrl.env_server "$1" --id "$2" \
-     --listen 127.0.0.1:0 --port-file "$work/envport" >>"$work/env.log" 2>&1) &
+  # exec: the recorded pid is the env server's own (SIGKILLed below).
+  (cd "$work" && PYTHONPATH="$repo/tests/integration/envs" exec "$py" -m xrl.env_server "$1" \
+     --id "$2" --listen 127.0.0.1:0 --port-file "$work/envport" >>"$work/env.log" 2>&1) &
   env_pid=$!
   env_pids+=("$env_pid")
   for _ in $(seq 1 200); do [[ -s "$work/envport" ]] && break; sleep 0.05; done
@@ -101,7 +102,8 @@ check 'cmp -s "$work/builtin-tree-rules.json" "$work/remote-tree-rules.json"' "t
 check 'cmp -s "$work/builtin-dagger-rules.json" "$work/remote-dagger-rules.json"' "DAgger rules identical"
 # Results without the artifact ids (which differ by job).
 for j in collect eval-tree eval-teacher; do
-  key=$(echo "$j" | cut -d- -f1)
+  key=collect
+  [[ $j == eval-* ]] && key=evaluate
   expr="{k: v for k, v in d['response']['$key'].items() if k != 'dataset'}"
   check '[[ "$(json "$work/builtin-$j.json" "$expr")" == "$(json "$work/remote-$j.json" "$expr")" ]]' \
     "$j results identical"
@@ -110,7 +112,7 @@ check '[[ "$(json "$work/remote-eval-tree.json" "len(d[\"response\"][\"evaluate\
   "the remote evaluation ran 5 episodes"
 bdata=$(json "$work/builtin-collect.json" "d['id']")
 rdata=$(json "$work/remote-collect.json" "d['id']")
-check 'cmp -s <(sed "s/PyCartPole-v1/CartPole-v1/g" "$work/data/artifacts/$rdata".*) "$work/data/artifacts/$bdata".*' \
+check 'cmp -s <(sed "s/PyCartPole-v1/CartPole-v1/g" "$work/data/artifacts/$rdata.json") "$work/data/artifacts/$bdata.json"' \
   "the collected datasets are byte-identical"
 
 # An exception in the environment's step: FAILED naming it and its line.
@@ -124,7 +126,7 @@ check 'json "$work/broken.json" "d[\"error\"][\"message\"]" | grep -q "PyBroken-
 ctl envs add PyCartKill-v0 --target "127.0.0.1:$kill_port" >/dev/null
 ctl -o json submit train --env PyCartKill-v0 --timesteps 256 --wait >"$work/kill-train.json"
 kteacher=$(json "$work/kill-train.json" "d['id']")
-ctl -o json submit collect --teacher "$kteacher" --steps 5000000 >"$work/kill-collect.json"
+ctl -o json submit collect --teacher "$kteacher" --steps 1500000 >"$work/kill-collect.json"
 kjob=$(json "$work/kill-collect.json" "d['id']")
 wait_state "$kjob" RUNNING
 sleep 0.5
