@@ -41,9 +41,60 @@ void SetType(onnx::ValueInfoProto* v, const std::string& name, int64_t width) {
   t->mutable_shape()->add_dim()->set_dim_value(width);
 }
 
-}  // namespace
 
-absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
+// What the graph ends with, per action space: the logits (argmax = the action), or the action
+// mean clipped to the action box (GaussianPpoTeacher::Act).
+template <rl::ActionSpace S>
+struct TeacherGraphKind;
+
+template <>
+struct TeacherGraphKind<rl::Discrete> {
+  static constexpr const char* kGraphName = "xrl_ppo_teacher";
+  static constexpr const char* kTeacherTag = "ppo";
+  static constexpr const char* kOutput = "logits";
+  static std::string Doc(const std::string& env_id) {
+    return absl::StrCat("xrl PPO teacher for ", env_id, ": argmax(logits) is its action");
+  }
+  // Nothing after the actor.
+  static absl::Status AddHead(onnx::GraphProto*, const std::string&, const envs::EnvSpec&) {
+    return absl::OkStatus();
+  }
+  static std::string ActorOutput() { return kOutput; }
+};
+
+template <>
+struct TeacherGraphKind<rl::Box> {
+  static constexpr const char* kGraphName = "xrl_gaussian_ppo_teacher";
+  static constexpr const char* kTeacherTag = "gaussian_ppo";
+  static constexpr const char* kOutput = "action";
+  static std::string Doc(const std::string& env_id) {
+    return absl::StrCat("xrl Gaussian PPO teacher for ", env_id,
+                        ": the action, the Gaussian's mean clipped to the action box");
+  }
+  // Clip(mean, low, high). ONNX's Clip takes one interval, so every component of the action box
+  // must share it (true of every registered environment); FailedPrecondition otherwise.
+  static absl::Status AddHead(onnx::GraphProto* g, const std::string& actor_out,
+                              const envs::EnvSpec& env) {
+    const std::vector<float>& low = env.action_box.low;
+    const std::vector<float>& high = env.action_box.high;
+    for (size_t k = 1; k < low.size(); ++k) {
+      if (low[k] != low[0] || high[k] != high[0]) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            env.id, "'s action components have different bounds; the ONNX export clips all of "
+                    "them to one interval (Clip) and cannot express this box"));
+      }
+    }
+    AddInitializer(g, "action_low", {}, {low[0]});
+    AddInitializer(g, "action_high", {}, {high[0]});
+    AddNode(g, "Clip", {actor_out, "action_low", "action_high"}, kOutput);
+    return absl::OkStatus();
+  }
+  static std::string ActorOutput() { return "action_mean"; }
+};
+
+template <rl::ActionSpace S>
+absl::StatusOr<std::string> PpoTeacherToOnnx(const rl::PpoTeacherBase<S>& teacher) {
+  using Kind = TeacherGraphKind<S>;
   absl::StatusOr<const envs::EnvSpec*> env = envs::FindEnv(teacher.env_id());
   if (!env.ok()) return env.status();
   onnx::ModelProto model;
@@ -55,11 +106,9 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
   opset->set_domain("");
   opset->set_version(kOnnxOpset);
   onnx::GraphProto* g = model.mutable_graph();
-  g->set_name("xrl_ppo_teacher");
-  g->set_doc_string(
-      absl::StrCat("xrl PPO teacher for ", teacher.env_id(), ": argmax(logits) is its action"));
+  g->set_name(Kind::kGraphName);
+  g->set_doc_string(Kind::Doc(teacher.env_id()));
   SetType(g->add_input(), kObsInput, teacher.obs_dim());
-
   std::string x = kObsInput;
   if (const std::optional<rl::ObservationNormalizer>& norm = teacher.normalizer(); norm) {
     // clip((obs - mean) / sqrt(var + 1e-8), -clip, clip), as rl::ObservationNormalizer.
@@ -95,7 +144,7 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
     const std::string wn = absl::StrCat("actor_w", l), bn = absl::StrCat("actor_b", l);
     AddInitializer(g, wn, {out, in}, w);
     AddInitializer(g, bn, {out}, b);
-    const std::string y = l + 1 == layers ? "logits" : absl::StrCat("actor_z", l);
+    const std::string y = l + 1 == layers ? Kind::ActorOutput() : absl::StrCat("actor_z", l);
     onnx::NodeProto* gemm = AddNode(g, "Gemm", {x, wn, bn}, y);
     onnx::AttributeProto* t = gemm->add_attribute();
     t->set_name("transB");
@@ -108,12 +157,13 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
       x = a;
     }
   }
-  SetType(g->add_output(), "logits", teacher.num_actions());
+  if (absl::Status s = Kind::AddHead(g, Kind::ActorOutput(), **env); !s.ok()) return s;
+  SetType(g->add_output(), Kind::kOutput, actor.output_dim());
   for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
            {"env_id", teacher.env_id()},
            {"feature_names", nlohmann::json((*env)->observation_names).dump()},
            {"action_names", nlohmann::json((*env)->action_names).dump()},
-           {"xrl_teacher", "ppo"},
+           {"xrl_teacher", Kind::kTeacherTag},
            {"xrl_version", std::string(XrlVersion())}}) {
     onnx::StringStringEntryProto* e = model.add_metadata_props();
     e->set_key(key);
@@ -127,6 +177,16 @@ absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
   std::string bytes;
   if (!model.SerializeToString(&bytes)) return absl::InternalError("cannot serialise the model");
   return bytes;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> TeacherToOnnx(const rl::PpoTeacher& teacher) {
+  return PpoTeacherToOnnx<rl::Discrete>(teacher);
+}
+
+absl::StatusOr<std::string> TeacherToOnnx(const rl::GaussianPpoTeacher& teacher) {
+  return PpoTeacherToOnnx<rl::Box>(teacher);
 }
 
 }  // namespace xrl::exports

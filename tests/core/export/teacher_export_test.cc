@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/envs/registry.h"
+#include "core/export/onnx_continuous_policy.h"
 #include "core/export/onnx_policy.h"
 #include "core/random/pcg64.h"
 
@@ -106,6 +107,96 @@ TEST(TeacherExportTest, SameTeacherSameBytesAndMetadata) {
   for (const auto& p : model.metadata_props())
     env_found |= p.key() == "env_id" && p.value() == "CartPole-v1";
   EXPECT_TRUE(env_found);
+}
+
+
+// A Gaussian PPO teacher whose mean spreads over and beyond the action box (output gain 10), so
+// the export's Clip is exercised on both sides; with a normaliser when asked.
+rl::GaussianPpoTeacher MakeGaussianTeacher(const std::string& env_id, bool normalise,
+                                           uint64_t seed) {
+  const envs::EnvSpec& env = **envs::FindEnv(env_id);
+  rl::GaussianPpoConfig config = *rl::GaussianPpoPreset(env_id);
+  config.use_sde = false;
+  config.ppo.normalize_obs = normalise;
+  random::Pcg64 rng(seed);
+  nn::Mlp actor(env.obs_dim(), {64, 64}, env.action_dim(), nn::Activation::kTanh);
+  actor.InitOrthogonal(rng, std::sqrt(2.0), 10.0);
+  nn::Mlp critic(env.obs_dim(), {64, 64}, 1, nn::Activation::kTanh);
+  critic.InitOrthogonal(rng, std::sqrt(2.0), 1.0);
+  std::optional<rl::ObservationNormalizer> norm;
+  if (normalise) {
+    norm.emplace(env.obs_dim(), 5.0);
+    std::vector<float> batch(static_cast<size_t>(env.obs_dim()) * 500);
+    for (size_t i = 0; i < batch.size(); ++i) {
+      batch[i] = static_cast<float>(2.0 * rng.NextDouble() - 0.5 + 0.3 * static_cast<double>(i % 3));
+    }
+    norm->Update(batch, 500);
+  }
+  Eigen::VectorXf log_std = Eigen::VectorXf::Constant(env.action_dim(), -0.5f);
+  return rl::GaussianPpoTeacher(config, std::move(actor), std::move(critic), std::move(log_std),
+                                std::move(norm));
+}
+
+class GaussianTeacherRoundTripTest
+    : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
+
+TEST_P(GaussianTeacherRoundTripTest, ImportedExportActsAsXrlOnTenThousandObservations) {
+  const auto& [env_id, normalise] = GetParam();
+  const rl::GaussianPpoTeacher teacher = MakeGaussianTeacher(env_id, normalise, 7);
+  absl::StatusOr<std::string> bytes = TeacherToOnnx(teacher);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  const envs::EnvSpec& env = **envs::FindEnv(env_id);
+  absl::StatusOr<OnnxContinuousPolicy> imported = OnnxContinuousPolicy::FromBytes(*bytes, env, {});
+  ASSERT_TRUE(imported.ok()) << imported.status();
+  EXPECT_EQ(imported->output(), "action");
+
+  random::Pcg64 rng(11);
+  const float low = env.action_box.low[0], high = env.action_box.high[0];
+  int clipped = 0, inside = 0;
+  double worst = 0.0;  // largest relative difference seen
+  for (int k = 0; k < 10000; ++k) {
+    std::vector<float> x(static_cast<size_t>(env.obs_dim()));
+    for (float& v : x) v = static_cast<float>(4.0 * rng.NextDouble() - 2.0);
+    std::vector<float> want(static_cast<size_t>(env.action_dim()));
+    teacher.Act(x, want);
+    // The graph's own output (before the importer's clipping) is already clipped.
+    const std::vector<float> got = imported->Evaluate(x);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t a = 0; a < want.size(); ++a) {
+      EXPECT_GE(got[a], low);
+      EXPECT_LE(got[a], high);
+      const double diff = std::abs(static_cast<double>(got[a]) - want[a]) /
+                          std::max(1.0, std::abs(static_cast<double>(want[a])));
+      worst = std::max(worst, diff);
+      EXPECT_LE(diff, 1e-5) << "observation " << k;
+      (want[a] == low || want[a] == high ? clipped : inside) += 1;
+    }
+  }
+  // Both sides of the Clip are exercised: the comparison means something.
+  EXPECT_GT(clipped, 100) << "worst relative difference " << worst;
+  EXPECT_GT(inside, 100) << "worst relative difference " << worst;
+}
+
+INSTANTIATE_TEST_SUITE_P(Envs, GaussianTeacherRoundTripTest,
+                         ::testing::Values(std::make_tuple("Pendulum-v1", false),
+                                           std::make_tuple("MountainCarContinuous-v0", true)));
+
+TEST(TeacherExportTest, AGaussianTeacherEndsInAClipToTheActionBox) {
+  const rl::GaussianPpoTeacher teacher = MakeGaussianTeacher("Pendulum-v1", false, 3);
+  absl::StatusOr<std::string> bytes = TeacherToOnnx(teacher);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  onnx::ModelProto model;
+  ASSERT_TRUE(model.ParseFromString(*bytes));
+  std::vector<std::string> ops;
+  for (const onnx::NodeProto& n : model.graph().node()) ops.push_back(n.op_type());
+  EXPECT_THAT(ops,
+              ::testing::ElementsAre("Gemm", "Tanh", "Gemm", "Tanh", "Gemm", "Clip"));
+  ASSERT_EQ(model.graph().output_size(), 1);
+  EXPECT_EQ(model.graph().output(0).name(), "action");
+  bool tagged = false;
+  for (const auto& p : model.metadata_props())
+    tagged |= p.key() == "xrl_teacher" && p.value() == "gaussian_ppo";
+  EXPECT_TRUE(tagged);
 }
 
 }  // namespace
