@@ -96,7 +96,8 @@ void RunPipeline(const GlobalOptions& global, const PipelineArgs& args) {
   }
   const bool table = global.output == "table";
   if (table) {
-    std::cout << "pipeline " << job->id() << ": " << absl::StrJoin(spec->env_ids(), ", ") << "\n";
+    std::cout << "pipeline " << job->id() << ": "
+              << absl::StrJoin(job->spec().pipeline().env_ids(), ", ") << "\n";
   }
   PipelineFollower follower(table);
   absl::StatusOr<v1::Job> last = client.Watch(job->id(), [&](const v1::Job& update) {
@@ -133,8 +134,8 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--env", args->flags.envs,
                   "Environment id(s), comma-separated, or sets: 'paper' (CartPole-v1, "
                   "MountainCar-v0, Acrobot-v1; 'all' means the same, as before), 'continuous' "
-                  "(Pendulum-v1, MountainCarContinuous-v0); 'paper,continuous' is all five")
-      ->required()
+                  "(Pendulum-v1, MountainCarContinuous-v0); 'paper,continuous' is all five. "
+                  "Required unless --teacher is given (then: the teachers' environments)")
       ->delimiter(',');
   AddSeedFlag(cmd, &args->flags.seed, "Teacher seed");
   CLI::Option* timesteps =
@@ -159,6 +160,12 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
                 "The tree-size frontier: depths 1-6 by bc, dagger and viper (unless --depths or "
                 "--methods say otherwise)");
   cmd->add_flag("--no-logreg", args->flags.no_logreg, "Skip the logistic-regression students");
+  cmd->add_option("--teacher", args->flags.teachers,
+                  "Use this teacher (the id of an import job, an ONNX teacher from 'teachers "
+                  "import', or of a train job) for its environment instead of training one; "
+                  "repeat for several environments (each must be in --env)")
+      ->delimiter(',')
+      ->allow_extra_args(false);
   CLI::Option* q_estimator =
       cmd->add_option("--q-estimator", args->q_estimator,
                       "viper children: critic (default) or rollout (teacher rollouts after each "
@@ -183,6 +190,9 @@ void RegisterPipeline(CLI::App& app, const GlobalOptions& global) {
   wait->excludes(watch);
   cmd->callback([&global, args, timesteps, steps, episodes, q_estimator, tune_budget, tune_search,
                  tune_seed, grid] {
+    if (args->flags.envs.empty() && args->flags.teachers.empty()) {
+      throw CommandError(kExitUsage, "pipeline: --env is required (or --teacher)");
+    }
     if (q_estimator->count() > 0) args->flags.q_estimator = args->q_estimator;
     if (tune_budget->count() > 0) args->flags.tune_budget = args->tune_budget;
     if (tune_search->count() > 0) args->flags.tune_search_episodes = args->tune_search_episodes;

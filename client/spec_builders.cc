@@ -151,12 +151,14 @@ absl::StatusOr<v1::PipelineSpec> BuildPipelineSpec(const PipelineFlags& flags) {
     }
     spec.set_q_estimator(*q);
   }
+  for (const std::string& t : flags.teachers) spec.add_teachers(t);
   spec.set_command(PipelineCommandLine(flags));
   return spec;
 }
 
 std::string PipelineCommandLine(const PipelineFlags& flags) {
-  std::string cmd = absl::StrCat("xrlctl pipeline --env ", absl::StrJoin(flags.envs, ","));
+  std::string cmd = "xrlctl pipeline";
+  if (!flags.envs.empty()) absl::StrAppend(&cmd, " --env ", absl::StrJoin(flags.envs, ","));
   if (flags.seed != 0) absl::StrAppend(&cmd, " --seed ", flags.seed);
   if (flags.timesteps.has_value()) absl::StrAppend(&cmd, " --timesteps ", *flags.timesteps);
   if (flags.steps.has_value()) absl::StrAppend(&cmd, " --steps ", *flags.steps);
@@ -167,6 +169,7 @@ std::string PipelineCommandLine(const PipelineFlags& flags) {
     absl::StrAppend(&cmd, " --methods ", absl::StrJoin(flags.methods, ","));
   }
   if (flags.no_logreg) absl::StrAppend(&cmd, " --no-logreg");
+  for (const std::string& t : flags.teachers) absl::StrAppend(&cmd, " --teacher ", t);
   if (flags.tune_budget.has_value()) absl::StrAppend(&cmd, " --tune-budget ", *flags.tune_budget);
   if (flags.tune_search_episodes.has_value()) {
     absl::StrAppend(&cmd, " --tune-search-episodes ", *flags.tune_search_episodes);

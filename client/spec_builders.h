@@ -82,6 +82,8 @@ struct PipelineFlags {
   std::optional<int32_t> exhaustive_grid;
   // The VIPER children's q estimator (PipelineSpec.q_estimator) by QEstimatorNames().
   std::optional<std::string> q_estimator;
+  // Teacher job ids (train or import) used instead of training (PipelineSpec.teachers).
+  std::vector<std::string> teachers;
 };
 
 // CartPole-v1, MountainCar-v0, Acrobot-v1.

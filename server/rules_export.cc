@@ -7,6 +7,7 @@
 #include "core/export/c_export.h"
 #include "core/export/student_export.h"
 #include "core/export/teacher_export.h"
+#include "core/rl/gaussian_ppo_teacher.h"
 #include "core/rl/ppo_teacher.h"
 #include "core/students/policy_file.h"
 #include "core/students/tree.h"
@@ -43,13 +44,22 @@ absl::Status NotExportable(const std::string& id, const absl::Status& why) {
       absl::StrCat("artifact of job ", id, " cannot be exported: ", why.message()));
 }
 
-// onnx of a train job: the teacher in the op subset ImportTeacher reads.
+// The ONNX model of the saved `Teacher` (PpoTeacher or GaussianPpoTeacher) `artifact`.
+template <typename Teacher>
+absl::StatusOr<std::string> TeacherBytes(const nlohmann::json& artifact) {
+  absl::StatusOr<Teacher> teacher = Teacher::FromJson(artifact);
+  if (!teacher.ok()) return teacher.status();
+  return exports::TeacherToOnnx(*teacher);
+}
+
+// onnx of a train job: the teacher (discrete or Gaussian) in the op subset ImportTeacher reads.
 absl::StatusOr<ExportedRules> TeacherOnnx(const JobRecord& job, const ArtifactStore& artifacts) {
   absl::StatusOr<nlohmann::json> artifact = artifacts.Read(job.id);
   if (!artifact.ok()) return artifact.status();
-  absl::StatusOr<rl::PpoTeacher> teacher = rl::PpoTeacher::FromJson(*artifact);
-  absl::StatusOr<std::string> bytes =
-      teacher.ok() ? exports::TeacherToOnnx(*teacher) : teacher.status();
+  absl::StatusOr<std::string> bytes = jobs::IsContinuousEnv(job.spec.train().env_id())
+                                          ? TeacherBytes<rl::GaussianPpoTeacher>(*artifact)
+                                          : TeacherBytes<rl::PpoTeacher>(*artifact);
+  if (absl::IsFailedPrecondition(bytes.status())) return bytes.status();
   if (!bytes.ok()) return NotExportable(job.id, bytes.status());
   return ExportedRules{.format = "onnx", .data = *std::move(bytes)};
 }
@@ -58,15 +68,21 @@ absl::StatusOr<ExportedRules> TeacherOnnx(const JobRecord& job, const ArtifactSt
 absl::StatusOr<ExportedRules> RegressionRules(const JobRecord& job, const RulesRequest& request,
                                               const ArtifactStore& artifacts) {
   const v1::Student student = job.spec.distill().student();
+  if (!IsRules(request.format)) {
+    // No ONNX or C writer for regression students yet (a TreeEnsembleRegressor / LinearRegressor
+    // export): refused before the rules check, so the message names the format's limit.
+    return absl::FailedPreconditionError(absl::StrCat(
+        "format: '", request.format_name,
+        "' exports discrete-action students and PPO teachers only; job ", job.id, " distilled a ",
+        StudentName(student), " student for continuous actions (",
+        job.spec.distill().env_id(), ")",
+        student == v1::STUDENT_TREE ? ", whose rules export as json, text and dot"
+                                    : "; its coefficients are in the job's result"));
+  }
   if (student != v1::STUDENT_TREE) {
     return absl::FailedPreconditionError(absl::StrCat(
         "id: job ", job.id, " distilled a ", StudentName(student),
         " student, which has no rules (only trees do; its coefficients are in the job's result)"));
-  }
-  if (!IsRules(request.format)) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "format: '", request.format_name, "' exports discrete-action students only; job ", job.id,
-        "'s regression tree has json, text and dot"));
   }
   absl::StatusOr<nlohmann::json> artifact = artifacts.Read(job.id);
   if (!artifact.ok()) return artifact.status();

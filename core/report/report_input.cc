@@ -66,6 +66,8 @@ nlohmann::json ToJson(const EnvResults& e) {
       {"agents", agents},
       {"tree_rules", trees},
       {"logreg", e.logreg.has_value() ? e.logreg->ToJson() : nlohmann::json(nullptr)}};
+  // Only pipelines given a teacher name its source, so the others keep their bytes.
+  if (!e.teacher_source.empty()) j["teacher_source"] = e.teacher_source;
   // Only pipelines with tuned trees have starts, so the others keep their bytes.
   if (!e.tune_starts.empty()) {
     nlohmann::json starts = nlohmann::json::object();

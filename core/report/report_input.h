@@ -58,7 +58,10 @@ struct AgentResult {
 
 struct EnvResults {
   std::string env_id;
-  int64_t teacher_timesteps = 0;
+  int64_t teacher_timesteps = 0;  // 0 for a teacher the pipeline did not train
+  // Empty when the pipeline trained the teacher; else how it was given (a sentence fragment shown
+  // after "Teacher: ", e.g. "imported (ONNX) as job j..., given to this pipeline").
+  std::string teacher_source;
   int64_t dataset_rows = 0;
   std::vector<AgentResult> agents;  // teacher first, then students in the pipeline's order
   // Agent name -> that agent's fitted tree (every tree student of the environment).

@@ -308,8 +308,12 @@ std::string EnvIntro(const EnvResults& e, const EnvPlan& env) {
           : "; fidelity is the fraction of the states a student visits on which it takes the "
             "teacher's action";
   return absl::StrCat(
-      "<p>Teacher: ", env.continuous ? "Gaussian PPO" : "PPO", " trained for ", e.teacher_timesteps,
-      " environment steps. Students: fitted on ", e.dataset_rows,
+      "<p>Teacher: ",
+      e.teacher_source.empty()
+          ? absl::StrCat(env.continuous ? "Gaussian PPO" : "PPO", " trained for ",
+                         e.teacher_timesteps, " environment steps")
+          : HtmlEscape(e.teacher_source),
+      ". Students: fitted on ", e.dataset_rows,
       " (observation, teacher action) pairs. ", evaluated, closeness, ". ",
       env.has_reward_threshold
           ? absl::StrCat("Solved threshold: ", util::ShortestDouble(env.reward_threshold), ".")

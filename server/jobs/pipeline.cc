@@ -11,7 +11,9 @@
 // weights its states by the Q gap over candidate actions (continuous_dagger.h). Children are tagged
 // with the pipeline as parent. A pipeline that runs again after a restart reuses the children it
 // already submitted (same kind and normalised spec) instead of starting over; one failed child
-// fails the pipeline and cancels the rest; cancelling the pipeline cancels them.
+// fails the pipeline and cancels the rest; cancelling the pipeline cancels them. An environment
+// whose teacher the spec names (PipelineSpec.teachers: an imported ONNX teacher or an earlier
+// train job) has no train child: its collect and teacher evaluation read that job.
 #include <google/protobuf/util/message_differencer.h>
 
 #include <algorithm>
@@ -61,17 +63,48 @@ absl::StatusOr<rl::PpoConfig> TeacherPreset(const std::string& env_id) {
   return rl::PpoPreset(env_id);
 }
 
-absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&) {
+// The given teachers (PipelineSpec.teachers) by environment; each a SUCCEEDED train or import
+// job, at most one per environment. Errors name pipeline.teachers.
+absl::StatusOr<std::map<std::string, std::string>> ReadGivenTeachers(const v1::PipelineSpec& in,
+                                                                 const JobLookup& lookup) {
+  std::map<std::string, std::string> given;  // env id -> teacher job id
+  for (const std::string& id : in.teachers()) {
+    absl::StatusOr<JobRecord> teacher = Reference(lookup, "pipeline.teachers", id, kTeacherKinds);
+    if (!teacher.ok()) return teacher.status();
+    const std::string env = TeacherEnvId(*teacher);
+    if (auto [it, inserted] = given.emplace(env, id); !inserted) {
+      return FieldError("pipeline.teachers",
+                        it->second == id
+                            ? absl::StrCat("job ", id, " is listed twice")
+                            : absl::StrCat("jobs ", it->second, " and ", id, " are both teachers of ",
+                                           env, "; at most one per environment"));
+    }
+  }
+  return given;
+}
+
+absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup& lookup) {
   const v1::PipelineSpec& in = spec.pipeline();
   ValidatedSpec out;
   v1::PipelineSpec* p = out.spec.mutable_pipeline();
   *p = in;
+  absl::StatusOr<std::map<std::string, std::string>> given = ReadGivenTeachers(in, lookup);
+  if (!given.ok()) return given.status();
   if (in.env_ids().empty()) {
-    return FieldError("pipeline.env_ids", "required: a non-empty list of environment ids");
+    // The teachers' environments, in the order the teachers are listed.
+    for (const std::string& id : in.teachers()) {
+      for (const auto& [env, teacher] : *given) {
+        if (teacher == id) p->add_env_ids(env);
+      }
+    }
+  }
+  if (p->env_ids().empty()) {
+    return FieldError("pipeline.env_ids",
+                      "required: a non-empty list of environment ids (or pipeline.teachers)");
   }
   std::set<std::string> envs;
   std::vector<std::string> continuous;  // the continuous-action environments listed
-  for (const std::string& env : in.env_ids()) {
+  for (const std::string& env : p->env_ids()) {
     absl::StatusOr<rl::PpoConfig> preset = TeacherPreset(env);
     if (!preset.ok()) {
       return FieldError("pipeline.env_ids", std::string(preset.status().message()));
@@ -87,6 +120,14 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
                          [](const std::string&) { return std::string("timesteps"); });
       }
     }
+  }
+  for (const auto& [env, id] : *given) {
+    if (!envs.contains(env)) {
+      return FieldError("pipeline.teachers",
+                        absl::StrCat("job ", id, " is a teacher for ", env,
+                                     ", which is not in pipeline.env_ids"));
+    }
+    out.refs.push_back(id);
   }
   data::CollectConfig collect;
   if (in.has_steps()) collect.steps = in.steps();
@@ -150,6 +191,20 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
     }
     p->set_q_estimator(in.q_estimator());
   }
+  // A VIPER child on an imported teacher (no critic) would be refused when it is submitted:
+  // refuse the pipeline now instead.
+  if (methods.contains(v1::METHOD_VIPER) && in.q_estimator() != v1::Q_ESTIMATOR_ROLLOUT) {
+    for (const std::string& id : in.teachers()) {
+      absl::StatusOr<JobRecord> teacher = lookup(id);
+      if (teacher.ok() && teacher->kind == JobKindId::kImport) {
+        return FieldError("pipeline.q_estimator",
+                          absl::StrCat("VIPER's critic estimator needs a teacher with a value "
+                                       "function; the imported teacher ",
+                                       id, " in pipeline.teachers has none: use "
+                                       "Q_ESTIMATOR_ROLLOUT"));
+      }
+    }
+  }
   p->set_logreg(in.has_logreg() ? in.logreg() : true);
   if (in.command().size() > 1000) {
     return FieldError("pipeline.command",
@@ -166,8 +221,8 @@ struct StudentPlan {
   int max_depth = 0;
 };
 
+// A student's label; TeacherLabel for the teacher.
 std::string AgentLabel(const std::string& agent, v1::Method method) {
-  if (agent == "teacher") return "PPO teacher";
   const std::string prefix = method == v1::METHOD_DAGGER  ? "DAgger "
                              : method == v1::METHOD_VIPER ? "VIPER "
                              : method == v1::METHOD_TUNE  ? "tuned "
@@ -175,6 +230,11 @@ std::string AgentLabel(const std::string& agent, v1::Method method) {
   if (agent.ends_with("logreg")) return absl::StrCat(prefix, "logistic regression");
   if (agent.ends_with("linear")) return absl::StrCat(prefix, "linear regression");
   return absl::StrCat(prefix, "tree d", agent.substr(agent.rfind('d') + 1));
+}
+
+// The teacher agent's label: how its job (a train or import job) made it.
+std::string TeacherLabel(const JobRecord& teacher) {
+  return teacher.kind == JobKindId::kImport ? "imported teacher" : "PPO teacher";
 }
 
 // A child's role in the pipeline: "<env>/<kind>[/<agent>]".
@@ -185,14 +245,24 @@ std::string Role(const std::string& env, const std::string& kind, const std::str
 // The student agents of each environment.
 using StudentPlans = std::map<std::string, std::vector<StudentPlan>>;
 
+// The teachers a pipeline's spec names (PipelineSpec.teachers), by environment: their jobs as
+// read when the run starts.
+using GivenTeachers = std::map<std::string, JobRecord>;
+
 // REPORT INPUTS: the agents' results, read from the succeeded children's results, and the
 // students' models, read back from their artifacts. Reads only: nothing is submitted here.
 class ReportInputs {
  public:
-  // All three must outlive this.
+  // All four must outlive this.
   ReportInputs(const ArtifactStore* artifacts, const ChildJobs& children,
-               const StudentPlans& students)
-      : artifacts_(artifacts), children_(children), students_(students) {}
+               const StudentPlans& students, const GivenTeachers& given)
+      : artifacts_(artifacts), children_(children), students_(students), given_(given) {}
+
+  // The teacher of `env`: the given one, or the train child once it has succeeded (else null).
+  const JobRecord* Teacher(const std::string& env) const {
+    if (auto it = given_.find(env); it != given_.end()) return &it->second;
+    return children_.Succeeded(Role(env, "train", "teacher"));
+  }
 
   // The teacher (null) and then every student of `env`, in plan order.
   std::vector<const StudentPlan*> Agents(const std::string& env) const {
@@ -205,13 +275,13 @@ class ReportInputs {
   std::optional<report::AgentResult> Agent(const std::string& env, const StudentPlan* plan) const {
     const std::string agent = plan == nullptr ? "teacher" : plan->name;
     const JobRecord* eval = children_.Succeeded(Role(env, "evaluate", agent));
-    const JobRecord* model = children_.Succeeded(plan == nullptr ? Role(env, "train", agent)
-                                                                 : Role(env, "distill", agent));
+    const JobRecord* model =
+        plan == nullptr ? Teacher(env) : children_.Succeeded(Role(env, "distill", agent));
     if (eval == nullptr || model == nullptr) return std::nullopt;
     report::AgentResult a;
     a.name = agent;
     a.method = plan == nullptr ? "" : MethodName(plan->method);
-    a.label = AgentLabel(agent, plan == nullptr ? v1::METHOD_UNSPECIFIED : plan->method);
+    a.label = plan == nullptr ? TeacherLabel(*model) : AgentLabel(agent, plan->method);
     a.model_job = model->id;
     a.evaluate_job = eval->id;
     const v1::EvaluateResult& r = eval->result.evaluate();
@@ -224,7 +294,8 @@ class ReportInputs {
     if (r.has_action_mae()) a.action_mae = r.action_mae();
     if (r.has_action_r_squared()) a.action_r_squared = r.action_r_squared();
     if (plan == nullptr) {
-      a.fit_seconds = model->result.train().wall_seconds();
+      // An imported teacher was not fitted here: 0.
+      if (model->kind == JobKindId::kTrain) a.fit_seconds = model->result.train().wall_seconds();
     } else {
       const v1::DistillResult& m = model->result.distill();
       a.fit_seconds = m.fit_seconds();
@@ -249,8 +320,18 @@ class ReportInputs {
   absl::StatusOr<report::EnvResults> EnvResultsOf(const std::string& env) const {
     report::EnvResults e;
     e.env_id = env;
-    e.teacher_timesteps =
-        children_.Succeeded(Role(env, "train", "teacher"))->result.train().timesteps();
+    const JobRecord* teacher = Teacher(env);
+    if (teacher->kind == JobKindId::kTrain) {
+      e.teacher_timesteps = teacher->result.train().timesteps();
+    }
+    if (given_.contains(env)) {
+      e.teacher_source = absl::StrCat(
+          teacher->kind == JobKindId::kImport ? "imported (ONNX) as job " : "trained by job ",
+          teacher->id, ", given to this pipeline",
+          teacher->kind == JobKindId::kTrain
+              ? absl::StrCat(" (", e.teacher_timesteps, " environment steps)")
+              : "");
+    }
     e.dataset_rows = children_.Succeeded(Role(env, "collect", ""))->result.collect().rows();
     for (const StudentPlan* plan : Agents(env)) {
       std::optional<report::AgentResult> a = Agent(env, plan);
@@ -310,7 +391,7 @@ class ReportInputs {
   // that method's trees. `e` holds the trees.
   absl::Status AddPolicyMaps(report::EnvResults& e) const {
     if (!report::HasPolicyMap(e.env_id)) return absl::OkStatus();
-    const std::string& teacher_id = children_.Succeeded(Role(e.env_id, "train", "teacher"))->id;
+    const std::string& teacher_id = Teacher(e.env_id)->id;
     std::unique_ptr<rl::Policy> discrete;
     std::unique_ptr<rl::ContinuousPolicy> continuous;
     if (IsContinuousEnv(e.env_id)) {
@@ -357,6 +438,7 @@ class ReportInputs {
   const ArtifactStore* const artifacts_;
   const ChildJobs& children_;
   const StudentPlans& students_;
+  const GivenTeachers& given_;
 };
 
 // Runs one pipeline job: a loop that submits each child once its inputs have succeeded
@@ -374,11 +456,12 @@ class PipelineRun {
         start_(std::chrono::steady_clock::now()),
         students_(PlanStudents(spec_)),
         children_(jobs, job),
-        inputs_(artifacts, children_, students_),
+        inputs_(artifacts, children_, students_, given_),
         jobs_(jobs) {}
 
   absl::StatusOr<JobOutput> Run() {
     if (absl::Status s = children_.LoadPrevious(); !s.ok()) return s;
+    if (absl::Status s = LoadGivenTeachers(); !s.ok()) return s;
     // Longest trainings first, so the short ones fill in beside them.
     std::vector<std::string> order(spec_.env_ids().begin(), spec_.env_ids().end());
     std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
@@ -386,7 +469,9 @@ class PipelineRun {
     });
     int planned = 0;
     for (const auto& [env, students] : students_) {
-      planned += 3 + 2 * static_cast<int>(students.size());
+      // train (unless given), collect, the teacher's evaluation, each student's distill and
+      // evaluation.
+      planned += (given_.contains(env) ? 2 : 3) + 2 * static_cast<int>(students.size());
     }
     int64_t seen = jobs_->ChangeCount();
     while (true) {
@@ -440,6 +525,22 @@ class PipelineRun {
     return plans;
   }
 
+  // The jobs spec_.teachers names, by environment. Validation found them SUCCEEDED, and a job
+  // referred to cannot be deleted; one gone or not succeeded now is FAILED_PRECONDITION.
+  absl::Status LoadGivenTeachers() {
+    for (const std::string& id : spec_.teachers()) {
+      absl::StatusOr<JobRecord> teacher = jobs_->Get(id, /*full=*/true);
+      if (!teacher.ok()) return Prefixed(absl::StrCat("pipeline.teachers: job ", id), teacher.status());
+      if (teacher->state != v1::SUCCEEDED) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "pipeline.teachers: job ", id, " is ", JobStateName(teacher->state)));
+      }
+      const std::string env = TeacherEnvId(*teacher);
+      given_.emplace(env, *std::move(teacher));
+    }
+    return absl::OkStatus();
+  }
+
   static int64_t PresetSteps(const std::string& env_id) {
     absl::StatusOr<rl::PpoConfig> c = TeacherPreset(env_id);
     return c.ok() ? c->total_timesteps : 0;
@@ -453,12 +554,14 @@ class PipelineRun {
   // Submits the children of `env` whose inputs have succeeded: train -> collect and the
   // teacher's evaluation -> each student's distill -> its evaluation.
   absl::Status Advance(const std::string& env) {
-    v1::JobSpec train;
-    train.mutable_train()->set_env_id(env);
-    train.mutable_train()->set_seed(spec_.seed());
-    if (spec_.has_timesteps()) train.mutable_train()->set_timesteps(spec_.timesteps());
-    if (absl::Status s = Ensure(env, "train", "teacher", train); !s.ok()) return s;
-    const JobRecord* teacher = children_.Succeeded(Role(env, "train", "teacher"));
+    if (!given_.contains(env)) {
+      v1::JobSpec train;
+      train.mutable_train()->set_env_id(env);
+      train.mutable_train()->set_seed(spec_.seed());
+      if (spec_.has_timesteps()) train.mutable_train()->set_timesteps(spec_.timesteps());
+      if (absl::Status s = Ensure(env, "train", "teacher", train); !s.ok()) return s;
+    }
+    const JobRecord* teacher = inputs_.Teacher(env);
     if (teacher == nullptr) return absl::OkStatus();
     v1::JobSpec collect;
     collect.mutable_collect()->set_teacher(teacher->id);
@@ -560,6 +663,7 @@ class PipelineRun {
   JobContext& context_;
   const std::chrono::steady_clock::time_point start_;
   const StudentPlans students_;
+  GivenTeachers given_;  // filled by LoadGivenTeachers as Run starts
   ChildJobs children_;
   const ReportInputs inputs_;
   JobManager* const jobs_;

@@ -3,7 +3,7 @@
 # Stable-Baselines3's export (outputs: actions, values, log-probability) imported as a Pendulum-v1
 # teacher through the real xrld and xrlctl (`teachers import`), then explain (its action and
 # sensitivities), collect, a regression-tree distill (BC and DAgger), evaluate and explain on it;
-# its observation normaliser; and the import's refusals (the log-probability output, a discrete
+# a pipeline on it (pipeline --teacher); its observation normaliser; and the import's refusals (the log-probability output, a discrete
 # output kind).
 # Usage: onnx_continuous_teacher_test.sh XRLD XRLCTL
 set -uo pipefail
@@ -118,6 +118,31 @@ check '[[ "$(json "$work/import_norm.json" "d[\"state\"], d[\"spec\"][\"teacher_
 ctl -o json explain "$shifted" --obs 0.99500417,0.09983342,0.1 >"$work/explain_norm.json"
 check '[[ "$(json "$work/explain_norm.json" "abs(d[\"action_values\"][0] + 1.1983342) < 1e-5")" == True ]]' \
   "the normaliser runs before the graph"
+
+# A pipeline on the imported teacher (--teacher; the environment comes from it): no train
+# child, the teacher's collect / distill / evaluate children, and the report.
+ctl -o json pipeline --teacher "$teacher" --steps 300 --episodes 2 --depths 1 --no-logreg --wait \
+  --out "$work/report" >"$work/pipeline.json"
+check '[[ $? -eq 0 ]]' "pipeline --teacher on the imported continuous teacher"
+check '[[ "$(json "$work/pipeline.json" "d[\"state\"], \" \".join(d[\"spec\"][\"pipeline\"][\"env_ids\"]), d[\"spec\"][\"pipeline\"][\"teachers\"] == [\"$teacher\"]")" == "SUCCEEDED Pendulum-v1 True" ]]' \
+  "its spec: the teacher's environment, the teacher"
+check '[[ "$(json "$work/pipeline.json" "\" \".join(sorted(c[\"kind\"] for c in d[\"response\"][\"pipeline\"][\"children\"]))")" == "collect distill evaluate evaluate" ]]' \
+  "its children: collect, distill and two evaluations, no train"
+check '[[ "$(json "$work/pipeline.json" "d[\"response\"][\"pipeline\"][\"envs\"][0][\"agents\"][0][\"name\"], d[\"response\"][\"pipeline\"][\"envs\"][0][\"agents\"][0][\"model_job\"] == \"$teacher\", d[\"response\"][\"pipeline\"][\"envs\"][0][\"agents\"][0][\"label\"]")" == "teacher True imported teacher" ]]' \
+  "the teacher agent is the import"
+check 'grep -q "imported (ONNX) as job $teacher" "$work/report/index.html"' \
+  "the report names the imported teacher"
+ctl pipeline --env CartPole-v1 --teacher "$teacher" --steps 300 >/dev/null 2>"$work/err"
+rc=$?
+check '[[ $rc -eq 1 ]] && grep -q "pipeline.teachers" "$work/err" && grep -q "not in pipeline.env_ids" "$work/err"' \
+  "a teacher of an environment the pipeline does not list: exit 1 naming pipeline.teachers"
+ctl pipeline --teacher j0123456789abcdef >/dev/null 2>"$work/err"
+rc=$?
+check '[[ $rc -eq 1 ]] && grep -q "pipeline.teachers" "$work/err"' "an unknown teacher: exit 1"
+ctl pipeline --steps 300 >/dev/null 2>"$work/err"
+rc=$?
+check '[[ $rc -eq 2 ]] && grep -q -- "--env is required (or --teacher)" "$work/err"' \
+  "neither --env nor --teacher: usage error"
 
 # Refusals.
 ctl teachers import "$work/pendulum.onnx" --env Pendulum-v1 --output log_prob >/dev/null \

@@ -121,6 +121,16 @@ ctl -o json submit evaluate --policy "$reimported" --episodes 10 --seed 11 --wai
 check '[[ "$(json "$work/eval_round.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" == "$(json "$work/eval_native.json" "d[\"response\"][\"evaluate\"][\"returns\"]")" ]]' \
   "export -> import: the same returns episode by episode as xrl's teacher"
 
+# A pipeline on the imported controller beside a trained Acrobot-v1 teacher: CartPole-v1 has no
+# train child; its teacher agent is the import.
+ctl -o json pipeline --env CartPole-v1,Acrobot-v1 --teacher "$teacher" --timesteps 512 \
+  --steps 300 --episodes 2 --depths 1 --no-logreg --wait --out "$work/report" >"$work/pipeline.json"
+check '[[ $? -eq 0 ]]' "pipeline --teacher on the imported discrete teacher"
+check '[[ "$(json "$work/pipeline.json" "\" \".join(c[\"role\"] for c in d[\"response\"][\"pipeline\"][\"children\"] if c[\"kind\"] == \"train\")")" == "Acrobot-v1/train/teacher" ]]' \
+  "one train child, for the environment without a given teacher"
+check '[[ "$(json "$work/pipeline.json" "d[\"response\"][\"pipeline\"][\"envs\"][0][\"env_id\"], d[\"response\"][\"pipeline\"][\"envs\"][0][\"agents\"][0][\"model_job\"] == \"$teacher\", d[\"response\"][\"pipeline\"][\"envs\"][0][\"agents\"][0][\"label\"]")" == "CartPole-v1 True imported teacher" ]]' \
+  "CartPole-v1's teacher agent is the import"
+
 # Refusals.
 ctl teachers import "$work/erf.onnx" --env CartPole-v1 >/dev/null 2>"$work/err"
 rc=$?

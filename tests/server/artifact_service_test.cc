@@ -530,11 +530,42 @@ TEST_F(ArtifactServiceTest, ARegressionTreeHasRulesButNoModelFiles) {
   v1::GetRulesResponse none;
   for (const char* format : {"onnx", "c"}) {
     ExpectStatus(Rules(tree.id, format, &none), grpc::StatusCode::FAILED_PRECONDITION,
-                 {"format", format, "regression tree has json, text and dot"});
+                 {"format", format, "continuous actions", "json, text and dot"});
   }
+  // A linear student is refused for its format too (not for having no rules).
+  const JobRecord linear = Distill(dataset.id, v1::STUDENT_LINEAR);
+  ExpectStatus(Rules(linear.id, "onnx", &none), grpc::StatusCode::FAILED_PRECONDITION,
+               {"format", "onnx", "linear", "continuous actions"});
   // A dataset has no rules.
   ExpectStatus(Rules(dataset.id, "onnx", &none), grpc::StatusCode::INVALID_ARGUMENT,
                {"id", "collect", "distill"});
+}
+
+TEST_F(ArtifactServiceTest, AGaussianTeacherExportsToOnnxAndImportsBack) {
+  const JobRecord pendulum = Teacher("Pendulum-v1", 128);
+  v1::GetRulesResponse onnx;
+  const grpc::Status r = Rules(pendulum.id, "onnx", &onnx);
+  ASSERT_TRUE(r.ok()) << r.error_message();
+  EXPECT_EQ(onnx.format(), "onnx");
+  ASSERT_FALSE(onnx.data().empty());
+  v1::ImportTeacherChunk chunk;
+  chunk.set_env_id("Pendulum-v1");
+  chunk.set_data(onnx.data());
+  v1::Job imported;
+  const grpc::Status s = Upload(std::vector<v1::ImportTeacherChunk>{chunk}, &imported);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(imported.spec().teacher_import().output(), "action");
+  EXPECT_EQ(imported.spec().teacher_import().output_kind(), "action");
+  // The imported export explains the same torque as the teacher.
+  const std::vector<float> obs = {0.6f, -0.8f, 1.5f};
+  v1::ExplainResponse own;
+  v1::ExplainResponse theirs;
+  ASSERT_TRUE(Explain(pendulum.id, obs, &own).ok());
+  const grpc::Status e = Explain(imported.id(), obs, &theirs);
+  ASSERT_TRUE(e.ok()) << e.error_message();
+  ASSERT_EQ(own.explanation().action_values_size(), 1);
+  ASSERT_EQ(theirs.explanation().action_values_size(), 1);
+  EXPECT_NEAR(theirs.explanation().action_values(0), own.explanation().action_values(0), 1e-5);
 }
 
 TEST_F(ArtifactServiceTest, ExplainAnswersForContinuousTeachersAndRegressionTrees) {

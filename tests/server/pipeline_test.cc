@@ -9,8 +9,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/export/teacher_export.h"
+#include "core/rl/gaussian_ppo_teacher.h"
+#include "core/rl/ppo_teacher.h"
 #include "core/util/base64.h"
 #include "server/jobs/job_kinds.h"
+#include "server/upload_job.h"
 #include "tests/server/job_test_fixture.h"
 
 namespace xrl::server {
@@ -65,6 +69,31 @@ class PipelineTest : public testing::JobTest {
     absl::StatusOr<JobRecord> job = manager().Submit(spec);
     EXPECT_TRUE(job.ok()) << job.status();
     return job.ok() ? *job : JobRecord{};
+  }
+
+  // An "import" job of a teacher trained for `env_id` on `timesteps` steps and exported to ONNX
+  // (TeacherToOnnx), as ArtifactService.ImportTeacher stores it.
+  JobRecord ImportedTeacher(const std::string& env_id, int64_t timesteps) {
+    v1::JobSpec train;
+    train.mutable_train()->set_env_id(env_id);
+    train.mutable_train()->set_timesteps(timesteps);
+    const JobRecord trained = AwaitDone(manager(), Submit(train).id, std::chrono::seconds(60));
+    EXPECT_EQ(trained.state, v1::SUCCEEDED) << trained.error;
+    absl::StatusOr<nlohmann::json> saved = artifacts_->Read(trained.id);
+    EXPECT_TRUE(saved.ok()) << saved.status();
+    if (!saved.ok()) return {};
+    absl::StatusOr<std::string> bytes =
+        env_id == "Pendulum-v1" ? exports::TeacherToOnnx(*rl::GaussianPpoTeacher::FromJson(*saved))
+                                : exports::TeacherToOnnx(*rl::PpoTeacher::FromJson(*saved));
+    EXPECT_TRUE(bytes.ok()) << bytes.status();
+    v1::ImportTeacherChunk first;
+    first.set_env_id(env_id);
+    absl::StatusOr<UploadJob> upload = TeacherImportJob(first, bytes.value_or(""));
+    EXPECT_TRUE(upload.ok()) << upload.status();
+    if (!upload.ok()) return {};
+    absl::StatusOr<JobRecord> job = manager().AddFinished(upload->spec, upload->output);
+    EXPECT_TRUE(job.ok()) << job.status();
+    return job.value_or(JobRecord{});
   }
 
   std::vector<JobRecord> Children(const std::string& parent) {
@@ -568,6 +597,147 @@ TEST_F(PipelineTest, MethodsThatNeedDiscreteActionsAreRefusedForContinuousOnes) 
   spec.mutable_pipeline()->set_timesteps(0);
   EXPECT_THAT(std::string(manager().Validate(spec).status().message()),
               HasSubstr("pipeline.timesteps"));
+}
+
+TEST_F(PipelineTest, ImportedTeachersAreUsedInsteadOfTraining) {
+  const auto manager_scope = Start();
+  const JobRecord cartpole = ImportedTeacher("CartPole-v1", 2048);
+  const JobRecord pendulum = ImportedTeacher("Pendulum-v1", 256);
+  ASSERT_EQ(cartpole.kind, JobKindId::kImport);
+  ASSERT_EQ(pendulum.kind, JobKindId::kImport);
+  v1::JobSpec spec;
+  v1::PipelineSpec* p = spec.mutable_pipeline();
+  // No env_ids: the teachers' environments, in their order.
+  p->add_teachers(pendulum.id);
+  p->add_teachers(cartpole.id);
+  p->set_steps(300);
+  p->set_episodes(2);
+  p->add_depths(1);
+  const absl::StatusOr<ValidatedSpec> v = manager().Validate(spec);
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_EQ(std::vector<std::string>(v->spec.pipeline().env_ids().begin(),
+                                     v->spec.pipeline().env_ids().end()),
+            (std::vector<std::string>{"Pendulum-v1", "CartPole-v1"}));
+  EXPECT_EQ(v->refs, (std::vector<std::string>{cartpole.id, pendulum.id}));
+
+  const JobRecord pipeline = AwaitDone(manager(), Submit(spec).id, std::chrono::seconds(120));
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  EXPECT_EQ(pipeline.progress, 1.0);
+  // Per environment: collect, the teacher's evaluation, a d1 tree and the linear model, each
+  // distilled and evaluated; no train child.
+  const std::vector<JobRecord> children = Children(pipeline.id);
+  EXPECT_EQ(children.size(), 12u);
+  for (const JobRecord& c : children) {
+    EXPECT_NE(c.kind, JobKindId::kTrain) << c.id;
+    if (c.kind == JobKindId::kCollect) {
+      const std::string& teacher = c.spec.collect().teacher();
+      EXPECT_EQ(teacher, c.spec.collect().env_id() == "CartPole-v1" ? cartpole.id : pendulum.id);
+    }
+  }
+  const v1::PipelineResult& r = pipeline.result.pipeline();
+  ASSERT_EQ(r.envs_size(), 2);
+  for (const v1::PipelineEnvResult& env : r.envs()) {
+    const bool continuous = env.env_id() == "Pendulum-v1";
+    EXPECT_EQ(env.teacher_timesteps(), 0) << env.env_id();
+    EXPECT_EQ(env.dataset_rows(), 300) << env.env_id();
+    ASSERT_EQ(env.agents_size(), 3) << env.env_id();
+    const v1::AgentResult& teacher = env.agents(0);
+    EXPECT_EQ(teacher.name(), "teacher");
+    EXPECT_EQ(teacher.label(), "imported teacher");
+    EXPECT_EQ(teacher.model_job(), continuous ? pendulum.id : cartpole.id);
+    EXPECT_EQ(teacher.episodes(), 2);
+    EXPECT_EQ(env.agents(1).name(), "tree-d1");
+    EXPECT_EQ(env.agents(2).name(), continuous ? "linear" : "logreg");
+    // The students are compared with the imported teacher.
+    EXPECT_EQ(env.agents(1).has_action_mae(), continuous) << env.env_id();
+    EXPECT_EQ(env.agents(1).has_fidelity(), !continuous) << env.env_id();
+  }
+  absl::StatusOr<nlohmann::json> bundle = artifacts_->Read(pipeline.id);
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  const absl::StatusOr<std::string> html =
+      util::Base64Decode((*bundle)["files"][0]["base64"].get<std::string>());
+  ASSERT_TRUE(html.ok());
+  EXPECT_THAT(*html, HasSubstr(absl::StrCat("imported (ONNX) as job ", cartpole.id)));
+  EXPECT_THAT(*html, ::testing::Not(HasSubstr("trained for 0 environment steps")));
+  // The pipeline refers to its teachers: they cannot be deleted.
+  EXPECT_EQ(manager().Delete(cartpole.id).code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST_F(PipelineTest, AGivenTeacherMixesWithATrainedOneAndBadTeachersNameTheField) {
+  const auto manager_scope = Start();
+  const JobRecord imported = ImportedTeacher("CartPole-v1", 2048);
+  v1::JobSpec spec = TinyPipeline();  // CartPole-v1
+  spec.mutable_pipeline()->add_env_ids("Acrobot-v1");
+  spec.mutable_pipeline()->add_teachers(imported.id);
+  const absl::StatusOr<ValidatedSpec> v = manager().Validate(spec);
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_EQ(v->refs, (std::vector<std::string>{imported.id}));
+
+  // Another job kind, an environment not listed, an unknown or malformed id, two teachers of one
+  // environment, one listed twice.
+  v1::JobSpec collect;
+  collect.mutable_collect()->set_teacher(imported.id);
+  collect.mutable_collect()->set_steps(50);
+  const JobRecord dataset = AwaitDone(manager(), Submit(collect).id);
+  ASSERT_EQ(dataset.state, v1::SUCCEEDED) << dataset.error;
+  const JobRecord other = ImportedTeacher("CartPole-v1", 2048);
+  struct Case {
+    std::vector<std::string> teachers;
+    std::vector<std::string> envs;
+    absl::StatusCode code;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{dataset.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument, "collect job"},
+      {{imported.id}, {"Acrobot-v1"}, absl::StatusCode::kInvalidArgument, "not in pipeline.env_ids"},
+      {{"j0123456789abcdef"}, {"CartPole-v1"}, absl::StatusCode::kNotFound, "j0123456789abcdef"},
+      {{"nope"}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument, "not a job id"},
+      {{imported.id, other.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument,
+       "at most one per environment"},
+      {{imported.id, imported.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument,
+       "listed twice"},
+  };
+  for (const Case& c : cases) {
+    v1::JobSpec bad = TinyPipeline();
+    bad.mutable_pipeline()->clear_env_ids();
+    for (const std::string& e : c.envs) bad.mutable_pipeline()->add_env_ids(e);
+    for (const std::string& t : c.teachers) bad.mutable_pipeline()->add_teachers(t);
+    const absl::Status s = manager().Validate(bad).status();
+    EXPECT_EQ(s.code(), c.code) << c.says << ": " << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr("pipeline.teachers")) << s;
+    EXPECT_THAT(std::string(s.message()), HasSubstr(c.says)) << s;
+  }
+
+  // VIPER on the import needs the rollout estimator (it has no critic).
+  v1::JobSpec viper = spec;
+  viper.mutable_pipeline()->add_methods(v1::METHOD_VIPER);
+  const absl::Status critic = manager().Validate(viper).status();
+  EXPECT_EQ(critic.code(), absl::StatusCode::kInvalidArgument) << critic;
+  EXPECT_THAT(std::string(critic.message()), HasSubstr("pipeline.q_estimator")) << critic;
+  EXPECT_THAT(std::string(critic.message()), HasSubstr(imported.id)) << critic;
+  viper.mutable_pipeline()->set_q_estimator(v1::Q_ESTIMATOR_ROLLOUT);
+  EXPECT_TRUE(manager().Validate(viper).ok()) << manager().Validate(viper).status();
+
+  // CartPole-v1 uses the import, Acrobot-v1 trains: one train child, for Acrobot-v1 only.
+  spec.mutable_pipeline()->set_timesteps(512);
+  spec.mutable_pipeline()->clear_depths();
+  spec.mutable_pipeline()->add_depths(1);
+  spec.mutable_pipeline()->set_logreg(false);
+  const JobRecord pipeline = AwaitDone(manager(), Submit(spec).id, std::chrono::seconds(120));
+  ASSERT_EQ(pipeline.state, v1::SUCCEEDED) << pipeline.error;
+  int trains = 0;
+  for (const JobRecord& c : Children(pipeline.id)) {
+    if (c.kind != JobKindId::kTrain) continue;
+    ++trains;
+    EXPECT_EQ(c.spec.train().env_id(), "Acrobot-v1");
+  }
+  EXPECT_EQ(trains, 1);
+  const v1::PipelineResult& r = pipeline.result.pipeline();
+  ASSERT_EQ(r.envs_size(), 2);
+  EXPECT_EQ(r.envs(0).agents(0).label(), "imported teacher");
+  EXPECT_EQ(r.envs(0).agents(0).model_job(), imported.id);
+  EXPECT_EQ(r.envs(1).agents(0).label(), "PPO teacher");
+  EXPECT_GE(r.envs(1).teacher_timesteps(), 512);
 }
 
 }  // namespace

@@ -4,9 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
+#include <span>
 
 #include "core/envs/registry.h"
+#include "core/explain/decision_explanation.h"
+#include "core/rl/continuous_policy.h"
 #include "tests/server/job_test_fixture.h"
 
 namespace xrl::server {
@@ -718,6 +722,69 @@ TEST(ProtoConvertTest, LinearAndTeacherExplanationsToProto) {
   p = ToProto(e);
   EXPECT_EQ(p.model_case(), v1::Explanation::MODEL_NOT_SET);
   EXPECT_EQ(p.action(), 1);
+}
+
+// A Pendulum-v1 policy whose torque is affine in the observation, 0.1 + 0.5 cos - 0.25 sin +
+// 0.25 velocity, clipped to [-2, 2], with a fixed state value: its derivatives are known.
+class AffinePendulumPolicy final : public rl::ContinuousPolicy {
+ public:
+  const std::string& env_id() const override { return env_id_; }
+  int obs_dim() const override { return 3; }
+  int action_dim() const override { return 1; }
+  void Act(std::span<const float> obs, std::span<float> action) const override {
+    const float a = 0.1f + 0.5f * obs[0] - 0.25f * obs[1] + 0.25f * obs[2];
+    action[0] = std::clamp(a, -2.0f, 2.0f);
+  }
+  std::optional<double> StateValue(std::span<const float>) const override { return -3.5; }
+
+ private:
+  const std::string env_id_ = "Pendulum-v1";
+};
+
+TEST(ProtoConvertTest, ContinuousTeacherSensitivitiesToProto) {
+  const AffinePendulumPolicy policy;
+  // Unclipped: the torque is 0.1 + 0.25 - 0.125 + 0.25 = 0.475, so d torque / d feature is the
+  // coefficient; float32 rounding of the probed torques (ulp 2^-25 near 0.475) over a 2e-3 wide
+  // central difference errs by about 1e-5 at most.
+  const std::vector<float> obs = {0.5f, 0.5f, 1.0f};
+  absl::StatusOr<explain::ContinuousDecisionExplanation> e = explain::ExplainDecision(policy, obs);
+  ASSERT_TRUE(e.ok()) << e.status();
+  const v1::Explanation p = ToProto(*e);
+  EXPECT_EQ(p.env_id(), "Pendulum-v1");
+  ASSERT_EQ(p.action_values_size(), 1);
+  EXPECT_NEAR(p.action_values(0), 0.475, 1e-6);
+  ASSERT_EQ(p.model_case(), v1::Explanation::kTeacher);
+  EXPECT_EQ(p.teacher().value(), -3.5);
+  EXPECT_FALSE(p.teacher().has_margin());  // no margin for continuous actions
+  const std::vector<double> slopes = {0.5, -0.25, 0.25};
+  ASSERT_EQ(p.teacher().sensitivity_size(), 3);
+  for (int j = 0; j < 3; ++j) {
+    const v1::FeatureSensitivity& s = p.teacher().sensitivity(j);
+    EXPECT_EQ(s.feature(), j);
+    ASSERT_EQ(s.d_action_size(), 1) << j;
+    EXPECT_NEAR(s.d_action(0), slopes[j], 2e-5) << j;
+    EXPECT_EQ(s.d_log_prob(), 0.0) << j;  // a discrete teacher's figure, unset here
+    // 4 float32 epsilons times the largest probed |torque| (0.475 + |slope| * h), over the step
+    // h = 1e-3 (every |feature| <= 1).
+    const double h = 1e-3;
+    const double expected = 4.0 * (0.475 + std::abs(slopes[j]) * h) * 0x1p-23 / h;
+    EXPECT_NEAR(s.resolution(), expected, 1e-3 * expected) << j;
+    EXPECT_FALSE(s.below_resolution()) << j;
+  }
+  EXPECT_EQ(p.teacher().sensitivity(2).name(),
+            (**envs::FindEnv("Pendulum-v1")).observation_names[2]);
+
+  // Clipped at 2 (0.1 + 0.5 + 0.25 + 2 = 2.85, and stays above 2 within every step): no feature
+  // moves the action, every sensitivity is 0 and below resolution.
+  const std::vector<float> clipped = {1.0f, -1.0f, 8.0f};
+  const v1::Explanation q = ToProto(*explain::ExplainDecision(policy, clipped));
+  EXPECT_EQ(q.action_values(0), 2.0);
+  ASSERT_EQ(q.teacher().sensitivity_size(), 3);
+  for (const v1::FeatureSensitivity& s : q.teacher().sensitivity()) {
+    EXPECT_EQ(s.d_action(0), 0.0) << s.name();
+    EXPECT_TRUE(s.below_resolution()) << s.name();
+    EXPECT_GT(s.resolution(), 0.0) << s.name();
+  }
 }
 
 TEST(ProtoConvertTest, CounterfactualsAreAddedToAnExplanation) {

@@ -228,20 +228,26 @@ class Client:
             spec.seed = seed
         return self._submit(evaluate=spec)
 
-    def pipeline(self, envs=PAPER_ENVS, seed=0, timesteps=None, steps=None, episodes=None,
+    def pipeline(self, envs=None, seed=0, timesteps=None, steps=None, episodes=None,
                  depths=None, methods=None, logreg=None, command=None, tune=None,
-                 q_estimator=None):
+                 q_estimator=None, teachers=None):
         """Submits the paper's whole experiment (xrlctl pipeline): per environment a teacher,
         its dataset, trees of each depth (default 1-4) by each method (default bc) and a
         logistic regression (logreg=False: none), all evaluated; then the report.
         envs: an id, a set ("paper" or "all": the paper's three; "continuous": Pendulum-v1 and
         MountainCarContinuous-v0) or a sequence of them. tune: the tune children's options
         (TuneOptions as a dict or message; only with the "tune" method). q_estimator: the viper
-        children's, "critic" or "rollout" (only with the "viper" method). None arguments take
-        the server's defaults."""
-        env_ids = [envs] if isinstance(envs, str) else list(envs)
+        children's, "critic" or "rollout" (only with the "viper" method). teachers: import
+        (import_teacher) or train jobs, or their ids, used instead of training a teacher for
+        their environments (each must be in envs). envs=None: the teachers' environments, or
+        without teachers the paper's three. None arguments take the server's defaults."""
+        if envs is None:
+            env_ids = [] if teachers else list(PAPER_ENVS)
+        else:
+            env_ids = [envs] if isinstance(envs, str) else list(envs)
         env_ids = [e for env in env_ids for e in ENV_SETS.get(env, (env,))]
         spec = jobs_pb2.PipelineSpec(env_ids=env_ids, seed=seed)
+        spec.teachers.extend(job_id(t) for t in (teachers or ()))
         for name, value in (("timesteps", timesteps), ("steps", steps), ("episodes", episodes),
                             ("logreg", logreg), ("command", command)):
             if value is not None:
