@@ -251,12 +251,12 @@ set_tests_properties(integration.hostile PROPERTIES LABELS integration TIMEOUT 3
 add_test(NAME integration.onnx_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_teacher_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
-set_tests_properties(integration.onnx_teacher PROPERTIES LABELS integration TIMEOUT 120)
+set_tests_properties(integration.onnx_teacher PROPERTIES LABELS integration TIMEOUT 240)
 # The same for a continuous-action (Pendulum-v1) teacher in the shape of SB3's export.
 add_test(NAME integration.onnx_continuous_teacher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/onnx_continuous_teacher_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl>)
-set_tests_properties(integration.onnx_continuous_teacher PROPERTIES LABELS integration TIMEOUT 120)
+set_tests_properties(integration.onnx_continuous_teacher PROPERTIES LABELS integration TIMEOUT 240)
 
 # SIGKILLs during training: the resumed job's model is byte-identical to an uninterrupted run's.
 add_test(NAME integration.resume

@@ -3,7 +3,8 @@ shaped like Stable-Baselines3's MlpPolicy for a Box action space (separate Tanh 
 a value head, a state-independent log standard deviation; forward returns the mean action, the
 value and the diagonal Gaussian's log-density, as SB3's does), exported with torch.onnx.export
 (xrl.export.export_policy), imported with Client.import_teacher, then collected from, distilled
-into a regression tree, evaluated, explained and run through a pipeline, all on the real xrld."""
+into a regression tree (by BC and by VIPER with the rollout estimator), evaluated, explained and
+run through a pipeline, all on the real xrld."""
 import math
 
 import pytest
@@ -94,6 +95,13 @@ def test_collect_regression_tree_evaluate_and_explain(client, imported):
     assert tree.state == "SUCCEEDED"
     assert tree.result.HasField("train_mae")  # a regression tree: distances, not agreement
     assert 1 <= tree.result.tree.n_leaves <= 4
+
+    # VIPER on it: the rollout estimator (the import has no critic), chosen by the keyword.
+    viper = client.distill(dataset, student="tree", max_depth=2, method="viper", iterations=1,
+                           steps_per_iteration=100, q_estimator="rollout",
+                           dagger={"eval_episodes": 1, "horizon": 5}).wait(timeout=120)
+    assert viper.state == "SUCCEEDED", viper.error
+    assert viper.result.HasField("train_mae")
 
     evaluation = client.evaluate(teacher, episodes=2, seed=7).wait(timeout=60)
     assert evaluation.state == "SUCCEEDED"
