@@ -602,7 +602,7 @@ TEST_F(PipelineTest, MethodsThatNeedDiscreteActionsAreRefusedForContinuousOnes) 
 TEST_F(PipelineTest, ImportedTeachersAreUsedInsteadOfTraining) {
   const auto manager_scope = Start();
   const JobRecord cartpole = ImportedTeacher("CartPole-v1", 2048);
-  const JobRecord pendulum = ImportedTeacher("Pendulum-v1", 256);
+  const JobRecord pendulum = ImportedTeacher("Pendulum-v1", 4096);  // one rollout
   ASSERT_EQ(cartpole.kind, JobKindId::kImport);
   ASSERT_EQ(pendulum.kind, JobKindId::kImport);
   v1::JobSpec spec;
