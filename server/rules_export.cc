@@ -74,8 +74,7 @@ absl::StatusOr<ExportedRules> RegressionRules(const JobRecord& job, const RulesR
     return absl::FailedPreconditionError(absl::StrCat(
         "format: '", request.format_name,
         "' exports discrete-action students and PPO teachers only; job ", job.id, " distilled a ",
-        StudentName(student), " student for continuous actions (",
-        job.spec.distill().env_id(), ")",
+        StudentName(student), " student for continuous actions (", job.spec.distill().env_id(), ")",
         student == v1::STUDENT_TREE ? ", whose rules export as json, text and dot"
                                     : "; its coefficients are in the job's result"));
   }

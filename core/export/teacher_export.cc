@@ -41,7 +41,6 @@ void SetType(onnx::ValueInfoProto* v, const std::string& name, int64_t width) {
   t->mutable_shape()->add_dim()->set_dim_value(width);
 }
 
-
 // What the graph ends with, per action space: the logits (argmax = the action), or the action
 // mean clipped to the action box (GaussianPpoTeacher::Act).
 template <rl::ActionSpace S>
@@ -79,9 +78,10 @@ struct TeacherGraphKind<rl::Box> {
     const std::vector<float>& high = env.action_box.high;
     for (size_t k = 1; k < low.size(); ++k) {
       if (low[k] != low[0] || high[k] != high[0]) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            env.id, "'s action components have different bounds; the ONNX export clips all of "
-                    "them to one interval (Clip) and cannot express this box"));
+        return absl::FailedPreconditionError(
+            absl::StrCat(env.id,
+                         "'s action components have different bounds; the ONNX export clips all of "
+                         "them to one interval (Clip) and cannot express this box"));
       }
     }
     AddInitializer(g, "action_low", {}, {low[0]});

@@ -313,8 +313,8 @@ std::string EnvIntro(const EnvResults& e, const EnvPlan& env) {
           ? absl::StrCat(env.continuous ? "Gaussian PPO" : "PPO", " trained for ",
                          e.teacher_timesteps, " environment steps")
           : HtmlEscape(e.teacher_source),
-      ". Students: fitted on ", e.dataset_rows,
-      " (observation, teacher action) pairs. ", evaluated, closeness, ". ",
+      ". Students: fitted on ", e.dataset_rows, " (observation, teacher action) pairs. ", evaluated,
+      closeness, ". ",
       env.has_reward_threshold
           ? absl::StrCat("Solved threshold: ", util::ShortestDouble(env.reward_threshold), ".")
           : std::string("No solved threshold (Gymnasium registers none)."),

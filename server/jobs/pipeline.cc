@@ -66,18 +66,18 @@ absl::StatusOr<rl::PpoConfig> TeacherPreset(const std::string& env_id) {
 // The given teachers (PipelineSpec.teachers) by environment; each a SUCCEEDED train or import
 // job, at most one per environment. Errors name pipeline.teachers.
 absl::StatusOr<std::map<std::string, std::string>> ReadGivenTeachers(const v1::PipelineSpec& in,
-                                                                 const JobLookup& lookup) {
+                                                                     const JobLookup& lookup) {
   std::map<std::string, std::string> given;  // env id -> teacher job id
   for (const std::string& id : in.teachers()) {
     absl::StatusOr<JobRecord> teacher = Reference(lookup, "pipeline.teachers", id, kTeacherKinds);
     if (!teacher.ok()) return teacher.status();
     const std::string env = TeacherEnvId(*teacher);
     if (auto [it, inserted] = given.emplace(env, id); !inserted) {
-      return FieldError("pipeline.teachers",
-                        it->second == id
-                            ? absl::StrCat("job ", id, " is listed twice")
-                            : absl::StrCat("jobs ", it->second, " and ", id, " are both teachers of ",
-                                           env, "; at most one per environment"));
+      return FieldError("pipeline.teachers", it->second == id
+                                                 ? absl::StrCat("job ", id, " is listed twice")
+                                                 : absl::StrCat("jobs ", it->second, " and ", id,
+                                                                " are both teachers of ", env,
+                                                                "; at most one per environment"));
     }
   }
   return given;
@@ -123,9 +123,8 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
   }
   for (const auto& [env, id] : *given) {
     if (!envs.contains(env)) {
-      return FieldError("pipeline.teachers",
-                        absl::StrCat("job ", id, " is a teacher for ", env,
-                                     ", which is not in pipeline.env_ids"));
+      return FieldError("pipeline.teachers", absl::StrCat("job ", id, " is a teacher for ", env,
+                                                          ", which is not in pipeline.env_ids"));
     }
     out.refs.push_back(id);
   }
@@ -200,7 +199,8 @@ absl::StatusOr<ValidatedSpec> Validate(const v1::JobSpec& spec, const JobLookup&
         return FieldError("pipeline.q_estimator",
                           absl::StrCat("VIPER's critic estimator needs a teacher with a value "
                                        "function; the imported teacher ",
-                                       id, " in pipeline.teachers has none: use "
+                                       id,
+                                       " in pipeline.teachers has none: use "
                                        "Q_ESTIMATOR_ROLLOUT"));
       }
     }
@@ -530,10 +530,11 @@ class PipelineRun {
   absl::Status LoadGivenTeachers() {
     for (const std::string& id : spec_.teachers()) {
       absl::StatusOr<JobRecord> teacher = jobs_->Get(id, /*full=*/true);
-      if (!teacher.ok()) return Prefixed(absl::StrCat("pipeline.teachers: job ", id), teacher.status());
+      if (!teacher.ok())
+        return Prefixed(absl::StrCat("pipeline.teachers: job ", id), teacher.status());
       if (teacher->state != v1::SUCCEEDED) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            "pipeline.teachers: job ", id, " is ", JobStateName(teacher->state)));
+        return absl::FailedPreconditionError(
+            absl::StrCat("pipeline.teachers: job ", id, " is ", JobStateName(teacher->state)));
       }
       const std::string env = TeacherEnvId(*teacher);
       given_.emplace(env, *std::move(teacher));

@@ -689,12 +689,19 @@ TEST_F(PipelineTest, AGivenTeacherMixesWithATrainedOneAndBadTeachersNameTheField
   };
   const std::vector<Case> cases = {
       {{dataset.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument, "collect job"},
-      {{imported.id}, {"Acrobot-v1"}, absl::StatusCode::kInvalidArgument, "not in pipeline.env_ids"},
+      {{imported.id},
+       {"Acrobot-v1"},
+       absl::StatusCode::kInvalidArgument,
+       "not in pipeline.env_ids"},
       {{"j0123456789abcdef"}, {"CartPole-v1"}, absl::StatusCode::kNotFound, "j0123456789abcdef"},
       {{"nope"}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument, "not a job id"},
-      {{imported.id, other.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument,
+      {{imported.id, other.id},
+       {"CartPole-v1"},
+       absl::StatusCode::kInvalidArgument,
        "at most one per environment"},
-      {{imported.id, imported.id}, {"CartPole-v1"}, absl::StatusCode::kInvalidArgument,
+      {{imported.id, imported.id},
+       {"CartPole-v1"},
+       absl::StatusCode::kInvalidArgument,
        "listed twice"},
   };
   for (const Case& c : cases) {

@@ -109,7 +109,6 @@ TEST(TeacherExportTest, SameTeacherSameBytesAndMetadata) {
   EXPECT_TRUE(env_found);
 }
 
-
 // A Gaussian PPO teacher whose mean spreads over and beyond the action box (output gain 10), so
 // the export's Clip is exercised on both sides; with a normaliser when asked.
 rl::GaussianPpoTeacher MakeGaussianTeacher(const std::string& env_id, bool normalise,
@@ -128,7 +127,8 @@ rl::GaussianPpoTeacher MakeGaussianTeacher(const std::string& env_id, bool norma
     norm.emplace(env.obs_dim(), 5.0);
     std::vector<float> batch(static_cast<size_t>(env.obs_dim()) * 500);
     for (size_t i = 0; i < batch.size(); ++i) {
-      batch[i] = static_cast<float>(2.0 * rng.NextDouble() - 0.5 + 0.3 * static_cast<double>(i % 3));
+      batch[i] =
+          static_cast<float>(2.0 * rng.NextDouble() - 0.5 + 0.3 * static_cast<double>(i % 3));
     }
     norm->Update(batch, 500);
   }
@@ -189,8 +189,7 @@ TEST(TeacherExportTest, AGaussianTeacherEndsInAClipToTheActionBox) {
   ASSERT_TRUE(model.ParseFromString(*bytes));
   std::vector<std::string> ops;
   for (const onnx::NodeProto& n : model.graph().node()) ops.push_back(n.op_type());
-  EXPECT_THAT(ops,
-              ::testing::ElementsAre("Gemm", "Tanh", "Gemm", "Tanh", "Gemm", "Clip"));
+  EXPECT_THAT(ops, ::testing::ElementsAre("Gemm", "Tanh", "Gemm", "Tanh", "Gemm", "Clip"));
   ASSERT_EQ(model.graph().output_size(), 1);
   EXPECT_EQ(model.graph().output(0).name(), "action");
   bool tagged = false;
