@@ -307,6 +307,23 @@ TEST(BuildPipelineSpecTest, MapsTheQEstimatorAndShowsItInTheCommand) {
   EXPECT_EQ(BuildPipelineSpec(Pipeline("CartPole-v1"))->q_estimator(), v1::Q_ESTIMATOR_UNSPECIFIED);
 }
 
+TEST(BuildPipelineSpecTest, MapsTheTeachersAndShowsThemInTheCommand) {
+  PipelineFlags flags;  // no --env: the server takes the teachers' environments
+  flags.teachers = {"j0123456789abcdef", "jfedcba9876543210"};
+  absl::StatusOr<v1::PipelineSpec> spec = BuildPipelineSpec(flags);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_TRUE(spec->env_ids().empty());
+  EXPECT_EQ(std::vector<std::string>(spec->teachers().begin(), spec->teachers().end()),
+            flags.teachers);
+  EXPECT_EQ(spec->command(),
+            "xrlctl pipeline --teacher j0123456789abcdef --teacher jfedcba9876543210");
+  flags.envs = {"CartPole-v1"};
+  EXPECT_EQ(BuildPipelineSpec(flags)->command(),
+            "xrlctl pipeline --env CartPole-v1 --teacher j0123456789abcdef --teacher "
+            "jfedcba9876543210");
+  EXPECT_TRUE(BuildPipelineSpec(Pipeline("CartPole-v1"))->teachers().empty());
+}
+
 TEST(BuildPipelineSpecTest, MapsMethodsDepthsAndNoLogreg) {
   PipelineFlags flags = Pipeline("CartPole-v1");
   flags.seed = 18446744073709551615u;
