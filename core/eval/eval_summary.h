@@ -1,5 +1,5 @@
-// The figures of an evaluation from its episode returns, for both action kinds (Evaluate and
-// EvaluateContinuous share them, so the threshold is read one way).
+// The figures of an evaluation from its episode returns, for both action kinds (every instance of
+// Evaluate<Space> reads them, so the threshold is read one way).
 #ifndef XRL_CORE_EVAL_EVAL_SUMMARY_H_
 #define XRL_CORE_EVAL_EVAL_SUMMARY_H_
 
