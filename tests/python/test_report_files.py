@@ -101,3 +101,19 @@ def test_a_directory_where_a_file_goes_is_refused(tmp_path):
     (out / "plain").write_text("file")
     with pytest.raises(xrl.FailedPrecondition, match="not a directory"):
         _files.write_bundle(_bundle(("plain/a.svg", b"x"),), out, overwrite=True)
+
+
+def test_overwrite_replaces_the_report_folder_whole_and_only_a_report_folder(tmp_path):
+    out = tmp_path / "out"
+    _files.write_bundle(_bundle(("index.html", b"one"), ("figures/old.svg", b"one")), out)
+    _files.write_bundle(_bundle(("index.html", b"two"),), out, overwrite=True)
+    assert sorted(p.name for p in out.rglob("*")) == ["index.html"]  # no stale figure left
+    assert (out / "index.html").read_bytes() == b"two"
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    with pytest.raises(xrl.FailedPrecondition, match="not empty"):
+        _files.write_bundle(_bundle(("index.html", b"x"),), other)
+    with pytest.raises(xrl.FailedPrecondition, match="holds no report"):
+        _files.write_bundle(_bundle(("index.html", b"x"),), other, overwrite=True)
+    assert (other / "notes.txt").read_text() == "mine" and not (other / "index.html").exists()

@@ -12,6 +12,7 @@ import binascii
 import json
 import os
 import re
+import shutil
 import stat
 
 from xrl import errors
@@ -133,6 +134,32 @@ def write_file(path, content, overwrite=False):
         raise
 
 
+def _empty_report_dir(out_dir, overwrite):
+    """xrlctl's rule for a report folder: a missing or empty `out_dir` is written into; a non-empty
+    one is refused unless `overwrite`, and then only if it holds a report (a regular index.html),
+    whose whole contents are removed first so no file of the earlier report stays beside the new
+    ones. Symlinks inside are unlinked, never followed."""
+    try:
+        entries = os.listdir(out_dir)
+    except FileNotFoundError:
+        return
+    if not entries:
+        return
+    if not overwrite:
+        raise errors.FailedPrecondition(
+            f"{out_dir!r} is not empty (pass overwrite=True to replace the report in it)")
+    index = os.path.join(out_dir, "index.html")
+    if not os.path.lexists(index) or not stat.S_ISREG(os.lstat(index).st_mode):
+        raise errors.FailedPrecondition(
+            f"{out_dir!r} is not empty and holds no report (index.html): not replacing it")
+    for entry in entries:
+        at = os.path.join(out_dir, entry)
+        if os.path.isdir(at) and not os.path.islink(at):
+            shutil.rmtree(at)
+        else:
+            os.unlink(at)
+
+
 def write_bundle(data, out_dir, overwrite=False):
     """Writes every file of a report bundle under `out_dir` (created; it may itself be a symlink:
     the caller named it). Returns the relative paths written, in the bundle's order. Nothing is
@@ -141,6 +168,7 @@ def write_bundle(data, out_dir, overwrite=False):
     files = parse_bundle(data)
     for path, _ in files:
         _check_existing(out_dir, path, overwrite)
+    _empty_report_dir(out_dir, overwrite)
     written = []
     for path, content in files:
         full = os.path.join(out_dir, path)
