@@ -63,6 +63,8 @@ add_library(xrl_core STATIC
   students/impurity.cc
   students/logistic_regression.cc
   students/linear_regression.cc
+  students/oblique_rounding.cc
+  students/oblique_tree.cc
   students/policy_file.cc
   students/r_squared.cc
   students/split_sort.cc

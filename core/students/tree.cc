@@ -18,6 +18,22 @@ constexpr const char* kFormat = Space::kContinuous ? "xrl.regression_tree" : "xr
 template <typename Space>
 constexpr const char* kWhat = Space::kContinuous ? "regression tree" : "decision tree";
 
+// An oblique split's arrays (tree_node.h): none on a leaf or an axis-aligned split; otherwise at
+// least two distinct ascending features in range, the first being `feature`, with finite weights.
+bool ObliqueSplitOk(const TreeNode& t, int obs_dim) {
+  if (t.split_features.size() != t.split_weights.size()) return false;
+  if (t.split_features.empty()) return true;
+  if (t.is_leaf() || t.split_features.size() < 2 || t.split_features[0] != t.feature) return false;
+  for (size_t i = 0; i < t.split_features.size(); ++i) {
+    const int f = t.split_features[i];
+    if (f < 0 || f >= obs_dim || (i > 0 && f <= t.split_features[i - 1]) ||
+        !std::isfinite(t.split_weights[i])) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 namespace internal {
@@ -111,8 +127,15 @@ std::vector<double> Tree<Space>::FeatureImportances() const {
     if (n.is_leaf()) continue;
     const TreeNode& l = nodes_[n.left];
     const TreeNode& r = nodes_[n.right];
-    importance[n.feature] += n.weighted_samples * n.impurity - l.weighted_samples * l.impurity -
-                             r.weighted_samples * r.impurity;
+    const double decrease = n.weighted_samples * n.impurity - l.weighted_samples * l.impurity -
+                            r.weighted_samples * r.impurity;
+    if (!n.is_oblique()) {
+      importance[n.feature] += decrease;
+      continue;
+    }
+    // An oblique split's decrease is shared equally by the features it reads (their weights are
+    // in different units, so no share by weight would mean anything).
+    for (int f : n.split_features) importance[f] += decrease / n.split_features.size();
   }
   double total = 0.0;
   for (double v : importance) total += v;
@@ -143,6 +166,8 @@ Tree<Space> Tree<Space>::MergeSameActionLeaves() const requires(!Space::kContinu
       TreeNode& leaf = out[index];
       leaf.feature = -1;
       leaf.threshold = 0.0;
+      leaf.split_features.clear();
+      leaf.split_weights.clear();
       leaf.left = leaf.right = -1;
       leaf.action = uniform[i];
       return index;
@@ -155,6 +180,12 @@ Tree<Space> Tree<Space>::MergeSameActionLeaves() const requires(!Space::kContinu
   };
   copy(0);
   return Tree(env_id_, obs_dim_, num_outputs_, std::move(out), criterion_);
+}
+
+template <rl::ActionSpace Space>
+bool Tree<Space>::has_oblique_splits() const {
+  return std::any_of(nodes_.begin(), nodes_.end(),
+                     [](const TreeNode& n) { return n.is_oblique(); });
 }
 
 template <rl::ActionSpace Space>
@@ -181,8 +212,18 @@ nlohmann::json Tree<Space>::ToJson() const {
     nodes["impurity"].push_back(n.impurity);
     nodes["value"].push_back(n.value);
   }
+  // Oblique splits add two arrays and version 2, so that an axis-aligned tree's file is what it
+  // was and a reader of version 1 refuses a tree it would misread.
+  if (has_oblique_splits()) {
+    nodes["split_features"] = nlohmann::json::array();
+    nodes["split_weights"] = nlohmann::json::array();
+    for (const TreeNode& n : nodes_) {
+      nodes["split_features"].push_back(n.split_features);
+      nodes["split_weights"].push_back(n.split_weights);
+    }
+  }
   nlohmann::json j = {{"format", kFormat<Space>},
-                      {"version", kFormatVersion},
+                      {"version", has_oblique_splits() ? kObliqueFormatVersion : kFormatVersion},
                       {"env_id", env_id_},
                       {"obs_dim", obs_dim_},
                       {"nodes", nodes}};
@@ -199,7 +240,10 @@ nlohmann::json Tree<Space>::ToJson() const {
 template <rl::ActionSpace Space>
 absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
   util::JsonReader r(j);
-  r.ReadHeader(kFormat<Space>, kFormatVersion, kWhat<Space>);
+  const bool oblique = j.is_object() && j.contains("version") &&
+                       j["version"].is_number_integer() &&
+                       j["version"].get<int64_t>() == kObliqueFormatVersion;
+  r.ReadHeader(kFormat<Space>, oblique ? kObliqueFormatVersion : kFormatVersion, kWhat<Space>);
   std::string env_id, criterion;
   int obs_dim = 0, num_actions = 0;
   std::vector<float> low, high;
@@ -232,6 +276,12 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
   n.Read("weighted_samples", &weighted);
   n.Read("impurity", &impurity);
   n.Read("value", &value);
+  std::vector<std::vector<int>> split_features;
+  std::vector<std::vector<double>> split_weights;
+  if (oblique) {
+    n.Read("split_features", &split_features);
+    n.Read("split_weights", &split_weights);
+  }
   if (!r.ok()) return r.status();
 
   absl::StatusOr<const envs::EnvSpec*> spec = envs::FindEnv(env_id);
@@ -257,7 +307,8 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
   const size_t count = feature.size();
   if (count == 0 || threshold.size() != count || left.size() != count || right.size() != count ||
       samples.size() != count || weighted.size() != count || impurity.size() != count ||
-      value.size() != count) {
+      value.size() != count ||
+      (oblique && (split_features.size() != count || split_weights.size() != count))) {
     return absl::InvalidArgumentError(
         absl::StrCat(kWhat<Space>, " node arrays differ in length or are empty"));
   }
@@ -272,6 +323,10 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
     t.weighted_samples = weighted[i];
     t.impurity = impurity[i];
     t.value = std::move(value[i]);
+    if (oblique) {
+      t.split_features = std::move(split_features[i]);
+      t.split_weights = std::move(split_weights[i]);
+    }
     // Children after their parent: the class invariant, and it rules out cycles.
     const int self = static_cast<int>(i);
     const bool leaf_ok = t.feature == -1 && t.left == -1 && t.right == -1;
@@ -281,7 +336,7 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
     const bool value_ok =
         static_cast<int>(t.value.size()) == outputs &&
         std::all_of(t.value.begin(), t.value.end(), [](double v) { return std::isfinite(v); });
-    if ((!leaf_ok && !split_ok) || !value_ok) {
+    if ((!leaf_ok && !split_ok) || !value_ok || !ObliqueSplitOk(t, obs_dim)) {
       return absl::InvalidArgumentError(absl::StrCat(kWhat<Space>, " node ", i, " is malformed"));
     }
     if constexpr (!kRegression) {

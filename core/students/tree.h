@@ -61,7 +61,9 @@ class TreePolicy<rl::Box> : public rl::ContinuousPolicy {
 template <rl::ActionSpace Space>
 class Tree final : public internal::TreePolicy<Space> {
  public:
+  // The saved form's version: 1, or 2 for a tree with oblique splits (which adds their arrays).
   static constexpr int kFormatVersion = 1;
+  static constexpr int kObliqueFormatVersion = 2;
   static constexpr bool kRegression = Space::kContinuous;
 
   // A classification tree over `num_actions` classes; criterion "gini" or "entropy".
@@ -93,9 +95,13 @@ class Tree final : public internal::TreePolicy<Space> {
   // Deepest leaf's depth (a single leaf has depth 0) and the number of leaves.
   int depth() const;
   int num_leaves() const;
+  // Whether any split is oblique (TreeNode::is_oblique). Exports and explanations written for
+  // axis-aligned splits refuse such a tree.
+  bool has_oblique_splits() const;
   // scikit-learn's feature_importances_: per feature, the sum over its splits of
   // w * impurity - w_left * impurity_left - w_right * impurity_right, normalised to sum to 1 (all
-  // zeros when no split lowers the impurity).
+  // zeros when no split lowers the impurity). An oblique split's decrease is shared equally by
+  // the features it reads.
   std::vector<double> FeatureImportances() const;
 
   // The same predictions with every split whose two subtrees predict one action everywhere
@@ -108,7 +114,8 @@ class Tree final : public internal::TreePolicy<Space> {
   // "nodes": {"feature": [..], "threshold": [..], "left", "right", "samples",
   // "weighted_samples", "impurity", "value": [[..]..]}} plus, for "xrl.decision_tree",
   // "num_actions" and "criterion", and for "xrl.regression_tree", "action_low" and
-  // "action_high".
+  // "action_high". A tree with oblique splits is version 2 and its "nodes" add "split_features"
+  // and "split_weights" ([] for a leaf or an axis-aligned split).
   nlohmann::json ToJson() const;
   // Checks the structure (child indices after their parent, in range; features in range; value
   // sizes; finite values) and that env_id is a registered environment of this kind and size.
