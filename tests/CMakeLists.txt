@@ -60,6 +60,7 @@ xrl_add_test(core_students_test LABEL unit
     core/students/impurity_test.cc
     core/students/linear_regression_test.cc
     core/students/logistic_regression_test.cc
+    core/students/oblique_tree_test.cc
     core/students/policy_file_test.cc
     core/students/regression_reference_test.cc
     core/students/sklearn_ties_test.cc

@@ -276,11 +276,14 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
   n.Read("weighted_samples", &weighted);
   n.Read("impurity", &impurity);
   n.Read("value", &value);
-  std::vector<std::vector<int>> split_features;
+  // Feature indices are read as numbers and checked to be integers below.
+  std::vector<std::vector<double>> split_features;
   std::vector<std::vector<double>> split_weights;
   if (oblique) {
     n.Read("split_features", &split_features);
     n.Read("split_weights", &split_weights);
+  } else if (n.Find("split_features") != nullptr || n.Find("split_weights") != nullptr) {
+    n.Fail("split_weights", "oblique splits need format version 2");
   }
   if (!r.ok()) return r.status();
 
@@ -324,7 +327,14 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
     t.impurity = impurity[i];
     t.value = std::move(value[i]);
     if (oblique) {
-      t.split_features = std::move(split_features[i]);
+      for (double f : split_features[i]) {
+        if (!(f >= 0.0 && f < obs_dim && f == std::floor(f))) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "nodes.split_features[", i, "]: feature indices must be integers in 0..",
+              obs_dim - 1));
+        }
+        t.split_features.push_back(static_cast<int>(f));
+      }
       t.split_weights = std::move(split_weights[i]);
     }
     // Children after their parent: the class invariant, and it rules out cycles.
