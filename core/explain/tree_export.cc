@@ -1,6 +1,8 @@
 #include "core/explain/tree_export.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <optional>
@@ -39,6 +41,36 @@ std::string LeafRule(const envs::EnvSpec& spec, const std::vector<double>& value
   return absl::StrJoin(parts, ", ");
 }
 
+// The shortest decimal form that reads back as `v` ("0.5", "-0.0123").
+std::string Shortest(double v) {
+  for (int digits = 1; digits < 17; ++digits) {
+    const std::string text = absl::StrFormat("%.*g", digits, v);
+    if (std::strtod(text.c_str(), nullptr) == v) return text;
+  }
+  return absl::StrFormat("%.17g", v);
+}
+
+// The left side of a split's test with feature names: "Pole Angle" for an axis-aligned split,
+// "Pole Angle + 0.5 * Pole Angular Velocity" for an oblique one (a weight of 1 is not printed,
+// -1 prints as "- name").
+std::string SplitText(const envs::EnvSpec& spec, const students::TreeNode& n) {
+  if (!n.is_oblique()) return spec.observation_names[n.feature];
+  std::string out;
+  for (size_t i = 0; i < n.split_weights.size(); ++i) {
+    const double w = n.split_weights[i];
+    const std::string& name = spec.observation_names[n.split_features[i]];
+    const double magnitude = std::abs(w);
+    if (i == 0) {
+      if (w < 0) out += "-";
+    } else {
+      out += w < 0 ? " - " : " + ";
+    }
+    if (magnitude != 1.0) absl::StrAppend(&out, Shortest(magnitude), " * ");
+    out += name;
+  }
+  return out;
+}
+
 // Rules nodes nest one level per tree level; deeper input is refused before the recursion that
 // reads it could exhaust the stack.
 constexpr int kMaxRulesNesting = 1000;
@@ -74,16 +106,24 @@ nlohmann::json TreeRulesJson(const students::Tree<Space>& tree) {
       }
       return j;
     }
-    j["split"] = spec.observation_names[n.feature];
+    j["split"] = SplitText(spec, n);
     j["split_index"] = n.feature;
     j["split_condition"] = n.threshold;
+    if (n.is_oblique()) {
+      std::vector<std::string> names;
+      for (int f : n.split_features) names.push_back(spec.observation_names[f]);
+      j["split_features"] = names;
+      j["split_indices"] = n.split_features;
+      j["split_weights"] = n.split_weights;
+    }
     j["yes"] = n.left;
     j["no"] = n.right;
     j["children"] = {node_json(n.left, depth + 1), node_json(n.right, depth + 1)};
     return j;
   };
+  const int version = tree.has_oblique_splits() ? kObliqueRulesFormatVersion : kRulesFormatVersion;
   nlohmann::json rules = {
-      {"format", kRulesFormat<Space>},     {"version", kRulesFormatVersion},
+      {"format", kRulesFormat<Space>},     {"version", version},
       {"env_id", tree.env_id()},           {"depth", tree.depth()},
       {"leaves", tree.num_leaves()},       {"feature_names", spec.observation_names},
       {"action_names", spec.action_names}, {"tree", node_json(0, 0)}};
@@ -94,7 +134,10 @@ nlohmann::json TreeRulesJson(const students::Tree<Space>& tree) {
 template <rl::ActionSpace Space>
 absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& rules) {
   util::JsonReader r(rules);
-  r.ReadHeader(kRulesFormat<Space>, kRulesFormatVersion,
+  const bool oblique = rules.is_object() && rules.contains("version") &&
+                       rules["version"].is_number_integer() &&
+                       rules["version"].get<int64_t>() == kObliqueRulesFormatVersion;
+  r.ReadHeader(kRulesFormat<Space>, oblique ? kObliqueRulesFormatVersion : kRulesFormatVersion,
                kRegression<Space> ? "regression tree rules" : "tree rules");
   std::string env_id, criterion;
   r.Read("env_id", &env_id);
@@ -119,6 +162,18 @@ absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& ru
       n.Read("split_condition", &f.threshold);
       n.Read("yes", &f.left);
       n.Read("no", &f.right);
+      // Oblique splits (version 2): indices read as numbers; Tree::FromJson checks them.
+      if (oblique && n.Find("split_weights") != nullptr) {
+        std::vector<double> indices;
+        n.Read("split_indices", &indices);
+        n.Read("split_weights", &f.split_weights);
+        for (double v : indices) f.split_features.push_back(static_cast<int>(v));
+        if (n.ok() && (indices.size() < 2 || std::any_of(indices.begin(), indices.end(), [](double v) {
+                         return !(v >= 0.0 && v < 1e9 && v == std::floor(v));
+                       }))) {
+          n.Fail("split_indices", "must be at least two feature indices");
+        }
+      }
     }
     n.Read("samples", &f.samples);
     n.Read("weighted_samples", &f.weighted_samples);
@@ -177,8 +232,10 @@ std::string TreeRulesText(const students::Tree<Space>& tree, int decimals, bool 
       absl::StrAppend(&out, indent, "|--- ", leaf, "\n");
       return;
     }
-    const std::string& name = spec.observation_names[n.feature];
-    const std::string threshold = absl::StrFormat("%.*f", decimals, n.threshold);
+    const std::string name = SplitText(spec, n);
+    // An oblique threshold was rounded to the digits its rule needs: printed exactly.
+    const std::string threshold = n.is_oblique() ? Shortest(n.threshold)
+                                                 : absl::StrFormat("%.*f", decimals, n.threshold);
     absl::StrAppend(&out, indent, "|--- ", name, " <= ", threshold, "\n");
     emit(n.left, depth + 1);
     absl::StrAppend(&out, indent, "|--- ", name, " >  ", threshold, "\n");
@@ -225,7 +282,8 @@ std::string TreeDot(const students::Tree<Space>& tree) {
     }
     std::string label;
     if (!n.is_leaf()) {
-      label = absl::StrCat(spec.observation_names[n.feature], " <= ", Compact(n.threshold), "\\n");
+      label = absl::StrCat(SplitText(spec, n), " <= ",
+                           n.is_oblique() ? Shortest(n.threshold) : Compact(n.threshold), "\\n");
     }
     absl::StrAppend(&label, tree.criterion(), " = ", absl::StrFormat("%.3f", n.impurity),
                     "\\nsamples = ", n.samples, "\\nvalue = [", absl::StrJoin(value_cells, ", "),

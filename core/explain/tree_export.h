@@ -15,6 +15,8 @@
 namespace xrl::explain {
 
 inline constexpr int kRulesFormatVersion = 1;
+// The rules of a tree with oblique splits (which add keys a version-1 reader would ignore).
+inline constexpr int kObliqueRulesFormatVersion = 2;
 
 // {"format", "version": 1, "env_id", "depth", "leaves", "feature_names", "action_names",
 //  "tree": NODE}; format "xrl.tree_rules" with "criterion" for a classification tree,
@@ -22,7 +24,10 @@ inline constexpr int kRulesFormatVersion = 1;
 // index), "depth", "samples", "weighted_samples", "impurity", "value" (weighted class counts, or
 // the mean action per component). A split NODE adds "split" (feature name), "split_index",
 // "split_condition" (threshold), "yes" (node id taken when feature <= threshold), "no" and
-// "children" [yes node, no node]. A leaf adds "leaf": the action id and "action_name"
+// "children" [yes node, no node]. An oblique split (version 2) has "split" = its weighted sum
+// ("Pole Angle + 0.5 * Pole Angular Velocity"), "split_index" its first feature, and adds
+// "split_features" (names), "split_indices" and "split_weights" (feature units); "yes" is taken
+// when the sum <= split_condition. A leaf adds "leaf": the action id and "action_name"
 // (classification), or the action values, unclipped as fitted, and "rule" ("Torque = 1.73").
 template <rl::ActionSpace Space>
 nlohmann::json TreeRulesJson(const students::Tree<Space>& tree);
@@ -33,7 +38,8 @@ template <rl::ActionSpace Space>
 absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& rules);
 
 // scikit-learn's export_text layout ("|--- Pole Angle <= 0.001597"), numbers with `decimals`
-// digits. Classification leaves print "class: <id>" or, with action_names, "class: <name>";
+// digits; an oblique split prints its weighted sum and its threshold in the shortest decimal form
+// that reads back exactly ("|--- Pole Angle + 0.5 * Pole Angular Velocity <= 0.0012"). Classification leaves print "class: <id>" or, with action_names, "class: <name>";
 // regression leaves "value: [0.793653]" or, with action_names, "Force = 0.793653".
 template <rl::ActionSpace Space>
 std::string TreeRulesText(const students::Tree<Space>& tree, int decimals = 6,

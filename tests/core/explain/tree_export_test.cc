@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/data/dataset_io.h"
 #include "core/students/cart.h"
+#include "core/students/oblique_tree.h"
 #include "tests/testdata_path.h"
 
 namespace xrl::explain {
@@ -158,6 +159,102 @@ TEST(TreeExportTest, DotHasOneBoxPerNodeAndLabelledRootEdges) {
   EXPECT_NE(dot.find("0 [label=\"Pole Angular Velocity <= -0.012"), std::string::npos);
   EXPECT_NE(dot.find("class = Push cart to the right"), std::string::npos);
   EXPECT_EQ(dot.substr(dot.size() - 2), "}\n");
+}
+
+// A CartPole-v1 tree built by hand: the root tests angle + 0.5 * angular velocity <= 0.01 (an
+// oblique split), its right child cart position <= -2 (an axis-aligned one).
+students::DecisionTree HandObliqueTree() {
+  std::vector<students::TreeNode> nodes(5);
+  nodes[0].feature = 2;
+  nodes[0].split_features = {2, 3};
+  nodes[0].split_weights = {1.0, 0.5};
+  nodes[0].threshold = 0.01;
+  nodes[0].left = 1;
+  nodes[0].right = 2;
+  nodes[2].feature = 0;
+  nodes[2].threshold = -2.0;
+  nodes[2].left = 3;
+  nodes[2].right = 4;
+  const std::vector<std::vector<double>> values = {
+      {5, 5}, {5, 0}, {0, 5}, {0, 1}, {0, 4}};
+  for (int i = 0; i < 5; ++i) {
+    nodes[i].value = values[i];
+    nodes[i].samples = static_cast<int>(values[i][0] + values[i][1]);
+    nodes[i].weighted_samples = nodes[i].samples;
+    nodes[i].action = values[i][1] > values[i][0] ? 1 : 0;
+  }
+  return students::DecisionTree("CartPole-v1", 4, 2, std::move(nodes));
+}
+
+TEST(TreeExportTest, ObliqueSplitsPrintWeightedSumsWithNames) {
+  const students::DecisionTree tree = HandObliqueTree();
+  EXPECT_EQ(TreeRulesText(tree, 2, /*action_names=*/true),
+            "|--- Pole Angle + 0.5 * Pole Angular Velocity <= 0.01\n"
+            "|   |--- class: Push cart to the left\n"
+            "|--- Pole Angle + 0.5 * Pole Angular Velocity >  0.01\n"
+            "|   |--- Cart Position <= -2.00\n"
+            "|   |   |--- class: Push cart to the right\n"
+            "|   |--- Cart Position >  -2.00\n"
+            "|   |   |--- class: Push cart to the right\n");
+  const nlohmann::json rules = TreeRulesJson(tree);
+  EXPECT_EQ(rules["version"], 2);
+  EXPECT_EQ(rules["tree"]["split"], "Pole Angle + 0.5 * Pole Angular Velocity");
+  EXPECT_EQ(rules["tree"]["split_indices"], nlohmann::json({2, 3}));
+  EXPECT_EQ(rules["tree"]["split_features"][1], "Pole Angular Velocity");
+  const std::string dot = TreeDot(tree);
+  EXPECT_NE(dot.find("0 [label=\"Pole Angle + 0.5 * Pole Angular Velocity <= 0.01\\n"),
+            std::string::npos)
+      << dot;
+  // Negative and unit weights.
+  std::vector<students::TreeNode> nodes = tree.nodes();
+  nodes[0].split_weights = {-1.0, 0.25};
+  EXPECT_EQ(TreeRulesJson(students::DecisionTree("CartPole-v1", 4, 2, nodes))["tree"]["split"],
+            "-Pole Angle + 0.25 * Pole Angular Velocity");
+  nodes[0].split_weights = {0.125, -1.0};
+  EXPECT_EQ(TreeRulesJson(students::DecisionTree("CartPole-v1", 4, 2, nodes))["tree"]["split"],
+            "0.125 * Pole Angle - Pole Angular Velocity");
+  // Axis-aligned rules keep version 1.
+  EXPECT_EQ(TreeRulesJson(CartPoleTree(2))["version"], 1);
+}
+
+TEST(TreeExportTest, ObliqueRulesJsonRoundTripsForBothKinds) {
+  auto d =
+      data::ReadCsv(xrl::testing::TestDataPath("reference/CartPole-v1_ppo_10k.csv"), "CartPole-v1");
+  students::ObliqueOptions options;
+  options.max_depth = 2;
+  const students::DecisionTree tree = *students::FitObliqueTree(*d, options);
+  ASSERT_TRUE(tree.has_oblique_splits());
+  const auto back = TreeFromRulesJson<rl::Discrete>(nlohmann::json::parse(TreeRulesJson(tree).dump()));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->Equal(tree));
+  const auto hand = TreeFromRulesJson<rl::Discrete>(TreeRulesJson(HandObliqueTree()));
+  ASSERT_TRUE(hand.ok()) << hand.status();
+  EXPECT_TRUE(hand->Equal(HandObliqueTree()));
+
+  data::ContinuousDataset car;
+  car.env_id = "MountainCarContinuous-v0";
+  car.obs_dim = 2;
+  car.action_dim = 1;
+  for (int i = 0; i < 200; ++i) {
+    const float x = -1.2f + 0.009f * i, v = 0.0007f * ((i * 37) % 200) - 0.07f;
+    car.obs.insert(car.obs.end(), {x, v});
+    car.actions.push_back(x + 10.0f * v > -0.3f ? 0.8f : -0.6f);
+  }
+  students::ObliqueOptions regression = students::RegressionObliqueDefaults();
+  regression.max_depth = 2;
+  const students::RegressionTree rtree = *students::FitObliqueTree(car, regression);
+  ASSERT_TRUE(rtree.has_oblique_splits());
+  const auto rback = TreeFromRulesJson<rl::Box>(nlohmann::json::parse(TreeRulesJson(rtree).dump()));
+  ASSERT_TRUE(rback.ok()) << rback.status();
+  EXPECT_TRUE(rback->Equal(rtree));
+
+  // A malformed oblique split names the key.
+  nlohmann::json broken = TreeRulesJson(HandObliqueTree());
+  broken["tree"]["split_indices"] = {2};
+  broken["tree"]["split_weights"] = {1.0};
+  EXPECT_NE(std::string(TreeFromRulesJson<rl::Discrete>(broken).status().message())
+                .find("split_indices"),
+            std::string::npos);
 }
 
 }  // namespace
