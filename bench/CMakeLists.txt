@@ -41,3 +41,7 @@ target_link_libraries(job_scale_bench PRIVATE xrl_proto gRPC::grpc++ xrl_build_f
 # Forward pass of an imported ONNX teacher against xrl's own.
 add_executable(onnx_teacher_bench onnx_teacher_bench.cc)
 target_link_libraries(onnx_teacher_bench PRIVATE xrl_export benchmark::benchmark xrl_build_flags)
+
+# Oblique trees beside axis-aligned ones: returns at depth 1..3 and the Acrobot-v1 fit time.
+add_executable(oblique_bench oblique_bench.cc)
+target_link_libraries(oblique_bench PRIVATE xrl_core xrl_build_flags)

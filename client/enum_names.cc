@@ -18,8 +18,10 @@ constexpr std::pair<v1::JobState, const char*> kStates[] = {{v1::QUEUED, "QUEUED
                                                             {v1::SUCCEEDED, "SUCCEEDED"},
                                                             {v1::FAILED, "FAILED"},
                                                             {v1::CANCELLED, "CANCELLED"}};
-constexpr std::pair<v1::Student, const char*> kStudents[] = {
-    {v1::STUDENT_TREE, "tree"}, {v1::STUDENT_LOGREG, "logreg"}, {v1::STUDENT_LINEAR, "linear"}};
+constexpr std::pair<v1::Student, const char*> kStudents[] = {{v1::STUDENT_TREE, "tree"},
+                                                             {v1::STUDENT_LOGREG, "logreg"},
+                                                             {v1::STUDENT_LINEAR, "linear"},
+                                                             {v1::STUDENT_OBLIQUE, "oblique"}};
 constexpr std::pair<v1::Method, const char*> kMethods[] = {{v1::METHOD_BC, "bc"},
                                                            {v1::METHOD_DAGGER, "dagger"},
                                                            {v1::METHOD_VIPER, "viper"},

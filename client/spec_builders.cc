@@ -65,10 +65,11 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
           field->number() != v1::DistillSpec::kLogregFieldNumber &&
           field->number() != v1::DistillSpec::kLinearFieldNumber &&
           field->number() != v1::DistillSpec::kDaggerFieldNumber &&
-          field->number() != v1::DistillSpec::kTuneFieldNumber) {
+          field->number() != v1::DistillSpec::kTuneFieldNumber &&
+          field->number() != v1::DistillSpec::kObliqueFieldNumber) {
         return absl::InvalidArgumentError(
             absl::StrCat("--options ", flags.options_file, ": ", field->name(),
-                         ": not an option (allowed: tree, logreg, linear, dagger, tune)"));
+                         ": not an option (allowed: tree, oblique, logreg, linear, dagger, tune)"));
       }
     }
   }
@@ -79,7 +80,16 @@ absl::StatusOr<v1::DistillSpec> BuildDistillSpec(const DistillFlags& flags) {
   absl::StatusOr<v1::Method> method = ParseMethod(flags.method);
   if (!method.ok()) return method.status();
   spec.set_method(*method);
-  if (flags.max_depth.has_value()) spec.mutable_tree()->set_max_depth(*flags.max_depth);
+  if (flags.max_depth.has_value()) {
+    if (*student == v1::STUDENT_OBLIQUE) {
+      spec.mutable_oblique()->set_max_depth(*flags.max_depth);
+    } else {
+      spec.mutable_tree()->set_max_depth(*flags.max_depth);
+    }
+  }
+  if (flags.max_split_features.has_value()) {
+    spec.mutable_oblique()->set_max_split_features(*flags.max_split_features);
+  }
   if (flags.iterations.has_value()) spec.mutable_dagger()->set_iterations(*flags.iterations);
   if (flags.q_estimator.has_value()) {
     absl::StatusOr<v1::QEstimator> q = ParseQEstimator(*flags.q_estimator);

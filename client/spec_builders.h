@@ -36,8 +36,11 @@ struct DistillFlags {
   // StudentNames() / MethodNames().
   std::string student;
   std::string method = "bc";
-  // tree.max_depth, dagger.iterations and dagger.steps_per_iteration.
+  // tree.max_depth (oblique.max_depth for student "oblique"), dagger.iterations and
+  // dagger.steps_per_iteration.
   std::optional<int32_t> max_depth;
+  // oblique.max_split_features (student "oblique"; the server refuses it for another student).
+  std::optional<int32_t> max_split_features;
   std::optional<int32_t> iterations;
   std::optional<int32_t> steps_per_iteration;
   // dagger.q_estimator by QEstimatorNames() ("critic", "rollout"; VIPER only, the server's check).
@@ -48,7 +51,7 @@ struct DistillFlags {
   std::optional<int32_t> search_episodes;
   std::optional<uint64_t> tune_seed;
   std::optional<int32_t> exhaustive_grid;
-  // A JSON object with any of "tree" (xrl.v1.TreeOptions), "logreg" (LogRegOptions) and
+  // A JSON object with any of "tree" (xrl.v1.TreeOptions), "oblique", "logreg" (LogRegOptions) and
   // "dagger" (DaggerOptions) and "tune" (TuneOptions); the flags above override what it sets.
   // Empty: none.
   std::string options_file;

@@ -34,9 +34,9 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
   distill->add_option("--dataset", args->flags.dataset, "Id of a collect or upload job")
       ->required();
   distill
-      ->add_option(
-          "--student", args->flags.student,
-          "tree or logreg; for continuous-action datasets tree (a regression tree) or linear")
+      ->add_option("--student", args->flags.student,
+                   "tree, oblique (splits on weighted sums of features) or logreg; for "
+                   "continuous-action datasets tree (a regression tree), oblique or linear")
       ->required()
       ->check(CLI::IsMember(StudentNames()));
   distill
@@ -49,6 +49,11 @@ void RegisterSubmitDistill(CLI::App& submit, const GlobalOptions& global) {
   CLI::Option* depth =
       distill->add_option("--max-depth", args->max_depth, "Tree depth, 1..32 (default 3)")
           ->check(CLI::Range(1, 32));
+  distill
+      ->add_option_function<int32_t>(
+          "--max-split-features", [args](const int32_t& k) { args->flags.max_split_features = k; },
+          "oblique: features one split may read, 1..4 (default 2; 1 is CART)")
+      ->check(CLI::Range(1, 4));
   CLI::Option* iterations =
       distill
           ->add_option("--iterations", args->iterations, "DAgger/VIPER rounds, 1..100 (default 10)")

@@ -38,6 +38,9 @@ absl::StatusOr<v1::Explanation> ExplainDiscrete(const JobRecord& job, const std:
   if (!explanation.ok()) return jobs::Prefixed("observation", explanation.status());
   v1::Explanation out = ToProto(*explanation);
   if (job.kind != JobKindId::kDistill) return out;
+  // Counterfactuals are not built for oblique trees yet: their explanation is the path, each
+  // oblique test with its terms.
+  if (job.spec.distill().student() == v1::STUDENT_OBLIQUE) return out;
   const auto& stds = job.result.distill().feature_std();
   const std::vector<double> feature_std(stds.begin(), stds.end());
   absl::StatusOr<explain::Counterfactuals> c =
@@ -69,6 +72,12 @@ absl::StatusOr<v1::QueryRegionsResponse> QueryJobRegions(const std::string& id,
   absl::StatusOr<JobRecord> job = jobs::Reference(lookup, "id", id, {"distill"});
   if (!job.ok()) return job.status();
   const v1::DistillSpec& spec = job->spec.distill();
+  if (spec.student() == v1::STUDENT_OBLIQUE) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "id: job ", id,
+        " distilled an oblique tree; regions (leaves as intersections of "
+        "half-spaces) are not built for oblique trees yet, only for axis-aligned ones"));
+  }
   if (spec.student() != v1::STUDENT_TREE) {
     return absl::FailedPreconditionError(absl::StrCat("id: job ", id, " distilled a ",
                                                       StudentName(spec.student()),

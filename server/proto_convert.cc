@@ -3,6 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/envs/registry.h"
+#include "core/explain/tree_export.h"
 
 namespace xrl::server {
 namespace {
@@ -48,6 +49,8 @@ std::string StudentName(v1::Student student) {
       return "logreg";
     case v1::STUDENT_LINEAR:
       return "linear";
+    case v1::STUDENT_OBLIQUE:
+      return "oblique";
     default:
       return "";
   }
@@ -154,6 +157,28 @@ v1::TreeOptions ToProto(const students::CartOptions& o) {
   p.set_criterion(o.criterion);
   p.set_merge_same_action_leaves(o.merge_same_action_leaves);
   p.set_random_state(o.random_state);
+  return p;
+}
+
+students::ObliqueOptions ObliqueOptionsFrom(const v1::ObliqueOptions& p,
+                                            students::ObliqueOptions o) {
+  if (p.has_max_depth()) o.max_depth = p.max_depth();
+  if (p.has_max_split_features()) o.max_split_features = p.max_split_features();
+  if (p.has_min_samples_leaf()) o.min_samples_leaf = p.min_samples_leaf();
+  if (p.has_criterion()) o.criterion = p.criterion();
+  if (p.has_seed()) o.seed = p.seed();
+  if (p.has_round_splits()) o.round_splits = p.round_splits();
+  return o;
+}
+
+v1::ObliqueOptions ToProto(const students::ObliqueOptions& o) {
+  v1::ObliqueOptions p;
+  p.set_max_depth(o.max_depth);
+  p.set_max_split_features(o.max_split_features);
+  p.set_min_samples_leaf(o.min_samples_leaf);
+  p.set_criterion(o.criterion);
+  p.set_seed(o.seed);
+  p.set_round_splits(o.round_splits);
   return p;
 }
 
@@ -329,7 +354,12 @@ v1::TreeModel ToProto(const students::Tree<Space>& tree) {
   for (const students::TreeNode& n : tree.nodes()) {
     v1::TreeNode* out = p.add_nodes();
     out->set_feature(n.feature);
-    out->set_feature_name(n.is_leaf() ? "" : names.Feature(n.feature));
+    out->set_feature_name(n.is_leaf() ? ""
+                          : !n.is_oblique()
+                              ? names.Feature(n.feature)
+                              : explain::SplitExpression(**envs::FindEnv(tree.env_id()), n));
+    for (int f : n.split_features) out->add_split_features(f);
+    for (double w : n.split_weights) out->add_split_weights(w);
     out->set_threshold(n.threshold);
     out->set_left(n.left);
     out->set_right(n.right);
@@ -438,6 +468,14 @@ void AddPath(const explain::TreeDecision& t, v1::TreeExplanation* tree) {
     out->set_threshold(s.threshold);
     out->set_op(s.went_left ? "<=" : ">");
     out->set_text(s.text);
+    for (const explain::SplitTerm& term : s.terms) {
+      v1::SplitTerm* term_out = out->add_terms();
+      term_out->set_feature(term.feature);
+      term_out->set_name(term.name);
+      term_out->set_weight(term.weight);
+      term_out->set_value(term.value);
+      term_out->set_contribution(term.contribution);
+    }
   }
   tree->set_leaf_node(t.leaf_node);
   tree->set_leaf_samples(t.leaf_samples);

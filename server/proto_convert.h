@@ -20,6 +20,7 @@
 #include "core/students/cart.h"
 #include "core/students/linear_regression.h"
 #include "core/students/logistic_regression.h"
+#include "core/students/oblique_tree.h"
 #include "core/students/tree.h"
 #include "core/tune/best_start.h"
 #include "core/tune/tune_tree.h"
@@ -47,6 +48,9 @@ std::string FirstGaussianOverride(const v1::PpoOverrides& overrides);
 
 students::CartOptions CartOptionsFrom(const v1::TreeOptions& p, students::CartOptions base = {});
 v1::TreeOptions ToProto(const students::CartOptions& o);
+students::ObliqueOptions ObliqueOptionsFrom(const v1::ObliqueOptions& p,
+                                            students::ObliqueOptions base = {});
+v1::ObliqueOptions ToProto(const students::ObliqueOptions& o);
 students::LogRegOptions LogRegOptionsFrom(const v1::LogRegOptions& p,
                                           students::LogRegOptions base = {});
 v1::LogRegOptions ToProto(const students::LogRegOptions& o);

@@ -38,6 +38,20 @@ std::string RenderRules(const Tree& tree, RulesFormat format) {
   return "";
 }
 
+// Trees of either split type have rules.
+bool HasRules(v1::Student student) {
+  return student == v1::STUDENT_TREE || student == v1::STUDENT_OBLIQUE;
+}
+
+// onnx and c are written for axis-aligned splits only.
+absl::Status ObliqueNotExported(const JobRecord& job, const RulesRequest& request) {
+  return absl::FailedPreconditionError(
+      absl::StrCat("format: '", request.format_name,
+                   "' is not built for oblique trees yet (onnx and c export "
+                   "axis-aligned trees only); job ",
+                   job.id, "'s oblique tree has json, text and dot"));
+}
+
 absl::Status NotExportable(const std::string& id, const absl::Status& why) {
   return absl::DataLossError(
       absl::StrCat("artifact of job ", id, " cannot be exported: ", why.message()));
@@ -58,10 +72,13 @@ absl::StatusOr<ExportedRules> TeacherOnnx(const JobRecord& job, const ArtifactSt
 absl::StatusOr<ExportedRules> RegressionRules(const JobRecord& job, const RulesRequest& request,
                                               const ArtifactStore& artifacts) {
   const v1::Student student = job.spec.distill().student();
-  if (student != v1::STUDENT_TREE) {
+  if (!HasRules(student)) {
     return absl::FailedPreconditionError(absl::StrCat(
         "id: job ", job.id, " distilled a ", StudentName(student),
         " student, which has no rules (only trees do; its coefficients are in the job's result)"));
+  }
+  if (student == v1::STUDENT_OBLIQUE && !IsRules(request.format)) {
+    return ObliqueNotExported(job, request);
   }
   if (!IsRules(request.format)) {
     return absl::FailedPreconditionError(absl::StrCat(
@@ -85,7 +102,8 @@ absl::StatusOr<ExportedRules> ClassifierExport(const JobRecord& job, const Rules
                                                const ArtifactStore& artifacts) {
   const v1::Student student = job.spec.distill().student();
   const bool rules = IsRules(request.format);
-  if (rules && student != v1::STUDENT_TREE) {
+  if (!rules && student == v1::STUDENT_OBLIQUE) return ObliqueNotExported(job, request);
+  if (rules && !HasRules(student)) {
     return absl::FailedPreconditionError(
         absl::StrCat("id: job ", job.id, " distilled a ", StudentName(student),
                      " student, which has no rules (only trees do; onnx and c export it)"));

@@ -238,6 +238,12 @@ add_test(NAME integration.jobs
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
 
+# Oblique-tree students: distill, rules, explain, evaluate and the refusals (issue 27).
+add_test(NAME integration.oblique
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/oblique_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.oblique PROPERTIES LABELS integration TIMEOUT 300)
+
 add_test(NAME integration.hardening
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardening_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)

@@ -397,6 +397,10 @@ absl::StatusOr<Counterfactuals> FindCounterfactuals(const rl::Policy& policy,
                                                     std::span<const float> obs,
                                                     std::span<const double> feature_std) {
   if (const auto* tree = dynamic_cast<const students::DecisionTree*>(&policy)) {
+    if (tree->has_oblique_splits()) {
+      return absl::FailedPreconditionError(
+          "counterfactuals are not built for oblique trees yet (axis-aligned trees only)");
+    }
     return TreeCounterfactuals(*tree, obs, feature_std);
   }
   if (const auto* logreg = dynamic_cast<const students::LogisticRegression*>(&policy)) {

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/envs/registry.h"
+#include "core/explain/tree_export.h"
 #include "core/rl/gaussian_ppo_teacher.h"
 #include "core/rl/ppo_teacher.h"
 #include "core/students/linear_regression.h"
@@ -26,10 +27,18 @@ TreeDecision TreePathDecision(std::span<const students::TreeNode> tree, std::spa
     PathStep step;
     step.node = nodes[k];
     step.feature = n.feature;
-    step.name = spec.observation_names[n.feature];
-    step.value = obs[n.feature];
+    step.name = SplitExpression(spec, n);
+    step.value = students::SplitValue(n, obs);
     step.threshold = n.threshold;
     step.went_left = step.value <= step.threshold;  // the comparison DecisionTree::Path makes
+    for (size_t i = 0; i < n.split_weights.size(); ++i) {
+      const int f = n.split_features[i];
+      step.terms.push_back({.feature = f,
+                            .name = spec.observation_names[f],
+                            .weight = n.split_weights[i],
+                            .value = obs[f],
+                            .contribution = n.split_weights[i] * static_cast<double>(obs[f])});
+    }
     step.text = absl::StrFormat("%s = %.6g %s %.6g", step.name, step.value,
                                 step.went_left ? "<=" : ">", step.threshold);
     out.path.push_back(std::move(step));
@@ -206,6 +215,16 @@ nlohmann::json ToJson(const TreeDecision& t) {
                     {"threshold", s.threshold},
                     {"op", s.went_left ? "<=" : ">"},
                     {"text", s.text}});
+    if (s.terms.empty()) continue;  // axis-aligned: the form it always had
+    nlohmann::json terms = nlohmann::json::array();
+    for (const SplitTerm& term : s.terms) {
+      terms.push_back({{"feature", term.feature},
+                       {"name", term.name},
+                       {"weight", term.weight},
+                       {"value", term.value},
+                       {"contribution", term.contribution}});
+    }
+    path.back()["terms"] = terms;
   }
   return {{"path", path},
           {"leaf", {{"node", t.leaf_node}, {"samples", t.leaf_samples}, {"value", t.leaf_value}}}};

@@ -25,15 +25,27 @@ struct FeatureValue {
   double value = 0.0;
 };
 
+// One term weight * x[feature] of an oblique split's weighted sum.
+struct SplitTerm {
+  int feature = 0;
+  std::string name;
+  double weight = 0.0;        // in the feature's own units
+  double value = 0.0;         // the observation's (float32) value
+  double contribution = 0.0;  // weight * value: the term's share of value - threshold + threshold
+};
+
 // One test on the path from a tree's root to the observation's leaf.
 struct PathStep {
   int node = 0;
-  int feature = 0;
-  std::string name;
-  double value = 0.0;      // the observation's (float32) value
+  int feature = 0;         // an oblique split's first feature
+  std::string name;        // the feature's, or an oblique split's weighted sum (SplitExpression)
+  double value = 0.0;      // the observation's (float32) value, or the weighted sum (double)
   double threshold = 0.0;  // the node's
   bool went_left = false;  // value <= threshold
   std::string text;        // "Pole Angular Velocity = 0.31 > 0.097"
+  // Oblique splits only: the sum's terms in order (their contributions add up to value, so
+  // value - threshold = sum of contributions - threshold).
+  std::vector<SplitTerm> terms;
 };
 
 struct TreeDecision {

@@ -133,6 +133,11 @@ absl::Status CheckNotEmpty(const envs::EnvSpec& spec, const Box& box) {
 }
 
 absl::Status CheckBox(const students::DecisionTree& tree, const Box& box) {
+  // A leaf of an oblique tree is an intersection of half-spaces, not a box.
+  if (tree.has_oblique_splits()) {
+    return absl::FailedPreconditionError(
+        "regions are not built for oblique trees yet (axis-aligned trees only)");
+  }
   if (box.dim() != tree.obs_dim() || box.upper.size() != box.lower.size()) {
     return absl::InvalidArgumentError(absl::StrCat("box has ", box.lower.size(), " lower and ",
                                                    box.upper.size(), " upper bounds; ",

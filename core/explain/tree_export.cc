@@ -50,10 +50,9 @@ std::string Shortest(double v) {
   return absl::StrFormat("%.17g", v);
 }
 
-// The left side of a split's test with feature names: "Pole Angle" for an axis-aligned split,
-// "Pole Angle + 0.5 * Pole Angular Velocity" for an oblique one (a weight of 1 is not printed,
-// -1 prints as "- name").
-std::string SplitText(const envs::EnvSpec& spec, const students::TreeNode& n) {
+}  // namespace
+
+std::string SplitExpression(const envs::EnvSpec& spec, const students::TreeNode& n) {
   if (!n.is_oblique()) return spec.observation_names[n.feature];
   std::string out;
   for (size_t i = 0; i < n.split_weights.size(); ++i) {
@@ -69,6 +68,12 @@ std::string SplitText(const envs::EnvSpec& spec, const students::TreeNode& n) {
     out += name;
   }
   return out;
+}
+
+namespace {
+
+std::string SplitText(const envs::EnvSpec& spec, const students::TreeNode& n) {
+  return SplitExpression(spec, n);
 }
 
 // Rules nodes nest one level per tree level; deeper input is refused before the recursion that
@@ -168,9 +173,10 @@ absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& ru
         n.Read("split_indices", &indices);
         n.Read("split_weights", &f.split_weights);
         for (double v : indices) f.split_features.push_back(static_cast<int>(v));
-        if (n.ok() && (indices.size() < 2 || std::any_of(indices.begin(), indices.end(), [](double v) {
-                         return !(v >= 0.0 && v < 1e9 && v == std::floor(v));
-                       }))) {
+        if (n.ok() &&
+            (indices.size() < 2 || std::any_of(indices.begin(), indices.end(), [](double v) {
+               return !(v >= 0.0 && v < 1e9 && v == std::floor(v));
+             }))) {
           n.Fail("split_indices", "must be at least two feature indices");
         }
       }
@@ -234,8 +240,8 @@ std::string TreeRulesText(const students::Tree<Space>& tree, int decimals, bool 
     }
     const std::string name = SplitText(spec, n);
     // An oblique threshold was rounded to the digits its rule needs: printed exactly.
-    const std::string threshold = n.is_oblique() ? Shortest(n.threshold)
-                                                 : absl::StrFormat("%.*f", decimals, n.threshold);
+    const std::string threshold =
+        n.is_oblique() ? Shortest(n.threshold) : absl::StrFormat("%.*f", decimals, n.threshold);
     absl::StrAppend(&out, indent, "|--- ", name, " <= ", threshold, "\n");
     emit(n.left, depth + 1);
     absl::StrAppend(&out, indent, "|--- ", name, " >  ", threshold, "\n");
@@ -282,8 +288,9 @@ std::string TreeDot(const students::Tree<Space>& tree) {
     }
     std::string label;
     if (!n.is_leaf()) {
-      label = absl::StrCat(SplitText(spec, n), " <= ",
-                           n.is_oblique() ? Shortest(n.threshold) : Compact(n.threshold), "\\n");
+      label = absl::StrCat(SplitText(spec, n),
+                           " <= ", n.is_oblique() ? Shortest(n.threshold) : Compact(n.threshold),
+                           "\\n");
     }
     absl::StrAppend(&label, tree.criterion(), " = ", absl::StrFormat("%.3f", n.impurity),
                     "\\nsamples = ", n.samples, "\\nvalue = [", absl::StrJoin(value_cells, ", "),

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/envs/env_spec.h"
 #include "core/rl/action_space.h"
 #include "core/students/tree.h"
 
@@ -17,6 +18,11 @@ namespace xrl::explain {
 inline constexpr int kRulesFormatVersion = 1;
 // The rules of a tree with oblique splits (which add keys a version-1 reader would ignore).
 inline constexpr int kObliqueRulesFormatVersion = 2;
+
+// The left side of a split's test with feature names: "Pole Angle" for an axis-aligned split,
+// "Pole Angle + 0.5 * Pole Angular Velocity" for an oblique one (weights in their shortest exact
+// decimal form; a weight of 1 is not printed, -1 prints as "-name" first and " - name" after).
+std::string SplitExpression(const envs::EnvSpec& spec, const students::TreeNode& split);
 
 // {"format", "version": 1, "env_id", "depth", "leaves", "feature_names", "action_names",
 //  "tree": NODE}; format "xrl.tree_rules" with "criterion" for a classification tree,
@@ -39,8 +45,9 @@ absl::StatusOr<students::Tree<Space>> TreeFromRulesJson(const nlohmann::json& ru
 
 // scikit-learn's export_text layout ("|--- Pole Angle <= 0.001597"), numbers with `decimals`
 // digits; an oblique split prints its weighted sum and its threshold in the shortest decimal form
-// that reads back exactly ("|--- Pole Angle + 0.5 * Pole Angular Velocity <= 0.0012"). Classification leaves print "class: <id>" or, with action_names, "class: <name>";
-// regression leaves "value: [0.793653]" or, with action_names, "Force = 0.793653".
+// that reads back exactly ("|--- Pole Angle + 0.5 * Pole Angular Velocity <= 0.0012").
+// Classification leaves print "class: <id>" or, with action_names, "class: <name>"; regression
+// leaves "value: [0.793653]" or, with action_names, "Force = 0.793653".
 template <rl::ActionSpace Space>
 std::string TreeRulesText(const students::Tree<Space>& tree, int decimals = 6,
                           bool action_names = false);

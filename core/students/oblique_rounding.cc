@@ -106,7 +106,6 @@ template RoundedTree<rl::Discrete> RoundObliqueSplits(const Tree<rl::Discrete>&,
 template RoundedTree<rl::Box> RoundObliqueSplits(const Tree<rl::Box>&, std::span<const float>);
 template int CountChangedLeaves(const Tree<rl::Discrete>&, const Tree<rl::Discrete>&,
                                 std::span<const float>);
-template int CountChangedLeaves(const Tree<rl::Box>&, const Tree<rl::Box>&,
-                                std::span<const float>);
+template int CountChangedLeaves(const Tree<rl::Box>&, const Tree<rl::Box>&, std::span<const float>);
 
 }  // namespace xrl::students

@@ -97,8 +97,8 @@ struct Targets<rl::Discrete> {
   void Fill(const double* s, double total, TreeNode* n) const {
     n->value.assign(s, s + stats);
     n->impurity = total > 0.0 ? Impurity(criterion, n->value, total) : 0.0;
-    n->action = static_cast<int>(std::max_element(n->value.begin(), n->value.end()) -
-                                 n->value.begin());
+    n->action =
+        static_cast<int>(std::max_element(n->value.begin(), n->value.end()) - n->value.begin());
   }
   const data::Dataset& data;
   Criterion criterion;
@@ -471,8 +471,8 @@ absl::Status ObliqueOptions::Validate() const {
         absl::StrCat("max_depth = ", max_depth, " is out of range: allowed 1..8"));
   }
   if (max_split_features < 1 || max_split_features > 4) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "max_split_features = ", max_split_features, " is out of range: allowed 1..4"));
+    return absl::InvalidArgumentError(absl::StrCat("max_split_features = ", max_split_features,
+                                                   " is out of range: allowed 1..4"));
   }
   if (min_samples_leaf < 1 || min_samples_leaf > 1000000000) {
     return absl::InvalidArgumentError(absl::StrCat("min_samples_leaf = ", min_samples_leaf,
@@ -536,7 +536,8 @@ absl::StatusOr<Tree<Space>> FitObliqueTree(const data::DatasetOf<Space>& data,
                                            std::span<const double> weights,
                                            const util::CancelToken* cancel) {
   if (absl::Status s = options.ValidateFor<Space>(); !s.ok()) return s;
-  if (options.max_split_features == 1) return FitCart(data, CartOptionsOf(options), weights, cancel);
+  if (options.max_split_features == 1)
+    return FitCart(data, CartOptionsOf(options), weights, cancel);
   if (absl::Status s = data.Validate(); !s.ok()) return s;
   if (data.size() == 0) return absl::InvalidArgumentError("cannot fit a tree to zero rows");
   if (absl::Status s = data::ValidateWeights(data, weights); !s.ok()) return s;

@@ -2,11 +2,14 @@
 // VIPER rounds that ask the dataset's teacher, or (trees of discrete-action datasets) tuned for
 // return. One module for both action kinds: OnActionSpace picks the action space once, from the
 // dataset's environment, and the rest is written once over the ActionKind<Space> traits:
-//   rl::Discrete: STUDENT_TREE (a classification tree) or STUDENT_LOGREG; METHOD_BC,
+//   rl::Discrete: STUDENT_TREE (a classification tree), STUDENT_OBLIQUE or STUDENT_LOGREG;
+//   METHOD_BC,
 //     METHOD_DAGGER, METHOD_VIPER or METHOD_TUNE; fit quality: agreement with the dataset's
 //     actions (train_accuracy).
-//   rl::Box: STUDENT_TREE (a regression tree) or STUDENT_LINEAR; METHOD_BC, METHOD_DAGGER or
+//   rl::Box: STUDENT_TREE (a regression tree), STUDENT_OBLIQUE or STUDENT_LINEAR; METHOD_BC,
+//   METHOD_DAGGER or
 //     METHOD_VIPER; fit quality: action MAE and R^2 against the dataset's actions.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -22,6 +25,8 @@
 #include "core/imitation/continuous_dagger.h"
 #include "core/imitation/dagger.h"
 #include "core/rl/action_space.h"
+#include "core/students/oblique_rounding.h"
+#include "core/students/oblique_tree.h"
 #include "server/jobs/common.h"
 #include "server/jobs/job_kinds.h"
 #include "server/proto_convert.h"
@@ -184,18 +189,25 @@ absl::Status ValidateDagger(const v1::DistillSpec& in, const JobRecord& dataset,
   return absl::OkStatus();
 }
 
-// The student and its options: STUDENT_TREE or the kind's linear student, and no options message
-// of another student. Fills d's options message, every field set.
+// An oblique tree's default options for the kind (its criterion).
+template <rl::ActionSpace Space>
+students::ObliqueOptions ObliqueDefaults() {
+  return Space::kContinuous ? students::RegressionObliqueDefaults() : students::ObliqueOptions{};
+}
+
+// The student and its options: STUDENT_TREE, STUDENT_OBLIQUE or the kind's linear student, and no
+// options message of another student. Fills d's options message, every field set.
 template <rl::ActionSpace Space>
 absl::Status ValidateStudent(const v1::DistillSpec& in, const std::string& env_id,
                              v1::DistillSpec* d) {
   using Kind = ActionKind<Space>;
   const std::string choices =
-      absl::StrCat("STUDENT_TREE or ", v1::Student_Name(Kind::kLinearStudent));
+      absl::StrCat("STUDENT_TREE, STUDENT_OBLIQUE or ", v1::Student_Name(Kind::kLinearStudent));
   if (in.student() == v1::STUDENT_UNSPECIFIED) {
     return FieldError("distill.student", "required: " + choices);
   }
-  if (in.student() != v1::STUDENT_TREE && in.student() != Kind::kLinearStudent) {
+  if (in.student() != v1::STUDENT_TREE && in.student() != v1::STUDENT_OBLIQUE &&
+      in.student() != Kind::kLinearStudent) {
     return FieldError("distill.student",
                       absl::StrCat(v1::Student_Name(in.student()), " is for ",
                                    Space::kContinuous ? "discrete" : "continuous",
@@ -203,12 +215,22 @@ absl::Status ValidateStudent(const v1::DistillSpec& in, const std::string& env_i
   }
   const std::pair<bool, v1::Student> options[] = {{in.has_tree(), v1::STUDENT_TREE},
                                                   {in.has_logreg(), v1::STUDENT_LOGREG},
-                                                  {in.has_linear(), v1::STUDENT_LINEAR}};
+                                                  {in.has_linear(), v1::STUDENT_LINEAR},
+                                                  {in.has_oblique(), v1::STUDENT_OBLIQUE}};
   for (const auto& [present, student] : options) {
     if (present && student != in.student()) {
       return FieldError(absl::StrCat("distill.", StudentName(student)),
                         absl::StrCat("only for a ", v1::Student_Name(student), " student"));
     }
+  }
+  if (in.student() == v1::STUDENT_OBLIQUE) {
+    const students::ObliqueOptions oblique =
+        ObliqueOptionsFrom(in.oblique(), ObliqueDefaults<Space>());
+    if (absl::Status s = oblique.template ValidateFor<Space>(); !s.ok()) {
+      return FieldPath("distill.oblique", s);
+    }
+    *d->mutable_oblique() = ToProto(oblique);
+    return absl::OkStatus();
   }
   if (in.student() != v1::STUDENT_TREE) return Kind::NormaliseLinear(in, d);
   const students::CartOptions tree = CartOptionsFrom(in.tree(), Kind::TreeDefaults());
@@ -331,7 +353,9 @@ class Distillation {
     r->set_student(spec_.student());
     r->set_method(spec_.method());
     absl::StatusOr<std::unique_ptr<typename Space::Policy>> student =
-        spec_.student() == v1::STUDENT_TREE ? FitTree() : FitLinear();
+        spec_.student() == v1::STUDENT_TREE      ? FitTree()
+        : spec_.student() == v1::STUDENT_OBLIQUE ? FitOblique()
+                                                 : FitLinear();
     if (!student.ok()) return student.status();
     // Against the dataset's own rows (for DAgger and VIPER too, though they trained on more).
     if (absl::Status s = Kind::AddFit(**student, dataset_, r); !s.ok()) return s;
@@ -355,12 +379,42 @@ class Distillation {
         if (!tree.ok()) return tree.status();
       }
     }
+    return KeepTree(*std::move(tree), start);
+  }
+
+  // STUDENT_OBLIQUE: fitted (by behaviour cloning or DAgger / VIPER rounds) unrounded, then its
+  // splits rounded once on the dataset's own rows, and how that went recorded.
+  absl::StatusOr<std::unique_ptr<typename Space::Policy>> FitOblique() {
+    const auto start = std::chrono::steady_clock::now();
+    students::ObliqueOptions options =
+        ObliqueOptionsFrom(spec_.oblique(), ObliqueDefaults<Space>());
+    const bool round = options.round_splits;
+    options.round_splits = false;
+    absl::StatusOr<Tree> tree = Fit<Tree>([&](const Dataset& data, std::span<const double> w) {
+      return students::FitObliqueTree(data, options, w, &ctx_.cancel);
+    });
+    if (!tree.ok()) return tree.status();
+    v1::ObliqueRounding* rounding = result_.mutable_distill()->mutable_oblique_rounding();
+    if (round) {
+      students::RoundedTree<Space> rounded = students::RoundObliqueSplits(*tree, dataset_.obs);
+      int digits = 0;
+      for (int d : rounded.digits) digits = std::max(digits, d);
+      rounding->set_max_digits(digits);
+      rounding->set_changed_rows(rounded.changed_rows);
+      tree = std::move(rounded.tree);
+    }
+    return KeepTree(*std::move(tree), start);
+  }
+
+  // A fitted tree of either split type as the job's artifact and summary.
+  std::unique_ptr<typename Space::Policy> KeepTree(Tree tree,
+                                                   std::chrono::steady_clock::time_point start) {
     v1::DistillResult* r = result_.mutable_distill();
     r->set_fit_seconds(SecondsSince(start));
-    artifact_ = tree->ToJson().dump();
-    for (double v : tree->FeatureImportances()) r->add_feature_importances(v);
-    *r->mutable_tree() = ToProto(*tree);
-    return std::make_unique<Tree>(*std::move(tree));
+    artifact_ = tree.ToJson().dump();
+    for (double v : tree.FeatureImportances()) r->add_feature_importances(v);
+    *r->mutable_tree() = ToProto(tree);
+    return std::make_unique<Tree>(std::move(tree));
   }
 
   absl::StatusOr<std::unique_ptr<typename Space::Policy>> FitLinear() {

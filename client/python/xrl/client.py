@@ -26,7 +26,8 @@ _CHUNK_BYTES = 1 << 20
 # A PEM bundle of root certificates is a few hundred KiB at most.
 _MAX_PEM_BYTES = 4 << 20
 
-_STUDENTS = {"tree": jobs_pb2.STUDENT_TREE, "logreg": jobs_pb2.STUDENT_LOGREG}
+_STUDENTS = {"tree": jobs_pb2.STUDENT_TREE, "logreg": jobs_pb2.STUDENT_LOGREG,
+             "oblique": jobs_pb2.STUDENT_OBLIQUE}
 _METHODS = {"bc": jobs_pb2.METHOD_BC, "dagger": jobs_pb2.METHOD_DAGGER,
             "viper": jobs_pb2.METHOD_VIPER, "tune": jobs_pb2.METHOD_TUNE}
 _VIEWS = {"basic": jobs_pb2.JOB_VIEW_BASIC, "full": jobs_pb2.JOB_VIEW_FULL}
@@ -172,26 +173,35 @@ class Client:
 
     def distill(self, dataset, student="tree", max_depth=None, method="bc", *, iterations=None,
                 steps_per_iteration=None, q_estimator=None, budget=None, search_episodes=None,
-                exhaustive_grid=None, tree=None, logreg=None, dagger=None, tune=None):
+                exhaustive_grid=None, tree=None, logreg=None, dagger=None, tune=None,
+                max_split_features=None, oblique=None):
         """Submits the fitting of a student to a dataset (a collect or upload job).
 
-        student: "tree" or "logreg". method: "bc", "dagger", "viper" (collect datasets only) or
+        student: "tree", "oblique" (splits on weighted sums of at most max_split_features
+        features, None: the server's default, 2) or "logreg". method: "bc", "dagger", "viper" (collect datasets only) or
         "tune" (trees). max_depth: the tree's (None: the server's default, 3). iterations and
         steps_per_iteration: DAgger/VIPER rounds; q_estimator: VIPER's action values, "critic"
         (the server's default) or "rollout" (teachers without a critic, e.g. imported ones, need
         it; the proto names "Q_ESTIMATOR_ROLLOUT" also work); budget, search_episodes and
         exhaustive_grid (thresholds per feature of the exhaustive depth-2 search whose best tree
         is a second start of depth-2 MountainCar-v0 tunes: 0 turns it off, else 4..64; the
-        server checks it): tuning. tree, logreg, dagger, tune: the full option messages (TreeOptions, ...) as
-        dicts or messages; the keyword arguments above override them.
+        server checks it): tuning. tree, logreg, dagger, tune, oblique: the full option messages
+        (TreeOptions, ..., ObliqueOptions) as dicts or messages; the keyword arguments above
+        override them (max_depth sets oblique's for student "oblique").
         """
         student_value = _choice(student, _STUDENTS, jobs_pb2.Student, "student")
         method_value = _choice(method, _METHODS, jobs_pb2.Method, "method")
         spec = jobs_pb2.DistillSpec(dataset=job_id(dataset), student=student_value,
                                     method=method_value)
         tree_options = _messages.from_value(tree, jobs_pb2.TreeOptions, "distill tree")
+        oblique_options = _messages.from_value(oblique, jobs_pb2.ObliqueOptions, "distill oblique")
         if max_depth is not None:
-            tree_options.max_depth = max_depth
+            if student_value == jobs_pb2.STUDENT_OBLIQUE:
+                oblique_options.max_depth = max_depth
+            else:
+                tree_options.max_depth = max_depth
+        if max_split_features is not None:
+            oblique_options.max_split_features = max_split_features
         dagger_options = _messages.from_value(dagger, jobs_pb2.DaggerOptions, "distill dagger")
         if iterations is not None:
             dagger_options.iterations = iterations
@@ -209,6 +219,7 @@ class Client:
             tune_options.exhaustive_grid = exhaustive_grid
         # Only the options given are sent: the server refuses, e.g., tree options of a logreg.
         for name, options, given in (("tree", tree_options, tree is not None),
+                                     ("oblique", oblique_options, oblique is not None),
                                      ("dagger", dagger_options, dagger is not None),
                                      ("tune", tune_options, tune is not None)):
             if given or options.ListFields():

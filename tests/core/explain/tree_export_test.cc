@@ -175,8 +175,7 @@ students::DecisionTree HandObliqueTree() {
   nodes[2].threshold = -2.0;
   nodes[2].left = 3;
   nodes[2].right = 4;
-  const std::vector<std::vector<double>> values = {
-      {5, 5}, {5, 0}, {0, 5}, {0, 1}, {0, 4}};
+  const std::vector<std::vector<double>> values = {{5, 5}, {5, 0}, {0, 5}, {0, 1}, {0, 4}};
   for (int i = 0; i < 5; ++i) {
     nodes[i].value = values[i];
     nodes[i].samples = static_cast<int>(values[i][0] + values[i][1]);
@@ -224,7 +223,8 @@ TEST(TreeExportTest, ObliqueRulesJsonRoundTripsForBothKinds) {
   options.max_depth = 2;
   const students::DecisionTree tree = *students::FitObliqueTree(*d, options);
   ASSERT_TRUE(tree.has_oblique_splits());
-  const auto back = TreeFromRulesJson<rl::Discrete>(nlohmann::json::parse(TreeRulesJson(tree).dump()));
+  const auto back =
+      TreeFromRulesJson<rl::Discrete>(nlohmann::json::parse(TreeRulesJson(tree).dump()));
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_TRUE(back->Equal(tree));
   const auto hand = TreeFromRulesJson<rl::Discrete>(TreeRulesJson(HandObliqueTree()));
@@ -252,9 +252,9 @@ TEST(TreeExportTest, ObliqueRulesJsonRoundTripsForBothKinds) {
   nlohmann::json broken = TreeRulesJson(HandObliqueTree());
   broken["tree"]["split_indices"] = {2};
   broken["tree"]["split_weights"] = {1.0};
-  EXPECT_NE(std::string(TreeFromRulesJson<rl::Discrete>(broken).status().message())
-                .find("split_indices"),
-            std::string::npos);
+  EXPECT_NE(
+      std::string(TreeFromRulesJson<rl::Discrete>(broken).status().message()).find("split_indices"),
+      std::string::npos);
 }
 
 }  // namespace

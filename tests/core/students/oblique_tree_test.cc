@@ -207,8 +207,7 @@ TEST(ObliqueTreeTest, CancelledFitFails) {
   const data::Dataset d = PoleData(200);
   util::CancelToken cancel;
   cancel.Cancel();
-  EXPECT_EQ(FitObliqueTree(d, Depth(2), {}, &cancel).status().code(),
-            absl::StatusCode::kCancelled);
+  EXPECT_EQ(FitObliqueTree(d, Depth(2), {}, &cancel).status().code(), absl::StatusCode::kCancelled);
 }
 
 TEST(ObliqueTreeTest, ImportancesShareAnObliqueSplit) {
