@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "core/data/collector.h"
 #include "core/envs/registry.h"
 #include "core/eval/evaluate.h"
@@ -84,19 +85,19 @@ int main(int argc, char** argv) {
     const xrl::data::Dataset data = *xrl::data::Collect(teacher, {10000, 20000});
     const std::string teacher_return = Returns(teacher);
     for (const bool oblique : {false, true}) {
-      std::string row = "| " + env + " | " + teacher_return + " | " +
-                        (oblique ? "oblique k=2" : "axis-aligned (CART)") + " |";
+      std::string row = absl::StrCat("| ", env, " | ", teacher_return, " | ",
+                                     oblique ? "oblique k=2" : "axis-aligned (CART)", " |");
       for (int depth = 1; depth <= 3; ++depth) {
         if (oblique) {
           const xrl::students::DecisionTree tree =
               *xrl::students::FitObliqueTree(data, Oblique(depth));
-          row += " " + Returns(tree) + " |";
+          absl::StrAppend(&row, " ", Returns(tree), " |");
           if (depth <= 2) {
-            rules.push_back("### " + env + " oblique depth " + std::to_string(depth) + "\n" +
-                            xrl::explain::TreeRulesText(tree, 4, /*action_names=*/true));
+            rules.push_back(absl::StrCat("### ", env, " oblique depth ", depth, "\n",
+                                         xrl::explain::TreeRulesText(tree, 4, true)));
           }
         } else {
-          row += " " + Returns(*xrl::students::FitCart(data, Cart(depth))) + " |";
+          absl::StrAppend(&row, " ", Returns(*xrl::students::FitCart(data, Cart(depth))), " |");
         }
       }
       std::printf("%s\n", row.c_str());
@@ -106,9 +107,8 @@ int main(int argc, char** argv) {
     const double oblique_ms =
         MedianMs(repeats, [&] { (void)xrl::students::FitObliqueTree(data, Oblique(3)); });
     const double cart_ms = MedianMs(repeats, [&] { (void)xrl::students::FitCart(data, Cart(3)); });
-    rules.push_back("Acrobot-v1 fit, 10,000 rows, depth 3, median of " + std::to_string(repeats) +
-                    " runs: oblique k=2 " + std::to_string(oblique_ms) + " ms, CART " +
-                    std::to_string(cart_ms) + " ms");
+    rules.push_back(absl::StrCat("Acrobot-v1 fit, 10,000 rows, depth 3, median of ", repeats,
+                                 " runs: oblique k=2 ", oblique_ms, " ms, CART ", cart_ms, " ms"));
   }
   for (const std::string& r : rules) std::printf("\n%s\n", r.c_str());
   return 0;

@@ -215,6 +215,29 @@ TEST_F(DistillJobTest, ContinuousStudentChoicesThatDoNotFitAreRefused) {
                 {"distill.student", "STUDENT_LINEAR is for continuous-action datasets"});
 }
 
+TEST_F(DistillJobTest, ObliqueStudentsFillTheirDefaultsAndNameBadOptions) {
+  AddReferences();
+  const v1::DistillSpec oblique = Valid(Distill(dataset_.id, v1::STUDENT_OBLIQUE)).spec.distill();
+  EXPECT_TRUE(ProtoEquals(oblique.oblique(), ToProto(students::ObliqueOptions{})));
+  EXPECT_EQ(oblique.oblique().max_split_features(), 2);
+  EXPECT_FALSE(oblique.has_tree());
+  v1::JobSpec wide = Distill(dataset_.id, v1::STUDENT_OBLIQUE);
+  wide.mutable_distill()->mutable_oblique()->set_max_split_features(5);
+  ExpectRefused(Refusal(wide), absl::StatusCode::kInvalidArgument,
+                {"distill.oblique", "max_split_features = 5", "1..4"});
+  v1::JobSpec mixed = Distill(dataset_.id, v1::STUDENT_TREE);
+  mixed.mutable_distill()->mutable_oblique()->set_max_depth(2);
+  ExpectRefused(Refusal(mixed), absl::StatusCode::kInvalidArgument,
+                {"distill.oblique", "only for a STUDENT_OBLIQUE student"});
+  ExpectRefused(Refusal(Distill(dataset_.id, v1::STUDENT_OBLIQUE, v1::METHOD_TUNE)),
+                absl::StatusCode::kInvalidArgument, {"distill.method", "METHOD_TUNE"});
+  // A continuous-action dataset takes the regression criterion by default.
+  const JobRecord teacher = AddSucceeded(TrainSpec(7, 128, "Pendulum-v1"));
+  const JobRecord dataset = AddSucceeded(Collect(teacher.id, 100));
+  EXPECT_EQ(Valid(Distill(dataset.id, v1::STUDENT_OBLIQUE)).spec.distill().oblique().criterion(),
+            "squared_error");
+}
+
 // The population standard deviation of every feature of `rows` (n x obs_dim, row-major).
 std::vector<double> PopulationStd(const std::vector<float>& rows, int obs_dim) {
   const size_t n = rows.size() / obs_dim;
