@@ -149,8 +149,11 @@ TEST(CartTest, FlatJsonRoundTripIsExact) {
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_TRUE(back->Equal(tree));
   nlohmann::json bad = tree.ToJson();
-  bad["version"] = 2;
-  EXPECT_NE(DecisionTree::FromJson(bad).status().message().find("version 2"), std::string::npos);
+  bad["version"] = 3;
+  EXPECT_NE(DecisionTree::FromJson(bad).status().message().find("version 3"), std::string::npos);
+  bad["version"] = 2;  // version 2 (oblique splits) needs their arrays
+  EXPECT_NE(DecisionTree::FromJson(bad).status().message().find("split_features"),
+            std::string::npos);
   bad = tree.ToJson();
   bad["nodes"]["left"][0] = 0;  // a cycle
   EXPECT_FALSE(DecisionTree::FromJson(bad).ok());
