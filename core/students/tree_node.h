@@ -33,8 +33,8 @@ struct TreeNode {
   // test reads, distinct and ascending, and their weights in the features' own units (finite,
   // equal lengths >= 2). The sum is taken in double, in this order. (Last, so that positional
   // initialisers of the fields above stay valid.)
-  std::vector<int> split_features;
-  std::vector<double> split_weights;
+  std::vector<int> split_features = {};
+  std::vector<double> split_weights = {};
 
   bool is_leaf() const { return feature < 0; }
   bool is_oblique() const { return !split_weights.empty(); }
