@@ -45,7 +45,7 @@ struct PathStep {
   std::string text;        // "Pole Angular Velocity = 0.31 > 0.097"
   // Oblique splits only: the sum's terms in order (their contributions add up to value, so
   // value - threshold = sum of contributions - threshold).
-  std::vector<SplitTerm> terms;
+  std::vector<SplitTerm> terms = {};
 };
 
 struct TreeDecision {
