@@ -46,3 +46,7 @@ target_link_libraries(onnx_teacher_bench PRIVATE xrl_export benchmark::benchmark
 # remote_env_bench.sh, which also measures the plain Python loop).
 add_executable(remote_env_bench remote_env_bench.cc)
 target_link_libraries(remote_env_bench PRIVATE xrl_server_lib xrl_build_flags)
+
+# Oblique trees beside axis-aligned ones: returns at depth 1..3 and the Acrobot-v1 fit time.
+add_executable(oblique_bench oblique_bench.cc)
+target_link_libraries(oblique_bench PRIVATE xrl_core xrl_build_flags)

@@ -60,6 +60,7 @@ xrl_add_test(core_students_test LABEL unit
     core/students/impurity_test.cc
     core/students/linear_regression_test.cc
     core/students/logistic_regression_test.cc
+    core/students/oblique_tree_test.cc
     core/students/policy_file_test.cc
     core/students/regression_reference_test.cc
     core/students/sklearn_ties_test.cc
@@ -249,6 +250,12 @@ add_test(NAME integration.jobs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/jobs_test.sh
     $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
 set_tests_properties(integration.jobs PROPERTIES LABELS integration TIMEOUT 300)
+
+# Oblique-tree students: distill, rules, explain, evaluate and the refusals (issue 27).
+add_test(NAME integration.oblique
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/oblique_test.sh
+    $<TARGET_FILE:xrld> $<TARGET_FILE:xrlctl> ${CMAKE_CURRENT_SOURCE_DIR}/testdata)
+set_tests_properties(integration.oblique PROPERTIES LABELS integration TIMEOUT 300)
 
 add_test(NAME integration.hardening
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/hardening_test.sh
