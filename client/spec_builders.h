@@ -39,7 +39,7 @@ struct DistillFlags {
   // tree.max_depth (oblique.max_depth for student "oblique"), dagger.iterations and
   // dagger.steps_per_iteration.
   std::optional<int32_t> max_depth;
-  // oblique.max_split_features (student "oblique"; the server refuses it for another student).
+  // oblique.max_split_features (student "oblique" only; refused for another student).
   std::optional<int32_t> max_split_features;
   std::optional<int32_t> iterations;
   std::optional<int32_t> steps_per_iteration;

@@ -17,7 +17,7 @@ ctl submit distill --dataset j0000000000000001 --student logreg --max-depth 3 >/
   2>"$work/err"
 rc=$?
 check '[[ $rc -eq 1 ]]' "--student logreg --max-depth 3 exits 1"
-check 'grep -q -- "--max-depth applies to --student tree only" "$work/err"' \
+check 'grep -q -- "--max-depth applies to --student tree or oblique only" "$work/err"' \
   "--max-depth with logreg names the flag: $(cat "$work/err")"
 echo '{"nsteps": 64}' >"$work/typo.json"
 ctl submit train --env CartPole-v1 --config "$work/typo.json" >/dev/null 2>"$work/err"
