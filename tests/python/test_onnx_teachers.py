@@ -122,3 +122,83 @@ def test_import_teacher_refuses_another_output_naming_it(client, tmp_path):
         client.import_teacher(path, "CartPole-v1", output="nope")
     assert client.import_teacher(path.read_bytes(), "CartPole-v1",
                                  output="actions").state == "SUCCEEDED"
+
+
+# A stand-in for the stable_baselines3 package (Debian does not package it): PPO.load gives an
+# object whose .policy is the SB3-shaped MlpPolicy above, VecNormalize.load a normaliser of SB3's
+# shape. Only what the recipe in docs/onnx_teachers.md calls.
+_SB3_SHIM = {
+    "stable_baselines3/__init__.py": """
+import types
+policy_factory = None  # set by the test
+
+class PPO:
+    @staticmethod
+    def load(path, device="auto"):
+        return types.SimpleNamespace(policy=policy_factory())
+""",
+    "stable_baselines3/common/__init__.py": "",
+    "stable_baselines3/common/vec_env.py": """
+import types
+import numpy as np
+
+class VecNormalize:
+    @staticmethod
+    def load(path, venv):
+        rms = types.SimpleNamespace(mean=np.zeros(4), var=np.ones(4) - 1e-8)
+        return types.SimpleNamespace(obs_rms=rms, clip_obs=10.0, epsilon=1e-8, norm_obs=True)
+""",
+}
+
+
+def _recipe_blocks():
+    """The Python blocks of the doc's Stable-Baselines3 recipe, as written there, and its xrlctl
+    import line."""
+    import os
+    import sys
+    import textwrap
+    docs = os.path.join(os.path.dirname(__file__), "..", "..", "docs", "onnx_teachers.md")
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "docs"))
+    from extract_blocks import blocks
+    python = [textwrap.dedent("\n".join(body)) for _, reason, lang, _, body in blocks(docs)
+              if lang == "python" and "Stable-Baselines3" in reason]
+    with open(docs, encoding="utf-8") as f:
+        imports = [line.strip() for line in f if line.strip().startswith("xrlctl teachers import")]
+    return python, imports[0]
+
+
+def test_the_docs_sb3_recipe_runs_verbatim(server, client, xrld_binary, tmp_path, monkeypatch):
+    import os
+    import subprocess
+    import sys
+    python, import_line = _recipe_blocks()
+    assert len(python) == 2 and "PPO.load" in python[0] and "write_obs_norm" in python[1]
+    for name, text in _SB3_SHIM.items():
+        (tmp_path / "shim" / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / "shim" / name).write_text(text)
+    monkeypatch.syspath_prepend(str(tmp_path / "shim"))
+    monkeypatch.chdir(tmp_path)
+    import stable_baselines3
+    monkeypatch.setattr(stable_baselines3, "policy_factory", make_policy)
+    namespace = {"venv": None}  # the user's vector environment, which VecNormalize.load takes
+    for block in python:
+        exec(compile(block, "docs/onnx_teachers.md", "exec"), namespace)
+    assert (tmp_path / "policy.onnx").stat().st_size > 0
+    assert json.loads((tmp_path / "norm.json").read_text())["clip_obs"] == 10.0
+    # Step 3 as the doc writes it, with the real xrlctl beside the xrld under test.
+    bin_dir = os.path.dirname(os.path.abspath(xrld_binary))
+    env = dict(os.environ, XRL_SERVER=server.target, PATH=bin_dir + os.pathsep + os.environ["PATH"])
+    command = import_line.split()
+    done = subprocess.run(command[:1] + ["-o", "json"] + command[1:], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    teacher = client.job(json.loads(done.stdout)["id"])
+    assert teacher.state == "SUCCEEDED" and teacher.spec.output_kind == "logits"
+    assert teacher.spec.obs_norm
+    # The Python form of step 3, with the namespace's `vec` from step 2.
+    again = client.import_teacher("policy.onnx", "CartPole-v1", obs_norm=namespace["vec"])
+    assert again.state == "SUCCEEDED"
+    evaluation = client.evaluate(teacher, episodes=5, seed=3).wait(timeout=60)
+    assert evaluation.result.mean_return > 100  # the stand-in balances; random is ~22
+    for name in [m for m in sys.modules if m.split(".")[0] == "stable_baselines3"]:
+        del sys.modules[name]
