@@ -240,8 +240,7 @@ nlohmann::json Tree<Space>::ToJson() const {
 template <rl::ActionSpace Space>
 absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
   util::JsonReader r(j);
-  const bool oblique = j.is_object() && j.contains("version") &&
-                       j["version"].is_number_integer() &&
+  const bool oblique = j.is_object() && j.contains("version") && j["version"].is_number_integer() &&
                        j["version"].get<int64_t>() == kObliqueFormatVersion;
   r.ReadHeader(kFormat<Space>, oblique ? kObliqueFormatVersion : kFormatVersion, kWhat<Space>);
   std::string env_id, criterion;
@@ -329,9 +328,9 @@ absl::StatusOr<Tree<Space>> Tree<Space>::FromJson(const nlohmann::json& j) {
     if (oblique) {
       for (double f : split_features[i]) {
         if (!(f >= 0.0 && f < obs_dim && f == std::floor(f))) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "nodes.split_features[", i, "]: feature indices must be integers in 0..",
-              obs_dim - 1));
+          return absl::InvalidArgumentError(
+              absl::StrCat("nodes.split_features[", i, "]: feature indices must be integers in 0..",
+                           obs_dim - 1));
         }
         t.split_features.push_back(static_cast<int>(f));
       }

@@ -124,7 +124,8 @@ TEST(BuildDistillSpecTest, RefusesFlagsThatDoNotFitTheStudentOrMethodInFlagTerms
   };
   DistillFlags f = flags_for("logreg", "bc");
   f.max_depth = 3;
-  EXPECT_EQ(BuildDistillSpec(f).status().message(), "--max-depth applies to --student tree or oblique only");
+  EXPECT_EQ(BuildDistillSpec(f).status().message(),
+            "--max-depth applies to --student tree or oblique only");
   f = flags_for("tree", "bc");
   f.iterations = 3;
   EXPECT_EQ(BuildDistillSpec(f).status().message(),
