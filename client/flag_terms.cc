@@ -35,6 +35,8 @@ Terms FieldTerms(v1::JobSpec::KindCase kind) {
               {"distill.student", "--student"},
               {"distill.method", "--method"},
               {"distill.tree.max_depth", "--max-depth"},
+              {"distill.oblique.max_depth", "--max-depth"},
+              {"distill.oblique.max_split_features", "--max-split-features"},
               {"distill.dagger.iterations", "--iterations"},
               {"distill.dagger.steps_per_iteration", "--steps-per-iteration"},
               {"distill.dagger.q_estimator", "--q-estimator"},
@@ -43,12 +45,14 @@ Terms FieldTerms(v1::JobSpec::KindCase kind) {
               {"distill.tune.seed", "--tune-seed"},
               {"distill.tune.exhaustive_grid", "--exhaustive-grid"},
               {"distill.tree", "--options tree"},
+              {"distill.oblique", "--options oblique"},
               {"distill.logreg", "--options logreg"},
               {"distill.linear", "--options linear"},
               {"distill.dagger", "--options dagger"},
               {"distill.tune", "--options tune"}};
     case v1::JobSpec::kPipeline:
       return {{"pipeline.env_ids", "--env"},
+              {"pipeline.teachers", "--teacher"},
               {"pipeline.seed", "--seed"},
               {"pipeline.timesteps", "--timesteps"},
               {"pipeline.steps", "--steps"},

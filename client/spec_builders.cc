@@ -68,8 +68,9 @@ absl::Status CheckDistillFlagsFit(const DistillFlags& flags, v1::Student student
     for (const auto& [given, flag] : tune_flags) {
       if (given) return refuse(flag, "--method tune");
     }
-  } else if (linear) {
-    return absl::InvalidArgumentError("--method tune tunes trees only: use --student tree");
+  } else if (linear || student == v1::STUDENT_OBLIQUE) {
+    return absl::InvalidArgumentError(
+        "--method tune tunes axis-aligned trees only: use --student tree");
   }
   return absl::OkStatus();
 }

@@ -142,7 +142,7 @@ ctl -o json submit distill --dataset "$dataset" --student tree --max-depth 2 --m
 check '[[ "$(json "$work/tune.json" "(t := d[\"response\"][\"distill\"][\"tune\"])[\"search_return\"] >= t[\"start_search_return\"] and 0 < int(t[\"evaluations\"]) <= 40 and len(t[\"start_tree\"][\"nodes\"]) >= 1 and d[\"spec\"][\"distill\"][\"tune\"][\"search_episodes\"] == 10 and d[\"spec\"][\"distill\"][\"tune\"][\"exhaustive_grid\"] == 16 and t[\"start\"] == \"imitation\"")" == True ]]' \
   "tune: search return >= start, budget and grid kept, start tree recorded, imitation start"
 ctl submit distill --dataset "$dataset" --student logreg --method tune >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q -- "--method tune tunes trees only" "$work/err"' "tune of a logistic regression refused"
+check '[[ $? -eq 1 ]] && grep -q -- "--method tune tunes axis-aligned trees only" "$work/err"' "tune of a logistic regression refused"
 ctl explain "$tree" --obs 1,2,3 >/dev/null 2>"$work/err"
 check '[[ $? -eq 1 ]] && grep -q "observation: observation has 3 values" "$work/err"' "wrong observation length"
 ctl artifacts download "$train" --out "$work/teacher.json"

@@ -65,9 +65,10 @@ ctl rules get "$(json "$work/car.json" "d['id']")" --format text >"$work/car.txt
 check 'grep -q "Force = " "$work/car.txt"' "its rules name the action"
 
 ctl submit distill --dataset "$dataset" --student oblique --max-depth 9 >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "distill.oblique.max_depth" "$work/err" && grep -q "allowed 1..8" "$work/err"' \
+check '[[ $? -eq 1 ]] && grep -q -- "--max-depth" "$work/err" && grep -q "allowed 1..8" "$work/err"' \
   "depth out of range: refused naming the field and the range"
 ctl submit distill --dataset "$dataset" --student oblique --method tune >/dev/null 2>"$work/err"
-check '[[ $? -eq 1 ]] && grep -q "METHOD_TUNE tunes" "$work/err"' "tuning oblique trees is refused"
+check '[[ $? -eq 1 ]] && grep -q -- "--method tune tunes axis-aligned trees only" "$work/err"' \
+  "tuning oblique trees is refused in the CLI's terms"
 
 finish

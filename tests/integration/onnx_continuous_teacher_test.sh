@@ -134,11 +134,11 @@ check 'grep -q "imported (ONNX) as job $teacher" "$work/report/index.html"' \
   "the report names the imported teacher"
 ctl pipeline --env CartPole-v1 --teacher "$teacher" --steps 300 >/dev/null 2>"$work/err"
 rc=$?
-check '[[ $rc -eq 1 ]] && grep -q "pipeline.teachers" "$work/err" && grep -q "not in pipeline.env_ids" "$work/err"' \
-  "a teacher of an environment the pipeline does not list: exit 1 naming pipeline.teachers"
+check '[[ $rc -eq 1 ]] && grep -q -- "--teacher" "$work/err" && grep -q -- "not in --env" "$work/err"' \
+  "a teacher of an environment the pipeline does not list: exit 1 naming --teacher and --env"
 ctl pipeline --teacher j0123456789abcdef >/dev/null 2>"$work/err"
 rc=$?
-check '[[ $rc -eq 1 ]] && grep -q "pipeline.teachers" "$work/err"' "an unknown teacher: exit 1"
+check '[[ $rc -eq 1 ]] && grep -q -- "--teacher" "$work/err"' "an unknown teacher: exit 1"
 ctl pipeline --steps 300 >/dev/null 2>"$work/err"
 rc=$?
 check '[[ $rc -eq 2 ]] && grep -q -- "--env is required (or --teacher)" "$work/err"' \
