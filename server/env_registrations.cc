@@ -89,6 +89,14 @@ absl::Status EnvRegistrations::Remove(const std::string& env_id) {
 }
 
 absl::StatusOr<envs::EnvEntry> EnvRegistrations::EntryOf(const StoredEnv& stored) const {
+  // A registration made under another --allow-env-target (another replica, an earlier run) is
+  // never dialled unless this server allows its target too.
+  if (std::find(options_.allowed_targets.begin(), options_.allowed_targets.end(), stored.target) ==
+      options_.allowed_targets.end()) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("environment ", stored.id, ": target ", stored.target,
+                     " is not allowed by this server's --allow-env-target"));
+  }
   absl::StatusOr<RemoteEnvDescription> d = ParseRemoteEnvDescription(stored.id, stored.description);
   if (!d.ok()) return d.status();
   d->spec.ppo_preset = stored.ppo_preset;

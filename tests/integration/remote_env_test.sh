@@ -151,4 +151,17 @@ ctl -o json envs list >"$work/list2.json"
 check '[[ "$(json "$work/list2.json" "\"PyCartKill-v0\" in [e[\"id\"] for e in d]")" == False ]]' \
   "envs remove unregisters it"
 
+# A restart without --allow-env-target keeps the registration stored but never dials it.
+kill "$server_pid"; wait "$server_pid" 2>/dev/null
+rm -f "$work/port"
+"$XRLD" --listen 127.0.0.1:0 --port-file "$work/port" --data-dir "$work/data" --workers 2 \
+  >>"$work/xrld.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 1 100); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+port=$(cat "$work/port")
+rteacher=$(json "$work/remote-train.json" "d['id']")
+ctl -o json submit evaluate --policy "$rteacher" --episodes 1 --wait >"$work/denied.json" 2>"$work/err"
+check '! grep -q SUCCEEDED "$work/denied.json" && grep -q "PyCartPole-v1: target 127.0.0.1:$cart_port is not allowed by this server.s --allow-env-target" "$work/xrld.log"' \
+  "a stored environment whose target this server does not allow is never dialled"
+
 finish
